@@ -1,0 +1,36 @@
+# Google Benchmark programs; peers (CGAL, Embree) are optional and found here
+# once, so every benchmark can put them side by side in the same binary.
+find_package(benchmark REQUIRED)
+find_package(Eigen3 NO_MODULE QUIET)
+find_package(CGAL QUIET)
+find_package(embree 3 QUIET)
+
+# pelt_add_benchmark(<name> SOURCES ... [LIBS ...]) - links CGAL (PELT_HAVE_CGAL)
+# and Embree (PELT_HAVE_EMBREE) when the benchmark asks for them with PEERS.
+function(pelt_add_benchmark name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;PEERS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE pelt::pelt benchmark::benchmark ${ARG_LIBS})
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Wpedantic -Werror)
+  if("cgal" IN_LIST ARG_PEERS AND CGAL_FOUND)
+    # CGAL needs exceptions and RTTI; peers are compiled in their own TU style.
+    target_link_libraries(${name} PRIVATE CGAL::CGAL)
+    target_compile_definitions(${name} PRIVATE PELT_HAVE_CGAL=1)
+    target_compile_options(${name} PRIVATE -frounding-math -Wno-pedantic)
+  endif()
+  if("embree" IN_LIST ARG_PEERS AND embree_FOUND)
+    target_link_libraries(${name} PRIVATE embree)
+    target_compile_definitions(${name} PRIVATE PELT_HAVE_EMBREE=1)
+  endif()
+  if(CMAKE_BUILD_TYPE STREQUAL "Debug" OR NOT CMAKE_BUILD_TYPE)
+    message(STATUS "pelt: benchmark ${name} built without optimization; use -DCMAKE_BUILD_TYPE=Release")
+  endif()
+endfunction()
+
+file(GLOB _bench_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(SORT _bench_dirs)
+foreach(d ${_bench_dirs})
+  if(IS_DIRECTORY ${d} AND EXISTS ${d}/CMakeLists.txt)
+    add_subdirectory(${d})
+  endif()
+endforeach()

@@ -1,0 +1,16 @@
+// pelt/pelt.hpp - every pelt module that needs only GLM.
+//
+// The glTF/Draco reader and writer live in pelt/io/gltf.hpp (target
+// pelt::gltf), which brings tinygltf and Draco in.
+#ifndef PELT_PELT_HPP
+#define PELT_PELT_HPP
+
+#include "pelt/core/adapter.hpp"
+#include "pelt/core/config.hpp"
+#include "pelt/core/context.hpp"
+#include "pelt/core/jobs.hpp"
+#include "pelt/core/memory.hpp"
+#include "pelt/core/mesh.hpp"
+#include "pelt/core/status.hpp"
+
+#endif  // PELT_PELT_HPP

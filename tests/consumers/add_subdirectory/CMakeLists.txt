@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.21)
+project(pelt_add_subdirectory_consumer LANGUAGES CXX)
+add_subdirectory(${PELT_SOURCE} pelt)
+add_executable(consumer ../consumer_main.cpp)
+target_link_libraries(consumer PRIVATE pelt::pelt)
+target_compile_options(consumer PRIVATE -Wall -Wextra -Wpedantic -Werror -fno-exceptions -fno-rtti)

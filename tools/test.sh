@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# The test command: sets up, then builds and runs the whole suite twice -
+#   1. g++, C++17, ASan + UBSan
+#   2. clang++, C++20, against the single header, with the fuzzers (run briefly)
+#      and the benchmarks built
+# - both with -Wall -Wextra -Wpedantic -Werror -fno-exceptions -fno-rtti.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+tools/setup.sh
+
+build=${PELT_BUILD_DIR:-build}
+jobs=${PELT_JOBS:-$(nproc)}
+total_passed=0
+total_failed=0
+
+run_config() {
+  local name=$1; shift
+  echo "== pelt tests: $name" >&2
+  cmake -S . -B "$build/$name" -G Ninja -DPELT_BUILD_TESTS=ON -DPELT_BUILD_EXAMPLES=ON "$@" >"$build/$name.configure.log" \
+    || { cat "$build/$name.configure.log"; exit 1; }
+  cmake --build "$build/$name" -j "$jobs" || { echo "pelt tests: $name failed to build" >&2; total_failed=$((total_failed + 1)); return 1; }
+  local log="$build/$name.ctest.log" rc=0
+  (cd "$build/$name" && ctest --output-on-failure -j "$jobs" --timeout 1200) 2>&1 | tee "$log" || rc=1
+  local line
+  line=$(grep -E "tests passed, [0-9]+ tests failed out of [0-9]+" "$log" | tail -n 1 || true)
+  if [[ -z "$line" ]]; then echo "pelt tests: $name ran no test summary" >&2; exit 1; fi
+  local failed total
+  failed=$(sed -E 's/.*tests passed, ([0-9]+) tests failed out of ([0-9]+).*/\1/' <<<"$line")
+  total=$(sed -E 's/.*tests passed, ([0-9]+) tests failed out of ([0-9]+).*/\2/' <<<"$line")
+  total_passed=$((total_passed + total - failed))
+  total_failed=$((total_failed + failed))
+  return $rc
+}
+
+mkdir -p "$build"
+status=0
+run_config gcc-cxx17-asan -DCMAKE_CXX_COMPILER=g++ -DCMAKE_CXX_STANDARD=17 -DCMAKE_BUILD_TYPE=Debug \
+  "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" -DPELT_SANITIZE=ON || status=1
+run_config clang-cxx20-single -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_STANDARD=20 -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DPELT_USE_SINGLE_INCLUDE=ON -DPELT_BUILD_FUZZERS=ON -DPELT_BUILD_BENCHMARKS=ON || status=1
+echo "pelt: $total_passed passed, $total_failed failed"
+exit $status
