@@ -10,7 +10,9 @@
 #include "pelt/core/context.hpp"
 #include "pelt/core/jobs.hpp"
 #include "pelt/core/memory.hpp"
+#include "pelt/core/image.hpp"
 #include "pelt/core/mesh.hpp"
+#include "pelt/core/shapes.hpp"
 #include "pelt/core/status.hpp"
 
 #endif  // PELT_PELT_HPP

@@ -794,6 +794,72 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_CORE_CONTEXT_HPP
 // ---- end pelt/core/context.hpp ----
+// ---- begin pelt/core/image.hpp ----
+// pelt/core/image.hpp - plain pixel buffers shared by the fur, wrinkle and
+// glTF modules: 8-bit RGBA (textures handed to engines) and 32-bit float
+// single-channel images (height fields, densities). Row-major, top row first,
+// tightly packed, allocated through the context.
+#ifndef PELT_CORE_IMAGE_HPP
+#define PELT_CORE_IMAGE_HPP
+
+
+#include <cstddef>
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+/// Largest width or height any pelt stage creates unless told otherwise.
+constexpr std::uint32_t default_max_image_size = 8192;
+
+struct image_rgba8 {
+    std::uint32_t width = 0, height = 0;
+    vector<std::uint8_t> pixels;  ///< width * height * 4 bytes
+
+    explicit image_rgba8(const context& ctx = default_context()) : pixels(ctx.allocator_for<std::uint8_t>()) {}
+    bool empty() const noexcept { return width == 0 || height == 0; }
+    std::uint8_t* at(std::uint32_t x, std::uint32_t y) noexcept { return pixels.data() + (std::size_t(y) * width + x) * 4; }
+    const std::uint8_t* at(std::uint32_t x, std::uint32_t y) const noexcept {
+        return pixels.data() + (std::size_t(y) * width + x) * 4;
+    }
+};
+
+struct image_f32 {
+    std::uint32_t width = 0, height = 0;
+    vector<float> pixels;  ///< width * height values
+
+    explicit image_f32(const context& ctx = default_context()) : pixels(ctx.allocator_for<float>()) {}
+    bool empty() const noexcept { return width == 0 || height == 0; }
+    float& at(std::uint32_t x, std::uint32_t y) noexcept { return pixels[std::size_t(y) * width + x]; }
+    float at(std::uint32_t x, std::uint32_t y) const noexcept { return pixels[std::size_t(y) * width + x]; }
+};
+
+/// Check a requested size against a limit before allocating it.
+inline status check_image_size(std::uint32_t width, std::uint32_t height,
+                               std::uint32_t max_size = default_max_image_size) noexcept {
+    if (width == 0 || height == 0)
+        return status::error(errc::invalid_argument, "image size %ux%u is empty: width and height must be at least 1",
+                             width, height);
+    if (width > max_size || height > max_size)
+        return status::error(errc::out_of_memory, "image size %ux%u exceeds the limit of %u pixels per side", width,
+                             height, max_size);
+    return status::success();
+}
+
+/// Allocate an image of the given size (after check_image_size), filled with `fill`.
+template <class Image, class Value>
+status resize_image(Image& img, std::uint32_t width, std::uint32_t height, std::size_t channels, Value fill,
+                    std::uint32_t max_size = default_max_image_size) {
+    PELT_TRY(check_image_size(width, height, max_size));
+    img.width = width;
+    img.height = height;
+    img.pixels.assign(std::size_t(width) * height * channels, fill);
+    return status::success();
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_CORE_IMAGE_HPP
+// ---- end pelt/core/image.hpp ----
 // ---- begin pelt/core/mesh.hpp ----
 // pelt/core/mesh.hpp - pelt's own indexed triangle mesh and the helpers every
 // stage needs: bounds, area-weighted normals, edges, boundary loops,
@@ -1174,6 +1240,33 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_CORE_MESH_HPP
 // ---- end pelt/core/mesh.hpp ----
+// ---- begin pelt/core/shapes.hpp ----
+// pelt/core/shapes.hpp - analytic primitives used by the anatomy (eyeballs
+// and markers are spheres, muscles are capsule chains) and by the BVH.
+#ifndef PELT_CORE_SHAPES_HPP
+#define PELT_CORE_SHAPES_HPP
+
+
+#include <glm/vec3.hpp>
+
+PELT_NAMESPACE_BEGIN
+
+struct sphere {
+    glm::vec3 center{0.0f};
+    float radius = 0.0f;
+};
+
+/// All points within `radius` of the segment a-b.
+struct capsule {
+    glm::vec3 a{0.0f};
+    glm::vec3 b{0.0f};
+    float radius = 0.0f;
+};
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_CORE_SHAPES_HPP
+// ---- end pelt/core/shapes.hpp ----
 
 #endif  // PELT_PELT_HPP
 // ---- end pelt/pelt.hpp ----
