@@ -1267,6 +1267,1445 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_CORE_SHAPES_HPP
 // ---- end pelt/core/shapes.hpp ----
+// ---- begin pelt/geometry/delaunay.hpp ----
+// pelt/geometry/delaunay.hpp - constrained 2D Delaunay triangulation with
+// holes and a triangle filter hook.
+//
+// Technique: incremental Bowyer-Watson insertion (Bowyer 1981, Watson 1981)
+// with a ghost vertex closing the convex hull (as in Shewchuk's lecture notes
+// on Delaunay refinement), points inserted in Hilbert-curve order so that a
+// visibility walk from the previous insertion is short (Amenta, Choi, Rote,
+// "Incremental constructions con BRIO", 2003). Every orientation and
+// in-circle decision uses the exact adaptive predicates of
+// pelt/geometry/predicates.hpp, so duplicates, collinear runs and cocircular
+// grids are handled without special cases. Coordinates are first scaled by a
+// power of two (exact) so that no predicate overflows.
+// Constrained edges are forced in afterwards by flipping the edges they cross
+// (Sloan, "A fast algorithm for generating constrained Delaunay
+// triangulations", 1993) followed by Lawson flips that restore the
+// constrained Delaunay property. Crossing constraints are rejected with a
+// status naming the pair, or split at a Steiner point that is inserted with a
+// constrained Bowyer-Watson step. Holes are flood-filled from seed points
+// without crossing constraints.
+//
+// Complexity: O(n log n) expected (Hilbert sort by radix, O(1) expected work
+// per insertion); each constraint costs O(k^2) worst case in the k edges it
+// crosses (O(k) typical).
+// Allocation (all through the context): about 64 bytes per input point of
+// scratch (coordinates, sort keys, triangle and adjacency arrays), plus the
+// result arrays (12 bytes per triangle each for triangles and halfedges).
+#ifndef PELT_GEOMETRY_DELAUNAY_HPP
+#define PELT_GEOMETRY_DELAUNAY_HPP
+
+// ---- begin pelt/geometry/predicates.hpp ----
+// pelt/geometry/predicates.hpp - robust geometric predicates in double.
+//
+// Technique: J. R. Shewchuk, "Adaptive Precision Floating-Point Arithmetic and
+// Fast Robust Geometric Predicates" (Discrete & Computational Geometry 18,
+// 1997). Each predicate first evaluates the determinant in plain floating
+// point together with a forward error bound (Shewchuk's "A" bounds); only when
+// the bound cannot certify the sign is the determinant recomputed exactly with
+// expansion arithmetic (two_sum, two_product, expansion sums and scaling with
+// zero elimination). The sign returned is always the sign of the exact
+// determinant of the double inputs; the magnitude is an approximation.
+//
+// Complexity: O(1); the filter costs a handful of flops, the exact fallback a
+// few hundred (orient2d), about two thousand (orient3d) or a few thousand
+// (incircle) flops in the worst case.
+// Allocation: none; the exact paths use fixed-size stack buffers (at most
+// about 30 KB for incircle).
+//
+// Assumptions: IEEE-754 binary64 with round-to-nearest-even, no extended
+// precision (x87) intermediates, and no underflow in products of coordinate
+// differences (coordinates whose differences are above ~1e-150 or zero).
+// Fused multiply-add, when the target has it, is used for exact products;
+// otherwise Dekker's splitting is used.
+#ifndef PELT_GEOMETRY_PREDICATES_HPP
+#define PELT_GEOMETRY_PREDICATES_HPP
+
+
+#include <cmath>
+
+PELT_NAMESPACE_BEGIN
+
+namespace detail {
+namespace pred {
+
+constexpr double epsilon = 1.1102230246251565e-16;  // 2^-53
+constexpr double splitter = 134217729.0;             // 2^27 + 1
+constexpr double ccw_bound_a = (3.0 + 16.0 * epsilon) * epsilon;
+constexpr double icc_bound_a = (10.0 + 96.0 * epsilon) * epsilon;
+constexpr double o3d_bound_a = (7.0 + 56.0 * epsilon) * epsilon;
+
+// The compiler must not contract a*b+c into an fma inside the Dekker path, so
+// the exact product uses std::fma exactly when the hardware has it (and then
+// contraction could only make other sums more accurate, never break these).
+PELT_FORCE_INLINE void two_sum(double a, double b, double& x, double& y) {
+    x = a + b;
+    const double bv = x - a;
+    const double av = x - bv;
+    y = (a - av) + (b - bv);
+}
+PELT_FORCE_INLINE void two_diff(double a, double b, double& x, double& y) {
+    x = a - b;
+    const double bv = a - x;
+    const double av = x + bv;
+    y = (a - av) + (bv - b);
+}
+PELT_FORCE_INLINE void two_product(double a, double b, double& x, double& y) {
+    x = a * b;
+#if defined(__FMA__) || defined(__FP_FAST_FMA) || defined(__ARM_FEATURE_FMA)
+    y = std::fma(a, b, -x);
+#else
+    double c = splitter * a;
+    const double ahi = c - (c - a);
+    const double alo = a - ahi;
+    c = splitter * b;
+    const double bhi = c - (c - b);
+    const double blo = b - bhi;
+    y = alo * blo - (((x - ahi * bhi) - alo * bhi) - ahi * blo);
+#endif
+}
+
+// h = e + f, both nonoverlapping expansions ordered by increasing magnitude;
+// zero components are dropped (Shewchuk's fast_expansion_sum_zeroelim).
+// Returns the length of h, which may hold elen + flen components.
+inline int expansion_sum(int elen, const double* e, int flen, const double* f, double* h) {
+    if (elen == 0) {
+        for (int i = 0; i < flen; ++i) h[i] = f[i];
+        return flen;
+    }
+    if (flen == 0) {
+        for (int i = 0; i < elen; ++i) h[i] = e[i];
+        return elen;
+    }
+    double q, qnew, hh;
+    double enow = e[0], fnow = f[0];
+    int ei = 0, fi = 0, hi = 0;
+    if ((fnow > enow) == (fnow > -enow)) {
+        q = enow;
+        enow = ++ei < elen ? e[ei] : 0.0;
+    } else {
+        q = fnow;
+        fnow = ++fi < flen ? f[fi] : 0.0;
+    }
+    if (ei < elen && fi < flen) {
+        if ((fnow > enow) == (fnow > -enow)) {
+            // fast_two_sum(enow, q)
+            qnew = enow + q;
+            hh = q - (qnew - enow);
+            enow = ++ei < elen ? e[ei] : 0.0;
+        } else {
+            qnew = fnow + q;
+            hh = q - (qnew - fnow);
+            fnow = ++fi < flen ? f[fi] : 0.0;
+        }
+        q = qnew;
+        if (hh != 0.0) h[hi++] = hh;
+        while (ei < elen && fi < flen) {
+            if ((fnow > enow) == (fnow > -enow)) {
+                two_sum(q, enow, qnew, hh);
+                enow = ++ei < elen ? e[ei] : 0.0;
+            } else {
+                two_sum(q, fnow, qnew, hh);
+                fnow = ++fi < flen ? f[fi] : 0.0;
+            }
+            q = qnew;
+            if (hh != 0.0) h[hi++] = hh;
+        }
+    }
+    while (ei < elen) {
+        two_sum(q, enow, qnew, hh);
+        enow = ++ei < elen ? e[ei] : 0.0;
+        q = qnew;
+        if (hh != 0.0) h[hi++] = hh;
+    }
+    while (fi < flen) {
+        two_sum(q, fnow, qnew, hh);
+        fnow = ++fi < flen ? f[fi] : 0.0;
+        q = qnew;
+        if (hh != 0.0) h[hi++] = hh;
+    }
+    if (q != 0.0 || hi == 0) h[hi++] = q;
+    return hi;
+}
+
+// h = e * b (Shewchuk's scale_expansion_zeroelim); h may hold 2 * elen components.
+inline int scale_expansion(int elen, const double* e, double b, double* h) {
+    if (elen == 0 || b == 0.0) return 0;
+    double q, sum, hh, p1, p0;
+    int hi = 0;
+    two_product(e[0], b, q, hh);
+    if (hh != 0.0) h[hi++] = hh;
+    for (int i = 1; i < elen; ++i) {
+        two_product(e[i], b, p1, p0);
+        two_sum(q, p0, sum, hh);
+        if (hh != 0.0) h[hi++] = hh;
+        // fast_two_sum(p1, sum)
+        q = p1 + sum;
+        hh = sum - (q - p1);
+        if (hh != 0.0) h[hi++] = hh;
+    }
+    if (q != 0.0 || hi == 0) h[hi++] = q;
+    return hi;
+}
+
+// h = e * f; scratch holds 2 * elen + 2 * elen * flen doubles, h 2 * elen * flen.
+inline int expansion_product(int elen, const double* e, int flen, const double* f, double* h, double* scratch) {
+    int hlen = 0;
+    double* part = scratch;
+    double* acc = scratch + 2 * elen;
+    for (int i = 0; i < flen; ++i) {
+        const int plen = scale_expansion(elen, e, f[i], part);
+        const int n = expansion_sum(hlen, h, plen, part, acc);
+        for (int k = 0; k < n; ++k) h[k] = acc[k];
+        hlen = n;
+    }
+    return hlen;
+}
+
+inline void negate(int n, double* e) {
+    for (int i = 0; i < n; ++i) e[i] = -e[i];
+}
+
+// The exact difference a - b as an expansion of 1 or 2 components.
+PELT_FORCE_INLINE int diff_expansion(double a, double b, double* h) {
+    double x, y;
+    two_diff(a, b, x, y);
+    if (y == 0.0) {
+        h[0] = x;
+        return 1;
+    }
+    h[0] = y;
+    h[1] = x;
+    return 2;
+}
+
+// The sign-carrying value of an expansion: its largest component (exact sign).
+inline double most_significant(int n, const double* e) {
+    for (int i = n - 1; i >= 0; --i)
+        if (e[i] != 0.0) return e[i];
+    return 0.0;
+}
+
+// a*d - b*c for expansions of at most 2 components each (result <= 16 components).
+inline int cross2(int alen, const double* a, int dlen, const double* d, int blen, const double* b, int clen,
+                  const double* c, double* h) {
+    double s[16], p[8], q[8];
+    const int plen = expansion_product(alen, a, dlen, d, p, s);
+    const int qlen = expansion_product(blen, b, clen, c, q, s);
+    negate(qlen, q);
+    return expansion_sum(plen, p, qlen, q, h);
+}
+
+inline double orient2d_exact(const double* a, const double* b, const double* c) {
+    double acx[2], acy[2], bcx[2], bcy[2], h[16];
+    const int nacx = diff_expansion(a[0], c[0], acx);
+    const int nacy = diff_expansion(a[1], c[1], acy);
+    const int nbcx = diff_expansion(b[0], c[0], bcx);
+    const int nbcy = diff_expansion(b[1], c[1], bcy);
+    const int n = cross2(nacx, acx, nbcy, bcy, nacy, acy, nbcx, bcx, h);
+    return most_significant(n, h);
+}
+
+inline double orient3d_exact(const double* a, const double* b, const double* c, const double* d) {
+    double ad[3][2], bd[3][2], cd[3][2];
+    int na[3], nb[3], nc[3];
+    for (int k = 0; k < 3; ++k) {
+        na[k] = diff_expansion(a[k], d[k], ad[k]);
+        nb[k] = diff_expansion(b[k], d[k], bd[k]);
+        nc[k] = diff_expansion(c[k], d[k], cd[k]);
+    }
+    double m1[16], m2[16], m3[16], t1[64], t2[64], t3[64], s12[128], det[192], scratch[96];
+    // adx * (bdy*cdz - bdz*cdy) + bdx * (cdy*adz - cdz*ady) + cdx * (ady*bdz - adz*bdy)
+    const int n1 = cross2(nb[1], bd[1], nc[2], cd[2], nb[2], bd[2], nc[1], cd[1], m1);
+    const int n2 = cross2(nc[1], cd[1], na[2], ad[2], nc[2], cd[2], na[1], ad[1], m2);
+    const int n3 = cross2(na[1], ad[1], nb[2], bd[2], na[2], ad[2], nb[1], bd[1], m3);
+    const int k1 = expansion_product(n1, m1, na[0], ad[0], t1, scratch);
+    const int k2 = expansion_product(n2, m2, nb[0], bd[0], t2, scratch);
+    const int k3 = expansion_product(n3, m3, nc[0], cd[0], t3, scratch);
+    const int k12 = expansion_sum(k1, t1, k2, t2, s12);
+    const int n = expansion_sum(k12, s12, k3, t3, det);
+    return most_significant(n, det);
+}
+
+inline double incircle_exact(const double* a, const double* b, const double* c, const double* d) {
+    double adx[2], ady[2], bdx[2], bdy[2], cdx[2], cdy[2];
+    const int nadx = diff_expansion(a[0], d[0], adx), nady = diff_expansion(a[1], d[1], ady);
+    const int nbdx = diff_expansion(b[0], d[0], bdx), nbdy = diff_expansion(b[1], d[1], bdy);
+    const int ncdx = diff_expansion(c[0], d[0], cdx), ncdy = diff_expansion(c[1], d[1], cdy);
+    double bc[16], ca[16], ab[16];
+    const int nbc = cross2(nbdx, bdx, ncdy, cdy, ncdx, cdx, nbdy, bdy, bc);
+    const int nca = cross2(ncdx, cdx, nady, ady, nadx, adx, ncdy, cdy, ca);
+    const int nab = cross2(nadx, adx, nbdy, bdy, nbdx, bdx, nady, ady, ab);
+    double s[16], xx[8], yy[8];
+    double lift[3][16];
+    int nlift[3];
+    const int* nd[3][2] = {{&nadx, &nady}, {&nbdx, &nbdy}, {&ncdx, &ncdy}};
+    const double* dd[3][2] = {{adx, ady}, {bdx, bdy}, {cdx, cdy}};
+    for (int k = 0; k < 3; ++k) {
+        const int nx = expansion_product(*nd[k][0], dd[k][0], *nd[k][0], dd[k][0], xx, s);
+        const int ny = expansion_product(*nd[k][1], dd[k][1], *nd[k][1], dd[k][1], yy, s);
+        nlift[k] = expansion_sum(nx, xx, ny, yy, lift[k]);
+    }
+    double t[3][512], scratch[32 + 512];
+    const int k0 = expansion_product(nbc, bc, nlift[0], lift[0], t[0], scratch);
+    const int k1 = expansion_product(nca, ca, nlift[1], lift[1], t[1], scratch);
+    const int k2 = expansion_product(nab, ab, nlift[2], lift[2], t[2], scratch);
+    double s01[1024], det[1536];
+    const int k01 = expansion_sum(k0, t[0], k1, t[1], s01);
+    const int n = expansion_sum(k01, s01, k2, t[2], det);
+    return most_significant(n, det);
+}
+
+}  // namespace pred
+}  // namespace detail
+
+/// Twice the signed area of triangle (a, b, c): positive when counter-clockwise,
+/// negative when clockwise, zero when collinear. The sign is exact.
+inline double orient2d(const double a[2], const double b[2], const double c[2]) {
+    const double detleft = (a[0] - c[0]) * (b[1] - c[1]);
+    const double detright = (a[1] - c[1]) * (b[0] - c[0]);
+    const double det = detleft - detright;
+    const double bound = detail::pred::ccw_bound_a * (std::fabs(detleft) + std::fabs(detright));
+    if (det > bound || -det > bound) return det;
+    return detail::pred::orient2d_exact(a, b, c);
+}
+
+/// Positive when d lies inside the circle through a, b, c (given
+/// counter-clockwise), negative outside, zero on it. The sign is exact.
+inline double incircle(const double a[2], const double b[2], const double c[2], const double d[2]) {
+    const double adx = a[0] - d[0], ady = a[1] - d[1];
+    const double bdx = b[0] - d[0], bdy = b[1] - d[1];
+    const double cdx = c[0] - d[0], cdy = c[1] - d[1];
+    const double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
+    const double cdxady = cdx * ady, adxcdy = adx * cdy;
+    const double adxbdy = adx * bdy, bdxady = bdx * ady;
+    const double alift = adx * adx + ady * ady;
+    const double blift = bdx * bdx + bdy * bdy;
+    const double clift = cdx * cdx + cdy * cdy;
+    const double det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
+    const double permanent = (std::fabs(bdxcdy) + std::fabs(cdxbdy)) * alift +
+                             (std::fabs(cdxady) + std::fabs(adxcdy)) * blift +
+                             (std::fabs(adxbdy) + std::fabs(bdxady)) * clift;
+    const double bound = detail::pred::icc_bound_a * permanent;
+    if (det > bound || -det > bound) return det;
+    return detail::pred::incircle_exact(a, b, c, d);
+}
+
+/// Positive when d lies below the plane through a, b, c (a, b, c appear
+/// counter-clockwise seen from above), negative above, zero when coplanar:
+/// six times the signed volume of tetrahedron (a, b, c, d) with Shewchuk's
+/// sign convention. The sign is exact.
+inline double orient3d(const double a[3], const double b[3], const double c[3], const double d[3]) {
+    const double adx = a[0] - d[0], bdx = b[0] - d[0], cdx = c[0] - d[0];
+    const double ady = a[1] - d[1], bdy = b[1] - d[1], cdy = c[1] - d[1];
+    const double adz = a[2] - d[2], bdz = b[2] - d[2], cdz = c[2] - d[2];
+    const double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
+    const double cdxady = cdx * ady, adxcdy = adx * cdy;
+    const double adxbdy = adx * bdy, bdxady = bdx * ady;
+    const double det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
+    const double permanent = (std::fabs(bdxcdy) + std::fabs(cdxbdy)) * std::fabs(adz) +
+                             (std::fabs(cdxady) + std::fabs(adxcdy)) * std::fabs(bdz) +
+                             (std::fabs(adxbdy) + std::fabs(bdxady)) * std::fabs(cdz);
+    const double bound = detail::pred::o3d_bound_a * permanent;
+    if (det > bound || -det > bound) return det;
+    return detail::pred::orient3d_exact(a, b, c, d);
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_GEOMETRY_PREDICATES_HPP
+// ---- end pelt/geometry/predicates.hpp ----
+
+#include <glm/vec2.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+
+PELT_NAMESPACE_BEGIN
+
+constexpr std::uint32_t no_halfedge = 0xFFFFFFFFu;
+
+struct delaunay_options {
+    /// Pairs (i, j) of input point indices forced into the triangulation.
+    const std::uint32_t* constraints = nullptr;
+    std::size_t constraint_count = 0;  ///< number of segments (pairs)
+    /// Two constraints that cross at a point interior to both: reject (a status
+    /// naming the pair) or split both at a Steiner point. Constraints that
+    /// overlap along a line, or pass through an input point, are always split
+    /// at the shared input points (no new point is needed).
+    enum class intersection_policy { reject, split } on_intersection = intersection_policy::reject;
+    /// Triangles reachable from a seed without crossing a constraint are removed.
+    const glm::dvec2* hole_seeds = nullptr;
+    std::size_t hole_seed_count = 0;
+    /// Also remove every triangle reachable from the convex hull boundary
+    /// without crossing a constraint (the outside of the outermost loops).
+    bool remove_outside_constraints = false;
+    /// Per input point, passed to the filter.
+    const std::uint16_t* labels = nullptr;
+    /// Return false to drop triangle (i0,i1,i2); labels are labels[i] or 0xFFFF
+    /// when labels == nullptr (and for Steiner points). Indices are output
+    /// indices (kept duplicates, Steiner points count, count+1, ...).
+    bool (*filter)(void* user, const std::uint32_t idx[3], const std::uint16_t lab[3]) = nullptr;
+    void* filter_user = nullptr;
+    /// Points closer than this are merged into the one with the smallest index
+    /// (0: exact duplicates only).
+    double duplicate_tolerance = 0.0;
+};
+
+struct triangulation {
+    /// 3 per triangle, counter-clockwise; indices into the input points,
+    /// Steiner points (from split constraints) get count, count+1, ...
+    pelt::vector<std::uint32_t> triangles;
+    /// Per half-edge (3t+k, edge from triangles[3t+k] to the next one of the
+    /// triangle), the opposite half-edge or no_halfedge.
+    pelt::vector<std::uint32_t> halfedges;
+    /// Per half-edge: 1 when it lies on a constraint.
+    pelt::vector<std::uint8_t> constrained;
+    /// Convex hull vertices, counter-clockwise (before hole removal), including
+    /// points lying on hull edges.
+    pelt::vector<std::uint32_t> hull;
+    /// Per input point: the kept index (itself, or the first duplicate).
+    pelt::vector<std::uint32_t> remap;
+    pelt::vector<glm::dvec2> steiner_points;
+    std::size_t duplicate_count = 0;
+    std::size_t removed_by_filter = 0, removed_as_hole = 0;
+
+    std::size_t triangle_count() const noexcept { return triangles.size() / 3; }
+};
+
+namespace detail {
+namespace dt {
+
+constexpr std::uint32_t nil = 0xFFFFFFFFu;
+constexpr std::uint32_t ghost = 0xFFFFFFFEu;
+constexpr std::size_t max_points = std::size_t(1) << 28;
+
+PELT_FORCE_INLINE std::uint32_t next_he(std::uint32_t e) { return e % 3 == 2 ? e - 2 : e + 1; }
+PELT_FORCE_INLINE std::uint32_t prev_he(std::uint32_t e) { return e % 3 == 0 ? e + 2 : e - 1; }
+
+// Hilbert index of (x, y) in a 2^16 x 2^16 grid.
+inline std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y) {
+    std::uint32_t d = 0;
+    for (std::uint32_t s = 1u << 15; s > 0; s >>= 1) {
+        const std::uint32_t rx = (x & s) ? 1u : 0u;
+        const std::uint32_t ry = (y & s) ? 1u : 0u;
+        d += s * s * ((3u * rx) ^ ry);
+        if (ry == 0) {
+            if (rx == 1) {
+                x = (s - 1) - (x & (s - 1)) + (x & ~(s - 1));
+                y = (s - 1) - (y & (s - 1)) + (y & ~(s - 1));
+                x &= 0xFFFFu;
+                y &= 0xFFFFu;
+            }
+            const std::uint32_t t = x;
+            x = y;
+            y = t;
+        }
+    }
+    return d;
+}
+
+// Stable LSD radix sort of (key, value) by the 32-bit key, two 16-bit passes.
+inline void radix_sort_pairs(pelt::vector<std::uint64_t>& items, pelt::vector<std::uint64_t>& tmp,
+                             pelt::vector<std::uint32_t>& counts) {
+    const std::size_t n = items.size();
+    tmp.resize(n);
+    counts.assign(65536, 0);
+    for (int pass = 0; pass < 2; ++pass) {
+        const int shift = 32 + 16 * pass;
+        std::fill(counts.begin(), counts.end(), 0u);
+        for (std::size_t i = 0; i < n; ++i) ++counts[(items[i] >> shift) & 0xFFFFu];
+        std::uint32_t sum = 0;
+        for (std::size_t b = 0; b < 65536; ++b) {
+            const std::uint32_t c = counts[b];
+            counts[b] = sum;
+            sum += c;
+        }
+        for (std::size_t i = 0; i < n; ++i) tmp[counts[(items[i] >> shift) & 0xFFFFu]++] = items[i];
+        items.swap(tmp);
+    }
+}
+
+// The working triangulation: triangles with a ghost vertex closing the hull,
+// so that every half-edge has an opposite one.
+class builder {
+public:
+    explicit builder(const context& ctx)
+        : ctx_(ctx),
+          xy_(ctx.make_vector<double>()),
+          orig_(ctx.make_vector<std::uint32_t>()),
+          v_(ctx.make_vector<std::uint32_t>()),
+          adj_(ctx.make_vector<std::uint32_t>()),
+          cid_(ctx.make_vector<std::uint32_t>()),
+          stamp_(ctx.make_vector<std::uint32_t>()),
+          vmap_(ctx.make_vector<std::uint32_t>()),
+          vtri_(ctx.make_vector<std::uint32_t>()),
+          free_(ctx.make_vector<std::uint32_t>()),
+          stack_(ctx.make_vector<std::uint32_t>()),
+          cavity_(ctx.make_vector<std::uint32_t>()),
+          boundary_(ctx.make_vector<std::uint32_t>()) {}
+
+    const context& ctx_;
+    pelt::vector<double> xy_;          // 2 per vertex, scaled
+    pelt::vector<std::uint32_t> orig_; // vertex -> output index
+    pelt::vector<std::uint32_t> v_;    // 3 per triangle slot (nil when free)
+    pelt::vector<std::uint32_t> adj_;  // per half-edge: opposite half-edge
+    pelt::vector<std::uint32_t> cid_;  // per half-edge: constraint id or nil (constraint phase only)
+    pelt::vector<std::uint32_t> stamp_;
+    pelt::vector<std::uint32_t> vmap_;
+    pelt::vector<std::uint32_t> vtri_; // per vertex: a half-edge starting there (constraint phase)
+    pelt::vector<std::uint32_t> free_;
+    pelt::vector<std::uint32_t> stack_, cavity_, boundary_;
+    std::uint32_t round_ = 0;
+    std::uint32_t last_ = 0;
+    std::uint32_t ghost_map_ = nil;
+    std::uint32_t rng_ = 0x9E3779B9u;
+    bool use_cid_ = false;
+    bool use_vtri_ = false;
+
+    const double* p(std::uint32_t i) const { return &xy_[2 * std::size_t(i)]; }
+    std::uint32_t vertex_count() const { return static_cast<std::uint32_t>(orig_.size()); }
+    std::uint32_t slot_count() const { return static_cast<std::uint32_t>(v_.size() / 3); }
+    bool is_ghost(std::uint32_t t) const {
+        return v_[3 * t] == ghost || v_[3 * t + 1] == ghost || v_[3 * t + 2] == ghost;
+    }
+    bool is_free(std::uint32_t t) const { return v_[3 * t] == nil; }
+
+    std::uint32_t& vmap(std::uint32_t u) { return u == ghost ? ghost_map_ : vmap_[u]; }
+
+    // q strictly on the open segment (u, w), given that the three are collinear.
+    bool strictly_between(const double* u, const double* w, const double* q) const {
+        if (u[0] != w[0]) return (u[0] < q[0] && q[0] < w[0]) || (w[0] < q[0] && q[0] < u[0]);
+        return (u[1] < q[1] && q[1] < w[1]) || (w[1] < q[1] && q[1] < u[1]);
+    }
+
+    // The ghost triangle with real edge u->w contains q in its "circumcircle":
+    // the open half-plane left of u->w plus the open segment.
+    bool ghost_contains(std::uint32_t u, std::uint32_t w, const double* q) const {
+        const double o = orient2d(p(u), p(w), q);
+        if (o > 0) return true;
+        if (o < 0) return false;
+        return strictly_between(p(u), p(w), q);
+    }
+
+    bool circle_contains(std::uint32_t t, const double* q) const {
+        const std::uint32_t a = v_[3 * t], b = v_[3 * t + 1], c = v_[3 * t + 2];
+        if (a == ghost) return ghost_contains(b, c, q);
+        if (b == ghost) return ghost_contains(c, a, q);
+        if (c == ghost) return ghost_contains(a, b, q);
+        return incircle(p(a), p(b), p(c), q) > 0;
+    }
+
+    std::uint32_t new_slot() {
+        if (!free_.empty()) {
+            const std::uint32_t t = free_.back();
+            free_.pop_back();
+            return t;
+        }
+        const std::uint32_t t = slot_count();
+        v_.resize(v_.size() + 3, nil);
+        adj_.resize(adj_.size() + 3, nil);
+        if (use_cid_) cid_.resize(cid_.size() + 3, nil);
+        stamp_.push_back(0);
+        return t;
+    }
+
+    void link(std::uint32_t a, std::uint32_t b) {
+        adj_[a] = b;
+        adj_[b] = a;
+    }
+
+    void set_tri(std::uint32_t t, std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+        v_[3 * t] = a;
+        v_[3 * t + 1] = b;
+        v_[3 * t + 2] = c;
+    }
+
+    // First triangle (a, b, c) counter-clockwise plus its three ghosts.
+    void init(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::size_t reserve) {
+        v_.reserve(6 * reserve + 12);
+        adj_.reserve(6 * reserve + 12);
+        stamp_.reserve(2 * reserve + 4);
+        for (int i = 0; i < 4; ++i) (void)new_slot();
+        set_tri(0, a, b, c);
+        set_tri(1, b, a, ghost);
+        set_tri(2, c, b, ghost);
+        set_tri(3, a, c, ghost);
+        link(0, 3);  // a->b with b->a
+        link(1, 6);  // b->c with c->b
+        link(2, 9);  // c->a with a->c
+        // ghost(u->w).e1 (u->ghost) with ghost(x->u).e2 (ghost->u)
+        link(4, 11);  // ghost(a->b): a->g ; ghost(c->a): g->a
+        link(7, 5);   // ghost(b->c): b->g ; ghost(a->b): g->b
+        link(10, 8);  // ghost(c->a): c->g ; ghost(b->c): g->c
+        last_ = 0;
+        vmap_.assign(vertex_count(), nil);
+    }
+
+    std::uint32_t real_neighbour_of_ghost(std::uint32_t t) const {
+        for (std::uint32_t k = 0; k < 3; ++k) {
+            const std::uint32_t e = 3 * t + k;
+            if (v_[e] != ghost && v_[next_he(e)] != ghost) return adj_[e] / 3;
+        }
+        return t;
+    }
+
+    // A triangle whose circumcircle contains q: a real triangle containing q
+    // (closed), or a ghost whose hull edge sees q. nil if q is a vertex of the
+    // triangle found (returned through `same`).
+    std::uint32_t locate(const double* q, std::uint32_t& same) {
+        same = nil;
+        std::uint32_t t = last_;
+        if (is_free(t)) t = first_real();
+        if (is_ghost(t)) {
+            if (circle_contains(t, q)) return t;
+            t = real_neighbour_of_ghost(t);
+        }
+        const std::size_t cap = 4 * std::size_t(slot_count()) + 64;
+        for (std::size_t step = 0; step < cap; ++step) {
+            if (is_ghost(t)) return t;
+            rng_ = rng_ * 1664525u + 1013904223u;
+            const std::uint32_t r = (rng_ >> 16) % 3;
+            bool moved = false;
+            for (std::uint32_t i = 0; i < 3; ++i) {
+                const std::uint32_t e = 3 * t + (r + i) % 3;
+                if (orient2d(p(v_[e]), p(v_[next_he(e)]), q) < 0) {
+                    t = adj_[e] / 3;
+                    moved = true;
+                    break;
+                }
+            }
+            if (!moved) return check_vertex(t, q, same);
+        }
+        // The walk did not converge (possible only in constrained
+        // triangulations): scan every triangle.
+        return scan(q, same);
+    }
+
+    std::uint32_t check_vertex(std::uint32_t t, const double* q, std::uint32_t& same) const {
+        for (std::uint32_t k = 0; k < 3; ++k) {
+            const double* c = p(v_[3 * t + k]);
+            if (c[0] == q[0] && c[1] == q[1]) same = v_[3 * t + k];
+        }
+        return t;
+    }
+
+    std::uint32_t first_real() const {
+        for (std::uint32_t t = 0; t < slot_count(); ++t)
+            if (!is_free(t) && !is_ghost(t)) return t;
+        return 0;
+    }
+
+    std::uint32_t scan(const double* q, std::uint32_t& same) const {
+        for (std::uint32_t t = 0; t < slot_count(); ++t) {
+            if (is_free(t) || is_ghost(t)) continue;
+            bool inside = true;
+            for (std::uint32_t k = 0; k < 3 && inside; ++k)
+                inside = orient2d(p(v_[3 * t + k]), p(v_[3 * t + (k + 1) % 3]), q) >= 0;
+            if (inside) return check_vertex(t, q, same);
+        }
+        for (std::uint32_t t = 0; t < slot_count(); ++t)
+            if (!is_free(t) && is_ghost(t) && circle_contains(t, q)) return t;
+        return nil;
+    }
+
+    // Bowyer-Watson insertion of vertex q starting from triangle t (whose
+    // circumcircle contains q). Constrained half-edges block the cavity when
+    // use_cid_. With `check`, the cavity is verified to be star-shaped from q
+    // before anything changes; false means it was not (nothing changed).
+    bool insert(std::uint32_t qi, std::uint32_t t, bool check) {
+        const double* q = p(qi);
+        round_ += 2;
+        if (round_ >= 0xFFFFFFF0u) {
+            std::fill(stamp_.begin(), stamp_.end(), 0u);
+            round_ = 2;
+        }
+        const std::uint32_t in = round_, out = round_ + 1;
+        stack_.clear();
+        cavity_.clear();
+        boundary_.clear();
+        stamp_[t] = in;
+        stack_.push_back(t);
+        cavity_.push_back(t);
+        while (!stack_.empty()) {
+            const std::uint32_t c = stack_.back();
+            stack_.pop_back();
+            for (std::uint32_t k = 0; k < 3; ++k) {
+                const std::uint32_t e = 3 * c + k;
+                const std::uint32_t o = adj_[e];
+                const std::uint32_t n = o / 3;
+                const std::uint32_t s = stamp_[n];
+                if (s == in) continue;
+                if (s != out && !(use_cid_ && cid_[e] != nil)) {
+                    if (circle_contains(n, q)) {
+                        stamp_[n] = in;
+                        stack_.push_back(n);
+                        cavity_.push_back(n);
+                        continue;
+                    }
+                    stamp_[n] = out;
+                }
+                boundary_.push_back(e);
+            }
+        }
+        const std::size_t nb = boundary_.size();
+        if (check) {
+            // Each boundary vertex must start exactly one boundary edge, and q
+            // must see every real boundary edge strictly from its left.
+            for (std::size_t i = 0; i < nb; ++i) {
+                vmap(v_[boundary_[i]]) = nil;
+                vmap(v_[next_he(boundary_[i])]) = nil;
+            }
+            for (std::size_t i = 0; i < nb; ++i) {
+                const std::uint32_t e = boundary_[i];
+                const std::uint32_t u = v_[e], w = v_[next_he(e)];
+                if (vmap(u) != nil) return false;
+                vmap(u) = 0;
+                if (u != ghost && w != ghost && orient2d(p(u), p(w), q) <= 0) return false;
+            }
+            for (std::size_t i = 0; i < nb; ++i)
+                if (vmap(v_[next_he(boundary_[i])]) == nil) return false;
+        }
+        // Record the boundary before slots are reused: (u, w, outer twin, cid).
+        const std::size_t base = stack_.size();
+        for (std::size_t i = 0; i < nb; ++i) {
+            const std::uint32_t e = boundary_[i];
+            stack_.push_back(v_[e]);
+            stack_.push_back(v_[next_he(e)]);
+            stack_.push_back(adj_[e]);
+            stack_.push_back(use_cid_ ? cid_[e] : nil);
+        }
+        for (std::uint32_t c : cavity_) {
+            v_[3 * c] = nil;
+            free_.push_back(c);
+        }
+        std::uint32_t first_real_new = nil;
+        for (std::size_t i = 0; i < nb; ++i) {
+            const std::uint32_t u = stack_[base + 4 * i], w = stack_[base + 4 * i + 1];
+            const std::uint32_t o = stack_[base + 4 * i + 2], cid = stack_[base + 4 * i + 3];
+            const std::uint32_t nt = new_slot();
+            stamp_[nt] = 0;
+            set_tri(nt, u, w, qi);
+            link(3 * nt, o);
+            if (use_cid_) {
+                cid_[3 * nt] = cid;
+                cid_[3 * nt + 1] = nil;
+                cid_[3 * nt + 2] = nil;
+            }
+            vmap(u) = nt;
+            if (first_real_new == nil && u != ghost && w != ghost) first_real_new = nt;
+        }
+        for (std::size_t i = 0; i < nb; ++i) {
+            const std::uint32_t w = stack_[base + 4 * i + 1];
+            const std::uint32_t nt = vmap(stack_[base + 4 * i]);
+            const std::uint32_t succ = vmap(w);
+            link(3 * nt + 1, 3 * succ + 2);
+            if (use_vtri_) {
+                if (w != ghost) vtri_[w] = 3 * nt + 1;
+                vtri_[qi] = 3 * nt + 2;
+                const std::uint32_t u = stack_[base + 4 * i];
+                if (u != ghost) vtri_[u] = 3 * nt;
+            }
+        }
+        last_ = first_real_new != nil ? first_real_new : vmap(stack_[base]);
+        stack_.resize(base);
+        return true;
+    }
+
+    // Flip the edge of half-edge e (triangles (a,b,c) and (b,a,d)) into c-d.
+    // Afterwards prev_he(e) is c->d and prev_he(twin) is d->c.
+    void flip(std::uint32_t e) {
+        const std::uint32_t f = adj_[e];
+        const std::uint32_t e1 = next_he(e), e2 = prev_he(e);
+        const std::uint32_t f1 = next_he(f), f2 = prev_he(f);
+        const std::uint32_t a = v_[e], b = v_[e1], c = v_[e2], d = v_[f2];
+        const std::uint32_t oe2 = adj_[e2], of2 = adj_[f2];
+        v_[e] = d;
+        v_[f] = c;
+        link(e, of2);
+        link(f, oe2);
+        link(e2, f2);
+        if (use_cid_) {
+            const std::uint32_t ce2 = cid_[e2], cf2 = cid_[f2];
+            cid_[e] = cf2;
+            cid_[f] = ce2;
+            cid_[e2] = nil;
+            cid_[f2] = nil;
+        }
+        if (use_vtri_) {
+            if (a != ghost) vtri_[a] = f1;
+            if (b != ghost) vtri_[b] = e1;
+            if (c != ghost) vtri_[c] = e2;
+            if (d != ghost) vtri_[d] = f2;
+        }
+    }
+
+    void build_vtri() {
+        vtri_.assign(vertex_count(), nil);
+        for (std::uint32_t e = 0; e < v_.size(); ++e) {
+            const std::uint32_t u = v_[e];
+            if (u != nil && u != ghost && v_[e - e % 3] != nil) vtri_[u] = e;
+        }
+        use_vtri_ = true;
+    }
+};
+
+}  // namespace dt
+
+// The whole pipeline on scaled double coordinates already copied into b.xy_.
+// `count` is the number of input points (remap entries).
+inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, double scale,
+                           const delaunay_options& opt, const context& ctx);
+
+}  // namespace detail
+
+namespace detail {
+namespace dt {
+
+inline int sgn(double x) { return (x > 0) - (x < 0); }
+
+struct constraint_state {
+    explicit constraint_state(const context& ctx)
+        : work(ctx.make_vector<std::uint32_t>()),
+          crossed(ctx.make_vector<std::uint32_t>()),
+          fresh(ctx.make_vector<std::uint32_t>()),
+          pairs(ctx.make_vector<std::uint32_t>()),
+          ends(ctx.make_vector<std::uint32_t>()) {}
+    pelt::vector<std::uint32_t> work;     // pending pieces: (a, b, id) triples
+    pelt::vector<std::uint32_t> crossed;  // half-edges crossed by the current piece
+    pelt::vector<std::uint32_t> fresh;    // edges created by the flips (vertex pairs)
+    pelt::vector<std::uint32_t> pairs;    // crossed edges still to flip (vertex pairs)
+    pelt::vector<std::uint32_t> ends;     // per constraint id: original endpoints (output indices)
+};
+
+// For collinear a, x, b: x - a and b - a point the same way (component signs
+// of a difference of doubles are exact).
+inline bool same_direction(const double* a, const double* x, const double* b) {
+    return sgn(x[0] - a[0]) == sgn(b[0] - a[0]) && sgn(x[1] - a[1]) == sgn(b[1] - a[1]);
+}
+
+// The half-edge a->b if the edge exists, else nil.
+inline std::uint32_t find_edge(const builder& b, std::uint32_t a, std::uint32_t target) {
+    const std::uint32_t start = b.vtri_[a];
+    std::uint32_t e = start;
+    for (std::size_t guard = 0; guard < b.v_.size(); ++guard) {
+        if (b.v_[next_he(e)] == target) return e;
+        e = b.adj_[prev_he(e)];
+        if (e == start) break;
+    }
+    return nil;
+}
+
+enum class walk_result { exists, crossing, through_vertex, failed };
+
+// Around a, find where segment a->target leaves: the existing edge (e = a->target),
+// a vertex on the segment (vertex), or the first crossed half-edge (e, right->left).
+inline walk_result first_crossing(const builder& b, std::uint32_t a, std::uint32_t target, std::uint32_t& e_out,
+                                  std::uint32_t& vertex) {
+    const std::uint32_t start = b.vtri_[a];
+    std::uint32_t e = start;
+    const double* pa = b.p(a);
+    const double* pt = b.p(target);
+    for (std::size_t guard = 0; guard < b.v_.size(); ++guard) {
+        const std::uint32_t x = b.v_[next_he(e)], w = b.v_[prev_he(e)];
+        if (x == target) {
+            e_out = e;
+            return walk_result::exists;
+        }
+        if (x != ghost && w != ghost) {
+            const double ox = orient2d(pa, b.p(x), pt);
+            if (ox == 0 && same_direction(pa, b.p(x), pt)) {
+                vertex = x;
+                return walk_result::through_vertex;
+            }
+            if (ox > 0 && w != target && orient2d(pa, b.p(w), pt) < 0) {
+                e_out = next_he(e);
+                return walk_result::crossing;
+            }
+        }
+        e = b.adj_[prev_he(e)];
+        if (e == start) break;
+    }
+    return walk_result::failed;
+}
+
+}  // namespace dt
+
+inline status delaunay_insert_constraints(dt::builder& b, triangulation& out, std::size_t count,
+                                          const delaunay_options& opt, const pelt::vector<std::uint32_t>& to_vertex,
+                                          double scale, const context& ctx) {
+    using namespace dt;
+    constraint_state cs(ctx);
+    b.cid_.assign(b.v_.size(), nil);
+    b.use_cid_ = true;
+    b.build_vtri();
+    const std::size_t nc = opt.constraint_count;
+    cs.ends.reserve(2 * nc);
+    for (std::size_t i = 0; i < nc; ++i) {
+        const std::uint32_t i0 = opt.constraints[2 * i], i1 = opt.constraints[2 * i + 1];
+        if (i0 >= count || i1 >= count)
+            return status::error(errc::invalid_argument,
+                                 "constraint %zu (%u-%u) refers to a point outside [0, %zu)", i, i0, i1, count);
+        cs.ends.push_back(i0);
+        cs.ends.push_back(i1);
+    }
+    const std::size_t max_steiner = 8 * nc + 1024;
+    std::size_t work_budget = 64 * nc + 4096;
+    for (std::size_t i = 0; i < nc; ++i) {
+        cs.work.clear();
+        const std::uint32_t a0 = to_vertex[opt.constraints[2 * i]], b0 = to_vertex[opt.constraints[2 * i + 1]];
+        if (a0 == b0) continue;  // both ends merged into one point
+        cs.work.push_back(a0);
+        cs.work.push_back(b0);
+        cs.work.push_back(static_cast<std::uint32_t>(i));
+        while (!cs.work.empty()) {
+            if (work_budget-- == 0)
+                return status::error(errc::not_converged,
+                                     "constraint insertion did not converge (at constraint %zu); the constraints "
+                                     "cross too often at nearly the same points",
+                                     i);
+            const std::uint32_t id = cs.work.back();
+            cs.work.pop_back();
+            const std::uint32_t tb = cs.work.back();
+            cs.work.pop_back();
+            const std::uint32_t ta = cs.work.back();
+            cs.work.pop_back();
+            if (ta == tb) continue;
+            std::uint32_t e = nil, vert = nil;
+            const walk_result wr = first_crossing(b, ta, tb, e, vert);
+            if (wr == walk_result::failed)
+                return status::error(errc::degenerate_input, "constraint %u: could not leave its start point", id);
+            if (wr == walk_result::exists) {
+                b.cid_[e] = id;
+                b.cid_[b.adj_[e]] = id;
+                continue;
+            }
+            if (wr == walk_result::through_vertex) {
+                cs.work.push_back(vert);
+                cs.work.push_back(tb);
+                cs.work.push_back(id);
+                cs.work.push_back(ta);
+                cs.work.push_back(vert);
+                cs.work.push_back(id);
+                continue;
+            }
+            // Walk along ta->tb collecting crossed half-edges (right -> left).
+            cs.crossed.clear();
+            const double* pa = b.p(ta);
+            const double* pb = b.p(tb);
+            std::uint32_t h = e;
+            bool split_piece = false;
+            bool conflict = false;
+            std::uint32_t conflict_edge = nil;
+            for (std::size_t guard = 0; guard < b.v_.size(); ++guard) {
+                if (b.cid_[h] != nil) {
+                    conflict = true;
+                    conflict_edge = h;
+                    break;
+                }
+                cs.crossed.push_back(h);
+                const std::uint32_t t = b.adj_[h];
+                const std::uint32_t y = b.v_[prev_he(t)];
+                if (y == tb) break;
+                if (y == ghost)
+                    return status::error(errc::degenerate_input, "constraint %u left the convex hull", id);
+                const double oy = orient2d(pa, pb, b.p(y));
+                if (oy == 0) {
+                    // y lies on the piece: do ta-y now (after y-tb).
+                    cs.work.push_back(y);
+                    cs.work.push_back(tb);
+                    cs.work.push_back(id);
+                    cs.work.push_back(ta);
+                    cs.work.push_back(y);
+                    cs.work.push_back(id);
+                    split_piece = true;
+                    break;
+                }
+                h = oy > 0 ? next_he(t) : prev_he(t);
+            }
+            if (split_piece) continue;
+            if (conflict) {
+                const std::uint32_t other = b.cid_[conflict_edge];
+                const std::uint32_t x = b.v_[conflict_edge], w = b.v_[next_he(conflict_edge)];
+                if (opt.on_intersection == delaunay_options::intersection_policy::reject)
+                    return status::error(errc::invalid_argument,
+                                         "constraint %u (points %u-%u) crosses constraint %u (points %u-%u); "
+                                         "remove one or set on_intersection = split",
+                                         id, cs.ends[2 * id], cs.ends[2 * id + 1], other, cs.ends[2 * other],
+                                         cs.ends[2 * other + 1]);
+                if (out.steiner_points.size() >= max_steiner)
+                    return status::error(errc::not_converged, "more than %zu Steiner points needed to split constraints",
+                                         max_steiner);
+                // Intersection of ta-tb with x-w.
+                const double* px = b.p(x);
+                const double* pw = b.p(w);
+                const double da = orient2d(px, pw, pa), db = orient2d(px, pw, pb);
+                const double s = da / (da - db);
+                double ip[2] = {pa[0] + s * (pb[0] - pa[0]), pa[1] + s * (pb[1] - pa[1])};
+                b.cid_[conflict_edge] = nil;
+                b.cid_[b.adj_[conflict_edge]] = nil;
+                std::uint32_t same = nil;
+                b.last_ = conflict_edge / 3;
+                const std::uint32_t qi = b.vertex_count();
+                b.xy_.push_back(ip[0]);
+                b.xy_.push_back(ip[1]);
+                b.orig_.push_back(static_cast<std::uint32_t>(count + out.steiner_points.size()));
+                b.vmap_.push_back(nil);
+                b.vtri_.push_back(nil);
+                const std::uint32_t t0 = b.locate(b.p(qi), same);
+                std::uint32_t split_at = same;
+                if (same == nil) {
+                    if (t0 == nil || !b.insert(qi, t0, true)) {
+                        return status::error(errc::degenerate_input,
+                                             "constraints %u and %u cross at a point that cannot be inserted", id,
+                                             other);
+                    }
+                    out.steiner_points.push_back(glm::dvec2(ip[0] / scale, ip[1] / scale));
+                    split_at = qi;
+                } else {
+                    b.xy_.resize(b.xy_.size() - 2);
+                    b.orig_.pop_back();
+                    b.vmap_.pop_back();
+                    b.vtri_.pop_back();
+                }
+                cs.work.push_back(x);
+                cs.work.push_back(split_at);
+                cs.work.push_back(other);
+                cs.work.push_back(split_at);
+                cs.work.push_back(w);
+                cs.work.push_back(other);
+                cs.work.push_back(split_at);
+                cs.work.push_back(tb);
+                cs.work.push_back(id);
+                cs.work.push_back(ta);
+                cs.work.push_back(split_at);
+                cs.work.push_back(id);
+                continue;
+            }
+            // Sloan: flip crossed edges until none crosses ta-tb. Edges are
+            // kept as vertex pairs (a flip moves half-edges between slots).
+            cs.fresh.clear();
+            const std::size_t k = cs.crossed.size();
+            cs.pairs.clear();
+            for (std::uint32_t ce : cs.crossed) {
+                cs.pairs.push_back(b.v_[ce]);
+                cs.pairs.push_back(b.v_[next_he(ce)]);
+            }
+            std::size_t head = 0;
+            const std::size_t cap = 16 * k * k + 1024;
+            for (std::size_t it = 0; head < cs.pairs.size(); ++it) {
+                if (it > cap)
+                    return status::error(errc::not_converged, "constraint %u: edge flipping did not converge", id);
+                const std::uint32_t u = cs.pairs[head], w = cs.pairs[head + 1];
+                head += 2;
+                const std::uint32_t ce = find_edge(b, u, w);
+                if (ce == nil) return status::error(errc::degenerate_input, "constraint %u: lost a crossed edge", id);
+                const std::uint32_t f = b.adj_[ce];
+                const std::uint32_t c = b.v_[prev_he(ce)], d = b.v_[prev_he(f)];
+                const bool convex = orient2d(b.p(c), b.p(u), b.p(d)) > 0 && orient2d(b.p(d), b.p(w), b.p(c)) > 0;
+                if (!convex) {
+                    cs.pairs.push_back(u);
+                    cs.pairs.push_back(w);
+                    continue;
+                }
+                b.flip(ce);
+                bool crosses = false;
+                if (c != ta && c != tb && d != ta && d != tb) {
+                    const int sc = sgn(orient2d(pa, pb, b.p(c))), sd = sgn(orient2d(pa, pb, b.p(d)));
+                    crosses = sc * sd < 0;
+                }
+                auto& dst = crosses ? cs.pairs : cs.fresh;
+                dst.push_back(c);
+                dst.push_back(d);
+            }
+            const std::uint32_t ab = find_edge(b, ta, tb);
+            if (ab == nil) return status::error(errc::degenerate_input, "constraint %u could not be forced", id);
+            b.cid_[ab] = id;
+            b.cid_[b.adj_[ab]] = id;
+            // Lawson: restore the constrained Delaunay property on the new edges.
+            for (std::size_t pass = 0; pass < 64 * (k + 4); ++pass) {
+                bool changed = false;
+                for (std::size_t r = 0; r < cs.fresh.size(); r += 2) {
+                    const std::uint32_t ne = find_edge(b, cs.fresh[r], cs.fresh[r + 1]);
+                    if (ne == nil || b.cid_[ne] != nil) continue;
+                    const std::uint32_t f = b.adj_[ne];
+                    const std::uint32_t u = b.v_[ne], w = b.v_[next_he(ne)];
+                    const std::uint32_t c = b.v_[prev_he(ne)], d = b.v_[prev_he(f)];
+                    if (u == ghost || w == ghost || c == ghost || d == ghost) continue;
+                    if (incircle(b.p(u), b.p(w), b.p(c), b.p(d)) > 0) {
+                        b.flip(ne);
+                        cs.fresh[r] = c;
+                        cs.fresh[r + 1] = d;
+                        changed = true;
+                    }
+                }
+                if (!changed) break;
+            }
+        }
+    }
+    return status::success();
+}
+
+inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, double scale,
+                           const delaunay_options& opt, const context& ctx) {
+    using namespace dt;
+    // --- order: Hilbert keys over the bounding box, radix sorted
+    double lo[2] = {b.xy_[0], b.xy_[1]}, hi[2] = {b.xy_[0], b.xy_[1]};
+    for (std::size_t i = 0; i < count; ++i) {
+        for (int k = 0; k < 2; ++k) {
+            lo[k] = std::min(lo[k], b.xy_[2 * i + k]);
+            hi[k] = std::max(hi[k], b.xy_[2 * i + k]);
+        }
+    }
+    const double ext = std::max(hi[0] - lo[0], hi[1] - lo[1]);
+    const double qs = ext > 0 ? 65535.0 / ext : 0.0;
+    out.remap = ctx.make_vector<std::uint32_t>(count, 0u);
+    pelt::vector<std::uint32_t> to_vertex = ctx.make_vector<std::uint32_t>(count, nil);
+    pelt::vector<std::uint64_t> items = ctx.make_vector<std::uint64_t>();
+    items.reserve(count);
+    const double tol = opt.duplicate_tolerance;
+    if (tol > 0) {
+        // Near-duplicates: cells of side tol; each point looks for a kept point
+        // within tol in the 3x3 neighbouring cells, in input order.
+        pelt::vector<std::int64_t> cell = ctx.make_vector<std::int64_t>(2 * count, 0);
+        for (std::size_t i = 0; i < count; ++i) {
+            for (int k = 0; k < 2; ++k) {
+                const double c = std::floor(b.xy_[2 * i + k] / (tol * scale));
+                if (!(std::fabs(c) < 4.0e18))
+                    return status::error(errc::invalid_argument,
+                                         "duplicate_tolerance %g is too small for coordinates of magnitude %g", tol,
+                                         std::fabs(b.xy_[2 * i + k] / scale));
+                cell[2 * i + k] = static_cast<std::int64_t>(c);
+            }
+        }
+        pelt::vector<std::uint32_t> order = ctx.make_vector<std::uint32_t>(count, 0u);
+        for (std::size_t i = 0; i < count; ++i) order[i] = static_cast<std::uint32_t>(i);
+        auto cell_less = [&](std::uint32_t x, std::uint32_t y) {
+            if (cell[2 * x] != cell[2 * y]) return cell[2 * x] < cell[2 * y];
+            if (cell[2 * x + 1] != cell[2 * y + 1]) return cell[2 * x + 1] < cell[2 * y + 1];
+            return x < y;
+        };
+        std::sort(order.begin(), order.end(), cell_less);
+        // unique cells and per-cell list of kept points
+        pelt::vector<std::uint32_t> cell_start = ctx.make_vector<std::uint32_t>();
+        pelt::vector<std::uint32_t> cell_id = ctx.make_vector<std::uint32_t>(count, 0u);
+        for (std::size_t r = 0; r < count; ++r) {
+            const std::uint32_t i = order[r];
+            if (r == 0 || cell[2 * i] != cell[2 * order[r - 1]] || cell[2 * i + 1] != cell[2 * order[r - 1] + 1])
+                cell_start.push_back(static_cast<std::uint32_t>(r));
+            cell_id[i] = static_cast<std::uint32_t>(cell_start.size() - 1);
+        }
+        pelt::vector<std::uint32_t> head = ctx.make_vector<std::uint32_t>(cell_start.size(), nil);
+        pelt::vector<std::uint32_t> next = ctx.make_vector<std::uint32_t>(count, nil);
+        const double tol2 = (tol * scale) * (tol * scale);
+        auto find_cell = [&](std::int64_t cx, std::int64_t cy) -> std::uint32_t {
+            std::size_t l = 0, h = cell_start.size();
+            while (l < h) {
+                const std::size_t m = (l + h) / 2;
+                const std::uint32_t i = order[cell_start[m]];
+                if (cell[2 * i] < cx || (cell[2 * i] == cx && cell[2 * i + 1] < cy))
+                    l = m + 1;
+                else
+                    h = m;
+            }
+            if (l < cell_start.size()) {
+                const std::uint32_t i = order[cell_start[l]];
+                if (cell[2 * i] == cx && cell[2 * i + 1] == cy) return static_cast<std::uint32_t>(l);
+            }
+            return nil;
+        };
+        for (std::size_t i = 0; i < count; ++i) {
+            std::uint32_t rep = nil;
+            const double* pi = b.p(static_cast<std::uint32_t>(i));
+            for (int dx = -1; dx <= 1 && rep == nil; ++dx)
+                for (int dy = -1; dy <= 1 && rep == nil; ++dy) {
+                    const std::uint32_t c = find_cell(cell[2 * i] + dx, cell[2 * i + 1] + dy);
+                    if (c == nil) continue;
+                    for (std::uint32_t j = head[c]; j != nil; j = next[j]) {
+                        const double* pj = b.p(j);
+                        const double ddx = pi[0] - pj[0], ddy = pi[1] - pj[1];
+                        if (ddx * ddx + ddy * ddy < tol2 && (rep == nil || j < rep)) rep = j;
+                    }
+                }
+            if (rep == nil) {
+                out.remap[i] = static_cast<std::uint32_t>(i);
+                next[i] = head[cell_id[i]];
+                head[cell_id[i]] = static_cast<std::uint32_t>(i);
+            } else {
+                out.remap[i] = rep;
+                ++out.duplicate_count;
+            }
+        }
+    }
+    for (std::size_t i = 0; i < count; ++i) {
+        if (tol > 0 && out.remap[i] != i) continue;
+        const double x = (b.xy_[2 * i] - lo[0]) * qs, y = (b.xy_[2 * i + 1] - lo[1]) * qs;
+        const std::uint32_t key = hilbert_index(static_cast<std::uint32_t>(std::min(65535.0, std::max(0.0, x))),
+                                                static_cast<std::uint32_t>(std::min(65535.0, std::max(0.0, y))));
+        items.push_back((std::uint64_t(key) << 32) | i);
+    }
+    {
+        pelt::vector<std::uint64_t> tmp = ctx.make_vector<std::uint64_t>();
+        pelt::vector<std::uint32_t> counts = ctx.make_vector<std::uint32_t>();
+        radix_sort_pairs(items, tmp, counts);
+    }
+    // --- exact duplicates share a Hilbert key: sort each run by (x, y, index)
+    pelt::vector<double> sorted_xy = ctx.make_vector<double>();
+    sorted_xy.reserve(2 * items.size());
+    b.orig_.reserve(items.size());
+    {
+        const double* xy = b.xy_.data();
+        auto lex = [xy](std::uint64_t s, std::uint64_t t) {
+            const std::uint32_t i = static_cast<std::uint32_t>(s), j = static_cast<std::uint32_t>(t);
+            if (xy[2 * i] != xy[2 * j]) return xy[2 * i] < xy[2 * j];
+            if (xy[2 * i + 1] != xy[2 * j + 1]) return xy[2 * i + 1] < xy[2 * j + 1];
+            return i < j;
+        };
+        std::size_t r = 0;
+        while (r < items.size()) {
+            std::size_t e = r + 1;
+            while (e < items.size() && (items[e] >> 32) == (items[r] >> 32)) ++e;
+            if (e - r > 1) std::sort(items.begin() + r, items.begin() + e, lex);
+            std::uint32_t keep = nil;
+            for (std::size_t s = r; s < e; ++s) {
+                const std::uint32_t i = static_cast<std::uint32_t>(items[s]);
+                if (keep != nil && xy[2 * i] == xy[2 * keep] && xy[2 * i + 1] == xy[2 * keep + 1]) {
+                    out.remap[i] = keep;
+                    ++out.duplicate_count;
+                    continue;
+                }
+                keep = i;
+                if (tol <= 0) out.remap[i] = i;
+                to_vertex[i] = static_cast<std::uint32_t>(b.orig_.size());
+                b.orig_.push_back(i);
+                sorted_xy.push_back(xy[2 * i]);
+                sorted_xy.push_back(xy[2 * i + 1]);
+            }
+            r = e;
+        }
+    }
+    for (std::size_t i = 0; i < count; ++i)
+        if (to_vertex[i] == nil) to_vertex[i] = to_vertex[out.remap[i]];
+    b.xy_.swap(sorted_xy);
+    { pelt::vector<double> release = std::move(sorted_xy); }
+    { pelt::vector<std::uint64_t> release = std::move(items); }
+    const std::uint32_t nv = b.vertex_count();
+    if (nv < 3)
+        return status::error(errc::degenerate_input, "%u distinct point%s (of %zu): a triangulation needs at least 3",
+                             nv, nv == 1 ? "" : "s", count);
+    // --- first triangle: vertices 0, 1 and the first point off their line
+    std::uint32_t third = nil;
+    double o = 0;
+    for (std::uint32_t k = 2; k < nv; ++k) {
+        o = orient2d(b.p(0), b.p(1), b.p(k));
+        if (o != 0) {
+            third = k;
+            break;
+        }
+    }
+    if (third == nil)
+        return status::error(errc::degenerate_input, "all %u distinct points are collinear: no triangle exists", nv);
+    if (o > 0)
+        b.init(0, 1, third, nv);
+    else
+        b.init(1, 0, third, nv);
+    for (std::uint32_t k = 2; k < nv; ++k) {
+        if (k == third) continue;
+        std::uint32_t same = nil;
+        const std::uint32_t t = b.locate(b.p(k), same);
+        PELT_ASSERT(t != nil && same == nil, "delaunay: point location failed on distinct points");
+        if (t == nil || same != nil)
+            return status::error(errc::degenerate_input, "point location failed for point %u", b.orig_[k]);
+        b.insert(k, t, false);
+    }
+    // --- convex hull from the ghost triangles
+    {
+        pelt::vector<std::uint32_t> nxt = ctx.make_vector<std::uint32_t>(nv, nil);
+        std::uint32_t start = nil;
+        for (std::uint32_t t = 0; t < b.slot_count(); ++t) {
+            if (b.is_free(t) || !b.is_ghost(t)) continue;
+            for (std::uint32_t k = 0; k < 3; ++k) {
+                const std::uint32_t e = 3 * t + k;
+                if (b.v_[e] != ghost && b.v_[next_he(e)] != ghost) {
+                    nxt[b.v_[next_he(e)]] = b.v_[e];  // ghost edge w->u is hull edge u->w
+                    start = b.v_[e];
+                }
+            }
+        }
+        out.hull = ctx.make_vector<std::uint32_t>();
+        std::uint32_t h = start;
+        for (std::uint32_t guard = 0; guard <= nv && h != nil; ++guard) {
+            out.hull.push_back(b.orig_[h]);
+            h = nxt[h];
+            if (h == start) break;
+        }
+    }
+    out.steiner_points = ctx.make_vector<glm::dvec2>();
+    if (opt.constraint_count > 0) PELT_TRY(delaunay_insert_constraints(b, out, count, opt, to_vertex, scale, ctx));
+    // --- holes, outside, filter
+    const std::uint32_t slots = b.slot_count();
+    pelt::vector<std::uint8_t> removed = ctx.make_vector<std::uint8_t>(slots, 0);
+    for (std::uint32_t t = 0; t < slots; ++t)
+        if (b.is_free(t) || b.is_ghost(t)) removed[t] = 2;
+    auto blocked = [&](std::uint32_t e) { return b.use_cid_ && b.cid_[e] != nil; };
+    pelt::vector<std::uint32_t> stack = ctx.make_vector<std::uint32_t>();
+    auto flood = [&](std::uint32_t seed) {
+        if (removed[seed]) return;
+        removed[seed] = 1;
+        ++out.removed_as_hole;
+        stack.push_back(seed);
+        while (!stack.empty()) {
+            const std::uint32_t t = stack.back();
+            stack.pop_back();
+            for (std::uint32_t k = 0; k < 3; ++k) {
+                const std::uint32_t e = 3 * t + k;
+                if (blocked(e)) continue;
+                const std::uint32_t n = b.adj_[e] / 3;
+                if (removed[n]) continue;
+                removed[n] = 1;
+                ++out.removed_as_hole;
+                stack.push_back(n);
+            }
+        }
+    };
+    for (std::size_t s = 0; s < opt.hole_seed_count && opt.hole_seeds; ++s) {
+        const double q[2] = {opt.hole_seeds[s].x * scale, opt.hole_seeds[s].y * scale};
+        if (!std::isfinite(q[0]) || !std::isfinite(q[1]))
+            return status::error(errc::invalid_argument, "hole seed %zu is not finite", s);
+        std::uint32_t same = nil;
+        b.last_ = b.first_real();
+        const std::uint32_t t = b.locate(q, same);
+        if (t != nil && !b.is_ghost(t)) flood(t);
+    }
+    if (opt.remove_outside_constraints) {
+        for (std::uint32_t t = 0; t < slots; ++t) {
+            if (b.is_free(t) || !b.is_ghost(t)) continue;
+            for (std::uint32_t k = 0; k < 3; ++k) {
+                const std::uint32_t e = 3 * t + k;
+                if (b.v_[e] != ghost && b.v_[next_he(e)] != ghost && !blocked(e)) flood(b.adj_[e] / 3);
+            }
+        }
+    }
+    if (opt.filter) {
+        for (std::uint32_t t = 0; t < slots; ++t) {
+            if (removed[t]) continue;
+            std::uint32_t idx[3];
+            std::uint16_t lab[3];
+            for (int k = 0; k < 3; ++k) {
+                idx[k] = b.orig_[b.v_[3 * t + k]];
+                lab[k] = (opt.labels && idx[k] < count) ? opt.labels[idx[k]] : std::uint16_t(0xFFFF);
+            }
+            if (!opt.filter(opt.filter_user, idx, lab)) {
+                removed[t] = 1;
+                ++out.removed_by_filter;
+            }
+        }
+    }
+    // --- output
+    pelt::vector<std::uint32_t> newid = ctx.make_vector<std::uint32_t>(slots, nil);
+    std::uint32_t nt = 0;
+    for (std::uint32_t t = 0; t < slots; ++t)
+        if (!removed[t]) newid[t] = nt++;
+    out.triangles = ctx.make_vector<std::uint32_t>(3 * std::size_t(nt), 0u);
+    out.halfedges = ctx.make_vector<std::uint32_t>(3 * std::size_t(nt), no_halfedge);
+    out.constrained = ctx.make_vector<std::uint8_t>(3 * std::size_t(nt), 0);
+    for (std::uint32_t t = 0; t < slots; ++t) {
+        const std::uint32_t id = newid[t];
+        if (id == nil) continue;
+        for (std::uint32_t k = 0; k < 3; ++k) {
+            const std::uint32_t e = 3 * t + k;
+            out.triangles[3 * id + k] = b.orig_[b.v_[e]];
+            const std::uint32_t o = b.adj_[e];
+            const std::uint32_t on = newid[o / 3];
+            if (on != nil) out.halfedges[3 * id + k] = 3 * on + o % 3;
+            out.constrained[3 * id + k] = blocked(e) ? 1 : 0;
+        }
+    }
+    return status::success();
+}
+
+// The power of two that brings the largest coordinate magnitude near 1 (exact scaling).
+inline double delaunay_scale(double max_abs) {
+    if (!(max_abs > 0)) return 1.0;
+    int e = 0;
+    (void)std::frexp(max_abs, &e);
+    return std::ldexp(1.0, -e);
+}
+
+template <class PointAt>
+result<triangulation> delaunay_impl(PointAt&& point_at, std::size_t count, const delaunay_options& options,
+                                    const context& ctx) {
+    if (count > dt::max_points)
+        return status::error(errc::out_of_memory, "%zu points exceed the limit of %zu for one triangulation", count,
+                             dt::max_points);
+    if (options.constraint_count > 0 && options.constraints == nullptr)
+        return status::error(errc::invalid_argument, "constraint_count is %zu but constraints is null",
+                             options.constraint_count);
+    if (options.hole_seed_count > 0 && options.hole_seeds == nullptr)
+        return status::error(errc::invalid_argument, "hole_seed_count is %zu but hole_seeds is null",
+                             options.hole_seed_count);
+    if (!(options.duplicate_tolerance >= 0) || !std::isfinite(options.duplicate_tolerance))
+        return status::error(errc::invalid_argument, "duplicate_tolerance must be finite and >= 0 (got %g)",
+                             options.duplicate_tolerance);
+    if (count < 3)
+        return status::error(errc::degenerate_input, "%zu point%s given: a triangulation needs at least 3", count,
+                             count == 1 ? "" : "s");
+    dt::builder b(ctx);
+    b.xy_.resize(2 * count);
+    double max_abs = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+        const glm::dvec2 q = glm::dvec2(point_at(i));
+        if (!std::isfinite(q.x) || !std::isfinite(q.y))
+            return status::error(errc::invalid_mesh, "point %zu has a non-finite coordinate (%g, %g)", i, q.x, q.y);
+        b.xy_[2 * i] = q.x;
+        b.xy_[2 * i + 1] = q.y;
+        max_abs = std::max(max_abs, std::max(std::fabs(q.x), std::fabs(q.y)));
+    }
+    const double scale = delaunay_scale(max_abs);
+    for (double& c : b.xy_) c *= scale;
+    triangulation out;
+    out.triangles = ctx.make_vector<std::uint32_t>();
+    out.halfedges = ctx.make_vector<std::uint32_t>();
+    out.constrained = ctx.make_vector<std::uint8_t>();
+    out.hull = ctx.make_vector<std::uint32_t>();
+    out.remap = ctx.make_vector<std::uint32_t>();
+    out.steiner_points = ctx.make_vector<glm::dvec2>();
+    PELT_TRY(delaunay_run(out, b, count, scale, options, ctx));
+    return out;
+}
+
+}  // namespace detail
+
+/// Delaunay triangulation of `count` points (float or double), with the
+/// constraints, holes and filter of `options`. Errors: non-finite points
+/// (invalid_mesh), fewer than 3 distinct or only collinear points
+/// (degenerate_input), bad constraint indices or crossing constraints under
+/// the reject policy (invalid_argument, naming the pair).
+template <class Scalar>
+result<triangulation> delaunay_2d(const glm::vec<2, Scalar, glm::defaultp>* points, std::size_t count,
+                                  const delaunay_options& options = {}, const context& ctx = default_context()) {
+    if (count > 0 && points == nullptr)
+        return status::error(errc::invalid_argument, "%zu points given through a null pointer", count);
+    return detail::delaunay_impl([points](std::size_t i) { return glm::dvec2(points[i]); }, count, options, ctx);
+}
+
+/// The same over any getter: point_at(i) returns something convertible to
+/// glm::dvec2 (e.g. a lambda reading an engine's vertex buffer).
+template <class PointAt>
+result<triangulation> delaunay_2d_with(PointAt&& point_at, std::size_t count, const delaunay_options& options = {},
+                                       const context& ctx = default_context()) {
+    return detail::delaunay_impl(point_at, count, options, ctx);
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_GEOMETRY_DELAUNAY_HPP
+// ---- end pelt/geometry/delaunay.hpp ----
 
 #endif  // PELT_PELT_HPP
 // ---- end pelt/pelt.hpp ----

@@ -1,0 +1,3 @@
+# delaunay
+pelt_add_test_suite(pelt_geometry_delaunay_tests SOURCES predicates_test.cpp delaunay_test.cpp LABELS geometry)
+pelt_add_fuzzer(pelt_delaunay_fuzz SOURCE delaunay_fuzz.cpp SECONDS 20)
