@@ -1336,6 +1336,11 @@ constexpr double splitter = 134217729.0;             // 2^27 + 1
 constexpr double ccw_bound_a = (3.0 + 16.0 * epsilon) * epsilon;
 constexpr double icc_bound_a = (10.0 + 96.0 * epsilon) * epsilon;
 constexpr double o3d_bound_a = (7.0 + 56.0 * epsilon) * epsilon;
+constexpr double result_bound = (3.0 + 8.0 * epsilon) * epsilon;
+constexpr double ccw_bound_b = (2.0 + 12.0 * epsilon) * epsilon;
+constexpr double ccw_bound_c = (9.0 + 64.0 * epsilon) * epsilon * epsilon;
+constexpr double icc_bound_b = (4.0 + 48.0 * epsilon) * epsilon;
+constexpr double icc_bound_c = (44.0 + 576.0 * epsilon) * epsilon * epsilon;
 
 // The compiler must not contract a*b+c into an fma inside the Dekker path, so
 // the exact product uses std::fma exactly when the hardware has it (and then
@@ -1499,7 +1504,7 @@ inline int cross2(int alen, const double* a, int dlen, const double* d, int blen
 }
 
 inline double orient2d_exact(const double* a, const double* b, const double* c) {
-    double acx[2], acy[2], bcx[2], bcy[2], h[16];
+    double acx[2] = {0, 0}, acy[2] = {0, 0}, bcx[2] = {0, 0}, bcy[2] = {0, 0}, h[16];
     const int nacx = diff_expansion(a[0], c[0], acx);
     const int nacy = diff_expansion(a[1], c[1], acy);
     const int nbcx = diff_expansion(b[0], c[0], bcx);
@@ -1508,8 +1513,93 @@ inline double orient2d_exact(const double* a, const double* b, const double* c) 
     return most_significant(n, h);
 }
 
+inline double orient2d_exact(const double* a, const double* b, const double* c);
+inline double incircle_exact(const double* a, const double* b, const double* c, const double* d);
+
+PELT_FORCE_INLINE double diff_tail(double a, double b, double x) {
+    const double bv = a - x;
+    const double av = x + bv;
+    return (a - av) + (bv - b);
+}
+
+inline double estimate(int n, const double* e) {
+    double q = 0.0;
+    for (int i = 0; i < n; ++i) q += e[i];
+    return q;
+}
+
+// a*d - b*c of four doubles, exactly, as an expansion of at most 4 components.
+PELT_FORCE_INLINE int cross_exact(double a, double d, double b, double c, double* h) {
+    double p[2], q[2];
+    two_product(a, d, p[1], p[0]);
+    two_product(b, c, q[1], q[0]);
+    q[0] = -q[0];
+    q[1] = -q[1];
+    return expansion_sum(2, p, 2, q, h);
+}
+
+// Shewchuk's adaptive stages B and C: exact determinant of the rounded
+// differences, then a first-order correction by the difference tails; the
+// fully exact evaluation only when both bounds fail.
+inline double orient2d_adapt(const double* a, const double* b, const double* c, double detsum) {
+    const double acx = a[0] - c[0], bcx = b[0] - c[0];
+    const double acy = a[1] - c[1], bcy = b[1] - c[1];
+    double bb[4];
+    const int nb = cross_exact(acx, bcy, acy, bcx, bb);
+    double det = estimate(nb, bb);
+    double bound = ccw_bound_b * detsum;
+    if (det >= bound || -det >= bound) return det;
+    const double acxt = diff_tail(a[0], c[0], acx), bcxt = diff_tail(b[0], c[0], bcx);
+    const double acyt = diff_tail(a[1], c[1], acy), bcyt = diff_tail(b[1], c[1], bcy);
+    if (acxt == 0.0 && acyt == 0.0 && bcxt == 0.0 && bcyt == 0.0) return det;
+    bound = ccw_bound_c * detsum + result_bound * std::fabs(det);
+    det += (acx * bcyt + bcy * acxt) - (acy * bcxt + bcx * acyt);
+    if (det >= bound || -det >= bound) return det;
+    return orient2d_exact(a, b, c);
+}
+
+inline double incircle_adapt(const double* a, const double* b, const double* c, const double* d, double permanent) {
+    const double adx = a[0] - d[0], bdx = b[0] - d[0], cdx = c[0] - d[0];
+    const double ady = a[1] - d[1], bdy = b[1] - d[1], cdy = c[1] - d[1];
+    double bc[4], ca[4], ab[4];
+    const int nbc = cross_exact(bdx, cdy, cdx, bdy, bc);
+    const int nca = cross_exact(cdx, ady, adx, cdy, ca);
+    const int nab = cross_exact(adx, bdy, bdx, ady, ab);
+    double t8[8], xx[16], yy[16], part[3][32];
+    int np[3];
+    const double dx[3] = {adx, bdx, cdx}, dy[3] = {ady, bdy, cdy};
+    const double* m[3] = {bc, ca, ab};
+    const int nm[3] = {nbc, nca, nab};
+    for (int k = 0; k < 3; ++k) {
+        int n8 = scale_expansion(nm[k], m[k], dx[k], t8);
+        const int nx = scale_expansion(n8, t8, dx[k], xx);
+        n8 = scale_expansion(nm[k], m[k], dy[k], t8);
+        const int ny = scale_expansion(n8, t8, dy[k], yy);
+        np[k] = expansion_sum(nx, xx, ny, yy, part[k]);
+    }
+    double s64[64], fin[96];
+    const int n64 = expansion_sum(np[0], part[0], np[1], part[1], s64);
+    const int nfin = expansion_sum(n64, s64, np[2], part[2], fin);
+    double det = estimate(nfin, fin);
+    double bound = icc_bound_b * permanent;
+    if (det >= bound || -det >= bound) return det;
+    const double adxt = diff_tail(a[0], d[0], adx), adyt = diff_tail(a[1], d[1], ady);
+    const double bdxt = diff_tail(b[0], d[0], bdx), bdyt = diff_tail(b[1], d[1], bdy);
+    const double cdxt = diff_tail(c[0], d[0], cdx), cdyt = diff_tail(c[1], d[1], cdy);
+    if (adxt == 0.0 && bdxt == 0.0 && cdxt == 0.0 && adyt == 0.0 && bdyt == 0.0 && cdyt == 0.0) return det;
+    bound = icc_bound_c * permanent + result_bound * std::fabs(det);
+    det += ((adx * adx + ady * ady) * ((bdx * cdyt + cdy * bdxt) - (bdy * cdxt + cdx * bdyt)) +
+            2.0 * (adx * adxt + ady * adyt) * (bdx * cdy - bdy * cdx)) +
+           ((bdx * bdx + bdy * bdy) * ((cdx * adyt + ady * cdxt) - (cdy * adxt + adx * cdyt)) +
+            2.0 * (bdx * bdxt + bdy * bdyt) * (cdx * ady - cdy * adx)) +
+           ((cdx * cdx + cdy * cdy) * ((adx * bdyt + bdy * adxt) - (ady * bdxt + bdx * adyt)) +
+            2.0 * (cdx * cdxt + cdy * cdyt) * (adx * bdy - ady * bdx));
+    if (det >= bound || -det >= bound) return det;
+    return incircle_exact(a, b, c, d);
+}
+
 inline double orient3d_exact(const double* a, const double* b, const double* c, const double* d) {
-    double ad[3][2], bd[3][2], cd[3][2];
+    double ad[3][2] = {}, bd[3][2] = {}, cd[3][2] = {};
     int na[3], nb[3], nc[3];
     for (int k = 0; k < 3; ++k) {
         na[k] = diff_expansion(a[k], d[k], ad[k]);
@@ -1530,7 +1620,7 @@ inline double orient3d_exact(const double* a, const double* b, const double* c, 
 }
 
 inline double incircle_exact(const double* a, const double* b, const double* c, const double* d) {
-    double adx[2], ady[2], bdx[2], bdy[2], cdx[2], cdy[2];
+    double adx[2] = {0, 0}, ady[2] = {0, 0}, bdx[2] = {0, 0}, bdy[2] = {0, 0}, cdx[2] = {0, 0}, cdy[2] = {0, 0};
     const int nadx = diff_expansion(a[0], d[0], adx), nady = diff_expansion(a[1], d[1], ady);
     const int nbdx = diff_expansion(b[0], d[0], bdx), nbdy = diff_expansion(b[1], d[1], bdy);
     const int ncdx = diff_expansion(c[0], d[0], cdx), ncdy = diff_expansion(c[1], d[1], cdy);
@@ -1569,7 +1659,7 @@ inline double orient2d(const double a[2], const double b[2], const double c[2]) 
     const double det = detleft - detright;
     const double bound = detail::pred::ccw_bound_a * (std::fabs(detleft) + std::fabs(detright));
     if (det > bound || -det > bound) return det;
-    return detail::pred::orient2d_exact(a, b, c);
+    return detail::pred::orient2d_adapt(a, b, c, std::fabs(detleft) + std::fabs(detright));
 }
 
 /// Positive when d lies inside the circle through a, b, c (given
@@ -1590,7 +1680,7 @@ inline double incircle(const double a[2], const double b[2], const double c[2], 
                              (std::fabs(adxbdy) + std::fabs(bdxady)) * clift;
     const double bound = detail::pred::icc_bound_a * permanent;
     if (det > bound || -det > bound) return det;
-    return detail::pred::incircle_exact(a, b, c, d);
+    return detail::pred::incircle_adapt(a, b, c, d, permanent);
 }
 
 /// Positive when d lies below the plane through a, b, c (a, b, c appear
@@ -1688,24 +1778,20 @@ constexpr std::size_t max_points = std::size_t(1) << 28;
 PELT_FORCE_INLINE std::uint32_t next_he(std::uint32_t e) { return e % 3 == 2 ? e - 2 : e + 1; }
 PELT_FORCE_INLINE std::uint32_t prev_he(std::uint32_t e) { return e % 3 == 0 ? e + 2 : e - 1; }
 
-// Hilbert index of (x, y) in a 2^16 x 2^16 grid.
-inline std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y) {
-    std::uint32_t d = 0;
-    for (std::uint32_t s = 1u << 15; s > 0; s >>= 1) {
-        const std::uint32_t rx = (x & s) ? 1u : 0u;
-        const std::uint32_t ry = (y & s) ? 1u : 0u;
-        d += s * s * ((3u * rx) ^ ry);
-        if (ry == 0) {
-            if (rx == 1) {
-                x = (s - 1) - (x & (s - 1)) + (x & ~(s - 1));
-                y = (s - 1) - (y & (s - 1)) + (y & ~(s - 1));
-                x &= 0xFFFFu;
-                y &= 0xFFFFu;
-            }
-            const std::uint32_t t = x;
-            x = y;
-            y = t;
-        }
+// Hilbert index of (x, y) on a 2^levels x 2^levels grid, branch-free: the
+// orientation state (swap, complement) of the remaining sub-square is two bits.
+inline std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y, int levels) {
+    std::uint32_t d = 0, sw = 0, cm = 0;
+    for (int i = levels - 1; i >= 0; --i) {
+        std::uint32_t bx = ((x >> i) & 1u) ^ cm;
+        std::uint32_t by = ((y >> i) & 1u) ^ cm;
+        const std::uint32_t t = (bx ^ by) & sw;
+        bx ^= t;
+        by ^= t;
+        d = (d << 2) | ((3u * bx) ^ by);
+        const std::uint32_t flip = by ^ 1u;  // ry == 0: the sub-square is rotated
+        cm ^= bx & flip;
+        sw ^= flip;
     }
     return d;
 }
@@ -1716,8 +1802,11 @@ inline void radix_sort_pairs(pelt::vector<std::uint64_t>& items, pelt::vector<st
     const std::size_t n = items.size();
     tmp.resize(n);
     counts.assign(65536, 0);
+    std::uint64_t all = 0;
+    for (std::size_t i = 0; i < n; ++i) all |= items[i];
     for (int pass = 0; pass < 2; ++pass) {
         const int shift = 32 + 16 * pass;
+        if (((all >> shift) & 0xFFFFu) == 0) continue;
         std::fill(counts.begin(), counts.end(), 0u);
         for (std::size_t i = 0; i < n; ++i) ++counts[(items[i] >> shift) & 0xFFFFu];
         std::uint32_t sum = 0;
@@ -1762,6 +1851,7 @@ public:
     pelt::vector<std::uint32_t> free_;
     pelt::vector<std::uint32_t> stack_, cavity_, boundary_;
     std::uint32_t round_ = 0;
+    std::uint32_t slots_ = 0;
     std::uint32_t last_ = 0;
     std::uint32_t ghost_map_ = nil;
     std::uint32_t rng_ = 0x9E3779B9u;
@@ -1770,7 +1860,7 @@ public:
 
     const double* p(std::uint32_t i) const { return &xy_[2 * std::size_t(i)]; }
     std::uint32_t vertex_count() const { return static_cast<std::uint32_t>(orig_.size()); }
-    std::uint32_t slot_count() const { return static_cast<std::uint32_t>(v_.size() / 3); }
+    std::uint32_t slot_count() const { return slots_; }
     bool is_ghost(std::uint32_t t) const {
         return v_[3 * t] == ghost || v_[3 * t + 1] == ghost || v_[3 * t + 2] == ghost;
     }
@@ -1807,11 +1897,14 @@ public:
             free_.pop_back();
             return t;
         }
-        const std::uint32_t t = slot_count();
-        v_.resize(v_.size() + 3, nil);
-        adj_.resize(adj_.size() + 3, nil);
-        if (use_cid_) cid_.resize(cid_.size() + 3, nil);
-        stamp_.push_back(0);
+        const std::uint32_t t = slots_++;
+        if (3 * std::size_t(slots_) > v_.size()) {
+            const std::size_t grow = 3 * (std::size_t(slots_) + slots_ / 2 + 16);
+            v_.resize(grow, nil);
+            adj_.resize(grow, nil);
+            if (use_cid_) cid_.resize(grow, nil);
+            stamp_.resize(grow / 3, 0u);
+        }
         return t;
     }
 
@@ -1828,9 +1921,10 @@ public:
 
     // First triangle (a, b, c) counter-clockwise plus its three ghosts.
     void init(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::size_t reserve) {
-        v_.reserve(6 * reserve + 12);
-        adj_.reserve(6 * reserve + 12);
-        stamp_.reserve(2 * reserve + 4);
+        // a triangulation of n points closed by the ghost vertex has 2n - 2 triangles
+        v_.resize(6 * reserve + 24, nil);
+        adj_.resize(6 * reserve + 24, nil);
+        stamp_.resize(2 * reserve + 8, 0u);
         for (int i = 0; i < 4; ++i) (void)new_slot();
         set_tri(0, a, b, c);
         set_tri(1, b, a, ghost);
@@ -2047,7 +2141,7 @@ public:
 
     void build_vtri() {
         vtri_.assign(vertex_count(), nil);
-        for (std::uint32_t e = 0; e < v_.size(); ++e) {
+        for (std::uint32_t e = 0; e < 3 * slots_; ++e) {
             const std::uint32_t u = v_[e];
             if (u != nil && u != ghost && v_[e - e % 3] != nil) vtri_[u] = e;
         }
@@ -2057,10 +2151,6 @@ public:
 
 }  // namespace dt
 
-// The whole pipeline on scaled double coordinates already copied into b.xy_.
-// `count` is the number of input points (remap entries).
-inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, double scale,
-                           const delaunay_options& opt, const context& ctx);
 
 }  // namespace detail
 
@@ -2351,21 +2441,21 @@ inline status delaunay_insert_constraints(dt::builder& b, triangulation& out, st
     return status::success();
 }
 
-inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, double scale,
-                           const delaunay_options& opt, const context& ctx) {
+// The whole pipeline. get(i) returns input point i, finite and already scaled
+// (glm::dvec2); `count` is the number of input points (remap entries); lo/hi
+// is their bounding box.
+template <class Get>
+status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, double scale, const double lo[2],
+                    const double hi[2], const delaunay_options& opt, const context& ctx, Get&& get) {
     using namespace dt;
     // --- order: Hilbert keys over the bounding box, radix sorted
-    double lo[2] = {b.xy_[0], b.xy_[1]}, hi[2] = {b.xy_[0], b.xy_[1]};
-    for (std::size_t i = 0; i < count; ++i) {
-        for (int k = 0; k < 2; ++k) {
-            lo[k] = std::min(lo[k], b.xy_[2 * i + k]);
-            hi[k] = std::max(hi[k], b.xy_[2 * i + k]);
-        }
-    }
     const double ext = std::max(hi[0] - lo[0], hi[1] - lo[1]);
-    const double qs = ext > 0 ? 65535.0 / ext : 0.0;
+    // enough levels for about 4 points per cell on uniform input
+    const int levels = 16;
+    const double cells = double((1u << levels) - 1);
+    const double qs = ext > 0 ? cells / ext : 0.0;
     out.remap = ctx.make_vector<std::uint32_t>(count, 0u);
-    pelt::vector<std::uint32_t> to_vertex = ctx.make_vector<std::uint32_t>(count, nil);
+    pelt::vector<std::uint32_t> to_vertex = ctx.make_vector<std::uint32_t>();
     pelt::vector<std::uint64_t> items = ctx.make_vector<std::uint64_t>();
     items.reserve(count);
     const double tol = opt.duplicate_tolerance;
@@ -2373,13 +2463,17 @@ inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count
         // Near-duplicates: cells of side tol; each point looks for a kept point
         // within tol in the 3x3 neighbouring cells, in input order.
         pelt::vector<std::int64_t> cell = ctx.make_vector<std::int64_t>(2 * count, 0);
+        pelt::vector<double> pts = ctx.make_vector<double>(2 * count, 0.0);
         for (std::size_t i = 0; i < count; ++i) {
+            const glm::dvec2 q = get(i);
+            pts[2 * i] = q.x;
+            pts[2 * i + 1] = q.y;
             for (int k = 0; k < 2; ++k) {
-                const double c = std::floor(b.xy_[2 * i + k] / (tol * scale));
+                const double c = std::floor(q[k] / (tol * scale));
                 if (!(std::fabs(c) < 4.0e18))
                     return status::error(errc::invalid_argument,
                                          "duplicate_tolerance %g is too small for coordinates of magnitude %g", tol,
-                                         std::fabs(b.xy_[2 * i + k] / scale));
+                                         std::fabs(q[k] / scale));
                 cell[2 * i + k] = static_cast<std::int64_t>(c);
             }
         }
@@ -2421,13 +2515,13 @@ inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count
         };
         for (std::size_t i = 0; i < count; ++i) {
             std::uint32_t rep = nil;
-            const double* pi = b.p(static_cast<std::uint32_t>(i));
+            const double* pi = &pts[2 * i];
             for (int dx = -1; dx <= 1 && rep == nil; ++dx)
                 for (int dy = -1; dy <= 1 && rep == nil; ++dy) {
                     const std::uint32_t c = find_cell(cell[2 * i] + dx, cell[2 * i + 1] + dy);
                     if (c == nil) continue;
                     for (std::uint32_t j = head[c]; j != nil; j = next[j]) {
-                        const double* pj = b.p(j);
+                        const double* pj = &pts[2 * std::size_t(j)];
                         const double ddx = pi[0] - pj[0], ddy = pi[1] - pj[1];
                         if (ddx * ddx + ddy * ddy < tol2 && (rep == nil || j < rep)) rep = j;
                     }
@@ -2444,9 +2538,10 @@ inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count
     }
     for (std::size_t i = 0; i < count; ++i) {
         if (tol > 0 && out.remap[i] != i) continue;
-        const double x = (b.xy_[2 * i] - lo[0]) * qs, y = (b.xy_[2 * i + 1] - lo[1]) * qs;
-        const std::uint32_t key = hilbert_index(static_cast<std::uint32_t>(std::min(65535.0, std::max(0.0, x))),
-                                                static_cast<std::uint32_t>(std::min(65535.0, std::max(0.0, y))));
+        const glm::dvec2 q = get(i);
+        const double x = (q.x - lo[0]) * qs, y = (q.y - lo[1]) * qs;
+        const std::uint32_t key = hilbert_index(static_cast<std::uint32_t>(std::min(cells, std::max(0.0, x))),
+                                                static_cast<std::uint32_t>(std::min(cells, std::max(0.0, y))), levels);
         items.push_back((std::uint64_t(key) << 32) | i);
     }
     {
@@ -2455,18 +2550,17 @@ inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count
         radix_sort_pairs(items, tmp, counts);
     }
     // --- exact duplicates share a Hilbert key: sort each run by (x, y, index)
-    pelt::vector<double> sorted_xy = ctx.make_vector<double>();
-    sorted_xy.reserve(2 * items.size());
+    b.xy_.resize(2 * items.size());
     b.orig_.reserve(items.size());
     {
-        const double* xy = b.xy_.data();
-        auto lex = [xy](std::uint64_t s, std::uint64_t t) {
-            const std::uint32_t i = static_cast<std::uint32_t>(s), j = static_cast<std::uint32_t>(t);
-            if (xy[2 * i] != xy[2 * j]) return xy[2 * i] < xy[2 * j];
-            if (xy[2 * i + 1] != xy[2 * j + 1]) return xy[2 * i + 1] < xy[2 * j + 1];
-            return i < j;
+        auto lex = [&get](std::uint64_t s, std::uint64_t t) {
+            const glm::dvec2 u = get(static_cast<std::uint32_t>(s)), w = get(static_cast<std::uint32_t>(t));
+            if (u.x != w.x) return u.x < w.x;
+            if (u.y != w.y) return u.y < w.y;
+            return static_cast<std::uint32_t>(s) < static_cast<std::uint32_t>(t);
         };
-        std::size_t r = 0;
+        std::size_t r = 0, nv = 0;
+        double* xy = b.xy_.data();
         while (r < items.size()) {
             std::size_t e = r + 1;
             while (e < items.size() && (items[e] >> 32) == (items[r] >> 32)) ++e;
@@ -2474,25 +2568,23 @@ inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count
             std::uint32_t keep = nil;
             for (std::size_t s = r; s < e; ++s) {
                 const std::uint32_t i = static_cast<std::uint32_t>(items[s]);
-                if (keep != nil && xy[2 * i] == xy[2 * keep] && xy[2 * i + 1] == xy[2 * keep + 1]) {
+                const glm::dvec2 q = get(i);
+                if (keep != nil && q.x == xy[2 * nv - 2] && q.y == xy[2 * nv - 1]) {
                     out.remap[i] = keep;
                     ++out.duplicate_count;
                     continue;
                 }
                 keep = i;
                 if (tol <= 0) out.remap[i] = i;
-                to_vertex[i] = static_cast<std::uint32_t>(b.orig_.size());
                 b.orig_.push_back(i);
-                sorted_xy.push_back(xy[2 * i]);
-                sorted_xy.push_back(xy[2 * i + 1]);
+                xy[2 * nv] = q.x;
+                xy[2 * nv + 1] = q.y;
+                ++nv;
             }
             r = e;
         }
+        b.xy_.resize(2 * nv);
     }
-    for (std::size_t i = 0; i < count; ++i)
-        if (to_vertex[i] == nil) to_vertex[i] = to_vertex[out.remap[i]];
-    b.xy_.swap(sorted_xy);
-    { pelt::vector<double> release = std::move(sorted_xy); }
     { pelt::vector<std::uint64_t> release = std::move(items); }
     const std::uint32_t nv = b.vertex_count();
     if (nv < 3)
@@ -2546,7 +2638,13 @@ inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count
         }
     }
     out.steiner_points = ctx.make_vector<glm::dvec2>();
-    if (opt.constraint_count > 0) PELT_TRY(delaunay_insert_constraints(b, out, count, opt, to_vertex, scale, ctx));
+    if (opt.constraint_count > 0) {
+        to_vertex.assign(count, nil);
+        for (std::uint32_t v = 0; v < nv; ++v) to_vertex[b.orig_[v]] = v;
+        for (std::size_t i = 0; i < count; ++i)
+            if (to_vertex[i] == nil) to_vertex[i] = to_vertex[out.remap[i]];
+        PELT_TRY(delaunay_insert_constraints(b, out, count, opt, to_vertex, scale, ctx));
+    }
     // --- holes, outside, filter
     const std::uint32_t slots = b.slot_count();
     pelt::vector<std::uint8_t> removed = ctx.make_vector<std::uint8_t>(slots, 0);
@@ -2606,26 +2704,27 @@ inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count
             }
         }
     }
-    // --- output
-    pelt::vector<std::uint32_t> newid = ctx.make_vector<std::uint32_t>(slots, nil);
+    // --- output, compacted in place (a triangle never moves to a later slot)
+    pelt::vector<std::uint32_t>& newid = b.stamp_;
     std::uint32_t nt = 0;
-    for (std::uint32_t t = 0; t < slots; ++t)
-        if (!removed[t]) newid[t] = nt++;
-    out.triangles = ctx.make_vector<std::uint32_t>(3 * std::size_t(nt), 0u);
-    out.halfedges = ctx.make_vector<std::uint32_t>(3 * std::size_t(nt), no_halfedge);
+    for (std::uint32_t t = 0; t < slots; ++t) newid[t] = removed[t] ? nil : nt++;
     out.constrained = ctx.make_vector<std::uint8_t>(3 * std::size_t(nt), 0);
     for (std::uint32_t t = 0; t < slots; ++t) {
         const std::uint32_t id = newid[t];
         if (id == nil) continue;
         for (std::uint32_t k = 0; k < 3; ++k) {
             const std::uint32_t e = 3 * t + k;
-            out.triangles[3 * id + k] = b.orig_[b.v_[e]];
             const std::uint32_t o = b.adj_[e];
             const std::uint32_t on = newid[o / 3];
-            if (on != nil) out.halfedges[3 * id + k] = 3 * on + o % 3;
             out.constrained[3 * id + k] = blocked(e) ? 1 : 0;
+            b.v_[3 * id + k] = b.orig_[b.v_[e]];
+            b.adj_[3 * id + k] = on != nil ? 3 * on + o % 3 : no_halfedge;
         }
     }
+    b.v_.resize(3 * std::size_t(nt));
+    b.adj_.resize(3 * std::size_t(nt));
+    out.triangles = std::move(b.v_);
+    out.halfedges = std::move(b.adj_);
     return status::success();
 }
 
@@ -2656,18 +2755,27 @@ result<triangulation> delaunay_impl(PointAt&& point_at, std::size_t count, const
         return status::error(errc::degenerate_input, "%zu point%s given: a triangulation needs at least 3", count,
                              count == 1 ? "" : "s");
     dt::builder b(ctx);
-    b.xy_.resize(2 * count);
     double max_abs = 0;
+    double lo[2] = {0, 0}, hi[2] = {0, 0};
     for (std::size_t i = 0; i < count; ++i) {
         const glm::dvec2 q = glm::dvec2(point_at(i));
         if (!std::isfinite(q.x) || !std::isfinite(q.y))
             return status::error(errc::invalid_mesh, "point %zu has a non-finite coordinate (%g, %g)", i, q.x, q.y);
-        b.xy_[2 * i] = q.x;
-        b.xy_[2 * i + 1] = q.y;
-        max_abs = std::max(max_abs, std::max(std::fabs(q.x), std::fabs(q.y)));
+        if (i == 0) {
+            lo[0] = hi[0] = q.x;
+            lo[1] = hi[1] = q.y;
+        }
+        lo[0] = std::min(lo[0], q.x);
+        lo[1] = std::min(lo[1], q.y);
+        hi[0] = std::max(hi[0], q.x);
+        hi[1] = std::max(hi[1], q.y);
     }
+    max_abs = std::max(std::max(std::fabs(lo[0]), std::fabs(hi[0])), std::max(std::fabs(lo[1]), std::fabs(hi[1])));
     const double scale = delaunay_scale(max_abs);
-    for (double& c : b.xy_) c *= scale;
+    for (int k = 0; k < 2; ++k) {
+        lo[k] *= scale;
+        hi[k] *= scale;
+    }
     triangulation out;
     out.triangles = ctx.make_vector<std::uint32_t>();
     out.halfedges = ctx.make_vector<std::uint32_t>();
@@ -2675,7 +2783,8 @@ result<triangulation> delaunay_impl(PointAt&& point_at, std::size_t count, const
     out.hull = ctx.make_vector<std::uint32_t>();
     out.remap = ctx.make_vector<std::uint32_t>();
     out.steiner_points = ctx.make_vector<glm::dvec2>();
-    PELT_TRY(delaunay_run(out, b, count, scale, options, ctx));
+    PELT_TRY(delaunay_run(out, b, count, scale, lo, hi, options, ctx,
+                          [&point_at, scale](std::size_t i) { return glm::dvec2(point_at(i)) * scale; }));
     return out;
 }
 

@@ -37,6 +37,11 @@ constexpr double splitter = 134217729.0;             // 2^27 + 1
 constexpr double ccw_bound_a = (3.0 + 16.0 * epsilon) * epsilon;
 constexpr double icc_bound_a = (10.0 + 96.0 * epsilon) * epsilon;
 constexpr double o3d_bound_a = (7.0 + 56.0 * epsilon) * epsilon;
+constexpr double result_bound = (3.0 + 8.0 * epsilon) * epsilon;
+constexpr double ccw_bound_b = (2.0 + 12.0 * epsilon) * epsilon;
+constexpr double ccw_bound_c = (9.0 + 64.0 * epsilon) * epsilon * epsilon;
+constexpr double icc_bound_b = (4.0 + 48.0 * epsilon) * epsilon;
+constexpr double icc_bound_c = (44.0 + 576.0 * epsilon) * epsilon * epsilon;
 
 // The compiler must not contract a*b+c into an fma inside the Dekker path, so
 // the exact product uses std::fma exactly when the hardware has it (and then
@@ -200,7 +205,7 @@ inline int cross2(int alen, const double* a, int dlen, const double* d, int blen
 }
 
 inline double orient2d_exact(const double* a, const double* b, const double* c) {
-    double acx[2], acy[2], bcx[2], bcy[2], h[16];
+    double acx[2] = {0, 0}, acy[2] = {0, 0}, bcx[2] = {0, 0}, bcy[2] = {0, 0}, h[16];
     const int nacx = diff_expansion(a[0], c[0], acx);
     const int nacy = diff_expansion(a[1], c[1], acy);
     const int nbcx = diff_expansion(b[0], c[0], bcx);
@@ -209,8 +214,93 @@ inline double orient2d_exact(const double* a, const double* b, const double* c) 
     return most_significant(n, h);
 }
 
+inline double orient2d_exact(const double* a, const double* b, const double* c);
+inline double incircle_exact(const double* a, const double* b, const double* c, const double* d);
+
+PELT_FORCE_INLINE double diff_tail(double a, double b, double x) {
+    const double bv = a - x;
+    const double av = x + bv;
+    return (a - av) + (bv - b);
+}
+
+inline double estimate(int n, const double* e) {
+    double q = 0.0;
+    for (int i = 0; i < n; ++i) q += e[i];
+    return q;
+}
+
+// a*d - b*c of four doubles, exactly, as an expansion of at most 4 components.
+PELT_FORCE_INLINE int cross_exact(double a, double d, double b, double c, double* h) {
+    double p[2], q[2];
+    two_product(a, d, p[1], p[0]);
+    two_product(b, c, q[1], q[0]);
+    q[0] = -q[0];
+    q[1] = -q[1];
+    return expansion_sum(2, p, 2, q, h);
+}
+
+// Shewchuk's adaptive stages B and C: exact determinant of the rounded
+// differences, then a first-order correction by the difference tails; the
+// fully exact evaluation only when both bounds fail.
+inline double orient2d_adapt(const double* a, const double* b, const double* c, double detsum) {
+    const double acx = a[0] - c[0], bcx = b[0] - c[0];
+    const double acy = a[1] - c[1], bcy = b[1] - c[1];
+    double bb[4];
+    const int nb = cross_exact(acx, bcy, acy, bcx, bb);
+    double det = estimate(nb, bb);
+    double bound = ccw_bound_b * detsum;
+    if (det >= bound || -det >= bound) return det;
+    const double acxt = diff_tail(a[0], c[0], acx), bcxt = diff_tail(b[0], c[0], bcx);
+    const double acyt = diff_tail(a[1], c[1], acy), bcyt = diff_tail(b[1], c[1], bcy);
+    if (acxt == 0.0 && acyt == 0.0 && bcxt == 0.0 && bcyt == 0.0) return det;
+    bound = ccw_bound_c * detsum + result_bound * std::fabs(det);
+    det += (acx * bcyt + bcy * acxt) - (acy * bcxt + bcx * acyt);
+    if (det >= bound || -det >= bound) return det;
+    return orient2d_exact(a, b, c);
+}
+
+inline double incircle_adapt(const double* a, const double* b, const double* c, const double* d, double permanent) {
+    const double adx = a[0] - d[0], bdx = b[0] - d[0], cdx = c[0] - d[0];
+    const double ady = a[1] - d[1], bdy = b[1] - d[1], cdy = c[1] - d[1];
+    double bc[4], ca[4], ab[4];
+    const int nbc = cross_exact(bdx, cdy, cdx, bdy, bc);
+    const int nca = cross_exact(cdx, ady, adx, cdy, ca);
+    const int nab = cross_exact(adx, bdy, bdx, ady, ab);
+    double t8[8], xx[16], yy[16], part[3][32];
+    int np[3];
+    const double dx[3] = {adx, bdx, cdx}, dy[3] = {ady, bdy, cdy};
+    const double* m[3] = {bc, ca, ab};
+    const int nm[3] = {nbc, nca, nab};
+    for (int k = 0; k < 3; ++k) {
+        int n8 = scale_expansion(nm[k], m[k], dx[k], t8);
+        const int nx = scale_expansion(n8, t8, dx[k], xx);
+        n8 = scale_expansion(nm[k], m[k], dy[k], t8);
+        const int ny = scale_expansion(n8, t8, dy[k], yy);
+        np[k] = expansion_sum(nx, xx, ny, yy, part[k]);
+    }
+    double s64[64], fin[96];
+    const int n64 = expansion_sum(np[0], part[0], np[1], part[1], s64);
+    const int nfin = expansion_sum(n64, s64, np[2], part[2], fin);
+    double det = estimate(nfin, fin);
+    double bound = icc_bound_b * permanent;
+    if (det >= bound || -det >= bound) return det;
+    const double adxt = diff_tail(a[0], d[0], adx), adyt = diff_tail(a[1], d[1], ady);
+    const double bdxt = diff_tail(b[0], d[0], bdx), bdyt = diff_tail(b[1], d[1], bdy);
+    const double cdxt = diff_tail(c[0], d[0], cdx), cdyt = diff_tail(c[1], d[1], cdy);
+    if (adxt == 0.0 && bdxt == 0.0 && cdxt == 0.0 && adyt == 0.0 && bdyt == 0.0 && cdyt == 0.0) return det;
+    bound = icc_bound_c * permanent + result_bound * std::fabs(det);
+    det += ((adx * adx + ady * ady) * ((bdx * cdyt + cdy * bdxt) - (bdy * cdxt + cdx * bdyt)) +
+            2.0 * (adx * adxt + ady * adyt) * (bdx * cdy - bdy * cdx)) +
+           ((bdx * bdx + bdy * bdy) * ((cdx * adyt + ady * cdxt) - (cdy * adxt + adx * cdyt)) +
+            2.0 * (bdx * bdxt + bdy * bdyt) * (cdx * ady - cdy * adx)) +
+           ((cdx * cdx + cdy * cdy) * ((adx * bdyt + bdy * adxt) - (ady * bdxt + bdx * adyt)) +
+            2.0 * (cdx * cdxt + cdy * cdyt) * (adx * bdy - ady * bdx));
+    if (det >= bound || -det >= bound) return det;
+    return incircle_exact(a, b, c, d);
+}
+
 inline double orient3d_exact(const double* a, const double* b, const double* c, const double* d) {
-    double ad[3][2], bd[3][2], cd[3][2];
+    double ad[3][2] = {}, bd[3][2] = {}, cd[3][2] = {};
     int na[3], nb[3], nc[3];
     for (int k = 0; k < 3; ++k) {
         na[k] = diff_expansion(a[k], d[k], ad[k]);
@@ -231,7 +321,7 @@ inline double orient3d_exact(const double* a, const double* b, const double* c, 
 }
 
 inline double incircle_exact(const double* a, const double* b, const double* c, const double* d) {
-    double adx[2], ady[2], bdx[2], bdy[2], cdx[2], cdy[2];
+    double adx[2] = {0, 0}, ady[2] = {0, 0}, bdx[2] = {0, 0}, bdy[2] = {0, 0}, cdx[2] = {0, 0}, cdy[2] = {0, 0};
     const int nadx = diff_expansion(a[0], d[0], adx), nady = diff_expansion(a[1], d[1], ady);
     const int nbdx = diff_expansion(b[0], d[0], bdx), nbdy = diff_expansion(b[1], d[1], bdy);
     const int ncdx = diff_expansion(c[0], d[0], cdx), ncdy = diff_expansion(c[1], d[1], cdy);
@@ -270,7 +360,7 @@ inline double orient2d(const double a[2], const double b[2], const double c[2]) 
     const double det = detleft - detright;
     const double bound = detail::pred::ccw_bound_a * (std::fabs(detleft) + std::fabs(detright));
     if (det > bound || -det > bound) return det;
-    return detail::pred::orient2d_exact(a, b, c);
+    return detail::pred::orient2d_adapt(a, b, c, std::fabs(detleft) + std::fabs(detright));
 }
 
 /// Positive when d lies inside the circle through a, b, c (given
@@ -291,7 +381,7 @@ inline double incircle(const double a[2], const double b[2], const double c[2], 
                              (std::fabs(adxbdy) + std::fabs(bdxady)) * clift;
     const double bound = detail::pred::icc_bound_a * permanent;
     if (det > bound || -det > bound) return det;
-    return detail::pred::incircle_exact(a, b, c, d);
+    return detail::pred::incircle_adapt(a, b, c, d, permanent);
 }
 
 /// Positive when d lies below the plane through a, b, c (a, b, c appear

@@ -1,0 +1,1 @@
+pelt_add_benchmark(pelt_delaunay_bench SOURCES delaunay_bench.cpp PEERS cgal)
