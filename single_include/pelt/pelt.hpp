@@ -1435,15 +1435,33 @@ inline int expansion_sum(int elen, const double* e, int flen, const double* f, d
     return hi;
 }
 
+// x + y = a * b exactly, with b already split into bhi + blo.
+PELT_FORCE_INLINE void two_product_presplit(double a, double b, double bhi, double blo, double& x, double& y) {
+    x = a * b;
+#if defined(__FMA__) || defined(__FP_FAST_FMA) || defined(__ARM_FEATURE_FMA)
+    (void)bhi;
+    (void)blo;
+    y = std::fma(a, b, -x);
+#else
+    const double c = splitter * a;
+    const double ahi = c - (c - a);
+    const double alo = a - ahi;
+    y = alo * blo - (((x - ahi * bhi) - alo * bhi) - ahi * blo);
+#endif
+}
+
 // h = e * b (Shewchuk's scale_expansion_zeroelim); h may hold 2 * elen components.
 inline int scale_expansion(int elen, const double* e, double b, double* h) {
     if (elen == 0 || b == 0.0) return 0;
     double q, sum, hh, p1, p0;
+    const double cb = splitter * b;
+    const double bhi = cb - (cb - b);
+    const double blo = b - bhi;
     int hi = 0;
-    two_product(e[0], b, q, hh);
+    two_product_presplit(e[0], b, bhi, blo, q, hh);
     if (hh != 0.0) h[hi++] = hh;
     for (int i = 1; i < elen; ++i) {
-        two_product(e[i], b, p1, p0);
+        two_product_presplit(e[i], b, bhi, blo, p1, p0);
         two_sum(q, p0, sum, hh);
         if (hh != 0.0) h[hi++] = hh;
         // fast_two_sum(p1, sum)
@@ -1800,6 +1818,10 @@ inline std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y, int levels)
 inline void radix_sort_pairs(pelt::vector<std::uint64_t>& items, pelt::vector<std::uint64_t>& tmp,
                              pelt::vector<std::uint32_t>& counts) {
     const std::size_t n = items.size();
+    if (n < 65536) {  // the 2 x 64K counters would dominate
+        std::sort(items.begin(), items.end());  // (key, index): same order as the stable radix sort
+        return;
+    }
     tmp.resize(n);
     counts.assign(65536, 0);
     std::uint64_t all = 0;
@@ -2137,6 +2159,34 @@ public:
             if (c != ghost) vtri_[c] = e2;
             if (d != ghost) vtri_[d] = f2;
         }
+    }
+
+    // Lawson flips over every unconstrained edge until all are locally
+    // Delaunay (constrained Delaunay when cid_ is in use). Half-edge slots are
+    // queued: a flip moves edges only among the four outer slots it requeues.
+    bool restore_delaunay_all(pelt::vector<std::uint32_t>& queue) {
+        queue.clear();
+        for (std::uint32_t e = 0; e < 3 * slots_; ++e)
+            if (v_[e - e % 3] != nil && e < adj_[e]) queue.push_back(e);
+        std::size_t flips = 0;
+        const std::size_t cap = 16 * std::size_t(slots_) + 4096;
+        while (!queue.empty()) {
+            const std::uint32_t e = queue.back();
+            queue.pop_back();
+            if (use_cid_ && cid_[e] != nil) continue;
+            const std::uint32_t f = adj_[e];
+            const std::uint32_t u = v_[e], w = v_[next_he(e)];
+            const std::uint32_t c = v_[prev_he(e)], d = v_[prev_he(f)];
+            if (u == ghost || w == ghost || c == ghost || d == ghost) continue;
+            if (!(incircle(p(u), p(w), p(c), p(d)) > 0)) continue;
+            if (++flips > cap) return false;
+            flip(e);
+            queue.push_back(e);
+            queue.push_back(next_he(e));
+            queue.push_back(f);
+            queue.push_back(next_he(f));
+        }
+        return true;
     }
 
     void build_vtri() {
@@ -2644,6 +2694,13 @@ status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, doubl
         for (std::size_t i = 0; i < count; ++i)
             if (to_vertex[i] == nil) to_vertex[i] = to_vertex[out.remap[i]];
         PELT_TRY(delaunay_insert_constraints(b, out, count, opt, to_vertex, scale, ctx));
+        if (!out.steiner_points.empty()) {
+            // Steiner points were inserted next to constraints that had just
+            // been released: make sure every free edge is locally Delaunay.
+            pelt::vector<std::uint32_t> queue = ctx.make_vector<std::uint32_t>();
+            if (!b.restore_delaunay_all(queue))
+                return status::error(errc::not_converged, "restoring the Delaunay property did not converge");
+        }
     }
     // --- holes, outside, filter
     const std::uint32_t slots = b.slot_count();
@@ -2772,6 +2829,19 @@ result<triangulation> delaunay_impl(PointAt&& point_at, std::size_t count, const
     }
     max_abs = std::max(std::max(std::fabs(lo[0]), std::fabs(hi[0])), std::max(std::fabs(lo[1]), std::fabs(hi[1])));
     const double scale = delaunay_scale(max_abs);
+    // Exact predicates need every product of coordinate differences to stay
+    // clear of underflow: nonzero coordinates must be within 2^200 of the
+    // largest magnitude.
+    const double tiny = std::ldexp(max_abs, -200);
+    for (std::size_t i = 0; i < count; ++i) {
+        const glm::dvec2 q = glm::dvec2(point_at(i));
+        for (int k = 0; k < 2; ++k)
+            if (q[k] != 0.0 && std::fabs(q[k]) < tiny)
+                return status::error(errc::invalid_argument,
+                                     "point %zu has coordinate %g, nonzero but more than 2^200 times smaller than the "
+                                     "largest magnitude %g: round it to zero or split the input",
+                                     i, q[k], max_abs);
+    }
     for (int k = 0; k < 2; ++k) {
         lo[k] *= scale;
         hi[k] *= scale;

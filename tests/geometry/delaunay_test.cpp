@@ -347,6 +347,21 @@ TEST(delaunay, huge_and_tiny_coordinates) {
     }
 }
 
+// Coordinates spanning more than 2^200 would underflow inside the exact
+// predicates: a clear status instead of a wrong answer.
+TEST(delaunay, extreme_dynamic_range_is_rejected) {
+    std::vector<glm::dvec2> p = {{4, 0}, {2, 0}, {-5.5e303, 0}, {-6, -6}};
+    auto t = run(p);
+    ASSERT_FALSE(t.has_value());
+    EXPECT_EQ(t.error().code(), pelt::errc::invalid_argument);
+    EXPECT_NE(std::string(t.error().message()).find("2^200"), std::string::npos);
+    // zeros are fine at any scale
+    std::vector<glm::dvec2> q = {{0, 0}, {1e300, 0}, {0, 1e300}, {1e300, 1e300}};
+    t = run(q);
+    ASSERT_TRUE(t.has_value()) << t.error().message();
+    EXPECT_EQ(t->triangles.size(), 6u);
+}
+
 TEST(delaunay, getter_api_and_deterministic) {
     const auto p = uniform(3000, 12);
     auto a = pelt::delaunay_2d_with([&](std::size_t i) { return p[i]; }, p.size());

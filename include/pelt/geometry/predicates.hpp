@@ -136,15 +136,33 @@ inline int expansion_sum(int elen, const double* e, int flen, const double* f, d
     return hi;
 }
 
+// x + y = a * b exactly, with b already split into bhi + blo.
+PELT_FORCE_INLINE void two_product_presplit(double a, double b, double bhi, double blo, double& x, double& y) {
+    x = a * b;
+#if defined(__FMA__) || defined(__FP_FAST_FMA) || defined(__ARM_FEATURE_FMA)
+    (void)bhi;
+    (void)blo;
+    y = std::fma(a, b, -x);
+#else
+    const double c = splitter * a;
+    const double ahi = c - (c - a);
+    const double alo = a - ahi;
+    y = alo * blo - (((x - ahi * bhi) - alo * bhi) - ahi * blo);
+#endif
+}
+
 // h = e * b (Shewchuk's scale_expansion_zeroelim); h may hold 2 * elen components.
 inline int scale_expansion(int elen, const double* e, double b, double* h) {
     if (elen == 0 || b == 0.0) return 0;
     double q, sum, hh, p1, p0;
+    const double cb = splitter * b;
+    const double bhi = cb - (cb - b);
+    const double blo = b - bhi;
     int hi = 0;
-    two_product(e[0], b, q, hh);
+    two_product_presplit(e[0], b, bhi, blo, q, hh);
     if (hh != 0.0) h[hi++] = hh;
     for (int i = 1; i < elen; ++i) {
-        two_product(e[i], b, p1, p0);
+        two_product_presplit(e[i], b, bhi, blo, p1, p0);
         two_sum(q, p0, sum, hh);
         if (hh != 0.0) h[hi++] = hh;
         // fast_two_sum(p1, sum)
