@@ -1983,6 +1983,7 @@ public:
             t = real_neighbour_of_ghost(t);
         }
         const std::size_t cap = 4 * std::size_t(slot_count()) + 64;
+        std::uint32_t from = nil;  // the half-edge we entered through (q is on its inner side)
         for (std::size_t step = 0; step < cap; ++step) {
             if (is_ghost(t)) return t;
             rng_ = rng_ * 1664525u + 1013904223u;
@@ -1990,8 +1991,10 @@ public:
             bool moved = false;
             for (std::uint32_t i = 0; i < 3; ++i) {
                 const std::uint32_t e = 3 * t + (r + i) % 3;
+                if (e == from) continue;
                 if (orient2d(p(v_[e]), p(v_[next_he(e)]), q) < 0) {
-                    t = adj_[e] / 3;
+                    from = adj_[e];
+                    t = from / 3;
                     moved = true;
                     break;
                 }
