@@ -172,27 +172,38 @@ void register_case(const char* name, const input& (*make)()) {
 class ratio_reporter : public benchmark::ConsoleReporter {
 public:
     void ReportRuns(const std::vector<Run>& runs) override {
-        for (const Run& r : runs)
-            if (r.run_type == Run::RT_Iteration && r.iterations > 0)
-                seconds_[r.benchmark_name()] = r.GetAdjustedRealTime();
+        for (const Run& r : runs) {
+            if (r.run_type != Run::RT_Iteration || r.iterations <= 0) continue;
+            std::string name = r.benchmark_name();
+            const std::size_t slash = name.find("/min_time");
+            if (slash != std::string::npos) name.resize(slash);
+            times_[name] = {r.GetAdjustedRealTime(), r.GetAdjustedCPUTime()};
+        }
         ConsoleReporter::ReportRuns(runs);
     }
+    // Ratios from CPU time (robust when the machine is shared) and wall time.
     void print_ratios() const {
-        std::printf("\n%-28s %12s %12s %10s\n", "case", "pelt ms", "cgal ms", "speedup");
-        for (const auto& kv : seconds_) {
+        std::printf("\n%-24s %10s %10s %9s %10s %10s %9s\n", "case", "pelt cpu", "cgal cpu", "speedup", "pelt wall",
+                    "cgal wall", "speedup");
+        for (const auto& kv : times_) {
             if (kv.first.rfind("pelt/", 0) != 0) continue;
             const std::string name = kv.first.substr(5);
-            auto c = seconds_.find("cgal/" + name);
-            if (c == seconds_.end()) {
-                std::printf("%-28s %12.1f %12s %10s\n", name.c_str(), kv.second, "-", "-");
+            auto c = times_.find("cgal/" + name);
+            if (c == times_.end()) {
+                std::printf("%-24s %8.1fms %10s %9s %8.1fms\n", name.c_str(), kv.second.cpu, "-", "-", kv.second.wall);
                 continue;
             }
-            std::printf("%-28s %12.1f %12.1f %9.2fx\n", name.c_str(), kv.second, c->second, c->second / kv.second);
+            std::printf("%-24s %8.1fms %8.1fms %8.2fx %8.1fms %8.1fms %8.2fx\n", name.c_str(), kv.second.cpu,
+                        c->second.cpu, c->second.cpu / kv.second.cpu, kv.second.wall, c->second.wall,
+                        c->second.wall / kv.second.wall);
         }
     }
 
 private:
-    std::map<std::string, double> seconds_;
+    struct times {
+        double wall, cpu;
+    };
+    std::map<std::string, times> times_;
 };
 
 }  // namespace

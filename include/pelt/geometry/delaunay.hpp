@@ -103,20 +103,43 @@ constexpr std::size_t max_points = std::size_t(1) << 28;
 PELT_FORCE_INLINE std::uint32_t next_he(std::uint32_t e) { return e % 3 == 2 ? e - 2 : e + 1; }
 PELT_FORCE_INLINE std::uint32_t prev_he(std::uint32_t e) { return e % 3 == 0 ? e + 2 : e - 1; }
 
-// Hilbert index of (x, y) on a 2^levels x 2^levels grid, branch-free: the
-// orientation state (swap, complement) of the remaining sub-square is two bits.
-inline std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y, int levels) {
-    std::uint32_t d = 0, sw = 0, cm = 0;
-    for (int i = levels - 1; i >= 0; --i) {
-        std::uint32_t bx = ((x >> i) & 1u) ^ cm;
-        std::uint32_t by = ((y >> i) & 1u) ^ cm;
-        const std::uint32_t t = (bx ^ by) & sw;
-        bx ^= t;
-        by ^= t;
-        d = (d << 2) | ((3u * bx) ^ by);
-        const std::uint32_t flip = by ^ 1u;  // ry == 0: the sub-square is rotated
-        cm ^= bx & flip;
-        sw ^= flip;
+// Hilbert index of (x, y) on a 2^16 x 2^16 grid, two levels at a time
+// through a 64-entry table: the orientation of the remaining sub-square is a
+// 2-bit state (swap, complement); state x 2+2 input bits -> 4 output bits and
+// the next state.
+struct hilbert_table {
+    std::uint8_t out[4][16];
+    std::uint8_t next[4][16];
+};
+constexpr hilbert_table make_hilbert_table() {
+    hilbert_table t{};
+    for (std::uint32_t state = 0; state < 4; ++state) {
+        for (std::uint32_t in = 0; in < 16; ++in) {
+            std::uint32_t sw = state & 1u, cm = state >> 1, d = 0;
+            for (int i = 1; i >= 0; --i) {
+                std::uint32_t bx = ((in >> i) & 1u) ^ cm;
+                std::uint32_t by = ((in >> (2 + i)) & 1u) ^ cm;
+                const std::uint32_t sx = (bx ^ by) & sw;
+                bx ^= sx;
+                by ^= sx;
+                d = (d << 2) | ((3u * bx) ^ by);
+                const std::uint32_t flip = by ^ 1u;
+                cm ^= bx & flip;
+                sw ^= flip;
+            }
+            t.out[state][in] = static_cast<std::uint8_t>(d);
+            t.next[state][in] = static_cast<std::uint8_t>(sw | (cm << 1));
+        }
+    }
+    return t;
+}
+inline std::uint32_t hilbert_index16(std::uint32_t x, std::uint32_t y) {
+    static constexpr hilbert_table table = make_hilbert_table();
+    std::uint32_t d = 0, state = 0;
+    for (int i = 14; i >= 0; i -= 2) {
+        const std::uint32_t in = ((x >> i) & 3u) | (((y >> i) & 3u) << 2);
+        d = (d << 4) | table.out[state][in];
+        state = table.next[state][in];
     }
     return d;
 }
@@ -804,15 +827,15 @@ inline status delaunay_insert_constraints(dt::builder& b, triangulation& out, st
 // The whole pipeline. get(i) returns input point i, finite and already scaled
 // (glm::dvec2); `count` is the number of input points (remap entries); lo/hi
 // is their bounding box.
-template <class Get>
+template <class Get, class Prefetch>
 status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, double scale, const double lo[2],
-                    const double hi[2], const delaunay_options& opt, const context& ctx, Get&& get) {
+                    const double hi[2], const delaunay_options& opt, const context& ctx, Get&& get,
+                    Prefetch&& prefetch) {
     using namespace dt;
     // --- order: Hilbert keys over the bounding box, radix sorted
     const double ext = std::max(hi[0] - lo[0], hi[1] - lo[1]);
     // enough levels for about 4 points per cell on uniform input
-    const int levels = 16;
-    const double cells = double((1u << levels) - 1);
+    const double cells = 65535.0;
     const double qs = ext > 0 ? cells / ext : 0.0;
     out.remap = ctx.make_vector<std::uint32_t>(count, 0u);
     pelt::vector<std::uint32_t> to_vertex = ctx.make_vector<std::uint32_t>();
@@ -899,9 +922,18 @@ status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, doubl
     for (std::size_t i = 0; i < count; ++i) {
         if (tol > 0 && out.remap[i] != i) continue;
         const glm::dvec2 q = get(i);
+        // Exact predicates need every product of coordinate differences to
+        // stay clear of underflow: nonzero coordinates must be within 2^200 of
+        // the largest magnitude (which is scaled to [0.5, 1)).
+        for (int k = 0; k < 2; ++k)
+            if (PELT_UNLIKELY(q[k] != 0.0 && std::fabs(q[k]) < 0x1.0p-201))
+                return status::error(errc::invalid_argument,
+                                     "point %zu has coordinate %g, nonzero but more than 2^200 times smaller than the "
+                                     "largest magnitude %g: round it to zero or split the input",
+                                     i, q[k] / scale, 0.5 / scale);
         const double x = (q.x - lo[0]) * qs, y = (q.y - lo[1]) * qs;
-        const std::uint32_t key = hilbert_index(static_cast<std::uint32_t>(std::min(cells, std::max(0.0, x))),
-                                                static_cast<std::uint32_t>(std::min(cells, std::max(0.0, y))), levels);
+        const std::uint32_t key = hilbert_index16(static_cast<std::uint32_t>(std::min(cells, std::max(0.0, x))),
+                                                  static_cast<std::uint32_t>(std::min(cells, std::max(0.0, y))));
         items.push_back((std::uint64_t(key) << 32) | i);
     }
     {
@@ -928,6 +960,7 @@ status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, doubl
             std::uint32_t keep = nil;
             for (std::size_t s = r; s < e; ++s) {
                 const std::uint32_t i = static_cast<std::uint32_t>(items[s]);
+                if (s + 16 < items.size()) prefetch(static_cast<std::uint32_t>(items[s + 16]));
                 const glm::dvec2 q = get(i);
                 if (keep != nil && q.x == xy[2 * nv - 2] && q.y == xy[2 * nv - 1]) {
                     out.remap[i] = keep;
@@ -1103,9 +1136,9 @@ inline double delaunay_scale(double max_abs) {
     return std::ldexp(1.0, -e);
 }
 
-template <class PointAt>
+template <class PointAt, class Prefetch>
 result<triangulation> delaunay_impl(PointAt&& point_at, std::size_t count, const delaunay_options& options,
-                                    const context& ctx) {
+                                    const context& ctx, Prefetch&& prefetch) {
     if (count > dt::max_points)
         return status::error(errc::out_of_memory, "%zu points exceed the limit of %zu for one triangulation", count,
                              dt::max_points);
@@ -1139,19 +1172,6 @@ result<triangulation> delaunay_impl(PointAt&& point_at, std::size_t count, const
     }
     max_abs = std::max(std::max(std::fabs(lo[0]), std::fabs(hi[0])), std::max(std::fabs(lo[1]), std::fabs(hi[1])));
     const double scale = delaunay_scale(max_abs);
-    // Exact predicates need every product of coordinate differences to stay
-    // clear of underflow: nonzero coordinates must be within 2^200 of the
-    // largest magnitude.
-    const double tiny = std::ldexp(max_abs, -200);
-    for (std::size_t i = 0; i < count; ++i) {
-        const glm::dvec2 q = glm::dvec2(point_at(i));
-        for (int k = 0; k < 2; ++k)
-            if (q[k] != 0.0 && std::fabs(q[k]) < tiny)
-                return status::error(errc::invalid_argument,
-                                     "point %zu has coordinate %g, nonzero but more than 2^200 times smaller than the "
-                                     "largest magnitude %g: round it to zero or split the input",
-                                     i, q[k], max_abs);
-    }
     for (int k = 0; k < 2; ++k) {
         lo[k] *= scale;
         hi[k] *= scale;
@@ -1164,7 +1184,8 @@ result<triangulation> delaunay_impl(PointAt&& point_at, std::size_t count, const
     out.remap = ctx.make_vector<std::uint32_t>();
     out.steiner_points = ctx.make_vector<glm::dvec2>();
     PELT_TRY(delaunay_run(out, b, count, scale, lo, hi, options, ctx,
-                          [&point_at, scale](std::size_t i) { return glm::dvec2(point_at(i)) * scale; }));
+                          [&point_at, scale](std::size_t i) { return glm::dvec2(point_at(i)) * scale; },
+                          prefetch));
     return out;
 }
 
@@ -1180,7 +1201,15 @@ result<triangulation> delaunay_2d(const glm::vec<2, Scalar, glm::defaultp>* poin
                                   const delaunay_options& options = {}, const context& ctx = default_context()) {
     if (count > 0 && points == nullptr)
         return status::error(errc::invalid_argument, "%zu points given through a null pointer", count);
-    return detail::delaunay_impl([points](std::size_t i) { return glm::dvec2(points[i]); }, count, options, ctx);
+    return detail::delaunay_impl(
+        [points](std::size_t i) { return glm::dvec2(points[i]); }, count, options, ctx, [points](std::size_t i) {
+#if defined(__GNUC__) || defined(__clang__)
+            __builtin_prefetch(points + i);
+#else
+            (void)points;
+            (void)i;
+#endif
+        });
 }
 
 /// The same over any getter: point_at(i) returns something convertible to
@@ -1188,7 +1217,7 @@ result<triangulation> delaunay_2d(const glm::vec<2, Scalar, glm::defaultp>* poin
 template <class PointAt>
 result<triangulation> delaunay_2d_with(PointAt&& point_at, std::size_t count, const delaunay_options& options = {},
                                        const context& ctx = default_context()) {
-    return detail::delaunay_impl(point_at, count, options, ctx);
+    return detail::delaunay_impl(point_at, count, options, ctx, [](std::size_t) {});
 }
 
 PELT_NAMESPACE_END

@@ -235,6 +235,13 @@ inline double orient2d_exact(const double* a, const double* b, const double* c) 
 inline double orient2d_exact(const double* a, const double* b, const double* c);
 inline double incircle_exact(const double* a, const double* b, const double* c, const double* d);
 
+// The slow paths stay out of line so that the filters inline into the callers' loops.
+#if defined(__GNUC__) || defined(__clang__)
+#define PELT_PRED_NOINLINE __attribute__((noinline))
+#else
+#define PELT_PRED_NOINLINE
+#endif
+
 PELT_FORCE_INLINE double diff_tail(double a, double b, double x) {
     const double bv = a - x;
     const double av = x + bv;
@@ -260,7 +267,7 @@ PELT_FORCE_INLINE int cross_exact(double a, double d, double b, double c, double
 // Shewchuk's adaptive stages B and C: exact determinant of the rounded
 // differences, then a first-order correction by the difference tails; the
 // fully exact evaluation only when both bounds fail.
-inline double orient2d_adapt(const double* a, const double* b, const double* c, double detsum) {
+PELT_PRED_NOINLINE inline double orient2d_adapt(const double* a, const double* b, const double* c, double detsum) {
     const double acx = a[0] - c[0], bcx = b[0] - c[0];
     const double acy = a[1] - c[1], bcy = b[1] - c[1];
     double bb[4];
@@ -277,7 +284,7 @@ inline double orient2d_adapt(const double* a, const double* b, const double* c, 
     return orient2d_exact(a, b, c);
 }
 
-inline double incircle_adapt(const double* a, const double* b, const double* c, const double* d, double permanent) {
+PELT_PRED_NOINLINE inline double incircle_adapt(const double* a, const double* b, const double* c, const double* d, double permanent) {
     const double adx = a[0] - d[0], bdx = b[0] - d[0], cdx = c[0] - d[0];
     const double ady = a[1] - d[1], bdy = b[1] - d[1], cdy = c[1] - d[1];
     double bc[4], ca[4], ab[4];
@@ -317,7 +324,7 @@ inline double incircle_adapt(const double* a, const double* b, const double* c, 
     return incircle_exact(a, b, c, d);
 }
 
-inline double orient3d_exact(const double* a, const double* b, const double* c, const double* d) {
+PELT_PRED_NOINLINE inline double orient3d_exact(const double* a, const double* b, const double* c, const double* d) {
     double ad[3][2] = {}, bd[3][2] = {}, cd[3][2] = {};
     int na[3], nb[3], nc[3];
     for (int k = 0; k < 3; ++k) {
@@ -372,7 +379,7 @@ inline double incircle_exact(const double* a, const double* b, const double* c, 
 
 /// Twice the signed area of triangle (a, b, c): positive when counter-clockwise,
 /// negative when clockwise, zero when collinear. The sign is exact.
-inline double orient2d(const double a[2], const double b[2], const double c[2]) {
+PELT_FORCE_INLINE double orient2d(const double a[2], const double b[2], const double c[2]) {
     const double detleft = (a[0] - c[0]) * (b[1] - c[1]);
     const double detright = (a[1] - c[1]) * (b[0] - c[0]);
     const double det = detleft - detright;
@@ -383,7 +390,7 @@ inline double orient2d(const double a[2], const double b[2], const double c[2]) 
 
 /// Positive when d lies inside the circle through a, b, c (given
 /// counter-clockwise), negative outside, zero on it. The sign is exact.
-inline double incircle(const double a[2], const double b[2], const double c[2], const double d[2]) {
+PELT_FORCE_INLINE double incircle(const double a[2], const double b[2], const double c[2], const double d[2]) {
     const double adx = a[0] - d[0], ady = a[1] - d[1];
     const double bdx = b[0] - d[0], bdy = b[1] - d[1];
     const double cdx = c[0] - d[0], cdy = c[1] - d[1];
