@@ -1739,6 +1739,7 @@ PELT_NAMESPACE_END
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <utility>
 
 PELT_NAMESPACE_BEGIN
@@ -1803,7 +1804,7 @@ constexpr std::size_t max_points = std::size_t(1) << 28;
 PELT_FORCE_INLINE std::uint32_t next_he(std::uint32_t e) { return e % 3 == 2 ? e - 2 : e + 1; }
 PELT_FORCE_INLINE std::uint32_t prev_he(std::uint32_t e) { return e % 3 == 0 ? e + 2 : e - 1; }
 
-// Hilbert index of (x, y) on a 2^16 x 2^16 grid, two levels at a time
+// Hilbert index of (x, y) on a 2^levels x 2^levels grid (levels even), two levels at a time
 // through a 64-entry table: the orientation of the remaining sub-square is a
 // 2-bit state (swap, complement); state x 2+2 input bits -> 4 output bits and
 // the next state.
@@ -1833,10 +1834,10 @@ constexpr hilbert_table make_hilbert_table() {
     }
     return t;
 }
-inline std::uint32_t hilbert_index16(std::uint32_t x, std::uint32_t y) {
+inline std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y, int levels) {
     static constexpr hilbert_table table = make_hilbert_table();
     std::uint32_t d = 0, state = 0;
-    for (int i = 14; i >= 0; i -= 2) {
+    for (int i = levels - 2; i >= 0; i -= 2) {
         const std::uint32_t in = ((x >> i) & 3u) | (((y >> i) & 3u) << 2);
         d = (d << 4) | table.out[state][in];
         state = table.next[state][in];
@@ -2535,7 +2536,13 @@ status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, doubl
     // --- order: Hilbert keys over the bounding box, radix sorted
     const double ext = std::max(hi[0] - lo[0], hi[1] - lo[1]);
     // enough levels for about 4 points per cell on uniform input
-    const double cells = 65535.0;
+    // Insertion order: biased randomized rounds (BRIO), each in Hilbert order.
+    // A point's round comes from a hash of its coordinates (so exact
+    // duplicates share it): about 1/8 of the points enter the rounds before
+    // the last, 1/64 the ones before, and so on. The random early rounds keep
+    // triangles local on inputs such as points on a circle, where a pure
+    // space-filling order builds long fans of near-degenerate triangles.
+    const double cells = 16383.0;  // 14 Hilbert levels; 4 key bits for the round
     const double qs = ext > 0 ? cells / ext : 0.0;
     out.remap = ctx.make_vector<std::uint32_t>(count, 0u);
     pelt::vector<std::uint32_t> to_vertex = ctx.make_vector<std::uint32_t>();
@@ -2632,9 +2639,20 @@ status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, doubl
                                      "largest magnitude %g: round it to zero or split the input",
                                      i, q[k] / scale, 0.5 / scale);
         const double x = (q.x - lo[0]) * qs, y = (q.y - lo[1]) * qs;
-        const std::uint32_t key = hilbert_index16(static_cast<std::uint32_t>(std::min(cells, std::max(0.0, x))),
-                                                  static_cast<std::uint32_t>(std::min(cells, std::max(0.0, y))));
-        items.push_back((std::uint64_t(key) << 32) | i);
+        const std::uint32_t key = hilbert_index(static_cast<std::uint32_t>(std::min(cells, std::max(0.0, x))),
+                                                static_cast<std::uint32_t>(std::min(cells, std::max(0.0, y))), 14);
+        std::uint64_t bx = 0, by = 0;
+        const double cx = q.x + 0.0, cy = q.y + 0.0;  // -0.0 and +0.0 hash alike
+        std::memcpy(&bx, &cx, sizeof bx);
+        std::memcpy(&by, &cy, sizeof by);
+        std::uint64_t h = (bx ^ (by * 0x9E3779B97F4A7C15ull)) + 0x632BE59BD9B4E019ull;
+        h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+        h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+        h ^= h >> 31;
+        std::uint32_t level = 0;
+        while (level < 15 && ((h >> (3 * level)) & 7u) == 0) ++level;
+        const std::uint32_t round = 15u - level;  // rarer levels first
+        items.push_back((std::uint64_t((round << 28) | key) << 32) | i);
     }
     {
         pelt::vector<std::uint64_t> tmp = ctx.make_vector<std::uint64_t>();
