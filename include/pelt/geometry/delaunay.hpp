@@ -1026,26 +1026,21 @@ status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, doubl
             return status::error(errc::degenerate_input, "point location failed for point %u", b.orig_[k]);
         b.insert(k, t, false);
     }
-    // --- convex hull from the ghost triangles
+    // --- convex hull: walk the ghost triangles around the ghost vertex. A
+    // ghost with the ghost vertex at position k holds the hull edge
+    // v[k+2] -> v[k+1] reversed; the next ghost shares its half-edge ghost -> v[k+1].
     {
-        pelt::vector<std::uint32_t> nxt = ctx.make_vector<std::uint32_t>(nv, nil);
         std::uint32_t start = nil;
-        for (std::uint32_t t = 0; t < b.slot_count(); ++t) {
-            if (b.is_free(t) || !b.is_ghost(t)) continue;
-            for (std::uint32_t k = 0; k < 3; ++k) {
-                const std::uint32_t e = 3 * t + k;
-                if (b.v_[e] != ghost && b.v_[next_he(e)] != ghost) {
-                    nxt[b.v_[next_he(e)]] = b.v_[e];  // ghost edge w->u is hull edge u->w
-                    start = b.v_[e];
-                }
-            }
-        }
+        for (std::uint32_t t = 0; t < b.slot_count() && start == nil; ++t)
+            if (!b.is_free(t) && b.is_ghost(t)) start = t;
         out.hull = ctx.make_vector<std::uint32_t>();
-        std::uint32_t h = start;
-        for (std::uint32_t guard = 0; guard <= nv && h != nil; ++guard) {
-            out.hull.push_back(b.orig_[h]);
-            h = nxt[h];
-            if (h == start) break;
+        std::uint32_t t = start;
+        for (std::uint32_t guard = 0; guard <= nv && t != nil; ++guard) {
+            std::uint32_t k = 0;
+            while (b.v_[3 * t + k] != ghost) ++k;
+            out.hull.push_back(b.orig_[b.v_[3 * t + (k + 2) % 3]]);
+            t = b.adj_[3 * t + k] / 3;
+            if (t == start) break;
         }
     }
     out.steiner_points = ctx.make_vector<glm::dvec2>();
