@@ -310,7 +310,12 @@ public:
         std::uint32_t t = last_;
         if (is_free(t)) t = first_real();
         if (is_ghost(t)) {
-            if (circle_contains(t, q)) return t;
+            // strictly outside its hull edge (on the edge: found from the real side)
+            for (std::uint32_t k = 0; k < 3; ++k) {
+                const std::uint32_t e = 3 * t + k;
+                if (v_[e] != ghost && v_[next_he(e)] != ghost && orient2d(p(v_[e]), p(v_[next_he(e)]), q) > 0)
+                    return t;
+            }
             t = real_neighbour_of_ghost(t);
         }
         const std::size_t cap = 4 * std::size_t(slot_count()) + 64;
@@ -465,6 +470,78 @@ public:
         last_ = first_real_new != nil ? first_real_new : vmap(stack_[base]);
         stack_.resize(base);
         return true;
+    }
+
+    // Unconstrained insertion by splitting and Lawson flips (no cavity
+    // bookkeeping): q strictly inside triangle t (real, or a ghost whose hull
+    // edge sees q strictly) is joined to its three corners; q on an edge of a
+    // real t splits that edge and the triangle across. Then every edge
+    // opposite q is flipped while the triangle across has q in its
+    // circumcircle (ghost "circles" included, which restores the convex hull).
+    void insert_flip(std::uint32_t qi, std::uint32_t t) {
+        const double* q = p(qi);
+        stack_.clear();
+        std::uint32_t on_edge = nil;
+        if (!is_ghost(t)) {
+            for (std::uint32_t k = 0; k < 3; ++k) {
+                const std::uint32_t e = 3 * t + k;
+                if (orient2d(p(v_[e]), p(v_[next_he(e)]), q) == 0) on_edge = e;
+            }
+        }
+        if (on_edge == nil) {
+            const std::uint32_t a = v_[3 * t], b = v_[3 * t + 1], c = v_[3 * t + 2];
+            const std::uint32_t ob = adj_[3 * t + 1], oc = adj_[3 * t + 2];
+            const std::uint32_t t1 = new_slot(), t2 = new_slot();
+            stamp_[t1] = 0;
+            stamp_[t2] = 0;
+            set_tri(t, a, b, qi);
+            set_tri(t1, b, c, qi);
+            set_tri(t2, c, a, qi);
+            link(3 * t1, ob);
+            link(3 * t2, oc);
+            link(3 * t + 1, 3 * t1 + 2);
+            link(3 * t1 + 1, 3 * t2 + 2);
+            link(3 * t2 + 1, 3 * t + 2);
+            stack_.push_back(3 * t);
+            stack_.push_back(3 * t1);
+            stack_.push_back(3 * t2);
+        } else {
+            const std::uint32_t e = on_edge, f = adj_[e];
+            const std::uint32_t sl = f / 3;
+            const std::uint32_t u = v_[e], w = v_[next_he(e)], c = v_[prev_he(e)], d = v_[prev_he(f)];
+            const std::uint32_t o_wc = adj_[next_he(e)], o_cu = adj_[prev_he(e)];
+            const std::uint32_t o_ud = adj_[next_he(f)], o_dw = adj_[prev_he(f)];
+            const std::uint32_t tp = new_slot(), sp = new_slot();
+            stamp_[tp] = 0;
+            stamp_[sp] = 0;
+            set_tri(t, qi, w, c);
+            set_tri(tp, u, qi, c);
+            set_tri(sl, qi, u, d);
+            set_tri(sp, w, qi, d);
+            link(3 * t + 1, o_wc);
+            link(3 * tp + 2, o_cu);
+            link(3 * sl + 1, o_ud);
+            link(3 * sp + 2, o_dw);
+            link(3 * t, 3 * sp);
+            link(3 * t + 2, 3 * tp + 1);
+            link(3 * tp, 3 * sl);
+            link(3 * sl + 2, 3 * sp + 1);
+            stack_.push_back(3 * t + 1);
+            stack_.push_back(3 * tp + 2);
+            stack_.push_back(3 * sl + 1);
+            stack_.push_back(3 * sp + 2);
+        }
+        last_ = t;
+        while (!stack_.empty()) {
+            const std::uint32_t e = stack_.back();
+            stack_.pop_back();
+            const std::uint32_t f = adj_[e];
+            if (!circle_contains(f / 3, q)) continue;
+            const std::uint32_t f1 = next_he(f);
+            flip(e);  // e is now d->w of (d, w, q); f1 still u->d of (q, u, d)
+            stack_.push_back(e);
+            stack_.push_back(f1);
+        }
     }
 
     // Flip the edge of half-edge e (triangles (a,b,c) and (b,a,d)) into c-d.
@@ -1024,7 +1101,7 @@ status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, doubl
         PELT_ASSERT(t != nil && same == nil, "delaunay: point location failed on distinct points");
         if (t == nil || same != nil)
             return status::error(errc::degenerate_input, "point location failed for point %u", b.orig_[k]);
-        b.insert(k, t, false);
+        b.insert_flip(k, t);
     }
     // --- convex hull: walk the ghost triangles around the ghost vertex. A
     // ghost with the ghost vertex at position k holds the hull edge
