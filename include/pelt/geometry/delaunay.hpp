@@ -210,6 +210,8 @@ public:
     std::uint32_t rng_ = 0x9E3779B9u;
     bool use_cid_ = false;
     bool use_vtri_ = false;
+    bool located_known_ = false;     // locate() found a real triangle and knows...
+    std::uint32_t located_edge_ = nil;  // ...the edge q lies on (nil: strictly inside)
 
     const double* p(std::uint32_t i) const { return &xy_[2 * std::size_t(i)]; }
     std::uint32_t vertex_count() const { return static_cast<std::uint32_t>(orig_.size()); }
@@ -307,6 +309,7 @@ public:
     // triangle found (returned through `same`).
     std::uint32_t locate(const double* q, std::uint32_t& same) {
         same = nil;
+        located_known_ = false;
         std::uint32_t t = last_;
         if (is_free(t)) t = first_real();
         if (is_ghost(t)) {
@@ -325,17 +328,24 @@ public:
             rng_ = rng_ * 1664525u + 1013904223u;
             const std::uint32_t r = (rng_ >> 16) % 3;
             bool moved = false;
+            std::uint32_t zero = nil;
             for (std::uint32_t i = 0; i < 3; ++i) {
                 const std::uint32_t e = 3 * t + (r + i) % 3;
                 if (e == from) continue;
-                if (orient2d(p(v_[e]), p(v_[next_he(e)]), q) < 0) {
+                const double o = orient2d(p(v_[e]), p(v_[next_he(e)]), q);
+                if (o < 0) {
                     from = adj_[e];
                     t = from / 3;
                     moved = true;
                     break;
                 }
+                if (o == 0) zero = e;
             }
-            if (!moved) return check_vertex(t, q, same);
+            if (!moved) {
+                located_edge_ = zero;  // the entry edge, if any, had q strictly inside
+                located_known_ = true;
+                return check_vertex(t, q, same);
+            }
         }
         // The walk did not converge (possible only in constrained
         // triangulations): scan every triangle.
@@ -481,8 +491,8 @@ public:
     void insert_flip(std::uint32_t qi, std::uint32_t t) {
         const double* q = p(qi);
         stack_.clear();
-        std::uint32_t on_edge = nil;
-        if (!is_ghost(t)) {
+        std::uint32_t on_edge = located_known_ ? located_edge_ : nil;
+        if (!located_known_ && !is_ghost(t)) {
             for (std::uint32_t k = 0; k < 3; ++k) {
                 const std::uint32_t e = 3 * t + k;
                 if (orient2d(p(v_[e]), p(v_[next_he(e)]), q) == 0) on_edge = e;
