@@ -1,29 +1,34 @@
 // pelt/geometry/delaunay.hpp - constrained 2D Delaunay triangulation with
 // holes and a triangle filter hook.
 //
-// Technique: incremental Bowyer-Watson insertion (Bowyer 1981, Watson 1981)
-// with a ghost vertex closing the convex hull (as in Shewchuk's lecture notes
-// on Delaunay refinement), points inserted in Hilbert-curve order so that a
-// visibility walk from the previous insertion is short (Amenta, Choi, Rote,
-// "Incremental constructions con BRIO", 2003). Every orientation and
-// in-circle decision uses the exact adaptive predicates of
-// pelt/geometry/predicates.hpp, so duplicates, collinear runs and cocircular
-// grids are handled without special cases. Coordinates are first scaled by a
-// power of two (exact) so that no predicate overflows.
+// Technique: incremental insertion with a ghost vertex closing the convex
+// hull (Shewchuk's lecture notes on Delaunay refinement; Guibas-Knuth-Sharir
+// randomized incremental construction): each point is located by a
+// visibility walk from the previous insertion, joined to the triangle (or
+// edge) containing it, and Lawson flips restore the Delaunay property (ghost
+// "circumcircles" are half-planes, which keeps the hull convex). Points are
+// inserted in biased randomized rounds (Amenta, Choi, Rote, "Incremental
+// constructions con BRIO", 2003), each round in Hilbert-curve order, so that
+// walks are short and triangles stay local. Every orientation and in-circle
+// decision uses the exact adaptive predicates of pelt/geometry/predicates.hpp,
+// so duplicates, collinear runs and cocircular grids need no special cases.
+// Coordinates are first scaled by a power of two (exact) so that no
+// predicate overflows.
 // Constrained edges are forced in afterwards by flipping the edges they cross
 // (Sloan, "A fast algorithm for generating constrained Delaunay
 // triangulations", 1993) followed by Lawson flips that restore the
 // constrained Delaunay property. Crossing constraints are rejected with a
-// status naming the pair, or split at a Steiner point that is inserted with a
-// constrained Bowyer-Watson step. Holes are flood-filled from seed points
-// without crossing constraints.
+// status naming the pair, or split at a Steiner point inserted by a
+// constrained Bowyer-Watson step (Bowyer 1981, Watson 1981). Holes are
+// flood-filled from seed points without crossing constraints.
 //
 // Complexity: O(n log n) expected (Hilbert sort by radix, O(1) expected work
 // per insertion); each constraint costs O(k^2) worst case in the k edges it
 // crosses (O(k) typical).
-// Allocation (all through the context): about 64 bytes per input point of
-// scratch (coordinates, sort keys, triangle and adjacency arrays), plus the
-// result arrays (12 bytes per triangle each for triangles and halfedges).
+// Allocation (all through the context): about 50 bytes per input point of
+// scratch (sorted coordinates, sort keys, per-triangle stamps, vertex maps);
+// the triangle and adjacency arrays are built in place and become the result
+// (with constrained flags and remap, about 60 bytes per input point).
 #ifndef PELT_GEOMETRY_DELAUNAY_HPP
 #define PELT_GEOMETRY_DELAUNAY_HPP
 
