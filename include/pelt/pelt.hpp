@@ -14,6 +14,7 @@
 #include "pelt/core/mesh.hpp"
 #include "pelt/core/shapes.hpp"
 #include "pelt/core/status.hpp"
+#include "pelt/geometry/spline.hpp"
 #include "pelt/wrinkles/strain.hpp"
 
 #endif  // PELT_PELT_HPP

@@ -1,0 +1,2 @@
+# spline
+pelt_add_test_suite(pelt_geometry_spline_tests SOURCES spline_test.cpp LABELS geometry)
