@@ -15,8 +15,10 @@
 #include "pelt/core/shapes.hpp"
 #include "pelt/core/status.hpp"
 #include "pelt/geometry/spline.hpp"
+#include "pelt/wrinkles/dynamic.hpp"
 #include "pelt/wrinkles/furrows.hpp"
 #include "pelt/wrinkles/rng.hpp"
+#include "pelt/wrinkles/runtime.hpp"
 #include "pelt/wrinkles/strain.hpp"
 
 #endif  // PELT_PELT_HPP
