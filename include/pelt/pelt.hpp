@@ -19,6 +19,7 @@
 #include "pelt/geometry/spline.hpp"
 #include "pelt/wrinkles/dynamic.hpp"
 #include "pelt/wrinkles/furrows.hpp"
+#include "pelt/wrinkles/microstructure.hpp"
 #include "pelt/wrinkles/rng.hpp"
 #include "pelt/wrinkles/runtime.hpp"
 #include "pelt/wrinkles/strain.hpp"
