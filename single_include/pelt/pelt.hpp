@@ -3931,12 +3931,15 @@ PELT_NAMESPACE_END
 // skin aging", The Visual Computer 1999 (Figure 9; also Wu, Kalra,
 // Magnenat-Thalmann, "Simulation of static and dynamic wrinkles of skin",
 // 1996): jittered points are triangulated (pelt::delaunay_2d); each next
-// level adds points at a finer spacing and is triangulated with all edges of
-// the previous level as constraints, so coarse furrows persist and the fine
-// ones subdivide the coarse cells. In each triangle a ridge function of the
+// level adds points inside the previous level's triangles, as many as their
+// area holds at a finer spacing, and is triangulated with all edges of the
+// previous level as constraints, so coarse furrows persist and the fine ones
+// subdivide the coarse cells. In each triangle a ridge function of the
 // barycentric coordinates b rises from 0 on the edges to 1 at the centre:
-//   ridge(b) = 1 - (1 - 27 b0 b1 b2)^shape
-// (shape 1: soft dome; larger: flat-topped cells with narrow furrows), and
+//   ridge(b) = 1 - (1 - 3 min(b0, b1, b2))^shape
+// (shape 1: a pyramid; larger: flat-topped cells with narrow furrows; corners
+// are no deeper than edges, so vertices with many edges do not turn into
+// dark stars), and
 // level k contributes height * decay^k * ridge. Points are replicated
 // periodically across the region's borders, so the texture tiles.
 //
@@ -4005,7 +4008,7 @@ inline status check_microstructure(const microstructure_params& p) noexcept {
 
 /// The ridge function of one triangle at barycentric coordinates b (sum 1).
 inline float microstructure_ridge(float b0, float b1, float b2, float shape) noexcept {
-    float q = 27.0f * b0 * b1 * b2;
+    float q = 3.0f * std::min(b0, std::min(b1, b2));
     q = q < 0.0f ? 0.0f : (q > 1.0f ? 1.0f : q);
     return 1.0f - std::pow(1.0f - q, shape);
 }
@@ -4036,25 +4039,55 @@ inline result<image_f32> make_microstructure(const microstructure_params& params
 
     vector<glm::dvec2> pts = ctx.make_vector<glm::dvec2>();     // points of the current level (domain-relative)
     vector<std::uint32_t> cons = ctx.make_vector<std::uint32_t>();  // constraint pairs: edges of the previous level
+    vector<std::uint32_t> prev = ctx.make_vector<std::uint32_t>();  // triangles of the previous level
     const double margin_cells = 2.5;
     double spacing = params.edge_size;
     for (std::uint32_t level = 0; level < params.levels; ++level, spacing *= params.subdivision) {
-        // New jittered points in the periodic domain, with copies across the borders.
-        const std::uint32_t nx = std::max(1u, std::uint32_t(std::lround(dw / spacing)));
-        const std::uint32_t ny = std::max(1u, std::uint32_t(std::lround(dh / spacing)));
-        const double sx = dw / nx, sy = dh / ny;
         const double mx = std::min(dw, margin_cells * params.edge_size), my = std::min(dh, margin_cells * params.edge_size);
-        for (std::uint32_t j = 0; j < ny; ++j)
-            for (std::uint32_t i = 0; i < nx; ++i) {
-                const double jx = params.jitter * (rng.uniform() - 0.5), jy = params.jitter * (rng.uniform() - 0.5);
-                const glm::dvec2 p((i + 0.5 + jx) * sx, (j + 0.5 + jy) * sy);
-                for (int oy = -1; oy <= 1; ++oy)
-                    for (int ox = -1; ox <= 1; ++ox) {
-                        const glm::dvec2 q = p + glm::dvec2(ox * dw, oy * dh);
-                        if (q.x < -mx || q.x > dw + mx || q.y < -my || q.y > dh + my) continue;
-                        pts.push_back(q);
-                    }
+        auto add_periodic = [&](const glm::dvec2& p) {
+            for (int oy = -1; oy <= 1; ++oy)
+                for (int ox = -1; ox <= 1; ++ox) {
+                    const glm::dvec2 q = p + glm::dvec2(ox * dw, oy * dh);
+                    if (q.x < -mx || q.x > dw + mx || q.y < -my || q.y > dh + my) continue;
+                    pts.push_back(q);
+                }
+        };
+        if (level == 0) {
+            // Jittered grid in the periodic domain, with copies across the borders.
+            const std::uint32_t nx = std::max(1u, std::uint32_t(std::lround(dw / spacing)));
+            const std::uint32_t ny = std::max(1u, std::uint32_t(std::lround(dh / spacing)));
+            const double sx = dw / nx, sy = dh / ny;
+            for (std::uint32_t j = 0; j < ny; ++j)
+                for (std::uint32_t i = 0; i < nx; ++i) {
+                    const double jx = params.jitter * (rng.uniform() - 0.5), jy = params.jitter * (rng.uniform() - 0.5);
+                    add_periodic(glm::dvec2((i + 0.5 + jx) * sx, (j + 0.5 + jy) * sy));
+                }
+        } else {
+            // Subdivide every coarse triangle whose centroid lies in the domain
+            // (its periodic copies get the same points): as many interior points
+            // as its area holds at this level's spacing, kept away from its edges
+            // (barycentric coordinates >= 0.15) so that no sliver forms.
+            const double density = 1.0 / (0.866 * spacing * spacing);
+            const std::size_t tcount = prev.size() / 3;
+            for (std::size_t t = 0; t < tcount; ++t) {
+                const glm::dvec2 a = pts[prev[3 * t]], b = pts[prev[3 * t + 1]], c = pts[prev[3 * t + 2]];
+                const glm::dvec2 g = (a + b + c) / 3.0;
+                if (g.x < 0.0 || g.x >= dw || g.y < 0.0 || g.y >= dh) continue;
+                const double area = 0.5 * std::fabs((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
+                const double expect = area * density * 0.75;
+                std::size_t k = static_cast<std::size_t>(expect);
+                if (rng.uniform() < expect - double(k)) ++k;
+                k = std::min<std::size_t>(k, 64);
+                for (std::size_t i = 0; i < k; ++i) {
+                    double r1 = rng.uniform(), r2 = rng.uniform();
+                    if (r1 + r2 > 1.0) r1 = 1.0 - r1, r2 = 1.0 - r2;
+                    const double m = 0.15, span = 1.0 - 3.0 * m;
+                    const double l1 = m + span * r1, l2 = m + span * r2, l0 = 1.0 - l1 - l2;
+                    const glm::dvec2 p = a * l0 + b * l1 + c * l2;
+                    add_periodic(glm::dvec2(p.x - dw * std::floor(p.x / dw), p.y - dh * std::floor(p.y / dh)));
+                }
             }
+        }
         delaunay_options opt;
         opt.constraints = cons.empty() ? nullptr : cons.data();
         opt.constraint_count = cons.size() / 2;
@@ -4094,6 +4127,7 @@ inline result<image_f32> make_microstructure(const microstructure_params& params
         }
         // Constraints for the next level: every edge of this one, once.
         if (level + 1 < params.levels) {
+            prev.assign(tri->triangles.begin(), tri->triangles.end());
             cons.clear();
             for (std::size_t e = 0; e < tri->halfedges.size(); ++e) {
                 const std::uint32_t opp = tri->halfedges[e];

@@ -1,0 +1,7 @@
+pelt_add_example(wrinkle_maps SOURCES main.cpp)
+if(PELT_BUILD_TESTS)
+  set(_out ${CMAKE_CURRENT_BINARY_DIR}/out)
+  file(MAKE_DIRECTORY ${_out})
+  add_test(NAME example.wrinkle_maps COMMAND wrinkle_maps ${_out})
+  add_test(NAME example.wrinkle_maps.bad_input COMMAND wrinkle_maps --bad)
+endif()
