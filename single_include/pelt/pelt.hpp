@@ -3612,18 +3612,18 @@ inline triangle_strain evaluate_strain(const strain_frame& f, const glm::vec3& c
     if (!f.valid) return s;
     const glm::vec3 e1 = c1 - c0, e2 = c2 - c0;
     const glm::vec3 fa = e1 * f.q00 + e2 * f.q10, fb = e1 * f.q01 + e2 * f.q11;  // F = E_c Q
-    const double a11 = glm::dot(fa, fa), a12 = glm::dot(fa, fb), a22 = glm::dot(fb, fb);
+    const float a11 = glm::dot(fa, fa), a12 = glm::dot(fa, fb), a22 = glm::dot(fb, fb);
     if (!std::isfinite(a11) || !std::isfinite(a12) || !std::isfinite(a22)) return s;
-    const double half_tr = 0.5 * (a11 + a22);
-    const double diff = 0.5 * (a11 - a22);
-    const double r = std::sqrt(diff * diff + a12 * a12);
-    const double lmax = half_tr + r, lmin = half_tr - r > 0.0 ? half_tr - r : 0.0;
+    const float half_tr = 0.5f * (a11 + a22);
+    const float diff = 0.5f * (a11 - a22);
+    const float r = std::sqrt(diff * diff + a12 * a12);
+    const float lmax = half_tr + r, lmin = half_tr - r > 0.0f ? half_tr - r : 0.0f;
     // Eigenvector of the larger eigenvalue in the rest-orthonormal frame.
-    double y0, y1;
-    if (r <= 1e-12 * (half_tr > 0 ? half_tr : 1.0)) {
-        y0 = 1.0;
-        y1 = 0.0;
-    } else if (diff >= 0.0) {
+    float y0, y1;
+    if (r <= 1e-6f * (half_tr > 0.0f ? half_tr : 1.0f)) {
+        y0 = 1.0f;
+        y1 = 0.0f;
+    } else if (diff >= 0.0f) {
         y0 = diff + r;
         y1 = a12;
     } else {
@@ -3631,17 +3631,20 @@ inline triangle_strain evaluate_strain(const strain_frame& f, const glm::vec3& c
         y1 = r - diff;
     }
     // UV direction w = L^-T y (and the Gr-orthogonal partner from perp(y)).
-    auto to_uv = [&](double z0, double z1) {
-        const double w1 = z1 / f.l22;
-        const double w0 = (z0 - f.l21 * w1) / f.l11;
-        const double n = std::sqrt(w0 * w0 + w1 * w1);
-        return n > 0.0 ? glm::vec2(static_cast<float>(w0 / n), static_cast<float>(w1 / n)) : glm::vec2(1.0f, 0.0f);
+    const float il11 = 1.0f / f.l11, il22 = 1.0f / f.l22;
+    auto to_uv = [&](float z0, float z1) {
+        const float w1 = z1 * il22;
+        const float w0 = (z0 - f.l21 * w1) * il11;
+        const float n2 = w0 * w0 + w1 * w1;
+        if (!(n2 > 0.0f)) return glm::vec2(1.0f, 0.0f);
+        const float inv = 1.0f / std::sqrt(n2);
+        return glm::vec2(w0 * inv, w1 * inv);
     };
-    s.a11 = static_cast<float>(a11);
-    s.a12 = static_cast<float>(a12);
-    s.a22 = static_cast<float>(a22);
-    s.stretch_max = static_cast<float>(std::sqrt(lmax));
-    s.stretch_min = static_cast<float>(std::sqrt(lmin));
+    s.a11 = a11;
+    s.a12 = a12;
+    s.a22 = a22;
+    s.stretch_max = std::sqrt(lmax);
+    s.stretch_min = std::sqrt(lmin);
     s.dir_max = to_uv(y0, y1);
     s.dir_min = to_uv(-y1, y0);
     s.valid = true;
@@ -3703,6 +3706,24 @@ public:
     std::size_t degenerate_count() const noexcept { return degenerate_; }
     glm::uvec3 triangle(std::size_t t) const noexcept {
         return glm::uvec3(indices_[3 * t], indices_[3 * t + 1], indices_[3 * t + 2]);
+    }
+
+    /// Compression across a line of UV tangent `uv_tangent` in triangle t,
+    /// without the principal decomposition (unchecked sizes).
+    float compression_across(std::size_t t, const vec3_view& current, glm::vec2 uv_tangent) const noexcept {
+        const detail::strain_frame& f = frames_[t];
+        if (!f.valid) return 0.0f;
+        const std::uint32_t* i = indices_.data() + 3 * t;
+        const glm::vec3 c0 = current[i[0]], e1 = current[i[1]] - c0, e2 = current[i[2]] - c0;
+        const glm::vec3 fa = e1 * f.q00 + e2 * f.q10, fb = e1 * f.q01 + e2 * f.q11;
+        // y = perp(L^T d); fibre F y
+        const float t0 = f.l11 * uv_tangent.x + f.l21 * uv_tangent.y, t1 = f.l22 * uv_tangent.y;
+        const float y0 = -t1, y1 = t0;
+        const float n = y0 * y0 + y1 * y1;
+        if (!(n > 0.0f)) return 0.0f;
+        const glm::vec3 g = fa * y0 + fb * y1;
+        const float st = std::sqrt(glm::dot(g, g) / n);
+        return st < 1.0f ? 1.0f - st : 0.0f;
     }
 
     /// Strain of triangle t for the current positions (unchecked sizes).
@@ -3909,7 +3930,7 @@ public:
         if (n == 0) return 0.0f;
         const sample* s = samples_of(f);
         float sum = 0.0f;
-        for (std::size_t k = 0; k < n; ++k) sum += rest.evaluate(s[k].triangle, current).compression_across(s[k].tangent);
+        for (std::size_t k = 0; k < n; ++k) sum += rest.compression_across(s[k].triangle, current, s[k].tangent);
         return sum / float(n);
     }
 
@@ -4182,7 +4203,37 @@ PELT_NAMESPACE_END
 #include <cstdint>
 #include <cstring>
 
+#if defined(__GNUC__) || defined(__clang__)
+#define PELT_WRINKLES_RESTRICT __restrict
+#else
+#define PELT_WRINKLES_RESTRICT
+#endif
+
 PELT_NAMESPACE_BEGIN
+
+namespace detail {
+// Bit positions of R, G, B, A bytes in an RGBA8 texel loaded as a 32-bit word.
+#if defined(__BYTE_ORDER__) && defined(__ORDER_BIG_ENDIAN__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+constexpr std::uint32_t rgba_shift_r = 24, rgba_shift_g = 16, rgba_shift_b = 8, rgba_shift_a = 0;
+#else
+constexpr std::uint32_t rgba_shift_r = 0, rgba_shift_g = 8, rgba_shift_b = 16, rgba_shift_a = 24;
+#endif
+// 1/sqrt(q) for q >= 1 without the errno path of std::sqrt (which keeps
+// compilers from vectorizing): a bit-level first guess and three Newton steps
+// (relative error below 1e-7, far under the 1/255 of an 8-bit normal).
+inline float inverse_sqrt_ge1(float q) noexcept {
+    std::uint32_t i;
+    std::memcpy(&i, &q, 4);
+    i = 0x5F375A86u - (i >> 1);
+    float y;
+    std::memcpy(&y, &i, 4);
+    const float h = 0.5f * q;
+    y = y * (1.5f - h * y * y);
+    y = y * (1.5f - h * y * y);
+    y = y * (1.5f - h * y * y);
+    return y;
+}
+}  // namespace detail
 
 /// A FACS action unit: its number and name.
 struct action_unit_info {
@@ -4437,6 +4488,9 @@ private:
         }
     }
 
+    // Shading of one tile, a row at a time in separate simple loops (slopes,
+    // shade, color, normals) that compilers vectorize; the image border
+    // clamps only touch the first and last column.
     void draw_shading(std::uint32_t t) noexcept {
         std::uint32_t x0, y0, x1, y1;
         tile_rect(t, x0, y0, x1, y1);
@@ -4444,31 +4498,54 @@ private:
         const float lx = light_.x, ly = light_.y, k = params_.shading.emboss, occ = params_.shading.occlusion;
         const float ns = params_.shading.normal_scale;
         const bool normals = !normal_.pixels.empty();
+        const std::uint32_t n = x1 - x0;
+        float gxs[256], gys[256], shade[256];
         for (std::uint32_t y = y0; y < y1; ++y) {
-            const float* row = hp + std::size_t(y) * width_;
-            const float* up = hp + std::size_t(y > 0 ? y - 1 : y) * width_;
-            const float* dn = hp + std::size_t(y + 1 < height_px_ ? y + 1 : y) * width_;
-            const std::uint8_t* base = base_.data() + std::size_t(y) * width_ * 4;
-            std::uint8_t* out = color_.pixels.data() + std::size_t(y) * width_ * 4;
-            std::uint8_t* nout = normals ? normal_.pixels.data() + std::size_t(y) * width_ * 4 : nullptr;
-            for (std::uint32_t x = x0; x < x1; ++x) {
-                const float hl = row[x > 0 ? x - 1 : x], hr = row[x + 1 < width_ ? x + 1 : x];
-                const float gx = 0.5f * (hr - hl), gy = 0.5f * (dn[x] - up[x]);
-                const float h = row[x];
-                float shade = 1.0f - k * (gx * lx + gy * ly) + occ * (h < 0.0f ? h : 0.0f);
-                shade = shade < 0.0f ? 0.0f : (shade > 2.0f ? 2.0f : shade);
-                for (int c = 0; c < 3; ++c) {
-                    const float v = float(base[4 * x + c]) * shade + 0.5f;
-                    out[4 * x + c] = static_cast<std::uint8_t>(v >= 255.0f ? 255.0f : v);
-                }
-                out[4 * x + 3] = base[4 * x + 3];
-                if (normals) {
-                    const float nx = -gx * ns, ny = gy * ns;  // +Y up (glTF), image rows grow downward
-                    const float inv = 1.0f / std::sqrt(nx * nx + ny * ny + 1.0f);
-                    nout[4 * x + 0] = static_cast<std::uint8_t>((nx * inv + 1.0f) * 127.5f + 0.5f);
-                    nout[4 * x + 1] = static_cast<std::uint8_t>((ny * inv + 1.0f) * 127.5f + 0.5f);
-                    nout[4 * x + 2] = static_cast<std::uint8_t>((inv + 1.0f) * 127.5f + 0.5f);
-                    nout[4 * x + 3] = 255;
+            const float* PELT_WRINKLES_RESTRICT row = hp + std::size_t(y) * width_;
+            const float* PELT_WRINKLES_RESTRICT up = hp + std::size_t(y > 0 ? y - 1 : y) * width_;
+            const float* PELT_WRINKLES_RESTRICT dn = hp + std::size_t(y + 1 < height_px_ ? y + 1 : y) * width_;
+            const std::uint32_t xa = x0 > 0 ? x0 : 1, xb = x1 < width_ ? x1 : width_ - 1;
+            for (std::uint32_t x = xa; x < xb; ++x) gxs[x - x0] = 0.5f * (row[x + 1] - row[x - 1]);
+            if (x0 == 0) gxs[0] = 0.5f * (row[width_ > 1 ? 1 : 0] - row[0]);
+            if (x1 == width_ && width_ > 1 && xb < x1) gxs[x1 - 1 - x0] = 0.5f * (row[width_ - 1] - row[width_ - 2]);
+            if (width_ == 1) gxs[0] = 0.0f;
+            for (std::uint32_t i = 0; i < n; ++i) gys[i] = 0.5f * (dn[x0 + i] - up[x0 + i]);
+            for (std::uint32_t i = 0; i < n; ++i) {
+                const float h = row[x0 + i];
+                float sv = 1.0f - k * (gxs[i] * lx + gys[i] * ly) + occ * (h < 0.0f ? h : 0.0f);
+                sv = sv < 0.0f ? 0.0f : sv;
+                shade[i] = sv > 2.0f ? 2.0f : sv;
+            }
+            // Colors in 8.8 fixed point on whole RGBA words (byte order independent shifts).
+            std::int32_t sfx[256];
+            for (std::uint32_t i = 0; i < n; ++i) sfx[i] = static_cast<std::int32_t>(shade[i] * 256.0f + 0.5f);
+            const std::uint8_t* PELT_WRINKLES_RESTRICT bsrc = base_.data() + (std::size_t(y) * width_ + x0) * 4;
+            std::uint8_t* PELT_WRINKLES_RESTRICT cdst = color_.pixels.data() + (std::size_t(y) * width_ + x0) * 4;
+            for (std::uint32_t i = 0; i < n; ++i) {
+                std::uint32_t w;
+                std::memcpy(&w, bsrc + 4 * i, 4);
+                const std::uint32_t sv = static_cast<std::uint32_t>(sfx[i]);
+                std::uint32_t r = (((w >> detail::rgba_shift_r) & 255u) * sv + 128u) >> 8;
+                std::uint32_t g = (((w >> detail::rgba_shift_g) & 255u) * sv + 128u) >> 8;
+                std::uint32_t b = (((w >> detail::rgba_shift_b) & 255u) * sv + 128u) >> 8;
+                r = r > 255u ? 255u : r;
+                g = g > 255u ? 255u : g;
+                b = b > 255u ? 255u : b;
+                const std::uint32_t o = (r << detail::rgba_shift_r) | (g << detail::rgba_shift_g) |
+                                        (b << detail::rgba_shift_b) | (w & (255u << detail::rgba_shift_a));
+                std::memcpy(cdst + 4 * i, &o, 4);
+            }
+            if (normals) {
+                std::uint8_t* PELT_WRINKLES_RESTRICT ndst = normal_.pixels.data() + (std::size_t(y) * width_ + x0) * 4;
+                for (std::uint32_t i = 0; i < n; ++i) {
+                    const float nx = -gxs[i] * ns, ny = gys[i] * ns;  // +Y up (glTF), image rows grow downward
+                    const float inv = detail::inverse_sqrt_ge1(nx * nx + ny * ny + 1.0f);
+                    const std::uint32_t r = static_cast<std::uint32_t>(static_cast<std::int32_t>((nx * inv + 1.0f) * 127.5f + 0.5f));
+                    const std::uint32_t g = static_cast<std::uint32_t>(static_cast<std::int32_t>((ny * inv + 1.0f) * 127.5f + 0.5f));
+                    const std::uint32_t b = static_cast<std::uint32_t>(static_cast<std::int32_t>((inv + 1.0f) * 127.5f + 0.5f));
+                    const std::uint32_t o = (r << detail::rgba_shift_r) | (g << detail::rgba_shift_g) |
+                                            (b << detail::rgba_shift_b) | (255u << detail::rgba_shift_a);
+                    std::memcpy(ndst + 4 * i, &o, 4);
                 }
             }
         }

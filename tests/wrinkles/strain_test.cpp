@@ -146,8 +146,14 @@ TEST(strain, batch_matches_single_and_job_system) {
         const auto s = pelt::triangle_strain_of(rp, cp, uv);
         ASSERT_EQ(std::memcmp(&a[t].stretch_max, &b[t].stretch_max, sizeof(float)), 0);
         EXPECT_NEAR(a[t].stretch_min, s.stretch_min, 1e-5f);
-        EXPECT_LT(a[t].stretch_min, 1.0f);
+        EXPECT_LE(a[t].stretch_min, 1.0f + 1e-6f);
     }
+    // The fast path used by the runtime agrees with the full decomposition.
+    for (std::size_t t = 0; t < a.size(); t += 37)
+        for (float ang = 0; ang < 3.2f; ang += 0.7f) {
+            const glm::vec2 d(std::cos(ang), std::sin(ang));
+            EXPECT_NEAR(rest->compression_across(t, view, d), a[t].compression_across(d), 1e-5f);
+        }
     const std::uint32_t subset[] = {7, 3, 1000};
     pelt::triangle_strain c[3];
     ASSERT_TRUE(pelt::compute_strain(c, *rest, view, subset, 3).ok());

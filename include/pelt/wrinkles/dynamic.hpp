@@ -176,7 +176,7 @@ public:
         if (n == 0) return 0.0f;
         const sample* s = samples_of(f);
         float sum = 0.0f;
-        for (std::size_t k = 0; k < n; ++k) sum += rest.evaluate(s[k].triangle, current).compression_across(s[k].tangent);
+        for (std::size_t k = 0; k < n; ++k) sum += rest.compression_across(s[k].triangle, current, s[k].tangent);
         return sum / float(n);
     }
 

@@ -40,7 +40,37 @@
 #include <cstdint>
 #include <cstring>
 
+#if defined(__GNUC__) || defined(__clang__)
+#define PELT_WRINKLES_RESTRICT __restrict
+#else
+#define PELT_WRINKLES_RESTRICT
+#endif
+
 PELT_NAMESPACE_BEGIN
+
+namespace detail {
+// Bit positions of R, G, B, A bytes in an RGBA8 texel loaded as a 32-bit word.
+#if defined(__BYTE_ORDER__) && defined(__ORDER_BIG_ENDIAN__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+constexpr std::uint32_t rgba_shift_r = 24, rgba_shift_g = 16, rgba_shift_b = 8, rgba_shift_a = 0;
+#else
+constexpr std::uint32_t rgba_shift_r = 0, rgba_shift_g = 8, rgba_shift_b = 16, rgba_shift_a = 24;
+#endif
+// 1/sqrt(q) for q >= 1 without the errno path of std::sqrt (which keeps
+// compilers from vectorizing): a bit-level first guess and three Newton steps
+// (relative error below 1e-7, far under the 1/255 of an 8-bit normal).
+inline float inverse_sqrt_ge1(float q) noexcept {
+    std::uint32_t i;
+    std::memcpy(&i, &q, 4);
+    i = 0x5F375A86u - (i >> 1);
+    float y;
+    std::memcpy(&y, &i, 4);
+    const float h = 0.5f * q;
+    y = y * (1.5f - h * y * y);
+    y = y * (1.5f - h * y * y);
+    y = y * (1.5f - h * y * y);
+    return y;
+}
+}  // namespace detail
 
 /// A FACS action unit: its number and name.
 struct action_unit_info {
@@ -295,6 +325,9 @@ private:
         }
     }
 
+    // Shading of one tile, a row at a time in separate simple loops (slopes,
+    // shade, color, normals) that compilers vectorize; the image border
+    // clamps only touch the first and last column.
     void draw_shading(std::uint32_t t) noexcept {
         std::uint32_t x0, y0, x1, y1;
         tile_rect(t, x0, y0, x1, y1);
@@ -302,31 +335,54 @@ private:
         const float lx = light_.x, ly = light_.y, k = params_.shading.emboss, occ = params_.shading.occlusion;
         const float ns = params_.shading.normal_scale;
         const bool normals = !normal_.pixels.empty();
+        const std::uint32_t n = x1 - x0;
+        float gxs[256], gys[256], shade[256];
         for (std::uint32_t y = y0; y < y1; ++y) {
-            const float* row = hp + std::size_t(y) * width_;
-            const float* up = hp + std::size_t(y > 0 ? y - 1 : y) * width_;
-            const float* dn = hp + std::size_t(y + 1 < height_px_ ? y + 1 : y) * width_;
-            const std::uint8_t* base = base_.data() + std::size_t(y) * width_ * 4;
-            std::uint8_t* out = color_.pixels.data() + std::size_t(y) * width_ * 4;
-            std::uint8_t* nout = normals ? normal_.pixels.data() + std::size_t(y) * width_ * 4 : nullptr;
-            for (std::uint32_t x = x0; x < x1; ++x) {
-                const float hl = row[x > 0 ? x - 1 : x], hr = row[x + 1 < width_ ? x + 1 : x];
-                const float gx = 0.5f * (hr - hl), gy = 0.5f * (dn[x] - up[x]);
-                const float h = row[x];
-                float shade = 1.0f - k * (gx * lx + gy * ly) + occ * (h < 0.0f ? h : 0.0f);
-                shade = shade < 0.0f ? 0.0f : (shade > 2.0f ? 2.0f : shade);
-                for (int c = 0; c < 3; ++c) {
-                    const float v = float(base[4 * x + c]) * shade + 0.5f;
-                    out[4 * x + c] = static_cast<std::uint8_t>(v >= 255.0f ? 255.0f : v);
-                }
-                out[4 * x + 3] = base[4 * x + 3];
-                if (normals) {
-                    const float nx = -gx * ns, ny = gy * ns;  // +Y up (glTF), image rows grow downward
-                    const float inv = 1.0f / std::sqrt(nx * nx + ny * ny + 1.0f);
-                    nout[4 * x + 0] = static_cast<std::uint8_t>((nx * inv + 1.0f) * 127.5f + 0.5f);
-                    nout[4 * x + 1] = static_cast<std::uint8_t>((ny * inv + 1.0f) * 127.5f + 0.5f);
-                    nout[4 * x + 2] = static_cast<std::uint8_t>((inv + 1.0f) * 127.5f + 0.5f);
-                    nout[4 * x + 3] = 255;
+            const float* PELT_WRINKLES_RESTRICT row = hp + std::size_t(y) * width_;
+            const float* PELT_WRINKLES_RESTRICT up = hp + std::size_t(y > 0 ? y - 1 : y) * width_;
+            const float* PELT_WRINKLES_RESTRICT dn = hp + std::size_t(y + 1 < height_px_ ? y + 1 : y) * width_;
+            const std::uint32_t xa = x0 > 0 ? x0 : 1, xb = x1 < width_ ? x1 : width_ - 1;
+            for (std::uint32_t x = xa; x < xb; ++x) gxs[x - x0] = 0.5f * (row[x + 1] - row[x - 1]);
+            if (x0 == 0) gxs[0] = 0.5f * (row[width_ > 1 ? 1 : 0] - row[0]);
+            if (x1 == width_ && width_ > 1 && xb < x1) gxs[x1 - 1 - x0] = 0.5f * (row[width_ - 1] - row[width_ - 2]);
+            if (width_ == 1) gxs[0] = 0.0f;
+            for (std::uint32_t i = 0; i < n; ++i) gys[i] = 0.5f * (dn[x0 + i] - up[x0 + i]);
+            for (std::uint32_t i = 0; i < n; ++i) {
+                const float h = row[x0 + i];
+                float sv = 1.0f - k * (gxs[i] * lx + gys[i] * ly) + occ * (h < 0.0f ? h : 0.0f);
+                sv = sv < 0.0f ? 0.0f : sv;
+                shade[i] = sv > 2.0f ? 2.0f : sv;
+            }
+            // Colors in 8.8 fixed point on whole RGBA words (byte order independent shifts).
+            std::int32_t sfx[256];
+            for (std::uint32_t i = 0; i < n; ++i) sfx[i] = static_cast<std::int32_t>(shade[i] * 256.0f + 0.5f);
+            const std::uint8_t* PELT_WRINKLES_RESTRICT bsrc = base_.data() + (std::size_t(y) * width_ + x0) * 4;
+            std::uint8_t* PELT_WRINKLES_RESTRICT cdst = color_.pixels.data() + (std::size_t(y) * width_ + x0) * 4;
+            for (std::uint32_t i = 0; i < n; ++i) {
+                std::uint32_t w;
+                std::memcpy(&w, bsrc + 4 * i, 4);
+                const std::uint32_t sv = static_cast<std::uint32_t>(sfx[i]);
+                std::uint32_t r = (((w >> detail::rgba_shift_r) & 255u) * sv + 128u) >> 8;
+                std::uint32_t g = (((w >> detail::rgba_shift_g) & 255u) * sv + 128u) >> 8;
+                std::uint32_t b = (((w >> detail::rgba_shift_b) & 255u) * sv + 128u) >> 8;
+                r = r > 255u ? 255u : r;
+                g = g > 255u ? 255u : g;
+                b = b > 255u ? 255u : b;
+                const std::uint32_t o = (r << detail::rgba_shift_r) | (g << detail::rgba_shift_g) |
+                                        (b << detail::rgba_shift_b) | (w & (255u << detail::rgba_shift_a));
+                std::memcpy(cdst + 4 * i, &o, 4);
+            }
+            if (normals) {
+                std::uint8_t* PELT_WRINKLES_RESTRICT ndst = normal_.pixels.data() + (std::size_t(y) * width_ + x0) * 4;
+                for (std::uint32_t i = 0; i < n; ++i) {
+                    const float nx = -gxs[i] * ns, ny = gys[i] * ns;  // +Y up (glTF), image rows grow downward
+                    const float inv = detail::inverse_sqrt_ge1(nx * nx + ny * ny + 1.0f);
+                    const std::uint32_t r = static_cast<std::uint32_t>(static_cast<std::int32_t>((nx * inv + 1.0f) * 127.5f + 0.5f));
+                    const std::uint32_t g = static_cast<std::uint32_t>(static_cast<std::int32_t>((ny * inv + 1.0f) * 127.5f + 0.5f));
+                    const std::uint32_t b = static_cast<std::uint32_t>(static_cast<std::int32_t>((inv + 1.0f) * 127.5f + 0.5f));
+                    const std::uint32_t o = (r << detail::rgba_shift_r) | (g << detail::rgba_shift_g) |
+                                            (b << detail::rgba_shift_b) | (255u << detail::rgba_shift_a);
+                    std::memcpy(ndst + 4 * i, &o, 4);
                 }
             }
         }

@@ -119,18 +119,18 @@ inline triangle_strain evaluate_strain(const strain_frame& f, const glm::vec3& c
     if (!f.valid) return s;
     const glm::vec3 e1 = c1 - c0, e2 = c2 - c0;
     const glm::vec3 fa = e1 * f.q00 + e2 * f.q10, fb = e1 * f.q01 + e2 * f.q11;  // F = E_c Q
-    const double a11 = glm::dot(fa, fa), a12 = glm::dot(fa, fb), a22 = glm::dot(fb, fb);
+    const float a11 = glm::dot(fa, fa), a12 = glm::dot(fa, fb), a22 = glm::dot(fb, fb);
     if (!std::isfinite(a11) || !std::isfinite(a12) || !std::isfinite(a22)) return s;
-    const double half_tr = 0.5 * (a11 + a22);
-    const double diff = 0.5 * (a11 - a22);
-    const double r = std::sqrt(diff * diff + a12 * a12);
-    const double lmax = half_tr + r, lmin = half_tr - r > 0.0 ? half_tr - r : 0.0;
+    const float half_tr = 0.5f * (a11 + a22);
+    const float diff = 0.5f * (a11 - a22);
+    const float r = std::sqrt(diff * diff + a12 * a12);
+    const float lmax = half_tr + r, lmin = half_tr - r > 0.0f ? half_tr - r : 0.0f;
     // Eigenvector of the larger eigenvalue in the rest-orthonormal frame.
-    double y0, y1;
-    if (r <= 1e-12 * (half_tr > 0 ? half_tr : 1.0)) {
-        y0 = 1.0;
-        y1 = 0.0;
-    } else if (diff >= 0.0) {
+    float y0, y1;
+    if (r <= 1e-6f * (half_tr > 0.0f ? half_tr : 1.0f)) {
+        y0 = 1.0f;
+        y1 = 0.0f;
+    } else if (diff >= 0.0f) {
         y0 = diff + r;
         y1 = a12;
     } else {
@@ -138,17 +138,20 @@ inline triangle_strain evaluate_strain(const strain_frame& f, const glm::vec3& c
         y1 = r - diff;
     }
     // UV direction w = L^-T y (and the Gr-orthogonal partner from perp(y)).
-    auto to_uv = [&](double z0, double z1) {
-        const double w1 = z1 / f.l22;
-        const double w0 = (z0 - f.l21 * w1) / f.l11;
-        const double n = std::sqrt(w0 * w0 + w1 * w1);
-        return n > 0.0 ? glm::vec2(static_cast<float>(w0 / n), static_cast<float>(w1 / n)) : glm::vec2(1.0f, 0.0f);
+    const float il11 = 1.0f / f.l11, il22 = 1.0f / f.l22;
+    auto to_uv = [&](float z0, float z1) {
+        const float w1 = z1 * il22;
+        const float w0 = (z0 - f.l21 * w1) * il11;
+        const float n2 = w0 * w0 + w1 * w1;
+        if (!(n2 > 0.0f)) return glm::vec2(1.0f, 0.0f);
+        const float inv = 1.0f / std::sqrt(n2);
+        return glm::vec2(w0 * inv, w1 * inv);
     };
-    s.a11 = static_cast<float>(a11);
-    s.a12 = static_cast<float>(a12);
-    s.a22 = static_cast<float>(a22);
-    s.stretch_max = static_cast<float>(std::sqrt(lmax));
-    s.stretch_min = static_cast<float>(std::sqrt(lmin));
+    s.a11 = a11;
+    s.a12 = a12;
+    s.a22 = a22;
+    s.stretch_max = std::sqrt(lmax);
+    s.stretch_min = std::sqrt(lmin);
     s.dir_max = to_uv(y0, y1);
     s.dir_min = to_uv(-y1, y0);
     s.valid = true;
@@ -210,6 +213,24 @@ public:
     std::size_t degenerate_count() const noexcept { return degenerate_; }
     glm::uvec3 triangle(std::size_t t) const noexcept {
         return glm::uvec3(indices_[3 * t], indices_[3 * t + 1], indices_[3 * t + 2]);
+    }
+
+    /// Compression across a line of UV tangent `uv_tangent` in triangle t,
+    /// without the principal decomposition (unchecked sizes).
+    float compression_across(std::size_t t, const vec3_view& current, glm::vec2 uv_tangent) const noexcept {
+        const detail::strain_frame& f = frames_[t];
+        if (!f.valid) return 0.0f;
+        const std::uint32_t* i = indices_.data() + 3 * t;
+        const glm::vec3 c0 = current[i[0]], e1 = current[i[1]] - c0, e2 = current[i[2]] - c0;
+        const glm::vec3 fa = e1 * f.q00 + e2 * f.q10, fb = e1 * f.q01 + e2 * f.q11;
+        // y = perp(L^T d); fibre F y
+        const float t0 = f.l11 * uv_tangent.x + f.l21 * uv_tangent.y, t1 = f.l22 * uv_tangent.y;
+        const float y0 = -t1, y1 = t0;
+        const float n = y0 * y0 + y1 * y1;
+        if (!(n > 0.0f)) return 0.0f;
+        const glm::vec3 g = fa * y0 + fb * y1;
+        const float st = std::sqrt(glm::dot(g, g) / n);
+        return st < 1.0f ? 1.0f - st : 0.0f;
     }
 
     /// Strain of triangle t for the current positions (unchecked sizes).

@@ -1,0 +1,1 @@
+pelt_add_benchmark(pelt_wrinkles_bench SOURCES wrinkles_bench.cpp)
