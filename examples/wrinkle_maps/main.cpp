@@ -172,9 +172,9 @@ bool build_setup(face_setup& fs, const pelt::mesh& m) {
         f.params.mode = mode;
         f.params.band_min = 0.45f;
         f.params.deviation = 0.004f;
-        f.params.groove = 0.38f;
-        f.params.bulge = 0.5f;
-        f.params.sharpness = 1.6f;
+        f.params.groove = 0.42f;
+        f.params.bulge = 0.4f;
+        f.params.sharpness = 1.3f;
         f.params.seed = fs.furrows.size() + 11;
         f.region = region;
         fs.furrows.push_back(f);
@@ -282,8 +282,9 @@ int main(int argc, char** argv) {
     setup.rest_mesh = pelt::view_of(m);
     setup.params.drive = pelt::wrinkle_drive::strain;
     setup.params.strain_reference = 0.25f;
-    setup.params.shading.micro_scale = 0.4f;
-    setup.params.shading.occlusion = 0.1f;
+    setup.params.shading.micro_scale = 0.32f;
+    setup.params.shading.occlusion = 0.12f;
+    setup.params.shading.emboss = 0.3f;
     auto rt = pelt::wrinkle_runtime::create(setup);
     if (!rt) {
         std::fprintf(stderr, "error: %s\n", rt.error().message());

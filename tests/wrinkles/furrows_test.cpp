@@ -201,6 +201,13 @@ TEST(furrows, bad_input) {
     bad.band = -1.0f;
     EXPECT_FALSE(pelt::make_furrow(line_pts, 3, bad, tex, tex));
     bad = p;
+    bad.band = 1.0f;  // a furrow as wide as an 8192^2 texture: refused before allocating
+    const glm::vec2 diag[] = {{0.0f, 0.0f}, {1.0f, 1.0f}};
+    auto huge = pelt::make_furrow(diag, 2, bad, 8192, 8192);
+    ASSERT_TRUE(huge);
+    pelt::furrow_stamp st;
+    EXPECT_EQ(pelt::rasterize_furrow(st, *huge).code(), pelt::errc::out_of_memory);
+    bad = p;
     bad.sharpness = std::nanf("");
     EXPECT_FALSE(pelt::make_furrow(line_pts, 3, bad, tex, tex));
 }

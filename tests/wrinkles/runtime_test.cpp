@@ -323,6 +323,9 @@ TEST(runtime, compressed_region_deepens_only_its_own_furrows) {
     ASSERT_TRUE(rt->update(0.0f, *pelt::vec3_view::make(cur.data(), cur.size())).ok());
     EXPECT_NEAR(rt->furrow_load(0), 0.0f, 0.05f);
     EXPECT_GT(rt->furrow_load(2), 0.5f);  // the glabella lines run along v: squeezed across
+    // NaN positions are reported, not drawn.
+    cur[7].x = std::nanf("");
+    EXPECT_EQ(rt->update(0.0f, *pelt::vec3_view::make(cur.data(), cur.size())).code(), pelt::errc::invalid_argument);
     // Wrong position count.
     EXPECT_EQ(rt->update(0.0f, *pelt::vec3_view::make(cur.data(), 10)).code(), pelt::errc::invalid_argument);
 }

@@ -299,8 +299,12 @@ inline status rasterize_furrow(furrow_stamp& out, const furrow& f, const pixel_r
         r.y1 = std::min(r.y1, clip->y1);
         if (r.empty()) r = pixel_rect{};
     }
-    out.rect = r;
     const std::size_t w = r.width(), h = r.height();
+    if (w * h > (std::size_t(1) << 24))
+        return status::error(errc::out_of_memory,
+                             "furrow stamp of %zux%zu texels exceeds 16M texels: use a narrower band or a smaller texture",
+                             w, h);
+    out.rect = r;
     out.values.assign(w * h, 0.0f);
     if (w == 0 || h == 0) return status::success();
     vector<float> best = ctx.make_vector<float>(w * h, std::numeric_limits<float>::infinity());  // distance / half band

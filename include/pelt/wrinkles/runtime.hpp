@@ -226,6 +226,12 @@ public:
             return status::error(errc::invalid_argument,
                                  "strain drive: %zu current positions given, the rest mesh has %zu vertices",
                                  current.size(), strain_rest_.vertex_count());
+        if (params_.drive == wrinkle_drive::strain)
+            for (std::size_t i = 0; i < current.size(); ++i) {
+                const glm::vec3 q = current[i];
+                if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+                    return status::error(errc::invalid_argument, "current position %zu is NaN or infinite", i);
+            }
         advance(dt, current, false);
         return status::success();
     }
