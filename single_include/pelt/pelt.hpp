@@ -3798,10 +3798,12 @@ struct aging_params {
     float max_plastic = 1.0f;     ///< plastic depth saturates here
     float age_depth = 0.6f;       ///< depth added at age 1 without any load (relative to the furrow depth)
     float elastic_gain = 1.0f;    ///< expressive depth per unit load
+    float micro_age_gain = 0.8f;  ///< the microstructure relief grows by this fraction at age 1
 };
 
 inline status check_aging_params(const aging_params& a) noexcept {
-    const float v[] = {a.age, a.plastic_rate, a.age_rate_gain, a.yield, a.max_plastic, a.age_depth, a.elastic_gain};
+    const float v[] = {a.age,       a.plastic_rate, a.age_rate_gain, a.yield,
+                       a.max_plastic, a.age_depth,  a.elastic_gain,  a.micro_age_gain};
     for (float x : v)
         if (!std::isfinite(x) || x < 0.0f)
             return status::error(errc::invalid_argument, "aging parameters must be finite and >= 0 (got %g)", double(x));
@@ -4374,7 +4376,9 @@ public:
             if (au_numbers_[i] == au) return au_intensity_[i];
         return 0.0f;
     }
-    /// Age in [0, 1]: deepens every furrow and speeds up plastic flow.
+    /// Age in [0, 1]: deepens every furrow and the microstructure, and speeds
+    /// up plastic flow (the next update redraws what changed: everything
+    /// when there is a microstructure).
     status set_age(float age) noexcept {
         if (!(age >= 0.0f && age <= 1.0f))
             return status::error(errc::invalid_argument, "age %g must be in [0, 1]", double(age));
@@ -4436,6 +4440,12 @@ private:
 
     void advance(float dt, const vec3_view& current, bool force) noexcept {
         const std::size_t fc = stamps_.size();
+        // Aged skin: the microstructure deepens everywhere.
+        const float ms = params_.shading.micro_scale * (1.0f + params_.aging.age * params_.aging.micro_age_gain);
+        if (ms != micro_scale_now_ || force) {
+            micro_scale_now_ = ms;
+            if (!micro_.empty()) std::fill(tile_dirty_.begin(), tile_dirty_.end(), std::uint8_t(1));
+        }
         for (std::size_t f = 0; f < fc; ++f) {
             float load = 0.0f;
             if (params_.drive == wrinkle_drive::action_units) {
@@ -4471,7 +4481,7 @@ private:
     void draw_height(std::uint32_t t) noexcept {
         std::uint32_t x0, y0, x1, y1;
         tile_rect(t, x0, y0, x1, y1);
-        const float ms = params_.shading.micro_scale;
+        const float ms = micro_scale_now_;
         float* hp = height_.pixels.data();
         for (std::uint32_t y = y0; y < y1; ++y) {
             float* row = hp + std::size_t(y) * width_;
@@ -4591,6 +4601,7 @@ private:
 
     std::uint32_t width_ = 0, height_px_ = 0, tile_ = 16, tiles_x_ = 0, tiles_y_ = 0;
     runtime_params params_;
+    float micro_scale_now_ = 1.0f;
     glm::vec2 light_{0.0f};
     vector<std::uint8_t> base_;
     vector<float> micro_;

@@ -393,3 +393,34 @@ TEST(runtime, bad_input) {
         EXPECT_FALSE(pelt::wrinkle_runtime::create(v.setup));
     }
 }
+
+TEST(runtime, strain_drive_and_microstructure_incremental_equals_full) {
+    scene s;
+    pelt::mesh m = face_grid(30);
+    s.setup.rest_mesh = pelt::view_of(m);
+    s.setup.params.drive = pelt::wrinkle_drive::strain;
+    pelt::image_f32 micro;
+    ASSERT_TRUE(pelt::resize_image(micro, W, H, 1, 0.0f).ok());
+    for (std::uint32_t y = 0; y < H; ++y)
+        for (std::uint32_t x = 0; x < W; ++x) micro.at(x, y) = 0.5f * std::sin(0.3f * x) * std::cos(0.2f * y);
+    s.setup.microstructure = &micro;
+    auto rt = pelt::wrinkle_runtime::create(s.setup);
+    ASSERT_TRUE(rt) << rt.error().message();
+    std::vector<glm::vec3> cur(m.positions.begin(), m.positions.end());
+    for (int frame = 0; frame < 12; ++frame) {
+        const float a = 0.3f * std::sin(frame * 0.5f);
+        for (std::size_t i = 0; i < cur.size(); ++i)
+            cur[i].y = m.positions[i].y * (m.uvs[i].y < 0.3f ? 1.0f - std::fabs(a) : 1.0f);
+        if (frame == 6) {
+            ASSERT_TRUE(rt->set_age(0.7f).ok());
+        }
+        ASSERT_TRUE(rt->update(0.1f, *pelt::vec3_view::make(cur.data(), cur.size())).ok());
+        if (frame == 6) {
+            EXPECT_EQ(rt->dirty_rects().size(), std::size_t((H + 15) / 16));  // aging redraws all
+        }
+        pelt::wrinkle_runtime full = *rt;
+        full.recompute_all();
+        ASSERT_TRUE(same_outputs(*rt, full)) << "frame " << frame;
+    }
+}
+

@@ -40,10 +40,12 @@ struct aging_params {
     float max_plastic = 1.0f;     ///< plastic depth saturates here
     float age_depth = 0.6f;       ///< depth added at age 1 without any load (relative to the furrow depth)
     float elastic_gain = 1.0f;    ///< expressive depth per unit load
+    float micro_age_gain = 0.8f;  ///< the microstructure relief grows by this fraction at age 1
 };
 
 inline status check_aging_params(const aging_params& a) noexcept {
-    const float v[] = {a.age, a.plastic_rate, a.age_rate_gain, a.yield, a.max_plastic, a.age_depth, a.elastic_gain};
+    const float v[] = {a.age,       a.plastic_rate, a.age_rate_gain, a.yield,
+                       a.max_plastic, a.age_depth,  a.elastic_gain,  a.micro_age_gain};
     for (float x : v)
         if (!std::isfinite(x) || x < 0.0f)
             return status::error(errc::invalid_argument, "aging parameters must be finite and >= 0 (got %g)", double(x));

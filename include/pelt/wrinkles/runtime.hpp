@@ -207,7 +207,9 @@ public:
             if (au_numbers_[i] == au) return au_intensity_[i];
         return 0.0f;
     }
-    /// Age in [0, 1]: deepens every furrow and speeds up plastic flow.
+    /// Age in [0, 1]: deepens every furrow and the microstructure, and speeds
+    /// up plastic flow (the next update redraws what changed: everything
+    /// when there is a microstructure).
     status set_age(float age) noexcept {
         if (!(age >= 0.0f && age <= 1.0f))
             return status::error(errc::invalid_argument, "age %g must be in [0, 1]", double(age));
@@ -269,6 +271,12 @@ private:
 
     void advance(float dt, const vec3_view& current, bool force) noexcept {
         const std::size_t fc = stamps_.size();
+        // Aged skin: the microstructure deepens everywhere.
+        const float ms = params_.shading.micro_scale * (1.0f + params_.aging.age * params_.aging.micro_age_gain);
+        if (ms != micro_scale_now_ || force) {
+            micro_scale_now_ = ms;
+            if (!micro_.empty()) std::fill(tile_dirty_.begin(), tile_dirty_.end(), std::uint8_t(1));
+        }
         for (std::size_t f = 0; f < fc; ++f) {
             float load = 0.0f;
             if (params_.drive == wrinkle_drive::action_units) {
@@ -304,7 +312,7 @@ private:
     void draw_height(std::uint32_t t) noexcept {
         std::uint32_t x0, y0, x1, y1;
         tile_rect(t, x0, y0, x1, y1);
-        const float ms = params_.shading.micro_scale;
+        const float ms = micro_scale_now_;
         float* hp = height_.pixels.data();
         for (std::uint32_t y = y0; y < y1; ++y) {
             float* row = hp + std::size_t(y) * width_;
@@ -424,6 +432,7 @@ private:
 
     std::uint32_t width_ = 0, height_px_ = 0, tile_ = 16, tiles_x_ = 0, tiles_y_ = 0;
     runtime_params params_;
+    float micro_scale_now_ = 1.0f;
     glm::vec2 light_{0.0f};
     vector<std::uint8_t> base_;
     vector<float> micro_;
