@@ -4822,8 +4822,7 @@ inline result<wrinkle_runtime> wrinkle_runtime::create(const runtime_setup& setu
     rt.level_.assign(fc, 0);
     rt.tile_dirty_.assign(tile_count, std::uint8_t(1));
     rt.dirty_rects_.reserve(tile_count);
-    rt.advance(0.0f, vec3_view(), true);
-    rt.recompute_all();
+    rt.advance(0.0f, vec3_view(), true);  // every tile is dirty: the first full draw
     return rt;
 }
 
