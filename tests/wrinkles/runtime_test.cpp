@@ -135,6 +135,32 @@ TEST(runtime, incremental_update_equals_full_recompute_bit_exactly) {
     }
 }
 
+namespace {
+struct reverse_jobs {
+    static void run(void*, std::size_t chunks, void (*task)(void*, std::size_t), void* data) {
+        for (std::size_t c = chunks; c-- > 0;) task(data, c);
+    }
+};
+}  // namespace
+
+TEST(runtime, job_system_gives_the_same_texels) {
+    scene s;
+    pelt::context ctx;
+    ctx.jobs.parallel_for = &reverse_jobs::run;
+    auto a = pelt::wrinkle_runtime::create(s.setup);
+    auto b = pelt::wrinkle_runtime::create(s.setup, ctx);
+    ASSERT_TRUE(a && b);
+    for (int frame = 0; frame < 10; ++frame) {
+        for (auto* rt : {&*a, &*b}) {
+            ASSERT_TRUE(rt->set_action_unit(1, 0.1f * frame).ok());
+            ASSERT_TRUE(rt->set_action_unit(12, frame % 2 ? 0.9f : 0.0f).ok());
+            ASSERT_TRUE(rt->update(0.05f).ok());
+        }
+        ASSERT_TRUE(same_outputs(*a, *b));
+        ASSERT_EQ(a->dirty_rects().size(), b->dirty_rects().size());
+    }
+}
+
 TEST(runtime, untouched_regions_are_not_rewritten_and_dirty_rects_are_exact) {
     scene s;
     auto rt = pelt::wrinkle_runtime::create(s.setup);

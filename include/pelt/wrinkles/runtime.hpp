@@ -18,7 +18,8 @@
 // bit for bit.
 //
 // Complexity: setup rasterizes every furrow once (O(stamp area)); a frame
-// costs O(furrows) plus O(texels of the changed tiles * furrows per tile).
+// costs O(furrows) plus O(texels of the changed tiles * furrows per tile),
+// the tiles going through the context's job system (pelt::parallel_for).
 // Allocates: everything at create(); update() allocates nothing.
 #ifndef PELT_WRINKLES_RUNTIME_HPP
 #define PELT_WRINKLES_RUNTIME_HPP
@@ -177,7 +178,7 @@ struct runtime_setup {
 class wrinkle_runtime {
 public:
     explicit wrinkle_runtime(const context& ctx = default_context())
-        : base_(ctx.allocator_for<std::uint8_t>()), micro_(ctx.allocator_for<float>()), color_(ctx), height_(ctx),
+        : ctx_(ctx), base_(ctx.allocator_for<std::uint8_t>()), micro_(ctx.allocator_for<float>()), color_(ctx), height_(ctx),
           normal_(ctx), stamps_(ctx.allocator_for<furrow_stamp>()), furrow_depth_(ctx.allocator_for<float>()),
           furrow_rest_(ctx.allocator_for<float>()), furrow_region_(ctx.allocator_for<std::uint32_t>()),
           load_(ctx.allocator_for<float>()), plastic_(ctx.allocator_for<float>()),
@@ -186,6 +187,7 @@ public:
           tile_furrow_start_(ctx.allocator_for<std::uint32_t>()), furrow_aus_(ctx.allocator_for<au_furrow>()),
           furrow_au_start_(ctx.allocator_for<std::uint32_t>()), au_numbers_(ctx.allocator_for<int>()),
           au_intensity_(ctx.allocator_for<float>()), tile_dirty_(ctx.allocator_for<std::uint8_t>()),
+          dirty_tiles_(ctx.allocator_for<std::uint32_t>()),
           dirty_rects_(ctx.allocator_for<pixel_rect>()), region_rects_(ctx.allocator_for<pixel_rect>()),
           strain_rest_(ctx), binding_(ctx) {}
 
@@ -406,11 +408,19 @@ private:
     // tile borders), then shading, then the dirty runs of each tile row.
     void redraw() noexcept {
         dirty_rects_.clear();
+        dirty_tiles_.clear();
         const std::uint32_t n = tiles_x_ * tiles_y_;
         for (std::uint32_t t = 0; t < n; ++t)
-            if (tile_dirty_[t]) draw_height(t);
-        for (std::uint32_t t = 0; t < n; ++t)
-            if (tile_dirty_[t]) draw_shading(t);
+            if (tile_dirty_[t]) dirty_tiles_.push_back(t);
+        // Tiles are independent within each pass (a tile writes only its own
+        // texels), so the engine's job system may run them in any order.
+        const std::uint32_t* list = dirty_tiles_.data();
+        parallel_for(ctx_, dirty_tiles_.size(), 8, [this, list](std::size_t b, std::size_t e) {
+            for (std::size_t k = b; k < e; ++k) draw_height(list[k]);
+        });
+        parallel_for(ctx_, dirty_tiles_.size(), 8, [this, list](std::size_t b, std::size_t e) {
+            for (std::size_t k = b; k < e; ++k) draw_shading(list[k]);
+        });
         for (std::uint32_t ty = 0; ty < tiles_y_; ++ty) {
             std::uint32_t tx = 0;
             while (tx < tiles_x_) {
@@ -430,6 +440,7 @@ private:
         }
     }
 
+    context ctx_;
     std::uint32_t width_ = 0, height_px_ = 0, tile_ = 16, tiles_x_ = 0, tiles_y_ = 0;
     runtime_params params_;
     float micro_scale_now_ = 1.0f;
@@ -451,6 +462,7 @@ private:
     vector<int> au_numbers_;
     vector<float> au_intensity_;
     vector<std::uint8_t> tile_dirty_;
+    vector<std::uint32_t> dirty_tiles_;
     vector<pixel_rect> dirty_rects_;
     vector<pixel_rect> region_rects_;
     strain_rest strain_rest_;
@@ -653,6 +665,7 @@ inline result<wrinkle_runtime> wrinkle_runtime::create(const runtime_setup& setu
     rt.level_.assign(fc, 0);
     rt.tile_dirty_.assign(tile_count, std::uint8_t(1));
     rt.dirty_rects_.reserve(tile_count);
+    rt.dirty_tiles_.reserve(tile_count);
     rt.advance(0.0f, vec3_view(), true);  // every tile is dirty: the first full draw
     return rt;
 }
