@@ -179,11 +179,33 @@ bool build_setup(face_setup& fs, const pelt::mesh& m) {
         f.region = region;
         fs.furrows.push_back(f);
     };
-    // Forehead: long horizontal lines, sagging a little at the temples.
-    for (int k = 0; k < 4; ++k) {
-        const float v = 0.09f + 0.065f * k;
-        add({{0.16f, v + 0.02f}, {0.33f, v - 0.004f}, {0.5f, v + 0.006f}, {0.67f, v - 0.004f}, {0.84f, v + 0.02f}}, 0,
-            0.032f, 2.4f, pelt::band_mode::random);
+    // Forehead: the u-lines of the frontalis muscle, a B-spline patch lying
+    // just under the skin, mapped to texture space through the skin mesh.
+    {
+        std::vector<glm::dvec3> ctrl;
+        const int cu = 5, cv = 4;
+        for (int j = 0; j < cv; ++j)
+            for (int i = 0; i < cu; ++i) {
+                const float u = 0.16f + 0.17f * i, v = 0.07f + 0.085f * j;
+                const float sag = 0.02f * std::pow(std::fabs(u - 0.5f) / 0.34f, 2.0f) + 0.006f * ((i + j) % 2);
+                ctrl.push_back(glm::dvec3(patch(u, v + sag)) * 0.97);  // 3% inside the skin
+            }
+        auto frontalis = pelt::bspline_patch<glm::dvec3>::make(ctrl.data(), cu, cv);
+        if (!frontalis) {
+            std::fprintf(stderr, "error: %s\n", frontalis.error().message());
+            return false;
+        }
+        for (int k = 0; k < 4; ++k) {
+            glm::vec3 line[7];
+            for (int i = 0; i < 7; ++i) line[i] = glm::vec3(frontalis->point(i / 6.0, (k + 0.5) / 4.0));
+            std::vector<glm::vec2> uv(7);
+            const pelt::status st = pelt::map_points_to_uv(uv.data(), pelt::view_of(m), line, 7);
+            if (!st.ok()) {
+                std::fprintf(stderr, "error: %s\n", st.message());
+                return false;
+            }
+            add(uv, 0, 0.032f, 2.4f, pelt::band_mode::random);
+        }
     }
     // Glabella: two short vertical lines between the brows.
     add({{0.45f, 0.30f}, {0.455f, 0.36f}, {0.47f, 0.42f}}, 1, 0.02f, 2.2f, pelt::band_mode::decreasing);
@@ -206,7 +228,6 @@ bool build_setup(face_setup& fs, const pelt::mesh& m) {
     const int aus[] = {1, 4, 6, 12};
     for (std::size_t k = 0; k < 4; ++k)
         fs.table.push_back({aus[k], fs.au_regions[k].data(), fs.au_regions[k].size(), nullptr, 0});
-    (void)m;
     return true;
 }
 
@@ -238,9 +259,10 @@ int run_bad_input() {
         expect_error(pelt::wrinkle_runtime::create(s).error(), "zero-size texture");
     }
     {
+        const glm::vec2 keep = fs.points[0];
         fs.points[0] = {-0.2f, 0.5f};
         expect_error(pelt::wrinkle_runtime::create(setup).error(), "furrow point outside UV");
-        fs.points[0] = {0.16f, 0.11f};
+        fs.points[0] = keep;
     }
     {
         pelt::mesh no_uv = m;
