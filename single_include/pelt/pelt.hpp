@@ -1336,6 +1336,11 @@ constexpr double splitter = 134217729.0;             // 2^27 + 1
 constexpr double ccw_bound_a = (3.0 + 16.0 * epsilon) * epsilon;
 constexpr double icc_bound_a = (10.0 + 96.0 * epsilon) * epsilon;
 constexpr double o3d_bound_a = (7.0 + 56.0 * epsilon) * epsilon;
+constexpr double result_bound = (3.0 + 8.0 * epsilon) * epsilon;
+constexpr double ccw_bound_b = (2.0 + 12.0 * epsilon) * epsilon;
+constexpr double ccw_bound_c = (9.0 + 64.0 * epsilon) * epsilon * epsilon;
+constexpr double icc_bound_b = (4.0 + 48.0 * epsilon) * epsilon;
+constexpr double icc_bound_c = (44.0 + 576.0 * epsilon) * epsilon * epsilon;
 
 // The compiler must not contract a*b+c into an fma inside the Dekker path, so
 // the exact product uses std::fma exactly when the hardware has it (and then
@@ -1430,15 +1435,33 @@ inline int expansion_sum(int elen, const double* e, int flen, const double* f, d
     return hi;
 }
 
+// x + y = a * b exactly, with b already split into bhi + blo.
+PELT_FORCE_INLINE void two_product_presplit(double a, double b, double bhi, double blo, double& x, double& y) {
+    x = a * b;
+#if defined(__FMA__) || defined(__FP_FAST_FMA) || defined(__ARM_FEATURE_FMA)
+    (void)bhi;
+    (void)blo;
+    y = std::fma(a, b, -x);
+#else
+    const double c = splitter * a;
+    const double ahi = c - (c - a);
+    const double alo = a - ahi;
+    y = alo * blo - (((x - ahi * bhi) - alo * bhi) - ahi * blo);
+#endif
+}
+
 // h = e * b (Shewchuk's scale_expansion_zeroelim); h may hold 2 * elen components.
 inline int scale_expansion(int elen, const double* e, double b, double* h) {
     if (elen == 0 || b == 0.0) return 0;
     double q, sum, hh, p1, p0;
+    const double cb = splitter * b;
+    const double bhi = cb - (cb - b);
+    const double blo = b - bhi;
     int hi = 0;
-    two_product(e[0], b, q, hh);
+    two_product_presplit(e[0], b, bhi, blo, q, hh);
     if (hh != 0.0) h[hi++] = hh;
     for (int i = 1; i < elen; ++i) {
-        two_product(e[i], b, p1, p0);
+        two_product_presplit(e[i], b, bhi, blo, p1, p0);
         two_sum(q, p0, sum, hh);
         if (hh != 0.0) h[hi++] = hh;
         // fast_two_sum(p1, sum)
@@ -1499,7 +1522,7 @@ inline int cross2(int alen, const double* a, int dlen, const double* d, int blen
 }
 
 inline double orient2d_exact(const double* a, const double* b, const double* c) {
-    double acx[2], acy[2], bcx[2], bcy[2], h[16];
+    double acx[2] = {0, 0}, acy[2] = {0, 0}, bcx[2] = {0, 0}, bcy[2] = {0, 0}, h[16];
     const int nacx = diff_expansion(a[0], c[0], acx);
     const int nacy = diff_expansion(a[1], c[1], acy);
     const int nbcx = diff_expansion(b[0], c[0], bcx);
@@ -1508,8 +1531,100 @@ inline double orient2d_exact(const double* a, const double* b, const double* c) 
     return most_significant(n, h);
 }
 
-inline double orient3d_exact(const double* a, const double* b, const double* c, const double* d) {
-    double ad[3][2], bd[3][2], cd[3][2];
+inline double orient2d_exact(const double* a, const double* b, const double* c);
+inline double incircle_exact(const double* a, const double* b, const double* c, const double* d);
+
+// The slow paths stay out of line so that the filters inline into the callers' loops.
+#if defined(__GNUC__) || defined(__clang__)
+#define PELT_PRED_NOINLINE __attribute__((noinline))
+#else
+#define PELT_PRED_NOINLINE
+#endif
+
+PELT_FORCE_INLINE double diff_tail(double a, double b, double x) {
+    const double bv = a - x;
+    const double av = x + bv;
+    return (a - av) + (bv - b);
+}
+
+inline double estimate(int n, const double* e) {
+    double q = 0.0;
+    for (int i = 0; i < n; ++i) q += e[i];
+    return q;
+}
+
+// a*d - b*c of four doubles, exactly, as an expansion of at most 4 components.
+PELT_FORCE_INLINE int cross_exact(double a, double d, double b, double c, double* h) {
+    double p[2], q[2];
+    two_product(a, d, p[1], p[0]);
+    two_product(b, c, q[1], q[0]);
+    q[0] = -q[0];
+    q[1] = -q[1];
+    return expansion_sum(2, p, 2, q, h);
+}
+
+// Shewchuk's adaptive stages B and C: exact determinant of the rounded
+// differences, then a first-order correction by the difference tails; the
+// fully exact evaluation only when both bounds fail.
+PELT_PRED_NOINLINE inline double orient2d_adapt(const double* a, const double* b, const double* c, double detsum) {
+    const double acx = a[0] - c[0], bcx = b[0] - c[0];
+    const double acy = a[1] - c[1], bcy = b[1] - c[1];
+    double bb[4];
+    const int nb = cross_exact(acx, bcy, acy, bcx, bb);
+    double det = estimate(nb, bb);
+    double bound = ccw_bound_b * detsum;
+    if (det >= bound || -det >= bound) return det;
+    const double acxt = diff_tail(a[0], c[0], acx), bcxt = diff_tail(b[0], c[0], bcx);
+    const double acyt = diff_tail(a[1], c[1], acy), bcyt = diff_tail(b[1], c[1], bcy);
+    if (acxt == 0.0 && acyt == 0.0 && bcxt == 0.0 && bcyt == 0.0) return det;
+    bound = ccw_bound_c * detsum + result_bound * std::fabs(det);
+    det += (acx * bcyt + bcy * acxt) - (acy * bcxt + bcx * acyt);
+    if (det >= bound || -det >= bound) return det;
+    return orient2d_exact(a, b, c);
+}
+
+PELT_PRED_NOINLINE inline double incircle_adapt(const double* a, const double* b, const double* c, const double* d, double permanent) {
+    const double adx = a[0] - d[0], bdx = b[0] - d[0], cdx = c[0] - d[0];
+    const double ady = a[1] - d[1], bdy = b[1] - d[1], cdy = c[1] - d[1];
+    double bc[4], ca[4], ab[4];
+    const int nbc = cross_exact(bdx, cdy, cdx, bdy, bc);
+    const int nca = cross_exact(cdx, ady, adx, cdy, ca);
+    const int nab = cross_exact(adx, bdy, bdx, ady, ab);
+    double t8[8], xx[16], yy[16], part[3][32];
+    int np[3];
+    const double dx[3] = {adx, bdx, cdx}, dy[3] = {ady, bdy, cdy};
+    const double* m[3] = {bc, ca, ab};
+    const int nm[3] = {nbc, nca, nab};
+    for (int k = 0; k < 3; ++k) {
+        int n8 = scale_expansion(nm[k], m[k], dx[k], t8);
+        const int nx = scale_expansion(n8, t8, dx[k], xx);
+        n8 = scale_expansion(nm[k], m[k], dy[k], t8);
+        const int ny = scale_expansion(n8, t8, dy[k], yy);
+        np[k] = expansion_sum(nx, xx, ny, yy, part[k]);
+    }
+    double s64[64], fin[96];
+    const int n64 = expansion_sum(np[0], part[0], np[1], part[1], s64);
+    const int nfin = expansion_sum(n64, s64, np[2], part[2], fin);
+    double det = estimate(nfin, fin);
+    double bound = icc_bound_b * permanent;
+    if (det >= bound || -det >= bound) return det;
+    const double adxt = diff_tail(a[0], d[0], adx), adyt = diff_tail(a[1], d[1], ady);
+    const double bdxt = diff_tail(b[0], d[0], bdx), bdyt = diff_tail(b[1], d[1], bdy);
+    const double cdxt = diff_tail(c[0], d[0], cdx), cdyt = diff_tail(c[1], d[1], cdy);
+    if (adxt == 0.0 && bdxt == 0.0 && cdxt == 0.0 && adyt == 0.0 && bdyt == 0.0 && cdyt == 0.0) return det;
+    bound = icc_bound_c * permanent + result_bound * std::fabs(det);
+    det += ((adx * adx + ady * ady) * ((bdx * cdyt + cdy * bdxt) - (bdy * cdxt + cdx * bdyt)) +
+            2.0 * (adx * adxt + ady * adyt) * (bdx * cdy - bdy * cdx)) +
+           ((bdx * bdx + bdy * bdy) * ((cdx * adyt + ady * cdxt) - (cdy * adxt + adx * cdyt)) +
+            2.0 * (bdx * bdxt + bdy * bdyt) * (cdx * ady - cdy * adx)) +
+           ((cdx * cdx + cdy * cdy) * ((adx * bdyt + bdy * adxt) - (ady * bdxt + bdx * adyt)) +
+            2.0 * (cdx * cdxt + cdy * cdyt) * (adx * bdy - ady * bdx));
+    if (det >= bound || -det >= bound) return det;
+    return incircle_exact(a, b, c, d);
+}
+
+PELT_PRED_NOINLINE inline double orient3d_exact(const double* a, const double* b, const double* c, const double* d) {
+    double ad[3][2] = {}, bd[3][2] = {}, cd[3][2] = {};
     int na[3], nb[3], nc[3];
     for (int k = 0; k < 3; ++k) {
         na[k] = diff_expansion(a[k], d[k], ad[k]);
@@ -1530,7 +1645,7 @@ inline double orient3d_exact(const double* a, const double* b, const double* c, 
 }
 
 inline double incircle_exact(const double* a, const double* b, const double* c, const double* d) {
-    double adx[2], ady[2], bdx[2], bdy[2], cdx[2], cdy[2];
+    double adx[2] = {0, 0}, ady[2] = {0, 0}, bdx[2] = {0, 0}, bdy[2] = {0, 0}, cdx[2] = {0, 0}, cdy[2] = {0, 0};
     const int nadx = diff_expansion(a[0], d[0], adx), nady = diff_expansion(a[1], d[1], ady);
     const int nbdx = diff_expansion(b[0], d[0], bdx), nbdy = diff_expansion(b[1], d[1], bdy);
     const int ncdx = diff_expansion(c[0], d[0], cdx), ncdy = diff_expansion(c[1], d[1], cdy);
@@ -1563,18 +1678,18 @@ inline double incircle_exact(const double* a, const double* b, const double* c, 
 
 /// Twice the signed area of triangle (a, b, c): positive when counter-clockwise,
 /// negative when clockwise, zero when collinear. The sign is exact.
-inline double orient2d(const double a[2], const double b[2], const double c[2]) {
+PELT_FORCE_INLINE double orient2d(const double a[2], const double b[2], const double c[2]) {
     const double detleft = (a[0] - c[0]) * (b[1] - c[1]);
     const double detright = (a[1] - c[1]) * (b[0] - c[0]);
     const double det = detleft - detright;
     const double bound = detail::pred::ccw_bound_a * (std::fabs(detleft) + std::fabs(detright));
     if (det > bound || -det > bound) return det;
-    return detail::pred::orient2d_exact(a, b, c);
+    return detail::pred::orient2d_adapt(a, b, c, std::fabs(detleft) + std::fabs(detright));
 }
 
 /// Positive when d lies inside the circle through a, b, c (given
 /// counter-clockwise), negative outside, zero on it. The sign is exact.
-inline double incircle(const double a[2], const double b[2], const double c[2], const double d[2]) {
+PELT_FORCE_INLINE double incircle(const double a[2], const double b[2], const double c[2], const double d[2]) {
     const double adx = a[0] - d[0], ady = a[1] - d[1];
     const double bdx = b[0] - d[0], bdy = b[1] - d[1];
     const double cdx = c[0] - d[0], cdy = c[1] - d[1];
@@ -1590,7 +1705,7 @@ inline double incircle(const double a[2], const double b[2], const double c[2], 
                              (std::fabs(adxbdy) + std::fabs(bdxady)) * clift;
     const double bound = detail::pred::icc_bound_a * permanent;
     if (det > bound || -det > bound) return det;
-    return detail::pred::incircle_exact(a, b, c, d);
+    return detail::pred::incircle_adapt(a, b, c, d, permanent);
 }
 
 /// Positive when d lies below the plane through a, b, c (a, b, c appear
@@ -1624,6 +1739,7 @@ PELT_NAMESPACE_END
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <utility>
 
 PELT_NAMESPACE_BEGIN
@@ -1688,24 +1804,43 @@ constexpr std::size_t max_points = std::size_t(1) << 28;
 PELT_FORCE_INLINE std::uint32_t next_he(std::uint32_t e) { return e % 3 == 2 ? e - 2 : e + 1; }
 PELT_FORCE_INLINE std::uint32_t prev_he(std::uint32_t e) { return e % 3 == 0 ? e + 2 : e - 1; }
 
-// Hilbert index of (x, y) in a 2^16 x 2^16 grid.
-inline std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y) {
-    std::uint32_t d = 0;
-    for (std::uint32_t s = 1u << 15; s > 0; s >>= 1) {
-        const std::uint32_t rx = (x & s) ? 1u : 0u;
-        const std::uint32_t ry = (y & s) ? 1u : 0u;
-        d += s * s * ((3u * rx) ^ ry);
-        if (ry == 0) {
-            if (rx == 1) {
-                x = (s - 1) - (x & (s - 1)) + (x & ~(s - 1));
-                y = (s - 1) - (y & (s - 1)) + (y & ~(s - 1));
-                x &= 0xFFFFu;
-                y &= 0xFFFFu;
+// Hilbert index of (x, y) on a 2^levels x 2^levels grid (levels even), two levels at a time
+// through a 64-entry table: the orientation of the remaining sub-square is a
+// 2-bit state (swap, complement); state x 2+2 input bits -> 4 output bits and
+// the next state.
+struct hilbert_table {
+    std::uint8_t out[4][16];
+    std::uint8_t next[4][16];
+};
+constexpr hilbert_table make_hilbert_table() {
+    hilbert_table t{};
+    for (std::uint32_t state = 0; state < 4; ++state) {
+        for (std::uint32_t in = 0; in < 16; ++in) {
+            std::uint32_t sw = state & 1u, cm = state >> 1, d = 0;
+            for (int i = 1; i >= 0; --i) {
+                std::uint32_t bx = ((in >> i) & 1u) ^ cm;
+                std::uint32_t by = ((in >> (2 + i)) & 1u) ^ cm;
+                const std::uint32_t sx = (bx ^ by) & sw;
+                bx ^= sx;
+                by ^= sx;
+                d = (d << 2) | ((3u * bx) ^ by);
+                const std::uint32_t flip = by ^ 1u;
+                cm ^= bx & flip;
+                sw ^= flip;
             }
-            const std::uint32_t t = x;
-            x = y;
-            y = t;
+            t.out[state][in] = static_cast<std::uint8_t>(d);
+            t.next[state][in] = static_cast<std::uint8_t>(sw | (cm << 1));
         }
+    }
+    return t;
+}
+inline std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y, int levels) {
+    static constexpr hilbert_table table = make_hilbert_table();
+    std::uint32_t d = 0, state = 0;
+    for (int i = levels - 2; i >= 0; i -= 2) {
+        const std::uint32_t in = ((x >> i) & 3u) | (((y >> i) & 3u) << 2);
+        d = (d << 4) | table.out[state][in];
+        state = table.next[state][in];
     }
     return d;
 }
@@ -1714,10 +1849,17 @@ inline std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y) {
 inline void radix_sort_pairs(pelt::vector<std::uint64_t>& items, pelt::vector<std::uint64_t>& tmp,
                              pelt::vector<std::uint32_t>& counts) {
     const std::size_t n = items.size();
+    if (n < 65536) {  // the 2 x 64K counters would dominate
+        std::sort(items.begin(), items.end());  // (key, index): same order as the stable radix sort
+        return;
+    }
     tmp.resize(n);
     counts.assign(65536, 0);
+    std::uint64_t all = 0;
+    for (std::size_t i = 0; i < n; ++i) all |= items[i];
     for (int pass = 0; pass < 2; ++pass) {
         const int shift = 32 + 16 * pass;
+        if (((all >> shift) & 0xFFFFu) == 0) continue;
         std::fill(counts.begin(), counts.end(), 0u);
         for (std::size_t i = 0; i < n; ++i) ++counts[(items[i] >> shift) & 0xFFFFu];
         std::uint32_t sum = 0;
@@ -1762,6 +1904,7 @@ public:
     pelt::vector<std::uint32_t> free_;
     pelt::vector<std::uint32_t> stack_, cavity_, boundary_;
     std::uint32_t round_ = 0;
+    std::uint32_t slots_ = 0;
     std::uint32_t last_ = 0;
     std::uint32_t ghost_map_ = nil;
     std::uint32_t rng_ = 0x9E3779B9u;
@@ -1770,7 +1913,7 @@ public:
 
     const double* p(std::uint32_t i) const { return &xy_[2 * std::size_t(i)]; }
     std::uint32_t vertex_count() const { return static_cast<std::uint32_t>(orig_.size()); }
-    std::uint32_t slot_count() const { return static_cast<std::uint32_t>(v_.size() / 3); }
+    std::uint32_t slot_count() const { return slots_; }
     bool is_ghost(std::uint32_t t) const {
         return v_[3 * t] == ghost || v_[3 * t + 1] == ghost || v_[3 * t + 2] == ghost;
     }
@@ -1807,11 +1950,14 @@ public:
             free_.pop_back();
             return t;
         }
-        const std::uint32_t t = slot_count();
-        v_.resize(v_.size() + 3, nil);
-        adj_.resize(adj_.size() + 3, nil);
-        if (use_cid_) cid_.resize(cid_.size() + 3, nil);
-        stamp_.push_back(0);
+        const std::uint32_t t = slots_++;
+        if (3 * std::size_t(slots_) > v_.size()) {
+            const std::size_t grow = 3 * (std::size_t(slots_) + slots_ / 2 + 16);
+            v_.resize(grow, nil);
+            adj_.resize(grow, nil);
+            if (use_cid_) cid_.resize(grow, nil);
+            stamp_.resize(grow / 3, 0u);
+        }
         return t;
     }
 
@@ -1828,9 +1974,10 @@ public:
 
     // First triangle (a, b, c) counter-clockwise plus its three ghosts.
     void init(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::size_t reserve) {
-        v_.reserve(6 * reserve + 12);
-        adj_.reserve(6 * reserve + 12);
-        stamp_.reserve(2 * reserve + 4);
+        // a triangulation of n points closed by the ghost vertex has 2n - 2 triangles
+        v_.resize(6 * reserve + 24, nil);
+        adj_.resize(6 * reserve + 24, nil);
+        stamp_.resize(2 * reserve + 8, 0u);
         for (int i = 0; i < 4; ++i) (void)new_slot();
         set_tri(0, a, b, c);
         set_tri(1, b, a, ghost);
@@ -1863,10 +2010,16 @@ public:
         std::uint32_t t = last_;
         if (is_free(t)) t = first_real();
         if (is_ghost(t)) {
-            if (circle_contains(t, q)) return t;
+            // strictly outside its hull edge (on the edge: found from the real side)
+            for (std::uint32_t k = 0; k < 3; ++k) {
+                const std::uint32_t e = 3 * t + k;
+                if (v_[e] != ghost && v_[next_he(e)] != ghost && orient2d(p(v_[e]), p(v_[next_he(e)]), q) > 0)
+                    return t;
+            }
             t = real_neighbour_of_ghost(t);
         }
         const std::size_t cap = 4 * std::size_t(slot_count()) + 64;
+        std::uint32_t from = nil;  // the half-edge we entered through (q is on its inner side)
         for (std::size_t step = 0; step < cap; ++step) {
             if (is_ghost(t)) return t;
             rng_ = rng_ * 1664525u + 1013904223u;
@@ -1874,8 +2027,10 @@ public:
             bool moved = false;
             for (std::uint32_t i = 0; i < 3; ++i) {
                 const std::uint32_t e = 3 * t + (r + i) % 3;
+                if (e == from) continue;
                 if (orient2d(p(v_[e]), p(v_[next_he(e)]), q) < 0) {
-                    t = adj_[e] / 3;
+                    from = adj_[e];
+                    t = from / 3;
                     moved = true;
                     break;
                 }
@@ -2017,6 +2172,78 @@ public:
         return true;
     }
 
+    // Unconstrained insertion by splitting and Lawson flips (no cavity
+    // bookkeeping): q strictly inside triangle t (real, or a ghost whose hull
+    // edge sees q strictly) is joined to its three corners; q on an edge of a
+    // real t splits that edge and the triangle across. Then every edge
+    // opposite q is flipped while the triangle across has q in its
+    // circumcircle (ghost "circles" included, which restores the convex hull).
+    void insert_flip(std::uint32_t qi, std::uint32_t t) {
+        const double* q = p(qi);
+        stack_.clear();
+        std::uint32_t on_edge = nil;
+        if (!is_ghost(t)) {
+            for (std::uint32_t k = 0; k < 3; ++k) {
+                const std::uint32_t e = 3 * t + k;
+                if (orient2d(p(v_[e]), p(v_[next_he(e)]), q) == 0) on_edge = e;
+            }
+        }
+        if (on_edge == nil) {
+            const std::uint32_t a = v_[3 * t], b = v_[3 * t + 1], c = v_[3 * t + 2];
+            const std::uint32_t ob = adj_[3 * t + 1], oc = adj_[3 * t + 2];
+            const std::uint32_t t1 = new_slot(), t2 = new_slot();
+            stamp_[t1] = 0;
+            stamp_[t2] = 0;
+            set_tri(t, a, b, qi);
+            set_tri(t1, b, c, qi);
+            set_tri(t2, c, a, qi);
+            link(3 * t1, ob);
+            link(3 * t2, oc);
+            link(3 * t + 1, 3 * t1 + 2);
+            link(3 * t1 + 1, 3 * t2 + 2);
+            link(3 * t2 + 1, 3 * t + 2);
+            stack_.push_back(3 * t);
+            stack_.push_back(3 * t1);
+            stack_.push_back(3 * t2);
+        } else {
+            const std::uint32_t e = on_edge, f = adj_[e];
+            const std::uint32_t sl = f / 3;
+            const std::uint32_t u = v_[e], w = v_[next_he(e)], c = v_[prev_he(e)], d = v_[prev_he(f)];
+            const std::uint32_t o_wc = adj_[next_he(e)], o_cu = adj_[prev_he(e)];
+            const std::uint32_t o_ud = adj_[next_he(f)], o_dw = adj_[prev_he(f)];
+            const std::uint32_t tp = new_slot(), sp = new_slot();
+            stamp_[tp] = 0;
+            stamp_[sp] = 0;
+            set_tri(t, qi, w, c);
+            set_tri(tp, u, qi, c);
+            set_tri(sl, qi, u, d);
+            set_tri(sp, w, qi, d);
+            link(3 * t + 1, o_wc);
+            link(3 * tp + 2, o_cu);
+            link(3 * sl + 1, o_ud);
+            link(3 * sp + 2, o_dw);
+            link(3 * t, 3 * sp);
+            link(3 * t + 2, 3 * tp + 1);
+            link(3 * tp, 3 * sl);
+            link(3 * sl + 2, 3 * sp + 1);
+            stack_.push_back(3 * t + 1);
+            stack_.push_back(3 * tp + 2);
+            stack_.push_back(3 * sl + 1);
+            stack_.push_back(3 * sp + 2);
+        }
+        last_ = t;
+        while (!stack_.empty()) {
+            const std::uint32_t e = stack_.back();
+            stack_.pop_back();
+            const std::uint32_t f = adj_[e];
+            if (!circle_contains(f / 3, q)) continue;
+            const std::uint32_t f1 = next_he(f);
+            flip(e);  // e is now d->w of (d, w, q); f1 still u->d of (q, u, d)
+            stack_.push_back(e);
+            stack_.push_back(f1);
+        }
+    }
+
     // Flip the edge of half-edge e (triangles (a,b,c) and (b,a,d)) into c-d.
     // Afterwards prev_he(e) is c->d and prev_he(twin) is d->c.
     void flip(std::uint32_t e) {
@@ -2045,9 +2272,37 @@ public:
         }
     }
 
+    // Lawson flips over every unconstrained edge until all are locally
+    // Delaunay (constrained Delaunay when cid_ is in use). Half-edge slots are
+    // queued: a flip moves edges only among the four outer slots it requeues.
+    bool restore_delaunay_all(pelt::vector<std::uint32_t>& queue) {
+        queue.clear();
+        for (std::uint32_t e = 0; e < 3 * slots_; ++e)
+            if (v_[e - e % 3] != nil && e < adj_[e]) queue.push_back(e);
+        std::size_t flips = 0;
+        const std::size_t cap = 16 * std::size_t(slots_) + 4096;
+        while (!queue.empty()) {
+            const std::uint32_t e = queue.back();
+            queue.pop_back();
+            if (use_cid_ && cid_[e] != nil) continue;
+            const std::uint32_t f = adj_[e];
+            const std::uint32_t u = v_[e], w = v_[next_he(e)];
+            const std::uint32_t c = v_[prev_he(e)], d = v_[prev_he(f)];
+            if (u == ghost || w == ghost || c == ghost || d == ghost) continue;
+            if (!(incircle(p(u), p(w), p(c), p(d)) > 0)) continue;
+            if (++flips > cap) return false;
+            flip(e);
+            queue.push_back(e);
+            queue.push_back(next_he(e));
+            queue.push_back(f);
+            queue.push_back(next_he(f));
+        }
+        return true;
+    }
+
     void build_vtri() {
         vtri_.assign(vertex_count(), nil);
-        for (std::uint32_t e = 0; e < v_.size(); ++e) {
+        for (std::uint32_t e = 0; e < 3 * slots_; ++e) {
             const std::uint32_t u = v_[e];
             if (u != nil && u != ghost && v_[e - e % 3] != nil) vtri_[u] = e;
         }
@@ -2057,10 +2312,6 @@ public:
 
 }  // namespace dt
 
-// The whole pipeline on scaled double coordinates already copied into b.xy_.
-// `count` is the number of input points (remap entries).
-inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, double scale,
-                           const delaunay_options& opt, const context& ctx);
 
 }  // namespace detail
 
@@ -2351,21 +2602,27 @@ inline status delaunay_insert_constraints(dt::builder& b, triangulation& out, st
     return status::success();
 }
 
-inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, double scale,
-                           const delaunay_options& opt, const context& ctx) {
+// The whole pipeline. get(i) returns input point i, finite and already scaled
+// (glm::dvec2); `count` is the number of input points (remap entries); lo/hi
+// is their bounding box.
+template <class Get, class Prefetch>
+status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, double scale, const double lo[2],
+                    const double hi[2], const delaunay_options& opt, const context& ctx, Get&& get,
+                    Prefetch&& prefetch) {
     using namespace dt;
     // --- order: Hilbert keys over the bounding box, radix sorted
-    double lo[2] = {b.xy_[0], b.xy_[1]}, hi[2] = {b.xy_[0], b.xy_[1]};
-    for (std::size_t i = 0; i < count; ++i) {
-        for (int k = 0; k < 2; ++k) {
-            lo[k] = std::min(lo[k], b.xy_[2 * i + k]);
-            hi[k] = std::max(hi[k], b.xy_[2 * i + k]);
-        }
-    }
     const double ext = std::max(hi[0] - lo[0], hi[1] - lo[1]);
-    const double qs = ext > 0 ? 65535.0 / ext : 0.0;
+    // enough levels for about 4 points per cell on uniform input
+    // Insertion order: biased randomized rounds (BRIO), each in Hilbert order.
+    // A point's round comes from a hash of its coordinates (so exact
+    // duplicates share it): about 1/8 of the points enter the rounds before
+    // the last, 1/64 the ones before, and so on. The random early rounds keep
+    // triangles local on inputs such as points on a circle, where a pure
+    // space-filling order builds long fans of near-degenerate triangles.
+    const double cells = 16383.0;  // 14 Hilbert levels; 4 key bits for the round
+    const double qs = ext > 0 ? cells / ext : 0.0;
     out.remap = ctx.make_vector<std::uint32_t>(count, 0u);
-    pelt::vector<std::uint32_t> to_vertex = ctx.make_vector<std::uint32_t>(count, nil);
+    pelt::vector<std::uint32_t> to_vertex = ctx.make_vector<std::uint32_t>();
     pelt::vector<std::uint64_t> items = ctx.make_vector<std::uint64_t>();
     items.reserve(count);
     const double tol = opt.duplicate_tolerance;
@@ -2373,13 +2630,17 @@ inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count
         // Near-duplicates: cells of side tol; each point looks for a kept point
         // within tol in the 3x3 neighbouring cells, in input order.
         pelt::vector<std::int64_t> cell = ctx.make_vector<std::int64_t>(2 * count, 0);
+        pelt::vector<double> pts = ctx.make_vector<double>(2 * count, 0.0);
         for (std::size_t i = 0; i < count; ++i) {
+            const glm::dvec2 q = get(i);
+            pts[2 * i] = q.x;
+            pts[2 * i + 1] = q.y;
             for (int k = 0; k < 2; ++k) {
-                const double c = std::floor(b.xy_[2 * i + k] / (tol * scale));
+                const double c = std::floor(q[k] / (tol * scale));
                 if (!(std::fabs(c) < 4.0e18))
                     return status::error(errc::invalid_argument,
                                          "duplicate_tolerance %g is too small for coordinates of magnitude %g", tol,
-                                         std::fabs(b.xy_[2 * i + k] / scale));
+                                         std::fabs(q[k] / scale));
                 cell[2 * i + k] = static_cast<std::int64_t>(c);
             }
         }
@@ -2421,13 +2682,13 @@ inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count
         };
         for (std::size_t i = 0; i < count; ++i) {
             std::uint32_t rep = nil;
-            const double* pi = b.p(static_cast<std::uint32_t>(i));
+            const double* pi = &pts[2 * i];
             for (int dx = -1; dx <= 1 && rep == nil; ++dx)
                 for (int dy = -1; dy <= 1 && rep == nil; ++dy) {
                     const std::uint32_t c = find_cell(cell[2 * i] + dx, cell[2 * i + 1] + dy);
                     if (c == nil) continue;
                     for (std::uint32_t j = head[c]; j != nil; j = next[j]) {
-                        const double* pj = b.p(j);
+                        const double* pj = &pts[2 * std::size_t(j)];
                         const double ddx = pi[0] - pj[0], ddy = pi[1] - pj[1];
                         if (ddx * ddx + ddy * ddy < tol2 && (rep == nil || j < rep)) rep = j;
                     }
@@ -2444,10 +2705,31 @@ inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count
     }
     for (std::size_t i = 0; i < count; ++i) {
         if (tol > 0 && out.remap[i] != i) continue;
-        const double x = (b.xy_[2 * i] - lo[0]) * qs, y = (b.xy_[2 * i + 1] - lo[1]) * qs;
-        const std::uint32_t key = hilbert_index(static_cast<std::uint32_t>(std::min(65535.0, std::max(0.0, x))),
-                                                static_cast<std::uint32_t>(std::min(65535.0, std::max(0.0, y))));
-        items.push_back((std::uint64_t(key) << 32) | i);
+        const glm::dvec2 q = get(i);
+        // Exact predicates need every product of coordinate differences to
+        // stay clear of underflow: nonzero coordinates must be within 2^200 of
+        // the largest magnitude (which is scaled to [0.5, 1)).
+        for (int k = 0; k < 2; ++k)
+            if (PELT_UNLIKELY(q[k] != 0.0 && std::fabs(q[k]) < 0x1.0p-201))
+                return status::error(errc::invalid_argument,
+                                     "point %zu has coordinate %g, nonzero but more than 2^200 times smaller than the "
+                                     "largest magnitude %g: round it to zero or split the input",
+                                     i, q[k] / scale, 0.5 / scale);
+        const double x = (q.x - lo[0]) * qs, y = (q.y - lo[1]) * qs;
+        const std::uint32_t key = hilbert_index(static_cast<std::uint32_t>(std::min(cells, std::max(0.0, x))),
+                                                static_cast<std::uint32_t>(std::min(cells, std::max(0.0, y))), 14);
+        std::uint64_t bx = 0, by = 0;
+        const double cx = q.x + 0.0, cy = q.y + 0.0;  // -0.0 and +0.0 hash alike
+        std::memcpy(&bx, &cx, sizeof bx);
+        std::memcpy(&by, &cy, sizeof by);
+        std::uint64_t h = (bx ^ (by * 0x9E3779B97F4A7C15ull)) + 0x632BE59BD9B4E019ull;
+        h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+        h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+        h ^= h >> 31;
+        std::uint32_t level = 0;
+        while (level < 15 && ((h >> (3 * level)) & 7u) == 0) ++level;
+        const std::uint32_t round = 15u - level;  // rarer levels first
+        items.push_back((std::uint64_t((round << 28) | key) << 32) | i);
     }
     {
         pelt::vector<std::uint64_t> tmp = ctx.make_vector<std::uint64_t>();
@@ -2455,18 +2737,17 @@ inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count
         radix_sort_pairs(items, tmp, counts);
     }
     // --- exact duplicates share a Hilbert key: sort each run by (x, y, index)
-    pelt::vector<double> sorted_xy = ctx.make_vector<double>();
-    sorted_xy.reserve(2 * items.size());
+    b.xy_.resize(2 * items.size());
     b.orig_.reserve(items.size());
     {
-        const double* xy = b.xy_.data();
-        auto lex = [xy](std::uint64_t s, std::uint64_t t) {
-            const std::uint32_t i = static_cast<std::uint32_t>(s), j = static_cast<std::uint32_t>(t);
-            if (xy[2 * i] != xy[2 * j]) return xy[2 * i] < xy[2 * j];
-            if (xy[2 * i + 1] != xy[2 * j + 1]) return xy[2 * i + 1] < xy[2 * j + 1];
-            return i < j;
+        auto lex = [&get](std::uint64_t s, std::uint64_t t) {
+            const glm::dvec2 u = get(static_cast<std::uint32_t>(s)), w = get(static_cast<std::uint32_t>(t));
+            if (u.x != w.x) return u.x < w.x;
+            if (u.y != w.y) return u.y < w.y;
+            return static_cast<std::uint32_t>(s) < static_cast<std::uint32_t>(t);
         };
-        std::size_t r = 0;
+        std::size_t r = 0, nv = 0;
+        double* xy = b.xy_.data();
         while (r < items.size()) {
             std::size_t e = r + 1;
             while (e < items.size() && (items[e] >> 32) == (items[r] >> 32)) ++e;
@@ -2474,25 +2755,24 @@ inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count
             std::uint32_t keep = nil;
             for (std::size_t s = r; s < e; ++s) {
                 const std::uint32_t i = static_cast<std::uint32_t>(items[s]);
-                if (keep != nil && xy[2 * i] == xy[2 * keep] && xy[2 * i + 1] == xy[2 * keep + 1]) {
+                if (s + 16 < items.size()) prefetch(static_cast<std::uint32_t>(items[s + 16]));
+                const glm::dvec2 q = get(i);
+                if (keep != nil && q.x == xy[2 * nv - 2] && q.y == xy[2 * nv - 1]) {
                     out.remap[i] = keep;
                     ++out.duplicate_count;
                     continue;
                 }
                 keep = i;
                 if (tol <= 0) out.remap[i] = i;
-                to_vertex[i] = static_cast<std::uint32_t>(b.orig_.size());
                 b.orig_.push_back(i);
-                sorted_xy.push_back(xy[2 * i]);
-                sorted_xy.push_back(xy[2 * i + 1]);
+                xy[2 * nv] = q.x;
+                xy[2 * nv + 1] = q.y;
+                ++nv;
             }
             r = e;
         }
+        b.xy_.resize(2 * nv);
     }
-    for (std::size_t i = 0; i < count; ++i)
-        if (to_vertex[i] == nil) to_vertex[i] = to_vertex[out.remap[i]];
-    b.xy_.swap(sorted_xy);
-    { pelt::vector<double> release = std::move(sorted_xy); }
     { pelt::vector<std::uint64_t> release = std::move(items); }
     const std::uint32_t nv = b.vertex_count();
     if (nv < 3)
@@ -2521,32 +2801,40 @@ inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count
         PELT_ASSERT(t != nil && same == nil, "delaunay: point location failed on distinct points");
         if (t == nil || same != nil)
             return status::error(errc::degenerate_input, "point location failed for point %u", b.orig_[k]);
-        b.insert(k, t, false);
+        b.insert_flip(k, t);
     }
-    // --- convex hull from the ghost triangles
+    // --- convex hull: walk the ghost triangles around the ghost vertex. A
+    // ghost with the ghost vertex at position k holds the hull edge
+    // v[k+2] -> v[k+1] reversed; the next ghost shares its half-edge ghost -> v[k+1].
     {
-        pelt::vector<std::uint32_t> nxt = ctx.make_vector<std::uint32_t>(nv, nil);
         std::uint32_t start = nil;
-        for (std::uint32_t t = 0; t < b.slot_count(); ++t) {
-            if (b.is_free(t) || !b.is_ghost(t)) continue;
-            for (std::uint32_t k = 0; k < 3; ++k) {
-                const std::uint32_t e = 3 * t + k;
-                if (b.v_[e] != ghost && b.v_[next_he(e)] != ghost) {
-                    nxt[b.v_[next_he(e)]] = b.v_[e];  // ghost edge w->u is hull edge u->w
-                    start = b.v_[e];
-                }
-            }
-        }
+        for (std::uint32_t t = 0; t < b.slot_count() && start == nil; ++t)
+            if (!b.is_free(t) && b.is_ghost(t)) start = t;
         out.hull = ctx.make_vector<std::uint32_t>();
-        std::uint32_t h = start;
-        for (std::uint32_t guard = 0; guard <= nv && h != nil; ++guard) {
-            out.hull.push_back(b.orig_[h]);
-            h = nxt[h];
-            if (h == start) break;
+        std::uint32_t t = start;
+        for (std::uint32_t guard = 0; guard <= nv && t != nil; ++guard) {
+            std::uint32_t k = 0;
+            while (b.v_[3 * t + k] != ghost) ++k;
+            out.hull.push_back(b.orig_[b.v_[3 * t + (k + 2) % 3]]);
+            t = b.adj_[3 * t + k] / 3;
+            if (t == start) break;
         }
     }
     out.steiner_points = ctx.make_vector<glm::dvec2>();
-    if (opt.constraint_count > 0) PELT_TRY(delaunay_insert_constraints(b, out, count, opt, to_vertex, scale, ctx));
+    if (opt.constraint_count > 0) {
+        to_vertex.assign(count, nil);
+        for (std::uint32_t v = 0; v < nv; ++v) to_vertex[b.orig_[v]] = v;
+        for (std::size_t i = 0; i < count; ++i)
+            if (to_vertex[i] == nil) to_vertex[i] = to_vertex[out.remap[i]];
+        PELT_TRY(delaunay_insert_constraints(b, out, count, opt, to_vertex, scale, ctx));
+        if (!out.steiner_points.empty()) {
+            // Steiner points were inserted next to constraints that had just
+            // been released: make sure every free edge is locally Delaunay.
+            pelt::vector<std::uint32_t> queue = ctx.make_vector<std::uint32_t>();
+            if (!b.restore_delaunay_all(queue))
+                return status::error(errc::not_converged, "restoring the Delaunay property did not converge");
+        }
+    }
     // --- holes, outside, filter
     const std::uint32_t slots = b.slot_count();
     pelt::vector<std::uint8_t> removed = ctx.make_vector<std::uint8_t>(slots, 0);
@@ -2606,26 +2894,27 @@ inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count
             }
         }
     }
-    // --- output
-    pelt::vector<std::uint32_t> newid = ctx.make_vector<std::uint32_t>(slots, nil);
+    // --- output, compacted in place (a triangle never moves to a later slot)
+    pelt::vector<std::uint32_t>& newid = b.stamp_;
     std::uint32_t nt = 0;
-    for (std::uint32_t t = 0; t < slots; ++t)
-        if (!removed[t]) newid[t] = nt++;
-    out.triangles = ctx.make_vector<std::uint32_t>(3 * std::size_t(nt), 0u);
-    out.halfedges = ctx.make_vector<std::uint32_t>(3 * std::size_t(nt), no_halfedge);
+    for (std::uint32_t t = 0; t < slots; ++t) newid[t] = removed[t] ? nil : nt++;
     out.constrained = ctx.make_vector<std::uint8_t>(3 * std::size_t(nt), 0);
     for (std::uint32_t t = 0; t < slots; ++t) {
         const std::uint32_t id = newid[t];
         if (id == nil) continue;
         for (std::uint32_t k = 0; k < 3; ++k) {
             const std::uint32_t e = 3 * t + k;
-            out.triangles[3 * id + k] = b.orig_[b.v_[e]];
             const std::uint32_t o = b.adj_[e];
             const std::uint32_t on = newid[o / 3];
-            if (on != nil) out.halfedges[3 * id + k] = 3 * on + o % 3;
             out.constrained[3 * id + k] = blocked(e) ? 1 : 0;
+            b.v_[3 * id + k] = b.orig_[b.v_[e]];
+            b.adj_[3 * id + k] = on != nil ? 3 * on + o % 3 : no_halfedge;
         }
     }
+    b.v_.resize(3 * std::size_t(nt));
+    b.adj_.resize(3 * std::size_t(nt));
+    out.triangles = std::move(b.v_);
+    out.halfedges = std::move(b.adj_);
     return status::success();
 }
 
@@ -2637,9 +2926,9 @@ inline double delaunay_scale(double max_abs) {
     return std::ldexp(1.0, -e);
 }
 
-template <class PointAt>
+template <class PointAt, class Prefetch>
 result<triangulation> delaunay_impl(PointAt&& point_at, std::size_t count, const delaunay_options& options,
-                                    const context& ctx) {
+                                    const context& ctx, Prefetch&& prefetch) {
     if (count > dt::max_points)
         return status::error(errc::out_of_memory, "%zu points exceed the limit of %zu for one triangulation", count,
                              dt::max_points);
@@ -2656,18 +2945,27 @@ result<triangulation> delaunay_impl(PointAt&& point_at, std::size_t count, const
         return status::error(errc::degenerate_input, "%zu point%s given: a triangulation needs at least 3", count,
                              count == 1 ? "" : "s");
     dt::builder b(ctx);
-    b.xy_.resize(2 * count);
     double max_abs = 0;
+    double lo[2] = {0, 0}, hi[2] = {0, 0};
     for (std::size_t i = 0; i < count; ++i) {
         const glm::dvec2 q = glm::dvec2(point_at(i));
         if (!std::isfinite(q.x) || !std::isfinite(q.y))
             return status::error(errc::invalid_mesh, "point %zu has a non-finite coordinate (%g, %g)", i, q.x, q.y);
-        b.xy_[2 * i] = q.x;
-        b.xy_[2 * i + 1] = q.y;
-        max_abs = std::max(max_abs, std::max(std::fabs(q.x), std::fabs(q.y)));
+        if (i == 0) {
+            lo[0] = hi[0] = q.x;
+            lo[1] = hi[1] = q.y;
+        }
+        lo[0] = std::min(lo[0], q.x);
+        lo[1] = std::min(lo[1], q.y);
+        hi[0] = std::max(hi[0], q.x);
+        hi[1] = std::max(hi[1], q.y);
     }
+    max_abs = std::max(std::max(std::fabs(lo[0]), std::fabs(hi[0])), std::max(std::fabs(lo[1]), std::fabs(hi[1])));
     const double scale = delaunay_scale(max_abs);
-    for (double& c : b.xy_) c *= scale;
+    for (int k = 0; k < 2; ++k) {
+        lo[k] *= scale;
+        hi[k] *= scale;
+    }
     triangulation out;
     out.triangles = ctx.make_vector<std::uint32_t>();
     out.halfedges = ctx.make_vector<std::uint32_t>();
@@ -2675,7 +2973,9 @@ result<triangulation> delaunay_impl(PointAt&& point_at, std::size_t count, const
     out.hull = ctx.make_vector<std::uint32_t>();
     out.remap = ctx.make_vector<std::uint32_t>();
     out.steiner_points = ctx.make_vector<glm::dvec2>();
-    PELT_TRY(delaunay_run(out, b, count, scale, options, ctx));
+    PELT_TRY(delaunay_run(out, b, count, scale, lo, hi, options, ctx,
+                          [&point_at, scale](std::size_t i) { return glm::dvec2(point_at(i)) * scale; },
+                          prefetch));
     return out;
 }
 
@@ -2691,7 +2991,15 @@ result<triangulation> delaunay_2d(const glm::vec<2, Scalar, glm::defaultp>* poin
                                   const delaunay_options& options = {}, const context& ctx = default_context()) {
     if (count > 0 && points == nullptr)
         return status::error(errc::invalid_argument, "%zu points given through a null pointer", count);
-    return detail::delaunay_impl([points](std::size_t i) { return glm::dvec2(points[i]); }, count, options, ctx);
+    return detail::delaunay_impl(
+        [points](std::size_t i) { return glm::dvec2(points[i]); }, count, options, ctx, [points](std::size_t i) {
+#if defined(__GNUC__) || defined(__clang__)
+            __builtin_prefetch(points + i);
+#else
+            (void)points;
+            (void)i;
+#endif
+        });
 }
 
 /// The same over any getter: point_at(i) returns something convertible to
@@ -2699,7 +3007,7 @@ result<triangulation> delaunay_2d(const glm::vec<2, Scalar, glm::defaultp>* poin
 template <class PointAt>
 result<triangulation> delaunay_2d_with(PointAt&& point_at, std::size_t count, const delaunay_options& options = {},
                                        const context& ctx = default_context()) {
-    return detail::delaunay_impl(point_at, count, options, ctx);
+    return detail::delaunay_impl(point_at, count, options, ctx, [](std::size_t) {});
 }
 
 PELT_NAMESPACE_END
