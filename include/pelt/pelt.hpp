@@ -16,5 +16,12 @@
 #include "pelt/core/status.hpp"
 #include "pelt/geometry/delaunay.hpp"
 #include "pelt/geometry/predicates.hpp"
+#include "pelt/geometry/spline.hpp"
+#include "pelt/wrinkles/dynamic.hpp"
+#include "pelt/wrinkles/furrows.hpp"
+#include "pelt/wrinkles/microstructure.hpp"
+#include "pelt/wrinkles/rng.hpp"
+#include "pelt/wrinkles/runtime.hpp"
+#include "pelt/wrinkles/strain.hpp"
 
 #endif  // PELT_PELT_HPP
