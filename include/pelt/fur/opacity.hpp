@@ -1,0 +1,520 @@
+// pelt/fur/opacity.hpp - the shells' opacity maps: a seeded strand map,
+// per-layer thresholded RGBA8 layer textures, the fur mask from skin regions,
+// and the shadow approximation (Papaioannou 2002 as described by the
+// anatomy-guided skinning method: fewer texels survive the threshold toward
+// the tips, lower layers are darkened, and a displaced copy of the layer
+// above is drawn into each layer as its shadow; plus an AO ramp).
+//
+// Strand map (one RGBA8 image): each texel holds the color of the tallest
+// strand covering it (RGB) and that strand's height there as a fraction of the
+// fur length (A, 0 = no strand). A strand is a cone-like tuft: center c, root
+// radius R (texels), height hs, taper T; its radius at height h is
+// R (1 - T h / hs), so a texel at distance d from c is covered up to
+//     H(d) = min(hs, hs (1 - d / R) / T)       (H = hs when T = 0).
+// Strands of the undercoat (dense, short) are drawn first, then the overcoat
+// (sparse, long); positions and heights come from fur_random streams of the
+// seed, so a seed reproduces the map bit for bit on every platform. The map
+// tiles (strands wrap around the edges).
+//
+// Layer i then shows a texel iff A >= byte threshold of t_i (shells.hpp), so
+// its coverage can only fall with height; a shader can do the same test on the
+// strand map alone (fur.frag in examples/fur_shader). make_layer_textures bakes
+// the N layer textures in one pass over the texels: a texel whose strand ends
+// below layer i is transparent there, unless the strand map shifted by the
+// shadow offset reaches layer i + 1, in which case it is a translucent dark
+// shadow texel (the displaced copy); strand texels are multiplied by the
+// layer's shadow factor.
+//
+// Fur mask (image_f32 in [0, 1]): skin triangles rasterized in UV space with
+// per-vertex values 0 on bare regions (eyes, lips, nose, mouth, ...) and 1
+// elsewhere, interpolated, min over overlapping triangles, dilated by a few
+// texels across UV seams; uncovered texels are 0. apply_fur_mask scales strand
+// heights by the mask (nearest sampling, any mask size), so a user-painted
+// mask simply replaces the rasterized one; mask 0 leaves no strand texel.
+//
+// UV convention (glTF): texel (x, y), top row first, covers
+// u in [x/W, (x+1)/W), v in [y/H, (y+1)/H).
+//
+// Cost: strand map O(W H + S R^2) for S strands; mask O(W H + sum of triangle
+// UV bounding boxes); layer textures O(N W H). Allocates the images through
+// the context (strand map 4 W H bytes, mask 4 W H bytes, layers 4 N W H).
+#ifndef PELT_FUR_OPACITY_HPP
+#define PELT_FUR_OPACITY_HPP
+
+#include "pelt/core/adapter.hpp"
+#include "pelt/core/config.hpp"
+#include "pelt/core/context.hpp"
+#include "pelt/core/image.hpp"
+#include "pelt/core/mesh.hpp"
+#include "pelt/core/status.hpp"
+#include "pelt/fur/random.hpp"
+#include "pelt/fur/shells.hpp"
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <string>
+
+PELT_NAMESPACE_BEGIN
+
+/// One coat of strands.
+struct strand_coat {
+    float density = 0.01f;   ///< expected strand roots per texel, >= 0
+    float length = 1.0f;     ///< tallest strand height, fraction of the fur length, (0, 1]
+    float length_jitter = 0.35f;  ///< heights uniform in [length (1 - jitter), length], [0, 1]
+    float radius = 1.6f;     ///< root radius in texels, (0, 64]
+    float taper = 0.7f;      ///< tip radius = radius (1 - taper), [0, 1)
+    glm::vec3 color{0.62f, 0.45f, 0.28f};  ///< linear-ish RGB in [0, 1]
+    float color_jitter = 0.2f;    ///< per-strand brightness jitter, [0, 1]
+};
+
+struct strand_map_options {
+    std::uint32_t width = 1024, height = 1024;
+    std::uint64_t seed = 1;
+    strand_coat overcoat{};
+    strand_coat undercoat{0.05f, 0.5f, 0.4f, 1.0f, 0.6f, {0.42f, 0.30f, 0.19f}, 0.15f};
+    std::uint32_t max_size = default_max_image_size;   ///< per side
+    std::size_t max_strands = std::size_t(1) << 24;    ///< both coats together
+};
+
+namespace detail {
+inline status check_coat(const strand_coat& c, const char* name) {
+    if (!std::isfinite(c.density) || c.density < 0.0f)
+        return status::error(errc::invalid_argument, "%s density must be finite and >= 0, got %g", name,
+                             double(c.density));
+    if (!std::isfinite(c.length) || !(c.length > 0.0f) || c.length > 1.0f)
+        return status::error(errc::invalid_argument, "%s length must lie in (0, 1] (a fraction of the fur length), got %g",
+                             name, double(c.length));
+    if (!fur_finite01(c.length_jitter) || !fur_finite01(c.color_jitter))
+        return status::error(errc::invalid_argument, "%s length_jitter (%g) and color_jitter (%g) must lie in [0, 1]",
+                             name, double(c.length_jitter), double(c.color_jitter));
+    if (!std::isfinite(c.radius) || !(c.radius > 0.0f) || c.radius > 64.0f)
+        return status::error(errc::invalid_argument, "%s radius must lie in (0, 64] texels, got %g", name,
+                             double(c.radius));
+    if (!std::isfinite(c.taper) || c.taper < 0.0f || !(c.taper < 1.0f))
+        return status::error(errc::invalid_argument, "%s taper must lie in [0, 1), got %g", name, double(c.taper));
+    if (!fur_finite01(c.color.x) || !fur_finite01(c.color.y) || !fur_finite01(c.color.z))
+        return status::error(errc::invalid_argument, "%s color components must lie in [0, 1]", name);
+    return status::success();
+}
+
+inline std::uint8_t fur_to_byte(float v) noexcept {
+    v = std::min(1.0f, std::max(0.0f, v));
+    return std::uint8_t(v * 255.0f + 0.5f);
+}
+
+inline std::uint32_t fur_wrap(std::int64_t i, std::uint32_t n) noexcept {
+    const std::int64_t m = i % std::int64_t(n);
+    return std::uint32_t(m < 0 ? m + n : m);
+}
+
+inline void splat_coat(image_rgba8& img, const strand_coat& c, std::size_t count, fur_random& rng) {
+    const std::uint32_t w = img.width, h = img.height;
+    const float r = c.radius, inv_r = 1.0f / c.radius;
+    const float inv_taper = c.taper > 0.0f ? 1.0f / c.taper : 0.0f;
+    for (std::size_t s = 0; s < count; ++s) {
+        const float cx = rng.next_float() * float(w), cy = rng.next_float() * float(h);
+        const float hs = c.length * (1.0f - c.length_jitter * rng.next_float());
+        const float b = 1.0f + c.color_jitter * (2.0f * rng.next_float() - 1.0f);
+        const std::uint8_t col[3] = {fur_to_byte(c.color.x * b), fur_to_byte(c.color.y * b), fur_to_byte(c.color.z * b)};
+        const std::int64_t x0 = std::int64_t(std::floor(cx - r)), x1 = std::int64_t(std::floor(cx + r));
+        const std::int64_t y0 = std::int64_t(std::floor(cy - r)), y1 = std::int64_t(std::floor(cy + r));
+        for (std::int64_t y = y0; y <= y1; ++y) {
+            const float dy = float(y) + 0.5f - cy;
+            std::uint8_t* row = img.pixels.data() + std::size_t(fur_wrap(y, h)) * w * 4;
+            for (std::int64_t x = x0; x <= x1; ++x) {
+                const float dx = float(x) + 0.5f - cx;
+                const float d2 = dx * dx + dy * dy;
+                if (d2 > r * r) continue;
+                float hh = hs;
+                if (c.taper > 0.0f) hh = std::min(hs, hs * (1.0f - std::sqrt(d2) * inv_r) * inv_taper);
+                const std::uint8_t a = fur_to_byte(hh);
+                if (a == 0) continue;
+                std::uint8_t* p = row + std::size_t(fur_wrap(x, w)) * 4;
+                if (a > p[3]) {
+                    p[0] = col[0];
+                    p[1] = col[1];
+                    p[2] = col[2];
+                    p[3] = a;
+                }
+            }
+        }
+    }
+}
+}  // namespace detail
+
+/// The strand map: RGB = strand color, A = strand height (see the top).
+inline result<image_rgba8> make_strand_map(const strand_map_options& o, const context& ctx = default_context()) {
+    PELT_TRY(check_image_size(o.width, o.height, o.max_size));
+    PELT_TRY(detail::check_coat(o.overcoat, "overcoat"));
+    PELT_TRY(detail::check_coat(o.undercoat, "undercoat"));
+    const double texels = double(o.width) * double(o.height);
+    const double under = std::floor(double(o.undercoat.density) * texels + 0.5);
+    const double over = std::floor(double(o.overcoat.density) * texels + 0.5);
+    if (under + over > double(o.max_strands))
+        return status::error(errc::out_of_memory,
+                             "%.0f strands requested (density x %ux%u texels), more than max_strands = %zu; lower the "
+                             "densities",
+                             under + over, o.width, o.height, o.max_strands);
+    if (under + over < 1.0)
+        return status::error(errc::degenerate_input, "both coats give no strand on %ux%u texels: raise a density",
+                             o.width, o.height);
+    image_rgba8 img(ctx);
+    PELT_TRY(resize_image(img, o.width, o.height, 4, std::uint8_t(0), o.max_size));
+    fur_random under_rng(fur_stream_seed(o.seed, 0)), over_rng(fur_stream_seed(o.seed, 1));
+    detail::splat_coat(img, o.undercoat, std::size_t(under), under_rng);
+    detail::splat_coat(img, o.overcoat, std::size_t(over), over_rng);
+    return img;
+}
+
+/// The smallest 8-bit alpha A with A / 255 >= t (256 when none): the byte test
+/// equivalent to a shader's `alpha >= threshold`.
+inline unsigned fur_threshold_byte(float t) noexcept {
+    if (!(t > 0.0f)) return 0;
+    if (t > 1.0f) return 256;
+    unsigned b = unsigned(std::ceil(t * 255.0f));
+    while (b > 0 && float(b - 1) / 255.0f >= t) --b;
+    while (b <= 255 && float(b) / 255.0f < t) ++b;
+    return b;
+}
+
+/// Fraction of texels whose strand height passes threshold t.
+inline double fur_coverage(const image_rgba8& strand_map, float t) noexcept {
+    if (strand_map.empty()) return 0.0;
+    const unsigned b = fur_threshold_byte(t);
+    std::size_t n = 0;
+    const std::size_t count = std::size_t(strand_map.width) * strand_map.height;
+    for (std::size_t i = 0; i < count; ++i) n += strand_map.pixels[4 * i + 3] >= b ? 1u : 0u;
+    return double(n) / double(count);
+}
+
+// ---------------------------------------------------------------------------
+// Fur mask
+
+/// Region labels from names: every name that starts with one of `prefixes`
+/// (default: eye, lip, nose, nostril, mouth) gives its index as a bare label.
+inline status bare_regions_from_names(vector<region_id>& out, const std::string* names, std::size_t name_count,
+                                      const char* const* prefixes = nullptr, std::size_t prefix_count = 0) {
+    static const char* const defaults[] = {"eye", "lip", "nose", "nostril", "mouth"};
+    if (!prefixes) {
+        prefixes = defaults;
+        prefix_count = sizeof(defaults) / sizeof(defaults[0]);
+    }
+    if (name_count > 0 && !names) return status::error(errc::invalid_argument, "region name list is null");
+    if (name_count >= no_region)
+        return status::error(errc::invalid_argument, "%zu region names, more than 16-bit labels hold", name_count);
+    out.clear();
+    for (std::size_t i = 0; i < name_count; ++i)
+        for (std::size_t k = 0; k < prefix_count; ++k)
+            if (prefixes[k] && names[i].compare(0, std::strlen(prefixes[k]), prefixes[k]) == 0) {
+                out.push_back(region_id(i));
+                break;
+            }
+    return status::success();
+}
+
+struct fur_mask_options {
+    std::uint32_t width = 1024, height = 1024;
+    const region_id* bare_regions = nullptr;  ///< labels that grow no fur
+    std::size_t bare_region_count = 0;
+    std::uint32_t padding = 2;                ///< texels of dilation across UV seams (<= 64)
+    std::uint32_t max_size = default_max_image_size;
+};
+
+/// Rasterize the fur mask in UV space. `regions` (one label per vertex, may be
+/// null: no bare region) is usually `skin.regions` of a pelt::mesh.
+inline result<image_f32> rasterize_fur_mask(const mesh_view& skin, const region_id* regions, std::size_t region_count,
+                                            const fur_mask_options& o, const context& ctx = default_context()) {
+    PELT_TRY(validate(skin));
+    if (skin.uvs.empty())
+        return status::error(errc::invalid_mesh,
+                             "skin has no UVs: fur opacity maps live in UV space (give the skin texture coordinates)");
+    if (regions && region_count != skin.vertex_count())
+        return status::error(errc::invalid_argument, "%zu region labels for %zu skin vertices", region_count,
+                             skin.vertex_count());
+    if (o.bare_region_count > 0 && !o.bare_regions)
+        return status::error(errc::invalid_argument, "bare_region_count is %zu but bare_regions is null",
+                             o.bare_region_count);
+    if (o.padding > 64) return status::error(errc::invalid_argument, "mask padding %u exceeds 64 texels", o.padding);
+    image_f32 mask(ctx);
+    PELT_TRY(resize_image(mask, o.width, o.height, 1, -1.0f, o.max_size));
+    const std::uint32_t w = o.width, h = o.height;
+
+    vector<float> value = ctx.make_vector<float>(skin.vertex_count(), 1.0f);
+    if (regions)
+        for (std::size_t v = 0; v < skin.vertex_count(); ++v)
+            for (std::size_t k = 0; k < o.bare_region_count; ++k)
+                if (regions[v] == o.bare_regions[k]) {
+                    value[v] = 0.0f;
+                    break;
+                }
+    for (std::size_t v = 0; v < skin.uvs.size(); ++v) {
+        const glm::vec2 t = skin.uvs[v];
+        if (!std::isfinite(t.x) || !std::isfinite(t.y) || std::fabs(t.x) > 1e6f || std::fabs(t.y) > 1e6f)
+            return status::error(errc::invalid_mesh, "skin UV %zu is not finite or is beyond +-1e6", v);
+    }
+
+    for (std::size_t tri = 0; tri < skin.triangle_count(); ++tri) {
+        const glm::uvec3 f = skin.triangle(tri);
+        glm::vec2 p[3];
+        float val[3];
+        for (int k = 0; k < 3; ++k) {
+            const glm::vec2 t = skin.uvs[f[k]];
+            p[k] = glm::vec2(t.x * float(w) - 0.5f, t.y * float(h) - 0.5f);  // texel centers at integers
+            val[k] = value[f[k]];
+        }
+        const float area = (p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[1].y - p[0].y) * (p[2].x - p[0].x);
+        if (!(std::fabs(area) > 1e-12f)) continue;
+        const float inv = 1.0f / area;
+        float minx = std::min({p[0].x, p[1].x, p[2].x}), maxx = std::max({p[0].x, p[1].x, p[2].x});
+        float miny = std::min({p[0].y, p[1].y, p[2].y}), maxy = std::max({p[0].y, p[1].y, p[2].y});
+        // A triangle larger than the texture covers it (wrapped) at most once per texel.
+        maxx = std::min(maxx, minx + float(w));
+        maxy = std::min(maxy, miny + float(h));
+        const std::int64_t x0 = std::int64_t(std::ceil(minx)), x1 = std::int64_t(std::floor(maxx));
+        const std::int64_t y0 = std::int64_t(std::ceil(miny)), y1 = std::int64_t(std::floor(maxy));
+        const float eps = -1e-5f;
+        for (std::int64_t y = y0; y <= y1; ++y) {
+            const float py = float(y);
+            float* row = mask.pixels.data() + std::size_t(detail::fur_wrap(y, h)) * w;
+            for (std::int64_t x = x0; x <= x1; ++x) {
+                const float px = float(x);
+                const float b0 = ((p[1].x - px) * (p[2].y - py) - (p[1].y - py) * (p[2].x - px)) * inv;
+                const float b1 = ((p[2].x - px) * (p[0].y - py) - (p[2].y - py) * (p[0].x - px)) * inv;
+                const float b2 = 1.0f - b0 - b1;
+                if (b0 < eps || b1 < eps || b2 < eps) continue;
+                const float m = std::min(1.0f, std::max(0.0f, b0 * val[0] + b1 * val[1] + b2 * val[2]));
+                float& dst = row[detail::fur_wrap(x, w)];
+                dst = dst < 0.0f ? m : std::min(dst, m);
+            }
+        }
+    }
+    // Dilation across seams: an uncovered texel takes the minimum of its covered 4-neighbours.
+    vector<float> next = ctx.make_vector<float>();
+    for (std::uint32_t pass = 0; pass < o.padding; ++pass) {
+        next.assign(mask.pixels.begin(), mask.pixels.end());
+        bool changed = false;
+        for (std::uint32_t y = 0; y < h; ++y)
+            for (std::uint32_t x = 0; x < w; ++x) {
+                if (mask.at(x, y) >= 0.0f) continue;
+                float best = 2.0f;
+                if (x > 0 && mask.at(x - 1, y) >= 0.0f) best = std::min(best, mask.at(x - 1, y));
+                if (x + 1 < w && mask.at(x + 1, y) >= 0.0f) best = std::min(best, mask.at(x + 1, y));
+                if (y > 0 && mask.at(x, y - 1) >= 0.0f) best = std::min(best, mask.at(x, y - 1));
+                if (y + 1 < h && mask.at(x, y + 1) >= 0.0f) best = std::min(best, mask.at(x, y + 1));
+                if (best <= 1.0f) {
+                    next[std::size_t(y) * w + x] = best;
+                    changed = true;
+                }
+            }
+        mask.pixels.swap(next);
+        if (!changed) break;
+    }
+    for (float& m : mask.pixels) m = std::max(0.0f, m);
+    return mask;
+}
+
+/// pelt::mesh overload: uses skin.regions when it has one label per vertex.
+inline result<image_f32> rasterize_fur_mask(const mesh& skin, const fur_mask_options& o,
+                                            const context& ctx = default_context()) {
+    const bool has = !skin.regions.empty();
+    return rasterize_fur_mask(view_of(skin), has ? skin.regions.data() : nullptr, skin.regions.size(), o, ctx);
+}
+
+/// Scale strand heights by a mask in [0, 1] (sampled nearest; any size). Texels
+/// whose height falls to 0 become fully transparent black.
+inline status apply_fur_mask(image_rgba8& strand_map, const image_f32& mask) {
+    if (strand_map.empty() || strand_map.pixels.size() != std::size_t(strand_map.width) * strand_map.height * 4)
+        return status::error(errc::invalid_argument, "strand map is empty or its pixel buffer has the wrong size");
+    if (mask.empty() || mask.pixels.size() != std::size_t(mask.width) * mask.height)
+        return status::error(errc::invalid_argument, "fur mask is empty or its pixel buffer has the wrong size");
+    const std::uint32_t w = strand_map.width, h = strand_map.height;
+    for (std::uint32_t y = 0; y < h; ++y) {
+        const std::uint32_t my = std::uint32_t((std::uint64_t(y) * mask.height) / h);
+        for (std::uint32_t x = 0; x < w; ++x) {
+            const std::uint32_t mx = std::uint32_t((std::uint64_t(x) * mask.width) / w);
+            float m = mask.at(mx, my);
+            if (!(m > 0.0f)) m = 0.0f;  // NaN and negatives: no fur
+            if (m > 1.0f) m = 1.0f;
+            std::uint8_t* p = strand_map.at(x, y);
+            const std::uint8_t a = std::uint8_t(float(p[3]) * m + 0.5f);
+            if (a == 0) {
+                p[0] = p[1] = p[2] = p[3] = 0;
+            } else {
+                p[3] = a;
+            }
+        }
+    }
+    return status::success();
+}
+
+// ---------------------------------------------------------------------------
+// Layer textures
+
+struct layer_texture_options {
+    glm::vec2 shadow_offset{2.0f, 2.0f};  ///< texels: where the shadow copy of the layer above falls
+    float shadow_opacity = 0.45f;         ///< alpha of shadow texels, [0, 1]; 0 disables the copy
+    bool bake_shadow = true;              ///< multiply strand texels by the layer's shadow factor
+    std::size_t max_total_bytes = std::size_t(1) << 30;  ///< all layers together
+};
+
+/// Bake one RGBA8 texture per entry of `layers` (usually shell_set::layers or
+/// an LOD's params) from the strand map, in one pass over its texels.
+inline status make_layer_textures(vector<image_rgba8>& out, const image_rgba8& strand_map, const fur_layer* layers,
+                                  std::size_t layer_count, const layer_texture_options& o,
+                                  const context& ctx = default_context()) {
+    if (strand_map.empty() || strand_map.pixels.size() != std::size_t(strand_map.width) * strand_map.height * 4)
+        return status::error(errc::invalid_argument, "strand map is empty or its pixel buffer has the wrong size");
+    if (layer_count == 0 || !layers)
+        return status::error(errc::invalid_argument, "no layers to bake textures for");
+    if (layer_count > max_fur_layers)
+        return status::error(errc::invalid_argument, "%zu layers, more than the limit of %zu", layer_count,
+                             max_fur_layers);
+    if (!std::isfinite(o.shadow_offset.x) || !std::isfinite(o.shadow_offset.y) ||
+        std::fabs(o.shadow_offset.x) > 1e6f || std::fabs(o.shadow_offset.y) > 1e6f)
+        return status::error(errc::invalid_argument, "shadow offset must be finite (and within +-1e6 texels)");
+    if (!detail::fur_finite01(o.shadow_opacity))
+        return status::error(errc::invalid_argument, "shadow_opacity must lie in [0, 1], got %g",
+                             double(o.shadow_opacity));
+    const std::uint32_t w = strand_map.width, h = strand_map.height;
+    const std::size_t texels = std::size_t(w) * h;
+    if (double(texels) * 4.0 * double(layer_count) > double(o.max_total_bytes))
+        return status::error(errc::out_of_memory, "%zu layer textures of %ux%u need %.0f bytes, more than %zu",
+                             layer_count, w, h, double(texels) * 4.0 * double(layer_count), o.max_total_bytes);
+    unsigned tb[max_fur_layers + 1];
+    for (std::size_t i = 0; i < layer_count; ++i) {
+        const fur_layer& l = layers[i];
+        if (!detail::fur_finite01(l.threshold) || !detail::fur_finite01(l.shadow))
+            return status::error(errc::invalid_argument, "layer %zu has threshold %g and shadow %g; both must lie in [0, 1]",
+                                 i, double(l.threshold), double(l.shadow));
+        tb[i] = std::max(1u, fur_threshold_byte(l.threshold));
+        if (i > 0 && tb[i] < tb[i - 1])
+            return status::error(errc::invalid_argument, "layer thresholds must not decrease (layer %zu)", i);
+    }
+    tb[layer_count] = 256;
+    // shown[a]: how many layers a strand of height byte a reaches.
+    std::uint16_t shown[256];
+    for (unsigned a = 0; a < 256; ++a) {
+        std::uint16_t k = 0;
+        while (k < layer_count && a >= tb[k]) ++k;
+        shown[a] = k;
+    }
+    const std::uint8_t shadow_a = detail::fur_to_byte(o.shadow_opacity);
+    std::uint32_t shadow_px;
+    {
+        const std::uint8_t px[4] = {0, 0, 0, shadow_a};
+        std::memcpy(&shadow_px, px, 4);
+    }
+    std::uint16_t scale[max_fur_layers];  // 8.8 fixed point shadow factor
+    for (std::size_t i = 0; i < layer_count; ++i)
+        scale[i] = std::uint16_t(o.bake_shadow ? std::lround(layers[i].shadow * 256.0f) : 256);
+
+    out.clear();
+    out.reserve(layer_count);
+    for (std::size_t i = 0; i < layer_count; ++i) {
+        out.emplace_back(ctx);
+        out.back().width = w;
+        out.back().height = h;
+        out.back().pixels.resize(texels * 4);
+    }
+    vector<std::uint8_t*> dst = ctx.make_vector<std::uint8_t*>(layer_count);
+    for (std::size_t i = 0; i < layer_count; ++i) dst[i] = out[i].pixels.data();
+
+    const std::int64_t sx = std::int64_t(std::lround(o.shadow_offset.x)), sy = std::int64_t(std::lround(o.shadow_offset.y));
+    const bool shadows = shadow_a > 0;
+    const std::uint8_t* src = strand_map.pixels.data();
+    for (std::uint32_t y = 0; y < h; ++y) {
+        const std::uint8_t* shadow_row = src + std::size_t(detail::fur_wrap(std::int64_t(y) + sy, h)) * w * 4;
+        for (std::uint32_t x = 0; x < w; ++x) {
+            const std::size_t p = std::size_t(y) * w + x;
+            const std::uint8_t* s = src + p * 4;
+            const std::size_t k = shown[s[3]];
+            std::size_t k2 = 0;  // layers [k, k2 - 1) get a shadow texel
+            if (shadows) {
+                const std::uint8_t a2 = shadow_row[std::size_t(detail::fur_wrap(std::int64_t(x) + sx, w)) * 4 + 3];
+                k2 = shown[a2];
+            }
+            std::size_t i = 0;
+            for (; i < k; ++i) {
+                std::uint8_t* d = dst[i] + p * 4;
+                d[0] = std::uint8_t((unsigned(s[0]) * scale[i]) >> 8);
+                d[1] = std::uint8_t((unsigned(s[1]) * scale[i]) >> 8);
+                d[2] = std::uint8_t((unsigned(s[2]) * scale[i]) >> 8);
+                d[3] = 255;
+            }
+            for (; i + 1 < k2; ++i) std::memcpy(dst[i] + p * 4, &shadow_px, 4);
+            // the rest stays 0 (resize zero-filled it)
+        }
+    }
+    return status::success();
+}
+
+inline status make_layer_textures(vector<image_rgba8>& out, const image_rgba8& strand_map,
+                                  const vector<fur_layer>& layers, const layer_texture_options& o = {},
+                                  const context& ctx = default_context()) {
+    return make_layer_textures(out, strand_map, layers.data(), layers.size(), o, ctx);
+}
+
+// ---------------------------------------------------------------------------
+// Everything at once
+
+struct fur_texture_options {
+    strand_map_options strands{};
+    const region_id* bare_regions = nullptr;  ///< labels that grow no fur (see bare_regions_from_names)
+    std::size_t bare_region_count = 0;
+    std::uint32_t mask_padding = 2;
+    const image_f32* painted_mask = nullptr;  ///< overrides the region mask when given
+    bool layer_textures = true;               ///< also bake per-layer textures
+    layer_texture_options layers{};
+};
+
+struct fur_textures {
+    image_rgba8 strand_map;            ///< masked; RGB color, A strand height
+    image_f32 mask;                    ///< the rasterized mask (empty when a painted mask was used)
+    vector<image_rgba8> layers;        ///< one per layer when asked for
+
+    explicit fur_textures(const context& ctx = default_context())
+        : strand_map(ctx), mask(ctx), layers(ctx.allocator_for<image_rgba8>()) {}
+};
+
+/// Strand map + mask (rasterized from regions, or the painted one) + layer textures.
+inline result<fur_textures> make_fur_textures(const mesh_view& skin, const region_id* regions,
+                                              std::size_t region_count, const vector<fur_layer>& layers,
+                                              const fur_texture_options& o, const context& ctx = default_context()) {
+    fur_textures t(ctx);
+    auto sm = make_strand_map(o.strands, ctx);
+    if (!sm) return sm.error();
+    t.strand_map = std::move(*sm);
+    if (o.painted_mask) {
+        PELT_TRY(apply_fur_mask(t.strand_map, *o.painted_mask));
+    } else {
+        fur_mask_options mo;
+        mo.width = o.strands.width;
+        mo.height = o.strands.height;
+        mo.bare_regions = o.bare_regions;
+        mo.bare_region_count = o.bare_region_count;
+        mo.padding = o.mask_padding;
+        mo.max_size = o.strands.max_size;
+        auto m = rasterize_fur_mask(skin, regions, region_count, mo, ctx);
+        if (!m) return m.error();
+        t.mask = std::move(*m);
+        PELT_TRY(apply_fur_mask(t.strand_map, t.mask));
+    }
+    if (o.layer_textures) PELT_TRY(make_layer_textures(t.layers, t.strand_map, layers, o.layers, ctx));
+    return t;
+}
+
+inline result<fur_textures> make_fur_textures(const mesh& skin, const vector<fur_layer>& layers,
+                                              const fur_texture_options& o, const context& ctx = default_context()) {
+    const bool has = !skin.regions.empty();
+    return make_fur_textures(view_of(skin), has ? skin.regions.data() : nullptr, skin.regions.size(), layers, o, ctx);
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_FUR_OPACITY_HPP

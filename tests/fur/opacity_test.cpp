@@ -1,0 +1,269 @@
+#include "pelt/fur/opacity.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "fur/fur_test_meshes.hpp"
+
+namespace {
+
+pelt::strand_map_options small_map(std::uint64_t seed = 7) {
+    pelt::strand_map_options o;
+    o.width = 128;
+    o.height = 96;
+    o.seed = seed;
+    return o;
+}
+
+std::size_t strand_texels(const pelt::image_rgba8& img, unsigned min_alpha = 1) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < std::size_t(img.width) * img.height; ++i) n += img.pixels[4 * i + 3] >= min_alpha;
+    return n;
+}
+
+}  // namespace
+
+TEST(fur_opacity, seeds_reproduce_bit_exactly_and_differ) {
+    auto a = pelt::make_strand_map(small_map(7));
+    auto b = pelt::make_strand_map(small_map(7));
+    auto c = pelt::make_strand_map(small_map(8));
+    ASSERT_TRUE(a.has_value() && b.has_value() && c.has_value());
+    EXPECT_EQ(a->width, 128u);
+    EXPECT_EQ(a->height, 96u);
+    EXPECT_TRUE(a->pixels == b->pixels);
+    EXPECT_FALSE(a->pixels == c->pixels);
+    // A golden checksum of one map guards against platform-dependent draws.
+    std::uint64_t hash = 1469598103934665603ull;
+    for (std::uint8_t v : a->pixels) hash = (hash ^ v) * 1099511628211ull;
+    EXPECT_EQ(hash, 0x8debcbb06e9dc4d3ull);
+    // Strands exist, and no texel without a strand carries color.
+    EXPECT_GT(strand_texels(*a), a->pixels.size() / 4 / 10);
+    for (std::size_t i = 0; i < a->pixels.size() / 4; ++i)
+        if (a->pixels[4 * i + 3] == 0) {
+            ASSERT_EQ(a->pixels[4 * i] | a->pixels[4 * i + 1] | a->pixels[4 * i + 2], 0);
+        }
+}
+
+TEST(fur_opacity, strand_heights_follow_the_coats) {
+    pelt::strand_map_options o = small_map();
+    o.undercoat.density = 0.0f;
+    o.overcoat.length = 0.6f;
+    o.overcoat.length_jitter = 0.0f;
+    o.overcoat.taper = 0.0f;  // cylinders: every strand texel has height exactly 0.6
+    auto m = pelt::make_strand_map(o);
+    ASSERT_TRUE(m.has_value());
+    for (std::size_t i = 0; i < m->pixels.size() / 4; ++i) {
+        const unsigned a = m->pixels[4 * i + 3];
+        ASSERT_TRUE(a == 0 || a == 153u) << a;
+    }
+    // Tapered strands: heights never exceed the coat length.
+    o.overcoat.taper = 0.8f;
+    o.undercoat.density = 0.05f;
+    o.undercoat.length = 0.3f;
+    m = pelt::make_strand_map(o);
+    for (std::size_t i = 0; i < m->pixels.size() / 4; ++i) ASSERT_LE(m->pixels[4 * i + 3], 153u);
+}
+
+TEST(fur_opacity, coverage_decreases_with_layer_height) {
+    auto m = pelt::make_strand_map(small_map());
+    ASSERT_TRUE(m.has_value());
+    pelt::shell_options so;
+    so.layers = 32;
+    pelt::vector<pelt::fur_layer> layers;
+    ASSERT_TRUE(pelt::make_fur_layers(layers, so).ok());
+    pelt::vector<pelt::image_rgba8> tex;
+    ASSERT_TRUE(pelt::make_layer_textures(tex, *m, layers).ok());
+    ASSERT_EQ(tex.size(), 32u);
+    std::size_t previous = std::numeric_limits<std::size_t>::max();
+    for (std::size_t i = 0; i < 32; ++i) {
+        const std::size_t n = strand_texels(tex[i], 255);
+        EXPECT_LE(n, previous) << "layer " << i;
+        previous = n;
+        const double cov = pelt::fur_coverage(*m, layers[i].threshold);
+        EXPECT_NEAR(cov, double(n) / (128.0 * 96.0), 1e-12) << "baked layer equals the shader's threshold test";
+        if (i > 0) {
+            EXPECT_LE(cov, pelt::fur_coverage(*m, layers[i - 1].threshold));
+        }
+    }
+    EXPECT_GT(strand_texels(tex[0], 255), strand_texels(tex[31], 255) * 4) << "strands thin out toward the tips";
+    EXPECT_GT(strand_texels(tex[23], 255), 0u) << "the tallest tips reach the upper layers";
+}
+
+TEST(fur_opacity, layer_textures_carry_shadow_copy_and_darkening) {
+    pelt::strand_map_options o = small_map();
+    auto m = pelt::make_strand_map(o);
+    ASSERT_TRUE(m.has_value());
+    pelt::shell_options so;
+    so.layers = 8;
+    pelt::vector<pelt::fur_layer> layers;
+    ASSERT_TRUE(pelt::make_fur_layers(layers, so).ok());
+    pelt::layer_texture_options lo;
+    lo.shadow_offset = {3.0f, -2.0f};
+    lo.shadow_opacity = 0.5f;
+    pelt::vector<pelt::image_rgba8> tex;
+    ASSERT_TRUE(pelt::make_layer_textures(tex, *m, layers, lo).ok());
+    std::size_t shadow_texels = 0;
+    for (std::size_t i = 0; i < 8; ++i) {
+        const unsigned tb = pelt::fur_threshold_byte(layers[i].threshold);
+        const unsigned tb_next = i + 1 < 8 ? pelt::fur_threshold_byte(layers[i + 1].threshold) : 256;
+        for (std::uint32_t y = 0; y < m->height; ++y)
+            for (std::uint32_t x = 0; x < m->width; ++x) {
+                const std::uint8_t* s = m->at(x, y);
+                const std::uint8_t* s2 = m->at((x + 3) % m->width, (y + m->height - 2) % m->height);
+                const std::uint8_t* d = tex[i].at(x, y);
+                if (s[3] >= tb) {
+                    ASSERT_EQ(d[3], 255);
+                    ASSERT_EQ(d[0], std::uint8_t((unsigned(s[0]) * unsigned(std::lround(layers[i].shadow * 256))) >> 8));
+                } else if (s2[3] >= tb_next) {
+                    ASSERT_EQ(d[3], 128);
+                    ASSERT_EQ(d[0], 0);
+                    ++shadow_texels;
+                } else {
+                    ASSERT_EQ(d[3] | d[0] | d[1] | d[2], 0);
+                }
+            }
+    }
+    EXPECT_GT(shadow_texels, 0u);
+    // Lower layers are darker.
+    EXPECT_LT(layers[0].shadow, layers[7].shadow);
+}
+
+TEST(fur_opacity, region_mask_keeps_fur_off_bare_regions) {
+    pelt::mesh skin = pelt_test::fur_sphere(32, 16);
+    // Label a cap around the north pole as "eye.L" (label 1), the rest "skull" (0).
+    skin.regions.resize(skin.vertex_count());
+    for (std::size_t v = 0; v < skin.vertex_count(); ++v) skin.regions[v] = skin.positions[v].y > 0.7f ? 1 : 0;
+    const std::string names[] = {"skull", "eye.L", "ear_root.L"};
+    pelt::vector<pelt::region_id> bare;
+    ASSERT_TRUE(pelt::bare_regions_from_names(bare, names, 3).ok());
+    ASSERT_EQ(bare.size(), 1u);
+    EXPECT_EQ(bare[0], 1);
+
+    pelt::shell_options so;
+    so.layers = 16;
+    pelt::vector<pelt::fur_layer> layers;
+    ASSERT_TRUE(pelt::make_fur_layers(layers, so).ok());
+    pelt::fur_texture_options o;
+    o.strands = small_map();
+    o.strands.width = 256;
+    o.strands.height = 128;
+    o.bare_regions = bare.data();
+    o.bare_region_count = bare.size();
+    auto t = pelt::make_fur_textures(skin, layers, o);
+    ASSERT_TRUE(t.has_value()) << t.error().message();
+    ASSERT_EQ(t->mask.width, 256u);
+    std::size_t zero = 0, strands_in_fur = 0;
+    for (std::uint32_t y = 0; y < 128; ++y)
+        for (std::uint32_t x = 0; x < 256; ++x) {
+            const float mk = t->mask.at(x, y);
+            ASSERT_GE(mk, 0.0f);
+            ASSERT_LE(mk, 1.0f);
+            if (mk == 0.0f) {
+                ++zero;
+                ASSERT_EQ(t->strand_map.at(x, y)[3], 0) << x << "," << y;
+                for (const auto& l : t->layers) ASSERT_LT(l.at(x, y)[3], 255) << "strand texel on a bare region";
+            } else if (mk == 1.0f) {
+                strands_in_fur += t->strand_map.at(x, y)[3] > 0;
+            }
+        }
+    // The cap (v < acos(0.7)/pi ~ 0.25 of the rows) is bare; the middle is furry.
+    EXPECT_GT(zero, std::size_t(256 * 128 * 0.15));
+    EXPECT_GT(strands_in_fur, std::size_t(256 * 128 * 0.1));
+    EXPECT_EQ(t->mask.at(128, 2), 0.0f);
+    EXPECT_EQ(t->mask.at(128, 64), 1.0f);
+
+    // A painted mask overrides the regions: left half bare.
+    pelt::image_f32 painted;
+    ASSERT_TRUE(pelt::resize_image(painted, 8, 8, 1, 1.0f).ok());
+    for (std::uint32_t y = 0; y < 8; ++y)
+        for (std::uint32_t x = 0; x < 4; ++x) painted.at(x, y) = 0.0f;
+    o.painted_mask = &painted;
+    auto p = pelt::make_fur_textures(skin, layers, o);
+    ASSERT_TRUE(p.has_value());
+    EXPECT_TRUE(p->mask.empty());
+    std::size_t right = 0;
+    for (std::uint32_t y = 0; y < 128; ++y)
+        for (std::uint32_t x = 0; x < 256; ++x) {
+            if (x < 128) {
+                ASSERT_EQ(p->strand_map.at(x, y)[3], 0);
+            } else {
+                right += p->strand_map.at(x, y)[3] > 0;
+            }
+        }
+    EXPECT_GT(right, 0u);
+}
+
+TEST(fur_opacity, bad_input_gets_clear_errors) {
+    pelt::strand_map_options o = small_map();
+    o.width = 20000;
+    auto r = pelt::make_strand_map(o);
+    ASSERT_FALSE(r.has_value());
+    EXPECT_EQ(r.error().code(), pelt::errc::out_of_memory);
+    EXPECT_NE(std::string(r.error().message()).find("limit"), std::string::npos);
+    o = small_map();
+    o.max_size = 64;
+    EXPECT_EQ(pelt::make_strand_map(o).error().code(), pelt::errc::out_of_memory);
+    o = small_map();
+    o.height = 0;
+    EXPECT_EQ(pelt::make_strand_map(o).error().code(), pelt::errc::invalid_argument);
+    o = small_map();
+    o.overcoat.density = -1;
+    EXPECT_EQ(pelt::make_strand_map(o).error().code(), pelt::errc::invalid_argument);
+    o = small_map();
+    o.overcoat.radius = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_EQ(pelt::make_strand_map(o).error().code(), pelt::errc::invalid_argument);
+    o = small_map();
+    o.undercoat.taper = 1.0f;
+    EXPECT_EQ(pelt::make_strand_map(o).error().code(), pelt::errc::invalid_argument);
+    o = small_map();
+    o.overcoat.density = o.undercoat.density = 0;
+    EXPECT_EQ(pelt::make_strand_map(o).error().code(), pelt::errc::degenerate_input);
+    o = small_map();
+    o.overcoat.density = 1e6f;
+    EXPECT_EQ(pelt::make_strand_map(o).error().code(), pelt::errc::out_of_memory);
+
+    pelt::mesh skin = pelt_test::fur_grid(4);
+    skin.uvs.clear();
+    pelt::fur_mask_options mo;
+    mo.width = mo.height = 32;
+    auto mask = pelt::rasterize_fur_mask(skin, mo);
+    ASSERT_FALSE(mask.has_value());
+    EXPECT_EQ(mask.error().code(), pelt::errc::invalid_mesh);
+    EXPECT_NE(std::string(mask.error().message()).find("UV"), std::string::npos);
+    skin = pelt_test::fur_grid(4);
+    skin.uvs[3].x = std::numeric_limits<float>::infinity();
+    EXPECT_EQ(pelt::rasterize_fur_mask(skin, mo).error().code(), pelt::errc::invalid_mesh);
+    skin = pelt_test::fur_grid(4);
+    mo.width = 100000;
+    EXPECT_EQ(pelt::rasterize_fur_mask(skin, mo).error().code(), pelt::errc::out_of_memory);
+    mo.width = 32;
+    skin.regions.assign(3, 0);  // wrong count
+    EXPECT_EQ(pelt::rasterize_fur_mask(skin, mo).error().code(), pelt::errc::invalid_argument);
+
+    auto m = pelt::make_strand_map(small_map());
+    ASSERT_TRUE(m.has_value());
+    pelt::vector<pelt::image_rgba8> tex;
+    pelt::vector<pelt::fur_layer> none;
+    EXPECT_EQ(pelt::make_layer_textures(tex, *m, none).code(), pelt::errc::invalid_argument);
+    pelt::shell_options so;
+    pelt::vector<pelt::fur_layer> layers;
+    ASSERT_TRUE(pelt::make_fur_layers(layers, so).ok());
+    pelt::layer_texture_options lo;
+    lo.max_total_bytes = 1000;
+    EXPECT_EQ(pelt::make_layer_textures(tex, *m, layers, lo).code(), pelt::errc::out_of_memory);
+    std::swap(layers[0], layers[1]);
+    EXPECT_EQ(pelt::make_layer_textures(tex, *m, layers).code(), pelt::errc::invalid_argument);
+    pelt::image_f32 empty_mask;
+    EXPECT_EQ(pelt::apply_fur_mask(*m, empty_mask).code(), pelt::errc::invalid_argument);
+}
+
+TEST(fur_opacity, threshold_byte_matches_the_float_test) {
+    for (int k = 0; k <= 1000; ++k) {
+        const float t = float(k) / 1000.0f;
+        const unsigned b = pelt::fur_threshold_byte(t);
+        for (unsigned a = 0; a < 256; ++a) ASSERT_EQ(a >= b, float(a) / 255.0f >= t) << t << " " << a;
+    }
+}
