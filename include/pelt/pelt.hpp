@@ -14,6 +14,7 @@
 #include "pelt/core/mesh.hpp"
 #include "pelt/core/shapes.hpp"
 #include "pelt/core/status.hpp"
+#include "pelt/fur/fins.hpp"
 #include "pelt/fur/opacity.hpp"
 #include "pelt/fur/random.hpp"
 #include "pelt/fur/shells.hpp"

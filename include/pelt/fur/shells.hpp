@@ -135,6 +135,24 @@ inline status make_fur_layers(vector<fur_layer>& out, const shell_options& o) {
     return status::success();
 }
 
+/// Per-vertex length factors from region labels: `bare_value` (default 0: no
+/// fur) on the listed bare regions, 1 elsewhere; for shell_options::length_scale.
+inline status fur_length_scale_from_regions(vector<float>& out, const region_id* regions, std::size_t count,
+                                            const region_id* bare, std::size_t bare_count, float bare_value = 0.0f) {
+    if (count > 0 && !regions) return status::error(errc::invalid_argument, "region labels are null");
+    if (bare_count > 0 && !bare) return status::error(errc::invalid_argument, "bare region list is null");
+    if (!std::isfinite(bare_value) || bare_value < 0.0f)
+        return status::error(errc::invalid_argument, "bare_value must be finite and >= 0, got %g", double(bare_value));
+    out.assign(count, 1.0f);
+    for (std::size_t v = 0; v < count; ++v)
+        for (std::size_t k = 0; k < bare_count; ++k)
+            if (regions[v] == bare[k]) {
+                out[v] = bare_value;
+                break;
+            }
+    return status::success();
+}
+
 /// Build the shell vectors and layers for a skin given through a view. Normals
 /// are computed (area weighted) when the view has none.
 inline result<shell_set> build_shells(const mesh_view& skin, const shell_options& o,
