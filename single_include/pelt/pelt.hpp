@@ -1415,9 +1415,11 @@ PELT_NAMESPACE_END
 //
 // Level of detail: M < N layers chosen as i_k = ceil(k N / M), k = 1..M (the
 // outermost shell N is always kept, so the silhouette keeps its length), each
-// with threshold (h_{i_(k-1)} + h_{i_k}) / 2 (the middle of the slab it now
-// stands for, h_{i_0} = 0) so that strands ending anywhere inside the slab
-// still show. With M = N this is the full set.
+// with threshold (i_(k-1) + 1/2) / N (i_0 = 0): a kept shell now stands for the
+// whole slab above the previous kept one, so every strand that reaches half a
+// full-detail slab above it shows there. The innermost kept shell keeps the
+// full set's base coverage (threshold 1/2N) and the top coverage is unchanged.
+// With M = N this is the full set.
 //
 // Cost: O(V) time for the vectors (O(V + F) when normals are computed), O(V)
 // per written layer. Allocates the offset/droop vectors (2 V vec3) and the
@@ -1682,13 +1684,13 @@ inline result<fur_lod> select_lod_layers(const vector<fur_layer>& all, std::size
     if (count == 0 || count > n)
         return status::error(errc::invalid_argument, "LOD layer count %zu must lie in [1, %zu]", count, n);
     fur_lod lod(ctx);
-    float previous_height = 0.0f;
+    std::size_t previous = 0;
     for (std::size_t k = 1; k <= count; ++k) {
         const std::size_t i = (k * n + count - 1) / count;  // ceil(k N / M), 1-based
         const fur_layer& src = all[i - 1];
         fur_layer p = src;
-        p.threshold = 0.5f * (previous_height + src.height);
-        previous_height = src.height;
+        p.threshold = (float(previous) + 0.5f) / float(n);
+        previous = i;
         lod.layers.push_back(std::uint32_t(i - 1));
         lod.params.push_back(p);
     }
@@ -1726,10 +1728,10 @@ PELT_NAMESPACE_BEGIN
 
 /// One coat of strands.
 struct strand_coat {
-    float density = 0.01f;   ///< expected strand roots per texel, >= 0
+    float density = 0.03f;   ///< expected strand roots per texel, >= 0
     float length = 1.0f;     ///< tallest strand height, fraction of the fur length, (0, 1]
     float length_jitter = 0.35f;  ///< heights uniform in [length (1 - jitter), length], [0, 1]
-    float radius = 1.6f;     ///< root radius in texels, (0, 64]
+    float radius = 1.3f;     ///< root radius in texels, (0, 64]
     float taper = 0.7f;      ///< tip radius = radius (1 - taper), [0, 1)
     glm::vec3 color{0.62f, 0.45f, 0.28f};  ///< linear-ish RGB in [0, 1]
     float color_jitter = 0.2f;    ///< per-strand brightness jitter, [0, 1]
@@ -1739,7 +1741,7 @@ struct strand_map_options {
     std::uint32_t width = 1024, height = 1024;
     std::uint64_t seed = 1;
     strand_coat overcoat{};
-    strand_coat undercoat{0.05f, 0.5f, 0.4f, 1.0f, 0.6f, {0.42f, 0.30f, 0.19f}, 0.15f};
+    strand_coat undercoat{0.2f, 0.55f, 0.4f, 1.0f, 0.6f, {0.42f, 0.30f, 0.19f}, 0.15f};
     std::uint32_t max_size = default_max_image_size;   ///< per side
     std::size_t max_strands = std::size_t(1) << 24;    ///< both coats together
 };

@@ -15,6 +15,9 @@ pelt::strand_map_options small_map(std::uint64_t seed = 7) {
     o.width = 128;
     o.height = 96;
     o.seed = seed;
+    // Explicit coats: the golden checksum below must not follow default tuning.
+    o.overcoat = {0.03f, 1.0f, 0.35f, 1.3f, 0.7f, {0.62f, 0.45f, 0.28f}, 0.2f};
+    o.undercoat = {0.2f, 0.55f, 0.4f, 1.0f, 0.6f, {0.42f, 0.30f, 0.19f}, 0.15f};
     return o;
 }
 
@@ -38,7 +41,7 @@ TEST(fur_opacity, seeds_reproduce_bit_exactly_and_differ) {
     // A golden checksum of one map guards against platform-dependent draws.
     std::uint64_t hash = 1469598103934665603ull;
     for (std::uint8_t v : a->pixels) hash = (hash ^ v) * 1099511628211ull;
-    EXPECT_EQ(hash, 0x8debcbb06e9dc4d3ull);
+    EXPECT_EQ(hash, 0x33c6c280699e0848ull);
     // Strands exist, and no texel without a strand carries color.
     EXPECT_GT(strand_texels(*a), a->pixels.size() / 4 / 10);
     for (std::size_t i = 0; i < a->pixels.size() / 4; ++i)

@@ -237,7 +237,7 @@ TEST(fur_shells, lod_subsets_keep_the_outer_shell_and_widen_thresholds) {
         ASSERT_TRUE(lod.has_value());
         ASSERT_EQ(lod->layers.size(), m);
         EXPECT_EQ(lod->layers.back(), 15u) << "the outermost shell keeps the silhouette";
-        float prev = 0.0f;
+        std::size_t prev = 0;
         for (std::size_t k = 0; k < m; ++k) {
             const pelt::fur_layer& src = layers[lod->layers[k]];
             if (k > 0) {
@@ -245,12 +245,13 @@ TEST(fur_shells, lod_subsets_keep_the_outer_shell_and_widen_thresholds) {
             }
             EXPECT_FLOAT_EQ(lod->params[k].height, src.height);
             EXPECT_FLOAT_EQ(lod->params[k].shadow, src.shadow);
-            EXPECT_FLOAT_EQ(lod->params[k].threshold, 0.5f * (prev + src.height));
+            EXPECT_FLOAT_EQ(lod->params[k].threshold, (float(prev) + 0.5f) / 16.0f);
             EXPECT_LE(lod->params[k].threshold, src.threshold + 1e-6f);
-            prev = src.height;
+            prev = lod->layers[k] + 1;
         }
     }
     auto four = pelt::select_lod_layers(layers, 4);
+    EXPECT_FLOAT_EQ(four->params[0].threshold, layers[0].threshold) << "base coverage is kept";
     EXPECT_EQ(four->layers[0], 3u);
     EXPECT_EQ(four->layers[1], 7u);
     EXPECT_EQ(pelt::select_lod_layers(layers, 0).error().code(), pelt::errc::invalid_argument);

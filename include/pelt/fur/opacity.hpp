@@ -64,10 +64,10 @@ PELT_NAMESPACE_BEGIN
 
 /// One coat of strands.
 struct strand_coat {
-    float density = 0.01f;   ///< expected strand roots per texel, >= 0
+    float density = 0.03f;   ///< expected strand roots per texel, >= 0
     float length = 1.0f;     ///< tallest strand height, fraction of the fur length, (0, 1]
     float length_jitter = 0.35f;  ///< heights uniform in [length (1 - jitter), length], [0, 1]
-    float radius = 1.6f;     ///< root radius in texels, (0, 64]
+    float radius = 1.3f;     ///< root radius in texels, (0, 64]
     float taper = 0.7f;      ///< tip radius = radius (1 - taper), [0, 1)
     glm::vec3 color{0.62f, 0.45f, 0.28f};  ///< linear-ish RGB in [0, 1]
     float color_jitter = 0.2f;    ///< per-strand brightness jitter, [0, 1]
@@ -77,7 +77,7 @@ struct strand_map_options {
     std::uint32_t width = 1024, height = 1024;
     std::uint64_t seed = 1;
     strand_coat overcoat{};
-    strand_coat undercoat{0.05f, 0.5f, 0.4f, 1.0f, 0.6f, {0.42f, 0.30f, 0.19f}, 0.15f};
+    strand_coat undercoat{0.2f, 0.55f, 0.4f, 1.0f, 0.6f, {0.42f, 0.30f, 0.19f}, 0.15f};
     std::uint32_t max_size = default_max_image_size;   ///< per side
     std::size_t max_strands = std::size_t(1) << 24;    ///< both coats together
 };

@@ -30,9 +30,11 @@
 //
 // Level of detail: M < N layers chosen as i_k = ceil(k N / M), k = 1..M (the
 // outermost shell N is always kept, so the silhouette keeps its length), each
-// with threshold (h_{i_(k-1)} + h_{i_k}) / 2 (the middle of the slab it now
-// stands for, h_{i_0} = 0) so that strands ending anywhere inside the slab
-// still show. With M = N this is the full set.
+// with threshold (i_(k-1) + 1/2) / N (i_0 = 0): a kept shell now stands for the
+// whole slab above the previous kept one, so every strand that reaches half a
+// full-detail slab above it shows there. The innermost kept shell keeps the
+// full set's base coverage (threshold 1/2N) and the top coverage is unchanged.
+// With M = N this is the full set.
 //
 // Cost: O(V) time for the vectors (O(V + F) when normals are computed), O(V)
 // per written layer. Allocates the offset/droop vectors (2 V vec3) and the
@@ -302,13 +304,13 @@ inline result<fur_lod> select_lod_layers(const vector<fur_layer>& all, std::size
     if (count == 0 || count > n)
         return status::error(errc::invalid_argument, "LOD layer count %zu must lie in [1, %zu]", count, n);
     fur_lod lod(ctx);
-    float previous_height = 0.0f;
+    std::size_t previous = 0;
     for (std::size_t k = 1; k <= count; ++k) {
         const std::size_t i = (k * n + count - 1) / count;  // ceil(k N / M), 1-based
         const fur_layer& src = all[i - 1];
         fur_layer p = src;
-        p.threshold = 0.5f * (previous_height + src.height);
-        previous_height = src.height;
+        p.threshold = (float(previous) + 0.5f) / float(n);
+        previous = i;
         lod.layers.push_back(std::uint32_t(i - 1));
         lod.params.push_back(p);
     }
