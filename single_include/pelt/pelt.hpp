@@ -1777,29 +1777,52 @@ inline std::uint32_t fur_wrap(std::int64_t i, std::uint32_t n) noexcept {
     return std::uint32_t(m < 0 ? m + n : m);
 }
 
-inline void splat_coat(image_rgba8& img, const strand_coat& c, std::size_t count, fur_random& rng) {
+constexpr std::uint32_t fur_tile = 32;  // strands are generated tile by tile, so splats stay in cache
+
+struct coat_profile {
+    static constexpr int lut_size = 1024;
+    float profile[lut_size + 1];  // H / hs = min(1, (1 - d / R) / T) over (d / R)^2
+    float to_lut;
+    explicit coat_profile(const strand_coat& c) noexcept {
+        for (int i = 0; i <= lut_size; ++i) {
+            const float d = std::sqrt(float(i) / float(lut_size));
+            profile[i] = c.taper > 0.0f ? std::min(1.0f, (1.0f - d) / c.taper) : 1.0f;
+        }
+        to_lut = float(lut_size) / (c.radius * c.radius);
+    }
+};
+
+/// Splat the strands of one coat rooted in tile [tx0, tx1) x [ty0, ty1).
+inline void splat_tile(image_rgba8& img, const strand_coat& c, const coat_profile& lut, std::uint32_t tx0,
+                       std::uint32_t ty0, std::uint32_t tx1, std::uint32_t ty1, fur_random& rng) {
     const std::uint32_t w = img.width, h = img.height;
-    const float r = c.radius, inv_r = 1.0f / c.radius;
-    const float inv_taper = c.taper > 0.0f ? 1.0f / c.taper : 0.0f;
+    const float r = c.radius, r2 = c.radius * c.radius;
+    const double expected = double(c.density) * double(tx1 - tx0) * double(ty1 - ty0);
+    std::size_t count = std::size_t(expected);
+    if (rng.next_float() < float(expected - double(count))) ++count;
+    const float tw = float(tx1 - tx0), th = float(ty1 - ty0);
     for (std::size_t s = 0; s < count; ++s) {
-        const float cx = rng.next_float() * float(w), cy = rng.next_float() * float(h);
+        const float cx = float(tx0) + rng.next_float() * tw, cy = float(ty0) + rng.next_float() * th;
         const float hs = c.length * (1.0f - c.length_jitter * rng.next_float());
         const float b = 1.0f + c.color_jitter * (2.0f * rng.next_float() - 1.0f);
         const std::uint8_t col[3] = {fur_to_byte(c.color.x * b), fur_to_byte(c.color.y * b), fur_to_byte(c.color.z * b)};
-        const std::int64_t x0 = std::int64_t(std::floor(cx - r)), x1 = std::int64_t(std::floor(cx + r));
-        const std::int64_t y0 = std::int64_t(std::floor(cy - r)), y1 = std::int64_t(std::floor(cy + r));
+        const float hs255 = hs * 255.0f;
+        // Texel centers (x + 0.5, y + 0.5) within distance R of (cx, cy).
+        const std::int64_t y0 = std::int64_t(std::ceil(cy - r - 0.5f)), y1 = std::int64_t(std::floor(cy + r - 0.5f));
         for (std::int64_t y = y0; y <= y1; ++y) {
             const float dy = float(y) + 0.5f - cy;
-            std::uint8_t* row = img.pixels.data() + std::size_t(fur_wrap(y, h)) * w * 4;
+            const float dy2 = dy * dy;
+            if (dy2 > r2) continue;
+            const float half = std::sqrt(r2 - dy2);
+            const std::int64_t x0 = std::int64_t(std::ceil(cx - half - 0.5f)), x1 = std::int64_t(std::floor(cx + half - 0.5f));
+            const std::uint32_t yw = (y >= 0 && y < std::int64_t(h)) ? std::uint32_t(y) : fur_wrap(y, h);
+            std::uint8_t* row = img.pixels.data() + std::size_t(yw) * w * 4;
             for (std::int64_t x = x0; x <= x1; ++x) {
                 const float dx = float(x) + 0.5f - cx;
-                const float d2 = dx * dx + dy * dy;
-                if (d2 > r * r) continue;
-                float hh = hs;
-                if (c.taper > 0.0f) hh = std::min(hs, hs * (1.0f - std::sqrt(d2) * inv_r) * inv_taper);
-                const std::uint8_t a = fur_to_byte(hh);
-                if (a == 0) continue;
-                std::uint8_t* p = row + std::size_t(fur_wrap(x, w)) * 4;
+                const int li = std::min(coat_profile::lut_size, int((dx * dx + dy2) * lut.to_lut));
+                const std::uint8_t a = std::uint8_t(std::min(255.0f, hs255 * lut.profile[li] + 0.5f));
+                const std::uint32_t xw = (x >= 0 && x < std::int64_t(w)) ? std::uint32_t(x) : fur_wrap(x, w);
+                std::uint8_t* p = row + std::size_t(xw) * 4;
                 if (a > p[3]) {
                     p[0] = col[0];
                     p[1] = col[1];
@@ -1812,14 +1835,14 @@ inline void splat_coat(image_rgba8& img, const strand_coat& c, std::size_t count
 }
 }  // namespace detail
 
-/// The strand map: RGB = strand color, A = strand height (see the top).
-inline result<image_rgba8> make_strand_map(const strand_map_options& o, const context& ctx = default_context()) {
+/// The strand map into `out`, reusing its memory: RGB = strand color, A = strand
+/// height (see the top).
+inline status make_strand_map(image_rgba8& out, const strand_map_options& o) {
     PELT_TRY(check_image_size(o.width, o.height, o.max_size));
     PELT_TRY(detail::check_coat(o.overcoat, "overcoat"));
     PELT_TRY(detail::check_coat(o.undercoat, "undercoat"));
     const double texels = double(o.width) * double(o.height);
-    const double under = std::floor(double(o.undercoat.density) * texels + 0.5);
-    const double over = std::floor(double(o.overcoat.density) * texels + 0.5);
+    const double under = double(o.undercoat.density) * texels, over = double(o.overcoat.density) * texels;
     if (under + over > double(o.max_strands))
         return status::error(errc::out_of_memory,
                              "%.0f strands requested (density x %ux%u texels), more than max_strands = %zu; lower the "
@@ -1828,11 +1851,26 @@ inline result<image_rgba8> make_strand_map(const strand_map_options& o, const co
     if (under + over < 1.0)
         return status::error(errc::degenerate_input, "both coats give no strand on %ux%u texels: raise a density",
                              o.width, o.height);
+    PELT_TRY(resize_image(out, o.width, o.height, 4, std::uint8_t(0), o.max_size));
+    const detail::coat_profile under_lut(o.undercoat), over_lut(o.overcoat);
+    // Tile by tile (stratified roots: each tile gets its expected share of
+    // strands), undercoat then overcoat; each tile has its own random stream.
+    const std::uint32_t tiles_x = (o.width + detail::fur_tile - 1) / detail::fur_tile;
+    for (std::uint32_t ty = 0; ty * detail::fur_tile < o.height; ++ty)
+        for (std::uint32_t tx = 0; tx < tiles_x; ++tx) {
+            const std::uint32_t x0 = tx * detail::fur_tile, y0 = ty * detail::fur_tile;
+            const std::uint32_t x1 = std::min(o.width, x0 + detail::fur_tile), y1 = std::min(o.height, y0 + detail::fur_tile);
+            const std::uint64_t tile = std::uint64_t(ty) * tiles_x + tx;
+            fur_random under_rng(fur_stream_seed(o.seed, 2 * tile)), over_rng(fur_stream_seed(o.seed, 2 * tile + 1));
+            detail::splat_tile(out, o.undercoat, under_lut, x0, y0, x1, y1, under_rng);
+            detail::splat_tile(out, o.overcoat, over_lut, x0, y0, x1, y1, over_rng);
+        }
+    return status::success();
+}
+
+inline result<image_rgba8> make_strand_map(const strand_map_options& o, const context& ctx = default_context()) {
     image_rgba8 img(ctx);
-    PELT_TRY(resize_image(img, o.width, o.height, 4, std::uint8_t(0), o.max_size));
-    fur_random under_rng(fur_stream_seed(o.seed, 0)), over_rng(fur_stream_seed(o.seed, 1));
-    detail::splat_coat(img, o.undercoat, std::size_t(under), under_rng);
-    detail::splat_coat(img, o.overcoat, std::size_t(over), over_rng);
+    PELT_TRY(make_strand_map(img, o));
     return img;
 }
 
@@ -1892,8 +1930,9 @@ struct fur_mask_options {
 
 /// Rasterize the fur mask in UV space. `regions` (one label per vertex, may be
 /// null: no bare region) is usually `skin.regions` of a pelt::mesh.
-inline result<image_f32> rasterize_fur_mask(const mesh_view& skin, const region_id* regions, std::size_t region_count,
-                                            const fur_mask_options& o, const context& ctx = default_context()) {
+inline status rasterize_fur_mask(image_f32& mask, const mesh_view& skin, const region_id* regions,
+                                 std::size_t region_count, const fur_mask_options& o,
+                                 const context& ctx = default_context()) {
     PELT_TRY(validate(skin));
     if (skin.uvs.empty())
         return status::error(errc::invalid_mesh,
@@ -1905,7 +1944,6 @@ inline result<image_f32> rasterize_fur_mask(const mesh_view& skin, const region_
         return status::error(errc::invalid_argument, "bare_region_count is %zu but bare_regions is null",
                              o.bare_region_count);
     if (o.padding > 64) return status::error(errc::invalid_argument, "mask padding %u exceeds 64 texels", o.padding);
-    image_f32 mask(ctx);
     PELT_TRY(resize_image(mask, o.width, o.height, 1, -1.0f, o.max_size));
     const std::uint32_t w = o.width, h = o.height;
 
@@ -1943,17 +1981,23 @@ inline result<image_f32> rasterize_fur_mask(const mesh_view& skin, const region_
         const std::int64_t x0 = std::int64_t(std::ceil(minx)), x1 = std::int64_t(std::floor(maxx));
         const std::int64_t y0 = std::int64_t(std::ceil(miny)), y1 = std::int64_t(std::floor(maxy));
         const float eps = -1e-5f;
+        // b0 = (a0 x + e0 y + c0) / area etc.: edge functions are linear in the texel position.
+        const float a0 = (p[1].y - p[2].y) * inv, e0 = (p[2].x - p[1].x) * inv, c0 = (p[1].x * p[2].y - p[1].y * p[2].x) * inv;
+        const float a1 = (p[2].y - p[0].y) * inv, e1 = (p[0].x - p[2].x) * inv, c1 = (p[2].x * p[0].y - p[2].y * p[0].x) * inv;
         for (std::int64_t y = y0; y <= y1; ++y) {
             const float py = float(y);
-            float* row = mask.pixels.data() + std::size_t(detail::fur_wrap(y, h)) * w;
+            const std::uint32_t yw = (y >= 0 && y < std::int64_t(h)) ? std::uint32_t(y) : detail::fur_wrap(y, h);
+            float* row = mask.pixels.data() + std::size_t(yw) * w;
+            const float r0 = e0 * py + c0, r1 = e1 * py + c1;
             for (std::int64_t x = x0; x <= x1; ++x) {
                 const float px = float(x);
-                const float b0 = ((p[1].x - px) * (p[2].y - py) - (p[1].y - py) * (p[2].x - px)) * inv;
-                const float b1 = ((p[2].x - px) * (p[0].y - py) - (p[2].y - py) * (p[0].x - px)) * inv;
+                const float b0 = a0 * px + r0;
+                const float b1 = a1 * px + r1;
                 const float b2 = 1.0f - b0 - b1;
                 if (b0 < eps || b1 < eps || b2 < eps) continue;
                 const float m = std::min(1.0f, std::max(0.0f, b0 * val[0] + b1 * val[1] + b2 * val[2]));
-                float& dst = row[detail::fur_wrap(x, w)];
+                const std::uint32_t xw = (x >= 0 && x < std::int64_t(w)) ? std::uint32_t(x) : detail::fur_wrap(x, w);
+                float& dst = row[xw];
                 dst = dst < 0.0f ? m : std::min(dst, m);
             }
         }
@@ -1961,6 +2005,8 @@ inline result<image_f32> rasterize_fur_mask(const mesh_view& skin, const region_
     // Dilation across seams: an uncovered texel takes the minimum of its covered 4-neighbours.
     vector<float> next = ctx.make_vector<float>();
     for (std::uint32_t pass = 0; pass < o.padding; ++pass) {
+        if (std::find_if(mask.pixels.begin(), mask.pixels.end(), [](float m) { return m < 0.0f; }) == mask.pixels.end())
+            break;
         next.assign(mask.pixels.begin(), mask.pixels.end());
         bool changed = false;
         for (std::uint32_t y = 0; y < h; ++y)
@@ -1980,6 +2026,13 @@ inline result<image_f32> rasterize_fur_mask(const mesh_view& skin, const region_
         if (!changed) break;
     }
     for (float& m : mask.pixels) m = std::max(0.0f, m);
+    return status::success();
+}
+
+inline result<image_f32> rasterize_fur_mask(const mesh_view& skin, const region_id* regions, std::size_t region_count,
+                                            const fur_mask_options& o, const context& ctx = default_context()) {
+    image_f32 mask(ctx);
+    PELT_TRY(rasterize_fur_mask(mask, skin, regions, region_count, o, ctx));
     return mask;
 }
 
@@ -1992,20 +2045,23 @@ inline result<image_f32> rasterize_fur_mask(const mesh& skin, const fur_mask_opt
 
 /// Scale strand heights by a mask in [0, 1] (sampled nearest; any size). Texels
 /// whose height falls to 0 become fully transparent black.
-inline status apply_fur_mask(image_rgba8& strand_map, const image_f32& mask) {
+inline status apply_fur_mask(image_rgba8& strand_map, const image_f32& mask, const context& ctx = default_context()) {
     if (strand_map.empty() || strand_map.pixels.size() != std::size_t(strand_map.width) * strand_map.height * 4)
         return status::error(errc::invalid_argument, "strand map is empty or its pixel buffer has the wrong size");
     if (mask.empty() || mask.pixels.size() != std::size_t(mask.width) * mask.height)
         return status::error(errc::invalid_argument, "fur mask is empty or its pixel buffer has the wrong size");
     const std::uint32_t w = strand_map.width, h = strand_map.height;
+    vector<std::uint32_t> column = ctx.make_vector<std::uint32_t>(w);
+    for (std::uint32_t x = 0; x < w; ++x) column[x] = std::uint32_t((std::uint64_t(x) * mask.width) / w);
     for (std::uint32_t y = 0; y < h; ++y) {
         const std::uint32_t my = std::uint32_t((std::uint64_t(y) * mask.height) / h);
-        for (std::uint32_t x = 0; x < w; ++x) {
-            const std::uint32_t mx = std::uint32_t((std::uint64_t(x) * mask.width) / w);
-            float m = mask.at(mx, my);
+        const float* mrow = mask.pixels.data() + std::size_t(my) * mask.width;
+        std::uint8_t* p = strand_map.at(0, y);
+        for (std::uint32_t x = 0; x < w; ++x, p += 4) {
+            if (p[3] == 0) continue;
+            float m = mrow[column[x]];
             if (!(m > 0.0f)) m = 0.0f;  // NaN and negatives: no fur
-            if (m > 1.0f) m = 1.0f;
-            std::uint8_t* p = strand_map.at(x, y);
+            if (m >= 1.0f) continue;
             const std::uint8_t a = std::uint8_t(float(p[3]) * m + 0.5f);
             if (a == 0) {
                 p[0] = p[1] = p[2] = p[3] = 0;
@@ -2078,41 +2134,60 @@ inline status make_layer_textures(vector<image_rgba8>& out, const image_rgba8& s
     for (std::size_t i = 0; i < layer_count; ++i)
         scale[i] = std::uint16_t(o.bake_shadow ? std::lround(layers[i].shadow * 256.0f) : 256);
 
-    out.clear();
-    out.reserve(layer_count);
-    for (std::size_t i = 0; i < layer_count; ++i) {
-        out.emplace_back(ctx);
-        out.back().width = w;
-        out.back().height = h;
-        out.back().pixels.resize(texels * 4);
+    // Reuse the caller's images when they already have the right size (every
+    // texel is written below, so no clearing is needed).
+    const bool reuse = out.size() == layer_count &&
+                       std::all_of(out.begin(), out.end(), [&](const image_rgba8& im) {
+                           return im.width == w && im.height == h && im.pixels.size() == texels * 4;
+                       });
+    if (!reuse) {
+        out.clear();
+        out.reserve(layer_count);
+        for (std::size_t i = 0; i < layer_count; ++i) {
+            out.emplace_back(ctx);
+            out.back().width = w;
+            out.back().height = h;
+            out.back().pixels.resize(texels * 4);
+        }
     }
-    vector<std::uint8_t*> dst = ctx.make_vector<std::uint8_t*>(layer_count);
-    for (std::size_t i = 0; i < layer_count; ++i) dst[i] = out[i].pixels.data();
 
+    // Per texel: how many layers its strand reaches (k) and how many the
+    // shifted strand reaches (k2); layer i shows a strand iff i < k, a shadow
+    // iff k <= i and i + 1 < k2.
+    vector<std::uint16_t> reach = ctx.make_vector<std::uint16_t>(texels * 2);
     const std::int64_t sx = std::int64_t(std::lround(o.shadow_offset.x)), sy = std::int64_t(std::lround(o.shadow_offset.y));
     const bool shadows = shadow_a > 0;
     const std::uint8_t* src = strand_map.pixels.data();
+    const std::uint32_t sxw = detail::fur_wrap(sx, w);
     for (std::uint32_t y = 0; y < h; ++y) {
         const std::uint8_t* shadow_row = src + std::size_t(detail::fur_wrap(std::int64_t(y) + sy, h)) * w * 4;
+        std::uint16_t* rr = reach.data() + std::size_t(y) * w * 2;
+        const std::uint8_t* s = src + std::size_t(y) * w * 4;
         for (std::uint32_t x = 0; x < w; ++x) {
-            const std::size_t p = std::size_t(y) * w + x;
+            const std::size_t k = shown[s[4 * x + 3]];
+            std::uint32_t xs = x + sxw;
+            if (xs >= w) xs -= w;
+            const std::size_t k2 = shadows ? shown[shadow_row[std::size_t(xs) * 4 + 3]] : 0;
+            rr[2 * x] = std::uint16_t(k);
+            rr[2 * x + 1] = std::uint16_t(k2 > 0 ? k2 - 1 : 0);  // shadow iff i < k2 - 1
+        }
+    }
+    for (std::size_t i = 0; i < layer_count; ++i) {
+        std::uint8_t* d = out[i].pixels.data();
+        const unsigned sc = scale[i];
+        const std::uint16_t li = std::uint16_t(i);
+        for (std::size_t p = 0; p < texels; ++p, d += 4) {
             const std::uint8_t* s = src + p * 4;
-            const std::size_t k = shown[s[3]];
-            std::size_t k2 = 0;  // layers [k, k2 - 1) get a shadow texel
-            if (shadows) {
-                const std::uint8_t a2 = shadow_row[std::size_t(detail::fur_wrap(std::int64_t(x) + sx, w)) * 4 + 3];
-                k2 = shown[a2];
-            }
-            std::size_t i = 0;
-            for (; i < k; ++i) {
-                std::uint8_t* d = dst[i] + p * 4;
-                d[0] = std::uint8_t((unsigned(s[0]) * scale[i]) >> 8);
-                d[1] = std::uint8_t((unsigned(s[1]) * scale[i]) >> 8);
-                d[2] = std::uint8_t((unsigned(s[2]) * scale[i]) >> 8);
+            if (reach[2 * p] > li) {
+                d[0] = std::uint8_t((unsigned(s[0]) * sc) >> 8);
+                d[1] = std::uint8_t((unsigned(s[1]) * sc) >> 8);
+                d[2] = std::uint8_t((unsigned(s[2]) * sc) >> 8);
                 d[3] = 255;
+            } else if (reach[2 * p + 1] > li) {
+                std::memcpy(d, &shadow_px, 4);
+            } else if (reuse) {  // fresh buffers are zero already
+                std::memset(d, 0, 4);
             }
-            for (; i + 1 < k2; ++i) std::memcpy(dst[i] + p * 4, &shadow_px, 4);
-            // the rest stays 0 (resize zero-filled it)
         }
     }
     return status::success();
@@ -2146,16 +2221,17 @@ struct fur_textures {
         : strand_map(ctx), mask(ctx), layers(ctx.allocator_for<image_rgba8>()) {}
 };
 
-/// Strand map + mask (rasterized from regions, or the painted one) + layer textures.
-inline result<fur_textures> make_fur_textures(const mesh_view& skin, const region_id* regions,
-                                              std::size_t region_count, const vector<fur_layer>& layers,
-                                              const fur_texture_options& o, const context& ctx = default_context()) {
-    fur_textures t(ctx);
-    auto sm = make_strand_map(o.strands, ctx);
-    if (!sm) return sm.error();
-    t.strand_map = std::move(*sm);
+/// Strand map + mask (rasterized from regions, or the painted one) + layer
+/// textures, into `t`, reusing its images' memory (regenerating fur every
+/// frame or on edits allocates nothing once the sizes are stable).
+inline status update_fur_textures(fur_textures& t, const mesh_view& skin, const region_id* regions,
+                                  std::size_t region_count, const vector<fur_layer>& layers,
+                                  const fur_texture_options& o, const context& ctx = default_context()) {
+    PELT_TRY(make_strand_map(t.strand_map, o.strands));
     if (o.painted_mask) {
-        PELT_TRY(apply_fur_mask(t.strand_map, *o.painted_mask));
+        t.mask.width = t.mask.height = 0;
+        t.mask.pixels.clear();
+        PELT_TRY(apply_fur_mask(t.strand_map, *o.painted_mask, ctx));
     } else {
         fur_mask_options mo;
         mo.width = o.strands.width;
@@ -2164,12 +2240,22 @@ inline result<fur_textures> make_fur_textures(const mesh_view& skin, const regio
         mo.bare_region_count = o.bare_region_count;
         mo.padding = o.mask_padding;
         mo.max_size = o.strands.max_size;
-        auto m = rasterize_fur_mask(skin, regions, region_count, mo, ctx);
-        if (!m) return m.error();
-        t.mask = std::move(*m);
-        PELT_TRY(apply_fur_mask(t.strand_map, t.mask));
+        PELT_TRY(rasterize_fur_mask(t.mask, skin, regions, region_count, mo, ctx));
+        PELT_TRY(apply_fur_mask(t.strand_map, t.mask, ctx));
     }
-    if (o.layer_textures) PELT_TRY(make_layer_textures(t.layers, t.strand_map, layers, o.layers, ctx));
+    if (o.layer_textures) {
+        PELT_TRY(make_layer_textures(t.layers, t.strand_map, layers, o.layers, ctx));
+    } else {
+        t.layers.clear();
+    }
+    return status::success();
+}
+
+inline result<fur_textures> make_fur_textures(const mesh_view& skin, const region_id* regions,
+                                              std::size_t region_count, const vector<fur_layer>& layers,
+                                              const fur_texture_options& o, const context& ctx = default_context()) {
+    fur_textures t(ctx);
+    PELT_TRY(update_fur_textures(t, skin, regions, region_count, layers, o, ctx));
     return t;
 }
 

@@ -41,7 +41,7 @@ TEST(fur_opacity, seeds_reproduce_bit_exactly_and_differ) {
     // A golden checksum of one map guards against platform-dependent draws.
     std::uint64_t hash = 1469598103934665603ull;
     for (std::uint8_t v : a->pixels) hash = (hash ^ v) * 1099511628211ull;
-    EXPECT_EQ(hash, 0x33c6c280699e0848ull);
+    EXPECT_EQ(hash, 0x3b9a3281d10a5e57ull);
     // Strands exist, and no texel without a strand carries color.
     EXPECT_GT(strand_texels(*a), a->pixels.size() / 4 / 10);
     for (std::size_t i = 0; i < a->pixels.size() / 4; ++i)
