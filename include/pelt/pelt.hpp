@@ -14,5 +14,6 @@
 #include "pelt/core/mesh.hpp"
 #include "pelt/core/shapes.hpp"
 #include "pelt/core/status.hpp"
+#include "pelt/io/off_obj.hpp"
 
 #endif  // PELT_PELT_HPP

@@ -1,0 +1,8 @@
+pelt_gltf_implementation()
+set(_io_sources off_obj_test.cpp)
+set(_io_libs)
+if(PELT_HAS_GLTF)
+  list(APPEND _io_sources gltf_test.cpp)
+  list(APPEND _io_libs pelt_gltf_impl)
+endif()
+pelt_add_test_suite(pelt_io_tests SOURCES ${_io_sources} LIBS ${_io_libs} LABELS io)
