@@ -1,0 +1,87 @@
+#!/usr/bin/env node
+// Decode a glTF/GLB (Draco included) with glTF Transform + Google's draco3dgltf
+// decoder and compare what it finds with what pelt says it wrote.
+//   node tools/check_gltf.mjs FILE [--expect-triangles N] [--expect-vertices N]
+//        [--expect-meshes N] [--expect-min x,y,z --expect-max x,y,z]
+//        [--tolerance T] [--expect-json FILE.json]
+// The JSON form holds the same keys: {"triangles", "vertices", "meshes",
+// "min", "max", "tolerance"}. Bounds are over all primitives, in mesh space.
+import fs from 'node:fs';
+import { NodeIO } from '@gltf-transform/core';
+import { ALL_EXTENSIONS } from '@gltf-transform/extensions';
+import draco3d from 'draco3dgltf';
+
+const args = process.argv.slice(2);
+if (!args.length || args[0].startsWith('--')) {
+  console.error('usage: check_gltf.mjs FILE [--expect-triangles N] [--expect-vertices N] [--expect-meshes N] ' +
+                '[--expect-min x,y,z] [--expect-max x,y,z] [--tolerance T] [--expect-json FILE]');
+  process.exit(2);
+}
+const file = args[0];
+const expect = {};
+for (let i = 1; i < args.length; i += 2) {
+  const key = args[i], value = args[i + 1];
+  if (value === undefined) { console.error(`missing value for ${key}`); process.exit(2); }
+  switch (key) {
+    case '--expect-triangles': expect.triangles = Number(value); break;
+    case '--expect-vertices': expect.vertices = Number(value); break;
+    case '--expect-meshes': expect.meshes = Number(value); break;
+    case '--expect-min': expect.min = value.split(',').map(Number); break;
+    case '--expect-max': expect.max = value.split(',').map(Number); break;
+    case '--tolerance': expect.tolerance = Number(value); break;
+    case '--expect-json': Object.assign(expect, JSON.parse(fs.readFileSync(value, 'utf8'))); break;
+    default: console.error(`unknown option ${key}`); process.exit(2);
+  }
+}
+
+const io = new NodeIO().registerExtensions(ALL_EXTENSIONS).registerDependencies({
+  'draco3d.decoder': await draco3d.createDecoderModule(),
+});
+const doc = await io.read(file);
+let triangles = 0, vertices = 0, primitives = 0;
+const min = [Infinity, Infinity, Infinity], max = [-Infinity, -Infinity, -Infinity];
+const problems = [];
+for (const mesh of doc.getRoot().listMeshes()) {
+  for (const prim of mesh.listPrimitives()) {
+    primitives++;
+    if (prim.getMode() !== 4) problems.push(`${mesh.getName()}: mode ${prim.getMode()}`);
+    const pos = prim.getAttribute('POSITION');
+    const n = pos.getCount();
+    vertices += n;
+    const p = pos.getArray();
+    for (let i = 0; i < n; i++)
+      for (let k = 0; k < 3; k++) {
+        const v = p[3 * i + k];
+        if (!Number.isFinite(v)) problems.push(`${mesh.getName()}: vertex ${i} is not finite`);
+        min[k] = Math.min(min[k], v);
+        max[k] = Math.max(max[k], v);
+      }
+    for (const sem of prim.listSemantics())
+      if (prim.getAttribute(sem).getCount() !== n)
+        problems.push(`${mesh.getName()}: ${sem} has ${prim.getAttribute(sem).getCount()} elements, POSITION ${n}`);
+    const idx = prim.getIndices();
+    const ic = idx ? idx.getCount() : n;
+    if (ic % 3) problems.push(`${mesh.getName()}: ${ic} indices`);
+    if (idx) {
+      const a = idx.getArray();
+      for (let i = 0; i < ic; i++) if (a[i] >= n) { problems.push(`${mesh.getName()}: index ${a[i]} >= ${n}`); break; }
+    }
+    triangles += Math.floor(ic / 3);
+  }
+}
+const tol = expect.tolerance ?? 0;
+const check = (what, got, want) => {
+  if (want !== undefined && got !== want) problems.push(`${what}: decoded ${got}, expected ${want}`);
+};
+check('triangles', triangles, expect.triangles);
+check('vertices', vertices, expect.vertices);
+check('meshes (primitives)', primitives, expect.meshes);
+for (const [name, got, want] of [['min', min, expect.min], ['max', max, expect.max]])
+  if (want)
+    for (let k = 0; k < 3; k++)
+      if (!(Math.abs(got[k] - Math.fround(want[k])) <= tol))
+        problems.push(`${name}[${k}]: decoded ${got[k]}, expected ${want[k]} +- ${tol}`);
+console.log(`${file}: ${primitives} primitives, ${vertices} vertices, ${triangles} triangles, ` +
+            `bounds [${min.join(', ')}] .. [${max.join(', ')}]`);
+for (const p of problems) console.log(`  FAIL ${p}`);
+process.exit(problems.length ? 1 : 0);
