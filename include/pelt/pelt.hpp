@@ -18,5 +18,6 @@
 #include "pelt/fur/opacity.hpp"
 #include "pelt/fur/random.hpp"
 #include "pelt/fur/shells.hpp"
+#include "pelt/io/off_obj.hpp"
 
 #endif  // PELT_PELT_HPP
