@@ -270,3 +270,41 @@ TEST(fur_opacity, threshold_byte_matches_the_float_test) {
         for (unsigned a = 0; a < 256; ++a) ASSERT_EQ(a >= b, float(a) / 255.0f >= t) << t << " " << a;
     }
 }
+
+namespace {
+// A "job system" that runs chunks in reverse order: results must not depend on it.
+void reverse_jobs(void*, std::size_t chunks, void (*task)(void*, std::size_t), void* data) {
+    for (std::size_t c = chunks; c-- > 0;) task(data, c);
+}
+}  // namespace
+
+TEST(fur_opacity, results_do_not_depend_on_the_job_system) {
+    pelt::context jobs;
+    jobs.jobs.parallel_for = &reverse_jobs;
+    pelt::mesh skin = pelt_test::fur_sphere(32, 16);
+    skin.regions.assign(skin.vertex_count(), 0);
+    for (std::size_t v = 0; v < skin.vertex_count(); ++v)
+        if (skin.positions[v].y > 0.7f) skin.regions[v] = 1;
+    const pelt::region_id bare[] = {1};
+    pelt::shell_options so;
+    so.layers = 12;
+    pelt::vector<pelt::fur_layer> layers;
+    ASSERT_TRUE(pelt::make_fur_layers(layers, so).ok());
+    pelt::fur_texture_options o;
+    o.strands.width = 200;
+    o.strands.height = 700;  // five bands: the odd-tail phase runs too
+    o.strands.overcoat.radius = 20.0f;  // wide splats cross band boundaries
+    o.bare_regions = bare;
+    o.bare_region_count = 1;
+    auto a = pelt::make_fur_textures(skin, layers, o);
+    auto b = pelt::make_fur_textures(skin, layers, o, jobs);
+    ASSERT_TRUE(a.has_value() && b.has_value());
+    EXPECT_TRUE(a->strand_map.pixels == b->strand_map.pixels);
+    EXPECT_TRUE(a->mask.pixels == b->mask.pixels);
+    ASSERT_EQ(a->layers.size(), b->layers.size());
+    for (std::size_t i = 0; i < a->layers.size(); ++i) EXPECT_TRUE(a->layers[i].pixels == b->layers[i].pixels) << i;
+    // Regenerating into the same buffers gives the same bytes.
+    ASSERT_TRUE(pelt::update_fur_textures(*b, pelt::view_of(skin), skin.regions.data(), skin.regions.size(), layers, o,
+                                          jobs).ok());
+    for (std::size_t i = 0; i < a->layers.size(); ++i) EXPECT_TRUE(a->layers[i].pixels == b->layers[i].pixels) << i;
+}

@@ -173,7 +173,7 @@ inline void splat_tile(image_rgba8& img, const strand_coat& c, const coat_profil
 
 /// The strand map into `out`, reusing its memory: RGB = strand color, A = strand
 /// height (see the top).
-inline status make_strand_map(image_rgba8& out, const strand_map_options& o) {
+inline status make_strand_map(image_rgba8& out, const strand_map_options& o, const context& ctx = default_context()) {
     PELT_TRY(check_image_size(o.width, o.height, o.max_size));
     PELT_TRY(detail::check_coat(o.overcoat, "overcoat"));
     PELT_TRY(detail::check_coat(o.undercoat, "undercoat"));
@@ -191,22 +191,41 @@ inline status make_strand_map(image_rgba8& out, const strand_map_options& o) {
     const detail::coat_profile under_lut(o.undercoat), over_lut(o.overcoat);
     // Tile by tile (stratified roots: each tile gets its expected share of
     // strands), undercoat then overcoat; each tile has its own random stream.
+    // Bands of band_tiles tile rows (160 texels, more than a strand's reach of
+    // 2 x 64 + 1) run in parallel in phases: even bands, odd bands, then the
+    // last band when the count is odd (it touches band 0 across the wrap). The
+    // order is fixed, so the map is the same with or without a job system.
     const std::uint32_t tiles_x = (o.width + detail::fur_tile - 1) / detail::fur_tile;
-    for (std::uint32_t ty = 0; ty * detail::fur_tile < o.height; ++ty)
-        for (std::uint32_t tx = 0; tx < tiles_x; ++tx) {
-            const std::uint32_t x0 = tx * detail::fur_tile, y0 = ty * detail::fur_tile;
-            const std::uint32_t x1 = std::min(o.width, x0 + detail::fur_tile), y1 = std::min(o.height, y0 + detail::fur_tile);
-            const std::uint64_t tile = std::uint64_t(ty) * tiles_x + tx;
-            fur_random under_rng(fur_stream_seed(o.seed, 2 * tile)), over_rng(fur_stream_seed(o.seed, 2 * tile + 1));
-            detail::splat_tile(out, o.undercoat, under_lut, x0, y0, x1, y1, under_rng);
-            detail::splat_tile(out, o.overcoat, over_lut, x0, y0, x1, y1, over_rng);
-        }
+    const std::uint32_t tiles_y = (o.height + detail::fur_tile - 1) / detail::fur_tile;
+    constexpr std::uint32_t band_tiles = 5;
+    const std::uint32_t bands = (tiles_y + band_tiles - 1) / band_tiles;
+    auto run_band = [&](std::uint32_t band) {
+        for (std::uint32_t ty = band * band_tiles; ty < std::min(tiles_y, (band + 1) * band_tiles); ++ty)
+            for (std::uint32_t tx = 0; tx < tiles_x; ++tx) {
+                const std::uint32_t x0 = tx * detail::fur_tile, y0 = ty * detail::fur_tile;
+                const std::uint32_t x1 = std::min(o.width, x0 + detail::fur_tile);
+                const std::uint32_t y1 = std::min(o.height, y0 + detail::fur_tile);
+                const std::uint64_t tile = std::uint64_t(ty) * tiles_x + tx;
+                fur_random under_rng(fur_stream_seed(o.seed, 2 * tile)), over_rng(fur_stream_seed(o.seed, 2 * tile + 1));
+                detail::splat_tile(out, o.undercoat, under_lut, x0, y0, x1, y1, under_rng);
+                detail::splat_tile(out, o.overcoat, over_lut, x0, y0, x1, y1, over_rng);
+            }
+    };
+    const bool odd_tail = bands > 1 && bands % 2 == 1;
+    const std::uint32_t paired = odd_tail ? bands - 1 : bands;  // bands [0, paired) alternate
+    for (std::uint32_t phase = 0; phase < 2; ++phase) {
+        const std::size_t n = (paired + 1 - phase) / 2;
+        parallel_for(ctx, n, 1, [&](std::size_t begin, std::size_t end) {
+            for (std::size_t k = begin; k < end; ++k) run_band(std::uint32_t(2 * k + phase));
+        });
+    }
+    if (odd_tail) run_band(bands - 1);
     return status::success();
 }
 
 inline result<image_rgba8> make_strand_map(const strand_map_options& o, const context& ctx = default_context()) {
     image_rgba8 img(ctx);
-    PELT_TRY(make_strand_map(img, o));
+    PELT_TRY(make_strand_map(img, o, ctx));
     return img;
 }
 
@@ -389,23 +408,25 @@ inline status apply_fur_mask(image_rgba8& strand_map, const image_f32& mask, con
     const std::uint32_t w = strand_map.width, h = strand_map.height;
     vector<std::uint32_t> column = ctx.make_vector<std::uint32_t>(w);
     for (std::uint32_t x = 0; x < w; ++x) column[x] = std::uint32_t((std::uint64_t(x) * mask.width) / w);
-    for (std::uint32_t y = 0; y < h; ++y) {
-        const std::uint32_t my = std::uint32_t((std::uint64_t(y) * mask.height) / h);
-        const float* mrow = mask.pixels.data() + std::size_t(my) * mask.width;
-        std::uint8_t* p = strand_map.at(0, y);
-        for (std::uint32_t x = 0; x < w; ++x, p += 4) {
-            if (p[3] == 0) continue;
-            float m = mrow[column[x]];
-            if (!(m > 0.0f)) m = 0.0f;  // NaN and negatives: no fur
-            if (m >= 1.0f) continue;
-            const std::uint8_t a = std::uint8_t(float(p[3]) * m + 0.5f);
-            if (a == 0) {
-                p[0] = p[1] = p[2] = p[3] = 0;
-            } else {
-                p[3] = a;
+    parallel_for(ctx, h, 64, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t y = begin; y < end; ++y) {
+            const std::uint32_t my = std::uint32_t((std::uint64_t(y) * mask.height) / h);
+            const float* mrow = mask.pixels.data() + std::size_t(my) * mask.width;
+            std::uint8_t* p = strand_map.at(0, std::uint32_t(y));
+            for (std::uint32_t x = 0; x < w; ++x, p += 4) {
+                if (p[3] == 0) continue;
+                float m = mrow[column[x]];
+                if (!(m > 0.0f)) m = 0.0f;  // NaN and negatives: no fur
+                if (m >= 1.0f) continue;
+                const std::uint8_t a = std::uint8_t(float(p[3]) * m + 0.5f);
+                if (a == 0) {
+                    p[0] = p[1] = p[2] = p[3] = 0;
+                } else {
+                    p[3] = a;
+                }
             }
         }
-    }
+    });
     return status::success();
 }
 
@@ -495,37 +516,41 @@ inline status make_layer_textures(vector<image_rgba8>& out, const image_rgba8& s
     const bool shadows = shadow_a > 0;
     const std::uint8_t* src = strand_map.pixels.data();
     const std::uint32_t sxw = detail::fur_wrap(sx, w);
-    for (std::uint32_t y = 0; y < h; ++y) {
-        const std::uint8_t* shadow_row = src + std::size_t(detail::fur_wrap(std::int64_t(y) + sy, h)) * w * 4;
-        std::uint16_t* rr = reach.data() + std::size_t(y) * w * 2;
-        const std::uint8_t* s = src + std::size_t(y) * w * 4;
-        for (std::uint32_t x = 0; x < w; ++x) {
-            const std::size_t k = shown[s[4 * x + 3]];
-            std::uint32_t xs = x + sxw;
-            if (xs >= w) xs -= w;
-            const std::size_t k2 = shadows ? shown[shadow_row[std::size_t(xs) * 4 + 3]] : 0;
-            rr[2 * x] = std::uint16_t(k);
-            rr[2 * x + 1] = std::uint16_t(k2 > 0 ? k2 - 1 : 0);  // shadow iff i < k2 - 1
-        }
-    }
-    for (std::size_t i = 0; i < layer_count; ++i) {
-        std::uint8_t* d = out[i].pixels.data();
-        const unsigned sc = scale[i];
-        const std::uint16_t li = std::uint16_t(i);
-        for (std::size_t p = 0; p < texels; ++p, d += 4) {
-            const std::uint8_t* s = src + p * 4;
-            if (reach[2 * p] > li) {
-                d[0] = std::uint8_t((unsigned(s[0]) * sc) >> 8);
-                d[1] = std::uint8_t((unsigned(s[1]) * sc) >> 8);
-                d[2] = std::uint8_t((unsigned(s[2]) * sc) >> 8);
-                d[3] = 255;
-            } else if (reach[2 * p + 1] > li) {
-                std::memcpy(d, &shadow_px, 4);
-            } else if (reuse) {  // fresh buffers are zero already
-                std::memset(d, 0, 4);
+    parallel_for(ctx, h, 64, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t y = begin; y < end; ++y) {
+            const std::uint8_t* shadow_row = src + std::size_t(detail::fur_wrap(std::int64_t(y) + sy, h)) * w * 4;
+            std::uint16_t* rr = reach.data() + y * w * 2;
+            const std::uint8_t* s = src + y * w * 4;
+            for (std::uint32_t x = 0; x < w; ++x) {
+                const std::size_t k = shown[s[4 * x + 3]];
+                std::uint32_t xs = x + sxw;
+                if (xs >= w) xs -= w;
+                const std::size_t k2 = shadows ? shown[shadow_row[std::size_t(xs) * 4 + 3]] : 0;
+                rr[2 * x] = std::uint16_t(k);
+                rr[2 * x + 1] = std::uint16_t(k2 > 0 ? k2 - 1 : 0);  // shadow iff i < k2 - 1
             }
         }
-    }
+    });
+    parallel_for(ctx, layer_count, 1, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+            std::uint8_t* d = out[i].pixels.data();
+            const unsigned sc = scale[i];
+            const std::uint16_t li = std::uint16_t(i);
+            for (std::size_t p = 0; p < texels; ++p, d += 4) {
+                const std::uint8_t* s = src + p * 4;
+                if (reach[2 * p] > li) {
+                    d[0] = std::uint8_t((unsigned(s[0]) * sc) >> 8);
+                    d[1] = std::uint8_t((unsigned(s[1]) * sc) >> 8);
+                    d[2] = std::uint8_t((unsigned(s[2]) * sc) >> 8);
+                    d[3] = 255;
+                } else if (reach[2 * p + 1] > li) {
+                    std::memcpy(d, &shadow_px, 4);
+                } else if (reuse) {  // fresh buffers are zero already
+                    std::memset(d, 0, 4);
+                }
+            }
+        }
+    });
     return status::success();
 }
 
@@ -563,7 +588,7 @@ struct fur_textures {
 inline status update_fur_textures(fur_textures& t, const mesh_view& skin, const region_id* regions,
                                   std::size_t region_count, const vector<fur_layer>& layers,
                                   const fur_texture_options& o, const context& ctx = default_context()) {
-    PELT_TRY(make_strand_map(t.strand_map, o.strands));
+    PELT_TRY(make_strand_map(t.strand_map, o.strands, ctx));
     if (o.painted_mask) {
         t.mask.width = t.mask.height = 0;
         t.mask.pixels.clear();
