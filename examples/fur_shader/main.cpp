@@ -7,7 +7,10 @@
 //   fur_shader [--out DIR] [--small] [--layers N] [--length L]
 //
 // --small renders tiny images (for the test suite); --layers / --length render
-// one custom image (and report bad values as pelt errors).
+// one custom image (and report bad values as pelt errors). When built with
+// pelt::gltf it also writes out/fur_torus.glb: the skin plus 16 shells
+// (add_fur_to_scene, shared strand map with per-shell MASK cutoffs) and the
+// fins as a hidden node.
 #include <pelt/pelt.hpp>
 
 #include <chrono>
@@ -20,6 +23,11 @@
 
 #include "png.hpp"
 #include "raster.hpp"
+
+#if defined(PELT_FUR_SHADER_GLTF)
+#include <pelt/fur/gltf_fur.hpp>
+#include <pelt/io/gltf.hpp>
+#endif
 
 namespace {
 
@@ -314,5 +322,36 @@ int main(int argc, char** argv) {
         }
         std::printf("    wrote %s (software preview, %.0f ms)\n", path.c_str(), ms_since(t2));
     }
+#if defined(PELT_FUR_SHADER_GLTF)
+    if (custom_layers == -1 && custom_length == -1e30) {
+        pelt::shell_options so;
+        so.layers = 16;
+        so.length = 0.08f;
+        so.comb_strength = 0.6f;
+        so.direction_field = *pelt::vec3_view::make(around.data(), around.size());
+        so.length_scale = length_scale.data();
+        auto shells = pelt::build_shells(skin, so);
+        if (!shells) return fail(shells.error(), "glTF shells");
+        auto fins = pelt::build_fins(skin, *shells);
+        if (!fins) return fail(fins.error(), "glTF fins");
+        pelt::scene scene;
+        pelt::material skin_material;
+        skin_material.name = "skin";
+        skin_material.base_color = glm::vec4(0.16f, 0.11f, 0.07f, 1.0f);
+        scene.materials.push_back(skin_material);
+        scene.meshes.emplace_back();
+        scene.meshes.back().name = "skin";
+        scene.meshes.back().mesh = skin;
+        scene.meshes.back().material = 0;
+        auto added = pelt::add_fur_to_scene(scene, skin, *shells, *tex, &*fins, &*fin_tex);
+        if (!added) return fail(added.error(), "add_fur_to_scene");
+        const std::string path = out_dir + "/fur_torus.glb";
+        auto written = pelt::write_gltf(path.c_str(), scene);
+        if (!written) return fail(written.error(), "write_gltf");
+        std::printf("  wrote %s: %zu nodes (skin, %zu shells, hidden fins), %zu materials, %zu textures, %zu bytes\n",
+                    path.c_str(), scene.meshes.size(), shells->layer_count(), scene.materials.size(),
+                    scene.textures.size(), written->bytes);
+    }
+#endif
     return 0;
 }
