@@ -123,3 +123,43 @@ TEST(fur_fins, fin_texture_is_seeded_and_thins_toward_the_tip) {
     o.width = 1u << 20;
     EXPECT_EQ(pelt::make_fin_texture(o).error().code(), pelt::errc::out_of_memory);
 }
+
+#include "pelt/io/off_obj.hpp"
+
+#include <fstream>
+
+// A real mesh no one here wrote: normals are computed, fins grow on every
+// edge, and the UV-space stages refuse it with a message that names the cause.
+TEST(fur_real_data, bunny_without_normals_or_uvs) {
+    const std::string path = std::string(PELT_TEST_DATA_DIR) + "/data/meshes/bunny00.off";
+    if (!std::ifstream(path).good()) GTEST_SKIP() << "libcgal-demo data not unpacked: " << path;
+    auto bunny = pelt::read_off(path.c_str());
+    ASSERT_TRUE(bunny.has_value()) << bunny.error().message();
+    bunny->normals.clear();
+    bunny->uvs.clear();
+    const pelt::aabb box = pelt::bounds(*bunny);
+    pelt::shell_options so;
+    so.layers = 8;
+    so.length = 0.02f * glm::length(box.extent());
+    auto shells = pelt::build_shells(*bunny, so);
+    ASSERT_TRUE(shells.has_value()) << shells.error().message();
+    std::vector<glm::vec3> normals(bunny->vertex_count());
+    ASSERT_TRUE(pelt::compute_vertex_normals(*pelt::vec3_out_view::make(normals.data(), normals.size()),
+                                             pelt::view_of(*bunny)).ok());
+    std::size_t checked = 0;
+    for (std::size_t v = 0; v < bunny->vertex_count(); ++v) {
+        if (glm::length(normals[v]) < 0.5f) continue;
+        ASSERT_LT(glm::length(shells->offsets[v] - so.length * normals[v]), 1e-4f * so.length + 1e-7f) << v;
+        ++checked;
+    }
+    EXPECT_GT(checked, bunny->vertex_count() / 2);
+    auto fins = pelt::build_fins(*bunny, *shells);
+    ASSERT_TRUE(fins.has_value()) << fins.error().message();
+    EXPECT_GT(fins->fin_count(), bunny->triangle_count());  // E ~ 1.5 F on a closed-ish surface
+    pelt::fur_mask_options mo;
+    mo.width = mo.height = 64;
+    auto mask = pelt::rasterize_fur_mask(*bunny, mo);
+    ASSERT_FALSE(mask.has_value());
+    EXPECT_EQ(mask.error().code(), pelt::errc::invalid_mesh);
+    EXPECT_NE(std::string(mask.error().message()).find("no UVs"), std::string::npos);
+}
