@@ -1311,15 +1311,21 @@ PELT_NAMESPACE_END
 // radius R (texels), height hs, taper T; its radius at height h is
 // R (1 - T h / hs), so a texel at distance d from c is covered up to
 //     H(d) = min(hs, hs (1 - d / R) / T)       (H = hs when T = 0).
-// Strands of the undercoat (dense, short) are drawn first, then the overcoat
-// (sparse, long); positions and heights come from fur_random streams of the
-// seed, so a seed reproduces the map bit for bit on every platform. The map
-// tiles (strands wrap around the edges).
+// Roots are stratified over 32 x 32 texel tiles (each tile gets its expected
+// share density x area, the fraction drawn at random); per tile the undercoat
+// (dense, short) is drawn first, then the overcoat (sparse, long), from the
+// tile's own fur_random stream of the seed, so a seed reproduces the map bit
+// for bit on every platform and with any job system (bands of tiles run in a
+// fixed phase order). The profile H(d) is tabulated over (d/R)^2. The map
+// tiles (strands wrap around the edges). A texel keeps the tallest strand
+// (the first one drawn on ties).
 //
 // Layer i then shows a texel iff A >= byte threshold of t_i (shells.hpp), so
 // its coverage can only fall with height; a shader can do the same test on the
 // strand map alone (fur.frag in examples/fur_shader). make_layer_textures bakes
-// the N layer textures in one pass over the texels: a texel whose strand ends
+// the N layer textures from one pass that finds, per texel, how many layers
+// its strand (and its shifted shadow caster) reaches, then one sequential
+// write per layer (in parallel over layers): a texel whose strand ends
 // below layer i is transparent there, unless the strand map shifted by the
 // shadow offset reaches layer i + 1, in which case it is a translucent dark
 // shadow texel (the displaced copy); strand texels are multiplied by the
@@ -1337,7 +1343,9 @@ PELT_NAMESPACE_END
 //
 // Cost: strand map O(W H + S R^2) for S strands; mask O(W H + sum of triangle
 // UV bounding boxes); layer textures O(N W H). Allocates the images through
-// the context (strand map 4 W H bytes, mask 4 W H bytes, layers 4 N W H).
+// the context (strand map 4 W H bytes, mask 4 W H bytes, layers 4 N W H, plus
+// 4 W H bytes of per-texel layer counts while baking); update_fur_textures
+// and the image-output overloads reuse the caller's buffers.
 #ifndef PELT_FUR_OPACITY_HPP
 #define PELT_FUR_OPACITY_HPP
 
