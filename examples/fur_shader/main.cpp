@@ -69,6 +69,7 @@ struct look {
     float comb_strength;  // along the major circle
     float gravity;
     std::size_t lod;      // 0: all layers
+    bool baked = false;   // draw pelt's baked per-layer textures instead of thresholding the strand map
 };
 
 struct camera {
@@ -98,6 +99,7 @@ struct render_input {
     const pelt::fin_set* fins;
     const pelt::image_rgba8* fin_texture;
     pelt::layer_texture_options shadow;
+    const pelt::vector<pelt::image_rgba8>* baked = nullptr;  // per-layer textures (make_layer_textures)
 };
 
 bool render(const char* path, const render_input& in, int size, const camera& cam) {
@@ -143,6 +145,20 @@ bool render(const char* path, const render_input& in, int size, const camera& ca
         }
         auto shell_shade = [&](const fur_preview::fragment_in& f) {
             fur_preview::fragment_out o;
+            if (in.baked) {  // MASK at 0.5 for strands, BLEND for the translucent shadow texels
+                const pelt::image_rgba8& lt = (*in.baked)[i];
+                const glm::vec4 b = fur_preview::sample_rgba8(lt.pixels.data(), lt.width, lt.height, f.uv);
+                if (b.a >= 0.5f) {
+                    o.keep = true;
+                    o.rgb = hair_shade(glm::vec3(b), f, cam, 1.0f);
+                } else if (b.a > 0.02f) {
+                    o.keep = true;
+                    o.rgb = glm::vec3(0.0f);
+                    o.alpha = b.a;
+                    o.write_depth = false;
+                }
+                return o;
+            }
             const glm::vec4 s = fur_preview::sample_rgba8(sm.pixels.data(), sm.width, sm.height, f.uv);
             if (s.a < l.threshold) {
                 const float above = fur_preview::sample_rgba8(sm.pixels.data(), sm.width, sm.height, f.uv + shadow_uv).a;
@@ -271,6 +287,7 @@ int main(int argc, char** argv) {
         {"fur_c_long_gravity_32.png", "long (0.2) with gravity droop, 32 layers", 32, 0.20f, 0.3f, 0.5f, 0},
         {"fur_d_short_8.png", "short (0.04), 8 layers", 8, 0.04f, 0.0f, 0.0f, 0},
         {"fur_e_lod_4_of_16.png", "as (a) drawn with the 4-layer LOD subset", 16, 0.08f, 0.0f, 0.0f, 4},
+        {"fur_f_baked_layers_16.png", "as (b) from pelt's baked per-layer textures", 16, 0.08f, 1.4f, 0.0f, 0, true},
     };
     if (custom_layers != -1 || custom_length != -1e30) {
         looks = {{"fur_custom.png", "custom", custom_layers < 0 ? std::size_t(0) : std::size_t(custom_layers),
@@ -313,7 +330,12 @@ int main(int argc, char** argv) {
             std::printf("    %5zu  %6.3f  %9.3f  %6.3f  %7.2f%%\n", i, double(l.height), double(l.threshold),
                         double(l.shadow), 100.0 * pelt::fur_coverage(tex->strand_map, l.threshold));
         }
-        render_input in{&skin, &*shells, &drawn, &tex->strand_map, &tex->mask, &*fins, &*fin_tex, {}};
+        pelt::vector<pelt::image_rgba8> baked;
+        if (lk.baked) {
+            if (auto s = pelt::make_layer_textures(baked, tex->strand_map, drawn); !s) return fail(s, "layer textures");
+        }
+        render_input in{&skin, &*shells, &drawn, &tex->strand_map, &tex->mask, &*fins, &*fin_tex, {},
+                        lk.baked ? &baked : nullptr};
         const std::string path = out_dir + "/" + lk.file;
         auto t2 = std::chrono::steady_clock::now();
         if (!render(path.c_str(), in, small ? 96 : 512, camera{})) {
