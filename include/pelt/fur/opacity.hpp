@@ -24,8 +24,8 @@
 // its coverage can only fall with height; a shader can do the same test on the
 // strand map alone (fur.frag in examples/fur_shader). make_layer_textures bakes
 // the N layer textures from one pass that finds, per texel, how many layers
-// its strand (and its shifted shadow caster) reaches, then one sequential
-// write per layer (in parallel over layers): a texel whose strand ends
+// its strand (and its shifted shadow caster) reaches, then writes all layers block
+// of rows by block of rows (in parallel over blocks): a texel whose strand ends
 // below layer i is transparent there, unless the strand map shifted by the
 // shadow offset reaches layer i + 1, in which case it is a translucent dark
 // shadow texel (the displaced copy); strand texels are multiplied by the
@@ -539,12 +539,16 @@ inline status make_layer_textures(vector<image_rgba8>& out, const image_rgba8& s
             }
         }
     });
-    parallel_for(ctx, layer_count, 1, [&](std::size_t begin, std::size_t end) {
-        for (std::size_t i = begin; i < end; ++i) {
-            std::uint8_t* d = out[i].pixels.data();
+    // Blocks of rows, every layer per block: the strand map and the counts of a
+    // block stay in cache while the layers are written.
+    const std::size_t block_rows = std::max<std::size_t>(1, 16384 / std::max<std::uint32_t>(1, w));
+    parallel_for(ctx, h, block_rows, [&](std::size_t row_begin, std::size_t row_end) {
+        const std::size_t p0 = row_begin * w, p1 = row_end * w;
+        for (std::size_t i = 0; i < layer_count; ++i) {
+            std::uint8_t* d = out[i].pixels.data() + p0 * 4;
             const unsigned sc = scale[i];
             const std::uint16_t li = std::uint16_t(i);
-            for (std::size_t p = 0; p < texels; ++p, d += 4) {
+            for (std::size_t p = p0; p < p1; ++p, d += 4) {
                 const std::uint8_t* s = src + p * 4;
                 if (reach[2 * p] > li) {
                     d[0] = std::uint8_t((unsigned(s[0]) * sc) >> 8);
