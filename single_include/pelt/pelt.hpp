@@ -2245,7 +2245,7 @@ struct fur_texture_options {
     std::size_t bare_region_count = 0;
     std::uint32_t mask_padding = 2;
     const image_f32* painted_mask = nullptr;  ///< overrides the region mask when given
-    bool layer_textures = true;               ///< also bake per-layer textures
+    bool layer_textures = false;              ///< also bake per-layer textures (not needed by shaders or the shared-map glTF export)
     layer_texture_options layers{};
 };
 

@@ -155,7 +155,10 @@ TEST(fur_opacity, region_mask_keeps_fur_off_bare_regions) {
     o.strands.height = 128;
     o.bare_regions = bare.data();
     o.bare_region_count = bare.size();
+    o.layer_textures = true;
     auto t = pelt::make_fur_textures(skin, layers, o);
+    ASSERT_TRUE(t.has_value()) << t.error().message();
+    EXPECT_EQ(t->layers.size(), 16u);
     ASSERT_TRUE(t.has_value()) << t.error().message();
     ASSERT_EQ(t->mask.width, 256u);
     std::size_t zero = 0, strands_in_fur = 0;
@@ -296,6 +299,7 @@ TEST(fur_opacity, results_do_not_depend_on_the_job_system) {
     o.strands.overcoat.radius = 20.0f;  // wide splats cross band boundaries
     o.bare_regions = bare;
     o.bare_region_count = 1;
+    o.layer_textures = true;
     auto a = pelt::make_fur_textures(skin, layers, o);
     auto b = pelt::make_fur_textures(skin, layers, o, jobs);
     ASSERT_TRUE(a.has_value() && b.has_value());
