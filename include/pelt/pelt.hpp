@@ -23,5 +23,10 @@
 #include "pelt/wrinkles/rng.hpp"
 #include "pelt/wrinkles/runtime.hpp"
 #include "pelt/wrinkles/strain.hpp"
+#include "pelt/fur/fins.hpp"
+#include "pelt/fur/opacity.hpp"
+#include "pelt/fur/random.hpp"
+#include "pelt/fur/shells.hpp"
+#include "pelt/io/off_obj.hpp"
 
 #endif  // PELT_PELT_HPP
