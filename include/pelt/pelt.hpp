@@ -8,25 +8,29 @@
 #include "pelt/core/adapter.hpp"
 #include "pelt/core/config.hpp"
 #include "pelt/core/context.hpp"
+#include "pelt/core/image.hpp"
 #include "pelt/core/jobs.hpp"
 #include "pelt/core/memory.hpp"
-#include "pelt/core/image.hpp"
 #include "pelt/core/mesh.hpp"
 #include "pelt/core/shapes.hpp"
 #include "pelt/core/status.hpp"
+
 #include "pelt/geometry/delaunay.hpp"
 #include "pelt/geometry/predicates.hpp"
 #include "pelt/geometry/spline.hpp"
+
+#include "pelt/fur/fins.hpp"
+#include "pelt/fur/opacity.hpp"
+#include "pelt/fur/random.hpp"
+#include "pelt/fur/shells.hpp"
+
 #include "pelt/wrinkles/dynamic.hpp"
 #include "pelt/wrinkles/furrows.hpp"
 #include "pelt/wrinkles/microstructure.hpp"
 #include "pelt/wrinkles/rng.hpp"
 #include "pelt/wrinkles/runtime.hpp"
 #include "pelt/wrinkles/strain.hpp"
-#include "pelt/fur/fins.hpp"
-#include "pelt/fur/opacity.hpp"
-#include "pelt/fur/random.hpp"
-#include "pelt/fur/shells.hpp"
+
 #include "pelt/io/off_obj.hpp"
 
 #endif  // PELT_PELT_HPP

@@ -1267,6 +1267,7 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_CORE_SHAPES_HPP
 // ---- end pelt/core/shapes.hpp ----
+
 // ---- begin pelt/geometry/delaunay.hpp ----
 // pelt/geometry/delaunay.hpp - constrained 2D Delaunay triangulation with
 // holes and a triangle filter hook.
@@ -3029,6 +3030,4124 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_GEOMETRY_DELAUNAY_HPP
 // ---- end pelt/geometry/delaunay.hpp ----
+// ---- begin pelt/geometry/spline.hpp ----
+// pelt/geometry/spline.hpp - uniform cubic B-spline curves (approximating,
+// or interpolating through given points) and tensor-product B-spline patches
+// (open, clamped or closed in each direction).
+//
+// Technique: uniform cubic B-splines (de Boor; the matrix form in Bartels,
+// Beatty, Barsky, "An Introduction to Splines for Use in Computer Graphics and
+// Geometric Modeling", 1987). Clamped ends use phantom control points
+// 2 P_0 - P_1, which make the curve start at P_0 with zero curvature.
+// Interpolation solves the tridiagonal system (D_{i-1} + 4 D_i + D_{i+1}) / 6 =
+// P_i with natural ends (Thomas algorithm), or its cyclic version for closed
+// curves (Gauss-Seidel, which contracts by 1/2 per sweep).
+//
+// Complexity: building is O(n) (O(n * sweeps) for closed interpolation);
+// each evaluation is O(1) for curves and O(16) for patches.
+// Allocates: the control polygon (plus phantom points) through the context.
+#ifndef PELT_GEOMETRY_SPLINE_HPP
+#define PELT_GEOMETRY_SPLINE_HPP
+
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+/// How a B-spline treats its first and last control points.
+enum class spline_ends : std::uint8_t {
+    open,     ///< plain uniform B-spline: n - 3 segments, ends do not reach P_0 / P_{n-1} (n >= 4)
+    clamped,  ///< phantom points 2P_0 - P_1 and 2P_{n-1} - P_{n-2}: passes through both ends, n - 1 segments (n >= 2)
+    closed,   ///< periodic: n segments, C2 everywhere (n >= 3)
+};
+
+/// Uniform cubic B-spline basis at local parameter s in [0, 1]: the weights
+/// of the four control points of a segment. They sum to 1 and are >= 0.
+inline void cubic_bspline_basis(double s, double w[4]) noexcept {
+    const double r = 1.0 - s, s2 = s * s, s3 = s2 * s;
+    w[0] = r * r * r / 6.0;
+    w[1] = (3.0 * s3 - 6.0 * s2 + 4.0) / 6.0;
+    w[2] = (-3.0 * s3 + 3.0 * s2 + 3.0 * s + 1.0) / 6.0;
+    w[3] = s3 / 6.0;
+}
+/// d/ds of the basis.
+inline void cubic_bspline_basis_derivative(double s, double w[4]) noexcept {
+    const double r = 1.0 - s;
+    w[0] = -0.5 * r * r;
+    w[1] = 1.5 * s * s - 2.0 * s;
+    w[2] = -1.5 * s * s + s + 0.5;
+    w[3] = 0.5 * s * s;
+}
+/// d2/ds2 of the basis.
+inline void cubic_bspline_basis_second(double s, double w[4]) noexcept {
+    w[0] = 1.0 - s;
+    w[1] = 3.0 * s - 2.0;
+    w[2] = -3.0 * s + 1.0;
+    w[3] = s;
+}
+
+namespace detail {
+// Segment and local parameter for a global t in [0, 1] (closed: wrapped).
+inline void spline_locate(double t, std::size_t segments, bool closed, std::size_t& seg, double& s) noexcept {
+    if (!(t == t)) t = 0.0;  // NaN
+    if (closed) {
+        t -= std::floor(t);
+    } else {
+        t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+    }
+    double x = t * static_cast<double>(segments);
+    double k = std::floor(x);
+    if (k >= static_cast<double>(segments)) k = static_cast<double>(segments) - 1.0;
+    if (k < 0.0) k = 0.0;
+    seg = static_cast<std::size_t>(k);
+    s = x - k;
+}
+
+template <class Vec>
+bool spline_points_finite(const Vec* p, std::size_t n) noexcept {
+    for (std::size_t i = 0; i < n; ++i)
+        for (int k = 0; k < Vec::length(); ++k)
+            if (!std::isfinite(static_cast<double>(p[i][k]))) return false;
+    return true;
+}
+
+inline std::size_t spline_min_points(spline_ends e) noexcept {
+    return e == spline_ends::open ? 4 : (e == spline_ends::closed ? 3 : 2);
+}
+inline const char* spline_ends_name(spline_ends e) noexcept {
+    return e == spline_ends::open ? "open" : (e == spline_ends::closed ? "closed" : "clamped");
+}
+
+// Control polygon with phantom points for clamped ends (stride: distance
+// between consecutive points in `src`, in elements).
+template <class Vec>
+void spline_effective(vector<Vec>& out, const Vec* src, std::size_t n, std::size_t stride, spline_ends ends) {
+    using S = typename Vec::value_type;
+    out.clear();
+    if (ends == spline_ends::clamped) {
+        out.reserve(n + 2);
+        out.push_back(S(2) * src[0] - src[stride]);
+        for (std::size_t i = 0; i < n; ++i) out.push_back(src[i * stride]);
+        out.push_back(S(2) * src[(n - 1) * stride] - src[(n - 2) * stride]);
+    } else {
+        out.reserve(n);
+        for (std::size_t i = 0; i < n; ++i) out.push_back(src[i * stride]);
+    }
+}
+inline std::size_t spline_segments(std::size_t effective, bool closed) noexcept {
+    return closed ? effective : effective - 3;
+}
+}  // namespace detail
+
+/// A uniform cubic B-spline curve over Vec (glm::vec2, vec3, dvec2, dvec3 ...),
+/// parameterized by t in [0, 1] over all its segments.
+template <class Vec>
+class cubic_bspline {
+public:
+    using scalar = typename Vec::value_type;
+
+    explicit cubic_bspline(const context& ctx = default_context()) : control_(ctx.allocator_for<Vec>()) {}
+
+    /// Build from control points (the curve approximates them).
+    static result<cubic_bspline> make(const Vec* control, std::size_t count, spline_ends ends = spline_ends::clamped,
+                                      const context& ctx = default_context()) {
+        const std::size_t need = detail::spline_min_points(ends);
+        if (count < need || control == nullptr)
+            return status::error(errc::invalid_argument, "a %s cubic B-spline needs at least %zu control points, got %zu",
+                                 detail::spline_ends_name(ends), need, count);
+        if (!detail::spline_points_finite(control, count))
+            return status::error(errc::invalid_argument, "a B-spline control point is NaN or infinite");
+        cubic_bspline c(ctx);
+        c.closed_ = ends == spline_ends::closed;
+        detail::spline_effective(c.control_, control, count, 1, ends);
+        return c;
+    }
+
+    /// The curve through `points` (knot i at t = i / (n - 1), or i / n when
+    /// closed), natural ends when open. n >= 2 (>= 3 when closed).
+    static result<cubic_bspline> interpolate(const Vec* points, std::size_t count, bool closed = false,
+                                             const context& ctx = default_context()) {
+        const std::size_t need = closed ? 3 : 2;
+        if (count < need || points == nullptr)
+            return status::error(errc::invalid_argument,
+                                 "an interpolating %s B-spline needs at least %zu points, got %zu",
+                                 closed ? "closed" : "open", need, count);
+        if (!detail::spline_points_finite(points, count))
+            return status::error(errc::invalid_argument, "a B-spline interpolation point is NaN or infinite");
+        using D = glm::vec<Vec::length(), double, glm::defaultp>;
+        vector<D> d = ctx.make_vector<D>(count, D(0.0));
+        if (!closed) {
+            // Natural ends give D_0 = P_0 and D_{n-1} = P_{n-1}; Thomas on the interior.
+            d[0] = D(points[0]);
+            d[count - 1] = D(points[count - 1]);
+            if (count > 2) {
+                const std::size_t m = count - 2;
+                vector<double> cp = ctx.make_vector<double>(m, 0.0);
+                vector<D> rhs = ctx.make_vector<D>(m, D(0.0));
+                for (std::size_t i = 0; i < m; ++i) rhs[i] = 6.0 * D(points[i + 1]);
+                rhs[0] -= d[0];
+                rhs[m - 1] -= d[count - 1];
+                // Forward sweep: diagonal 4, off-diagonals 1.
+                double denom = 4.0;
+                cp[0] = 1.0 / denom;
+                rhs[0] /= denom;
+                for (std::size_t i = 1; i < m; ++i) {
+                    denom = 4.0 - cp[i - 1];
+                    cp[i] = 1.0 / denom;
+                    rhs[i] = (rhs[i] - rhs[i - 1]) / denom;
+                }
+                for (std::size_t i = m - 1; i-- > 0;) rhs[i] -= cp[i] * rhs[i + 1];
+                for (std::size_t i = 0; i < m; ++i) d[i + 1] = rhs[i];
+            }
+        } else {
+            for (std::size_t i = 0; i < count; ++i) d[i] = D(points[i]);
+            // Contraction 1/2 per sweep: 80 sweeps reach double precision.
+            for (int sweep = 0; sweep < 80; ++sweep)
+                for (std::size_t i = 0; i < count; ++i) {
+                    const D& a = d[(i + count - 1) % count];
+                    const D& b = d[(i + 1) % count];
+                    d[i] = (6.0 * D(points[i]) - a - b) / 4.0;
+                }
+        }
+        vector<Vec> dv = ctx.make_vector<Vec>();
+        dv.reserve(count);
+        for (const D& x : d) dv.push_back(Vec(x));
+        return make(dv.data(), count, closed ? spline_ends::closed : spline_ends::clamped, ctx);
+    }
+
+    std::size_t segment_count() const noexcept { return detail::spline_segments(control_.size(), closed_); }
+    bool closed() const noexcept { return closed_; }
+    /// The effective control polygon (phantom points included for clamped ends).
+    const vector<Vec>& control() const noexcept { return control_; }
+
+    Vec point(double t) const noexcept { return eval(t, 0); }
+    /// dC/dt with t over [0, 1].
+    Vec derivative(double t) const noexcept { return eval(t, 1); }
+    Vec second_derivative(double t) const noexcept { return eval(t, 2); }
+
+private:
+    Vec eval(double t, int order) const noexcept {
+        const std::size_t segs = segment_count();
+        std::size_t k;
+        double s;
+        detail::spline_locate(t, segs, closed_, k, s);
+        double w[4];
+        if (order == 0)
+            cubic_bspline_basis(s, w);
+        else if (order == 1)
+            cubic_bspline_basis_derivative(s, w);
+        else
+            cubic_bspline_basis_second(s, w);
+        const double scale = order == 0 ? 1.0 : (order == 1 ? double(segs) : double(segs) * double(segs));
+        Vec r(scalar(0));
+        const std::size_t n = control_.size();
+        for (int j = 0; j < 4; ++j) r += scalar(w[j] * scale) * control_[closed_ ? (k + n - 1 + j) % n : k + j];
+        return r;
+    }
+
+    vector<Vec> control_;
+    bool closed_ = false;
+};
+
+/// A tensor-product uniform cubic B-spline patch: S(u, v) with u, v in [0, 1].
+/// Control points are a row-major grid, u fastest: control[j * count_u + i].
+template <class Vec>
+class bspline_patch {
+public:
+    using scalar = typename Vec::value_type;
+
+    explicit bspline_patch(const context& ctx = default_context()) : control_(ctx.allocator_for<Vec>()) {}
+
+    static result<bspline_patch> make(const Vec* control, std::size_t count_u, std::size_t count_v,
+                                      spline_ends ends_u = spline_ends::clamped, spline_ends ends_v = spline_ends::clamped,
+                                      const context& ctx = default_context()) {
+        const std::size_t nu = detail::spline_min_points(ends_u), nv = detail::spline_min_points(ends_v);
+        if (control == nullptr || count_u < nu || count_v < nv)
+            return status::error(errc::invalid_argument,
+                                 "a B-spline patch (%s in u, %s in v) needs at least %zu x %zu control points, got %zu x %zu",
+                                 detail::spline_ends_name(ends_u), detail::spline_ends_name(ends_v), nu, nv, count_u,
+                                 count_v);
+        if (count_u > (std::size_t(1) << 20) || count_v > (std::size_t(1) << 20) || count_u * count_v > (std::size_t(1) << 24))
+            return status::error(errc::out_of_memory, "B-spline patch of %zu x %zu control points is too large",
+                                 count_u, count_v);
+        if (!detail::spline_points_finite(control, count_u * count_v))
+            return status::error(errc::invalid_argument, "a B-spline patch control point is NaN or infinite");
+        bspline_patch p(ctx);
+        p.closed_u_ = ends_u == spline_ends::closed;
+        p.closed_v_ = ends_v == spline_ends::closed;
+        // Phantoms in u for every row, then in v for every column of the result.
+        vector<Vec> row = ctx.make_vector<Vec>();
+        vector<Vec> rows = ctx.make_vector<Vec>();
+        std::size_t mu = 0;
+        for (std::size_t j = 0; j < count_v; ++j) {
+            detail::spline_effective(row, control + j * count_u, count_u, 1, ends_u);
+            mu = row.size();
+            rows.insert(rows.end(), row.begin(), row.end());
+        }
+        vector<Vec> col = ctx.make_vector<Vec>();
+        std::size_t mv = 0;
+        for (std::size_t i = 0; i < mu; ++i) {
+            detail::spline_effective(col, rows.data() + i, count_v, mu, ends_v);
+            mv = col.size();
+            if (p.control_.empty()) p.control_.assign(mu * mv, Vec(scalar(0)));
+            for (std::size_t j = 0; j < mv; ++j) p.control_[j * mu + i] = col[j];
+        }
+        p.mu_ = mu;
+        p.mv_ = mv;
+        return p;
+    }
+
+    std::size_t segments_u() const noexcept { return detail::spline_segments(mu_, closed_u_); }
+    std::size_t segments_v() const noexcept { return detail::spline_segments(mv_, closed_v_); }
+    bool closed_u() const noexcept { return closed_u_; }
+    bool closed_v() const noexcept { return closed_v_; }
+
+    Vec point(double u, double v) const noexcept { return eval(u, v, 0, 0); }
+    Vec derivative_u(double u, double v) const noexcept { return eval(u, v, 1, 0); }
+    Vec derivative_v(double u, double v) const noexcept { return eval(u, v, 0, 1); }
+
+private:
+    Vec eval(double u, double v, int du, int dv) const noexcept {
+        std::size_t ku, kv;
+        double su, sv;
+        const std::size_t segu = segments_u(), segv = segments_v();
+        detail::spline_locate(u, segu, closed_u_, ku, su);
+        detail::spline_locate(v, segv, closed_v_, kv, sv);
+        double wu[4], wv[4];
+        if (du) cubic_bspline_basis_derivative(su, wu); else cubic_bspline_basis(su, wu);
+        if (dv) cubic_bspline_basis_derivative(sv, wv); else cubic_bspline_basis(sv, wv);
+        const double scale = (du ? double(segu) : 1.0) * (dv ? double(segv) : 1.0);
+        Vec r(scalar(0));
+        for (int b = 0; b < 4; ++b) {
+            const std::size_t j = closed_v_ ? (kv + mv_ - 1 + b) % mv_ : kv + b;
+            for (int a = 0; a < 4; ++a) {
+                const std::size_t i = closed_u_ ? (ku + mu_ - 1 + a) % mu_ : ku + a;
+                r += scalar(wu[a] * wv[b] * scale) * control_[j * mu_ + i];
+            }
+        }
+        return r;
+    }
+
+    vector<Vec> control_;
+    std::size_t mu_ = 0, mv_ = 0;
+    bool closed_u_ = false, closed_v_ = false;
+};
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_GEOMETRY_SPLINE_HPP
+// ---- end pelt/geometry/spline.hpp ----
+
+// ---- begin pelt/fur/fins.hpp ----
+// pelt/fur/fins.hpp - fins for shell fur silhouettes (Lengyel, Praun,
+// Finkelstein, Hoppe 2001): one textured quad per skin edge, standing from
+// the edge's root to the strand tips, faded in only near silhouettes where
+// shells look thin.
+//
+// Geometry. Edge (a, b) with strand tips a' = p_a(1), b' = p_b(1) (shells.hpp)
+// gives the quad a, b, b', a' (two triangles; draw double sided). UV: u runs
+// along the edge, u = u0 + |b - a| / texture_length (u0 a seeded offset per
+// fin so neighbours differ), v = 0 at the root and 1 at the tip.
+//
+// Fade. Each fin vertex carries the unit normals n0, n1 of the two skin
+// triangles sharing the edge (n1 = n0 on a boundary). With the unit vector v
+// from the fin toward the eye and the edge normal e = normalize(n0 + n1):
+//     silhouette = dot(n0, v) * dot(n1, v) <= 0
+//     fade       = silhouette ? 1 : clamp(1 - |dot(e, v)| / fade_width, 0, 1)
+// and the engine multiplies the fin's alpha by fade (fin_fade below is the
+// reference). Fins of edges whose strands are shorter than
+// min_length_fraction of the fur length at both ends (bare regions) are left
+// out.
+//
+// Fin texture (RGBA8, top row = root): seeded strands that taper from root to
+// tip and slant a little, drawn over transparent texels.
+//
+// Cost: O(F log F) to pair edges with their triangles, O(E) fins; fin texture
+// O(W H + S H r). Allocates the fin mesh (4 vertices and 6 indices per fin), the
+// normal pairs, and sort scratch of 3 F keys.
+#ifndef PELT_FUR_FINS_HPP
+#define PELT_FUR_FINS_HPP
+
+// ---- begin pelt/fur/opacity.hpp ----
+// pelt/fur/opacity.hpp - the shells' opacity maps: a seeded strand map,
+// per-layer thresholded RGBA8 layer textures, the fur mask from skin regions,
+// and the shadow approximation (Papaioannou 2002 as described by the
+// anatomy-guided skinning method: fewer texels survive the threshold toward
+// the tips, lower layers are darkened, and a displaced copy of the layer
+// above is drawn into each layer as its shadow; plus an AO ramp).
+//
+// Strand map (one RGBA8 image): each texel holds the color of the tallest
+// strand covering it (RGB) and that strand's height there as a fraction of the
+// fur length (A, 0 = no strand). A strand is a cone-like tuft: center c, root
+// radius R (texels), height hs, taper T; its radius at height h is
+// R (1 - T h / hs), so a texel at distance d from c is covered up to
+//     H(d) = min(hs, hs (1 - d / R) / T)       (H = hs when T = 0).
+// Roots are stratified over 32 x 32 texel tiles (each tile gets its expected
+// share density x area, the fraction drawn at random); per tile the undercoat
+// (dense, short) is drawn first, then the overcoat (sparse, long), from the
+// tile's own fur_random stream of the seed, so a seed reproduces the map bit
+// for bit on every platform and with any job system (bands of tiles run in a
+// fixed phase order). The profile H(d) is tabulated over (d/R)^2. The map
+// tiles (strands wrap around the edges). A texel keeps the tallest strand
+// (the first one drawn on ties).
+//
+// Layer i then shows a texel iff A >= byte threshold of t_i (shells.hpp), so
+// its coverage can only fall with height; a shader can do the same test on the
+// strand map alone (fur.frag in examples/fur_shader). make_layer_textures bakes
+// the N layer textures from one pass that finds, per texel, how many layers
+// its strand (and its shifted shadow caster) reaches, then writes all layers block
+// of rows by block of rows (in parallel over blocks): a texel whose strand ends
+// below layer i is transparent there, unless the strand map shifted by the
+// shadow offset reaches layer i + 1, in which case it is a translucent dark
+// shadow texel (the displaced copy); strand texels are multiplied by the
+// layer's shadow factor.
+//
+// Fur mask (image_f32 in [0, 1]): skin triangles rasterized in UV space with
+// per-vertex values 0 on bare regions (eyes, lips, nose, mouth, ...) and 1
+// elsewhere, interpolated, min over overlapping triangles, dilated by a few
+// texels across UV seams; uncovered texels are 0. apply_fur_mask scales strand
+// heights by the mask (nearest sampling, any mask size), so a user-painted
+// mask simply replaces the rasterized one; mask 0 leaves no strand texel.
+//
+// UV convention (glTF): texel (x, y), top row first, covers
+// u in [x/W, (x+1)/W), v in [y/H, (y+1)/H).
+//
+// Cost: strand map O(W H + S R^2) for S strands; mask O(W H + sum of triangle
+// UV bounding boxes); layer textures O(N W H). Allocates the images through
+// the context (strand map 4 W H bytes, mask 4 W H bytes, layers 4 N W H, plus
+// 4 W H bytes of per-texel layer counts while baking); update_fur_textures
+// and the image-output overloads reuse the caller's buffers.
+#ifndef PELT_FUR_OPACITY_HPP
+#define PELT_FUR_OPACITY_HPP
+
+// ---- begin pelt/fur/random.hpp ----
+// pelt/fur/random.hpp - the fur module's small deterministic random source
+// (SplitMix64, Steele, Lea, Flood 2014). Same bits on every compiler and
+// standard library, for a given seed: no <random> distributions. O(1) per
+// draw, allocates nothing.
+#ifndef PELT_FUR_RANDOM_HPP
+#define PELT_FUR_RANDOM_HPP
+
+
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+class fur_random {
+public:
+    explicit fur_random(std::uint64_t seed = 0) noexcept : state_(seed) {}
+
+    std::uint64_t next_u64() noexcept {
+        std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return z ^ (z >> 31);
+    }
+    /// Uniform in [0, 1), 24 random bits (exact in float).
+    float next_float() noexcept { return float(next_u64() >> 40) * (1.0f / 16777216.0f); }
+    /// Uniform in [lo, hi).
+    float uniform(float lo, float hi) noexcept { return lo + (hi - lo) * next_float(); }
+
+private:
+    std::uint64_t state_;
+};
+
+/// A seed for an independent stream `stream` of a user seed.
+constexpr std::uint64_t fur_stream_seed(std::uint64_t seed, std::uint64_t stream) noexcept {
+    return seed * 0xD1B54A32D192ED03ull + (stream + 1) * 0x9E3779B97F4A7C15ull;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_FUR_RANDOM_HPP
+// ---- end pelt/fur/random.hpp ----
+// ---- begin pelt/fur/shells.hpp ----
+// pelt/fur/shells.hpp - shell fur geometry: a stack of N displaced copies of
+// the skin (Lengyel, Praun, Finkelstein, Hoppe 2001, "Real-time fur over
+// arbitrary surfaces"; stacked shells thresholded per layer after Papaioannou
+// 2002, as used by the anatomy-guided skinning method).
+//
+// The shells share the skin's topology: every engine can draw all of them from
+// the skin's index buffer. Two outputs:
+//   * per-vertex offset and droop vectors plus per-layer parameters (height
+//     fraction, opacity threshold, shadow factor) for a vertex shader, and
+//   * per-layer positions written into engine buffers through vec3_out_view.
+//
+// Strand shape. For vertex v with unit normal n, comb direction c (the global
+// comb direction, or the per-vertex direction field when given), comb
+// strength s, fur length L (times an optional per-vertex length scale k):
+//     t      = c - n (n.c)                 tangent part of the comb direction
+//     d      = normalize(n + s t)          strand direction at the root
+//     offset = k L d
+//     g'     = g - n min(0, n.g)           gravity without its part into the skin
+//     droop  = k L w g'                    w = gravity strength
+//     p(h)   = x + h offset + h^2 droop    point at height fraction h in [0, 1]
+// so without gravity shell i sits exactly at height L i / N along d, and
+// gravity bends the strand as a parabola whose sag grows with h^2.
+//
+// Layers. Shell i (1-based, stored at index i - 1) has
+//     height    h_i = i / N
+//     threshold t_i = (i - 1/2) / N        a texel with strand height H shows iff H >= t_i
+//     shadow    s_i = mix(root_shadow, 1, h_i) * mix(ao_root, 1, h_i^ao_exponent)
+// (darkening of lower layers for hair-over-skin shadowing, times an ambient
+// occlusion ramp).
+//
+// Level of detail: M < N layers chosen as i_k = ceil(k N / M), k = 1..M (the
+// outermost shell N is always kept, so the silhouette keeps its length), each
+// with threshold (i_(k-1) + 1/2) / N (i_0 = 0): a kept shell now stands for the
+// whole slab above the previous kept one, so every strand that reaches half a
+// full-detail slab above it shows there. The innermost kept shell keeps the
+// full set's base coverage (threshold 1/2N) and the top coverage is unchanged.
+// With M = N this is the full set.
+//
+// Cost: O(V) time for the vectors (O(V + F) when normals are computed), O(V)
+// per written layer. Allocates the offset/droop vectors (2 V vec3) and the
+// layer table through the context.
+#ifndef PELT_FUR_SHELLS_HPP
+#define PELT_FUR_SHELLS_HPP
+
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+/// Largest shell count pelt builds (the paper uses 8-32).
+constexpr std::size_t max_fur_layers = 256;
+
+struct shell_options {
+    std::size_t layers = 16;          ///< N, 1..max_fur_layers
+    float length = 0.01f;             ///< L, fur length in mesh units, > 0
+    glm::vec3 comb_direction{0.0f};   ///< c, global comb direction (any length); zero: along the normal
+    float comb_strength = 0.0f;       ///< s, >= 0; s = 1 tilts a strand 45 degrees for a tangent unit c
+    vec3_view direction_field;        ///< optional per-vertex comb direction; replaces comb_direction
+    glm::vec3 gravity{0.0f, -1.0f, 0.0f};  ///< g
+    float gravity_strength = 0.0f;    ///< w, >= 0; droop at the tip in units of L
+    const float* length_scale = nullptr;   ///< optional per-vertex length factor k (>= 0), e.g. 0 on bare regions
+    float root_shadow = 0.55f;        ///< shadow factor of a layer at the root (0..1)
+    float ao_root = 0.7f;             ///< ambient occlusion factor at the root (0..1)
+    float ao_exponent = 1.5f;         ///< AO ramp exponent, > 0
+};
+
+/// Per-layer parameters for a renderer.
+struct fur_layer {
+    float height = 0.0f;     ///< h, fraction of the fur length
+    float threshold = 0.0f;  ///< opacity threshold: strand heights >= threshold show
+    float shadow = 1.0f;     ///< color factor (hair-over-skin shadow times AO)
+};
+
+/// The shells: base mesh (the engine keeps it) + per-vertex vectors + layers.
+struct shell_set {
+    vector<glm::vec3> offsets;  ///< per vertex: k L d
+    vector<glm::vec3> droops;   ///< per vertex: k L w g'
+    vector<fur_layer> layers;   ///< N entries, innermost first
+    float length = 0.0f;
+
+    explicit shell_set(const context& ctx = default_context())
+        : offsets(ctx.allocator_for<glm::vec3>()), droops(ctx.allocator_for<glm::vec3>()),
+          layers(ctx.allocator_for<fur_layer>()) {}
+
+    std::size_t vertex_count() const noexcept { return offsets.size(); }
+    std::size_t layer_count() const noexcept { return layers.size(); }
+    /// p(h) = x + h offset + h^2 droop.
+    glm::vec3 position(const glm::vec3& base, std::size_t vertex, float h) const noexcept {
+        return base + h * offsets[vertex] + (h * h) * droops[vertex];
+    }
+    /// Strand tangent dp/dh (not normalized).
+    glm::vec3 tangent(std::size_t vertex, float h) const noexcept {
+        return offsets[vertex] + (2.0f * h) * droops[vertex];
+    }
+};
+
+namespace detail {
+inline bool fur_finite(const glm::vec3& v) noexcept {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+inline bool fur_finite01(float v) noexcept { return std::isfinite(v) && v >= 0.0f && v <= 1.0f; }
+}  // namespace detail
+
+/// The layer table alone (heights, thresholds, shadows) for N layers.
+inline status make_fur_layers(vector<fur_layer>& out, const shell_options& o) {
+    if (o.layers == 0)
+        return status::error(errc::invalid_argument, "fur needs at least one shell layer (layers = 0)");
+    if (o.layers > max_fur_layers)
+        return status::error(errc::invalid_argument, "fur has %zu shell layers, more than the limit of %zu", o.layers,
+                             max_fur_layers);
+    if (!detail::fur_finite01(o.root_shadow) || !detail::fur_finite01(o.ao_root))
+        return status::error(errc::invalid_argument, "root_shadow (%g) and ao_root (%g) must lie in [0, 1]",
+                             double(o.root_shadow), double(o.ao_root));
+    if (!(o.ao_exponent > 0.0f) || !std::isfinite(o.ao_exponent))
+        return status::error(errc::invalid_argument, "ao_exponent must be finite and > 0, got %g", double(o.ao_exponent));
+    out.resize(o.layers);
+    const float n = float(o.layers);
+    for (std::size_t i = 1; i <= o.layers; ++i) {
+        fur_layer& l = out[i - 1];
+        l.height = float(i) / n;
+        l.threshold = (float(i) - 0.5f) / n;
+        const float shadow = o.root_shadow + (1.0f - o.root_shadow) * l.height;
+        const float ao = o.ao_root + (1.0f - o.ao_root) * std::pow(l.height, o.ao_exponent);
+        l.shadow = shadow * ao;
+    }
+    return status::success();
+}
+
+/// Per-vertex length factors from region labels: `bare_value` (default 0: no
+/// fur) on the listed bare regions, 1 elsewhere; for shell_options::length_scale.
+inline status fur_length_scale_from_regions(vector<float>& out, const region_id* regions, std::size_t count,
+                                            const region_id* bare, std::size_t bare_count, float bare_value = 0.0f) {
+    if (count > 0 && !regions) return status::error(errc::invalid_argument, "region labels are null");
+    if (bare_count > 0 && !bare) return status::error(errc::invalid_argument, "bare region list is null");
+    if (!std::isfinite(bare_value) || bare_value < 0.0f)
+        return status::error(errc::invalid_argument, "bare_value must be finite and >= 0, got %g", double(bare_value));
+    out.assign(count, 1.0f);
+    for (std::size_t v = 0; v < count; ++v)
+        for (std::size_t k = 0; k < bare_count; ++k)
+            if (regions[v] == bare[k]) {
+                out[v] = bare_value;
+                break;
+            }
+    return status::success();
+}
+
+/// Build the shell vectors and layers for a skin given through a view. Normals
+/// are computed (area weighted) when the view has none.
+inline result<shell_set> build_shells(const mesh_view& skin, const shell_options& o,
+                                      const context& ctx = default_context()) {
+    PELT_TRY(validate(skin));
+    if (!std::isfinite(o.length) || !(o.length > 0.0f))
+        return status::error(errc::invalid_argument, "fur length must be finite and > 0, got %g", double(o.length));
+    if (!std::isfinite(o.comb_strength) || o.comb_strength < 0.0f)
+        return status::error(errc::invalid_argument, "comb_strength must be finite and >= 0, got %g",
+                             double(o.comb_strength));
+    if (!std::isfinite(o.gravity_strength) || o.gravity_strength < 0.0f)
+        return status::error(errc::invalid_argument, "gravity_strength must be finite and >= 0, got %g",
+                             double(o.gravity_strength));
+    if (!detail::fur_finite(o.comb_direction) || !detail::fur_finite(o.gravity))
+        return status::error(errc::invalid_argument, "comb_direction and gravity must be finite");
+    const std::size_t nv = skin.vertex_count();
+    if (!o.direction_field.empty() && o.direction_field.size() != nv)
+        return status::error(errc::invalid_argument, "direction field has %zu vectors for %zu skin vertices",
+                             o.direction_field.size(), nv);
+
+    shell_set s(ctx);
+    s.length = o.length;
+    PELT_TRY(make_fur_layers(s.layers, o));
+
+    vector<glm::vec3> computed = ctx.make_vector<glm::vec3>();
+    if (skin.normals.empty()) {
+        computed.resize(nv);
+        auto out = vec3_out_view::make(computed.data(), nv);
+        if (!out) return out.error();
+        PELT_TRY(compute_vertex_normals(*out, skin, ctx));
+    }
+    const float g_len = glm::length(o.gravity);
+    const glm::vec3 g = g_len > 0.0f ? o.gravity / g_len : glm::vec3(0.0f);
+
+    s.offsets.resize(nv);
+    s.droops.resize(nv);
+    for (std::size_t v = 0; v < nv; ++v) {
+        glm::vec3 n = skin.normals.empty() ? computed[v] : skin.normals[v];
+        if (!detail::fur_finite(n))
+            return status::error(errc::invalid_mesh, "skin normal %zu is not finite (NaN or Inf)", v);
+        const float nl = glm::length(n);
+        float k = 1.0f;
+        if (o.length_scale) {
+            k = o.length_scale[v];
+            if (!std::isfinite(k) || k < 0.0f)
+                return status::error(errc::invalid_argument, "length_scale[%zu] = %g; it must be finite and >= 0", v,
+                                     double(k));
+        }
+        if (!(nl > 1e-12f)) {  // unreferenced or degenerate vertex: no fur
+            s.offsets[v] = glm::vec3(0.0f);
+            s.droops[v] = glm::vec3(0.0f);
+            continue;
+        }
+        n /= nl;
+        glm::vec3 c = o.comb_direction;
+        if (!o.direction_field.empty()) {
+            c = o.direction_field[v];
+            if (!detail::fur_finite(c))
+                return status::error(errc::invalid_argument, "direction field vector %zu is not finite", v);
+        }
+        const glm::vec3 t = c - n * glm::dot(n, c);
+        const glm::vec3 d = glm::normalize(n + o.comb_strength * t);  // |n + s t| >= 1: t is orthogonal to n
+        s.offsets[v] = (k * o.length) * d;
+        const glm::vec3 gp = g - n * std::min(0.0f, glm::dot(n, g));
+        s.droops[v] = (k * o.length * o.gravity_strength) * gp;
+    }
+    return s;
+}
+
+/// pelt::mesh overload (uses its normals when present).
+inline result<shell_set> build_shells(const mesh& skin, const shell_options& o, const context& ctx = default_context()) {
+    return build_shells(view_of(skin), o, ctx);
+}
+
+/// Positions at any height fraction h in [0, 1] (e.g. for LOD or animation).
+inline status write_shell_positions_at(const vec3_out_view& out, const mesh_view& skin, const shell_set& s, float h) {
+    if (skin.vertex_count() != s.vertex_count())
+        return status::error(errc::invalid_argument, "skin has %zu vertices, the shell set was built for %zu",
+                             skin.vertex_count(), s.vertex_count());
+    if (out.size() < s.vertex_count())
+        return status::error(errc::invalid_argument, "output view holds %zu positions, %zu are needed", out.size(),
+                             s.vertex_count());
+    if (!detail::fur_finite01(h))
+        return status::error(errc::invalid_argument, "shell height fraction %g is outside [0, 1]", double(h));
+    for (std::size_t v = 0; v < s.vertex_count(); ++v) out.set(v, s.position(skin.positions[v], v, h));
+    return status::success();
+}
+
+/// Write the positions of layer `layer` (0-based, height layers[layer].height)
+/// into an engine buffer of at least V elements.
+inline status write_shell_positions(const vec3_out_view& out, const mesh_view& skin, const shell_set& s,
+                                    std::size_t layer) {
+    if (layer >= s.layer_count())
+        return status::error(errc::invalid_argument, "layer %zu requested, the shell set has %zu layers", layer,
+                             s.layer_count());
+    return write_shell_positions_at(out, skin, s, s.layers[layer].height);
+}
+
+/// All N layers into one engine buffer of N * V positions (layer-major:
+/// layer i's vertex v at i * V + v), e.g. one vertex buffer for all shells
+/// with a base-vertex offset per draw.
+inline status write_all_shell_positions(const vec3_out_view& out, const mesh_view& skin, const shell_set& s) {
+    if (skin.vertex_count() != s.vertex_count())
+        return status::error(errc::invalid_argument, "skin has %zu vertices, the shell set was built for %zu",
+                             skin.vertex_count(), s.vertex_count());
+    const std::size_t nv = s.vertex_count();
+    if (out.size() < nv * s.layer_count())
+        return status::error(errc::invalid_argument, "output view holds %zu positions, %zu layers x %zu are needed",
+                             out.size(), s.layer_count(), nv);
+    for (std::size_t i = 0; i < s.layer_count(); ++i) {
+        const float h = s.layers[i].height;
+        for (std::size_t v = 0; v < nv; ++v) out.set(i * nv + v, s.position(skin.positions[v], v, h));
+    }
+    return status::success();
+}
+
+/// Layer `layer` as a pelt::mesh: shell positions, the skin's normals (or the
+/// computed ones), UVs and indices (the same topology).
+inline status make_shell_mesh(mesh& out, const mesh_view& skin, const shell_set& s, std::size_t layer,
+                              const context& ctx = default_context()) {
+    PELT_TRY(assign(out, skin));
+    auto pv = vec3_out_view::make(out.positions.data(), out.positions.size());
+    if (!pv) return pv.error();
+    PELT_TRY(write_shell_positions(*pv, skin, s, layer));
+    if (out.normals.empty()) {
+        out.normals.resize(out.positions.size());
+        auto nv = vec3_out_view::make(out.normals.data(), out.normals.size());
+        if (!nv) return nv.error();
+        PELT_TRY(compute_vertex_normals(*nv, skin, ctx));
+    }
+    return status::success();
+}
+
+/// A subset of layers for level of detail (see the top of this file).
+struct fur_lod {
+    vector<std::uint32_t> layers;  ///< 0-based indices into shell_set::layers, innermost first
+    vector<fur_layer> params;      ///< same height and shadow, widened threshold
+
+    explicit fur_lod(const context& ctx = default_context())
+        : layers(ctx.allocator_for<std::uint32_t>()), params(ctx.allocator_for<fur_layer>()) {}
+};
+
+inline result<fur_lod> select_lod_layers(const vector<fur_layer>& all, std::size_t count,
+                                         const context& ctx = default_context()) {
+    const std::size_t n = all.size();
+    if (n == 0) return status::error(errc::invalid_argument, "cannot select LOD layers from an empty layer table");
+    if (count == 0 || count > n)
+        return status::error(errc::invalid_argument, "LOD layer count %zu must lie in [1, %zu]", count, n);
+    fur_lod lod(ctx);
+    std::size_t previous = 0;
+    for (std::size_t k = 1; k <= count; ++k) {
+        const std::size_t i = (k * n + count - 1) / count;  // ceil(k N / M), 1-based
+        const fur_layer& src = all[i - 1];
+        fur_layer p = src;
+        p.threshold = (float(previous) + 0.5f) / float(n);
+        previous = i;
+        lod.layers.push_back(std::uint32_t(i - 1));
+        lod.params.push_back(p);
+    }
+    return lod;
+}
+
+/// A suggested layer count for a viewing distance: N at or inside
+/// `full_detail_distance`, falling as full_detail_distance / distance, never
+/// below `min_layers` (clamped to [1, N]).
+inline std::size_t lod_layer_count(std::size_t layers, float distance, float full_detail_distance,
+                                   std::size_t min_layers = 4) noexcept {
+    if (layers == 0) return 0;
+    min_layers = std::max<std::size_t>(1, std::min(min_layers, layers));
+    if (!(distance > full_detail_distance) || !(full_detail_distance > 0.0f)) return layers;
+    const double m = std::ceil(double(layers) * double(full_detail_distance) / double(distance));
+    return std::max(min_layers, std::min(layers, std::size_t(m)));
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_FUR_SHELLS_HPP
+// ---- end pelt/fur/shells.hpp ----
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <string>
+
+PELT_NAMESPACE_BEGIN
+
+/// One coat of strands.
+struct strand_coat {
+    float density = 0.03f;   ///< expected strand roots per texel, >= 0
+    float length = 1.0f;     ///< tallest strand height, fraction of the fur length, (0, 1]
+    float length_jitter = 0.35f;  ///< heights uniform in [length (1 - jitter), length], [0, 1]
+    float radius = 1.3f;     ///< root radius in texels, (0, 64]
+    float taper = 0.7f;      ///< tip radius = radius (1 - taper), [0, 1)
+    glm::vec3 color{0.62f, 0.45f, 0.28f};  ///< linear-ish RGB in [0, 1]
+    float color_jitter = 0.2f;    ///< per-strand brightness jitter, [0, 1]
+};
+
+struct strand_map_options {
+    std::uint32_t width = 1024, height = 1024;
+    std::uint64_t seed = 1;
+    strand_coat overcoat{};
+    strand_coat undercoat{0.2f, 0.55f, 0.4f, 1.0f, 0.6f, {0.42f, 0.30f, 0.19f}, 0.15f};
+    std::uint32_t max_size = default_max_image_size;   ///< per side
+    std::size_t max_strands = std::size_t(1) << 24;    ///< both coats together
+};
+
+namespace detail {
+inline status check_coat(const strand_coat& c, const char* name) {
+    if (!std::isfinite(c.density) || c.density < 0.0f)
+        return status::error(errc::invalid_argument, "%s density must be finite and >= 0, got %g", name,
+                             double(c.density));
+    if (!std::isfinite(c.length) || !(c.length > 0.0f) || c.length > 1.0f)
+        return status::error(errc::invalid_argument, "%s length must lie in (0, 1] (a fraction of the fur length), got %g",
+                             name, double(c.length));
+    if (!fur_finite01(c.length_jitter) || !fur_finite01(c.color_jitter))
+        return status::error(errc::invalid_argument, "%s length_jitter (%g) and color_jitter (%g) must lie in [0, 1]",
+                             name, double(c.length_jitter), double(c.color_jitter));
+    if (!std::isfinite(c.radius) || !(c.radius > 0.0f) || c.radius > 64.0f)
+        return status::error(errc::invalid_argument, "%s radius must lie in (0, 64] texels, got %g", name,
+                             double(c.radius));
+    if (!std::isfinite(c.taper) || c.taper < 0.0f || !(c.taper < 1.0f))
+        return status::error(errc::invalid_argument, "%s taper must lie in [0, 1), got %g", name, double(c.taper));
+    if (!fur_finite01(c.color.x) || !fur_finite01(c.color.y) || !fur_finite01(c.color.z))
+        return status::error(errc::invalid_argument, "%s color components must lie in [0, 1]", name);
+    return status::success();
+}
+
+inline std::uint8_t fur_to_byte(float v) noexcept {
+    v = std::min(1.0f, std::max(0.0f, v));
+    return std::uint8_t(v * 255.0f + 0.5f);
+}
+
+inline std::uint32_t fur_wrap(std::int64_t i, std::uint32_t n) noexcept {
+    const std::int64_t m = i % std::int64_t(n);
+    return std::uint32_t(m < 0 ? m + n : m);
+}
+
+constexpr std::uint32_t fur_tile = 32;  // strands are generated tile by tile, so splats stay in cache
+
+struct coat_profile {
+    static constexpr int lut_size = 1024;
+    float profile[lut_size + 1];  // H / hs = min(1, (1 - d / R) / T) over (d / R)^2
+    float to_lut;
+    explicit coat_profile(const strand_coat& c) noexcept {
+        for (int i = 0; i <= lut_size; ++i) {
+            const float d = std::sqrt(float(i) / float(lut_size));
+            profile[i] = c.taper > 0.0f ? std::min(1.0f, (1.0f - d) / c.taper) : 1.0f;
+        }
+        to_lut = float(lut_size) / (c.radius * c.radius);
+    }
+};
+
+/// Splat the strands of one coat rooted in tile [tx0, tx1) x [ty0, ty1).
+inline void splat_tile(image_rgba8& img, const strand_coat& c, const coat_profile& lut, std::uint32_t tx0,
+                       std::uint32_t ty0, std::uint32_t tx1, std::uint32_t ty1, fur_random& rng) {
+    const std::uint32_t w = img.width, h = img.height;
+    const float r = c.radius, r2 = c.radius * c.radius;
+    const double expected = double(c.density) * double(tx1 - tx0) * double(ty1 - ty0);
+    std::size_t count = std::size_t(expected);
+    if (rng.next_float() < float(expected - double(count))) ++count;
+    const float tw = float(tx1 - tx0), th = float(ty1 - ty0);
+    for (std::size_t s = 0; s < count; ++s) {
+        const float cx = float(tx0) + rng.next_float() * tw, cy = float(ty0) + rng.next_float() * th;
+        const float hs = c.length * (1.0f - c.length_jitter * rng.next_float());
+        const float b = 1.0f + c.color_jitter * (2.0f * rng.next_float() - 1.0f);
+        const std::uint8_t col[3] = {fur_to_byte(c.color.x * b), fur_to_byte(c.color.y * b), fur_to_byte(c.color.z * b)};
+        const float hs255 = hs * 255.0f;
+        // Texel centers (x + 0.5, y + 0.5) within distance R of (cx, cy).
+        const std::int64_t y0 = std::int64_t(std::ceil(cy - r - 0.5f)), y1 = std::int64_t(std::floor(cy + r - 0.5f));
+        for (std::int64_t y = y0; y <= y1; ++y) {
+            const float dy = float(y) + 0.5f - cy;
+            const float dy2 = dy * dy;
+            if (dy2 > r2) continue;
+            const float half = std::sqrt(r2 - dy2);
+            const std::int64_t x0 = std::int64_t(std::ceil(cx - half - 0.5f)), x1 = std::int64_t(std::floor(cx + half - 0.5f));
+            const std::uint32_t yw = (y >= 0 && y < std::int64_t(h)) ? std::uint32_t(y) : fur_wrap(y, h);
+            std::uint8_t* row = img.pixels.data() + std::size_t(yw) * w * 4;
+            for (std::int64_t x = x0; x <= x1; ++x) {
+                const float dx = float(x) + 0.5f - cx;
+                const int li = std::min(coat_profile::lut_size, int((dx * dx + dy2) * lut.to_lut));
+                const std::uint8_t a = std::uint8_t(std::min(255.0f, hs255 * lut.profile[li] + 0.5f));
+                const std::uint32_t xw = (x >= 0 && x < std::int64_t(w)) ? std::uint32_t(x) : fur_wrap(x, w);
+                std::uint8_t* p = row + std::size_t(xw) * 4;
+                if (a > p[3]) {
+                    p[0] = col[0];
+                    p[1] = col[1];
+                    p[2] = col[2];
+                    p[3] = a;
+                }
+            }
+        }
+    }
+}
+}  // namespace detail
+
+/// The strand map into `out`, reusing its memory: RGB = strand color, A = strand
+/// height (see the top).
+inline status make_strand_map(image_rgba8& out, const strand_map_options& o, const context& ctx = default_context()) {
+    PELT_TRY(check_image_size(o.width, o.height, o.max_size));
+    PELT_TRY(detail::check_coat(o.overcoat, "overcoat"));
+    PELT_TRY(detail::check_coat(o.undercoat, "undercoat"));
+    const double texels = double(o.width) * double(o.height);
+    const double under = double(o.undercoat.density) * texels, over = double(o.overcoat.density) * texels;
+    if (under + over > double(o.max_strands))
+        return status::error(errc::out_of_memory,
+                             "%.0f strands requested (density x %ux%u texels), more than max_strands = %zu; lower the "
+                             "densities",
+                             under + over, o.width, o.height, o.max_strands);
+    if (under + over < 1.0)
+        return status::error(errc::degenerate_input, "both coats give no strand on %ux%u texels: raise a density",
+                             o.width, o.height);
+    PELT_TRY(resize_image(out, o.width, o.height, 4, std::uint8_t(0), o.max_size));
+    const detail::coat_profile under_lut(o.undercoat), over_lut(o.overcoat);
+    // Tile by tile (stratified roots: each tile gets its expected share of
+    // strands), undercoat then overcoat; each tile has its own random stream.
+    // Bands of band_tiles tile rows (160 texels, more than a strand's reach of
+    // 2 x 64 + 1) run in parallel in phases: even bands, odd bands, then the
+    // last band when the count is odd (it touches band 0 across the wrap). The
+    // order is fixed, so the map is the same with or without a job system.
+    const std::uint32_t tiles_x = (o.width + detail::fur_tile - 1) / detail::fur_tile;
+    const std::uint32_t tiles_y = (o.height + detail::fur_tile - 1) / detail::fur_tile;
+    constexpr std::uint32_t band_tiles = 5;
+    const std::uint32_t bands = (tiles_y + band_tiles - 1) / band_tiles;
+    auto run_band = [&](std::uint32_t band) {
+        for (std::uint32_t ty = band * band_tiles; ty < std::min(tiles_y, (band + 1) * band_tiles); ++ty)
+            for (std::uint32_t tx = 0; tx < tiles_x; ++tx) {
+                const std::uint32_t x0 = tx * detail::fur_tile, y0 = ty * detail::fur_tile;
+                const std::uint32_t x1 = std::min(o.width, x0 + detail::fur_tile);
+                const std::uint32_t y1 = std::min(o.height, y0 + detail::fur_tile);
+                const std::uint64_t tile = std::uint64_t(ty) * tiles_x + tx;
+                fur_random under_rng(fur_stream_seed(o.seed, 2 * tile)), over_rng(fur_stream_seed(o.seed, 2 * tile + 1));
+                detail::splat_tile(out, o.undercoat, under_lut, x0, y0, x1, y1, under_rng);
+                detail::splat_tile(out, o.overcoat, over_lut, x0, y0, x1, y1, over_rng);
+            }
+    };
+    const bool odd_tail = bands > 1 && bands % 2 == 1;
+    const std::uint32_t paired = odd_tail ? bands - 1 : bands;  // bands [0, paired) alternate
+    for (std::uint32_t phase = 0; phase < 2; ++phase) {
+        const std::size_t n = (paired + 1 - phase) / 2;
+        parallel_for(ctx, n, 1, [&](std::size_t begin, std::size_t end) {
+            for (std::size_t k = begin; k < end; ++k) run_band(std::uint32_t(2 * k + phase));
+        });
+    }
+    if (odd_tail) run_band(bands - 1);
+    return status::success();
+}
+
+inline result<image_rgba8> make_strand_map(const strand_map_options& o, const context& ctx = default_context()) {
+    image_rgba8 img(ctx);
+    PELT_TRY(make_strand_map(img, o, ctx));
+    return img;
+}
+
+/// The smallest 8-bit alpha A with A / 255 >= t (256 when none): the byte test
+/// equivalent to a shader's `alpha >= threshold`.
+inline unsigned fur_threshold_byte(float t) noexcept {
+    if (!(t > 0.0f)) return 0;
+    if (t > 1.0f) return 256;
+    unsigned b = unsigned(std::ceil(t * 255.0f));
+    while (b > 0 && float(b - 1) / 255.0f >= t) --b;
+    while (b <= 255 && float(b) / 255.0f < t) ++b;
+    return b;
+}
+
+/// Fraction of texels whose strand height passes threshold t.
+inline double fur_coverage(const image_rgba8& strand_map, float t) noexcept {
+    if (strand_map.empty()) return 0.0;
+    const unsigned b = fur_threshold_byte(t);
+    std::size_t n = 0;
+    const std::size_t count = std::size_t(strand_map.width) * strand_map.height;
+    for (std::size_t i = 0; i < count; ++i) n += strand_map.pixels[4 * i + 3] >= b ? 1u : 0u;
+    return double(n) / double(count);
+}
+
+// ---------------------------------------------------------------------------
+// Fur mask
+
+/// Region labels from names: every name that starts with one of `prefixes`
+/// (default: eye, lip, nose, nostril, mouth) gives its index as a bare label.
+inline status bare_regions_from_names(vector<region_id>& out, const std::string* names, std::size_t name_count,
+                                      const char* const* prefixes = nullptr, std::size_t prefix_count = 0) {
+    static const char* const defaults[] = {"eye", "lip", "nose", "nostril", "mouth"};
+    if (!prefixes) {
+        prefixes = defaults;
+        prefix_count = sizeof(defaults) / sizeof(defaults[0]);
+    }
+    if (name_count > 0 && !names) return status::error(errc::invalid_argument, "region name list is null");
+    if (name_count >= no_region)
+        return status::error(errc::invalid_argument, "%zu region names, more than 16-bit labels hold", name_count);
+    out.clear();
+    for (std::size_t i = 0; i < name_count; ++i)
+        for (std::size_t k = 0; k < prefix_count; ++k)
+            if (prefixes[k] && names[i].compare(0, std::strlen(prefixes[k]), prefixes[k]) == 0) {
+                out.push_back(region_id(i));
+                break;
+            }
+    return status::success();
+}
+
+struct fur_mask_options {
+    std::uint32_t width = 1024, height = 1024;
+    const region_id* bare_regions = nullptr;  ///< labels that grow no fur
+    std::size_t bare_region_count = 0;
+    std::uint32_t padding = 2;                ///< texels of dilation across UV seams (<= 64)
+    std::uint32_t max_size = default_max_image_size;
+};
+
+/// Rasterize the fur mask in UV space. `regions` (one label per vertex, may be
+/// null: no bare region) is usually `skin.regions` of a pelt::mesh.
+inline status rasterize_fur_mask(image_f32& mask, const mesh_view& skin, const region_id* regions,
+                                 std::size_t region_count, const fur_mask_options& o,
+                                 const context& ctx = default_context()) {
+    PELT_TRY(validate(skin));
+    if (skin.uvs.empty())
+        return status::error(errc::invalid_mesh,
+                             "skin has no UVs: fur opacity maps live in UV space (give the skin texture coordinates)");
+    if (regions && region_count != skin.vertex_count())
+        return status::error(errc::invalid_argument, "%zu region labels for %zu skin vertices", region_count,
+                             skin.vertex_count());
+    if (o.bare_region_count > 0 && !o.bare_regions)
+        return status::error(errc::invalid_argument, "bare_region_count is %zu but bare_regions is null",
+                             o.bare_region_count);
+    if (o.padding > 64) return status::error(errc::invalid_argument, "mask padding %u exceeds 64 texels", o.padding);
+    PELT_TRY(resize_image(mask, o.width, o.height, 1, -1.0f, o.max_size));
+    const std::uint32_t w = o.width, h = o.height;
+
+    vector<float> value = ctx.make_vector<float>(skin.vertex_count(), 1.0f);
+    if (regions)
+        for (std::size_t v = 0; v < skin.vertex_count(); ++v)
+            for (std::size_t k = 0; k < o.bare_region_count; ++k)
+                if (regions[v] == o.bare_regions[k]) {
+                    value[v] = 0.0f;
+                    break;
+                }
+    for (std::size_t v = 0; v < skin.uvs.size(); ++v) {
+        const glm::vec2 t = skin.uvs[v];
+        if (!std::isfinite(t.x) || !std::isfinite(t.y) || std::fabs(t.x) > 1e6f || std::fabs(t.y) > 1e6f)
+            return status::error(errc::invalid_mesh, "skin UV %zu is not finite or is beyond +-1e6", v);
+    }
+
+    for (std::size_t tri = 0; tri < skin.triangle_count(); ++tri) {
+        const glm::uvec3 f = skin.triangle(tri);
+        glm::vec2 p[3];
+        float val[3];
+        for (int k = 0; k < 3; ++k) {
+            const glm::vec2 t = skin.uvs[f[k]];
+            p[k] = glm::vec2(t.x * float(w) - 0.5f, t.y * float(h) - 0.5f);  // texel centers at integers
+            val[k] = value[f[k]];
+        }
+        const float area = (p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[1].y - p[0].y) * (p[2].x - p[0].x);
+        if (!(std::fabs(area) > 1e-12f)) continue;
+        const float inv = 1.0f / area;
+        float minx = std::min({p[0].x, p[1].x, p[2].x}), maxx = std::max({p[0].x, p[1].x, p[2].x});
+        float miny = std::min({p[0].y, p[1].y, p[2].y}), maxy = std::max({p[0].y, p[1].y, p[2].y});
+        // A triangle larger than the texture covers it (wrapped) at most once per texel.
+        maxx = std::min(maxx, minx + float(w));
+        maxy = std::min(maxy, miny + float(h));
+        const std::int64_t x0 = std::int64_t(std::ceil(minx)), x1 = std::int64_t(std::floor(maxx));
+        const std::int64_t y0 = std::int64_t(std::ceil(miny)), y1 = std::int64_t(std::floor(maxy));
+        const float eps = -1e-5f;
+        // b0 = (a0 x + e0 y + c0) / area etc.: edge functions are linear in the texel position.
+        const float a0 = (p[1].y - p[2].y) * inv, e0 = (p[2].x - p[1].x) * inv, c0 = (p[1].x * p[2].y - p[1].y * p[2].x) * inv;
+        const float a1 = (p[2].y - p[0].y) * inv, e1 = (p[0].x - p[2].x) * inv, c1 = (p[2].x * p[0].y - p[2].y * p[0].x) * inv;
+        for (std::int64_t y = y0; y <= y1; ++y) {
+            const float py = float(y);
+            const std::uint32_t yw = (y >= 0 && y < std::int64_t(h)) ? std::uint32_t(y) : detail::fur_wrap(y, h);
+            float* row = mask.pixels.data() + std::size_t(yw) * w;
+            const float r0 = e0 * py + c0, r1 = e1 * py + c1;
+            for (std::int64_t x = x0; x <= x1; ++x) {
+                const float px = float(x);
+                const float b0 = a0 * px + r0;
+                const float b1 = a1 * px + r1;
+                const float b2 = 1.0f - b0 - b1;
+                if (b0 < eps || b1 < eps || b2 < eps) continue;
+                const float m = std::min(1.0f, std::max(0.0f, b0 * val[0] + b1 * val[1] + b2 * val[2]));
+                const std::uint32_t xw = (x >= 0 && x < std::int64_t(w)) ? std::uint32_t(x) : detail::fur_wrap(x, w);
+                float& dst = row[xw];
+                dst = dst < 0.0f ? m : std::min(dst, m);
+            }
+        }
+    }
+    // Dilation across seams: an uncovered texel takes the minimum of its covered 4-neighbours.
+    vector<float> next = ctx.make_vector<float>();
+    for (std::uint32_t pass = 0; pass < o.padding; ++pass) {
+        if (std::find_if(mask.pixels.begin(), mask.pixels.end(), [](float m) { return m < 0.0f; }) == mask.pixels.end())
+            break;
+        next.assign(mask.pixels.begin(), mask.pixels.end());
+        bool changed = false;
+        for (std::uint32_t y = 0; y < h; ++y)
+            for (std::uint32_t x = 0; x < w; ++x) {
+                if (mask.at(x, y) >= 0.0f) continue;
+                float best = 2.0f;
+                if (x > 0 && mask.at(x - 1, y) >= 0.0f) best = std::min(best, mask.at(x - 1, y));
+                if (x + 1 < w && mask.at(x + 1, y) >= 0.0f) best = std::min(best, mask.at(x + 1, y));
+                if (y > 0 && mask.at(x, y - 1) >= 0.0f) best = std::min(best, mask.at(x, y - 1));
+                if (y + 1 < h && mask.at(x, y + 1) >= 0.0f) best = std::min(best, mask.at(x, y + 1));
+                if (best <= 1.0f) {
+                    next[std::size_t(y) * w + x] = best;
+                    changed = true;
+                }
+            }
+        mask.pixels.swap(next);
+        if (!changed) break;
+    }
+    for (float& m : mask.pixels) m = std::max(0.0f, m);
+    return status::success();
+}
+
+inline result<image_f32> rasterize_fur_mask(const mesh_view& skin, const region_id* regions, std::size_t region_count,
+                                            const fur_mask_options& o, const context& ctx = default_context()) {
+    image_f32 mask(ctx);
+    PELT_TRY(rasterize_fur_mask(mask, skin, regions, region_count, o, ctx));
+    return mask;
+}
+
+/// pelt::mesh overload: uses skin.regions when it has one label per vertex.
+inline result<image_f32> rasterize_fur_mask(const mesh& skin, const fur_mask_options& o,
+                                            const context& ctx = default_context()) {
+    const bool has = !skin.regions.empty();
+    return rasterize_fur_mask(view_of(skin), has ? skin.regions.data() : nullptr, skin.regions.size(), o, ctx);
+}
+
+/// Scale strand heights by a mask in [0, 1] (sampled nearest; any size). Texels
+/// whose height falls to 0 become fully transparent black.
+inline status apply_fur_mask(image_rgba8& strand_map, const image_f32& mask, const context& ctx = default_context()) {
+    if (strand_map.empty() || strand_map.pixels.size() != std::size_t(strand_map.width) * strand_map.height * 4)
+        return status::error(errc::invalid_argument, "strand map is empty or its pixel buffer has the wrong size");
+    if (mask.empty() || mask.pixels.size() != std::size_t(mask.width) * mask.height)
+        return status::error(errc::invalid_argument, "fur mask is empty or its pixel buffer has the wrong size");
+    const std::uint32_t w = strand_map.width, h = strand_map.height;
+    vector<std::uint32_t> column = ctx.make_vector<std::uint32_t>(w);
+    for (std::uint32_t x = 0; x < w; ++x) column[x] = std::uint32_t((std::uint64_t(x) * mask.width) / w);
+    parallel_for(ctx, h, 64, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t y = begin; y < end; ++y) {
+            const std::uint32_t my = std::uint32_t((std::uint64_t(y) * mask.height) / h);
+            const float* mrow = mask.pixels.data() + std::size_t(my) * mask.width;
+            std::uint8_t* p = strand_map.at(0, std::uint32_t(y));
+            for (std::uint32_t x = 0; x < w; ++x, p += 4) {
+                if (p[3] == 0) continue;
+                float m = mrow[column[x]];
+                if (!(m > 0.0f)) m = 0.0f;  // NaN and negatives: no fur
+                if (m >= 1.0f) continue;
+                const std::uint8_t a = std::uint8_t(float(p[3]) * m + 0.5f);
+                if (a == 0) {
+                    p[0] = p[1] = p[2] = p[3] = 0;
+                } else {
+                    p[3] = a;
+                }
+            }
+        }
+    });
+    return status::success();
+}
+
+// ---------------------------------------------------------------------------
+// Layer textures
+
+struct layer_texture_options {
+    glm::vec2 shadow_offset{2.0f, 2.0f};  ///< texels: where the shadow copy of the layer above falls
+    float shadow_opacity = 0.45f;         ///< alpha of shadow texels, [0, 1]; 0 disables the copy
+    bool bake_shadow = true;              ///< multiply strand texels by the layer's shadow factor
+    std::size_t max_total_bytes = std::size_t(1) << 30;  ///< all layers together
+};
+
+/// Bake one RGBA8 texture per entry of `layers` (usually shell_set::layers or
+/// an LOD's params) from the strand map, in one pass over its texels.
+inline status make_layer_textures(vector<image_rgba8>& out, const image_rgba8& strand_map, const fur_layer* layers,
+                                  std::size_t layer_count, const layer_texture_options& o,
+                                  const context& ctx = default_context()) {
+    if (strand_map.empty() || strand_map.pixels.size() != std::size_t(strand_map.width) * strand_map.height * 4)
+        return status::error(errc::invalid_argument, "strand map is empty or its pixel buffer has the wrong size");
+    if (layer_count == 0 || !layers)
+        return status::error(errc::invalid_argument, "no layers to bake textures for");
+    if (layer_count > max_fur_layers)
+        return status::error(errc::invalid_argument, "%zu layers, more than the limit of %zu", layer_count,
+                             max_fur_layers);
+    if (!std::isfinite(o.shadow_offset.x) || !std::isfinite(o.shadow_offset.y) ||
+        std::fabs(o.shadow_offset.x) > 1e6f || std::fabs(o.shadow_offset.y) > 1e6f)
+        return status::error(errc::invalid_argument, "shadow offset must be finite (and within +-1e6 texels)");
+    if (!detail::fur_finite01(o.shadow_opacity))
+        return status::error(errc::invalid_argument, "shadow_opacity must lie in [0, 1], got %g",
+                             double(o.shadow_opacity));
+    const std::uint32_t w = strand_map.width, h = strand_map.height;
+    const std::size_t texels = std::size_t(w) * h;
+    if (double(texels) * 4.0 * double(layer_count) > double(o.max_total_bytes))
+        return status::error(errc::out_of_memory, "%zu layer textures of %ux%u need %.0f bytes, more than %zu",
+                             layer_count, w, h, double(texels) * 4.0 * double(layer_count), o.max_total_bytes);
+    unsigned tb[max_fur_layers + 1];
+    for (std::size_t i = 0; i < layer_count; ++i) {
+        const fur_layer& l = layers[i];
+        if (!detail::fur_finite01(l.threshold) || !detail::fur_finite01(l.shadow))
+            return status::error(errc::invalid_argument, "layer %zu has threshold %g and shadow %g; both must lie in [0, 1]",
+                                 i, double(l.threshold), double(l.shadow));
+        tb[i] = std::max(1u, fur_threshold_byte(l.threshold));
+        if (i > 0 && tb[i] < tb[i - 1])
+            return status::error(errc::invalid_argument, "layer thresholds must not decrease (layer %zu)", i);
+    }
+    tb[layer_count] = 256;
+    // shown[a]: how many layers a strand of height byte a reaches.
+    std::uint16_t shown[256];
+    for (unsigned a = 0; a < 256; ++a) {
+        std::uint16_t k = 0;
+        while (k < layer_count && a >= tb[k]) ++k;
+        shown[a] = k;
+    }
+    const std::uint8_t shadow_a = detail::fur_to_byte(o.shadow_opacity);
+    std::uint32_t shadow_px;
+    {
+        const std::uint8_t px[4] = {0, 0, 0, shadow_a};
+        std::memcpy(&shadow_px, px, 4);
+    }
+    std::uint16_t scale[max_fur_layers];  // 8.8 fixed point shadow factor
+    for (std::size_t i = 0; i < layer_count; ++i)
+        scale[i] = std::uint16_t(o.bake_shadow ? std::lround(layers[i].shadow * 256.0f) : 256);
+
+    // Reuse the caller's images when they already have the right size (every
+    // texel is written below, so no clearing is needed).
+    const bool reuse = out.size() == layer_count &&
+                       std::all_of(out.begin(), out.end(), [&](const image_rgba8& im) {
+                           return im.width == w && im.height == h && im.pixels.size() == texels * 4;
+                       });
+    if (!reuse) {
+        out.clear();
+        out.reserve(layer_count);
+        for (std::size_t i = 0; i < layer_count; ++i) {
+            out.emplace_back(ctx);
+            out.back().width = w;
+            out.back().height = h;
+            out.back().pixels.resize(texels * 4);
+        }
+    }
+
+    // Per texel: how many layers its strand reaches (k) and how many the
+    // shifted strand reaches (k2); layer i shows a strand iff i < k, a shadow
+    // iff k <= i and i + 1 < k2.
+    vector<std::uint16_t> reach = ctx.make_vector<std::uint16_t>(texels * 2);
+    const std::int64_t sx = std::int64_t(std::lround(o.shadow_offset.x)), sy = std::int64_t(std::lround(o.shadow_offset.y));
+    const bool shadows = shadow_a > 0;
+    const std::uint8_t* src = strand_map.pixels.data();
+    const std::uint32_t sxw = detail::fur_wrap(sx, w);
+    parallel_for(ctx, h, 64, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t y = begin; y < end; ++y) {
+            const std::uint8_t* shadow_row = src + std::size_t(detail::fur_wrap(std::int64_t(y) + sy, h)) * w * 4;
+            std::uint16_t* rr = reach.data() + y * w * 2;
+            const std::uint8_t* s = src + y * w * 4;
+            for (std::uint32_t x = 0; x < w; ++x) {
+                const std::size_t k = shown[s[4 * x + 3]];
+                std::uint32_t xs = x + sxw;
+                if (xs >= w) xs -= w;
+                const std::size_t k2 = shadows ? shown[shadow_row[std::size_t(xs) * 4 + 3]] : 0;
+                rr[2 * x] = std::uint16_t(k);
+                rr[2 * x + 1] = std::uint16_t(k2 > 0 ? k2 - 1 : 0);  // shadow iff i < k2 - 1
+            }
+        }
+    });
+    // Blocks of rows, every layer per block: the strand map and the counts of a
+    // block stay in cache while the layers are written.
+    const std::size_t block_rows = std::max<std::size_t>(1, 16384 / std::max<std::uint32_t>(1, w));
+    parallel_for(ctx, h, block_rows, [&](std::size_t row_begin, std::size_t row_end) {
+        const std::size_t p0 = row_begin * w, p1 = row_end * w;
+        for (std::size_t i = 0; i < layer_count; ++i) {
+            std::uint8_t* d = out[i].pixels.data() + p0 * 4;
+            const unsigned sc = scale[i];
+            const std::uint16_t li = std::uint16_t(i);
+            for (std::size_t p = p0; p < p1; ++p, d += 4) {
+                const std::uint8_t* s = src + p * 4;
+                if (reach[2 * p] > li) {
+                    d[0] = std::uint8_t((unsigned(s[0]) * sc) >> 8);
+                    d[1] = std::uint8_t((unsigned(s[1]) * sc) >> 8);
+                    d[2] = std::uint8_t((unsigned(s[2]) * sc) >> 8);
+                    d[3] = 255;
+                } else if (reach[2 * p + 1] > li) {
+                    std::memcpy(d, &shadow_px, 4);
+                } else if (reuse) {  // fresh buffers are zero already
+                    std::memset(d, 0, 4);
+                }
+            }
+        }
+    });
+    return status::success();
+}
+
+inline status make_layer_textures(vector<image_rgba8>& out, const image_rgba8& strand_map,
+                                  const vector<fur_layer>& layers, const layer_texture_options& o = {},
+                                  const context& ctx = default_context()) {
+    return make_layer_textures(out, strand_map, layers.data(), layers.size(), o, ctx);
+}
+
+// ---------------------------------------------------------------------------
+// Everything at once
+
+struct fur_texture_options {
+    strand_map_options strands{};
+    const region_id* bare_regions = nullptr;  ///< labels that grow no fur (see bare_regions_from_names)
+    std::size_t bare_region_count = 0;
+    std::uint32_t mask_padding = 2;
+    const image_f32* painted_mask = nullptr;  ///< overrides the region mask when given
+    bool layer_textures = false;              ///< also bake per-layer textures (not needed by shaders or the shared-map glTF export)
+    layer_texture_options layers{};
+};
+
+struct fur_textures {
+    image_rgba8 strand_map;            ///< masked; RGB color, A strand height
+    image_f32 mask;                    ///< the rasterized mask (empty when a painted mask was used)
+    vector<image_rgba8> layers;        ///< one per layer when asked for
+
+    explicit fur_textures(const context& ctx = default_context())
+        : strand_map(ctx), mask(ctx), layers(ctx.allocator_for<image_rgba8>()) {}
+};
+
+/// Strand map + mask (rasterized from regions, or the painted one) + layer
+/// textures, into `t`, reusing its images' memory (regenerating fur every
+/// frame or on edits allocates nothing once the sizes are stable).
+inline status update_fur_textures(fur_textures& t, const mesh_view& skin, const region_id* regions,
+                                  std::size_t region_count, const vector<fur_layer>& layers,
+                                  const fur_texture_options& o, const context& ctx = default_context()) {
+    PELT_TRY(make_strand_map(t.strand_map, o.strands, ctx));
+    if (o.painted_mask) {
+        t.mask.width = t.mask.height = 0;
+        t.mask.pixels.clear();
+        PELT_TRY(apply_fur_mask(t.strand_map, *o.painted_mask, ctx));
+    } else {
+        fur_mask_options mo;
+        mo.width = o.strands.width;
+        mo.height = o.strands.height;
+        mo.bare_regions = o.bare_regions;
+        mo.bare_region_count = o.bare_region_count;
+        mo.padding = o.mask_padding;
+        mo.max_size = o.strands.max_size;
+        PELT_TRY(rasterize_fur_mask(t.mask, skin, regions, region_count, mo, ctx));
+        PELT_TRY(apply_fur_mask(t.strand_map, t.mask, ctx));
+    }
+    if (o.layer_textures) {
+        PELT_TRY(make_layer_textures(t.layers, t.strand_map, layers, o.layers, ctx));
+    } else {
+        t.layers.clear();
+    }
+    return status::success();
+}
+
+inline result<fur_textures> make_fur_textures(const mesh_view& skin, const region_id* regions,
+                                              std::size_t region_count, const vector<fur_layer>& layers,
+                                              const fur_texture_options& o, const context& ctx = default_context()) {
+    fur_textures t(ctx);
+    PELT_TRY(update_fur_textures(t, skin, regions, region_count, layers, o, ctx));
+    return t;
+}
+
+inline result<fur_textures> make_fur_textures(const mesh& skin, const vector<fur_layer>& layers,
+                                              const fur_texture_options& o, const context& ctx = default_context()) {
+    const bool has = !skin.regions.empty();
+    return make_fur_textures(view_of(skin), has ? skin.regions.data() : nullptr, skin.regions.size(), layers, o, ctx);
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_FUR_OPACITY_HPP
+// ---- end pelt/fur/opacity.hpp ----
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+struct fin_options {
+    float texture_length = 0.0f;     ///< edge length that spans u in [0, 1]; 0: the mean edge length
+    float min_length_fraction = 0.05f;  ///< skip fins shorter than this fraction of the fur length at both ends
+    bool boundary_edges = true;      ///< also grow fins on boundary edges
+    std::uint64_t seed = 1;          ///< u offsets
+};
+
+struct fin_set {
+    mesh fins;                      ///< 4 vertices, 2 triangles per fin (normals: skin normals)
+    vector<glm::vec3> normal0;      ///< per fin vertex: first face normal of the edge
+    vector<glm::vec3> normal1;      ///< per fin vertex: second face normal (= normal0 on boundaries)
+    vector<std::uint32_t> edges;    ///< 2 skin vertex ids per fin
+
+    explicit fin_set(const context& ctx = default_context())
+        : fins(ctx), normal0(ctx.allocator_for<glm::vec3>()), normal1(ctx.allocator_for<glm::vec3>()),
+          edges(ctx.allocator_for<std::uint32_t>()) {}
+    std::size_t fin_count() const noexcept { return edges.size() / 2; }
+};
+
+/// The fade factor of the top of this file; view_dir points from the fin to the eye.
+inline float fin_fade(const glm::vec3& n0, const glm::vec3& n1, const glm::vec3& view_dir, float fade_width) noexcept {
+    const float d0 = glm::dot(n0, view_dir), d1 = glm::dot(n1, view_dir);
+    if (d0 * d1 <= 0.0f) return 1.0f;
+    const glm::vec3 s = n0 + n1;
+    const float len = glm::length(s);
+    if (!(len > 0.0f) || !(fade_width > 0.0f)) return 0.0f;
+    const float f = 1.0f - std::fabs(glm::dot(s / len, view_dir)) / fade_width;
+    return std::min(1.0f, std::max(0.0f, f));
+}
+
+namespace detail {
+struct fin_edge_key {
+    std::uint32_t lo, hi, face;
+    bool operator<(const fin_edge_key& o) const noexcept {
+        if (lo != o.lo) return lo < o.lo;
+        if (hi != o.hi) return hi < o.hi;
+        return face < o.face;
+    }
+};
+}  // namespace detail
+
+inline result<fin_set> build_fins(const mesh_view& skin, const shell_set& shells, const fin_options& o = {},
+                                  const context& ctx = default_context()) {
+    PELT_TRY(validate(skin));
+    if (shells.vertex_count() != skin.vertex_count())
+        return status::error(errc::invalid_argument, "shell set has %zu vertices, the skin %zu", shells.vertex_count(),
+                             skin.vertex_count());
+    if (!std::isfinite(o.texture_length) || o.texture_length < 0.0f)
+        return status::error(errc::invalid_argument, "fin texture_length must be finite and >= 0, got %g",
+                             double(o.texture_length));
+    if (!std::isfinite(o.min_length_fraction) || o.min_length_fraction < 0.0f)
+        return status::error(errc::invalid_argument, "min_length_fraction must be finite and >= 0");
+    const std::size_t nf = skin.triangle_count();
+    if (nf > (std::size_t(1) << 28)) return status::error(errc::out_of_memory, "skin has too many triangles for fins");
+
+    vector<glm::vec3> face_n = ctx.make_vector<glm::vec3>(nf);
+    for (std::size_t t = 0; t < nf; ++t) {
+        const glm::uvec3 f = skin.triangle(t);
+        const glm::vec3 c = glm::cross(skin.positions[f.y] - skin.positions[f.x], skin.positions[f.z] - skin.positions[f.x]);
+        const float l = glm::length(c);
+        face_n[t] = l > 0.0f ? c / l : glm::vec3(0.0f);
+    }
+    vector<detail::fin_edge_key> keys = ctx.make_vector<detail::fin_edge_key>();
+    keys.reserve(3 * nf);
+    double total_length = 0.0;
+    for (std::size_t t = 0; t < nf; ++t) {
+        const glm::uvec3 f = skin.triangle(t);
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t a = f[k], b = f[(k + 1) % 3];
+            if (a == b) continue;
+            keys.push_back({std::min(a, b), std::max(a, b), std::uint32_t(t)});
+        }
+    }
+    std::sort(keys.begin(), keys.end());
+    std::size_t unique_edges = 0;
+    for (std::size_t i = 0; i < keys.size();) {
+        std::size_t j = i;
+        while (j < keys.size() && keys[j].lo == keys[i].lo && keys[j].hi == keys[i].hi) ++j;
+        total_length += glm::length(skin.positions[keys[i].hi] - skin.positions[keys[i].lo]);
+        ++unique_edges;
+        i = j;
+    }
+    const float tex_len = o.texture_length > 0.0f ? o.texture_length
+                                                   : float(unique_edges ? total_length / double(unique_edges) : 1.0);
+    const float min_len = o.min_length_fraction * shells.length;
+
+    fin_set out(ctx);
+    out.fins.positions.reserve(4 * unique_edges);
+    out.fins.normals.reserve(4 * unique_edges);
+    out.fins.uvs.reserve(4 * unique_edges);
+    out.normal0.reserve(4 * unique_edges);
+    out.normal1.reserve(4 * unique_edges);
+    out.fins.indices.reserve(6 * unique_edges);
+    fur_random rng(fur_stream_seed(o.seed, 7));
+    for (std::size_t i = 0; i < keys.size();) {
+        std::size_t j = i;
+        while (j < keys.size() && keys[j].lo == keys[i].lo && keys[j].hi == keys[i].hi) ++j;
+        const detail::fin_edge_key& k = keys[i];
+        const bool boundary = (j - i) == 1;
+        const glm::vec3 n0 = face_n[k.face];
+        const glm::vec3 m1 = boundary ? n0 : face_n[keys[i + 1].face];  // non-manifold: the first two faces
+        i = j;
+        if (boundary && !o.boundary_edges) continue;
+        const std::uint32_t a = k.lo, b = k.hi;
+        const glm::vec3 ta = shells.offsets[a] + shells.droops[a], tb = shells.offsets[b] + shells.droops[b];
+        if (glm::length(shells.offsets[a]) <= min_len && glm::length(shells.offsets[b]) <= min_len) continue;
+        const glm::vec3 pa = skin.positions[a], pb = skin.positions[b];
+        const float u0 = rng.next_float();
+        const float u1 = u0 + glm::length(pb - pa) / tex_len;
+        const std::uint32_t base = std::uint32_t(out.fins.positions.size());
+        const glm::vec3 pos[4] = {pa, pb, pb + tb, pa + ta};
+        const glm::vec2 uv[4] = {{u0, 0.0f}, {u1, 0.0f}, {u1, 1.0f}, {u0, 1.0f}};
+        const std::uint32_t sv[4] = {a, b, b, a};
+        for (int q = 0; q < 4; ++q) {
+            out.fins.positions.push_back(pos[q]);
+            glm::vec3 n = skin.normals.empty() ? glm::normalize(n0 + m1) : skin.normals[sv[q]];
+            if (!detail::fur_finite(n)) n = n0;
+            out.fins.normals.push_back(n);
+            out.fins.uvs.push_back(uv[q]);
+            out.normal0.push_back(n0);
+            out.normal1.push_back(m1);
+        }
+        const std::uint32_t idx[6] = {base, base + 1, base + 2, base, base + 2, base + 3};
+        out.fins.indices.insert(out.fins.indices.end(), idx, idx + 6);
+        out.edges.push_back(a);
+        out.edges.push_back(b);
+    }
+    return out;
+}
+
+inline result<fin_set> build_fins(const mesh& skin, const shell_set& shells, const fin_options& o = {},
+                                  const context& ctx = default_context()) {
+    return build_fins(view_of(skin), shells, o, ctx);
+}
+
+struct fin_texture_options {
+    std::uint32_t width = 256, height = 128;
+    std::uint64_t seed = 1;
+    strand_coat overcoat{0.35f, 1.0f, 0.35f, 1.5f, 0.8f, {0.62f, 0.45f, 0.28f}, 0.2f};  ///< density per texel column
+    strand_coat undercoat{0.6f, 0.5f, 0.4f, 1.0f, 0.6f, {0.42f, 0.30f, 0.19f}, 0.15f};
+    float slant = 3.0f;        ///< max sideways drift of a strand from root to tip, texels
+    float root_shadow = 0.55f; ///< color factor at the root, rising linearly to 1 at the tip
+    std::uint32_t max_size = default_max_image_size;
+};
+
+/// The fin texture: row 0 is the root (v = 0), the last row the tip.
+inline result<image_rgba8> make_fin_texture(const fin_texture_options& o, const context& ctx = default_context()) {
+    PELT_TRY(check_image_size(o.width, o.height, o.max_size));
+    PELT_TRY(detail::check_coat(o.overcoat, "fin overcoat"));
+    PELT_TRY(detail::check_coat(o.undercoat, "fin undercoat"));
+    if (!std::isfinite(o.slant) || std::fabs(o.slant) > 1e4f)
+        return status::error(errc::invalid_argument, "fin slant must be finite (within +-1e4 texels)");
+    if (!detail::fur_finite01(o.root_shadow))
+        return status::error(errc::invalid_argument, "fin root_shadow must lie in [0, 1]");
+    const double columns = double(o.width);
+    if (double(o.overcoat.density + o.undercoat.density) * columns > 1e7)
+        return status::error(errc::out_of_memory, "fin texture strand count exceeds 1e7; lower the densities");
+    image_rgba8 img(ctx);
+    PELT_TRY(resize_image(img, o.width, o.height, 4, std::uint8_t(0), o.max_size));
+    const strand_coat* coats[2] = {&o.undercoat, &o.overcoat};
+    for (int c = 0; c < 2; ++c) {
+        const strand_coat& coat = *coats[c];
+        fur_random rng(fur_stream_seed(o.seed, 10 + std::uint64_t(c)));
+        const std::size_t count = std::size_t(std::floor(double(coat.density) * columns + 0.5));
+        for (std::size_t s = 0; s < count; ++s) {
+            const float x0 = rng.next_float() * float(o.width);
+            const float hs = coat.length * (1.0f - coat.length_jitter * rng.next_float());
+            const float drift = o.slant * (2.0f * rng.next_float() - 1.0f);
+            const float b = 1.0f + coat.color_jitter * (2.0f * rng.next_float() - 1.0f);
+            const float rows = hs * float(o.height);
+            for (std::uint32_t y = 0; y < o.height && float(y) + 0.5f <= rows; ++y) {
+                const float t = (float(y) + 0.5f) / rows;  // 0 root .. 1 tip
+                const float r = coat.radius * (1.0f - coat.taper * t);
+                const float cx = x0 + drift * t * t;
+                const float shade = (o.root_shadow + (1.0f - o.root_shadow) * (float(y) + 0.5f) / float(o.height)) * b;
+                const std::int64_t xa = std::int64_t(std::ceil(cx - r - 0.5f)), xb = std::int64_t(std::floor(cx + r - 0.5f));
+                for (std::int64_t x = xa; x <= xb; ++x) {
+                    std::uint8_t* p = img.at(detail::fur_wrap(x, o.width), y);
+                    p[0] = detail::fur_to_byte(coat.color.x * shade);
+                    p[1] = detail::fur_to_byte(coat.color.y * shade);
+                    p[2] = detail::fur_to_byte(coat.color.z * shade);
+                    p[3] = 255;
+                }
+            }
+        }
+    }
+    return img;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_FUR_FINS_HPP
+// ---- end pelt/fur/fins.hpp ----
+
+// ---- begin pelt/wrinkles/dynamic.hpp ----
+// pelt/wrinkles/dynamic.hpp - how deep a furrow is at this instant:
+// expressive (elastic) depth from the compression of the skin under it, and
+// age depth from a linear plastic model.
+//
+// Technique: Wu, Kalra, Moccozet, Magnenat-Thalmann, "Simulating wrinkles and
+// skin aging", The Visual Computer 1999. Expressive wrinkles follow the
+// compressive strain perpendicular to the furrow line; aging adds a plastic
+// deformation that grows linearly with the load and the time it is held,
+// with an empirical rate that increases with age, and never recovers:
+//   plastic' = rate * (1 + age * age_rate_gain) * max(0, load - yield)
+//   depth    = furrow depth * (rest + elastic_gain * load + plastic + age * age_depth)
+//
+// Complexity: binding is O(samples * triangles per UV grid cell) once;
+// compression per frame is O(bound samples). Allocates only when binding
+// (the UV grid and the per-furrow sample lists, through the context).
+#ifndef PELT_WRINKLES_DYNAMIC_HPP
+#define PELT_WRINKLES_DYNAMIC_HPP
+
+// ---- begin pelt/wrinkles/furrows.hpp ----
+// pelt/wrinkles/furrows.hpp - macrostructure wrinkles: furrow lines in
+// texture space with a bulge profile, rasterized into a height field.
+//
+// Technique: Wu, Kalra, Moccozet, Magnenat-Thalmann, "Simulating wrinkles and
+// skin aging", The Visual Computer 1999 (Figure 10): a furrow is located by an
+// array of points, interpolated or approximated by a cubic B-spline, given a
+// random deviation; across it a band whose size is uniform, increasing,
+// decreasing or random from one end to the other carries a shape function:
+// a narrow inward groove flanked by outward bulges, sharper or flatter.
+//
+// Profile, with x = distance to the line / half band size in [0, 1]:
+//   |x| <  g : -cos(pi/2 * |x|/g)^sharpness                   (groove, -1 on the line)
+//   |x| >= g : bulge * sin^2(pi * (|x| - g) / (1 - g))         (bulge, peak at the middle)
+// times an end taper smoothstep(0, e, t) * smoothstep(0, e, 1 - t) along t.
+//
+// Complexity: make_furrow is O(samples); rasterizing is O(sum over polyline
+// segments of their bounding-box pixels). Allocates: the sampled polyline,
+// the stamp and its scratch buffers through the context; nothing else.
+#ifndef PELT_WRINKLES_FURROWS_HPP
+#define PELT_WRINKLES_FURROWS_HPP
+
+// ---- begin pelt/wrinkles/rng.hpp ----
+// pelt/wrinkles/rng.hpp - the small deterministic random source the wrinkle
+// module uses for jittered points, furrow deviations and random band sizes.
+//
+// Technique: splitmix64 (Steele, Lea, Flood, "Fast splittable pseudorandom
+// number generators", OOPSLA 2014). Same sequence on every platform and
+// standard library (no <random> distributions). O(1) per draw, no allocation.
+#ifndef PELT_WRINKLES_RNG_HPP
+#define PELT_WRINKLES_RNG_HPP
+
+
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+class wrinkle_rng {
+public:
+    explicit wrinkle_rng(std::uint64_t seed = 1) noexcept : state_(seed) {}
+    std::uint64_t next() noexcept {
+        std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return z ^ (z >> 31);
+    }
+    /// Uniform in [0, 1) with 53 random bits.
+    double uniform() noexcept { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
+    /// Uniform in [lo, hi).
+    double uniform(double lo, double hi) noexcept { return lo + (hi - lo) * uniform(); }
+
+private:
+    std::uint64_t state_;
+};
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_WRINKLES_RNG_HPP
+// ---- end pelt/wrinkles/rng.hpp ----
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+PELT_NAMESPACE_BEGIN
+
+/// A half-open pixel rectangle [x0, x1) x [y0, y1).
+struct pixel_rect {
+    std::uint32_t x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    bool empty() const noexcept { return x1 <= x0 || y1 <= y0; }
+    std::uint32_t width() const noexcept { return x1 > x0 ? x1 - x0 : 0; }
+    std::uint32_t height() const noexcept { return y1 > y0 ? y1 - y0 : 0; }
+    bool contains(std::uint32_t x, std::uint32_t y) const noexcept { return x >= x0 && x < x1 && y >= y0 && y < y1; }
+    bool overlaps(const pixel_rect& o) const noexcept {
+        return !empty() && !o.empty() && x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1;
+    }
+};
+
+/// How the band size changes from the first furrow point to the last.
+enum class band_mode : std::uint8_t { uniform, increasing, decreasing, random };
+
+struct furrow_params {
+    bool interpolate = true;            ///< B-spline through the points (else approximating them, clamped ends)
+    float band = 0.02f;                 ///< full band size (groove + bulges), as a fraction of the texture width
+    band_mode mode = band_mode::uniform;
+    float band_min = 0.3f;              ///< smallest band, as a fraction of `band` (increasing/decreasing/random)
+    float groove = 0.35f;               ///< groove half-width as a fraction of the half band, in (0, 1)
+    float bulge = 0.35f;                ///< bulge height relative to the groove depth, >= 0
+    float sharpness = 2.0f;             ///< groove exponent: larger is sharper, smaller flatter, in [0.25, 16]
+    float depth = 1.0f;                 ///< groove depth in height units (the runtime scales it)
+    float end_taper = 0.15f;            ///< fraction of the length over which each end fades in, [0, 0.5]
+    float deviation = 0.0f;             ///< random lateral deviation amplitude, fraction of the texture width
+    float deviation_wavelength = 0.08f; ///< distance between deviation knots, fraction of the texture width
+    std::uint32_t random_knots = 5;     ///< band_mode::random: knots of the random band size, >= 2
+    std::uint64_t seed = 1;
+};
+
+/// The furrow's normalized cross profile at x = distance / half band.
+inline float furrow_profile(float x, float groove, float bulge, float sharpness) noexcept {
+    const float pi = 3.14159265358979f;
+    x = std::fabs(x);
+    if (!(x < 1.0f)) return 0.0f;
+    if (x < groove) return -std::pow(std::cos(0.5f * pi * x / groove), sharpness);
+    const float s = std::sin(pi * (x - groove) / (1.0f - groove));
+    return bulge * s * s;
+}
+
+namespace detail {
+inline float smoothstep01(float x) noexcept {
+    x = x < 0.0f ? 0.0f : (x > 1.0f ? 1.0f : x);
+    return x * x * (3.0f - 2.0f * x);
+}
+// Smooth 1D value noise in [-1, 1] through `knots` random values (C1, cubic Hermite with zero slopes).
+inline float knot_noise(const float* knots, std::size_t count, float x) noexcept {
+    if (count == 0) return 0.0f;
+    if (count == 1 || !(x > 0.0f)) return knots[0];
+    const float last = static_cast<float>(count - 1);
+    if (x >= last) return knots[count - 1];
+    const std::size_t k = static_cast<std::size_t>(x);
+    const float f = smoothstep01(x - static_cast<float>(k));
+    return knots[k] + (knots[k + 1] - knots[k]) * f;
+}
+}  // namespace detail
+
+/// A furrow sampled into a polyline in pixel space of a given texture size.
+class furrow {
+public:
+    struct sample {
+        glm::vec2 pixel;    ///< position in pixel coordinates (u * width, v * height)
+        glm::vec2 tangent;  ///< unit tangent in UV space
+        float t;            ///< 0 at the first point, 1 at the last
+        float half_band;    ///< pixels
+    };
+
+    explicit furrow(const context& ctx = default_context())
+        : samples_(ctx.allocator_for<sample>()), band_knots_(ctx.allocator_for<float>()) {}
+
+    const vector<sample>& samples() const noexcept { return samples_; }
+    const furrow_params& params() const noexcept { return params_; }
+    std::uint32_t texture_width() const noexcept { return width_; }
+    std::uint32_t texture_height() const noexcept { return height_; }
+    /// Band size at t as a fraction of params().band (1 for uniform bands).
+    float band_fraction(float t) const noexcept {
+        t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
+        const float lo = params_.band_min;
+        switch (params_.mode) {
+            case band_mode::uniform: return 1.0f;
+            case band_mode::increasing: return lo + (1.0f - lo) * t;
+            case band_mode::decreasing: return 1.0f - (1.0f - lo) * t;
+            case band_mode::random:
+                return detail::knot_noise(band_knots_.data(), band_knots_.size(),
+                                          t * static_cast<float>(band_knots_.size() - 1));
+        }
+        return 1.0f;
+    }
+    /// Depth factor of the end taper at t (1 in the middle, 0 at the ends).
+    float taper(float t) const noexcept {
+        const float e = params_.end_taper;
+        if (e <= 0.0f) return 1.0f;
+        return detail::smoothstep01(t / e) * detail::smoothstep01((1.0f - t) / e);
+    }
+    /// Pixel bounds of the band (half-open, clipped to the texture).
+    pixel_rect bounds() const noexcept { return bounds_; }
+
+private:
+    friend result<furrow> make_furrow(const glm::vec2*, std::size_t, const furrow_params&, std::uint32_t,
+                                      std::uint32_t, const context&);
+    vector<sample> samples_;
+    vector<float> band_knots_;
+    furrow_params params_;
+    std::uint32_t width_ = 0, height_ = 0;
+    pixel_rect bounds_;
+};
+
+namespace detail {
+inline status check_furrow_params(const furrow_params& p) noexcept {
+    auto finite = [](float x) { return std::isfinite(x); };
+    if (!finite(p.band) || !(p.band > 0.0f) || p.band > 1.0f)
+        return status::error(errc::invalid_argument, "furrow band %g must be in (0, 1] (a fraction of the texture width)",
+                             double(p.band));
+    if (!finite(p.band_min) || !(p.band_min > 0.0f) || p.band_min > 1.0f)
+        return status::error(errc::invalid_argument, "furrow band_min %g must be in (0, 1]", double(p.band_min));
+    if (!finite(p.groove) || !(p.groove > 0.0f) || !(p.groove < 1.0f))
+        return status::error(errc::invalid_argument, "furrow groove %g must be in (0, 1)", double(p.groove));
+    if (!finite(p.bulge) || p.bulge < 0.0f || p.bulge > 10.0f)
+        return status::error(errc::invalid_argument, "furrow bulge %g must be in [0, 10]", double(p.bulge));
+    if (!finite(p.sharpness) || p.sharpness < 0.25f || p.sharpness > 16.0f)
+        return status::error(errc::invalid_argument, "furrow sharpness %g must be in [0.25, 16]", double(p.sharpness));
+    if (!finite(p.depth))
+        return status::error(errc::invalid_argument, "furrow depth is NaN or infinite");
+    if (!finite(p.end_taper) || p.end_taper < 0.0f || p.end_taper > 0.5f)
+        return status::error(errc::invalid_argument, "furrow end_taper %g must be in [0, 0.5]", double(p.end_taper));
+    if (!finite(p.deviation) || p.deviation < 0.0f || p.deviation > 0.5f)
+        return status::error(errc::invalid_argument, "furrow deviation %g must be in [0, 0.5]", double(p.deviation));
+    if (!finite(p.deviation_wavelength) || !(p.deviation_wavelength > 0.0f))
+        return status::error(errc::invalid_argument, "furrow deviation_wavelength must be positive");
+    if (p.random_knots < 2 || p.random_knots > 1024)
+        return status::error(errc::invalid_argument, "furrow random_knots %u must be in [2, 1024]", p.random_knots);
+    return status::success();
+}
+}  // namespace detail
+
+/// Build a furrow through (or near) UV points in [0, 1]^2, for a texture of
+/// width x height pixels. Points outside the UV square are an error.
+inline result<furrow> make_furrow(const glm::vec2* uv_points, std::size_t count, const furrow_params& params,
+                                  std::uint32_t width, std::uint32_t height, const context& ctx = default_context()) {
+    PELT_TRY(check_image_size(width, height));
+    PELT_TRY(detail::check_furrow_params(params));
+    if (uv_points == nullptr || count < 2)
+        return status::error(errc::invalid_argument, "a furrow needs at least 2 points, got %zu", count);
+    if (count > 4096) return status::error(errc::invalid_argument, "a furrow has %zu points, at most 4096", count);
+    for (std::size_t i = 0; i < count; ++i) {
+        const glm::vec2 p = uv_points[i];
+        if (!(p.x >= 0.0f && p.x <= 1.0f && p.y >= 0.0f && p.y <= 1.0f))
+            return status::error(errc::invalid_argument,
+                                 "furrow point %zu (%g, %g) is outside the UV range [0, 1]^2 (or NaN)", i, double(p.x),
+                                 double(p.y));
+    }
+    vector<glm::dvec2> pts = ctx.make_vector<glm::dvec2>();
+    pts.reserve(count);
+    for (std::size_t i = 0; i < count; ++i) {
+        const glm::dvec2 p(uv_points[i]);
+        if (!pts.empty() && glm::length(p - pts.back()) < 1e-9) continue;  // repeated point
+        pts.push_back(p);
+    }
+    if (pts.size() < 2)
+        return status::error(errc::degenerate_input, "all %zu furrow points coincide: a furrow needs length", count);
+    result<cubic_bspline<glm::dvec2>> curve =
+        params.interpolate ? cubic_bspline<glm::dvec2>::interpolate(pts.data(), pts.size(), false, ctx)
+                           : cubic_bspline<glm::dvec2>::make(pts.data(), pts.size(), spline_ends::clamped, ctx);
+    if (!curve) return curve.error();
+
+    furrow f(ctx);
+    f.params_ = params;
+    f.width_ = width;
+    f.height_ = height;
+    wrinkle_rng rng(params.seed);
+    if (params.mode == band_mode::random) {
+        f.band_knots_.resize(params.random_knots);
+        for (float& k : f.band_knots_) k = static_cast<float>(rng.uniform(params.band_min, 1.0));
+    }
+    // Length in pixels from a dense pre-sampling, then about one sample per pixel.
+    const glm::dvec2 scale(width, height);
+    double length_px = 0.0, length_uv = 0.0;
+    {
+        glm::dvec2 prev = curve->point(0.0);
+        for (int i = 1; i <= 256; ++i) {
+            const glm::dvec2 p = curve->point(i / 256.0);
+            length_px += glm::length((p - prev) * scale);
+            length_uv += glm::length(p - prev);
+            prev = p;
+        }
+    }
+    const std::size_t n = static_cast<std::size_t>(std::min(8192.0, std::max(16.0, std::ceil(length_px))));
+    // Deviation knots about every deviation_wavelength along the curve.
+    float dev_knots[257];
+    std::size_t dev_count = 0;
+    if (params.deviation > 0.0f) {
+        dev_count = static_cast<std::size_t>(std::min(256.0, std::ceil(length_uv / params.deviation_wavelength))) + 1;
+        for (std::size_t k = 0; k < dev_count; ++k) dev_knots[k] = static_cast<float>(rng.uniform(-1.0, 1.0));
+    }
+    f.samples_.resize(n + 1);
+    const double half_band_px = 0.5 * params.band * width;
+    for (std::size_t i = 0; i <= n; ++i) {
+        const double t = double(i) / double(n);
+        glm::dvec2 p = curve->point(t);
+        glm::dvec2 d = curve->derivative(t);
+        double dl = glm::length(d);
+        if (!(dl > 0.0)) {
+            d = curve->point(std::min(1.0, t + 1e-3)) - curve->point(std::max(0.0, t - 1e-3));
+            dl = glm::length(d);
+        }
+        const glm::dvec2 tan = dl > 0.0 ? d / dl : glm::dvec2(1.0, 0.0);
+        if (dev_count > 0) {
+            const float off =
+                params.deviation * detail::knot_noise(dev_knots, dev_count, float(t * double(dev_count - 1)));
+            p += glm::dvec2(-tan.y, tan.x) * double(off);
+        }
+        furrow::sample& s = f.samples_[i];
+        s.pixel = glm::vec2(p * scale);
+        s.tangent = glm::vec2(tan);
+        s.t = static_cast<float>(t);
+        s.half_band = static_cast<float>(std::max(0.5, half_band_px * f.band_fraction(float(t))));
+    }
+    // Bounds: every pixel centre (x + 0.5, y + 0.5) within a half band of a sample segment.
+    double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
+    for (const furrow::sample& s : f.samples_) {
+        x0 = std::min(x0, double(s.pixel.x - s.half_band));
+        y0 = std::min(y0, double(s.pixel.y - s.half_band));
+        x1 = std::max(x1, double(s.pixel.x + s.half_band));
+        y1 = std::max(y1, double(s.pixel.y + s.half_band));
+    }
+    auto clampi = [](double v, std::uint32_t hi) {
+        return static_cast<std::uint32_t>(std::min<double>(hi, std::max(0.0, v)));
+    };
+    f.bounds_.x0 = clampi(std::floor(x0 - 0.5) - 1.0, width);
+    f.bounds_.y0 = clampi(std::floor(y0 - 0.5) - 1.0, height);
+    f.bounds_.x1 = clampi(std::ceil(x1 - 0.5) + 2.0, width);
+    f.bounds_.y1 = clampi(std::ceil(y1 - 0.5) + 2.0, height);
+    return f;
+}
+
+/// A furrow rasterized at unit depth: values over `rect`, row-major.
+struct furrow_stamp {
+    pixel_rect rect;
+    vector<float> values;  ///< rect.width() * rect.height(); profile * taper (depth 1)
+
+    explicit furrow_stamp(const context& ctx = default_context()) : values(ctx.allocator_for<float>()) {}
+    float at(std::uint32_t x, std::uint32_t y) const noexcept {
+        return rect.contains(x, y) ? values[std::size_t(y - rect.y0) * rect.width() + (x - rect.x0)] : 0.0f;
+    }
+};
+
+/// Rasterize a furrow at unit depth inside its bounding rectangle (clipped to
+/// `clip` when given). Each pixel takes the polyline segment that is closest
+/// relative to the local half band.
+inline status rasterize_furrow(furrow_stamp& out, const furrow& f, const pixel_rect* clip = nullptr,
+                               const context& ctx = default_context()) {
+    pixel_rect r = f.bounds();
+    if (clip) {
+        r.x0 = std::max(r.x0, clip->x0);
+        r.y0 = std::max(r.y0, clip->y0);
+        r.x1 = std::min(r.x1, clip->x1);
+        r.y1 = std::min(r.y1, clip->y1);
+        if (r.empty()) r = pixel_rect{};
+    }
+    const std::size_t w = r.width(), h = r.height();
+    if (w * h > (std::size_t(1) << 24))
+        return status::error(errc::out_of_memory,
+                             "furrow stamp of %zux%zu texels exceeds 16M texels: use a narrower band or a smaller texture",
+                             w, h);
+    out.rect = r;
+    out.values.assign(w * h, 0.0f);
+    if (w == 0 || h == 0) return status::success();
+    vector<float> best = ctx.make_vector<float>(w * h, std::numeric_limits<float>::infinity());  // distance / half band
+    vector<float> best_t = ctx.make_vector<float>(w * h, 0.0f);
+    const auto& s = f.samples();
+    for (std::size_t i = 0; i + 1 < s.size(); ++i) {
+        const glm::vec2 a = s[i].pixel, b = s[i + 1].pixel;
+        const float ha = s[i].half_band, hb = s[i + 1].half_band, hm = std::max(ha, hb);
+        const glm::vec2 ab = b - a;
+        const float ll = glm::dot(ab, ab);
+        const float fx0 = std::min(a.x, b.x) - hm - 0.5f, fx1 = std::max(a.x, b.x) + hm - 0.5f;
+        const float fy0 = std::min(a.y, b.y) - hm - 0.5f, fy1 = std::max(a.y, b.y) + hm - 0.5f;
+        const long ix0 = std::max<long>(long(r.x0), long(std::floor(fx0))), ix1 = std::min<long>(long(r.x1) - 1, long(std::ceil(fx1)));
+        const long iy0 = std::max<long>(long(r.y0), long(std::floor(fy0))), iy1 = std::min<long>(long(r.y1) - 1, long(std::ceil(fy1)));
+        for (long y = iy0; y <= iy1; ++y)
+            for (long x = ix0; x <= ix1; ++x) {
+                const glm::vec2 p(float(x) + 0.5f, float(y) + 0.5f);
+                float u = ll > 0.0f ? glm::dot(p - a, ab) / ll : 0.0f;
+                u = u < 0.0f ? 0.0f : (u > 1.0f ? 1.0f : u);
+                const glm::vec2 q = a + u * ab;
+                const float hw = ha + (hb - ha) * u;
+                const float d = glm::length(p - q) / hw;
+                const std::size_t k = std::size_t(y - long(r.y0)) * w + std::size_t(x - long(r.x0));
+                if (d < best[k]) {
+                    best[k] = d;
+                    best_t[k] = s[i].t + (s[i + 1].t - s[i].t) * u;
+                }
+            }
+    }
+    const furrow_params& p = f.params();
+    for (std::size_t k = 0; k < w * h; ++k)
+        if (best[k] < 1.0f) out.values[k] = furrow_profile(best[k], p.groove, p.bulge, p.sharpness) * f.taper(best_t[k]);
+    return status::success();
+}
+
+/// Add a furrow into a height field: height += scale * stamp (scale defaults
+/// to the furrow's depth). The height field must match the furrow's texture size.
+inline status add_furrow(image_f32& height, const furrow& f, float scale = std::numeric_limits<float>::quiet_NaN(),
+                         const context& ctx = default_context()) {
+    if (height.width != f.texture_width() || height.height != f.texture_height() ||
+        height.pixels.size() != std::size_t(height.width) * height.height)
+        return status::error(errc::invalid_argument, "height field is %ux%u, the furrow was built for %ux%u",
+                             height.width, height.height, f.texture_width(), f.texture_height());
+    if (scale != scale) scale = f.params().depth;
+    furrow_stamp stamp(ctx);
+    PELT_TRY(rasterize_furrow(stamp, f, nullptr, ctx));
+    const pixel_rect& r = stamp.rect;
+    for (std::uint32_t y = r.y0; y < r.y1; ++y)
+        for (std::uint32_t x = r.x0; x < r.x1; ++x) height.at(x, y) += scale * stamp.at(x, y);
+    return status::success();
+}
+
+namespace detail {
+// Closest point on triangle abc to p, as barycentric coordinates (Ericson, Real-Time Collision Detection 5.1.5).
+inline glm::dvec3 closest_barycentric(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
+                                      const glm::dvec3& c) noexcept {
+    const glm::dvec3 ab = b - a, ac = c - a, ap = p - a;
+    const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+    if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
+    const glm::dvec3 bp = p - b;
+    const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+    if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+        const double v = d1 / (d1 - d3);
+        return {1 - v, v, 0};
+    }
+    const glm::dvec3 cp = p - c;
+    const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+    if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+        const double w = d2 / (d2 - d6);
+        return {1 - w, 0, w};
+    }
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+        const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return {0, 1 - w, w};
+    }
+    const double denom = va + vb + vc;
+    if (!(std::fabs(denom) > 0)) return {1, 0, 0};
+    const double v = vb / denom, w = vc / denom;
+    return {1 - v - w, v, w};
+}
+}  // namespace detail
+
+/// Map points on (or near) a mesh to its texture space: out[i] is the UV of
+/// the closest surface point to points[i]. Brute force, O(n * triangles):
+/// meant for the few control points of furrows.
+inline status map_points_to_uv(glm::vec2* out, const mesh_view& mesh, const glm::vec3* points, std::size_t count) {
+    PELT_TRY(validate(mesh));
+    if (mesh.uvs.empty())
+        return status::error(errc::invalid_mesh, "mesh has no UVs: points cannot be mapped to texture space");
+    if (count > 0 && (out == nullptr || points == nullptr))
+        return status::error(errc::invalid_argument, "map_points_to_uv: null output or point array");
+    for (std::size_t i = 0; i < count; ++i) {
+        const glm::dvec3 p(points[i]);
+        if (!std::isfinite(p.x + p.y + p.z))
+            return status::error(errc::invalid_argument, "point %zu is NaN or infinite", i);
+        double best = std::numeric_limits<double>::infinity();
+        glm::vec2 uv(0.0f);
+        for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+            const glm::uvec3 f = mesh.triangle(t);
+            const glm::dvec3 a(mesh.positions[f.x]), b(mesh.positions[f.y]), c(mesh.positions[f.z]);
+            const glm::dvec3 bc = detail::closest_barycentric(p, a, b, c);
+            const glm::dvec3 q = a * bc.x + b * bc.y + c * bc.z;
+            const double d = glm::dot(q - p, q - p);
+            if (d < best) {
+                best = d;
+                uv = glm::vec2(glm::dvec2(mesh.uvs[f.x]) * bc.x + glm::dvec2(mesh.uvs[f.y]) * bc.y +
+                               glm::dvec2(mesh.uvs[f.z]) * bc.z);
+            }
+        }
+        out[i] = uv;
+    }
+    return status::success();
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_WRINKLES_FURROWS_HPP
+// ---- end pelt/wrinkles/furrows.hpp ----
+// ---- begin pelt/wrinkles/strain.hpp ----
+// pelt/wrinkles/strain.hpp - per-triangle membrane strain of a deformed skin
+// mesh against its rest shape, measured in each triangle's texture (UV)
+// frame.
+//
+// Technique: the deformation gradient of a linear triangle (Wu, Kalra,
+// Moccozet, Magnenat-Thalmann, "Simulating wrinkles and skin aging", The
+// Visual Computer 1999, use the principal strains of each skin triangle to
+// drive expressive wrinkles: the potential wrinkle line is perpendicular to
+// the compression). For a triangle with rest edges E_r, current edges E_c and
+// UV edges D, the surface maps UV to space by J = E D^-1; with the rest metric
+// G_r = J_r^T J_r = L L^T, the right Cauchy-Green tensor in a rest-orthonormal
+// frame is A = (E_c D^-1 L^-T)^T (E_c D^-1 L^-T). Its eigenvalues are the
+// squared principal stretches; rigid motions give A = I.
+//
+// Complexity: O(T) to build the rest data, O(1) per triangle per frame.
+// Allocates: strain_rest::build allocates 8 floats + 3 indices per triangle
+// through the context; compute_strain allocates nothing.
+#ifndef PELT_WRINKLES_STRAIN_HPP
+#define PELT_WRINKLES_STRAIN_HPP
+
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+/// The strain of one triangle. Stretches are current length over rest
+/// length (1: unstrained, < 1: compressed). Directions are unit vectors in
+/// texture (UV) space, the material directions that stretch the most and
+/// the least.
+struct triangle_strain {
+    float stretch_max = 1.0f, stretch_min = 1.0f;
+    glm::vec2 dir_max{1.0f, 0.0f}, dir_min{0.0f, 1.0f};
+    float a11 = 1.0f, a12 = 0.0f, a22 = 1.0f;  ///< right Cauchy-Green tensor in the rest-orthonormal frame
+    float l11 = 1.0f, l21 = 0.0f, l22 = 1.0f;  ///< rest metric factor L (G_r = L L^T), maps UV to that frame
+    bool valid = false;                        ///< false for UV- or rest-degenerate triangles (reported unstrained)
+
+    /// Stretch of the material fibre along a UV direction (need not be unit).
+    float stretch_along(glm::vec2 uv_dir) const noexcept {
+        // y = L^T w
+        const float y0 = l11 * uv_dir.x + l21 * uv_dir.y, y1 = l22 * uv_dir.y;
+        return stretch_of_frame_vector(y0, y1);
+    }
+    /// Stretch across a line whose UV tangent is `uv_tangent`, measured along
+    /// the rest-surface perpendicular to the line (not the UV perpendicular,
+    /// which differ when the UV map is not conformal).
+    float stretch_across(glm::vec2 uv_tangent) const noexcept {
+        const float y0 = l11 * uv_tangent.x + l21 * uv_tangent.y, y1 = l22 * uv_tangent.y;
+        return stretch_of_frame_vector(-y1, y0);
+    }
+    /// Compression across the line: max(0, 1 - stretch_across).
+    float compression_across(glm::vec2 uv_tangent) const noexcept {
+        const float s = stretch_across(uv_tangent);
+        return s < 1.0f ? 1.0f - s : 0.0f;
+    }
+
+private:
+    float stretch_of_frame_vector(float y0, float y1) const noexcept {
+        if (!valid) return 1.0f;
+        const float n = y0 * y0 + y1 * y1;
+        if (!(n > 0.0f)) return 1.0f;
+        const float q = a11 * y0 * y0 + 2.0f * a12 * y0 * y1 + a22 * y1 * y1;
+        return q > 0.0f ? std::sqrt(q / n) : 0.0f;
+    }
+};
+
+namespace detail {
+struct strain_frame {
+    float q00 = 0, q01 = 0, q10 = 0, q11 = 0;  // D^-1 L^-T, column-major: columns (q00,q10), (q01,q11)
+    float l11 = 1, l21 = 0, l22 = 1;
+    bool valid = false;
+};
+
+// Rest frame of one triangle; false when the UV or rest triangle is degenerate.
+inline bool make_strain_frame(strain_frame& f, const glm::dvec3& p0, const glm::dvec3& p1, const glm::dvec3& p2,
+                              const glm::dvec2& w0, const glm::dvec2& w1, const glm::dvec2& w2) noexcept {
+    f = strain_frame{};
+    const glm::dvec2 d1 = w1 - w0, d2 = w2 - w0;
+    const double det = d1.x * d2.y - d2.x * d1.y;
+    const double uv_scale = glm::dot(d1, d1) + glm::dot(d2, d2);
+    if (!(std::fabs(det) > 1e-12 * uv_scale) || !std::isfinite(det)) return false;
+    // D^-1 with D = [d1 d2] (columns).
+    const double i00 = d2.y / det, i01 = -d2.x / det, i10 = -d1.y / det, i11 = d1.x / det;
+    const glm::dvec3 e1 = p1 - p0, e2 = p2 - p0;
+    const glm::dvec3 ju = e1 * i00 + e2 * i10, jv = e1 * i01 + e2 * i11;  // J = E D^-1
+    const double g11 = glm::dot(ju, ju), g12 = glm::dot(ju, jv), g22 = glm::dot(jv, jv);
+    const double gdet = g11 * g22 - g12 * g12;
+    if (!(g11 > 0.0) || !(gdet > 1e-12 * g11 * g22) || !std::isfinite(gdet)) return false;
+    const double l11 = std::sqrt(g11), l21 = g12 / l11, l22 = std::sqrt(gdet / g11);
+    // L^-T = [[1/l11, -l21/(l11 l22)], [0, 1/l22]]
+    const double t00 = 1.0 / l11, t01 = -l21 / (l11 * l22), t11 = 1.0 / l22;
+    // Q = D^-1 L^-T
+    f.q00 = static_cast<float>(i00 * t00);
+    f.q01 = static_cast<float>(i00 * t01 + i01 * t11);
+    f.q10 = static_cast<float>(i10 * t00);
+    f.q11 = static_cast<float>(i10 * t01 + i11 * t11);
+    f.l11 = static_cast<float>(l11);
+    f.l21 = static_cast<float>(l21);
+    f.l22 = static_cast<float>(l22);
+    f.valid = true;
+    return true;
+}
+
+inline triangle_strain evaluate_strain(const strain_frame& f, const glm::vec3& c0, const glm::vec3& c1,
+                                       const glm::vec3& c2) noexcept {
+    triangle_strain s;
+    s.l11 = f.l11;
+    s.l21 = f.l21;
+    s.l22 = f.l22;
+    if (!f.valid) return s;
+    const glm::vec3 e1 = c1 - c0, e2 = c2 - c0;
+    const glm::vec3 fa = e1 * f.q00 + e2 * f.q10, fb = e1 * f.q01 + e2 * f.q11;  // F = E_c Q
+    const float a11 = glm::dot(fa, fa), a12 = glm::dot(fa, fb), a22 = glm::dot(fb, fb);
+    if (!std::isfinite(a11) || !std::isfinite(a12) || !std::isfinite(a22)) return s;
+    const float half_tr = 0.5f * (a11 + a22);
+    const float diff = 0.5f * (a11 - a22);
+    const float r = std::sqrt(diff * diff + a12 * a12);
+    const float lmax = half_tr + r, lmin = half_tr - r > 0.0f ? half_tr - r : 0.0f;
+    // Eigenvector of the larger eigenvalue in the rest-orthonormal frame.
+    float y0, y1;
+    if (r <= 1e-6f * (half_tr > 0.0f ? half_tr : 1.0f)) {
+        y0 = 1.0f;
+        y1 = 0.0f;
+    } else if (diff >= 0.0f) {
+        y0 = diff + r;
+        y1 = a12;
+    } else {
+        y0 = a12;
+        y1 = r - diff;
+    }
+    // UV direction w = L^-T y (and the Gr-orthogonal partner from perp(y)).
+    const float il11 = 1.0f / f.l11, il22 = 1.0f / f.l22;
+    auto to_uv = [&](float z0, float z1) {
+        const float w1 = z1 * il22;
+        const float w0 = (z0 - f.l21 * w1) * il11;
+        const float n2 = w0 * w0 + w1 * w1;
+        if (!(n2 > 0.0f)) return glm::vec2(1.0f, 0.0f);
+        const float inv = 1.0f / std::sqrt(n2);
+        return glm::vec2(w0 * inv, w1 * inv);
+    };
+    s.a11 = a11;
+    s.a12 = a12;
+    s.a22 = a22;
+    s.stretch_max = std::sqrt(lmax);
+    s.stretch_min = std::sqrt(lmin);
+    s.dir_max = to_uv(y0, y1);
+    s.dir_min = to_uv(-y1, y0);
+    s.valid = true;
+    return s;
+}
+}  // namespace detail
+
+/// Strain of a single triangle: rest positions, current positions, UVs.
+inline triangle_strain triangle_strain_of(const glm::vec3 rest[3], const glm::vec3 current[3],
+                                          const glm::vec2 uv[3]) noexcept {
+    detail::strain_frame f;
+    detail::make_strain_frame(f, glm::dvec3(rest[0]), glm::dvec3(rest[1]), glm::dvec3(rest[2]), glm::dvec2(uv[0]),
+                              glm::dvec2(uv[1]), glm::dvec2(uv[2]));
+    return detail::evaluate_strain(f, current[0], current[1], current[2]);
+}
+
+/// Per-triangle rest frames of a skin mesh (positions + UVs), reused every frame.
+class strain_rest {
+public:
+    explicit strain_rest(const context& ctx = default_context())
+        : frames_(ctx.allocator_for<detail::strain_frame>()), indices_(ctx.allocator_for<std::uint32_t>()) {}
+
+    /// Fails on an invalid mesh, a mesh without UVs, or one whose every
+    /// triangle is degenerate in UV or in space.
+    static result<strain_rest> build(const mesh_view& rest, const context& ctx = default_context()) {
+        PELT_TRY(validate(rest));
+        if (rest.uvs.empty())
+            return status::error(errc::invalid_mesh,
+                                 "mesh has no UVs: strain is measured in the texture frame, give the mesh texture "
+                                 "coordinates");
+        strain_rest out(ctx);
+        const std::size_t t_count = rest.triangle_count();
+        out.vertex_count_ = rest.vertex_count();
+        out.frames_.resize(t_count);
+        out.indices_.resize(3 * t_count);
+        for (std::size_t t = 0; t < t_count; ++t) {
+            const glm::uvec3 f = rest.triangle(t);
+            out.indices_[3 * t] = f.x;
+            out.indices_[3 * t + 1] = f.y;
+            out.indices_[3 * t + 2] = f.z;
+            const glm::vec2 w0 = rest.uvs[f.x], w1 = rest.uvs[f.y], w2 = rest.uvs[f.z];
+            if (!std::isfinite(w0.x + w0.y + w1.x + w1.y + w2.x + w2.y))
+                return status::error(errc::invalid_mesh, "triangle %zu has a non-finite UV coordinate", t);
+            if (!detail::make_strain_frame(out.frames_[t], glm::dvec3(rest.positions[f.x]),
+                                           glm::dvec3(rest.positions[f.y]), glm::dvec3(rest.positions[f.z]),
+                                           glm::dvec2(w0), glm::dvec2(w1), glm::dvec2(w2)))
+                ++out.degenerate_;
+        }
+        if (out.degenerate_ == t_count)
+            return status::error(errc::degenerate_input,
+                                 "all %zu triangles are degenerate in UV space or in space: no strain can be measured",
+                                 t_count);
+        return out;
+    }
+
+    std::size_t triangle_count() const noexcept { return frames_.size(); }
+    std::size_t vertex_count() const noexcept { return vertex_count_; }
+    /// Triangles with zero UV or rest area (reported as unstrained, valid = false).
+    std::size_t degenerate_count() const noexcept { return degenerate_; }
+    glm::uvec3 triangle(std::size_t t) const noexcept {
+        return glm::uvec3(indices_[3 * t], indices_[3 * t + 1], indices_[3 * t + 2]);
+    }
+
+    /// Compression across a line of UV tangent `uv_tangent` in triangle t,
+    /// without the principal decomposition (unchecked sizes).
+    float compression_across(std::size_t t, const vec3_view& current, glm::vec2 uv_tangent) const noexcept {
+        const detail::strain_frame& f = frames_[t];
+        if (!f.valid) return 0.0f;
+        const std::uint32_t* i = indices_.data() + 3 * t;
+        const glm::vec3 c0 = current[i[0]], e1 = current[i[1]] - c0, e2 = current[i[2]] - c0;
+        const glm::vec3 fa = e1 * f.q00 + e2 * f.q10, fb = e1 * f.q01 + e2 * f.q11;
+        // y = perp(L^T d); fibre F y
+        const float t0 = f.l11 * uv_tangent.x + f.l21 * uv_tangent.y, t1 = f.l22 * uv_tangent.y;
+        const float y0 = -t1, y1 = t0;
+        const float n = y0 * y0 + y1 * y1;
+        if (!(n > 0.0f)) return 0.0f;
+        const glm::vec3 g = fa * y0 + fb * y1;
+        const float st = std::sqrt(glm::dot(g, g) / n);
+        return st < 1.0f ? 1.0f - st : 0.0f;
+    }
+
+    /// Strain of triangle t for the current positions (unchecked sizes).
+    triangle_strain evaluate(std::size_t t, const vec3_view& current) const noexcept {
+        const std::uint32_t* i = indices_.data() + 3 * t;
+        return detail::evaluate_strain(frames_[t], current[i[0]], current[i[1]], current[i[2]]);
+    }
+
+private:
+    vector<detail::strain_frame> frames_;
+    vector<std::uint32_t> indices_;
+    std::size_t vertex_count_ = 0;
+    std::size_t degenerate_ = 0;
+};
+
+/// Strain of every triangle: out[t] for t < rest.triangle_count().
+/// `current` holds the deformed positions, one per rest vertex.
+inline status compute_strain(triangle_strain* out, const strain_rest& rest, const vec3_view& current,
+                             const context& ctx = default_context()) {
+    if (current.size() != rest.vertex_count())
+        return status::error(errc::invalid_argument, "current positions hold %zu vertices, the rest mesh has %zu",
+                             current.size(), rest.vertex_count());
+    if (rest.triangle_count() > 0 && out == nullptr)
+        return status::error(errc::invalid_argument, "strain output is null");
+    parallel_for(ctx, rest.triangle_count(), 2048, [&](std::size_t b, std::size_t e) {
+        for (std::size_t t = b; t < e; ++t) out[t] = rest.evaluate(t, current);
+    });
+    return status::success();
+}
+
+/// Strain of the listed triangles only: out[k] is the strain of triangles[k].
+inline status compute_strain(triangle_strain* out, const strain_rest& rest, const vec3_view& current,
+                             const std::uint32_t* triangles, std::size_t count, const context& ctx = default_context()) {
+    if (current.size() != rest.vertex_count())
+        return status::error(errc::invalid_argument, "current positions hold %zu vertices, the rest mesh has %zu",
+                             current.size(), rest.vertex_count());
+    if (count > 0 && (out == nullptr || triangles == nullptr))
+        return status::error(errc::invalid_argument, "strain output or triangle list is null");
+    for (std::size_t k = 0; k < count; ++k)
+        if (triangles[k] >= rest.triangle_count())
+            return status::error(errc::invalid_argument, "triangle %u is out of range (the mesh has %zu triangles)",
+                                 triangles[k], rest.triangle_count());
+    parallel_for(ctx, count, 2048, [&](std::size_t b, std::size_t e) {
+        for (std::size_t k = b; k < e; ++k) out[k] = rest.evaluate(triangles[k], current);
+    });
+    return status::success();
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_WRINKLES_STRAIN_HPP
+// ---- end pelt/wrinkles/strain.hpp ----
+
+#include <glm/vec2.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+struct aging_params {
+    float age = 0.0f;             ///< 0 (young) .. 1 (old)
+    float plastic_rate = 0.02f;   ///< plastic depth gained per second under unit load at age 0
+    float age_rate_gain = 4.0f;   ///< the rate is multiplied by 1 + age * age_rate_gain
+    float yield = 0.1f;           ///< loads at or below this leave no permanent trace
+    float max_plastic = 1.0f;     ///< plastic depth saturates here
+    float age_depth = 0.6f;       ///< depth added at age 1 without any load (relative to the furrow depth)
+    float elastic_gain = 1.0f;    ///< expressive depth per unit load
+    float micro_age_gain = 0.8f;  ///< the microstructure relief grows by this fraction at age 1
+};
+
+inline status check_aging_params(const aging_params& a) noexcept {
+    const float v[] = {a.age,       a.plastic_rate, a.age_rate_gain, a.yield,
+                       a.max_plastic, a.age_depth,  a.elastic_gain,  a.micro_age_gain};
+    for (float x : v)
+        if (!std::isfinite(x) || x < 0.0f)
+            return status::error(errc::invalid_argument, "aging parameters must be finite and >= 0 (got %g)", double(x));
+    if (a.age > 1.0f) return status::error(errc::invalid_argument, "age %g must be in [0, 1]", double(a.age));
+    return status::success();
+}
+
+/// One step of the linear plastic model: the plastic depth after holding
+/// `load` for `dt` seconds. Never decreases.
+inline float plastic_step(float plastic, float load, float dt, const aging_params& a) noexcept {
+    const float excess = load - a.yield;
+    if (!(excess > 0.0f) || !(dt > 0.0f)) return plastic;
+    const float p = plastic + a.plastic_rate * (1.0f + a.age * a.age_rate_gain) * excess * dt;
+    return p < a.max_plastic ? p : (plastic > a.max_plastic ? plastic : a.max_plastic);
+}
+
+/// Depth multiplier of a furrow (times its furrow_params::depth).
+inline float furrow_depth_factor(float rest, float load, float plastic, const aging_params& a) noexcept {
+    return rest + a.elastic_gain * load + plastic + a.age * a.age_depth;
+}
+
+/// Which triangles lie under which furrow, and the furrow's direction there.
+class furrow_strain_binding {
+public:
+    struct sample {
+        std::uint32_t triangle;
+        glm::vec2 tangent;  ///< UV tangent of the furrow at that point
+    };
+
+    explicit furrow_strain_binding(const context& ctx = default_context())
+        : samples_(ctx.allocator_for<sample>()), offsets_(ctx.allocator_for<std::uint32_t>()) {}
+
+    /// Bind furrows to the triangles of `rest` (needs UVs) under their centre
+    /// lines, one sample about every `spacing_px` pixels. Samples over no
+    /// triangle (UV gaps) are skipped; a furrow over no triangle at all is an error.
+    static result<furrow_strain_binding> build(const mesh_view& rest, const furrow* const* furrows, std::size_t count,
+                                               float spacing_px = 4.0f, const context& ctx = default_context()) {
+        PELT_TRY(validate(rest));
+        if (rest.uvs.empty())
+            return status::error(errc::invalid_mesh, "mesh has no UVs: furrows cannot be placed on its triangles");
+        if (!(spacing_px >= 0.5f) || !std::isfinite(spacing_px))
+            return status::error(errc::invalid_argument, "sample spacing %g px must be >= 0.5", double(spacing_px));
+        furrow_strain_binding b(ctx);
+        // Uniform UV grid of triangle ids (CSR).
+        const std::size_t tc = rest.triangle_count();
+        const std::uint32_t g = static_cast<std::uint32_t>(std::max(1.0, std::min(512.0, std::sqrt(double(tc)))));
+        vector<std::uint32_t> cell_start = ctx.make_vector<std::uint32_t>(std::size_t(g) * g + 1, 0u);
+        vector<std::uint32_t> cell_items = ctx.make_vector<std::uint32_t>();
+        auto cell_range = [&](std::size_t t, std::uint32_t& cx0, std::uint32_t& cy0, std::uint32_t& cx1,
+                              std::uint32_t& cy1) {
+            const glm::uvec3 f = rest.triangle(t);
+            const glm::vec2 a = rest.uvs[f.x], bb = rest.uvs[f.y], c = rest.uvs[f.z];
+            auto cl = [&](float v) {
+                const float x = std::floor(v * float(g));
+                return static_cast<std::uint32_t>(x < 0.0f ? 0.0f : (x > float(g - 1) ? float(g - 1) : x));
+            };
+            cx0 = cl(std::min({a.x, bb.x, c.x}));
+            cx1 = cl(std::max({a.x, bb.x, c.x}));
+            cy0 = cl(std::min({a.y, bb.y, c.y}));
+            cy1 = cl(std::max({a.y, bb.y, c.y}));
+        };
+        for (std::size_t t = 0; t < tc; ++t) {
+            std::uint32_t x0, y0, x1, y1;
+            cell_range(t, x0, y0, x1, y1);
+            for (std::uint32_t y = y0; y <= y1; ++y)
+                for (std::uint32_t x = x0; x <= x1; ++x) ++cell_start[std::size_t(y) * g + x + 1];
+        }
+        for (std::size_t i = 1; i < cell_start.size(); ++i) cell_start[i] += cell_start[i - 1];
+        cell_items.resize(cell_start.back());
+        {
+            vector<std::uint32_t> fill(cell_start.begin(), cell_start.end() - 1, ctx.allocator_for<std::uint32_t>());
+            for (std::size_t t = 0; t < tc; ++t) {
+                std::uint32_t x0, y0, x1, y1;
+                cell_range(t, x0, y0, x1, y1);
+                for (std::uint32_t y = y0; y <= y1; ++y)
+                    for (std::uint32_t x = x0; x <= x1; ++x)
+                        cell_items[fill[std::size_t(y) * g + x]++] = static_cast<std::uint32_t>(t);
+            }
+        }
+        auto locate = [&](glm::vec2 p) -> std::uint32_t {
+            if (!(p.x >= 0.0f && p.x <= 1.0f && p.y >= 0.0f && p.y <= 1.0f)) return 0xFFFFFFFFu;
+            const std::uint32_t cx = std::min(g - 1, static_cast<std::uint32_t>(p.x * float(g)));
+            const std::uint32_t cy = std::min(g - 1, static_cast<std::uint32_t>(p.y * float(g)));
+            const std::size_t c = std::size_t(cy) * g + cx;
+            for (std::uint32_t k = cell_start[c]; k < cell_start[c + 1]; ++k) {
+                const std::uint32_t t = cell_items[k];
+                const glm::uvec3 f = rest.triangle(t);
+                const glm::dvec2 a(rest.uvs[f.x]), bb(rest.uvs[f.y]), cc(rest.uvs[f.z]), q(p);
+                const double d = (bb.x - a.x) * (cc.y - a.y) - (cc.x - a.x) * (bb.y - a.y);
+                if (!(std::fabs(d) > 0.0)) continue;
+                const double l1 = ((q.x - a.x) * (cc.y - a.y) - (cc.x - a.x) * (q.y - a.y)) / d;
+                const double l2 = ((bb.x - a.x) * (q.y - a.y) - (q.x - a.x) * (bb.y - a.y)) / d;
+                const double eps = -1e-9;
+                if (l1 >= eps && l2 >= eps && 1.0 - l1 - l2 >= eps) return t;
+            }
+            return 0xFFFFFFFFu;
+        };
+        b.offsets_.push_back(0);
+        for (std::size_t i = 0; i < count; ++i) {
+            if (furrows == nullptr || furrows[i] == nullptr)
+                return status::error(errc::invalid_argument, "furrow %zu is null", i);
+            const furrow& f = *furrows[i];
+            const auto& s = f.samples();
+            const float w = float(f.texture_width()), h = float(f.texture_height());
+            float since = spacing_px;
+            const std::size_t before = b.samples_.size();
+            for (std::size_t k = 0; k < s.size(); ++k) {
+                if (k > 0) since += glm::length(s[k].pixel - s[k - 1].pixel);
+                if (since < spacing_px && k + 1 != s.size()) continue;
+                since = 0.0f;
+                const std::uint32_t t = locate(glm::vec2(s[k].pixel.x / w, s[k].pixel.y / h));
+                if (t != 0xFFFFFFFFu) b.samples_.push_back({t, s[k].tangent});
+            }
+            if (b.samples_.size() == before)
+                return status::error(errc::invalid_argument,
+                                     "furrow %zu lies over no triangle of the mesh in UV space: check the UVs", i);
+            b.offsets_.push_back(static_cast<std::uint32_t>(b.samples_.size()));
+        }
+        return b;
+    }
+
+    std::size_t furrow_count() const noexcept { return offsets_.empty() ? 0 : offsets_.size() - 1; }
+    const sample* samples_of(std::size_t f) const noexcept { return samples_.data() + offsets_[f]; }
+    std::size_t sample_count(std::size_t f) const noexcept { return offsets_[f + 1] - offsets_[f]; }
+
+    /// Mean compression across furrow f for the current positions (no checks:
+    /// `current` must hold one position per rest vertex).
+    float compression(std::size_t f, const strain_rest& rest, const vec3_view& current) const noexcept {
+        const std::size_t n = sample_count(f);
+        if (n == 0) return 0.0f;
+        const sample* s = samples_of(f);
+        float sum = 0.0f;
+        for (std::size_t k = 0; k < n; ++k) sum += rest.compression_across(s[k].triangle, current, s[k].tangent);
+        return sum / float(n);
+    }
+
+private:
+    vector<sample> samples_;
+    vector<std::uint32_t> offsets_;
+};
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_WRINKLES_DYNAMIC_HPP
+// ---- end pelt/wrinkles/dynamic.hpp ----
+// ---- begin pelt/wrinkles/microstructure.hpp ----
+// pelt/wrinkles/microstructure.hpp - the skin's static microstructure: a
+// hierarchical Delaunay triangulation in texture space whose edges are
+// furrows and whose triangles carry ridges rising to their centres.
+//
+// Technique: Wu, Kalra, Moccozet, Magnenat-Thalmann, "Simulating wrinkles and
+// skin aging", The Visual Computer 1999 (Figure 9; also Wu, Kalra,
+// Magnenat-Thalmann, "Simulation of static and dynamic wrinkles of skin",
+// 1996): jittered points are triangulated (pelt::delaunay_2d); each next
+// level adds points inside the previous level's triangles, as many as their
+// area holds at a finer spacing, and is triangulated with all edges of the
+// previous level as constraints, so coarse furrows persist and the fine ones
+// subdivide the coarse cells. In each triangle a ridge function of the
+// barycentric coordinates b rises from 0 on the edges to 1 at the centre:
+//   ridge(b) = 1 - (1 - 3 min(b0, b1, b2))^shape
+// (shape 1: a pyramid; larger: flat-topped cells with narrow furrows; corners
+// are no deeper than edges, so vertices with many edges do not turn into
+// dark stars), and
+// level k contributes height * decay^k * ridge. Points are replicated
+// periodically across the region's borders, so the texture tiles.
+//
+// Complexity: O(P log P) triangulation per level for P points of that level,
+// plus O(pixels) rasterization per level. Allocates (through the context):
+// the output image, the points, constraints and triangulations of the levels.
+#ifndef PELT_WRINKLES_MICROSTRUCTURE_HPP
+#define PELT_WRINKLES_MICROSTRUCTURE_HPP
+
+
+#include <glm/vec2.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+struct microstructure_params {
+    std::uint32_t width = 512, height = 512;  ///< output size in texels
+    pixel_rect region;                        ///< where to grow the pattern (empty: the whole image)
+    float edge_size = 32.0f;                  ///< mean edge length of the coarsest level, texels
+    std::uint32_t levels = 3;                 ///< subdivision levels, 1..6
+    float subdivision = 0.5f;                 ///< edge size ratio from one level to the next, (0.2, 0.9)
+    float jitter = 0.9f;                      ///< point jitter as a fraction of the spacing, [0, 1]
+    float ridge_height = 1.0f;                ///< ridge height of the coarsest level
+    float height_decay = 0.55f;               ///< ridge height ratio from one level to the next, (0, 1]
+    float ridge_shape = 2.5f;                 ///< ridge exponent, [0.25, 16]
+    std::uint64_t seed = 1;
+};
+
+struct microstructure_report {
+    std::uint32_t levels = 0;
+    std::size_t points[6] = {};     ///< points triangulated per level (periodic copies included)
+    std::size_t triangles[6] = {};  ///< triangles per level
+};
+
+namespace detail {
+inline status check_microstructure(const microstructure_params& p) noexcept {
+    PELT_TRY(check_image_size(p.width, p.height));
+    if (!p.region.empty() && (p.region.x1 > p.width || p.region.y1 > p.height))
+        return status::error(errc::invalid_argument, "microstructure region [%u,%u)x[%u,%u) is outside the %ux%u image",
+                             p.region.x0, p.region.x1, p.region.y0, p.region.y1, p.width, p.height);
+    if (p.levels < 1 || p.levels > 6)
+        return status::error(errc::invalid_argument, "microstructure levels %u must be in [1, 6]", p.levels);
+    if (!std::isfinite(p.edge_size) || p.edge_size < 2.0f)
+        return status::error(errc::invalid_argument, "microstructure edge size %g must be >= 2 texels",
+                             double(p.edge_size));
+    if (!(p.subdivision > 0.2f && p.subdivision < 0.9f))
+        return status::error(errc::invalid_argument, "microstructure subdivision %g must be in (0.2, 0.9)",
+                             double(p.subdivision));
+    if (!(p.jitter >= 0.0f && p.jitter <= 1.0f))
+        return status::error(errc::invalid_argument, "microstructure jitter %g must be in [0, 1]", double(p.jitter));
+    if (!std::isfinite(p.ridge_height))
+        return status::error(errc::invalid_argument, "microstructure ridge height is NaN or infinite");
+    if (!(p.height_decay > 0.0f && p.height_decay <= 1.0f))
+        return status::error(errc::invalid_argument, "microstructure height decay %g must be in (0, 1]",
+                             double(p.height_decay));
+    if (!(p.ridge_shape >= 0.25f && p.ridge_shape <= 16.0f))
+        return status::error(errc::invalid_argument, "microstructure ridge shape %g must be in [0.25, 16]",
+                             double(p.ridge_shape));
+    return status::success();
+}
+}  // namespace detail
+
+/// The ridge function of one triangle at barycentric coordinates b (sum 1).
+inline float microstructure_ridge(float b0, float b1, float b2, float shape) noexcept {
+    float q = 3.0f * std::min(b0, std::min(b1, b2));
+    q = q < 0.0f ? 0.0f : (q > 1.0f ? 1.0f : q);
+    return 1.0f - std::pow(1.0f - q, shape);
+}
+
+/// Grow the microstructure height field (0 on the coarse furrows, up to the
+/// sum of the level heights on the ridges; 0 outside the region).
+inline result<image_f32> make_microstructure(const microstructure_params& params,
+                                             microstructure_report* report = nullptr,
+                                             const context& ctx = default_context()) {
+    PELT_TRY(detail::check_microstructure(params));
+    pixel_rect dom = params.region.empty() ? pixel_rect{0, 0, params.width, params.height} : params.region;
+    const double dw = dom.width(), dh = dom.height();
+    // Finest spacing must stay above ~1.5 texels and the point count bounded.
+    const double finest = params.edge_size * std::pow(double(params.subdivision), double(params.levels - 1));
+    if (finest < 1.5)
+        return status::error(errc::invalid_argument,
+                             "finest microstructure level has edges of %.2f texels (< 1.5): use fewer levels or a "
+                             "larger edge size",
+                             finest);
+    if (dw * dh / (finest * finest) > 4.0e6)
+        return status::error(errc::out_of_memory, "microstructure would need %.0f points, more than 4 million",
+                             dw * dh / (finest * finest));
+    image_f32 out(ctx);
+    PELT_TRY(resize_image(out, params.width, params.height, 1, 0.0f));
+    microstructure_report rep;
+    rep.levels = params.levels;
+    wrinkle_rng rng(params.seed);
+
+    vector<glm::dvec2> pts = ctx.make_vector<glm::dvec2>();     // points of the current level (domain-relative)
+    vector<std::uint32_t> cons = ctx.make_vector<std::uint32_t>();  // constraint pairs: edges of the previous level
+    vector<std::uint32_t> prev = ctx.make_vector<std::uint32_t>();  // triangles of the previous level
+    const double margin_cells = 2.5;
+    double spacing = params.edge_size;
+    for (std::uint32_t level = 0; level < params.levels; ++level, spacing *= params.subdivision) {
+        const double mx = std::min(dw, margin_cells * params.edge_size), my = std::min(dh, margin_cells * params.edge_size);
+        auto add_periodic = [&](const glm::dvec2& p) {
+            for (int oy = -1; oy <= 1; ++oy)
+                for (int ox = -1; ox <= 1; ++ox) {
+                    const glm::dvec2 q = p + glm::dvec2(ox * dw, oy * dh);
+                    if (q.x < -mx || q.x > dw + mx || q.y < -my || q.y > dh + my) continue;
+                    pts.push_back(q);
+                }
+        };
+        if (level == 0) {
+            // Jittered grid in the periodic domain, with copies across the borders.
+            const std::uint32_t nx = std::max(1u, std::uint32_t(std::lround(dw / spacing)));
+            const std::uint32_t ny = std::max(1u, std::uint32_t(std::lround(dh / spacing)));
+            const double sx = dw / nx, sy = dh / ny;
+            for (std::uint32_t j = 0; j < ny; ++j)
+                for (std::uint32_t i = 0; i < nx; ++i) {
+                    const double jx = params.jitter * (rng.uniform() - 0.5), jy = params.jitter * (rng.uniform() - 0.5);
+                    add_periodic(glm::dvec2((i + 0.5 + jx) * sx, (j + 0.5 + jy) * sy));
+                }
+        } else {
+            // Subdivide every coarse triangle whose centroid lies in the domain
+            // (its periodic copies get the same points): as many interior points
+            // as its area holds at this level's spacing, kept away from its edges
+            // (barycentric coordinates >= 0.15) so that no sliver forms.
+            const double density = 1.0 / (0.866 * spacing * spacing);
+            const std::size_t tcount = prev.size() / 3;
+            for (std::size_t t = 0; t < tcount; ++t) {
+                const glm::dvec2 a = pts[prev[3 * t]], b = pts[prev[3 * t + 1]], c = pts[prev[3 * t + 2]];
+                const glm::dvec2 g = (a + b + c) / 3.0;
+                if (g.x < 0.0 || g.x >= dw || g.y < 0.0 || g.y >= dh) continue;
+                const double area = 0.5 * std::fabs((b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y));
+                const double expect = area * density * 0.75;
+                std::size_t k = static_cast<std::size_t>(expect);
+                if (rng.uniform() < expect - double(k)) ++k;
+                k = std::min<std::size_t>(k, 64);
+                for (std::size_t i = 0; i < k; ++i) {
+                    double r1 = rng.uniform(), r2 = rng.uniform();
+                    if (r1 + r2 > 1.0) r1 = 1.0 - r1, r2 = 1.0 - r2;
+                    const double m = 0.15, span = 1.0 - 3.0 * m;
+                    const double l1 = m + span * r1, l2 = m + span * r2, l0 = 1.0 - l1 - l2;
+                    const glm::dvec2 p = a * l0 + b * l1 + c * l2;
+                    add_periodic(glm::dvec2(p.x - dw * std::floor(p.x / dw), p.y - dh * std::floor(p.y / dh)));
+                }
+            }
+        }
+        delaunay_options opt;
+        opt.constraints = cons.empty() ? nullptr : cons.data();
+        opt.constraint_count = cons.size() / 2;
+        opt.on_intersection = delaunay_options::intersection_policy::split;
+        result<triangulation> tri = delaunay_2d(pts.data(), pts.size(), opt, ctx);
+        if (!tri) {
+            status s = tri.error();
+            s.prepend("microstructure triangulation: ");
+            return s;
+        }
+        rep.points[level] = pts.size();
+        rep.triangles[level] = tri->triangle_count();
+        // Steiner points (if any constraint had to be split) join the point set.
+        for (const glm::dvec2& s : tri->steiner_points) pts.push_back(s);
+
+        // Rasterize the ridges of this level.
+        const float hk = params.ridge_height * std::pow(params.height_decay, float(level));
+        for (std::size_t t = 0; t < tri->triangle_count(); ++t) {
+            const glm::dvec2 a = pts[tri->triangles[3 * t]], b = pts[tri->triangles[3 * t + 1]],
+                             c = pts[tri->triangles[3 * t + 2]];
+            const double area = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+            if (!(area > 0.0)) continue;
+            const double x0 = std::max(0.0, std::floor(std::min({a.x, b.x, c.x}) - 0.5));
+            const double x1 = std::min(dw - 1.0, std::ceil(std::max({a.x, b.x, c.x}) - 0.5));
+            const double y0 = std::max(0.0, std::floor(std::min({a.y, b.y, c.y}) - 0.5));
+            const double y1 = std::min(dh - 1.0, std::ceil(std::max({a.y, b.y, c.y}) - 0.5));
+            for (double y = y0; y <= y1; y += 1.0)
+                for (double x = x0; x <= x1; x += 1.0) {
+                    const double px = x + 0.5, py = y + 0.5;
+                    const double l0 = ((b.x - px) * (c.y - py) - (c.x - px) * (b.y - py)) / area;
+                    const double l1 = ((c.x - px) * (a.y - py) - (a.x - px) * (c.y - py)) / area;
+                    const double l2 = 1.0 - l0 - l1;
+                    if (l0 < 0.0 || l1 < 0.0 || l2 < 0.0) continue;
+                    out.at(dom.x0 + std::uint32_t(x), dom.y0 + std::uint32_t(y)) +=
+                        hk * microstructure_ridge(float(l0), float(l1), float(l2), params.ridge_shape);
+                }
+        }
+        // Constraints for the next level: every edge of this one, once.
+        if (level + 1 < params.levels) {
+            prev.assign(tri->triangles.begin(), tri->triangles.end());
+            cons.clear();
+            for (std::size_t e = 0; e < tri->halfedges.size(); ++e) {
+                const std::uint32_t opp = tri->halfedges[e];
+                if (opp != no_halfedge && opp < e) continue;
+                const std::uint32_t i = tri->triangles[e];
+                const std::uint32_t j = tri->triangles[e % 3 == 2 ? e - 2 : e + 1];
+                cons.push_back(i);
+                cons.push_back(j);
+            }
+        }
+    }
+    if (report) *report = rep;
+    return out;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_WRINKLES_MICROSTRUCTURE_HPP
+// ---- end pelt/wrinkles/microstructure.hpp ----
+// ---- begin pelt/wrinkles/runtime.hpp ----
+// pelt/wrinkles/runtime.hpp - wrinkles at run time: furrow depths from
+// action units (or strain) and aging, an embossed height field applied to the
+// base color texture, recomputed only where something changed.
+//
+// Technique: the real-time path of Wu, Kalra, Moccozet, Magnenat-Thalmann,
+// "Simulating wrinkles and skin aging", The Visual Computer 1999: the wrinkle
+// height field is embossed (its derivative along the light direction) into
+// the color map; the texture is split into rectangular regions tied to facial
+// action units (FACS), and each frame only the regions whose furrows changed
+// are recomputed. pelt refines the regions into fixed tiles, so the dirty
+// rectangles it returns are exactly the texels it rewrote (for
+// glTexSubImage2D-style partial uploads); a height field and a tangent-space
+// normal map come out of the same pass for engines that prefer bump mapping.
+//
+// Determinism: furrow depths are quantized (depth_quantum) and each texel is
+// a fixed function of the quantized depths of the furrows over its tile,
+// summed in furrow order, so an incremental update equals a full recompute
+// bit for bit.
+//
+// Complexity: setup rasterizes every furrow once (O(stamp area)); a frame
+// costs O(furrows) plus O(texels of the changed tiles * furrows per tile),
+// the tiles going through the context's job system (pelt::parallel_for).
+// Allocates: everything at create(); update() allocates nothing.
+#ifndef PELT_WRINKLES_RUNTIME_HPP
+#define PELT_WRINKLES_RUNTIME_HPP
+
+
+#include <glm/vec2.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#if defined(__GNUC__) || defined(__clang__)
+#define PELT_WRINKLES_RESTRICT __restrict
+#else
+#define PELT_WRINKLES_RESTRICT
+#endif
+
+PELT_NAMESPACE_BEGIN
+
+namespace detail {
+// Bit positions of R, G, B, A bytes in an RGBA8 texel loaded as a 32-bit word.
+#if defined(__BYTE_ORDER__) && defined(__ORDER_BIG_ENDIAN__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+constexpr std::uint32_t rgba_shift_r = 24, rgba_shift_g = 16, rgba_shift_b = 8, rgba_shift_a = 0;
+#else
+constexpr std::uint32_t rgba_shift_r = 0, rgba_shift_g = 8, rgba_shift_b = 16, rgba_shift_a = 24;
+#endif
+// 1/sqrt(q) for q >= 1 without the errno path of std::sqrt (which keeps
+// compilers from vectorizing): a bit-level first guess and three Newton steps
+// (relative error below 1e-7, far under the 1/255 of an 8-bit normal).
+inline float inverse_sqrt_ge1(float q) noexcept {
+    std::uint32_t i;
+    std::memcpy(&i, &q, 4);
+    i = 0x5F375A86u - (i >> 1);
+    float y;
+    std::memcpy(&y, &i, 4);
+    const float h = 0.5f * q;
+    y = y * (1.5f - h * y * y);
+    y = y * (1.5f - h * y * y);
+    y = y * (1.5f - h * y * y);
+    return y;
+}
+}  // namespace detail
+
+/// A FACS action unit: its number and name.
+struct action_unit_info {
+    std::uint16_t number;
+    const char* name;
+};
+
+/// The action units pelt knows (Ekman and Friesen's FACS), in number order.
+inline const action_unit_info* facs_action_units(std::size_t* count) noexcept {
+    static constexpr action_unit_info table[] = {
+        {1, "Inner Brow Raiser"},     {2, "Outer Brow Raiser"},    {4, "Brow Lowerer"},
+        {5, "Upper Lid Raiser"},      {6, "Cheek Raiser"},         {7, "Lid Tightener"},
+        {9, "Nose Wrinkler"},         {10, "Upper Lip Raiser"},    {11, "Nasolabial Deepener"},
+        {12, "Lip Corner Puller"},    {13, "Cheek Puffer"},        {14, "Dimpler"},
+        {15, "Lip Corner Depressor"}, {16, "Lower Lip Depressor"}, {17, "Chin Raiser"},
+        {18, "Lip Puckerer"},         {20, "Lip Stretcher"},       {22, "Lip Funneler"},
+        {23, "Lip Tightener"},        {24, "Lip Pressor"},         {25, "Lips Part"},
+        {26, "Jaw Drop"},             {27, "Mouth Stretch"},       {28, "Lip Suck"},
+        {43, "Eyes Closed"},          {45, "Blink"},               {46, "Wink"},
+    };
+    if (count) *count = sizeof(table) / sizeof(table[0]);
+    return table;
+}
+
+/// The FACS name of an action unit, or nullptr when pelt does not know it.
+inline const char* action_unit_name(int au) noexcept {
+    std::size_t n = 0;
+    const action_unit_info* t = facs_action_units(&n);
+    for (std::size_t i = 0; i < n; ++i)
+        if (t[i].number == au) return t[i].name;
+    return nullptr;
+}
+
+constexpr std::uint32_t no_texture_region = 0xFFFFFFFFu;
+
+/// A named rectangle of the texture (forehead, glabella, crow's feet L ...).
+struct texture_region {
+    const char* name = "";
+    pixel_rect rect;
+};
+
+struct au_furrow {
+    std::uint32_t furrow = 0;
+    float weight = 1.0f;
+};
+
+/// One row of the action-unit table: the regions an action unit acts on
+/// (all their furrows, weight 1) and/or explicit furrows with weights.
+struct action_unit_binding {
+    int au = 0;
+    const std::uint32_t* regions = nullptr;
+    std::size_t region_count = 0;
+    const au_furrow* furrows = nullptr;
+    std::size_t furrow_count = 0;
+};
+
+/// A furrow of the runtime: where it runs (UV points), its shape, its depth
+/// at rest (0: invisible until expressed or aged), and its region (the stamp
+/// is clipped to it).
+struct runtime_furrow {
+    const glm::vec2* points = nullptr;
+    std::size_t point_count = 0;
+    furrow_params params;
+    float rest = 0.0f;
+    std::uint32_t region = no_texture_region;
+};
+
+enum class wrinkle_drive : std::uint8_t {
+    action_units,  ///< load of a furrow = sum of weight * intensity of its action units
+    strain,        ///< load = compression across the furrow / strain_reference (needs rest mesh and positions)
+};
+
+struct shading_params {
+    glm::vec2 light{-0.6f, -0.8f};  ///< direction toward the light in texture space (x right, y down)
+    float emboss = 0.35f;           ///< brightness change per unit height slope (height units per texel)
+    float occlusion = 0.06f;        ///< darkening per unit of depth below 0
+    float micro_scale = 1.0f;       ///< microstructure height multiplier
+    float normal_scale = 1.0f;      ///< slope multiplier of the normal map
+};
+
+struct runtime_params {
+    shading_params shading;
+    aging_params aging;
+    wrinkle_drive drive = wrinkle_drive::action_units;
+    float strain_reference = 0.2f;    ///< compression that gives unit load (strain drive)
+    std::uint32_t tile_size = 16;     ///< update granularity in texels, 4..256
+    bool normal_map = true;           ///< also keep a tangent-space normal map (RGBA8, glTF convention)
+    float depth_quantum = 1.0f / 1024.0f;  ///< furrow depth changes smaller than this do not redraw
+};
+
+struct runtime_setup {
+    const image_rgba8* base_color = nullptr;   ///< required; its size is the size of every output
+    const image_f32* microstructure = nullptr; ///< optional static height, same size
+    const runtime_furrow* furrows = nullptr;
+    std::size_t furrow_count = 0;
+    const texture_region* regions = nullptr;
+    std::size_t region_count = 0;
+    const action_unit_binding* action_units = nullptr;
+    std::size_t action_unit_count = 0;
+    mesh_view rest_mesh;                       ///< with UVs; required for wrinkle_drive::strain
+    runtime_params params;
+};
+
+class wrinkle_runtime {
+public:
+    explicit wrinkle_runtime(const context& ctx = default_context())
+        : ctx_(ctx), base_(ctx.allocator_for<std::uint8_t>()), micro_(ctx.allocator_for<float>()), color_(ctx), height_(ctx),
+          normal_(ctx), stamps_(ctx.allocator_for<furrow_stamp>()), furrow_depth_(ctx.allocator_for<float>()),
+          furrow_rest_(ctx.allocator_for<float>()), furrow_region_(ctx.allocator_for<std::uint32_t>()),
+          load_(ctx.allocator_for<float>()), plastic_(ctx.allocator_for<float>()),
+          level_(ctx.allocator_for<std::int64_t>()), furrow_tiles_(ctx.allocator_for<std::uint32_t>()),
+          furrow_tile_start_(ctx.allocator_for<std::uint32_t>()), tile_furrows_(ctx.allocator_for<std::uint32_t>()),
+          tile_furrow_start_(ctx.allocator_for<std::uint32_t>()), furrow_aus_(ctx.allocator_for<au_furrow>()),
+          furrow_au_start_(ctx.allocator_for<std::uint32_t>()), au_numbers_(ctx.allocator_for<int>()),
+          au_intensity_(ctx.allocator_for<float>()), tile_dirty_(ctx.allocator_for<std::uint8_t>()),
+          dirty_tiles_(ctx.allocator_for<std::uint32_t>()),
+          dirty_rects_(ctx.allocator_for<pixel_rect>()), region_rects_(ctx.allocator_for<pixel_rect>()),
+          strain_rest_(ctx), binding_(ctx) {}
+
+    static result<wrinkle_runtime> create(const runtime_setup& setup, const context& ctx = default_context());
+
+    /// Set an action unit's intensity in [0, 1] by FACS number. Unknown
+    /// numbers are an error; known ones the table does not bind are ignored.
+    status set_action_unit(int au, float intensity) noexcept {
+        if (!action_unit_name(au))
+            return status::error(errc::invalid_argument, "unknown action unit AU%d: see pelt::facs_action_units()", au);
+        if (!(intensity >= 0.0f && intensity <= 1.0f))
+            return status::error(errc::invalid_argument, "AU%d intensity %g must be in [0, 1]", au, double(intensity));
+        for (std::size_t i = 0; i < au_numbers_.size(); ++i)
+            if (au_numbers_[i] == au) au_intensity_[i] = intensity;
+        return status::success();
+    }
+    float action_unit(int au) const noexcept {
+        for (std::size_t i = 0; i < au_numbers_.size(); ++i)
+            if (au_numbers_[i] == au) return au_intensity_[i];
+        return 0.0f;
+    }
+    /// Age in [0, 1]: deepens every furrow and the microstructure, and speeds
+    /// up plastic flow (the next update redraws what changed: everything
+    /// when there is a microstructure).
+    status set_age(float age) noexcept {
+        if (!(age >= 0.0f && age <= 1.0f))
+            return status::error(errc::invalid_argument, "age %g must be in [0, 1]", double(age));
+        params_.aging.age = age;
+        return status::success();
+    }
+    float age() const noexcept { return params_.aging.age; }
+
+    /// Advance `dt` seconds: new loads, plastic flow, then redraw the tiles
+    /// of every furrow whose quantized depth changed. `current` (deformed
+    /// positions, one per rest vertex) is needed by the strain drive only.
+    status update(float dt, const vec3_view& current = vec3_view()) noexcept {
+        if (!std::isfinite(dt) || dt < 0.0f || dt > 3600.0f)
+            return status::error(errc::invalid_argument, "frame time %g s must be in [0, 3600]", double(dt));
+        if (params_.drive == wrinkle_drive::strain && current.size() != strain_rest_.vertex_count())
+            return status::error(errc::invalid_argument,
+                                 "strain drive: %zu current positions given, the rest mesh has %zu vertices",
+                                 current.size(), strain_rest_.vertex_count());
+        if (params_.drive == wrinkle_drive::strain)
+            for (std::size_t i = 0; i < current.size(); ++i) {
+                const glm::vec3 q = current[i];
+                if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+                    return status::error(errc::invalid_argument, "current position %zu is NaN or infinite", i);
+            }
+        advance(dt, current, false);
+        return status::success();
+    }
+
+    /// Redraw everything from the current state (same result as any sequence
+    /// of incremental updates reaching it, bit for bit).
+    void recompute_all() noexcept {
+        std::fill(tile_dirty_.begin(), tile_dirty_.end(), std::uint8_t(1));
+        redraw();
+    }
+
+    /// The rectangles the last update() / recompute_all() rewrote (in color,
+    /// height and normal map alike); disjoint, row-major order.
+    const vector<pixel_rect>& dirty_rects() const noexcept { return dirty_rects_; }
+    const image_rgba8& color() const noexcept { return color_; }
+    const image_f32& height() const noexcept { return height_; }
+    /// Empty when runtime_params::normal_map is false.
+    const image_rgba8& normal_map() const noexcept { return normal_; }
+
+    std::size_t furrow_count() const noexcept { return stamps_.size(); }
+    /// Depth of furrow f as drawn (height units, quantized).
+    float furrow_depth(std::size_t f) const noexcept { return level_depth(level_[f]); }
+    float furrow_load(std::size_t f) const noexcept { return load_[f]; }
+    float furrow_plastic(std::size_t f) const noexcept { return plastic_[f]; }
+    pixel_rect furrow_rect(std::size_t f) const noexcept { return stamps_[f].rect; }
+    const furrow_stamp& stamp(std::size_t f) const noexcept { return stamps_[f]; }
+    std::size_t region_count() const noexcept { return region_rects_.size(); }
+    pixel_rect region_rect(std::size_t r) const noexcept { return region_rects_[r]; }
+    std::uint32_t tile_size() const noexcept { return tile_; }
+
+private:
+    float level_depth(std::int64_t level) const noexcept {
+        return static_cast<float>(static_cast<double>(level) * static_cast<double>(params_.depth_quantum));
+    }
+
+    void advance(float dt, const vec3_view& current, bool force) noexcept {
+        const std::size_t fc = stamps_.size();
+        // Aged skin: the microstructure deepens everywhere.
+        const float ms = params_.shading.micro_scale * (1.0f + params_.aging.age * params_.aging.micro_age_gain);
+        if (ms != micro_scale_now_ || force) {
+            micro_scale_now_ = ms;
+            if (!micro_.empty()) std::fill(tile_dirty_.begin(), tile_dirty_.end(), std::uint8_t(1));
+        }
+        for (std::size_t f = 0; f < fc; ++f) {
+            float load = 0.0f;
+            if (params_.drive == wrinkle_drive::action_units) {
+                for (std::uint32_t k = furrow_au_start_[f]; k < furrow_au_start_[f + 1]; ++k)
+                    load += furrow_aus_[k].weight * au_intensity_[furrow_aus_[k].furrow];
+            } else if (current.size() == strain_rest_.vertex_count() && current.size() > 0) {
+                load = binding_.compression(f, strain_rest_, current) / params_.strain_reference;
+                load = load > 2.0f ? 2.0f : load;
+            }
+            load_[f] = load;
+            plastic_[f] = plastic_step(plastic_[f], load, dt, params_.aging);
+            const float factor = furrow_depth_factor(furrow_rest_[f], load, plastic_[f], params_.aging);
+            const double depth = double(furrow_depth_[f]) * double(factor);
+            const std::int64_t level = static_cast<std::int64_t>(std::llround(depth / double(params_.depth_quantum)));
+            if (level != level_[f] || force) {
+                level_[f] = level;
+                for (std::uint32_t k = furrow_tile_start_[f]; k < furrow_tile_start_[f + 1]; ++k)
+                    tile_dirty_[furrow_tiles_[k]] = 1;
+            }
+        }
+        redraw();
+    }
+
+    void tile_rect(std::uint32_t t, std::uint32_t& x0, std::uint32_t& y0, std::uint32_t& x1,
+                   std::uint32_t& y1) const noexcept {
+        const std::uint32_t tx = t % tiles_x_, ty = t / tiles_x_;
+        x0 = tx * tile_;
+        y0 = ty * tile_;
+        x1 = std::min(width_, x0 + tile_);
+        y1 = std::min(height_px_, y0 + tile_);
+    }
+
+    void draw_height(std::uint32_t t) noexcept {
+        std::uint32_t x0, y0, x1, y1;
+        tile_rect(t, x0, y0, x1, y1);
+        const float ms = micro_scale_now_;
+        float* hp = height_.pixels.data();
+        for (std::uint32_t y = y0; y < y1; ++y) {
+            float* row = hp + std::size_t(y) * width_;
+            if (!micro_.empty()) {
+                const float* m = micro_.data() + std::size_t(y) * width_;
+                for (std::uint32_t x = x0; x < x1; ++x) row[x] = ms * m[x];
+            } else {
+                for (std::uint32_t x = x0; x < x1; ++x) row[x] = 0.0f;
+            }
+        }
+        for (std::uint32_t k = tile_furrow_start_[t]; k < tile_furrow_start_[t + 1]; ++k) {
+            const std::uint32_t f = tile_furrows_[k];
+            const float d = level_depth(level_[f]);
+            if (d == 0.0f) continue;
+            const furrow_stamp& s = stamps_[f];
+            const std::uint32_t sx0 = std::max(x0, s.rect.x0), sx1 = std::min(x1, s.rect.x1);
+            const std::uint32_t sy0 = std::max(y0, s.rect.y0), sy1 = std::min(y1, s.rect.y1);
+            const std::uint32_t sw = s.rect.width();
+            for (std::uint32_t y = sy0; y < sy1; ++y) {
+                float* row = hp + std::size_t(y) * width_;
+                const float* src = s.values.data() + std::size_t(y - s.rect.y0) * sw - s.rect.x0;
+                for (std::uint32_t x = sx0; x < sx1; ++x) row[x] += d * src[x];
+            }
+        }
+    }
+
+    // Shading of one tile, a row at a time in separate simple loops (slopes,
+    // shade, color, normals) that compilers vectorize; the image border
+    // clamps only touch the first and last column.
+    void draw_shading(std::uint32_t t) noexcept {
+        std::uint32_t x0, y0, x1, y1;
+        tile_rect(t, x0, y0, x1, y1);
+        const float* hp = height_.pixels.data();
+        const float lx = light_.x, ly = light_.y, k = params_.shading.emboss, occ = params_.shading.occlusion;
+        const float ns = params_.shading.normal_scale;
+        const bool normals = !normal_.pixels.empty();
+        const std::uint32_t n = x1 - x0;
+        float gxs[256], gys[256], shade[256];
+        for (std::uint32_t y = y0; y < y1; ++y) {
+            const float* PELT_WRINKLES_RESTRICT row = hp + std::size_t(y) * width_;
+            const float* PELT_WRINKLES_RESTRICT up = hp + std::size_t(y > 0 ? y - 1 : y) * width_;
+            const float* PELT_WRINKLES_RESTRICT dn = hp + std::size_t(y + 1 < height_px_ ? y + 1 : y) * width_;
+            const std::uint32_t xa = x0 > 0 ? x0 : 1, xb = x1 < width_ ? x1 : width_ - 1;
+            for (std::uint32_t x = xa; x < xb; ++x) gxs[x - x0] = 0.5f * (row[x + 1] - row[x - 1]);
+            if (x0 == 0) gxs[0] = 0.5f * (row[width_ > 1 ? 1 : 0] - row[0]);
+            if (x1 == width_ && width_ > 1 && xb < x1) gxs[x1 - 1 - x0] = 0.5f * (row[width_ - 1] - row[width_ - 2]);
+            if (width_ == 1) gxs[0] = 0.0f;
+            for (std::uint32_t i = 0; i < n; ++i) gys[i] = 0.5f * (dn[x0 + i] - up[x0 + i]);
+            for (std::uint32_t i = 0; i < n; ++i) {
+                const float h = row[x0 + i];
+                float sv = 1.0f - k * (gxs[i] * lx + gys[i] * ly) + occ * (h < 0.0f ? h : 0.0f);
+                sv = sv < 0.0f ? 0.0f : sv;
+                shade[i] = sv > 2.0f ? 2.0f : sv;
+            }
+            // Colors in 8.8 fixed point on whole RGBA words (byte order independent shifts).
+            std::int32_t sfx[256];
+            for (std::uint32_t i = 0; i < n; ++i) sfx[i] = static_cast<std::int32_t>(shade[i] * 256.0f + 0.5f);
+            const std::uint8_t* PELT_WRINKLES_RESTRICT bsrc = base_.data() + (std::size_t(y) * width_ + x0) * 4;
+            std::uint8_t* PELT_WRINKLES_RESTRICT cdst = color_.pixels.data() + (std::size_t(y) * width_ + x0) * 4;
+            for (std::uint32_t i = 0; i < n; ++i) {
+                std::uint32_t w;
+                std::memcpy(&w, bsrc + 4 * i, 4);
+                const std::uint32_t sv = static_cast<std::uint32_t>(sfx[i]);
+                std::uint32_t r = (((w >> detail::rgba_shift_r) & 255u) * sv + 128u) >> 8;
+                std::uint32_t g = (((w >> detail::rgba_shift_g) & 255u) * sv + 128u) >> 8;
+                std::uint32_t b = (((w >> detail::rgba_shift_b) & 255u) * sv + 128u) >> 8;
+                r = r > 255u ? 255u : r;
+                g = g > 255u ? 255u : g;
+                b = b > 255u ? 255u : b;
+                const std::uint32_t o = (r << detail::rgba_shift_r) | (g << detail::rgba_shift_g) |
+                                        (b << detail::rgba_shift_b) | (w & (255u << detail::rgba_shift_a));
+                std::memcpy(cdst + 4 * i, &o, 4);
+            }
+            if (normals) {
+                std::uint8_t* PELT_WRINKLES_RESTRICT ndst = normal_.pixels.data() + (std::size_t(y) * width_ + x0) * 4;
+                for (std::uint32_t i = 0; i < n; ++i) {
+                    const float nx = -gxs[i] * ns, ny = gys[i] * ns;  // +Y up (glTF), image rows grow downward
+                    const float inv = detail::inverse_sqrt_ge1(nx * nx + ny * ny + 1.0f);
+                    const std::uint32_t r = static_cast<std::uint32_t>(static_cast<std::int32_t>((nx * inv + 1.0f) * 127.5f + 0.5f));
+                    const std::uint32_t g = static_cast<std::uint32_t>(static_cast<std::int32_t>((ny * inv + 1.0f) * 127.5f + 0.5f));
+                    const std::uint32_t b = static_cast<std::uint32_t>(static_cast<std::int32_t>((inv + 1.0f) * 127.5f + 0.5f));
+                    const std::uint32_t o = (r << detail::rgba_shift_r) | (g << detail::rgba_shift_g) |
+                                            (b << detail::rgba_shift_b) | (255u << detail::rgba_shift_a);
+                    std::memcpy(ndst + 4 * i, &o, 4);
+                }
+            }
+        }
+    }
+
+    // Heights of every dirty tile first (shading reads neighbours across
+    // tile borders), then shading, then the dirty runs of each tile row.
+    void redraw() noexcept {
+        dirty_rects_.clear();
+        dirty_tiles_.clear();
+        const std::uint32_t n = tiles_x_ * tiles_y_;
+        for (std::uint32_t t = 0; t < n; ++t)
+            if (tile_dirty_[t]) dirty_tiles_.push_back(t);
+        // Tiles are independent within each pass (a tile writes only its own
+        // texels), so the engine's job system may run them in any order.
+        const std::uint32_t* list = dirty_tiles_.data();
+        parallel_for(ctx_, dirty_tiles_.size(), 8, [this, list](std::size_t b, std::size_t e) {
+            for (std::size_t k = b; k < e; ++k) draw_height(list[k]);
+        });
+        parallel_for(ctx_, dirty_tiles_.size(), 8, [this, list](std::size_t b, std::size_t e) {
+            for (std::size_t k = b; k < e; ++k) draw_shading(list[k]);
+        });
+        for (std::uint32_t ty = 0; ty < tiles_y_; ++ty) {
+            std::uint32_t tx = 0;
+            while (tx < tiles_x_) {
+                if (!tile_dirty_[ty * tiles_x_ + tx]) {
+                    ++tx;
+                    continue;
+                }
+                const std::uint32_t start = tx;
+                while (tx < tiles_x_ && tile_dirty_[ty * tiles_x_ + tx]) tile_dirty_[ty * tiles_x_ + tx++] = 0;
+                pixel_rect r;
+                r.x0 = start * tile_;
+                r.x1 = std::min(width_, tx * tile_);
+                r.y0 = ty * tile_;
+                r.y1 = std::min(height_px_, r.y0 + tile_);
+                dirty_rects_.push_back(r);
+            }
+        }
+    }
+
+    context ctx_;
+    std::uint32_t width_ = 0, height_px_ = 0, tile_ = 16, tiles_x_ = 0, tiles_y_ = 0;
+    runtime_params params_;
+    float micro_scale_now_ = 1.0f;
+    glm::vec2 light_{0.0f};
+    vector<std::uint8_t> base_;
+    vector<float> micro_;
+    image_rgba8 color_;
+    image_f32 height_;
+    image_rgba8 normal_;
+    vector<furrow_stamp> stamps_;
+    vector<float> furrow_depth_, furrow_rest_;
+    vector<std::uint32_t> furrow_region_;
+    vector<float> load_, plastic_;
+    vector<std::int64_t> level_;
+    vector<std::uint32_t> furrow_tiles_, furrow_tile_start_;   // furrow -> tiles (CSR)
+    vector<std::uint32_t> tile_furrows_, tile_furrow_start_;   // tile -> furrows (CSR, ascending)
+    vector<au_furrow> furrow_aus_;                             // furrow -> (action unit index, weight) (CSR)
+    vector<std::uint32_t> furrow_au_start_;
+    vector<int> au_numbers_;
+    vector<float> au_intensity_;
+    vector<std::uint8_t> tile_dirty_;
+    vector<std::uint32_t> dirty_tiles_;
+    vector<pixel_rect> dirty_rects_;
+    vector<pixel_rect> region_rects_;
+    strain_rest strain_rest_;
+    furrow_strain_binding binding_;
+};
+
+inline result<wrinkle_runtime> wrinkle_runtime::create(const runtime_setup& setup, const context& ctx) {
+    const runtime_params& p = setup.params;
+    if (!setup.base_color) return status::error(errc::invalid_argument, "wrinkle runtime: no base color texture given");
+    const image_rgba8& base = *setup.base_color;
+    if (base.empty())
+        return status::error(errc::invalid_argument,
+                             "wrinkle runtime: base color texture is %ux%u: width and height must be at least 1",
+                             base.width, base.height);
+    PELT_TRY(check_image_size(base.width, base.height));
+    if (base.pixels.size() != std::size_t(base.width) * base.height * 4)
+        return status::error(errc::invalid_argument, "base color texture holds %zu bytes, %ux%u RGBA8 needs %zu",
+                             base.pixels.size(), base.width, base.height, std::size_t(base.width) * base.height * 4);
+    if (setup.microstructure) {
+        const image_f32& m = *setup.microstructure;
+        if (m.width != base.width || m.height != base.height || m.pixels.size() != std::size_t(m.width) * m.height)
+            return status::error(errc::invalid_argument, "microstructure is %ux%u, the base color texture is %ux%u",
+                                 m.width, m.height, base.width, base.height);
+    }
+    if (p.tile_size < 4 || p.tile_size > 256)
+        return status::error(errc::invalid_argument, "tile size %u must be in [4, 256]", p.tile_size);
+    if (!(p.depth_quantum > 1e-7f) || !std::isfinite(p.depth_quantum))
+        return status::error(errc::invalid_argument, "depth quantum %g must be > 1e-7", double(p.depth_quantum));
+    if (!(p.strain_reference > 0.0f) || !std::isfinite(p.strain_reference))
+        return status::error(errc::invalid_argument, "strain reference %g must be > 0", double(p.strain_reference));
+    PELT_TRY(check_aging_params(p.aging));
+    const shading_params& sh = p.shading;
+    if (!std::isfinite(sh.light.x + sh.light.y + sh.emboss + sh.occlusion + sh.micro_scale + sh.normal_scale))
+        return status::error(errc::invalid_argument, "shading parameters must be finite");
+    if (setup.furrow_count > 0 && !setup.furrows)
+        return status::error(errc::invalid_argument, "%zu furrows announced, furrow array is null", setup.furrow_count);
+    if (setup.region_count > 0 && !setup.regions)
+        return status::error(errc::invalid_argument, "%zu regions announced, region array is null", setup.region_count);
+    if (setup.action_unit_count > 0 && !setup.action_units)
+        return status::error(errc::invalid_argument, "%zu action units announced, table is null",
+                             setup.action_unit_count);
+    if (setup.furrow_count > (1u << 16))
+        return status::error(errc::invalid_argument, "%zu furrows, at most 65536", setup.furrow_count);
+
+    wrinkle_runtime rt(ctx);
+    rt.params_ = p;
+    rt.width_ = base.width;
+    rt.height_px_ = base.height;
+    rt.tile_ = p.tile_size;
+    rt.tiles_x_ = (base.width + p.tile_size - 1) / p.tile_size;
+    rt.tiles_y_ = (base.height + p.tile_size - 1) / p.tile_size;
+    const float ll = std::sqrt(sh.light.x * sh.light.x + sh.light.y * sh.light.y);
+    rt.light_ = ll > 0.0f ? sh.light / ll : glm::vec2(0.0f);
+    rt.base_.assign(base.pixels.begin(), base.pixels.end());
+    if (setup.microstructure) rt.micro_.assign(setup.microstructure->pixels.begin(), setup.microstructure->pixels.end());
+    PELT_TRY(resize_image(rt.color_, base.width, base.height, 4, std::uint8_t(0)));
+    PELT_TRY(resize_image(rt.height_, base.width, base.height, 1, 0.0f));
+    if (p.normal_map) PELT_TRY(resize_image(rt.normal_, base.width, base.height, 4, std::uint8_t(0)));
+
+    // Regions.
+    for (std::size_t r = 0; r < setup.region_count; ++r) {
+        pixel_rect rr = setup.regions[r].rect;
+        if (rr.empty() || rr.x1 > base.width || rr.y1 > base.height)
+            return status::error(errc::invalid_argument,
+                                 "region %zu (%s) [%u,%u)x[%u,%u) is empty or outside the %ux%u texture", r,
+                                 setup.regions[r].name ? setup.regions[r].name : "", rr.x0, rr.x1, rr.y0, rr.y1,
+                                 base.width, base.height);
+        rt.region_rects_.push_back(rr);
+    }
+
+    // Furrows: shape, stamp, tiles.
+    const std::size_t fc = setup.furrow_count;
+    vector<furrow> furrows = ctx.make_vector<furrow>();
+    furrows.reserve(fc);
+    rt.stamps_.reserve(fc);
+    const std::uint32_t tile_count = rt.tiles_x_ * rt.tiles_y_;
+    vector<std::uint8_t> mark = ctx.make_vector<std::uint8_t>(tile_count, std::uint8_t(0));
+    vector<std::uint32_t> tile_count_of = ctx.make_vector<std::uint32_t>(tile_count + 1, 0u);
+    rt.furrow_tile_start_.push_back(0);
+    for (std::size_t f = 0; f < fc; ++f) {
+        const runtime_furrow& rf = setup.furrows[f];
+        if (rf.region != no_texture_region && rf.region >= setup.region_count)
+            return status::error(errc::invalid_argument, "furrow %zu refers to region %u, there are %zu regions", f,
+                                 rf.region, setup.region_count);
+        if (!std::isfinite(rf.rest) || rf.rest < 0.0f)
+            return status::error(errc::invalid_argument, "furrow %zu rest depth %g must be finite and >= 0", f,
+                                 double(rf.rest));
+        result<furrow> made = make_furrow(rf.points, rf.point_count, rf.params, base.width, base.height, ctx);
+        if (!made) {
+            status s = made.error();
+            char prefix[48];
+            std::snprintf(prefix, sizeof(prefix), "furrow %zu: ", f);
+            s.prepend(prefix);
+            return s;
+        }
+        furrows.push_back(std::move(*made));
+        rt.stamps_.emplace_back(ctx);
+        PELT_TRY(rasterize_furrow(rt.stamps_.back(), furrows.back(),
+                                  rf.region != no_texture_region ? &rt.region_rects_[rf.region] : nullptr, ctx));
+        rt.furrow_depth_.push_back(rf.params.depth);
+        rt.furrow_rest_.push_back(rf.rest);
+        rt.furrow_region_.push_back(rf.region);
+        // Tiles with a non-zero texel within one texel (the shading stencil).
+        const furrow_stamp& s = rt.stamps_.back();
+        std::fill(mark.begin(), mark.end(), std::uint8_t(0));
+        for (std::uint32_t y = s.rect.y0; y < s.rect.y1; ++y)
+            for (std::uint32_t x = s.rect.x0; x < s.rect.x1; ++x) {
+                if (s.at(x, y) == 0.0f) continue;
+                const std::uint32_t xa = x > 0 ? x - 1 : 0, xb = std::min(rt.width_ - 1, x + 1);
+                const std::uint32_t ya = y > 0 ? y - 1 : 0, yb = std::min(rt.height_px_ - 1, y + 1);
+                for (std::uint32_t ty = ya / rt.tile_; ty <= yb / rt.tile_; ++ty)
+                    for (std::uint32_t tx = xa / rt.tile_; tx <= xb / rt.tile_; ++tx) mark[ty * rt.tiles_x_ + tx] = 1;
+            }
+        for (std::uint32_t t = 0; t < tile_count; ++t)
+            if (mark[t]) {
+                rt.furrow_tiles_.push_back(t);
+                ++tile_count_of[t + 1];
+            }
+        rt.furrow_tile_start_.push_back(static_cast<std::uint32_t>(rt.furrow_tiles_.size()));
+    }
+    // Invert: tile -> furrows, ascending furrow order.
+    for (std::uint32_t t = 0; t < tile_count; ++t) tile_count_of[t + 1] += tile_count_of[t];
+    rt.tile_furrow_start_.assign(tile_count_of.begin(), tile_count_of.end());
+    rt.tile_furrows_.resize(tile_count_of.back());
+    for (std::size_t f = 0; f < fc; ++f)
+        for (std::uint32_t k = rt.furrow_tile_start_[f]; k < rt.furrow_tile_start_[f + 1]; ++k)
+            rt.tile_furrows_[tile_count_of[rt.furrow_tiles_[k]]++] = static_cast<std::uint32_t>(f);
+
+    // Action units: furrow -> (action unit index, weight).
+    vector<au_furrow> pairs = ctx.make_vector<au_furrow>();     // (furrow, au index) as (furrow, weight) pairs below
+    vector<std::uint32_t> pair_au = ctx.make_vector<std::uint32_t>();
+    for (std::size_t a = 0; a < setup.action_unit_count; ++a) {
+        const action_unit_binding& b = setup.action_units[a];
+        if (!action_unit_name(b.au))
+            return status::error(errc::invalid_argument,
+                                 "action unit table row %zu: unknown action unit AU%d (see pelt::facs_action_units())",
+                                 a, b.au);
+        for (std::size_t k = 0; k < rt.au_numbers_.size(); ++k)
+            if (rt.au_numbers_[k] == b.au)
+                return status::error(errc::invalid_argument, "action unit AU%d (%s) appears twice in the table", b.au,
+                                     action_unit_name(b.au));
+        if ((b.region_count > 0 && !b.regions) || (b.furrow_count > 0 && !b.furrows))
+            return status::error(errc::invalid_argument, "AU%d: null region or furrow list", b.au);
+        const std::uint32_t ai = static_cast<std::uint32_t>(rt.au_numbers_.size());
+        rt.au_numbers_.push_back(b.au);
+        rt.au_intensity_.push_back(0.0f);
+        for (std::size_t k = 0; k < b.furrow_count; ++k) {
+            const au_furrow& af = b.furrows[k];
+            if (af.furrow >= fc)
+                return status::error(errc::invalid_argument, "AU%d refers to furrow %u, there are %zu furrows", b.au,
+                                     af.furrow, fc);
+            if (!std::isfinite(af.weight) || af.weight < 0.0f)
+                return status::error(errc::invalid_argument, "AU%d furrow %u weight %g must be finite and >= 0",
+                                     b.au, af.furrow, double(af.weight));
+            pairs.push_back({af.furrow, af.weight});
+            pair_au.push_back(ai);
+        }
+        for (std::size_t k = 0; k < b.region_count; ++k) {
+            const std::uint32_t r = b.regions[k];
+            if (r >= setup.region_count)
+                return status::error(errc::invalid_argument, "AU%d refers to region %u, there are %zu regions", b.au, r,
+                                     setup.region_count);
+            for (std::size_t f = 0; f < fc; ++f) {
+                if (rt.furrow_region_[f] != r) continue;
+                bool listed = false;
+                for (std::size_t j = 0; j < b.furrow_count; ++j) listed = listed || b.furrows[j].furrow == f;
+                if (listed) continue;
+                pairs.push_back({static_cast<std::uint32_t>(f), 1.0f});
+                pair_au.push_back(ai);
+            }
+        }
+    }
+    rt.furrow_au_start_.assign(fc + 1, 0u);
+    for (const au_furrow& pr : pairs) ++rt.furrow_au_start_[pr.furrow + 1];
+    for (std::size_t f = 0; f < fc; ++f) rt.furrow_au_start_[f + 1] += rt.furrow_au_start_[f];
+    rt.furrow_aus_.resize(pairs.size());
+    {
+        vector<std::uint32_t> fill(rt.furrow_au_start_.begin(), rt.furrow_au_start_.end() - 1,
+                                   ctx.allocator_for<std::uint32_t>());
+        for (std::size_t k = 0; k < pairs.size(); ++k)  // stored as (action unit index, weight)
+            rt.furrow_aus_[fill[pairs[k].furrow]++] = {pair_au[k], pairs[k].weight};
+    }
+
+    // Strain drive: rest frames and triangles under each furrow.
+    if (p.drive == wrinkle_drive::strain) {
+        if (setup.rest_mesh.positions.empty())
+            return status::error(errc::invalid_argument, "strain drive needs the rest mesh (with UVs)");
+        auto rest = strain_rest::build(setup.rest_mesh, ctx);
+        if (!rest) return rest.error();
+        rt.strain_rest_ = std::move(*rest);
+        vector<const furrow*> ptrs = ctx.make_vector<const furrow*>();
+        for (const furrow& f : furrows) ptrs.push_back(&f);
+        auto b = furrow_strain_binding::build(setup.rest_mesh, ptrs.data(), ptrs.size(), 4.0f, ctx);
+        if (!b) return b.error();
+        rt.binding_ = std::move(*b);
+    }
+
+    rt.load_.assign(fc, 0.0f);
+    rt.plastic_.assign(fc, 0.0f);
+    rt.level_.assign(fc, 0);
+    rt.tile_dirty_.assign(tile_count, std::uint8_t(1));
+    rt.dirty_rects_.reserve(tile_count);
+    rt.dirty_tiles_.reserve(tile_count);
+    rt.advance(0.0f, vec3_view(), true);  // every tile is dirty: the first full draw
+    return rt;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_WRINKLES_RUNTIME_HPP
+// ---- end pelt/wrinkles/runtime.hpp ----
+
+// ---- begin pelt/io/off_obj.hpp ----
+// pelt/io/off_obj.hpp - readers for the plain mesh formats anatomy and test
+// meshes come in: OFF (Geomview), Wavefront OBJ, STL (binary and ASCII) and
+// PLY (ASCII, binary little/big endian), into pelt::mesh.
+//
+// Technique: a single pass over the file's bytes with a bounds-checked
+// tokenizer; polygons are triangulated as fans; OBJ corners (v/vt/vn) are
+// welded into unique vertices with a hash map, STL corners by exact position.
+// Files are untrusted: every count is checked against size limits before
+// anything is allocated, every index against the vertex count, every number
+// for being finite; errors name the line (or byte offset) and what was wrong.
+//
+// Complexity: O(file size) time; allocates the file's bytes (std::string),
+// the output mesh through the context, and (OBJ/STL) one hash map of corners.
+#ifndef PELT_IO_OFF_OBJ_HPP
+#define PELT_IO_OFF_OBJ_HPP
+
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <cerrno>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+PELT_NAMESPACE_BEGIN
+
+struct mesh_read_options {
+    std::size_t max_file_bytes = std::size_t(1) << 30;
+    std::size_t max_vertices = std::size_t(1) << 26;
+    std::size_t max_triangles = std::size_t(1) << 26;
+    std::size_t max_polygon_size = 1024;  ///< corners per face
+};
+
+namespace detail {
+namespace meshio {
+
+inline status load_file(std::string& out, const char* path, std::size_t max_bytes) {
+    if (!path || !*path) return status::error(errc::invalid_argument, "empty path");
+    std::FILE* f = std::fopen(path, "rb");
+    if (!f) return status::error(errc::io_error, "cannot open '%s' for reading: %s", path, std::strerror(errno));
+    status s;
+    if (std::fseek(f, 0, SEEK_END) != 0) {
+        s = status::error(errc::io_error, "cannot seek in '%s' (not a regular file?)", path);
+    } else {
+        const long size = std::ftell(f);
+        if (size < 0) {
+            s = status::error(errc::io_error, "cannot tell the size of '%s'", path);
+        } else if (static_cast<unsigned long>(size) > max_bytes) {
+            s = status::error(errc::out_of_memory, "'%s' is %ld bytes, more than the limit of %zu", path, size, max_bytes);
+        } else {
+            std::rewind(f);
+            out.resize(static_cast<std::size_t>(size));
+            if (size > 0 && std::fread(&out[0], 1, out.size(), f) != out.size())
+                s = status::error(errc::io_error, "could not read all %ld bytes of '%s'", size, path);
+        }
+    }
+    std::fclose(f);
+    return s;
+}
+
+/// Line-oriented tokenizer over a NUL-terminated buffer (std::string).
+class text_cursor {
+public:
+    text_cursor(const char* data, std::size_t size) : p_(data), end_(data + size) {}
+
+    std::size_t line() const noexcept { return line_; }
+    bool at_end() const noexcept { return p_ >= end_; }
+
+    /// Skip spaces and tabs (not newlines) and an optional comment.
+    void skip_blanks(char comment = '#') noexcept {
+        while (p_ < end_ && (*p_ == ' ' || *p_ == '\t' || *p_ == '\r' || *p_ == '\f' || *p_ == '\v')) ++p_;
+        if (comment && p_ < end_ && *p_ == comment)
+            while (p_ < end_ && *p_ != '\n') ++p_;
+    }
+    bool at_line_end() noexcept {
+        skip_blanks();
+        return p_ >= end_ || *p_ == '\n';
+    }
+    void next_line() noexcept {
+        while (p_ < end_ && *p_ != '\n') ++p_;
+        if (p_ < end_) {
+            ++p_;
+            ++line_;
+        }
+    }
+    /// Skip whitespace including newlines and comments (OFF is free-form).
+    void skip_space(char comment = '#') noexcept {
+        for (;;) {
+            skip_blanks(comment);
+            if (p_ < end_ && *p_ == '\n') {
+                ++p_;
+                ++line_;
+                continue;
+            }
+            return;
+        }
+    }
+    /// The next whitespace-delimited word on this line (empty at line end).
+    std::string word() {
+        skip_blanks();
+        const char* b = p_;
+        while (p_ < end_ && !is_space(*p_)) ++p_;
+        return std::string(b, p_);
+    }
+    bool number(double& out) noexcept {
+        skip_blanks();
+        if (p_ >= end_ || *p_ == '\n') return false;
+        char* stop = nullptr;
+        out = std::strtod(p_, &stop);
+        if (stop == p_ || stop > end_ || (stop < end_ && !is_space(*stop) && *stop != '/')) return false;
+        p_ = stop;
+        return true;
+    }
+    bool integer(long long& out) noexcept {
+        skip_blanks();
+        if (p_ >= end_ || *p_ == '\n') return false;
+        char* stop = nullptr;
+        errno = 0;
+        out = std::strtoll(p_, &stop, 10);
+        if (stop == p_ || stop > end_ || errno == ERANGE) return false;
+        p_ = stop;
+        return true;
+    }
+    bool peek(char c) const noexcept { return p_ < end_ && *p_ == c; }
+    void advance() noexcept {
+        if (p_ < end_) ++p_;
+    }
+    const char* position() const noexcept { return p_; }
+
+private:
+    static bool is_space(char c) noexcept { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
+    const char* p_;
+    const char* end_;
+    std::size_t line_ = 1;
+};
+
+inline status finite3(const double v[3], std::size_t line, const char* what) {
+    for (int k = 0; k < 3; ++k)
+        if (!std::isfinite(v[k]) || std::fabs(v[k]) > 3.0e38)
+            return status::error(errc::invalid_mesh, "line %zu: %s coordinate %d is not a finite float", line, what, k);
+    return status::success();
+}
+
+inline status finish(mesh& m, const char* format) {
+    if (m.positions.empty()) return status::error(errc::invalid_mesh, "%s file has no vertices", format);
+    if (m.indices.empty()) return status::error(errc::invalid_mesh, "%s file has no faces", format);
+    return status::success();
+}
+
+/// Fan-triangulate polygon `corners` into m.indices (degenerate fans of
+/// fewer than three corners are rejected by the caller).
+inline void fan(mesh& m, const std::uint32_t* corners, std::size_t n) {
+    for (std::size_t k = 1; k + 1 < n; ++k) m.indices.insert(m.indices.end(), {corners[0], corners[k], corners[k + 1]});
+}
+
+inline std::uint64_t hash_combine(std::uint64_t h, std::uint64_t v) noexcept {
+    h ^= v + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
+    return h;
+}
+
+// ---- OFF -------------------------------------------------------------------
+
+inline status parse_off(mesh& m, const char* data, std::size_t size, const mesh_read_options& o) {
+    text_cursor c(data, size);
+    c.skip_space();
+    std::string magic = c.word();
+    bool has_colors = false, has_normals = false, has_uv = false, has_dim = false;
+    std::string rest = magic;
+    // Prefixes: ST (texture), C (color), N (normal), 4 (homogeneous), n (dimension), then OFF.
+    if (rest.size() >= 3 && rest.compare(rest.size() - 3, 3, "OFF") == 0) {
+        std::string pre = rest.substr(0, rest.size() - 3);
+        std::size_t i = 0;
+        if (pre.compare(0, 2, "ST") == 0) has_uv = true, i = 2;
+        if (i < pre.size() && pre[i] == 'C') has_colors = true, ++i;
+        if (i < pre.size() && pre[i] == 'N') has_normals = true, ++i;
+        if (i < pre.size() && pre[i] == '4')
+            return status::error(errc::unsupported, "line %zu: homogeneous 4OFF is not supported", c.line());
+        if (i < pre.size() && pre[i] == 'n') has_dim = true, ++i;
+        if (i != pre.size())
+            return status::error(errc::parse_error, "line %zu: unknown OFF header '%.20s'", c.line(), magic.c_str());
+        if (has_dim) return status::error(errc::unsupported, "line %zu: nOFF (arbitrary dimension) is not supported", c.line());
+        if (!c.at_line_end() && !(c.position()[0] >= '0' && c.position()[0] <= '9')) {
+            const std::string w = c.word();
+            if (w == "BINARY") return status::error(errc::unsupported, "line %zu: binary OFF is not supported", c.line());
+            return status::error(errc::parse_error, "line %zu: unexpected '%.20s' after the OFF header", c.line(), w.c_str());
+        }
+    } else {
+        return status::error(errc::parse_error, "line %zu: not an OFF file (it starts with '%.20s', not 'OFF')", c.line(),
+                             magic.c_str());
+    }
+    c.skip_space();
+    long long nv = 0, nf = 0, ne = 0;
+    if (!c.integer(nv) || !c.integer(nf))
+        return status::error(errc::parse_error, "line %zu: expected the vertex and face counts", c.line());
+    c.integer(ne);  // the edge count is optional and ignored
+    if (nv < 0 || nf < 0)
+        return status::error(errc::parse_error, "line %zu: negative counts (%lld vertices, %lld faces)", c.line(), nv, nf);
+    if (static_cast<unsigned long long>(nv) > o.max_vertices || static_cast<unsigned long long>(nf) > o.max_triangles)
+        return status::error(errc::out_of_memory, "line %zu: %lld vertices and %lld faces exceed the limits (%zu, %zu)",
+                             c.line(), nv, nf, o.max_vertices, o.max_triangles);
+    // Every vertex needs at least 6 bytes ("0 0 0\n"), every face 8: a count
+    // far beyond the file size is a lie, refuse it before allocating.
+    if (static_cast<unsigned long long>(nv) > size / 6 + 1 || static_cast<unsigned long long>(nf) > size / 8 + 1)
+        return status::error(errc::parse_error, "line %zu: %lld vertices and %lld faces cannot fit in a %zu-byte file",
+                             c.line(), nv, nf, size);
+    c.next_line();
+    m.positions.reserve(static_cast<std::size_t>(nv));
+    if (has_normals) m.normals.reserve(static_cast<std::size_t>(nv));
+    if (has_uv) m.uvs.reserve(static_cast<std::size_t>(nv));
+    for (long long i = 0; i < nv; ++i) {
+        c.skip_space();
+        double v[3];
+        for (int k = 0; k < 3; ++k)
+            if (!c.number(v[k]))
+                return status::error(errc::parse_error, "line %zu: vertex %lld needs 3 coordinates%s", c.line(), i,
+                                     c.at_end() ? " (the file ends early)" : "");
+        PELT_TRY(finite3(v, c.line(), "vertex"));
+        m.positions.push_back(glm::vec3(float(v[0]), float(v[1]), float(v[2])));
+        if (has_normals) {
+            double nrm[3];
+            for (int k = 0; k < 3; ++k)
+                if (!c.number(nrm[k])) return status::error(errc::parse_error, "line %zu: vertex %lld needs a normal", c.line(), i);
+            PELT_TRY(finite3(nrm, c.line(), "normal"));
+            m.normals.push_back(glm::vec3(float(nrm[0]), float(nrm[1]), float(nrm[2])));
+        }
+        if (has_colors) {
+            // Colors may be 3 or 4 components; the line end tells (OFF colors
+            // are not kept: pelt meshes have no color channel).
+        }
+        if (has_uv) {
+            // ST comes last on the line; skip colors first.
+            std::vector<double> tail;
+            double x;
+            while (c.number(x)) tail.push_back(x);
+            if (tail.size() < 2)
+                return status::error(errc::parse_error, "line %zu: vertex %lld needs texture coordinates", c.line(), i);
+            m.uvs.push_back(glm::vec2(float(tail[tail.size() - 2]), float(tail[tail.size() - 1])));
+        }
+        c.next_line();
+    }
+    std::vector<std::uint32_t> corners;
+    for (long long f = 0; f < nf; ++f) {
+        c.skip_space();
+        long long k = 0;
+        if (!c.integer(k))
+            return status::error(errc::parse_error, "line %zu: face %lld needs a corner count%s", c.line(), f,
+                                 c.at_end() ? " (the file ends early)" : "");
+        if (k < 3 || static_cast<unsigned long long>(k) > o.max_polygon_size)
+            return status::error(errc::invalid_mesh, "line %zu: face %lld has %lld corners (3..%zu allowed)", c.line(), f, k,
+                                 o.max_polygon_size);
+        corners.clear();
+        for (long long j = 0; j < k; ++j) {
+            long long idx = 0;
+            if (!c.integer(idx))
+                return status::error(errc::parse_error, "line %zu: face %lld lists fewer than %lld corners", c.line(), f, k);
+            if (idx < 0 || idx >= nv)
+                return status::error(errc::invalid_mesh, "line %zu: face %lld refers to vertex %lld, the file has %lld",
+                                     c.line(), f, idx, nv);
+            corners.push_back(static_cast<std::uint32_t>(idx));
+        }
+        if (m.indices.size() / 3 + corners.size() - 2 > o.max_triangles)
+            return status::error(errc::out_of_memory, "line %zu: more than %zu triangles", c.line(), o.max_triangles);
+        fan(m, corners.data(), corners.size());
+        c.next_line();  // face colors, if any, are ignored
+    }
+    return finish(m, "OFF");
+}
+
+// ---- OBJ -------------------------------------------------------------------
+
+inline status parse_obj(mesh& m, const char* data, std::size_t size, const mesh_read_options& o) {
+    text_cursor c(data, size);
+    std::vector<glm::vec3> v, vn;
+    std::vector<glm::vec2> vt;
+    struct key_hash {
+        std::size_t operator()(const std::uint64_t& k) const noexcept { return static_cast<std::size_t>(hash_combine(0, k)); }
+    };
+    // Corner (v, vt, vn) -> vertex, keyed by a 64-bit mix plus a check list.
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>, key_hash> welded;
+    std::vector<glm::ivec3> corner_of;  // per output vertex: its (v, vt, vn), -1 absent
+    bool any_vt = false, any_vn = false, missing_vt = false, missing_vn = false;
+    std::vector<std::uint32_t> poly;
+    while (!c.at_end()) {
+        const std::size_t line = c.line();
+        const std::string w = c.word();
+        if (w == "v") {
+            double x[3];
+            for (int k = 0; k < 3; ++k)
+                if (!c.number(x[k])) return status::error(errc::parse_error, "line %zu: 'v' needs 3 numbers", line);
+            PELT_TRY(finite3(x, line, "vertex"));
+            if (v.size() >= o.max_vertices) return status::error(errc::out_of_memory, "line %zu: more than %zu vertices", line, o.max_vertices);
+            v.push_back(glm::vec3(float(x[0]), float(x[1]), float(x[2])));
+        } else if (w == "vn") {
+            double x[3];
+            for (int k = 0; k < 3; ++k)
+                if (!c.number(x[k])) return status::error(errc::parse_error, "line %zu: 'vn' needs 3 numbers", line);
+            PELT_TRY(finite3(x, line, "normal"));
+            if (vn.size() >= o.max_vertices) return status::error(errc::out_of_memory, "line %zu: more than %zu normals", line, o.max_vertices);
+            vn.push_back(glm::vec3(float(x[0]), float(x[1]), float(x[2])));
+        } else if (w == "vt") {
+            double x[2];
+            for (int k = 0; k < 2; ++k)
+                if (!c.number(x[k])) return status::error(errc::parse_error, "line %zu: 'vt' needs 2 numbers", line);
+            if (!std::isfinite(x[0]) || !std::isfinite(x[1]))
+                return status::error(errc::invalid_mesh, "line %zu: texture coordinate is not finite", line);
+            if (vt.size() >= o.max_vertices) return status::error(errc::out_of_memory, "line %zu: more than %zu uvs", line, o.max_vertices);
+            vt.push_back(glm::vec2(float(x[0]), float(x[1])));
+        } else if (w == "f") {
+            poly.clear();
+            while (!c.at_line_end()) {
+                long long idx[3] = {0, 0, 0};
+                bool have[3] = {false, false, false};
+                for (int part = 0; part < 3; ++part) {
+                    if (part > 0) {
+                        if (!c.peek('/')) break;
+                        c.advance();
+                        if (c.peek('/') || c.peek(' ') || c.peek('\t') || c.peek('\n') || c.peek('\r')) continue;
+                    }
+                    if (!c.integer(idx[part]))
+                        return status::error(errc::parse_error, "line %zu: malformed face corner", line);
+                    have[part] = true;
+                }
+                if (!have[0]) return status::error(errc::parse_error, "line %zu: face corner has no vertex index", line);
+                const std::size_t counts[3] = {v.size(), vt.size(), vn.size()};
+                int resolved[3] = {-1, -1, -1};
+                for (int part = 0; part < 3; ++part) {
+                    if (!have[part]) continue;
+                    long long x = idx[part];
+                    if (x < 0) x += static_cast<long long>(counts[part]) + 1;  // relative index
+                    if (x < 1 || x > static_cast<long long>(counts[part]))
+                        return status::error(errc::invalid_mesh, "line %zu: face refers to %s %lld, %zu are defined so far",
+                                             line, part == 0 ? "vertex" : part == 1 ? "uv" : "normal", idx[part], counts[part]);
+                    resolved[part] = static_cast<int>(x - 1);
+                }
+                (resolved[1] >= 0 ? any_vt : missing_vt) = true;
+                (resolved[2] >= 0 ? any_vn : missing_vn) = true;
+                const std::uint64_t key = hash_combine(hash_combine(std::uint64_t(resolved[0]), std::uint64_t(std::int64_t(resolved[1]))),
+                                                       std::uint64_t(std::int64_t(resolved[2])));
+                std::vector<std::uint32_t>& bucket = welded[key];
+                std::uint32_t id = 0xFFFFFFFFu;
+                for (std::uint32_t b : bucket)
+                    if (corner_of[b] == glm::ivec3(resolved[0], resolved[1], resolved[2])) id = b;
+                if (id == 0xFFFFFFFFu) {
+                    if (corner_of.size() >= o.max_vertices)
+                        return status::error(errc::out_of_memory, "line %zu: more than %zu distinct corners", line, o.max_vertices);
+                    id = static_cast<std::uint32_t>(corner_of.size());
+                    corner_of.push_back(glm::ivec3(resolved[0], resolved[1], resolved[2]));
+                    bucket.push_back(id);
+                }
+                poly.push_back(id);
+                if (poly.size() > o.max_polygon_size)
+                    return status::error(errc::invalid_mesh, "line %zu: face has more than %zu corners", line, o.max_polygon_size);
+            }
+            if (poly.size() < 3) return status::error(errc::invalid_mesh, "line %zu: face has %zu corners, at least 3 needed", line, poly.size());
+            if (m.indices.size() / 3 + poly.size() - 2 > o.max_triangles)
+                return status::error(errc::out_of_memory, "line %zu: more than %zu triangles", line, o.max_triangles);
+            fan(m, poly.data(), poly.size());
+        } else if (w.empty() || w[0] == '#' || w == "o" || w == "g" || w == "s" || w == "usemtl" || w == "mtllib" ||
+                   w == "l" || w == "p" || w == "vp" || w == "cstype" || w == "deg" || w == "curv" || w == "parm" ||
+                   w == "end" || w == "surf" || w == "mg") {
+            // not geometry pelt reads
+        } else {
+            return status::error(errc::parse_error, "line %zu: unknown OBJ statement '%.20s'", line, w.c_str());
+        }
+        c.next_line();
+    }
+    m.positions.resize(corner_of.size());
+    for (std::size_t i = 0; i < corner_of.size(); ++i) m.positions[i] = v[static_cast<std::size_t>(corner_of[i].x)];
+    if (any_vt && !missing_vt) {
+        m.uvs.resize(corner_of.size());
+        for (std::size_t i = 0; i < corner_of.size(); ++i) m.uvs[i] = vt[static_cast<std::size_t>(corner_of[i].y)];
+    }
+    if (any_vn && !missing_vn) {
+        m.normals.resize(corner_of.size());
+        for (std::size_t i = 0; i < corner_of.size(); ++i) m.normals[i] = vn[static_cast<std::size_t>(corner_of[i].z)];
+    }
+    if (m.indices.empty() && !v.empty()) return status::error(errc::invalid_mesh, "OBJ file has vertices but no faces");
+    return finish(m, "OBJ");
+}
+
+// ---- STL -------------------------------------------------------------------
+
+/// Weld corners by exact position.
+class position_welder {
+public:
+    explicit position_welder(mesh& m) : m_(m) {}
+    status add(const glm::vec3& p, std::size_t max_vertices) {
+        std::uint32_t bits[3];
+        std::memcpy(bits, &p.x, 12);
+        const std::uint64_t key = hash_combine(hash_combine(bits[0], bits[1]), bits[2]);
+        std::vector<std::uint32_t>& bucket = map_[key];
+        for (std::uint32_t b : bucket)
+            if (m_.positions[b] == p) {
+                m_.indices.push_back(b);
+                return status::success();
+            }
+        if (m_.positions.size() >= max_vertices)
+            return status::error(errc::out_of_memory, "STL has more than %zu distinct vertices", max_vertices);
+        const std::uint32_t id = static_cast<std::uint32_t>(m_.positions.size());
+        m_.positions.push_back(p);
+        bucket.push_back(id);
+        m_.indices.push_back(id);
+        return status::success();
+    }
+
+private:
+    mesh& m_;
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> map_;
+};
+
+inline status parse_stl(mesh& m, const char* data, std::size_t size, const mesh_read_options& o) {
+    // Binary STL: 80-byte header, uint32 count, 50 bytes per triangle. Some
+    // binary files start with "solid" too, so the size decides.
+    if (size >= 84) {
+        std::uint32_t n = 0;
+        std::memcpy(&n, data + 80, 4);
+        if (std::uint64_t(84) + std::uint64_t(n) * 50 == size) {
+            if (n > o.max_triangles) return status::error(errc::out_of_memory, "binary STL has %u triangles, more than %zu", n, o.max_triangles);
+            position_welder weld(m);
+            m.indices.reserve(std::size_t(n) * 3);
+            for (std::uint32_t t = 0; t < n; ++t) {
+                const char* rec = data + 84 + std::size_t(t) * 50;
+                for (int k = 0; k < 3; ++k) {
+                    float p[3];
+                    std::memcpy(p, rec + 12 + 12 * k, 12);
+                    const double d[3] = {p[0], p[1], p[2]};
+                    if (!std::isfinite(d[0]) || !std::isfinite(d[1]) || !std::isfinite(d[2]))
+                        return status::error(errc::invalid_mesh, "binary STL triangle %u has a non-finite vertex", t);
+                    PELT_TRY(weld.add(glm::vec3(p[0], p[1], p[2]), o.max_vertices));
+                }
+            }
+            return finish(m, "STL");
+        }
+    }
+    text_cursor c(data, size);
+    c.skip_space(0);
+    if (c.word() != "solid")
+        return status::error(errc::parse_error, "not an STL file: neither 'solid' (ASCII) nor a consistent binary size (%zu bytes)", size);
+    c.next_line();
+    position_welder weld(m);
+    int corner = 0;
+    while (!c.at_end()) {
+        const std::size_t line = c.line();
+        const std::string w = c.word();
+        if (w == "vertex") {
+            double x[3];
+            for (int k = 0; k < 3; ++k)
+                if (!c.number(x[k])) return status::error(errc::parse_error, "line %zu: 'vertex' needs 3 numbers", line);
+            PELT_TRY(finite3(x, line, "vertex"));
+            if (m.indices.size() / 3 >= o.max_triangles) return status::error(errc::out_of_memory, "line %zu: more than %zu triangles", line, o.max_triangles);
+            PELT_TRY(weld.add(glm::vec3(float(x[0]), float(x[1]), float(x[2])), o.max_vertices));
+            ++corner;
+        } else if (w == "endloop") {
+            if (corner != 3) return status::error(errc::invalid_mesh, "line %zu: facet has %d vertices, STL needs 3", line, corner);
+            corner = 0;
+        } else if (w == "endsolid") {
+            break;
+        } else if (!(w.empty() || w == "facet" || w == "outer" || w == "endfacet")) {
+            return status::error(errc::parse_error, "line %zu: unexpected '%.20s' in ASCII STL", line, w.c_str());
+        }
+        c.next_line();
+    }
+    if (corner != 0 || m.indices.size() % 3 != 0) return status::error(errc::parse_error, "ASCII STL ends inside a facet");
+    return finish(m, "STL");
+}
+
+// ---- PLY -------------------------------------------------------------------
+
+struct ply_property {
+    std::string name;
+    int type = 0;        // bytes of the value (1,2,4,8); negative: signed int; 100+bytes: float
+    int count_type = 0;  // list length type, 0 if not a list
+};
+struct ply_element {
+    std::string name;
+    std::size_t count = 0;
+    std::vector<ply_property> props;
+};
+
+inline int ply_type(const std::string& t) {
+    if (t == "char" || t == "int8") return -1;
+    if (t == "uchar" || t == "uint8") return 1;
+    if (t == "short" || t == "int16") return -2;
+    if (t == "ushort" || t == "uint16") return 2;
+    if (t == "int" || t == "int32") return -4;
+    if (t == "uint" || t == "uint32") return 4;
+    if (t == "float" || t == "float32") return 104;
+    if (t == "double" || t == "float64") return 108;
+    return 0;
+}
+inline int ply_size(int type) { return type > 100 ? type - 100 : (type < 0 ? -type : type); }
+
+inline double ply_binary_value(const unsigned char* p, int type, bool big) {
+    unsigned char b[8];
+    const int n = ply_size(type);
+    for (int i = 0; i < n; ++i) b[i] = big ? p[n - 1 - i] : p[i];
+    switch (type) {
+        case -1: { std::int8_t v; std::memcpy(&v, b, 1); return v; }
+        case 1: return b[0];
+        case -2: { std::int16_t v; std::memcpy(&v, b, 2); return v; }
+        case 2: { std::uint16_t v; std::memcpy(&v, b, 2); return v; }
+        case -4: { std::int32_t v; std::memcpy(&v, b, 4); return v; }
+        case 4: { std::uint32_t v; std::memcpy(&v, b, 4); return v; }
+        case 104: { float v; std::memcpy(&v, b, 4); return v; }
+        case 108: { double v; std::memcpy(&v, b, 8); return v; }
+        default: return 0;
+    }
+}
+
+inline status parse_ply(mesh& m, const char* data, std::size_t size, const mesh_read_options& o) {
+    text_cursor c(data, size);
+    if (c.word() != "ply") return status::error(errc::parse_error, "line 1: not a PLY file (no 'ply' magic)");
+    c.next_line();
+    int format = -1;  // 0 ascii, 1 little, 2 big
+    std::vector<ply_element> elements;
+    bool header_done = false;
+    while (!c.at_end() && !header_done) {
+        const std::size_t line = c.line();
+        const std::string w = c.word();
+        if (w == "format") {
+            const std::string f = c.word();
+            format = f == "ascii" ? 0 : f == "binary_little_endian" ? 1 : f == "binary_big_endian" ? 2 : -1;
+            if (format < 0) return status::error(errc::parse_error, "line %zu: unknown PLY format '%.30s'", line, f.c_str());
+        } else if (w == "element") {
+            ply_element e;
+            e.name = c.word();
+            long long n = 0;
+            if (!c.integer(n) || n < 0) return status::error(errc::parse_error, "line %zu: element '%.30s' needs a count", line, e.name.c_str());
+            if (static_cast<unsigned long long>(n) > size)  // every element takes at least a byte
+                return status::error(errc::parse_error, "line %zu: element '%.30s' count %lld cannot fit in %zu bytes", line,
+                                     e.name.c_str(), n, size);
+            e.count = static_cast<std::size_t>(n);
+            elements.push_back(std::move(e));
+        } else if (w == "property") {
+            if (elements.empty()) return status::error(errc::parse_error, "line %zu: property before any element", line);
+            ply_property p;
+            std::string t = c.word();
+            if (t == "list") {
+                p.count_type = ply_type(c.word());
+                t = c.word();
+                if (p.count_type == 0 || p.count_type > 100)
+                    return status::error(errc::parse_error, "line %zu: bad list length type", line);
+            }
+            p.type = ply_type(t);
+            p.name = c.word();
+            if (p.type == 0) return status::error(errc::parse_error, "line %zu: unknown property type '%.20s'", line, t.c_str());
+            elements.back().props.push_back(std::move(p));
+        } else if (w == "end_header") {
+            header_done = true;
+        } else if (!(w == "comment" || w == "obj_info" || w.empty())) {
+            return status::error(errc::parse_error, "line %zu: unexpected '%.20s' in the PLY header", line, w.c_str());
+        }
+        c.next_line();
+    }
+    if (!header_done || format < 0) return status::error(errc::parse_error, "PLY header has no format or no end_header");
+    const unsigned char* bin = reinterpret_cast<const unsigned char*>(c.position());
+    const unsigned char* bin_end = reinterpret_cast<const unsigned char*>(data + size);
+    std::vector<std::uint32_t> poly;
+    for (const ply_element& e : elements) {
+        const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
+        int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1, iu = -1, iv = -1, ilist = -1;
+        for (std::size_t k = 0; k < e.props.size(); ++k) {
+            const std::string& n = e.props[k].name;
+            const int kk = static_cast<int>(k);
+            if (n == "x") ix = kk;
+            else if (n == "y") iy = kk;
+            else if (n == "z") iz = kk;
+            else if (n == "nx") inx = kk;
+            else if (n == "ny") iny = kk;
+            else if (n == "nz") inz = kk;
+            else if (n == "u" || n == "s" || n == "texture_u") iu = kk;
+            else if (n == "v" || n == "t" || n == "texture_v") iv = kk;
+            else if ((n == "vertex_indices" || n == "vertex_index") && e.props[k].count_type) ilist = kk;
+        }
+        if (is_vertex) {
+            if (ix < 0 || iy < 0 || iz < 0) return status::error(errc::parse_error, "PLY vertex element has no x, y, z");
+            if (e.count > o.max_vertices) return status::error(errc::out_of_memory, "PLY has %zu vertices, more than %zu", e.count, o.max_vertices);
+        }
+        if (is_face && ilist < 0) return status::error(errc::parse_error, "PLY face element has no vertex_indices list");
+        const bool normals = is_vertex && inx >= 0 && iny >= 0 && inz >= 0, uvs = is_vertex && iu >= 0 && iv >= 0;
+        std::vector<double> values;
+        for (std::size_t i = 0; i < e.count; ++i) {
+            poly.clear();
+            values.assign(e.props.size(), 0.0);
+            for (std::size_t k = 0; k < e.props.size(); ++k) {
+                const ply_property& p = e.props[k];
+                std::size_t n = 1;
+                if (p.count_type) {
+                    double len = 0;
+                    if (format == 0) {
+                        long long l = 0;
+                        c.skip_space(0);
+                        if (!c.integer(l) || l < 0) return status::error(errc::parse_error, "line %zu: bad list length", c.line());
+                        len = double(l);
+                    } else {
+                        if (bin_end - bin < ply_size(p.count_type)) return status::error(errc::parse_error, "PLY binary data ends early (element %s %zu)", e.name.c_str(), i);
+                        len = ply_binary_value(bin, p.count_type, format == 2);
+                        bin += ply_size(p.count_type);
+                    }
+                    if (!(len >= 0) || len > double(o.max_polygon_size))
+                        return status::error(errc::invalid_mesh, "PLY %s %zu has a list of %g entries (limit %zu)", e.name.c_str(), i, len, o.max_polygon_size);
+                    n = static_cast<std::size_t>(len);
+                }
+                for (std::size_t j = 0; j < n; ++j) {
+                    double x = 0;
+                    if (format == 0) {
+                        c.skip_space(0);
+                        if (!c.number(x)) return status::error(errc::parse_error, "line %zu: PLY %s %zu: expected a number", c.line(), e.name.c_str(), i);
+                    } else {
+                        if (bin_end - bin < ply_size(p.type)) return status::error(errc::parse_error, "PLY binary data ends early (element %s %zu)", e.name.c_str(), i);
+                        x = ply_binary_value(bin, p.type, format == 2);
+                        bin += ply_size(p.type);
+                    }
+                    if (p.count_type) {
+                        if (static_cast<int>(k) == ilist) {
+                            if (!(x >= 0) || x >= double(0xFFFFFFFFu)) return status::error(errc::invalid_mesh, "PLY face %zu has a negative or huge index", i);
+                            poly.push_back(static_cast<std::uint32_t>(x));
+                        }
+                    } else {
+                        values[k] = x;
+                    }
+                }
+            }
+            if (is_vertex) {
+                const double pos[3] = {values[static_cast<std::size_t>(ix)], values[static_cast<std::size_t>(iy)], values[static_cast<std::size_t>(iz)]};
+                PELT_TRY(finite3(pos, c.line(), "vertex"));
+                m.positions.push_back(glm::vec3(float(pos[0]), float(pos[1]), float(pos[2])));
+                if (normals) {
+                    const double nv[3] = {values[static_cast<std::size_t>(inx)], values[static_cast<std::size_t>(iny)], values[static_cast<std::size_t>(inz)]};
+                    PELT_TRY(finite3(nv, c.line(), "normal"));
+                    m.normals.push_back(glm::vec3(float(nv[0]), float(nv[1]), float(nv[2])));
+                }
+                if (uvs) m.uvs.push_back(glm::vec2(float(values[static_cast<std::size_t>(iu)]), float(values[static_cast<std::size_t>(iv)])));
+            } else if (is_face) {
+                if (poly.size() < 3) return status::error(errc::invalid_mesh, "PLY face %zu has %zu corners", i, poly.size());
+                if (m.indices.size() / 3 + poly.size() - 2 > o.max_triangles) return status::error(errc::out_of_memory, "PLY has more than %zu triangles", o.max_triangles);
+                fan(m, poly.data(), poly.size());
+            }
+            if (format == 0) c.next_line();
+        }
+    }
+    for (std::size_t i = 0; i < m.indices.size(); ++i)
+        if (m.indices[i] >= m.positions.size())
+            return status::error(errc::invalid_mesh, "PLY face %zu refers to vertex %u, the file has %zu", i / 3, m.indices[i], m.positions.size());
+    for (std::size_t i = 0; i < m.uvs.size(); ++i)
+        if (!std::isfinite(m.uvs[i].x) || !std::isfinite(m.uvs[i].y)) return status::error(errc::invalid_mesh, "PLY uv %zu is not finite", i);
+    return finish(m, "PLY");
+}
+
+template <class Parse>
+result<mesh> read_with(Parse parse, const char* path, const mesh_read_options& o, const context& ctx) {
+    std::string bytes;
+    PELT_TRY(load_file(bytes, path, o.max_file_bytes));
+    mesh m(ctx);
+    status s = parse(m, bytes.c_str(), bytes.size(), o);
+    if (!s.ok()) return s.prepend((std::string(path) + ": ").c_str());
+    return m;
+}
+
+}  // namespace meshio
+}  // namespace detail
+
+/// Parse OFF text (`data` need not be NUL-terminated).
+inline result<mesh> read_off_from_memory(const char* data, std::size_t size, const mesh_read_options& o = {},
+                                         const context& ctx = default_context()) {
+    const std::string bytes(data, size);  // NUL-terminated for strtod
+    mesh m(ctx);
+    PELT_TRY(detail::meshio::parse_off(m, bytes.c_str(), bytes.size(), o));
+    return m;
+}
+inline result<mesh> read_obj_from_memory(const char* data, std::size_t size, const mesh_read_options& o = {},
+                                         const context& ctx = default_context()) {
+    const std::string bytes(data, size);
+    mesh m(ctx);
+    PELT_TRY(detail::meshio::parse_obj(m, bytes.c_str(), bytes.size(), o));
+    return m;
+}
+inline result<mesh> read_stl_from_memory(const char* data, std::size_t size, const mesh_read_options& o = {},
+                                         const context& ctx = default_context()) {
+    const std::string bytes(data, size);
+    mesh m(ctx);
+    PELT_TRY(detail::meshio::parse_stl(m, bytes.c_str(), bytes.size(), o));
+    return m;
+}
+inline result<mesh> read_ply_from_memory(const char* data, std::size_t size, const mesh_read_options& o = {},
+                                         const context& ctx = default_context()) {
+    const std::string bytes(data, size);
+    mesh m(ctx);
+    PELT_TRY(detail::meshio::parse_ply(m, bytes.c_str(), bytes.size(), o));
+    return m;
+}
+
+inline result<mesh> read_off(const char* path, const mesh_read_options& o = {}, const context& ctx = default_context()) {
+    return detail::meshio::read_with(&detail::meshio::parse_off, path, o, ctx);
+}
+inline result<mesh> read_obj(const char* path, const mesh_read_options& o = {}, const context& ctx = default_context()) {
+    return detail::meshio::read_with(&detail::meshio::parse_obj, path, o, ctx);
+}
+inline result<mesh> read_stl(const char* path, const mesh_read_options& o = {}, const context& ctx = default_context()) {
+    return detail::meshio::read_with(&detail::meshio::parse_stl, path, o, ctx);
+}
+inline result<mesh> read_ply(const char* path, const mesh_read_options& o = {}, const context& ctx = default_context()) {
+    return detail::meshio::read_with(&detail::meshio::parse_ply, path, o, ctx);
+}
+
+/// Pick the reader from the file extension (.off, .obj, .stl, .ply; case-insensitive).
+inline result<mesh> read_mesh(const char* path, const mesh_read_options& o = {}, const context& ctx = default_context()) {
+    if (!path) return status::error(errc::invalid_argument, "read_mesh: null path");
+    const std::size_t n = std::strlen(path);
+    char ext[5] = {0, 0, 0, 0, 0};
+    if (n >= 4)
+        for (int i = 0; i < 4; ++i) {
+            char ch = path[n - 4 + static_cast<std::size_t>(i)];
+            ext[i] = (ch >= 'A' && ch <= 'Z') ? static_cast<char>(ch - 'A' + 'a') : ch;
+        }
+    if (std::strcmp(ext, ".off") == 0) return read_off(path, o, ctx);
+    if (std::strcmp(ext, ".obj") == 0) return read_obj(path, o, ctx);
+    if (std::strcmp(ext, ".stl") == 0) return read_stl(path, o, ctx);
+    if (std::strcmp(ext, ".ply") == 0) return read_ply(path, o, ctx);
+    return status::error(errc::unsupported, "'%s': unknown mesh extension (expected .off, .obj, .stl or .ply)", path);
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_IO_OFF_OBJ_HPP
+// ---- end pelt/io/off_obj.hpp ----
 
 #endif  // PELT_PELT_HPP
 // ---- end pelt/pelt.hpp ----
