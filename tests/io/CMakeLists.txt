@@ -11,9 +11,9 @@ if(NOT PELT_HAS_GLTF)
   return()
 endif()
 
-# Fuzz target for the glTF reader (seeds are written by pelt_gltf_samples at
-# test time into the corpus directory; the committed seeds are tiny).
-pelt_add_fuzzer(pelt_gltf_fuzz SOURCE gltf_fuzz.cpp LIBS pelt_gltf_impl SECONDS 20
+# Fuzz target for the glTF reader. It compiles the implementation itself so
+# that the reader is instrumented for coverage; the committed seeds are tiny.
+pelt_add_fuzzer(pelt_gltf_fuzz SOURCE gltf_fuzz.cpp LIBS pelt::gltf SECONDS 20
                 CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds)
 
 # Third-party checks of the files pelt writes: the Khronos validator (0 errors,

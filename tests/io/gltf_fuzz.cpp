@@ -1,5 +1,7 @@
 // libFuzzer target: pelt's glTF/GLB reader on arbitrary bytes must return a
-// status or a valid scene, never crash, hang or exhaust memory.
+// status or a valid scene, never crash, hang or exhaust memory. This TU holds
+// the implementation so that libFuzzer's coverage sees the reader.
+#define PELT_GLTF_IMPLEMENTATION
 #include "pelt/io/gltf.hpp"
 
 #include <cstddef>

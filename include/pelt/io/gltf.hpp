@@ -1207,9 +1207,9 @@ inline float component_value(const std::uint8_t* p, int ct, bool normalized) {
     }
 }
 
-/// Read accessor `index` as `comps` floats per element (fewer stored
-/// components are padded with `pad`); `allowed_comps` lists what the
-/// semantic accepts.
+/// Read accessor `index` as `comps` floats per element; the file may store
+/// min_comps..comps components (missing ones become `pad`, e.g. RGB colors
+/// get alpha 1). Every offset is checked before anything is allocated.
 inline status read_floats(std::vector<float>& out, const reader& r, std::size_t index, int comps, int min_comps,
                           const char* semantic, std::uint64_t expected_count, float pad = 1.0f) {
     accessor_info a;
@@ -1226,11 +1226,11 @@ inline status read_floats(std::vector<float>& out, const reader& r, std::size_t 
         return status::error(errc::parse_error, "%s accessor %zu uses 32-bit integers, which glTF forbids for attributes",
                              semantic, index);
     const std::size_t n = static_cast<std::size_t>(a.count);
-    out.assign(n * comps, pad);
-    if (!a.has_view) {
-        std::fill(out.begin(), out.end(), 0.0f);
-        return status::success();
-    }
+    // An accessor without a bufferView is all zeros (or sparse): a tiny file
+    // could ask for gigabytes that way, and no real mesh needs it.
+    if (!a.has_view)
+        return status::error(errc::unsupported, "%s accessor %zu has no bufferView (zero-filled accessors are not supported)",
+                             semantic, index);
     view_range v;
     PELT_TRY(get_view(v, r, static_cast<std::size_t>(a.view)));
     const int cs = component_size(static_cast<std::uint64_t>(a.component_type));
@@ -1247,6 +1247,7 @@ inline status read_floats(std::vector<float>& out, const reader& r, std::size_t 
         return status::error(errc::parse_error,
                              "%s accessor %zu needs %llu bytes of bufferView %llu, which holds %zu", semantic, index,
                              static_cast<unsigned long long>(need), static_cast<unsigned long long>(a.view), v.size);
+    out.assign(n * comps, pad);
     for (std::size_t i = 0; i < n; ++i) {
         const std::uint8_t* p = v.data + a.offset + i * stride;
         for (int k = 0; k < a.comps; ++k) {
