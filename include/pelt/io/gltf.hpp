@@ -90,12 +90,18 @@ struct scene {
 };
 
 /// Writer settings. Quantization bits are Draco's (1..30); speeds 0..9
-/// (0: smallest, 9: fastest). Speed 10 selects Draco's sequential coder
-/// (about 9x larger files) and is rejected.
+/// (0: smallest, 9: fastest; Draco uses the larger of the two). Speed 10
+/// selects Draco's sequential coder (about 9x larger files) and is rejected.
+///
+/// Defaults, by measurement (benchmarks/gltf, README table): bits 14/10/12
+/// are glTF Transform's defaults (0.06 mm steps on a 1 m creature); speed 3
+/// (Draco's own default, compression level 7) gives files 8-19% smaller than
+/// speed 5 for 10-30% more encode time and still decodes at over 10 million
+/// triangles per second; speed 0 saves another 4-13% at twice the time.
 struct write_options {
     bool draco = true;
     int position_bits = 14, normal_bits = 10, uv_bits = 12, color_bits = 8, tangent_bits = 10;
-    int encode_speed = 5, decode_speed = 5;
+    int encode_speed = 3, decode_speed = 3;
     /// Paths ending in ".glb" are always GLB and ".gltf" always JSON + a
     /// sibling ".bin"; any other name follows this flag.
     bool binary = true;

@@ -1,0 +1,6 @@
+if(NOT PELT_HAS_GLTF)
+  return()
+endif()
+pelt_gltf_implementation()
+pelt_add_benchmark(pelt_gltf_bench SOURCES gltf_bench.cpp LIBS pelt_gltf_impl)
+target_compile_definitions(pelt_gltf_bench PRIVATE PELT_BENCH_MESH_DIR="${CMAKE_BINARY_DIR}/test-data/data/meshes")
