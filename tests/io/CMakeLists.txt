@@ -6,6 +6,7 @@ if(PELT_HAS_GLTF)
   list(APPEND _io_libs pelt_gltf_impl)
 endif()
 pelt_add_test_suite(pelt_io_tests SOURCES ${_io_sources} LIBS ${_io_libs} LABELS io)
+pelt_add_fuzzer(pelt_meshio_fuzz SOURCE meshio_fuzz.cpp SECONDS 20 CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/meshio_seeds)
 
 if(NOT PELT_HAS_GLTF)
   return()

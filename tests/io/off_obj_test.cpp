@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cctype>
 #include <cstring>
 #include <dirent.h>
 #include <string>
@@ -210,4 +211,34 @@ TEST(off_obj, missing_file_and_unknown_extension) {
     EXPECT_NE(std::string(m.error().message()).find("/nonexistent/pelt.off"), std::string::npos);
     EXPECT_EQ(pelt::read_mesh("x.fbx").error().code(), pelt::errc::unsupported);
     (void)msg;
+}
+
+// assimp's sample OBJ/OFF/PLY/STL files: read, or refused with a reason
+// (points-only files, malformed numbers), never a crash (ASan run).
+TEST(off_obj, assimp_sample_models_read_or_fail_cleanly) {
+    int read = 0, refused = 0;
+    for (const char* sub : {"OBJ", "OFF", "PLY", "STL"}) {
+        const std::string dir = std::string("/usr/share/assimp/models/") + sub;
+        DIR* d = opendir(dir.c_str());
+        if (!d) continue;
+        while (dirent* e = readdir(d)) {
+            std::string name = e->d_name;
+            if (name.size() < 5) continue;
+            std::string ext = name.substr(name.size() - 4);
+            for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+            if (ext != ".obj" && ext != ".off" && ext != ".ply" && ext != ".stl") continue;
+            const std::string path = dir + "/" + name;
+            auto m = pelt::read_mesh(path.c_str());
+            if (m.has_value()) {
+                ++read;
+                EXPECT_TRUE(pelt::validate(pelt::view_of(*m)).ok()) << path;
+            } else {
+                ++refused;
+                EXPECT_GT(std::strlen(m.error().message()), 20u) << path;
+            }
+        }
+        closedir(d);
+    }
+    if (read + refused == 0) GTEST_SKIP() << "assimp-testmodels is not installed";
+    EXPECT_GE(read, 25);
 }
