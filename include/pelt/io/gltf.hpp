@@ -90,12 +90,18 @@ struct scene {
 };
 
 /// Writer settings. Quantization bits are Draco's (1..30); speeds 0..9
-/// (0: smallest, 9: fastest). Speed 10 selects Draco's sequential coder
-/// (about 9x larger files) and is rejected.
+/// (0: smallest, 9: fastest; Draco uses the larger of the two). Speed 10
+/// selects Draco's sequential coder (about 9x larger files) and is rejected.
+///
+/// Defaults, by measurement (benchmarks/gltf, README table): bits 14/10/12
+/// are glTF Transform's defaults (0.06 mm steps on a 1 m creature); speed 3
+/// (Draco's own default, compression level 7) gives files 8-19% smaller than
+/// speed 5 for 10-30% more encode time and still decodes at over 10 million
+/// triangles per second; speed 0 saves another 4-13% at twice the time.
 struct write_options {
     bool draco = true;
     int position_bits = 14, normal_bits = 10, uv_bits = 12, color_bits = 8, tangent_bits = 10;
-    int encode_speed = 5, decode_speed = 5;
+    int encode_speed = 3, decode_speed = 3;
     /// Paths ending in ".glb" are always GLB and ".gltf" always JSON + a
     /// sibling ".bin"; any other name follows this flag.
     bool binary = true;
@@ -1207,9 +1213,9 @@ inline float component_value(const std::uint8_t* p, int ct, bool normalized) {
     }
 }
 
-/// Read accessor `index` as `comps` floats per element (fewer stored
-/// components are padded with `pad`); `allowed_comps` lists what the
-/// semantic accepts.
+/// Read accessor `index` as `comps` floats per element; the file may store
+/// min_comps..comps components (missing ones become `pad`, e.g. RGB colors
+/// get alpha 1). Every offset is checked before anything is allocated.
 inline status read_floats(std::vector<float>& out, const reader& r, std::size_t index, int comps, int min_comps,
                           const char* semantic, std::uint64_t expected_count, float pad = 1.0f) {
     accessor_info a;
@@ -1226,11 +1232,11 @@ inline status read_floats(std::vector<float>& out, const reader& r, std::size_t 
         return status::error(errc::parse_error, "%s accessor %zu uses 32-bit integers, which glTF forbids for attributes",
                              semantic, index);
     const std::size_t n = static_cast<std::size_t>(a.count);
-    out.assign(n * comps, pad);
-    if (!a.has_view) {
-        std::fill(out.begin(), out.end(), 0.0f);
-        return status::success();
-    }
+    // An accessor without a bufferView is all zeros (or sparse): a tiny file
+    // could ask for gigabytes that way, and no real mesh needs it.
+    if (!a.has_view)
+        return status::error(errc::unsupported, "%s accessor %zu has no bufferView (zero-filled accessors are not supported)",
+                             semantic, index);
     view_range v;
     PELT_TRY(get_view(v, r, static_cast<std::size_t>(a.view)));
     const int cs = component_size(static_cast<std::uint64_t>(a.component_type));
@@ -1247,6 +1253,7 @@ inline status read_floats(std::vector<float>& out, const reader& r, std::size_t 
         return status::error(errc::parse_error,
                              "%s accessor %zu needs %llu bytes of bufferView %llu, which holds %zu", semantic, index,
                              static_cast<unsigned long long>(need), static_cast<unsigned long long>(a.view), v.size);
+    out.assign(n * comps, pad);
     for (std::size_t i = 0; i < n; ++i) {
         const std::uint8_t* p = v.data + a.offset + i * stride;
         for (int k = 0; k < a.comps; ++k) {
