@@ -15,4 +15,6 @@
 #include "pelt/core/shapes.hpp"
 #include "pelt/core/status.hpp"
 
+#include "pelt/anatomy/anatomy.hpp"
+
 #endif  // PELT_PELT_HPP

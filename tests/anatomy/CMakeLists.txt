@@ -1,0 +1,1 @@
+pelt_add_test_suite(pelt_anatomy_tests SOURCES anatomy_test.cpp LABELS anatomy)
