@@ -16,5 +16,6 @@
 #include "pelt/core/status.hpp"
 
 #include "pelt/anatomy/anatomy.hpp"
+#include "pelt/geometry/subdivision.hpp"
 
 #endif  // PELT_PELT_HPP

@@ -1,0 +1,2 @@
+# subdivision
+pelt_add_test_suite(pelt_geometry_subdivision_tests SOURCES subdivision_test.cpp LABELS geometry)
