@@ -16,6 +16,8 @@
 #include "pelt/core/status.hpp"
 
 #include "pelt/anatomy/anatomy.hpp"
+#include "pelt/anatomy/feature_points.hpp"
+#include "pelt/anatomy/recipe_json.hpp"
 #include "pelt/geometry/subdivision.hpp"
 
 #endif  // PELT_PELT_HPP

@@ -1471,6 +1471,1028 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_ANATOMY_ANATOMY_HPP
 // ---- end pelt/anatomy/anatomy.hpp ----
+// ---- begin pelt/anatomy/feature_points.hpp ----
+// pelt/anatomy/feature_points.hpp - feature points generated from the
+// anatomy, after "Anatomy-guided bottom-up creature skinning" (Navarro
+// Newball, Herrera Botero, Loaiza Buitrago), section on feature points and
+// its Figure 4:
+//   muscle_path    points at a threshold along the path of a muscle (capsule chain)
+//   extremes       leftmost / rightmost / lowest / uppermost / front / back vertex of a part plus a threshold
+//   eyelid_ring    a ring around an eyeball sphere centre at distance R + d, at inclination alpha from the gaze (Fig. 4A)
+//   marker_axis    rings around the main axis of marker spheres at radii D0, D1, D2 (Fig. 4B); for ears only the
+//                  root ring is projected
+//   plane_outline  the outline of parts as seen across the mirror plane (the nose's boundary, the head profile)
+//   displaced      points of another generator moved by a vector
+//   mirrored       points of another generator reflected across the mirror plane
+//   points         explicit points
+// Every point carries its region label and flags (on a hole boundary, on the
+// midline, projected into the skin or not). A skin_recipe lists generators,
+// the outline of the half skin (a loop of generator chains), and the
+// data-driven topology rules the triangulation is filtered with.
+//
+// Frame: the skin side is +plane normal (the creature's left for x = 0);
+// "forward" is +z projected into the plane and "up" is forward x normal
+// (+y for the default plane). Angles in the plane are measured from forward
+// toward up, in degrees.
+//
+// Complexity: O(points + vertices of the parts that extremes/plane_outline
+// read x directions). Allocations: the output vectors (context allocator);
+// names are std::string (configuration, not routed through the hook).
+#ifndef PELT_ANATOMY_FEATURE_POINTS_HPP
+#define PELT_ANATOMY_FEATURE_POINTS_HPP
+
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <string>
+
+PELT_NAMESPACE_BEGIN
+
+enum class generator_kind : std::uint8_t { muscle_path, extremes, eyelid_ring, marker_axis, plane_outline, displaced, mirrored, points };
+
+constexpr const char* generator_kind_name(generator_kind k) noexcept {
+    switch (k) {
+        case generator_kind::muscle_path: return "muscle_path";
+        case generator_kind::extremes: return "extremes";
+        case generator_kind::eyelid_ring: return "eyelid_ring";
+        case generator_kind::marker_axis: return "marker_axis";
+        case generator_kind::plane_outline: return "plane_outline";
+        case generator_kind::displaced: return "displaced";
+        case generator_kind::mirrored: return "mirrored";
+        case generator_kind::points: return "points";
+    }
+    return "unknown";
+}
+
+/// Bits of feature_generator::which (extremes), in world axes.
+enum extreme_bits : std::uint8_t {
+    extreme_left = 1,    ///< +x
+    extreme_right = 2,   ///< -x
+    extreme_up = 4,      ///< +y
+    extreme_down = 8,    ///< -y
+    extreme_front = 16,  ///< +z
+    extreme_back = 32,   ///< -z
+};
+
+/// One generator. Which fields matter depends on `kind` (see each field).
+struct feature_generator {
+    std::string name;             ///< unique; outline entries and sources refer to it
+    generator_kind kind = generator_kind::points;
+    vector<std::string> parts;    ///< source parts (marker_axis: markers in axis order; others: the first, or all for plane_outline/extremes)
+    std::string source;           ///< displaced / mirrored: the generator whose points are used (must come earlier)
+    std::string region;           ///< region label; empty: the first part's region (or the source's)
+    vector<std::string> ring_regions;  ///< marker_axis: a region per ring (empty: `region`)
+    int count = 8;                ///< points per path / ring / sweep
+    float threshold = 0.0f;       ///< muscle_path, extremes, plane_outline: distance added outward
+    float distance = 0.0f;        ///< eyelid_ring: d (the ring is at R + d from the centre)
+    float inclination_deg = 45.0f;  ///< eyelid_ring: alpha, the angle between the gaze and the ring's points
+    glm::vec3 direction{0.0f};    ///< eyelid_ring: gaze; muscle_path: offset direction; displaced: the displacement
+                                  ///< (zero: outward, along the plane normal on the skin side)
+    vector<float> radii;          ///< marker_axis: D0, D1, D2, ... per marker (empty: the sphere radii)
+    float angle_begin_deg = -90.0f, angle_end_deg = 90.0f;  ///< marker_axis: ring arc (0 = outward);
+                                                            ///< plane_outline: sweep (0 = forward, 90 = up)
+    float t_begin = 0.0f, t_end = 1.0f;  ///< muscle_path: the stretch of the chain (arc length fraction)
+    std::uint8_t which = 0;       ///< extremes: extreme_bits
+    int projected_rings = 1000;   ///< marker_axis: rings past this one are generated but not projected (ears)
+    bool hole = false;            ///< the points lie on a hole boundary (eyes, mouth, neck opening)
+    bool closed = false;          ///< the chain is a closed loop (eyelid rings: a hole constraint with a seed inside)
+    bool midline = false;         ///< the points lie on the mirror plane (snapped onto it)
+    bool project = true;          ///< the points enter the skin triangulation
+    vector<glm::vec3> points;     ///< points: explicit positions
+
+    explicit feature_generator(const context& ctx = default_context())
+        : parts(ctx.allocator_for<std::string>()), ring_regions(ctx.allocator_for<std::string>()),
+          radii(ctx.allocator_for<float>()), points(ctx.allocator_for<glm::vec3>()) {}
+};
+
+enum class rule_kind : std::uint8_t {
+    at_most_two,  ///< no triangle joins more than two points of any one of `regions` (hole regions)
+    joins_only,   ///< a triangle with a point of `regions` joins only points of `allowed`
+};
+
+struct topology_rule {
+    std::string name;
+    rule_kind kind = rule_kind::at_most_two;
+    vector<std::string> regions;
+    vector<std::string> allowed;
+
+    explicit topology_rule(const context& ctx = default_context())
+        : regions(ctx.allocator_for<std::string>()), allowed(ctx.allocator_for<std::string>()) {}
+};
+
+/// Everything the bottom-up skin needs besides the anatomy.
+struct skin_recipe {
+    vector<feature_generator> generators;
+    /// The half skin's outer boundary: generator names in loop order, a
+    /// leading '-' walks that generator's points backwards. Consecutive
+    /// chains are joined by an edge; the last joins the first.
+    vector<std::string> outline;
+    vector<topology_rule> rules;
+
+    explicit skin_recipe(const context& ctx = default_context())
+        : generators(ctx.allocator_for<feature_generator>()), outline(ctx.allocator_for<std::string>()),
+          rules(ctx.allocator_for<topology_rule>()) {}
+};
+
+enum feature_flags : std::uint8_t {
+    feature_hole = 1,
+    feature_midline = 2,
+    feature_projected = 4,
+};
+
+struct feature_point {
+    glm::vec3 position{0.0f};
+    region_id region = no_region;
+    std::uint16_t generator = 0;  ///< index into the recipe's generators
+    std::uint8_t flags = 0;
+};
+
+/// Feature points of a recipe, with the region names table (region ids
+/// index it) and each generator's range of points.
+struct feature_set {
+    vector<feature_point> points;
+    vector<std::string> region_names;
+    vector<std::uint32_t> generator_begin;  ///< generators + 1 offsets into points
+
+    explicit feature_set(const context& ctx = default_context())
+        : points(ctx.allocator_for<feature_point>()), region_names(ctx.allocator_for<std::string>()),
+          generator_begin(ctx.allocator_for<std::uint32_t>()) {}
+
+    /// The id of a region name, or no_region.
+    region_id find_region(const std::string& name) const noexcept {
+        for (std::size_t i = 0; i < region_names.size(); ++i)
+            if (region_names[i] == name) return static_cast<region_id>(i);
+        return no_region;
+    }
+};
+
+/// The orthonormal frame of the mirror plane: n (skin side), forward, up,
+/// with up x forward == n so that counter-clockwise in (up, forward)
+/// coordinates faces the skin side.
+struct plane_frame {
+    glm::vec3 n{1, 0, 0}, forward{0, 0, 1}, up{0, 1, 0};
+    float offset = 0.0f;
+
+    static plane_frame of(const mirror_plane& p) noexcept {
+        plane_frame f;
+        f.n = p.unit_normal();
+        const float len = glm::length(p.normal);
+        f.offset = len > 0.0f ? p.offset / len : 0.0f;
+        glm::vec3 fw = glm::vec3(0, 0, 1) - glm::dot(glm::vec3(0, 0, 1), f.n) * f.n;
+        if (glm::length(fw) < 1e-3f) fw = glm::vec3(0, 1, 0) - glm::dot(glm::vec3(0, 1, 0), f.n) * f.n;
+        f.forward = glm::normalize(fw);
+        f.up = glm::cross(f.forward, f.n);
+        return f;
+    }
+    float side_distance(const glm::vec3& p) const noexcept { return glm::dot(n, p) - offset; }
+    /// In-plane coordinates (along up, along forward): counter-clockwise faces +n.
+    glm::dvec2 to_2d(const glm::vec3& p) const noexcept {
+        return glm::dvec2(double(glm::dot(up, p)), double(glm::dot(forward, p)));
+    }
+    glm::vec3 snap(const glm::vec3& p) const noexcept { return p - side_distance(p) * n; }
+    glm::vec3 in_plane(float angle_deg) const noexcept {
+        const float a = angle_deg * 0.017453292519943295f;
+        return std::cos(a) * forward + std::sin(a) * up;
+    }
+};
+
+namespace detail {
+
+inline glm::vec3 any_perpendicular(const glm::vec3& a, const glm::vec3& hint) noexcept {
+    glm::vec3 p = hint - glm::dot(hint, a) * a;
+    if (glm::length(p) < 1e-6f) {
+        const glm::vec3 h2 = std::fabs(a.y) < 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
+        p = h2 - glm::dot(h2, a) * a;
+    }
+    return glm::normalize(p);
+}
+
+inline status generator_error(const feature_generator& g, errc code, const char* what) {
+    return status::error(code, "feature generator '%s' (%s): %s", g.name.c_str(), generator_kind_name(g.kind), what);
+}
+
+/// Extreme support point of a part's geometry in direction d.
+inline bool part_support(glm::vec3& out, float& best, const anatomy_part& p, const glm::vec3& d,
+                         const plane_frame* flatten) noexcept {
+    bool any = false;
+    auto take = [&](const glm::vec3& q) {
+        const glm::vec3 qq = flatten ? flatten->snap(q) : q;
+        const float s = glm::dot(d, qq);
+        if (!any || s > best) {
+            best = s;
+            out = qq;
+            any = true;
+        }
+    };
+    // Analytic shapes: the support of a sphere in d (d in the plane for
+    // flattened outlines, so the projection keeps the radius).
+    for (const glm::vec3& q : p.mesh.positions) take(q);
+    for (const sphere& s : p.spheres) take(s.center + s.radius * d);
+    for (const capsule& c : p.capsules) {
+        take(c.a + c.radius * d);
+        take(c.b + c.radius * d);
+    }
+    return any;
+}
+
+}  // namespace detail
+
+/// Run every generator of `r` over `a`. Errors name the generator and the
+/// missing part or bad field.
+inline status generate_feature_points(feature_set& out, const anatomy& a, const skin_recipe& r) {
+    out.points.clear();
+    out.region_names.clear();
+    out.generator_begin.assign(1, 0u);
+    if (r.generators.empty()) return status::error(errc::invalid_argument, "skin recipe has no feature generators");
+    if (r.generators.size() > 0xFFFFu) return status::error(errc::invalid_argument, "skin recipe has more than 65535 generators");
+    const plane_frame fr = plane_frame::of(a.plane);
+    auto region_of = [&](const std::string& name) -> region_id {
+        for (std::size_t i = 0; i < out.region_names.size(); ++i)
+            if (out.region_names[i] == name) return static_cast<region_id>(i);
+        out.region_names.push_back(name);
+        return static_cast<region_id>(out.region_names.size() - 1);
+    };
+    for (std::size_t gi = 0; gi < r.generators.size(); ++gi) {
+        const feature_generator& g = r.generators[gi];
+        if (g.name.empty()) return status::error(errc::invalid_argument, "feature generator %zu has no name", gi);
+        for (std::size_t j = 0; j < gi; ++j)
+            if (r.generators[j].name == g.name)
+                return status::error(errc::invalid_argument, "feature generators %zu and %zu are both named '%s'", j, gi,
+                                     g.name.c_str());
+        const std::uint8_t flags = std::uint8_t((g.hole ? feature_hole : 0) | (g.midline ? feature_midline : 0) |
+                                                (g.project ? feature_projected : 0));
+        // Parts.
+        const anatomy_part* first = nullptr;
+        for (const std::string& pn : g.parts) {
+            const std::size_t pi = find_part(a, pn.c_str());
+            if (pi == no_part)
+                return status::error(errc::invalid_argument,
+                                     "feature generator '%s' (%s) names part '%s', which the anatomy does not have",
+                                     g.name.c_str(), generator_kind_name(g.kind), pn.c_str());
+            if (!first) first = &a.parts[pi];
+        }
+        const bool needs_part = g.kind != generator_kind::displaced && g.kind != generator_kind::mirrored &&
+                                g.kind != generator_kind::points;
+        if (needs_part && !first) return detail::generator_error(g, errc::invalid_argument, "needs at least one entry in 'parts'");
+        const feature_generator* src = nullptr;
+        std::size_t src_index = 0;
+        if (!needs_part && g.kind != generator_kind::points) {
+            for (std::size_t j = 0; j < gi; ++j)
+                if (r.generators[j].name == g.source) src = &r.generators[j], src_index = j;
+            if (!src) {
+                return status::error(errc::invalid_argument,
+                                     "feature generator '%s' (%s) uses source '%s', which is not an earlier generator",
+                                     g.name.c_str(), generator_kind_name(g.kind), g.source.c_str());
+            }
+        }
+        std::string region_name = g.region;
+        if (region_name.empty()) {
+            if (first) region_name = first->region;
+            else if (src && out.generator_begin[src_index] < out.generator_begin[src_index + 1])
+                region_name = out.region_names[out.points[out.generator_begin[src_index]].region];
+        }
+        if (region_name.empty()) return detail::generator_error(g, errc::invalid_argument, "has no 'region' and no part to take one from");
+        const region_id reg = region_of(region_name);
+        if (out.region_names.size() >= no_region) return status::error(errc::invalid_argument, "more than 65534 regions");
+        const bool counted = g.kind == generator_kind::muscle_path || g.kind == generator_kind::eyelid_ring ||
+                             g.kind == generator_kind::marker_axis || g.kind == generator_kind::plane_outline;
+        if (counted && (g.count < 1 || g.count > 100000))
+            return detail::generator_error(g, errc::invalid_argument, "'count' must be within 1..100000");
+        if (!std::isfinite(g.threshold) || !std::isfinite(g.distance) || !std::isfinite(g.inclination_deg) ||
+            !detail::finite3(g.direction) || !std::isfinite(g.angle_begin_deg) || !std::isfinite(g.angle_end_deg) ||
+            !std::isfinite(g.t_begin) || !std::isfinite(g.t_end))
+            return detail::generator_error(g, errc::invalid_argument, "a parameter is NaN or infinite");
+        auto push = [&](const glm::vec3& p, region_id rg, std::uint8_t fl) {
+            feature_point fp;
+            fp.position = (fl & feature_midline) ? fr.snap(p) : p;
+            fp.region = rg;
+            fp.generator = static_cast<std::uint16_t>(gi);
+            fp.flags = fl;
+            out.points.push_back(fp);
+        };
+        const glm::vec3 outward = fr.n;
+        switch (g.kind) {
+            case generator_kind::muscle_path: {
+                const vector<capsule>& caps = first->capsules;
+                if (caps.empty()) return detail::generator_error(g, errc::invalid_argument, "the part has no capsule chain to follow");
+                if (!(g.t_begin >= 0.0f && g.t_end <= 1.0f && g.t_begin <= g.t_end))
+                    return detail::generator_error(g, errc::invalid_argument, "needs 0 <= t_begin <= t_end <= 1");
+                double total = 0.0;
+                for (const capsule& c : caps) total += double(glm::length(c.b - c.a));
+                if (!(total > 0.0)) return detail::generator_error(g, errc::degenerate_input, "the capsule chain has zero length");
+                for (int k = 0; k < g.count; ++k) {
+                    const double t = g.count == 1 ? 0.5 * double(g.t_begin + g.t_end)
+                                                  : double(g.t_begin) + double(g.t_end - g.t_begin) * k / (g.count - 1);
+                    double s = t * total;
+                    std::size_t ci = 0;
+                    for (; ci + 1 < caps.size(); ++ci) {
+                        const double l = double(glm::length(caps[ci].b - caps[ci].a));
+                        if (s <= l) break;
+                        s -= l;
+                    }
+                    const capsule& c = caps[ci];
+                    const float l = glm::length(c.b - c.a);
+                    const float u = l > 0.0f ? float(std::min(1.0, std::max(0.0, s / double(l)))) : 0.0f;
+                    const glm::vec3 axis = l > 0.0f ? (c.b - c.a) / l : glm::vec3(0, 0, 1);
+                    const glm::vec3 centre = c.a + u * (c.b - c.a);
+                    const glm::vec3 want = glm::length(g.direction) > 0.0f ? glm::normalize(g.direction) : outward;
+                    const glm::vec3 d = detail::any_perpendicular(axis, want);
+                    push(centre + (c.radius + g.threshold) * d, reg, flags);
+                }
+                break;
+            }
+            case generator_kind::extremes: {
+                if (g.which == 0 || g.which > 63) return detail::generator_error(g, errc::invalid_argument, "'which' names no extreme");
+                const glm::vec3 dirs[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+                for (int b = 0; b < 6; ++b) {
+                    if (!(g.which & (1u << b))) continue;
+                    glm::vec3 best_p(0.0f);
+                    float best = 0.0f;
+                    bool any = false;
+                    for (const std::string& pn : g.parts) {
+                        glm::vec3 p;
+                        float s = 0.0f;
+                        if (detail::part_support(p, s, a.parts[find_part(a, pn.c_str())], dirs[b], nullptr) && (!any || s > best))
+                            best = s, best_p = p, any = true;
+                    }
+                    if (!any) return detail::generator_error(g, errc::degenerate_input, "the parts have no geometry");
+                    push(best_p + g.threshold * dirs[b], reg, flags);
+                }
+                break;
+            }
+            case generator_kind::eyelid_ring: {
+                if (first->spheres.empty()) return detail::generator_error(g, errc::invalid_argument, "the part has no eyeball sphere");
+                const sphere& s = first->spheres[0];
+                const glm::vec3 gaze = glm::length(g.direction) > 0.0f ? glm::normalize(g.direction) : outward;
+                const glm::vec3 u = detail::any_perpendicular(gaze, fr.up);
+                const glm::vec3 w = glm::cross(gaze, u);
+                const float alpha = g.inclination_deg * 0.017453292519943295f;
+                const float rad = s.radius + g.distance;
+                if (!(rad > 0.0f)) return detail::generator_error(g, errc::invalid_argument, "R + d must be positive");
+                for (int k = 0; k < g.count; ++k) {
+                    const float phi = 6.283185307179586f * float(k) / float(g.count);
+                    const glm::vec3 dir = std::cos(alpha) * gaze + std::sin(alpha) * (std::cos(phi) * u + std::sin(phi) * w);
+                    push(s.center + rad * dir, reg, flags);
+                }
+                break;
+            }
+            case generator_kind::marker_axis: {
+                vector<sphere> markers(a.parts.get_allocator());
+                for (const std::string& pn : g.parts)
+                    for (const sphere& s : a.parts[find_part(a, pn.c_str())].spheres) markers.push_back(s);
+                if (markers.size() < 2)
+                    return detail::generator_error(g, errc::invalid_argument, "needs at least two marker spheres to define an axis");
+                if (!g.radii.empty() && g.radii.size() != markers.size())
+                    return detail::generator_error(g, errc::invalid_argument, "'radii' must give one radius (D0, D1, ...) per marker");
+                if (!g.ring_regions.empty() && g.ring_regions.size() != markers.size())
+                    return detail::generator_error(g, errc::invalid_argument, "'ring_regions' must give one region per marker");
+                for (std::size_t k = 0; k < markers.size(); ++k) {
+                    const glm::vec3 prev = markers[k == 0 ? 0 : k - 1].center;
+                    const glm::vec3 next = markers[k + 1 < markers.size() ? k + 1 : k].center;
+                    if (!(glm::length(next - prev) > 0.0f))
+                        return detail::generator_error(g, errc::degenerate_input, "two marker spheres share a centre: the axis is undefined");
+                    const glm::vec3 axis = glm::normalize(next - prev);
+                    const glm::vec3 e0 = detail::any_perpendicular(axis, outward);
+                    const glm::vec3 e1 = glm::cross(axis, e0);
+                    const float rad = g.radii.empty() ? markers[k].radius : g.radii[k];
+                    if (!(rad > 0.0f) || !std::isfinite(rad)) return detail::generator_error(g, errc::invalid_argument, "a ring radius is not positive");
+                    const region_id rg = g.ring_regions.empty() ? reg : region_of(g.ring_regions[k]);
+                    std::uint8_t fl = flags;
+                    if (int(k) >= g.projected_rings) fl = std::uint8_t(fl & ~feature_projected);
+                    const int n = g.count;
+                    for (int j = 0; j < n; ++j) {
+                        const float t = g.closed ? float(j) / float(n) : (n == 1 ? 0.5f : float(j) / float(n - 1));
+                        const float ang = (g.angle_begin_deg + t * (g.angle_end_deg - g.angle_begin_deg)) * 0.017453292519943295f;
+                        const glm::vec3 p = markers[k].center + rad * (std::cos(ang) * e0 + std::sin(ang) * e1);
+                        // Arc ends that reach the plane are midline points.
+                        std::uint8_t f2 = fl;
+                        if (!g.closed && (j == 0 || j == n - 1) && std::fabs(fr.side_distance(p)) < 1e-3f * rad) f2 |= feature_midline;
+                        push(p, rg, f2);
+                    }
+                }
+                break;
+            }
+            case generator_kind::plane_outline: {
+                if (g.count < 2 && g.angle_begin_deg != g.angle_end_deg)
+                    return detail::generator_error(g, errc::invalid_argument, "'count' must be at least 2 for a sweep");
+                for (int k = 0; k < g.count; ++k) {
+                    const float t = g.count == 1 ? 0.0f : float(k) / float(g.count - 1);
+                    const glm::vec3 d = fr.in_plane(g.angle_begin_deg + t * (g.angle_end_deg - g.angle_begin_deg));
+                    glm::vec3 best_p(0.0f);
+                    float best = 0.0f;
+                    bool any = false;
+                    for (const std::string& pn : g.parts) {
+                        glm::vec3 p;
+                        float s = 0.0f;
+                        if (detail::part_support(p, s, a.parts[find_part(a, pn.c_str())], d, &fr) && (!any || s > best))
+                            best = s, best_p = p, any = true;
+                    }
+                    if (!any) return detail::generator_error(g, errc::degenerate_input, "the parts have no geometry");
+                    push(best_p + g.threshold * d, reg, std::uint8_t(flags | feature_midline));
+                }
+                break;
+            }
+            case generator_kind::displaced:
+            case generator_kind::mirrored: {
+                const std::uint32_t b = out.generator_begin[src_index], e = out.generator_begin[src_index + 1];
+                const glm::vec3 disp = g.direction;
+                for (std::uint32_t k = b; k < e; ++k) {
+                    const glm::vec3 p = out.points[k].position;
+                    const glm::vec3 q = g.kind == generator_kind::mirrored ? p - 2.0f * fr.side_distance(p) * fr.n : p + disp;
+                    push(q, g.region.empty() ? out.points[k].region : reg, flags);
+                }
+                break;
+            }
+            case generator_kind::points: {
+                if (g.points.empty()) return detail::generator_error(g, errc::invalid_argument, "'points' is empty");
+                for (const glm::vec3& p : g.points) {
+                    if (!detail::finite3(p)) return detail::generator_error(g, errc::invalid_argument, "a point is NaN or infinite");
+                    push(p, reg, flags);
+                }
+                break;
+            }
+        }
+        out.generator_begin.push_back(static_cast<std::uint32_t>(out.points.size()));
+    }
+    return status::success();
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_ANATOMY_FEATURE_POINTS_HPP
+// ---- end pelt/anatomy/feature_points.hpp ----
+// ---- begin pelt/anatomy/recipe_json.hpp ----
+// pelt/anatomy/recipe_json.hpp - a skin recipe (feature generators, outline,
+// topology rules) read from JSON, with a small strict JSON parser of pelt's
+// own (RFC 8259: no comments, no trailing commas, no duplicate keys; depth
+// at most 64), because the recipe may be untrusted and must never abort.
+//
+// Errors name the line and column, and for recipe fields the generator or
+// rule and the field: "generator 'eye.L': field 'count' must be an integer".
+// Unknown fields are errors (typos must not be silently ignored).
+//
+// Complexity: O(text length). Allocations: one node array and one string
+// pool (context allocator), and the recipe's own vectors/strings.
+//
+// Format (all fields but "name" and "kind" optional, defaults as in
+// feature_generator):
+//   { "generators": [ { "name": "eye.L", "kind": "eyelid_ring", "parts": ["organ.eye.L"],
+//                       "count": 12, "distance": 0.003, "inclination_deg": 50, "hole": true, "closed": true }, ... ],
+//     "outline": ["profile", "mouth.upper", "-mouth.lower", ...],
+//     "rules": [ { "name": "holes", "kind": "at_most_two", "regions": ["eye.L", "mouth"] },
+//                { "name": "neck", "kind": "joins_only", "regions": ["neck.lower"], "allowed": ["neck", "neck.lower"] } ] }
+// Generator fields: name, kind, parts (or "part"), source, region, ring_regions, count, threshold,
+// distance, inclination_deg, direction [x,y,z], radii [...], angle_begin_deg, angle_end_deg, t_begin,
+// t_end, which ["left","right","up","down","front","back"], projected_rings, hole, closed, midline,
+// project, points [[x,y,z], ...].
+#ifndef PELT_ANATOMY_RECIPE_JSON_HPP
+#define PELT_ANATOMY_RECIPE_JSON_HPP
+
+
+#include <glm/vec3.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+PELT_NAMESPACE_BEGIN
+
+namespace detail {
+
+enum class json_type : std::uint8_t { null, boolean, number, string, array, object };
+
+struct json_node {
+    json_type type = json_type::null;
+    bool boolean = false;
+    double number = 0.0;
+    std::uint32_t str = 0, str_len = 0;       // string value (pool)
+    std::uint32_t key = 0, key_len = 0;       // key when a member of an object
+    std::uint32_t first = 0xFFFFFFFFu;        // first child
+    std::uint32_t next = 0xFFFFFFFFu;         // next sibling
+    std::uint32_t count = 0;                  // children
+    std::uint32_t line = 1, column = 1;
+};
+
+class json_document {
+public:
+    explicit json_document(const context& ctx) : nodes_(ctx.allocator_for<json_node>()), pool_(ctx.allocator_for<char>()) {}
+
+    status parse(const char* text, std::size_t len) {
+        text_ = text;
+        len_ = len;
+        pos_ = 0;
+        line_ = 1;
+        line_start_ = 0;
+        nodes_.clear();
+        pool_.clear();
+        if (!text && len) return status::error(errc::invalid_argument, "JSON text is null");
+        if (len > (std::size_t(1) << 30)) return status::error(errc::invalid_argument, "JSON text of %zu bytes is too large", len);
+        std::uint32_t root = 0;
+        PELT_TRY(value(root, 0));
+        skip_ws();
+        if (pos_ != len_) return fail("unexpected text after the JSON value");
+        return status::success();
+    }
+
+    const json_node& node(std::uint32_t i) const noexcept { return nodes_[i]; }
+    std::uint32_t root() const noexcept { return 0; }
+    std::string string_of(const json_node& n) const { return std::string(pool_.data() + n.str, n.str_len); }
+    std::string key_of(const json_node& n) const { return std::string(pool_.data() + n.key, n.key_len); }
+    bool key_is(const json_node& n, const char* k) const noexcept {
+        return std::strlen(k) == n.key_len && std::memcmp(pool_.data() + n.key, k, n.key_len) == 0;
+    }
+
+private:
+    status fail(const char* what) const {
+        return status::error(errc::parse_error, "JSON line %zu column %zu: %s", line_, pos_ - line_start_ + 1, what);
+    }
+    void skip_ws() noexcept {
+        while (pos_ < len_) {
+            const char c = text_[pos_];
+            if (c == '\n') {
+                ++pos_;
+                ++line_;
+                line_start_ = pos_;
+            } else if (c == ' ' || c == '\t' || c == '\r') {
+                ++pos_;
+            } else {
+                break;
+            }
+        }
+    }
+    std::uint32_t add(json_type t) {
+        json_node n;
+        n.type = t;
+        n.line = static_cast<std::uint32_t>(line_);
+        n.column = static_cast<std::uint32_t>(pos_ - line_start_ + 1);
+        nodes_.push_back(n);
+        return static_cast<std::uint32_t>(nodes_.size() - 1);
+    }
+    static void put_utf8(vector<char>& o, std::uint32_t cp) {
+        if (cp < 0x80) {
+            o.push_back(char(cp));
+        } else if (cp < 0x800) {
+            o.push_back(char(0xC0 | (cp >> 6)));
+            o.push_back(char(0x80 | (cp & 0x3F)));
+        } else if (cp < 0x10000) {
+            o.push_back(char(0xE0 | (cp >> 12)));
+            o.push_back(char(0x80 | ((cp >> 6) & 0x3F)));
+            o.push_back(char(0x80 | (cp & 0x3F)));
+        } else {
+            o.push_back(char(0xF0 | (cp >> 18)));
+            o.push_back(char(0x80 | ((cp >> 12) & 0x3F)));
+            o.push_back(char(0x80 | ((cp >> 6) & 0x3F)));
+            o.push_back(char(0x80 | (cp & 0x3F)));
+        }
+    }
+    bool hex4(std::uint32_t& v) noexcept {
+        if (pos_ + 4 > len_) return false;
+        v = 0;
+        for (int i = 0; i < 4; ++i) {
+            const char c = text_[pos_++];
+            v <<= 4;
+            if (c >= '0' && c <= '9') v |= std::uint32_t(c - '0');
+            else if (c >= 'a' && c <= 'f') v |= std::uint32_t(c - 'a' + 10);
+            else if (c >= 'A' && c <= 'F') v |= std::uint32_t(c - 'A' + 10);
+            else return false;
+        }
+        return true;
+    }
+    status string(std::uint32_t& begin, std::uint32_t& length) {
+        ++pos_;  // opening quote
+        begin = static_cast<std::uint32_t>(pool_.size());
+        while (true) {
+            if (pos_ >= len_) return fail("unterminated string");
+            const unsigned char c = static_cast<unsigned char>(text_[pos_]);
+            if (c == '"') {
+                ++pos_;
+                break;
+            }
+            if (c < 0x20) return fail("control character inside a string (escape it)");
+            if (c != '\\') {
+                pool_.push_back(char(c));
+                ++pos_;
+                continue;
+            }
+            ++pos_;
+            if (pos_ >= len_) return fail("unterminated escape");
+            const char e = text_[pos_++];
+            switch (e) {
+                case '"': pool_.push_back('"'); break;
+                case '\\': pool_.push_back('\\'); break;
+                case '/': pool_.push_back('/'); break;
+                case 'b': pool_.push_back('\b'); break;
+                case 'f': pool_.push_back('\f'); break;
+                case 'n': pool_.push_back('\n'); break;
+                case 'r': pool_.push_back('\r'); break;
+                case 't': pool_.push_back('\t'); break;
+                case 'u': {
+                    std::uint32_t cp = 0;
+                    if (!hex4(cp)) return fail("bad \\u escape (four hex digits expected)");
+                    if (cp >= 0xD800 && cp < 0xDC00) {
+                        std::uint32_t lo = 0;
+                        if (pos_ + 2 > len_ || text_[pos_] != '\\' || text_[pos_ + 1] != 'u') return fail("lone high surrogate");
+                        pos_ += 2;
+                        if (!hex4(lo) || lo < 0xDC00 || lo >= 0xE000) return fail("bad low surrogate");
+                        cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
+                    } else if (cp >= 0xDC00 && cp < 0xE000) {
+                        return fail("lone low surrogate");
+                    }
+                    put_utf8(pool_, cp);
+                    break;
+                }
+                default: return fail("unknown escape in a string");
+            }
+        }
+        length = static_cast<std::uint32_t>(pool_.size() - begin);
+        return status::success();
+    }
+    status number(double& out) {
+        const std::size_t start = pos_;
+        auto digit = [&](std::size_t p) { return p < len_ && text_[p] >= '0' && text_[p] <= '9'; };
+        if (pos_ < len_ && text_[pos_] == '-') ++pos_;
+        if (!digit(pos_)) return fail("bad number");
+        if (text_[pos_] == '0') {
+            ++pos_;
+            if (digit(pos_)) return fail("numbers may not have leading zeros");
+        } else {
+            while (digit(pos_)) ++pos_;
+        }
+        if (pos_ < len_ && text_[pos_] == '.') {
+            ++pos_;
+            if (!digit(pos_)) return fail("bad number: digits expected after '.'");
+            while (digit(pos_)) ++pos_;
+        }
+        if (pos_ < len_ && (text_[pos_] == 'e' || text_[pos_] == 'E')) {
+            ++pos_;
+            if (pos_ < len_ && (text_[pos_] == '+' || text_[pos_] == '-')) ++pos_;
+            if (!digit(pos_)) return fail("bad number: digits expected in the exponent");
+            while (digit(pos_)) ++pos_;
+        }
+        char buf[64];
+        const std::size_t n = pos_ - start;
+        if (n >= sizeof(buf)) return fail("number too long");
+        std::memcpy(buf, text_ + start, n);
+        buf[n] = '\0';
+        out = std::strtod(buf, nullptr);
+        if (!std::isfinite(out)) return fail("number out of range");
+        return status::success();
+    }
+    bool literal(const char* w) noexcept {
+        const std::size_t n = std::strlen(w);
+        if (pos_ + n > len_ || std::memcmp(text_ + pos_, w, n) != 0) return false;
+        pos_ += n;
+        return true;
+    }
+    status value(std::uint32_t& out, int depth) {
+        if (depth > 64) return fail("nesting deeper than 64");
+        skip_ws();
+        if (pos_ >= len_) return fail("unexpected end of text, a value was expected");
+        const char c = text_[pos_];
+        if (c == '{' || c == '[') {
+            const bool obj = c == '{';
+            out = add(obj ? json_type::object : json_type::array);
+            ++pos_;
+            skip_ws();
+            std::uint32_t last = 0xFFFFFFFFu;
+            if (pos_ < len_ && text_[pos_] == (obj ? '}' : ']')) {
+                ++pos_;
+                return status::success();
+            }
+            while (true) {
+                std::uint32_t kb = 0, kl = 0;
+                skip_ws();
+                if (obj) {
+                    if (pos_ >= len_ || text_[pos_] != '"') return fail("a member name in double quotes was expected");
+                    PELT_TRY(string(kb, kl));
+                    for (std::uint32_t ch = nodes_[out].first; ch != 0xFFFFFFFFu; ch = nodes_[ch].next)
+                        if (nodes_[ch].key_len == kl && std::memcmp(pool_.data() + nodes_[ch].key, pool_.data() + kb, kl) == 0)
+                            return fail("duplicate member name in an object");
+                    skip_ws();
+                    if (pos_ >= len_ || text_[pos_] != ':') return fail("':' expected after a member name");
+                    ++pos_;
+                }
+                std::uint32_t child = 0;
+                PELT_TRY(value(child, depth + 1));
+                nodes_[child].key = kb;
+                nodes_[child].key_len = kl;
+                if (last == 0xFFFFFFFFu) nodes_[out].first = child;
+                else nodes_[last].next = child;
+                last = child;
+                ++nodes_[out].count;
+                skip_ws();
+                if (pos_ < len_ && text_[pos_] == ',') {
+                    ++pos_;
+                    continue;
+                }
+                if (pos_ < len_ && text_[pos_] == (obj ? '}' : ']')) {
+                    ++pos_;
+                    return status::success();
+                }
+                return fail(obj ? "',' or '}' expected in an object" : "',' or ']' expected in an array");
+            }
+        }
+        if (c == '"') {
+            out = add(json_type::string);
+            std::uint32_t b = 0, l = 0;
+            PELT_TRY(string(b, l));
+            nodes_[out].str = b;
+            nodes_[out].str_len = l;
+            return status::success();
+        }
+        if (c == '-' || (c >= '0' && c <= '9')) {
+            out = add(json_type::number);
+            double v = 0.0;
+            PELT_TRY(number(v));
+            nodes_[out].number = v;
+            return status::success();
+        }
+        if (literal("true") || literal("false")) {
+            out = add(json_type::boolean);
+            nodes_[out].boolean = text_[pos_ - 1] == 'e' && text_[pos_ - 2] == 'u';
+            return status::success();
+        }
+        if (literal("null")) {
+            out = add(json_type::null);
+            return status::success();
+        }
+        return fail("unexpected character, a value was expected");
+    }
+
+    vector<json_node> nodes_;
+    vector<char> pool_;
+    const char* text_ = nullptr;
+    std::size_t len_ = 0, pos_ = 0, line_ = 1, line_start_ = 0;
+};
+
+/// Field readers; `who` is e.g. "generator 'eye.L'".
+struct recipe_reader {
+    const json_document& doc;
+    const char* who;
+
+    status bad(const json_node& n, const char* what) const {
+        return status::error(errc::parse_error, "skin recipe %s: field '%s' (line %u) %s", who, doc.key_of(n).c_str(), n.line, what);
+    }
+    status get(float& out, const json_node& n) const {
+        if (n.type != json_type::number) return bad(n, "must be a number");
+        if (std::fabs(n.number) > 3.0e38) return bad(n, "is out of the float range");
+        out = float(n.number);
+        return status::success();
+    }
+    status get(int& out, const json_node& n) const {
+        if (n.type != json_type::number || n.number != std::floor(n.number) || std::fabs(n.number) > 1e9)
+            return bad(n, "must be an integer");
+        out = int(n.number);
+        return status::success();
+    }
+    status get(bool& out, const json_node& n) const {
+        if (n.type != json_type::boolean) return bad(n, "must be true or false");
+        out = n.boolean;
+        return status::success();
+    }
+    status get(std::string& out, const json_node& n) const {
+        if (n.type != json_type::string) return bad(n, "must be a string");
+        out = doc.string_of(n);
+        return status::success();
+    }
+    status get(vector<std::string>& out, const json_node& n) const {
+        if (n.type != json_type::array) return bad(n, "must be an array of strings");
+        out.clear();
+        for (std::uint32_t c = n.first; c != 0xFFFFFFFFu; c = doc.node(c).next) {
+            if (doc.node(c).type != json_type::string) return bad(n, "must hold only strings");
+            out.push_back(doc.string_of(doc.node(c)));
+        }
+        return status::success();
+    }
+    status get(vector<float>& out, const json_node& n) const {
+        if (n.type != json_type::array) return bad(n, "must be an array of numbers");
+        out.clear();
+        for (std::uint32_t c = n.first; c != 0xFFFFFFFFu; c = doc.node(c).next) {
+            if (doc.node(c).type != json_type::number) return bad(n, "must hold only numbers");
+            out.push_back(float(doc.node(c).number));
+        }
+        return status::success();
+    }
+    status get3(glm::vec3& out, const json_node& n) const {
+        if (n.type != json_type::array || n.count != 3) return bad(n, "must be an array of three numbers");
+        int k = 0;
+        for (std::uint32_t c = n.first; c != 0xFFFFFFFFu; c = doc.node(c).next, ++k) {
+            if (doc.node(c).type != json_type::number) return bad(n, "must hold three numbers");
+            out[k] = float(doc.node(c).number);
+        }
+        return status::success();
+    }
+};
+
+inline status read_generator(feature_generator& g, const json_document& doc, const json_node& obj, std::size_t index) {
+    if (obj.type != json_type::object)
+        return status::error(errc::parse_error, "skin recipe generator %zu (line %u) must be an object", index, obj.line);
+    // Name and kind first, so every later error can name the generator.
+    bool have_kind = false;
+    for (std::uint32_t c = obj.first; c != 0xFFFFFFFFu; c = doc.node(c).next) {
+        const json_node& n = doc.node(c);
+        if (doc.key_is(n, "name") && n.type == json_type::string) g.name = doc.string_of(n);
+    }
+    char who[200];
+    std::snprintf(who, sizeof(who), "generator %zu '%s'", index, g.name.c_str());
+    recipe_reader rd{doc, who};
+    if (g.name.empty()) return status::error(errc::parse_error, "skin recipe generator %zu (line %u) needs a string 'name'", index, obj.line);
+    for (std::uint32_t c = obj.first; c != 0xFFFFFFFFu; c = doc.node(c).next) {
+        const json_node& n = doc.node(c);
+        if (doc.key_is(n, "name")) continue;
+        if (doc.key_is(n, "kind")) {
+            std::string k;
+            PELT_TRY(rd.get(k, n));
+            const generator_kind all[] = {generator_kind::muscle_path, generator_kind::extremes, generator_kind::eyelid_ring,
+                                          generator_kind::marker_axis, generator_kind::plane_outline, generator_kind::displaced,
+                                          generator_kind::mirrored, generator_kind::points};
+            for (generator_kind gk : all)
+                if (k == generator_kind_name(gk)) g.kind = gk, have_kind = true;
+            if (k == "nose_outline") g.kind = generator_kind::plane_outline, have_kind = true;
+            if (!have_kind)
+                return rd.bad(n, "must be one of muscle_path, extremes, eyelid_ring, marker_axis, plane_outline, nose_outline, "
+                                 "displaced, mirrored, points");
+        } else if (doc.key_is(n, "parts")) {
+            PELT_TRY(rd.get(g.parts, n));
+        } else if (doc.key_is(n, "part")) {
+            std::string p;
+            PELT_TRY(rd.get(p, n));
+            g.parts.assign(1, p);
+        } else if (doc.key_is(n, "source")) {
+            PELT_TRY(rd.get(g.source, n));
+        } else if (doc.key_is(n, "region")) {
+            PELT_TRY(rd.get(g.region, n));
+        } else if (doc.key_is(n, "ring_regions")) {
+            PELT_TRY(rd.get(g.ring_regions, n));
+        } else if (doc.key_is(n, "count")) {
+            PELT_TRY(rd.get(g.count, n));
+        } else if (doc.key_is(n, "threshold")) {
+            PELT_TRY(rd.get(g.threshold, n));
+        } else if (doc.key_is(n, "distance")) {
+            PELT_TRY(rd.get(g.distance, n));
+        } else if (doc.key_is(n, "inclination_deg")) {
+            PELT_TRY(rd.get(g.inclination_deg, n));
+        } else if (doc.key_is(n, "direction")) {
+            PELT_TRY(rd.get3(g.direction, n));
+        } else if (doc.key_is(n, "radii")) {
+            PELT_TRY(rd.get(g.radii, n));
+        } else if (doc.key_is(n, "angle_begin_deg")) {
+            PELT_TRY(rd.get(g.angle_begin_deg, n));
+        } else if (doc.key_is(n, "angle_end_deg")) {
+            PELT_TRY(rd.get(g.angle_end_deg, n));
+        } else if (doc.key_is(n, "t_begin")) {
+            PELT_TRY(rd.get(g.t_begin, n));
+        } else if (doc.key_is(n, "t_end")) {
+            PELT_TRY(rd.get(g.t_end, n));
+        } else if (doc.key_is(n, "projected_rings")) {
+            PELT_TRY(rd.get(g.projected_rings, n));
+        } else if (doc.key_is(n, "hole")) {
+            PELT_TRY(rd.get(g.hole, n));
+        } else if (doc.key_is(n, "closed")) {
+            PELT_TRY(rd.get(g.closed, n));
+        } else if (doc.key_is(n, "midline")) {
+            PELT_TRY(rd.get(g.midline, n));
+        } else if (doc.key_is(n, "project")) {
+            PELT_TRY(rd.get(g.project, n));
+        } else if (doc.key_is(n, "which")) {
+            vector<std::string> w(g.parts.get_allocator());
+            PELT_TRY(rd.get(w, n));
+            g.which = 0;
+            const char* names[6] = {"left", "right", "up", "down", "front", "back"};
+            for (const std::string& s : w) {
+                int bit = -1;
+                for (int b = 0; b < 6; ++b)
+                    if (s == names[b]) bit = b;
+                if (bit < 0) return rd.bad(n, "must hold only left, right, up, down, front, back");
+                g.which = std::uint8_t(g.which | (1u << bit));
+            }
+        } else if (doc.key_is(n, "points")) {
+            if (n.type != json_type::array) return rd.bad(n, "must be an array of [x, y, z]");
+            g.points.clear();
+            for (std::uint32_t p = n.first; p != 0xFFFFFFFFu; p = doc.node(p).next) {
+                glm::vec3 v(0.0f);
+                PELT_TRY(rd.get3(v, doc.node(p)));
+                g.points.push_back(v);
+            }
+        } else {
+            return rd.bad(n, "is not a generator field");
+        }
+    }
+    if (!have_kind) return status::error(errc::parse_error, "skin recipe %s needs a 'kind'", who);
+    return status::success();
+}
+
+inline status read_rule(topology_rule& r, const json_document& doc, const json_node& obj, std::size_t index) {
+    if (obj.type != json_type::object)
+        return status::error(errc::parse_error, "skin recipe rule %zu (line %u) must be an object", index, obj.line);
+    char who[200];
+    std::snprintf(who, sizeof(who), "rule %zu", index);
+    recipe_reader rd{doc, who};
+    bool have_kind = false;
+    for (std::uint32_t c = obj.first; c != 0xFFFFFFFFu; c = doc.node(c).next) {
+        const json_node& n = doc.node(c);
+        if (doc.key_is(n, "name")) {
+            PELT_TRY(rd.get(r.name, n));
+        } else if (doc.key_is(n, "kind")) {
+            std::string k;
+            PELT_TRY(rd.get(k, n));
+            if (k == "at_most_two") r.kind = rule_kind::at_most_two;
+            else if (k == "joins_only") r.kind = rule_kind::joins_only;
+            else return rd.bad(n, "must be at_most_two or joins_only");
+            have_kind = true;
+        } else if (doc.key_is(n, "regions")) {
+            PELT_TRY(rd.get(r.regions, n));
+        } else if (doc.key_is(n, "allowed")) {
+            PELT_TRY(rd.get(r.allowed, n));
+        } else {
+            return rd.bad(n, "is not a rule field (name, kind, regions, allowed)");
+        }
+    }
+    if (!have_kind) return status::error(errc::parse_error, "skin recipe %s needs a 'kind'", who);
+    if (r.regions.empty()) return status::error(errc::parse_error, "skin recipe %s needs a non-empty 'regions'", who);
+    if (r.kind == rule_kind::joins_only && r.allowed.empty())
+        return status::error(errc::parse_error, "skin recipe %s (joins_only) needs a non-empty 'allowed'", who);
+    return status::success();
+}
+
+}  // namespace detail
+
+/// Parse a skin recipe from JSON text.
+inline result<skin_recipe> read_skin_recipe_json(const char* text, std::size_t length, const context& ctx = default_context()) {
+    detail::json_document doc(ctx);
+    PELT_TRY(doc.parse(text, length));
+    const detail::json_node& root = doc.node(doc.root());
+    if (root.type != detail::json_type::object) return status::error(errc::parse_error, "skin recipe must be a JSON object");
+    skin_recipe r(ctx);
+    detail::recipe_reader rd{doc, "top level"};
+    for (std::uint32_t c = root.first; c != 0xFFFFFFFFu; c = doc.node(c).next) {
+        const detail::json_node& n = doc.node(c);
+        if (doc.key_is(n, "generators")) {
+            if (n.type != detail::json_type::array) return rd.bad(n, "must be an array of generator objects");
+            std::size_t i = 0;
+            for (std::uint32_t g = n.first; g != 0xFFFFFFFFu; g = doc.node(g).next, ++i) {
+                feature_generator fg(ctx);
+                PELT_TRY(detail::read_generator(fg, doc, doc.node(g), i));
+                r.generators.push_back(std::move(fg));
+            }
+        } else if (doc.key_is(n, "outline")) {
+            PELT_TRY(rd.get(r.outline, n));
+        } else if (doc.key_is(n, "rules")) {
+            if (n.type != detail::json_type::array) return rd.bad(n, "must be an array of rule objects");
+            std::size_t i = 0;
+            for (std::uint32_t g = n.first; g != 0xFFFFFFFFu; g = doc.node(g).next, ++i) {
+                topology_rule tr(ctx);
+                PELT_TRY(detail::read_rule(tr, doc, doc.node(g), i));
+                r.rules.push_back(std::move(tr));
+            }
+        } else {
+            return rd.bad(n, "is not a recipe field (generators, outline, rules)");
+        }
+    }
+    if (r.generators.empty()) return status::error(errc::parse_error, "skin recipe has no 'generators'");
+    return r;
+}
+
+/// Read a skin recipe from a JSON file.
+inline result<skin_recipe> read_skin_recipe_file(const char* path, const context& ctx = default_context()) {
+    if (!path) return status::error(errc::invalid_argument, "recipe path is null");
+    std::FILE* f = std::fopen(path, "rb");
+    if (!f) return status::error(errc::io_error, "cannot open skin recipe '%s'", path);
+    vector<char> text = ctx.make_vector<char>();
+    char buf[4096];
+    std::size_t n = 0;
+    while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) {
+        text.insert(text.end(), buf, buf + n);
+        if (text.size() > (std::size_t(1) << 26)) {
+            std::fclose(f);
+            return status::error(errc::invalid_argument, "skin recipe '%s' is larger than 64 MiB", path);
+        }
+    }
+    const bool err = std::ferror(f) != 0;
+    std::fclose(f);
+    if (err) return status::error(errc::io_error, "error reading skin recipe '%s'", path);
+    auto r = read_skin_recipe_json(text.data(), text.size(), ctx);
+    if (!r) {
+        status s = r.error();
+        char prefix[300];
+        std::snprintf(prefix, sizeof(prefix), "%s: ", path);
+        return s.prepend(prefix);
+    }
+    return r;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_ANATOMY_RECIPE_JSON_HPP
+// ---- end pelt/anatomy/recipe_json.hpp ----
 // ---- begin pelt/geometry/subdivision.hpp ----
 // pelt/geometry/subdivision.hpp - Loop subdivision (C. Loop, "Smooth
 // subdivision surfaces based on triangles", 1987) with the usual boundary and
