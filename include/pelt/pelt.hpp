@@ -14,6 +14,8 @@
 #include "pelt/core/mesh.hpp"
 #include "pelt/core/shapes.hpp"
 #include "pelt/core/status.hpp"
+#include "pelt/geometry/delaunay.hpp"
+#include "pelt/geometry/predicates.hpp"
 
 #include "pelt/anatomy/anatomy.hpp"
 #include "pelt/anatomy/feature_points.hpp"

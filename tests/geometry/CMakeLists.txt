@@ -1,2 +1,6 @@
+# delaunay
+pelt_add_test_suite(pelt_geometry_delaunay_tests SOURCES predicates_test.cpp delaunay_test.cpp LABELS geometry)
+pelt_add_fuzzer(pelt_delaunay_fuzz SOURCE delaunay_fuzz.cpp SECONDS 20)
+
 # subdivision
 pelt_add_test_suite(pelt_geometry_subdivision_tests SOURCES subdivision_test.cpp LABELS geometry)
