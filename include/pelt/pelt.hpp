@@ -20,6 +20,10 @@
 #include "pelt/anatomy/anatomy.hpp"
 #include "pelt/anatomy/feature_points.hpp"
 #include "pelt/anatomy/recipe_json.hpp"
+#include "pelt/anatomy/builtin_creature.hpp"
 #include "pelt/geometry/subdivision.hpp"
+#include "pelt/skin/topology_rules.hpp"
+#include "pelt/skin/mirror_stitch.hpp"
+#include "pelt/skin/bottom_up.hpp"
 
 #endif  // PELT_PELT_HPP

@@ -155,9 +155,24 @@ TEST(FeaturePoints, MusclePathExtremesOutlineDisplacedMirrored) {
         EXPECT_EQ(fs.points[k].position.x, 0.0f);
         EXPECT_TRUE(fs.points[k].flags & pelt::feature_midline);
     }
-    EXPECT_NEAR(fs.points[fs.generator_begin[2]].position.z, 0.08f, 1e-6f);
-    EXPECT_NEAR(fs.points[fs.generator_begin[2] + 2].position.y, 0.06f, 1e-6f);
-    EXPECT_NEAR(fs.points[fs.generator_begin[2] + 4].position.z, -0.05f, 1e-6f);
+    // Rays from the box centre (y 0.005, z 0.015) leave the projected
+    // silhouette; at angle 0 (forward) through the edge from (y 0, z 0.08)
+    // to (y 0.06, z 0.02), at z = 0.075.
+    EXPECT_NEAR(fs.points[fs.generator_begin[2]].position.y, 0.005f, 1e-6f);
+    EXPECT_NEAR(fs.points[fs.generator_begin[2]].position.z, 0.075f, 1e-5f);
+    for (std::uint32_t k = fs.generator_begin[2] + 1; k < fs.generator_begin[3]; ++k) {
+        // Each point is on the silhouette: no vertex lies further along its ray.
+        const glm::vec3 c(0.0f, 0.005f, 0.015f);
+        const glm::vec3 d = glm::normalize(fs.points[k].position - c);
+        const float far = glm::dot(fs.points[k].position - c, d);
+        for (const glm::vec3& q : a.parts[5].mesh.positions) {
+            const glm::vec3 qq(0.0f, q.y, q.z);
+            const glm::vec3 w = qq - c;
+            if (glm::length(w - glm::dot(w, d) * d) < 1e-6f) {
+                EXPECT_LE(glm::dot(w, d), far + 1e-6f);
+            }
+        }
+    }
     // Displaced and mirrored.
     for (int k = 0; k < 3; ++k)
         EXPECT_NEAR(glm::length(fs.points[fs.generator_begin[3] + k].position - fs.points[5 + k].position -

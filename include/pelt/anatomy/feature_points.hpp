@@ -38,8 +38,10 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <string>
 
@@ -87,10 +89,12 @@ struct feature_generator {
                                   ///< (zero: outward, along the plane normal on the skin side)
     vector<float> radii;          ///< marker_axis: D0, D1, D2, ... per marker (empty: the sphere radii)
     float angle_begin_deg = -90.0f, angle_end_deg = 90.0f;  ///< marker_axis: ring arc (0 = outward);
-                                                            ///< plane_outline: sweep (0 = forward, 90 = up)
+                                                            ///< plane_outline: sweep (0 = forward, 90 = up) of rays
+                                                            ///< from points[0] (or the parts' box centre)
     float t_begin = 0.0f, t_end = 1.0f;  ///< muscle_path: the stretch of the chain (arc length fraction)
     std::uint8_t which = 0;       ///< extremes: extreme_bits
     int projected_rings = 1000;   ///< marker_axis: rings past this one are generated but not projected (ears)
+    int ring_begin = 0, ring_end = 1000;  ///< marker_axis: emit rings [ring_begin, ring_end) (the axis uses all markers)
     bool hole = false;            ///< the points lie on a hole boundary (eyes, mouth, neck opening)
     bool closed = false;          ///< the chain is a closed loop (eyelid rings: a hole constraint with a seed inside)
     bool midline = false;         ///< the points lie on the mirror plane (snapped onto it)
@@ -230,6 +234,51 @@ inline bool part_support(glm::vec3& out, float& best, const anatomy_part& p, con
         take(c.b + c.radius * d);
     }
     return any;
+}
+
+/// Far end (ray parameter) of a 2D ray leaving a part's projection onto the
+/// plane, or -1 when the ray misses it.
+inline double ray_exit(const anatomy_part& p, const plane_frame& fr, const glm::dvec2& c, const glm::dvec2& d) noexcept {
+    double best = -1.0;
+    auto segment = [&](const glm::dvec2& a, const glm::dvec2& b) {
+        const glm::dvec2 e = b - a;
+        const double den = d.x * e.y - d.y * e.x;
+        if (den == 0.0) return;
+        const glm::dvec2 w = a - c;
+        const double t = (w.x * e.y - w.y * e.x) / den;
+        const double s = (w.x * d.y - w.y * d.x) / den;
+        if (t >= 0.0 && s >= 0.0 && s <= 1.0) best = std::max(best, t);
+    };
+    auto circle = [&](const glm::dvec2& m, double r) {
+        const glm::dvec2 w = m - c;
+        const double along = w.x * d.x + w.y * d.y;
+        const double perp2 = (w.x * w.x + w.y * w.y) - along * along;
+        if (perp2 > r * r) return;
+        const double t = along + std::sqrt(r * r - perp2);
+        if (t >= 0.0) best = std::max(best, t);
+    };
+    const vector<glm::vec3>& v = p.mesh.positions;
+    for (std::size_t t = 0; t + 2 < p.mesh.indices.size(); t += 3) {
+        const glm::dvec2 a = fr.to_2d(v[p.mesh.indices[t]]), b = fr.to_2d(v[p.mesh.indices[t + 1]]),
+                         cc = fr.to_2d(v[p.mesh.indices[t + 2]]);
+        segment(a, b);
+        segment(b, cc);
+        segment(cc, a);
+    }
+    for (const sphere& s : p.spheres) circle(fr.to_2d(s.center), double(s.radius));
+    for (const capsule& k : p.capsules) {
+        const glm::dvec2 a = fr.to_2d(k.a), b = fr.to_2d(k.b);
+        circle(a, double(k.radius));
+        circle(b, double(k.radius));
+        const glm::dvec2 e = b - a;
+        const double l = std::sqrt(e.x * e.x + e.y * e.y);
+        if (l > 0.0) {
+            const glm::dvec2 n = glm::dvec2(-e.y, e.x) * (double(k.radius) / l);
+            segment(a + n, b + n);
+            segment(a - n, b - n);
+        }
+    }
+    return best;
 }
 
 }  // namespace detail
@@ -383,7 +432,9 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
                     return detail::generator_error(g, errc::invalid_argument, "'radii' must give one radius (D0, D1, ...) per marker");
                 if (!g.ring_regions.empty() && g.ring_regions.size() != markers.size())
                     return detail::generator_error(g, errc::invalid_argument, "'ring_regions' must give one region per marker");
-                for (std::size_t k = 0; k < markers.size(); ++k) {
+                if (g.ring_begin < 0 || g.ring_begin >= g.ring_end || std::size_t(g.ring_begin) >= markers.size())
+                    return detail::generator_error(g, errc::invalid_argument, "'ring_begin'..'ring_end' selects no marker ring");
+                for (std::size_t k = std::size_t(g.ring_begin); k < markers.size() && int(k) < g.ring_end; ++k) {
                     const glm::vec3 prev = markers[k == 0 ? 0 : k - 1].center;
                     const glm::vec3 next = markers[k + 1 < markers.size() ? k + 1 : k].center;
                     if (!(glm::length(next - prev) > 0.0f))
@@ -410,22 +461,35 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
                 break;
             }
             case generator_kind::plane_outline: {
+                // The outline as seen across the plane: rays from a centre in
+                // the plane (points[0], else the parts' box centre), each
+                // leaving the parts' projected silhouette at its far end.
                 if (g.count < 2 && g.angle_begin_deg != g.angle_end_deg)
                     return detail::generator_error(g, errc::invalid_argument, "'count' must be at least 2 for a sweep");
+                aabb box;
+                for (const std::string& pn : g.parts) {
+                    const anatomy_part& part = a.parts[find_part(a, pn.c_str())];
+                    for (const glm::vec3& q : part.mesh.positions) box.expand(q);
+                    for (const sphere& sp : part.spheres) box.expand(sp.center - sp.radius), box.expand(sp.center + sp.radius);
+                    for (const capsule& c : part.capsules) box.expand(c.a), box.expand(c.b);
+                }
+                if (box.empty()) return detail::generator_error(g, errc::degenerate_input, "the parts have no geometry");
+                const glm::vec3 centre3 = fr.snap(g.points.empty() ? box.center() : g.points[0]);
+                const glm::dvec2 c2 = fr.to_2d(centre3);
                 for (int k = 0; k < g.count; ++k) {
                     const float t = g.count == 1 ? 0.0f : float(k) / float(g.count - 1);
-                    const glm::vec3 d = fr.in_plane(g.angle_begin_deg + t * (g.angle_end_deg - g.angle_begin_deg));
-                    glm::vec3 best_p(0.0f);
-                    float best = 0.0f;
-                    bool any = false;
-                    for (const std::string& pn : g.parts) {
-                        glm::vec3 p;
-                        float s = 0.0f;
-                        if (detail::part_support(p, s, a.parts[find_part(a, pn.c_str())], d, &fr) && (!any || s > best))
-                            best = s, best_p = p, any = true;
+                    const float ang = g.angle_begin_deg + t * (g.angle_end_deg - g.angle_begin_deg);
+                    const glm::vec3 d3 = fr.in_plane(ang);
+                    const glm::dvec2 d2 = fr.to_2d(d3);
+                    double far = -1.0;
+                    for (const std::string& pn : g.parts)
+                        far = std::max(far, detail::ray_exit(a.parts[find_part(a, pn.c_str())], fr, c2, d2));
+                    if (!(far >= 0.0)) {
+                        char what[160];
+                        std::snprintf(what, sizeof(what), "the ray at %g degrees from the centre misses the parts", double(ang));
+                        return detail::generator_error(g, errc::degenerate_input, what);
                     }
-                    if (!any) return detail::generator_error(g, errc::degenerate_input, "the parts have no geometry");
-                    push(best_p + g.threshold * d, reg, std::uint8_t(flags | feature_midline));
+                    push(centre3 + (float(far) + g.threshold) * d3, reg, std::uint8_t(flags | feature_midline));
                 }
                 break;
             }

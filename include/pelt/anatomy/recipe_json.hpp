@@ -19,7 +19,7 @@
 //                { "name": "neck", "kind": "joins_only", "regions": ["neck.lower"], "allowed": ["neck", "neck.lower"] } ] }
 // Generator fields: name, kind, parts (or "part"), source, region, ring_regions, count, threshold,
 // distance, inclination_deg, direction [x,y,z], radii [...], angle_begin_deg, angle_end_deg, t_begin,
-// t_end, which ["left","right","up","down","front","back"], projected_rings, hole, closed, midline,
+// t_end, which ["left","right","up","down","front","back"], projected_rings, ring_begin, ring_end, hole, closed, midline,
 // project, points [[x,y,z], ...].
 #ifndef PELT_ANATOMY_RECIPE_JSON_HPP
 #define PELT_ANATOMY_RECIPE_JSON_HPP
@@ -430,6 +430,10 @@ inline status read_generator(feature_generator& g, const json_document& doc, con
             PELT_TRY(rd.get(g.t_end, n));
         } else if (doc.key_is(n, "projected_rings")) {
             PELT_TRY(rd.get(g.projected_rings, n));
+        } else if (doc.key_is(n, "ring_begin")) {
+            PELT_TRY(rd.get(g.ring_begin, n));
+        } else if (doc.key_is(n, "ring_end")) {
+            PELT_TRY(rd.get(g.ring_end, n));
         } else if (doc.key_is(n, "hole")) {
             PELT_TRY(rd.get(g.hole, n));
         } else if (doc.key_is(n, "closed")) {

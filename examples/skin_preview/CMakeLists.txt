@@ -1,0 +1,7 @@
+pelt_add_example(skin_preview SOURCES main.cpp)
+target_include_directories(skin_preview PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+if(PELT_BUILD_TESTS)
+  add_test(NAME example.skin_preview COMMAND skin_preview ${CMAKE_CURRENT_BINARY_DIR}/preview)
+  add_test(NAME example.skin_preview.bad_input COMMAND skin_preview ${CMAKE_CURRENT_BINARY_DIR}/preview --snout 9)
+  set_tests_properties(example.skin_preview.bad_input PROPERTIES WILL_FAIL TRUE)
+endif()

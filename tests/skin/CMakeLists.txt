@@ -1,0 +1,2 @@
+pelt_add_test_suite(pelt_skin_bottom_up_tests SOURCES bottom_up_test.cpp topology_rules_test.cpp mirror_stitch_test.cpp
+                    LABELS skin)
