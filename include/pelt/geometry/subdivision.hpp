@@ -8,7 +8,8 @@
 // creases.
 //
 // Topology is set up once (`loop_subdivider::build`): per level it keeps the
-// stencils (vertex points as a CSR table, edge points as four fixed weights)
+// stencils as the topology itself (vertex rings in CSR with a beta table by
+// valence, crease neighbours; per edge its endpoints and opposite corners),
 // and, for the finest level, the triangle indices. `evaluate` then maps any
 // per-vertex attribute (positions, UVs, ...) of the coarse mesh to the finest
 // level; it may be called many times (animated cages).
@@ -61,14 +62,13 @@ constexpr std::uint32_t loop_none = 0xFFFFFFFFu;
 struct loop_edges {
     vector<std::uint32_t> v0, v1;     // endpoints (v0 < v1)
     vector<std::uint32_t> opp0, opp1; // opposite corners of the first two faces (loop_none if absent)
-    vector<std::uint32_t> uses;       // number of half-edges
-    vector<std::uint8_t> sharp;       // boundary, crease or non-manifold
+    vector<std::uint8_t> sharp;       // 0 smooth; 1 crease or non-manifold; 2 boundary (one half-edge)
     vector<std::uint32_t> of_half;    // per half-edge
 
     explicit loop_edges(const context& ctx)
         : v0(ctx.allocator_for<std::uint32_t>()), v1(ctx.allocator_for<std::uint32_t>()),
           opp0(ctx.allocator_for<std::uint32_t>()), opp1(ctx.allocator_for<std::uint32_t>()),
-          uses(ctx.allocator_for<std::uint32_t>()), sharp(ctx.allocator_for<std::uint8_t>()),
+          sharp(ctx.allocator_for<std::uint8_t>()),
           of_half(ctx.allocator_for<std::uint32_t>()) {}
 };
 
@@ -95,7 +95,6 @@ inline void loop_find_edges(loop_edges& e, const std::uint32_t* idx, std::size_t
     e.v1.reserve(edge_guess);
     e.opp0.reserve(edge_guess);
     e.opp1.reserve(edge_guess);
-    e.uses.reserve(edge_guess);
     e.sharp.reserve(edge_guess);
     // Edge ids follow the first half-edge that meets them, so the numbering
     // depends only on the triangle order (walk half-edges in order; the
@@ -109,28 +108,23 @@ inline void loop_find_edges(loop_edges& e, const std::uint32_t* idx, std::size_t
         e.v1.push_back(hi);
         e.opp0.push_back(loop_none);
         e.opp1.push_back(loop_none);
-        e.uses.push_back(0);
         e.sharp.push_back(0);
+        std::uint32_t uses = 0;
         for (std::uint32_t k = start[lo]; k < start[lo + 1]; ++k) {
             const std::uint32_t j = bucket[k];
             const std::uint32_t c = idx[j], d = idx[(j / 3) * 3 + (j + 1) % 3];
             if ((c < d ? d : c) != hi || (c < d ? c : d) != lo) continue;
             e.of_half[j] = id;
             const std::uint32_t opp = idx[(j / 3) * 3 + (j + 2) % 3];
-            if (e.uses[id] == 0)
+            if (uses == 0)
                 e.opp0[id] = opp;
-            else if (e.uses[id] == 1)
+            else if (uses == 1)
                 e.opp1[id] = opp;
-            ++e.uses[id];
+            ++uses;
         }
-        if (e.uses[id] != 2) e.sharp[id] = 1;
+        if (uses != 2) e.sharp[id] = uses == 1 ? 2 : 1;
     }
 }
-
-struct loop_edge_stencil {
-    std::uint32_t v[4];
-    float w[4];
-};
 
 inline double loop_beta(std::size_t n) {
     if (n == 0) return 0.0;
@@ -304,21 +298,26 @@ public:
         if (v < lv.vertex_in) {
             a = b = static_cast<std::uint32_t>(v);
         } else {
-            const detail::loop_edge_stencil& es = lv.edge_stencils[v - lv.vertex_in];
-            a = es.v[0];
-            b = es.v[1];
+            a = lv.v0[v - lv.vertex_in];
+            b = lv.v1[v - lv.vertex_in];
         }
     }
 
 private:
+    // One level's stencils, kept in the edge and ring tables themselves.
     struct level {
         std::size_t vertex_in = 0, vertex_out = 0;
-        vector<std::uint32_t> vstart, vsrc;  // vertex-point stencils (CSR)
-        vector<float> vw;
-        vector<detail::loop_edge_stencil> edge_stencils;
+        vector<std::uint32_t> ring_start, ring;            // vertex neighbours (CSR)
+        vector<std::uint32_t> sharp_count, sharp_a, sharp_b;
+        vector<float> beta;                                // by valence
+        vector<std::uint32_t> v0, v1, opp0, opp1;          // per edge
+        vector<std::uint8_t> sharp;
         explicit level(const context& ctx)
-            : vstart(ctx.allocator_for<std::uint32_t>()), vsrc(ctx.allocator_for<std::uint32_t>()),
-              vw(ctx.allocator_for<float>()), edge_stencils(ctx.allocator_for<detail::loop_edge_stencil>()) {}
+            : ring_start(ctx.allocator_for<std::uint32_t>()), ring(ctx.allocator_for<std::uint32_t>()),
+              sharp_count(ctx.allocator_for<std::uint32_t>()), sharp_a(ctx.allocator_for<std::uint32_t>()),
+              sharp_b(ctx.allocator_for<std::uint32_t>()), beta(ctx.allocator_for<float>()), v0(ctx.allocator_for<std::uint32_t>()),
+              v1(ctx.allocator_for<std::uint32_t>()), opp0(ctx.allocator_for<std::uint32_t>()),
+              opp1(ctx.allocator_for<std::uint32_t>()), sharp(ctx.allocator_for<std::uint8_t>()) {}
     };
 
     explicit loop_subdivider(const context& ctx)
@@ -343,7 +342,7 @@ private:
             const std::uint32_t lo = std::min(creases[c], creases[c + 1]), hi = std::max(creases[c], creases[c + 1]);
             if (lo >= vmax) continue;
             for (std::uint32_t k = start[lo]; k < start[lo + 1]; ++k)
-                if (e.v1[by[k]] == hi) e.sharp[by[k]] = 1;
+                if (e.v1[by[k]] == hi && e.sharp[by[k]] == 0) e.sharp[by[k]] = 1;
         }
     }
 
@@ -382,60 +381,15 @@ private:
         if (lv.vertex_out >= detail::loop_none)
             return status::error(errc::out_of_memory, "Loop subdivision would make %zu vertices, more than 32-bit indices hold",
                                  lv.vertex_out);
-        // Vertex points.
-        lv.vstart.assign(vc + 1, 0u);
-        for (std::size_t v = 0; v < vc; ++v) {
-            const std::uint32_t n = r.start[v + 1] - r.start[v];
-            std::uint32_t len = 1;
-            if (r.sharp_count[v] == 2) len = 3;
-            else if (r.sharp_count[v] < 2 && n > 0) len = n + 1;
-            lv.vstart[v + 1] = lv.vstart[v] + len;
-        }
-        lv.vsrc.resize(lv.vstart[vc]);
-        lv.vw.resize(lv.vstart[vc]);
-        for (std::size_t v = 0; v < vc; ++v) {
-            std::uint32_t o = lv.vstart[v];
-            const std::uint32_t n = r.start[v + 1] - r.start[v];
-            lv.vsrc[o] = static_cast<std::uint32_t>(v);
-            if (r.sharp_count[v] == 2) {
-                lv.vw[o] = 0.75f;
-                lv.vsrc[o + 1] = r.sharp_a[v];
-                lv.vw[o + 1] = 0.125f;
-                lv.vsrc[o + 2] = r.sharp_b[v];
-                lv.vw[o + 2] = 0.125f;
-            } else if (r.sharp_count[v] < 2 && n > 0) {
-                const double beta = detail::loop_beta(n);
-                lv.vw[o] = float(1.0 - double(n) * beta);
-                for (std::uint32_t k = 0; k < n; ++k) {
-                    lv.vsrc[o + 1 + k] = r.nbr[r.start[v] + k];
-                    lv.vw[o + 1 + k] = float(beta);
-                }
-            } else {
-                lv.vw[o] = 1.0f;
-            }
-        }
-        // Edge points.
-        lv.edge_stencils.resize(ne);
-        for (std::size_t k = 0; k < ne; ++k) {
-            detail::loop_edge_stencil& s = lv.edge_stencils[k];
-            s.v[0] = e.v0[k];
-            s.v[1] = e.v1[k];
-            if (e.sharp[k]) {
-                s.v[2] = s.v[3] = e.v0[k];
-                s.w[0] = s.w[1] = 0.5f;
-                s.w[2] = s.w[3] = 0.0f;
-            } else {
-                s.v[2] = e.opp0[k];
-                s.v[3] = e.opp1[k];
-                s.w[0] = s.w[1] = 0.375f;
-                s.w[2] = s.w[3] = 0.125f;
-            }
-        }
+        std::uint32_t max_valence = 0;
+        for (std::size_t v = 0; v < vc; ++v) max_valence = std::max(max_valence, r.start[v + 1] - r.start[v]);
+        lv.beta.resize(std::size_t(max_valence) + 1);
+        for (std::uint32_t n = 0; n <= max_valence; ++n) lv.beta[n] = float(detail::loop_beta(n));
         // Next level's creases: both halves of every crease edge (boundary
         // and non-manifold edges are found again from the topology).
         vector<std::uint32_t> next_creases = ctx_.make_vector<std::uint32_t>();
         for (std::size_t k = 0; k < ne; ++k) {
-            if (!e.sharp[k] || e.uses[k] == 1) continue;
+            if (e.sharp[k] != 1) continue;
             const std::uint32_t m = static_cast<std::uint32_t>(vc + k);
             next_creases.push_back(e.v0[k]);
             next_creases.push_back(m);
@@ -459,6 +413,16 @@ private:
         idx = std::move(out);
         creases = next_creases;
         final_creases_ = std::move(next_creases);
+        lv.ring_start = std::move(r.start);
+        lv.ring = std::move(r.nbr);
+        lv.sharp_count = std::move(r.sharp_count);
+        lv.sharp_a = std::move(r.sharp_a);
+        lv.sharp_b = std::move(r.sharp_b);
+        lv.v0 = std::move(e.v0);
+        lv.v1 = std::move(e.v1);
+        lv.opp0 = std::move(e.opp0);
+        lv.opp1 = std::move(e.opp1);
+        lv.sharp = std::move(e.sharp);
         return status::success();
     }
 
@@ -467,17 +431,27 @@ private:
         const std::size_t vc = lv.vertex_in;
         parallel_for(ctx_, vc, 8192, [&](std::size_t b, std::size_t en) {
             for (std::size_t v = b; v < en; ++v) {
-                const std::uint32_t s0 = lv.vstart[v], s1 = lv.vstart[v + 1];
-                T acc = src[lv.vsrc[s0]] * lv.vw[s0];
-                for (std::uint32_t k = s0 + 1; k < s1; ++k) acc = acc + src[lv.vsrc[k]] * lv.vw[k];
-                dst[v] = acc;
+                const std::uint32_t sc = lv.sharp_count[v];
+                if (sc == 2) {
+                    dst[v] = src[v] * 0.75f + (src[lv.sharp_a[v]] + src[lv.sharp_b[v]]) * 0.125f;
+                    continue;
+                }
+                const std::uint32_t s0 = lv.ring_start[v], s1 = lv.ring_start[v + 1];
+                if (sc > 2 || s0 == s1) {
+                    dst[v] = src[v];
+                    continue;
+                }
+                T sum = src[lv.ring[s0]];
+                for (std::uint32_t k = s0 + 1; k < s1; ++k) sum = sum + src[lv.ring[k]];
+                const float beta = lv.beta[s1 - s0];
+                dst[v] = src[v] * (1.0f - float(s1 - s0) * beta) + sum * beta;
             }
         });
-        const std::size_t ne = lv.edge_stencils.size();
+        const std::size_t ne = lv.v0.size();
         parallel_for(ctx_, ne, 8192, [&](std::size_t b, std::size_t en) {
             for (std::size_t k = b; k < en; ++k) {
-                const detail::loop_edge_stencil& s = lv.edge_stencils[k];
-                dst[vc + k] = (src[s.v[0]] + src[s.v[1]]) * s.w[0] + (src[s.v[2]] + src[s.v[3]]) * s.w[2];
+                const T ab = src[lv.v0[k]] + src[lv.v1[k]];
+                dst[vc + k] = lv.sharp[k] ? ab * 0.5f : ab * 0.375f + (src[lv.opp0[k]] + src[lv.opp1[k]]) * 0.125f;
             }
         });
     }
