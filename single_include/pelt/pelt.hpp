@@ -4872,6 +4872,37 @@ inline skin_recipe builtin_creature_recipe(const creature_params& p, const conte
         g.count = ms[i].count + 1;
         g.threshold = 0.004f * s;
     }
+    // Rounding points over the bones' lateral faces (on their ellipsoids,
+    // one threshold out), so the skin is not pulled flat between muscles.
+    {
+        struct dome {
+            const char* name;
+            const char* region;
+            glm::vec3 c, r;
+            float theta[2];
+            int phis;
+            float phi[6];
+        };
+        const dome domes[3] = {
+            {"cranium.dome", "skull", {0.0f, 0.030f, -0.030f}, {0.050f, 0.050f, 0.070f}, {35.0f, 62.0f}, 6, {0, 60, 120, 180, 240, 300}},
+            {"muzzle.dome", "muzzle", {0.0f, 0.004f, 0.058f}, {0.027f, 0.025f, 0.066f}, {40.0f, 62.0f}, 4, {-40, 0, 40, 80, 0, 0}},
+            {"jaw.dome", "jaw", {0.0f, -0.036f, 0.038f}, {0.030f, 0.011f, 0.082f}, {45.0f, 45.0f}, 3, {200, 250, 320, 0, 0, 0}},
+        };
+        for (const dome& d : domes) {
+            feature_generator& g = gen(d.name, generator_kind::points);
+            g.region = d.region;
+            for (int t = 0; t < 2; ++t) {
+                if (t == 1 && d.theta[1] == d.theta[0]) break;
+                const float th = d.theta[t] * 0.017453293f;
+                for (int k = 0; k < d.phis; ++k) {
+                    const float ph = d.phi[k] * 0.017453293f;
+                    const glm::vec3 u(std::cos(th), std::sin(th) * std::sin(ph), std::sin(th) * std::cos(ph));
+                    const glm::vec3 rr = d.r + glm::vec3(0.004f);
+                    g.points.push_back(shape(d.c + rr * u));
+                }
+            }
+        }
+    }
     {
         feature_generator& g = gen("cranium.side", generator_kind::extremes);
         g.parts = {"bone.skull"};

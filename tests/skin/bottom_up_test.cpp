@@ -137,6 +137,11 @@ TEST(BottomUpSkin, HoleRuleMakesTheEyeWithoutConstraints) {
     pelt::skin_recipe r = pelt::builtin_creature_recipe(p);
     for (pelt::feature_generator& g : r.generators)
         if (g.name == "eye.L") g.closed = false;
+    // One rounding point of the cranium projects inside the eyelid ring (the
+    // hole constraint drops it); without the constraint it would join every
+    // triangle there, so take it out for this test.
+    for (std::size_t k = 0; k < r.generators.size(); ++k)
+        if (r.generators[k].name == "cranium.dome") r.generators.erase(r.generators.begin() + std::ptrdiff_t(k));
     pelt::skin_options o;
     o.subdivision_levels = 0;
     auto s = pelt::build_skin(*a, r, o);
