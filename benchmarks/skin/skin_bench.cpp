@@ -109,7 +109,7 @@ void BM_loop_pelt_evaluate_only(benchmark::State& state) {
 }
 BENCHMARK(BM_loop_pelt_evaluate_only)->Unit(benchmark::kMillisecond);
 
-void BM_loop_pelt_three_levels(benchmark::State& state) {
+void BM_loop_pelt_two_levels_one_shot(benchmark::State& state) {
     const pelt::mesh& m = big_mesh();
     for (auto _ : state) {
         auto s = pelt::loop_subdivide(m, 2);
@@ -118,7 +118,7 @@ void BM_loop_pelt_three_levels(benchmark::State& state) {
     state.counters["triangles_in"] = double(m.triangle_count());
     state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(m.triangle_count()));
 }
-BENCHMARK(BM_loop_pelt_three_levels)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_loop_pelt_two_levels_one_shot)->Unit(benchmark::kMillisecond);
 
 #if defined(PELT_HAVE_CGAL)
 using cgal_kernel = CGAL::Simple_cartesian<double>;
