@@ -4,3 +4,5 @@ pelt_add_fuzzer(pelt_delaunay_fuzz SOURCE delaunay_fuzz.cpp SECONDS 20)
 
 # spline
 pelt_add_test_suite(pelt_geometry_spline_tests SOURCES spline_test.cpp LABELS geometry)
+# subdivision
+pelt_add_test_suite(pelt_geometry_subdivision_tests SOURCES subdivision_test.cpp LABELS geometry)
