@@ -18,6 +18,16 @@
 #include "pelt/geometry/delaunay.hpp"
 #include "pelt/geometry/predicates.hpp"
 #include "pelt/geometry/spline.hpp"
+#include "pelt/geometry/subdivision.hpp"
+
+#include "pelt/anatomy/anatomy.hpp"
+#include "pelt/anatomy/builtin_creature.hpp"
+#include "pelt/anatomy/feature_points.hpp"
+#include "pelt/anatomy/recipe_json.hpp"
+
+#include "pelt/skin/bottom_up.hpp"
+#include "pelt/skin/mirror_stitch.hpp"
+#include "pelt/skin/topology_rules.hpp"
 
 #include "pelt/fur/fins.hpp"
 #include "pelt/fur/opacity.hpp"
@@ -32,14 +42,5 @@
 #include "pelt/wrinkles/strain.hpp"
 
 #include "pelt/io/off_obj.hpp"
-
-#include "pelt/anatomy/anatomy.hpp"
-#include "pelt/anatomy/feature_points.hpp"
-#include "pelt/anatomy/recipe_json.hpp"
-#include "pelt/anatomy/builtin_creature.hpp"
-#include "pelt/geometry/subdivision.hpp"
-#include "pelt/skin/topology_rules.hpp"
-#include "pelt/skin/mirror_stitch.hpp"
-#include "pelt/skin/bottom_up.hpp"
 
 #endif  // PELT_PELT_HPP
