@@ -14,5 +14,8 @@
 #include "pelt/core/mesh.hpp"
 #include "pelt/core/shapes.hpp"
 #include "pelt/core/status.hpp"
+#include "pelt/geometry/bvh.hpp"
+#include "pelt/geometry/bvh_build.hpp"
+#include "pelt/geometry/distance.hpp"
 
 #endif  // PELT_PELT_HPP
