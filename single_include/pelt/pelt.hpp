@@ -1316,8 +1316,9 @@ PELT_NAMESPACE_END
 // system. Nodes are 32 bytes; the two children of an inner node are adjacent
 // and always come after their parent, so a reverse sweep refits the tree.
 //
-// Cost: O(N log N) time; allocates the node array (< 2N / max_leaf_size * 2
-// nodes), a permutation of N indices and N boxes + centers of scratch.
+// Cost: O(N log N) time (one binning pass and one partition pass per level);
+// allocates the node array (about 2N / max_leaf_size nodes), a permutation of
+// N indices and 32 bytes per primitive of scratch.
 #ifndef PELT_GEOMETRY_BVH_BUILD_HPP
 #define PELT_GEOMETRY_BVH_BUILD_HPP
 
@@ -1329,6 +1330,11 @@ PELT_NAMESPACE_END
 #include <cstdint>
 #include <cstring>
 #include <limits>
+
+#if defined(__SSE2__) || defined(_M_X64) || (defined(_M_IX86_FP) && _M_IX86_FP >= 2)
+#include <emmintrin.h>
+#define PELT_BVH_SSE2 1
+#endif
 
 PELT_NAMESPACE_BEGIN
 
@@ -1384,107 +1390,219 @@ constexpr std::uint32_t max_bins = 64;
 constexpr std::uint32_t max_depth = 100;
 constexpr std::uint32_t top_max_depth = 40;
 
-struct build_input {
-    const bbox* boxes;
-    const glm::vec3* centers;
-    std::uint32_t* order;
-    std::uint32_t max_leaf;
-    std::uint32_t bins;
+// Four floats in one register where SSE2 exists (x86-64 always), plain
+// arrays elsewhere; the build's inner loops are written against it.
+#if defined(PELT_BVH_SSE2)
+struct f4 {
+    __m128 v;
+    static f4 load(const float* p) noexcept { return {_mm_loadu_ps(p)}; }
+    static f4 set(float x) noexcept { return {_mm_set1_ps(x)}; }
+    static f4 set(float x, float y, float z, float w) noexcept { return {_mm_setr_ps(x, y, z, w)}; }
+    void store(float* p) const noexcept { _mm_storeu_ps(p, v); }
+    friend f4 operator+(f4 a, f4 b) noexcept { return {_mm_add_ps(a.v, b.v)}; }
+    friend f4 operator-(f4 a, f4 b) noexcept { return {_mm_sub_ps(a.v, b.v)}; }
+    friend f4 operator*(f4 a, f4 b) noexcept { return {_mm_mul_ps(a.v, b.v)}; }
+    friend f4 vmin(f4 a, f4 b) noexcept { return {_mm_min_ps(a.v, b.v)}; }
+    friend f4 vmax(f4 a, f4 b) noexcept { return {_mm_max_ps(a.v, b.v)}; }
+    // Truncated to int32 lanes.
+    void to_int(std::int32_t* out) const noexcept {
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_cvttps_epi32(v));
+    }
+};
+#else
+struct f4 {
+    float v[4];
+    static f4 load(const float* p) noexcept { return {{p[0], p[1], p[2], p[3]}}; }
+    static f4 set(float x) noexcept { return {{x, x, x, x}}; }
+    static f4 set(float x, float y, float z, float w) noexcept { return {{x, y, z, w}}; }
+    void store(float* p) const noexcept { std::memcpy(p, v, sizeof(v)); }
+    friend f4 operator+(f4 a, f4 b) noexcept { return {{a.v[0] + b.v[0], a.v[1] + b.v[1], a.v[2] + b.v[2], a.v[3] + b.v[3]}}; }
+    friend f4 operator-(f4 a, f4 b) noexcept { return {{a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2], a.v[3] - b.v[3]}}; }
+    friend f4 operator*(f4 a, f4 b) noexcept { return {{a.v[0] * b.v[0], a.v[1] * b.v[1], a.v[2] * b.v[2], a.v[3] * b.v[3]}}; }
+    // Same NaN rule as SSE: the second operand wins when either is NaN.
+    static float mn(float a, float b) noexcept { return a < b ? a : b; }
+    static float mx(float a, float b) noexcept { return a > b ? a : b; }
+    friend f4 vmin(f4 a, f4 b) noexcept { return {{mn(a.v[0], b.v[0]), mn(a.v[1], b.v[1]), mn(a.v[2], b.v[2]), mn(a.v[3], b.v[3])}}; }
+    friend f4 vmax(f4 a, f4 b) noexcept { return {{mx(a.v[0], b.v[0]), mx(a.v[1], b.v[1]), mx(a.v[2], b.v[2]), mx(a.v[3], b.v[3])}}; }
+    void to_int(std::int32_t* out) const noexcept {
+        for (int k = 0; k < 4; ++k) out[k] = static_cast<std::int32_t>(v[k]);
+    }
+};
+#endif
+
+// A primitive reference moved around by the partitions: 32 bytes, loaded
+// as two f4 (lo + id, hi + pad) so the binning passes read memory
+// sequentially. Lane 3 of either load is never used.
+struct prim_ref {
+    float lo[3];
+    std::uint32_t id;
+    float hi[3];
+    std::uint32_t pad;
 };
 
-// Split [begin, end) of order; returns the split position, or begin when the
-// range should become a leaf. Also reports the box of the range.
-inline std::uint32_t split_range(bbox& box, const build_input& in, std::uint32_t begin, std::uint32_t end) {
-    bbox cbox;
-    for (std::uint32_t i = begin; i < end; ++i) {
-        box.grow(in.boxes[in.order[i]]);
-        cbox.grow(in.centers[in.order[i]]);
+struct box4 {
+    f4 lo, hi;
+    static box4 empty() noexcept { return {f4::set(std::numeric_limits<float>::max()), f4::set(-std::numeric_limits<float>::max())}; }
+    void grow(f4 l, f4 h) noexcept {
+        lo = vmin(lo, l);
+        hi = vmax(hi, h);
     }
-    const std::uint32_t n = end - begin;
-    if (n <= in.max_leaf) return begin;
-    const std::uint32_t bins = in.bins;
-    int best_axis = -1;
-    std::uint32_t best_split = 0;
-    float best_cost = std::numeric_limits<float>::infinity();
-    float scale[3];
+    void grow(const box4& b) noexcept { grow(b.lo, b.hi); }
+    float half_area() const noexcept {
+        float e[4];
+        (hi - lo).store(e);
+        if (e[0] < 0.0f || e[1] < 0.0f || e[2] < 0.0f) return 0.0f;
+        return e[0] * e[1] + e[1] * e[2] + e[2] * e[0];
+    }
+    bbox to_bbox() const noexcept {
+        float l[4], h[4];
+        lo.store(l);
+        hi.store(h);
+        bbox b;
+        b.lo = glm::vec3(l[0], l[1], l[2]);
+        b.hi = glm::vec3(h[0], h[1], h[2]);
+        return b;
+    }
+};
+
+// A range of references with its bounds and the bounds of its doubled
+// centers (lo + hi).
+struct build_range {
+    std::uint32_t begin, end;
+    box4 box, cbox;
+};
+
+inline void bound_range(build_range& r, const prim_ref* refs) noexcept {
+    r.box = box4::empty();
+    r.cbox = box4::empty();
+    for (std::uint32_t i = r.begin; i < r.end; ++i) {
+        const f4 lo = f4::load(refs[i].lo), hi = f4::load(refs[i].hi);
+        r.box.grow(lo, hi);
+        const f4 c = lo + hi;
+        r.cbox.grow(c, c);
+    }
+}
+
+// Split r into left and right by the binned SAH over all three axes (one
+// pass bins every axis, a second pass partitions and bounds the halves).
+// Returns false when r should become a leaf.
+inline bool split_range(build_range& left, build_range& right, prim_ref* refs, const build_range& r,
+                        std::uint32_t max_leaf, std::uint32_t bins) {
+    const std::uint32_t n = r.end - r.begin;
+    if (n <= max_leaf) return false;
+    float clo[4], chi[4];
+    r.cbox.lo.store(clo);
+    r.cbox.hi.store(chi);
+    float scale[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    bool any = false;
     for (int axis = 0; axis < 3; ++axis) {
-        const float ext = cbox.hi[axis] - cbox.lo[axis];
+        const float ext = chi[axis] - clo[axis];
         scale[axis] = ext > 0.0f ? static_cast<float>(bins) * (1.0f - 1e-6f) / ext : 0.0f;
+        any = any || scale[axis] > 0.0f;
     }
-    for (int axis = 0; axis < 3; ++axis) {
-        if (!(scale[axis] > 0.0f)) continue;
-        bbox bin_box[max_bins];
-        std::uint32_t bin_count[max_bins] = {};
-        const float lo = cbox.lo[axis], s = scale[axis];
-        for (std::uint32_t i = begin; i < end; ++i) {
-            const std::uint32_t p = in.order[i];
-            std::uint32_t b = static_cast<std::uint32_t>((in.centers[p][axis] - lo) * s);
-            if (b >= bins) b = bins - 1;
-            ++bin_count[b];
-            bin_box[b].grow(in.boxes[p]);
+    const f4 origin = f4::set(clo[0], clo[1], clo[2], 0.0f);
+    const f4 vscale = f4::load(scale);
+    const f4 zero = f4::set(0.0f), vlast = f4::set(static_cast<float>(bins - 1));
+    int best_axis = -1;
+    std::int32_t best_split = 0;
+    if (any) {
+        box4 bin_box[3][max_bins];
+        std::uint32_t bin_count[3][max_bins];
+        for (int axis = 0; axis < 3; ++axis)
+            for (std::uint32_t b = 0; b < bins; ++b) {
+                bin_box[axis][b] = box4::empty();
+                bin_count[axis][b] = 0;
+            }
+        for (std::uint32_t i = r.begin; i < r.end; ++i) {
+            const f4 lo = f4::load(refs[i].lo), hi = f4::load(refs[i].hi);
+            std::int32_t idx[4];
+            vmin(vmax((lo + hi - origin) * vscale, zero), vlast).to_int(idx);
+            for (int axis = 0; axis < 3; ++axis) {
+                ++bin_count[axis][idx[axis]];
+                bin_box[axis][idx[axis]].grow(lo, hi);
+            }
         }
-        float right_area[max_bins];
-        std::uint32_t right_count[max_bins];
-        bbox acc;
-        std::uint32_t cnt = 0;
-        for (std::uint32_t b = bins - 1; b > 0; --b) {
-            acc.grow(bin_box[b]);
-            cnt += bin_count[b];
-            right_area[b] = acc.half_area();
-            right_count[b] = cnt;
-        }
-        acc = bbox();
-        cnt = 0;
-        for (std::uint32_t b = 0; b + 1 < bins; ++b) {
-            acc.grow(bin_box[b]);
-            cnt += bin_count[b];
-            if (cnt == 0 || right_count[b + 1] == 0) continue;
-            const float cost = acc.half_area() * static_cast<float>(cnt) +
-                               right_area[b + 1] * static_cast<float>(right_count[b + 1]);
-            if (cost < best_cost) {
-                best_cost = cost;
-                best_axis = axis;
-                best_split = b + 1;
+        float best_cost = std::numeric_limits<float>::infinity();
+        for (int axis = 0; axis < 3; ++axis) {
+            if (!(scale[axis] > 0.0f)) continue;
+            float right_area[max_bins];
+            std::uint32_t right_count[max_bins];
+            box4 acc = box4::empty();
+            std::uint32_t cnt = 0;
+            for (std::uint32_t b = bins - 1; b > 0; --b) {
+                acc.grow(bin_box[axis][b]);
+                cnt += bin_count[axis][b];
+                right_area[b] = acc.half_area();
+                right_count[b] = cnt;
+            }
+            acc = box4::empty();
+            cnt = 0;
+            for (std::uint32_t b = 0; b + 1 < bins; ++b) {
+                acc.grow(bin_box[axis][b]);
+                cnt += bin_count[axis][b];
+                if (cnt == 0 || right_count[b + 1] == 0) continue;
+                const float cost = acc.half_area() * static_cast<float>(cnt) +
+                                   right_area[b + 1] * static_cast<float>(right_count[b + 1]);
+                if (cost < best_cost) {
+                    best_cost = cost;
+                    best_axis = axis;
+                    best_split = static_cast<std::int32_t>(b + 1);
+                }
             }
         }
     }
-    std::uint32_t mid = begin;
+    left = build_range{r.begin, r.begin, box4::empty(), box4::empty()};
+    right = build_range{r.end, r.end, box4::empty(), box4::empty()};
     if (best_axis >= 0) {
-        const float lo = cbox.lo[best_axis], s = scale[best_axis];
-        const bbox* boxes = in.boxes;
-        (void)boxes;
-        const glm::vec3* centers = in.centers;
         const int axis = best_axis;
-        const std::uint32_t bins_m1 = bins - 1;
-        std::uint32_t* first = std::partition(in.order + begin, in.order + end, [&](std::uint32_t p) {
-            std::uint32_t b = static_cast<std::uint32_t>((centers[p][axis] - lo) * s);
-            if (b > bins_m1) b = bins_m1;
-            return b < best_split;
-        });
-        mid = static_cast<std::uint32_t>(first - in.order);
+        std::uint32_t lo_i = r.begin, hi_i = r.end;
+        while (lo_i < hi_i) {
+            const f4 lo = f4::load(refs[lo_i].lo), hi = f4::load(refs[lo_i].hi);
+            const f4 c = lo + hi;
+            std::int32_t idx[4];
+            vmin(vmax((c - origin) * vscale, zero), vlast).to_int(idx);
+            if (idx[axis] < best_split) {
+                left.box.grow(lo, hi);
+                left.cbox.grow(c, c);
+                ++lo_i;
+            } else {
+                --hi_i;
+                std::swap(refs[lo_i], refs[hi_i]);
+                right.box.grow(lo, hi);
+                right.cbox.grow(c, c);
+            }
+        }
+        left.end = lo_i;
+        right.begin = lo_i;
     }
-    if (mid == begin || mid == end) mid = begin + n / 2;  // all centers equal: split by order
-    return mid;
+    if (left.end == r.begin || left.end == r.end) {  // all centers equal: split by order
+        const std::uint32_t mid = r.begin + n / 2;
+        left = build_range{r.begin, mid, box4::empty(), box4::empty()};
+        right = build_range{mid, r.end, box4::empty(), box4::empty()};
+        bound_range(left, refs);
+        bound_range(right, refs);
+    }
+    return true;
 }
 
-// Build the subtree of [begin, end) with its root at nodes[root] (already
-// allocated); children are appended to nodes.
-inline void build_subtree(vector<bvh_node>& nodes, const build_input& in, std::uint32_t root, std::uint32_t begin,
-                          std::uint32_t end, std::uint32_t depth) {
+// Build the subtree of r with its root at nodes[root] (already allocated);
+// children are appended to nodes.
+inline void build_subtree(vector<bvh_node>& nodes, prim_ref* refs, std::uint32_t root, const build_range& r,
+                          std::uint32_t depth, std::uint32_t max_leaf, std::uint32_t bins) {
     struct item {
-        std::uint32_t node, begin, end, depth;
+        std::uint32_t node, depth;
+        build_range r;
     };
     item stack[max_depth + 4];
     int top = 0;
-    stack[top++] = {root, begin, end, depth};
+    stack[top++] = {root, depth, r};
     while (top > 0) {
         const item it = stack[--top];
-        bbox box;
-        const std::uint32_t mid = split_range(box, in, it.begin, it.end);
-        set_node_box(nodes[it.node], box);
-        if (mid == it.begin || it.depth + 1 >= max_depth) {
-            nodes[it.node].index = it.begin;
-            nodes[it.node].count = it.end - it.begin;
+        set_node_box(nodes[it.node], it.r.box.to_bbox());
+        build_range left, right;
+        if (it.depth + 1 >= max_depth || !split_range(left, right, refs, it.r, max_leaf, bins)) {
+            nodes[it.node].index = it.r.begin;
+            nodes[it.node].count = it.r.end - it.r.begin;
             continue;
         }
         const std::uint32_t child = static_cast<std::uint32_t>(nodes.size());
@@ -1492,18 +1610,19 @@ inline void build_subtree(vector<bvh_node>& nodes, const build_input& in, std::u
         nodes[it.node].count = 0;
         nodes.push_back(bvh_node{});
         nodes.push_back(bvh_node{});
-        stack[top++] = {child + 1, mid, it.end, it.depth + 1};
-        stack[top++] = {child, it.begin, mid, it.depth + 1};
+        stack[top++] = {child + 1, it.depth + 1, right};
+        stack[top++] = {child, it.depth + 1, left};
     }
 }
 
 }  // namespace detail
 
-/// Build a BVH over n primitive boxes. `order` receives the primitive order
-/// (leaves refer to ranges of it). The boxes must be finite.
-inline status build_bvh(vector<bvh_node>& nodes, vector<std::uint32_t>& order, const detail::bbox* boxes,
-                        const glm::vec3* centers, std::size_t n, const bvh_build_options& options,
-                        const context& ctx = default_context()) {
+/// Build a BVH over n primitives; box_of(i, lo, hi) writes primitive i's
+/// box (finite). `order` receives the primitive order (leaves refer to
+/// ranges of it).
+template <class BoxOf>
+status build_bvh(vector<bvh_node>& nodes, vector<std::uint32_t>& order, std::size_t n, BoxOf&& box_of,
+                 const bvh_build_options& options, const context& ctx = default_context()) {
     nodes.clear();
     order.clear();
     if (options.max_leaf_size < 1 || options.max_leaf_size > 64)
@@ -1514,32 +1633,47 @@ inline status build_bvh(vector<bvh_node>& nodes, vector<std::uint32_t>& order, c
     if (n >= (std::size_t(1) << 31))
         return status::error(errc::out_of_memory, "bvh over %zu primitives exceeds the 2^31 limit", n);
     if (n == 0) return status::success();
-    order.resize(n);
-    for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<std::uint32_t>(i);
-    detail::build_input in{boxes, centers, order.data(), options.max_leaf_size, options.sah_bins};
-    nodes.reserve(2 * (n / options.max_leaf_size + 1));
+    const std::uint32_t max_leaf = options.max_leaf_size, bins = options.sah_bins;
+    vector<detail::prim_ref> refs = ctx.make_vector<detail::prim_ref>();
+    refs.resize(n);
+    parallel_for(ctx, n, 65536, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) {
+            detail::prim_ref& r = refs[i];
+            glm::vec3 lo, hi;
+            box_of(i, lo, hi);
+            for (int k = 0; k < 3; ++k) {
+                r.lo[k] = lo[k];
+                r.hi[k] = hi[k];
+            }
+            r.id = static_cast<std::uint32_t>(i);
+            r.pad = 0;
+        }
+    });
+    detail::build_range all{0, static_cast<std::uint32_t>(n), detail::box4::empty(), detail::box4::empty()};
+    detail::bound_range(all, refs.data());
+    nodes.reserve(2 * n + 2);  // the upper bound; untouched pages cost nothing
     nodes.push_back(bvh_node{});
 
     // Top levels breadth-first until ranges are small enough to hand out.
     const std::uint32_t task_size = static_cast<std::uint32_t>(std::max<std::size_t>(4096, n / 64));
     struct task {
-        std::uint32_t node, begin, end, depth;
+        std::uint32_t node, depth;
+        detail::build_range r;
     };
     vector<task> pending = ctx.make_vector<task>();
     vector<task> tasks = ctx.make_vector<task>();
-    pending.push_back({0, 0, static_cast<std::uint32_t>(n), 0});
+    pending.push_back({0, 0, all});
     for (std::size_t head = 0; head < pending.size(); ++head) {
         const task t = pending[head];
-        if (t.end - t.begin <= task_size || t.depth >= detail::top_max_depth) {
+        if (t.r.end - t.r.begin <= task_size || t.depth >= detail::top_max_depth) {
             tasks.push_back(t);
             continue;
         }
-        detail::bbox box;
-        const std::uint32_t mid = detail::split_range(box, in, t.begin, t.end);
-        detail::set_node_box(nodes[t.node], box);
-        if (mid == t.begin) {  // cannot happen above max_leaf, kept for safety
-            nodes[t.node].index = t.begin;
-            nodes[t.node].count = t.end - t.begin;
+        detail::set_node_box(nodes[t.node], t.r.box.to_bbox());
+        detail::build_range left, right;
+        if (!detail::split_range(left, right, refs.data(), t.r, max_leaf, bins)) {  // only at max_leaf
+            nodes[t.node].index = t.r.begin;
+            nodes[t.node].count = t.r.end - t.r.begin;
             continue;
         }
         if (nodes.size() == 1) nodes.push_back(bvh_node{});  // padding: child pairs start at even indices
@@ -1548,34 +1682,45 @@ inline status build_bvh(vector<bvh_node>& nodes, vector<std::uint32_t>& order, c
         nodes[t.node].count = 0;
         nodes.push_back(bvh_node{});
         nodes.push_back(bvh_node{});
-        pending.push_back({child, t.begin, mid, t.depth + 1});
-        pending.push_back({child + 1, mid, t.end, t.depth + 1});
+        pending.push_back({child, t.depth + 1, left});
+        pending.push_back({child + 1, t.depth + 1, right});
     }
 
-    // Subtrees in parallel, each into its own node array (local root at 0).
-    vector<vector<bvh_node>> locals = ctx.make_vector<vector<bvh_node>>();
-    locals.reserve(tasks.size());
-    for (std::size_t i = 0; i < tasks.size(); ++i) locals.emplace_back(ctx.allocator_for<bvh_node>());
-    parallel_for(ctx, tasks.size(), 1, [&](std::size_t b, std::size_t e) {
-        for (std::size_t i = b; i < e; ++i) {
-            vector<bvh_node>& local = locals[i];
-            local.reserve(2 * ((tasks[i].end - tasks[i].begin) / options.max_leaf_size + 1));
-            local.push_back(bvh_node{});
-            detail::build_subtree(local, in, 0, tasks[i].begin, tasks[i].end, tasks[i].depth);
+    if (nodes.size() == 1 && tasks.size() == 1 && tasks[0].r.end - tasks[0].r.begin > max_leaf)
+        nodes.push_back(bvh_node{});  // padding
+    if (!ctx.jobs.parallel_for || tasks.size() == 1) {
+        // Sequential: straight into the node array. The layout is the one the
+        // parallel path produces by splicing.
+        for (const task& t : tasks) detail::build_subtree(nodes, refs.data(), t.node, t.r, t.depth, max_leaf, bins);
+    } else {
+        // Subtrees in parallel, each into its own node array (local root at 0),
+        // then spliced in task order.
+        vector<vector<bvh_node>> locals = ctx.make_vector<vector<bvh_node>>();
+        locals.reserve(tasks.size());
+        for (std::size_t i = 0; i < tasks.size(); ++i) locals.emplace_back(ctx.allocator_for<bvh_node>());
+        parallel_for(ctx, tasks.size(), 1, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) {
+                vector<bvh_node>& local = locals[i];
+                local.reserve(2 * (tasks[i].r.end - tasks[i].r.begin) + 1);
+                local.push_back(bvh_node{});
+                detail::build_subtree(local, refs.data(), 0, tasks[i].r, tasks[i].depth, max_leaf, bins);
+            }
+        });
+        for (std::size_t i = 0; i < tasks.size(); ++i) {
+            const vector<bvh_node>& local = locals[i];
+            const std::uint32_t base = static_cast<std::uint32_t>(nodes.size());
+            auto remap = [&](const bvh_node& in_node) {
+                bvh_node nd = in_node;
+                if (!nd.leaf()) nd.index = base + nd.index - 1;
+                return nd;
+            };
+            nodes[tasks[i].node] = remap(local[0]);
+            for (std::size_t k = 1; k < local.size(); ++k) nodes.push_back(remap(local[k]));
         }
-    });
-    if (nodes.size() == 1 && locals.size() == 1 && locals[0].size() > 1) nodes.push_back(bvh_node{});  // padding
-    for (std::size_t i = 0; i < tasks.size(); ++i) {
-        const vector<bvh_node>& local = locals[i];
-        const std::uint32_t base = static_cast<std::uint32_t>(nodes.size());
-        auto remap = [&](const bvh_node& in_node) {
-            bvh_node nd = in_node;
-            if (!nd.leaf()) nd.index = base + nd.index - 1;
-            return nd;
-        };
-        nodes[tasks[i].node] = remap(local[0]);
-        for (std::size_t k = 1; k < local.size(); ++k) nodes.push_back(remap(local[k]));
     }
+    nodes.shrink_to_fit();
+    order.resize(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = refs[i].id;
     return status::success();
 }
 
@@ -2156,20 +2301,15 @@ public:
         t.triangles_.resize(nt);
         for (std::size_t i = 0; i < nt; ++i) t.triangles_[i] = m.triangle(i);
 
-        vector<detail::bbox> boxes = ctx.make_vector<detail::bbox>(nt);
-        vector<glm::vec3> centers = ctx.make_vector<glm::vec3>(nt);
-        parallel_for(ctx, nt, 16384, [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i) {
+        PELT_TRY(build_bvh(
+            t.nodes_, t.leaf_ids_, nt,
+            [&t](std::size_t i, glm::vec3& lo, glm::vec3& hi) {
                 const glm::uvec3 f = t.triangles_[i];
-                detail::bbox box;
-                box.grow(t.positions_[f.x]);
-                box.grow(t.positions_[f.y]);
-                box.grow(t.positions_[f.z]);
-                boxes[i] = box;
-                centers[i] = 0.5f * (box.lo + box.hi);
-            }
-        });
-        PELT_TRY(build_bvh(t.nodes_, t.leaf_ids_, boxes.data(), centers.data(), nt, o, ctx));
+                const glm::vec3 &a = t.positions_[f.x], &b = t.positions_[f.y], &c = t.positions_[f.z];
+                lo = glm::min(a, glm::min(b, c));
+                hi = glm::max(a, glm::max(b, c));
+            },
+            o, ctx));
         t.leaf_tris_.resize(nt);
         t.build_topology(ctx);
         t.update_geometry(ctx);
@@ -2417,33 +2557,41 @@ public:
     }
 
 private:
-    // Edge ids per triangle corner and closedness; O(N log N), once per build.
+    // Edge ids per triangle corner and closedness: half-edges bucketed by
+    // their smaller vertex, each (small) bucket sorted by the other vertex.
+    // O(N) plus the bucket sorts; edge ids ascend with (lo, hi).
     void build_topology(const context& ctx) {
-        const std::size_t nt = triangles_.size();
-        struct key {
-            std::uint32_t lo, hi, half;
-            bool operator<(const key& o) const noexcept {
-                return lo != o.lo ? lo < o.lo : (hi != o.hi ? hi < o.hi : half < o.half);
-            }
+        const std::size_t nt = triangles_.size(), nv = positions_.size();
+        vector<std::uint32_t> start = ctx.make_vector<std::uint32_t>(nv + 1, 0u);
+        for (std::size_t t = 0; t < nt; ++t)
+            for (int k = 0; k < 3; ++k) ++start[std::min(triangles_[t][k], triangles_[t][(k + 1) % 3]) + 1];
+        for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+        struct half {
+            std::uint32_t hi, id;
         };
-        vector<key> keys = ctx.make_vector<key>();
-        keys.reserve(3 * nt);
+        vector<half> halves = ctx.make_vector<half>();
+        halves.resize(3 * nt);
+        vector<std::uint32_t> fill(start.begin(), start.end() - 1, ctx.allocator_for<std::uint32_t>());
         for (std::size_t t = 0; t < nt; ++t)
             for (int k = 0; k < 3; ++k) {
                 const std::uint32_t a = triangles_[t][k], b = triangles_[t][(k + 1) % 3];
-                keys.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(3 * t + k)});
+                halves[fill[std::min(a, b)]++] = {std::max(a, b), static_cast<std::uint32_t>(3 * t + k)};
             }
-        std::sort(keys.begin(), keys.end());
         tri_edges_.assign(3 * nt, 0);
         closed_ = true;
         std::uint32_t edges = 0;
-        for (std::size_t i = 0; i < keys.size();) {
-            std::size_t j = i;
-            while (j < keys.size() && keys[j].lo == keys[i].lo && keys[j].hi == keys[i].hi) ++j;
-            if (keys[i].lo != keys[i].hi && j - i != 2) closed_ = false;
-            for (std::size_t k = i; k < j; ++k) tri_edges_[keys[k].half] = edges;
-            ++edges;
-            i = j;
+        for (std::size_t v = 0; v < nv; ++v) {
+            half* first = halves.data() + start[v];
+            half* last = halves.data() + start[v + 1];
+            std::sort(first, last, [](const half& x, const half& y) { return x.hi != y.hi ? x.hi < y.hi : x.id < y.id; });
+            for (half* i = first; i < last;) {
+                half* j = i;
+                while (j < last && j->hi == i->hi) ++j;
+                if (i->hi != v && j - i != 2) closed_ = false;
+                for (half* k = i; k < j; ++k) tri_edges_[k->id] = edges;
+                ++edges;
+                i = j;
+            }
         }
         edge_normals_.assign(edges, glm::vec3(0.0f));
     }
@@ -2628,13 +2776,14 @@ public:
                                      "%s %zu has a non-finite coordinate or radius, or a negative radius",
                                      detail::shape_name(s[i]), i);
         shape_bvh b(ctx);
-        vector<detail::bbox> boxes = ctx.make_vector<detail::bbox>(n);
-        vector<glm::vec3> centers = ctx.make_vector<glm::vec3>(n);
-        for (std::size_t i = 0; i < n; ++i) {
-            boxes[i] = detail::shape_box(s[i]);
-            centers[i] = 0.5f * (boxes[i].lo + boxes[i].hi);
-        }
-        PELT_TRY(build_bvh(b.nodes_, b.ids_, boxes.data(), centers.data(), n, o, ctx));
+        PELT_TRY(build_bvh(
+            b.nodes_, b.ids_, n,
+            [s](std::size_t i, glm::vec3& lo, glm::vec3& hi) {
+                const detail::bbox box = detail::shape_box(s[i]);
+                lo = box.lo;
+                hi = box.hi;
+            },
+            o, ctx));
         b.shapes_.resize(n);
         for (std::size_t i = 0; i < n; ++i) b.shapes_[i] = s[b.ids_[i]];
         return b;

@@ -211,20 +211,15 @@ public:
         t.triangles_.resize(nt);
         for (std::size_t i = 0; i < nt; ++i) t.triangles_[i] = m.triangle(i);
 
-        vector<detail::bbox> boxes = ctx.make_vector<detail::bbox>(nt);
-        vector<glm::vec3> centers = ctx.make_vector<glm::vec3>(nt);
-        parallel_for(ctx, nt, 16384, [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i) {
+        PELT_TRY(build_bvh(
+            t.nodes_, t.leaf_ids_, nt,
+            [&t](std::size_t i, glm::vec3& lo, glm::vec3& hi) {
                 const glm::uvec3 f = t.triangles_[i];
-                detail::bbox box;
-                box.grow(t.positions_[f.x]);
-                box.grow(t.positions_[f.y]);
-                box.grow(t.positions_[f.z]);
-                boxes[i] = box;
-                centers[i] = 0.5f * (box.lo + box.hi);
-            }
-        });
-        PELT_TRY(build_bvh(t.nodes_, t.leaf_ids_, boxes.data(), centers.data(), nt, o, ctx));
+                const glm::vec3 &a = t.positions_[f.x], &b = t.positions_[f.y], &c = t.positions_[f.z];
+                lo = glm::min(a, glm::min(b, c));
+                hi = glm::max(a, glm::max(b, c));
+            },
+            o, ctx));
         t.leaf_tris_.resize(nt);
         t.build_topology(ctx);
         t.update_geometry(ctx);
@@ -472,33 +467,41 @@ public:
     }
 
 private:
-    // Edge ids per triangle corner and closedness; O(N log N), once per build.
+    // Edge ids per triangle corner and closedness: half-edges bucketed by
+    // their smaller vertex, each (small) bucket sorted by the other vertex.
+    // O(N) plus the bucket sorts; edge ids ascend with (lo, hi).
     void build_topology(const context& ctx) {
-        const std::size_t nt = triangles_.size();
-        struct key {
-            std::uint32_t lo, hi, half;
-            bool operator<(const key& o) const noexcept {
-                return lo != o.lo ? lo < o.lo : (hi != o.hi ? hi < o.hi : half < o.half);
-            }
+        const std::size_t nt = triangles_.size(), nv = positions_.size();
+        vector<std::uint32_t> start = ctx.make_vector<std::uint32_t>(nv + 1, 0u);
+        for (std::size_t t = 0; t < nt; ++t)
+            for (int k = 0; k < 3; ++k) ++start[std::min(triangles_[t][k], triangles_[t][(k + 1) % 3]) + 1];
+        for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+        struct half {
+            std::uint32_t hi, id;
         };
-        vector<key> keys = ctx.make_vector<key>();
-        keys.reserve(3 * nt);
+        vector<half> halves = ctx.make_vector<half>();
+        halves.resize(3 * nt);
+        vector<std::uint32_t> fill(start.begin(), start.end() - 1, ctx.allocator_for<std::uint32_t>());
         for (std::size_t t = 0; t < nt; ++t)
             for (int k = 0; k < 3; ++k) {
                 const std::uint32_t a = triangles_[t][k], b = triangles_[t][(k + 1) % 3];
-                keys.push_back({std::min(a, b), std::max(a, b), static_cast<std::uint32_t>(3 * t + k)});
+                halves[fill[std::min(a, b)]++] = {std::max(a, b), static_cast<std::uint32_t>(3 * t + k)};
             }
-        std::sort(keys.begin(), keys.end());
         tri_edges_.assign(3 * nt, 0);
         closed_ = true;
         std::uint32_t edges = 0;
-        for (std::size_t i = 0; i < keys.size();) {
-            std::size_t j = i;
-            while (j < keys.size() && keys[j].lo == keys[i].lo && keys[j].hi == keys[i].hi) ++j;
-            if (keys[i].lo != keys[i].hi && j - i != 2) closed_ = false;
-            for (std::size_t k = i; k < j; ++k) tri_edges_[keys[k].half] = edges;
-            ++edges;
-            i = j;
+        for (std::size_t v = 0; v < nv; ++v) {
+            half* first = halves.data() + start[v];
+            half* last = halves.data() + start[v + 1];
+            std::sort(first, last, [](const half& x, const half& y) { return x.hi != y.hi ? x.hi < y.hi : x.id < y.id; });
+            for (half* i = first; i < last;) {
+                half* j = i;
+                while (j < last && j->hi == i->hi) ++j;
+                if (i->hi != v && j - i != 2) closed_ = false;
+                for (half* k = i; k < j; ++k) tri_edges_[k->id] = edges;
+                ++edges;
+                i = j;
+            }
         }
         edge_normals_.assign(edges, glm::vec3(0.0f));
     }
@@ -683,13 +686,14 @@ public:
                                      "%s %zu has a non-finite coordinate or radius, or a negative radius",
                                      detail::shape_name(s[i]), i);
         shape_bvh b(ctx);
-        vector<detail::bbox> boxes = ctx.make_vector<detail::bbox>(n);
-        vector<glm::vec3> centers = ctx.make_vector<glm::vec3>(n);
-        for (std::size_t i = 0; i < n; ++i) {
-            boxes[i] = detail::shape_box(s[i]);
-            centers[i] = 0.5f * (boxes[i].lo + boxes[i].hi);
-        }
-        PELT_TRY(build_bvh(b.nodes_, b.ids_, boxes.data(), centers.data(), n, o, ctx));
+        PELT_TRY(build_bvh(
+            b.nodes_, b.ids_, n,
+            [s](std::size_t i, glm::vec3& lo, glm::vec3& hi) {
+                const detail::bbox box = detail::shape_box(s[i]);
+                lo = box.lo;
+                hi = box.hi;
+            },
+            o, ctx));
         b.shapes_.resize(n);
         for (std::size_t i = 0; i < n; ++i) b.shapes_[i] = s[b.ids_[i]];
         return b;
