@@ -409,12 +409,14 @@ void cgal_closest_bench(benchmark::State& state, std::string mesh, std::string s
 }
 #endif
 
-// Agreement of the peers' distances with pelt's on every query (max relative difference).
+// Agreement of the peers' distances with pelt's on every tenth query (max
+// difference relative to the mesh's diagonal).
 void agreement(benchmark::State& state, std::string mesh) {
     dataset* d = load(mesh);
     if (!d) return state.SkipWithError("mesh not found");
     const pelt::triangle_bvh& b = pelt_tree(d);
     double embree_diff = 0, cgal_diff = 0;
+    const double diag = glm::length(pelt::bounds(d->mesh).extent());
     for (auto _ : state) {
         for (const auto* set : {&d->near, &d->far})
             for (std::size_t i = 0; i < set->size(); i += 10) {
@@ -422,18 +424,16 @@ void agreement(benchmark::State& state, std::string mesh) {
                 const double p = std::sqrt(double(b.closest_point(q).distance_squared));
                 (void)p;
 #if defined(PELT_HAVE_EMBREE)
-                embree_diff = std::max(embree_diff, std::fabs(std::sqrt(double(embree_closest(embree_tree(d), d->mesh, q))) - p) /
-                                                        std::max(p, 1e-9));
+                embree_diff = std::max(embree_diff, std::fabs(std::sqrt(double(embree_closest(embree_tree(d), d->mesh, q))) - p) / diag);
 #endif
 #if defined(PELT_HAVE_CGAL)
                 cgal_diff = std::max(cgal_diff,
-                                     std::fabs(std::sqrt(cgal_get(d).tree->squared_distance(K::Point_3(q.x, q.y, q.z))) - p) /
-                                         std::max(p, 1e-9));
+                                     std::fabs(std::sqrt(cgal_get(d).tree->squared_distance(K::Point_3(q.x, q.y, q.z))) - p) / diag);
 #endif
             }
     }
-    state.counters["max_rel_diff_embree"] = embree_diff;
-    state.counters["max_rel_diff_cgal"] = cgal_diff;
+    state.counters["max_diff_embree_per_diag"] = embree_diff;
+    state.counters["max_diff_cgal_per_diag"] = cgal_diff;
 }
 
 // Collects items/s and times by benchmark name to print ratios at the end.

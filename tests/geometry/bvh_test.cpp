@@ -395,8 +395,9 @@ TEST(bvh, refit_equals_rebuild) {
     for (int i = 0; i < 300; ++i) {
         const glm::vec3 q = r.in_box(glm::vec3(-3), glm::vec3(3));
         const pelt::closest_hit h1 = b.closest_point(q), h2 = fresh.closest_point(q);
-        EXPECT_EQ(h1.distance_squared, h2.distance_squared);
-        EXPECT_EQ(b.signed_distance(q), fresh.signed_distance(q));
+        // Different trees may settle ties between triangles differently: equal to rounding.
+        EXPECT_NEAR(h1.distance_squared, h2.distance_squared, 1e-6f * h2.distance_squared + 1e-9f);
+        EXPECT_NEAR(b.signed_distance(q), fresh.signed_distance(q), 1e-6f * std::fabs(fresh.signed_distance(q)) + 1e-6f);
         EXPECT_NEAR(b.winding_number(q), fresh.winding_number(q), 0.1);
         EXPECT_NEAR(b.winding_number(q, 0.0), fresh.winding_number(q, 0.0), 1e-9);
     }

@@ -103,6 +103,82 @@ PELT_FORCE_INLINE triangle_closest closest_on_leaf(const glm::vec3& q, const lea
     return closest_point_on_triangle(q, t.a, t.b - t.a, t.c - t.a, t.abab, t.abac, t.acac);
 }
 
+// Up to four triangles of one leaf in rows of four lanes, for the SIMD
+// distance kernel. Rows: a (3), ab (3), ac (3), unit normal (3),
+// 1/|ab|^2, 1/|ac|^2, 1/|bc|^2, and the barycentric solve k11, k12, k22.
+// Unused lanes repeat the last triangle. Packets holding a sliver or a
+// degenerate triangle are flagged and take the scalar kernel instead.
+struct alignas(16) tri_packet {
+    float row[18][4];
+    std::uint32_t first;   // leaf-order index of lane 0
+    std::uint32_t count;   // valid lanes
+    std::uint32_t scalar;  // 1: use the scalar kernel
+    std::uint32_t pad;
+};
+
+inline void fill_packet(tri_packet& p, const leaf_triangle* tris, std::uint32_t first, std::uint32_t count) noexcept {
+    p.first = first;
+    p.count = count;
+    p.scalar = 0;
+    p.pad = 0;
+    for (std::uint32_t lane = 0; lane < 4; ++lane) {
+        const leaf_triangle& t = tris[first + std::min(lane, count - 1)];
+        if (t.abab < 0.0f) p.scalar = 1;
+        const glm::dvec3 a(t.a), ab = glm::dvec3(t.b) - a, ac = glm::dvec3(t.c) - a, bc = ac - ab;
+        const glm::dvec3 n = glm::cross(ab, ac);
+        const double nl = glm::length(n);
+        const double abab = glm::dot(ab, ab), acac = glm::dot(ac, ac), abac = glm::dot(ab, ac), bcbc = glm::dot(bc, bc);
+        const double det = abab * acac - abac * abac;
+        const double v[18] = {a.x,  a.y,  a.z,  ab.x, ab.y, ab.z, ac.x, ac.y, ac.z,
+                              nl > 0 ? n.x / nl : 0.0, nl > 0 ? n.y / nl : 0.0, nl > 0 ? n.z / nl : 0.0,
+                              abab > 0 ? 1.0 / abab : 0.0, acac > 0 ? 1.0 / acac : 0.0, bcbc > 0 ? 1.0 / bcbc : 0.0,
+                              det > 0 ? acac / det : 0.0, det > 0 ? -abac / det : 0.0, det > 0 ? abab / det : 0.0};
+        for (int r = 0; r < 18; ++r) p.row[r][lane] = static_cast<float>(v[r]);
+        // a, ab, ac exactly as the scalar kernel sees them.
+        const glm::vec3 abf = t.b - t.a, acf = t.c - t.a;
+        for (int k = 0; k < 3; ++k) {
+            p.row[k][lane] = t.a[k];
+            p.row[3 + k][lane] = abf[k];
+            p.row[6 + k][lane] = acf[k];
+        }
+    }
+}
+
+// Squared distances from q to the packet's four triangles: the projection
+// when it falls inside, else the nearest of the three edges.
+PELT_FORCE_INLINE f4 packet_distance_squared(const tri_packet& p, f4 qx, f4 qy, f4 qz) noexcept {
+    const f4 zero = f4::set(0.0f), one = f4::set(1.0f);
+    const f4 apx = qx - f4::load(p.row[0]), apy = qy - f4::load(p.row[1]), apz = qz - f4::load(p.row[2]);
+    const f4 abx = f4::load(p.row[3]), aby = f4::load(p.row[4]), abz = f4::load(p.row[5]);
+    const f4 acx = f4::load(p.row[6]), acy = f4::load(p.row[7]), acz = f4::load(p.row[8]);
+    const f4 d1 = abx * apx + aby * apy + abz * apz;
+    const f4 d2 = acx * apx + acy * apy + acz * apz;
+    const f4 k12 = f4::load(p.row[16]);
+    const f4 v = d1 * f4::load(p.row[15]) + d2 * k12;
+    const f4 w = d1 * k12 + d2 * f4::load(p.row[17]);
+    const f4 h = f4::load(p.row[9]) * apx + f4::load(p.row[10]) * apy + f4::load(p.row[11]) * apz;
+    const f4 inside = cmp_ge(v, zero) & cmp_ge(w, zero) & cmp_le(v + w, one);
+    // Edge ab.
+    f4 t = vmin(vmax(d1 * f4::load(p.row[12]), zero), one);
+    f4 ex = apx - t * abx, ey = apy - t * aby, ez = apz - t * abz;
+    f4 edge = ex * ex + ey * ey + ez * ez;
+    // Edge ac.
+    t = vmin(vmax(d2 * f4::load(p.row[13]), zero), one);
+    ex = apx - t * acx;
+    ey = apy - t * acy;
+    ez = apz - t * acz;
+    edge = vmin(edge, ex * ex + ey * ey + ez * ez);
+    // Edge bc.
+    const f4 bpx = apx - abx, bpy = apy - aby, bpz = apz - abz;
+    const f4 bcx = acx - abx, bcy = acy - aby, bcz = acz - abz;
+    t = vmin(vmax((bpx * bcx + bpy * bcy + bpz * bcz) * f4::load(p.row[14]), zero), one);
+    ex = bpx - t * bcx;
+    ey = bpy - t * bcy;
+    ez = bpz - t * bcz;
+    edge = vmin(edge, ex * ex + ey * ey + ez * ez);
+    return select(inside, h * h, edge);
+}
+
 // First-order far-field data of a node's triangles (Barill et al. 2018).
 struct dipole {
     glm::vec3 center{0.0f};   // area-weighted centroid
@@ -153,6 +229,67 @@ PELT_FORCE_INLINE void closest_traverse(const bvh_node* nodes, const glm::vec3& 
     }
 }
 
+/// Closest-first traversal of four-wide nodes: leaf(first, count, best) may
+/// lower best. Children are visited nearest first; the others wait on the
+/// stack with their box distance and are dropped when best has shrunk below it.
+template <class Leaf>
+PELT_FORCE_INLINE void closest_traverse4(const bvh4_node* nodes, const glm::vec3& q, float& best, Leaf&& leaf) {
+    struct entry {
+        std::uint32_t child, count;
+        float d;
+    };
+    entry stack[3 * max_depth + 8];
+    int top = 0;
+    const f4 qx = f4::set(q.x), qy = f4::set(q.y), qz = f4::set(q.z), zero = f4::set(0.0f);
+    std::uint32_t cur = 0;
+    for (;;) {
+        const bvh4_node& n = nodes[cur];
+        const f4 dx = vmax(vmax(f4::load(n.lo[0]) - qx, qx - f4::load(n.hi[0])), zero);
+        const f4 dy = vmax(vmax(f4::load(n.lo[1]) - qy, qy - f4::load(n.hi[1])), zero);
+        const f4 dz = vmax(vmax(f4::load(n.lo[2]) - qz, qz - f4::load(n.hi[2])), zero);
+        const f4 d2 = dx * dx + dy * dy + dz * dz;
+        const int mask = less_mask(d2, f4::set(best));
+        float d[4];
+        d2.store(d);
+        // Hit slots sorted by distance (at most four: insertion sort).
+        int hit[4];
+        int k = 0;
+        for (int lane = 0; lane < 4; ++lane) {
+            if (!((mask >> lane) & 1)) continue;
+            int j = k++;
+            while (j > 0 && d[hit[j - 1]] > d[lane]) {
+                hit[j] = hit[j - 1];
+                --j;
+            }
+            hit[j] = lane;
+        }
+        for (int j = k - 1; j >= 1; --j) stack[top++] = {n.child[hit[j]], n.count[hit[j]], d[hit[j]]};
+        bool descend = false;
+        if (k > 0) {
+            const int lane = hit[0];
+            if (n.count[lane] == 0) {
+                cur = n.child[lane];
+                descend = true;
+            } else {
+                leaf(n.child[lane], n.count[lane], best);
+            }
+        }
+        if (descend) continue;
+        bool more = false;
+        while (top > 0) {
+            const entry e = stack[--top];
+            if (!(e.d < best)) continue;
+            if (e.count == 0) {
+                cur = e.child;
+                more = true;
+                break;
+            }
+            leaf(e.child, e.count, best);
+        }
+        if (!more) return;
+    }
+}
+
 /// Every leaf whose box passes `node_test(node)`.
 template <class NodeTest, class Leaf>
 void overlap_traverse(const bvh_node* nodes, std::size_t node_count, NodeTest&& node_test, Leaf&& leaf) {
@@ -187,6 +324,10 @@ class triangle_bvh {
 public:
     explicit triangle_bvh(const context& ctx = default_context())
         : nodes_(ctx.allocator_for<bvh_node>()),
+          wide_(ctx.allocator_for<bvh4_node>()),
+          wide_src_(ctx.allocator_for<std::uint32_t>()),
+          packets_(ctx.allocator_for<detail::tri_packet>()),
+          packet_leaves_(ctx.allocator_for<std::uint32_t>()),
           leaf_tris_(ctx.allocator_for<detail::leaf_triangle>()),
           leaf_ids_(ctx.allocator_for<std::uint32_t>()),
           positions_(ctx.allocator_for<glm::vec3>()),
@@ -222,6 +363,18 @@ public:
             o, ctx));
         t.leaf_tris_.resize(nt);
         t.build_topology(ctx);
+        collapse_bvh4(t.wide_, t.wide_src_, t.nodes_);
+        // Leaf slots of the wide nodes point at their first packet.
+        std::uint32_t packets = 0;
+        for (bvh4_node& w : t.wide_)
+            for (int k = 0; k < 4; ++k)
+                if (w.count[k] > 0) {
+                    t.packet_leaves_.push_back(w.child[k]);
+                    t.packet_leaves_.push_back(w.count[k]);
+                    w.child[k] = packets;
+                    packets += (w.count[k] + 3) / 4;
+                }
+        t.packets_.resize(packets);
         t.update_geometry(ctx);
         t.build_cost_ = bvh_sah_cost(t.nodes_);
         return t;
@@ -237,13 +390,28 @@ public:
         float best = std::isinf(max_distance) ? max_distance : max_distance * max_distance;
         std::uint32_t best_i = no_primitive;
         const detail::leaf_triangle* tris = leaf_tris_.data();
-        detail::closest_traverse(nodes_.data(), q, best, [&](std::uint32_t first, std::uint32_t count, float& bd) {
-            for (std::uint32_t i = first; i < first + count; ++i) {
-                const float d2 = detail::closest_on_leaf(q, tris[i]).distance_squared;
-                if (d2 < bd) {
-                    bd = d2;
-                    best_i = i;
+        const detail::tri_packet* packets = packets_.data();
+        const detail::f4 qx = detail::f4::set(q.x), qy = detail::f4::set(q.y), qz = detail::f4::set(q.z);
+        detail::closest_traverse4(wide_.data(), q, best, [&](std::uint32_t pk, std::uint32_t count, float& bd) {
+            for (std::uint32_t done = 0; done < count; done += 4, ++pk) {
+                const detail::tri_packet& p = packets[pk];
+                if (PELT_UNLIKELY(p.scalar != 0)) {
+                    for (std::uint32_t i = p.first; i < p.first + p.count; ++i) {
+                        const float d2 = detail::closest_on_leaf(q, tris[i]).distance_squared;
+                        if (d2 < bd) {
+                            bd = d2;
+                            best_i = i;
+                        }
+                    }
+                    continue;
                 }
+                float d[4];
+                detail::packet_distance_squared(p, qx, qy, qz).store(d);
+                for (std::uint32_t lane = 0; lane < p.count; ++lane)
+                    if (d[lane] < bd) {
+                        bd = d[lane];
+                        best_i = p.first + lane;
+                    }
             }
         });
         if (best_i == no_primitive) return h;
@@ -506,7 +674,7 @@ private:
         edge_normals_.assign(edges, glm::vec3(0.0f));
     }
 
-    // Leaf triangles, boxes, pseudonormals and dipoles from positions_.
+    // Leaf triangles, packets, boxes, pseudonormals and dipoles from positions_.
     void update_geometry(const context& ctx) {
         const std::size_t nt = triangles_.size(), nv = positions_.size();
         parallel_for(ctx, nt, 16384, [&](std::size_t b, std::size_t e) {
@@ -524,6 +692,13 @@ private:
             }
             detail::set_node_box(n, box);
         });
+        refit_bvh4(wide_, wide_src_, nodes_);
+        std::uint32_t pk = 0;
+        for (std::size_t l = 0; l + 1 < packet_leaves_.size(); l += 2) {
+            const std::uint32_t first = packet_leaves_[l], count = packet_leaves_[l + 1];
+            for (std::uint32_t done = 0; done < count; done += 4)
+                detail::fill_packet(packets_[pk++], leaf_tris_.data(), first + done, std::min(4u, count - done));
+        }
 
         // Pseudonormals (double accumulation, stored as unit floats).
         face_normals_.resize(nt);
@@ -595,6 +770,10 @@ private:
     }
 
     vector<bvh_node> nodes_;
+    vector<bvh4_node> wide_;
+    vector<std::uint32_t> wide_src_;
+    vector<detail::tri_packet> packets_;
+    vector<std::uint32_t> packet_leaves_;  // (first, count) per wide leaf slot, in packet order
     vector<detail::leaf_triangle> leaf_tris_;
     vector<std::uint32_t> leaf_ids_;
     vector<glm::vec3> positions_;

@@ -106,6 +106,15 @@ struct f4 {
     void to_int(std::int32_t* out) const noexcept {
         _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_cvttps_epi32(v));
     }
+    // Bit k set when lane k of a < lane k of b.
+    friend int less_mask(f4 a, f4 b) noexcept { return _mm_movemask_ps(_mm_cmplt_ps(a.v, b.v)); }
+    // Lane masks (all ones / all zeros) and a blend on them.
+    friend f4 cmp_ge(f4 a, f4 b) noexcept { return {_mm_cmpge_ps(a.v, b.v)}; }
+    friend f4 cmp_le(f4 a, f4 b) noexcept { return {_mm_cmple_ps(a.v, b.v)}; }
+    friend f4 operator&(f4 a, f4 b) noexcept { return {_mm_and_ps(a.v, b.v)}; }
+    friend f4 select(f4 mask, f4 a, f4 b) noexcept {
+        return {_mm_or_ps(_mm_and_ps(mask.v, a.v), _mm_andnot_ps(mask.v, b.v))};
+    }
 };
 #else
 struct f4 {
@@ -124,6 +133,22 @@ struct f4 {
     friend f4 vmax(f4 a, f4 b) noexcept { return {{mx(a.v[0], b.v[0]), mx(a.v[1], b.v[1]), mx(a.v[2], b.v[2]), mx(a.v[3], b.v[3])}}; }
     void to_int(std::int32_t* out) const noexcept {
         for (int k = 0; k < 4; ++k) out[k] = static_cast<std::int32_t>(v[k]);
+    }
+    friend int less_mask(f4 a, f4 b) noexcept {
+        int m = 0;
+        for (int k = 0; k < 4; ++k) m |= (a.v[k] < b.v[k] ? 1 : 0) << k;
+        return m;
+    }
+    // Masks are stored as 0 / 1 per lane in this fallback.
+    friend f4 cmp_ge(f4 a, f4 b) noexcept {
+        return {{a.v[0] >= b.v[0] ? 1.0f : 0.0f, a.v[1] >= b.v[1] ? 1.0f : 0.0f, a.v[2] >= b.v[2] ? 1.0f : 0.0f,
+                 a.v[3] >= b.v[3] ? 1.0f : 0.0f}};
+    }
+    friend f4 cmp_le(f4 a, f4 b) noexcept { return cmp_ge(b, a); }
+    friend f4 operator&(f4 a, f4 b) noexcept { return a * b; }
+    friend f4 select(f4 mask, f4 a, f4 b) noexcept {
+        return {{mask.v[0] != 0.0f ? a.v[0] : b.v[0], mask.v[1] != 0.0f ? a.v[1] : b.v[1],
+                 mask.v[2] != 0.0f ? a.v[2] : b.v[2], mask.v[3] != 0.0f ? a.v[3] : b.v[3]}};
     }
 };
 #endif
@@ -441,6 +466,100 @@ void refit_bvh(vector<bvh_node>& nodes, LeafBox&& leaf_box) {
             n.hi[k] = std::max(l.hi[k], r.hi[k]);
         }
     }
+}
+
+/// A four-wide node for queries, collapsed from the binary tree: child boxes
+/// in SIMD-friendly rows (128 bytes, two cache lines). Slot k is a leaf when
+/// count[k] > 0 (primitives [child[k], child[k] + count[k])), an inner wide
+/// node child[k] when count[k] == 0, and empty when its box is inverted
+/// (lo = +inf, hi = -inf: every distance to it is +inf).
+struct alignas(64) bvh4_node {
+    float lo[3][4];
+    float hi[3][4];
+    std::uint32_t child[4];
+    std::uint32_t count[4];
+};
+static_assert(sizeof(bvh4_node) == 128, "bvh4_node is 128 bytes");
+
+/// Collapse a binary BVH into four-wide nodes (repeatedly opening the inner
+/// child of largest surface area). src receives, per wide slot, the binary
+/// node it mirrors (0xFFFFFFFF for empty slots), so refit_bvh4 can copy boxes.
+inline void collapse_bvh4(vector<bvh4_node>& wide, vector<std::uint32_t>& src, const vector<bvh_node>& nodes) {
+    wide.clear();
+    src.clear();
+    if (nodes.empty()) return;
+    auto area = [&](std::uint32_t i) {
+        const bvh_node& n = nodes[i];
+        const float x = n.hi[0] - n.lo[0], y = n.hi[1] - n.lo[1], z = n.hi[2] - n.lo[2];
+        return x * y + y * z + z * x;
+    };
+    vector<std::uint32_t> todo(src.get_allocator());
+    todo.push_back(0);
+    for (std::size_t w = 0; w < todo.size(); ++w) {
+        std::uint32_t slots[4];
+        int used = 0;
+        if (nodes[todo[w]].leaf()) {
+            slots[used++] = todo[w];  // a leaf root
+        } else {
+            slots[used++] = nodes[todo[w]].index;
+            slots[used++] = nodes[todo[w]].index + 1;
+            while (used < 4) {
+                int pick = -1;
+                float best = -1.0f;
+                for (int k = 0; k < used; ++k)
+                    if (!nodes[slots[k]].leaf() && area(slots[k]) > best) {
+                        best = area(slots[k]);
+                        pick = k;
+                    }
+                if (pick < 0) break;
+                const std::uint32_t open = slots[pick];
+                slots[pick] = nodes[open].index;
+                slots[used++] = nodes[open].index + 1;
+            }
+        }
+        bvh4_node out;
+        for (int k = 0; k < 4; ++k) {
+            std::uint32_t s = 0xFFFFFFFFu;
+            if (k < used) s = slots[k];
+            src.push_back(s);
+            if (s == 0xFFFFFFFFu) {
+                for (int a = 0; a < 3; ++a) {
+                    out.lo[a][k] = std::numeric_limits<float>::infinity();
+                    out.hi[a][k] = -std::numeric_limits<float>::infinity();
+                }
+                out.child[k] = 0;
+                out.count[k] = 0;
+                continue;
+            }
+            const bvh_node& n = nodes[s];
+            for (int a = 0; a < 3; ++a) {
+                out.lo[a][k] = n.lo[a];
+                out.hi[a][k] = n.hi[a];
+            }
+            if (n.leaf()) {
+                out.child[k] = n.index;
+                out.count[k] = n.count;
+            } else {
+                out.child[k] = static_cast<std::uint32_t>(todo.size());
+                out.count[k] = 0;
+                todo.push_back(s);
+            }
+        }
+        wide.push_back(out);
+    }
+}
+
+/// Copy the binary tree's (refitted) boxes into the wide nodes.
+inline void refit_bvh4(vector<bvh4_node>& wide, const vector<std::uint32_t>& src, const vector<bvh_node>& nodes) noexcept {
+    for (std::size_t w = 0; w < wide.size(); ++w)
+        for (int k = 0; k < 4; ++k) {
+            const std::uint32_t s = src[4 * w + k];
+            if (s == 0xFFFFFFFFu) continue;
+            for (int a = 0; a < 3; ++a) {
+                wide[w].lo[a][k] = nodes[s].lo[a];
+                wide[w].hi[a][k] = nodes[s].hi[a];
+            }
+        }
 }
 
 /// Surface-area cost of a tree (sum over nodes of box half-area, leaves
