@@ -1660,7 +1660,7 @@ status build_bvh(vector<bvh_node>& nodes, vector<std::uint32_t>& order, std::siz
     if (n == 0) return status::success();
     const std::uint32_t max_leaf = options.max_leaf_size, bins = options.sah_bins;
     vector<detail::prim_ref> refs = ctx.make_vector<detail::prim_ref>();
-    refs.resize(n);
+    refs.resize(n);  // written in parallel below
     parallel_for(ctx, n, 65536, [&](std::size_t b, std::size_t e) {
         for (std::size_t i = b; i < e; ++i) {
             detail::prim_ref& r = refs[i];
@@ -1743,7 +1743,7 @@ status build_bvh(vector<bvh_node>& nodes, vector<std::uint32_t>& order, std::siz
             for (std::size_t k = 1; k < local.size(); ++k) nodes.push_back(remap(local[k]));
         }
     }
-    nodes.shrink_to_fit();
+
     order.resize(n);
     for (std::size_t i = 0; i < n; ++i) order[i] = refs[i].id;
     return status::success();
@@ -2570,7 +2570,6 @@ public:
                 hi = glm::max(a, glm::max(b, c));
             },
             o, ctx));
-        t.leaf_tris_.resize(nt);
         t.build_topology(ctx);
         collapse_bvh4(t.wide_, t.wide_src_, t.nodes_);
         // Leaf slots of the wide nodes point at their first packet.
@@ -2583,8 +2582,8 @@ public:
                     w.child[k] = packets;
                     packets += (w.count[k] + 3) / 4;
                 }
-        t.packets_.resize(packets);
-        t.update_geometry(ctx);
+        t.packets_.reserve(packets);
+        t.update_geometry(ctx, true);
         t.build_cost_ = bvh_sah_cost(t.nodes_);
         return t;
     }
@@ -2802,7 +2801,7 @@ public:
                                      "the BVH instead",
                                      i);
         for (std::size_t i = 0; i < positions_.size(); ++i) positions_[i] = moved.positions[i];
-        update_geometry(ctx);
+        update_geometry(ctx, false);
         return status::success();
     }
 
@@ -2884,29 +2883,43 @@ private:
     }
 
     // Leaf triangles, packets, boxes, pseudonormals and dipoles from positions_.
-    void update_geometry(const context& ctx) {
+    // building: the tree's boxes are already exact and the leaf arrays are
+    // empty (filled by push_back, which spares a zeroing pass over them).
+    void update_geometry(const context& ctx, bool building) {
         const std::size_t nt = triangles_.size(), nv = positions_.size();
-        parallel_for(ctx, nt, 16384, [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i) {
+        if (building) {
+            leaf_tris_.reserve(nt);
+            for (std::size_t i = 0; i < nt; ++i) {
                 const glm::uvec3 f = triangles_[leaf_ids_[i]];
-                leaf_tris_[i] = detail::make_leaf_triangle(positions_[f.x], positions_[f.y], positions_[f.z]);
+                leaf_tris_.push_back(detail::make_leaf_triangle(positions_[f.x], positions_[f.y], positions_[f.z]));
             }
-        });
-        refit_bvh(nodes_, [&](bvh_node& n) {
-            detail::bbox box;
-            for (std::uint32_t i = n.index; i < n.index + n.count; ++i) {
-                box.grow(leaf_tris_[i].a);
-                box.grow(leaf_tris_[i].b);
-                box.grow(leaf_tris_[i].c);
-            }
-            detail::set_node_box(n, box);
-        });
-        refit_bvh4(wide_, wide_src_, nodes_);
+        } else {
+            parallel_for(ctx, nt, 16384, [&](std::size_t b, std::size_t e) {
+                for (std::size_t i = b; i < e; ++i) {
+                    const glm::uvec3 f = triangles_[leaf_ids_[i]];
+                    leaf_tris_[i] = detail::make_leaf_triangle(positions_[f.x], positions_[f.y], positions_[f.z]);
+                }
+            });
+            refit_bvh(nodes_, [&](bvh_node& n) {
+                detail::bbox box;
+                for (std::uint32_t i = n.index; i < n.index + n.count; ++i) {
+                    box.grow(leaf_tris_[i].a);
+                    box.grow(leaf_tris_[i].b);
+                    box.grow(leaf_tris_[i].c);
+                }
+                detail::set_node_box(n, box);
+            });
+            refit_bvh4(wide_, wide_src_, nodes_);
+        }
         std::uint32_t pk = 0;
+        detail::tri_packet scratch;
         for (std::size_t l = 0; l + 1 < packet_leaves_.size(); l += 2) {
             const std::uint32_t first = packet_leaves_[l], count = packet_leaves_[l + 1];
-            for (std::uint32_t done = 0; done < count; done += 4)
-                detail::fill_packet(packets_[pk++], leaf_tris_.data(), first + done, std::min(4u, count - done));
+            for (std::uint32_t done = 0; done < count; done += 4, ++pk) {
+                detail::tri_packet& p = building ? scratch : packets_[pk];
+                detail::fill_packet(p, leaf_tris_.data(), first + done, std::min(4u, count - done));
+                if (building) packets_.push_back(p);
+            }
         }
 
         // Pseudonormals (double accumulation, stored as unit floats).

@@ -361,7 +361,6 @@ public:
                 hi = glm::max(a, glm::max(b, c));
             },
             o, ctx));
-        t.leaf_tris_.resize(nt);
         t.build_topology(ctx);
         collapse_bvh4(t.wide_, t.wide_src_, t.nodes_);
         // Leaf slots of the wide nodes point at their first packet.
@@ -374,8 +373,8 @@ public:
                     w.child[k] = packets;
                     packets += (w.count[k] + 3) / 4;
                 }
-        t.packets_.resize(packets);
-        t.update_geometry(ctx);
+        t.packets_.reserve(packets);
+        t.update_geometry(ctx, true);
         t.build_cost_ = bvh_sah_cost(t.nodes_);
         return t;
     }
@@ -593,7 +592,7 @@ public:
                                      "the BVH instead",
                                      i);
         for (std::size_t i = 0; i < positions_.size(); ++i) positions_[i] = moved.positions[i];
-        update_geometry(ctx);
+        update_geometry(ctx, false);
         return status::success();
     }
 
@@ -675,29 +674,43 @@ private:
     }
 
     // Leaf triangles, packets, boxes, pseudonormals and dipoles from positions_.
-    void update_geometry(const context& ctx) {
+    // building: the tree's boxes are already exact and the leaf arrays are
+    // empty (filled by push_back, which spares a zeroing pass over them).
+    void update_geometry(const context& ctx, bool building) {
         const std::size_t nt = triangles_.size(), nv = positions_.size();
-        parallel_for(ctx, nt, 16384, [&](std::size_t b, std::size_t e) {
-            for (std::size_t i = b; i < e; ++i) {
+        if (building) {
+            leaf_tris_.reserve(nt);
+            for (std::size_t i = 0; i < nt; ++i) {
                 const glm::uvec3 f = triangles_[leaf_ids_[i]];
-                leaf_tris_[i] = detail::make_leaf_triangle(positions_[f.x], positions_[f.y], positions_[f.z]);
+                leaf_tris_.push_back(detail::make_leaf_triangle(positions_[f.x], positions_[f.y], positions_[f.z]));
             }
-        });
-        refit_bvh(nodes_, [&](bvh_node& n) {
-            detail::bbox box;
-            for (std::uint32_t i = n.index; i < n.index + n.count; ++i) {
-                box.grow(leaf_tris_[i].a);
-                box.grow(leaf_tris_[i].b);
-                box.grow(leaf_tris_[i].c);
-            }
-            detail::set_node_box(n, box);
-        });
-        refit_bvh4(wide_, wide_src_, nodes_);
+        } else {
+            parallel_for(ctx, nt, 16384, [&](std::size_t b, std::size_t e) {
+                for (std::size_t i = b; i < e; ++i) {
+                    const glm::uvec3 f = triangles_[leaf_ids_[i]];
+                    leaf_tris_[i] = detail::make_leaf_triangle(positions_[f.x], positions_[f.y], positions_[f.z]);
+                }
+            });
+            refit_bvh(nodes_, [&](bvh_node& n) {
+                detail::bbox box;
+                for (std::uint32_t i = n.index; i < n.index + n.count; ++i) {
+                    box.grow(leaf_tris_[i].a);
+                    box.grow(leaf_tris_[i].b);
+                    box.grow(leaf_tris_[i].c);
+                }
+                detail::set_node_box(n, box);
+            });
+            refit_bvh4(wide_, wide_src_, nodes_);
+        }
         std::uint32_t pk = 0;
+        detail::tri_packet scratch;
         for (std::size_t l = 0; l + 1 < packet_leaves_.size(); l += 2) {
             const std::uint32_t first = packet_leaves_[l], count = packet_leaves_[l + 1];
-            for (std::uint32_t done = 0; done < count; done += 4)
-                detail::fill_packet(packets_[pk++], leaf_tris_.data(), first + done, std::min(4u, count - done));
+            for (std::uint32_t done = 0; done < count; done += 4, ++pk) {
+                detail::tri_packet& p = building ? scratch : packets_[pk];
+                detail::fill_packet(p, leaf_tris_.data(), first + done, std::min(4u, count - done));
+                if (building) packets_.push_back(p);
+            }
         }
 
         // Pseudonormals (double accumulation, stored as unit floats).

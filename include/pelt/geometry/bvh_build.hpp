@@ -358,7 +358,7 @@ status build_bvh(vector<bvh_node>& nodes, vector<std::uint32_t>& order, std::siz
     if (n == 0) return status::success();
     const std::uint32_t max_leaf = options.max_leaf_size, bins = options.sah_bins;
     vector<detail::prim_ref> refs = ctx.make_vector<detail::prim_ref>();
-    refs.resize(n);
+    refs.resize(n);  // written in parallel below
     parallel_for(ctx, n, 65536, [&](std::size_t b, std::size_t e) {
         for (std::size_t i = b; i < e; ++i) {
             detail::prim_ref& r = refs[i];
@@ -441,7 +441,7 @@ status build_bvh(vector<bvh_node>& nodes, vector<std::uint32_t>& order, std::siz
             for (std::size_t k = 1; k < local.size(); ++k) nodes.push_back(remap(local[k]));
         }
     }
-    nodes.shrink_to_fit();
+
     order.resize(n);
     for (std::size_t i = 0; i < n; ++i) order[i] = refs[i].id;
     return status::success();
