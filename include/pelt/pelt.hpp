@@ -16,6 +16,8 @@
 #include "pelt/core/status.hpp"
 #include "pelt/geometry/bvh.hpp"
 #include "pelt/geometry/bvh_build.hpp"
+#include "pelt/geometry/delaunay.hpp"
 #include "pelt/geometry/distance.hpp"
+#include "pelt/geometry/predicates.hpp"
 
 #endif  // PELT_PELT_HPP
