@@ -1897,14 +1897,426 @@ PELT_NAMESPACE_END
 //   * solid angle of a triangle (Van Oosterom & Strackee 1983), for the
 //     generalized winding number (Jacobson, Kavan, Sorkine-Hornung 2013).
 //   * ray-triangle: Moeller & Trumbore 1997.
-//   * triangle-triangle overlap: Moeller 1997's plane-interval method in
-//     double precision (vertices exactly on the other plane are handled as
-//     their own crossing points; coplanar pairs use a 2D edge/containment
-//     test).
+//   * triangle-triangle overlap: Moeller 1997's plane-interval method. Which
+//     side of the other triangle's plane each vertex lies on, and whether the
+//     pair is coplanar, come from the exact orient3d predicate (Shewchuk's
+//     adaptive arithmetic, predicates.hpp); coplanar pairs use an exact
+//     orient2d edge/containment test; only the overlap of the two crossing
+//     intervals on the planes' common line is computed in double.
 // Every function is O(1) and allocates nothing.
 #ifndef PELT_GEOMETRY_DISTANCE_HPP
 #define PELT_GEOMETRY_DISTANCE_HPP
 
+// ---- begin pelt/geometry/predicates.hpp ----
+// pelt/geometry/predicates.hpp - robust geometric predicates in double.
+//
+// Technique: J. R. Shewchuk, "Adaptive Precision Floating-Point Arithmetic and
+// Fast Robust Geometric Predicates" (Discrete & Computational Geometry 18,
+// 1997). Each predicate first evaluates the determinant in plain floating
+// point together with a forward error bound (Shewchuk's "A" bounds); only when
+// the bound cannot certify the sign is the determinant recomputed exactly with
+// expansion arithmetic (two_sum, two_product, expansion sums and scaling with
+// zero elimination). The sign returned is always the sign of the exact
+// determinant of the double inputs; the magnitude is an approximation.
+//
+// Complexity: O(1); the filter costs a handful of flops, the exact fallback a
+// few hundred (orient2d), about two thousand (orient3d) or a few thousand
+// (incircle) flops in the worst case.
+// Allocation: none; the exact paths use fixed-size stack buffers (at most
+// about 30 KB for incircle).
+//
+// Assumptions: IEEE-754 binary64 with round-to-nearest-even, no extended
+// precision (x87) intermediates, and no underflow in products of coordinate
+// differences (coordinates whose differences are above ~1e-150 or zero).
+// Fused multiply-add, when the target has it, is used for exact products;
+// otherwise Dekker's splitting is used.
+#ifndef PELT_GEOMETRY_PREDICATES_HPP
+#define PELT_GEOMETRY_PREDICATES_HPP
+
+
+#include <cmath>
+
+PELT_NAMESPACE_BEGIN
+
+namespace detail {
+namespace pred {
+
+constexpr double epsilon = 1.1102230246251565e-16;  // 2^-53
+constexpr double splitter = 134217729.0;             // 2^27 + 1
+constexpr double ccw_bound_a = (3.0 + 16.0 * epsilon) * epsilon;
+constexpr double icc_bound_a = (10.0 + 96.0 * epsilon) * epsilon;
+constexpr double o3d_bound_a = (7.0 + 56.0 * epsilon) * epsilon;
+constexpr double result_bound = (3.0 + 8.0 * epsilon) * epsilon;
+constexpr double ccw_bound_b = (2.0 + 12.0 * epsilon) * epsilon;
+constexpr double ccw_bound_c = (9.0 + 64.0 * epsilon) * epsilon * epsilon;
+constexpr double icc_bound_b = (4.0 + 48.0 * epsilon) * epsilon;
+constexpr double icc_bound_c = (44.0 + 576.0 * epsilon) * epsilon * epsilon;
+
+// The compiler must not contract a*b+c into an fma inside the Dekker path, so
+// the exact product uses std::fma exactly when the hardware has it (and then
+// contraction could only make other sums more accurate, never break these).
+PELT_FORCE_INLINE void two_sum(double a, double b, double& x, double& y) {
+    x = a + b;
+    const double bv = x - a;
+    const double av = x - bv;
+    y = (a - av) + (b - bv);
+}
+PELT_FORCE_INLINE void two_diff(double a, double b, double& x, double& y) {
+    x = a - b;
+    const double bv = a - x;
+    const double av = x + bv;
+    y = (a - av) + (bv - b);
+}
+PELT_FORCE_INLINE void two_product(double a, double b, double& x, double& y) {
+    x = a * b;
+#if defined(__FMA__) || defined(__FP_FAST_FMA) || defined(__ARM_FEATURE_FMA)
+    y = std::fma(a, b, -x);
+#else
+    double c = splitter * a;
+    const double ahi = c - (c - a);
+    const double alo = a - ahi;
+    c = splitter * b;
+    const double bhi = c - (c - b);
+    const double blo = b - bhi;
+    y = alo * blo - (((x - ahi * bhi) - alo * bhi) - ahi * blo);
+#endif
+}
+
+// h = e + f, both nonoverlapping expansions ordered by increasing magnitude;
+// zero components are dropped (Shewchuk's fast_expansion_sum_zeroelim).
+// Returns the length of h, which may hold elen + flen components.
+inline int expansion_sum(int elen, const double* e, int flen, const double* f, double* h) {
+    if (elen == 0) {
+        for (int i = 0; i < flen; ++i) h[i] = f[i];
+        return flen;
+    }
+    if (flen == 0) {
+        for (int i = 0; i < elen; ++i) h[i] = e[i];
+        return elen;
+    }
+    double q, qnew, hh;
+    double enow = e[0], fnow = f[0];
+    int ei = 0, fi = 0, hi = 0;
+    if ((fnow > enow) == (fnow > -enow)) {
+        q = enow;
+        enow = ++ei < elen ? e[ei] : 0.0;
+    } else {
+        q = fnow;
+        fnow = ++fi < flen ? f[fi] : 0.0;
+    }
+    if (ei < elen && fi < flen) {
+        if ((fnow > enow) == (fnow > -enow)) {
+            // fast_two_sum(enow, q)
+            qnew = enow + q;
+            hh = q - (qnew - enow);
+            enow = ++ei < elen ? e[ei] : 0.0;
+        } else {
+            qnew = fnow + q;
+            hh = q - (qnew - fnow);
+            fnow = ++fi < flen ? f[fi] : 0.0;
+        }
+        q = qnew;
+        if (hh != 0.0) h[hi++] = hh;
+        while (ei < elen && fi < flen) {
+            if ((fnow > enow) == (fnow > -enow)) {
+                two_sum(q, enow, qnew, hh);
+                enow = ++ei < elen ? e[ei] : 0.0;
+            } else {
+                two_sum(q, fnow, qnew, hh);
+                fnow = ++fi < flen ? f[fi] : 0.0;
+            }
+            q = qnew;
+            if (hh != 0.0) h[hi++] = hh;
+        }
+    }
+    while (ei < elen) {
+        two_sum(q, enow, qnew, hh);
+        enow = ++ei < elen ? e[ei] : 0.0;
+        q = qnew;
+        if (hh != 0.0) h[hi++] = hh;
+    }
+    while (fi < flen) {
+        two_sum(q, fnow, qnew, hh);
+        fnow = ++fi < flen ? f[fi] : 0.0;
+        q = qnew;
+        if (hh != 0.0) h[hi++] = hh;
+    }
+    if (q != 0.0 || hi == 0) h[hi++] = q;
+    return hi;
+}
+
+// h = e * b (Shewchuk's scale_expansion_zeroelim); h may hold 2 * elen components.
+inline int scale_expansion(int elen, const double* e, double b, double* h) {
+    if (elen == 0 || b == 0.0) return 0;
+    double q, sum, hh, p1, p0;
+    int hi = 0;
+    two_product(e[0], b, q, hh);
+    if (hh != 0.0) h[hi++] = hh;
+    for (int i = 1; i < elen; ++i) {
+        two_product(e[i], b, p1, p0);
+        two_sum(q, p0, sum, hh);
+        if (hh != 0.0) h[hi++] = hh;
+        // fast_two_sum(p1, sum)
+        q = p1 + sum;
+        hh = sum - (q - p1);
+        if (hh != 0.0) h[hi++] = hh;
+    }
+    if (q != 0.0 || hi == 0) h[hi++] = q;
+    return hi;
+}
+
+// h = e * f; scratch holds 2 * elen + 2 * elen * flen doubles, h 2 * elen * flen.
+inline int expansion_product(int elen, const double* e, int flen, const double* f, double* h, double* scratch) {
+    int hlen = 0;
+    double* part = scratch;
+    double* acc = scratch + 2 * elen;
+    for (int i = 0; i < flen; ++i) {
+        const int plen = scale_expansion(elen, e, f[i], part);
+        const int n = expansion_sum(hlen, h, plen, part, acc);
+        for (int k = 0; k < n; ++k) h[k] = acc[k];
+        hlen = n;
+    }
+    return hlen;
+}
+
+inline void negate(int n, double* e) {
+    for (int i = 0; i < n; ++i) e[i] = -e[i];
+}
+
+// The exact difference a - b as an expansion of 1 or 2 components.
+PELT_FORCE_INLINE int diff_expansion(double a, double b, double* h) {
+    double x, y;
+    two_diff(a, b, x, y);
+    if (y == 0.0) {
+        h[0] = x;
+        return 1;
+    }
+    h[0] = y;
+    h[1] = x;
+    return 2;
+}
+
+// The sign-carrying value of an expansion: its largest component (exact sign).
+inline double most_significant(int n, const double* e) {
+    for (int i = n - 1; i >= 0; --i)
+        if (e[i] != 0.0) return e[i];
+    return 0.0;
+}
+
+// a*d - b*c for expansions of at most 2 components each (result <= 16 components).
+inline int cross2(int alen, const double* a, int dlen, const double* d, int blen, const double* b, int clen,
+                  const double* c, double* h) {
+    double s[16], p[8], q[8];
+    const int plen = expansion_product(alen, a, dlen, d, p, s);
+    const int qlen = expansion_product(blen, b, clen, c, q, s);
+    negate(qlen, q);
+    return expansion_sum(plen, p, qlen, q, h);
+}
+
+inline double orient2d_exact(const double* a, const double* b, const double* c) {
+    double acx[2] = {0, 0}, acy[2] = {0, 0}, bcx[2] = {0, 0}, bcy[2] = {0, 0}, h[16];
+    const int nacx = diff_expansion(a[0], c[0], acx);
+    const int nacy = diff_expansion(a[1], c[1], acy);
+    const int nbcx = diff_expansion(b[0], c[0], bcx);
+    const int nbcy = diff_expansion(b[1], c[1], bcy);
+    const int n = cross2(nacx, acx, nbcy, bcy, nacy, acy, nbcx, bcx, h);
+    return most_significant(n, h);
+}
+
+inline double orient2d_exact(const double* a, const double* b, const double* c);
+inline double incircle_exact(const double* a, const double* b, const double* c, const double* d);
+
+PELT_FORCE_INLINE double diff_tail(double a, double b, double x) {
+    const double bv = a - x;
+    const double av = x + bv;
+    return (a - av) + (bv - b);
+}
+
+inline double estimate(int n, const double* e) {
+    double q = 0.0;
+    for (int i = 0; i < n; ++i) q += e[i];
+    return q;
+}
+
+// a*d - b*c of four doubles, exactly, as an expansion of at most 4 components.
+PELT_FORCE_INLINE int cross_exact(double a, double d, double b, double c, double* h) {
+    double p[2], q[2];
+    two_product(a, d, p[1], p[0]);
+    two_product(b, c, q[1], q[0]);
+    q[0] = -q[0];
+    q[1] = -q[1];
+    return expansion_sum(2, p, 2, q, h);
+}
+
+// Shewchuk's adaptive stages B and C: exact determinant of the rounded
+// differences, then a first-order correction by the difference tails; the
+// fully exact evaluation only when both bounds fail.
+inline double orient2d_adapt(const double* a, const double* b, const double* c, double detsum) {
+    const double acx = a[0] - c[0], bcx = b[0] - c[0];
+    const double acy = a[1] - c[1], bcy = b[1] - c[1];
+    double bb[4];
+    const int nb = cross_exact(acx, bcy, acy, bcx, bb);
+    double det = estimate(nb, bb);
+    double bound = ccw_bound_b * detsum;
+    if (det >= bound || -det >= bound) return det;
+    const double acxt = diff_tail(a[0], c[0], acx), bcxt = diff_tail(b[0], c[0], bcx);
+    const double acyt = diff_tail(a[1], c[1], acy), bcyt = diff_tail(b[1], c[1], bcy);
+    if (acxt == 0.0 && acyt == 0.0 && bcxt == 0.0 && bcyt == 0.0) return det;
+    bound = ccw_bound_c * detsum + result_bound * std::fabs(det);
+    det += (acx * bcyt + bcy * acxt) - (acy * bcxt + bcx * acyt);
+    if (det >= bound || -det >= bound) return det;
+    return orient2d_exact(a, b, c);
+}
+
+inline double incircle_adapt(const double* a, const double* b, const double* c, const double* d, double permanent) {
+    const double adx = a[0] - d[0], bdx = b[0] - d[0], cdx = c[0] - d[0];
+    const double ady = a[1] - d[1], bdy = b[1] - d[1], cdy = c[1] - d[1];
+    double bc[4], ca[4], ab[4];
+    const int nbc = cross_exact(bdx, cdy, cdx, bdy, bc);
+    const int nca = cross_exact(cdx, ady, adx, cdy, ca);
+    const int nab = cross_exact(adx, bdy, bdx, ady, ab);
+    double t8[8], xx[16], yy[16], part[3][32];
+    int np[3];
+    const double dx[3] = {adx, bdx, cdx}, dy[3] = {ady, bdy, cdy};
+    const double* m[3] = {bc, ca, ab};
+    const int nm[3] = {nbc, nca, nab};
+    for (int k = 0; k < 3; ++k) {
+        int n8 = scale_expansion(nm[k], m[k], dx[k], t8);
+        const int nx = scale_expansion(n8, t8, dx[k], xx);
+        n8 = scale_expansion(nm[k], m[k], dy[k], t8);
+        const int ny = scale_expansion(n8, t8, dy[k], yy);
+        np[k] = expansion_sum(nx, xx, ny, yy, part[k]);
+    }
+    double s64[64], fin[96];
+    const int n64 = expansion_sum(np[0], part[0], np[1], part[1], s64);
+    const int nfin = expansion_sum(n64, s64, np[2], part[2], fin);
+    double det = estimate(nfin, fin);
+    double bound = icc_bound_b * permanent;
+    if (det >= bound || -det >= bound) return det;
+    const double adxt = diff_tail(a[0], d[0], adx), adyt = diff_tail(a[1], d[1], ady);
+    const double bdxt = diff_tail(b[0], d[0], bdx), bdyt = diff_tail(b[1], d[1], bdy);
+    const double cdxt = diff_tail(c[0], d[0], cdx), cdyt = diff_tail(c[1], d[1], cdy);
+    if (adxt == 0.0 && bdxt == 0.0 && cdxt == 0.0 && adyt == 0.0 && bdyt == 0.0 && cdyt == 0.0) return det;
+    bound = icc_bound_c * permanent + result_bound * std::fabs(det);
+    det += ((adx * adx + ady * ady) * ((bdx * cdyt + cdy * bdxt) - (bdy * cdxt + cdx * bdyt)) +
+            2.0 * (adx * adxt + ady * adyt) * (bdx * cdy - bdy * cdx)) +
+           ((bdx * bdx + bdy * bdy) * ((cdx * adyt + ady * cdxt) - (cdy * adxt + adx * cdyt)) +
+            2.0 * (bdx * bdxt + bdy * bdyt) * (cdx * ady - cdy * adx)) +
+           ((cdx * cdx + cdy * cdy) * ((adx * bdyt + bdy * adxt) - (ady * bdxt + bdx * adyt)) +
+            2.0 * (cdx * cdxt + cdy * cdyt) * (adx * bdy - ady * bdx));
+    if (det >= bound || -det >= bound) return det;
+    return incircle_exact(a, b, c, d);
+}
+
+inline double orient3d_exact(const double* a, const double* b, const double* c, const double* d) {
+    double ad[3][2] = {}, bd[3][2] = {}, cd[3][2] = {};
+    int na[3], nb[3], nc[3];
+    for (int k = 0; k < 3; ++k) {
+        na[k] = diff_expansion(a[k], d[k], ad[k]);
+        nb[k] = diff_expansion(b[k], d[k], bd[k]);
+        nc[k] = diff_expansion(c[k], d[k], cd[k]);
+    }
+    double m1[16], m2[16], m3[16], t1[64], t2[64], t3[64], s12[128], det[192], scratch[96];
+    // adx * (bdy*cdz - bdz*cdy) + bdx * (cdy*adz - cdz*ady) + cdx * (ady*bdz - adz*bdy)
+    const int n1 = cross2(nb[1], bd[1], nc[2], cd[2], nb[2], bd[2], nc[1], cd[1], m1);
+    const int n2 = cross2(nc[1], cd[1], na[2], ad[2], nc[2], cd[2], na[1], ad[1], m2);
+    const int n3 = cross2(na[1], ad[1], nb[2], bd[2], na[2], ad[2], nb[1], bd[1], m3);
+    const int k1 = expansion_product(n1, m1, na[0], ad[0], t1, scratch);
+    const int k2 = expansion_product(n2, m2, nb[0], bd[0], t2, scratch);
+    const int k3 = expansion_product(n3, m3, nc[0], cd[0], t3, scratch);
+    const int k12 = expansion_sum(k1, t1, k2, t2, s12);
+    const int n = expansion_sum(k12, s12, k3, t3, det);
+    return most_significant(n, det);
+}
+
+inline double incircle_exact(const double* a, const double* b, const double* c, const double* d) {
+    double adx[2] = {0, 0}, ady[2] = {0, 0}, bdx[2] = {0, 0}, bdy[2] = {0, 0}, cdx[2] = {0, 0}, cdy[2] = {0, 0};
+    const int nadx = diff_expansion(a[0], d[0], adx), nady = diff_expansion(a[1], d[1], ady);
+    const int nbdx = diff_expansion(b[0], d[0], bdx), nbdy = diff_expansion(b[1], d[1], bdy);
+    const int ncdx = diff_expansion(c[0], d[0], cdx), ncdy = diff_expansion(c[1], d[1], cdy);
+    double bc[16], ca[16], ab[16];
+    const int nbc = cross2(nbdx, bdx, ncdy, cdy, ncdx, cdx, nbdy, bdy, bc);
+    const int nca = cross2(ncdx, cdx, nady, ady, nadx, adx, ncdy, cdy, ca);
+    const int nab = cross2(nadx, adx, nbdy, bdy, nbdx, bdx, nady, ady, ab);
+    double s[16], xx[8], yy[8];
+    double lift[3][16];
+    int nlift[3];
+    const int* nd[3][2] = {{&nadx, &nady}, {&nbdx, &nbdy}, {&ncdx, &ncdy}};
+    const double* dd[3][2] = {{adx, ady}, {bdx, bdy}, {cdx, cdy}};
+    for (int k = 0; k < 3; ++k) {
+        const int nx = expansion_product(*nd[k][0], dd[k][0], *nd[k][0], dd[k][0], xx, s);
+        const int ny = expansion_product(*nd[k][1], dd[k][1], *nd[k][1], dd[k][1], yy, s);
+        nlift[k] = expansion_sum(nx, xx, ny, yy, lift[k]);
+    }
+    double t[3][512], scratch[32 + 512];
+    const int k0 = expansion_product(nbc, bc, nlift[0], lift[0], t[0], scratch);
+    const int k1 = expansion_product(nca, ca, nlift[1], lift[1], t[1], scratch);
+    const int k2 = expansion_product(nab, ab, nlift[2], lift[2], t[2], scratch);
+    double s01[1024], det[1536];
+    const int k01 = expansion_sum(k0, t[0], k1, t[1], s01);
+    const int n = expansion_sum(k01, s01, k2, t[2], det);
+    return most_significant(n, det);
+}
+
+}  // namespace pred
+}  // namespace detail
+
+/// Twice the signed area of triangle (a, b, c): positive when counter-clockwise,
+/// negative when clockwise, zero when collinear. The sign is exact.
+inline double orient2d(const double a[2], const double b[2], const double c[2]) {
+    const double detleft = (a[0] - c[0]) * (b[1] - c[1]);
+    const double detright = (a[1] - c[1]) * (b[0] - c[0]);
+    const double det = detleft - detright;
+    const double bound = detail::pred::ccw_bound_a * (std::fabs(detleft) + std::fabs(detright));
+    if (det > bound || -det > bound) return det;
+    return detail::pred::orient2d_adapt(a, b, c, std::fabs(detleft) + std::fabs(detright));
+}
+
+/// Positive when d lies inside the circle through a, b, c (given
+/// counter-clockwise), negative outside, zero on it. The sign is exact.
+inline double incircle(const double a[2], const double b[2], const double c[2], const double d[2]) {
+    const double adx = a[0] - d[0], ady = a[1] - d[1];
+    const double bdx = b[0] - d[0], bdy = b[1] - d[1];
+    const double cdx = c[0] - d[0], cdy = c[1] - d[1];
+    const double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
+    const double cdxady = cdx * ady, adxcdy = adx * cdy;
+    const double adxbdy = adx * bdy, bdxady = bdx * ady;
+    const double alift = adx * adx + ady * ady;
+    const double blift = bdx * bdx + bdy * bdy;
+    const double clift = cdx * cdx + cdy * cdy;
+    const double det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
+    const double permanent = (std::fabs(bdxcdy) + std::fabs(cdxbdy)) * alift +
+                             (std::fabs(cdxady) + std::fabs(adxcdy)) * blift +
+                             (std::fabs(adxbdy) + std::fabs(bdxady)) * clift;
+    const double bound = detail::pred::icc_bound_a * permanent;
+    if (det > bound || -det > bound) return det;
+    return detail::pred::incircle_adapt(a, b, c, d, permanent);
+}
+
+/// Positive when d lies below the plane through a, b, c (a, b, c appear
+/// counter-clockwise seen from above), negative above, zero when coplanar:
+/// six times the signed volume of tetrahedron (a, b, c, d) with Shewchuk's
+/// sign convention. The sign is exact.
+inline double orient3d(const double a[3], const double b[3], const double c[3], const double d[3]) {
+    const double adx = a[0] - d[0], bdx = b[0] - d[0], cdx = c[0] - d[0];
+    const double ady = a[1] - d[1], bdy = b[1] - d[1], cdy = c[1] - d[1];
+    const double adz = a[2] - d[2], bdz = b[2] - d[2], cdz = c[2] - d[2];
+    const double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
+    const double cdxady = cdx * ady, adxcdy = adx * cdy;
+    const double adxbdy = adx * bdy, bdxady = bdx * ady;
+    const double det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
+    const double permanent = (std::fabs(bdxcdy) + std::fabs(cdxbdy)) * std::fabs(adz) +
+                             (std::fabs(cdxady) + std::fabs(adxcdy)) * std::fabs(bdz) +
+                             (std::fabs(adxbdy) + std::fabs(bdxady)) * std::fabs(cdz);
+    const double bound = detail::pred::o3d_bound_a * permanent;
+    if (det > bound || -det > bound) return det;
+    return detail::pred::orient3d_exact(a, b, c, d);
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_GEOMETRY_PREDICATES_HPP
+// ---- end pelt/geometry/predicates.hpp ----
 
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
@@ -2151,15 +2563,16 @@ PELT_FORCE_INLINE bool ray_triangle(float& t, float& u, float& v, const glm::vec
 
 namespace detail {
 
-inline double orient2d_approx(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c) noexcept {
-    return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+inline double orient2d_exact_sign(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c) noexcept {
+    const double pa[2] = {a.x, a.y}, pb[2] = {b.x, b.y}, pc[2] = {c.x, c.y};
+    return orient2d(pa, pb, pc);
 }
 
 // Closed segments [p0, p1] and [q0, q1] in the plane intersect.
 inline bool segments_intersect_2d(const glm::dvec2& p0, const glm::dvec2& p1, const glm::dvec2& q0,
                                   const glm::dvec2& q1) noexcept {
-    const double o1 = orient2d_approx(p0, p1, q0), o2 = orient2d_approx(p0, p1, q1);
-    const double o3 = orient2d_approx(q0, q1, p0), o4 = orient2d_approx(q0, q1, p1);
+    const double o1 = orient2d_exact_sign(p0, p1, q0), o2 = orient2d_exact_sign(p0, p1, q1);
+    const double o3 = orient2d_exact_sign(q0, q1, p0), o4 = orient2d_exact_sign(q0, q1, p1);
     if (((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) && ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0))) return true;
     auto on_segment = [](const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c) {
         return std::min(a.x, b.x) <= c.x && c.x <= std::max(a.x, b.x) && std::min(a.y, b.y) <= c.y &&
@@ -2174,7 +2587,7 @@ inline bool segments_intersect_2d(const glm::dvec2& p0, const glm::dvec2& p1, co
 
 inline bool point_in_triangle_2d(const glm::dvec2& p, const glm::dvec2& a, const glm::dvec2& b,
                                  const glm::dvec2& c) noexcept {
-    const double o1 = orient2d_approx(a, b, p), o2 = orient2d_approx(b, c, p), o3 = orient2d_approx(c, a, p);
+    const double o1 = orient2d_exact_sign(a, b, p), o2 = orient2d_exact_sign(b, c, p), o3 = orient2d_exact_sign(c, a, p);
     const bool has_neg = o1 < 0 || o2 < 0 || o3 < 0, has_pos = o1 > 0 || o2 > 0 || o3 > 0;
     return !(has_neg && has_pos);
 }
@@ -2231,15 +2644,38 @@ inline void plane_crossing_interval(double& lo, double& hi, const glm::dvec3* t,
 inline bool triangles_intersect(const glm::dvec3 t1[3], const glm::dvec3 t2[3]) noexcept {
     const glm::dvec3 n1 = glm::cross(t1[1] - t1[0], t1[2] - t1[0]);
     const glm::dvec3 n2 = glm::cross(t2[1] - t2[0], t2[2] - t2[0]);
-    if (glm::dot(n1, n1) == 0.0 || glm::dot(n2, n2) == 0.0) return false;
+    const double p1[3][3] = {{t1[0].x, t1[0].y, t1[0].z}, {t1[1].x, t1[1].y, t1[1].z}, {t1[2].x, t1[2].y, t1[2].z}};
+    const double p2[3][3] = {{t2[0].x, t2[0].y, t2[0].z}, {t2[1].x, t2[1].y, t2[1].z}, {t2[2].x, t2[2].y, t2[2].z}};
+    // A zero-area triangle (exactly collinear corners) never intersects here.
+    auto collinear = [](const double p[3][3]) {
+        for (int drop = 0; drop < 3; ++drop) {
+            const int i0 = drop == 0 ? 1 : 0, i1 = drop == 2 ? 1 : 2;
+            const double a[2] = {p[0][i0], p[0][i1]}, b[2] = {p[1][i0], p[1][i1]}, c[2] = {p[2][i0], p[2][i1]};
+            if (orient2d(a, b, c) != 0.0) return false;
+        }
+        return true;
+    };
+    if (collinear(p1) || collinear(p2)) return false;
+    // Exact sides; magnitudes (for the crossing points) from the double dot products.
     double d2[3], d1[3];
-    for (int k = 0; k < 3; ++k) d2[k] = glm::dot(n1, t2[k] - t1[0]);
-    if ((d2[0] > 0 && d2[1] > 0 && d2[2] > 0) || (d2[0] < 0 && d2[1] < 0 && d2[2] < 0)) return false;
-    for (int k = 0; k < 3; ++k) d1[k] = glm::dot(n2, t1[k] - t2[0]);
-    if ((d1[0] > 0 && d1[1] > 0 && d1[2] > 0) || (d1[0] < 0 && d1[1] < 0 && d1[2] < 0)) return false;
-    if (d2[0] == 0 && d2[1] == 0 && d2[2] == 0) return detail::coplanar_triangles_intersect(t1, t2, n1);
+    int s2[3], s1[3];
+    for (int k = 0; k < 3; ++k) {
+        const double o = orient3d(p1[0], p1[1], p1[2], p2[k]);
+        s2[k] = o > 0 ? 1 : (o < 0 ? -1 : 0);
+        const double o1 = orient3d(p2[0], p2[1], p2[2], p1[k]);
+        s1[k] = o1 > 0 ? 1 : (o1 < 0 ? -1 : 0);
+    }
+    if ((s2[0] == s2[1] && s2[1] == s2[2] && s2[0] != 0)) return false;
+    if ((s1[0] == s1[1] && s1[1] == s1[2] && s1[0] != 0)) return false;
+    if (s2[0] == 0 && s2[1] == 0 && s2[2] == 0) return detail::coplanar_triangles_intersect(t1, t2, n1);
     const glm::dvec3 dir = glm::cross(n1, n2);
-    if (glm::dot(dir, dir) == 0.0) return detail::coplanar_triangles_intersect(t1, t2, n1);
+    for (int k = 0; k < 3; ++k) {
+        // orient3d's sign is that of -dot(n, p - a): flip to match, keep the double magnitude.
+        const double a2 = std::fabs(glm::dot(n1, t2[k] - t1[0])), a1 = std::fabs(glm::dot(n2, t1[k] - t2[0]));
+        d2[k] = -s2[k] * (a2 > 0.0 ? a2 : 1e-300);
+        d1[k] = -s1[k] * (a1 > 0.0 ? a1 : 1e-300);
+    }
+    if (glm::dot(dir, dir) == 0.0) return false;  // numerically parallel planes that are not coplanar
     double lo1, hi1, lo2, hi2;
     detail::plane_crossing_interval(lo1, hi1, t1, d1, dir);
     detail::plane_crossing_interval(lo2, hi2, t2, d2, dir);
@@ -3450,416 +3886,6 @@ PELT_NAMESPACE_END
 #ifndef PELT_GEOMETRY_DELAUNAY_HPP
 #define PELT_GEOMETRY_DELAUNAY_HPP
 
-// ---- begin pelt/geometry/predicates.hpp ----
-// pelt/geometry/predicates.hpp - robust geometric predicates in double.
-//
-// Technique: J. R. Shewchuk, "Adaptive Precision Floating-Point Arithmetic and
-// Fast Robust Geometric Predicates" (Discrete & Computational Geometry 18,
-// 1997). Each predicate first evaluates the determinant in plain floating
-// point together with a forward error bound (Shewchuk's "A" bounds); only when
-// the bound cannot certify the sign is the determinant recomputed exactly with
-// expansion arithmetic (two_sum, two_product, expansion sums and scaling with
-// zero elimination). The sign returned is always the sign of the exact
-// determinant of the double inputs; the magnitude is an approximation.
-//
-// Complexity: O(1); the filter costs a handful of flops, the exact fallback a
-// few hundred (orient2d), about two thousand (orient3d) or a few thousand
-// (incircle) flops in the worst case.
-// Allocation: none; the exact paths use fixed-size stack buffers (at most
-// about 30 KB for incircle).
-//
-// Assumptions: IEEE-754 binary64 with round-to-nearest-even, no extended
-// precision (x87) intermediates, and no underflow in products of coordinate
-// differences (coordinates whose differences are above ~1e-150 or zero).
-// Fused multiply-add, when the target has it, is used for exact products;
-// otherwise Dekker's splitting is used.
-#ifndef PELT_GEOMETRY_PREDICATES_HPP
-#define PELT_GEOMETRY_PREDICATES_HPP
-
-
-#include <cmath>
-
-PELT_NAMESPACE_BEGIN
-
-namespace detail {
-namespace pred {
-
-constexpr double epsilon = 1.1102230246251565e-16;  // 2^-53
-constexpr double splitter = 134217729.0;             // 2^27 + 1
-constexpr double ccw_bound_a = (3.0 + 16.0 * epsilon) * epsilon;
-constexpr double icc_bound_a = (10.0 + 96.0 * epsilon) * epsilon;
-constexpr double o3d_bound_a = (7.0 + 56.0 * epsilon) * epsilon;
-constexpr double result_bound = (3.0 + 8.0 * epsilon) * epsilon;
-constexpr double ccw_bound_b = (2.0 + 12.0 * epsilon) * epsilon;
-constexpr double ccw_bound_c = (9.0 + 64.0 * epsilon) * epsilon * epsilon;
-constexpr double icc_bound_b = (4.0 + 48.0 * epsilon) * epsilon;
-constexpr double icc_bound_c = (44.0 + 576.0 * epsilon) * epsilon * epsilon;
-
-// The compiler must not contract a*b+c into an fma inside the Dekker path, so
-// the exact product uses std::fma exactly when the hardware has it (and then
-// contraction could only make other sums more accurate, never break these).
-PELT_FORCE_INLINE void two_sum(double a, double b, double& x, double& y) {
-    x = a + b;
-    const double bv = x - a;
-    const double av = x - bv;
-    y = (a - av) + (b - bv);
-}
-PELT_FORCE_INLINE void two_diff(double a, double b, double& x, double& y) {
-    x = a - b;
-    const double bv = a - x;
-    const double av = x + bv;
-    y = (a - av) + (bv - b);
-}
-PELT_FORCE_INLINE void two_product(double a, double b, double& x, double& y) {
-    x = a * b;
-#if defined(__FMA__) || defined(__FP_FAST_FMA) || defined(__ARM_FEATURE_FMA)
-    y = std::fma(a, b, -x);
-#else
-    double c = splitter * a;
-    const double ahi = c - (c - a);
-    const double alo = a - ahi;
-    c = splitter * b;
-    const double bhi = c - (c - b);
-    const double blo = b - bhi;
-    y = alo * blo - (((x - ahi * bhi) - alo * bhi) - ahi * blo);
-#endif
-}
-
-// h = e + f, both nonoverlapping expansions ordered by increasing magnitude;
-// zero components are dropped (Shewchuk's fast_expansion_sum_zeroelim).
-// Returns the length of h, which may hold elen + flen components.
-inline int expansion_sum(int elen, const double* e, int flen, const double* f, double* h) {
-    if (elen == 0) {
-        for (int i = 0; i < flen; ++i) h[i] = f[i];
-        return flen;
-    }
-    if (flen == 0) {
-        for (int i = 0; i < elen; ++i) h[i] = e[i];
-        return elen;
-    }
-    double q, qnew, hh;
-    double enow = e[0], fnow = f[0];
-    int ei = 0, fi = 0, hi = 0;
-    if ((fnow > enow) == (fnow > -enow)) {
-        q = enow;
-        enow = ++ei < elen ? e[ei] : 0.0;
-    } else {
-        q = fnow;
-        fnow = ++fi < flen ? f[fi] : 0.0;
-    }
-    if (ei < elen && fi < flen) {
-        if ((fnow > enow) == (fnow > -enow)) {
-            // fast_two_sum(enow, q)
-            qnew = enow + q;
-            hh = q - (qnew - enow);
-            enow = ++ei < elen ? e[ei] : 0.0;
-        } else {
-            qnew = fnow + q;
-            hh = q - (qnew - fnow);
-            fnow = ++fi < flen ? f[fi] : 0.0;
-        }
-        q = qnew;
-        if (hh != 0.0) h[hi++] = hh;
-        while (ei < elen && fi < flen) {
-            if ((fnow > enow) == (fnow > -enow)) {
-                two_sum(q, enow, qnew, hh);
-                enow = ++ei < elen ? e[ei] : 0.0;
-            } else {
-                two_sum(q, fnow, qnew, hh);
-                fnow = ++fi < flen ? f[fi] : 0.0;
-            }
-            q = qnew;
-            if (hh != 0.0) h[hi++] = hh;
-        }
-    }
-    while (ei < elen) {
-        two_sum(q, enow, qnew, hh);
-        enow = ++ei < elen ? e[ei] : 0.0;
-        q = qnew;
-        if (hh != 0.0) h[hi++] = hh;
-    }
-    while (fi < flen) {
-        two_sum(q, fnow, qnew, hh);
-        fnow = ++fi < flen ? f[fi] : 0.0;
-        q = qnew;
-        if (hh != 0.0) h[hi++] = hh;
-    }
-    if (q != 0.0 || hi == 0) h[hi++] = q;
-    return hi;
-}
-
-// h = e * b (Shewchuk's scale_expansion_zeroelim); h may hold 2 * elen components.
-inline int scale_expansion(int elen, const double* e, double b, double* h) {
-    if (elen == 0 || b == 0.0) return 0;
-    double q, sum, hh, p1, p0;
-    int hi = 0;
-    two_product(e[0], b, q, hh);
-    if (hh != 0.0) h[hi++] = hh;
-    for (int i = 1; i < elen; ++i) {
-        two_product(e[i], b, p1, p0);
-        two_sum(q, p0, sum, hh);
-        if (hh != 0.0) h[hi++] = hh;
-        // fast_two_sum(p1, sum)
-        q = p1 + sum;
-        hh = sum - (q - p1);
-        if (hh != 0.0) h[hi++] = hh;
-    }
-    if (q != 0.0 || hi == 0) h[hi++] = q;
-    return hi;
-}
-
-// h = e * f; scratch holds 2 * elen + 2 * elen * flen doubles, h 2 * elen * flen.
-inline int expansion_product(int elen, const double* e, int flen, const double* f, double* h, double* scratch) {
-    int hlen = 0;
-    double* part = scratch;
-    double* acc = scratch + 2 * elen;
-    for (int i = 0; i < flen; ++i) {
-        const int plen = scale_expansion(elen, e, f[i], part);
-        const int n = expansion_sum(hlen, h, plen, part, acc);
-        for (int k = 0; k < n; ++k) h[k] = acc[k];
-        hlen = n;
-    }
-    return hlen;
-}
-
-inline void negate(int n, double* e) {
-    for (int i = 0; i < n; ++i) e[i] = -e[i];
-}
-
-// The exact difference a - b as an expansion of 1 or 2 components.
-PELT_FORCE_INLINE int diff_expansion(double a, double b, double* h) {
-    double x, y;
-    two_diff(a, b, x, y);
-    if (y == 0.0) {
-        h[0] = x;
-        return 1;
-    }
-    h[0] = y;
-    h[1] = x;
-    return 2;
-}
-
-// The sign-carrying value of an expansion: its largest component (exact sign).
-inline double most_significant(int n, const double* e) {
-    for (int i = n - 1; i >= 0; --i)
-        if (e[i] != 0.0) return e[i];
-    return 0.0;
-}
-
-// a*d - b*c for expansions of at most 2 components each (result <= 16 components).
-inline int cross2(int alen, const double* a, int dlen, const double* d, int blen, const double* b, int clen,
-                  const double* c, double* h) {
-    double s[16], p[8], q[8];
-    const int plen = expansion_product(alen, a, dlen, d, p, s);
-    const int qlen = expansion_product(blen, b, clen, c, q, s);
-    negate(qlen, q);
-    return expansion_sum(plen, p, qlen, q, h);
-}
-
-inline double orient2d_exact(const double* a, const double* b, const double* c) {
-    double acx[2] = {0, 0}, acy[2] = {0, 0}, bcx[2] = {0, 0}, bcy[2] = {0, 0}, h[16];
-    const int nacx = diff_expansion(a[0], c[0], acx);
-    const int nacy = diff_expansion(a[1], c[1], acy);
-    const int nbcx = diff_expansion(b[0], c[0], bcx);
-    const int nbcy = diff_expansion(b[1], c[1], bcy);
-    const int n = cross2(nacx, acx, nbcy, bcy, nacy, acy, nbcx, bcx, h);
-    return most_significant(n, h);
-}
-
-inline double orient2d_exact(const double* a, const double* b, const double* c);
-inline double incircle_exact(const double* a, const double* b, const double* c, const double* d);
-
-PELT_FORCE_INLINE double diff_tail(double a, double b, double x) {
-    const double bv = a - x;
-    const double av = x + bv;
-    return (a - av) + (bv - b);
-}
-
-inline double estimate(int n, const double* e) {
-    double q = 0.0;
-    for (int i = 0; i < n; ++i) q += e[i];
-    return q;
-}
-
-// a*d - b*c of four doubles, exactly, as an expansion of at most 4 components.
-PELT_FORCE_INLINE int cross_exact(double a, double d, double b, double c, double* h) {
-    double p[2], q[2];
-    two_product(a, d, p[1], p[0]);
-    two_product(b, c, q[1], q[0]);
-    q[0] = -q[0];
-    q[1] = -q[1];
-    return expansion_sum(2, p, 2, q, h);
-}
-
-// Shewchuk's adaptive stages B and C: exact determinant of the rounded
-// differences, then a first-order correction by the difference tails; the
-// fully exact evaluation only when both bounds fail.
-inline double orient2d_adapt(const double* a, const double* b, const double* c, double detsum) {
-    const double acx = a[0] - c[0], bcx = b[0] - c[0];
-    const double acy = a[1] - c[1], bcy = b[1] - c[1];
-    double bb[4];
-    const int nb = cross_exact(acx, bcy, acy, bcx, bb);
-    double det = estimate(nb, bb);
-    double bound = ccw_bound_b * detsum;
-    if (det >= bound || -det >= bound) return det;
-    const double acxt = diff_tail(a[0], c[0], acx), bcxt = diff_tail(b[0], c[0], bcx);
-    const double acyt = diff_tail(a[1], c[1], acy), bcyt = diff_tail(b[1], c[1], bcy);
-    if (acxt == 0.0 && acyt == 0.0 && bcxt == 0.0 && bcyt == 0.0) return det;
-    bound = ccw_bound_c * detsum + result_bound * std::fabs(det);
-    det += (acx * bcyt + bcy * acxt) - (acy * bcxt + bcx * acyt);
-    if (det >= bound || -det >= bound) return det;
-    return orient2d_exact(a, b, c);
-}
-
-inline double incircle_adapt(const double* a, const double* b, const double* c, const double* d, double permanent) {
-    const double adx = a[0] - d[0], bdx = b[0] - d[0], cdx = c[0] - d[0];
-    const double ady = a[1] - d[1], bdy = b[1] - d[1], cdy = c[1] - d[1];
-    double bc[4], ca[4], ab[4];
-    const int nbc = cross_exact(bdx, cdy, cdx, bdy, bc);
-    const int nca = cross_exact(cdx, ady, adx, cdy, ca);
-    const int nab = cross_exact(adx, bdy, bdx, ady, ab);
-    double t8[8], xx[16], yy[16], part[3][32];
-    int np[3];
-    const double dx[3] = {adx, bdx, cdx}, dy[3] = {ady, bdy, cdy};
-    const double* m[3] = {bc, ca, ab};
-    const int nm[3] = {nbc, nca, nab};
-    for (int k = 0; k < 3; ++k) {
-        int n8 = scale_expansion(nm[k], m[k], dx[k], t8);
-        const int nx = scale_expansion(n8, t8, dx[k], xx);
-        n8 = scale_expansion(nm[k], m[k], dy[k], t8);
-        const int ny = scale_expansion(n8, t8, dy[k], yy);
-        np[k] = expansion_sum(nx, xx, ny, yy, part[k]);
-    }
-    double s64[64], fin[96];
-    const int n64 = expansion_sum(np[0], part[0], np[1], part[1], s64);
-    const int nfin = expansion_sum(n64, s64, np[2], part[2], fin);
-    double det = estimate(nfin, fin);
-    double bound = icc_bound_b * permanent;
-    if (det >= bound || -det >= bound) return det;
-    const double adxt = diff_tail(a[0], d[0], adx), adyt = diff_tail(a[1], d[1], ady);
-    const double bdxt = diff_tail(b[0], d[0], bdx), bdyt = diff_tail(b[1], d[1], bdy);
-    const double cdxt = diff_tail(c[0], d[0], cdx), cdyt = diff_tail(c[1], d[1], cdy);
-    if (adxt == 0.0 && bdxt == 0.0 && cdxt == 0.0 && adyt == 0.0 && bdyt == 0.0 && cdyt == 0.0) return det;
-    bound = icc_bound_c * permanent + result_bound * std::fabs(det);
-    det += ((adx * adx + ady * ady) * ((bdx * cdyt + cdy * bdxt) - (bdy * cdxt + cdx * bdyt)) +
-            2.0 * (adx * adxt + ady * adyt) * (bdx * cdy - bdy * cdx)) +
-           ((bdx * bdx + bdy * bdy) * ((cdx * adyt + ady * cdxt) - (cdy * adxt + adx * cdyt)) +
-            2.0 * (bdx * bdxt + bdy * bdyt) * (cdx * ady - cdy * adx)) +
-           ((cdx * cdx + cdy * cdy) * ((adx * bdyt + bdy * adxt) - (ady * bdxt + bdx * adyt)) +
-            2.0 * (cdx * cdxt + cdy * cdyt) * (adx * bdy - ady * bdx));
-    if (det >= bound || -det >= bound) return det;
-    return incircle_exact(a, b, c, d);
-}
-
-inline double orient3d_exact(const double* a, const double* b, const double* c, const double* d) {
-    double ad[3][2] = {}, bd[3][2] = {}, cd[3][2] = {};
-    int na[3], nb[3], nc[3];
-    for (int k = 0; k < 3; ++k) {
-        na[k] = diff_expansion(a[k], d[k], ad[k]);
-        nb[k] = diff_expansion(b[k], d[k], bd[k]);
-        nc[k] = diff_expansion(c[k], d[k], cd[k]);
-    }
-    double m1[16], m2[16], m3[16], t1[64], t2[64], t3[64], s12[128], det[192], scratch[96];
-    // adx * (bdy*cdz - bdz*cdy) + bdx * (cdy*adz - cdz*ady) + cdx * (ady*bdz - adz*bdy)
-    const int n1 = cross2(nb[1], bd[1], nc[2], cd[2], nb[2], bd[2], nc[1], cd[1], m1);
-    const int n2 = cross2(nc[1], cd[1], na[2], ad[2], nc[2], cd[2], na[1], ad[1], m2);
-    const int n3 = cross2(na[1], ad[1], nb[2], bd[2], na[2], ad[2], nb[1], bd[1], m3);
-    const int k1 = expansion_product(n1, m1, na[0], ad[0], t1, scratch);
-    const int k2 = expansion_product(n2, m2, nb[0], bd[0], t2, scratch);
-    const int k3 = expansion_product(n3, m3, nc[0], cd[0], t3, scratch);
-    const int k12 = expansion_sum(k1, t1, k2, t2, s12);
-    const int n = expansion_sum(k12, s12, k3, t3, det);
-    return most_significant(n, det);
-}
-
-inline double incircle_exact(const double* a, const double* b, const double* c, const double* d) {
-    double adx[2] = {0, 0}, ady[2] = {0, 0}, bdx[2] = {0, 0}, bdy[2] = {0, 0}, cdx[2] = {0, 0}, cdy[2] = {0, 0};
-    const int nadx = diff_expansion(a[0], d[0], adx), nady = diff_expansion(a[1], d[1], ady);
-    const int nbdx = diff_expansion(b[0], d[0], bdx), nbdy = diff_expansion(b[1], d[1], bdy);
-    const int ncdx = diff_expansion(c[0], d[0], cdx), ncdy = diff_expansion(c[1], d[1], cdy);
-    double bc[16], ca[16], ab[16];
-    const int nbc = cross2(nbdx, bdx, ncdy, cdy, ncdx, cdx, nbdy, bdy, bc);
-    const int nca = cross2(ncdx, cdx, nady, ady, nadx, adx, ncdy, cdy, ca);
-    const int nab = cross2(nadx, adx, nbdy, bdy, nbdx, bdx, nady, ady, ab);
-    double s[16], xx[8], yy[8];
-    double lift[3][16];
-    int nlift[3];
-    const int* nd[3][2] = {{&nadx, &nady}, {&nbdx, &nbdy}, {&ncdx, &ncdy}};
-    const double* dd[3][2] = {{adx, ady}, {bdx, bdy}, {cdx, cdy}};
-    for (int k = 0; k < 3; ++k) {
-        const int nx = expansion_product(*nd[k][0], dd[k][0], *nd[k][0], dd[k][0], xx, s);
-        const int ny = expansion_product(*nd[k][1], dd[k][1], *nd[k][1], dd[k][1], yy, s);
-        nlift[k] = expansion_sum(nx, xx, ny, yy, lift[k]);
-    }
-    double t[3][512], scratch[32 + 512];
-    const int k0 = expansion_product(nbc, bc, nlift[0], lift[0], t[0], scratch);
-    const int k1 = expansion_product(nca, ca, nlift[1], lift[1], t[1], scratch);
-    const int k2 = expansion_product(nab, ab, nlift[2], lift[2], t[2], scratch);
-    double s01[1024], det[1536];
-    const int k01 = expansion_sum(k0, t[0], k1, t[1], s01);
-    const int n = expansion_sum(k01, s01, k2, t[2], det);
-    return most_significant(n, det);
-}
-
-}  // namespace pred
-}  // namespace detail
-
-/// Twice the signed area of triangle (a, b, c): positive when counter-clockwise,
-/// negative when clockwise, zero when collinear. The sign is exact.
-inline double orient2d(const double a[2], const double b[2], const double c[2]) {
-    const double detleft = (a[0] - c[0]) * (b[1] - c[1]);
-    const double detright = (a[1] - c[1]) * (b[0] - c[0]);
-    const double det = detleft - detright;
-    const double bound = detail::pred::ccw_bound_a * (std::fabs(detleft) + std::fabs(detright));
-    if (det > bound || -det > bound) return det;
-    return detail::pred::orient2d_adapt(a, b, c, std::fabs(detleft) + std::fabs(detright));
-}
-
-/// Positive when d lies inside the circle through a, b, c (given
-/// counter-clockwise), negative outside, zero on it. The sign is exact.
-inline double incircle(const double a[2], const double b[2], const double c[2], const double d[2]) {
-    const double adx = a[0] - d[0], ady = a[1] - d[1];
-    const double bdx = b[0] - d[0], bdy = b[1] - d[1];
-    const double cdx = c[0] - d[0], cdy = c[1] - d[1];
-    const double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
-    const double cdxady = cdx * ady, adxcdy = adx * cdy;
-    const double adxbdy = adx * bdy, bdxady = bdx * ady;
-    const double alift = adx * adx + ady * ady;
-    const double blift = bdx * bdx + bdy * bdy;
-    const double clift = cdx * cdx + cdy * cdy;
-    const double det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
-    const double permanent = (std::fabs(bdxcdy) + std::fabs(cdxbdy)) * alift +
-                             (std::fabs(cdxady) + std::fabs(adxcdy)) * blift +
-                             (std::fabs(adxbdy) + std::fabs(bdxady)) * clift;
-    const double bound = detail::pred::icc_bound_a * permanent;
-    if (det > bound || -det > bound) return det;
-    return detail::pred::incircle_adapt(a, b, c, d, permanent);
-}
-
-/// Positive when d lies below the plane through a, b, c (a, b, c appear
-/// counter-clockwise seen from above), negative above, zero when coplanar:
-/// six times the signed volume of tetrahedron (a, b, c, d) with Shewchuk's
-/// sign convention. The sign is exact.
-inline double orient3d(const double a[3], const double b[3], const double c[3], const double d[3]) {
-    const double adx = a[0] - d[0], bdx = b[0] - d[0], cdx = c[0] - d[0];
-    const double ady = a[1] - d[1], bdy = b[1] - d[1], cdy = c[1] - d[1];
-    const double adz = a[2] - d[2], bdz = b[2] - d[2], cdz = c[2] - d[2];
-    const double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
-    const double cdxady = cdx * ady, adxcdy = adx * cdy;
-    const double adxbdy = adx * bdy, bdxady = bdx * ady;
-    const double det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
-    const double permanent = (std::fabs(bdxcdy) + std::fabs(cdxbdy)) * std::fabs(adz) +
-                             (std::fabs(cdxady) + std::fabs(adxcdy)) * std::fabs(bdz) +
-                             (std::fabs(adxbdy) + std::fabs(bdxady)) * std::fabs(cdz);
-    const double bound = detail::pred::o3d_bound_a * permanent;
-    if (det > bound || -det > bound) return det;
-    return detail::pred::orient3d_exact(a, b, c, d);
-}
-
-PELT_NAMESPACE_END
-
-#endif  // PELT_GEOMETRY_PREDICATES_HPP
-// ---- end pelt/geometry/predicates.hpp ----
 
 #include <glm/vec2.hpp>
 

@@ -235,6 +235,12 @@ TEST(bvh_distance, triangle_triangle_intersection_cases) {
     EXPECT_TRUE(hit(base, tri({0.2, 0.2, 0}, {0.2, 0.2, 1}, {0.3, 0.4, 1})));    // vertex touching the face
     EXPECT_FALSE(hit(base, tri({0.2, 0.2, 0.001}, {0.2, 0.2, 1}, {0.3, 0.4, 1})));
     EXPECT_FALSE(hit(base, tri({0, 0, 0}, {0, 0, 0}, {1, 1, 1})));               // degenerate
+    // A vertex exactly on a slanted plane touches; one ulp above does not.
+    const auto slanted = tri({1, 0, 0}, {0, 1, 0}, {0, 0, 1});
+    EXPECT_TRUE(hit(slanted, tri({0.25, 0.25, 0.5}, {1, 1, 1}, {2, 1, 1})));
+    EXPECT_FALSE(hit(slanted, tri({0.25, 0.25, std::nextafter(0.5, 1.0)}, {1, 1, 1}, {2, 1, 1})));
+    // Coplanar, sharing only an edge's point.
+    EXPECT_TRUE(hit(base, tri({1, 0, 0}, {2, 0, 0}, {2, 1, 0})));
 }
 
 TEST(bvh, random_soup_matches_brute_force) {

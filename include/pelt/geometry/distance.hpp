@@ -9,15 +9,18 @@
 //   * solid angle of a triangle (Van Oosterom & Strackee 1983), for the
 //     generalized winding number (Jacobson, Kavan, Sorkine-Hornung 2013).
 //   * ray-triangle: Moeller & Trumbore 1997.
-//   * triangle-triangle overlap: Moeller 1997's plane-interval method in
-//     double precision (vertices exactly on the other plane are handled as
-//     their own crossing points; coplanar pairs use a 2D edge/containment
-//     test).
+//   * triangle-triangle overlap: Moeller 1997's plane-interval method. Which
+//     side of the other triangle's plane each vertex lies on, and whether the
+//     pair is coplanar, come from the exact orient3d predicate (Shewchuk's
+//     adaptive arithmetic, predicates.hpp); coplanar pairs use an exact
+//     orient2d edge/containment test; only the overlap of the two crossing
+//     intervals on the planes' common line is computed in double.
 // Every function is O(1) and allocates nothing.
 #ifndef PELT_GEOMETRY_DISTANCE_HPP
 #define PELT_GEOMETRY_DISTANCE_HPP
 
 #include "pelt/core/config.hpp"
+#include "pelt/geometry/predicates.hpp"
 
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
@@ -264,15 +267,16 @@ PELT_FORCE_INLINE bool ray_triangle(float& t, float& u, float& v, const glm::vec
 
 namespace detail {
 
-inline double orient2d_approx(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c) noexcept {
-    return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+inline double orient2d_exact_sign(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c) noexcept {
+    const double pa[2] = {a.x, a.y}, pb[2] = {b.x, b.y}, pc[2] = {c.x, c.y};
+    return orient2d(pa, pb, pc);
 }
 
 // Closed segments [p0, p1] and [q0, q1] in the plane intersect.
 inline bool segments_intersect_2d(const glm::dvec2& p0, const glm::dvec2& p1, const glm::dvec2& q0,
                                   const glm::dvec2& q1) noexcept {
-    const double o1 = orient2d_approx(p0, p1, q0), o2 = orient2d_approx(p0, p1, q1);
-    const double o3 = orient2d_approx(q0, q1, p0), o4 = orient2d_approx(q0, q1, p1);
+    const double o1 = orient2d_exact_sign(p0, p1, q0), o2 = orient2d_exact_sign(p0, p1, q1);
+    const double o3 = orient2d_exact_sign(q0, q1, p0), o4 = orient2d_exact_sign(q0, q1, p1);
     if (((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) && ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0))) return true;
     auto on_segment = [](const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c) {
         return std::min(a.x, b.x) <= c.x && c.x <= std::max(a.x, b.x) && std::min(a.y, b.y) <= c.y &&
@@ -287,7 +291,7 @@ inline bool segments_intersect_2d(const glm::dvec2& p0, const glm::dvec2& p1, co
 
 inline bool point_in_triangle_2d(const glm::dvec2& p, const glm::dvec2& a, const glm::dvec2& b,
                                  const glm::dvec2& c) noexcept {
-    const double o1 = orient2d_approx(a, b, p), o2 = orient2d_approx(b, c, p), o3 = orient2d_approx(c, a, p);
+    const double o1 = orient2d_exact_sign(a, b, p), o2 = orient2d_exact_sign(b, c, p), o3 = orient2d_exact_sign(c, a, p);
     const bool has_neg = o1 < 0 || o2 < 0 || o3 < 0, has_pos = o1 > 0 || o2 > 0 || o3 > 0;
     return !(has_neg && has_pos);
 }
@@ -344,15 +348,38 @@ inline void plane_crossing_interval(double& lo, double& hi, const glm::dvec3* t,
 inline bool triangles_intersect(const glm::dvec3 t1[3], const glm::dvec3 t2[3]) noexcept {
     const glm::dvec3 n1 = glm::cross(t1[1] - t1[0], t1[2] - t1[0]);
     const glm::dvec3 n2 = glm::cross(t2[1] - t2[0], t2[2] - t2[0]);
-    if (glm::dot(n1, n1) == 0.0 || glm::dot(n2, n2) == 0.0) return false;
+    const double p1[3][3] = {{t1[0].x, t1[0].y, t1[0].z}, {t1[1].x, t1[1].y, t1[1].z}, {t1[2].x, t1[2].y, t1[2].z}};
+    const double p2[3][3] = {{t2[0].x, t2[0].y, t2[0].z}, {t2[1].x, t2[1].y, t2[1].z}, {t2[2].x, t2[2].y, t2[2].z}};
+    // A zero-area triangle (exactly collinear corners) never intersects here.
+    auto collinear = [](const double p[3][3]) {
+        for (int drop = 0; drop < 3; ++drop) {
+            const int i0 = drop == 0 ? 1 : 0, i1 = drop == 2 ? 1 : 2;
+            const double a[2] = {p[0][i0], p[0][i1]}, b[2] = {p[1][i0], p[1][i1]}, c[2] = {p[2][i0], p[2][i1]};
+            if (orient2d(a, b, c) != 0.0) return false;
+        }
+        return true;
+    };
+    if (collinear(p1) || collinear(p2)) return false;
+    // Exact sides; magnitudes (for the crossing points) from the double dot products.
     double d2[3], d1[3];
-    for (int k = 0; k < 3; ++k) d2[k] = glm::dot(n1, t2[k] - t1[0]);
-    if ((d2[0] > 0 && d2[1] > 0 && d2[2] > 0) || (d2[0] < 0 && d2[1] < 0 && d2[2] < 0)) return false;
-    for (int k = 0; k < 3; ++k) d1[k] = glm::dot(n2, t1[k] - t2[0]);
-    if ((d1[0] > 0 && d1[1] > 0 && d1[2] > 0) || (d1[0] < 0 && d1[1] < 0 && d1[2] < 0)) return false;
-    if (d2[0] == 0 && d2[1] == 0 && d2[2] == 0) return detail::coplanar_triangles_intersect(t1, t2, n1);
+    int s2[3], s1[3];
+    for (int k = 0; k < 3; ++k) {
+        const double o = orient3d(p1[0], p1[1], p1[2], p2[k]);
+        s2[k] = o > 0 ? 1 : (o < 0 ? -1 : 0);
+        const double o1 = orient3d(p2[0], p2[1], p2[2], p1[k]);
+        s1[k] = o1 > 0 ? 1 : (o1 < 0 ? -1 : 0);
+    }
+    if ((s2[0] == s2[1] && s2[1] == s2[2] && s2[0] != 0)) return false;
+    if ((s1[0] == s1[1] && s1[1] == s1[2] && s1[0] != 0)) return false;
+    if (s2[0] == 0 && s2[1] == 0 && s2[2] == 0) return detail::coplanar_triangles_intersect(t1, t2, n1);
     const glm::dvec3 dir = glm::cross(n1, n2);
-    if (glm::dot(dir, dir) == 0.0) return detail::coplanar_triangles_intersect(t1, t2, n1);
+    for (int k = 0; k < 3; ++k) {
+        // orient3d's sign is that of -dot(n, p - a): flip to match, keep the double magnitude.
+        const double a2 = std::fabs(glm::dot(n1, t2[k] - t1[0])), a1 = std::fabs(glm::dot(n2, t1[k] - t2[0]));
+        d2[k] = -s2[k] * (a2 > 0.0 ? a2 : 1e-300);
+        d1[k] = -s1[k] * (a1 > 0.0 ? a1 : 1e-300);
+    }
+    if (glm::dot(dir, dir) == 0.0) return false;  // numerically parallel planes that are not coplanar
     double lo1, hi1, lo2, hi2;
     detail::plane_crossing_interval(lo1, hi1, t1, d1, dir);
     detail::plane_crossing_interval(lo2, hi2, t2, d2, dir);
