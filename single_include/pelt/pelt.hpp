@@ -1490,49 +1490,43 @@ struct box4 {
     }
 };
 
-// A range of references with its bounds and the bounds of its doubled
-// centers (lo + hi).
+// A range of references with its bounds.
 struct build_range {
     std::uint32_t begin, end;
-    box4 box, cbox;
+    box4 box;
 };
 
 inline void bound_range(build_range& r, const prim_ref* refs) noexcept {
     r.box = box4::empty();
-    r.cbox = box4::empty();
-    for (std::uint32_t i = r.begin; i < r.end; ++i) {
-        const f4 lo = f4::load(refs[i].lo), hi = f4::load(refs[i].hi);
-        r.box.grow(lo, hi);
-        const f4 c = lo + hi;
-        r.cbox.grow(c, c);
-    }
+    for (std::uint32_t i = r.begin; i < r.end; ++i) r.box.grow(f4::load(refs[i].lo), f4::load(refs[i].hi));
 }
 
-// Split r into left and right by the binned SAH over all three axes (one
-// pass bins every axis, a second pass partitions and bounds the halves).
-// Returns false when r should become a leaf.
+// Split r into left and right by the binned SAH over all three axes. Bins
+// span the range's box (in doubled-center space, c = lo + hi); one pass bins
+// every axis, the children's boxes are unions of bins, and a branch-free
+// Lomuto pass partitions in place. Returns false when r should become a leaf.
 inline bool split_range(build_range& left, build_range& right, prim_ref* refs, const build_range& r,
                         std::uint32_t max_leaf, std::uint32_t bins) {
     const std::uint32_t n = r.end - r.begin;
     if (n <= max_leaf) return false;
-    float clo[4], chi[4];
-    r.cbox.lo.store(clo);
-    r.cbox.hi.store(chi);
+    float blo[4], bhi[4];
+    r.box.lo.store(blo);
+    r.box.hi.store(bhi);
     float scale[4] = {0.0f, 0.0f, 0.0f, 0.0f};
     bool any = false;
     for (int axis = 0; axis < 3; ++axis) {
-        const float ext = chi[axis] - clo[axis];
+        const float ext = 2.0f * (bhi[axis] - blo[axis]);
         scale[axis] = ext > 0.0f ? static_cast<float>(bins) * (1.0f - 1e-6f) / ext : 0.0f;
         any = any || scale[axis] > 0.0f;
     }
-    const f4 origin = f4::set(clo[0], clo[1], clo[2], 0.0f);
+    const f4 origin = f4::set(2.0f * blo[0], 2.0f * blo[1], 2.0f * blo[2], 0.0f);
     const f4 vscale = f4::load(scale);
     const f4 zero = f4::set(0.0f), vlast = f4::set(static_cast<float>(bins - 1));
     int best_axis = -1;
     std::int32_t best_split = 0;
+    box4 bin_box[3][max_bins];
+    std::uint32_t bin_count[3][max_bins];
     if (any) {
-        box4 bin_box[3][max_bins];
-        std::uint32_t bin_count[3][max_bins];
         for (int axis = 0; axis < 3; ++axis)
             for (std::uint32_t b = 0; b < bins; ++b) {
                 bin_box[axis][b] = box4::empty();
@@ -1576,37 +1570,31 @@ inline bool split_range(build_range& left, build_range& right, prim_ref* refs, c
             }
         }
     }
-    left = build_range{r.begin, r.begin, box4::empty(), box4::empty()};
-    right = build_range{r.end, r.end, box4::empty(), box4::empty()};
-    if (best_axis >= 0) {
-        const int axis = best_axis;
-        std::uint32_t lo_i = r.begin, hi_i = r.end;
-        while (lo_i < hi_i) {
-            const f4 lo = f4::load(refs[lo_i].lo), hi = f4::load(refs[lo_i].hi);
-            const f4 c = lo + hi;
-            std::int32_t idx[4];
-            vmin(vmax((c - origin) * vscale, zero), vlast).to_int(idx);
-            if (idx[axis] < best_split) {
-                left.box.grow(lo, hi);
-                left.cbox.grow(c, c);
-                ++lo_i;
-            } else {
-                --hi_i;
-                std::swap(refs[lo_i], refs[hi_i]);
-                right.box.grow(lo, hi);
-                right.cbox.grow(c, c);
-            }
-        }
-        left.end = lo_i;
-        right.begin = lo_i;
-    }
-    if (left.end == r.begin || left.end == r.end) {  // all centers equal: split by order
+    if (best_axis < 0) {  // all centers equal: split by order
         const std::uint32_t mid = r.begin + n / 2;
-        left = build_range{r.begin, mid, box4::empty(), box4::empty()};
-        right = build_range{mid, r.end, box4::empty(), box4::empty()};
+        left = build_range{r.begin, mid, box4::empty()};
+        right = build_range{mid, r.end, box4::empty()};
         bound_range(left, refs);
         bound_range(right, refs);
+        return true;
     }
+    const int axis = best_axis;
+    left.box = box4::empty();
+    right.box = box4::empty();
+    for (std::int32_t b = 0; b < static_cast<std::int32_t>(bins); ++b) (b < best_split ? left : right).box.grow(bin_box[axis][b]);
+    std::uint32_t l = r.begin;
+    for (std::uint32_t i = r.begin; i < r.end; ++i) {
+        const prim_ref e = refs[i];
+        std::int32_t idx[4];
+        vmin(vmax((f4::load(e.lo) + f4::load(e.hi) - origin) * vscale, zero), vlast).to_int(idx);
+        refs[i] = refs[l];
+        refs[l] = e;
+        l += idx[axis] < best_split ? 1u : 0u;
+    }
+    left.begin = r.begin;
+    left.end = l;
+    right.begin = l;
+    right.end = r.end;
     return true;
 }
 
@@ -1674,7 +1662,7 @@ status build_bvh(vector<bvh_node>& nodes, vector<std::uint32_t>& order, std::siz
             r.pad = 0;
         }
     });
-    detail::build_range all{0, static_cast<std::uint32_t>(n), detail::box4::empty(), detail::box4::empty()};
+    detail::build_range all{0, static_cast<std::uint32_t>(n), detail::box4::empty()};
     detail::bound_range(all, refs.data());
     nodes.reserve(2 * n + 2);  // the upper bound; untouched pages cost nothing
     nodes.push_back(bvh_node{});
