@@ -166,6 +166,18 @@ void pelt_build_tree(benchmark::State& state, std::string mesh) {
     }
 }
 
+// triangle_bvh with closest_point_only: what closest point queries need.
+void pelt_build_lite(benchmark::State& state, std::string mesh) {
+    dataset* d = load(mesh);
+    if (!d) return state.SkipWithError("mesh not found");
+    pelt::bvh_build_options o;
+    o.closest_point_only = true;
+    for (auto _ : state) {
+        auto b = pelt::triangle_bvh::build(pelt::view_of(d->mesh), o);
+        benchmark::DoNotOptimize(b->node_count());
+    }
+}
+
 pelt::triangle_bvh& pelt_tree(dataset* d) {
     static std::map<std::string, pelt::triangle_bvh> trees;
     auto it = trees.find(d->name);
@@ -459,6 +471,7 @@ int main(int argc, char** argv) {
     for (const std::string& m : meshes) {
         benchmark::RegisterBenchmark(("build/pelt/" + m).c_str(), pelt_build, m)->Unit(benchmark::kMillisecond);
         benchmark::RegisterBenchmark(("build/pelt_tree_only/" + m).c_str(), pelt_build_tree, m)->Unit(benchmark::kMillisecond);
+        benchmark::RegisterBenchmark(("build/pelt_closest_only/" + m).c_str(), pelt_build_lite, m)->Unit(benchmark::kMillisecond);
 #if defined(PELT_HAVE_EMBREE)
         benchmark::RegisterBenchmark(("build/embree/" + m).c_str(), embree_build_bench, m)->Unit(benchmark::kMillisecond);
 #endif
@@ -493,13 +506,15 @@ int main(int argc, char** argv) {
             std::printf("%-28s %14.0f %14.0f %14.0f %10.2f %10.2f\n", (m + " " + set).c_str(), p, e, c, e > 0 ? p / e : 0.0,
                         c > 0 ? p / c : 0.0);
         }
-    std::printf("\n%-28s %10s %10s %10s %10s %12s %12s\n", "build (ms, real time)", "pelt", "pelt tree", "embree", "cgal",
-                "embree/pelt", "embree/tree");
+    std::printf("\n%-22s %10s %12s %10s %10s %10s %12s %12s\n", "build (ms, real time)", "pelt full", "pelt closest",
+                "pelt tree", "embree", "cgal", "embree/full", "embree/closest");
     for (const std::string& m : meshes) {
-        const double p = reporter.seconds["build/pelt/" + m] * 1e3, t = reporter.seconds["build/pelt_tree_only/" + m] * 1e3,
-                     e = reporter.seconds["build/embree/" + m] * 1e3, c = reporter.seconds["build/cgal/" + m] * 1e3;
+        const double p = reporter.seconds["build/pelt/" + m] * 1e3, l = reporter.seconds["build/pelt_closest_only/" + m] * 1e3,
+                     t = reporter.seconds["build/pelt_tree_only/" + m] * 1e3, e = reporter.seconds["build/embree/" + m] * 1e3,
+                     c = reporter.seconds["build/cgal/" + m] * 1e3;
         if (p == 0) continue;
-        std::printf("%-28s %10.2f %10.2f %10.2f %10.2f %12.2f %12.2f\n", m.c_str(), p, t, e, c, e / p, t > 0 ? e / t : 0.0);
+        std::printf("%-22s %10.2f %12.2f %10.2f %10.2f %10.2f %12.2f %12.2f\n", m.c_str(), p, l, t, e, c, e / p,
+                    l > 0 ? e / l : 0.0);
     }
     benchmark::Shutdown();
     return 0;

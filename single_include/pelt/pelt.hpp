@@ -1341,6 +1341,11 @@ PELT_NAMESPACE_BEGIN
 struct bvh_build_options {
     std::uint32_t max_leaf_size = 4;  ///< primitives per leaf (1..64)
     std::uint32_t sah_bins = 16;      ///< bins per axis (2..64)
+    /// triangle_bvh only: skip the data for signed queries (edge topology,
+    /// pseudonormals, winding-number dipoles). closest_point, raycast and
+    /// within_radius are unchanged; signed_distance, winding_number and
+    /// inside fall back to the exact O(N) winding number; closed() is false.
+    bool closest_point_only = false;
 };
 
 /// 32 bytes. Inner node: count == 0, children at index and index + 1.
@@ -2994,7 +2999,8 @@ public:
                 hi = glm::max(a, glm::max(b, c));
             },
             o, ctx));
-        t.build_topology(ctx);
+        t.signed_data_ = !o.closest_point_only;
+        if (t.signed_data_) t.build_topology(ctx);
         collapse_bvh4(t.wide_, t.wide_src_, t.nodes_);
         // Leaf slots of the wide nodes point at their first packet.
         std::uint32_t packets = 0;
@@ -3082,7 +3088,7 @@ public:
         std::uint32_t stack[detail::max_depth + 4];
         int top = 0;
         stack[top++] = 0;
-        const double beta2 = accuracy > 0.0 ? accuracy * accuracy : 0.0;
+        const double beta2 = accuracy > 0.0 && !dipoles_.empty() ? accuracy * accuracy : 0.0;
         while (top > 0) {
             const std::uint32_t ni = stack[--top];
             const bvh_node& n = nodes_[ni];
@@ -3258,7 +3264,7 @@ public:
     /// The angle-weighted pseudonormal of a feature of triangle t (feature
     /// index as in triangle_closest: vertex 0..2, edge 0 = ab, 1 = bc, 2 = ca).
     glm::vec3 pseudonormal(std::uint32_t t, closest_feature f, std::uint8_t index) const noexcept {
-        if (t >= triangles_.size()) return glm::vec3(0.0f);
+        if (t >= triangles_.size() || !signed_data_) return glm::vec3(0.0f);
         switch (f) {
             case closest_feature::vertex: return vertex_normals_[triangles_[t][index % 3]];
             case closest_feature::edge: return edge_normals_[tri_edges_[3 * t + index % 3]];
@@ -3346,31 +3352,28 @@ private:
             }
         }
 
-        // Pseudonormals (double accumulation, stored as unit floats).
+        if (!signed_data_) return;
+        // Pseudonormals: accumulated in place, then normalized.
         face_normals_.resize(nt);
-        vector<glm::dvec3> vacc = ctx.make_vector<glm::dvec3>(nv, glm::dvec3(0.0));
-        vector<glm::dvec3> eacc = ctx.make_vector<glm::dvec3>(edge_normals_.size(), glm::dvec3(0.0));
+        edge_normals_.assign(edge_normals_.size(), glm::vec3(0.0f));
+        vertex_normals_.assign(nv, glm::vec3(0.0f));
         for (std::size_t t = 0; t < nt; ++t) {
             const glm::uvec3 f = triangles_[t];
-            const glm::dvec3 p[3] = {glm::dvec3(positions_[f.x]), glm::dvec3(positions_[f.y]),
-                                     glm::dvec3(positions_[f.z])};
-            const glm::dvec3 n = glm::cross(p[1] - p[0], p[2] - p[0]);
-            const double len = glm::length(n);
-            const glm::dvec3 u = len > 0.0 ? n / len : glm::dvec3(0.0);
-            face_normals_[t] = glm::vec3(u);
+            const glm::vec3 p[3] = {positions_[f.x], positions_[f.y], positions_[f.z]};
+            const glm::vec3 u = detail::safe_normalize(glm::cross(glm::dvec3(p[1] - p[0]), glm::dvec3(p[2] - p[0])));
+            face_normals_[t] = u;
             for (int k = 0; k < 3; ++k) {
-                eacc[tri_edges_[3 * t + k]] += u;
-                const glm::dvec3 e0 = p[(k + 1) % 3] - p[k], e1 = p[(k + 2) % 3] - p[k];
-                const double l0 = glm::length(e0), l1 = glm::length(e1);
-                if (l0 > 0.0 && l1 > 0.0) {
-                    const double c = std::max(-1.0, std::min(1.0, glm::dot(e0, e1) / (l0 * l1)));
-                    vacc[f[k]] += std::acos(c) * u;
+                edge_normals_[tri_edges_[3 * t + k]] += u;
+                const glm::vec3 e0 = p[(k + 1) % 3] - p[k], e1 = p[(k + 2) % 3] - p[k];
+                const float l = std::sqrt(detail::dot3(e0, e0) * detail::dot3(e1, e1));
+                if (l > 0.0f) {
+                    const float c = std::max(-1.0f, std::min(1.0f, detail::dot3(e0, e1) / l));
+                    vertex_normals_[f[k]] += std::acos(c) * u;
                 }
             }
         }
-        for (std::size_t e = 0; e < eacc.size(); ++e) edge_normals_[e] = detail::safe_normalize(eacc[e]);
-        vertex_normals_.resize(nv);
-        for (std::size_t v = 0; v < nv; ++v) vertex_normals_[v] = detail::safe_normalize(vacc[v]);
+        for (glm::vec3& e : edge_normals_) e = detail::safe_normalize(glm::dvec3(e));
+        for (glm::vec3& v : vertex_normals_) v = detail::safe_normalize(glm::dvec3(v));
 
         // Dipoles bottom-up.
         dipoles_.assign(nodes_.size(), detail::dipole{});
@@ -3431,6 +3434,7 @@ private:
     vector<detail::dipole> dipoles_;
     double build_cost_ = 0.0;
     bool closed_ = false;
+    bool signed_data_ = true;
 };
 
 namespace detail {

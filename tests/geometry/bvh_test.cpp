@@ -294,6 +294,31 @@ TEST(bvh, build_options_and_determinism) {
     EXPECT_EQ(pelt::triangle_bvh::build(pelt::view_of(m), bad).error().code(), pelt::errc::invalid_argument);
 }
 
+TEST(bvh, closest_point_only_build_answers_the_same) {
+    const pelt::mesh m = icosphere(3, 1.5f);
+    pelt::bvh_build_options o;
+    o.closest_point_only = true;
+    auto lite = pelt::triangle_bvh::build(pelt::view_of(m), o);
+    ASSERT_TRUE(lite.has_value());
+    const pelt::triangle_bvh full = build_or_die(m);
+    EXPECT_FALSE(lite->closed());
+    EXPECT_TRUE(full.closed());
+    rng r(23);
+    for (int i = 0; i < 200; ++i) {
+        const glm::vec3 q = r.in_box(glm::vec3(-3), glm::vec3(3));
+        EXPECT_EQ(lite->closest_point(q).distance_squared, full.closest_point(q).distance_squared);
+        const float a = lite->signed_distance(q), b = full.signed_distance(q);
+        if (std::fabs(b) > 1e-3f) {
+            EXPECT_EQ(a, b);
+        }
+        EXPECT_NEAR(lite->winding_number(q), full.winding_number(q, 0.0), 1e-9);
+    }
+    pelt::mesh moved = m;
+    for (auto& p : moved.positions) p *= 1.1f;
+    EXPECT_TRUE(lite->refit(pelt::view_of(moved)).ok());
+    EXPECT_NEAR(std::sqrt(lite->closest_point(glm::vec3(0)).distance_squared), 1.65f, 0.05f);  // chordal error
+}
+
 TEST(bvh, upper_bound_early_out) {
     const pelt::mesh m = random_soup(2000, 21);
     const pelt::triangle_bvh b = build_or_die(m);

@@ -39,6 +39,11 @@ PELT_NAMESPACE_BEGIN
 struct bvh_build_options {
     std::uint32_t max_leaf_size = 4;  ///< primitives per leaf (1..64)
     std::uint32_t sah_bins = 16;      ///< bins per axis (2..64)
+    /// triangle_bvh only: skip the data for signed queries (edge topology,
+    /// pseudonormals, winding-number dipoles). closest_point, raycast and
+    /// within_radius are unchanged; signed_distance, winding_number and
+    /// inside fall back to the exact O(N) winding number; closed() is false.
+    bool closest_point_only = false;
 };
 
 /// 32 bytes. Inner node: count == 0, children at index and index + 1.
