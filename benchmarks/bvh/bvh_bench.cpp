@@ -454,7 +454,9 @@ public:
     std::map<std::string, double> rate, seconds;
     void ReportRuns(const std::vector<Run>& runs) override {
         for (const Run& r : runs) {
-            const std::string name = r.benchmark_name();
+            // With --benchmark_repetitions the medians are used.
+            if (r.run_type == Run::RT_Aggregate && r.aggregate_name != "median") continue;
+            const std::string name = r.run_name.str();
             auto it = r.counters.find("items_per_second");
             if (it != r.counters.end()) rate[name] = it->second;
             seconds[name] = r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit);
