@@ -3063,17 +3063,17 @@ public:
         return h;
     }
 
-    /// Distance to the surface, negative inside. Closed meshes: the sign comes
-    /// from the angle-weighted pseudonormal of the closest feature. Open meshes
-    /// (closed() false): from the generalized winding number. +inf for a
-    /// non-finite q or an empty BVH.
+    /// Distance to the surface, negative inside. Closed, consistently
+    /// oriented meshes: the sign comes from the angle-weighted pseudonormal of
+    /// the closest feature, except within a thin band around the surface
+    /// (1e-4 of the bounding box diagonal) where float rounding could flip it
+    /// and the winding number decides. Other meshes: the winding number
+    /// decides everywhere. +inf for a non-finite q or an empty BVH.
     float signed_distance(const glm::vec3& q) const {
         const closest_hit h = closest_point(q);
         if (!h.found()) return std::numeric_limits<float>::infinity();
         const float d = std::sqrt(h.distance_squared);
-        if (!closed_) return winding_number(q) >= 0.5 ? -d : d;
-        const glm::vec3 n = pseudonormal(h.primitive, h.feature, h.feature_index);
-        return detail::dot3(q - h.point, n) < 0.0f ? -d : d;
+        return inside_given(q, h, d) ? -d : d;
     }
 
     /// Generalized winding number: ~1 inside a closed, outward-oriented
@@ -3117,8 +3117,21 @@ public:
         return sum / (4.0 * 3.14159265358979323846);
     }
 
-    /// Robust inside test for closed meshes: winding number >= 0.5.
-    bool inside(const glm::vec3& q) const { return winding_number(q) >= 0.5; }
+    /// Inside test, robust near the surface: winding number >= 0.5. For
+    /// closed, consistently oriented meshes the pseudonormal sign of the
+    /// closest point answers first when q is outside the band described at
+    /// signed_distance (about five times faster).
+    bool inside(const glm::vec3& q) const {
+        if (nodes_.empty() || !detail::finite3(q)) return false;
+        if (!(closed_ && oriented_)) return winding_number(q) >= 0.5;
+        const closest_hit h = closest_point(q);
+        if (!h.found()) return winding_number(q) >= 0.5;
+        return inside_given(q, h, std::sqrt(h.distance_squared));
+    }
+
+    /// Closed, and every edge is traversed in opposite directions by its two
+    /// triangles.
+    bool oriented() const noexcept { return oriented_; }
 
     /// Nearest hit of origin + t * dir with t in [0, t_max]. Not found for a
     /// zero or non-finite direction or origin.
@@ -3273,6 +3286,14 @@ public:
     }
 
 private:
+    bool inside_given(const glm::vec3& q, const closest_hit& h, float d) const {
+        if (closed_ && oriented_ && d > near_band_) {
+            const glm::vec3 n = pseudonormal(h.primitive, h.feature, h.feature_index);
+            return detail::dot3(q - h.point, n) < 0.0f;
+        }
+        return winding_number(q) >= 0.5;
+    }
+
     // Edge ids per triangle corner and closedness: half-edges bucketed by
     // their smaller vertex, each (small) bucket sorted by the other vertex.
     // O(N) plus the bucket sorts; edge ids ascend with (lo, hi).
@@ -3295,6 +3316,7 @@ private:
             }
         tri_edges_.assign(3 * nt, 0);
         closed_ = true;
+        oriented_ = true;
         std::uint32_t edges = 0;
         for (std::size_t v = 0; v < nv; ++v) {
             half* first = halves.data() + start[v];
@@ -3304,12 +3326,18 @@ private:
                 half* j = i;
                 while (j < last && j->hi == i->hi) ++j;
                 if (i->hi != v && j - i != 2) closed_ = false;
+                if (i->hi != v && j - i == 2) {
+                    // Opposite directions: the tail of one is the head of the other.
+                    const std::uint32_t t0 = i->id / 3, k0 = i->id % 3, t1 = (i + 1)->id / 3, k1 = (i + 1)->id % 3;
+                    if (triangles_[t0][k0] != triangles_[t1][(k1 + 1) % 3]) oriented_ = false;
+                }
                 for (half* k = i; k < j; ++k) tri_edges_[k->id] = edges;
                 ++edges;
                 i = j;
             }
         }
         edge_normals_.assign(edges, glm::vec3(0.0f));
+        if (!closed_) oriented_ = false;
     }
 
     // Leaf triangles, packets, boxes, pseudonormals and dipoles from positions_.
@@ -3352,6 +3380,11 @@ private:
             }
         }
 
+        if (!nodes_.empty()) {
+            const bvh_node& r = nodes_[0];
+            const float dx = r.hi[0] - r.lo[0], dy = r.hi[1] - r.lo[1], dz = r.hi[2] - r.lo[2];
+            near_band_ = 1e-4f * std::sqrt(dx * dx + dy * dy + dz * dz);
+        }
         if (!signed_data_) return;
         // Pseudonormals: accumulated in place, then normalized.
         face_normals_.resize(nt);
@@ -3434,7 +3467,9 @@ private:
     vector<detail::dipole> dipoles_;
     double build_cost_ = 0.0;
     bool closed_ = false;
+    bool oriented_ = false;
     bool signed_data_ = true;
+    float near_band_ = 0.0f;
 };
 
 namespace detail {

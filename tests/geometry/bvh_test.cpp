@@ -381,6 +381,15 @@ TEST(bvh, points_on_vertices_edges_faces) {
     const pelt::mesh m = icosphere(3);
     const pelt::triangle_bvh b = build_or_die(m);
     ASSERT_TRUE(b.closed());
+    EXPECT_TRUE(b.oriented());
+    // One flipped triangle: still closed, no longer oriented; inside falls back to the winding number.
+    pelt::mesh flipped = m;
+    std::swap(flipped.indices[0], flipped.indices[1]);
+    const pelt::triangle_bvh fb = build_or_die(flipped);
+    EXPECT_TRUE(fb.closed());
+    EXPECT_FALSE(fb.oriented());
+    EXPECT_TRUE(fb.inside(glm::vec3(0.1f, 0.0f, 0.2f)));
+    EXPECT_FALSE(fb.inside(glm::vec3(1.5f, 0.0f, 0.2f)));
     for (std::size_t t = 0; t < m.triangle_count(); t += 7) {
         const glm::uvec3 f = m.triangle(t);
         const glm::vec3 a = m.positions[f.x], bb = m.positions[f.y], c = m.positions[f.z];
