@@ -3123,6 +3123,9 @@ public:
     /// signed_distance (about five times faster).
     bool inside(const glm::vec3& q) const {
         if (nodes_.empty() || !detail::finite3(q)) return false;
+        // Outside the box every triangle lies in a half-space seen from q, so
+        // the winding number is below 0.5.
+        if (!detail::box_contains(nodes_[0], q)) return false;
         if (!(closed_ && oriented_)) return winding_number(q) >= 0.5;
         const closest_hit h = closest_point(q);
         if (!h.found()) return winding_number(q) >= 0.5;
