@@ -1274,11 +1274,19 @@ PELT_NAMESPACE_END
 // refit, and triangle-triangle intersection counts.
 //
 // Techniques:
-//   * binned SAH build, 32-byte nodes with adjacent children (bvh_build.hpp);
-//   * closest-first depth-first traversal with a small stack, pruned by the
-//     squared distance from the query to each child box, with the caller's
-//     upper bound as the initial radius;
-//   * point-triangle distance by Ericson's region method (distance.hpp);
+//   * binned SAH build, 32-byte binary nodes with adjacent children
+//     (bvh_build.hpp), collapsed into 128-byte four-wide nodes for the
+//     closest-point queries;
+//   * closest-first depth-first traversal with a small stack: the four child
+//     box distances at once (SSE2 where available, plain floats elsewhere),
+//     children visited nearest first, waiting entries dropped once the best
+//     distance has shrunk below theirs; the caller's upper bound is the
+//     initial radius;
+//   * leaves as packets of four triangles: a branch-free SIMD distance
+//     (projection when inside, else the nearest edge) picks the winner, then
+//     Ericson's region method (distance.hpp) gives its exact point, feature
+//     and barycentrics; slivers and zero-area triangles take a robust scalar
+//     path;
 //   * signed distance with angle-weighted pseudonormals (Baerentzen & Aanaes
 //     2005, "Signed distance computation using the angle weighted
 //     pseudonormal"): face, edge and vertex pseudonormals are computed at
@@ -1290,9 +1298,11 @@ PELT_NAMESPACE_END
 //
 // Costs: build O(N log N); queries O(log N) typical (closest point),
 // O(N) worst case; refit O(N). A triangle_bvh owns copies of the positions
-// and indices it needs (about 200 bytes per triangle in total), allocated
-// through the context given to build(). Queries allocate nothing, except
-// within_radius, which appends to the caller's vector.
+// and indices it needs and its query data (about 250 bytes per triangle; the
+// closest_point_only option drops the topology, pseudonormals and dipoles),
+// allocated through the context given to build(). Queries allocate nothing,
+// except within_radius, which appends to the caller's vector. Every query is
+// const and may run concurrently with the others.
 //
 // Bad input: build() validates the mesh (pelt::validate: empty meshes, NaN
 // or Inf positions and out-of-range indices are errors). Zero-area triangles
@@ -3079,7 +3089,8 @@ public:
     /// Generalized winding number: ~1 inside a closed, outward-oriented
     /// surface, ~0 outside, fractional near holes. accuracy = beta of Barill
     /// et al.: clusters farther than beta times their radius use a dipole
-    /// (2 gives about 1e-3 relative error; 0 or less: exact sum over every
+    /// (at 2 the error stayed below 0.07 on the libcgal-demo meshes, enough
+    /// for the 0.5 threshold of inside(); 0 or less: exact sum over every
     /// triangle).
     double winding_number(const glm::vec3& q, double accuracy = 2.0) const {
         if (nodes_.empty() || !detail::finite3(q)) return 0.0;
