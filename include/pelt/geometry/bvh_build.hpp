@@ -486,16 +486,26 @@ inline void collapse_bvh4(vector<bvh4_node>& wide, vector<std::uint32_t>& src, c
         const float x = n.hi[0] - n.lo[0], y = n.hi[1] - n.lo[1], z = n.hi[2] - n.lo[2];
         return x * y + y * z + z * x;
     };
-    vector<std::uint32_t> todo(src.get_allocator());
-    todo.push_back(0);
-    for (std::size_t w = 0; w < todo.size(); ++w) {
+    // Depth-first preorder, so that a subtree's wide nodes (and the packets
+    // laid out in wide-node order) sit together in memory.
+    struct item {
+        std::uint32_t binary, parent;
+        int slot;
+    };
+    item stack[3 * detail::max_depth + 8];
+    int top = 0;
+    stack[top++] = {0, 0xFFFFFFFFu, -1};
+    while (top > 0) {
+        const item it = stack[--top];
+        const std::uint32_t w = static_cast<std::uint32_t>(wide.size());
+        if (it.parent != 0xFFFFFFFFu) wide[it.parent].child[it.slot] = w;
         std::uint32_t slots[4];
         int used = 0;
-        if (nodes[todo[w]].leaf()) {
-            slots[used++] = todo[w];  // a leaf root
+        if (nodes[it.binary].leaf()) {
+            slots[used++] = it.binary;  // a leaf root
         } else {
-            slots[used++] = nodes[todo[w]].index;
-            slots[used++] = nodes[todo[w]].index + 1;
+            slots[used++] = nodes[it.binary].index;
+            slots[used++] = nodes[it.binary].index + 1;
             while (used < 4) {
                 int pick = -1;
                 float best = -1.0f;
@@ -512,19 +522,18 @@ inline void collapse_bvh4(vector<bvh4_node>& wide, vector<std::uint32_t>& src, c
         }
         bvh4_node out;
         for (int k = 0; k < 4; ++k) {
-            std::uint32_t s = 0xFFFFFFFFu;
-            if (k < used) s = slots[k];
-            src.push_back(s);
-            if (s == 0xFFFFFFFFu) {
+            const std::uint32_t sl = k < used ? slots[k] : 0xFFFFFFFFu;
+            src.push_back(sl);
+            out.child[k] = 0;
+            out.count[k] = 0;
+            if (sl == 0xFFFFFFFFu) {
                 for (int a = 0; a < 3; ++a) {
                     out.lo[a][k] = std::numeric_limits<float>::infinity();
                     out.hi[a][k] = -std::numeric_limits<float>::infinity();
                 }
-                out.child[k] = 0;
-                out.count[k] = 0;
                 continue;
             }
-            const bvh_node& n = nodes[s];
+            const bvh_node& n = nodes[sl];
             for (int a = 0; a < 3; ++a) {
                 out.lo[a][k] = n.lo[a];
                 out.hi[a][k] = n.hi[a];
@@ -532,13 +541,11 @@ inline void collapse_bvh4(vector<bvh4_node>& wide, vector<std::uint32_t>& src, c
             if (n.leaf()) {
                 out.child[k] = n.index;
                 out.count[k] = n.count;
-            } else {
-                out.child[k] = static_cast<std::uint32_t>(todo.size());
-                out.count[k] = 0;
-                todo.push_back(s);
             }
         }
         wide.push_back(out);
+        for (int k = used; k-- > 0;)
+            if (!nodes[slots[k]].leaf()) stack[top++] = {slots[k], w, k};
     }
 }
 
