@@ -15,7 +15,10 @@
 #include "pelt/core/shapes.hpp"
 #include "pelt/core/status.hpp"
 
+#include "pelt/geometry/bvh.hpp"
+#include "pelt/geometry/bvh_build.hpp"
 #include "pelt/geometry/delaunay.hpp"
+#include "pelt/geometry/distance.hpp"
 #include "pelt/geometry/predicates.hpp"
 #include "pelt/geometry/spline.hpp"
 #include "pelt/geometry/subdivision.hpp"
