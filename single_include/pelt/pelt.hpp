@@ -1268,40 +1268,655 @@ PELT_NAMESPACE_END
 #endif  // PELT_CORE_SHAPES_HPP
 // ---- end pelt/core/shapes.hpp ----
 
-// ---- begin pelt/geometry/delaunay.hpp ----
-// pelt/geometry/delaunay.hpp - constrained 2D Delaunay triangulation with
-// holes and a triangle filter hook.
+// ---- begin pelt/geometry/bvh.hpp ----
+// pelt/geometry/bvh.hpp - bounding volume hierarchies over triangles, spheres
+// and capsules, and a compound of several: closest point, signed distance,
+// inside tests, generalized winding number, ray casts, radius queries,
+// refit, and triangle-triangle intersection counts.
 //
-// Technique: incremental insertion with a ghost vertex closing the convex
-// hull (Shewchuk's lecture notes on Delaunay refinement; Guibas-Knuth-Sharir
-// randomized incremental construction): each point is located by a
-// visibility walk from the previous insertion, joined to the triangle (or
-// edge) containing it, and Lawson flips restore the Delaunay property (ghost
-// "circumcircles" are half-planes, which keeps the hull convex). Points are
-// inserted in biased randomized rounds (Amenta, Choi, Rote, "Incremental
-// constructions con BRIO", 2003), each round in Hilbert-curve order, so that
-// walks are short and triangles stay local. Every orientation and in-circle
-// decision uses the exact adaptive predicates of pelt/geometry/predicates.hpp,
-// so duplicates, collinear runs and cocircular grids need no special cases.
-// Coordinates are first scaled by a power of two (exact) so that no
-// predicate overflows.
-// Constrained edges are forced in afterwards by flipping the edges they cross
-// (Sloan, "A fast algorithm for generating constrained Delaunay
-// triangulations", 1993) followed by Lawson flips that restore the
-// constrained Delaunay property. Crossing constraints are rejected with a
-// status naming the pair, or split at a Steiner point inserted by a
-// constrained Bowyer-Watson step (Bowyer 1981, Watson 1981). Holes are
-// flood-filled from seed points without crossing constraints.
+// Techniques:
+//   * binned SAH build, 32-byte binary nodes with adjacent children
+//     (bvh_build.hpp), collapsed into 128-byte four-wide nodes for the
+//     closest-point queries;
+//   * closest-first depth-first traversal with a small stack: the four child
+//     box distances at once (SSE2 where available, plain floats elsewhere),
+//     children visited nearest first, waiting entries dropped once the best
+//     distance has shrunk below theirs; the caller's upper bound is the
+//     initial radius;
+//   * leaves as packets of four triangles: a branch-free SIMD distance
+//     (projection when inside, else the nearest edge) picks the winner, then
+//     Ericson's region method (distance.hpp) gives its exact point, feature
+//     and barycentrics; slivers and zero-area triangles take a robust scalar
+//     path;
+//   * signed distance with angle-weighted pseudonormals (Baerentzen & Aanaes
+//     2005, "Signed distance computation using the angle weighted
+//     pseudonormal"): face, edge and vertex pseudonormals are computed at
+//     build and refit time;
+//   * generalized winding number (Jacobson et al. 2013) as an exact
+//     solid-angle sum, with Barill et al. 2018 ("Fast winding numbers for
+//     soups and clouds") first-order dipoles for clusters far from the query;
+//   * ray casts by Moeller-Trumbore with ordered slab traversal.
 //
-// Complexity: O(n log n) expected (Hilbert sort by radix, O(1) expected work
-// per insertion); each constraint costs O(k^2) worst case in the k edges it
-// crosses (O(k) typical).
-// Allocation (all through the context): about 50 bytes per input point of
-// scratch (sorted coordinates, sort keys, per-triangle stamps, vertex maps);
-// the triangle and adjacency arrays are built in place and become the result
-// (with constrained flags and remap, about 60 bytes per input point).
-#ifndef PELT_GEOMETRY_DELAUNAY_HPP
-#define PELT_GEOMETRY_DELAUNAY_HPP
+// Costs: build O(N log N); queries O(log N) typical (closest point),
+// O(N) worst case; refit O(N). A triangle_bvh owns copies of the positions
+// and indices it needs and its query data (about 250 bytes per triangle; the
+// closest_point_only option drops the topology, pseudonormals and dipoles),
+// allocated through the context given to build(). Queries allocate nothing,
+// except within_radius, which appends to the caller's vector. Every query is
+// const and may run concurrently with the others.
+//
+// Bad input: build() validates the mesh (pelt::validate: empty meshes, NaN
+// or Inf positions and out-of-range indices are errors). Zero-area triangles
+// are kept and answer distance queries as segments/points; they add nothing
+// to the winding number or pseudonormals. Non-finite query points give a
+// "not found" hit, signed distance +inf, winding number 0 and inside false;
+// never NaN.
+#ifndef PELT_GEOMETRY_BVH_HPP
+#define PELT_GEOMETRY_BVH_HPP
+
+// ---- begin pelt/geometry/bvh_build.hpp ----
+// pelt/geometry/bvh_build.hpp - binned SAH construction of a binary BVH over
+// primitive boxes, and bottom-up refit.
+//
+// Technique: binned surface-area heuristic (Wald 2007, "On fast construction
+// of SAH-based bounding volume hierarchies"), all three axes binned at every
+// node, partition in place. The top of the tree is built breadth-first until
+// there are enough independent subtrees, which are then built through
+// pelt::parallel_for into private node arrays and spliced in; the splits
+// depend only on the input, so the tree is the same with or without a job
+// system. Nodes are 32 bytes; the two children of an inner node are adjacent
+// and always come after their parent, so a reverse sweep refits the tree.
+//
+// Cost: O(N log N) time (one binning pass and one partition pass per level);
+// allocates the node array (about 2N / max_leaf_size nodes), a permutation of
+// N indices and 32 bytes per primitive of scratch.
+#ifndef PELT_GEOMETRY_BVH_BUILD_HPP
+#define PELT_GEOMETRY_BVH_BUILD_HPP
+
+
+#include <glm/common.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+
+#if defined(__SSE2__) || defined(_M_X64) || (defined(_M_IX86_FP) && _M_IX86_FP >= 2)
+#include <emmintrin.h>
+#define PELT_BVH_SSE2 1
+#endif
+
+PELT_NAMESPACE_BEGIN
+
+struct bvh_build_options {
+    std::uint32_t max_leaf_size = 4;  ///< primitives per leaf (1..64)
+    std::uint32_t sah_bins = 16;      ///< bins per axis (2..64)
+    /// triangle_bvh only: skip the data for signed queries (edge topology,
+    /// pseudonormals, winding-number dipoles). closest_point, raycast and
+    /// within_radius are unchanged; signed_distance, winding_number and
+    /// inside fall back to the exact O(N) winding number; closed() is false.
+    bool closest_point_only = false;
+};
+
+/// 32 bytes. Inner node: count == 0, children at index and index + 1.
+/// Leaf: primitives [index, index + count) of the BVH's primitive order.
+/// Node 0 is the root; when the root is an inner node, node 1 is padding
+/// (never referenced) so that every child pair shares one 64-byte line.
+struct alignas(32) bvh_node {
+    float lo[3];
+    std::uint32_t index;
+    float hi[3];
+    std::uint32_t count;
+
+    bool leaf() const noexcept { return count != 0; }
+};
+static_assert(sizeof(bvh_node) == 32, "bvh_node is 32 bytes");
+
+namespace detail {
+
+struct bbox {
+    glm::vec3 lo{std::numeric_limits<float>::max()};
+    glm::vec3 hi{-std::numeric_limits<float>::max()};
+    void grow(const glm::vec3& p) noexcept {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+    }
+    void grow(const bbox& b) noexcept {
+        lo = glm::min(lo, b.lo);
+        hi = glm::max(hi, b.hi);
+    }
+    float half_area() const noexcept {
+        const glm::vec3 e = hi - lo;
+        if (e.x < 0.0f || e.y < 0.0f || e.z < 0.0f) return 0.0f;
+        return e.x * e.y + e.y * e.z + e.z * e.x;
+    }
+};
+
+inline void set_node_box(bvh_node& n, const bbox& b) noexcept {
+    for (int k = 0; k < 3; ++k) {
+        n.lo[k] = b.lo[k];
+        n.hi[k] = b.hi[k];
+    }
+}
+
+constexpr std::uint32_t max_bins = 64;
+/// Deeper ranges become leaves, so traversal stacks of max_depth entries
+/// never overflow.
+constexpr std::uint32_t max_depth = 100;
+constexpr std::uint32_t top_max_depth = 40;
+
+// Four floats in one register where SSE2 exists (x86-64 always), plain
+// arrays elsewhere; the build's inner loops are written against it.
+#if defined(PELT_BVH_SSE2)
+struct f4 {
+    __m128 v;
+    static f4 load(const float* p) noexcept { return {_mm_loadu_ps(p)}; }
+    static f4 set(float x) noexcept { return {_mm_set1_ps(x)}; }
+    static f4 set(float x, float y, float z, float w) noexcept { return {_mm_setr_ps(x, y, z, w)}; }
+    void store(float* p) const noexcept { _mm_storeu_ps(p, v); }
+    friend f4 operator+(f4 a, f4 b) noexcept { return {_mm_add_ps(a.v, b.v)}; }
+    friend f4 operator-(f4 a, f4 b) noexcept { return {_mm_sub_ps(a.v, b.v)}; }
+    friend f4 operator*(f4 a, f4 b) noexcept { return {_mm_mul_ps(a.v, b.v)}; }
+    friend f4 vmin(f4 a, f4 b) noexcept { return {_mm_min_ps(a.v, b.v)}; }
+    friend f4 vmax(f4 a, f4 b) noexcept { return {_mm_max_ps(a.v, b.v)}; }
+    // Truncated to int32 lanes.
+    void to_int(std::int32_t* out) const noexcept {
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_cvttps_epi32(v));
+    }
+    // Bit k set when lane k of a < lane k of b.
+    friend int less_mask(f4 a, f4 b) noexcept { return _mm_movemask_ps(_mm_cmplt_ps(a.v, b.v)); }
+    // Lane masks (all ones / all zeros) and a blend on them.
+    friend f4 cmp_ge(f4 a, f4 b) noexcept { return {_mm_cmpge_ps(a.v, b.v)}; }
+    friend f4 cmp_le(f4 a, f4 b) noexcept { return {_mm_cmple_ps(a.v, b.v)}; }
+    friend f4 operator&(f4 a, f4 b) noexcept { return {_mm_and_ps(a.v, b.v)}; }
+    friend f4 select(f4 mask, f4 a, f4 b) noexcept {
+        return {_mm_or_ps(_mm_and_ps(mask.v, a.v), _mm_andnot_ps(mask.v, b.v))};
+    }
+};
+#else
+struct f4 {
+    float v[4];
+    static f4 load(const float* p) noexcept { return {{p[0], p[1], p[2], p[3]}}; }
+    static f4 set(float x) noexcept { return {{x, x, x, x}}; }
+    static f4 set(float x, float y, float z, float w) noexcept { return {{x, y, z, w}}; }
+    void store(float* p) const noexcept { std::memcpy(p, v, sizeof(v)); }
+    friend f4 operator+(f4 a, f4 b) noexcept { return {{a.v[0] + b.v[0], a.v[1] + b.v[1], a.v[2] + b.v[2], a.v[3] + b.v[3]}}; }
+    friend f4 operator-(f4 a, f4 b) noexcept { return {{a.v[0] - b.v[0], a.v[1] - b.v[1], a.v[2] - b.v[2], a.v[3] - b.v[3]}}; }
+    friend f4 operator*(f4 a, f4 b) noexcept { return {{a.v[0] * b.v[0], a.v[1] * b.v[1], a.v[2] * b.v[2], a.v[3] * b.v[3]}}; }
+    // Same NaN rule as SSE: the second operand wins when either is NaN.
+    static float mn(float a, float b) noexcept { return a < b ? a : b; }
+    static float mx(float a, float b) noexcept { return a > b ? a : b; }
+    friend f4 vmin(f4 a, f4 b) noexcept { return {{mn(a.v[0], b.v[0]), mn(a.v[1], b.v[1]), mn(a.v[2], b.v[2]), mn(a.v[3], b.v[3])}}; }
+    friend f4 vmax(f4 a, f4 b) noexcept { return {{mx(a.v[0], b.v[0]), mx(a.v[1], b.v[1]), mx(a.v[2], b.v[2]), mx(a.v[3], b.v[3])}}; }
+    void to_int(std::int32_t* out) const noexcept {
+        for (int k = 0; k < 4; ++k) out[k] = static_cast<std::int32_t>(v[k]);
+    }
+    friend int less_mask(f4 a, f4 b) noexcept {
+        int m = 0;
+        for (int k = 0; k < 4; ++k) m |= (a.v[k] < b.v[k] ? 1 : 0) << k;
+        return m;
+    }
+    // Masks are stored as 0 / 1 per lane in this fallback.
+    friend f4 cmp_ge(f4 a, f4 b) noexcept {
+        return {{a.v[0] >= b.v[0] ? 1.0f : 0.0f, a.v[1] >= b.v[1] ? 1.0f : 0.0f, a.v[2] >= b.v[2] ? 1.0f : 0.0f,
+                 a.v[3] >= b.v[3] ? 1.0f : 0.0f}};
+    }
+    friend f4 cmp_le(f4 a, f4 b) noexcept { return cmp_ge(b, a); }
+    friend f4 operator&(f4 a, f4 b) noexcept { return a * b; }
+    friend f4 select(f4 mask, f4 a, f4 b) noexcept {
+        return {{mask.v[0] != 0.0f ? a.v[0] : b.v[0], mask.v[1] != 0.0f ? a.v[1] : b.v[1],
+                 mask.v[2] != 0.0f ? a.v[2] : b.v[2], mask.v[3] != 0.0f ? a.v[3] : b.v[3]}};
+    }
+};
+#endif
+
+// A primitive reference moved around by the partitions: 32 bytes, loaded
+// as two f4 (lo + id, hi + pad) so the binning passes read memory
+// sequentially. Lane 3 of either load is never used.
+struct prim_ref {
+    float lo[3];
+    std::uint32_t id;
+    float hi[3];
+    std::uint32_t pad;
+};
+
+struct box4 {
+    f4 lo, hi;
+    static box4 empty() noexcept { return {f4::set(std::numeric_limits<float>::max()), f4::set(-std::numeric_limits<float>::max())}; }
+    void grow(f4 l, f4 h) noexcept {
+        lo = vmin(lo, l);
+        hi = vmax(hi, h);
+    }
+    void grow(const box4& b) noexcept { grow(b.lo, b.hi); }
+    float half_area() const noexcept {
+        float e[4];
+        (hi - lo).store(e);
+        if (e[0] < 0.0f || e[1] < 0.0f || e[2] < 0.0f) return 0.0f;
+        return e[0] * e[1] + e[1] * e[2] + e[2] * e[0];
+    }
+    bbox to_bbox() const noexcept {
+        float l[4], h[4];
+        lo.store(l);
+        hi.store(h);
+        bbox b;
+        b.lo = glm::vec3(l[0], l[1], l[2]);
+        b.hi = glm::vec3(h[0], h[1], h[2]);
+        return b;
+    }
+};
+
+// A range of references with its bounds.
+struct build_range {
+    std::uint32_t begin, end;
+    box4 box;
+};
+
+inline void bound_range(build_range& r, const prim_ref* refs) noexcept {
+    r.box = box4::empty();
+    for (std::uint32_t i = r.begin; i < r.end; ++i) r.box.grow(f4::load(refs[i].lo), f4::load(refs[i].hi));
+}
+
+// Split r into left and right by the binned SAH over all three axes. Bins
+// span the range's box (in doubled-center space, c = lo + hi); one pass bins
+// every axis, the children's boxes are unions of bins, and a branch-free
+// Lomuto pass partitions in place. Returns false when r should become a leaf.
+inline bool split_range(build_range& left, build_range& right, prim_ref* refs, const build_range& r,
+                        std::uint32_t max_leaf, std::uint32_t bins) {
+    const std::uint32_t n = r.end - r.begin;
+    if (n <= max_leaf) return false;
+    float blo[4], bhi[4];
+    r.box.lo.store(blo);
+    r.box.hi.store(bhi);
+    float scale[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    bool any = false;
+    for (int axis = 0; axis < 3; ++axis) {
+        const float ext = 2.0f * (bhi[axis] - blo[axis]);
+        scale[axis] = ext > 0.0f ? static_cast<float>(bins) * (1.0f - 1e-6f) / ext : 0.0f;
+        any = any || scale[axis] > 0.0f;
+    }
+    const f4 origin = f4::set(2.0f * blo[0], 2.0f * blo[1], 2.0f * blo[2], 0.0f);
+    const f4 vscale = f4::load(scale);
+    const f4 zero = f4::set(0.0f), vlast = f4::set(static_cast<float>(bins - 1));
+    int best_axis = -1;
+    std::int32_t best_split = 0;
+    box4 bin_box[3][max_bins];
+    std::uint32_t bin_count[3][max_bins];
+    if (any) {
+        for (int axis = 0; axis < 3; ++axis)
+            for (std::uint32_t b = 0; b < bins; ++b) {
+                bin_box[axis][b] = box4::empty();
+                bin_count[axis][b] = 0;
+            }
+        for (std::uint32_t i = r.begin; i < r.end; ++i) {
+            const f4 lo = f4::load(refs[i].lo), hi = f4::load(refs[i].hi);
+            std::int32_t idx[4];
+            vmin(vmax((lo + hi - origin) * vscale, zero), vlast).to_int(idx);
+            for (int axis = 0; axis < 3; ++axis) {
+                ++bin_count[axis][idx[axis]];
+                bin_box[axis][idx[axis]].grow(lo, hi);
+            }
+        }
+        float best_cost = std::numeric_limits<float>::infinity();
+        for (int axis = 0; axis < 3; ++axis) {
+            if (!(scale[axis] > 0.0f)) continue;
+            float right_area[max_bins];
+            std::uint32_t right_count[max_bins];
+            box4 acc = box4::empty();
+            std::uint32_t cnt = 0;
+            for (std::uint32_t b = bins - 1; b > 0; --b) {
+                acc.grow(bin_box[axis][b]);
+                cnt += bin_count[axis][b];
+                right_area[b] = acc.half_area();
+                right_count[b] = cnt;
+            }
+            acc = box4::empty();
+            cnt = 0;
+            for (std::uint32_t b = 0; b + 1 < bins; ++b) {
+                acc.grow(bin_box[axis][b]);
+                cnt += bin_count[axis][b];
+                if (cnt == 0 || right_count[b + 1] == 0) continue;
+                const float cost = acc.half_area() * static_cast<float>(cnt) +
+                                   right_area[b + 1] * static_cast<float>(right_count[b + 1]);
+                if (cost < best_cost) {
+                    best_cost = cost;
+                    best_axis = axis;
+                    best_split = static_cast<std::int32_t>(b + 1);
+                }
+            }
+        }
+    }
+    if (best_axis < 0) {  // all centers equal: split by order
+        const std::uint32_t mid = r.begin + n / 2;
+        left = build_range{r.begin, mid, box4::empty()};
+        right = build_range{mid, r.end, box4::empty()};
+        bound_range(left, refs);
+        bound_range(right, refs);
+        return true;
+    }
+    const int axis = best_axis;
+    left.box = box4::empty();
+    right.box = box4::empty();
+    for (std::int32_t b = 0; b < static_cast<std::int32_t>(bins); ++b) (b < best_split ? left : right).box.grow(bin_box[axis][b]);
+    std::uint32_t l = r.begin;
+    for (std::uint32_t i = r.begin; i < r.end; ++i) {
+        const prim_ref e = refs[i];
+        std::int32_t idx[4];
+        vmin(vmax((f4::load(e.lo) + f4::load(e.hi) - origin) * vscale, zero), vlast).to_int(idx);
+        refs[i] = refs[l];
+        refs[l] = e;
+        l += idx[axis] < best_split ? 1u : 0u;
+    }
+    left.begin = r.begin;
+    left.end = l;
+    right.begin = l;
+    right.end = r.end;
+    return true;
+}
+
+// Build the subtree of r with its root at nodes[root] (already allocated);
+// children are appended to nodes.
+inline void build_subtree(vector<bvh_node>& nodes, prim_ref* refs, std::uint32_t root, const build_range& r,
+                          std::uint32_t depth, std::uint32_t max_leaf, std::uint32_t bins) {
+    struct item {
+        std::uint32_t node, depth;
+        build_range r;
+    };
+    item stack[max_depth + 4];
+    int top = 0;
+    stack[top++] = {root, depth, r};
+    while (top > 0) {
+        const item it = stack[--top];
+        set_node_box(nodes[it.node], it.r.box.to_bbox());
+        build_range left, right;
+        if (it.depth + 1 >= max_depth || !split_range(left, right, refs, it.r, max_leaf, bins)) {
+            nodes[it.node].index = it.r.begin;
+            nodes[it.node].count = it.r.end - it.r.begin;
+            continue;
+        }
+        const std::uint32_t child = static_cast<std::uint32_t>(nodes.size());
+        nodes[it.node].index = child;
+        nodes[it.node].count = 0;
+        nodes.push_back(bvh_node{});
+        nodes.push_back(bvh_node{});
+        stack[top++] = {child + 1, it.depth + 1, right};
+        stack[top++] = {child, it.depth + 1, left};
+    }
+}
+
+}  // namespace detail
+
+/// Build a BVH over n primitives; box_of(i, lo, hi) writes primitive i's
+/// box (finite). `order` receives the primitive order (leaves refer to
+/// ranges of it).
+template <class BoxOf>
+status build_bvh(vector<bvh_node>& nodes, vector<std::uint32_t>& order, std::size_t n, BoxOf&& box_of,
+                 const bvh_build_options& options, const context& ctx = default_context()) {
+    nodes.clear();
+    order.clear();
+    if (options.max_leaf_size < 1 || options.max_leaf_size > 64)
+        return status::error(errc::invalid_argument, "bvh max_leaf_size must be in [1, 64], got %u",
+                             options.max_leaf_size);
+    if (options.sah_bins < 2 || options.sah_bins > detail::max_bins)
+        return status::error(errc::invalid_argument, "bvh sah_bins must be in [2, 64], got %u", options.sah_bins);
+    if (n >= (std::size_t(1) << 31))
+        return status::error(errc::out_of_memory, "bvh over %zu primitives exceeds the 2^31 limit", n);
+    if (n == 0) return status::success();
+    const std::uint32_t max_leaf = options.max_leaf_size, bins = options.sah_bins;
+    vector<detail::prim_ref> refs = ctx.make_vector<detail::prim_ref>();
+    refs.resize(n);  // written in parallel below
+    parallel_for(ctx, n, 65536, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) {
+            detail::prim_ref& r = refs[i];
+            glm::vec3 lo, hi;
+            box_of(i, lo, hi);
+            for (int k = 0; k < 3; ++k) {
+                r.lo[k] = lo[k];
+                r.hi[k] = hi[k];
+            }
+            r.id = static_cast<std::uint32_t>(i);
+            r.pad = 0;
+        }
+    });
+    detail::build_range all{0, static_cast<std::uint32_t>(n), detail::box4::empty()};
+    detail::bound_range(all, refs.data());
+    nodes.reserve(2 * n + 2);  // the upper bound; untouched pages cost nothing
+    nodes.push_back(bvh_node{});
+
+    // Top levels breadth-first until ranges are small enough to hand out.
+    const std::uint32_t task_size = static_cast<std::uint32_t>(std::max<std::size_t>(4096, n / 64));
+    struct task {
+        std::uint32_t node, depth;
+        detail::build_range r;
+    };
+    vector<task> pending = ctx.make_vector<task>();
+    vector<task> tasks = ctx.make_vector<task>();
+    pending.push_back({0, 0, all});
+    for (std::size_t head = 0; head < pending.size(); ++head) {
+        const task t = pending[head];
+        if (t.r.end - t.r.begin <= task_size || t.depth >= detail::top_max_depth) {
+            tasks.push_back(t);
+            continue;
+        }
+        detail::set_node_box(nodes[t.node], t.r.box.to_bbox());
+        detail::build_range left, right;
+        if (!detail::split_range(left, right, refs.data(), t.r, max_leaf, bins)) {  // only at max_leaf
+            nodes[t.node].index = t.r.begin;
+            nodes[t.node].count = t.r.end - t.r.begin;
+            continue;
+        }
+        if (nodes.size() == 1) nodes.push_back(bvh_node{});  // padding: child pairs start at even indices
+        const std::uint32_t child = static_cast<std::uint32_t>(nodes.size());
+        nodes[t.node].index = child;
+        nodes[t.node].count = 0;
+        nodes.push_back(bvh_node{});
+        nodes.push_back(bvh_node{});
+        pending.push_back({child, t.depth + 1, left});
+        pending.push_back({child + 1, t.depth + 1, right});
+    }
+
+    if (nodes.size() == 1 && tasks.size() == 1 && tasks[0].r.end - tasks[0].r.begin > max_leaf)
+        nodes.push_back(bvh_node{});  // padding
+    if (!ctx.jobs.parallel_for || tasks.size() == 1) {
+        // Sequential: straight into the node array. The layout is the one the
+        // parallel path produces by splicing.
+        for (const task& t : tasks) detail::build_subtree(nodes, refs.data(), t.node, t.r, t.depth, max_leaf, bins);
+    } else {
+        // Subtrees in parallel, each into its own node array (local root at 0),
+        // then spliced in task order.
+        vector<vector<bvh_node>> locals = ctx.make_vector<vector<bvh_node>>();
+        locals.reserve(tasks.size());
+        for (std::size_t i = 0; i < tasks.size(); ++i) locals.emplace_back(ctx.allocator_for<bvh_node>());
+        parallel_for(ctx, tasks.size(), 1, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) {
+                vector<bvh_node>& local = locals[i];
+                local.reserve(2 * (tasks[i].r.end - tasks[i].r.begin) + 1);
+                local.push_back(bvh_node{});
+                detail::build_subtree(local, refs.data(), 0, tasks[i].r, tasks[i].depth, max_leaf, bins);
+            }
+        });
+        for (std::size_t i = 0; i < tasks.size(); ++i) {
+            const vector<bvh_node>& local = locals[i];
+            const std::uint32_t base = static_cast<std::uint32_t>(nodes.size());
+            auto remap = [&](const bvh_node& in_node) {
+                bvh_node nd = in_node;
+                if (!nd.leaf()) nd.index = base + nd.index - 1;
+                return nd;
+            };
+            nodes[tasks[i].node] = remap(local[0]);
+            for (std::size_t k = 1; k < local.size(); ++k) nodes.push_back(remap(local[k]));
+        }
+    }
+
+    order.resize(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = refs[i].id;
+    return status::success();
+}
+
+/// Recompute inner boxes from the leaves' boxes, bottom-up (children come
+/// after parents, so a reverse sweep sees children first). `leaf_box(node)`
+/// must set the leaf's box.
+template <class LeafBox>
+void refit_bvh(vector<bvh_node>& nodes, LeafBox&& leaf_box) {
+    for (std::size_t i = nodes.size(); i-- > 0;) {
+        if (i == 1) continue;  // padding
+        bvh_node& n = nodes[i];
+        if (n.leaf()) {
+            leaf_box(n);
+            continue;
+        }
+        const bvh_node& l = nodes[n.index];
+        const bvh_node& r = nodes[n.index + 1];
+        for (int k = 0; k < 3; ++k) {
+            n.lo[k] = std::min(l.lo[k], r.lo[k]);
+            n.hi[k] = std::max(l.hi[k], r.hi[k]);
+        }
+    }
+}
+
+/// A four-wide node for queries, collapsed from the binary tree: child boxes
+/// in SIMD-friendly rows (128 bytes, two cache lines). Slot k is a leaf when
+/// count[k] > 0 (primitives [child[k], child[k] + count[k])), an inner wide
+/// node child[k] when count[k] == 0, and empty when its box is inverted
+/// (lo = +inf, hi = -inf: every distance to it is +inf).
+struct alignas(64) bvh4_node {
+    float lo[3][4];
+    float hi[3][4];
+    std::uint32_t child[4];
+    std::uint32_t count[4];
+};
+static_assert(sizeof(bvh4_node) == 128, "bvh4_node is 128 bytes");
+
+/// Collapse a binary BVH into four-wide nodes (repeatedly opening the inner
+/// child of largest surface area). src receives, per wide slot, the binary
+/// node it mirrors (0xFFFFFFFF for empty slots), so refit_bvh4 can copy boxes.
+inline void collapse_bvh4(vector<bvh4_node>& wide, vector<std::uint32_t>& src, const vector<bvh_node>& nodes) {
+    wide.clear();
+    src.clear();
+    if (nodes.empty()) return;
+    auto area = [&](std::uint32_t i) {
+        const bvh_node& n = nodes[i];
+        const float x = n.hi[0] - n.lo[0], y = n.hi[1] - n.lo[1], z = n.hi[2] - n.lo[2];
+        return x * y + y * z + z * x;
+    };
+    // Depth-first preorder, so that a subtree's wide nodes (and the packets
+    // laid out in wide-node order) sit together in memory.
+    struct item {
+        std::uint32_t binary, parent;
+        int slot;
+    };
+    item stack[3 * detail::max_depth + 8];
+    int top = 0;
+    stack[top++] = {0, 0xFFFFFFFFu, -1};
+    while (top > 0) {
+        const item it = stack[--top];
+        const std::uint32_t w = static_cast<std::uint32_t>(wide.size());
+        if (it.parent != 0xFFFFFFFFu) wide[it.parent].child[it.slot] = w;
+        std::uint32_t slots[4];
+        int used = 0;
+        if (nodes[it.binary].leaf()) {
+            slots[used++] = it.binary;  // a leaf root
+        } else {
+            slots[used++] = nodes[it.binary].index;
+            slots[used++] = nodes[it.binary].index + 1;
+            while (used < 4) {
+                int pick = -1;
+                float best = -1.0f;
+                for (int k = 0; k < used; ++k)
+                    if (!nodes[slots[k]].leaf() && area(slots[k]) > best) {
+                        best = area(slots[k]);
+                        pick = k;
+                    }
+                if (pick < 0) break;
+                const std::uint32_t open = slots[pick];
+                slots[pick] = nodes[open].index;
+                slots[used++] = nodes[open].index + 1;
+            }
+        }
+        bvh4_node out;
+        for (int k = 0; k < 4; ++k) {
+            const std::uint32_t sl = k < used ? slots[k] : 0xFFFFFFFFu;
+            src.push_back(sl);
+            out.child[k] = 0;
+            out.count[k] = 0;
+            if (sl == 0xFFFFFFFFu) {
+                for (int a = 0; a < 3; ++a) {
+                    out.lo[a][k] = std::numeric_limits<float>::infinity();
+                    out.hi[a][k] = -std::numeric_limits<float>::infinity();
+                }
+                continue;
+            }
+            const bvh_node& n = nodes[sl];
+            for (int a = 0; a < 3; ++a) {
+                out.lo[a][k] = n.lo[a];
+                out.hi[a][k] = n.hi[a];
+            }
+            if (n.leaf()) {
+                out.child[k] = n.index;
+                out.count[k] = n.count;
+            }
+        }
+        wide.push_back(out);
+        for (int k = used; k-- > 0;)
+            if (!nodes[slots[k]].leaf()) stack[top++] = {slots[k], w, k};
+    }
+}
+
+/// Copy the binary tree's (refitted) boxes into the wide nodes.
+inline void refit_bvh4(vector<bvh4_node>& wide, const vector<std::uint32_t>& src, const vector<bvh_node>& nodes) noexcept {
+    for (std::size_t w = 0; w < wide.size(); ++w)
+        for (int k = 0; k < 4; ++k) {
+            const std::uint32_t s = src[4 * w + k];
+            if (s == 0xFFFFFFFFu) continue;
+            for (int a = 0; a < 3; ++a) {
+                wide[w].lo[a][k] = nodes[s].lo[a];
+                wide[w].hi[a][k] = nodes[s].hi[a];
+            }
+        }
+}
+
+/// Surface-area cost of a tree (sum over nodes of box half-area, leaves
+/// weighted by their primitive count), relative to the root's area. Used to
+/// decide when a refitted tree should be rebuilt.
+inline double bvh_sah_cost(const vector<bvh_node>& nodes) noexcept {
+    if (nodes.empty()) return 0.0;
+    auto area = [](const bvh_node& n) {
+        const double x = n.hi[0] - n.lo[0], y = n.hi[1] - n.lo[1], z = n.hi[2] - n.lo[2];
+        return x * y + y * z + z * x;
+    };
+    const double root = area(nodes[0]);
+    if (!(root > 0.0)) return 0.0;
+    double cost = 0.0;
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+        if (i != 1) cost += area(nodes[i]) * (nodes[i].leaf() ? static_cast<double>(nodes[i].count) : 1.0);
+    return cost / root;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_GEOMETRY_BVH_BUILD_HPP
+// ---- end pelt/geometry/bvh_build.hpp ----
+// ---- begin pelt/geometry/distance.hpp ----
+// pelt/geometry/distance.hpp - exact-as-float primitive distance and
+// intersection kernels used by the BVH.
+//
+//   * closest point on a triangle: Ericson's Voronoi-region method
+//     ("Real-Time Collision Detection", 5.1.5), reporting the feature
+//     (vertex / edge / face) and barycentric coordinates; zero-area triangles
+//     fall back to the closest of their three edges, so no NaN comes out.
+//   * closest point on a segment, distance from a point to a box.
+//   * solid angle of a triangle (Van Oosterom & Strackee 1983), for the
+//     generalized winding number (Jacobson, Kavan, Sorkine-Hornung 2013).
+//   * ray-triangle: Moeller & Trumbore 1997.
+//   * triangle-triangle overlap: Moeller 1997's plane-interval method. Which
+//     side of the other triangle's plane each vertex lies on, and whether the
+//     pair is coplanar, come from the exact orient3d predicate (Shewchuk's
+//     adaptive arithmetic, predicates.hpp); coplanar pairs use an exact
+//     orient2d edge/containment test; only the overlap of the two crossing
+//     intervals on the planes' common line is computed in double.
+// Every function is O(1) and allocates nothing.
+#ifndef PELT_GEOMETRY_DISTANCE_HPP
+#define PELT_GEOMETRY_DISTANCE_HPP
 
 // ---- begin pelt/geometry/predicates.hpp ----
 // pelt/geometry/predicates.hpp - robust geometric predicates in double.
@@ -1738,6 +2353,1618 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_GEOMETRY_PREDICATES_HPP
 // ---- end pelt/geometry/predicates.hpp ----
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+/// Which part of a primitive the closest point lies on.
+enum class closest_feature : std::uint8_t { none, vertex, edge, face };
+
+/// The closest point on a triangle, with what the BVH reports about it.
+/// `index` names the feature: vertex 0/1/2 (a, b, c), edge 0 (ab), 1 (bc),
+/// 2 (ca); 0 for the face.
+struct triangle_closest {
+    glm::vec3 point{0.0f};
+    glm::vec3 barycentric{0.0f};  ///< point = bary.x * a + bary.y * b + bary.z * c
+    float distance_squared = 0.0f;
+    closest_feature feature = closest_feature::none;
+    std::uint8_t index = 0;
+};
+
+namespace detail {
+
+PELT_FORCE_INLINE float dot3(const glm::vec3& a, const glm::vec3& b) noexcept {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+
+/// Parameter in [0, 1] of the point of segment a + t * ab closest to p
+/// (0 for a zero-length segment).
+PELT_FORCE_INLINE float segment_parameter(const glm::vec3& ap, const glm::vec3& ab) noexcept {
+    const float len2 = dot3(ab, ab);
+    if (!(len2 > 0.0f)) return 0.0f;
+    const float t = dot3(ap, ab) / len2;
+    return t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
+}
+
+/// Closest point on a zero-area (or numerically flat) triangle: the best of
+/// its three edges.
+inline triangle_closest closest_on_flat_triangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
+                                                 const glm::vec3& c) noexcept {
+    const glm::vec3 v[3] = {a, b, c};
+    triangle_closest best;
+    best.distance_squared = INFINITY;
+    for (int e = 0; e < 3; ++e) {
+        const glm::vec3& s = v[e];
+        const glm::vec3& t = v[(e + 1) % 3];
+        const float u = segment_parameter(p - s, t - s);
+        const glm::vec3 q = s + u * (t - s);
+        const glm::vec3 d = p - q;
+        const float d2 = dot3(d, d);
+        if (d2 < best.distance_squared) {
+            best.distance_squared = d2;
+            best.point = q;
+            best.barycentric = glm::vec3(0.0f);
+            best.barycentric[e] = 1.0f - u;
+            best.barycentric[(e + 1) % 3] = u;
+            if (u <= 0.0f) {
+                best.feature = closest_feature::vertex;
+                best.index = static_cast<std::uint8_t>(e);
+            } else if (u >= 1.0f) {
+                best.feature = closest_feature::vertex;
+                best.index = static_cast<std::uint8_t>((e + 1) % 3);
+            } else {
+                best.feature = closest_feature::edge;
+                best.index = static_cast<std::uint8_t>(e);
+            }
+        }
+    }
+    return best;
+}
+
+/// Thin triangles (height below ~3% of the longest edge) lose the sign of
+/// Ericson's region tests to cancellation in float; they take this path:
+/// the best of the three edges and, in double precision, the projection onto
+/// the plane when it falls inside.
+inline triangle_closest closest_on_sliver(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
+                                          const glm::vec3& c) noexcept {
+    triangle_closest best = closest_on_flat_triangle(p, a, b, c);
+    const glm::dvec3 pd(p), ad(a), bd(b), cd(c);
+    const glm::dvec3 n = glm::cross(bd - ad, cd - ad);
+    const double nn = glm::dot(n, n);
+    if (!(nn > 0.0)) return best;
+    const double h = glm::dot(pd - ad, n) / nn;
+    const glm::dvec3 proj = pd - h * n;
+    const double u = glm::dot(glm::cross(cd - bd, proj - bd), n) / nn;
+    const double v = glm::dot(glm::cross(ad - cd, proj - cd), n) / nn;
+    const double w = 1.0 - u - v;
+    if (u < 0.0 || v < 0.0 || w < 0.0) return best;
+    const float d2 = static_cast<float>(h * h * nn);
+    if (!(d2 < best.distance_squared)) return best;
+    best.distance_squared = d2;
+    best.point = glm::vec3(proj);
+    best.barycentric = glm::vec3(static_cast<float>(u), static_cast<float>(v), static_cast<float>(w));
+    best.feature = closest_feature::face;
+    best.index = 0;
+    return best;
+}
+
+/// True when a triangle with these edge dot products should take the
+/// closest_on_sliver path (computed in double from the float inputs).
+inline bool is_sliver(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) noexcept {
+    const glm::dvec3 ad(a), bd(b), cd(c);
+    const double area2 = glm::dot(glm::cross(bd - ad, cd - ad), glm::cross(bd - ad, cd - ad));
+    const double l = std::max(glm::dot(bd - ad, bd - ad), std::max(glm::dot(cd - bd, cd - bd), glm::dot(ad - cd, ad - cd)));
+    return !(area2 >= 1e-3 * l * l);
+}
+
+}  // namespace detail
+
+/// Closest point on triangle (a, b, c) to p, with feature and barycentrics.
+/// ab = b - a, ac = c - a; the three dot products are those of ab and ac
+/// (precomputed by the BVH). This is the fast kernel, exact to float rounding
+/// for triangles that are not slivers (see detail::is_sliver); the
+/// (p, a, b, c) overload picks the robust path for slivers itself.
+PELT_FORCE_INLINE triangle_closest closest_point_on_triangle(const glm::vec3& p, const glm::vec3& a,
+                                                             const glm::vec3& ab, const glm::vec3& ac, float abab,
+                                                             float abac, float acac) noexcept {
+    using detail::dot3;
+    triangle_closest r;
+    const glm::vec3 ap = p - a;
+    const float d1 = dot3(ab, ap), d2 = dot3(ac, ap);
+    if (d1 <= 0.0f && d2 <= 0.0f) {
+        r.point = a;
+        r.barycentric = glm::vec3(1, 0, 0);
+        r.feature = closest_feature::vertex;
+        r.index = 0;
+    } else {
+        const float d3 = d1 - abab, d4 = d2 - abac;  // dot(ab, p - b), dot(ac, p - b)
+        if (d3 >= 0.0f && d4 <= d3) {
+            r.point = a + ab;
+            r.barycentric = glm::vec3(0, 1, 0);
+            r.feature = closest_feature::vertex;
+            r.index = 1;
+        } else {
+            const float d5 = d1 - abac, d6 = d2 - acac;  // dot(ab, p - c), dot(ac, p - c)
+            const float vc = d1 * d4 - d3 * d2;
+            if (vc <= 0.0f && d1 >= 0.0f && d3 <= 0.0f) {
+                const float v = d1 / (d1 - d3);
+                r.point = a + v * ab;
+                r.barycentric = glm::vec3(1.0f - v, v, 0.0f);
+                r.feature = closest_feature::edge;
+                r.index = 0;
+            } else if (d6 >= 0.0f && d5 <= d6) {
+                r.point = a + ac;
+                r.barycentric = glm::vec3(0, 0, 1);
+                r.feature = closest_feature::vertex;
+                r.index = 2;
+            } else {
+                const float vb = d5 * d2 - d1 * d6;
+                if (vb <= 0.0f && d2 >= 0.0f && d6 <= 0.0f) {
+                    const float w = d2 / (d2 - d6);
+                    r.point = a + w * ac;
+                    r.barycentric = glm::vec3(1.0f - w, 0.0f, w);
+                    r.feature = closest_feature::edge;
+                    r.index = 2;
+                } else {
+                    const float va = d3 * d6 - d5 * d4;
+                    const float e43 = d4 - d3, e56 = d5 - d6;
+                    if (va <= 0.0f && e43 >= 0.0f && e56 >= 0.0f) {
+                        const float w = e43 / (e43 + e56);
+                        r.point = a + ab + w * (ac - ab);
+                        r.barycentric = glm::vec3(0.0f, 1.0f - w, w);
+                        r.feature = closest_feature::edge;
+                        r.index = 1;
+                    } else {
+                        const float sum = va + vb + vc;
+                        if (!(sum > 0.0f) || !std::isfinite(sum))
+                            return detail::closest_on_flat_triangle(p, a, a + ab, a + ac);
+                        const float inv = 1.0f / sum;
+                        const float v = vb * inv, w = vc * inv;
+                        r.point = a + v * ab + w * ac;
+                        r.barycentric = glm::vec3(1.0f - v - w, v, w);
+                        r.feature = closest_feature::face;
+                        r.index = 0;
+                    }
+                }
+            }
+        }
+    }
+    const glm::vec3 d = p - r.point;
+    r.distance_squared = dot3(d, d);
+    return r;
+}
+
+inline triangle_closest closest_point_on_triangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
+                                                  const glm::vec3& c) noexcept {
+    if (detail::is_sliver(a, b, c)) return detail::closest_on_sliver(p, a, b, c);
+    const glm::vec3 ab = b - a, ac = c - a;
+    return closest_point_on_triangle(p, a, ab, ac, detail::dot3(ab, ab), detail::dot3(ab, ac), detail::dot3(ac, ac));
+}
+
+/// Closest point on segment [a, b] to p.
+inline glm::vec3 closest_point_on_segment(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b) noexcept {
+    return a + detail::segment_parameter(p - a, b - a) * (b - a);
+}
+
+/// Squared distance from p to the box [lo, hi] (0 inside).
+PELT_FORCE_INLINE float point_box_distance_squared(const glm::vec3& p, const float lo[3], const float hi[3]) noexcept {
+    const float dx = std::max(std::max(lo[0] - p.x, p.x - hi[0]), 0.0f);
+    const float dy = std::max(std::max(lo[1] - p.y, p.y - hi[1]), 0.0f);
+    const float dz = std::max(std::max(lo[2] - p.z, p.z - hi[2]), 0.0f);
+    return dx * dx + dy * dy + dz * dz;
+}
+
+/// Signed solid angle of triangle (a, b, c) seen from q, in steradians
+/// (positive when q sees the counter-clockwise side's back, i.e. q is behind
+/// the outward normal). 0 when q is on a vertex.
+inline double triangle_solid_angle(const glm::dvec3& q, const glm::dvec3& a, const glm::dvec3& b,
+                                   const glm::dvec3& c) noexcept {
+    const glm::dvec3 A = a - q, B = b - q, C = c - q;
+    const double la = glm::length(A), lb = glm::length(B), lc = glm::length(C);
+    const double num = glm::dot(A, glm::cross(B, C));
+    const double den = la * lb * lc + glm::dot(A, B) * lc + glm::dot(B, C) * la + glm::dot(C, A) * lb;
+    if (num == 0.0 && den == 0.0) return 0.0;
+    return 2.0 * std::atan2(num, den);
+}
+
+/// Moeller-Trumbore ray-triangle test: true and t, u, v (barycentrics of b and
+/// c) when origin + t * dir hits the triangle with t in [t_min, t_max].
+PELT_FORCE_INLINE bool ray_triangle(float& t, float& u, float& v, const glm::vec3& origin, const glm::vec3& dir,
+                                    const glm::vec3& a, const glm::vec3& ab, const glm::vec3& ac, float t_min,
+                                    float t_max) noexcept {
+    const glm::vec3 pv = glm::cross(dir, ac);
+    const float det = detail::dot3(ab, pv);
+    if (!(std::fabs(det) > 1e-30f)) return false;
+    const float inv = 1.0f / det;
+    const glm::vec3 tv = origin - a;
+    const float uu = detail::dot3(tv, pv) * inv;
+    if (uu < 0.0f || uu > 1.0f) return false;
+    const glm::vec3 qv = glm::cross(tv, ab);
+    const float vv = detail::dot3(dir, qv) * inv;
+    if (vv < 0.0f || uu + vv > 1.0f) return false;
+    const float tt = detail::dot3(ac, qv) * inv;
+    if (!(tt >= t_min && tt <= t_max)) return false;
+    t = tt;
+    u = uu;
+    v = vv;
+    return true;
+}
+
+namespace detail {
+
+inline double orient2d_exact_sign(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c) noexcept {
+    const double pa[2] = {a.x, a.y}, pb[2] = {b.x, b.y}, pc[2] = {c.x, c.y};
+    return orient2d(pa, pb, pc);
+}
+
+// Closed segments [p0, p1] and [q0, q1] in the plane intersect.
+inline bool segments_intersect_2d(const glm::dvec2& p0, const glm::dvec2& p1, const glm::dvec2& q0,
+                                  const glm::dvec2& q1) noexcept {
+    const double o1 = orient2d_exact_sign(p0, p1, q0), o2 = orient2d_exact_sign(p0, p1, q1);
+    const double o3 = orient2d_exact_sign(q0, q1, p0), o4 = orient2d_exact_sign(q0, q1, p1);
+    if (((o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0)) && ((o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0))) return true;
+    auto on_segment = [](const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c) {
+        return std::min(a.x, b.x) <= c.x && c.x <= std::max(a.x, b.x) && std::min(a.y, b.y) <= c.y &&
+               c.y <= std::max(a.y, b.y);
+    };
+    if (o1 == 0 && on_segment(p0, p1, q0)) return true;
+    if (o2 == 0 && on_segment(p0, p1, q1)) return true;
+    if (o3 == 0 && on_segment(q0, q1, p0)) return true;
+    if (o4 == 0 && on_segment(q0, q1, p1)) return true;
+    return false;
+}
+
+inline bool point_in_triangle_2d(const glm::dvec2& p, const glm::dvec2& a, const glm::dvec2& b,
+                                 const glm::dvec2& c) noexcept {
+    const double o1 = orient2d_exact_sign(a, b, p), o2 = orient2d_exact_sign(b, c, p), o3 = orient2d_exact_sign(c, a, p);
+    const bool has_neg = o1 < 0 || o2 < 0 || o3 < 0, has_pos = o1 > 0 || o2 > 0 || o3 > 0;
+    return !(has_neg && has_pos);
+}
+
+inline bool coplanar_triangles_intersect(const glm::dvec3* t1, const glm::dvec3* t2, const glm::dvec3& n) noexcept {
+    // Project onto the plane of the largest normal component.
+    const glm::dvec3 an(std::fabs(n.x), std::fabs(n.y), std::fabs(n.z));
+    int i0 = 1, i1 = 2;
+    if (an.y >= an.x && an.y >= an.z) {
+        i0 = 0;
+        i1 = 2;
+    } else if (an.z >= an.x && an.z >= an.y) {
+        i0 = 0;
+        i1 = 1;
+    }
+    glm::dvec2 a[3], b[3];
+    for (int k = 0; k < 3; ++k) {
+        a[k] = glm::dvec2(t1[k][i0], t1[k][i1]);
+        b[k] = glm::dvec2(t2[k][i0], t2[k][i1]);
+    }
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            if (segments_intersect_2d(a[i], a[(i + 1) % 3], b[j], b[(j + 1) % 3])) return true;
+    if (point_in_triangle_2d(a[0], b[0], b[1], b[2])) return true;
+    if (point_in_triangle_2d(b[0], a[0], a[1], a[2])) return true;
+    return false;
+}
+
+// Interval of the triangle's crossing of the other plane, projected on dir.
+inline void plane_crossing_interval(double& lo, double& hi, const glm::dvec3* t, const double* d,
+                                    const glm::dvec3& dir) noexcept {
+    lo = INFINITY;
+    hi = -INFINITY;
+    for (int k = 0; k < 3; ++k) {
+        if (d[k] == 0.0) {
+            const double s = glm::dot(t[k], dir);
+            lo = std::min(lo, s);
+            hi = std::max(hi, s);
+        }
+        const int j = (k + 1) % 3;
+        if ((d[k] < 0 && d[j] > 0) || (d[k] > 0 && d[j] < 0)) {
+            const double u = d[k] / (d[k] - d[j]);
+            const double s = glm::dot(t[k] + u * (t[j] - t[k]), dir);
+            lo = std::min(lo, s);
+            hi = std::max(hi, s);
+        }
+    }
+}
+
+}  // namespace detail
+
+/// True when the closed triangles t1 and t2 share at least one point
+/// (touching counts). Zero-area triangles never intersect anything here.
+inline bool triangles_intersect(const glm::dvec3 t1[3], const glm::dvec3 t2[3]) noexcept {
+    const glm::dvec3 n1 = glm::cross(t1[1] - t1[0], t1[2] - t1[0]);
+    const glm::dvec3 n2 = glm::cross(t2[1] - t2[0], t2[2] - t2[0]);
+    const double p1[3][3] = {{t1[0].x, t1[0].y, t1[0].z}, {t1[1].x, t1[1].y, t1[1].z}, {t1[2].x, t1[2].y, t1[2].z}};
+    const double p2[3][3] = {{t2[0].x, t2[0].y, t2[0].z}, {t2[1].x, t2[1].y, t2[1].z}, {t2[2].x, t2[2].y, t2[2].z}};
+    // A zero-area triangle (exactly collinear corners) never intersects here.
+    auto collinear = [](const double p[3][3]) {
+        for (int drop = 0; drop < 3; ++drop) {
+            const int i0 = drop == 0 ? 1 : 0, i1 = drop == 2 ? 1 : 2;
+            const double a[2] = {p[0][i0], p[0][i1]}, b[2] = {p[1][i0], p[1][i1]}, c[2] = {p[2][i0], p[2][i1]};
+            if (orient2d(a, b, c) != 0.0) return false;
+        }
+        return true;
+    };
+    if (collinear(p1) || collinear(p2)) return false;
+    // Exact sides; magnitudes (for the crossing points) from the double dot products.
+    double d2[3], d1[3];
+    int s2[3], s1[3];
+    for (int k = 0; k < 3; ++k) {
+        const double o = orient3d(p1[0], p1[1], p1[2], p2[k]);
+        s2[k] = o > 0 ? 1 : (o < 0 ? -1 : 0);
+        const double o1 = orient3d(p2[0], p2[1], p2[2], p1[k]);
+        s1[k] = o1 > 0 ? 1 : (o1 < 0 ? -1 : 0);
+    }
+    if ((s2[0] == s2[1] && s2[1] == s2[2] && s2[0] != 0)) return false;
+    if ((s1[0] == s1[1] && s1[1] == s1[2] && s1[0] != 0)) return false;
+    if (s2[0] == 0 && s2[1] == 0 && s2[2] == 0) return detail::coplanar_triangles_intersect(t1, t2, n1);
+    const glm::dvec3 dir = glm::cross(n1, n2);
+    for (int k = 0; k < 3; ++k) {
+        // orient3d's sign is that of -dot(n, p - a): flip to match, keep the double magnitude.
+        const double a2 = std::fabs(glm::dot(n1, t2[k] - t1[0])), a1 = std::fabs(glm::dot(n2, t1[k] - t2[0]));
+        d2[k] = -s2[k] * (a2 > 0.0 ? a2 : 1e-300);
+        d1[k] = -s1[k] * (a1 > 0.0 ? a1 : 1e-300);
+    }
+    if (glm::dot(dir, dir) == 0.0) return false;  // numerically parallel planes that are not coplanar
+    double lo1, hi1, lo2, hi2;
+    detail::plane_crossing_interval(lo1, hi1, t1, d1, dir);
+    detail::plane_crossing_interval(lo2, hi2, t2, d2, dir);
+    if (!(lo1 <= hi1) || !(lo2 <= hi2)) return false;
+    return lo1 <= hi2 && lo2 <= hi1;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_GEOMETRY_DISTANCE_HPP
+// ---- end pelt/geometry/distance.hpp ----
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <utility>
+
+PELT_NAMESPACE_BEGIN
+
+constexpr std::uint32_t no_primitive = 0xFFFFFFFFu;
+
+struct closest_hit {
+    float distance_squared = std::numeric_limits<float>::infinity();
+    std::uint32_t primitive = no_primitive;  ///< triangle / sphere / capsule index (compound: within `part`)
+    std::uint32_t part = no_primitive;       ///< compound only: which part
+    glm::vec3 point{0.0f};                   ///< closest point on the surface
+    glm::vec3 barycentric{0.0f};             ///< triangles only
+    closest_feature feature = closest_feature::none;  ///< spheres and capsules report face
+    std::uint8_t feature_index = 0;  ///< triangles: vertex 0..2 (a, b, c) or edge 0 (ab), 1 (bc), 2 (ca)
+    bool found() const noexcept { return primitive != no_primitive; }
+};
+
+struct ray_hit {
+    float t = std::numeric_limits<float>::infinity();
+    std::uint32_t primitive = no_primitive;
+    glm::vec3 barycentric{0.0f};
+    bool found() const noexcept { return primitive != no_primitive; }
+};
+
+namespace detail {
+
+PELT_FORCE_INLINE bool finite3(const glm::vec3& p) noexcept {
+    return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+}
+
+// A triangle in leaf order with its edge dot products, 48 bytes. abab is
+// stored negated for slivers, which take the robust (slower) kernel.
+struct leaf_triangle {
+    glm::vec3 a;
+    float abab;
+    glm::vec3 b;
+    float abac;
+    glm::vec3 c;
+    float acac;
+};
+
+inline leaf_triangle make_leaf_triangle(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) noexcept {
+    const glm::vec3 ab = b - a, ac = c - a;
+    const float abab = dot3(ab, ab);
+    return leaf_triangle{a, is_sliver(a, b, c) ? -abab - 1.0f : abab, b, dot3(ab, ac), c, dot3(ac, ac)};
+}
+
+PELT_FORCE_INLINE triangle_closest closest_on_leaf(const glm::vec3& q, const leaf_triangle& t) noexcept {
+    if (PELT_UNLIKELY(t.abab < 0.0f)) return closest_on_sliver(q, t.a, t.b, t.c);
+    return closest_point_on_triangle(q, t.a, t.b - t.a, t.c - t.a, t.abab, t.abac, t.acac);
+}
+
+// Up to four triangles of one leaf in rows of four lanes, for the SIMD
+// distance kernel. Rows: a (3), ab (3), ac (3), unit normal (3),
+// 1/|ab|^2, 1/|ac|^2, 1/|bc|^2, and the barycentric solve k11, k12, k22.
+// Unused lanes repeat the last triangle. Packets holding a sliver or a
+// degenerate triangle are flagged and take the scalar kernel instead.
+struct alignas(16) tri_packet {
+    float row[18][4];
+    std::uint32_t first;   // leaf-order index of lane 0
+    std::uint32_t count;   // valid lanes
+    std::uint32_t scalar;  // 1: use the scalar kernel
+    std::uint32_t pad;
+};
+
+inline void fill_packet(tri_packet& p, const leaf_triangle* tris, std::uint32_t first, std::uint32_t count) noexcept {
+    p.first = first;
+    p.count = count;
+    p.scalar = 0;
+    p.pad = 0;
+    for (std::uint32_t lane = 0; lane < 4; ++lane) {
+        const leaf_triangle& t = tris[first + std::min(lane, count - 1)];
+        if (t.abab < 0.0f) p.scalar = 1;
+        const glm::dvec3 a(t.a), ab = glm::dvec3(t.b) - a, ac = glm::dvec3(t.c) - a, bc = ac - ab;
+        const glm::dvec3 n = glm::cross(ab, ac);
+        const double nl = glm::length(n);
+        const double abab = glm::dot(ab, ab), acac = glm::dot(ac, ac), abac = glm::dot(ab, ac), bcbc = glm::dot(bc, bc);
+        const double det = abab * acac - abac * abac;
+        const double v[18] = {a.x,  a.y,  a.z,  ab.x, ab.y, ab.z, ac.x, ac.y, ac.z,
+                              nl > 0 ? n.x / nl : 0.0, nl > 0 ? n.y / nl : 0.0, nl > 0 ? n.z / nl : 0.0,
+                              abab > 0 ? 1.0 / abab : 0.0, acac > 0 ? 1.0 / acac : 0.0, bcbc > 0 ? 1.0 / bcbc : 0.0,
+                              det > 0 ? acac / det : 0.0, det > 0 ? -abac / det : 0.0, det > 0 ? abab / det : 0.0};
+        for (int r = 0; r < 18; ++r) p.row[r][lane] = static_cast<float>(v[r]);
+        // a, ab, ac exactly as the scalar kernel sees them.
+        const glm::vec3 abf = t.b - t.a, acf = t.c - t.a;
+        for (int k = 0; k < 3; ++k) {
+            p.row[k][lane] = t.a[k];
+            p.row[3 + k][lane] = abf[k];
+            p.row[6 + k][lane] = acf[k];
+        }
+    }
+}
+
+// Squared distances from q to the packet's four triangles: the projection
+// when it falls inside, else the nearest of the three edges.
+PELT_FORCE_INLINE f4 packet_distance_squared(const tri_packet& p, f4 qx, f4 qy, f4 qz) noexcept {
+    const f4 zero = f4::set(0.0f), one = f4::set(1.0f);
+    const f4 apx = qx - f4::load(p.row[0]), apy = qy - f4::load(p.row[1]), apz = qz - f4::load(p.row[2]);
+    const f4 abx = f4::load(p.row[3]), aby = f4::load(p.row[4]), abz = f4::load(p.row[5]);
+    const f4 acx = f4::load(p.row[6]), acy = f4::load(p.row[7]), acz = f4::load(p.row[8]);
+    const f4 d1 = abx * apx + aby * apy + abz * apz;
+    const f4 d2 = acx * apx + acy * apy + acz * apz;
+    const f4 k12 = f4::load(p.row[16]);
+    const f4 v = d1 * f4::load(p.row[15]) + d2 * k12;
+    const f4 w = d1 * k12 + d2 * f4::load(p.row[17]);
+    const f4 h = f4::load(p.row[9]) * apx + f4::load(p.row[10]) * apy + f4::load(p.row[11]) * apz;
+    const f4 inside = cmp_ge(v, zero) & cmp_ge(w, zero) & cmp_le(v + w, one);
+    // Edge ab.
+    f4 t = vmin(vmax(d1 * f4::load(p.row[12]), zero), one);
+    f4 ex = apx - t * abx, ey = apy - t * aby, ez = apz - t * abz;
+    f4 edge = ex * ex + ey * ey + ez * ez;
+    // Edge ac.
+    t = vmin(vmax(d2 * f4::load(p.row[13]), zero), one);
+    ex = apx - t * acx;
+    ey = apy - t * acy;
+    ez = apz - t * acz;
+    edge = vmin(edge, ex * ex + ey * ey + ez * ez);
+    // Edge bc.
+    const f4 bpx = apx - abx, bpy = apy - aby, bpz = apz - abz;
+    const f4 bcx = acx - abx, bcy = acy - aby, bcz = acz - abz;
+    t = vmin(vmax((bpx * bcx + bpy * bcy + bpz * bcz) * f4::load(p.row[14]), zero), one);
+    ex = bpx - t * bcx;
+    ey = bpy - t * bcy;
+    ez = bpz - t * bcz;
+    edge = vmin(edge, ex * ex + ey * ey + ez * ez);
+    return select(inside, h * h, edge);
+}
+
+// First-order far-field data of a node's triangles (Barill et al. 2018).
+struct dipole {
+    glm::vec3 center{0.0f};   // area-weighted centroid
+    float radius = 0.0f;      // every vertex of the node is within radius of center
+    glm::vec3 normal{0.0f};   // sum of area-weighted normals
+    float area = 0.0f;
+};
+
+/// Closest-first traversal: leaf(first, count, best) may lower best.
+template <class Leaf>
+PELT_FORCE_INLINE void closest_traverse(const bvh_node* nodes, const glm::vec3& q, float& best, Leaf&& leaf) {
+    struct entry {
+        std::uint32_t node;
+        float d;
+    };
+    entry stack[max_depth + 4];
+    int top = 0;
+    std::uint32_t cur = 0;
+    if (!(point_box_distance_squared(q, nodes[0].lo, nodes[0].hi) < best)) return;
+    for (;;) {
+        const bvh_node& n = nodes[cur];
+        if (n.leaf()) {
+            leaf(n.index, n.count, best);
+        } else {
+            std::uint32_t a = n.index, b = n.index + 1;
+            float da = point_box_distance_squared(q, nodes[a].lo, nodes[a].hi);
+            float db = point_box_distance_squared(q, nodes[b].lo, nodes[b].hi);
+            if (db < da) {
+                std::swap(a, b);
+                std::swap(da, db);
+            }
+            if (da < best) {
+                if (db < best) stack[top++] = {b, db};
+                cur = a;
+                continue;
+            }
+        }
+        bool more = false;
+        while (top > 0) {
+            const entry e = stack[--top];
+            if (e.d < best) {
+                cur = e.node;
+                more = true;
+                break;
+            }
+        }
+        if (!more) return;
+    }
+}
+
+/// Closest-first traversal of four-wide nodes: leaf(first, count, best) may
+/// lower best. Children are visited nearest first; the others wait on the
+/// stack with their box distance and are dropped when best has shrunk below it.
+template <class Leaf>
+PELT_FORCE_INLINE void closest_traverse4(const bvh4_node* nodes, const glm::vec3& q, float& best, Leaf&& leaf) {
+    struct entry {
+        std::uint32_t child, count;
+        float d;
+    };
+    entry stack[3 * max_depth + 8];
+    int top = 0;
+    const f4 qx = f4::set(q.x), qy = f4::set(q.y), qz = f4::set(q.z), zero = f4::set(0.0f);
+    std::uint32_t cur = 0;
+    for (;;) {
+        const bvh4_node& n = nodes[cur];
+        const f4 dx = vmax(vmax(f4::load(n.lo[0]) - qx, qx - f4::load(n.hi[0])), zero);
+        const f4 dy = vmax(vmax(f4::load(n.lo[1]) - qy, qy - f4::load(n.hi[1])), zero);
+        const f4 dz = vmax(vmax(f4::load(n.lo[2]) - qz, qz - f4::load(n.hi[2])), zero);
+        const f4 d2 = dx * dx + dy * dy + dz * dz;
+        const int mask = less_mask(d2, f4::set(best));
+        float d[4];
+        d2.store(d);
+        // Hit slots sorted by distance (at most four: insertion sort).
+        int hit[4];
+        int k = 0;
+        for (int lane = 0; lane < 4; ++lane) {
+            if (!((mask >> lane) & 1)) continue;
+            int j = k++;
+            while (j > 0 && d[hit[j - 1]] > d[lane]) {
+                hit[j] = hit[j - 1];
+                --j;
+            }
+            hit[j] = lane;
+        }
+        for (int j = k - 1; j >= 1; --j) stack[top++] = {n.child[hit[j]], n.count[hit[j]], d[hit[j]]};
+        bool descend = false;
+        if (k > 0) {
+            const int lane = hit[0];
+            if (n.count[lane] == 0) {
+                cur = n.child[lane];
+                descend = true;
+            } else {
+                leaf(n.child[lane], n.count[lane], best);
+            }
+        }
+        if (descend) continue;
+        bool more = false;
+        while (top > 0) {
+            const entry e = stack[--top];
+            if (!(e.d < best)) continue;
+            if (e.count == 0) {
+                cur = e.child;
+                more = true;
+                break;
+            }
+            leaf(e.child, e.count, best);
+        }
+        if (!more) return;
+    }
+}
+
+/// Every leaf whose box passes `node_test(node)`.
+template <class NodeTest, class Leaf>
+void overlap_traverse(const bvh_node* nodes, std::size_t node_count, NodeTest&& node_test, Leaf&& leaf) {
+    if (node_count == 0 || !node_test(nodes[0])) return;
+    std::uint32_t stack[max_depth + 4];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+        const bvh_node& n = nodes[stack[--top]];
+        if (n.leaf()) {
+            leaf(n.index, n.count);
+            continue;
+        }
+        if (node_test(nodes[n.index + 1])) stack[top++] = n.index + 1;
+        if (node_test(nodes[n.index])) stack[top++] = n.index;
+    }
+}
+
+PELT_FORCE_INLINE bool box_contains(const bvh_node& n, const glm::vec3& q) noexcept {
+    return q.x >= n.lo[0] && q.x <= n.hi[0] && q.y >= n.lo[1] && q.y <= n.hi[1] && q.z >= n.lo[2] && q.z <= n.hi[2];
+}
+
+inline glm::vec3 safe_normalize(const glm::dvec3& v) noexcept {
+    const double len = glm::length(v);
+    return len > 0.0 && std::isfinite(len) ? glm::vec3(v / len) : glm::vec3(0.0f);
+}
+
+}  // namespace detail
+
+/// BVH over the triangles of an indexed mesh.
+class triangle_bvh {
+public:
+    explicit triangle_bvh(const context& ctx = default_context())
+        : nodes_(ctx.allocator_for<bvh_node>()),
+          wide_(ctx.allocator_for<bvh4_node>()),
+          wide_src_(ctx.allocator_for<std::uint32_t>()),
+          packets_(ctx.allocator_for<detail::tri_packet>()),
+          packet_leaves_(ctx.allocator_for<std::uint32_t>()),
+          leaf_tris_(ctx.allocator_for<detail::leaf_triangle>()),
+          leaf_ids_(ctx.allocator_for<std::uint32_t>()),
+          positions_(ctx.allocator_for<glm::vec3>()),
+          triangles_(ctx.allocator_for<glm::uvec3>()),
+          face_normals_(ctx.allocator_for<glm::vec3>()),
+          edge_normals_(ctx.allocator_for<glm::vec3>()),
+          tri_edges_(ctx.allocator_for<std::uint32_t>()),
+          vertex_normals_(ctx.allocator_for<glm::vec3>()),
+          dipoles_(ctx.allocator_for<detail::dipole>()) {}
+
+    /// Validates the mesh (pelt::validate) and builds. O(N log N).
+    static result<triangle_bvh> build(const mesh_view& m, const bvh_build_options& o = {},
+                                      const context& ctx = default_context()) {
+        PELT_TRY(validate(m));
+        if (m.triangle_count() >= (std::size_t(1) << 30))
+            return status::error(errc::out_of_memory, "mesh has %zu triangles, more than the BVH's 2^30 limit",
+                                 m.triangle_count());
+        triangle_bvh t(ctx);
+        const std::size_t nv = m.vertex_count(), nt = m.triangle_count();
+        t.positions_.resize(nv);
+        for (std::size_t i = 0; i < nv; ++i) t.positions_[i] = m.positions[i];
+        t.triangles_.resize(nt);
+        for (std::size_t i = 0; i < nt; ++i) t.triangles_[i] = m.triangle(i);
+
+        PELT_TRY(build_bvh(
+            t.nodes_, t.leaf_ids_, nt,
+            [&t](std::size_t i, glm::vec3& lo, glm::vec3& hi) {
+                const glm::uvec3 f = t.triangles_[i];
+                const glm::vec3 &a = t.positions_[f.x], &b = t.positions_[f.y], &c = t.positions_[f.z];
+                lo = glm::min(a, glm::min(b, c));
+                hi = glm::max(a, glm::max(b, c));
+            },
+            o, ctx));
+        t.signed_data_ = !o.closest_point_only;
+        if (t.signed_data_) t.build_topology(ctx);
+        collapse_bvh4(t.wide_, t.wide_src_, t.nodes_);
+        // Leaf slots of the wide nodes point at their first packet.
+        std::uint32_t packets = 0;
+        for (bvh4_node& w : t.wide_)
+            for (int k = 0; k < 4; ++k)
+                if (w.count[k] > 0) {
+                    t.packet_leaves_.push_back(w.child[k]);
+                    t.packet_leaves_.push_back(w.count[k]);
+                    w.child[k] = packets;
+                    packets += (w.count[k] + 3) / 4;
+                }
+        t.packets_.reserve(packets);
+        t.update_geometry(ctx, true);
+        t.build_cost_ = bvh_sah_cost(t.nodes_);
+        return t;
+    }
+
+    /// The closest point of the surface to q that is closer than max_distance
+    /// (an upper bound that prunes the search; the hit is not found when no
+    /// triangle is that close, or q is not finite, or the squared distance
+    /// overflows float).
+    closest_hit closest_point(const glm::vec3& q, float max_distance = std::numeric_limits<float>::infinity()) const {
+        closest_hit h;
+        if (nodes_.empty() || !detail::finite3(q) || !(max_distance >= 0.0f)) return h;
+        float best = std::isinf(max_distance) ? max_distance : max_distance * max_distance;
+        std::uint32_t best_i = no_primitive;
+        const detail::leaf_triangle* tris = leaf_tris_.data();
+        const detail::tri_packet* packets = packets_.data();
+        const detail::f4 qx = detail::f4::set(q.x), qy = detail::f4::set(q.y), qz = detail::f4::set(q.z);
+        detail::closest_traverse4(wide_.data(), q, best, [&](std::uint32_t pk, std::uint32_t count, float& bd) {
+            for (std::uint32_t done = 0; done < count; done += 4, ++pk) {
+                const detail::tri_packet& p = packets[pk];
+                if (PELT_UNLIKELY(p.scalar != 0)) {
+                    for (std::uint32_t i = p.first; i < p.first + p.count; ++i) {
+                        const float d2 = detail::closest_on_leaf(q, tris[i]).distance_squared;
+                        if (d2 < bd) {
+                            bd = d2;
+                            best_i = i;
+                        }
+                    }
+                    continue;
+                }
+                float d[4];
+                detail::packet_distance_squared(p, qx, qy, qz).store(d);
+                for (std::uint32_t lane = 0; lane < p.count; ++lane)
+                    if (d[lane] < bd) {
+                        bd = d[lane];
+                        best_i = p.first + lane;
+                    }
+            }
+        });
+        if (best_i == no_primitive) return h;
+        const triangle_closest c = detail::closest_on_leaf(q, tris[best_i]);
+        h.distance_squared = c.distance_squared;
+        h.primitive = leaf_ids_[best_i];
+        h.point = c.point;
+        h.barycentric = c.barycentric;
+        h.feature = c.feature;
+        h.feature_index = c.index;
+        return h;
+    }
+
+    /// Distance to the surface, negative inside. Closed, consistently
+    /// oriented meshes: the sign comes from the angle-weighted pseudonormal of
+    /// the closest feature, except within a thin band around the surface
+    /// (1e-4 of the bounding box diagonal) where float rounding could flip it
+    /// and the winding number decides. Other meshes: the winding number
+    /// decides everywhere. +inf for a non-finite q or an empty BVH.
+    float signed_distance(const glm::vec3& q) const {
+        const closest_hit h = closest_point(q);
+        if (!h.found()) return std::numeric_limits<float>::infinity();
+        const float d = std::sqrt(h.distance_squared);
+        return inside_given(q, h, d) ? -d : d;
+    }
+
+    /// Generalized winding number: ~1 inside a closed, outward-oriented
+    /// surface, ~0 outside, fractional near holes. accuracy = beta of Barill
+    /// et al.: clusters farther than beta times their radius use a dipole
+    /// (at 2 the error stayed below 0.07 on the libcgal-demo meshes, enough
+    /// for the 0.5 threshold of inside(); 0 or less: exact sum over every
+    /// triangle).
+    double winding_number(const glm::vec3& q, double accuracy = 2.0) const {
+        if (nodes_.empty() || !detail::finite3(q)) return 0.0;
+        const glm::dvec3 qd(q);
+        double sum = 0.0;
+        std::uint32_t stack[detail::max_depth + 4];
+        int top = 0;
+        stack[top++] = 0;
+        const double beta2 = accuracy > 0.0 && !dipoles_.empty() ? accuracy * accuracy : 0.0;
+        while (top > 0) {
+            const std::uint32_t ni = stack[--top];
+            const bvh_node& n = nodes_[ni];
+            if (beta2 > 0.0) {
+                const detail::dipole& dp = dipoles_[ni];
+                const glm::dvec3 r = glm::dvec3(dp.center) - qd;
+                const double r2 = glm::dot(r, r);
+                const double rad = dp.radius;
+                if (r2 > beta2 * rad * rad) {
+                    const double len = std::sqrt(r2);
+                    sum += glm::dot(r, glm::dvec3(dp.normal)) / (r2 * len);
+                    continue;
+                }
+            }
+            if (n.leaf()) {
+                for (std::uint32_t i = n.index; i < n.index + n.count; ++i) {
+                    const glm::uvec3 f = triangles_[leaf_ids_[i]];
+                    sum += triangle_solid_angle(qd, glm::dvec3(positions_[f.x]), glm::dvec3(positions_[f.y]),
+                                                glm::dvec3(positions_[f.z]));
+                }
+                continue;
+            }
+            stack[top++] = n.index;
+            stack[top++] = n.index + 1;
+        }
+        return sum / (4.0 * 3.14159265358979323846);
+    }
+
+    /// Inside test, robust near the surface: winding number >= 0.5. For
+    /// closed, consistently oriented meshes the pseudonormal sign of the
+    /// closest point answers first when q is outside the band described at
+    /// signed_distance (about five times faster).
+    bool inside(const glm::vec3& q) const {
+        if (nodes_.empty() || !detail::finite3(q)) return false;
+        // Outside the box every triangle lies in a half-space seen from q, so
+        // the winding number is below 0.5.
+        if (!detail::box_contains(nodes_[0], q)) return false;
+        if (!(closed_ && oriented_)) return winding_number(q) >= 0.5;
+        const closest_hit h = closest_point(q);
+        if (!h.found()) return winding_number(q) >= 0.5;
+        return inside_given(q, h, std::sqrt(h.distance_squared));
+    }
+
+    /// Closed, and every edge is traversed in opposite directions by its two
+    /// triangles.
+    bool oriented() const noexcept { return oriented_; }
+
+    /// Nearest hit of origin + t * dir with t in [0, t_max]. Not found for a
+    /// zero or non-finite direction or origin.
+    ray_hit raycast(const glm::vec3& origin, const glm::vec3& dir,
+                    float t_max = std::numeric_limits<float>::infinity()) const {
+        ray_hit h;
+        if (nodes_.empty() || !detail::finite3(origin) || !detail::finite3(dir) || !(t_max >= 0.0f)) return h;
+        if (dir.x == 0.0f && dir.y == 0.0f && dir.z == 0.0f) return h;
+        glm::vec3 inv;
+        for (int k = 0; k < 3; ++k) inv[k] = dir[k] != 0.0f ? 1.0f / dir[k] : std::copysign(1e30f, dir[k]);
+        auto slab = [&](const bvh_node& n, float t_hi) {
+            float t0 = 0.0f, t1 = t_hi;
+            for (int k = 0; k < 3; ++k) {
+                float a = (n.lo[k] - origin[k]) * inv[k], b = (n.hi[k] - origin[k]) * inv[k];
+                if (a > b) std::swap(a, b);
+                t0 = a > t0 ? a : t0;
+                t1 = b < t1 ? b : t1;
+            }
+            return t0 <= t1 ? t0 : std::numeric_limits<float>::infinity();
+        };
+        float best = t_max;
+        std::uint32_t best_i = no_primitive;
+        float bu = 0.0f, bv = 0.0f;
+        struct entry {
+            std::uint32_t node;
+            float t;
+        };
+        entry stack[2 * detail::max_depth + 4];
+        int top = 0;
+        if (slab(nodes_[0], best) == std::numeric_limits<float>::infinity()) return h;
+        stack[top++] = {0, 0.0f};
+        while (top > 0) {
+            const entry e = stack[--top];
+            if (e.t > best) continue;
+            const bvh_node& n = nodes_[e.node];
+            if (n.leaf()) {
+                for (std::uint32_t i = n.index; i < n.index + n.count; ++i) {
+                    const detail::leaf_triangle& t = leaf_tris_[i];
+                    float tt, u, v;
+                    if (ray_triangle(tt, u, v, origin, dir, t.a, t.b - t.a, t.c - t.a, 0.0f, best)) {
+                        if (tt < best || best_i == no_primitive) {
+                            best = tt;
+                            best_i = i;
+                            bu = u;
+                            bv = v;
+                        }
+                    }
+                }
+                continue;
+            }
+            const float ta = slab(nodes_[n.index], best), tb = slab(nodes_[n.index + 1], best);
+            const bool a_first = ta <= tb;
+            const entry ea{n.index, ta}, eb{n.index + 1, tb};
+            const entry& near_e = a_first ? ea : eb;
+            const entry& far_e = a_first ? eb : ea;
+            if (far_e.t != std::numeric_limits<float>::infinity()) stack[top++] = far_e;
+            if (near_e.t != std::numeric_limits<float>::infinity()) stack[top++] = near_e;
+        }
+        if (best_i == no_primitive) return h;
+        h.t = best;
+        h.primitive = leaf_ids_[best_i];
+        h.barycentric = glm::vec3(1.0f - bu - bv, bu, bv);
+        return h;
+    }
+
+    /// Ids of every triangle within `radius` of q (distance <= radius),
+    /// ascending. `out` is cleared first.
+    void within_radius(vector<std::uint32_t>& out, const glm::vec3& q, float radius) const {
+        out.clear();
+        if (nodes_.empty() || !detail::finite3(q) || !(radius >= 0.0f) || std::isinf(radius)) return;
+        const float r2 = radius * radius;
+        detail::overlap_traverse(
+            nodes_.data(), nodes_.size(),
+            [&](const bvh_node& n) { return point_box_distance_squared(q, n.lo, n.hi) <= r2; },
+            [&](std::uint32_t first, std::uint32_t count) {
+                for (std::uint32_t i = first; i < first + count; ++i)
+                    if (detail::closest_on_leaf(q, leaf_tris_[i]).distance_squared <= r2) out.push_back(leaf_ids_[i]);
+            });
+        std::sort(out.begin(), out.end());
+    }
+
+    /// fn(triangle id) for every triangle whose box overlaps [lo, hi].
+    template <class Fn>
+    void for_each_overlapping(const glm::vec3& lo, const glm::vec3& hi, Fn&& fn) const {
+        detail::overlap_traverse(
+            nodes_.data(), nodes_.size(),
+            [&](const bvh_node& n) {
+                return !(n.lo[0] > hi.x || n.hi[0] < lo.x || n.lo[1] > hi.y || n.hi[1] < lo.y || n.lo[2] > hi.z ||
+                         n.hi[2] < lo.z);
+            },
+            [&](std::uint32_t first, std::uint32_t count) {
+                for (std::uint32_t i = first; i < first + count; ++i) fn(leaf_ids_[i]);
+            });
+    }
+
+    /// New positions, same triangles (indices must match the built mesh).
+    /// Updates boxes, pseudonormals and dipoles in O(N); the tree shape is
+    /// kept, see refit_cost_ratio() for when to rebuild.
+    status refit(const mesh_view& moved, const context& ctx = default_context()) {
+        PELT_TRY(validate(moved));
+        if (moved.vertex_count() != positions_.size() || moved.triangle_count() != triangles_.size())
+            return status::error(errc::invalid_argument,
+                                 "refit needs the same topology: the BVH has %zu vertices and %zu triangles, the "
+                                 "moved mesh %zu and %zu",
+                                 positions_.size(), triangles_.size(), moved.vertex_count(), moved.triangle_count());
+        for (std::size_t i = 0; i < triangles_.size(); ++i)
+            if (moved.triangle(i) != triangles_[i])
+                return status::error(errc::invalid_argument,
+                                     "refit needs the same topology: triangle %zu has different indices; rebuild "
+                                     "the BVH instead",
+                                     i);
+        for (std::size_t i = 0; i < positions_.size(); ++i) positions_[i] = moved.positions[i];
+        update_geometry(ctx, false);
+        return status::success();
+    }
+
+    /// Surface-area cost of the current tree over its cost when built: a
+    /// refitted tree whose ratio passes ~1.5 answers queries noticeably slower
+    /// than a rebuilt one.
+    double refit_cost_ratio() const noexcept {
+        return build_cost_ > 0.0 ? bvh_sah_cost(nodes_) / build_cost_ : 1.0;
+    }
+
+    /// Every edge is shared by exactly two triangles.
+    bool closed() const noexcept { return closed_; }
+    std::size_t triangle_count() const noexcept { return triangles_.size(); }
+    std::size_t vertex_count() const noexcept { return positions_.size(); }
+    std::size_t node_count() const noexcept { return nodes_.size(); }
+    bool empty() const noexcept { return nodes_.empty(); }
+    /// The box of every triangle (empty aabb for an empty BVH).
+    aabb bounds() const noexcept {
+        aabb b;
+        if (!nodes_.empty()) {
+            b.min = glm::vec3(nodes_[0].lo[0], nodes_[0].lo[1], nodes_[0].lo[2]);
+            b.max = glm::vec3(nodes_[0].hi[0], nodes_[0].hi[1], nodes_[0].hi[2]);
+        }
+        return b;
+    }
+    const vector<glm::vec3>& positions() const noexcept { return positions_; }
+    const vector<glm::uvec3>& triangles() const noexcept { return triangles_; }
+    const vector<bvh_node>& nodes() const noexcept { return nodes_; }
+
+    /// The angle-weighted pseudonormal of a feature of triangle t (feature
+    /// index as in triangle_closest: vertex 0..2, edge 0 = ab, 1 = bc, 2 = ca).
+    glm::vec3 pseudonormal(std::uint32_t t, closest_feature f, std::uint8_t index) const noexcept {
+        if (t >= triangles_.size() || !signed_data_) return glm::vec3(0.0f);
+        switch (f) {
+            case closest_feature::vertex: return vertex_normals_[triangles_[t][index % 3]];
+            case closest_feature::edge: return edge_normals_[tri_edges_[3 * t + index % 3]];
+            default: return face_normals_[t];
+        }
+    }
+
+private:
+    bool inside_given(const glm::vec3& q, const closest_hit& h, float d) const {
+        if (closed_ && oriented_ && d > near_band_) {
+            const glm::vec3 n = pseudonormal(h.primitive, h.feature, h.feature_index);
+            return detail::dot3(q - h.point, n) < 0.0f;
+        }
+        return winding_number(q) >= 0.5;
+    }
+
+    // Edge ids per triangle corner and closedness: half-edges bucketed by
+    // their smaller vertex, each (small) bucket sorted by the other vertex.
+    // O(N) plus the bucket sorts; edge ids ascend with (lo, hi).
+    void build_topology(const context& ctx) {
+        const std::size_t nt = triangles_.size(), nv = positions_.size();
+        vector<std::uint32_t> start = ctx.make_vector<std::uint32_t>(nv + 1, 0u);
+        for (std::size_t t = 0; t < nt; ++t)
+            for (int k = 0; k < 3; ++k) ++start[std::min(triangles_[t][k], triangles_[t][(k + 1) % 3]) + 1];
+        for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+        struct half {
+            std::uint32_t hi, id;
+        };
+        vector<half> halves = ctx.make_vector<half>();
+        halves.resize(3 * nt);
+        vector<std::uint32_t> fill(start.begin(), start.end() - 1, ctx.allocator_for<std::uint32_t>());
+        for (std::size_t t = 0; t < nt; ++t)
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t a = triangles_[t][k], b = triangles_[t][(k + 1) % 3];
+                halves[fill[std::min(a, b)]++] = {std::max(a, b), static_cast<std::uint32_t>(3 * t + k)};
+            }
+        tri_edges_.assign(3 * nt, 0);
+        closed_ = true;
+        oriented_ = true;
+        std::uint32_t edges = 0;
+        for (std::size_t v = 0; v < nv; ++v) {
+            half* first = halves.data() + start[v];
+            half* last = halves.data() + start[v + 1];
+            std::sort(first, last, [](const half& x, const half& y) { return x.hi != y.hi ? x.hi < y.hi : x.id < y.id; });
+            for (half* i = first; i < last;) {
+                half* j = i;
+                while (j < last && j->hi == i->hi) ++j;
+                if (i->hi != v && j - i != 2) closed_ = false;
+                if (i->hi != v && j - i == 2) {
+                    // Opposite directions: the tail of one is the head of the other.
+                    const std::uint32_t t0 = i->id / 3, k0 = i->id % 3, t1 = (i + 1)->id / 3, k1 = (i + 1)->id % 3;
+                    if (triangles_[t0][k0] != triangles_[t1][(k1 + 1) % 3]) oriented_ = false;
+                }
+                for (half* k = i; k < j; ++k) tri_edges_[k->id] = edges;
+                ++edges;
+                i = j;
+            }
+        }
+        edge_normals_.assign(edges, glm::vec3(0.0f));
+        if (!closed_) oriented_ = false;
+    }
+
+    // Leaf triangles, packets, boxes, pseudonormals and dipoles from positions_.
+    // building: the tree's boxes are already exact and the leaf arrays are
+    // empty (filled by push_back, which spares a zeroing pass over them).
+    void update_geometry(const context& ctx, bool building) {
+        const std::size_t nt = triangles_.size(), nv = positions_.size();
+        if (building) {
+            leaf_tris_.reserve(nt);
+            for (std::size_t i = 0; i < nt; ++i) {
+                const glm::uvec3 f = triangles_[leaf_ids_[i]];
+                leaf_tris_.push_back(detail::make_leaf_triangle(positions_[f.x], positions_[f.y], positions_[f.z]));
+            }
+        } else {
+            parallel_for(ctx, nt, 16384, [&](std::size_t b, std::size_t e) {
+                for (std::size_t i = b; i < e; ++i) {
+                    const glm::uvec3 f = triangles_[leaf_ids_[i]];
+                    leaf_tris_[i] = detail::make_leaf_triangle(positions_[f.x], positions_[f.y], positions_[f.z]);
+                }
+            });
+            refit_bvh(nodes_, [&](bvh_node& n) {
+                detail::bbox box;
+                for (std::uint32_t i = n.index; i < n.index + n.count; ++i) {
+                    box.grow(leaf_tris_[i].a);
+                    box.grow(leaf_tris_[i].b);
+                    box.grow(leaf_tris_[i].c);
+                }
+                detail::set_node_box(n, box);
+            });
+            refit_bvh4(wide_, wide_src_, nodes_);
+        }
+        std::uint32_t pk = 0;
+        detail::tri_packet scratch;
+        for (std::size_t l = 0; l + 1 < packet_leaves_.size(); l += 2) {
+            const std::uint32_t first = packet_leaves_[l], count = packet_leaves_[l + 1];
+            for (std::uint32_t done = 0; done < count; done += 4, ++pk) {
+                detail::tri_packet& p = building ? scratch : packets_[pk];
+                detail::fill_packet(p, leaf_tris_.data(), first + done, std::min(4u, count - done));
+                if (building) packets_.push_back(p);
+            }
+        }
+
+        if (!nodes_.empty()) {
+            const bvh_node& r = nodes_[0];
+            const float dx = r.hi[0] - r.lo[0], dy = r.hi[1] - r.lo[1], dz = r.hi[2] - r.lo[2];
+            near_band_ = 1e-4f * std::sqrt(dx * dx + dy * dy + dz * dz);
+        }
+        if (!signed_data_) return;
+        // Pseudonormals: accumulated in place, then normalized.
+        face_normals_.resize(nt);
+        edge_normals_.assign(edge_normals_.size(), glm::vec3(0.0f));
+        vertex_normals_.assign(nv, glm::vec3(0.0f));
+        for (std::size_t t = 0; t < nt; ++t) {
+            const glm::uvec3 f = triangles_[t];
+            const glm::vec3 p[3] = {positions_[f.x], positions_[f.y], positions_[f.z]};
+            const glm::vec3 u = detail::safe_normalize(glm::cross(glm::dvec3(p[1] - p[0]), glm::dvec3(p[2] - p[0])));
+            face_normals_[t] = u;
+            for (int k = 0; k < 3; ++k) {
+                edge_normals_[tri_edges_[3 * t + k]] += u;
+                const glm::vec3 e0 = p[(k + 1) % 3] - p[k], e1 = p[(k + 2) % 3] - p[k];
+                const float l = std::sqrt(detail::dot3(e0, e0) * detail::dot3(e1, e1));
+                if (l > 0.0f) {
+                    const float c = std::max(-1.0f, std::min(1.0f, detail::dot3(e0, e1) / l));
+                    vertex_normals_[f[k]] += std::acos(c) * u;
+                }
+            }
+        }
+        for (glm::vec3& e : edge_normals_) e = detail::safe_normalize(glm::dvec3(e));
+        for (glm::vec3& v : vertex_normals_) v = detail::safe_normalize(glm::dvec3(v));
+
+        // Dipoles bottom-up.
+        dipoles_.assign(nodes_.size(), detail::dipole{});
+        for (std::size_t i = nodes_.size(); i-- > 0;) {
+            if (i == 1 && nodes_.size() > 1) continue;
+            const bvh_node& n = nodes_[i];
+            detail::dipole& d = dipoles_[i];
+            glm::dvec3 c(0.0), nn(0.0);
+            double area = 0.0;
+            if (n.leaf()) {
+                for (std::uint32_t k = n.index; k < n.index + n.count; ++k) {
+                    const detail::leaf_triangle& t = leaf_tris_[k];
+                    const glm::dvec3 a(t.a), b(t.b), cc(t.c);
+                    const glm::dvec3 cr = 0.5 * glm::cross(b - a, cc - a);
+                    const double ar = glm::length(cr);
+                    nn += cr;
+                    area += ar;
+                    c += ar * (a + b + cc) / 3.0;
+                }
+            } else {
+                for (std::uint32_t k = n.index; k < n.index + 2; ++k) {
+                    const detail::dipole& ch = dipoles_[k];
+                    nn += glm::dvec3(ch.normal);
+                    area += ch.area;
+                    c += double(ch.area) * glm::dvec3(ch.center);
+                }
+            }
+            const glm::dvec3 box_center(0.5 * (double(n.lo[0]) + n.hi[0]), 0.5 * (double(n.lo[1]) + n.hi[1]),
+                                        0.5 * (double(n.lo[2]) + n.hi[2]));
+            c = area > 0.0 ? c / area : box_center;
+            // Radius: enclose the node's box from the center (a bound on every vertex).
+            double r2 = 0.0;
+            for (int corner = 0; corner < 8; ++corner) {
+                const glm::dvec3 p(corner & 1 ? n.hi[0] : n.lo[0], corner & 2 ? n.hi[1] : n.lo[1],
+                                   corner & 4 ? n.hi[2] : n.lo[2]);
+                r2 = std::max(r2, glm::dot(p - c, p - c));
+            }
+            d.center = glm::vec3(c);
+            d.normal = glm::vec3(nn);
+            d.area = static_cast<float>(area);
+            d.radius = static_cast<float>(std::sqrt(r2)) * (1.0f + 1e-5f);
+        }
+    }
+
+    vector<bvh_node> nodes_;
+    vector<bvh4_node> wide_;
+    vector<std::uint32_t> wide_src_;
+    vector<detail::tri_packet> packets_;
+    vector<std::uint32_t> packet_leaves_;  // (first, count) per wide leaf slot, in packet order
+    vector<detail::leaf_triangle> leaf_tris_;
+    vector<std::uint32_t> leaf_ids_;
+    vector<glm::vec3> positions_;
+    vector<glm::uvec3> triangles_;
+    vector<glm::vec3> face_normals_;
+    vector<glm::vec3> edge_normals_;
+    vector<std::uint32_t> tri_edges_;
+    vector<glm::vec3> vertex_normals_;
+    vector<detail::dipole> dipoles_;
+    double build_cost_ = 0.0;
+    bool closed_ = false;
+    bool oriented_ = false;
+    bool signed_data_ = true;
+    float near_band_ = 0.0f;
+};
+
+namespace detail {
+
+// What the analytic BVHs need from a shape.
+inline bool shape_valid(const sphere& s) noexcept {
+    return finite3(s.center) && std::isfinite(s.radius) && s.radius >= 0.0f;
+}
+inline bool shape_valid(const capsule& c) noexcept {
+    return finite3(c.a) && finite3(c.b) && std::isfinite(c.radius) && c.radius >= 0.0f;
+}
+inline bbox shape_box(const sphere& s) noexcept {
+    bbox b;
+    b.lo = s.center - glm::vec3(s.radius);
+    b.hi = s.center + glm::vec3(s.radius);
+    return b;
+}
+inline bbox shape_box(const capsule& c) noexcept {
+    bbox b;
+    b.lo = glm::min(c.a, c.b) - glm::vec3(c.radius);
+    b.hi = glm::max(c.a, c.b) + glm::vec3(c.radius);
+    return b;
+}
+// The point of the shape's core (center / segment) closest to q.
+PELT_FORCE_INLINE glm::vec3 shape_core_point(const glm::vec3&, const sphere& s) noexcept { return s.center; }
+PELT_FORCE_INLINE glm::vec3 shape_core_point(const glm::vec3& q, const capsule& c) noexcept {
+    return closest_point_on_segment(q, c.a, c.b);
+}
+PELT_FORCE_INLINE float shape_signed_distance(const glm::vec3& q, const sphere& s) noexcept {
+    const glm::vec3 d = q - s.center;
+    return std::sqrt(dot3(d, d)) - s.radius;
+}
+PELT_FORCE_INLINE float shape_signed_distance(const glm::vec3& q, const capsule& c) noexcept {
+    const glm::vec3 d = q - shape_core_point(q, c);
+    return std::sqrt(dot3(d, d)) - c.radius;
+}
+inline glm::vec3 shape_surface_point(const glm::vec3& q, const glm::vec3& core, float radius,
+                                     const glm::vec3& fallback_dir) noexcept {
+    const glm::vec3 d = q - core;
+    const float len = std::sqrt(dot3(d, d));
+    if (!(len > 0.0f)) return core + radius * fallback_dir;
+    return core + (radius / len) * d;
+}
+inline glm::vec3 shape_fallback_dir(const sphere&) noexcept { return glm::vec3(1, 0, 0); }
+inline glm::vec3 shape_fallback_dir(const capsule& c) noexcept {
+    // Any direction perpendicular to the axis.
+    const glm::vec3 ax = c.b - c.a;
+    glm::vec3 p = std::fabs(ax.x) <= std::fabs(ax.y) && std::fabs(ax.x) <= std::fabs(ax.z)
+                      ? glm::vec3(0, -ax.z, ax.y)
+                      : (std::fabs(ax.y) <= std::fabs(ax.z) ? glm::vec3(-ax.z, 0, ax.x) : glm::vec3(-ax.y, ax.x, 0));
+    const float len = std::sqrt(dot3(p, p));
+    return len > 0.0f ? p / len : glm::vec3(1, 0, 0);
+}
+inline const char* shape_name(const sphere&) noexcept { return "sphere"; }
+inline const char* shape_name(const capsule&) noexcept { return "capsule"; }
+
+}  // namespace detail
+
+/// BVH over analytic solids (pelt::sphere or pelt::capsule). Distances are
+/// to the surface of the union's members; signed distance is the union's
+/// min over members (exact outside, a bound inside).
+template <class Shape>
+class shape_bvh {
+public:
+    explicit shape_bvh(const context& ctx = default_context())
+        : nodes_(ctx.allocator_for<bvh_node>()),
+          shapes_(ctx.allocator_for<Shape>()),
+          ids_(ctx.allocator_for<std::uint32_t>()) {}
+
+    /// n == 0 gives an empty BVH (every query: not found / +inf / outside).
+    /// Shapes with non-finite data or a negative radius are an error.
+    static result<shape_bvh> build(const Shape* s, std::size_t n, const bvh_build_options& o = {},
+                                   const context& ctx = default_context()) {
+        if (n > 0 && s == nullptr) return status::error(errc::invalid_argument, "%zu shapes given as a null pointer", n);
+        for (std::size_t i = 0; i < n; ++i)
+            if (!detail::shape_valid(s[i]))
+                return status::error(errc::invalid_argument,
+                                     "%s %zu has a non-finite coordinate or radius, or a negative radius",
+                                     detail::shape_name(s[i]), i);
+        shape_bvh b(ctx);
+        PELT_TRY(build_bvh(
+            b.nodes_, b.ids_, n,
+            [s](std::size_t i, glm::vec3& lo, glm::vec3& hi) {
+                const detail::bbox box = detail::shape_box(s[i]);
+                lo = box.lo;
+                hi = box.hi;
+            },
+            o, ctx));
+        b.shapes_.resize(n);
+        for (std::size_t i = 0; i < n; ++i) b.shapes_[i] = s[b.ids_[i]];
+        return b;
+    }
+
+    /// Closest point on the surface of any member (unsigned distance), closer
+    /// than max_distance. feature is face; barycentric is unused.
+    closest_hit closest_point(const glm::vec3& q, float max_distance = std::numeric_limits<float>::infinity()) const {
+        closest_hit h;
+        if (nodes_.empty() || !detail::finite3(q) || !(max_distance >= 0.0f)) return h;
+        float best = std::isinf(max_distance) ? max_distance : max_distance * max_distance;
+        std::uint32_t best_i = no_primitive;
+        detail::closest_traverse(nodes_.data(), q, best, [&](std::uint32_t first, std::uint32_t count, float& bd) {
+            for (std::uint32_t i = first; i < first + count; ++i) {
+                const float sd = detail::shape_signed_distance(q, shapes_[i]);
+                const float d2 = sd * sd;
+                if (d2 < bd) {
+                    bd = d2;
+                    best_i = i;
+                }
+            }
+        });
+        if (best_i == no_primitive) return h;
+        const Shape& s = shapes_[best_i];
+        const float sd = detail::shape_signed_distance(q, s);
+        h.distance_squared = sd * sd;
+        h.primitive = ids_[best_i];
+        h.point = detail::shape_surface_point(q, detail::shape_core_point(q, s), s.radius, detail::shape_fallback_dir(s));
+        h.feature = closest_feature::face;
+        return h;
+    }
+
+    /// min over members of their signed distance (negative inside any).
+    float signed_distance(const glm::vec3& q) const {
+        if (nodes_.empty() || !detail::finite3(q)) return std::numeric_limits<float>::infinity();
+        float deepest = 0.0f;
+        bool in = false;
+        detail::overlap_traverse(
+            nodes_.data(), nodes_.size(), [&](const bvh_node& n) { return detail::box_contains(n, q); },
+            [&](std::uint32_t first, std::uint32_t count) {
+                for (std::uint32_t i = first; i < first + count; ++i) {
+                    const float sd = detail::shape_signed_distance(q, shapes_[i]);
+                    if (sd <= 0.0f && (!in || sd < deepest)) {
+                        deepest = sd;
+                        in = true;
+                    }
+                }
+            });
+        if (in) return deepest;
+        const closest_hit h = closest_point(q);
+        return h.found() ? std::sqrt(h.distance_squared) : std::numeric_limits<float>::infinity();
+    }
+
+    /// Inside (or on) any member.
+    bool inside(const glm::vec3& q) const {
+        if (nodes_.empty() || !detail::finite3(q)) return false;
+        bool in = false;
+        detail::overlap_traverse(
+            nodes_.data(), nodes_.size(), [&](const bvh_node& n) { return !in && detail::box_contains(n, q); },
+            [&](std::uint32_t first, std::uint32_t count) {
+                for (std::uint32_t i = first; i < first + count && !in; ++i)
+                    if (detail::shape_signed_distance(q, shapes_[i]) <= 0.0f) in = true;
+            });
+        return in;
+    }
+
+    std::size_t size() const noexcept { return shapes_.size(); }
+    bool empty() const noexcept { return nodes_.empty(); }
+    aabb bounds() const noexcept {
+        aabb b;
+        if (!nodes_.empty()) {
+            b.min = glm::vec3(nodes_[0].lo[0], nodes_[0].lo[1], nodes_[0].lo[2]);
+            b.max = glm::vec3(nodes_[0].hi[0], nodes_[0].hi[1], nodes_[0].hi[2]);
+        }
+        return b;
+    }
+
+private:
+    vector<bvh_node> nodes_;
+    vector<Shape> shapes_;  // in leaf order
+    vector<std::uint32_t> ids_;
+};
+
+using sphere_bvh = shape_bvh<sphere>;
+using capsule_bvh = shape_bvh<capsule>;
+
+/// Several BVHs queried as one (the anatomy: bone meshes, muscle capsules,
+/// organ spheres, markers). Part ids are given in the order of add().
+class compound_bvh {
+public:
+    enum class part_kind : std::uint8_t { triangles, spheres, capsules };
+
+    explicit compound_bvh(const context& ctx = default_context())
+        : meshes_(ctx.allocator_for<triangle_bvh>()),
+          spheres_(ctx.allocator_for<sphere_bvh>()),
+          capsules_(ctx.allocator_for<capsule_bvh>()),
+          parts_(ctx.allocator_for<part>()) {}
+
+    std::uint32_t add(triangle_bvh&& b) {
+        meshes_.push_back(std::move(b));
+        return add_part(part_kind::triangles, meshes_.size() - 1, meshes_.back().bounds());
+    }
+    std::uint32_t add(sphere_bvh&& b) {
+        spheres_.push_back(std::move(b));
+        return add_part(part_kind::spheres, spheres_.size() - 1, spheres_.back().bounds());
+    }
+    std::uint32_t add(capsule_bvh&& b) {
+        capsules_.push_back(std::move(b));
+        return add_part(part_kind::capsules, capsules_.size() - 1, capsules_.back().bounds());
+    }
+
+    /// Closest point over all parts, closer than max_distance.
+    closest_hit closest_point(const glm::vec3& q, float max_distance = std::numeric_limits<float>::infinity()) const {
+        closest_hit best;
+        if (!detail::finite3(q) || !(max_distance >= 0.0f)) return best;
+        float bound = max_distance;
+        float bound2 = std::isinf(max_distance) ? max_distance : max_distance * max_distance;
+        for (std::uint32_t p = 0; p < parts_.size(); ++p) {
+            const part& pt = parts_[p];
+            if (pt.box.empty() || !(box_distance_squared(pt, q) < bound2)) continue;
+            closest_hit h;
+            switch (pt.kind) {
+                case part_kind::triangles: h = meshes_[pt.index].closest_point(q, bound); break;
+                case part_kind::spheres: h = spheres_[pt.index].closest_point(q, bound); break;
+                case part_kind::capsules: h = capsules_[pt.index].closest_point(q, bound); break;
+            }
+            if (h.found() && h.distance_squared < bound2) {
+                best = h;
+                best.part = p;
+                bound2 = h.distance_squared;
+                bound = std::sqrt(bound2);
+            }
+        }
+        return best;
+    }
+
+    /// min over parts of their signed distance (negative inside any part).
+    float signed_distance(const glm::vec3& q) const {
+        if (!detail::finite3(q)) return std::numeric_limits<float>::infinity();
+        float best = std::numeric_limits<float>::infinity();
+        for (const part& pt : parts_) {
+            if (pt.box.empty()) continue;
+            // Outside a part's box its signed distance is at least the box distance.
+            const float bd2 = box_distance_squared(pt, q);
+            if (bd2 > 0.0f && best <= 0.0f) continue;
+            if (bd2 > 0.0f && std::sqrt(bd2) >= best) continue;
+            float sd = std::numeric_limits<float>::infinity();
+            switch (pt.kind) {
+                case part_kind::triangles: sd = meshes_[pt.index].signed_distance(q); break;
+                case part_kind::spheres: sd = spheres_[pt.index].signed_distance(q); break;
+                case part_kind::capsules: sd = capsules_[pt.index].signed_distance(q); break;
+            }
+            best = std::min(best, sd);
+        }
+        return best;
+    }
+
+    /// Inside any part (triangle parts: winding number >= 0.5).
+    bool inside(const glm::vec3& q) const {
+        if (!detail::finite3(q)) return false;
+        for (const part& pt : parts_) {
+            if (pt.box.empty() || box_distance_squared(pt, q) > 0.0f) continue;
+            bool in = false;
+            switch (pt.kind) {
+                case part_kind::triangles: in = meshes_[pt.index].inside(q); break;
+                case part_kind::spheres: in = spheres_[pt.index].inside(q); break;
+                case part_kind::capsules: in = capsules_[pt.index].inside(q); break;
+            }
+            if (in) return true;
+        }
+        return false;
+    }
+
+    std::size_t part_count() const noexcept { return parts_.size(); }
+    part_kind kind(std::uint32_t part_id) const noexcept { return parts_[part_id].kind; }
+    /// The triangle BVH of a triangle part (nullptr for other kinds).
+    const triangle_bvh* mesh_part(std::uint32_t part_id) const noexcept {
+        return part_id < parts_.size() && parts_[part_id].kind == part_kind::triangles
+                   ? &meshes_[parts_[part_id].index]
+                   : nullptr;
+    }
+    aabb bounds() const noexcept {
+        aabb b;
+        for (const part& pt : parts_)
+            if (!pt.box.empty()) {
+                b.expand(pt.box.min);
+                b.expand(pt.box.max);
+            }
+        return b;
+    }
+
+private:
+    struct part {
+        part_kind kind;
+        std::uint32_t index;
+        aabb box;
+    };
+    std::uint32_t add_part(part_kind k, std::size_t index, const aabb& box) {
+        parts_.push_back(part{k, static_cast<std::uint32_t>(index), box});
+        return static_cast<std::uint32_t>(parts_.size() - 1);
+    }
+    static float box_distance_squared(const part& pt, const glm::vec3& q) noexcept {
+        const float lo[3] = {pt.box.min.x, pt.box.min.y, pt.box.min.z};
+        const float hi[3] = {pt.box.max.x, pt.box.max.y, pt.box.max.z};
+        return point_box_distance_squared(q, lo, hi);
+    }
+
+    vector<triangle_bvh> meshes_;
+    vector<sphere_bvh> spheres_;
+    vector<capsule_bvh> capsules_;
+    vector<part> parts_;
+};
+
+namespace detail {
+
+inline bool share_vertex(const glm::uvec3& a, const glm::uvec3& b) noexcept {
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            if (a[i] == b[j]) return true;
+    return false;
+}
+
+inline void triangle_corners(glm::dvec3 out[3], const triangle_bvh& b, std::uint32_t t) noexcept {
+    const glm::uvec3 f = b.triangles()[t];
+    for (int k = 0; k < 3; ++k) out[k] = glm::dvec3(b.positions()[f[k]]);
+}
+
+// Intersecting pairs between each triangle of `a` and the triangles of
+// `tree`; when self is set, only pairs (i, j > i) not sharing a vertex.
+inline std::size_t count_pairs(const triangle_bvh& a, const triangle_bvh& tree, bool self, const context& ctx) {
+    const std::size_t n = a.triangle_count();
+    const std::size_t grain = 1024;
+    vector<std::size_t> counts = ctx.make_vector<std::size_t>((n + grain - 1) / grain, 0);
+    parallel_for(ctx, n, grain, [&](std::size_t begin, std::size_t end) {
+        std::size_t c = 0;
+        for (std::size_t i = begin; i < end; ++i) {
+            glm::dvec3 ti[3];
+            triangle_corners(ti, a, static_cast<std::uint32_t>(i));
+            const glm::uvec3 fi = a.triangles()[i];
+            glm::vec3 lo = a.positions()[fi.x], hi = lo;
+            for (int k = 1; k < 3; ++k) {
+                lo = glm::min(lo, a.positions()[fi[k]]);
+                hi = glm::max(hi, a.positions()[fi[k]]);
+            }
+            tree.for_each_overlapping(lo, hi, [&](std::uint32_t j) {
+                if (self && (j <= i || share_vertex(fi, tree.triangles()[j]))) return;
+                glm::dvec3 tj[3];
+                triangle_corners(tj, tree, j);
+                if (triangles_intersect(ti, tj)) ++c;
+            });
+        }
+        counts[begin / grain] = c;
+    });
+    std::size_t total = 0;
+    for (std::size_t c : counts) total += c;
+    return total;
+}
+
+}  // namespace detail
+
+/// Pairs of triangles of m that intersect (touching counts), excluding pairs
+/// that share a vertex index. O(N log N + K).
+inline result<std::size_t> count_self_intersections(const mesh_view& m, const context& ctx = default_context()) {
+    result<triangle_bvh> b = triangle_bvh::build(m, {}, ctx);
+    if (!b) return b.error();
+    return detail::count_pairs(*b, *b, true, ctx);
+}
+
+/// Pairs (triangle of a, triangle of b) that intersect.
+inline result<std::size_t> count_intersections(const mesh_view& a, const mesh_view& b,
+                                               const context& ctx = default_context()) {
+    result<triangle_bvh> ba = triangle_bvh::build(a, {}, ctx);
+    if (!ba) return ba.error();
+    result<triangle_bvh> bb = triangle_bvh::build(b, {}, ctx);
+    if (!bb) return bb.error();
+    return detail::count_pairs(*ba, *bb, false, ctx);
+}
+
+/// Batch queries through the job hook (chunks of 256 queries). Work with any
+/// of triangle_bvh, sphere_bvh, capsule_bvh, compound_bvh.
+template <class Bvh>
+void closest_points(closest_hit* out, const Bvh& bvh, const glm::vec3* queries, std::size_t n,
+                    const context& ctx = default_context(),
+                    float max_distance = std::numeric_limits<float>::infinity()) {
+    parallel_for(ctx, n, 256, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) out[i] = bvh.closest_point(queries[i], max_distance);
+    });
+}
+
+template <class Bvh>
+void signed_distances(float* out, const Bvh& bvh, const glm::vec3* queries, std::size_t n,
+                      const context& ctx = default_context()) {
+    parallel_for(ctx, n, 256, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) out[i] = bvh.signed_distance(queries[i]);
+    });
+}
+
+/// out[i] = 1 when queries[i] is inside.
+template <class Bvh>
+void inside_tests(std::uint8_t* out, const Bvh& bvh, const glm::vec3* queries, std::size_t n,
+                  const context& ctx = default_context()) {
+    parallel_for(ctx, n, 256, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) out[i] = bvh.inside(queries[i]) ? 1 : 0;
+    });
+}
+
+inline void winding_numbers(double* out, const triangle_bvh& bvh, const glm::vec3* queries, std::size_t n,
+                            const context& ctx = default_context(), double accuracy = 2.0) {
+    parallel_for(ctx, n, 256, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) out[i] = bvh.winding_number(queries[i], accuracy);
+    });
+}
+
+inline void raycasts(ray_hit* out, const triangle_bvh& bvh, const glm::vec3* origins, const glm::vec3* directions,
+                     std::size_t n, const context& ctx = default_context(),
+                     float t_max = std::numeric_limits<float>::infinity()) {
+    parallel_for(ctx, n, 256, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) out[i] = bvh.raycast(origins[i], directions[i], t_max);
+    });
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_GEOMETRY_BVH_HPP
+// ---- end pelt/geometry/bvh.hpp ----
+// ---- begin pelt/geometry/delaunay.hpp ----
+// pelt/geometry/delaunay.hpp - constrained 2D Delaunay triangulation with
+// holes and a triangle filter hook.
+//
+// Technique: incremental insertion with a ghost vertex closing the convex
+// hull (Shewchuk's lecture notes on Delaunay refinement; Guibas-Knuth-Sharir
+// randomized incremental construction): each point is located by a
+// visibility walk from the previous insertion, joined to the triangle (or
+// edge) containing it, and Lawson flips restore the Delaunay property (ghost
+// "circumcircles" are half-planes, which keeps the hull convex). Points are
+// inserted in biased randomized rounds (Amenta, Choi, Rote, "Incremental
+// constructions con BRIO", 2003), each round in Hilbert-curve order, so that
+// walks are short and triangles stay local. Every orientation and in-circle
+// decision uses the exact adaptive predicates of pelt/geometry/predicates.hpp,
+// so duplicates, collinear runs and cocircular grids need no special cases.
+// Coordinates are first scaled by a power of two (exact) so that no
+// predicate overflows.
+// Constrained edges are forced in afterwards by flipping the edges they cross
+// (Sloan, "A fast algorithm for generating constrained Delaunay
+// triangulations", 1993) followed by Lawson flips that restore the
+// constrained Delaunay property. Crossing constraints are rejected with a
+// status naming the pair, or split at a Steiner point inserted by a
+// constrained Bowyer-Watson step (Bowyer 1981, Watson 1981). Holes are
+// flood-filled from seed points without crossing constraints.
+//
+// Complexity: O(n log n) expected (Hilbert sort by radix, O(1) expected work
+// per insertion); each constraint costs O(k^2) worst case in the k edges it
+// crosses (O(k) typical).
+// Allocation (all through the context): about 50 bytes per input point of
+// scratch (sorted coordinates, sort keys, per-triangle stamps, vertex maps);
+// the triangle and adjacency arrays are built in place and become the result
+// (with constrained flags and remap, about 60 bytes per input point).
+#ifndef PELT_GEOMETRY_DELAUNAY_HPP
+#define PELT_GEOMETRY_DELAUNAY_HPP
+
 
 #include <glm/vec2.hpp>
 
