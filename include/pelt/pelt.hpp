@@ -14,6 +14,8 @@
 #include "pelt/core/mesh.hpp"
 #include "pelt/core/shapes.hpp"
 #include "pelt/core/status.hpp"
+#include "pelt/skin/initial_skin.hpp"
+#include "pelt/skin/lips.hpp"
 
 #include "pelt/anatomy/anatomy.hpp"
 

@@ -1,0 +1,2 @@
+# towel
+pelt_add_test_suite(pelt_skin_towel_tests SOURCES lips_test.cpp initial_skin_test.cpp LABELS skin)
