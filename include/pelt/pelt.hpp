@@ -14,9 +14,12 @@
 #include "pelt/core/mesh.hpp"
 #include "pelt/core/shapes.hpp"
 #include "pelt/core/status.hpp"
+#include "pelt/anatomy/anatomy.hpp"
+#include "pelt/geometry/bvh.hpp"
+#include "pelt/geometry/bvh_build.hpp"
+#include "pelt/geometry/distance.hpp"
 #include "pelt/skin/initial_skin.hpp"
 #include "pelt/skin/lips.hpp"
-
-#include "pelt/anatomy/anatomy.hpp"
+#include "pelt/skin/warm_towel.hpp"
 
 #endif  // PELT_PELT_HPP
