@@ -425,8 +425,13 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
     vector<std::uint32_t> outside = ctx.make_vector<std::uint32_t>();
     const std::size_t skin_triangles = skin.triangle_count();
     std::size_t exposed = 0;
+    // The capped skin is closed and manifold, so the sign of the distance
+    // (angle-weighted pseudonormals) decides inside; it costs one closest-point
+    // query, several times less than a winding number.
+    const bool capped_closed = skin_bvh.closed();
     auto classify = [&](std::size_t i) -> unsigned char {
-        if (skin_bvh.inside(anatomy_points[i])) return 0;
+        if (capped_closed ? skin_bvh.signed_distance(anatomy_points[i]) < 0.0f : skin_bvh.inside(anatomy_points[i]))
+            return 0;
         if (skin_triangles == capped.indices.size() / 3) return 1;
         const closest_hit h = skin_bvh.closest_point(anatomy_points[i]);
         return h.found() && h.primitive >= skin_triangles ? 2 : 1;
@@ -512,7 +517,6 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
     vector<float> dist = ctx.make_vector<float>(n, 0.0f);   // exact signed distance at the last query
     vector<float> moved = ctx.make_vector<float>(n, 0.0f);  // path length since that query
     vector<detail::towel_state> state = ctx.make_vector<detail::towel_state>(n, detail::towel_state::active);
-    vector<std::uint16_t> stall = ctx.make_vector<std::uint16_t>(n, 0);
     vector<std::uint32_t> queue = ctx.make_vector<std::uint32_t>();
     vector<glm::vec3> closest = ctx.make_vector<glm::vec3>(n, glm::vec3(0.0f));  // anatomy point at the last query
     // Signed query (inside or outside unknown) or, once every vertex is known
@@ -579,6 +583,11 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
         if (!any) return status::success();
         for (int round = 0; round < 4; ++round) {
             PELT_TRY(tri_bvh.refit(view_of(skin), ctx));
+            if (tri_bvh.refit_cost_ratio() > 1.5) {  // moved far since it was built: rebuild
+                auto rebuilt = triangle_bvh::build(view_of(skin), bvh_build_options{}, ctx);
+                if (!rebuilt) return rebuilt.error();
+                tri_bvh = std::move(*rebuilt);
+            }
             parallel_for(ctx, tri_count, 256, [&](std::size_t b, std::size_t e) {
                 for (std::size_t t = b; t < e; ++t) {
                     tri_hit[t] = 0;
@@ -633,41 +642,84 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
         return status::success();
     };
 
+    // vertex -> triangle fans, so that normals and reach are updated for the
+    // active vertices only (late iterations touch few of them)
+    vector<std::uint32_t> fan_off = ctx.make_vector<std::uint32_t>(n + 1, 0u);
+    vector<std::uint32_t> fan = ctx.make_vector<std::uint32_t>(skin.indices.size());
+    for (std::uint32_t i : skin.indices) ++fan_off[i + 1];
+    for (std::size_t v = 0; v < n; ++v) fan_off[v + 1] += fan_off[v];
+    {
+        vector<std::uint32_t> fill(fan_off.begin(), fan_off.end() - 1, ctx.allocator_for<std::uint32_t>());
+        for (std::size_t c = 0; c < skin.indices.size(); ++c) fan[fill[skin.indices[c]]++] = static_cast<std::uint32_t>(c / 3);
+    }
     vector<float> reach = ctx.make_vector<float>(n, 0.0f);
-    detail::towel_reach(reach, pos, skin.indices);
+    auto local_geometry = [&](std::size_t v) {
+        glm::vec3 nsum(0.0f);
+        float r = 0.0f;
+        for (std::uint32_t k = fan_off[v]; k < fan_off[v + 1]; ++k) {
+            const std::uint32_t* f = &skin.indices[3 * fan[k]];
+            const glm::vec3 pa = pos[f[0]], pb = pos[f[1]], pc = pos[f[2]];
+            const glm::vec3 cr = glm::cross(pb - pa, pc - pa);
+            nsum += cr;
+            const float la = glm::length(pb - pc), lb2 = glm::length(pc - pa), lc = glm::length(pa - pb);
+            const float area2 = glm::length(cr);
+            const float longest = std::max(la, std::max(lb2, lc));
+            r = std::max(r, area2 > 0.0f ? std::min(longest, la * lb2 * lc / (2.0f * area2)) : longest);
+        }
+        const float len = glm::length(nsum);
+        normals[v] = len > 0.0f ? nsum / len : glm::vec3(0.0f);
+        reach[v] = r;
+    };
+    vector<std::uint32_t> active_list = ctx.make_vector<std::uint32_t>();
+    active_list.reserve(n);
+    for (std::size_t v = 0; v < n; ++v) {
+        local_geometry(v);
+        if (state[v] == detail::towel_state::active) active_list.push_back(static_cast<std::uint32_t>(v));
+    }
+    // stall detection: a vertex that stays within one step of its anchor for
+    // stall_iterations iterations is held (by the membrane, or its fan size)
+    vector<glm::vec3> anchor = pos;
+    vector<std::uint16_t> since = ctx.make_vector<std::uint16_t>(n, 0);
+
     const int interval = std::max(1, o.self_intersection_check_interval);
     int it = 0;
     const float step = o.step, lambda = o.smoothing;
     for (; it < o.max_iterations && !o.inflate_only; ++it) {
+        // drop vertices frozen by the last checkpoint
+        {
+            std::size_t k = 0;
+            for (std::uint32_t v : active_list)
+                if (state[v] == detail::towel_state::active) active_list[k++] = v;
+            active_list.resize(k);
+        }
         // requery vertices whose bound no longer keeps them off their threshold
         queue.clear();
-        for (std::size_t v = 0; v < n; ++v)
-            if (state[v] == detail::towel_state::active &&
-                dist[v] - moved[v] < std::max(target[v], o.fan_clearance * reach[v]) + step)
-                queue.push_back(static_cast<std::uint32_t>(v));
+        for (std::uint32_t v : active_list)
+            if (dist[v] - moved[v] < std::max(target[v], o.fan_clearance * reach[v]) + step) queue.push_back(v);
         query(queue);
-        std::size_t active = 0;
         float worst = 0.0f;
-        for (std::size_t v = 0; v < n; ++v) {
-            if (state[v] != detail::towel_state::active) continue;
-            if (moved[v] == 0.0f && dist[v] <= target[v]) {
-                state[v] = detail::towel_state::converged;
-                continue;
+        {
+            std::size_t k = 0;
+            for (std::uint32_t v : active_list) {
+                if (moved[v] == 0.0f && dist[v] <= target[v]) {
+                    state[v] = detail::towel_state::converged;
+                    continue;
+                }
+                active_list[k++] = v;
+                worst = std::max(worst, dist[v] + moved[v]);
             }
-            ++active;
-            worst = std::max(worst, dist[v] + moved[v]);
+            active_list.resize(k);
         }
         ++iteration;
         report_progress(worst);
-        if (active == 0) break;
-        detail::towel_normals(normals, pos, skin.indices);
-        detail::towel_reach(reach, pos, skin.indices);
-        parallel_for(ctx, n, 512, [&](std::size_t b, std::size_t e) {
-            for (std::size_t v = b; v < e; ++v) {
-                if (state[v] != detail::towel_state::active) {
-                    delta[v] = glm::vec3(0.0f);
-                    continue;
-                }
+        if (active_list.empty()) break;
+        const std::size_t na = active_list.size();
+        parallel_for(ctx, na, 512, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) local_geometry(active_list[i]);
+        });
+        parallel_for(ctx, na, 512, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) {
+                const std::uint32_t v = active_list[i];
                 // The floor keeps the whole triangle fan off the anatomy: every
                 // point of a triangle is within its circumradius of a vertex.
                 const float clear = std::max(o.clearance * target[v], o.fan_clearance * reach[v]);
@@ -688,8 +740,7 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
                 const glm::vec3 to = closest[v] - pos[v];
                 const float tl = glm::length(to);
                 if (tl > 0.0f) {
-                    const glm::vec3 g = to / tl;
-                    const glm::vec3 mix = o.normal_weight * dir + (1.0f - o.normal_weight) * g;
+                    const glm::vec3 mix = o.normal_weight * dir + (1.0f - o.normal_weight) * (to / tl);
                     const float ml = glm::length(mix);
                     if (ml > 1e-6f) dir = mix / ml;
                 }
@@ -703,22 +754,20 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
                 delta[v] = d;
             }
         });
-        for (std::size_t v = 0; v < n; ++v) {
-            if (state[v] != detail::towel_state::active) continue;
-            const glm::vec3 to = closest[v] - pos[v];
-            const float tl = glm::length(to);
-            const float gain = tl > 0.0f ? glm::dot(delta[v], to) / tl : -glm::dot(delta[v], normals[v]);
-            if (gain < 0.05f * step) {
-                if (++stall[v] >= o.stall_iterations)
-                    state[v] = o.fan_clearance * reach[v] >= target[v] ? detail::towel_state::coarse : detail::towel_state::gap;
-            } else {
-                stall[v] = 0;
-            }
+        for (std::uint32_t v : active_list) {
             const float len = glm::length(delta[v]);
             if (len > 0.0f) {
                 pos[v] += delta[v];
                 moved[v] += len;
                 moved_since[v] = 1;
+            }
+            const glm::vec3 off = pos[v] - anchor[v];
+            if (glm::dot(off, off) > step * step) {
+                anchor[v] = pos[v];
+                since[v] = 0;
+            } else if (++since[v] >= o.stall_iterations) {
+                state[v] = o.fan_clearance * reach[v] >= target[v] ? detail::towel_state::coarse
+                                                                   : detail::towel_state::gap;
             }
         }
         if ((it + 1) % interval == 0) PELT_TRY(checkpoint());

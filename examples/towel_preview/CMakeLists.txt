@@ -1,0 +1,11 @@
+# towel
+if(PELT_STB_INCLUDE_DIR)
+  pelt_add_example(towel_preview SOURCES main.cpp)
+  target_include_directories(towel_preview SYSTEM PRIVATE ${PELT_STB_INCLUDE_DIR})
+  target_include_directories(towel_preview PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  if(PELT_BUILD_TESTS)
+    add_test(NAME example.towel_preview COMMAND towel_preview ${CMAKE_CURRENT_BINARY_DIR})
+    add_test(NAME example.towel_preview_bad_input COMMAND towel_preview ${CMAKE_CURRENT_BINARY_DIR} /nonexistent.off)
+    set_tests_properties(example.towel_preview_bad_input PROPERTIES WILL_FAIL TRUE)
+  endif()
+endif()

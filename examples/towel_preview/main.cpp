@@ -1,0 +1,172 @@
+// towel_preview: the warm towel at work, as PNG previews - the starting skin
+// (before inflation), the inflated skin and the fitted skin, each drawn cut in
+// half so the anatomy inside shows.
+//
+//   towel_preview [out_dir] [anatomy.off]
+//
+// Without an OFF file it uses a small analytic anatomy (a skull-like ball,
+// a jaw capsule and two eyeballs). Exit code 0 on success, 1 on bad input.
+#include "pelt/skin/initial_skin.hpp"
+#include "pelt/skin/warm_towel.hpp"
+#include "support/off_reader.hpp"
+
+#include "raster.hpp"
+
+#define STB_IMAGE_WRITE_IMPLEMENTATION
+#include <stb_image_write.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct scene {
+    pelt::anatomy anatomy;
+    std::vector<pelt::mesh> shown;  // anatomy as meshes, for drawing
+    float threshold = 0.004f, step = 0.002f;
+};
+
+pelt::mesh sphere_mesh(const pelt::sphere& s) {
+    pelt::mesh m = *pelt::make_icosphere(3);
+    for (glm::vec3& p : m.positions) p = s.center + s.radius * p;
+    return m;
+}
+
+pelt::mesh capsule_mesh(const pelt::capsule& c) {
+    // a stretched sphere is enough to show where the capsule is
+    pelt::mesh m = *pelt::make_icosphere(3);
+    const glm::vec3 axis = c.b - c.a, mid = 0.5f * (c.a + c.b);
+    const float half = 0.5f * glm::length(axis);
+    const glm::vec3 t = half > 0 ? axis / (2.0f * half) : glm::vec3(1, 0, 0);
+    for (glm::vec3& p : m.positions) {
+        const float along = glm::dot(p, t);
+        const glm::vec3 radial = p - along * t;
+        p = mid + c.radius * radial + (along * (half + c.radius)) * t;
+    }
+    return m;
+}
+
+bool analytic_scene(scene& sc) {
+    auto add = [&](const char* name, pelt::part_kind kind, const char* region) -> pelt::anatomy_part& {
+        pelt::anatomy_part p;
+        p.name = name;
+        p.kind = kind;
+        p.region = region;
+        sc.anatomy.parts.push_back(std::move(p));
+        return sc.anatomy.parts.back();
+    };
+    add("bone.skull", pelt::part_kind::bone, "skull").spheres.push_back({{0, 0.02f, -0.02f}, 0.05f});
+    add("bone.jaw", pelt::part_kind::bone, "jaw").capsules.push_back({{0, -0.015f, -0.03f}, {0, -0.02f, 0.07f}, 0.018f});
+    add("bone.snout", pelt::part_kind::bone, "nose").capsules.push_back({{0, 0.015f, 0.0f}, {0, 0.005f, 0.08f}, 0.02f});
+    add("organ.eye.L", pelt::part_kind::organ, "eye.L").spheres.push_back({{0.03f, 0.035f, 0.03f}, 0.012f});
+    add("organ.eye.R", pelt::part_kind::organ, "eye.R").spheres.push_back({{-0.03f, 0.035f, 0.03f}, 0.012f});
+    for (const pelt::anatomy_part& p : sc.anatomy.parts) {
+        for (const pelt::sphere& s : p.spheres) sc.shown.push_back(sphere_mesh(s));
+        for (const pelt::capsule& c : p.capsules) sc.shown.push_back(capsule_mesh(c));
+    }
+    return true;
+}
+
+bool off_scene(scene& sc, const std::string& path) {
+    pelt::anatomy_part p;
+    p.name = "bone.mesh";
+    p.region = "skull";
+    if (!pelt_test::read_off(p.mesh, path) || p.mesh.indices.empty()) return false;
+    const pelt::aabb box = pelt::bounds(p.mesh);
+    const float size = glm::length(box.extent());
+    sc.threshold = 0.01f * size;
+    sc.step = 0.005f * size;
+    sc.shown.push_back(p.mesh);
+    sc.anatomy.parts.push_back(std::move(p));
+    return true;
+}
+
+bool write_png(const std::string& path, const pelt::image_rgba8& img) {
+    return stbi_write_png(path.c_str(), int(img.width), int(img.height), 4, img.pixels.data(), int(img.width) * 4) != 0;
+}
+
+bool render(const std::string& path, const scene& sc, const pelt::mesh& skin, const pelt::aabb& box) {
+    towel_preview::canvas left(480, 480), right(480, 480);
+    towel_preview::camera cam;
+    const glm::vec3 c = box.center();
+    const float r = 0.5f * glm::length(box.extent());
+    cam.target = c;
+    cam.eye = c + glm::normalize(glm::vec3(1.0f, 0.5f, 1.2f)) * (3.2f * r);
+    const glm::vec3 bone(0.93f, 0.88f, 0.74f), skin_color(0.85f, 0.55f, 0.45f);
+    // left: the skin as a whole; right: cut at the centre plane so the anatomy shows
+    towel_preview::draw(left, skin, cam, skin_color);
+    for (const pelt::mesh& m : sc.shown) towel_preview::draw(right, m, cam, bone);
+    towel_preview::draw(right, skin, cam, skin_color, true, glm::normalize(cam.eye - c), 0.0f + glm::dot(glm::normalize(cam.eye - c), c));
+    pelt::image_rgba8 both;
+    both.width = 960;
+    both.height = 480;
+    both.pixels.resize(960 * 480 * 4);
+    for (std::uint32_t y = 0; y < 480; ++y) {
+        std::copy(left.image.at(0, y), left.image.at(0, y) + 480 * 4, both.at(0, y));
+        std::copy(right.image.at(0, y), right.image.at(0, y) + 480 * 4, both.at(480, y));
+    }
+    return write_png(path, both);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const std::string out = argc > 1 ? argv[1] : ".";
+    scene sc;
+    if (argc > 2) {
+        if (!off_scene(sc, argv[2])) {
+            std::fprintf(stderr, "towel_preview: cannot read an OFF mesh from %s\n", argv[2]);
+            return 1;
+        }
+    } else {
+        analytic_scene(sc);
+    }
+    auto bvh = pelt::build_anatomy_bvh(sc.anatomy);
+    if (!bvh) {
+        std::fprintf(stderr, "towel_preview: %s\n", bvh.error().message());
+        return 1;
+    }
+    pelt::vector<glm::vec3> pts;
+    pelt::anatomy_sampling_options so;
+    so.spacing = sc.threshold;
+    if (!pelt::sample_anatomy(pts, sc.anatomy, so).ok()) return 1;
+    auto pv = *pelt::vec3_view::make(pts.data(), pts.size());
+    // Start too small (partly inside the anatomy) so that the towel must inflate first.
+    auto start = pelt::initial_skin_from_bounds(pv, {4, 0.0f, true});
+    if (!start) {
+        std::fprintf(stderr, "towel_preview: %s\n", start.error().message());
+        return 1;
+    }
+    pelt::mesh before = std::move(*start);
+    const pelt::aabb box = pelt::bounds(pv);
+    for (glm::vec3& p : before.positions) p = box.center() + 0.45f * (p - box.center());
+    pelt::warm_towel_options o;
+    o.threshold = sc.threshold;
+    o.step = sc.step;
+    pelt::mesh inflated = before;
+    o.inflate_only = true;
+    auto ri = pelt::warm_towel_fit(inflated, *bvh, pv, o);
+    pelt::mesh fitted = before;
+    o.inflate_only = false;
+    auto rf = pelt::warm_towel_fit(fitted, *bvh, pv, o);
+    if (!ri || !rf) {
+        std::fprintf(stderr, "towel_preview: %s\n", (!ri ? ri.error() : rf.error()).message());
+        return 1;
+    }
+    std::printf("inflated: %d steps, offset %.4g; fitted: %d deflation steps, max %.4g mean %.4g p95 %.4g, "
+                "unreachable %zu, penetrations %zu, self-intersections %zu, %.3f s\n",
+                ri->inflate_iterations, double(ri->inflate_offset), rf->deflate_iterations, double(rf->max_distance),
+                double(rf->mean_distance), double(rf->p95_distance), rf->unreachable_vertices, rf->penetrations,
+                rf->self_intersections, rf->seconds);
+    pelt::aabb view_box = pelt::bounds(inflated);
+    const bool ok = render(out + "/towel_before.png", sc, before, view_box) &&
+                    render(out + "/towel_inflated.png", sc, inflated, view_box) &&
+                    render(out + "/towel_fitted.png", sc, fitted, view_box);
+    if (!ok) {
+        std::fprintf(stderr, "towel_preview: cannot write PNGs into %s\n", out.c_str());
+        return 1;
+    }
+    std::printf("wrote %s/towel_before.png, towel_inflated.png, towel_fitted.png\n", out.c_str());
+    return rf->ok() ? 0 : 1;
+}
