@@ -25,6 +25,38 @@
 
 PELT_NAMESPACE_BEGIN
 
+/// One 1-to-4 midpoint subdivision of every triangle (new vertices at edge
+/// midpoints, shared between the two triangles of an edge; normals, UVs and
+/// regions are dropped). O(F log F).
+inline status subdivide_midpoint(mesh& m, const context& ctx = default_context()) {
+    vector<edge> edges = ctx.make_vector<edge>();
+    PELT_TRY(extract_edges(edges, view_of(m), ctx));
+    if (m.positions.size() + edges.size() >= 0xFFFFFFFFu)
+        return status::error(errc::out_of_memory, "subdivision would exceed 32-bit vertex ids");
+    const std::uint32_t first = static_cast<std::uint32_t>(m.positions.size());
+    for (const edge& e : edges) m.positions.push_back(0.5f * (m.positions[e.a] + m.positions[e.b]));
+    auto mid = [&](std::uint32_t a, std::uint32_t b) {
+        const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
+        const auto it = std::lower_bound(edges.begin(), edges.end(), lo, [hi](const edge& e, std::uint32_t x) {
+            return e.a < x || (e.a == x && e.b < hi);
+        });
+        return first + static_cast<std::uint32_t>(it - edges.begin());
+    };
+    vector<std::uint32_t> next = ctx.make_vector<std::uint32_t>();
+    next.reserve(m.indices.size() * 4);
+    for (std::size_t f = 0; f + 2 < m.indices.size(); f += 3) {
+        const std::uint32_t a = m.indices[f], b = m.indices[f + 1], c = m.indices[f + 2];
+        const std::uint32_t ab = mid(a, b), bc = mid(b, c), ca = mid(c, a);
+        const std::uint32_t tri[12] = {a, ab, ca, b, bc, ab, c, ca, bc, ab, bc, ca};
+        next.insert(next.end(), tri, tri + 12);
+    }
+    m.indices.assign(next.begin(), next.end());
+    m.normals.clear();
+    m.uvs.clear();
+    m.regions.clear();
+    return status::success();
+}
+
 /// A unit geodesic sphere (radius 1, centred at the origin) with outward
 /// normals, counter-clockwise triangles seen from outside. Levels 0 to 8.
 inline result<mesh> make_icosphere(int subdivisions, const context& ctx = default_context()) {
@@ -40,27 +72,9 @@ inline result<mesh> make_icosphere(int subdivisions, const context& ctx = defaul
                                      3, 8,  9, 4, 9,  5, 2, 4, 11, 6, 2, 10, 8, 6, 7,  9, 8, 1};
     for (const glm::vec3& p : base) m.positions.push_back(glm::normalize(p));
     m.indices.assign(faces, faces + 60);
-    vector<edge> edges = ctx.make_vector<edge>();
-    vector<std::uint32_t> next = ctx.make_vector<std::uint32_t>();
     for (int level = 0; level < subdivisions; ++level) {
-        PELT_TRY(extract_edges(edges, view_of(m), ctx));
-        const std::uint32_t first = static_cast<std::uint32_t>(m.positions.size());
-        for (const edge& e : edges) m.positions.push_back(glm::normalize(m.positions[e.a] + m.positions[e.b]));
-        auto mid = [&](std::uint32_t a, std::uint32_t b) {
-            const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
-            const auto it = std::lower_bound(edges.begin(), edges.end(), lo, [hi](const edge& e, std::uint32_t x) {
-                return e.a < x || (e.a == x && e.b < hi);
-            });
-            return first + static_cast<std::uint32_t>(it - edges.begin());
-        };
-        next.clear();
-        for (std::size_t f = 0; f + 2 < m.indices.size(); f += 3) {
-            const std::uint32_t a = m.indices[f], b = m.indices[f + 1], c = m.indices[f + 2];
-            const std::uint32_t ab = mid(a, b), bc = mid(b, c), ca = mid(c, a);
-            const std::uint32_t tri[12] = {a, ab, ca, b, bc, ab, c, ca, bc, ab, bc, ca};
-            next.insert(next.end(), tri, tri + 12);
-        }
-        m.indices.assign(next.begin(), next.end());
+        PELT_TRY(subdivide_midpoint(m, ctx));
+        for (glm::vec3& p : m.positions) p = glm::normalize(p);
     }
     m.normals.assign(m.positions.begin(), m.positions.end());
     return m;

@@ -581,7 +581,8 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
             any = any || tri_moved[t];
         }
         if (!any) return status::success();
-        for (int round = 0; round < 4; ++round) {
+        bool clean = false;
+        for (int round = 0; round < 4 && !clean; ++round) {
             PELT_TRY(tri_bvh.refit(view_of(skin), ctx));
             if (tri_bvh.refit_cost_ratio() > 1.5) {  // moved far since it was built: rebuild
                 auto rebuilt = triangle_bvh::build(view_of(skin), bvh_build_options{}, ctx);
@@ -623,7 +624,10 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
                         const std::uint32_t v = skin.indices[3 * t + k];
                         if (moved_since[v]) queue.push_back(v);
                     }
-            if (queue.empty()) break;  // clean, or only intersections the inflated skin had already
+            if (queue.empty()) {  // clean, or only intersections the inflated skin had already
+                clean = true;
+                break;
+            }
             std::sort(queue.begin(), queue.end());
             queue.erase(std::unique(queue.begin(), queue.end()), queue.end());
             for (std::uint32_t v : queue) {
@@ -631,6 +635,20 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
                 moved_since[v] = 0;
                 state[v] = detail::towel_state::self;
             }
+            query(queue);
+            ++rep.backoffs;
+        }
+        if (!clean) {
+            // Local back-offs keep colliding: return every vertex that moved
+            // since the last (clean) checkpoint and stop it there.
+            queue.clear();
+            for (std::size_t v = 0; v < n; ++v)
+                if (moved_since[v]) {
+                    pos[v] = cp_pos[v];
+                    moved_since[v] = 0;
+                    state[v] = detail::towel_state::self;
+                    queue.push_back(static_cast<std::uint32_t>(v));
+                }
             query(queue);
             ++rep.backoffs;
         }
