@@ -208,8 +208,9 @@ void print_ratios() {
         int level;
         double alpha;
     };
-    const row rows[] = {{"bones near L1", &bones_scene, -1, 0.008}, {"bones near L2", &bones_scene, -2, 0.004},
-                        {"femur near L1", &femur_scene, -1, 0.006}, {"femur ellipsoid L5", &femur_scene, 5, 0.006}};
+    const row rows[] = {{"femur, ellipsoid L5", &femur_scene, 5, 0.006},
+                        {"femur, ellipsoid L6", &femur_scene, 6, 0.003},
+                        {"bones, ellipsoid L5", &bones_scene, 5, 0.006}};
     std::printf("\n%-34s %10s %10s %10s %8s %11s\n", "(offset = threshold)", "ms", "triangles", "max dev", "self-x",
                 "unreachable");
     for (const row& r : rows) {
@@ -227,13 +228,12 @@ void print_ratios() {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_towel, bones_near_L1, &bones_scene, -1)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_towel, bones_near_L2, &bones_scene, -2)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_towel, femur_near_L1, &femur_scene, -1)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_towel, femur_ellipsoid_L5, &femur_scene, 5)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_towel, femur_ellipsoid_L6, &femur_scene, 6)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_towel, bones_ellipsoid_L5, &bones_scene, 5)->Unit(benchmark::kMillisecond);
 #if defined(PELT_HAVE_CGAL)
-BENCHMARK_CAPTURE(BM_alpha_wrap, bones_a008, &bones_scene, 0.008)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_alpha_wrap, femur_a006, &femur_scene, 0.006)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_alpha_wrap, bones_a006, &bones_scene, 0.006)->Unit(benchmark::kMillisecond);
 #endif
 
 int main(int argc, char** argv) {

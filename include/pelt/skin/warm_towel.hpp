@@ -79,6 +79,7 @@ struct warm_towel_options {
     float fan_clearance = 0.25f;
     int stall_iterations = 24;  ///< a vertex that gains < 5% of a step for this long is held by the membrane
     int self_intersection_check_interval = 8;  ///< deflation iterations between two self-intersection checkpoints
+    int relax_iterations = 0;  ///< tangential relaxation passes after deflation (experimental; costs n queries each)
     bool inflate_only = false;  ///< stop after inflation (previews, debugging); the report still measures the skin
     void (*progress)(void* user, int iteration, float max_distance) = nullptr;  ///< after every iteration
     void* progress_user = nullptr;
@@ -610,9 +611,14 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
                                 if (ft[x] == fj[y]) return;
                         glm::dvec3 cj[3];
                         for (int k = 0; k < 3; ++k) cj[k] = glm::dvec3(pos[fj[k]]);
-                        if (triangles_intersect(ct, cj)) {
-                            hit = true;
+                        if (!triangles_intersect(ct, cj)) return;
+                        // a pair that already intersected at the checkpoint is not new
+                        glm::dvec3 pt[3], pj[3];
+                        for (int k = 0; k < 3; ++k) {
+                            pt[k] = glm::dvec3(cp_pos[ft[k]]);
+                            pj[k] = glm::dvec3(cp_pos[fj[k]]);
                         }
+                        if (!triangles_intersect(pt, pj)) hit = true;
                     });
                     tri_hit[t] = hit ? 1 : 0;
                 }
@@ -792,6 +798,45 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
     }
     if (!o.inflate_only) PELT_TRY(checkpoint());
     rep.deflate_iterations = it;
+
+    // ---- tangential relaxation of every vertex (triangle quality): slide
+    // toward the neighbours' centroid within the tangent plane, each move
+    // clamped by the vertex's distance bound; then requery and checkpoint.
+    for (int pass = 0; pass < o.relax_iterations && !o.inflate_only; ++pass) {
+        for (std::size_t v = 0; v < n; ++v) local_geometry(v);
+        parallel_for(ctx, n, 512, [&](std::size_t b, std::size_t e) {
+            for (std::size_t v = b; v < e; ++v) {
+                glm::vec3 lap = laplacian(v);
+                lap -= glm::dot(lap, normals[v]) * normals[v];
+                glm::vec3 d = 0.5f * lap;
+                const float clear = std::max(o.clearance * target[v], o.fan_clearance * reach[v]);
+                const float room = std::min(dist[v] - moved[v] - clear, 0.5f * o.step);
+                const float len = glm::length(d);
+                if (!(room > 0.0f))
+                    d = glm::vec3(0.0f);
+                else if (len > room)
+                    d *= room / len;
+                delta[v] = d;
+            }
+        });
+        queue.clear();
+        for (std::size_t v = 0; v < n; ++v) {
+            const float len = glm::length(delta[v]);
+            if (!(len > 0.0f)) continue;
+            pos[v] += delta[v];
+            moved[v] += len;
+            moved_since[v] = 1;
+            queue.push_back(static_cast<std::uint32_t>(v));
+        }
+        PELT_TRY(checkpoint());
+        // exact distances again, so that converged vertices stay within reach
+        queue.clear();
+        for (std::size_t v = 0; v < n; ++v)
+            if (moved[v] != 0.0f) queue.push_back(static_cast<std::uint32_t>(v));
+        query(queue);
+        for (std::uint32_t v : queue)
+            if (state[v] == detail::towel_state::converged && dist[v] > target[v] + o.step) state[v] = detail::towel_state::cap;
+    }
     for (std::size_t v = 0; v < n; ++v)
         if (state[v] == detail::towel_state::active) state[v] = detail::towel_state::cap;
 
