@@ -21,5 +21,16 @@
 #include "pelt/skin/initial_skin.hpp"
 #include "pelt/skin/lips.hpp"
 #include "pelt/skin/warm_towel.hpp"
+#include "pelt/geometry/delaunay.hpp"
+#include "pelt/geometry/predicates.hpp"
+
+#include "pelt/anatomy/anatomy.hpp"
+#include "pelt/anatomy/feature_points.hpp"
+#include "pelt/anatomy/recipe_json.hpp"
+#include "pelt/anatomy/builtin_creature.hpp"
+#include "pelt/geometry/subdivision.hpp"
+#include "pelt/skin/topology_rules.hpp"
+#include "pelt/skin/mirror_stitch.hpp"
+#include "pelt/skin/bottom_up.hpp"
 
 #endif  // PELT_PELT_HPP
