@@ -1372,9 +1372,13 @@ inline std::size_t find_part(const anatomy& a, const char* name) noexcept {
 }
 
 namespace detail {
-inline bool anatomy_finite3(const glm::vec3& v) noexcept {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+// Shared with other pelt headers (anatomy.hpp, bvh.hpp): defined once per TU.
+#ifndef PELT_DETAIL_FINITE3_DEFINED
+#define PELT_DETAIL_FINITE3_DEFINED
+PELT_FORCE_INLINE bool finite3(const glm::vec3& p) noexcept {
+    return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
 }
+#endif
 /// A part is on the wrong side when any of its geometry reaches further than
 /// `tolerance` across the plane from its side.
 inline bool part_crosses(const anatomy_part& p, const mirror_plane& plane, int side, float tolerance) noexcept {
@@ -1397,7 +1401,7 @@ inline bool part_crosses(const anatomy_part& p, const mirror_plane& plane, int s
 /// anatomy's size); a non-zero, finite plane normal and unit scale.
 inline status validate(const anatomy& a) {
     if (a.parts.empty()) return status::error(errc::invalid_argument, "anatomy has no parts: add bones, muscles, organs or markers");
-    if (!detail::anatomy_finite3(a.plane.normal) || !std::isfinite(a.plane.offset) || glm::length(a.plane.normal) < 1e-20f)
+    if (!detail::finite3(a.plane.normal) || !std::isfinite(a.plane.offset) || glm::length(a.plane.normal) < 1e-20f)
         return status::error(errc::invalid_argument,
                              "mirror plane normal (%g, %g, %g) offset %g must be finite with a non-zero normal",
                              double(a.plane.normal.x), double(a.plane.normal.y), double(a.plane.normal.z),
@@ -1434,7 +1438,7 @@ inline status validate(const anatomy& a) {
         }
         for (std::size_t k = 0; k < p.spheres.size(); ++k) {
             const sphere& s = p.spheres[k];
-            if (!detail::anatomy_finite3(s.center) || !std::isfinite(s.radius))
+            if (!detail::finite3(s.center) || !std::isfinite(s.radius))
                 return status::error(errc::invalid_argument, "anatomy part '%s' sphere %zu has a NaN or infinite value", nm, k);
             if (!(s.radius > 0.0f))
                 return status::error(errc::invalid_argument, "anatomy part '%s' sphere %zu has radius %g: it must be positive",
@@ -1443,7 +1447,7 @@ inline status validate(const anatomy& a) {
         }
         for (std::size_t k = 0; k < p.capsules.size(); ++k) {
             const capsule& c = p.capsules[k];
-            if (!detail::anatomy_finite3(c.a) || !detail::anatomy_finite3(c.b) || !std::isfinite(c.radius))
+            if (!detail::finite3(c.a) || !detail::finite3(c.b) || !std::isfinite(c.radius))
                 return status::error(errc::invalid_argument, "anatomy part '%s' capsule %zu has a NaN or infinite value", nm, k);
             if (!(c.radius > 0.0f))
                 return status::error(errc::invalid_argument, "anatomy part '%s' capsule %zu has radius %g: it must be positive",
@@ -2225,9 +2229,13 @@ struct ray_hit {
 
 namespace detail {
 
+// Shared with other pelt headers (anatomy.hpp, bvh.hpp): defined once per TU.
+#ifndef PELT_DETAIL_FINITE3_DEFINED
+#define PELT_DETAIL_FINITE3_DEFINED
 PELT_FORCE_INLINE bool finite3(const glm::vec3& p) noexcept {
     return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
 }
+#endif
 
 // A triangle in leaf order with its edge dot products, 48 bytes. abab is
 // stored negated for slivers, which take the robust (slower) kernel.
@@ -3695,6 +3703,9 @@ struct warm_towel_options {
     int stall_iterations = 24;  ///< a vertex that gains < 5% of a step for this long is held by the membrane
     int self_intersection_check_interval = 8;  ///< deflation iterations between two self-intersection checkpoints
     int relax_iterations = 0;  ///< tangential relaxation passes after deflation (experimental; costs n queries each)
+    /// Inflate only around the anatomy points still outside (experimental: can
+    /// fold the skin) instead of uniformly along every normal.
+    bool local_inflation = false;
     bool inflate_only = false;  ///< stop after inflation (previews, debugging); the report still measures the skin
     void (*progress)(void* user, int iteration, float max_distance) = nullptr;  ///< after every iteration
     void* progress_user = nullptr;
@@ -3732,7 +3743,7 @@ struct unreachable_vertex {
 struct warm_towel_report {
     int inflate_iterations = 0;
     int deflate_iterations = 0;
-    float inflate_offset = 0.0f;  ///< total offset applied while inflating
+    float inflate_offset = 0.0f;  ///< largest total inflation of a vertex
     float max_distance = 0.0f;    ///< over all skin vertices, to the anatomy surface
     float mean_distance = 0.0f;
     float p95_distance = 0.0f;
@@ -4045,12 +4056,32 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
     // (angle-weighted pseudonormals) decides inside; it costs one closest-point
     // query, several times less than a winding number.
     const bool capped_closed = skin_bvh.closed();
+    // The caps alone, to tell points seen through a hole (close to its cap)
+    // from points that poke through the skin.
+    triangle_bvh cap_bvh(ctx);
+    const bool has_caps = skin_triangles < capped.indices.size() / 3;
+    vector<std::uint32_t> cap_indices(capped.indices.begin() + static_cast<std::ptrdiff_t>(3 * skin_triangles),
+                                      capped.indices.end(), ctx.allocator_for<std::uint32_t>());
+    auto rebuild_caps = [&]() -> status {
+        if (!has_caps) return status::success();
+        mesh_view cv;
+        cv.positions = *vec3_view::make(capped.positions.data(), capped.positions.size());
+        cv.indices = *index_view::make(cap_indices.data(), cap_indices.size());
+        auto b = triangle_bvh::build(cv, bvh_build_options{}, ctx);
+        if (!b) return b.error();
+        cap_bvh = std::move(*b);
+        return status::success();
+    };
+    PELT_TRY(rebuild_caps());
     auto classify = [&](std::size_t i) -> unsigned char {
-        if (capped_closed ? skin_bvh.signed_distance(anatomy_points[i]) < 0.0f : skin_bvh.inside(anatomy_points[i]))
-            return 0;
-        if (skin_triangles == capped.indices.size() / 3) return 1;
-        const closest_hit h = skin_bvh.closest_point(anatomy_points[i]);
-        return h.found() && h.primitive >= skin_triangles ? 2 : 1;
+        const glm::vec3 q = anatomy_points[i];
+        if (capped_closed ? skin_bvh.signed_distance(q) < 0.0f : skin_bvh.inside(q)) return 0;
+        if (!has_caps) return 1;
+        const closest_hit h = skin_bvh.closest_point(q);
+        if (!h.found()) return 1;
+        if (h.primitive >= skin_triangles) return 2;
+        const float reach_cap = std::sqrt(h.distance_squared) + 2.0f * o.threshold;
+        return cap_bvh.closest_point(q, reach_cap).found() ? 2 : 1;
     };
     auto collect_outside = [&](bool all) {
         if (all) {
@@ -4099,31 +4130,96 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
     const float offset_limit = (o.max_inflation > 0.0f ? o.max_inflation : 0.5f * scene) + 4.0f * o.threshold;
     collect_outside(true);
     const float inflate_smoothing = 0.25f * o.smoothing;
+    vector<float> push = ctx.make_vector<float>(n, 0.0f);
+    vector<glm::vec3> direct = ctx.make_vector<glm::vec3>(n, glm::vec3(0.0f));
+    vector<float> inflated_by = ctx.make_vector<float>(n, 0.0f);  // per vertex, total inflation so far
+    float most = 0.0f;
+    std::size_t best_outside = outside.size();
+    int no_progress = 0;
     while (!outside.empty()) {
-        if (rep.inflate_iterations >= o.max_inflate_iterations || rep.inflate_offset > offset_limit)
+        // A handful of points that stop responding (they sit in a fold or at a
+        // hole's rim) do not stall the fit: they are reported as uncontained.
+        if (outside.size() < best_outside) {
+            best_outside = outside.size();
+            no_progress = 0;
+        } else if (++no_progress >= 6 && outside.size() * 1000 <= point_count) {
+            break;
+        }
+        if (rep.inflate_iterations >= o.max_inflate_iterations || most > offset_limit)
             return status::error(errc::not_converged,
                                  "the skin could not enclose the anatomy: %zu of %zu anatomy points are still outside "
                                  "after %d inflation steps (total offset %g, limit %g, anatomy size %g); the skin may "
                                  "not surround the anatomy at all (seeds far away, parts crossing the mirror plane)",
                                  outside.size(), point_count, rep.inflate_iterations, double(rep.inflate_offset),
                                  double(offset_limit), double(scene));
+        // Local inflation: the vertices of the skin triangles closest to the
+        // points still outside move out along their normals by the gap (plus a
+        // threshold), the push spreading over a few rings so the skin bulges
+        // smoothly instead of spiking.
+        std::fill(push.begin(), push.end(), 0.0f);
+        std::fill(direct.begin(), direct.end(), glm::vec3(0.0f));
         float gap = 0.0f;
-        for (std::uint32_t i : outside)
-            gap = std::max(gap, std::sqrt(skin_bvh.closest_point(anatomy_points[i]).distance_squared));
-        float h = o.inflate_step;
-        if (h == 0.0f) h = std::min(std::max(0.5f * gap + o.threshold, o.step), std::max(o.step, 0.05f * scene));
-        h = std::min(h, std::max(offset_limit - rep.inflate_offset, o.step));
+        for (std::uint32_t i : outside) {
+            const glm::vec3 q = anatomy_points[i];
+            const closest_hit h = skin_bvh.closest_point(q);
+            if (!h.found() || h.primitive >= skin_triangles) continue;
+            const float dq = std::sqrt(h.distance_squared);
+            const float d = dq + o.threshold;
+            gap = std::max(gap, d);
+            // the closest triangle moves straight past the point
+            const glm::vec3 way = dq > 0.0f ? (q - h.point) * (d / dq) : glm::vec3(0.0f);
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t v = skin.indices[3 * h.primitive + k];
+                push[v] = std::max(push[v], d);
+                if (glm::dot(way, way) > glm::dot(direct[v], direct[v])) direct[v] = way;
+            }
+        }
+        const float cap_h = o.inflate_step > 0.0f ? o.inflate_step : std::max(o.step, 0.05f * scene);
+        if (!o.local_inflation) {  // the paper's uniform inflation along the normals
+            const float hu = std::min(std::max(0.5f * gap, o.step), cap_h);
+            std::fill(push.begin(), push.end(), hu);
+            std::fill(direct.begin(), direct.end(), glm::vec3(0.0f));
+        }
+        for (int ring = 0; ring < (o.local_inflation ? 4 : 0); ++ring) {
+            for (std::size_t v = 0; v < n; ++v) {
+                float m = push[v];
+                for (std::uint32_t k = adj.offsets[v]; k < adj.offsets[v + 1]; ++k)
+                    m = std::max(m, 0.75f * push[adj.neighbors[k]]);
+                delta[v].x = m;
+            }
+            for (std::size_t v = 0; v < n; ++v) push[v] = delta[v].x;
+        }
+        float h = 0.0f;
         detail::towel_normals(normals, pos, skin.indices);
-        for (std::size_t v = 0; v < n; ++v) pos[v] += h * normals[v];
+        for (std::size_t v = 0; v < n; ++v) {
+            const float mv = std::min(push[v], cap_h);
+            h = std::max(h, mv);
+            const float dl = glm::length(direct[v]);
+            if (dl > 0.0f) {
+                pos[v] += direct[v] * (std::min(dl, cap_h) / dl);
+                inflated_by[v] += std::min(dl, cap_h);
+            } else {
+                pos[v] += mv * normals[v];
+                inflated_by[v] += mv;
+            }
+            most = std::max(most, inflated_by[v]);
+        }
         if (inflate_smoothing > 0.0f) {
-            for (std::size_t v = 0; v < n; ++v) delta[v] = inflate_smoothing * laplacian(v);
+            for (std::size_t v = 0; v < n; ++v) delta[v] = push[v] > 0.0f ? inflate_smoothing * laplacian(v) : glm::vec3(0.0f);
             for (std::size_t v = 0; v < n; ++v) pos[v] += delta[v];
         }
-        rep.inflate_offset += h;
+        if (h == 0.0f) {  // every point left is closest to a cap: nothing to push, yet not exposed
+            return status::error(errc::not_converged,
+                                 "the skin could not enclose the anatomy: %zu anatomy points are outside but behind no "
+                                 "skin triangle (they face a hole)",
+                                 outside.size());
+        }
+        rep.inflate_offset = most;
         ++rep.inflate_iterations;
         ++iteration;
         capped.update(pos);
         PELT_TRY(skin_bvh.refit(capped.view()));
+        PELT_TRY(rebuild_caps());
         collect_outside(false);
         if (outside.empty()) collect_outside(true);
         report_progress(gap);
@@ -4461,6 +4557,7 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
     for (int round = 0; round < 8; ++round) {
         capped.update(pos);
         PELT_TRY(skin_bvh.refit(capped.view()));
+        PELT_TRY(rebuild_caps());
         collect_outside(true);
         if (outside.empty() || round == 7) break;
         repaired = true;
@@ -4662,6 +4759,4215 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_SKIN_WARM_TOWEL_HPP
 // ---- end pelt/skin/warm_towel.hpp ----
+// ---- begin pelt/geometry/delaunay.hpp ----
+// pelt/geometry/delaunay.hpp - constrained 2D Delaunay triangulation with
+// holes and a triangle filter hook.
+//
+// Technique: incremental Bowyer-Watson insertion (Bowyer 1981, Watson 1981)
+// with a ghost vertex closing the convex hull (as in Shewchuk's lecture notes
+// on Delaunay refinement), points inserted in Hilbert-curve order so that a
+// visibility walk from the previous insertion is short (Amenta, Choi, Rote,
+// "Incremental constructions con BRIO", 2003). Every orientation and
+// in-circle decision uses the exact adaptive predicates of
+// pelt/geometry/predicates.hpp, so duplicates, collinear runs and cocircular
+// grids are handled without special cases. Coordinates are first scaled by a
+// power of two (exact) so that no predicate overflows.
+// Constrained edges are forced in afterwards by flipping the edges they cross
+// (Sloan, "A fast algorithm for generating constrained Delaunay
+// triangulations", 1993) followed by Lawson flips that restore the
+// constrained Delaunay property. Crossing constraints are rejected with a
+// status naming the pair, or split at a Steiner point that is inserted with a
+// constrained Bowyer-Watson step. Holes are flood-filled from seed points
+// without crossing constraints.
+//
+// Complexity: O(n log n) expected (Hilbert sort by radix, O(1) expected work
+// per insertion); each constraint costs O(k^2) worst case in the k edges it
+// crosses (O(k) typical).
+// Allocation (all through the context): about 64 bytes per input point of
+// scratch (coordinates, sort keys, triangle and adjacency arrays), plus the
+// result arrays (12 bytes per triangle each for triangles and halfedges).
+#ifndef PELT_GEOMETRY_DELAUNAY_HPP
+#define PELT_GEOMETRY_DELAUNAY_HPP
+
+// ---- begin pelt/geometry/predicates.hpp ----
+// pelt/geometry/predicates.hpp - robust geometric predicates in double.
+//
+// Technique: J. R. Shewchuk, "Adaptive Precision Floating-Point Arithmetic and
+// Fast Robust Geometric Predicates" (Discrete & Computational Geometry 18,
+// 1997). Each predicate first evaluates the determinant in plain floating
+// point together with a forward error bound (Shewchuk's "A" bounds); only when
+// the bound cannot certify the sign is the determinant recomputed exactly with
+// expansion arithmetic (two_sum, two_product, expansion sums and scaling with
+// zero elimination). The sign returned is always the sign of the exact
+// determinant of the double inputs; the magnitude is an approximation.
+//
+// Complexity: O(1); the filter costs a handful of flops, the exact fallback a
+// few hundred (orient2d), about two thousand (orient3d) or a few thousand
+// (incircle) flops in the worst case.
+// Allocation: none; the exact paths use fixed-size stack buffers (at most
+// about 30 KB for incircle).
+//
+// Assumptions: IEEE-754 binary64 with round-to-nearest-even, no extended
+// precision (x87) intermediates, and no underflow in products of coordinate
+// differences (coordinates whose differences are above ~1e-150 or zero).
+// Fused multiply-add, when the target has it, is used for exact products;
+// otherwise Dekker's splitting is used.
+#ifndef PELT_GEOMETRY_PREDICATES_HPP
+#define PELT_GEOMETRY_PREDICATES_HPP
+
+
+#include <cmath>
+
+PELT_NAMESPACE_BEGIN
+
+namespace detail {
+namespace pred {
+
+constexpr double epsilon = 1.1102230246251565e-16;  // 2^-53
+constexpr double splitter = 134217729.0;             // 2^27 + 1
+constexpr double ccw_bound_a = (3.0 + 16.0 * epsilon) * epsilon;
+constexpr double icc_bound_a = (10.0 + 96.0 * epsilon) * epsilon;
+constexpr double o3d_bound_a = (7.0 + 56.0 * epsilon) * epsilon;
+
+// The compiler must not contract a*b+c into an fma inside the Dekker path, so
+// the exact product uses std::fma exactly when the hardware has it (and then
+// contraction could only make other sums more accurate, never break these).
+PELT_FORCE_INLINE void two_sum(double a, double b, double& x, double& y) {
+    x = a + b;
+    const double bv = x - a;
+    const double av = x - bv;
+    y = (a - av) + (b - bv);
+}
+PELT_FORCE_INLINE void two_diff(double a, double b, double& x, double& y) {
+    x = a - b;
+    const double bv = a - x;
+    const double av = x + bv;
+    y = (a - av) + (bv - b);
+}
+PELT_FORCE_INLINE void two_product(double a, double b, double& x, double& y) {
+    x = a * b;
+#if defined(__FMA__) || defined(__FP_FAST_FMA) || defined(__ARM_FEATURE_FMA)
+    y = std::fma(a, b, -x);
+#else
+    double c = splitter * a;
+    const double ahi = c - (c - a);
+    const double alo = a - ahi;
+    c = splitter * b;
+    const double bhi = c - (c - b);
+    const double blo = b - bhi;
+    y = alo * blo - (((x - ahi * bhi) - alo * bhi) - ahi * blo);
+#endif
+}
+
+// h = e + f, both nonoverlapping expansions ordered by increasing magnitude;
+// zero components are dropped (Shewchuk's fast_expansion_sum_zeroelim).
+// Returns the length of h, which may hold elen + flen components.
+inline int expansion_sum(int elen, const double* e, int flen, const double* f, double* h) {
+    if (elen == 0) {
+        for (int i = 0; i < flen; ++i) h[i] = f[i];
+        return flen;
+    }
+    if (flen == 0) {
+        for (int i = 0; i < elen; ++i) h[i] = e[i];
+        return elen;
+    }
+    double q, qnew, hh;
+    double enow = e[0], fnow = f[0];
+    int ei = 0, fi = 0, hi = 0;
+    if ((fnow > enow) == (fnow > -enow)) {
+        q = enow;
+        enow = ++ei < elen ? e[ei] : 0.0;
+    } else {
+        q = fnow;
+        fnow = ++fi < flen ? f[fi] : 0.0;
+    }
+    if (ei < elen && fi < flen) {
+        if ((fnow > enow) == (fnow > -enow)) {
+            // fast_two_sum(enow, q)
+            qnew = enow + q;
+            hh = q - (qnew - enow);
+            enow = ++ei < elen ? e[ei] : 0.0;
+        } else {
+            qnew = fnow + q;
+            hh = q - (qnew - fnow);
+            fnow = ++fi < flen ? f[fi] : 0.0;
+        }
+        q = qnew;
+        if (hh != 0.0) h[hi++] = hh;
+        while (ei < elen && fi < flen) {
+            if ((fnow > enow) == (fnow > -enow)) {
+                two_sum(q, enow, qnew, hh);
+                enow = ++ei < elen ? e[ei] : 0.0;
+            } else {
+                two_sum(q, fnow, qnew, hh);
+                fnow = ++fi < flen ? f[fi] : 0.0;
+            }
+            q = qnew;
+            if (hh != 0.0) h[hi++] = hh;
+        }
+    }
+    while (ei < elen) {
+        two_sum(q, enow, qnew, hh);
+        enow = ++ei < elen ? e[ei] : 0.0;
+        q = qnew;
+        if (hh != 0.0) h[hi++] = hh;
+    }
+    while (fi < flen) {
+        two_sum(q, fnow, qnew, hh);
+        fnow = ++fi < flen ? f[fi] : 0.0;
+        q = qnew;
+        if (hh != 0.0) h[hi++] = hh;
+    }
+    if (q != 0.0 || hi == 0) h[hi++] = q;
+    return hi;
+}
+
+// h = e * b (Shewchuk's scale_expansion_zeroelim); h may hold 2 * elen components.
+inline int scale_expansion(int elen, const double* e, double b, double* h) {
+    if (elen == 0 || b == 0.0) return 0;
+    double q, sum, hh, p1, p0;
+    int hi = 0;
+    two_product(e[0], b, q, hh);
+    if (hh != 0.0) h[hi++] = hh;
+    for (int i = 1; i < elen; ++i) {
+        two_product(e[i], b, p1, p0);
+        two_sum(q, p0, sum, hh);
+        if (hh != 0.0) h[hi++] = hh;
+        // fast_two_sum(p1, sum)
+        q = p1 + sum;
+        hh = sum - (q - p1);
+        if (hh != 0.0) h[hi++] = hh;
+    }
+    if (q != 0.0 || hi == 0) h[hi++] = q;
+    return hi;
+}
+
+// h = e * f; scratch holds 2 * elen + 2 * elen * flen doubles, h 2 * elen * flen.
+inline int expansion_product(int elen, const double* e, int flen, const double* f, double* h, double* scratch) {
+    int hlen = 0;
+    double* part = scratch;
+    double* acc = scratch + 2 * elen;
+    for (int i = 0; i < flen; ++i) {
+        const int plen = scale_expansion(elen, e, f[i], part);
+        const int n = expansion_sum(hlen, h, plen, part, acc);
+        for (int k = 0; k < n; ++k) h[k] = acc[k];
+        hlen = n;
+    }
+    return hlen;
+}
+
+inline void negate(int n, double* e) {
+    for (int i = 0; i < n; ++i) e[i] = -e[i];
+}
+
+// The exact difference a - b as an expansion of 1 or 2 components.
+PELT_FORCE_INLINE int diff_expansion(double a, double b, double* h) {
+    double x, y;
+    two_diff(a, b, x, y);
+    if (y == 0.0) {
+        h[0] = x;
+        return 1;
+    }
+    h[0] = y;
+    h[1] = x;
+    return 2;
+}
+
+// The sign-carrying value of an expansion: its largest component (exact sign).
+inline double most_significant(int n, const double* e) {
+    for (int i = n - 1; i >= 0; --i)
+        if (e[i] != 0.0) return e[i];
+    return 0.0;
+}
+
+// a*d - b*c for expansions of at most 2 components each (result <= 16 components).
+inline int cross2(int alen, const double* a, int dlen, const double* d, int blen, const double* b, int clen,
+                  const double* c, double* h) {
+    double s[16], p[8], q[8];
+    const int plen = expansion_product(alen, a, dlen, d, p, s);
+    const int qlen = expansion_product(blen, b, clen, c, q, s);
+    negate(qlen, q);
+    return expansion_sum(plen, p, qlen, q, h);
+}
+
+inline double orient2d_exact(const double* a, const double* b, const double* c) {
+    double acx[2], acy[2], bcx[2], bcy[2], h[16];
+    const int nacx = diff_expansion(a[0], c[0], acx);
+    const int nacy = diff_expansion(a[1], c[1], acy);
+    const int nbcx = diff_expansion(b[0], c[0], bcx);
+    const int nbcy = diff_expansion(b[1], c[1], bcy);
+    const int n = cross2(nacx, acx, nbcy, bcy, nacy, acy, nbcx, bcx, h);
+    return most_significant(n, h);
+}
+
+inline double orient3d_exact(const double* a, const double* b, const double* c, const double* d) {
+    double ad[3][2], bd[3][2], cd[3][2];
+    int na[3], nb[3], nc[3];
+    for (int k = 0; k < 3; ++k) {
+        na[k] = diff_expansion(a[k], d[k], ad[k]);
+        nb[k] = diff_expansion(b[k], d[k], bd[k]);
+        nc[k] = diff_expansion(c[k], d[k], cd[k]);
+    }
+    double m1[16], m2[16], m3[16], t1[64], t2[64], t3[64], s12[128], det[192], scratch[96];
+    // adx * (bdy*cdz - bdz*cdy) + bdx * (cdy*adz - cdz*ady) + cdx * (ady*bdz - adz*bdy)
+    const int n1 = cross2(nb[1], bd[1], nc[2], cd[2], nb[2], bd[2], nc[1], cd[1], m1);
+    const int n2 = cross2(nc[1], cd[1], na[2], ad[2], nc[2], cd[2], na[1], ad[1], m2);
+    const int n3 = cross2(na[1], ad[1], nb[2], bd[2], na[2], ad[2], nb[1], bd[1], m3);
+    const int k1 = expansion_product(n1, m1, na[0], ad[0], t1, scratch);
+    const int k2 = expansion_product(n2, m2, nb[0], bd[0], t2, scratch);
+    const int k3 = expansion_product(n3, m3, nc[0], cd[0], t3, scratch);
+    const int k12 = expansion_sum(k1, t1, k2, t2, s12);
+    const int n = expansion_sum(k12, s12, k3, t3, det);
+    return most_significant(n, det);
+}
+
+inline double incircle_exact(const double* a, const double* b, const double* c, const double* d) {
+    double adx[2], ady[2], bdx[2], bdy[2], cdx[2], cdy[2];
+    const int nadx = diff_expansion(a[0], d[0], adx), nady = diff_expansion(a[1], d[1], ady);
+    const int nbdx = diff_expansion(b[0], d[0], bdx), nbdy = diff_expansion(b[1], d[1], bdy);
+    const int ncdx = diff_expansion(c[0], d[0], cdx), ncdy = diff_expansion(c[1], d[1], cdy);
+    double bc[16], ca[16], ab[16];
+    const int nbc = cross2(nbdx, bdx, ncdy, cdy, ncdx, cdx, nbdy, bdy, bc);
+    const int nca = cross2(ncdx, cdx, nady, ady, nadx, adx, ncdy, cdy, ca);
+    const int nab = cross2(nadx, adx, nbdy, bdy, nbdx, bdx, nady, ady, ab);
+    double s[16], xx[8], yy[8];
+    double lift[3][16];
+    int nlift[3];
+    const int* nd[3][2] = {{&nadx, &nady}, {&nbdx, &nbdy}, {&ncdx, &ncdy}};
+    const double* dd[3][2] = {{adx, ady}, {bdx, bdy}, {cdx, cdy}};
+    for (int k = 0; k < 3; ++k) {
+        const int nx = expansion_product(*nd[k][0], dd[k][0], *nd[k][0], dd[k][0], xx, s);
+        const int ny = expansion_product(*nd[k][1], dd[k][1], *nd[k][1], dd[k][1], yy, s);
+        nlift[k] = expansion_sum(nx, xx, ny, yy, lift[k]);
+    }
+    double t[3][512], scratch[32 + 512];
+    const int k0 = expansion_product(nbc, bc, nlift[0], lift[0], t[0], scratch);
+    const int k1 = expansion_product(nca, ca, nlift[1], lift[1], t[1], scratch);
+    const int k2 = expansion_product(nab, ab, nlift[2], lift[2], t[2], scratch);
+    double s01[1024], det[1536];
+    const int k01 = expansion_sum(k0, t[0], k1, t[1], s01);
+    const int n = expansion_sum(k01, s01, k2, t[2], det);
+    return most_significant(n, det);
+}
+
+}  // namespace pred
+}  // namespace detail
+
+/// Twice the signed area of triangle (a, b, c): positive when counter-clockwise,
+/// negative when clockwise, zero when collinear. The sign is exact.
+inline double orient2d(const double a[2], const double b[2], const double c[2]) {
+    const double detleft = (a[0] - c[0]) * (b[1] - c[1]);
+    const double detright = (a[1] - c[1]) * (b[0] - c[0]);
+    const double det = detleft - detright;
+    const double bound = detail::pred::ccw_bound_a * (std::fabs(detleft) + std::fabs(detright));
+    if (det > bound || -det > bound) return det;
+    return detail::pred::orient2d_exact(a, b, c);
+}
+
+/// Positive when d lies inside the circle through a, b, c (given
+/// counter-clockwise), negative outside, zero on it. The sign is exact.
+inline double incircle(const double a[2], const double b[2], const double c[2], const double d[2]) {
+    const double adx = a[0] - d[0], ady = a[1] - d[1];
+    const double bdx = b[0] - d[0], bdy = b[1] - d[1];
+    const double cdx = c[0] - d[0], cdy = c[1] - d[1];
+    const double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
+    const double cdxady = cdx * ady, adxcdy = adx * cdy;
+    const double adxbdy = adx * bdy, bdxady = bdx * ady;
+    const double alift = adx * adx + ady * ady;
+    const double blift = bdx * bdx + bdy * bdy;
+    const double clift = cdx * cdx + cdy * cdy;
+    const double det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady);
+    const double permanent = (std::fabs(bdxcdy) + std::fabs(cdxbdy)) * alift +
+                             (std::fabs(cdxady) + std::fabs(adxcdy)) * blift +
+                             (std::fabs(adxbdy) + std::fabs(bdxady)) * clift;
+    const double bound = detail::pred::icc_bound_a * permanent;
+    if (det > bound || -det > bound) return det;
+    return detail::pred::incircle_exact(a, b, c, d);
+}
+
+/// Positive when d lies below the plane through a, b, c (a, b, c appear
+/// counter-clockwise seen from above), negative above, zero when coplanar:
+/// six times the signed volume of tetrahedron (a, b, c, d) with Shewchuk's
+/// sign convention. The sign is exact.
+inline double orient3d(const double a[3], const double b[3], const double c[3], const double d[3]) {
+    const double adx = a[0] - d[0], bdx = b[0] - d[0], cdx = c[0] - d[0];
+    const double ady = a[1] - d[1], bdy = b[1] - d[1], cdy = c[1] - d[1];
+    const double adz = a[2] - d[2], bdz = b[2] - d[2], cdz = c[2] - d[2];
+    const double bdxcdy = bdx * cdy, cdxbdy = cdx * bdy;
+    const double cdxady = cdx * ady, adxcdy = adx * cdy;
+    const double adxbdy = adx * bdy, bdxady = bdx * ady;
+    const double det = adz * (bdxcdy - cdxbdy) + bdz * (cdxady - adxcdy) + cdz * (adxbdy - bdxady);
+    const double permanent = (std::fabs(bdxcdy) + std::fabs(cdxbdy)) * std::fabs(adz) +
+                             (std::fabs(cdxady) + std::fabs(adxcdy)) * std::fabs(bdz) +
+                             (std::fabs(adxbdy) + std::fabs(bdxady)) * std::fabs(cdz);
+    const double bound = detail::pred::o3d_bound_a * permanent;
+    if (det > bound || -det > bound) return det;
+    return detail::pred::orient3d_exact(a, b, c, d);
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_GEOMETRY_PREDICATES_HPP
+// ---- end pelt/geometry/predicates.hpp ----
+
+#include <glm/vec2.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+
+PELT_NAMESPACE_BEGIN
+
+constexpr std::uint32_t no_halfedge = 0xFFFFFFFFu;
+
+struct delaunay_options {
+    /// Pairs (i, j) of input point indices forced into the triangulation.
+    const std::uint32_t* constraints = nullptr;
+    std::size_t constraint_count = 0;  ///< number of segments (pairs)
+    /// Two constraints that cross at a point interior to both: reject (a status
+    /// naming the pair) or split both at a Steiner point. Constraints that
+    /// overlap along a line, or pass through an input point, are always split
+    /// at the shared input points (no new point is needed).
+    enum class intersection_policy { reject, split } on_intersection = intersection_policy::reject;
+    /// Triangles reachable from a seed without crossing a constraint are removed.
+    const glm::dvec2* hole_seeds = nullptr;
+    std::size_t hole_seed_count = 0;
+    /// Also remove every triangle reachable from the convex hull boundary
+    /// without crossing a constraint (the outside of the outermost loops).
+    bool remove_outside_constraints = false;
+    /// Per input point, passed to the filter.
+    const std::uint16_t* labels = nullptr;
+    /// Return false to drop triangle (i0,i1,i2); labels are labels[i] or 0xFFFF
+    /// when labels == nullptr (and for Steiner points). Indices are output
+    /// indices (kept duplicates, Steiner points count, count+1, ...).
+    bool (*filter)(void* user, const std::uint32_t idx[3], const std::uint16_t lab[3]) = nullptr;
+    void* filter_user = nullptr;
+    /// Points closer than this are merged into the one with the smallest index
+    /// (0: exact duplicates only).
+    double duplicate_tolerance = 0.0;
+};
+
+struct triangulation {
+    /// 3 per triangle, counter-clockwise; indices into the input points,
+    /// Steiner points (from split constraints) get count, count+1, ...
+    pelt::vector<std::uint32_t> triangles;
+    /// Per half-edge (3t+k, edge from triangles[3t+k] to the next one of the
+    /// triangle), the opposite half-edge or no_halfedge.
+    pelt::vector<std::uint32_t> halfedges;
+    /// Per half-edge: 1 when it lies on a constraint.
+    pelt::vector<std::uint8_t> constrained;
+    /// Convex hull vertices, counter-clockwise (before hole removal), including
+    /// points lying on hull edges.
+    pelt::vector<std::uint32_t> hull;
+    /// Per input point: the kept index (itself, or the first duplicate).
+    pelt::vector<std::uint32_t> remap;
+    pelt::vector<glm::dvec2> steiner_points;
+    std::size_t duplicate_count = 0;
+    std::size_t removed_by_filter = 0, removed_as_hole = 0;
+
+    std::size_t triangle_count() const noexcept { return triangles.size() / 3; }
+};
+
+namespace detail {
+namespace dt {
+
+constexpr std::uint32_t nil = 0xFFFFFFFFu;
+constexpr std::uint32_t ghost = 0xFFFFFFFEu;
+constexpr std::size_t max_points = std::size_t(1) << 28;
+
+PELT_FORCE_INLINE std::uint32_t next_he(std::uint32_t e) { return e % 3 == 2 ? e - 2 : e + 1; }
+PELT_FORCE_INLINE std::uint32_t prev_he(std::uint32_t e) { return e % 3 == 0 ? e + 2 : e - 1; }
+
+// Hilbert index of (x, y) in a 2^16 x 2^16 grid.
+inline std::uint32_t hilbert_index(std::uint32_t x, std::uint32_t y) {
+    std::uint32_t d = 0;
+    for (std::uint32_t s = 1u << 15; s > 0; s >>= 1) {
+        const std::uint32_t rx = (x & s) ? 1u : 0u;
+        const std::uint32_t ry = (y & s) ? 1u : 0u;
+        d += s * s * ((3u * rx) ^ ry);
+        if (ry == 0) {
+            if (rx == 1) {
+                x = (s - 1) - (x & (s - 1)) + (x & ~(s - 1));
+                y = (s - 1) - (y & (s - 1)) + (y & ~(s - 1));
+                x &= 0xFFFFu;
+                y &= 0xFFFFu;
+            }
+            const std::uint32_t t = x;
+            x = y;
+            y = t;
+        }
+    }
+    return d;
+}
+
+// Stable LSD radix sort of (key, value) by the 32-bit key, two 16-bit passes.
+inline void radix_sort_pairs(pelt::vector<std::uint64_t>& items, pelt::vector<std::uint64_t>& tmp,
+                             pelt::vector<std::uint32_t>& counts) {
+    const std::size_t n = items.size();
+    tmp.resize(n);
+    counts.assign(65536, 0);
+    for (int pass = 0; pass < 2; ++pass) {
+        const int shift = 32 + 16 * pass;
+        std::fill(counts.begin(), counts.end(), 0u);
+        for (std::size_t i = 0; i < n; ++i) ++counts[(items[i] >> shift) & 0xFFFFu];
+        std::uint32_t sum = 0;
+        for (std::size_t b = 0; b < 65536; ++b) {
+            const std::uint32_t c = counts[b];
+            counts[b] = sum;
+            sum += c;
+        }
+        for (std::size_t i = 0; i < n; ++i) tmp[counts[(items[i] >> shift) & 0xFFFFu]++] = items[i];
+        items.swap(tmp);
+    }
+}
+
+// The working triangulation: triangles with a ghost vertex closing the hull,
+// so that every half-edge has an opposite one.
+class builder {
+public:
+    explicit builder(const context& ctx)
+        : ctx_(ctx),
+          xy_(ctx.make_vector<double>()),
+          orig_(ctx.make_vector<std::uint32_t>()),
+          v_(ctx.make_vector<std::uint32_t>()),
+          adj_(ctx.make_vector<std::uint32_t>()),
+          cid_(ctx.make_vector<std::uint32_t>()),
+          stamp_(ctx.make_vector<std::uint32_t>()),
+          vmap_(ctx.make_vector<std::uint32_t>()),
+          vtri_(ctx.make_vector<std::uint32_t>()),
+          free_(ctx.make_vector<std::uint32_t>()),
+          stack_(ctx.make_vector<std::uint32_t>()),
+          cavity_(ctx.make_vector<std::uint32_t>()),
+          boundary_(ctx.make_vector<std::uint32_t>()) {}
+
+    const context& ctx_;
+    pelt::vector<double> xy_;          // 2 per vertex, scaled
+    pelt::vector<std::uint32_t> orig_; // vertex -> output index
+    pelt::vector<std::uint32_t> v_;    // 3 per triangle slot (nil when free)
+    pelt::vector<std::uint32_t> adj_;  // per half-edge: opposite half-edge
+    pelt::vector<std::uint32_t> cid_;  // per half-edge: constraint id or nil (constraint phase only)
+    pelt::vector<std::uint32_t> stamp_;
+    pelt::vector<std::uint32_t> vmap_;
+    pelt::vector<std::uint32_t> vtri_; // per vertex: a half-edge starting there (constraint phase)
+    pelt::vector<std::uint32_t> free_;
+    pelt::vector<std::uint32_t> stack_, cavity_, boundary_;
+    std::uint32_t round_ = 0;
+    std::uint32_t last_ = 0;
+    std::uint32_t ghost_map_ = nil;
+    std::uint32_t rng_ = 0x9E3779B9u;
+    bool use_cid_ = false;
+    bool use_vtri_ = false;
+
+    const double* p(std::uint32_t i) const { return &xy_[2 * std::size_t(i)]; }
+    std::uint32_t vertex_count() const { return static_cast<std::uint32_t>(orig_.size()); }
+    std::uint32_t slot_count() const { return static_cast<std::uint32_t>(v_.size() / 3); }
+    bool is_ghost(std::uint32_t t) const {
+        return v_[3 * t] == ghost || v_[3 * t + 1] == ghost || v_[3 * t + 2] == ghost;
+    }
+    bool is_free(std::uint32_t t) const { return v_[3 * t] == nil; }
+
+    std::uint32_t& vmap(std::uint32_t u) { return u == ghost ? ghost_map_ : vmap_[u]; }
+
+    // q strictly on the open segment (u, w), given that the three are collinear.
+    bool strictly_between(const double* u, const double* w, const double* q) const {
+        if (u[0] != w[0]) return (u[0] < q[0] && q[0] < w[0]) || (w[0] < q[0] && q[0] < u[0]);
+        return (u[1] < q[1] && q[1] < w[1]) || (w[1] < q[1] && q[1] < u[1]);
+    }
+
+    // The ghost triangle with real edge u->w contains q in its "circumcircle":
+    // the open half-plane left of u->w plus the open segment.
+    bool ghost_contains(std::uint32_t u, std::uint32_t w, const double* q) const {
+        const double o = orient2d(p(u), p(w), q);
+        if (o > 0) return true;
+        if (o < 0) return false;
+        return strictly_between(p(u), p(w), q);
+    }
+
+    bool circle_contains(std::uint32_t t, const double* q) const {
+        const std::uint32_t a = v_[3 * t], b = v_[3 * t + 1], c = v_[3 * t + 2];
+        if (a == ghost) return ghost_contains(b, c, q);
+        if (b == ghost) return ghost_contains(c, a, q);
+        if (c == ghost) return ghost_contains(a, b, q);
+        return incircle(p(a), p(b), p(c), q) > 0;
+    }
+
+    std::uint32_t new_slot() {
+        if (!free_.empty()) {
+            const std::uint32_t t = free_.back();
+            free_.pop_back();
+            return t;
+        }
+        const std::uint32_t t = slot_count();
+        v_.resize(v_.size() + 3, nil);
+        adj_.resize(adj_.size() + 3, nil);
+        if (use_cid_) cid_.resize(cid_.size() + 3, nil);
+        stamp_.push_back(0);
+        return t;
+    }
+
+    void link(std::uint32_t a, std::uint32_t b) {
+        adj_[a] = b;
+        adj_[b] = a;
+    }
+
+    void set_tri(std::uint32_t t, std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+        v_[3 * t] = a;
+        v_[3 * t + 1] = b;
+        v_[3 * t + 2] = c;
+    }
+
+    // First triangle (a, b, c) counter-clockwise plus its three ghosts.
+    void init(std::uint32_t a, std::uint32_t b, std::uint32_t c, std::size_t reserve) {
+        v_.reserve(6 * reserve + 12);
+        adj_.reserve(6 * reserve + 12);
+        stamp_.reserve(2 * reserve + 4);
+        for (int i = 0; i < 4; ++i) (void)new_slot();
+        set_tri(0, a, b, c);
+        set_tri(1, b, a, ghost);
+        set_tri(2, c, b, ghost);
+        set_tri(3, a, c, ghost);
+        link(0, 3);  // a->b with b->a
+        link(1, 6);  // b->c with c->b
+        link(2, 9);  // c->a with a->c
+        // ghost(u->w).e1 (u->ghost) with ghost(x->u).e2 (ghost->u)
+        link(4, 11);  // ghost(a->b): a->g ; ghost(c->a): g->a
+        link(7, 5);   // ghost(b->c): b->g ; ghost(a->b): g->b
+        link(10, 8);  // ghost(c->a): c->g ; ghost(b->c): g->c
+        last_ = 0;
+        vmap_.assign(vertex_count(), nil);
+    }
+
+    std::uint32_t real_neighbour_of_ghost(std::uint32_t t) const {
+        for (std::uint32_t k = 0; k < 3; ++k) {
+            const std::uint32_t e = 3 * t + k;
+            if (v_[e] != ghost && v_[next_he(e)] != ghost) return adj_[e] / 3;
+        }
+        return t;
+    }
+
+    // A triangle whose circumcircle contains q: a real triangle containing q
+    // (closed), or a ghost whose hull edge sees q. nil if q is a vertex of the
+    // triangle found (returned through `same`).
+    std::uint32_t locate(const double* q, std::uint32_t& same) {
+        same = nil;
+        std::uint32_t t = last_;
+        if (is_free(t)) t = first_real();
+        if (is_ghost(t)) {
+            if (circle_contains(t, q)) return t;
+            t = real_neighbour_of_ghost(t);
+        }
+        const std::size_t cap = 4 * std::size_t(slot_count()) + 64;
+        for (std::size_t step = 0; step < cap; ++step) {
+            if (is_ghost(t)) return t;
+            rng_ = rng_ * 1664525u + 1013904223u;
+            const std::uint32_t r = (rng_ >> 16) % 3;
+            bool moved = false;
+            for (std::uint32_t i = 0; i < 3; ++i) {
+                const std::uint32_t e = 3 * t + (r + i) % 3;
+                if (orient2d(p(v_[e]), p(v_[next_he(e)]), q) < 0) {
+                    t = adj_[e] / 3;
+                    moved = true;
+                    break;
+                }
+            }
+            if (!moved) return check_vertex(t, q, same);
+        }
+        // The walk did not converge (possible only in constrained
+        // triangulations): scan every triangle.
+        return scan(q, same);
+    }
+
+    std::uint32_t check_vertex(std::uint32_t t, const double* q, std::uint32_t& same) const {
+        for (std::uint32_t k = 0; k < 3; ++k) {
+            const double* c = p(v_[3 * t + k]);
+            if (c[0] == q[0] && c[1] == q[1]) same = v_[3 * t + k];
+        }
+        return t;
+    }
+
+    std::uint32_t first_real() const {
+        for (std::uint32_t t = 0; t < slot_count(); ++t)
+            if (!is_free(t) && !is_ghost(t)) return t;
+        return 0;
+    }
+
+    std::uint32_t scan(const double* q, std::uint32_t& same) const {
+        for (std::uint32_t t = 0; t < slot_count(); ++t) {
+            if (is_free(t) || is_ghost(t)) continue;
+            bool inside = true;
+            for (std::uint32_t k = 0; k < 3 && inside; ++k)
+                inside = orient2d(p(v_[3 * t + k]), p(v_[3 * t + (k + 1) % 3]), q) >= 0;
+            if (inside) return check_vertex(t, q, same);
+        }
+        for (std::uint32_t t = 0; t < slot_count(); ++t)
+            if (!is_free(t) && is_ghost(t) && circle_contains(t, q)) return t;
+        return nil;
+    }
+
+    // Bowyer-Watson insertion of vertex q starting from triangle t (whose
+    // circumcircle contains q). Constrained half-edges block the cavity when
+    // use_cid_. With `check`, the cavity is verified to be star-shaped from q
+    // before anything changes; false means it was not (nothing changed).
+    bool insert(std::uint32_t qi, std::uint32_t t, bool check) {
+        const double* q = p(qi);
+        round_ += 2;
+        if (round_ >= 0xFFFFFFF0u) {
+            std::fill(stamp_.begin(), stamp_.end(), 0u);
+            round_ = 2;
+        }
+        const std::uint32_t in = round_, out = round_ + 1;
+        stack_.clear();
+        cavity_.clear();
+        boundary_.clear();
+        stamp_[t] = in;
+        stack_.push_back(t);
+        cavity_.push_back(t);
+        while (!stack_.empty()) {
+            const std::uint32_t c = stack_.back();
+            stack_.pop_back();
+            for (std::uint32_t k = 0; k < 3; ++k) {
+                const std::uint32_t e = 3 * c + k;
+                const std::uint32_t o = adj_[e];
+                const std::uint32_t n = o / 3;
+                const std::uint32_t s = stamp_[n];
+                if (s == in) continue;
+                if (s != out && !(use_cid_ && cid_[e] != nil)) {
+                    if (circle_contains(n, q)) {
+                        stamp_[n] = in;
+                        stack_.push_back(n);
+                        cavity_.push_back(n);
+                        continue;
+                    }
+                    stamp_[n] = out;
+                }
+                boundary_.push_back(e);
+            }
+        }
+        const std::size_t nb = boundary_.size();
+        if (check) {
+            // Each boundary vertex must start exactly one boundary edge, and q
+            // must see every real boundary edge strictly from its left.
+            for (std::size_t i = 0; i < nb; ++i) {
+                vmap(v_[boundary_[i]]) = nil;
+                vmap(v_[next_he(boundary_[i])]) = nil;
+            }
+            for (std::size_t i = 0; i < nb; ++i) {
+                const std::uint32_t e = boundary_[i];
+                const std::uint32_t u = v_[e], w = v_[next_he(e)];
+                if (vmap(u) != nil) return false;
+                vmap(u) = 0;
+                if (u != ghost && w != ghost && orient2d(p(u), p(w), q) <= 0) return false;
+            }
+            for (std::size_t i = 0; i < nb; ++i)
+                if (vmap(v_[next_he(boundary_[i])]) == nil) return false;
+        }
+        // Record the boundary before slots are reused: (u, w, outer twin, cid).
+        const std::size_t base = stack_.size();
+        for (std::size_t i = 0; i < nb; ++i) {
+            const std::uint32_t e = boundary_[i];
+            stack_.push_back(v_[e]);
+            stack_.push_back(v_[next_he(e)]);
+            stack_.push_back(adj_[e]);
+            stack_.push_back(use_cid_ ? cid_[e] : nil);
+        }
+        for (std::uint32_t c : cavity_) {
+            v_[3 * c] = nil;
+            free_.push_back(c);
+        }
+        std::uint32_t first_real_new = nil;
+        for (std::size_t i = 0; i < nb; ++i) {
+            const std::uint32_t u = stack_[base + 4 * i], w = stack_[base + 4 * i + 1];
+            const std::uint32_t o = stack_[base + 4 * i + 2], cid = stack_[base + 4 * i + 3];
+            const std::uint32_t nt = new_slot();
+            stamp_[nt] = 0;
+            set_tri(nt, u, w, qi);
+            link(3 * nt, o);
+            if (use_cid_) {
+                cid_[3 * nt] = cid;
+                cid_[3 * nt + 1] = nil;
+                cid_[3 * nt + 2] = nil;
+            }
+            vmap(u) = nt;
+            if (first_real_new == nil && u != ghost && w != ghost) first_real_new = nt;
+        }
+        for (std::size_t i = 0; i < nb; ++i) {
+            const std::uint32_t w = stack_[base + 4 * i + 1];
+            const std::uint32_t nt = vmap(stack_[base + 4 * i]);
+            const std::uint32_t succ = vmap(w);
+            link(3 * nt + 1, 3 * succ + 2);
+            if (use_vtri_) {
+                if (w != ghost) vtri_[w] = 3 * nt + 1;
+                vtri_[qi] = 3 * nt + 2;
+                const std::uint32_t u = stack_[base + 4 * i];
+                if (u != ghost) vtri_[u] = 3 * nt;
+            }
+        }
+        last_ = first_real_new != nil ? first_real_new : vmap(stack_[base]);
+        stack_.resize(base);
+        return true;
+    }
+
+    // Flip the edge of half-edge e (triangles (a,b,c) and (b,a,d)) into c-d.
+    // Afterwards prev_he(e) is c->d and prev_he(twin) is d->c.
+    void flip(std::uint32_t e) {
+        const std::uint32_t f = adj_[e];
+        const std::uint32_t e1 = next_he(e), e2 = prev_he(e);
+        const std::uint32_t f1 = next_he(f), f2 = prev_he(f);
+        const std::uint32_t a = v_[e], b = v_[e1], c = v_[e2], d = v_[f2];
+        const std::uint32_t oe2 = adj_[e2], of2 = adj_[f2];
+        v_[e] = d;
+        v_[f] = c;
+        link(e, of2);
+        link(f, oe2);
+        link(e2, f2);
+        if (use_cid_) {
+            const std::uint32_t ce2 = cid_[e2], cf2 = cid_[f2];
+            cid_[e] = cf2;
+            cid_[f] = ce2;
+            cid_[e2] = nil;
+            cid_[f2] = nil;
+        }
+        if (use_vtri_) {
+            if (a != ghost) vtri_[a] = f1;
+            if (b != ghost) vtri_[b] = e1;
+            if (c != ghost) vtri_[c] = e2;
+            if (d != ghost) vtri_[d] = f2;
+        }
+    }
+
+    void build_vtri() {
+        vtri_.assign(vertex_count(), nil);
+        for (std::uint32_t e = 0; e < v_.size(); ++e) {
+            const std::uint32_t u = v_[e];
+            if (u != nil && u != ghost && v_[e - e % 3] != nil) vtri_[u] = e;
+        }
+        use_vtri_ = true;
+    }
+};
+
+}  // namespace dt
+
+// The whole pipeline on scaled double coordinates already copied into b.xy_.
+// `count` is the number of input points (remap entries).
+inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, double scale,
+                           const delaunay_options& opt, const context& ctx);
+
+}  // namespace detail
+
+namespace detail {
+namespace dt {
+
+inline int sgn(double x) { return (x > 0) - (x < 0); }
+
+struct constraint_state {
+    explicit constraint_state(const context& ctx)
+        : work(ctx.make_vector<std::uint32_t>()),
+          crossed(ctx.make_vector<std::uint32_t>()),
+          fresh(ctx.make_vector<std::uint32_t>()),
+          pairs(ctx.make_vector<std::uint32_t>()),
+          ends(ctx.make_vector<std::uint32_t>()) {}
+    pelt::vector<std::uint32_t> work;     // pending pieces: (a, b, id) triples
+    pelt::vector<std::uint32_t> crossed;  // half-edges crossed by the current piece
+    pelt::vector<std::uint32_t> fresh;    // edges created by the flips (vertex pairs)
+    pelt::vector<std::uint32_t> pairs;    // crossed edges still to flip (vertex pairs)
+    pelt::vector<std::uint32_t> ends;     // per constraint id: original endpoints (output indices)
+};
+
+// For collinear a, x, b: x - a and b - a point the same way (component signs
+// of a difference of doubles are exact).
+inline bool same_direction(const double* a, const double* x, const double* b) {
+    return sgn(x[0] - a[0]) == sgn(b[0] - a[0]) && sgn(x[1] - a[1]) == sgn(b[1] - a[1]);
+}
+
+// The half-edge a->b if the edge exists, else nil.
+inline std::uint32_t find_edge(const builder& b, std::uint32_t a, std::uint32_t target) {
+    const std::uint32_t start = b.vtri_[a];
+    std::uint32_t e = start;
+    for (std::size_t guard = 0; guard < b.v_.size(); ++guard) {
+        if (b.v_[next_he(e)] == target) return e;
+        e = b.adj_[prev_he(e)];
+        if (e == start) break;
+    }
+    return nil;
+}
+
+enum class walk_result { exists, crossing, through_vertex, failed };
+
+// Around a, find where segment a->target leaves: the existing edge (e = a->target),
+// a vertex on the segment (vertex), or the first crossed half-edge (e, right->left).
+inline walk_result first_crossing(const builder& b, std::uint32_t a, std::uint32_t target, std::uint32_t& e_out,
+                                  std::uint32_t& vertex) {
+    const std::uint32_t start = b.vtri_[a];
+    std::uint32_t e = start;
+    const double* pa = b.p(a);
+    const double* pt = b.p(target);
+    for (std::size_t guard = 0; guard < b.v_.size(); ++guard) {
+        const std::uint32_t x = b.v_[next_he(e)], w = b.v_[prev_he(e)];
+        if (x == target) {
+            e_out = e;
+            return walk_result::exists;
+        }
+        if (x != ghost && w != ghost) {
+            const double ox = orient2d(pa, b.p(x), pt);
+            if (ox == 0 && same_direction(pa, b.p(x), pt)) {
+                vertex = x;
+                return walk_result::through_vertex;
+            }
+            if (ox > 0 && w != target && orient2d(pa, b.p(w), pt) < 0) {
+                e_out = next_he(e);
+                return walk_result::crossing;
+            }
+        }
+        e = b.adj_[prev_he(e)];
+        if (e == start) break;
+    }
+    return walk_result::failed;
+}
+
+}  // namespace dt
+
+inline status delaunay_insert_constraints(dt::builder& b, triangulation& out, std::size_t count,
+                                          const delaunay_options& opt, const pelt::vector<std::uint32_t>& to_vertex,
+                                          double scale, const context& ctx) {
+    using namespace dt;
+    constraint_state cs(ctx);
+    b.cid_.assign(b.v_.size(), nil);
+    b.use_cid_ = true;
+    b.build_vtri();
+    const std::size_t nc = opt.constraint_count;
+    cs.ends.reserve(2 * nc);
+    for (std::size_t i = 0; i < nc; ++i) {
+        const std::uint32_t i0 = opt.constraints[2 * i], i1 = opt.constraints[2 * i + 1];
+        if (i0 >= count || i1 >= count)
+            return status::error(errc::invalid_argument,
+                                 "constraint %zu (%u-%u) refers to a point outside [0, %zu)", i, i0, i1, count);
+        cs.ends.push_back(i0);
+        cs.ends.push_back(i1);
+    }
+    const std::size_t max_steiner = 8 * nc + 1024;
+    std::size_t work_budget = 64 * nc + 4096;
+    for (std::size_t i = 0; i < nc; ++i) {
+        cs.work.clear();
+        const std::uint32_t a0 = to_vertex[opt.constraints[2 * i]], b0 = to_vertex[opt.constraints[2 * i + 1]];
+        if (a0 == b0) continue;  // both ends merged into one point
+        cs.work.push_back(a0);
+        cs.work.push_back(b0);
+        cs.work.push_back(static_cast<std::uint32_t>(i));
+        while (!cs.work.empty()) {
+            if (work_budget-- == 0)
+                return status::error(errc::not_converged,
+                                     "constraint insertion did not converge (at constraint %zu); the constraints "
+                                     "cross too often at nearly the same points",
+                                     i);
+            const std::uint32_t id = cs.work.back();
+            cs.work.pop_back();
+            const std::uint32_t tb = cs.work.back();
+            cs.work.pop_back();
+            const std::uint32_t ta = cs.work.back();
+            cs.work.pop_back();
+            if (ta == tb) continue;
+            std::uint32_t e = nil, vert = nil;
+            const walk_result wr = first_crossing(b, ta, tb, e, vert);
+            if (wr == walk_result::failed)
+                return status::error(errc::degenerate_input, "constraint %u: could not leave its start point", id);
+            if (wr == walk_result::exists) {
+                b.cid_[e] = id;
+                b.cid_[b.adj_[e]] = id;
+                continue;
+            }
+            if (wr == walk_result::through_vertex) {
+                cs.work.push_back(vert);
+                cs.work.push_back(tb);
+                cs.work.push_back(id);
+                cs.work.push_back(ta);
+                cs.work.push_back(vert);
+                cs.work.push_back(id);
+                continue;
+            }
+            // Walk along ta->tb collecting crossed half-edges (right -> left).
+            cs.crossed.clear();
+            const double* pa = b.p(ta);
+            const double* pb = b.p(tb);
+            std::uint32_t h = e;
+            bool split_piece = false;
+            bool conflict = false;
+            std::uint32_t conflict_edge = nil;
+            for (std::size_t guard = 0; guard < b.v_.size(); ++guard) {
+                if (b.cid_[h] != nil) {
+                    conflict = true;
+                    conflict_edge = h;
+                    break;
+                }
+                cs.crossed.push_back(h);
+                const std::uint32_t t = b.adj_[h];
+                const std::uint32_t y = b.v_[prev_he(t)];
+                if (y == tb) break;
+                if (y == ghost)
+                    return status::error(errc::degenerate_input, "constraint %u left the convex hull", id);
+                const double oy = orient2d(pa, pb, b.p(y));
+                if (oy == 0) {
+                    // y lies on the piece: do ta-y now (after y-tb).
+                    cs.work.push_back(y);
+                    cs.work.push_back(tb);
+                    cs.work.push_back(id);
+                    cs.work.push_back(ta);
+                    cs.work.push_back(y);
+                    cs.work.push_back(id);
+                    split_piece = true;
+                    break;
+                }
+                h = oy > 0 ? next_he(t) : prev_he(t);
+            }
+            if (split_piece) continue;
+            if (conflict) {
+                const std::uint32_t other = b.cid_[conflict_edge];
+                const std::uint32_t x = b.v_[conflict_edge], w = b.v_[next_he(conflict_edge)];
+                if (opt.on_intersection == delaunay_options::intersection_policy::reject)
+                    return status::error(errc::invalid_argument,
+                                         "constraint %u (points %u-%u) crosses constraint %u (points %u-%u); "
+                                         "remove one or set on_intersection = split",
+                                         id, cs.ends[2 * id], cs.ends[2 * id + 1], other, cs.ends[2 * other],
+                                         cs.ends[2 * other + 1]);
+                if (out.steiner_points.size() >= max_steiner)
+                    return status::error(errc::not_converged, "more than %zu Steiner points needed to split constraints",
+                                         max_steiner);
+                // Intersection of ta-tb with x-w.
+                const double* px = b.p(x);
+                const double* pw = b.p(w);
+                const double da = orient2d(px, pw, pa), db = orient2d(px, pw, pb);
+                const double s = da / (da - db);
+                double ip[2] = {pa[0] + s * (pb[0] - pa[0]), pa[1] + s * (pb[1] - pa[1])};
+                b.cid_[conflict_edge] = nil;
+                b.cid_[b.adj_[conflict_edge]] = nil;
+                std::uint32_t same = nil;
+                b.last_ = conflict_edge / 3;
+                const std::uint32_t qi = b.vertex_count();
+                b.xy_.push_back(ip[0]);
+                b.xy_.push_back(ip[1]);
+                b.orig_.push_back(static_cast<std::uint32_t>(count + out.steiner_points.size()));
+                b.vmap_.push_back(nil);
+                b.vtri_.push_back(nil);
+                const std::uint32_t t0 = b.locate(b.p(qi), same);
+                std::uint32_t split_at = same;
+                if (same == nil) {
+                    if (t0 == nil || !b.insert(qi, t0, true)) {
+                        return status::error(errc::degenerate_input,
+                                             "constraints %u and %u cross at a point that cannot be inserted", id,
+                                             other);
+                    }
+                    out.steiner_points.push_back(glm::dvec2(ip[0] / scale, ip[1] / scale));
+                    split_at = qi;
+                } else {
+                    b.xy_.resize(b.xy_.size() - 2);
+                    b.orig_.pop_back();
+                    b.vmap_.pop_back();
+                    b.vtri_.pop_back();
+                }
+                cs.work.push_back(x);
+                cs.work.push_back(split_at);
+                cs.work.push_back(other);
+                cs.work.push_back(split_at);
+                cs.work.push_back(w);
+                cs.work.push_back(other);
+                cs.work.push_back(split_at);
+                cs.work.push_back(tb);
+                cs.work.push_back(id);
+                cs.work.push_back(ta);
+                cs.work.push_back(split_at);
+                cs.work.push_back(id);
+                continue;
+            }
+            // Sloan: flip crossed edges until none crosses ta-tb. Edges are
+            // kept as vertex pairs (a flip moves half-edges between slots).
+            cs.fresh.clear();
+            const std::size_t k = cs.crossed.size();
+            cs.pairs.clear();
+            for (std::uint32_t ce : cs.crossed) {
+                cs.pairs.push_back(b.v_[ce]);
+                cs.pairs.push_back(b.v_[next_he(ce)]);
+            }
+            std::size_t head = 0;
+            const std::size_t cap = 16 * k * k + 1024;
+            for (std::size_t it = 0; head < cs.pairs.size(); ++it) {
+                if (it > cap)
+                    return status::error(errc::not_converged, "constraint %u: edge flipping did not converge", id);
+                const std::uint32_t u = cs.pairs[head], w = cs.pairs[head + 1];
+                head += 2;
+                const std::uint32_t ce = find_edge(b, u, w);
+                if (ce == nil) return status::error(errc::degenerate_input, "constraint %u: lost a crossed edge", id);
+                const std::uint32_t f = b.adj_[ce];
+                const std::uint32_t c = b.v_[prev_he(ce)], d = b.v_[prev_he(f)];
+                const bool convex = orient2d(b.p(c), b.p(u), b.p(d)) > 0 && orient2d(b.p(d), b.p(w), b.p(c)) > 0;
+                if (!convex) {
+                    cs.pairs.push_back(u);
+                    cs.pairs.push_back(w);
+                    continue;
+                }
+                b.flip(ce);
+                bool crosses = false;
+                if (c != ta && c != tb && d != ta && d != tb) {
+                    const int sc = sgn(orient2d(pa, pb, b.p(c))), sd = sgn(orient2d(pa, pb, b.p(d)));
+                    crosses = sc * sd < 0;
+                }
+                auto& dst = crosses ? cs.pairs : cs.fresh;
+                dst.push_back(c);
+                dst.push_back(d);
+            }
+            const std::uint32_t ab = find_edge(b, ta, tb);
+            if (ab == nil) return status::error(errc::degenerate_input, "constraint %u could not be forced", id);
+            b.cid_[ab] = id;
+            b.cid_[b.adj_[ab]] = id;
+            // Lawson: restore the constrained Delaunay property on the new edges.
+            for (std::size_t pass = 0; pass < 64 * (k + 4); ++pass) {
+                bool changed = false;
+                for (std::size_t r = 0; r < cs.fresh.size(); r += 2) {
+                    const std::uint32_t ne = find_edge(b, cs.fresh[r], cs.fresh[r + 1]);
+                    if (ne == nil || b.cid_[ne] != nil) continue;
+                    const std::uint32_t f = b.adj_[ne];
+                    const std::uint32_t u = b.v_[ne], w = b.v_[next_he(ne)];
+                    const std::uint32_t c = b.v_[prev_he(ne)], d = b.v_[prev_he(f)];
+                    if (u == ghost || w == ghost || c == ghost || d == ghost) continue;
+                    if (incircle(b.p(u), b.p(w), b.p(c), b.p(d)) > 0) {
+                        b.flip(ne);
+                        cs.fresh[r] = c;
+                        cs.fresh[r + 1] = d;
+                        changed = true;
+                    }
+                }
+                if (!changed) break;
+            }
+        }
+    }
+    return status::success();
+}
+
+inline status delaunay_run(triangulation& out, dt::builder& b, std::size_t count, double scale,
+                           const delaunay_options& opt, const context& ctx) {
+    using namespace dt;
+    // --- order: Hilbert keys over the bounding box, radix sorted
+    double lo[2] = {b.xy_[0], b.xy_[1]}, hi[2] = {b.xy_[0], b.xy_[1]};
+    for (std::size_t i = 0; i < count; ++i) {
+        for (int k = 0; k < 2; ++k) {
+            lo[k] = std::min(lo[k], b.xy_[2 * i + k]);
+            hi[k] = std::max(hi[k], b.xy_[2 * i + k]);
+        }
+    }
+    const double ext = std::max(hi[0] - lo[0], hi[1] - lo[1]);
+    const double qs = ext > 0 ? 65535.0 / ext : 0.0;
+    out.remap = ctx.make_vector<std::uint32_t>(count, 0u);
+    pelt::vector<std::uint32_t> to_vertex = ctx.make_vector<std::uint32_t>(count, nil);
+    pelt::vector<std::uint64_t> items = ctx.make_vector<std::uint64_t>();
+    items.reserve(count);
+    const double tol = opt.duplicate_tolerance;
+    if (tol > 0) {
+        // Near-duplicates: cells of side tol; each point looks for a kept point
+        // within tol in the 3x3 neighbouring cells, in input order.
+        pelt::vector<std::int64_t> cell = ctx.make_vector<std::int64_t>(2 * count, 0);
+        for (std::size_t i = 0; i < count; ++i) {
+            for (int k = 0; k < 2; ++k) {
+                const double c = std::floor(b.xy_[2 * i + k] / (tol * scale));
+                if (!(std::fabs(c) < 4.0e18))
+                    return status::error(errc::invalid_argument,
+                                         "duplicate_tolerance %g is too small for coordinates of magnitude %g", tol,
+                                         std::fabs(b.xy_[2 * i + k] / scale));
+                cell[2 * i + k] = static_cast<std::int64_t>(c);
+            }
+        }
+        pelt::vector<std::uint32_t> order = ctx.make_vector<std::uint32_t>(count, 0u);
+        for (std::size_t i = 0; i < count; ++i) order[i] = static_cast<std::uint32_t>(i);
+        auto cell_less = [&](std::uint32_t x, std::uint32_t y) {
+            if (cell[2 * x] != cell[2 * y]) return cell[2 * x] < cell[2 * y];
+            if (cell[2 * x + 1] != cell[2 * y + 1]) return cell[2 * x + 1] < cell[2 * y + 1];
+            return x < y;
+        };
+        std::sort(order.begin(), order.end(), cell_less);
+        // unique cells and per-cell list of kept points
+        pelt::vector<std::uint32_t> cell_start = ctx.make_vector<std::uint32_t>();
+        pelt::vector<std::uint32_t> cell_id = ctx.make_vector<std::uint32_t>(count, 0u);
+        for (std::size_t r = 0; r < count; ++r) {
+            const std::uint32_t i = order[r];
+            if (r == 0 || cell[2 * i] != cell[2 * order[r - 1]] || cell[2 * i + 1] != cell[2 * order[r - 1] + 1])
+                cell_start.push_back(static_cast<std::uint32_t>(r));
+            cell_id[i] = static_cast<std::uint32_t>(cell_start.size() - 1);
+        }
+        pelt::vector<std::uint32_t> head = ctx.make_vector<std::uint32_t>(cell_start.size(), nil);
+        pelt::vector<std::uint32_t> next = ctx.make_vector<std::uint32_t>(count, nil);
+        const double tol2 = (tol * scale) * (tol * scale);
+        auto find_cell = [&](std::int64_t cx, std::int64_t cy) -> std::uint32_t {
+            std::size_t l = 0, h = cell_start.size();
+            while (l < h) {
+                const std::size_t m = (l + h) / 2;
+                const std::uint32_t i = order[cell_start[m]];
+                if (cell[2 * i] < cx || (cell[2 * i] == cx && cell[2 * i + 1] < cy))
+                    l = m + 1;
+                else
+                    h = m;
+            }
+            if (l < cell_start.size()) {
+                const std::uint32_t i = order[cell_start[l]];
+                if (cell[2 * i] == cx && cell[2 * i + 1] == cy) return static_cast<std::uint32_t>(l);
+            }
+            return nil;
+        };
+        for (std::size_t i = 0; i < count; ++i) {
+            std::uint32_t rep = nil;
+            const double* pi = b.p(static_cast<std::uint32_t>(i));
+            for (int dx = -1; dx <= 1 && rep == nil; ++dx)
+                for (int dy = -1; dy <= 1 && rep == nil; ++dy) {
+                    const std::uint32_t c = find_cell(cell[2 * i] + dx, cell[2 * i + 1] + dy);
+                    if (c == nil) continue;
+                    for (std::uint32_t j = head[c]; j != nil; j = next[j]) {
+                        const double* pj = b.p(j);
+                        const double ddx = pi[0] - pj[0], ddy = pi[1] - pj[1];
+                        if (ddx * ddx + ddy * ddy < tol2 && (rep == nil || j < rep)) rep = j;
+                    }
+                }
+            if (rep == nil) {
+                out.remap[i] = static_cast<std::uint32_t>(i);
+                next[i] = head[cell_id[i]];
+                head[cell_id[i]] = static_cast<std::uint32_t>(i);
+            } else {
+                out.remap[i] = rep;
+                ++out.duplicate_count;
+            }
+        }
+    }
+    for (std::size_t i = 0; i < count; ++i) {
+        if (tol > 0 && out.remap[i] != i) continue;
+        const double x = (b.xy_[2 * i] - lo[0]) * qs, y = (b.xy_[2 * i + 1] - lo[1]) * qs;
+        const std::uint32_t key = hilbert_index(static_cast<std::uint32_t>(std::min(65535.0, std::max(0.0, x))),
+                                                static_cast<std::uint32_t>(std::min(65535.0, std::max(0.0, y))));
+        items.push_back((std::uint64_t(key) << 32) | i);
+    }
+    {
+        pelt::vector<std::uint64_t> tmp = ctx.make_vector<std::uint64_t>();
+        pelt::vector<std::uint32_t> counts = ctx.make_vector<std::uint32_t>();
+        radix_sort_pairs(items, tmp, counts);
+    }
+    // --- exact duplicates share a Hilbert key: sort each run by (x, y, index)
+    pelt::vector<double> sorted_xy = ctx.make_vector<double>();
+    sorted_xy.reserve(2 * items.size());
+    b.orig_.reserve(items.size());
+    {
+        const double* xy = b.xy_.data();
+        auto lex = [xy](std::uint64_t s, std::uint64_t t) {
+            const std::uint32_t i = static_cast<std::uint32_t>(s), j = static_cast<std::uint32_t>(t);
+            if (xy[2 * i] != xy[2 * j]) return xy[2 * i] < xy[2 * j];
+            if (xy[2 * i + 1] != xy[2 * j + 1]) return xy[2 * i + 1] < xy[2 * j + 1];
+            return i < j;
+        };
+        std::size_t r = 0;
+        while (r < items.size()) {
+            std::size_t e = r + 1;
+            while (e < items.size() && (items[e] >> 32) == (items[r] >> 32)) ++e;
+            if (e - r > 1) std::sort(items.begin() + r, items.begin() + e, lex);
+            std::uint32_t keep = nil;
+            for (std::size_t s = r; s < e; ++s) {
+                const std::uint32_t i = static_cast<std::uint32_t>(items[s]);
+                if (keep != nil && xy[2 * i] == xy[2 * keep] && xy[2 * i + 1] == xy[2 * keep + 1]) {
+                    out.remap[i] = keep;
+                    ++out.duplicate_count;
+                    continue;
+                }
+                keep = i;
+                if (tol <= 0) out.remap[i] = i;
+                to_vertex[i] = static_cast<std::uint32_t>(b.orig_.size());
+                b.orig_.push_back(i);
+                sorted_xy.push_back(xy[2 * i]);
+                sorted_xy.push_back(xy[2 * i + 1]);
+            }
+            r = e;
+        }
+    }
+    for (std::size_t i = 0; i < count; ++i)
+        if (to_vertex[i] == nil) to_vertex[i] = to_vertex[out.remap[i]];
+    b.xy_.swap(sorted_xy);
+    { pelt::vector<double> release = std::move(sorted_xy); }
+    { pelt::vector<std::uint64_t> release = std::move(items); }
+    const std::uint32_t nv = b.vertex_count();
+    if (nv < 3)
+        return status::error(errc::degenerate_input, "%u distinct point%s (of %zu): a triangulation needs at least 3",
+                             nv, nv == 1 ? "" : "s", count);
+    // --- first triangle: vertices 0, 1 and the first point off their line
+    std::uint32_t third = nil;
+    double o = 0;
+    for (std::uint32_t k = 2; k < nv; ++k) {
+        o = orient2d(b.p(0), b.p(1), b.p(k));
+        if (o != 0) {
+            third = k;
+            break;
+        }
+    }
+    if (third == nil)
+        return status::error(errc::degenerate_input, "all %u distinct points are collinear: no triangle exists", nv);
+    if (o > 0)
+        b.init(0, 1, third, nv);
+    else
+        b.init(1, 0, third, nv);
+    for (std::uint32_t k = 2; k < nv; ++k) {
+        if (k == third) continue;
+        std::uint32_t same = nil;
+        const std::uint32_t t = b.locate(b.p(k), same);
+        PELT_ASSERT(t != nil && same == nil, "delaunay: point location failed on distinct points");
+        if (t == nil || same != nil)
+            return status::error(errc::degenerate_input, "point location failed for point %u", b.orig_[k]);
+        b.insert(k, t, false);
+    }
+    // --- convex hull from the ghost triangles
+    {
+        pelt::vector<std::uint32_t> nxt = ctx.make_vector<std::uint32_t>(nv, nil);
+        std::uint32_t start = nil;
+        for (std::uint32_t t = 0; t < b.slot_count(); ++t) {
+            if (b.is_free(t) || !b.is_ghost(t)) continue;
+            for (std::uint32_t k = 0; k < 3; ++k) {
+                const std::uint32_t e = 3 * t + k;
+                if (b.v_[e] != ghost && b.v_[next_he(e)] != ghost) {
+                    nxt[b.v_[next_he(e)]] = b.v_[e];  // ghost edge w->u is hull edge u->w
+                    start = b.v_[e];
+                }
+            }
+        }
+        out.hull = ctx.make_vector<std::uint32_t>();
+        std::uint32_t h = start;
+        for (std::uint32_t guard = 0; guard <= nv && h != nil; ++guard) {
+            out.hull.push_back(b.orig_[h]);
+            h = nxt[h];
+            if (h == start) break;
+        }
+    }
+    out.steiner_points = ctx.make_vector<glm::dvec2>();
+    if (opt.constraint_count > 0) PELT_TRY(delaunay_insert_constraints(b, out, count, opt, to_vertex, scale, ctx));
+    // --- holes, outside, filter
+    const std::uint32_t slots = b.slot_count();
+    pelt::vector<std::uint8_t> removed = ctx.make_vector<std::uint8_t>(slots, 0);
+    for (std::uint32_t t = 0; t < slots; ++t)
+        if (b.is_free(t) || b.is_ghost(t)) removed[t] = 2;
+    auto blocked = [&](std::uint32_t e) { return b.use_cid_ && b.cid_[e] != nil; };
+    pelt::vector<std::uint32_t> stack = ctx.make_vector<std::uint32_t>();
+    auto flood = [&](std::uint32_t seed) {
+        if (removed[seed]) return;
+        removed[seed] = 1;
+        ++out.removed_as_hole;
+        stack.push_back(seed);
+        while (!stack.empty()) {
+            const std::uint32_t t = stack.back();
+            stack.pop_back();
+            for (std::uint32_t k = 0; k < 3; ++k) {
+                const std::uint32_t e = 3 * t + k;
+                if (blocked(e)) continue;
+                const std::uint32_t n = b.adj_[e] / 3;
+                if (removed[n]) continue;
+                removed[n] = 1;
+                ++out.removed_as_hole;
+                stack.push_back(n);
+            }
+        }
+    };
+    for (std::size_t s = 0; s < opt.hole_seed_count && opt.hole_seeds; ++s) {
+        const double q[2] = {opt.hole_seeds[s].x * scale, opt.hole_seeds[s].y * scale};
+        if (!std::isfinite(q[0]) || !std::isfinite(q[1]))
+            return status::error(errc::invalid_argument, "hole seed %zu is not finite", s);
+        std::uint32_t same = nil;
+        b.last_ = b.first_real();
+        const std::uint32_t t = b.locate(q, same);
+        if (t != nil && !b.is_ghost(t)) flood(t);
+    }
+    if (opt.remove_outside_constraints) {
+        for (std::uint32_t t = 0; t < slots; ++t) {
+            if (b.is_free(t) || !b.is_ghost(t)) continue;
+            for (std::uint32_t k = 0; k < 3; ++k) {
+                const std::uint32_t e = 3 * t + k;
+                if (b.v_[e] != ghost && b.v_[next_he(e)] != ghost && !blocked(e)) flood(b.adj_[e] / 3);
+            }
+        }
+    }
+    if (opt.filter) {
+        for (std::uint32_t t = 0; t < slots; ++t) {
+            if (removed[t]) continue;
+            std::uint32_t idx[3];
+            std::uint16_t lab[3];
+            for (int k = 0; k < 3; ++k) {
+                idx[k] = b.orig_[b.v_[3 * t + k]];
+                lab[k] = (opt.labels && idx[k] < count) ? opt.labels[idx[k]] : std::uint16_t(0xFFFF);
+            }
+            if (!opt.filter(opt.filter_user, idx, lab)) {
+                removed[t] = 1;
+                ++out.removed_by_filter;
+            }
+        }
+    }
+    // --- output
+    pelt::vector<std::uint32_t> newid = ctx.make_vector<std::uint32_t>(slots, nil);
+    std::uint32_t nt = 0;
+    for (std::uint32_t t = 0; t < slots; ++t)
+        if (!removed[t]) newid[t] = nt++;
+    out.triangles = ctx.make_vector<std::uint32_t>(3 * std::size_t(nt), 0u);
+    out.halfedges = ctx.make_vector<std::uint32_t>(3 * std::size_t(nt), no_halfedge);
+    out.constrained = ctx.make_vector<std::uint8_t>(3 * std::size_t(nt), 0);
+    for (std::uint32_t t = 0; t < slots; ++t) {
+        const std::uint32_t id = newid[t];
+        if (id == nil) continue;
+        for (std::uint32_t k = 0; k < 3; ++k) {
+            const std::uint32_t e = 3 * t + k;
+            out.triangles[3 * id + k] = b.orig_[b.v_[e]];
+            const std::uint32_t o = b.adj_[e];
+            const std::uint32_t on = newid[o / 3];
+            if (on != nil) out.halfedges[3 * id + k] = 3 * on + o % 3;
+            out.constrained[3 * id + k] = blocked(e) ? 1 : 0;
+        }
+    }
+    return status::success();
+}
+
+// The power of two that brings the largest coordinate magnitude near 1 (exact scaling).
+inline double delaunay_scale(double max_abs) {
+    if (!(max_abs > 0)) return 1.0;
+    int e = 0;
+    (void)std::frexp(max_abs, &e);
+    return std::ldexp(1.0, -e);
+}
+
+template <class PointAt>
+result<triangulation> delaunay_impl(PointAt&& point_at, std::size_t count, const delaunay_options& options,
+                                    const context& ctx) {
+    if (count > dt::max_points)
+        return status::error(errc::out_of_memory, "%zu points exceed the limit of %zu for one triangulation", count,
+                             dt::max_points);
+    if (options.constraint_count > 0 && options.constraints == nullptr)
+        return status::error(errc::invalid_argument, "constraint_count is %zu but constraints is null",
+                             options.constraint_count);
+    if (options.hole_seed_count > 0 && options.hole_seeds == nullptr)
+        return status::error(errc::invalid_argument, "hole_seed_count is %zu but hole_seeds is null",
+                             options.hole_seed_count);
+    if (!(options.duplicate_tolerance >= 0) || !std::isfinite(options.duplicate_tolerance))
+        return status::error(errc::invalid_argument, "duplicate_tolerance must be finite and >= 0 (got %g)",
+                             options.duplicate_tolerance);
+    if (count < 3)
+        return status::error(errc::degenerate_input, "%zu point%s given: a triangulation needs at least 3", count,
+                             count == 1 ? "" : "s");
+    dt::builder b(ctx);
+    b.xy_.resize(2 * count);
+    double max_abs = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+        const glm::dvec2 q = glm::dvec2(point_at(i));
+        if (!std::isfinite(q.x) || !std::isfinite(q.y))
+            return status::error(errc::invalid_mesh, "point %zu has a non-finite coordinate (%g, %g)", i, q.x, q.y);
+        b.xy_[2 * i] = q.x;
+        b.xy_[2 * i + 1] = q.y;
+        max_abs = std::max(max_abs, std::max(std::fabs(q.x), std::fabs(q.y)));
+    }
+    const double scale = delaunay_scale(max_abs);
+    for (double& c : b.xy_) c *= scale;
+    triangulation out;
+    out.triangles = ctx.make_vector<std::uint32_t>();
+    out.halfedges = ctx.make_vector<std::uint32_t>();
+    out.constrained = ctx.make_vector<std::uint8_t>();
+    out.hull = ctx.make_vector<std::uint32_t>();
+    out.remap = ctx.make_vector<std::uint32_t>();
+    out.steiner_points = ctx.make_vector<glm::dvec2>();
+    PELT_TRY(delaunay_run(out, b, count, scale, options, ctx));
+    return out;
+}
+
+}  // namespace detail
+
+/// Delaunay triangulation of `count` points (float or double), with the
+/// constraints, holes and filter of `options`. Errors: non-finite points
+/// (invalid_mesh), fewer than 3 distinct or only collinear points
+/// (degenerate_input), bad constraint indices or crossing constraints under
+/// the reject policy (invalid_argument, naming the pair).
+template <class Scalar>
+result<triangulation> delaunay_2d(const glm::vec<2, Scalar, glm::defaultp>* points, std::size_t count,
+                                  const delaunay_options& options = {}, const context& ctx = default_context()) {
+    if (count > 0 && points == nullptr)
+        return status::error(errc::invalid_argument, "%zu points given through a null pointer", count);
+    return detail::delaunay_impl([points](std::size_t i) { return glm::dvec2(points[i]); }, count, options, ctx);
+}
+
+/// The same over any getter: point_at(i) returns something convertible to
+/// glm::dvec2 (e.g. a lambda reading an engine's vertex buffer).
+template <class PointAt>
+result<triangulation> delaunay_2d_with(PointAt&& point_at, std::size_t count, const delaunay_options& options = {},
+                                       const context& ctx = default_context()) {
+    return detail::delaunay_impl(point_at, count, options, ctx);
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_GEOMETRY_DELAUNAY_HPP
+// ---- end pelt/geometry/delaunay.hpp ----
+
+// ---- begin pelt/anatomy/feature_points.hpp ----
+// pelt/anatomy/feature_points.hpp - feature points generated from the
+// anatomy, after "Anatomy-guided bottom-up creature skinning" (Navarro
+// Newball, Herrera Botero, Loaiza Buitrago), section on feature points and
+// its Figure 4:
+//   muscle_path    points at a threshold along the path of a muscle (capsule chain)
+//   extremes       leftmost / rightmost / lowest / uppermost / front / back vertex of a part plus a threshold
+//   eyelid_ring    a ring around an eyeball sphere centre at distance R + d, at inclination alpha from the gaze (Fig. 4A)
+//   marker_axis    rings around the main axis of marker spheres at radii D0, D1, D2 (Fig. 4B); for ears only the
+//                  root ring is projected
+//   plane_outline  the outline of parts as seen across the mirror plane (the nose's boundary, the head profile)
+//   displaced      points of another generator moved by a vector
+//   mirrored       points of another generator reflected across the mirror plane
+//   points         explicit points
+// Every point carries its region label and flags (on a hole boundary, on the
+// midline, projected into the skin or not). A skin_recipe lists generators,
+// the outline of the half skin (a loop of generator chains), and the
+// data-driven topology rules the triangulation is filtered with.
+//
+// Frame: the skin side is +plane normal (the creature's left for x = 0);
+// "forward" is +z projected into the plane and "up" is forward x normal
+// (+y for the default plane). Angles in the plane are measured from forward
+// toward up, in degrees.
+//
+// Complexity: O(points + vertices of the parts that extremes/plane_outline
+// read x directions). Allocations: the output vectors (context allocator);
+// names are std::string (configuration, not routed through the hook).
+#ifndef PELT_ANATOMY_FEATURE_POINTS_HPP
+#define PELT_ANATOMY_FEATURE_POINTS_HPP
+
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+PELT_NAMESPACE_BEGIN
+
+enum class generator_kind : std::uint8_t { muscle_path, extremes, eyelid_ring, marker_axis, plane_outline, displaced, mirrored, points };
+
+constexpr const char* generator_kind_name(generator_kind k) noexcept {
+    switch (k) {
+        case generator_kind::muscle_path: return "muscle_path";
+        case generator_kind::extremes: return "extremes";
+        case generator_kind::eyelid_ring: return "eyelid_ring";
+        case generator_kind::marker_axis: return "marker_axis";
+        case generator_kind::plane_outline: return "plane_outline";
+        case generator_kind::displaced: return "displaced";
+        case generator_kind::mirrored: return "mirrored";
+        case generator_kind::points: return "points";
+    }
+    return "unknown";
+}
+
+/// Bits of feature_generator::which (extremes), in world axes.
+enum extreme_bits : std::uint8_t {
+    extreme_left = 1,    ///< +x
+    extreme_right = 2,   ///< -x
+    extreme_up = 4,      ///< +y
+    extreme_down = 8,    ///< -y
+    extreme_front = 16,  ///< +z
+    extreme_back = 32,   ///< -z
+};
+
+/// One generator. Which fields matter depends on `kind` (see each field).
+struct feature_generator {
+    std::string name;             ///< unique; outline entries and sources refer to it
+    generator_kind kind = generator_kind::points;
+    vector<std::string> parts;    ///< source parts (marker_axis: markers in axis order; others: the first, or all for plane_outline/extremes)
+    std::string source;           ///< displaced / mirrored: the generator whose points are used (must come earlier)
+    std::string region;           ///< region label; empty: the first part's region (or the source's)
+    vector<std::string> ring_regions;  ///< marker_axis: a region per ring (empty: `region`)
+    int count = 8;                ///< points per path / ring / sweep
+    float threshold = 0.0f;       ///< muscle_path, extremes, plane_outline: distance added outward
+    float distance = 0.0f;        ///< eyelid_ring: d (the ring is at R + d from the centre)
+    float inclination_deg = 45.0f;  ///< eyelid_ring: alpha, the angle between the gaze and the ring's points
+    glm::vec3 direction{0.0f};    ///< eyelid_ring: gaze; muscle_path: offset direction; displaced: the displacement
+                                  ///< (zero: outward, along the plane normal on the skin side)
+    vector<float> radii;          ///< marker_axis: D0, D1, D2, ... per marker (empty: the sphere radii)
+    float angle_begin_deg = -90.0f, angle_end_deg = 90.0f;  ///< marker_axis: ring arc (0 = outward);
+                                                            ///< plane_outline: sweep (0 = forward, 90 = up) of rays
+                                                            ///< from points[0] (or the parts' box centre)
+    float t_begin = 0.0f, t_end = 1.0f;  ///< muscle_path: the stretch of the chain (arc length fraction)
+    std::uint8_t which = 0;       ///< extremes: extreme_bits
+    int projected_rings = 1000;   ///< marker_axis: rings past this one are generated but not projected (ears)
+    int ring_begin = 0, ring_end = 1000;  ///< marker_axis: emit rings [ring_begin, ring_end) (the axis uses all markers)
+    bool hole = false;            ///< the points lie on a hole boundary (eyes, mouth, neck opening)
+    bool closed = false;          ///< the chain is a closed loop (eyelid rings: a hole constraint with a seed inside)
+    bool midline = false;         ///< the points lie on the mirror plane (snapped onto it)
+    bool project = true;          ///< the points enter the skin triangulation
+    vector<glm::vec3> points;     ///< points: explicit positions
+
+    explicit feature_generator(const context& ctx = default_context())
+        : parts(ctx.allocator_for<std::string>()), ring_regions(ctx.allocator_for<std::string>()),
+          radii(ctx.allocator_for<float>()), points(ctx.allocator_for<glm::vec3>()) {}
+};
+
+enum class rule_kind : std::uint8_t {
+    at_most_two,  ///< no triangle joins more than two points of any one of `regions` (hole regions)
+    joins_only,   ///< a triangle with a point of `regions` joins only points of `allowed`
+};
+
+struct topology_rule {
+    std::string name;
+    rule_kind kind = rule_kind::at_most_two;
+    vector<std::string> regions;
+    vector<std::string> allowed;
+
+    explicit topology_rule(const context& ctx = default_context())
+        : regions(ctx.allocator_for<std::string>()), allowed(ctx.allocator_for<std::string>()) {}
+};
+
+/// Everything the bottom-up skin needs besides the anatomy.
+struct skin_recipe {
+    vector<feature_generator> generators;
+    /// The half skin's outer boundary: generator names in loop order, a
+    /// leading '-' walks that generator's points backwards. Consecutive
+    /// chains are joined by an edge; the last joins the first.
+    vector<std::string> outline;
+    vector<topology_rule> rules;
+
+    explicit skin_recipe(const context& ctx = default_context())
+        : generators(ctx.allocator_for<feature_generator>()), outline(ctx.allocator_for<std::string>()),
+          rules(ctx.allocator_for<topology_rule>()) {}
+};
+
+enum feature_flags : std::uint8_t {
+    feature_hole = 1,
+    feature_midline = 2,
+    feature_projected = 4,
+};
+
+struct feature_point {
+    glm::vec3 position{0.0f};
+    region_id region = no_region;
+    std::uint16_t generator = 0;  ///< index into the recipe's generators
+    std::uint8_t flags = 0;
+};
+
+/// Feature points of a recipe, with the region names table (region ids
+/// index it) and each generator's range of points.
+struct feature_set {
+    vector<feature_point> points;
+    vector<std::string> region_names;
+    vector<std::uint32_t> generator_begin;  ///< generators + 1 offsets into points
+
+    explicit feature_set(const context& ctx = default_context())
+        : points(ctx.allocator_for<feature_point>()), region_names(ctx.allocator_for<std::string>()),
+          generator_begin(ctx.allocator_for<std::uint32_t>()) {}
+
+    /// The id of a region name, or no_region.
+    region_id find_region(const std::string& name) const noexcept {
+        for (std::size_t i = 0; i < region_names.size(); ++i)
+            if (region_names[i] == name) return static_cast<region_id>(i);
+        return no_region;
+    }
+};
+
+/// The orthonormal frame of the mirror plane: n (skin side), forward, up,
+/// with up x forward == n so that counter-clockwise in (up, forward)
+/// coordinates faces the skin side.
+struct plane_frame {
+    glm::vec3 n{1, 0, 0}, forward{0, 0, 1}, up{0, 1, 0};
+    float offset = 0.0f;
+
+    static plane_frame of(const mirror_plane& p) noexcept {
+        plane_frame f;
+        f.n = p.unit_normal();
+        const float len = glm::length(p.normal);
+        f.offset = len > 0.0f ? p.offset / len : 0.0f;
+        glm::vec3 fw = glm::vec3(0, 0, 1) - glm::dot(glm::vec3(0, 0, 1), f.n) * f.n;
+        if (glm::length(fw) < 1e-3f) fw = glm::vec3(0, 1, 0) - glm::dot(glm::vec3(0, 1, 0), f.n) * f.n;
+        f.forward = glm::normalize(fw);
+        f.up = glm::cross(f.forward, f.n);
+        return f;
+    }
+    float side_distance(const glm::vec3& p) const noexcept { return glm::dot(n, p) - offset; }
+    /// In-plane coordinates (along up, along forward): counter-clockwise faces +n.
+    glm::dvec2 to_2d(const glm::vec3& p) const noexcept {
+        return glm::dvec2(double(glm::dot(up, p)), double(glm::dot(forward, p)));
+    }
+    glm::vec3 snap(const glm::vec3& p) const noexcept { return p - side_distance(p) * n; }
+    glm::vec3 in_plane(float angle_deg) const noexcept {
+        const float a = angle_deg * 0.017453292519943295f;
+        return std::cos(a) * forward + std::sin(a) * up;
+    }
+};
+
+namespace detail {
+
+inline glm::vec3 any_perpendicular(const glm::vec3& a, const glm::vec3& hint) noexcept {
+    glm::vec3 p = hint - glm::dot(hint, a) * a;
+    if (glm::length(p) < 1e-6f) {
+        const glm::vec3 h2 = std::fabs(a.y) < 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
+        p = h2 - glm::dot(h2, a) * a;
+    }
+    return glm::normalize(p);
+}
+
+inline status generator_error(const feature_generator& g, errc code, const char* what) {
+    return status::error(code, "feature generator '%s' (%s): %s", g.name.c_str(), generator_kind_name(g.kind), what);
+}
+
+/// Extreme support point of a part's geometry in direction d.
+inline bool part_support(glm::vec3& out, float& best, const anatomy_part& p, const glm::vec3& d,
+                         const plane_frame* flatten) noexcept {
+    bool any = false;
+    auto take = [&](const glm::vec3& q) {
+        const glm::vec3 qq = flatten ? flatten->snap(q) : q;
+        const float s = glm::dot(d, qq);
+        if (!any || s > best) {
+            best = s;
+            out = qq;
+            any = true;
+        }
+    };
+    // Analytic shapes: the support of a sphere in d (d in the plane for
+    // flattened outlines, so the projection keeps the radius).
+    for (const glm::vec3& q : p.mesh.positions) take(q);
+    for (const sphere& s : p.spheres) take(s.center + s.radius * d);
+    for (const capsule& c : p.capsules) {
+        take(c.a + c.radius * d);
+        take(c.b + c.radius * d);
+    }
+    return any;
+}
+
+/// Far end (ray parameter) of a 2D ray leaving a part's projection onto the
+/// plane, or -1 when the ray misses it.
+inline double ray_exit(const anatomy_part& p, const plane_frame& fr, const glm::dvec2& c, const glm::dvec2& d) noexcept {
+    double best = -1.0;
+    auto segment = [&](const glm::dvec2& a, const glm::dvec2& b) {
+        const glm::dvec2 e = b - a;
+        const double den = d.x * e.y - d.y * e.x;
+        if (den == 0.0) return;
+        const glm::dvec2 w = a - c;
+        const double t = (w.x * e.y - w.y * e.x) / den;
+        const double s = (w.x * d.y - w.y * d.x) / den;
+        if (t >= 0.0 && s >= 0.0 && s <= 1.0) best = std::max(best, t);
+    };
+    auto circle = [&](const glm::dvec2& m, double r) {
+        const glm::dvec2 w = m - c;
+        const double along = w.x * d.x + w.y * d.y;
+        const double perp2 = (w.x * w.x + w.y * w.y) - along * along;
+        if (perp2 > r * r) return;
+        const double t = along + std::sqrt(r * r - perp2);
+        if (t >= 0.0) best = std::max(best, t);
+    };
+    const vector<glm::vec3>& v = p.mesh.positions;
+    for (std::size_t t = 0; t + 2 < p.mesh.indices.size(); t += 3) {
+        const glm::dvec2 a = fr.to_2d(v[p.mesh.indices[t]]), b = fr.to_2d(v[p.mesh.indices[t + 1]]),
+                         cc = fr.to_2d(v[p.mesh.indices[t + 2]]);
+        segment(a, b);
+        segment(b, cc);
+        segment(cc, a);
+    }
+    for (const sphere& s : p.spheres) circle(fr.to_2d(s.center), double(s.radius));
+    for (const capsule& k : p.capsules) {
+        const glm::dvec2 a = fr.to_2d(k.a), b = fr.to_2d(k.b);
+        circle(a, double(k.radius));
+        circle(b, double(k.radius));
+        const glm::dvec2 e = b - a;
+        const double l = std::sqrt(e.x * e.x + e.y * e.y);
+        if (l > 0.0) {
+            const glm::dvec2 n = glm::dvec2(-e.y, e.x) * (double(k.radius) / l);
+            segment(a + n, b + n);
+            segment(a - n, b - n);
+        }
+    }
+    return best;
+}
+
+}  // namespace detail
+
+/// Run every generator of `r` over `a`. Errors name the generator and the
+/// missing part or bad field.
+inline status generate_feature_points(feature_set& out, const anatomy& a, const skin_recipe& r) {
+    out.points.clear();
+    out.region_names.clear();
+    out.generator_begin.assign(1, 0u);
+    if (r.generators.empty()) return status::error(errc::invalid_argument, "skin recipe has no feature generators");
+    if (r.generators.size() > 0xFFFFu) return status::error(errc::invalid_argument, "skin recipe has more than 65535 generators");
+    const plane_frame fr = plane_frame::of(a.plane);
+    auto region_of = [&](const std::string& name) -> region_id {
+        for (std::size_t i = 0; i < out.region_names.size(); ++i)
+            if (out.region_names[i] == name) return static_cast<region_id>(i);
+        out.region_names.push_back(name);
+        return static_cast<region_id>(out.region_names.size() - 1);
+    };
+    for (std::size_t gi = 0; gi < r.generators.size(); ++gi) {
+        const feature_generator& g = r.generators[gi];
+        if (g.name.empty()) return status::error(errc::invalid_argument, "feature generator %zu has no name", gi);
+        for (std::size_t j = 0; j < gi; ++j)
+            if (r.generators[j].name == g.name)
+                return status::error(errc::invalid_argument, "feature generators %zu and %zu are both named '%s'", j, gi,
+                                     g.name.c_str());
+        const std::uint8_t flags = std::uint8_t((g.hole ? feature_hole : 0) | (g.midline ? feature_midline : 0) |
+                                                (g.project ? feature_projected : 0));
+        // Parts.
+        const anatomy_part* first = nullptr;
+        for (const std::string& pn : g.parts) {
+            const std::size_t pi = find_part(a, pn.c_str());
+            if (pi == no_part)
+                return status::error(errc::invalid_argument,
+                                     "feature generator '%s' (%s) names part '%s', which the anatomy does not have",
+                                     g.name.c_str(), generator_kind_name(g.kind), pn.c_str());
+            if (!first) first = &a.parts[pi];
+        }
+        const bool needs_part = g.kind != generator_kind::displaced && g.kind != generator_kind::mirrored &&
+                                g.kind != generator_kind::points;
+        if (needs_part && !first) return detail::generator_error(g, errc::invalid_argument, "needs at least one entry in 'parts'");
+        const feature_generator* src = nullptr;
+        std::size_t src_index = 0;
+        if (!needs_part && g.kind != generator_kind::points) {
+            for (std::size_t j = 0; j < gi; ++j)
+                if (r.generators[j].name == g.source) src = &r.generators[j], src_index = j;
+            if (!src) {
+                return status::error(errc::invalid_argument,
+                                     "feature generator '%s' (%s) uses source '%s', which is not an earlier generator",
+                                     g.name.c_str(), generator_kind_name(g.kind), g.source.c_str());
+            }
+        }
+        std::string region_name = g.region;
+        if (region_name.empty()) {
+            if (first) region_name = first->region;
+            else if (src && out.generator_begin[src_index] < out.generator_begin[src_index + 1])
+                region_name = out.region_names[out.points[out.generator_begin[src_index]].region];
+        }
+        if (region_name.empty()) return detail::generator_error(g, errc::invalid_argument, "has no 'region' and no part to take one from");
+        const region_id reg = region_of(region_name);
+        if (out.region_names.size() >= no_region) return status::error(errc::invalid_argument, "more than 65534 regions");
+        const bool counted = g.kind == generator_kind::muscle_path || g.kind == generator_kind::eyelid_ring ||
+                             g.kind == generator_kind::marker_axis || g.kind == generator_kind::plane_outline;
+        if (counted && (g.count < 1 || g.count > 100000))
+            return detail::generator_error(g, errc::invalid_argument, "'count' must be within 1..100000");
+        if (!std::isfinite(g.threshold) || !std::isfinite(g.distance) || !std::isfinite(g.inclination_deg) ||
+            !detail::finite3(g.direction) || !std::isfinite(g.angle_begin_deg) || !std::isfinite(g.angle_end_deg) ||
+            !std::isfinite(g.t_begin) || !std::isfinite(g.t_end))
+            return detail::generator_error(g, errc::invalid_argument, "a parameter is NaN or infinite");
+        auto push = [&](const glm::vec3& p, region_id rg, std::uint8_t fl) {
+            feature_point fp;
+            fp.position = (fl & feature_midline) ? fr.snap(p) : p;
+            fp.region = rg;
+            fp.generator = static_cast<std::uint16_t>(gi);
+            fp.flags = fl;
+            out.points.push_back(fp);
+        };
+        const glm::vec3 outward = fr.n;
+        switch (g.kind) {
+            case generator_kind::muscle_path: {
+                const vector<capsule>& caps = first->capsules;
+                if (caps.empty()) return detail::generator_error(g, errc::invalid_argument, "the part has no capsule chain to follow");
+                if (!(g.t_begin >= 0.0f && g.t_end <= 1.0f && g.t_begin <= g.t_end))
+                    return detail::generator_error(g, errc::invalid_argument, "needs 0 <= t_begin <= t_end <= 1");
+                double total = 0.0;
+                for (const capsule& c : caps) total += double(glm::length(c.b - c.a));
+                if (!(total > 0.0)) return detail::generator_error(g, errc::degenerate_input, "the capsule chain has zero length");
+                for (int k = 0; k < g.count; ++k) {
+                    const double t = g.count == 1 ? 0.5 * double(g.t_begin + g.t_end)
+                                                  : double(g.t_begin) + double(g.t_end - g.t_begin) * k / (g.count - 1);
+                    double s = t * total;
+                    std::size_t ci = 0;
+                    for (; ci + 1 < caps.size(); ++ci) {
+                        const double l = double(glm::length(caps[ci].b - caps[ci].a));
+                        if (s <= l) break;
+                        s -= l;
+                    }
+                    const capsule& c = caps[ci];
+                    const float l = glm::length(c.b - c.a);
+                    const float u = l > 0.0f ? float(std::min(1.0, std::max(0.0, s / double(l)))) : 0.0f;
+                    const glm::vec3 axis = l > 0.0f ? (c.b - c.a) / l : glm::vec3(0, 0, 1);
+                    const glm::vec3 centre = c.a + u * (c.b - c.a);
+                    const glm::vec3 want = glm::length(g.direction) > 0.0f ? glm::normalize(g.direction) : outward;
+                    const glm::vec3 d = detail::any_perpendicular(axis, want);
+                    push(centre + (c.radius + g.threshold) * d, reg, flags);
+                }
+                break;
+            }
+            case generator_kind::extremes: {
+                if (g.which == 0 || g.which > 63) return detail::generator_error(g, errc::invalid_argument, "'which' names no extreme");
+                const glm::vec3 dirs[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+                for (int b = 0; b < 6; ++b) {
+                    if (!(g.which & (1u << b))) continue;
+                    glm::vec3 best_p(0.0f);
+                    float best = 0.0f;
+                    bool any = false;
+                    for (const std::string& pn : g.parts) {
+                        glm::vec3 p;
+                        float s = 0.0f;
+                        if (detail::part_support(p, s, a.parts[find_part(a, pn.c_str())], dirs[b], nullptr) && (!any || s > best))
+                            best = s, best_p = p, any = true;
+                    }
+                    if (!any) return detail::generator_error(g, errc::degenerate_input, "the parts have no geometry");
+                    push(best_p + g.threshold * dirs[b], reg, flags);
+                }
+                break;
+            }
+            case generator_kind::eyelid_ring: {
+                if (first->spheres.empty()) return detail::generator_error(g, errc::invalid_argument, "the part has no eyeball sphere");
+                const sphere& s = first->spheres[0];
+                const glm::vec3 gaze = glm::length(g.direction) > 0.0f ? glm::normalize(g.direction) : outward;
+                const glm::vec3 u = detail::any_perpendicular(gaze, fr.up);
+                const glm::vec3 w = glm::cross(gaze, u);
+                const float alpha = g.inclination_deg * 0.017453292519943295f;
+                const float rad = s.radius + g.distance;
+                if (!(rad > 0.0f)) return detail::generator_error(g, errc::invalid_argument, "R + d must be positive");
+                for (int k = 0; k < g.count; ++k) {
+                    const float phi = 6.283185307179586f * float(k) / float(g.count);
+                    const glm::vec3 dir = std::cos(alpha) * gaze + std::sin(alpha) * (std::cos(phi) * u + std::sin(phi) * w);
+                    push(s.center + rad * dir, reg, flags);
+                }
+                break;
+            }
+            case generator_kind::marker_axis: {
+                vector<sphere> markers(a.parts.get_allocator());
+                for (const std::string& pn : g.parts)
+                    for (const sphere& s : a.parts[find_part(a, pn.c_str())].spheres) markers.push_back(s);
+                if (markers.size() < 2)
+                    return detail::generator_error(g, errc::invalid_argument, "needs at least two marker spheres to define an axis");
+                if (!g.radii.empty() && g.radii.size() != markers.size())
+                    return detail::generator_error(g, errc::invalid_argument, "'radii' must give one radius (D0, D1, ...) per marker");
+                if (!g.ring_regions.empty() && g.ring_regions.size() != markers.size())
+                    return detail::generator_error(g, errc::invalid_argument, "'ring_regions' must give one region per marker");
+                if (g.ring_begin < 0 || g.ring_begin >= g.ring_end || std::size_t(g.ring_begin) >= markers.size())
+                    return detail::generator_error(g, errc::invalid_argument, "'ring_begin'..'ring_end' selects no marker ring");
+                for (std::size_t k = std::size_t(g.ring_begin); k < markers.size() && int(k) < g.ring_end; ++k) {
+                    const glm::vec3 prev = markers[k == 0 ? 0 : k - 1].center;
+                    const glm::vec3 next = markers[k + 1 < markers.size() ? k + 1 : k].center;
+                    if (!(glm::length(next - prev) > 0.0f))
+                        return detail::generator_error(g, errc::degenerate_input, "two marker spheres share a centre: the axis is undefined");
+                    const glm::vec3 axis = glm::normalize(next - prev);
+                    const glm::vec3 e0 = detail::any_perpendicular(axis, outward);
+                    const glm::vec3 e1 = glm::cross(axis, e0);
+                    const float rad = g.radii.empty() ? markers[k].radius : g.radii[k];
+                    if (!(rad > 0.0f) || !std::isfinite(rad)) return detail::generator_error(g, errc::invalid_argument, "a ring radius is not positive");
+                    const region_id rg = g.ring_regions.empty() ? reg : region_of(g.ring_regions[k]);
+                    std::uint8_t fl = flags;
+                    if (int(k) >= g.projected_rings) fl = std::uint8_t(fl & ~feature_projected);
+                    const int n = g.count;
+                    for (int j = 0; j < n; ++j) {
+                        const float t = g.closed ? float(j) / float(n) : (n == 1 ? 0.5f : float(j) / float(n - 1));
+                        const float ang = (g.angle_begin_deg + t * (g.angle_end_deg - g.angle_begin_deg)) * 0.017453292519943295f;
+                        const glm::vec3 p = markers[k].center + rad * (std::cos(ang) * e0 + std::sin(ang) * e1);
+                        // Arc ends that reach the plane are midline points.
+                        std::uint8_t f2 = fl;
+                        if (!g.closed && (j == 0 || j == n - 1) && std::fabs(fr.side_distance(p)) < 1e-3f * rad) f2 |= feature_midline;
+                        push(p, rg, f2);
+                    }
+                }
+                break;
+            }
+            case generator_kind::plane_outline: {
+                // The outline as seen across the plane: rays from a centre in
+                // the plane (points[0], else the parts' box centre), each
+                // leaving the parts' projected silhouette at its far end.
+                if (g.count < 2 && g.angle_begin_deg != g.angle_end_deg)
+                    return detail::generator_error(g, errc::invalid_argument, "'count' must be at least 2 for a sweep");
+                aabb box;
+                for (const std::string& pn : g.parts) {
+                    const anatomy_part& part = a.parts[find_part(a, pn.c_str())];
+                    for (const glm::vec3& q : part.mesh.positions) box.expand(q);
+                    for (const sphere& sp : part.spheres) box.expand(sp.center - sp.radius), box.expand(sp.center + sp.radius);
+                    for (const capsule& c : part.capsules) box.expand(c.a), box.expand(c.b);
+                }
+                if (box.empty()) return detail::generator_error(g, errc::degenerate_input, "the parts have no geometry");
+                const glm::vec3 centre3 = fr.snap(g.points.empty() ? box.center() : g.points[0]);
+                const glm::dvec2 c2 = fr.to_2d(centre3);
+                for (int k = 0; k < g.count; ++k) {
+                    const float t = g.count == 1 ? 0.0f : float(k) / float(g.count - 1);
+                    const float ang = g.angle_begin_deg + t * (g.angle_end_deg - g.angle_begin_deg);
+                    const glm::vec3 d3 = fr.in_plane(ang);
+                    const glm::dvec2 d2 = fr.to_2d(d3);
+                    double far = -1.0;
+                    for (const std::string& pn : g.parts)
+                        far = std::max(far, detail::ray_exit(a.parts[find_part(a, pn.c_str())], fr, c2, d2));
+                    if (!(far >= 0.0)) {
+                        char what[160];
+                        std::snprintf(what, sizeof(what), "the ray at %g degrees from the centre misses the parts", double(ang));
+                        return detail::generator_error(g, errc::degenerate_input, what);
+                    }
+                    push(centre3 + (float(far) + g.threshold) * d3, reg, std::uint8_t(flags | feature_midline));
+                }
+                break;
+            }
+            case generator_kind::displaced:
+            case generator_kind::mirrored: {
+                const std::uint32_t b = out.generator_begin[src_index], e = out.generator_begin[src_index + 1];
+                const glm::vec3 disp = g.direction;
+                for (std::uint32_t k = b; k < e; ++k) {
+                    const glm::vec3 p = out.points[k].position;
+                    const glm::vec3 q = g.kind == generator_kind::mirrored ? p - 2.0f * fr.side_distance(p) * fr.n : p + disp;
+                    push(q, g.region.empty() ? out.points[k].region : reg, flags);
+                }
+                break;
+            }
+            case generator_kind::points: {
+                if (g.points.empty()) return detail::generator_error(g, errc::invalid_argument, "'points' is empty");
+                for (const glm::vec3& p : g.points) {
+                    if (!detail::finite3(p)) return detail::generator_error(g, errc::invalid_argument, "a point is NaN or infinite");
+                    push(p, reg, flags);
+                }
+                break;
+            }
+        }
+        out.generator_begin.push_back(static_cast<std::uint32_t>(out.points.size()));
+    }
+    return status::success();
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_ANATOMY_FEATURE_POINTS_HPP
+// ---- end pelt/anatomy/feature_points.hpp ----
+// ---- begin pelt/anatomy/recipe_json.hpp ----
+// pelt/anatomy/recipe_json.hpp - a skin recipe (feature generators, outline,
+// topology rules) read from JSON, with a small strict JSON parser of pelt's
+// own (RFC 8259: no comments, no trailing commas, no duplicate keys; depth
+// at most 64), because the recipe may be untrusted and must never abort.
+//
+// Errors name the line and column, and for recipe fields the generator or
+// rule and the field: "generator 'eye.L': field 'count' must be an integer".
+// Unknown fields are errors (typos must not be silently ignored).
+//
+// Complexity: O(text length). Allocations: one node array and one string
+// pool (context allocator), and the recipe's own vectors/strings.
+//
+// Format (all fields but "name" and "kind" optional, defaults as in
+// feature_generator):
+//   { "generators": [ { "name": "eye.L", "kind": "eyelid_ring", "parts": ["organ.eye.L"],
+//                       "count": 12, "distance": 0.003, "inclination_deg": 50, "hole": true, "closed": true }, ... ],
+//     "outline": ["profile", "mouth.upper", "-mouth.lower", ...],
+//     "rules": [ { "name": "holes", "kind": "at_most_two", "regions": ["eye.L", "mouth"] },
+//                { "name": "neck", "kind": "joins_only", "regions": ["neck.lower"], "allowed": ["neck", "neck.lower"] } ] }
+// Generator fields: name, kind, parts (or "part"), source, region, ring_regions, count, threshold,
+// distance, inclination_deg, direction [x,y,z], radii [...], angle_begin_deg, angle_end_deg, t_begin,
+// t_end, which ["left","right","up","down","front","back"], projected_rings, ring_begin, ring_end, hole, closed, midline,
+// project, points [[x,y,z], ...].
+#ifndef PELT_ANATOMY_RECIPE_JSON_HPP
+#define PELT_ANATOMY_RECIPE_JSON_HPP
+
+
+#include <glm/vec3.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+PELT_NAMESPACE_BEGIN
+
+namespace detail {
+
+enum class json_type : std::uint8_t { null, boolean, number, string, array, object };
+
+struct json_node {
+    json_type type = json_type::null;
+    bool boolean = false;
+    double number = 0.0;
+    std::uint32_t str = 0, str_len = 0;       // string value (pool)
+    std::uint32_t key = 0, key_len = 0;       // key when a member of an object
+    std::uint32_t first = 0xFFFFFFFFu;        // first child
+    std::uint32_t next = 0xFFFFFFFFu;         // next sibling
+    std::uint32_t count = 0;                  // children
+    std::uint32_t line = 1, column = 1;
+};
+
+class json_document {
+public:
+    explicit json_document(const context& ctx) : nodes_(ctx.allocator_for<json_node>()), pool_(ctx.allocator_for<char>()) {}
+
+    status parse(const char* text, std::size_t len) {
+        text_ = text;
+        len_ = len;
+        pos_ = 0;
+        line_ = 1;
+        line_start_ = 0;
+        nodes_.clear();
+        pool_.clear();
+        if (!text && len) return status::error(errc::invalid_argument, "JSON text is null");
+        if (len > (std::size_t(1) << 30)) return status::error(errc::invalid_argument, "JSON text of %zu bytes is too large", len);
+        std::uint32_t root = 0;
+        PELT_TRY(value(root, 0));
+        skip_ws();
+        if (pos_ != len_) return fail("unexpected text after the JSON value");
+        return status::success();
+    }
+
+    const json_node& node(std::uint32_t i) const noexcept { return nodes_[i]; }
+    std::uint32_t root() const noexcept { return 0; }
+    std::string string_of(const json_node& n) const { return std::string(pool_.data() + n.str, n.str_len); }
+    std::string key_of(const json_node& n) const { return std::string(pool_.data() + n.key, n.key_len); }
+    bool key_is(const json_node& n, const char* k) const noexcept {
+        return std::strlen(k) == n.key_len && std::memcmp(pool_.data() + n.key, k, n.key_len) == 0;
+    }
+
+private:
+    status fail(const char* what) const {
+        return status::error(errc::parse_error, "JSON line %zu column %zu: %s", line_, pos_ - line_start_ + 1, what);
+    }
+    void skip_ws() noexcept {
+        while (pos_ < len_) {
+            const char c = text_[pos_];
+            if (c == '\n') {
+                ++pos_;
+                ++line_;
+                line_start_ = pos_;
+            } else if (c == ' ' || c == '\t' || c == '\r') {
+                ++pos_;
+            } else {
+                break;
+            }
+        }
+    }
+    std::uint32_t add(json_type t) {
+        json_node n;
+        n.type = t;
+        n.line = static_cast<std::uint32_t>(line_);
+        n.column = static_cast<std::uint32_t>(pos_ - line_start_ + 1);
+        nodes_.push_back(n);
+        return static_cast<std::uint32_t>(nodes_.size() - 1);
+    }
+    static void put_utf8(vector<char>& o, std::uint32_t cp) {
+        if (cp < 0x80) {
+            o.push_back(char(cp));
+        } else if (cp < 0x800) {
+            o.push_back(char(0xC0 | (cp >> 6)));
+            o.push_back(char(0x80 | (cp & 0x3F)));
+        } else if (cp < 0x10000) {
+            o.push_back(char(0xE0 | (cp >> 12)));
+            o.push_back(char(0x80 | ((cp >> 6) & 0x3F)));
+            o.push_back(char(0x80 | (cp & 0x3F)));
+        } else {
+            o.push_back(char(0xF0 | (cp >> 18)));
+            o.push_back(char(0x80 | ((cp >> 12) & 0x3F)));
+            o.push_back(char(0x80 | ((cp >> 6) & 0x3F)));
+            o.push_back(char(0x80 | (cp & 0x3F)));
+        }
+    }
+    bool hex4(std::uint32_t& v) noexcept {
+        if (pos_ + 4 > len_) return false;
+        v = 0;
+        for (int i = 0; i < 4; ++i) {
+            const char c = text_[pos_++];
+            v <<= 4;
+            if (c >= '0' && c <= '9') v |= std::uint32_t(c - '0');
+            else if (c >= 'a' && c <= 'f') v |= std::uint32_t(c - 'a' + 10);
+            else if (c >= 'A' && c <= 'F') v |= std::uint32_t(c - 'A' + 10);
+            else return false;
+        }
+        return true;
+    }
+    status string(std::uint32_t& begin, std::uint32_t& length) {
+        ++pos_;  // opening quote
+        begin = static_cast<std::uint32_t>(pool_.size());
+        while (true) {
+            if (pos_ >= len_) return fail("unterminated string");
+            const unsigned char c = static_cast<unsigned char>(text_[pos_]);
+            if (c == '"') {
+                ++pos_;
+                break;
+            }
+            if (c < 0x20) return fail("control character inside a string (escape it)");
+            if (c != '\\') {
+                pool_.push_back(char(c));
+                ++pos_;
+                continue;
+            }
+            ++pos_;
+            if (pos_ >= len_) return fail("unterminated escape");
+            const char e = text_[pos_++];
+            switch (e) {
+                case '"': pool_.push_back('"'); break;
+                case '\\': pool_.push_back('\\'); break;
+                case '/': pool_.push_back('/'); break;
+                case 'b': pool_.push_back('\b'); break;
+                case 'f': pool_.push_back('\f'); break;
+                case 'n': pool_.push_back('\n'); break;
+                case 'r': pool_.push_back('\r'); break;
+                case 't': pool_.push_back('\t'); break;
+                case 'u': {
+                    std::uint32_t cp = 0;
+                    if (!hex4(cp)) return fail("bad \\u escape (four hex digits expected)");
+                    if (cp >= 0xD800 && cp < 0xDC00) {
+                        std::uint32_t lo = 0;
+                        if (pos_ + 2 > len_ || text_[pos_] != '\\' || text_[pos_ + 1] != 'u') return fail("lone high surrogate");
+                        pos_ += 2;
+                        if (!hex4(lo) || lo < 0xDC00 || lo >= 0xE000) return fail("bad low surrogate");
+                        cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
+                    } else if (cp >= 0xDC00 && cp < 0xE000) {
+                        return fail("lone low surrogate");
+                    }
+                    put_utf8(pool_, cp);
+                    break;
+                }
+                default: return fail("unknown escape in a string");
+            }
+        }
+        length = static_cast<std::uint32_t>(pool_.size() - begin);
+        return status::success();
+    }
+    status number(double& out) {
+        const std::size_t start = pos_;
+        auto digit = [&](std::size_t p) { return p < len_ && text_[p] >= '0' && text_[p] <= '9'; };
+        if (pos_ < len_ && text_[pos_] == '-') ++pos_;
+        if (!digit(pos_)) return fail("bad number");
+        if (text_[pos_] == '0') {
+            ++pos_;
+            if (digit(pos_)) return fail("numbers may not have leading zeros");
+        } else {
+            while (digit(pos_)) ++pos_;
+        }
+        if (pos_ < len_ && text_[pos_] == '.') {
+            ++pos_;
+            if (!digit(pos_)) return fail("bad number: digits expected after '.'");
+            while (digit(pos_)) ++pos_;
+        }
+        if (pos_ < len_ && (text_[pos_] == 'e' || text_[pos_] == 'E')) {
+            ++pos_;
+            if (pos_ < len_ && (text_[pos_] == '+' || text_[pos_] == '-')) ++pos_;
+            if (!digit(pos_)) return fail("bad number: digits expected in the exponent");
+            while (digit(pos_)) ++pos_;
+        }
+        char buf[64];
+        const std::size_t n = pos_ - start;
+        if (n >= sizeof(buf)) return fail("number too long");
+        std::memcpy(buf, text_ + start, n);
+        buf[n] = '\0';
+        out = std::strtod(buf, nullptr);
+        if (!std::isfinite(out)) return fail("number out of range");
+        return status::success();
+    }
+    bool literal(const char* w) noexcept {
+        const std::size_t n = std::strlen(w);
+        if (pos_ + n > len_ || std::memcmp(text_ + pos_, w, n) != 0) return false;
+        pos_ += n;
+        return true;
+    }
+    status value(std::uint32_t& out, int depth) {
+        if (depth > 64) return fail("nesting deeper than 64");
+        skip_ws();
+        if (pos_ >= len_) return fail("unexpected end of text, a value was expected");
+        const char c = text_[pos_];
+        if (c == '{' || c == '[') {
+            const bool obj = c == '{';
+            out = add(obj ? json_type::object : json_type::array);
+            ++pos_;
+            skip_ws();
+            std::uint32_t last = 0xFFFFFFFFu;
+            if (pos_ < len_ && text_[pos_] == (obj ? '}' : ']')) {
+                ++pos_;
+                return status::success();
+            }
+            while (true) {
+                std::uint32_t kb = 0, kl = 0;
+                skip_ws();
+                if (obj) {
+                    if (pos_ >= len_ || text_[pos_] != '"') return fail("a member name in double quotes was expected");
+                    PELT_TRY(string(kb, kl));
+                    for (std::uint32_t ch = nodes_[out].first; ch != 0xFFFFFFFFu; ch = nodes_[ch].next)
+                        if (nodes_[ch].key_len == kl && std::memcmp(pool_.data() + nodes_[ch].key, pool_.data() + kb, kl) == 0)
+                            return fail("duplicate member name in an object");
+                    skip_ws();
+                    if (pos_ >= len_ || text_[pos_] != ':') return fail("':' expected after a member name");
+                    ++pos_;
+                }
+                std::uint32_t child = 0;
+                PELT_TRY(value(child, depth + 1));
+                nodes_[child].key = kb;
+                nodes_[child].key_len = kl;
+                if (last == 0xFFFFFFFFu) nodes_[out].first = child;
+                else nodes_[last].next = child;
+                last = child;
+                ++nodes_[out].count;
+                skip_ws();
+                if (pos_ < len_ && text_[pos_] == ',') {
+                    ++pos_;
+                    continue;
+                }
+                if (pos_ < len_ && text_[pos_] == (obj ? '}' : ']')) {
+                    ++pos_;
+                    return status::success();
+                }
+                return fail(obj ? "',' or '}' expected in an object" : "',' or ']' expected in an array");
+            }
+        }
+        if (c == '"') {
+            out = add(json_type::string);
+            std::uint32_t b = 0, l = 0;
+            PELT_TRY(string(b, l));
+            nodes_[out].str = b;
+            nodes_[out].str_len = l;
+            return status::success();
+        }
+        if (c == '-' || (c >= '0' && c <= '9')) {
+            out = add(json_type::number);
+            double v = 0.0;
+            PELT_TRY(number(v));
+            nodes_[out].number = v;
+            return status::success();
+        }
+        if (literal("true") || literal("false")) {
+            out = add(json_type::boolean);
+            nodes_[out].boolean = text_[pos_ - 1] == 'e' && text_[pos_ - 2] == 'u';
+            return status::success();
+        }
+        if (literal("null")) {
+            out = add(json_type::null);
+            return status::success();
+        }
+        return fail("unexpected character, a value was expected");
+    }
+
+    vector<json_node> nodes_;
+    vector<char> pool_;
+    const char* text_ = nullptr;
+    std::size_t len_ = 0, pos_ = 0, line_ = 1, line_start_ = 0;
+};
+
+/// Field readers; `who` is e.g. "generator 'eye.L'".
+struct recipe_reader {
+    const json_document& doc;
+    const char* who;
+
+    status bad(const json_node& n, const char* what) const {
+        return status::error(errc::parse_error, "skin recipe %s: field '%s' (line %u) %s", who, doc.key_of(n).c_str(), n.line, what);
+    }
+    status get(float& out, const json_node& n) const {
+        if (n.type != json_type::number) return bad(n, "must be a number");
+        if (std::fabs(n.number) > 3.0e38) return bad(n, "is out of the float range");
+        out = float(n.number);
+        return status::success();
+    }
+    status get(int& out, const json_node& n) const {
+        if (n.type != json_type::number || n.number != std::floor(n.number) || std::fabs(n.number) > 1e9)
+            return bad(n, "must be an integer");
+        out = int(n.number);
+        return status::success();
+    }
+    status get(bool& out, const json_node& n) const {
+        if (n.type != json_type::boolean) return bad(n, "must be true or false");
+        out = n.boolean;
+        return status::success();
+    }
+    status get(std::string& out, const json_node& n) const {
+        if (n.type != json_type::string) return bad(n, "must be a string");
+        out = doc.string_of(n);
+        return status::success();
+    }
+    status get(vector<std::string>& out, const json_node& n) const {
+        if (n.type != json_type::array) return bad(n, "must be an array of strings");
+        out.clear();
+        for (std::uint32_t c = n.first; c != 0xFFFFFFFFu; c = doc.node(c).next) {
+            if (doc.node(c).type != json_type::string) return bad(n, "must hold only strings");
+            out.push_back(doc.string_of(doc.node(c)));
+        }
+        return status::success();
+    }
+    status get(vector<float>& out, const json_node& n) const {
+        if (n.type != json_type::array) return bad(n, "must be an array of numbers");
+        out.clear();
+        for (std::uint32_t c = n.first; c != 0xFFFFFFFFu; c = doc.node(c).next) {
+            if (doc.node(c).type != json_type::number) return bad(n, "must hold only numbers");
+            out.push_back(float(doc.node(c).number));
+        }
+        return status::success();
+    }
+    status get3(glm::vec3& out, const json_node& n) const {
+        if (n.type != json_type::array || n.count != 3) return bad(n, "must be an array of three numbers");
+        int k = 0;
+        for (std::uint32_t c = n.first; c != 0xFFFFFFFFu; c = doc.node(c).next, ++k) {
+            if (doc.node(c).type != json_type::number) return bad(n, "must hold three numbers");
+            out[k] = float(doc.node(c).number);
+        }
+        return status::success();
+    }
+};
+
+inline status read_generator(feature_generator& g, const json_document& doc, const json_node& obj, std::size_t index) {
+    if (obj.type != json_type::object)
+        return status::error(errc::parse_error, "skin recipe generator %zu (line %u) must be an object", index, obj.line);
+    // Name and kind first, so every later error can name the generator.
+    bool have_kind = false;
+    for (std::uint32_t c = obj.first; c != 0xFFFFFFFFu; c = doc.node(c).next) {
+        const json_node& n = doc.node(c);
+        if (doc.key_is(n, "name") && n.type == json_type::string) g.name = doc.string_of(n);
+    }
+    char who[200];
+    std::snprintf(who, sizeof(who), "generator %zu '%s'", index, g.name.c_str());
+    recipe_reader rd{doc, who};
+    if (g.name.empty()) return status::error(errc::parse_error, "skin recipe generator %zu (line %u) needs a string 'name'", index, obj.line);
+    for (std::uint32_t c = obj.first; c != 0xFFFFFFFFu; c = doc.node(c).next) {
+        const json_node& n = doc.node(c);
+        if (doc.key_is(n, "name")) continue;
+        if (doc.key_is(n, "kind")) {
+            std::string k;
+            PELT_TRY(rd.get(k, n));
+            const generator_kind all[] = {generator_kind::muscle_path, generator_kind::extremes, generator_kind::eyelid_ring,
+                                          generator_kind::marker_axis, generator_kind::plane_outline, generator_kind::displaced,
+                                          generator_kind::mirrored, generator_kind::points};
+            for (generator_kind gk : all)
+                if (k == generator_kind_name(gk)) g.kind = gk, have_kind = true;
+            if (k == "nose_outline") g.kind = generator_kind::plane_outline, have_kind = true;
+            if (!have_kind)
+                return rd.bad(n, "must be one of muscle_path, extremes, eyelid_ring, marker_axis, plane_outline, nose_outline, "
+                                 "displaced, mirrored, points");
+        } else if (doc.key_is(n, "parts")) {
+            PELT_TRY(rd.get(g.parts, n));
+        } else if (doc.key_is(n, "part")) {
+            std::string p;
+            PELT_TRY(rd.get(p, n));
+            g.parts.assign(1, p);
+        } else if (doc.key_is(n, "source")) {
+            PELT_TRY(rd.get(g.source, n));
+        } else if (doc.key_is(n, "region")) {
+            PELT_TRY(rd.get(g.region, n));
+        } else if (doc.key_is(n, "ring_regions")) {
+            PELT_TRY(rd.get(g.ring_regions, n));
+        } else if (doc.key_is(n, "count")) {
+            PELT_TRY(rd.get(g.count, n));
+        } else if (doc.key_is(n, "threshold")) {
+            PELT_TRY(rd.get(g.threshold, n));
+        } else if (doc.key_is(n, "distance")) {
+            PELT_TRY(rd.get(g.distance, n));
+        } else if (doc.key_is(n, "inclination_deg")) {
+            PELT_TRY(rd.get(g.inclination_deg, n));
+        } else if (doc.key_is(n, "direction")) {
+            PELT_TRY(rd.get3(g.direction, n));
+        } else if (doc.key_is(n, "radii")) {
+            PELT_TRY(rd.get(g.radii, n));
+        } else if (doc.key_is(n, "angle_begin_deg")) {
+            PELT_TRY(rd.get(g.angle_begin_deg, n));
+        } else if (doc.key_is(n, "angle_end_deg")) {
+            PELT_TRY(rd.get(g.angle_end_deg, n));
+        } else if (doc.key_is(n, "t_begin")) {
+            PELT_TRY(rd.get(g.t_begin, n));
+        } else if (doc.key_is(n, "t_end")) {
+            PELT_TRY(rd.get(g.t_end, n));
+        } else if (doc.key_is(n, "projected_rings")) {
+            PELT_TRY(rd.get(g.projected_rings, n));
+        } else if (doc.key_is(n, "ring_begin")) {
+            PELT_TRY(rd.get(g.ring_begin, n));
+        } else if (doc.key_is(n, "ring_end")) {
+            PELT_TRY(rd.get(g.ring_end, n));
+        } else if (doc.key_is(n, "hole")) {
+            PELT_TRY(rd.get(g.hole, n));
+        } else if (doc.key_is(n, "closed")) {
+            PELT_TRY(rd.get(g.closed, n));
+        } else if (doc.key_is(n, "midline")) {
+            PELT_TRY(rd.get(g.midline, n));
+        } else if (doc.key_is(n, "project")) {
+            PELT_TRY(rd.get(g.project, n));
+        } else if (doc.key_is(n, "which")) {
+            vector<std::string> w(g.parts.get_allocator());
+            PELT_TRY(rd.get(w, n));
+            g.which = 0;
+            const char* names[6] = {"left", "right", "up", "down", "front", "back"};
+            for (const std::string& s : w) {
+                int bit = -1;
+                for (int b = 0; b < 6; ++b)
+                    if (s == names[b]) bit = b;
+                if (bit < 0) return rd.bad(n, "must hold only left, right, up, down, front, back");
+                g.which = std::uint8_t(g.which | (1u << bit));
+            }
+        } else if (doc.key_is(n, "points")) {
+            if (n.type != json_type::array) return rd.bad(n, "must be an array of [x, y, z]");
+            g.points.clear();
+            for (std::uint32_t p = n.first; p != 0xFFFFFFFFu; p = doc.node(p).next) {
+                glm::vec3 v(0.0f);
+                PELT_TRY(rd.get3(v, doc.node(p)));
+                g.points.push_back(v);
+            }
+        } else {
+            return rd.bad(n, "is not a generator field");
+        }
+    }
+    if (!have_kind) return status::error(errc::parse_error, "skin recipe %s needs a 'kind'", who);
+    return status::success();
+}
+
+inline status read_rule(topology_rule& r, const json_document& doc, const json_node& obj, std::size_t index) {
+    if (obj.type != json_type::object)
+        return status::error(errc::parse_error, "skin recipe rule %zu (line %u) must be an object", index, obj.line);
+    char who[200];
+    std::snprintf(who, sizeof(who), "rule %zu", index);
+    recipe_reader rd{doc, who};
+    bool have_kind = false;
+    for (std::uint32_t c = obj.first; c != 0xFFFFFFFFu; c = doc.node(c).next) {
+        const json_node& n = doc.node(c);
+        if (doc.key_is(n, "name")) {
+            PELT_TRY(rd.get(r.name, n));
+        } else if (doc.key_is(n, "kind")) {
+            std::string k;
+            PELT_TRY(rd.get(k, n));
+            if (k == "at_most_two") r.kind = rule_kind::at_most_two;
+            else if (k == "joins_only") r.kind = rule_kind::joins_only;
+            else return rd.bad(n, "must be at_most_two or joins_only");
+            have_kind = true;
+        } else if (doc.key_is(n, "regions")) {
+            PELT_TRY(rd.get(r.regions, n));
+        } else if (doc.key_is(n, "allowed")) {
+            PELT_TRY(rd.get(r.allowed, n));
+        } else {
+            return rd.bad(n, "is not a rule field (name, kind, regions, allowed)");
+        }
+    }
+    if (!have_kind) return status::error(errc::parse_error, "skin recipe %s needs a 'kind'", who);
+    if (r.regions.empty()) return status::error(errc::parse_error, "skin recipe %s needs a non-empty 'regions'", who);
+    if (r.kind == rule_kind::joins_only && r.allowed.empty())
+        return status::error(errc::parse_error, "skin recipe %s (joins_only) needs a non-empty 'allowed'", who);
+    return status::success();
+}
+
+}  // namespace detail
+
+/// Parse a skin recipe from JSON text.
+inline result<skin_recipe> read_skin_recipe_json(const char* text, std::size_t length, const context& ctx = default_context()) {
+    detail::json_document doc(ctx);
+    PELT_TRY(doc.parse(text, length));
+    const detail::json_node& root = doc.node(doc.root());
+    if (root.type != detail::json_type::object) return status::error(errc::parse_error, "skin recipe must be a JSON object");
+    skin_recipe r(ctx);
+    detail::recipe_reader rd{doc, "top level"};
+    for (std::uint32_t c = root.first; c != 0xFFFFFFFFu; c = doc.node(c).next) {
+        const detail::json_node& n = doc.node(c);
+        if (doc.key_is(n, "generators")) {
+            if (n.type != detail::json_type::array) return rd.bad(n, "must be an array of generator objects");
+            std::size_t i = 0;
+            for (std::uint32_t g = n.first; g != 0xFFFFFFFFu; g = doc.node(g).next, ++i) {
+                feature_generator fg(ctx);
+                PELT_TRY(detail::read_generator(fg, doc, doc.node(g), i));
+                r.generators.push_back(std::move(fg));
+            }
+        } else if (doc.key_is(n, "outline")) {
+            PELT_TRY(rd.get(r.outline, n));
+        } else if (doc.key_is(n, "rules")) {
+            if (n.type != detail::json_type::array) return rd.bad(n, "must be an array of rule objects");
+            std::size_t i = 0;
+            for (std::uint32_t g = n.first; g != 0xFFFFFFFFu; g = doc.node(g).next, ++i) {
+                topology_rule tr(ctx);
+                PELT_TRY(detail::read_rule(tr, doc, doc.node(g), i));
+                r.rules.push_back(std::move(tr));
+            }
+        } else {
+            return rd.bad(n, "is not a recipe field (generators, outline, rules)");
+        }
+    }
+    if (r.generators.empty()) return status::error(errc::parse_error, "skin recipe has no 'generators'");
+    return r;
+}
+
+/// Read a skin recipe from a JSON file.
+inline result<skin_recipe> read_skin_recipe_file(const char* path, const context& ctx = default_context()) {
+    if (!path) return status::error(errc::invalid_argument, "recipe path is null");
+    std::FILE* f = std::fopen(path, "rb");
+    if (!f) return status::error(errc::io_error, "cannot open skin recipe '%s'", path);
+    vector<char> text = ctx.make_vector<char>();
+    char buf[4096];
+    std::size_t n = 0;
+    while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) {
+        text.insert(text.end(), buf, buf + n);
+        if (text.size() > (std::size_t(1) << 26)) {
+            std::fclose(f);
+            return status::error(errc::invalid_argument, "skin recipe '%s' is larger than 64 MiB", path);
+        }
+    }
+    const bool err = std::ferror(f) != 0;
+    std::fclose(f);
+    if (err) return status::error(errc::io_error, "error reading skin recipe '%s'", path);
+    auto r = read_skin_recipe_json(text.data(), text.size(), ctx);
+    if (!r) {
+        status s = r.error();
+        char prefix[300];
+        std::snprintf(prefix, sizeof(prefix), "%s: ", path);
+        return s.prepend(prefix);
+    }
+    return r;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_ANATOMY_RECIPE_JSON_HPP
+// ---- end pelt/anatomy/recipe_json.hpp ----
+// ---- begin pelt/anatomy/builtin_creature.hpp ----
+// pelt/anatomy/builtin_creature.hpp - a procedural dog head in the spirit of
+// "Londra", the creature of "Anatomy-guided bottom-up creature skinning"
+// (Navarro Newball, Herrera Botero, Loaiza Buitrago): a skull (cranium and
+// muzzle) with a mandible and teeth, twenty-three facial muscles per side as
+// capsule chains, eyeballs, a nose and a tongue, neck and ear marker spheres;
+// and its feature-point recipe with topology rules, so a whole skin can be
+// grown with no input files.
+//
+// Units are meters: the default head is about 0.24 m from the back of the
+// skull to the nose. +x is the dog's left, +y up, +z forward; the mirror
+// plane is x = 0. Parameters scale the whole head, stretch the muzzle, scale
+// the ears, and spread the eyes; the seed adds small deterministic
+// variations (a few percent) to the bones.
+//
+// Complexity: O(vertices of the bone meshes), a few thousand. Allocations:
+// the anatomy's meshes and vectors (context allocator), names (std::string).
+#ifndef PELT_ANATOMY_BUILTIN_CREATURE_HPP
+#define PELT_ANATOMY_BUILTIN_CREATURE_HPP
+
+// ---- begin pelt/geometry/subdivision.hpp ----
+// pelt/geometry/subdivision.hpp - Loop subdivision (C. Loop, "Smooth
+// subdivision surfaces based on triangles", 1987) with the usual boundary and
+// crease rules (Hoppe et al. 1994): interior edge points 3/8 3/8 1/8 1/8,
+// boundary / crease edge points 1/2 1/2; interior vertices
+// (1 - n*beta) v + beta * sum, beta = (5/8 - (3/8 + cos(2 pi / n) / 4)^2) / n;
+// boundary / crease vertices 1/8 3/4 1/8; corners (more than two crease
+// edges) stay where they are. Edges used by three or more triangles are
+// creases.
+//
+// Topology is set up once (`loop_subdivider::build`): per level it keeps the
+// stencils (vertex points as a CSR table, edge points as four fixed weights)
+// and, for the finest level, the triangle indices. `evaluate` then maps any
+// per-vertex attribute (positions, UVs, ...) of the coarse mesh to the finest
+// level; it may be called many times (animated cages).
+//
+// Complexity: build O(4^L F) time and memory (edges are found with a bucket
+// per smaller endpoint, no sort); evaluate O(4^L F) per attribute.
+// Allocations: all through the context; evaluate allocates one scratch buffer
+// of the second finest level when L >= 2.
+//
+// Vertex order per level: the previous level's vertices first (same
+// indices), then one new vertex per edge, in the order the edges are first
+// met walking the triangles. Each triangle (a, b, c) becomes
+// (a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca), in that order, so
+// orientation is kept and triangle t's children are 4t .. 4t+3.
+#ifndef PELT_GEOMETRY_SUBDIVISION_HPP
+#define PELT_GEOMETRY_SUBDIVISION_HPP
+
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <utility>
+
+PELT_NAMESPACE_BEGIN
+
+struct loop_options {
+    /// Extra sharp edges, as pairs (i, j) of coarse vertex indices; pairs that
+    /// are not edges of the mesh are an error.
+    const std::uint32_t* crease_edges = nullptr;
+    std::size_t crease_edge_count = 0;
+    /// Largest number of triangles the finest level may have.
+    std::size_t max_triangles = std::size_t(1) << 28;
+};
+
+namespace detail {
+
+constexpr std::uint32_t loop_none = 0xFFFFFFFFu;
+
+/// Unique edges of one level and, per half-edge (3t + k, from corner k to
+/// k+1), its edge id.
+struct loop_edges {
+    vector<std::uint32_t> v0, v1;     // endpoints (v0 < v1)
+    vector<std::uint32_t> opp0, opp1; // opposite corners of the first two faces (loop_none if absent)
+    vector<std::uint32_t> uses;       // number of half-edges
+    vector<std::uint8_t> sharp;       // boundary, crease or non-manifold
+    vector<std::uint32_t> of_half;    // per half-edge
+
+    explicit loop_edges(const context& ctx)
+        : v0(ctx.allocator_for<std::uint32_t>()), v1(ctx.allocator_for<std::uint32_t>()),
+          opp0(ctx.allocator_for<std::uint32_t>()), opp1(ctx.allocator_for<std::uint32_t>()),
+          uses(ctx.allocator_for<std::uint32_t>()), sharp(ctx.allocator_for<std::uint8_t>()),
+          of_half(ctx.allocator_for<std::uint32_t>()) {}
+};
+
+/// Find edges with one bucket per smaller endpoint: O(F) plus the square of
+/// the valence within each bucket.
+inline void loop_find_edges(loop_edges& e, const std::uint32_t* idx, std::size_t index_count, std::size_t vertex_count,
+                            const context& ctx) {
+    const std::size_t h = index_count;
+    vector<std::uint32_t> start = ctx.make_vector<std::uint32_t>(vertex_count + 1, 0u);
+    for (std::size_t i = 0; i < h; ++i) {
+        const std::uint32_t a = idx[i], b = idx[(i / 3) * 3 + (i + 1) % 3];
+        ++start[(a < b ? a : b) + 1];
+    }
+    for (std::size_t v = 0; v < vertex_count; ++v) start[v + 1] += start[v];
+    vector<std::uint32_t> fill(start.begin(), start.end() - 1, ctx.allocator_for<std::uint32_t>());
+    vector<std::uint32_t> bucket = ctx.make_vector<std::uint32_t>(h, 0u);
+    for (std::size_t i = 0; i < h; ++i) {
+        const std::uint32_t a = idx[i], b = idx[(i / 3) * 3 + (i + 1) % 3];
+        bucket[fill[a < b ? a : b]++] = static_cast<std::uint32_t>(i);
+    }
+    e.of_half.assign(h, loop_none);
+    const std::size_t edge_guess = h / 2 + h / 8 + 16;
+    e.v0.reserve(edge_guess);
+    e.v1.reserve(edge_guess);
+    e.opp0.reserve(edge_guess);
+    e.opp1.reserve(edge_guess);
+    e.uses.reserve(edge_guess);
+    e.sharp.reserve(edge_guess);
+    // Edge ids follow the first half-edge that meets them, so the numbering
+    // depends only on the triangle order (walk half-edges in order; the
+    // bucket finds the twins).
+    for (std::size_t i = 0; i < h; ++i) {
+        if (e.of_half[i] != loop_none) continue;
+        const std::uint32_t a = idx[i], b = idx[(i / 3) * 3 + (i + 1) % 3];
+        const std::uint32_t lo = a < b ? a : b, hi = a < b ? b : a;
+        const std::uint32_t id = static_cast<std::uint32_t>(e.v0.size());
+        e.v0.push_back(lo);
+        e.v1.push_back(hi);
+        e.opp0.push_back(loop_none);
+        e.opp1.push_back(loop_none);
+        e.uses.push_back(0);
+        e.sharp.push_back(0);
+        for (std::uint32_t k = start[lo]; k < start[lo + 1]; ++k) {
+            const std::uint32_t j = bucket[k];
+            const std::uint32_t c = idx[j], d = idx[(j / 3) * 3 + (j + 1) % 3];
+            if ((c < d ? d : c) != hi || (c < d ? c : d) != lo) continue;
+            e.of_half[j] = id;
+            const std::uint32_t opp = idx[(j / 3) * 3 + (j + 2) % 3];
+            if (e.uses[id] == 0)
+                e.opp0[id] = opp;
+            else if (e.uses[id] == 1)
+                e.opp1[id] = opp;
+            ++e.uses[id];
+        }
+        if (e.uses[id] != 2) e.sharp[id] = 1;
+    }
+}
+
+struct loop_edge_stencil {
+    std::uint32_t v[4];
+    float w[4];
+};
+
+inline double loop_beta(std::size_t n) {
+    if (n == 0) return 0.0;
+    const double pi = 3.14159265358979323846;
+    const double t = 0.375 + 0.25 * std::cos(2.0 * pi / double(n));
+    return (0.625 - t * t) / double(n);
+}
+
+/// Per vertex: sorted-free neighbor table from the edges, plus how many sharp
+/// edges meet the vertex and which neighbors they reach.
+struct loop_rings {
+    vector<std::uint32_t> start, nbr;
+    vector<std::uint32_t> sharp_count, sharp_a, sharp_b;
+    explicit loop_rings(const context& ctx)
+        : start(ctx.allocator_for<std::uint32_t>()), nbr(ctx.allocator_for<std::uint32_t>()),
+          sharp_count(ctx.allocator_for<std::uint32_t>()), sharp_a(ctx.allocator_for<std::uint32_t>()),
+          sharp_b(ctx.allocator_for<std::uint32_t>()) {}
+};
+
+inline void loop_build_rings(loop_rings& r, const loop_edges& e, std::size_t vertex_count, const context& ctx) {
+    const std::size_t ne = e.v0.size();
+    r.start.assign(vertex_count + 1, 0u);
+    r.sharp_count.assign(vertex_count, 0u);
+    r.sharp_a.assign(vertex_count, loop_none);
+    r.sharp_b.assign(vertex_count, loop_none);
+    for (std::size_t k = 0; k < ne; ++k) {
+        ++r.start[e.v0[k] + 1];
+        ++r.start[e.v1[k] + 1];
+    }
+    for (std::size_t v = 0; v < vertex_count; ++v) r.start[v + 1] += r.start[v];
+    r.nbr.assign(r.start[vertex_count], 0u);
+    vector<std::uint32_t> fill(r.start.begin(), r.start.end() - 1, ctx.allocator_for<std::uint32_t>());
+    auto add_sharp = [&](std::uint32_t v, std::uint32_t to) {
+        if (r.sharp_count[v] == 0) r.sharp_a[v] = to;
+        else if (r.sharp_count[v] == 1) r.sharp_b[v] = to;
+        ++r.sharp_count[v];
+    };
+    for (std::size_t k = 0; k < ne; ++k) {
+        const std::uint32_t a = e.v0[k], b = e.v1[k];
+        r.nbr[fill[a]++] = b;
+        r.nbr[fill[b]++] = a;
+        if (e.sharp[k]) {
+            add_sharp(a, b);
+            add_sharp(b, a);
+        }
+    }
+}
+
+}  // namespace detail
+
+/// Loop subdivision with topology set up once and evaluated many times.
+class loop_subdivider {
+public:
+    loop_subdivider() : loop_subdivider(default_context()) {}
+
+    /// Set up `levels` (0 to 8) levels of subdivision for the triangles of
+    /// `m` (positions are only counted, not read).
+    static result<loop_subdivider> build(const mesh_view& m, int levels, const loop_options& o = {},
+                                         const context& ctx = default_context()) {
+        PELT_TRY(validate(m));
+        if (levels < 0 || levels > 8)
+            return status::error(errc::invalid_argument, "Loop subdivision levels %d must be within 0..8", levels);
+        if (o.crease_edge_count > 0 && o.crease_edges == nullptr)
+            return status::error(errc::invalid_argument, "%zu crease edges given with a null pointer", o.crease_edge_count);
+        const std::size_t f = m.triangle_count();
+        std::size_t final_f = f;
+        for (int l = 0; l < levels; ++l) {
+            final_f *= 4;
+            if (final_f > o.max_triangles || final_f > (std::size_t(0xFFFFFFFFu) / 3))
+                return status::error(errc::out_of_memory,
+                                     "%d Loop levels of %zu triangles make more than %zu triangles (max_triangles)", levels,
+                                     f, o.max_triangles);
+        }
+        loop_subdivider s(ctx);
+        s.levels_ = levels;
+        s.coarse_vertices_ = m.vertex_count();
+        vector<std::uint32_t> idx = ctx.make_vector<std::uint32_t>(m.indices.size(), 0u);
+        for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = m.indices[i];
+        vector<std::uint32_t> creases = ctx.make_vector<std::uint32_t>();
+        if (o.crease_edge_count) creases.assign(o.crease_edges, o.crease_edges + 2 * o.crease_edge_count);
+        for (std::size_t i = 0; i < creases.size(); ++i)
+            if (creases[i] >= m.vertex_count())
+                return status::error(errc::invalid_argument, "crease edge %zu names vertex %u, the mesh has %zu vertices",
+                                     i / 2, creases[i], m.vertex_count());
+        std::size_t vc = m.vertex_count();
+        for (int l = 0; l < levels; ++l) {
+            level lv(ctx);
+            PELT_TRY(s.build_level(lv, idx, creases, vc, l == 0));
+            vc = lv.vertex_out;
+            s.levels_data_.push_back(std::move(lv));
+        }
+        if (levels == 0) s.final_creases_ = creases;
+        s.indices_ = std::move(idx);
+        s.final_vertices_ = vc;
+        return s;
+    }
+    static result<loop_subdivider> build(const mesh& m, int levels, const loop_options& o = {},
+                                         const context& ctx = default_context()) {
+        return build(view_of(m), levels, o, ctx);
+    }
+
+    int levels() const noexcept { return levels_; }
+    std::size_t coarse_vertex_count() const noexcept { return coarse_vertices_; }
+    std::size_t vertex_count() const noexcept { return final_vertices_; }
+    std::size_t triangle_count() const noexcept { return indices_.size() / 3; }
+    /// Triangles of the finest level, three indices each.
+    const vector<std::uint32_t>& indices() const noexcept { return indices_; }
+    /// Vertex count after `l` levels (0 = the coarse mesh).
+    std::size_t vertex_count_at(int l) const noexcept {
+        if (l <= 0) return coarse_vertices_;
+        if (l > levels_) l = levels_;
+        return levels_data_[std::size_t(l - 1)].vertex_out;
+    }
+
+    /// Map a per-vertex attribute of the coarse mesh (coarse_vertex_count()
+    /// values) to the finest level (vertex_count() values). T needs T + T and
+    /// T * float (float, glm::vec2/3/4). `in` and `out` must not overlap.
+    template <class T>
+    status evaluate(T* out, const T* in) const {
+        if ((!out || !in) && final_vertices_ > 0)
+            return status::error(errc::invalid_argument, "loop_subdivider::evaluate needs non-null buffers");
+        if (levels_ == 0) {
+            for (std::size_t i = 0; i < coarse_vertices_; ++i) out[i] = in[i];
+            return status::success();
+        }
+        vector<T> scratch = ctx_.make_vector<T>();
+        if (levels_ >= 2) scratch.resize(levels_data_[std::size_t(levels_ - 2)].vertex_out);
+        // Ping-pong so that the last level lands in `out`.
+        const T* src = in;
+        for (int l = 0; l < levels_; ++l) {
+            T* dst = ((levels_ - 1 - l) % 2 == 0) ? out : scratch.data();
+            apply_level(levels_data_[std::size_t(l)], dst, src);
+            src = dst;
+        }
+        return status::success();
+    }
+
+    /// For an attribute given at the finest level, push each vertex to its
+    /// Loop limit position (interior: (1 - n chi) v + chi sum, chi = 1 / (n +
+    /// 3 / (8 beta)); boundary/crease: 1/6 4/6 1/6; corners fixed).
+    template <class T>
+    status limit(T* out, const T* finest) const {
+        if (!out || !finest) return status::error(errc::invalid_argument, "loop_subdivider::limit needs non-null buffers");
+        detail::loop_edges e(ctx_);
+        detail::loop_find_edges(e, indices_.data(), indices_.size(), final_vertices_, ctx_);
+        mark_creases(e, final_creases_);
+        detail::loop_rings r(ctx_);
+        detail::loop_build_rings(r, e, final_vertices_, ctx_);
+        for (std::size_t v = 0; v < final_vertices_; ++v) {
+            const std::uint32_t n = r.start[v + 1] - r.start[v];
+            if (r.sharp_count[v] == 2) {
+                out[v] = finest[v] * (4.0f / 6.0f) + (finest[r.sharp_a[v]] + finest[r.sharp_b[v]]) * (1.0f / 6.0f);
+            } else if (r.sharp_count[v] > 2 || n == 0) {
+                out[v] = finest[v];
+            } else {
+                const double beta = detail::loop_beta(n);
+                const double chi = 1.0 / (double(n) + 3.0 / (8.0 * beta));
+                T acc = finest[v] * float(1.0 - double(n) * chi);
+                for (std::uint32_t k = r.start[v]; k < r.start[v + 1]; ++k) acc = acc + finest[r.nbr[k]] * float(chi);
+                out[v] = acc;
+            }
+        }
+        return status::success();
+    }
+
+    /// Per vertex v of level l + 1, the vertices of level l it was made from
+    /// (a == b for vertex points, the edge's endpoints for edge points). Used
+    /// to carry discrete labels (regions) through the levels.
+    void parents(int l, std::size_t v, std::uint32_t& a, std::uint32_t& b) const noexcept {
+        const level& lv = levels_data_[std::size_t(l)];
+        if (v < lv.vertex_in) {
+            a = b = static_cast<std::uint32_t>(v);
+        } else {
+            const detail::loop_edge_stencil& es = lv.edge_stencils[v - lv.vertex_in];
+            a = es.v[0];
+            b = es.v[1];
+        }
+    }
+
+private:
+    struct level {
+        std::size_t vertex_in = 0, vertex_out = 0;
+        vector<std::uint32_t> vstart, vsrc;  // vertex-point stencils (CSR)
+        vector<float> vw;
+        vector<detail::loop_edge_stencil> edge_stencils;
+        explicit level(const context& ctx)
+            : vstart(ctx.allocator_for<std::uint32_t>()), vsrc(ctx.allocator_for<std::uint32_t>()),
+              vw(ctx.allocator_for<float>()), edge_stencils(ctx.allocator_for<detail::loop_edge_stencil>()) {}
+    };
+
+    explicit loop_subdivider(const context& ctx)
+        : ctx_(ctx), levels_data_(ctx.allocator_for<level>()), indices_(ctx.allocator_for<std::uint32_t>()),
+          final_creases_(ctx.allocator_for<std::uint32_t>()) {}
+
+    static void mark_creases(detail::loop_edges& e, const vector<std::uint32_t>& creases) {
+        // Crease pairs are looked up through the half-edge table: find one
+        // half-edge per pair by scanning the edge endpoints bucketed in
+        // loop_find_edges order (edges are few; a linear map per vertex).
+        if (creases.empty()) return;
+        // Build a per-vertex first-edge list lazily: O(E + C * valence).
+        std::size_t vmax = 0;
+        for (std::size_t k = 0; k < e.v0.size(); ++k) vmax = std::max<std::size_t>(vmax, e.v1[k] + 1);
+        vector<std::uint32_t> start(vmax + 1, 0u, e.v0.get_allocator());
+        for (std::size_t k = 0; k < e.v0.size(); ++k) ++start[e.v0[k] + 1];
+        for (std::size_t v = 0; v < vmax; ++v) start[v + 1] += start[v];
+        vector<std::uint32_t> fill(start.begin(), start.end() - 1, e.v0.get_allocator());
+        vector<std::uint32_t> by(e.v0.size(), 0u, e.v0.get_allocator());
+        for (std::size_t k = 0; k < e.v0.size(); ++k) by[fill[e.v0[k]]++] = static_cast<std::uint32_t>(k);
+        for (std::size_t c = 0; c + 1 < creases.size(); c += 2) {
+            const std::uint32_t lo = std::min(creases[c], creases[c + 1]), hi = std::max(creases[c], creases[c + 1]);
+            if (lo >= vmax) continue;
+            for (std::uint32_t k = start[lo]; k < start[lo + 1]; ++k)
+                if (e.v1[by[k]] == hi) e.sharp[by[k]] = 1;
+        }
+    }
+
+    status build_level(level& lv, vector<std::uint32_t>& idx, vector<std::uint32_t>& creases, std::size_t vc,
+                       bool check_creases) {
+        detail::loop_edges e(ctx_);
+        detail::loop_find_edges(e, idx.data(), idx.size(), vc, ctx_);
+        if (check_creases && !creases.empty()) {
+            // Every crease pair must be an edge.
+            vector<std::uint8_t> before(e.sharp.begin(), e.sharp.end(), ctx_.allocator_for<std::uint8_t>());
+            std::fill(e.sharp.begin(), e.sharp.end(), std::uint8_t(0));
+            mark_creases(e, creases);
+            std::size_t marked = 0;
+            for (std::uint8_t s : e.sharp) marked += s;
+            // Count distinct pairs asked for.
+            std::size_t asked = creases.size() / 2;
+            if (marked < asked) {
+                for (std::size_t c = 0; c + 1 < creases.size(); c += 2) {
+                    bool found = false;
+                    const std::uint32_t lo = std::min(creases[c], creases[c + 1]), hi = std::max(creases[c], creases[c + 1]);
+                    for (std::size_t k = 0; k < e.v0.size() && !found; ++k) found = e.v0[k] == lo && e.v1[k] == hi;
+                    if (!found)
+                        return status::error(errc::invalid_argument, "crease edge %zu (%u, %u) is not an edge of the mesh",
+                                             c / 2, creases[c], creases[c + 1]);
+                }
+            }
+            for (std::size_t k = 0; k < e.sharp.size(); ++k) e.sharp[k] = std::uint8_t(e.sharp[k] | before[k]);
+        } else {
+            mark_creases(e, creases);
+        }
+        detail::loop_rings r(ctx_);
+        detail::loop_build_rings(r, e, vc, ctx_);
+        const std::size_t ne = e.v0.size();
+        lv.vertex_in = vc;
+        lv.vertex_out = vc + ne;
+        if (lv.vertex_out >= detail::loop_none)
+            return status::error(errc::out_of_memory, "Loop subdivision would make %zu vertices, more than 32-bit indices hold",
+                                 lv.vertex_out);
+        // Vertex points.
+        lv.vstart.assign(vc + 1, 0u);
+        for (std::size_t v = 0; v < vc; ++v) {
+            const std::uint32_t n = r.start[v + 1] - r.start[v];
+            std::uint32_t len = 1;
+            if (r.sharp_count[v] == 2) len = 3;
+            else if (r.sharp_count[v] < 2 && n > 0) len = n + 1;
+            lv.vstart[v + 1] = lv.vstart[v] + len;
+        }
+        lv.vsrc.resize(lv.vstart[vc]);
+        lv.vw.resize(lv.vstart[vc]);
+        for (std::size_t v = 0; v < vc; ++v) {
+            std::uint32_t o = lv.vstart[v];
+            const std::uint32_t n = r.start[v + 1] - r.start[v];
+            lv.vsrc[o] = static_cast<std::uint32_t>(v);
+            if (r.sharp_count[v] == 2) {
+                lv.vw[o] = 0.75f;
+                lv.vsrc[o + 1] = r.sharp_a[v];
+                lv.vw[o + 1] = 0.125f;
+                lv.vsrc[o + 2] = r.sharp_b[v];
+                lv.vw[o + 2] = 0.125f;
+            } else if (r.sharp_count[v] < 2 && n > 0) {
+                const double beta = detail::loop_beta(n);
+                lv.vw[o] = float(1.0 - double(n) * beta);
+                for (std::uint32_t k = 0; k < n; ++k) {
+                    lv.vsrc[o + 1 + k] = r.nbr[r.start[v] + k];
+                    lv.vw[o + 1 + k] = float(beta);
+                }
+            } else {
+                lv.vw[o] = 1.0f;
+            }
+        }
+        // Edge points.
+        lv.edge_stencils.resize(ne);
+        for (std::size_t k = 0; k < ne; ++k) {
+            detail::loop_edge_stencil& s = lv.edge_stencils[k];
+            s.v[0] = e.v0[k];
+            s.v[1] = e.v1[k];
+            if (e.sharp[k]) {
+                s.v[2] = s.v[3] = e.v0[k];
+                s.w[0] = s.w[1] = 0.5f;
+                s.w[2] = s.w[3] = 0.0f;
+            } else {
+                s.v[2] = e.opp0[k];
+                s.v[3] = e.opp1[k];
+                s.w[0] = s.w[1] = 0.375f;
+                s.w[2] = s.w[3] = 0.125f;
+            }
+        }
+        // Next level's creases: both halves of every crease edge (boundary
+        // and non-manifold edges are found again from the topology).
+        vector<std::uint32_t> next_creases = ctx_.make_vector<std::uint32_t>();
+        for (std::size_t k = 0; k < ne; ++k) {
+            if (!e.sharp[k] || e.uses[k] == 1) continue;
+            const std::uint32_t m = static_cast<std::uint32_t>(vc + k);
+            next_creases.push_back(e.v0[k]);
+            next_creases.push_back(m);
+            next_creases.push_back(m);
+            next_creases.push_back(e.v1[k]);
+        }
+        // Next level's triangles.
+        const std::size_t f = idx.size() / 3;
+        vector<std::uint32_t> out = ctx_.make_vector<std::uint32_t>(12 * f, 0u);
+        for (std::size_t t = 0; t < f; ++t) {
+            const std::uint32_t a = idx[3 * t], b = idx[3 * t + 1], c = idx[3 * t + 2];
+            const std::uint32_t ab = static_cast<std::uint32_t>(vc + e.of_half[3 * t]);
+            const std::uint32_t bc = static_cast<std::uint32_t>(vc + e.of_half[3 * t + 1]);
+            const std::uint32_t ca = static_cast<std::uint32_t>(vc + e.of_half[3 * t + 2]);
+            std::uint32_t* o = out.data() + 12 * t;
+            o[0] = a, o[1] = ab, o[2] = ca;
+            o[3] = ab, o[4] = b, o[5] = bc;
+            o[6] = ca, o[7] = bc, o[8] = c;
+            o[9] = ab, o[10] = bc, o[11] = ca;
+        }
+        idx = std::move(out);
+        creases = next_creases;
+        final_creases_ = std::move(next_creases);
+        return status::success();
+    }
+
+    template <class T>
+    void apply_level(const level& lv, T* dst, const T* src) const {
+        const std::size_t vc = lv.vertex_in;
+        parallel_for(ctx_, vc, 8192, [&](std::size_t b, std::size_t en) {
+            for (std::size_t v = b; v < en; ++v) {
+                const std::uint32_t s0 = lv.vstart[v], s1 = lv.vstart[v + 1];
+                T acc = src[lv.vsrc[s0]] * lv.vw[s0];
+                for (std::uint32_t k = s0 + 1; k < s1; ++k) acc = acc + src[lv.vsrc[k]] * lv.vw[k];
+                dst[v] = acc;
+            }
+        });
+        const std::size_t ne = lv.edge_stencils.size();
+        parallel_for(ctx_, ne, 8192, [&](std::size_t b, std::size_t en) {
+            for (std::size_t k = b; k < en; ++k) {
+                const detail::loop_edge_stencil& s = lv.edge_stencils[k];
+                dst[vc + k] = (src[s.v[0]] + src[s.v[1]]) * s.w[0] + (src[s.v[2]] + src[s.v[3]]) * s.w[2];
+            }
+        });
+    }
+
+    context ctx_;
+    int levels_ = 0;
+    std::size_t coarse_vertices_ = 0, final_vertices_ = 0;
+    vector<level> levels_data_;
+    vector<std::uint32_t> indices_;
+    vector<std::uint32_t> final_creases_;
+};
+
+/// One-shot Loop subdivision of a pelt mesh: positions, UVs (interpolated
+/// with the same stencils, so a UV seam needs position-welded topology) and
+/// region labels (a vertex point keeps its label; an edge point takes the
+/// label its endpoints share, else the smaller of the two). Normals are
+/// recomputed when the input had them.
+inline result<mesh> loop_subdivide(const mesh& m, int levels, const loop_options& o = {},
+                                   const context& ctx = default_context()) {
+    auto sub = loop_subdivider::build(m, levels, o, ctx);
+    if (!sub) return sub.error();
+    mesh out(ctx);
+    out.positions.resize(sub->vertex_count());
+    PELT_TRY(sub->evaluate(out.positions.data(), m.positions.data()));
+    if (m.uvs.size() == m.positions.size() && !m.uvs.empty()) {
+        out.uvs.resize(sub->vertex_count());
+        PELT_TRY(sub->evaluate(out.uvs.data(), m.uvs.data()));
+    }
+    if (m.regions.size() == m.positions.size() && !m.regions.empty()) {
+        vector<region_id> cur(m.regions.begin(), m.regions.end(), ctx.allocator_for<region_id>());
+        for (int l = 0; l < levels; ++l) {
+            vector<region_id> nxt = ctx.make_vector<region_id>(sub->vertex_count_at(l + 1), no_region);
+            for (std::size_t v = 0; v < nxt.size(); ++v) {
+                std::uint32_t a = 0, b = 0;
+                sub->parents(l, v, a, b);
+                nxt[v] = cur[a] == cur[b] ? cur[a] : std::min(cur[a], cur[b]);
+            }
+            cur = std::move(nxt);
+        }
+        out.regions = std::move(cur);
+    }
+    out.indices = sub->indices();
+    if (!m.normals.empty()) PELT_TRY(compute_vertex_normals(out, ctx));
+    return out;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_GEOMETRY_SUBDIVISION_HPP
+// ---- end pelt/geometry/subdivision.hpp ----
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+PELT_NAMESPACE_BEGIN
+
+struct creature_params {
+    std::uint64_t seed = 1;
+    float size = 1.0f;          ///< overall scale (1: a ~0.24 m head); 0.05 .. 50
+    float snout_length = 1.0f;  ///< muzzle length factor; 0.5 .. 2
+    float ear_size = 1.0f;      ///< ear marker scale; 0.3 .. 3
+    float eye_spacing = 1.0f;   ///< eye distance from the midline factor; 0.7 .. 1.4
+};
+
+namespace detail {
+
+/// splitmix64: a tiny, portable, seedable generator.
+struct creature_rng {
+    std::uint64_t s;
+    std::uint64_t next() noexcept {
+        std::uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return z ^ (z >> 31);
+    }
+    /// Uniform in [-1, 1].
+    float symmetric() noexcept { return float(double(next() >> 11) * (2.0 / 9007199254740992.0) - 1.0); }
+};
+
+/// The head's shape transform: muzzle stretch, then overall size.
+struct creature_shape {
+    float size, snout;
+    glm::vec3 operator()(glm::vec3 p) const noexcept {
+        const float pivot = 0.04f;  // in front of the eyes: the cranium and the eyes keep their place
+        if (p.z > pivot) p.z = pivot + (p.z - pivot) * snout;
+        return p * size;
+    }
+};
+
+/// Append an ellipsoid (a unit icosphere of `levels` Loop levels, pushed onto
+/// the sphere, then scaled) to `m`; `bend` lowers its front (a muzzle droop).
+inline status append_ellipsoid(mesh& m, const glm::vec3& centre, const glm::vec3& radii, int levels,
+                               const creature_shape& shape, const context& ctx) {
+    mesh ico(ctx);
+    const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
+    const glm::vec3 p[12] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                             {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+    for (const glm::vec3& q : p) ico.positions.push_back(glm::normalize(q));
+    const std::uint32_t idx[60] = {0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4, 11, 10, 2, 10, 7, 6, 7, 1, 8,
+                                   3, 9, 4, 3, 4, 2, 3, 2, 6, 3, 6, 8, 3, 8, 9, 4, 9, 5, 2, 4, 11, 6, 2, 10, 8, 6, 7, 9, 8, 1};
+    ico.indices.assign(idx, idx + 60);
+    auto sub = loop_subdivider::build(ico, levels, {}, ctx);
+    if (!sub) return sub.error();
+    vector<glm::vec3> pos = ctx.make_vector<glm::vec3>(sub->vertex_count());
+    PELT_TRY(sub->evaluate(pos.data(), ico.positions.data()));
+    const std::uint32_t base = static_cast<std::uint32_t>(m.positions.size());
+    for (const glm::vec3& q : pos) m.positions.push_back(shape(centre + radii * glm::normalize(q)));
+    for (std::uint32_t i : sub->indices()) m.indices.push_back(base + i);
+    return status::success();
+}
+
+struct muscle_spec {
+    const char* name;
+    const char* region;
+    float radius;
+    int count;
+    float pts[4][3];
+};
+
+/// The twenty-three facial muscles of the left side (x > 0), as centerline
+/// chains of up to four points (unused points are zero).
+inline const muscle_spec* creature_muscles(std::size_t& n) noexcept {
+    static const muscle_spec table[] = {
+        {"temporalis", "skull", 0.008f, 3, {{0.020f, 0.072f, -0.050f}, {0.040f, 0.052f, -0.030f}, {0.046f, 0.022f, -0.010f}, {0, 0, 0}}},
+        {"masseter", "jaw", 0.010f, 3, {{0.046f, 0.002f, 0.000f}, {0.040f, -0.024f, 0.020f}, {0.032f, -0.040f, 0.030f}, {0, 0, 0}}},
+        {"zygomaticus", "cheek", 0.003f, 3, {{0.046f, 0.006f, -0.010f}, {0.036f, -0.010f, 0.030f}, {0.031f, -0.018f, 0.045f}, {0, 0, 0}}},
+        {"levator_labii_superioris", "muzzle", 0.003f, 3, {{0.022f, 0.034f, 0.055f}, {0.024f, 0.012f, 0.080f}, {0.022f, -0.008f, 0.100f}, {0, 0, 0}}},
+        {"levator_nasolabialis", "muzzle", 0.003f, 3, {{0.012f, 0.040f, 0.050f}, {0.016f, 0.028f, 0.090f}, {0.014f, 0.016f, 0.112f}, {0, 0, 0}}},
+        {"caninus", "muzzle", 0.003f, 2, {{0.026f, 0.010f, 0.070f}, {0.027f, -0.011f, 0.082f}, {0, 0, 0}, {0, 0, 0}}},
+        {"orbicularis_oris_upper", "mouth", 0.003f, 4, {{0.008f, -0.016f, 0.117f}, {0.020f, -0.018f, 0.095f}, {0.027f, -0.019f, 0.060f}, {0.030f, -0.020f, 0.030f}}},
+        {"orbicularis_oris_lower", "mouth", 0.003f, 4, {{0.008f, -0.028f, 0.111f}, {0.019f, -0.029f, 0.090f}, {0.026f, -0.027f, 0.060f}, {0.029f, -0.024f, 0.033f}}},
+        {"buccinator", "cheek", 0.005f, 2, {{0.030f, -0.018f, 0.020f}, {0.027f, -0.020f, 0.060f}, {0, 0, 0}, {0, 0, 0}}},
+        {"depressor_labii_inferioris", "jaw", 0.003f, 2, {{0.030f, -0.040f, 0.030f}, {0.021f, -0.040f, 0.085f}, {0, 0, 0}, {0, 0, 0}}},
+        {"mentalis", "jaw", 0.003f, 2, {{0.006f, -0.040f, 0.100f}, {0.008f, -0.046f, 0.110f}, {0, 0, 0}, {0, 0, 0}}},
+        {"orbicularis_oculi", "skull", 0.003f, 3, {{0.030f, 0.056f, 0.020f}, {0.040f, 0.052f, 0.035f}, {0.043f, 0.038f, 0.050f}, {0, 0, 0}}},
+        {"levator_anguli_oculi", "skull", 0.002f, 2, {{0.012f, 0.062f, 0.010f}, {0.022f, 0.054f, 0.030f}, {0, 0, 0}, {0, 0, 0}}},
+        {"retractor_anguli_oculi", "skull", 0.002f, 2, {{0.046f, 0.032f, 0.030f}, {0.050f, 0.026f, 0.000f}, {0, 0, 0}, {0, 0, 0}}},
+        {"frontalis", "skull", 0.003f, 3, {{0.006f, 0.078f, -0.030f}, {0.015f, 0.068f, 0.000f}, {0.020f, 0.058f, 0.020f}, {0, 0, 0}}},
+        {"malaris", "cheek", 0.003f, 2, {{0.040f, 0.020f, 0.045f}, {0.045f, 0.005f, 0.020f}, {0, 0, 0}, {0, 0, 0}}},
+        {"platysma", "neck", 0.004f, 3, {{0.035f, -0.045f, 0.000f}, {0.042f, -0.050f, -0.050f}, {0.046f, -0.052f, -0.095f}, {0, 0, 0}}},
+        {"sphincter_colli", "neck", 0.004f, 2, {{0.042f, -0.030f, -0.060f}, {0.050f, -0.030f, -0.100f}, {0, 0, 0}, {0, 0, 0}}},
+        {"auricularis_rostralis", "skull", 0.002f, 2, {{0.030f, 0.068f, -0.030f}, {0.040f, 0.066f, -0.045f}, {0, 0, 0}, {0, 0, 0}}},
+        {"auricularis_caudalis", "skull", 0.003f, 2, {{0.020f, 0.070f, -0.085f}, {0.036f, 0.066f, -0.062f}, {0, 0, 0}, {0, 0, 0}}},
+        {"zygomaticoauricularis", "cheek", 0.002f, 2, {{0.047f, 0.032f, -0.030f}, {0.046f, 0.016f, 0.015f}, {0, 0, 0}, {0, 0, 0}}},
+        {"nasalis", "muzzle", 0.002f, 2, {{0.006f, 0.030f, 0.100f}, {0.010f, 0.020f, 0.116f}, {0, 0, 0}, {0, 0, 0}}},
+        {"digastricus", "jaw", 0.004f, 2, {{0.020f, -0.046f, 0.000f}, {0.025f, -0.050f, -0.040f}, {0, 0, 0}, {0, 0, 0}}},
+    };
+    n = sizeof(table) / sizeof(table[0]);
+    return table;
+}
+
+inline status check_creature_params(const creature_params& p) {
+    auto bad = [](float v, float lo, float hi) { return !(v >= lo && v <= hi); };
+    if (bad(p.size, 0.05f, 50.0f)) return status::error(errc::invalid_argument, "creature size %g must be within 0.05 .. 50", double(p.size));
+    if (bad(p.snout_length, 0.5f, 2.0f))
+        return status::error(errc::invalid_argument, "creature snout_length %g must be within 0.5 .. 2", double(p.snout_length));
+    if (bad(p.ear_size, 0.3f, 3.0f)) return status::error(errc::invalid_argument, "creature ear_size %g must be within 0.3 .. 3", double(p.ear_size));
+    if (bad(p.eye_spacing, 0.7f, 1.4f))
+        return status::error(errc::invalid_argument, "creature eye_spacing %g must be within 0.7 .. 1.4", double(p.eye_spacing));
+    return status::success();
+}
+
+/// Key positions shared by the anatomy and its recipe (before the shape transform).
+struct creature_layout {
+    glm::vec3 eye{0.032f, 0.030f, 0.028f};
+    float eye_radius = 0.013f;
+    glm::vec3 nose{0.0f, 0.012f, 0.120f};
+    float nose_radius = 0.016f;
+    glm::vec3 ear[3];
+    float ear_radius[3];
+    glm::vec3 neck[3] = {{0.0f, -0.020f, -0.085f}, {0.0f, -0.035f, -0.115f}, {0.0f, -0.050f, -0.145f}};
+    float neck_radius[3] = {0.050f, 0.052f, 0.054f};
+
+    explicit creature_layout(const creature_params& p) {
+        eye.x *= p.eye_spacing;
+        const glm::vec3 root(0.036f, 0.066f, -0.050f);
+        const glm::vec3 dir[3] = {{0.0f, 0.0f, 0.0f}, {0.016f, 0.026f, -0.008f}, {0.030f, 0.050f, -0.012f}};
+        const float rad[3] = {0.016f, 0.012f, 0.006f};
+        for (int k = 0; k < 3; ++k) {
+            ear[k] = root + p.ear_size * dir[k];
+            // The root ring grows slower than the ear, so it stays on its side of the plane.
+            ear_radius[k] = rad[k] * (k == 0 ? std::sqrt(p.ear_size) : p.ear_size);
+        }
+    }
+};
+
+}  // namespace detail
+
+/// The built-in dog head anatomy.
+inline result<anatomy> make_builtin_creature(const creature_params& p, const context& ctx = default_context()) {
+    PELT_TRY(detail::check_creature_params(p));
+    detail::creature_rng rng{p.seed ^ 0x70656C74ull};
+    const detail::creature_shape shape{p.size, p.snout_length};
+    const detail::creature_layout lay(p);
+    auto vary = [&](float amount) { return 1.0f + amount * rng.symmetric(); };
+    anatomy a(ctx);
+    a.unit_scale = 1.0f;
+
+    auto add = [&](const char* name, part_kind kind, const char* region) -> anatomy_part& {
+        anatomy_part part(ctx);
+        part.name = name;
+        part.kind = kind;
+        part.region = region;
+        a.parts.push_back(std::move(part));
+        return a.parts.back();
+    };
+    // Skull: cranium and muzzle; mandible; teeth.
+    {
+        anatomy_part& skull = add("bone.skull", part_kind::bone, "skull");
+        PELT_TRY(detail::append_ellipsoid(skull.mesh, {0.0f, 0.030f, -0.030f},
+                                          glm::vec3(0.050f * vary(0.04f), 0.050f * vary(0.04f), 0.070f * vary(0.03f)), 3, shape, ctx));
+        PELT_TRY(detail::append_ellipsoid(skull.mesh, {0.0f, 0.004f, 0.058f},
+                                          glm::vec3(0.027f * vary(0.05f), 0.025f * vary(0.04f), 0.066f), 3, shape, ctx));
+        anatomy_part& jaw = add("bone.mandible", part_kind::bone, "jaw");
+        PELT_TRY(detail::append_ellipsoid(jaw.mesh, {0.0f, -0.036f, 0.038f},
+                                          glm::vec3(0.030f * vary(0.05f), 0.011f * vary(0.05f), 0.082f), 3, shape, ctx));
+        anatomy_part& teeth = add("bone.teeth", part_kind::bone, "mouth");
+        for (int jawi = 0; jawi < 2; ++jawi)
+            for (int side = -1; side <= 1; side += 2)
+                for (int k = 0; k < 6; ++k) {
+                    const float t = float(k) / 5.0f;
+                    const float z = 0.108f - 0.075f * t;
+                    const float x = float(side) * (0.005f + 0.017f * std::sqrt(t));
+                    const bool canine = k == 1;
+                    const float h = canine ? 0.007f : 0.0035f;
+                    const float y = jawi == 0 ? -0.019f : -0.027f;
+                    PELT_TRY(detail::append_ellipsoid(teeth.mesh, {x, y, z}, glm::vec3(0.0022f, h, 0.0025f), 1, shape, ctx));
+                }
+    }
+    // Organs.
+    for (int side = 0; side < 2; ++side) {
+        const float sx = side == 0 ? 1.0f : -1.0f;
+        anatomy_part& eye = add(side == 0 ? "organ.eye.L" : "organ.eye.R", part_kind::organ, side == 0 ? "eye.L" : "eye.R");
+        eye.spheres.push_back({shape(glm::vec3(sx * lay.eye.x, lay.eye.y, lay.eye.z)), lay.eye_radius * p.size});
+    }
+    {
+        anatomy_part& nose = add("organ.nose", part_kind::organ, "nose");
+        nose.spheres.push_back({shape(lay.nose), lay.nose_radius * p.size});
+        anatomy_part& tongue = add("organ.tongue", part_kind::organ, "mouth");
+        const glm::vec3 t[3] = {{0.0f, -0.024f, 0.0f}, {0.0f, -0.024f, 0.060f}, {0.0f, -0.022f, 0.098f}};
+        for (int k = 0; k < 2; ++k) tongue.capsules.push_back({shape(t[k]), shape(t[k + 1]), 0.008f * p.size});
+    }
+    // Muscles, both sides.
+    std::size_t nm = 0;
+    const detail::muscle_spec* ms = detail::creature_muscles(nm);
+    for (int side = 0; side < 2; ++side) {
+        const float sx = side == 0 ? 1.0f : -1.0f;
+        for (std::size_t i = 0; i < nm; ++i) {
+            std::string name = std::string("muscle.") + ms[i].name + (side == 0 ? ".L" : ".R");
+            anatomy_part& m = add(name.c_str(), part_kind::muscle, ms[i].region);
+            for (int k = 0; k + 1 < ms[i].count; ++k) {
+                const glm::vec3 pa(sx * ms[i].pts[k][0], ms[i].pts[k][1], ms[i].pts[k][2]);
+                const glm::vec3 pb(sx * ms[i].pts[k + 1][0], ms[i].pts[k + 1][1], ms[i].pts[k + 1][2]);
+                m.capsules.push_back({shape(pa), shape(pb), ms[i].radius * p.size});
+            }
+        }
+    }
+    // Markers: neck along its axis; ears from root to tip.
+    for (int k = 0; k < 3; ++k) {
+        std::string name = "marker.neck." + std::to_string(k);
+        anatomy_part& m = add(name.c_str(), part_kind::marker, "neck");
+        m.spheres.push_back({shape(lay.neck[k]), lay.neck_radius[k] * p.size});
+    }
+    for (int side = 0; side < 2; ++side) {
+        const float sx = side == 0 ? 1.0f : -1.0f;
+        for (int k = 0; k < 3; ++k) {
+            std::string name = std::string("marker.ear.") + (side == 0 ? "L." : "R.") + std::to_string(k);
+            anatomy_part& m = add(name.c_str(), part_kind::marker, side == 0 ? "ear_root.L" : "ear_root.R");
+            m.spheres.push_back({shape(glm::vec3(sx * lay.ear[k].x, lay.ear[k].y, lay.ear[k].z)), lay.ear_radius[k] * p.size});
+        }
+    }
+    PELT_TRY(validate(a));
+    return a;
+}
+
+/// The feature-point recipe of the built-in creature (skin side: left, x > 0).
+inline skin_recipe builtin_creature_recipe(const creature_params& p, const context& ctx = default_context()) {
+    skin_recipe r(ctx);
+    const float s = p.size;
+    const detail::creature_layout lay(p);
+    const detail::creature_shape shape{p.size, p.snout_length};
+    auto gen = [&](const char* name, generator_kind kind) -> feature_generator& {
+        feature_generator g(ctx);
+        g.name = name;
+        g.kind = kind;
+        r.generators.push_back(std::move(g));
+        return r.generators.back();
+    };
+    // The midline profile: top of the head, the muzzle, the nose (as seen
+    // across the plane), each swept by rays from its own centre.
+    {
+        feature_generator& g = gen("profile.top", generator_kind::plane_outline);
+        g.parts = {"bone.skull"};
+        g.angle_begin_deg = 160.0f;
+        g.angle_end_deg = 40.0f;
+        g.count = 10;
+        g.threshold = 0.004f * s;
+        g.region = "skull";
+        g.points = {shape(glm::vec3(0.0f, 0.030f, -0.030f))};
+    }
+    {
+        feature_generator& g = gen("profile.muzzle", generator_kind::plane_outline);
+        g.parts = {"bone.skull"};
+        g.angle_begin_deg = 105.0f;
+        g.angle_end_deg = 45.0f;
+        g.count = 7;
+        g.threshold = 0.004f * s;
+        g.region = "muzzle";
+        g.points = {shape(glm::vec3(0.0f, 0.004f, 0.058f))};
+    }
+    {
+        feature_generator& g = gen("nose", generator_kind::plane_outline);
+        g.parts = {"organ.nose", "bone.skull"};
+        g.angle_begin_deg = 70.0f;
+        g.angle_end_deg = -80.0f;
+        g.count = 7;
+        g.threshold = 0.003f * s;
+        g.points = {shape(lay.nose)};
+    }
+    // Lips along the orbicularis oris (front to the mouth corner).
+    for (int k = 0; k < 2; ++k) {
+        feature_generator& g = gen(k == 0 ? "mouth.upper" : "mouth.lower", generator_kind::muscle_path);
+        g.parts = {k == 0 ? "muscle.orbicularis_oris_upper.L" : "muscle.orbicularis_oris_lower.L"};
+        g.count = 6;
+        g.threshold = 0.002f * s;
+        g.hole = true;
+    }
+    {
+        feature_generator& g = gen("profile.bottom", generator_kind::plane_outline);
+        g.parts = {"bone.mandible"};
+        // Aim the first ray at the chin, whatever the muzzle length.
+        const glm::vec3 centre = shape(glm::vec3(0.0f, -0.005f, 0.02f));
+        const glm::vec3 chin = shape(glm::vec3(0.0f, -0.038f, 0.105f));
+        g.angle_begin_deg = std::atan2(chin.y - centre.y, chin.z - centre.z) * 57.29578f;
+        g.angle_end_deg = -150.0f;
+        g.count = 10;
+        g.points = {centre};
+        g.threshold = 0.004f * s;
+    }
+    // Neck rings at D0, D1, D2 around the neck markers' axis; the last is the opening.
+    for (int k = 0; k < 3; ++k) {
+        const char* names[3] = {"neck.0", "neck.1", "neck.lower"};
+        feature_generator& g = gen(names[k], generator_kind::marker_axis);
+        g.parts = {"marker.neck.0", "marker.neck.1", "marker.neck.2"};
+        g.radii = {lay.neck_radius[0] * s + 0.004f * s, lay.neck_radius[1] * s + 0.004f * s, lay.neck_radius[2] * s + 0.004f * s};
+        g.ring_begin = k;
+        g.ring_end = k + 1;
+        g.count = 7;
+        g.region = k == 2 ? "neck.lower" : "neck";
+        g.hole = k == 2;
+    }
+    // Eyelids (Fig. 4A): the opening ring and an outer ring.
+    {
+        feature_generator& g = gen("eye.L", generator_kind::eyelid_ring);
+        g.parts = {"organ.eye.L"};
+        g.count = 10;
+        g.distance = 0.0015f * s;
+        g.inclination_deg = 50.0f;
+        g.direction = glm::vec3(0.75f, 0.12f, 0.65f);
+        g.hole = true;
+        g.closed = true;
+    }
+    {
+        feature_generator& g = gen("eye.L.outer", generator_kind::eyelid_ring);
+        g.parts = {"organ.eye.L"};
+        g.count = 10;
+        g.distance = 0.006f * s;
+        g.inclination_deg = 80.0f;
+        g.direction = glm::vec3(0.75f, 0.12f, 0.65f);
+        g.region = "skull";
+    }
+    // Ear root (Fig. 4B): only the root ring is projected; a centre point closes it.
+    {
+        feature_generator& g = gen("ear_root.L", generator_kind::marker_axis);
+        g.parts = {"marker.ear.L.0", "marker.ear.L.1", "marker.ear.L.2"};
+        g.count = 8;
+        g.angle_begin_deg = 0.0f;
+        g.angle_end_deg = 360.0f;
+        g.closed = true;
+        g.projected_rings = 1;
+    }
+    {
+        feature_generator& g = gen("ear_root.L.centre", generator_kind::points);
+        g.points = {shape(lay.ear[0]) + glm::vec3(0.006f * s, 0.0f, 0.0f)};  // lateral only: projects onto the ring's centre
+        g.region = "skull";
+    }
+    // The lateral surface: points at a threshold along the muscles.
+    std::size_t nm = 0;
+    const detail::muscle_spec* ms = detail::creature_muscles(nm);
+    for (std::size_t i = 0; i < nm; ++i) {
+        const std::string n = ms[i].name;
+        if (n == "orbicularis_oris_upper" || n == "orbicularis_oris_lower" || n == "auricularis_rostralis" ||
+            n == "levator_anguli_oculi" || n == "sphincter_colli" || n == "retractor_anguli_oculi")
+            continue;
+        feature_generator& g = gen(("muscle." + n).c_str(), generator_kind::muscle_path);
+        g.parts = {"muscle." + n + ".L"};
+        g.count = ms[i].count + 1;
+        g.threshold = 0.004f * s;
+    }
+    {
+        feature_generator& g = gen("cranium.side", generator_kind::extremes);
+        g.parts = {"bone.skull"};
+        g.which = extreme_left;
+        g.threshold = 0.004f * s;
+    }
+    {
+        feature_generator& g = gen("nose.side", generator_kind::extremes);
+        g.parts = {"organ.nose"};
+        g.which = extreme_left;
+        g.threshold = 0.002f * s;
+        g.region = "muzzle";
+    }
+    r.outline = {"profile.top", "profile.muzzle", "nose", "mouth.upper", "-mouth.lower", "profile.bottom", "neck.0[-1]", "neck.1[-1]",
+                 "-neck.lower", "neck.1[0]", "neck.0[0]"};
+    {
+        topology_rule rule(ctx);
+        rule.name = "holes";
+        rule.kind = rule_kind::at_most_two;
+        // The ear root is not listed: its ring projects to a thin ellipse
+        // whose tips form three-point triangles; the ear attaches to a
+        // closed patch (ring plus centre) instead of a hole.
+        rule.regions = {"eye.L", "nose", "mouth"};
+        r.rules.push_back(std::move(rule));
+    }
+    {
+        topology_rule rule(ctx);
+        rule.name = "lower neck";
+        rule.kind = rule_kind::joins_only;
+        rule.regions = {"neck.lower"};
+        rule.allowed = {"neck"};
+        r.rules.push_back(std::move(rule));
+    }
+    return r;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_ANATOMY_BUILTIN_CREATURE_HPP
+// ---- end pelt/anatomy/builtin_creature.hpp ----
+// ---- begin pelt/skin/topology_rules.hpp ----
+// pelt/skin/topology_rules.hpp - the anatomical topology rules that filter
+// the half skin's triangulation, after "Anatomy-guided bottom-up creature
+// skinning" (Navarro Newball, Herrera Botero, Loaiza Buitrago): no triangle
+// joins more than two points of one hole region (eyes, nose, ear roots,
+// mouth), and lower-neck points join only neck points. Rules are data
+// (pelt::topology_rule in a skin_recipe) so other creatures add theirs.
+//
+//   at_most_two: for each listed region, a triangle with all three points in
+//                it is removed.
+//   joins_only:  a triangle with a point in a listed region is removed unless
+//                every point is in a listed region or in `allowed`.
+//
+// Complexity: compiling is O(rules x regions x names); testing a triangle is
+// O(listed regions). Allocations: the compiled tables (context allocator).
+#ifndef PELT_SKIN_TOPOLOGY_RULES_HPP
+#define PELT_SKIN_TOPOLOGY_RULES_HPP
+
+
+#include <cstdint>
+#include <string>
+
+PELT_NAMESPACE_BEGIN
+
+/// Rules resolved against a region names table.
+class compiled_rules {
+public:
+    explicit compiled_rules(const context& ctx = default_context())
+        : kind_(ctx.allocator_for<rule_kind>()), start_(ctx.allocator_for<std::uint32_t>()),
+          listed_(ctx.allocator_for<region_id>()), allowed_start_(ctx.allocator_for<std::uint32_t>()),
+          allowed_(ctx.allocator_for<region_id>()) {}
+
+    /// Resolve `rules` against `region_names`. A rule naming a region no
+    /// feature point has is an error (a typo would silently disable it),
+    /// unless `allow_missing` (shared rule sets across creatures).
+    static result<compiled_rules> compile(const vector<topology_rule>& rules, const vector<std::string>& region_names,
+                                          bool allow_missing = false, const context& ctx = default_context()) {
+        compiled_rules c(ctx);
+        c.start_.push_back(0);
+        c.allowed_start_.push_back(0);
+        auto find = [&](const std::string& n) -> region_id {
+            for (std::size_t i = 0; i < region_names.size(); ++i)
+                if (region_names[i] == n) return static_cast<region_id>(i);
+            return no_region;
+        };
+        for (std::size_t i = 0; i < rules.size(); ++i) {
+            const topology_rule& r = rules[i];
+            if (r.regions.empty())
+                return status::error(errc::invalid_argument, "topology rule %zu '%s' lists no regions", i, r.name.c_str());
+            if (r.kind == rule_kind::joins_only && r.allowed.empty())
+                return status::error(errc::invalid_argument, "topology rule %zu '%s' (joins_only) has no 'allowed' regions", i,
+                                     r.name.c_str());
+            for (int pass = 0; pass < 2; ++pass) {
+                const vector<std::string>& names = pass == 0 ? r.regions : r.allowed;
+                for (const std::string& n : names) {
+                    const region_id id = find(n);
+                    if (id == no_region) {
+                        if (allow_missing) continue;
+                        return status::error(errc::invalid_argument,
+                                             "topology rule %zu '%s' names region '%s', which no feature point has", i,
+                                             r.name.c_str(), n.c_str());
+                    }
+                    (pass == 0 ? c.listed_ : c.allowed_).push_back(id);
+                }
+            }
+            c.kind_.push_back(r.kind);
+            c.start_.push_back(static_cast<std::uint32_t>(c.listed_.size()));
+            c.allowed_start_.push_back(static_cast<std::uint32_t>(c.allowed_.size()));
+        }
+        return c;
+    }
+
+    std::size_t size() const noexcept { return kind_.size(); }
+
+    /// The first rule that removes a triangle with these labels, or -1.
+    int violated(const region_id lab[3]) const noexcept {
+        for (std::size_t r = 0; r < kind_.size(); ++r) {
+            if (kind_[r] == rule_kind::at_most_two) {
+                for (std::uint32_t k = start_[r]; k < start_[r + 1]; ++k) {
+                    const region_id id = listed_[k];
+                    if (lab[0] == id && lab[1] == id && lab[2] == id) return int(r);
+                }
+            } else {
+                bool touches = false, all_ok = true;
+                for (int j = 0; j < 3; ++j) {
+                    bool listed = false, allowed = false;
+                    for (std::uint32_t k = start_[r]; k < start_[r + 1]; ++k) listed |= lab[j] == listed_[k];
+                    for (std::uint32_t k = allowed_start_[r]; k < allowed_start_[r + 1]; ++k) allowed |= lab[j] == allowed_[k];
+                    touches |= listed;
+                    all_ok &= listed || allowed;
+                }
+                if (touches && !all_ok) return int(r);
+            }
+        }
+        return -1;
+    }
+
+private:
+    vector<rule_kind> kind_;
+    vector<std::uint32_t> start_;
+    vector<region_id> listed_;
+    vector<std::uint32_t> allowed_start_;
+    vector<region_id> allowed_;
+};
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_SKIN_TOPOLOGY_RULES_HPP
+// ---- end pelt/skin/topology_rules.hpp ----
+// ---- begin pelt/skin/mirror_stitch.hpp ----
+// pelt/skin/mirror_stitch.hpp - the second half of the bottom-up skin
+// (Navarro Newball, Herrera Botero, Loaiza Buitrago): mirror the half skin
+// across the mirror plane and stitch the two halves along the midline,
+// sharing the midline vertices; and the UV layout (each half's mirror-plane
+// projection is a planar chart; the two charts sit side by side in [0,1]^2).
+//
+// UV seam choice: the skin mesh stays position-welded (one vertex per
+// midline point, what the warm towel and any cloth-like stage need); a
+// midline vertex carries the skin side's chart UV in mesh.uvs and the
+// mirrored chart's UV in seam_uvs. split_uv_seam() makes the texturing copy
+// where triangles of the mirrored half use duplicated midline vertices.
+//
+// Complexity: O(V + F). Allocations: the output mesh and tables (context).
+#ifndef PELT_SKIN_MIRROR_STITCH_HPP
+#define PELT_SKIN_MIRROR_STITCH_HPP
+
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+
+PELT_NAMESPACE_BEGIN
+
+/// Per vertex: which side of the mirror plane it belongs to.
+enum class skin_side : std::uint8_t { midline = 0, skin = 1, mirrored = 2 };
+
+/// Mirror `half` (triangles counter-clockwise seen from the skin side) and
+/// stitch: vertices flagged in `shared` are snapped onto the plane and used
+/// by both halves; the others get a mirrored copy. Mirrored triangles are
+/// reversed so the whole mesh stays outward oriented. Regions map through
+/// `mirror_region` (per region id; empty: unchanged). `side` gets one entry
+/// per output vertex.
+inline status mirror_and_stitch(mesh& out, vector<skin_side>& side, const mesh& half, const std::uint8_t* shared,
+                                const plane_frame& frame, const vector<region_id>& mirror_region,
+                                const context& ctx = default_context()) {
+    const std::size_t n = half.positions.size();
+    if (n == 0 || half.indices.empty()) return status::error(errc::degenerate_input, "the half skin is empty");
+    PELT_TRY(validate(view_of(half)));
+    if (!shared) return status::error(errc::invalid_argument, "mirror_and_stitch needs the shared (midline) flags");
+    out = mesh(ctx);
+    vector<std::uint32_t> mirror_of = ctx.make_vector<std::uint32_t>(n, 0u);
+    out.positions.reserve(2 * n);
+    side.assign(n, skin_side::skin);
+    for (std::size_t i = 0; i < n; ++i) {
+        glm::vec3 p = half.positions[i];
+        if (shared[i]) {
+            p = frame.snap(p);
+            side[i] = skin_side::midline;
+        }
+        out.positions.push_back(p);
+    }
+    const bool has_regions = half.regions.size() == n;
+    if (has_regions) out.regions.assign(half.regions.begin(), half.regions.end());
+    for (std::size_t i = 0; i < n; ++i) {
+        if (shared[i]) {
+            mirror_of[i] = static_cast<std::uint32_t>(i);
+            continue;
+        }
+        const glm::vec3 p = out.positions[i];
+        mirror_of[i] = static_cast<std::uint32_t>(out.positions.size());
+        out.positions.push_back(p - 2.0f * frame.side_distance(p) * frame.n);
+        side.push_back(skin_side::mirrored);
+        if (has_regions) {
+            const region_id r = half.regions[i];
+            out.regions.push_back(r < mirror_region.size() ? mirror_region[r] : r);
+        }
+    }
+    const std::size_t f = half.indices.size() / 3;
+    out.indices.reserve(6 * f);
+    out.indices.insert(out.indices.end(), half.indices.begin(), half.indices.end());
+    for (std::size_t t = 0; t < f; ++t) {
+        out.indices.push_back(mirror_of[half.indices[3 * t]]);
+        out.indices.push_back(mirror_of[half.indices[3 * t + 2]]);
+        out.indices.push_back(mirror_of[half.indices[3 * t + 1]]);
+    }
+    return status::success();
+}
+
+/// The two planar charts: the skin side in u in [0, 0.5], the mirrored side
+/// in [0.5, 1] as its mirror image (back of the head at u = 0 and u = 1, the
+/// snouts meeting near u = 0.5); v runs up.
+struct skin_uv_layout {
+    double up_min = 0, forward_min = 0, scale = 1;
+    float margin = 0.01f;
+
+    glm::vec2 chart(const glm::vec3& p, const plane_frame& f, bool mirrored) const noexcept {
+        const glm::dvec2 q = f.to_2d(p);
+        const float u = float(margin + (q.y - forward_min) * scale);
+        const float v = float(margin + (q.x - up_min) * scale);
+        return mirrored ? glm::vec2(1.0f - u, v) : glm::vec2(u, v);
+    }
+};
+
+/// Fit the charts to the points' projection (aspect kept).
+inline skin_uv_layout fit_uv_layout(const vector<glm::vec3>& positions, const plane_frame& f, float margin = 0.01f) {
+    skin_uv_layout l;
+    l.margin = margin;
+    double amin = std::numeric_limits<double>::max(), amax = -amin, bmin = amin, bmax = -amin;
+    for (const glm::vec3& p : positions) {
+        const glm::dvec2 q = f.to_2d(p);
+        amin = std::min(amin, q.x), amax = std::max(amax, q.x);
+        bmin = std::min(bmin, q.y), bmax = std::max(bmax, q.y);
+    }
+    const double ra = std::max(amax - amin, 1e-12), rb = std::max(bmax - bmin, 1e-12);
+    l.up_min = amin;
+    l.forward_min = bmin;
+    l.scale = std::min((0.5 - 2.0 * margin) / rb, (1.0 - 2.0 * margin) / ra);
+    return l;
+}
+
+/// Fill m.uvs (skin side chart for skin and midline vertices, mirrored chart
+/// for mirrored ones) and seam_uvs (the mirrored chart's UV for every vertex;
+/// it differs from m.uvs on the midline only).
+inline void compute_skin_uvs(mesh& m, vector<glm::vec2>& seam_uvs, const vector<skin_side>& side, const plane_frame& f,
+                             const skin_uv_layout& l) {
+    m.uvs.resize(m.positions.size());
+    seam_uvs.resize(m.positions.size());
+    for (std::size_t i = 0; i < m.positions.size(); ++i) {
+        const bool mir = side[i] == skin_side::mirrored;
+        m.uvs[i] = l.chart(m.positions[i], f, mir);
+        seam_uvs[i] = side[i] == skin_side::midline ? l.chart(m.positions[i], f, true) : m.uvs[i];
+    }
+}
+
+/// The texturing copy of a welded skin: every midline vertex used by a
+/// triangle of the mirrored half gets a duplicate carrying its seam UV.
+/// A triangle belongs to the mirrored half when any of its vertices does.
+/// `remap` (optional) receives, per output vertex, the welded vertex index.
+inline status split_uv_seam(mesh& out, const mesh& welded, const vector<skin_side>& side, const vector<glm::vec2>& seam_uvs,
+                            vector<std::uint32_t>* remap = nullptr, const context& ctx = default_context()) {
+    const std::size_t n = welded.positions.size();
+    if (side.size() != n || seam_uvs.size() != n || welded.uvs.size() != n)
+        return status::error(errc::invalid_argument, "split_uv_seam needs side, seam_uvs and uvs per vertex (%zu vertices)", n);
+    out = welded;
+    vector<std::uint32_t> dup = ctx.make_vector<std::uint32_t>(n, 0xFFFFFFFFu);
+    if (remap) {
+        remap->resize(n);
+        for (std::size_t i = 0; i < n; ++i) (*remap)[i] = static_cast<std::uint32_t>(i);
+    }
+    for (std::size_t t = 0; t + 2 < out.indices.size(); t += 3) {
+        bool mir = false;
+        for (int k = 0; k < 3; ++k) mir |= side[out.indices[t + k]] == skin_side::mirrored;
+        if (!mir) continue;
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t v = out.indices[t + k];
+            if (side[v] != skin_side::midline) continue;
+            if (dup[v] == 0xFFFFFFFFu) {
+                dup[v] = static_cast<std::uint32_t>(out.positions.size());
+                out.positions.push_back(welded.positions[v]);
+                out.uvs.push_back(seam_uvs[v]);
+                if (welded.normals.size() == n) out.normals.push_back(welded.normals[v]);
+                if (welded.regions.size() == n) out.regions.push_back(welded.regions[v]);
+                if (remap) remap->push_back(v);
+            }
+            out.indices[t + k] = dup[v];
+        }
+    }
+    return status::success();
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_SKIN_MIRROR_STITCH_HPP
+// ---- end pelt/skin/mirror_stitch.hpp ----
+// ---- begin pelt/skin/bottom_up.hpp ----
+// pelt/skin/bottom_up.hpp - the bottom-up skin of "Anatomy-guided bottom-up
+// creature skinning" (Navarro Newball, Herrera Botero, Loaiza Buitrago):
+//   1. feature points from the anatomy (pelt/anatomy/feature_points.hpp);
+//   2. half skin: the skin side's points are projected onto the mirror
+//      plane and triangulated with pelt's constrained Delaunay (the recipe's
+//      outline as the outer constraint loop; closed hole chains, e.g. eyelid
+//      rings, as hole loops with a seed inside);
+//   3. the triangles are filtered by the recipe's topology rules
+//      (pelt/skin/topology_rules.hpp) and lifted back to 3D; the outline's
+//      midline points lie on the plane so the halves meet;
+//   4. mirror and stitch, sharing the midline vertices: the openings (eyes,
+//      mouth, neck) are boundary loops, the rest is a manifold, outward
+//      oriented surface (checked, with a clear error when a recipe breaks it);
+//   5. Loop subdivision (pelt/geometry/subdivision.hpp), midline kept on the
+//      plane; planar UV charts per half; region labels per vertex; a report.
+//
+// Complexity: O(P log P) for P feature points (Delaunay), then O(4^L F) for
+// L subdivision levels. Allocations: through the context (the Delaunay
+// working set, the coarse and final meshes, the report tables); names are
+// std::string.
+#ifndef PELT_SKIN_BOTTOM_UP_HPP
+#define PELT_SKIN_BOTTOM_UP_HPP
+
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+
+PELT_NAMESPACE_BEGIN
+
+struct skin_options {
+    int subdivision_levels = 2;
+    /// Points closer than this to the mirror plane (meters x unit_scale^-1)
+    /// count as on it; points further than this on the wrong side are an error.
+    float midline_tolerance = 1e-5f;
+    /// Projected points closer than this (in the plane) are merged.
+    double duplicate_tolerance = 1e-7;
+    /// Accept rules that name regions no point has (shared rule sets).
+    bool allow_missing_rule_regions = false;
+    float uv_margin = 0.01f;
+    bool compute_normals = true;
+};
+
+struct skin_report {
+    std::size_t feature_points = 0, projected_points = 0, duplicate_points = 0, unused_points = 0;
+    vector<std::size_t> points_per_region;   ///< by region id (skin side, projected points)
+    std::size_t delaunay_triangles = 0;      ///< kept by the triangulation (inside the outline, outside holes)
+    std::size_t removed_as_hole = 0;         ///< removed by hole seeds
+    vector<std::size_t> removed_per_rule;    ///< by recipe rule
+    std::size_t half_vertices = 0, half_triangles = 0, midline_vertices = 0;
+    std::size_t coarse_vertices = 0, coarse_triangles = 0;
+    std::size_t vertices = 0, triangles = 0;
+    topology_report topology;                ///< of the final mesh
+    std::size_t boundary_loops = 0;
+    std::ptrdiff_t euler_characteristic = 0;
+    int genus = 0;                           ///< (2 - chi - boundary loops) / 2
+    bool manifold = false, oriented = false;
+    double seconds_points = 0, seconds_triangulate = 0, seconds_stitch = 0, seconds_subdivide = 0, seconds_uv = 0,
+           seconds_total = 0;
+
+    explicit skin_report(const context& ctx = default_context())
+        : points_per_region(ctx.allocator_for<std::size_t>()), removed_per_rule(ctx.allocator_for<std::size_t>()) {}
+};
+
+struct skin_result {
+    pelt::mesh mesh;                     ///< welded, subdivided skin: positions, normals, uvs, regions
+    skin_report report;
+    vector<std::string> region_names;    ///< mesh.regions index this (".L" regions get a ".R" twin)
+    vector<skin_side> side;              ///< per vertex of `mesh`
+    vector<glm::vec2> seam_uvs;          ///< per vertex: the mirrored chart's UV (differs on the midline)
+    pelt::mesh half;                     ///< the lifted half skin before mirroring (preview, debugging)
+    pelt::mesh coarse;                   ///< the stitched mesh before subdivision
+    feature_set features;
+
+    explicit skin_result(const context& ctx = default_context())
+        : mesh(ctx), report(ctx), region_names(ctx.allocator_for<std::string>()), side(ctx.allocator_for<skin_side>()),
+          seam_uvs(ctx.allocator_for<glm::vec2>()), half(ctx), coarse(ctx), features(ctx) {}
+
+    /// The id of a region name in region_names, or no_region.
+    region_id find_region(const char* name) const noexcept {
+        for (std::size_t i = 0; i < region_names.size(); ++i)
+            if (region_names[i] == name) return static_cast<region_id>(i);
+        return no_region;
+    }
+};
+
+namespace detail {
+
+inline double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+inline std::string mirrored_region_name(const std::string& n) {
+    const std::size_t s = n.size();
+    if (s >= 2 && n[s - 2] == '.' && (n[s - 1] == 'L' || n[s - 1] == 'R')) {
+        std::string m = n;
+        m[s - 1] = n[s - 1] == 'L' ? 'R' : 'L';
+        return m;
+    }
+    return n;
+}
+
+}  // namespace detail
+
+/// The whole bottom-up skin. See the file comment for the stages.
+inline result<skin_result> build_skin(const anatomy& a, const skin_recipe& recipe, const skin_options& o = {},
+                                      const context& ctx = default_context()) {
+    using clock = std::chrono::steady_clock;
+    const clock::time_point t_start = clock::now();
+    PELT_TRY(validate(a));
+    if (o.subdivision_levels < 0 || o.subdivision_levels > 6)
+        return status::error(errc::invalid_argument, "subdivision_levels %d must be within 0..6", o.subdivision_levels);
+    if (!(o.midline_tolerance >= 0.0f) || !std::isfinite(o.midline_tolerance) || !(o.duplicate_tolerance >= 0.0) ||
+        !std::isfinite(o.duplicate_tolerance))
+        return status::error(errc::invalid_argument, "skin tolerances must be finite and non-negative");
+    skin_result res(ctx);
+    skin_report& rep = res.report;
+    const plane_frame fr = plane_frame::of(a.plane);
+
+    // 1. Feature points.
+    clock::time_point t0 = clock::now();
+    PELT_TRY(generate_feature_points(res.features, a, recipe));
+    const feature_set& fs = res.features;
+    rep.feature_points = fs.points.size();
+    auto gen_name = [&](std::uint32_t i) { return recipe.generators[fs.points[i].generator].name.c_str(); };
+    vector<std::uint32_t> proj = ctx.make_vector<std::uint32_t>();  // feature index per projected point
+    vector<std::uint32_t> local = ctx.make_vector<std::uint32_t>(fs.points.size(), 0xFFFFFFFFu);
+    for (std::uint32_t i = 0; i < fs.points.size(); ++i) {
+        const feature_point& p = fs.points[i];
+        if (!(p.flags & feature_projected)) continue;
+        if (!detail::finite3(p.position))
+            return status::error(errc::invalid_argument, "feature point %u of generator '%s' is NaN or infinite", i, gen_name(i));
+        const float d = fr.side_distance(p.position);
+        if (d < -o.midline_tolerance)
+            return status::error(errc::invalid_argument,
+                                 "feature point %u of generator '%s' is %g units on the wrong side of the mirror plane: the "
+                                 "half skin is built from the side the plane normal points to (mirror the generator or its parts)",
+                                 i, gen_name(i), double(-d));
+        local[i] = static_cast<std::uint32_t>(proj.size());
+        proj.push_back(i);
+    }
+    rep.projected_points = proj.size();
+    if (proj.size() < 3)
+        return status::error(errc::degenerate_input, "only %zu projected feature points: a skin needs at least three", proj.size());
+    rep.points_per_region.assign(fs.region_names.size(), 0);
+    for (std::uint32_t i : proj) ++rep.points_per_region[fs.points[i].region];
+    auto compiled = compiled_rules::compile(recipe.rules, fs.region_names, o.allow_missing_rule_regions, ctx);
+    if (!compiled) return compiled.error();
+    rep.seconds_points = detail::seconds_since(t0);
+
+    // 2. Project and triangulate.
+    t0 = clock::now();
+    vector<glm::dvec2> pts = ctx.make_vector<glm::dvec2>(proj.size());
+    for (std::size_t k = 0; k < proj.size(); ++k) pts[k] = fr.to_2d(fs.points[proj[k]].position);
+    {
+        // All on one line? Largest triangle from the two furthest points.
+        std::size_t i0 = 0, i1 = 0;
+        double best = -1.0;
+        for (std::size_t k = 1; k < pts.size(); ++k) {
+            const double d = glm::length(pts[k] - pts[0]);
+            if (d > best) best = d, i1 = k;
+        }
+        const glm::dvec2 e = pts[i1] - pts[i0];
+        double area = 0.0;
+        for (const glm::dvec2& q : pts) area = std::max(area, std::fabs(e.x * (q.y - pts[i0].y) - e.y * (q.x - pts[i0].x)));
+        if (!(best > 0.0) || area <= 1e-12 * best * best)
+            return status::error(errc::degenerate_input,
+                                 "the %zu projected feature points are all on one line (or one point) in the mirror plane",
+                                 pts.size());
+    }
+    if (recipe.outline.empty())
+        return status::error(errc::invalid_argument,
+                             "skin recipe has no 'outline': list the generators whose chains form the half skin's boundary");
+    vector<std::uint32_t> outline = ctx.make_vector<std::uint32_t>();  // local indices, in loop order
+    for (const std::string& entry : recipe.outline) {
+        // "name", "-name" (backwards) or "name[k]" (one point; k < 0 counts from the end).
+        const bool rev = !entry.empty() && entry[0] == '-';
+        std::string nm = rev ? entry.substr(1) : entry;
+        bool single = false;
+        long pick = 0;
+        if (!nm.empty() && nm.back() == ']') {
+            const std::size_t lb = nm.rfind('[');
+            char* end = nullptr;
+            const std::string num = lb == std::string::npos ? std::string() : nm.substr(lb + 1, nm.size() - lb - 2);
+            pick = std::strtol(num.c_str(), &end, 10);
+            if (lb == std::string::npos || num.empty() || !end || *end != '\0')
+                return status::error(errc::invalid_argument, "skin recipe outline entry '%s': expected name[index]", entry.c_str());
+            single = true;
+            nm = nm.substr(0, lb);
+        }
+        std::size_t gi = recipe.generators.size();
+        for (std::size_t g = 0; g < recipe.generators.size(); ++g)
+            if (recipe.generators[g].name == nm) gi = g;
+        if (gi == recipe.generators.size())
+            return status::error(errc::invalid_argument, "skin recipe outline names generator '%s', which the recipe does not have",
+                                 nm.c_str());
+        std::uint32_t b = fs.generator_begin[gi], e = fs.generator_begin[gi + 1];
+        if (single) {
+            const long cnt = long(e - b);
+            const long at = pick < 0 ? cnt + pick : pick;
+            if (at < 0 || at >= cnt)
+                return status::error(errc::invalid_argument, "skin recipe outline entry '%s': generator '%s' has %ld points",
+                                     entry.c_str(), nm.c_str(), cnt);
+            b = b + std::uint32_t(at);
+            e = b + 1;
+        }
+        for (std::uint32_t k = 0; k < e - b; ++k) {
+            const std::uint32_t fi = rev ? e - 1 - k : b + k;
+            if (local[fi] == 0xFFFFFFFFu) continue;
+            if (!outline.empty() && glm::length(pts[outline.back()] - pts[local[fi]]) <= o.duplicate_tolerance) continue;
+            outline.push_back(local[fi]);
+        }
+    }
+    while (outline.size() > 1 && glm::length(pts[outline.back()] - pts[outline.front()]) <= o.duplicate_tolerance) outline.pop_back();
+    if (outline.size() < 3)
+        return status::error(errc::degenerate_input, "the skin outline has %zu distinct points: at least three are needed", outline.size());
+    vector<std::uint8_t> on_outline = ctx.make_vector<std::uint8_t>(proj.size(), 0);
+    vector<std::uint32_t> cons = ctx.make_vector<std::uint32_t>();
+    for (std::size_t k = 0; k < outline.size(); ++k) {
+        if (on_outline[outline[k]])
+            return status::error(errc::invalid_argument, "feature point %u of generator '%s' appears twice on the skin outline",
+                                 proj[outline[k]], gen_name(proj[outline[k]]));
+        on_outline[outline[k]] = 1;
+        cons.push_back(outline[k]);
+        cons.push_back(outline[(k + 1) % outline.size()]);
+    }
+    vector<glm::dvec2> seeds = ctx.make_vector<glm::dvec2>();
+    for (std::size_t g = 0; g < recipe.generators.size(); ++g) {
+        const feature_generator& gen = recipe.generators[g];
+        if (!gen.closed || !gen.hole) continue;
+        vector<std::uint32_t> ring = ctx.make_vector<std::uint32_t>();
+        for (std::uint32_t fi = fs.generator_begin[g]; fi < fs.generator_begin[g + 1]; ++fi)
+            if (local[fi] != 0xFFFFFFFFu) ring.push_back(local[fi]);
+        if (ring.size() < 3) continue;
+        glm::dvec2 c(0.0);
+        for (std::size_t k = 0; k < ring.size(); ++k) {
+            c += pts[ring[k]];
+            cons.push_back(ring[k]);
+            cons.push_back(ring[(k + 1) % ring.size()]);
+        }
+        seeds.push_back(c / double(ring.size()));
+    }
+    delaunay_options dopt;
+    dopt.constraints = cons.data();
+    dopt.constraint_count = cons.size() / 2;
+    dopt.on_intersection = delaunay_options::intersection_policy::reject;
+    dopt.hole_seeds = seeds.data();
+    dopt.hole_seed_count = seeds.size();
+    dopt.remove_outside_constraints = true;
+    dopt.duplicate_tolerance = o.duplicate_tolerance;
+    auto tri = delaunay_2d_with([&](std::size_t i) { return pts[i]; }, pts.size(), dopt, ctx);
+    if (!tri) {
+        status s = tri.error();
+        return s.prepend("half skin triangulation (the outline or a hole ring may cross itself or another): ");
+    }
+    rep.duplicate_points = tri->duplicate_count;
+    rep.removed_as_hole = tri->removed_as_hole;
+    rep.delaunay_triangles = tri->triangles.size() / 3;
+    if (!tri->steiner_points.empty())
+        return status::error(errc::invalid_argument, "half skin triangulation added %zu Steiner points", tri->steiner_points.size());
+
+    // 3. Topology rules, lift back.
+    rep.removed_per_rule.assign(compiled->size(), 0);
+    vector<std::uint32_t> kept = ctx.make_vector<std::uint32_t>();
+    for (std::size_t t = 0; t + 2 < tri->triangles.size(); t += 3) {
+        std::uint32_t id[3];
+        region_id lab[3];
+        for (int k = 0; k < 3; ++k) {
+            id[k] = tri->triangles[t + k];
+            if (id[k] >= pts.size())
+                return status::error(errc::invalid_argument, "half skin triangulation returned an out-of-range point");
+            lab[k] = fs.points[proj[id[k]]].region;
+        }
+        const int r = compiled->violated(lab);
+        if (r >= 0) {
+            ++rep.removed_per_rule[std::size_t(r)];
+            continue;
+        }
+        kept.insert(kept.end(), id, id + 3);
+    }
+    if (kept.empty()) return status::error(errc::degenerate_input, "no triangle of the half skin is left after the topology rules");
+    vector<std::uint32_t> vmap = ctx.make_vector<std::uint32_t>(pts.size(), 0xFFFFFFFFu);
+    mesh& half = res.half;
+    for (std::uint32_t& v : kept) {
+        if (vmap[v] == 0xFFFFFFFFu) {
+            vmap[v] = static_cast<std::uint32_t>(half.positions.size());
+            half.positions.push_back(fs.points[proj[v]].position);
+            half.regions.push_back(fs.points[proj[v]].region);
+        }
+        v = vmap[v];
+    }
+    half.indices = std::move(kept);
+    rep.unused_points = pts.size() - half.positions.size();
+    rep.half_vertices = half.positions.size();
+    rep.half_triangles = half.indices.size() / 3;
+    rep.seconds_triangulate = detail::seconds_since(t0);
+
+    // 4. Mirror and stitch.
+    t0 = clock::now();
+    boundary_loops half_loops(ctx);
+    auto htopo = analyze_topology(view_of(half), &half_loops, ctx);
+    if (!htopo) return htopo.error();
+    if (!htopo->manifold())
+        return status::error(errc::degenerate_input,
+                             "the half skin is not manifold after the topology rules (%zu non-manifold vertices, %zu edges): "
+                             "a rule removed triangles that pinch the surface; add feature points or relax the rule",
+                             htopo->nonmanifold_vertices, htopo->nonmanifold_edges);
+    vector<std::uint8_t> boundary = ctx.make_vector<std::uint8_t>(half.positions.size(), 0);
+    for (std::uint32_t v : half_loops.vertices) boundary[v] = 1;
+    vector<std::uint32_t> feature_of = ctx.make_vector<std::uint32_t>(half.positions.size(), 0u);
+    for (std::size_t k = 0; k < pts.size(); ++k)
+        if (vmap[k] != 0xFFFFFFFFu) feature_of[vmap[k]] = proj[k];
+    vector<std::uint8_t> shared = ctx.make_vector<std::uint8_t>(half.positions.size(), 0);
+    for (std::size_t v = 0; v < half.positions.size(); ++v) {
+        const std::uint32_t fi = feature_of[v];
+        const bool near = std::fabs(fr.side_distance(half.positions[v])) <= o.midline_tolerance;
+        const bool mid = (fs.points[fi].flags & feature_midline) || near;
+        if (mid && !boundary[v])
+            return status::error(errc::invalid_argument,
+                                 "feature point %u of generator '%s' lies on the mirror plane inside the skin outline: move it "
+                                 "off the plane or put its generator on the outline",
+                                 fi, gen_name(fi));
+        if (!mid && near)
+            return status::error(errc::invalid_argument, "feature point %u of generator '%s' is on the mirror plane", fi, gen_name(fi));
+        shared[v] = mid ? 1 : 0;
+        if (mid) ++rep.midline_vertices;
+    }
+    // An edge between two midline vertices must be an outline edge, else the
+    // two halves would both own it (a triangle spanning the head's width).
+    for (std::size_t t = 0; t < half.indices.size(); t += 3)
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t p = half.indices[t + std::size_t(k)], q = half.indices[t + std::size_t((k + 1) % 3)];
+            if (!shared[p] || !shared[q]) continue;
+            bool on_boundary = false;
+            for (std::size_t l = 0; l < half_loops.size() && !on_boundary; ++l) {
+                const std::uint32_t* lp = half_loops.loop(l);
+                const std::size_t ls = half_loops.loop_size(l);
+                for (std::size_t j = 0; j < ls; ++j)
+                    if ((lp[j] == p && lp[(j + 1) % ls] == q) || (lp[j] == q && lp[(j + 1) % ls] == p)) on_boundary = true;
+            }
+            if (!on_boundary)
+                return status::error(errc::degenerate_input,
+                                     "the half skin joins midline points %u ('%s') and %u ('%s') across its inside: add feature "
+                                     "points off the plane between them",
+                                     feature_of[p], gen_name(feature_of[p]), feature_of[q], gen_name(feature_of[q]));
+        }
+    // Region names: every ".L" region gets its ".R" twin for the mirrored half.
+    res.region_names.assign(fs.region_names.begin(), fs.region_names.end());
+    vector<region_id> mirror_region = ctx.make_vector<region_id>(fs.region_names.size(), no_region);
+    for (std::size_t r = 0; r < fs.region_names.size(); ++r) {
+        const std::string m = detail::mirrored_region_name(fs.region_names[r]);
+        region_id id = no_region;
+        for (std::size_t j = 0; j < res.region_names.size(); ++j)
+            if (res.region_names[j] == m) id = static_cast<region_id>(j);
+        if (id == no_region) {
+            res.region_names.push_back(m);
+            id = static_cast<region_id>(res.region_names.size() - 1);
+        }
+        mirror_region[r] = id;
+    }
+    vector<skin_side> coarse_side = ctx.make_vector<skin_side>();
+    PELT_TRY(mirror_and_stitch(res.coarse, coarse_side, half, shared.data(), fr, mirror_region, ctx));
+    rep.coarse_vertices = res.coarse.positions.size();
+    rep.coarse_triangles = res.coarse.indices.size() / 3;
+    auto ctopo = analyze_topology(view_of(res.coarse), nullptr, ctx);
+    if (!ctopo) return ctopo.error();
+    if (!ctopo->manifold() || !ctopo->oriented())
+        return status::error(errc::degenerate_input,
+                             "the stitched skin is not a manifold, oriented surface (%zu non-manifold edges, %zu non-manifold "
+                             "vertices, %zu misoriented edges): check the outline's midline points",
+                             ctopo->nonmanifold_edges, ctopo->nonmanifold_vertices, ctopo->misoriented_edges);
+    rep.seconds_stitch = detail::seconds_since(t0);
+
+    // 5. Loop subdivision; the midline stays on the plane.
+    t0 = clock::now();
+    auto sub = loop_subdivider::build(res.coarse, o.subdivision_levels, {}, ctx);
+    if (!sub) return sub.error();
+    mesh& m = res.mesh;
+    m.positions.resize(sub->vertex_count());
+    PELT_TRY(sub->evaluate(m.positions.data(), res.coarse.positions.data()));
+    m.indices = sub->indices();
+    vector<region_id> reg(res.coarse.regions.begin(), res.coarse.regions.end(), ctx.allocator_for<region_id>());
+    vector<skin_side> sd(coarse_side.begin(), coarse_side.end(), ctx.allocator_for<skin_side>());
+    for (int l = 0; l < o.subdivision_levels; ++l) {
+        const std::size_t nv = sub->vertex_count_at(l + 1);
+        vector<region_id> nreg = ctx.make_vector<region_id>(nv, no_region);
+        vector<skin_side> nsd = ctx.make_vector<skin_side>(nv, skin_side::midline);
+        for (std::size_t v = 0; v < nv; ++v) {
+            std::uint32_t pa = 0, pb = 0;
+            sub->parents(l, v, pa, pb);
+            nreg[v] = reg[pa] == reg[pb] ? reg[pa] : std::min(reg[pa], reg[pb]);
+            nsd[v] = sd[pa] == skin_side::midline ? sd[pb] : sd[pa];
+        }
+        reg = std::move(nreg);
+        sd = std::move(nsd);
+    }
+    m.regions = std::move(reg);
+    res.side = std::move(sd);
+    for (std::size_t v = 0; v < m.positions.size(); ++v)
+        if (res.side[v] == skin_side::midline) m.positions[v] = fr.snap(m.positions[v]);
+    rep.seconds_subdivide = detail::seconds_since(t0);
+
+    // UVs, normals, report.
+    t0 = clock::now();
+    const skin_uv_layout layout = fit_uv_layout(m.positions, fr, o.uv_margin);
+    compute_skin_uvs(m, res.seam_uvs, res.side, fr, layout);
+    if (o.compute_normals) PELT_TRY(compute_vertex_normals(m, ctx));
+    rep.seconds_uv = detail::seconds_since(t0);
+    boundary_loops floops(ctx);
+    auto ftopo = analyze_topology(view_of(m), &floops, ctx);
+    if (!ftopo) return ftopo.error();
+    // An opening's loop carries one region: the one most of its vertices
+    // have (the mouth loop passes through two midline profile points).
+    for (std::size_t l = 0; l < floops.size(); ++l) {
+        vector<std::size_t> count = ctx.make_vector<std::size_t>(res.region_names.size(), 0);
+        for (std::size_t k = 0; k < floops.loop_size(l); ++k)
+            if (m.regions[floops.loop(l)[k]] < count.size()) ++count[m.regions[floops.loop(l)[k]]];
+        const std::size_t best = std::size_t(std::max_element(count.begin(), count.end()) - count.begin());
+        for (std::size_t k = 0; k < floops.loop_size(l); ++k) m.regions[floops.loop(l)[k]] = static_cast<region_id>(best);
+    }
+    rep.topology = *ftopo;
+    rep.vertices = m.positions.size();
+    rep.triangles = m.indices.size() / 3;
+    rep.boundary_loops = ftopo->boundary_loop_count;
+    rep.euler_characteristic = ftopo->euler_characteristic;
+    rep.genus = int((2 - rep.euler_characteristic - std::ptrdiff_t(rep.boundary_loops)) / 2);
+    rep.manifold = ftopo->manifold();
+    rep.oriented = ftopo->oriented();
+    rep.seconds_total = detail::seconds_since(t_start);
+    return res;
+}
+
+/// Boundary loops of a skin whose vertices all carry `region` (e.g. the
+/// mouth opening for the lips). Loops are as analyze_topology gives them.
+inline status find_region_loops(boundary_loops& out, const mesh& skin, region_id region, const context& ctx = default_context()) {
+    boundary_loops all(ctx);
+    auto t = analyze_topology(view_of(skin), &all, ctx);
+    if (!t) return t.error();
+    if (skin.regions.size() != skin.positions.size())
+        return status::error(errc::invalid_argument, "the skin has no region per vertex");
+    out.vertices.clear();
+    out.offsets.assign(1, 0);
+    for (std::size_t l = 0; l < all.size(); ++l) {
+        std::size_t hits = 0;
+        for (std::size_t k = 0; k < all.loop_size(l); ++k) hits += skin.regions[all.loop(l)[k]] == region;
+        if (hits * 2 <= all.loop_size(l)) continue;  // a loop mostly of this region
+        out.vertices.insert(out.vertices.end(), all.loop(l), all.loop(l) + all.loop_size(l));
+        out.offsets.push_back(out.vertices.size());
+    }
+    return status::success();
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_SKIN_BOTTOM_UP_HPP
+// ---- end pelt/skin/bottom_up.hpp ----
 
 #endif  // PELT_PELT_HPP
 // ---- end pelt/pelt.hpp ----

@@ -80,6 +80,9 @@ struct warm_towel_options {
     int stall_iterations = 24;  ///< a vertex that gains < 5% of a step for this long is held by the membrane
     int self_intersection_check_interval = 8;  ///< deflation iterations between two self-intersection checkpoints
     int relax_iterations = 0;  ///< tangential relaxation passes after deflation (experimental; costs n queries each)
+    /// Inflate only around the anatomy points still outside (experimental: can
+    /// fold the skin) instead of uniformly along every normal.
+    bool local_inflation = false;
     bool inflate_only = false;  ///< stop after inflation (previews, debugging); the report still measures the skin
     void (*progress)(void* user, int iteration, float max_distance) = nullptr;  ///< after every iteration
     void* progress_user = nullptr;
@@ -117,7 +120,7 @@ struct unreachable_vertex {
 struct warm_towel_report {
     int inflate_iterations = 0;
     int deflate_iterations = 0;
-    float inflate_offset = 0.0f;  ///< total offset applied while inflating
+    float inflate_offset = 0.0f;  ///< largest total inflation of a vertex
     float max_distance = 0.0f;    ///< over all skin vertices, to the anatomy surface
     float mean_distance = 0.0f;
     float p95_distance = 0.0f;
@@ -430,12 +433,32 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
     // (angle-weighted pseudonormals) decides inside; it costs one closest-point
     // query, several times less than a winding number.
     const bool capped_closed = skin_bvh.closed();
+    // The caps alone, to tell points seen through a hole (close to its cap)
+    // from points that poke through the skin.
+    triangle_bvh cap_bvh(ctx);
+    const bool has_caps = skin_triangles < capped.indices.size() / 3;
+    vector<std::uint32_t> cap_indices(capped.indices.begin() + static_cast<std::ptrdiff_t>(3 * skin_triangles),
+                                      capped.indices.end(), ctx.allocator_for<std::uint32_t>());
+    auto rebuild_caps = [&]() -> status {
+        if (!has_caps) return status::success();
+        mesh_view cv;
+        cv.positions = *vec3_view::make(capped.positions.data(), capped.positions.size());
+        cv.indices = *index_view::make(cap_indices.data(), cap_indices.size());
+        auto b = triangle_bvh::build(cv, bvh_build_options{}, ctx);
+        if (!b) return b.error();
+        cap_bvh = std::move(*b);
+        return status::success();
+    };
+    PELT_TRY(rebuild_caps());
     auto classify = [&](std::size_t i) -> unsigned char {
-        if (capped_closed ? skin_bvh.signed_distance(anatomy_points[i]) < 0.0f : skin_bvh.inside(anatomy_points[i]))
-            return 0;
-        if (skin_triangles == capped.indices.size() / 3) return 1;
-        const closest_hit h = skin_bvh.closest_point(anatomy_points[i]);
-        return h.found() && h.primitive >= skin_triangles ? 2 : 1;
+        const glm::vec3 q = anatomy_points[i];
+        if (capped_closed ? skin_bvh.signed_distance(q) < 0.0f : skin_bvh.inside(q)) return 0;
+        if (!has_caps) return 1;
+        const closest_hit h = skin_bvh.closest_point(q);
+        if (!h.found()) return 1;
+        if (h.primitive >= skin_triangles) return 2;
+        const float reach_cap = std::sqrt(h.distance_squared) + 2.0f * o.threshold;
+        return cap_bvh.closest_point(q, reach_cap).found() ? 2 : 1;
     };
     auto collect_outside = [&](bool all) {
         if (all) {
@@ -484,31 +507,96 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
     const float offset_limit = (o.max_inflation > 0.0f ? o.max_inflation : 0.5f * scene) + 4.0f * o.threshold;
     collect_outside(true);
     const float inflate_smoothing = 0.25f * o.smoothing;
+    vector<float> push = ctx.make_vector<float>(n, 0.0f);
+    vector<glm::vec3> direct = ctx.make_vector<glm::vec3>(n, glm::vec3(0.0f));
+    vector<float> inflated_by = ctx.make_vector<float>(n, 0.0f);  // per vertex, total inflation so far
+    float most = 0.0f;
+    std::size_t best_outside = outside.size();
+    int no_progress = 0;
     while (!outside.empty()) {
-        if (rep.inflate_iterations >= o.max_inflate_iterations || rep.inflate_offset > offset_limit)
+        // A handful of points that stop responding (they sit in a fold or at a
+        // hole's rim) do not stall the fit: they are reported as uncontained.
+        if (outside.size() < best_outside) {
+            best_outside = outside.size();
+            no_progress = 0;
+        } else if (++no_progress >= 6 && outside.size() * 1000 <= point_count) {
+            break;
+        }
+        if (rep.inflate_iterations >= o.max_inflate_iterations || most > offset_limit)
             return status::error(errc::not_converged,
                                  "the skin could not enclose the anatomy: %zu of %zu anatomy points are still outside "
                                  "after %d inflation steps (total offset %g, limit %g, anatomy size %g); the skin may "
                                  "not surround the anatomy at all (seeds far away, parts crossing the mirror plane)",
                                  outside.size(), point_count, rep.inflate_iterations, double(rep.inflate_offset),
                                  double(offset_limit), double(scene));
+        // Local inflation: the vertices of the skin triangles closest to the
+        // points still outside move out along their normals by the gap (plus a
+        // threshold), the push spreading over a few rings so the skin bulges
+        // smoothly instead of spiking.
+        std::fill(push.begin(), push.end(), 0.0f);
+        std::fill(direct.begin(), direct.end(), glm::vec3(0.0f));
         float gap = 0.0f;
-        for (std::uint32_t i : outside)
-            gap = std::max(gap, std::sqrt(skin_bvh.closest_point(anatomy_points[i]).distance_squared));
-        float h = o.inflate_step;
-        if (h == 0.0f) h = std::min(std::max(0.5f * gap + o.threshold, o.step), std::max(o.step, 0.05f * scene));
-        h = std::min(h, std::max(offset_limit - rep.inflate_offset, o.step));
+        for (std::uint32_t i : outside) {
+            const glm::vec3 q = anatomy_points[i];
+            const closest_hit h = skin_bvh.closest_point(q);
+            if (!h.found() || h.primitive >= skin_triangles) continue;
+            const float dq = std::sqrt(h.distance_squared);
+            const float d = dq + o.threshold;
+            gap = std::max(gap, d);
+            // the closest triangle moves straight past the point
+            const glm::vec3 way = dq > 0.0f ? (q - h.point) * (d / dq) : glm::vec3(0.0f);
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t v = skin.indices[3 * h.primitive + k];
+                push[v] = std::max(push[v], d);
+                if (glm::dot(way, way) > glm::dot(direct[v], direct[v])) direct[v] = way;
+            }
+        }
+        const float cap_h = o.inflate_step > 0.0f ? o.inflate_step : std::max(o.step, 0.05f * scene);
+        if (!o.local_inflation) {  // the paper's uniform inflation along the normals
+            const float hu = std::min(std::max(0.5f * gap, o.step), cap_h);
+            std::fill(push.begin(), push.end(), hu);
+            std::fill(direct.begin(), direct.end(), glm::vec3(0.0f));
+        }
+        for (int ring = 0; ring < (o.local_inflation ? 4 : 0); ++ring) {
+            for (std::size_t v = 0; v < n; ++v) {
+                float m = push[v];
+                for (std::uint32_t k = adj.offsets[v]; k < adj.offsets[v + 1]; ++k)
+                    m = std::max(m, 0.75f * push[adj.neighbors[k]]);
+                delta[v].x = m;
+            }
+            for (std::size_t v = 0; v < n; ++v) push[v] = delta[v].x;
+        }
+        float h = 0.0f;
         detail::towel_normals(normals, pos, skin.indices);
-        for (std::size_t v = 0; v < n; ++v) pos[v] += h * normals[v];
+        for (std::size_t v = 0; v < n; ++v) {
+            const float mv = std::min(push[v], cap_h);
+            h = std::max(h, mv);
+            const float dl = glm::length(direct[v]);
+            if (dl > 0.0f) {
+                pos[v] += direct[v] * (std::min(dl, cap_h) / dl);
+                inflated_by[v] += std::min(dl, cap_h);
+            } else {
+                pos[v] += mv * normals[v];
+                inflated_by[v] += mv;
+            }
+            most = std::max(most, inflated_by[v]);
+        }
         if (inflate_smoothing > 0.0f) {
-            for (std::size_t v = 0; v < n; ++v) delta[v] = inflate_smoothing * laplacian(v);
+            for (std::size_t v = 0; v < n; ++v) delta[v] = push[v] > 0.0f ? inflate_smoothing * laplacian(v) : glm::vec3(0.0f);
             for (std::size_t v = 0; v < n; ++v) pos[v] += delta[v];
         }
-        rep.inflate_offset += h;
+        if (h == 0.0f) {  // every point left is closest to a cap: nothing to push, yet not exposed
+            return status::error(errc::not_converged,
+                                 "the skin could not enclose the anatomy: %zu anatomy points are outside but behind no "
+                                 "skin triangle (they face a hole)",
+                                 outside.size());
+        }
+        rep.inflate_offset = most;
         ++rep.inflate_iterations;
         ++iteration;
         capped.update(pos);
         PELT_TRY(skin_bvh.refit(capped.view()));
+        PELT_TRY(rebuild_caps());
         collect_outside(false);
         if (outside.empty()) collect_outside(true);
         report_progress(gap);
@@ -846,6 +934,7 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
     for (int round = 0; round < 8; ++round) {
         capped.update(pos);
         PELT_TRY(skin_bvh.refit(capped.view()));
+        PELT_TRY(rebuild_caps());
         collect_outside(true);
         if (outside.empty() || round == 7) break;
         repaired = true;
