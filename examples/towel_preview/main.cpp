@@ -4,8 +4,9 @@
 //
 //   towel_preview [out_dir] [anatomy.off]
 //
-// Without an OFF file it uses a small analytic anatomy (a skull-like ball,
-// a jaw capsule and two eyeballs). Exit code 0 on success, 1 on bad input.
+// Without an OFF file it uses pelt's built-in creature (the dog head); with
+// "analytic" a small analytic anatomy. Exit code 0 on success, 1 on bad input.
+#include "pelt/anatomy/builtin_creature.hpp"
 #include "pelt/skin/initial_skin.hpp"
 #include "pelt/skin/warm_towel.hpp"
 #include "support/off_reader.hpp"
@@ -68,6 +69,22 @@ bool analytic_scene(scene& sc) {
     return true;
 }
 
+bool creature_scene(scene& sc) {
+    auto a = pelt::make_builtin_creature(pelt::creature_params{});
+    if (!a) {
+        std::fprintf(stderr, "towel_preview: %s\n", a.error().message());
+        return false;
+    }
+    sc.anatomy = std::move(*a);
+    for (const pelt::anatomy_part& p : sc.anatomy.parts) {
+        if (p.kind == pelt::part_kind::marker) continue;
+        if (!p.mesh.indices.empty()) sc.shown.push_back(p.mesh);
+        for (const pelt::sphere& s : p.spheres) sc.shown.push_back(sphere_mesh(s));
+        for (const pelt::capsule& c : p.capsules) sc.shown.push_back(capsule_mesh(c));
+    }
+    return true;
+}
+
 bool off_scene(scene& sc, const std::string& path) {
     pelt::anatomy_part p;
     p.name = "bone.mesh";
@@ -114,13 +131,15 @@ bool render(const std::string& path, const scene& sc, const pelt::mesh& skin, co
 int main(int argc, char** argv) {
     const std::string out = argc > 1 ? argv[1] : ".";
     scene sc;
-    if (argc > 2) {
+    if (argc > 2 && std::string(argv[2]) == "analytic") {
+        analytic_scene(sc);
+    } else if (argc > 2) {
         if (!off_scene(sc, argv[2])) {
             std::fprintf(stderr, "towel_preview: cannot read an OFF mesh from %s\n", argv[2]);
             return 1;
         }
-    } else {
-        analytic_scene(sc);
+    } else if (!creature_scene(sc)) {
+        return 1;
     }
     auto bvh = pelt::build_anatomy_bvh(sc.anatomy);
     if (!bvh) {

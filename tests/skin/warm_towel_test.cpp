@@ -495,3 +495,28 @@ void fit_real_bones(const char* file, float threshold, float step, int level, st
 
 TEST(warm_towel, real_femur) { fit_real_bones("femur.off", 0.01f, 0.005f, 4, 13); }
 TEST(warm_towel, real_bones) { fit_real_bones("bones.off", 0.1f, 0.05f, 4, 7); }
+
+// ---- the built-in creature, from an enclosing ellipsoid (the bottom-up skin
+// needs more inflation than the normals allow today: see the report)
+
+#include "pelt/anatomy/builtin_creature.hpp"
+
+TEST(warm_towel, builtin_creature_from_bounds) {
+    auto a = pelt::make_builtin_creature(pelt::creature_params{});
+    ASSERT_TRUE(a.has_value()) << a.error().message();
+    auto bvh = pelt::build_anatomy_bvh(*a);
+    ASSERT_TRUE(bvh.has_value()) << bvh.error().message();
+    const std::vector<glm::vec3> pts = samples_of(*a, 0.004f);
+    auto start = pelt::initial_skin_from_bounds(view(pts), {4, 0.05f, true});
+    ASSERT_TRUE(start.has_value());
+    pelt::mesh skin = std::move(*start);
+    auto rep = pelt::warm_towel_fit(skin, *bvh, view(pts));
+    ASSERT_TRUE(rep.has_value()) << rep.error().message();
+    expectations e;
+    e.threshold = [](std::size_t) { return 0.004f; };
+    e.winding_stride = 23;
+    check_fit(skin, pts, [&](const glm::vec3& q) { return bvh->signed_distance(q); }, *rep, e);
+    std::printf("creature: %zu skin vertices, deflate %d, max %.4g mean %.4g p95 %.4g, unreachable %zu, %.3f s\n",
+                skin.vertex_count(), rep->deflate_iterations, rep->max_distance, rep->mean_distance, rep->p95_distance,
+                rep->unreachable_vertices, rep->seconds);
+}

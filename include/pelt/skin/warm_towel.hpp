@@ -959,6 +959,17 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
         queue.erase(std::unique(queue.begin(), queue.end()), queue.end());
         query(queue);
     }
+    if (repaired) {
+        // repairs must not buy containment with a self-intersection: back off
+        // the repaired vertices that collide, then measure containment again
+        for (std::uint32_t v = 0; v < n; ++v)
+            if (state[v] == detail::towel_state::contain) moved_since[v] = 1;
+        PELT_TRY(checkpoint());
+        capped.update(pos);
+        PELT_TRY(skin_bvh.refit(capped.view()));
+        PELT_TRY(rebuild_caps());
+        collect_outside(true);
+    }
     rep.uncontained_points = outside.size();
     rep.exposed_points = exposed;
     auto si_r = count_self_intersections(view_of(skin), ctx);
