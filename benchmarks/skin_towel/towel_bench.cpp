@@ -4,6 +4,8 @@
 //
 //   cmake -S . -B build/rel -G Ninja -DCMAKE_BUILD_TYPE=Release -DPELT_BUILD_BENCHMARKS=ON
 //   cmake --build build/rel --target pelt_skin_towel_bench && build/rel/benchmarks/skin_towel/pelt_skin_towel_bench
+#include "pelt/anatomy/builtin_creature.hpp"
+#include "pelt/skin/bottom_up.hpp"
 #include "pelt/skin/initial_skin.hpp"
 #include "pelt/skin/lips.hpp"
 #include "pelt/skin/warm_towel.hpp"
@@ -63,6 +65,84 @@ scene& femur_scene() {
 scene& bones_scene() {
     static scene s = load_scene("bones.off", 0.05f, 0.025f);
     return s;
+}
+
+// The built-in creature: anatomy samples at the threshold spacing; the
+// peer gets every part as triangles (meshes, spheres and capsules as
+// icospheres stretched along the capsule axis).
+scene& creature_scene() {
+    static scene s = [] {
+        scene sc;
+        sc.name = "creature";
+        auto a = pelt::make_builtin_creature(pelt::creature_params{});
+        if (!a) return sc;
+        sc.anatomy = std::move(*a);
+        auto b = pelt::build_anatomy_bvh(sc.anatomy);
+        if (!b) return sc;
+        sc.bvh = std::move(*b);
+        pelt::vector<glm::vec3> pts;
+        pelt::anatomy_sampling_options so;
+        so.spacing = sc.options.threshold;
+        if (!pelt::sample_anatomy(pts, sc.anatomy, so).ok()) return sc;
+        sc.points.assign(pts.begin(), pts.end());
+        pelt::mesh ico = *pelt::make_icosphere(2);
+        auto append = [&](const pelt::mesh& m, auto&& map) {
+            const std::uint32_t base = std::uint32_t(sc.soup.positions.size());
+            for (const glm::vec3& p : m.positions) sc.soup.positions.push_back(map(p));
+            for (std::uint32_t i : m.indices) sc.soup.indices.push_back(base + i);
+        };
+        for (const pelt::anatomy_part& p : sc.anatomy.parts) {
+            append(p.mesh, [](const glm::vec3& q) { return q; });
+            for (const pelt::sphere& sp : p.spheres)
+                append(ico, [&](const glm::vec3& q) { return sp.center + sp.radius * q; });
+            for (const pelt::capsule& c : p.capsules) {
+                const glm::vec3 mid = 0.5f * (c.a + c.b), axis = c.b - c.a;
+                const float half = 0.5f * glm::length(axis);
+                const glm::vec3 t = half > 0 ? axis / (2.0f * half) : glm::vec3(1, 0, 0);
+                append(ico, [&](const glm::vec3& q) {
+                    const float along = glm::dot(q, t);
+                    return mid + c.radius * (q - along * t) + (along * (half + c.radius)) * t;
+                });
+            }
+        }
+        sc.ok = true;
+        return sc;
+    }();
+    return s;
+}
+
+// The bottom-up skin of the built-in creature and its lips, per stage.
+void BM_creature_bottom_up(benchmark::State& state, int levels) {
+    pelt::creature_params cp;
+    auto a = pelt::make_builtin_creature(cp);
+    const pelt::skin_recipe recipe = pelt::builtin_creature_recipe(cp);
+    pelt::skin_options so;
+    so.subdivision_levels = levels;
+    std::size_t tris = 0, lip_tris = 0;
+    double t_skin = 0, t_lips = 0;
+    for (auto _ : state) {
+        std::clock_t c0 = std::clock();
+        auto sk = pelt::build_skin(*a, recipe, so);
+        std::clock_t c1 = std::clock();
+        if (!sk) {
+            state.SkipWithError(sk.error().message());
+            return;
+        }
+        pelt::boundary_loops mouth;
+        const pelt::region_id mouth_id = sk->find_region("mouth");
+        if (mouth_id != pelt::no_region && pelt::find_region_loops(mouth, sk->mesh, mouth_id).ok() && mouth.size()) {
+            auto lips = pelt::grow_lips(sk->mesh, mouth.loop(0), mouth.loop_size(0));
+            if (lips) lip_tris = lips->tube.triangle_count();
+        }
+        std::clock_t c2 = std::clock();
+        tris = sk->mesh.triangle_count();
+        t_skin = double(c1 - c0) / CLOCKS_PER_SEC;
+        t_lips = double(c2 - c1) / CLOCKS_PER_SEC;
+    }
+    state.counters["triangles"] = double(tris);
+    state.counters["lip_tris"] = double(lip_tris);
+    state.counters["skin_ms"] = t_skin * 1e3;
+    state.counters["lips_ms"] = t_lips * 1e3;
 }
 
 // A skin that starts near the anatomy, as the bottom-up skin does: the bone
@@ -208,7 +288,9 @@ void print_ratios() {
         int level;
         double alpha;
     };
-    const row rows[] = {{"femur, ellipsoid L5", &femur_scene, 5, 0.006},
+    const row rows[] = {{"creature, ellipsoid L5", &creature_scene, 5, 0.006},
+                        {"creature, ellipsoid L6", &creature_scene, 6, 0.003},
+                        {"femur, ellipsoid L5", &femur_scene, 5, 0.006},
                         {"femur, ellipsoid L6", &femur_scene, 6, 0.003},
                         {"bones, ellipsoid L5", &bones_scene, 5, 0.006}};
     std::printf("\n%-34s %10s %10s %10s %8s %11s\n", "(offset = threshold)", "ms", "triangles", "max dev", "self-x",
@@ -228,10 +310,15 @@ void print_ratios() {
 
 }  // namespace
 
+BENCHMARK_CAPTURE(BM_creature_bottom_up, L2, 2)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_creature_bottom_up, L3, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_towel, creature_ellipsoid_L5, &creature_scene, 5)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_towel, creature_ellipsoid_L6, &creature_scene, 6)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_towel, femur_ellipsoid_L5, &femur_scene, 5)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_towel, femur_ellipsoid_L6, &femur_scene, 6)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_towel, bones_ellipsoid_L5, &bones_scene, 5)->Unit(benchmark::kMillisecond);
 #if defined(PELT_HAVE_CGAL)
+BENCHMARK_CAPTURE(BM_alpha_wrap, creature_a006, &creature_scene, 0.006)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_alpha_wrap, femur_a006, &femur_scene, 0.006)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_alpha_wrap, bones_a006, &bones_scene, 0.006)->Unit(benchmark::kMillisecond);
 #endif

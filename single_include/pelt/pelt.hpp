@@ -3636,27 +3636,37 @@ PELT_NAMESPACE_END
 // by step against the normals until every skin vertex lies within a threshold
 // of the anatomy. pelt adds what makes the result safe to ship:
 //   - containment is verified, not assumed: every anatomy sample point must be
-//     inside the skin (winding number on a BVH of the skin with its holes
-//     capped, refit after every inflation step, checked again at the end);
+//     inside the skin (sign of the distance to the skin with its holes capped
+//     by centroid fans, a closed manifold; refit after every inflation step and
+//     checked again at the end); points seen through a hole (closest to its
+//     cap) are counted as exposed, not as escaped;
 //   - a vertex never passes through the anatomy: after a distance query d at a
 //     position, the open ball of radius d is free of anatomy, so every move is
-//     clamped to the distance bound minus a clearance (a Lipschitz bound that
-//     also lets a vertex move many steps between two queries);
-//   - a membrane (umbrella Laplacian) term lets the towel span gaps instead of
-//     being sucked into them; a vertex that the membrane holds still stops and
-//     is reported as unreachable ("spans a gap");
-//   - the skin never passes through itself: self-intersections are counted
-//     with the BVH after each phase; when deflation created some, it is redone
-//     from the inflated skin with checkpoints, backing off (smaller step,
-//     stiffer membrane, then freezing) at the first checkpoint that fails.
+//     clamped to that bound minus a clearance (a Lipschitz bound that also lets
+//     a vertex take many steps between two queries). The clearance includes a
+//     fraction of the vertex's largest triangle circumradius, so coarse
+//     triangles do not cut into the anatomy between their vertices;
+//   - the deflation direction is the inverted normal bent toward the closest
+//     anatomy point (a pure inward normal offset forms swallowtails past the
+//     curvature radius of convex parts);
+//   - a membrane term (umbrella Laplacian, and deflation damped where the
+//     concave mean curvature radius is below gap_radius) lets the towel span
+//     gaps instead of being sucked into them; a vertex that stops moving is
+//     reported with its reason (spans a gap, triangles too coarse);
+//   - the skin never passes through itself: every few iterations the triangles
+//     that moved are tested against their neighbourhood (BVH, exact triangle
+//     test); vertices of a triangle that now intersects go back to the last
+//     clean checkpoint and stop there (all moved vertices, when local
+//     back-offs keep colliding), so every checkpoint is intersection-free.
 //
 // Complexity: one inflation step is O(V + F + P_out log F) (P_out: anatomy
-// points still outside), one deflation step O(V + F + Q log A) where Q is the
-// number of vertices whose distance bound ran out (typically 2-4 queries per
-// vertex over the whole fit). Allocates O(V + F + P) scratch through the
-// context: positions, per-vertex state, the capped skin and its BVH.
-// Deterministic: every parallel loop writes per-vertex results only and all
-// reductions run sequentially in index order.
+// points still outside), one deflation step O(A + Q log N_anatomy) for A
+// active vertices, Q of which ran out of distance bound (typically 2-4
+// queries per vertex over the whole fit), plus O(F log F) per checkpoint.
+// Allocates O(V + F + P) scratch through the context (positions, per-vertex
+// state, adjacency, the capped skin and two BVHs over it).
+// Deterministic: parallel loops write per-vertex results only; reductions run
+// sequentially in index order.
 #ifndef PELT_SKIN_WARM_TOWEL_HPP
 #define PELT_SKIN_WARM_TOWEL_HPP
 
