@@ -17,6 +17,13 @@
 
 #include "pelt/geometry/bvh.hpp"
 #include "pelt/geometry/bvh_build.hpp"
+#include "pelt/anatomy/anatomy.hpp"
+#include "pelt/geometry/bvh.hpp"
+#include "pelt/geometry/bvh_build.hpp"
+#include "pelt/geometry/distance.hpp"
+#include "pelt/skin/initial_skin.hpp"
+#include "pelt/skin/lips.hpp"
+#include "pelt/skin/warm_towel.hpp"
 #include "pelt/geometry/delaunay.hpp"
 #include "pelt/geometry/distance.hpp"
 #include "pelt/geometry/predicates.hpp"
