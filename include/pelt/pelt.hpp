@@ -17,13 +17,6 @@
 
 #include "pelt/geometry/bvh.hpp"
 #include "pelt/geometry/bvh_build.hpp"
-#include "pelt/anatomy/anatomy.hpp"
-#include "pelt/geometry/bvh.hpp"
-#include "pelt/geometry/bvh_build.hpp"
-#include "pelt/geometry/distance.hpp"
-#include "pelt/skin/initial_skin.hpp"
-#include "pelt/skin/lips.hpp"
-#include "pelt/skin/warm_towel.hpp"
 #include "pelt/geometry/delaunay.hpp"
 #include "pelt/geometry/distance.hpp"
 #include "pelt/geometry/predicates.hpp"
@@ -36,8 +29,11 @@
 #include "pelt/anatomy/recipe_json.hpp"
 
 #include "pelt/skin/bottom_up.hpp"
+#include "pelt/skin/initial_skin.hpp"
+#include "pelt/skin/lips.hpp"
 #include "pelt/skin/mirror_stitch.hpp"
 #include "pelt/skin/topology_rules.hpp"
+#include "pelt/skin/warm_towel.hpp"
 
 #include "pelt/fur/fins.hpp"
 #include "pelt/fur/opacity.hpp"

@@ -325,6 +325,12 @@ PELT_NAMESPACE_END
 
 PELT_NAMESPACE_BEGIN
 
+namespace detail {
+PELT_FORCE_INLINE bool finite3(const glm::vec3& p) noexcept {
+    return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+}
+}  // namespace detail
+
 /// N floats per element, read from `data + i * stride`.
 template <int N>
 class float_view {
@@ -2757,10 +2763,6 @@ struct ray_hit {
 };
 
 namespace detail {
-
-PELT_FORCE_INLINE bool finite3(const glm::vec3& p) noexcept {
-    return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
-}
 
 // A triangle in leaf order with its edge dot products, 48 bytes. abab is
 // stored negated for slivers, which take the robust (slower) kernel.
@@ -6174,9 +6176,6 @@ inline std::size_t find_part(const anatomy& a, const char* name) noexcept {
 }
 
 namespace detail {
-inline bool finite3(const glm::vec3& v) noexcept {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
 /// A part is on the wrong side when any of its geometry reaches further than
 /// `tolerance` across the plane from its side.
 inline bool part_crosses(const anatomy_part& p, const mirror_plane& plane, int side, float tolerance) noexcept {
@@ -8548,6 +8547,1615 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_SKIN_BOTTOM_UP_HPP
 // ---- end pelt/skin/bottom_up.hpp ----
+// ---- begin pelt/skin/initial_skin.hpp ----
+// pelt/skin/initial_skin.hpp - an enclosing starting skin for the warm towel:
+// a subdivided icosahedron (geodesic sphere), optionally stretched into the
+// ellipsoid that encloses the bounding box of a point set.
+//
+// When no bottom-up skin is available (anatomy read from files with no
+// feature-point recipe), the warm towel can start from this shell and shrink
+// it onto the anatomy. Level L has 20 * 4^L triangles and 10 * 4^L + 2
+// vertices; building it is O(F log F) (edge midpoints found by sorting) and
+// allocates the mesh plus O(F) scratch through the context.
+#ifndef PELT_SKIN_INITIAL_SKIN_HPP
+#define PELT_SKIN_INITIAL_SKIN_HPP
+
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+/// One 1-to-4 midpoint subdivision of every triangle (new vertices at edge
+/// midpoints, shared between the two triangles of an edge; normals, UVs and
+/// regions are dropped). O(F log F).
+inline status subdivide_midpoint(mesh& m, const context& ctx = default_context()) {
+    vector<edge> edges = ctx.make_vector<edge>();
+    PELT_TRY(extract_edges(edges, view_of(m), ctx));
+    if (m.positions.size() + edges.size() >= 0xFFFFFFFFu)
+        return status::error(errc::out_of_memory, "subdivision would exceed 32-bit vertex ids");
+    const std::uint32_t first = static_cast<std::uint32_t>(m.positions.size());
+    for (const edge& e : edges) m.positions.push_back(0.5f * (m.positions[e.a] + m.positions[e.b]));
+    auto mid = [&](std::uint32_t a, std::uint32_t b) {
+        const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
+        const auto it = std::lower_bound(edges.begin(), edges.end(), lo, [hi](const edge& e, std::uint32_t x) {
+            return e.a < x || (e.a == x && e.b < hi);
+        });
+        return first + static_cast<std::uint32_t>(it - edges.begin());
+    };
+    vector<std::uint32_t> next = ctx.make_vector<std::uint32_t>();
+    next.reserve(m.indices.size() * 4);
+    for (std::size_t f = 0; f + 2 < m.indices.size(); f += 3) {
+        const std::uint32_t a = m.indices[f], b = m.indices[f + 1], c = m.indices[f + 2];
+        const std::uint32_t ab = mid(a, b), bc = mid(b, c), ca = mid(c, a);
+        const std::uint32_t tri[12] = {a, ab, ca, b, bc, ab, c, ca, bc, ab, bc, ca};
+        next.insert(next.end(), tri, tri + 12);
+    }
+    m.indices.assign(next.begin(), next.end());
+    m.normals.clear();
+    m.uvs.clear();
+    m.regions.clear();
+    return status::success();
+}
+
+/// A unit geodesic sphere (radius 1, centred at the origin) with outward
+/// normals, counter-clockwise triangles seen from outside. Levels 0 to 8.
+inline result<mesh> make_icosphere(int subdivisions, const context& ctx = default_context()) {
+    if (subdivisions < 0 || subdivisions > 8)
+        return status::error(errc::invalid_argument, "icosphere subdivision level must be in [0, 8], got %d",
+                             subdivisions);
+    mesh m(ctx);
+    const float t = (1.0f + std::sqrt(5.0f)) * 0.5f;
+    const glm::vec3 base[12] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                                {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+    const std::uint32_t faces[60] = {0, 11, 5, 0, 5,  1,  0,  1,  7,  0,  7,  10, 0, 10, 11, 1, 5, 9, 5, 11,
+                                     4, 11, 10, 2, 10, 7, 6, 7, 1, 8, 3, 9,  4,  3, 4,  2,  3, 2, 6, 3, 6, 8,
+                                     3, 8,  9, 4, 9,  5, 2, 4, 11, 6, 2, 10, 8, 6, 7,  9, 8, 1};
+    for (const glm::vec3& p : base) m.positions.push_back(glm::normalize(p));
+    m.indices.assign(faces, faces + 60);
+    for (int level = 0; level < subdivisions; ++level) {
+        PELT_TRY(subdivide_midpoint(m, ctx));
+        for (glm::vec3& p : m.positions) p = glm::normalize(p);
+    }
+    m.normals.assign(m.positions.begin(), m.positions.end());
+    return m;
+}
+
+struct bounds_skin_options {
+    int subdivisions = 4;  ///< icosphere level: 4 gives 5120 triangles, 5 gives 20480
+    float margin = 0.1f;   ///< extra size, as a fraction of the largest half extent
+    bool ellipsoid = true; ///< false: a sphere around the box
+};
+
+/// A closed skin that encloses every point: the ellipsoid through the corners
+/// of the points' bounding box (semi-axes sqrt(3) times the half extents),
+/// grown by `margin`. Flat or degenerate boxes get a minimum thickness of 5%
+/// of the largest extent.
+inline result<mesh> initial_skin_from_bounds(const vec3_view& points, const bounds_skin_options& o = {},
+                                             const context& ctx = default_context()) {
+    if (points.empty()) return status::error(errc::invalid_argument, "no points to enclose");
+    if (!(o.margin >= 0.0f) || !std::isfinite(o.margin))
+        return status::error(errc::invalid_argument, "margin must be a finite non-negative fraction, got %g",
+                             double(o.margin));
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        const glm::vec3 p = points[i];
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+            return status::error(errc::invalid_argument, "point %zu has a non-finite coordinate (NaN or Inf)", i);
+    }
+    const aabb box = bounds(points);
+    glm::vec3 half = 0.5f * box.extent();
+    const float largest = std::max(half.x, std::max(half.y, half.z));
+    if (!(largest > 0.0f))
+        return status::error(errc::degenerate_input, "all %zu points coincide: there is no extent to enclose",
+                             points.size());
+    half = glm::max(half, glm::vec3(0.05f * largest));
+    glm::vec3 axes = o.ellipsoid ? 1.7320508f * half : glm::vec3(glm::length(half));
+    axes += glm::vec3(o.margin * largest);
+    auto sphere_r = make_icosphere(o.subdivisions, ctx);
+    if (!sphere_r) return sphere_r.error();
+    mesh m = std::move(*sphere_r);
+    const glm::vec3 c = box.center();
+    for (glm::vec3& p : m.positions) p = c + p * axes;
+    PELT_TRY(compute_vertex_normals(m, ctx));
+    return m;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_SKIN_INITIAL_SKIN_HPP
+// ---- end pelt/skin/initial_skin.hpp ----
+// ---- begin pelt/skin/lips.hpp ----
+// pelt/skin/lips.hpp - lips grown along the mouth opening of a skin.
+//
+// Technique (Navarro Newball et al., anatomy-guided bottom-up creature
+// skinning): spheres are placed along the boundary loop of the mouth, their
+// centres generated with the 3D parametric line equation
+// P(t) = P_i + t (P_{i+1} - P_i) between consecutive boundary vertices, their
+// radii varying along the mouth. pelt outputs those spheres as meshes (as the
+// paper renders them) and, for engines, their envelope as one smooth, closed,
+// manifold, UV-mapped tube: a circle of radius r(s) swept around a closed
+// uniform cubic B-spline through the loop (C2 centreline), with
+// rotation-minimizing frames (Wang et al. 2008, double reflection) whose
+// closing twist is spread evenly along the loop.
+//
+// Radius profile (lips_options): four radii - upper/lower lip, frontal/lateral
+// - blended bilinearly. With c the loop centroid, f in [0, 1] is how frontal a
+// point is (its position along `forward`, 1 at the front-most loop vertex, 0
+// at the back-most: the mouth corners) and b in [0, 1] how low it is (0.5 on
+// the plane through c normal to `up`, saturating at half the loop's vertical
+// half-extent). Frontal/lateral is blended with smoothstep(f), so the lateral
+// lower lips (the flews of a dog) are the thickest and the frontal upper lip
+// the thinnest by default. Radii are clamped to 0.8 times the centreline's
+// radius of curvature and to 0.45 times the distance to non-adjacent parts of
+// the centreline, so the tube never folds into itself.
+//
+// Complexity: O(L * s) spheres, O(M * K) tube vertices, O(M^2) for the
+// clearance clamp (M centreline samples, about 4 per loop vertex). Allocates
+// the outputs and O(M) scratch through the context.
+#ifndef PELT_SKIN_LIPS_HPP
+#define PELT_SKIN_LIPS_HPP
+
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+PELT_NAMESPACE_BEGIN
+
+struct lips_options {
+    glm::vec3 up{0.0f, 1.0f, 0.0f};       ///< creature up (+y, the anatomy convention)
+    glm::vec3 forward{0.0f, 0.0f, 1.0f};  ///< out of the snout (+z)
+    /// Radii; when `relative` they are fractions of the mouth loop's perimeter,
+    /// otherwise lengths in scene units.
+    bool relative = true;
+    float upper_frontal = 0.010f;
+    float upper_lateral = 0.016f;
+    float lower_frontal = 0.014f;
+    float lower_lateral = 0.026f;
+    int spheres_per_edge = 2;     ///< spheres at t = k / spheres_per_edge on every boundary edge
+    int sphere_subdivisions = 1;  ///< icosphere level of each sphere mesh (1: 80 triangles)
+    int tube_segments = 0;        ///< centreline samples; 0: 4 per loop vertex, at least 32
+    int tube_sides = 12;          ///< vertices around the tube
+};
+
+/// The radius profile as a function of position, for a given mouth loop.
+struct lips_profile {
+    glm::vec3 center{0.0f}, up{0, 1, 0}, forward{0, 0, 1};
+    float front_min = 0, front_max = 1, up_half = 1;
+    float upper_frontal = 0, upper_lateral = 0, lower_frontal = 0, lower_lateral = 0;  // lengths
+
+    /// Frontal-ness f and lowness b of a point, each in [0, 1].
+    void weights(float& f, float& b, const glm::vec3& p) const noexcept {
+        const glm::vec3 d = p - center;
+        const float span = front_max - front_min;
+        f = span > 0.0f ? (glm::dot(d, forward) - front_min) / span : 0.5f;
+        f = std::min(1.0f, std::max(0.0f, f));
+        const float u = up_half > 0.0f ? glm::dot(d, up) / up_half : 0.0f;
+        b = 0.5f - 0.5f * std::min(1.0f, std::max(-1.0f, u));
+    }
+    float radius(const glm::vec3& p) const noexcept {
+        float f, b;
+        weights(f, b, p);
+        const float s = f * f * (3.0f - 2.0f * f);  // smoothstep: 1 frontal, 0 lateral
+        const float upper = s * upper_frontal + (1.0f - s) * upper_lateral;
+        const float lower = s * lower_frontal + (1.0f - s) * lower_lateral;
+        return (1.0f - b) * upper + b * lower;
+    }
+};
+
+struct lips_result {
+    vector<sphere> spheres;   ///< along the loop, in order
+    mesh sphere_meshes;       ///< every sphere as an icosphere, concatenated
+    mesh tube;                ///< the envelope: closed, manifold (a torus), normals and UVs
+    vector<glm::vec3> centerline;  ///< tube ring centres, in order
+    vector<float> radii;           ///< tube ring radii (after clamping)
+    lips_profile profile;
+    std::size_t clamped_rings = 0;  ///< rings whose profile radius was reduced to keep the tube clear of itself
+
+    explicit lips_result(const context& ctx = default_context())
+        : spheres(ctx.allocator_for<sphere>()),
+          sphere_meshes(ctx),
+          tube(ctx),
+          centerline(ctx.allocator_for<glm::vec3>()),
+          radii(ctx.allocator_for<float>()) {}
+};
+
+/// Build the profile for a loop of points (exposed for tests and tools).
+inline result<lips_profile> make_lips_profile(const glm::vec3* loop, std::size_t n, const lips_options& o) {
+    if (n < 3) return status::error(errc::invalid_argument, "a mouth loop needs at least 3 vertices, got %zu", n);
+    const float radii[4] = {o.upper_frontal, o.upper_lateral, o.lower_frontal, o.lower_lateral};
+    for (float r : radii)
+        if (!(r > 0.0f) || !std::isfinite(r))
+            return status::error(errc::invalid_argument, "lip radii must be positive and finite, got %g", double(r));
+    const float ul = glm::length(o.up), fl = glm::length(o.forward);
+    if (!(ul > 0.0f) || !(fl > 0.0f) || !std::isfinite(ul) || !std::isfinite(fl))
+        return status::error(errc::invalid_argument, "lips up and forward directions must be finite and non-zero");
+    lips_profile p;
+    p.forward = o.forward / fl;
+    glm::vec3 up = o.up / ul;
+    up -= glm::dot(up, p.forward) * p.forward;
+    if (glm::length(up) < 1e-3f)
+        return status::error(errc::invalid_argument, "lips up and forward directions must not be parallel");
+    p.up = glm::normalize(up);
+    glm::dvec3 c(0.0);
+    double perimeter = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        c += glm::dvec3(loop[i]);
+        perimeter += glm::length(glm::dvec3(loop[(i + 1) % n]) - glm::dvec3(loop[i]));
+    }
+    p.center = glm::vec3(c / double(n));
+    if (!(perimeter > 0.0))
+        return status::error(errc::degenerate_input, "the mouth loop has zero length: all its vertices coincide");
+    p.front_min = std::numeric_limits<float>::max();
+    p.front_max = -std::numeric_limits<float>::max();
+    float up_abs = 0.0f;
+    for (std::size_t i = 0; i < n; ++i) {
+        const glm::vec3 d = loop[i] - p.center;
+        p.front_min = std::min(p.front_min, glm::dot(d, p.forward));
+        p.front_max = std::max(p.front_max, glm::dot(d, p.forward));
+        up_abs = std::max(up_abs, std::fabs(glm::dot(d, p.up)));
+    }
+    p.up_half = 0.5f * up_abs;
+    const float scale = o.relative ? static_cast<float>(perimeter) : 1.0f;
+    p.upper_frontal = o.upper_frontal * scale;
+    p.upper_lateral = o.upper_lateral * scale;
+    p.lower_frontal = o.lower_frontal * scale;
+    p.lower_lateral = o.lower_lateral * scale;
+    return p;
+}
+
+/// Grow lips along `mouth_loop` (indices into skin.positions, a closed loop in
+/// order, e.g. one of analyze_topology's boundary loops).
+inline result<lips_result> grow_lips(const mesh& skin, const std::uint32_t* mouth_loop, std::size_t loop_size,
+                                     const lips_options& o = {}, const context& ctx = default_context()) {
+    if (!mouth_loop && loop_size) return status::error(errc::invalid_argument, "mouth loop pointer is null");
+    if (loop_size < 3)
+        return status::error(errc::invalid_argument, "a mouth loop needs at least 3 vertices, got %zu", loop_size);
+    if (o.spheres_per_edge < 1 || o.spheres_per_edge > 64)
+        return status::error(errc::invalid_argument, "spheres_per_edge must be in [1, 64], got %d", o.spheres_per_edge);
+    if (o.tube_sides < 3 || o.tube_sides > 256)
+        return status::error(errc::invalid_argument, "tube_sides must be in [3, 256], got %d", o.tube_sides);
+    if (o.tube_segments != 0 && (o.tube_segments < 8 || o.tube_segments > 100000))
+        return status::error(errc::invalid_argument, "tube_segments must be 0 (automatic) or in [8, 100000], got %d",
+                             o.tube_segments);
+    vector<glm::vec3> loop = ctx.make_vector<glm::vec3>(loop_size);
+    for (std::size_t i = 0; i < loop_size; ++i) {
+        if (mouth_loop[i] >= skin.vertex_count())
+            return status::error(errc::invalid_argument, "mouth loop entry %zu is vertex %u, the skin has %zu vertices",
+                                 i, mouth_loop[i], skin.vertex_count());
+        loop[i] = skin.positions[mouth_loop[i]];
+        if (!std::isfinite(loop[i].x) || !std::isfinite(loop[i].y) || !std::isfinite(loop[i].z))
+            return status::error(errc::invalid_mesh, "mouth loop vertex %u has a non-finite coordinate", mouth_loop[i]);
+    }
+    auto prof = make_lips_profile(loop.data(), loop_size, o);
+    if (!prof) return prof.error();
+    lips_result out(ctx);
+    out.profile = *prof;
+
+    // ---- spheres on the parametric lines between consecutive boundary vertices
+    auto ico = make_icosphere(o.sphere_subdivisions, ctx);
+    if (!ico) return ico.error();
+    const std::size_t sphere_count = loop_size * static_cast<std::size_t>(o.spheres_per_edge);
+    out.spheres.reserve(sphere_count);
+    for (std::size_t i = 0; i < loop_size; ++i) {
+        const glm::vec3 a = loop[i], b = loop[(i + 1) % loop_size];
+        for (int k = 0; k < o.spheres_per_edge; ++k) {
+            const float t = float(k) / float(o.spheres_per_edge);
+            sphere s;
+            s.center = a + t * (b - a);
+            s.radius = out.profile.radius(s.center);
+            out.spheres.push_back(s);
+        }
+    }
+    {
+        mesh& sm = out.sphere_meshes;
+        const std::size_t nv = ico->vertex_count();
+        sm.positions.reserve(nv * sphere_count);
+        sm.normals.reserve(nv * sphere_count);
+        sm.indices.reserve(ico->indices.size() * sphere_count);
+        for (const sphere& s : out.spheres) {
+            const std::uint32_t base = static_cast<std::uint32_t>(sm.positions.size());
+            for (std::size_t v = 0; v < nv; ++v) {
+                sm.positions.push_back(s.center + s.radius * ico->positions[v]);
+                sm.normals.push_back(ico->normals[v]);
+            }
+            for (std::uint32_t idx : ico->indices) sm.indices.push_back(base + idx);
+        }
+    }
+
+    // ---- centreline: closed uniform cubic B-spline with the loop as control polygon
+    const std::size_t m = o.tube_segments ? static_cast<std::size_t>(o.tube_segments)
+                                          : std::max<std::size_t>(32, 4 * loop_size);
+    const std::size_t k = static_cast<std::size_t>(o.tube_sides);
+    out.centerline.resize(m);
+    vector<glm::vec3> tangent = ctx.make_vector<glm::vec3>(m);
+    for (std::size_t i = 0; i < m; ++i) {
+        const double u = double(i) * double(loop_size) / double(m);
+        const std::size_t seg = std::min(static_cast<std::size_t>(u), loop_size - 1);
+        const float t = static_cast<float>(u - double(seg));
+        const glm::vec3 p0 = loop[(seg + loop_size - 1) % loop_size], p1 = loop[seg], p2 = loop[(seg + 1) % loop_size],
+                        p3 = loop[(seg + 2) % loop_size];
+        const float t2 = t * t, t3 = t2 * t;
+        const float b0 = (1 - 3 * t + 3 * t2 - t3) / 6, b1 = (4 - 6 * t2 + 3 * t3) / 6,
+                    b2 = (1 + 3 * t + 3 * t2 - 3 * t3) / 6, b3 = t3 / 6;
+        out.centerline[i] = b0 * p0 + b1 * p1 + b2 * p2 + b3 * p3;
+        const float d0 = -0.5f * (1 - t) * (1 - t), d1 = 1.5f * t2 - 2 * t, d2 = 0.5f + t - 1.5f * t2, d3 = 0.5f * t2;
+        tangent[i] = d0 * p0 + d1 * p1 + d2 * p2 + d3 * p3;
+    }
+    for (std::size_t i = 0; i < m; ++i) {
+        float len = glm::length(tangent[i]);
+        if (!(len > 1e-20f)) {  // a stationary point: use the chord
+            tangent[i] = out.centerline[(i + 1) % m] - out.centerline[(i + m - 1) % m];
+            len = glm::length(tangent[i]);
+        }
+        if (!(len > 1e-20f))
+            return status::error(errc::degenerate_input, "the mouth loop is degenerate: its centreline stops at sample %zu",
+                                 i);
+        tangent[i] /= len;
+    }
+
+    // ---- radii from the profile, clamped by curvature and by clearance
+    out.radii.resize(m);
+    double length = 0.0;
+    vector<float> arc = ctx.make_vector<float>(m + 1, 0.0f);
+    for (std::size_t i = 0; i < m; ++i) {
+        length += glm::length(out.centerline[(i + 1) % m] - out.centerline[i]);
+        arc[i + 1] = static_cast<float>(length);
+    }
+    float r_max = 0.0f;
+    for (std::size_t i = 0; i < m; ++i) {
+        out.radii[i] = out.profile.radius(out.centerline[i]);
+        r_max = std::max(r_max, out.radii[i]);
+    }
+    const float total = static_cast<float>(length);
+    for (std::size_t i = 0; i < m; ++i) {
+        float r = out.radii[i];
+        const glm::vec3 prev = out.centerline[(i + m - 1) % m], cur = out.centerline[i], nxt = out.centerline[(i + 1) % m];
+        // circumradius of three consecutive samples
+        const float a = glm::length(cur - prev), b = glm::length(nxt - cur), c = glm::length(nxt - prev);
+        const float area2 = glm::length(glm::cross(cur - prev, nxt - prev));
+        if (area2 > 0.0f) r = std::min(r, 0.8f * (a * b * c) / (2.0f * area2));
+        const float window = 3.0f * r_max;
+        float clear = std::numeric_limits<float>::max();
+        for (std::size_t j = 0; j < m; ++j) {
+            float s = std::fabs(arc[j] - arc[i]);
+            s = std::min(s, total - s);
+            if (s <= window) continue;
+            clear = std::min(clear, glm::length(out.centerline[j] - cur));
+        }
+        if (clear < std::numeric_limits<float>::max()) r = std::min(r, 0.45f * clear);
+        if (r < out.radii[i]) ++out.clamped_rings;
+        out.radii[i] = r;
+    }
+
+    // ---- rotation-minimizing frames (double reflection), closing twist spread evenly
+    vector<glm::vec3> normal = ctx.make_vector<glm::vec3>(m + 1);
+    {
+        glm::vec3 t0 = tangent[0];
+        glm::vec3 ref = std::fabs(t0.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+        normal[0] = glm::normalize(ref - glm::dot(ref, t0) * t0);
+    }
+    for (std::size_t i = 0; i < m; ++i) {
+        const std::size_t j = (i + 1) % m;
+        const glm::vec3 v1 = out.centerline[j] - out.centerline[i];
+        const float c1 = glm::dot(v1, v1);
+        glm::vec3 rl = normal[i], tl = tangent[i];
+        if (c1 > 0.0f) {
+            rl -= (2.0f / c1) * glm::dot(v1, rl) * v1;
+            tl -= (2.0f / c1) * glm::dot(v1, tl) * v1;
+        }
+        const glm::vec3 v2 = tangent[j] - tl;
+        const float c2 = glm::dot(v2, v2);
+        glm::vec3 r = rl;
+        if (c2 > 0.0f) r -= (2.0f / c2) * glm::dot(v2, rl) * v2;
+        r -= glm::dot(r, tangent[j]) * tangent[j];
+        normal[i + 1] = glm::normalize(r);
+    }
+    // twist between the transported frame back at sample 0 and the start frame
+    const glm::vec3 binormal0 = glm::cross(tangent[0], normal[0]);
+    const float twist = std::atan2(glm::dot(normal[m], binormal0), glm::dot(normal[m], normal[0]));
+
+    // ---- the tube: m rings of k vertices, welded into a torus; ping-pong UVs
+    mesh& tube = out.tube;
+    tube.positions.resize(m * k);
+    tube.normals.resize(m * k);
+    tube.uvs.resize(m * k);
+    const float two_pi = 6.28318530717958647692f;
+    for (std::size_t i = 0; i < m; ++i) {
+        const float correction = -twist * float(i) / float(m);
+        const glm::vec3 t = tangent[i];
+        const glm::vec3 n0 = normal[i], b0 = glm::cross(t, n0);
+        const glm::vec3 nn = std::cos(correction) * n0 + std::sin(correction) * b0;
+        const glm::vec3 bb = glm::cross(t, nn);
+        const float u = 1.0f - std::fabs(2.0f * float(i) / float(m) - 1.0f);
+        for (std::size_t j = 0; j < k; ++j) {
+            const float th = two_pi * float(j) / float(k);
+            const glm::vec3 d = std::cos(th) * nn + std::sin(th) * bb;
+            tube.positions[i * k + j] = out.centerline[i] + out.radii[i] * d;
+            tube.normals[i * k + j] = d;
+            tube.uvs[i * k + j] = glm::vec2(u, 1.0f - std::fabs(2.0f * float(j) / float(k) - 1.0f));
+        }
+    }
+    tube.indices.reserve(6 * m * k);
+    for (std::size_t i = 0; i < m; ++i) {
+        const std::size_t i1 = (i + 1) % m;
+        for (std::size_t j = 0; j < k; ++j) {
+            const std::size_t j1 = (j + 1) % k;
+            const std::uint32_t a = static_cast<std::uint32_t>(i * k + j), b = static_cast<std::uint32_t>(i1 * k + j),
+                                c = static_cast<std::uint32_t>(i1 * k + j1), d = static_cast<std::uint32_t>(i * k + j1);
+            // counter-clockwise seen from outside (the ring direction d points out)
+            const std::uint32_t tri[6] = {a, d, c, a, c, b};
+            tube.indices.insert(tube.indices.end(), tri, tri + 6);
+        }
+    }
+    return out;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_SKIN_LIPS_HPP
+// ---- end pelt/skin/lips.hpp ----
+// ---- begin pelt/skin/warm_towel.hpp ----
+// pelt/skin/warm_towel.hpp - the "warm towel" fit of a skin onto its anatomy.
+//
+// Technique (Navarro Newball, Herrera Botero, Loaiza Buitrago, anatomy-guided
+// bottom-up creature skinning): inflate the subdivided skin along its vertex
+// normals until every part of the anatomy is inside it, then deflate it step
+// by step against the normals until every skin vertex lies within a threshold
+// of the anatomy. pelt adds what makes the result safe to ship:
+//   - containment is verified, not assumed: every anatomy sample point must be
+//     inside the skin (sign of the distance to the skin with its holes capped
+//     by centroid fans, a closed manifold; refit after every inflation step and
+//     checked again at the end); points seen through a hole (closest to its
+//     cap) are counted as exposed, not as escaped;
+//   - a vertex never passes through the anatomy: after a distance query d at a
+//     position, the open ball of radius d is free of anatomy, so every move is
+//     clamped to that bound minus a clearance (a Lipschitz bound that also lets
+//     a vertex take many steps between two queries). The clearance includes a
+//     fraction of the vertex's largest triangle circumradius, so coarse
+//     triangles do not cut into the anatomy between their vertices;
+//   - the deflation direction is the inverted normal bent toward the closest
+//     anatomy point (a pure inward normal offset forms swallowtails past the
+//     curvature radius of convex parts);
+//   - a membrane term (umbrella Laplacian, and deflation damped where the
+//     concave mean curvature radius is below gap_radius) lets the towel span
+//     gaps instead of being sucked into them; a vertex that stops moving is
+//     reported with its reason (spans a gap, triangles too coarse);
+//   - the skin never passes through itself: every few iterations the triangles
+//     that moved are tested against their neighbourhood (BVH, exact triangle
+//     test); vertices of a triangle that now intersects go back to the last
+//     clean checkpoint and stop there (all moved vertices, when local
+//     back-offs keep colliding), so every checkpoint is intersection-free.
+//
+// Complexity: one inflation step is O(V + F + P_out log F) (P_out: anatomy
+// points still outside), one deflation step O(A + Q log N_anatomy) for A
+// active vertices, Q of which ran out of distance bound (typically 2-4
+// queries per vertex over the whole fit), plus O(F log F) per checkpoint.
+// Allocates O(V + F + P) scratch through the context (positions, per-vertex
+// state, adjacency, the capped skin and two BVHs over it).
+// Deterministic: parallel loops write per-vertex results only; reductions run
+// sequentially in index order.
+#ifndef PELT_SKIN_WARM_TOWEL_HPP
+#define PELT_SKIN_WARM_TOWEL_HPP
+
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+PELT_NAMESPACE_BEGIN
+
+struct warm_towel_options {
+    float step = 0.002f;       ///< largest deflation move per iteration (scene units, meters by default)
+    float threshold = 0.004f;  ///< a vertex stops once its distance to the anatomy is <= this
+    /// Optional per-region thresholds indexed by the skin's region labels
+    /// (skin.regions); labels outside [0, region_threshold_count) use `threshold`.
+    const float* region_thresholds = nullptr;
+    std::size_t region_threshold_count = 0;
+    int max_iterations = 500;          ///< deflation iteration cap
+    int max_inflate_iterations = 200;  ///< inflation iteration cap
+    float inflate_step = 0.0f;         ///< inflation offset per iteration; 0: automatic (from the gap left)
+    /// Largest total inflation before the anatomy is declared unenclosable;
+    /// 0: half the diagonal of the anatomy points' bounding box (a skin that
+    /// needs more than that does not surround the anatomy in the first place).
+    float max_inflation = 0.0f;
+    float smoothing = 0.5f;            ///< Laplacian (membrane) weight in [0, 1): fairness and triangle quality
+    /// Gaps narrower than about twice this are spanned: a vertex whose
+    /// concave mean-curvature radius falls below it stops deflating (the
+    /// membrane holds it). Mesh-resolution independent. 0: follow every dent.
+    float gap_radius = 0.01f;
+    /// Deflation direction: 1 moves straight against the vertex normal (the
+    /// paper), 0 straight toward the closest anatomy point; in between blends.
+    float normal_weight = 0.25f;
+    float clearance = 0.25f;           ///< fraction of the threshold always kept between a vertex and the anatomy
+    /// Fraction of a vertex's largest triangle circumradius also kept as
+    /// clearance, so that coarse triangles do not cut into sharp anatomy
+    /// between their vertices (1: guaranteed for any anatomy; smooth anatomy
+    /// needs far less).
+    float fan_clearance = 0.25f;
+    int stall_iterations = 24;  ///< a vertex that gains < 5% of a step for this long is held by the membrane
+    int self_intersection_check_interval = 8;  ///< deflation iterations between two self-intersection checkpoints
+    int relax_iterations = 0;  ///< tangential relaxation passes after deflation (experimental; costs n queries each)
+    /// Inflate only around the anatomy points still outside (experimental: can
+    /// fold the skin) instead of uniformly along every normal.
+    bool local_inflation = false;
+    bool inflate_only = false;  ///< stop after inflation (previews, debugging); the report still measures the skin
+    void (*progress)(void* user, int iteration, float max_distance) = nullptr;  ///< after every iteration
+    void* progress_user = nullptr;
+};
+
+/// Why a vertex did not come within its threshold.
+enum class unreachable_reason : std::uint8_t {
+    none = 0,
+    spans_gap,          ///< the membrane holds it over a gap or concavity (it stopped moving)
+    iteration_cap,      ///< still moving when max_iterations ran out
+    self_intersection,  ///< frozen because moving on made the skin intersect itself
+    containment,        ///< pushed back out so that the anatomy stays inside the skin
+    too_coarse,         ///< its triangles are too large to come that close without cutting into the anatomy
+};
+
+constexpr const char* unreachable_reason_name(unreachable_reason r) noexcept {
+    switch (r) {
+        case unreachable_reason::none: return "none";
+        case unreachable_reason::spans_gap: return "spans_gap";
+        case unreachable_reason::iteration_cap: return "iteration_cap";
+        case unreachable_reason::self_intersection: return "self_intersection";
+        case unreachable_reason::containment: return "containment";
+        case unreachable_reason::too_coarse: return "too_coarse";
+    }
+    return "unknown";
+}
+
+struct unreachable_vertex {
+    std::uint32_t vertex = 0;
+    unreachable_reason reason = unreachable_reason::none;
+    float distance = 0.0f;   ///< final distance to the anatomy
+    float threshold = 0.0f;  ///< the threshold it was meant to reach
+};
+
+struct warm_towel_report {
+    int inflate_iterations = 0;
+    int deflate_iterations = 0;
+    float inflate_offset = 0.0f;  ///< largest total inflation of a vertex
+    float max_distance = 0.0f;    ///< over all skin vertices, to the anatomy surface
+    float mean_distance = 0.0f;
+    float p95_distance = 0.0f;
+    std::size_t unreachable_vertices = 0;
+    std::size_t spans_gap = 0, iteration_cap = 0, blocked_by_self_intersection = 0, held_for_containment = 0,
+                too_coarse = 0;
+    std::size_t penetrations = 0;        ///< skin vertices inside the anatomy (0 by construction)
+    std::size_t self_intersections = 0;  ///< intersecting skin triangle pairs at the end
+    std::size_t uncontained_points = 0;  ///< anatomy points outside the final skin (0 unless containment failed)
+    std::size_t exposed_points = 0;      ///< anatomy points outside the skin but seen through one of its holes
+    std::size_t backoffs = 0;            ///< checkpoint rounds that moved vertices back to end a self-intersection
+    std::size_t inflated_self_intersections = 0;  ///< after inflation (non-zero when the input skin had some)
+    float min_angle_deg = 0.0f;          ///< smallest triangle angle
+    float max_aspect = 0.0f;             ///< largest L_max * perimeter / (4 sqrt(3) area); 1 for equilateral
+    double seconds = 0.0;
+    pelt::vector<unreachable_vertex> unreachable;  ///< one entry per unreachable vertex, by vertex index
+    pelt::vector<float> distances;                 ///< final distance of every skin vertex to the anatomy
+
+    explicit warm_towel_report(const context& ctx = default_context())
+        : unreachable(ctx.allocator_for<unreachable_vertex>()), distances(ctx.allocator_for<float>()) {}
+
+    /// The guarantees: nothing penetrates, nothing self-intersects, everything is enclosed.
+    bool ok() const noexcept { return penetrations == 0 && self_intersections == 0 && uncontained_points == 0; }
+};
+
+namespace detail {
+
+enum class towel_state : std::uint8_t { active = 0, converged, gap, cap, self, contain, coarse };
+
+// Per vertex, the largest circumradius of its triangles (capped at their
+// longest edge): how far a point of its fan can be from the nearest vertex.
+inline void towel_reach(vector<float>& reach, const vector<glm::vec3>& p, const vector<std::uint32_t>& idx) {
+    std::fill(reach.begin(), reach.end(), 0.0f);
+    for (std::size_t t = 0; t + 2 < idx.size(); t += 3) {
+        const glm::vec3 a = p[idx[t]], b = p[idx[t + 1]], c = p[idx[t + 2]];
+        const float la = glm::length(b - c), lb = glm::length(c - a), lc = glm::length(a - b);
+        const float area2 = glm::length(glm::cross(b - a, c - a));
+        const float longest = std::max(la, std::max(lb, lc));
+        const float r = area2 > 0.0f ? std::min(longest, la * lb * lc / (2.0f * area2)) : longest;
+        for (int k = 0; k < 3; ++k) reach[idx[t + k]] = std::max(reach[idx[t + k]], r);
+    }
+}
+
+struct towel_adjacency {
+    vector<std::uint32_t> offsets;    // V + 1
+    vector<std::uint32_t> neighbors;  // for boundary vertices: only their boundary neighbors
+};
+
+inline status build_towel_adjacency(towel_adjacency& adj, const mesh& skin, const context& ctx) {
+    vector<edge> edges = ctx.make_vector<edge>();
+    PELT_TRY(extract_edges(edges, view_of(skin), ctx));
+    const std::size_t n = skin.vertex_count();
+    vector<unsigned char> on_boundary = ctx.make_vector<unsigned char>(n, 0);
+    for (const edge& e : edges)
+        if (e.face_count == 1) on_boundary[e.a] = on_boundary[e.b] = 1;
+    auto keep = [&](const edge& e, std::uint32_t from) {
+        // A boundary vertex is smoothed along its boundary curve only, so the
+        // holes (mouth, eyes, neck) keep their shape instead of collapsing.
+        return !on_boundary[from] || e.face_count == 1;
+    };
+    adj.offsets.assign(n + 1, 0);
+    for (const edge& e : edges) {
+        if (keep(e, e.a)) ++adj.offsets[e.a + 1];
+        if (keep(e, e.b)) ++adj.offsets[e.b + 1];
+    }
+    for (std::size_t i = 0; i < n; ++i) adj.offsets[i + 1] += adj.offsets[i];
+    adj.neighbors.assign(adj.offsets[n], 0);
+    vector<std::uint32_t> fill(adj.offsets.begin(), adj.offsets.end() - 1, ctx.allocator_for<std::uint32_t>());
+    for (const edge& e : edges) {
+        if (keep(e, e.a)) adj.neighbors[fill[e.a]++] = e.b;
+        if (keep(e, e.b)) adj.neighbors[fill[e.b]++] = e.a;
+    }
+    return status::success();
+}
+
+// Area-weighted vertex normals without validation or double accumulation (hot loop).
+inline void towel_normals(vector<glm::vec3>& normals, const vector<glm::vec3>& p, const vector<std::uint32_t>& idx) {
+    std::fill(normals.begin(), normals.end(), glm::vec3(0.0f));
+    for (std::size_t t = 0; t + 2 < idx.size(); t += 3) {
+        const std::uint32_t a = idx[t], b = idx[t + 1], c = idx[t + 2];
+        const glm::vec3 n = glm::cross(p[b] - p[a], p[c] - p[a]);
+        normals[a] += n;
+        normals[b] += n;
+        normals[c] += n;
+    }
+    for (glm::vec3& n : normals) {
+        const float len = glm::length(n);
+        n = len > 0.0f ? n / len : glm::vec3(0.0f);
+    }
+}
+
+// The skin with each boundary loop closed by a fan around its centroid, so
+// that inside tests see a closed surface.
+struct capped_skin {
+    vector<glm::vec3> positions;
+    vector<std::uint32_t> indices;
+    vector<std::uint32_t> loop_vertices;
+    vector<std::size_t> loop_offsets;
+    std::size_t skin_vertices = 0;
+
+    explicit capped_skin(const context& ctx)
+        : positions(ctx.allocator_for<glm::vec3>()),
+          indices(ctx.allocator_for<std::uint32_t>()),
+          loop_vertices(ctx.allocator_for<std::uint32_t>()),
+          loop_offsets(ctx.allocator_for<std::size_t>()) {}
+
+    void update(const vector<glm::vec3>& skin) {
+        std::copy(skin.begin(), skin.end(), positions.begin());
+        for (std::size_t l = 0; l + 1 < loop_offsets.size(); ++l) {
+            glm::dvec3 c(0.0);
+            for (std::size_t i = loop_offsets[l]; i < loop_offsets[l + 1]; ++i) c += glm::dvec3(skin[loop_vertices[i]]);
+            c /= double(loop_offsets[l + 1] - loop_offsets[l]);
+            positions[skin_vertices + l] = glm::vec3(c);
+        }
+    }
+    mesh_view view() const {
+        mesh_view v;
+        v.positions = *vec3_view::make(positions.data(), positions.size());
+        v.indices = *index_view::make(indices.data(), indices.size());
+        return v;
+    }
+};
+
+inline void init_capped_skin(capped_skin& c, const mesh& skin, const boundary_loops& loops) {
+    c.skin_vertices = skin.vertex_count();
+    c.loop_vertices.assign(loops.vertices.begin(), loops.vertices.end());
+    c.loop_offsets.assign(loops.offsets.begin(), loops.offsets.end());
+    c.positions.resize(skin.vertex_count() + loops.size());
+    c.indices.assign(skin.indices.begin(), skin.indices.end());
+    for (std::size_t l = 0; l < loops.size(); ++l) {
+        const std::uint32_t* lp = loops.loop(l);
+        const std::size_t k = loops.loop_size(l);
+        const std::uint32_t center = static_cast<std::uint32_t>(skin.vertex_count() + l);
+        for (std::size_t i = 0; i < k; ++i) {
+            // The skin traverses lp[i] -> lp[i+1]; the cap runs the other way.
+            c.indices.push_back(lp[(i + 1) % k]);
+            c.indices.push_back(lp[i]);
+            c.indices.push_back(center);
+        }
+    }
+    c.update(skin.positions);
+}
+
+inline double signed_volume(const vector<glm::vec3>& p, const vector<std::uint32_t>& idx) {
+    double v = 0.0;
+    for (std::size_t t = 0; t + 2 < idx.size(); t += 3)
+        v += glm::dot(glm::dvec3(p[idx[t]]), glm::cross(glm::dvec3(p[idx[t + 1]]), glm::dvec3(p[idx[t + 2]])));
+    return v / 6.0;
+}
+
+inline void triangle_quality(float& min_angle_deg, float& max_aspect, const vector<glm::vec3>& p,
+                             const vector<std::uint32_t>& idx) {
+    double min_cos_max = 1.0;  // smallest angle: largest cosine
+    double worst = 1.0;
+    bool degenerate = false;
+    for (std::size_t t = 0; t + 2 < idx.size(); t += 3) {
+        const glm::dvec3 a(p[idx[t]]), b(p[idx[t + 1]]), c(p[idx[t + 2]]);
+        const glm::dvec3 e[3] = {b - a, c - b, a - c};
+        const double l[3] = {glm::length(e[0]), glm::length(e[1]), glm::length(e[2])};
+        const double area2 = glm::length(glm::cross(e[0], -e[2]));
+        if (l[0] <= 0 || l[1] <= 0 || l[2] <= 0 || area2 <= 0) {
+            degenerate = true;
+            continue;
+        }
+        for (int k = 0; k < 3; ++k) {
+            // angle at the vertex between edge k and edge k-1 (reversed)
+            const double cs = glm::dot(e[k], -e[(k + 2) % 3]) / (l[k] * l[(k + 2) % 3]);
+            min_cos_max = std::min(min_cos_max, 1.0 - std::max(-1.0, std::min(1.0, cs)));
+        }
+        const double lmax = std::max(l[0], std::max(l[1], l[2]));
+        const double aspect = lmax * (l[0] + l[1] + l[2]) / (2.0 * std::sqrt(3.0) * area2);
+        worst = std::max(worst, aspect);
+    }
+    // min_cos_max holds min(1 - cos): the smallest angle has the largest cosine.
+    const double cs = 1.0 - min_cos_max;
+    min_angle_deg = degenerate ? 0.0f : static_cast<float>(std::acos(std::max(-1.0, std::min(1.0, cs))) * 57.29577951308232);
+    max_aspect = degenerate ? std::numeric_limits<float>::infinity() : static_cast<float>(worst);
+}
+
+}  // namespace detail
+
+/// Fit `skin` (positions updated in place, normals recomputed when present)
+/// onto the anatomy. `anatomy_points` are the points that must end inside the
+/// skin (all anatomy vertices, or samples of its spheres and capsules).
+///
+/// The skin must be a manifold, outward-oriented triangle mesh; boundary loops
+/// (mouth, eyes, neck) are allowed and are capped for the inside tests.
+/// Errors: invalid options (non-positive or non-finite step/threshold,
+/// smoothing outside [0, 1)), an invalid or non-manifold skin, an inside-out
+/// skin, NaN anatomy points, an empty anatomy, and anatomy the inflation
+/// cannot enclose within its iteration cap (`errc::not_converged`).
+inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& anatomy,
+                                                const vec3_view& anatomy_points,
+                                                const warm_towel_options& o = {},
+                                                const context& ctx = default_context()) {
+    using clock = std::chrono::steady_clock;
+    const clock::time_point start = clock::now();
+    auto finite_positive = [](float x) { return std::isfinite(x) && x > 0.0f; };
+
+    // ---- validate
+    if (!finite_positive(o.step))
+        return status::error(errc::invalid_argument, "warm towel step must be a positive finite length, got %g",
+                             double(o.step));
+    if (!finite_positive(o.threshold))
+        return status::error(errc::invalid_argument,
+                             "warm towel threshold must be a positive finite length, got %g", double(o.threshold));
+    if (o.region_threshold_count > 0 && !o.region_thresholds)
+        return status::error(errc::invalid_argument, "region_threshold_count is %zu but region_thresholds is null",
+                             o.region_threshold_count);
+    for (std::size_t i = 0; i < o.region_threshold_count; ++i)
+        if (!finite_positive(o.region_thresholds[i]))
+            return status::error(errc::invalid_argument, "threshold of region %zu must be positive and finite, got %g",
+                                 i, double(o.region_thresholds[i]));
+    if (!(o.smoothing >= 0.0f && o.smoothing < 1.0f))
+        return status::error(errc::invalid_argument, "warm towel smoothing must be in [0, 1), got %g",
+                             double(o.smoothing));
+    if (!(o.gap_radius >= 0.0f) || !std::isfinite(o.gap_radius))
+        return status::error(errc::invalid_argument, "gap_radius must be a finite non-negative length, got %g",
+                             double(o.gap_radius));
+    if (!(o.normal_weight >= 0.0f && o.normal_weight <= 1.0f))
+        return status::error(errc::invalid_argument, "normal_weight must be in [0, 1], got %g", double(o.normal_weight));
+    if (!(o.fan_clearance >= 0.0f && o.fan_clearance <= 2.0f))
+        return status::error(errc::invalid_argument, "fan_clearance must be in [0, 2], got %g", double(o.fan_clearance));
+    if (!(o.clearance > 0.0f && o.clearance < 1.0f))
+        return status::error(errc::invalid_argument, "warm towel clearance must be in (0, 1), got %g",
+                             double(o.clearance));
+    if (!(o.max_inflation >= 0.0f) || !std::isfinite(o.max_inflation))
+        return status::error(errc::invalid_argument, "max_inflation must be 0 (automatic) or a positive length, got %g",
+                             double(o.max_inflation));
+    if (!(o.inflate_step >= 0.0f) || !std::isfinite(o.inflate_step))
+        return status::error(errc::invalid_argument, "inflate_step must be 0 (automatic) or a positive length, got %g",
+                             double(o.inflate_step));
+    if (o.max_iterations < 1 || o.max_iterations > 1000000 || o.max_inflate_iterations < 0 ||
+        o.max_inflate_iterations > 1000000)
+        return status::error(errc::invalid_argument,
+                             "iteration caps must be in [1, 1000000] (deflation) and [0, 1000000] (inflation), got %d "
+                             "and %d",
+                             o.max_iterations, o.max_inflate_iterations);
+    if (o.stall_iterations < 1)
+        return status::error(errc::invalid_argument, "stall_iterations must be at least 1, got %d", o.stall_iterations);
+    if (anatomy.part_count() == 0)
+        return status::error(errc::invalid_argument, "the anatomy BVH has no parts: there is nothing to fit the skin to");
+    if (anatomy_points.empty())
+        return status::error(errc::invalid_argument,
+                             "no anatomy points given: the fit needs the points that must end inside the skin");
+    for (std::size_t i = 0; i < anatomy_points.size(); ++i) {
+        const glm::vec3 q = anatomy_points[i];
+        if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+            return status::error(errc::invalid_argument, "anatomy point %zu has a non-finite coordinate (NaN or Inf)", i);
+    }
+    PELT_TRY(validate(view_of(skin)));
+    if (skin.vertex_count() >= 0xFFFFFFFFu)
+        return status::error(errc::out_of_memory, "skin has %zu vertices, more than 32-bit ids address",
+                             skin.vertex_count());
+    if (!skin.regions.empty() && skin.regions.size() != skin.vertex_count())
+        return status::error(errc::invalid_mesh, "skin has %zu region labels for %zu vertices", skin.regions.size(),
+                             skin.vertex_count());
+    boundary_loops loops(ctx);
+    auto topo = analyze_topology(view_of(skin), &loops, ctx);
+    if (!topo) return topo.error();
+    if (!topo->manifold() || !topo->oriented())
+        return status::error(errc::invalid_mesh,
+                             "the skin must be a consistently oriented manifold (%zu non-manifold edges, %zu "
+                             "non-manifold vertices, %zu degenerate faces, %zu misoriented edges)",
+                             topo->nonmanifold_edges, topo->nonmanifold_vertices, topo->degenerate_faces,
+                             topo->misoriented_edges);
+    if (topo->unreferenced_vertices)
+        return status::error(errc::invalid_mesh, "the skin has %zu vertices on no triangle; remove them first",
+                             topo->unreferenced_vertices);
+
+    const std::size_t n = skin.vertex_count();
+    const std::size_t point_count = anatomy_points.size();
+    warm_towel_report rep(ctx);
+
+    vector<float> target = ctx.make_vector<float>(n, o.threshold);
+    if (o.region_threshold_count && !skin.regions.empty())
+        for (std::size_t v = 0; v < n; ++v)
+            if (skin.regions[v] < o.region_threshold_count) target[v] = o.region_thresholds[skin.regions[v]];
+
+    detail::towel_adjacency adj{ctx.make_vector<std::uint32_t>(), ctx.make_vector<std::uint32_t>()};
+    PELT_TRY(detail::build_towel_adjacency(adj, skin, ctx));
+
+    vector<glm::vec3>& pos = skin.positions;
+    vector<glm::vec3> normals = ctx.make_vector<glm::vec3>(n);
+    vector<glm::vec3> delta = ctx.make_vector<glm::vec3>(n);
+    detail::capped_skin capped(ctx);
+    detail::init_capped_skin(capped, skin, loops);
+    if (detail::signed_volume(capped.positions, capped.indices) <= 0.0)
+        return status::error(errc::invalid_mesh,
+                             "the skin encloses a non-positive volume: its triangles face inward (reverse their "
+                             "winding) or it is flat");
+
+    auto skin_bvh_r = triangle_bvh::build(capped.view(), bvh_build_options{}, ctx);
+    if (!skin_bvh_r) return skin_bvh_r.error();
+    triangle_bvh skin_bvh = std::move(*skin_bvh_r);
+
+    int iteration = 0;  // for the progress callback: inflation then deflation
+    auto report_progress = [&](float d) {
+        if (o.progress) o.progress(o.progress_user, iteration, d);
+    };
+
+    // Anatomy points outside the skin (parallel, per point flags): 0 inside,
+    // 1 outside, 2 outside but closest to a hole's cap: exposed through an
+    // opening (an eyeball in its eye hole), which no inflation can change.
+    vector<unsigned char> flag = ctx.make_vector<unsigned char>(point_count, 0);
+    vector<std::uint32_t> outside = ctx.make_vector<std::uint32_t>();
+    const std::size_t skin_triangles = skin.triangle_count();
+    std::size_t exposed = 0;
+    // The capped skin is closed and manifold, so the sign of the distance
+    // (angle-weighted pseudonormals) decides inside; it costs one closest-point
+    // query, several times less than a winding number.
+    const bool capped_closed = skin_bvh.closed();
+    // The caps alone, to tell points seen through a hole (close to its cap)
+    // from points that poke through the skin.
+    triangle_bvh cap_bvh(ctx);
+    const bool has_caps = skin_triangles < capped.indices.size() / 3;
+    vector<std::uint32_t> cap_indices(capped.indices.begin() + static_cast<std::ptrdiff_t>(3 * skin_triangles),
+                                      capped.indices.end(), ctx.allocator_for<std::uint32_t>());
+    auto rebuild_caps = [&]() -> status {
+        if (!has_caps) return status::success();
+        mesh_view cv;
+        cv.positions = *vec3_view::make(capped.positions.data(), capped.positions.size());
+        cv.indices = *index_view::make(cap_indices.data(), cap_indices.size());
+        auto b = triangle_bvh::build(cv, bvh_build_options{}, ctx);
+        if (!b) return b.error();
+        cap_bvh = std::move(*b);
+        return status::success();
+    };
+    PELT_TRY(rebuild_caps());
+    auto classify = [&](std::size_t i) -> unsigned char {
+        const glm::vec3 q = anatomy_points[i];
+        if (capped_closed ? skin_bvh.signed_distance(q) < 0.0f : skin_bvh.inside(q)) return 0;
+        if (!has_caps) return 1;
+        const closest_hit h = skin_bvh.closest_point(q);
+        if (!h.found()) return 1;
+        if (h.primitive >= skin_triangles) return 2;
+        const float reach_cap = std::sqrt(h.distance_squared) + 2.0f * o.threshold;
+        return cap_bvh.closest_point(q, reach_cap).found() ? 2 : 1;
+    };
+    auto collect_outside = [&](bool all) {
+        if (all) {
+            parallel_for(ctx, point_count, 256, [&](std::size_t b, std::size_t e) {
+                for (std::size_t i = b; i < e; ++i) flag[i] = classify(i);
+            });
+            outside.clear();
+            exposed = 0;
+            for (std::size_t i = 0; i < point_count; ++i) {
+                if (flag[i] == 1) outside.push_back(static_cast<std::uint32_t>(i));
+                exposed += flag[i] == 2;
+            }
+        } else {
+            parallel_for(ctx, outside.size(), 256, [&](std::size_t b, std::size_t e) {
+                for (std::size_t i = b; i < e; ++i) flag[outside[i]] = classify(outside[i]);
+            });
+            std::size_t k = 0;
+            for (std::size_t i = 0; i < outside.size(); ++i)
+                if (flag[outside[i]] == 1) outside[k++] = outside[i];
+            outside.resize(k);
+        }
+    };
+
+    // Umbrella Laplacian of vertex v.
+    auto laplacian = [&](std::size_t v) {
+        const std::uint32_t b = adj.offsets[v], e = adj.offsets[v + 1];
+        if (b == e) return glm::vec3(0.0f);
+        glm::vec3 s(0.0f);
+        for (std::uint32_t k = b; k < e; ++k) s += pos[adj.neighbors[k]];
+        return s / float(e - b) - pos[v];
+    };
+
+    auto mean_edge2 = [&](std::size_t v) {
+        const std::uint32_t b = adj.offsets[v], e = adj.offsets[v + 1];
+        if (b == e) return 0.0f;
+        float s2 = 0.0f;
+        for (std::uint32_t k = b; k < e; ++k) {
+            const glm::vec3 d = pos[adj.neighbors[k]] - pos[v];
+            s2 += glm::dot(d, d);
+        }
+        return s2 / float(e - b);
+    };
+
+    // ---- inflate until every anatomy point is inside
+    const float scene = glm::length(bounds(anatomy_points).extent());
+    const float offset_limit = (o.max_inflation > 0.0f ? o.max_inflation : 0.5f * scene) + 4.0f * o.threshold;
+    collect_outside(true);
+    const float inflate_smoothing = 0.25f * o.smoothing;
+    vector<float> push = ctx.make_vector<float>(n, 0.0f);
+    vector<glm::vec3> direct = ctx.make_vector<glm::vec3>(n, glm::vec3(0.0f));
+    vector<float> inflated_by = ctx.make_vector<float>(n, 0.0f);  // per vertex, total inflation so far
+    float most = 0.0f;
+    std::size_t best_outside = outside.size();
+    int no_progress = 0;
+    while (!outside.empty()) {
+        // A handful of points that stop responding (they sit in a fold or at a
+        // hole's rim) do not stall the fit: they are reported as uncontained.
+        if (outside.size() < best_outside) {
+            best_outside = outside.size();
+            no_progress = 0;
+        } else if (++no_progress >= 6 && outside.size() * 1000 <= point_count) {
+            break;
+        }
+        if (rep.inflate_iterations >= o.max_inflate_iterations || most > offset_limit)
+            return status::error(errc::not_converged,
+                                 "the skin could not enclose the anatomy: %zu of %zu anatomy points are still outside "
+                                 "after %d inflation steps (total offset %g, limit %g, anatomy size %g); the skin may "
+                                 "not surround the anatomy at all (seeds far away, parts crossing the mirror plane)",
+                                 outside.size(), point_count, rep.inflate_iterations, double(rep.inflate_offset),
+                                 double(offset_limit), double(scene));
+        // Local inflation: the vertices of the skin triangles closest to the
+        // points still outside move out along their normals by the gap (plus a
+        // threshold), the push spreading over a few rings so the skin bulges
+        // smoothly instead of spiking.
+        std::fill(push.begin(), push.end(), 0.0f);
+        std::fill(direct.begin(), direct.end(), glm::vec3(0.0f));
+        float gap = 0.0f;
+        for (std::uint32_t i : outside) {
+            const glm::vec3 q = anatomy_points[i];
+            const closest_hit h = skin_bvh.closest_point(q);
+            if (!h.found() || h.primitive >= skin_triangles) continue;
+            const float dq = std::sqrt(h.distance_squared);
+            const float d = dq + o.threshold;
+            gap = std::max(gap, d);
+            // the closest triangle moves straight past the point
+            const glm::vec3 way = dq > 0.0f ? (q - h.point) * (d / dq) : glm::vec3(0.0f);
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t v = skin.indices[3 * h.primitive + k];
+                push[v] = std::max(push[v], d);
+                if (glm::dot(way, way) > glm::dot(direct[v], direct[v])) direct[v] = way;
+            }
+        }
+        const float cap_h = o.inflate_step > 0.0f ? o.inflate_step : std::max(o.step, 0.05f * scene);
+        if (!o.local_inflation) {  // the paper's uniform inflation along the normals
+            const float hu = std::min(std::max(0.5f * gap, o.step), cap_h);
+            std::fill(push.begin(), push.end(), hu);
+            std::fill(direct.begin(), direct.end(), glm::vec3(0.0f));
+        }
+        for (int ring = 0; ring < (o.local_inflation ? 4 : 0); ++ring) {
+            for (std::size_t v = 0; v < n; ++v) {
+                float m = push[v];
+                for (std::uint32_t k = adj.offsets[v]; k < adj.offsets[v + 1]; ++k)
+                    m = std::max(m, 0.75f * push[adj.neighbors[k]]);
+                delta[v].x = m;
+            }
+            for (std::size_t v = 0; v < n; ++v) push[v] = delta[v].x;
+        }
+        float h = 0.0f;
+        detail::towel_normals(normals, pos, skin.indices);
+        for (std::size_t v = 0; v < n; ++v) {
+            const float mv = std::min(push[v], cap_h);
+            h = std::max(h, mv);
+            const float dl = glm::length(direct[v]);
+            if (dl > 0.0f) {
+                pos[v] += direct[v] * (std::min(dl, cap_h) / dl);
+                inflated_by[v] += std::min(dl, cap_h);
+            } else {
+                pos[v] += mv * normals[v];
+                inflated_by[v] += mv;
+            }
+            most = std::max(most, inflated_by[v]);
+        }
+        if (inflate_smoothing > 0.0f) {
+            for (std::size_t v = 0; v < n; ++v) delta[v] = push[v] > 0.0f ? inflate_smoothing * laplacian(v) : glm::vec3(0.0f);
+            for (std::size_t v = 0; v < n; ++v) pos[v] += delta[v];
+        }
+        if (h == 0.0f) {  // every point left is closest to a cap: nothing to push, yet not exposed
+            return status::error(errc::not_converged,
+                                 "the skin could not enclose the anatomy: %zu anatomy points are outside but behind no "
+                                 "skin triangle (they face a hole)",
+                                 outside.size());
+        }
+        rep.inflate_offset = most;
+        ++rep.inflate_iterations;
+        ++iteration;
+        capped.update(pos);
+        PELT_TRY(skin_bvh.refit(capped.view()));
+        PELT_TRY(rebuild_caps());
+        collect_outside(false);
+        if (outside.empty()) collect_outside(true);
+        report_progress(gap);
+    }
+
+    // ---- per-vertex signed distances; push out vertices inside or too close
+    vector<float> dist = ctx.make_vector<float>(n, 0.0f);   // exact signed distance at the last query
+    vector<float> moved = ctx.make_vector<float>(n, 0.0f);  // path length since that query
+    vector<detail::towel_state> state = ctx.make_vector<detail::towel_state>(n, detail::towel_state::active);
+    vector<std::uint32_t> queue = ctx.make_vector<std::uint32_t>();
+    vector<glm::vec3> closest = ctx.make_vector<glm::vec3>(n, glm::vec3(0.0f));  // anatomy point at the last query
+    // Signed query (inside or outside unknown) or, once every vertex is known
+    // to be outside, the cheaper closest-point query that also gives the
+    // direction to the anatomy.
+    bool outside_known = false;
+    auto query = [&](const vector<std::uint32_t>& ids) {
+        parallel_for(ctx, ids.size(), 128, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) {
+                const std::uint32_t v = ids[i];
+                const closest_hit h = anatomy.closest_point(pos[v]);
+                const float d = h.found() ? std::sqrt(h.distance_squared) : std::numeric_limits<float>::max();
+                closest[v] = h.found() ? h.point : pos[v];
+                dist[v] = outside_known ? d : (anatomy.signed_distance(pos[v]) < 0.0f ? -d : d);
+                moved[v] = 0.0f;
+            }
+        });
+    };
+    queue.resize(n);
+    for (std::size_t v = 0; v < n; ++v) queue[v] = static_cast<std::uint32_t>(v);
+    query(queue);
+    for (int round = 0; round < 64; ++round) {
+        queue.clear();
+        for (std::size_t v = 0; v < n; ++v)
+            if (!(dist[v] >= o.clearance * target[v] * 1.5f)) queue.push_back(static_cast<std::uint32_t>(v));
+        if (queue.empty()) break;
+        detail::towel_normals(normals, pos, skin.indices);
+        for (std::uint32_t v : queue) {
+            const float need = 2.0f * o.clearance * target[v] - std::min(dist[v], 0.0f);
+            pos[v] += std::max(need, o.step) * normals[v];
+        }
+        query(queue);
+        if (round == 63)
+            return status::error(errc::not_converged,
+                                 "%zu skin vertices stay inside or against the anatomy after 64 push-out rounds",
+                                 queue.size());
+    }
+
+    // ---- deflate
+    outside_known = true;  // every vertex is outside now, and stays so: each move is clamped by its distance bound
+    auto inflated_si_r = count_self_intersections(view_of(skin), ctx);
+    if (!inflated_si_r) return inflated_si_r.error();
+    const std::size_t inflated_si = *inflated_si_r;
+
+    // Self-intersection checkpoints: every `interval` iterations the skin BVH
+    // is refit and every triangle that moved since the last checkpoint is
+    // tested against its neighbourhood; the vertices of a triangle that now
+    // intersects go back to their checkpoint positions and stop there.
+    auto tri_bvh_r = triangle_bvh::build(view_of(skin), bvh_build_options{}, ctx);
+    if (!tri_bvh_r) return tri_bvh_r.error();
+    triangle_bvh tri_bvh = std::move(*tri_bvh_r);
+    const std::size_t tri_count = skin.triangle_count();
+    vector<glm::vec3> cp_pos = pos;
+    vector<unsigned char> moved_since = ctx.make_vector<unsigned char>(n, 0);
+    vector<unsigned char> tri_moved = ctx.make_vector<unsigned char>(tri_count, 0);
+    vector<unsigned char> tri_hit = ctx.make_vector<unsigned char>(tri_count, 0);
+    auto checkpoint = [&]() -> status {
+        bool any = false;
+        for (std::size_t t = 0; t < tri_count; ++t) {
+            const std::uint32_t* f = &skin.indices[3 * t];
+            tri_moved[t] = moved_since[f[0]] | moved_since[f[1]] | moved_since[f[2]];
+            any = any || tri_moved[t];
+        }
+        if (!any) return status::success();
+        bool clean = false;
+        for (int round = 0; round < 4 && !clean; ++round) {
+            PELT_TRY(tri_bvh.refit(view_of(skin), ctx));
+            if (tri_bvh.refit_cost_ratio() > 1.5) {  // moved far since it was built: rebuild
+                auto rebuilt = triangle_bvh::build(view_of(skin), bvh_build_options{}, ctx);
+                if (!rebuilt) return rebuilt.error();
+                tri_bvh = std::move(*rebuilt);
+            }
+            parallel_for(ctx, tri_count, 256, [&](std::size_t b, std::size_t e) {
+                for (std::size_t t = b; t < e; ++t) {
+                    tri_hit[t] = 0;
+                    if (!tri_moved[t]) continue;
+                    const glm::uvec3 ft = tri_bvh.triangles()[t];
+                    glm::dvec3 ct[3];
+                    glm::vec3 lo = pos[ft.x], hi = lo;
+                    for (int k = 0; k < 3; ++k) {
+                        ct[k] = glm::dvec3(pos[ft[k]]);
+                        lo = glm::min(lo, pos[ft[k]]);
+                        hi = glm::max(hi, pos[ft[k]]);
+                    }
+                    bool hit = false;
+                    tri_bvh.for_each_overlapping(lo, hi, [&](std::uint32_t j) {
+                        if (hit || j == t) return;
+                        const glm::uvec3 fj = tri_bvh.triangles()[j];
+                        for (int x = 0; x < 3; ++x)
+                            for (int y = 0; y < 3; ++y)
+                                if (ft[x] == fj[y]) return;
+                        glm::dvec3 cj[3];
+                        for (int k = 0; k < 3; ++k) cj[k] = glm::dvec3(pos[fj[k]]);
+                        if (!triangles_intersect(ct, cj)) return;
+                        // a pair that already intersected at the checkpoint is not new
+                        glm::dvec3 pt[3], pj[3];
+                        for (int k = 0; k < 3; ++k) {
+                            pt[k] = glm::dvec3(cp_pos[ft[k]]);
+                            pj[k] = glm::dvec3(cp_pos[fj[k]]);
+                        }
+                        if (!triangles_intersect(pt, pj)) hit = true;
+                    });
+                    tri_hit[t] = hit ? 1 : 0;
+                }
+            });
+            queue.clear();
+            for (std::size_t t = 0; t < tri_count; ++t)
+                if (tri_hit[t])
+                    for (int k = 0; k < 3; ++k) {
+                        const std::uint32_t v = skin.indices[3 * t + k];
+                        if (moved_since[v]) queue.push_back(v);
+                    }
+            if (queue.empty()) {  // clean, or only intersections the inflated skin had already
+                clean = true;
+                break;
+            }
+            std::sort(queue.begin(), queue.end());
+            queue.erase(std::unique(queue.begin(), queue.end()), queue.end());
+            for (std::uint32_t v : queue) {
+                pos[v] = cp_pos[v];
+                moved_since[v] = 0;
+                state[v] = detail::towel_state::self;
+            }
+            query(queue);
+            ++rep.backoffs;
+        }
+        if (!clean) {
+            // Local back-offs keep colliding: return every vertex that moved
+            // since the last (clean) checkpoint and stop it there.
+            queue.clear();
+            for (std::size_t v = 0; v < n; ++v)
+                if (moved_since[v]) {
+                    pos[v] = cp_pos[v];
+                    moved_since[v] = 0;
+                    state[v] = detail::towel_state::self;
+                    queue.push_back(static_cast<std::uint32_t>(v));
+                }
+            query(queue);
+            ++rep.backoffs;
+        }
+        for (std::size_t v = 0; v < n; ++v)
+            if (moved_since[v]) {
+                cp_pos[v] = pos[v];
+                moved_since[v] = 0;
+            }
+        return status::success();
+    };
+
+    // vertex -> triangle fans, so that normals and reach are updated for the
+    // active vertices only (late iterations touch few of them)
+    vector<std::uint32_t> fan_off = ctx.make_vector<std::uint32_t>(n + 1, 0u);
+    vector<std::uint32_t> fan = ctx.make_vector<std::uint32_t>(skin.indices.size());
+    for (std::uint32_t i : skin.indices) ++fan_off[i + 1];
+    for (std::size_t v = 0; v < n; ++v) fan_off[v + 1] += fan_off[v];
+    {
+        vector<std::uint32_t> fill(fan_off.begin(), fan_off.end() - 1, ctx.allocator_for<std::uint32_t>());
+        for (std::size_t c = 0; c < skin.indices.size(); ++c) fan[fill[skin.indices[c]]++] = static_cast<std::uint32_t>(c / 3);
+    }
+    vector<float> reach = ctx.make_vector<float>(n, 0.0f);
+    auto local_geometry = [&](std::size_t v) {
+        glm::vec3 nsum(0.0f);
+        float r = 0.0f;
+        for (std::uint32_t k = fan_off[v]; k < fan_off[v + 1]; ++k) {
+            const std::uint32_t* f = &skin.indices[3 * fan[k]];
+            const glm::vec3 pa = pos[f[0]], pb = pos[f[1]], pc = pos[f[2]];
+            const glm::vec3 cr = glm::cross(pb - pa, pc - pa);
+            nsum += cr;
+            const float la = glm::length(pb - pc), lb2 = glm::length(pc - pa), lc = glm::length(pa - pb);
+            const float area2 = glm::length(cr);
+            const float longest = std::max(la, std::max(lb2, lc));
+            r = std::max(r, area2 > 0.0f ? std::min(longest, la * lb2 * lc / (2.0f * area2)) : longest);
+        }
+        const float len = glm::length(nsum);
+        normals[v] = len > 0.0f ? nsum / len : glm::vec3(0.0f);
+        reach[v] = r;
+    };
+    vector<std::uint32_t> active_list = ctx.make_vector<std::uint32_t>();
+    active_list.reserve(n);
+    for (std::size_t v = 0; v < n; ++v) {
+        local_geometry(v);
+        if (state[v] == detail::towel_state::active) active_list.push_back(static_cast<std::uint32_t>(v));
+    }
+    // stall detection: a vertex that stays within one step of its anchor for
+    // stall_iterations iterations is held (by the membrane, or its fan size)
+    vector<glm::vec3> anchor = pos;
+    vector<std::uint16_t> since = ctx.make_vector<std::uint16_t>(n, 0);
+
+    const int interval = std::max(1, o.self_intersection_check_interval);
+    int it = 0;
+    const float step = o.step, lambda = o.smoothing;
+    for (; it < o.max_iterations && !o.inflate_only; ++it) {
+        // drop vertices frozen by the last checkpoint
+        {
+            std::size_t k = 0;
+            for (std::uint32_t v : active_list)
+                if (state[v] == detail::towel_state::active) active_list[k++] = v;
+            active_list.resize(k);
+        }
+        // requery vertices whose bound no longer keeps them off their threshold
+        queue.clear();
+        for (std::uint32_t v : active_list)
+            if (dist[v] - moved[v] < std::max(target[v], o.fan_clearance * reach[v]) + step) queue.push_back(v);
+        query(queue);
+        float worst = 0.0f;
+        {
+            std::size_t k = 0;
+            for (std::uint32_t v : active_list) {
+                if (moved[v] == 0.0f && dist[v] <= target[v]) {
+                    state[v] = detail::towel_state::converged;
+                    continue;
+                }
+                active_list[k++] = v;
+                worst = std::max(worst, dist[v] + moved[v]);
+            }
+            active_list.resize(k);
+        }
+        ++iteration;
+        report_progress(worst);
+        if (active_list.empty()) break;
+        const std::size_t na = active_list.size();
+        parallel_for(ctx, na, 512, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) local_geometry(active_list[i]);
+        });
+        parallel_for(ctx, na, 512, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) {
+                const std::uint32_t v = active_list[i];
+                // The floor keeps the whole triangle fan off the anatomy: every
+                // point of a triangle is within its circumradius of a vertex.
+                const float clear = std::max(o.clearance * target[v], o.fan_clearance * reach[v]);
+                const float lb = dist[v] - moved[v];
+                const float aim = clear < target[v] ? 0.5f * (target[v] + clear) : clear;
+                float a = std::min(step, std::max(0.0f, lb - aim));
+                const glm::vec3 lap = laplacian(v);
+                if (o.gap_radius > 0.0f) {
+                    // mean curvature from the umbrella operator: lap ~ (h^2 / 2) H n
+                    const float h2 = mean_edge2(v);
+                    const float concave = h2 > 0.0f ? 2.0f * glm::dot(lap, normals[v]) / h2 : 0.0f;
+                    a *= std::min(1.0f, std::max(0.0f, 1.0f - concave * o.gap_radius));
+                }
+                // Against the normal, bent toward the anatomy: a pure normal
+                // offset inward forms swallowtails past the curvature radius of
+                // convex parts; the distance gradient never does.
+                glm::vec3 dir = -normals[v];
+                const glm::vec3 to = closest[v] - pos[v];
+                const float tl = glm::length(to);
+                if (tl > 0.0f) {
+                    const glm::vec3 mix = o.normal_weight * dir + (1.0f - o.normal_weight) * (to / tl);
+                    const float ml = glm::length(mix);
+                    if (ml > 1e-6f) dir = mix / ml;
+                }
+                glm::vec3 d = a * dir + lambda * lap;
+                const float len = glm::length(d);
+                const float room = std::min(lb - clear, 2.0f * step);
+                if (!(room > 0.0f))
+                    d = glm::vec3(0.0f);
+                else if (len > room)
+                    d *= room / len;
+                delta[v] = d;
+            }
+        });
+        for (std::uint32_t v : active_list) {
+            const float len = glm::length(delta[v]);
+            if (len > 0.0f) {
+                pos[v] += delta[v];
+                moved[v] += len;
+                moved_since[v] = 1;
+            }
+            const glm::vec3 off = pos[v] - anchor[v];
+            if (glm::dot(off, off) > step * step) {
+                anchor[v] = pos[v];
+                since[v] = 0;
+            } else if (++since[v] >= o.stall_iterations) {
+                state[v] = o.fan_clearance * reach[v] >= target[v] ? detail::towel_state::coarse
+                                                                   : detail::towel_state::gap;
+            }
+        }
+        if ((it + 1) % interval == 0) PELT_TRY(checkpoint());
+    }
+    if (!o.inflate_only) PELT_TRY(checkpoint());
+    rep.deflate_iterations = it;
+
+    // ---- tangential relaxation of every vertex (triangle quality): slide
+    // toward the neighbours' centroid within the tangent plane, each move
+    // clamped by the vertex's distance bound; then requery and checkpoint.
+    for (int pass = 0; pass < o.relax_iterations && !o.inflate_only; ++pass) {
+        for (std::size_t v = 0; v < n; ++v) local_geometry(v);
+        parallel_for(ctx, n, 512, [&](std::size_t b, std::size_t e) {
+            for (std::size_t v = b; v < e; ++v) {
+                glm::vec3 lap = laplacian(v);
+                lap -= glm::dot(lap, normals[v]) * normals[v];
+                glm::vec3 d = 0.5f * lap;
+                const float clear = std::max(o.clearance * target[v], o.fan_clearance * reach[v]);
+                const float room = std::min(dist[v] - moved[v] - clear, 0.5f * o.step);
+                const float len = glm::length(d);
+                if (!(room > 0.0f))
+                    d = glm::vec3(0.0f);
+                else if (len > room)
+                    d *= room / len;
+                delta[v] = d;
+            }
+        });
+        queue.clear();
+        for (std::size_t v = 0; v < n; ++v) {
+            const float len = glm::length(delta[v]);
+            if (!(len > 0.0f)) continue;
+            pos[v] += delta[v];
+            moved[v] += len;
+            moved_since[v] = 1;
+            queue.push_back(static_cast<std::uint32_t>(v));
+        }
+        PELT_TRY(checkpoint());
+        // exact distances again, so that converged vertices stay within reach
+        queue.clear();
+        for (std::size_t v = 0; v < n; ++v)
+            if (moved[v] != 0.0f) queue.push_back(static_cast<std::uint32_t>(v));
+        query(queue);
+        for (std::uint32_t v : queue)
+            if (state[v] == detail::towel_state::converged && dist[v] > target[v] + o.step) state[v] = detail::towel_state::cap;
+    }
+    for (std::size_t v = 0; v < n; ++v)
+        if (state[v] == detail::towel_state::active) state[v] = detail::towel_state::cap;
+
+    // ---- containment: every anatomy point inside; push out the triangles that let one escape
+    outside_known = false;  // repairs move vertices without a distance bound: measure signs again
+    bool repaired = false;
+    for (int round = 0; round < 8; ++round) {
+        capped.update(pos);
+        PELT_TRY(skin_bvh.refit(capped.view()));
+        PELT_TRY(rebuild_caps());
+        collect_outside(true);
+        if (outside.empty() || round == 7) break;
+        repaired = true;
+        queue.clear();
+        for (std::uint32_t i : outside) {
+            const glm::vec3 q = anatomy_points[i];
+            const closest_hit h = skin_bvh.closest_point(q);
+            if (!h.found() || h.primitive >= skin_triangles) continue;
+            // move the triangle past the point, along the way out
+            const glm::vec3 dir = q - h.point;
+            const float len = glm::length(dir);
+            if (!(len > 0.0f)) continue;
+            const glm::vec3 push = dir * ((len + o.clearance * o.threshold + 0.5f * o.step) / len);
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t v = skin.indices[3 * h.primitive + k];
+                pos[v] += push;
+                state[v] = detail::towel_state::contain;
+                queue.push_back(v);
+            }
+        }
+        std::sort(queue.begin(), queue.end());
+        queue.erase(std::unique(queue.begin(), queue.end()), queue.end());
+        query(queue);
+    }
+    if (repaired) {
+        // repairs must not buy containment with a self-intersection: back off
+        // the repaired vertices that collide, then measure containment again
+        for (std::uint32_t v = 0; v < n; ++v)
+            if (state[v] == detail::towel_state::contain) moved_since[v] = 1;
+        PELT_TRY(checkpoint());
+        capped.update(pos);
+        PELT_TRY(skin_bvh.refit(capped.view()));
+        PELT_TRY(rebuild_caps());
+        collect_outside(true);
+    }
+    rep.uncontained_points = outside.size();
+    rep.exposed_points = exposed;
+    auto si_r = count_self_intersections(view_of(skin), ctx);
+    if (!si_r) return si_r.error();
+    rep.self_intersections = *si_r;
+    rep.inflated_self_intersections = inflated_si;
+    (void)repaired;
+
+    // ---- final distances (exact for every vertex that moved since its last query)
+    queue.clear();
+    for (std::size_t v = 0; v < n; ++v)
+        if (moved[v] != 0.0f || state[v] != detail::towel_state::converged) queue.push_back(static_cast<std::uint32_t>(v));
+    query(queue);
+    rep.distances.resize(n);
+    double sum = 0.0;
+    for (std::size_t v = 0; v < n; ++v) {
+        const float d = dist[v];
+        if (d < 0.0f) ++rep.penetrations;
+        rep.distances[v] = std::fabs(d);
+        sum += std::fabs(d);
+        rep.max_distance = std::max(rep.max_distance, std::fabs(d));
+        if (state[v] == detail::towel_state::converged && d > target[v]) state[v] = detail::towel_state::cap;
+        if (state[v] != detail::towel_state::converged) {
+            unreachable_vertex u;
+            u.vertex = static_cast<std::uint32_t>(v);
+            u.distance = std::fabs(d);
+            u.threshold = target[v];
+            switch (state[v]) {
+                case detail::towel_state::gap: u.reason = unreachable_reason::spans_gap; ++rep.spans_gap; break;
+                case detail::towel_state::self:
+                    u.reason = unreachable_reason::self_intersection;
+                    ++rep.blocked_by_self_intersection;
+                    break;
+                case detail::towel_state::contain:
+                    u.reason = unreachable_reason::containment;
+                    ++rep.held_for_containment;
+                    break;
+                case detail::towel_state::coarse: u.reason = unreachable_reason::too_coarse; ++rep.too_coarse; break;
+                default: u.reason = unreachable_reason::iteration_cap; ++rep.iteration_cap; break;
+            }
+            if (u.distance <= u.threshold) {  // stopped for a reason but within reach anyway
+                if (u.reason == unreachable_reason::spans_gap) --rep.spans_gap;
+                else if (u.reason == unreachable_reason::self_intersection) --rep.blocked_by_self_intersection;
+                else if (u.reason == unreachable_reason::containment) --rep.held_for_containment;
+                else if (u.reason == unreachable_reason::too_coarse) --rep.too_coarse;
+                else --rep.iteration_cap;
+                continue;
+            }
+            rep.unreachable.push_back(u);
+        }
+    }
+    rep.unreachable_vertices = rep.unreachable.size();
+    rep.mean_distance = static_cast<float>(sum / double(n));
+    {
+        vector<float> sorted = rep.distances;
+        const std::size_t k = std::min(n - 1, static_cast<std::size_t>(std::ceil(0.95 * double(n))) - 1);
+        std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k), sorted.end());
+        rep.p95_distance = sorted[k];
+    }
+    detail::triangle_quality(rep.min_angle_deg, rep.max_aspect, pos, skin.indices);
+    if (!skin.normals.empty()) {
+        detail::towel_normals(normals, pos, skin.indices);
+        skin.normals = normals;
+    }
+    rep.seconds = std::chrono::duration<double>(clock::now() - start).count();
+    return rep;
+}
+
+// ---- the same fit, from an anatomy description
+
+struct anatomy_sampling_options {
+    float spacing = 0.0f;          ///< distance between samples on spheres and capsules; 0: the warm towel threshold
+    std::size_t max_samples_per_shape = 4096;
+    bool include_markers = true;   ///< marker spheres must end inside the skin too
+};
+
+/// Points that must end inside the skin: every mesh vertex of every part, and
+/// samples on the surfaces of spheres (Fibonacci spiral) and capsules (rings
+/// along the axis plus the two caps), spaced about `spacing` apart.
+/// O(total vertices + samples); appends to `out`.
+inline status sample_anatomy(vector<glm::vec3>& out, const anatomy& a, const anatomy_sampling_options& o = {}) {
+    if (!(o.spacing > 0.0f) || !std::isfinite(o.spacing))
+        return status::error(errc::invalid_argument, "anatomy sample spacing must be positive and finite, got %g",
+                             double(o.spacing));
+    const float golden = 2.39996322972865332f;  // pi (3 - sqrt 5)
+    auto sphere_samples = [&](const glm::vec3& c, float r) {
+        const double area = 4.0 * 3.14159265358979 * double(r) * double(r);
+        std::size_t count = static_cast<std::size_t>(std::ceil(area / (double(o.spacing) * double(o.spacing))));
+        count = std::max<std::size_t>(12, std::min(count, o.max_samples_per_shape));
+        for (std::size_t i = 0; i < count; ++i) {
+            const float z = 1.0f - 2.0f * (float(i) + 0.5f) / float(count);
+            const float rr = std::sqrt(std::max(0.0f, 1.0f - z * z));
+            const float th = golden * float(i);
+            out.push_back(c + r * glm::vec3(rr * std::cos(th), rr * std::sin(th), z));
+        }
+    };
+    for (const anatomy_part& p : a.parts) {
+        if (p.kind == part_kind::marker && !o.include_markers) continue;
+        out.insert(out.end(), p.mesh.positions.begin(), p.mesh.positions.end());
+        for (const sphere& s : p.spheres) sphere_samples(s.center, s.radius);
+        for (const capsule& c : p.capsules) {
+            const glm::vec3 axis = c.b - c.a;
+            const float len = glm::length(axis);
+            sphere_samples(c.a, c.radius);
+            if (len > 0.0f) sphere_samples(c.b, c.radius);
+            if (!(len > 0.0f) || !(c.radius > 0.0f)) continue;
+            const glm::vec3 t = axis / len;
+            const glm::vec3 ref = std::fabs(t.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+            const glm::vec3 u = glm::normalize(glm::cross(t, ref)), w = glm::cross(t, u);
+            std::size_t around = static_cast<std::size_t>(std::ceil(6.2831853f * c.radius / o.spacing));
+            std::size_t along = static_cast<std::size_t>(std::ceil(len / o.spacing));
+            around = std::max<std::size_t>(8, std::min<std::size_t>(around, 256));
+            along = std::max<std::size_t>(1, std::min<std::size_t>(along, o.max_samples_per_shape / around + 1));
+            for (std::size_t i = 1; i < along; ++i)
+                for (std::size_t j = 0; j < around; ++j) {
+                    const float th = 6.2831853f * float(j) / float(around);
+                    out.push_back(c.a + axis * (float(i) / float(along)) +
+                                  c.radius * (std::cos(th) * u + std::sin(th) * w));
+                }
+        }
+    }
+    return status::success();
+}
+
+/// A compound BVH over an anatomy: one triangle BVH per part mesh, one sphere
+/// BVH over every sphere, one capsule BVH over every capsule.
+inline result<compound_bvh> build_anatomy_bvh(const anatomy& a, const context& ctx = default_context()) {
+    PELT_TRY(validate(a));
+    compound_bvh c;
+    vector<sphere> spheres = ctx.make_vector<sphere>();
+    vector<capsule> capsules = ctx.make_vector<capsule>();
+    for (const anatomy_part& p : a.parts) {
+        if (!p.mesh.indices.empty()) {
+            auto b = triangle_bvh::build(view_of(p.mesh), bvh_build_options{}, ctx);
+            if (!b) {
+                status e = b.error();
+                e.prepend(": ").prepend(p.name.c_str()).prepend("anatomy part ");
+                return e;
+            }
+            c.add(std::move(*b));
+        }
+        spheres.insert(spheres.end(), p.spheres.begin(), p.spheres.end());
+        capsules.insert(capsules.end(), p.capsules.begin(), p.capsules.end());
+    }
+    if (!spheres.empty()) {
+        auto b = sphere_bvh::build(spheres.data(), spheres.size(), bvh_build_options{}, ctx);
+        if (!b) return b.error();
+        c.add(std::move(*b));
+    }
+    if (!capsules.empty()) {
+        auto b = capsule_bvh::build(capsules.data(), capsules.size(), bvh_build_options{}, ctx);
+        if (!b) return b.error();
+        c.add(std::move(*b));
+    }
+    if (c.part_count() == 0) return status::error(errc::invalid_argument, "the anatomy has no geometry to fit to");
+    return c;
+}
+
+/// Fit `skin` onto an anatomy description: validates the anatomy, builds its
+/// BVH, samples it (spacing: the threshold) and runs warm_towel_fit.
+inline result<warm_towel_report> warm_towel_fit(mesh& skin, const anatomy& a, const warm_towel_options& o = {},
+                                                const context& ctx = default_context()) {
+    auto bvh = build_anatomy_bvh(a, ctx);
+    if (!bvh) return bvh.error();
+    vector<glm::vec3> pts = ctx.make_vector<glm::vec3>();
+    anatomy_sampling_options so;
+    so.spacing = std::isfinite(o.threshold) && o.threshold > 0.0f ? o.threshold : 1.0f;
+    PELT_TRY(sample_anatomy(pts, a, so));
+    auto view = vec3_view::make(pts.data(), pts.size());
+    if (!view) return view.error();
+    return warm_towel_fit(skin, *bvh, *view, o, ctx);
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_SKIN_WARM_TOWEL_HPP
+// ---- end pelt/skin/warm_towel.hpp ----
 
 // ---- begin pelt/fur/fins.hpp ----
 // pelt/fur/fins.hpp - fins for shell fur silhouettes (Lengyel, Praun,

@@ -17,6 +17,7 @@
 #define PELT_ANATOMY_ANATOMY_HPP
 
 #include "pelt/core/config.hpp"
+#include "pelt/core/adapter.hpp"
 #include "pelt/core/context.hpp"
 #include "pelt/core/memory.hpp"
 #include "pelt/core/mesh.hpp"
@@ -108,13 +109,6 @@ inline std::size_t find_part(const anatomy& a, const char* name) noexcept {
 }
 
 namespace detail {
-// Shared with other pelt headers (anatomy.hpp, bvh.hpp): defined once per TU.
-#ifndef PELT_DETAIL_FINITE3_DEFINED
-#define PELT_DETAIL_FINITE3_DEFINED
-PELT_FORCE_INLINE bool finite3(const glm::vec3& p) noexcept {
-    return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
-}
-#endif
 /// A part is on the wrong side when any of its geometry reaches further than
 /// `tolerance` across the plane from its side.
 inline bool part_crosses(const anatomy_part& p, const mirror_plane& plane, int side, float tolerance) noexcept {

@@ -22,6 +22,12 @@
 
 PELT_NAMESPACE_BEGIN
 
+namespace detail {
+PELT_FORCE_INLINE bool finite3(const glm::vec3& p) noexcept {
+    return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+}
+}  // namespace detail
+
 /// N floats per element, read from `data + i * stride`.
 template <int N>
 class float_view {

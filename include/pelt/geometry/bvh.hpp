@@ -87,14 +87,6 @@ struct ray_hit {
 
 namespace detail {
 
-// Shared with other pelt headers (anatomy.hpp, bvh.hpp): defined once per TU.
-#ifndef PELT_DETAIL_FINITE3_DEFINED
-#define PELT_DETAIL_FINITE3_DEFINED
-PELT_FORCE_INLINE bool finite3(const glm::vec3& p) noexcept {
-    return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
-}
-#endif
-
 // A triangle in leaf order with its edge dot products, 48 bytes. abab is
 // stored negated for slivers, which take the robust (slower) kernel.
 struct leaf_triangle {
