@@ -1,0 +1,237 @@
+#!/usr/bin/env node
+// Renders a .glb in pelt's web viewer in headless Chromium and writes front and
+// three-quarter screenshots; fails when the page does not render it properly.
+//
+//   node tools/screenshot.mjs FILE.glb [--out-prefix PREFIX] [--expect-triangles N]
+//                             [--width W] [--height H] [--timeout SECONDS] [--json]
+//
+// Writes PREFIX.front.png and PREFIX.three-quarter.png (PREFIX defaults to FILE
+// without .glb). Exit codes: 0 ok; 1 bad usage; 2 the page failed (console
+// error, load error, blank or uniform canvas, wrong triangle count); 3 Chromium
+// or playwright-core missing or failed to start. On failure no PNG is left behind.
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { createRequire } from 'node:module';
+import { startServer } from './serve.mjs';
+
+const require = createRequire(import.meta.url);
+
+const chromiumFlags = [
+  '--headless', '--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+  '--disable-background-networking', '--disable-component-update', '--disable-sync',
+  '--no-first-run', '--disable-quic',
+];
+
+function usage() {
+  return `usage: node tools/screenshot.mjs FILE.glb [options]
+
+Loads FILE.glb in pelt's web viewer (headless Chromium, SwiftShader WebGL) and
+writes PREFIX.front.png and PREFIX.three-quarter.png.
+
+options:
+  --out-prefix PREFIX     where the PNGs go (default: FILE without .glb)
+  --expect-triangles N    fail unless the viewer decodes exactly N triangles
+  --width W, --height H   image size in pixels (default 960 x 720)
+  --timeout SECONDS       give up loading after this long (default 90)
+  --chromium PATH         browser binary (default: $PELT_CHROMIUM, /usr/bin/chromium, chromium on PATH)
+  --json                  print the result as JSON on stdout
+  -h, --help              this text
+
+exit codes: 0 ok, 1 bad usage, 2 the page failed (console error, load error,
+blank or uniform canvas, triangle count mismatch), 3 no browser could be started.`;
+}
+
+function parse(argv) {
+  const o = { glb: null, prefix: null, expect: null, width: 960, height: 720, timeout: 90, json: false, chromium: null };
+  const num = (name, v, min) => {
+    const n = Number(v);
+    if (v === undefined || !Number.isInteger(n) || n < min) throw new Error(`${name} needs an integer >= ${min}, got ${v}`);
+    return n;
+  };
+  for (let i = 0; i < argv.length; i++) {
+    const a = argv[i];
+    if (a === '-h' || a === '--help') o.help = true;
+    else if (a === '--out-prefix') o.prefix = argv[++i];
+    else if (a === '--expect-triangles') o.expect = num(a, argv[++i], 0);
+    else if (a === '--width') o.width = num(a, argv[++i], 16);
+    else if (a === '--height') o.height = num(a, argv[++i], 16);
+    else if (a === '--timeout') o.timeout = num(a, argv[++i], 1);
+    else if (a === '--chromium') o.chromium = argv[++i];
+    else if (a === '--json') o.json = true;
+    else if (a.startsWith('-')) throw new Error(`unknown option ${a}`);
+    else if (o.glb === null) o.glb = a;
+    else throw new Error(`one .glb at a time (got ${o.glb} and ${a})`);
+  }
+  if (o.help) return o;
+  if (!o.glb) throw new Error('no .glb given');
+  if (o.prefix === undefined || o.prefix === '') throw new Error('--out-prefix needs a value');
+  if (o.chromium === undefined) throw new Error('--chromium needs a path');
+  if (o.prefix === null) o.prefix = o.glb.replace(/\.glb$/i, '');
+  return o;
+}
+
+function findChromium(explicit) {
+  if (explicit) return fs.existsSync(explicit) ? explicit : null;
+  const candidates = [process.env.PELT_CHROMIUM, '/usr/bin/chromium'];
+  for (const dir of (process.env.PATH || '').split(path.delimiter)) {
+    if (dir) candidates.push(path.join(dir, 'chromium'), path.join(dir, 'chromium-browser'));
+  }
+  for (const c of candidates) {
+    if (c && fs.existsSync(c)) return c;
+  }
+  return null;
+}
+
+// Problems as lines: stack traces cut to their first line, repeats counted.
+function summarize(problems) {
+  const counts = new Map();
+  for (const p of problems) {
+    const line = p.split('\n')[0];
+    counts.set(line, (counts.get(line) || 0) + 1);
+  }
+  const lines = [...counts].map(([line, n]) => (n > 1 ? `${line} (${n} times)` : line));
+  const shown = lines.slice(0, 12);
+  if (lines.length > shown.length) shown.push(`... and ${lines.length - shown.length} more`);
+  return shown.join('\n  ');
+}
+
+class PageFailure extends Error {}
+class BrowserFailure extends Error {}
+
+async function run(o) {
+  if (!fs.existsSync(o.glb)) throw new PageFailure(`${o.glb} does not exist`);
+  const executablePath = findChromium(o.chromium);
+  if (!executablePath) {
+    throw new BrowserFailure(o.chromium ? `${o.chromium} does not exist`
+                                        : 'chromium not found (install Debian\'s chromium, or pass --chromium PATH)');
+  }
+  let playwright;
+  try {
+    playwright = require('playwright-core');
+  } catch {
+    throw new BrowserFailure('playwright-core is missing from tools/node_modules: run tools/setup.sh (or cd tools && npm ci)');
+  }
+
+  const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'pelt-chromium-'));
+  const { server, url } = await startServer({ glb: o.glb, port: 0 });
+  const problems = [];
+  const written = [];
+  let context = null;
+  try {
+    try {
+      context = await playwright.chromium.launchPersistentContext(userDataDir, {
+        executablePath,
+        headless: true,
+        args: chromiumFlags,
+        viewport: { width: o.width, height: o.height },
+        deviceScaleFactor: 1,
+        timeout: 60000,
+      });
+    } catch (err) {
+      throw new BrowserFailure(`could not start ${executablePath}: ${err.message.split('\n')[0]}`);
+    }
+    const page = context.pages()[0] || (await context.newPage());
+    page.on('console', (msg) => {
+      if (msg.type() === 'error') problems.push(`console error: ${msg.text()}`);
+    });
+    page.on('pageerror', (err) => problems.push(`page error: ${err.message}`));
+    // Chromium sometimes reports requests whose body three.js streamed to the
+    // end as ERR_ABORTED; those answered 200 and loaded, so only other
+    // failures count (a real load failure also shows as a console error).
+    const answered = new Set();
+    page.on('response', (res) => {
+      if (res.status() >= 400) problems.push(`HTTP ${res.status()} for ${res.url()}`);
+      else answered.add(res.url());
+    });
+    page.on('requestfailed', (req) => {
+      const why = req.failure()?.errorText || 'failed';
+      if (why.includes('ERR_ABORTED') && answered.has(req.url())) return;
+      problems.push(`request failed: ${req.url()} (${why})`);
+    });
+
+    const t0 = Date.now();
+    await page.goto(url + '&ui=0', { waitUntil: 'load', timeout: o.timeout * 1000 });
+    try {
+      await page.waitForFunction(() => window.peltViewer && (window.peltViewer.ready || window.peltViewer.error),
+        null, { timeout: o.timeout * 1000, polling: 100 });
+    } catch {
+      throw new PageFailure(`the viewer did not finish loading ${o.glb} within ${o.timeout} s` +
+        (problems.length ? `\n  ${summarize(problems)}` : ''));
+    }
+    const info = await page.evaluate(() => {
+      const v = window.peltViewer;
+      return { error: v.error, triangles: v.triangles, vertices: v.vertices, meshes: v.meshes, groups: v.groups,
+               furLayers: v.furLayers };
+    });
+    const loadSeconds = (Date.now() - t0) / 1000;
+    if (info.error) problems.push(`viewer error: ${info.error}`);
+    if (o.expect !== null && info.triangles !== o.expect) {
+      problems.push(`the viewer decoded ${info.triangles} triangles, expected ${o.expect}`);
+    }
+
+    if (info.error) throw new PageFailure(summarize(problems));
+    const shots = [];
+    for (const view of ['front', 'three-quarter']) {
+      await page.evaluate((v) => window.peltViewer.setView(v), view);
+      const stats = await page.evaluate(() => window.peltViewer.canvasStats());
+      // Blank: almost nothing but background. Uniform: one flat color everywhere.
+      if (stats.coverage < 0.02) problems.push(`${view} view is blank (${(stats.coverage * 100).toFixed(2)}% of pixels differ from the background)`);
+      if (stats.stddev < 2) problems.push(`${view} view is uniform (luminance stddev ${stats.stddev.toFixed(2)})`);
+      const file = `${o.prefix}.${view}.png`;
+      const tmp = `${file}.tmp-${process.pid}.png`;
+      await page.locator('#view').screenshot({ path: tmp, animations: 'disabled' });
+      shots.push({ view, file, tmp, stats });
+    }
+    if (problems.length) {
+      for (const s of shots) fs.rmSync(s.tmp, { force: true });
+      throw new PageFailure(summarize(problems));
+    }
+    for (const s of shots) {
+      fs.renameSync(s.tmp, s.file);
+      written.push(s.file);
+    }
+    return {
+      ok: true, file: o.glb, triangles: info.triangles, vertices: info.vertices, meshes: info.meshes, groups: info.groups,
+      load_seconds: loadSeconds,
+      images: shots.map((s) => ({ view: s.view, file: s.file, coverage: s.stats.coverage, stddev: s.stats.stddev })),
+    };
+  } catch (err) {
+    for (const f of written) fs.rmSync(f, { force: true });
+    throw err;
+  } finally {
+    if (context) await context.close().catch(() => {});
+    server.close();
+    fs.rmSync(userDataDir, { recursive: true, force: true });
+  }
+}
+
+async function main() {
+  let o;
+  try {
+    o = parse(process.argv.slice(2));
+  } catch (err) {
+    console.error(`screenshot: ${err.message}\n\n${usage()}`);
+    return 1;
+  }
+  if (o.help) {
+    console.log(usage());
+    return 0;
+  }
+  try {
+    const r = await run(o);
+    if (o.json) console.log(JSON.stringify(r, null, 2));
+    else {
+      console.log(`screenshot: ${r.triangles} triangles in ${r.meshes.length} meshes, loaded in ${r.load_seconds.toFixed(1)} s`);
+      for (const im of r.images) console.log(`  ${im.file}  (${(im.coverage * 100).toFixed(1)}% covered, stddev ${im.stddev.toFixed(1)})`);
+    }
+    return 0;
+  } catch (err) {
+    const code = err instanceof BrowserFailure ? 3 : 2;
+    if (o.json) console.log(JSON.stringify({ ok: false, file: o.glb, error: err.message }));
+    console.error(`screenshot: ${o.glb}: ${err.message}`);
+    return code;
+  }
+}
+
+main().then((code) => process.exit(code));
