@@ -15,4 +15,7 @@
 #include "pelt/core/shapes.hpp"
 #include "pelt/core/status.hpp"
 
+#include "pelt/anatomy/anatomy.hpp"
+#include "pelt/geometry/subdivision.hpp"
+
 #endif  // PELT_PELT_HPP
