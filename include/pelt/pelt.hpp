@@ -21,5 +21,9 @@
 #include "pelt/anatomy/feature_points.hpp"
 #include "pelt/anatomy/recipe_json.hpp"
 #include "pelt/geometry/subdivision.hpp"
+#include "pelt/fur/fins.hpp"
+#include "pelt/fur/opacity.hpp"
+#include "pelt/fur/random.hpp"
+#include "pelt/fur/shells.hpp"
 
 #endif  // PELT_PELT_HPP

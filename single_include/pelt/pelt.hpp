@@ -3460,6 +3460,1125 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_GEOMETRY_SUBDIVISION_HPP
 // ---- end pelt/geometry/subdivision.hpp ----
+// ---- begin pelt/fur/fins.hpp ----
+// pelt/fur/fins.hpp - fins for shell fur silhouettes (Lengyel, Praun,
+// Finkelstein, Hoppe 2001): one textured quad per skin edge, standing from
+// the edge's root to the strand tips, faded in only near silhouettes where
+// shells look thin.
+//
+// Geometry. Edge (a, b) with strand tips a' = p_a(1), b' = p_b(1) (shells.hpp)
+// gives the quad a, b, b', a' (two triangles; draw double sided). UV: u runs
+// along the edge, u = u0 + |b - a| / texture_length (u0 a seeded offset per
+// fin so neighbours differ), v = 0 at the root and 1 at the tip.
+//
+// Fade. Each fin vertex carries the unit normals n0, n1 of the two skin
+// triangles sharing the edge (n1 = n0 on a boundary). With the unit vector v
+// from the fin toward the eye and the edge normal e = normalize(n0 + n1):
+//     silhouette = dot(n0, v) * dot(n1, v) <= 0
+//     fade       = silhouette ? 1 : clamp(1 - |dot(e, v)| / fade_width, 0, 1)
+// and the engine multiplies the fin's alpha by fade (fin_fade below is the
+// reference). Fins of edges whose strands are shorter than
+// min_length_fraction of the fur length at both ends (bare regions) are left
+// out.
+//
+// Fin texture (RGBA8, top row = root): seeded strands that taper from root to
+// tip and slant a little, drawn over transparent texels.
+//
+// Cost: O(F log F) to pair edges with their triangles, O(E) fins; fin texture
+// O(W H + S H r). Allocates the fin mesh (4 vertices and 6 indices per fin), the
+// normal pairs, and sort scratch of 3 F keys.
+#ifndef PELT_FUR_FINS_HPP
+#define PELT_FUR_FINS_HPP
+
+// ---- begin pelt/fur/opacity.hpp ----
+// pelt/fur/opacity.hpp - the shells' opacity maps: a seeded strand map,
+// per-layer thresholded RGBA8 layer textures, the fur mask from skin regions,
+// and the shadow approximation (Papaioannou 2002 as described by the
+// anatomy-guided skinning method: fewer texels survive the threshold toward
+// the tips, lower layers are darkened, and a displaced copy of the layer
+// above is drawn into each layer as its shadow; plus an AO ramp).
+//
+// Strand map (one RGBA8 image): each texel holds the color of the tallest
+// strand covering it (RGB) and that strand's height there as a fraction of the
+// fur length (A, 0 = no strand). A strand is a cone-like tuft: center c, root
+// radius R (texels), height hs, taper T; its radius at height h is
+// R (1 - T h / hs), so a texel at distance d from c is covered up to
+//     H(d) = min(hs, hs (1 - d / R) / T)       (H = hs when T = 0).
+// Strands of the undercoat (dense, short) are drawn first, then the overcoat
+// (sparse, long); positions and heights come from fur_random streams of the
+// seed, so a seed reproduces the map bit for bit on every platform. The map
+// tiles (strands wrap around the edges).
+//
+// Layer i then shows a texel iff A >= byte threshold of t_i (shells.hpp), so
+// its coverage can only fall with height; a shader can do the same test on the
+// strand map alone (fur.frag in examples/fur_shader). make_layer_textures bakes
+// the N layer textures in one pass over the texels: a texel whose strand ends
+// below layer i is transparent there, unless the strand map shifted by the
+// shadow offset reaches layer i + 1, in which case it is a translucent dark
+// shadow texel (the displaced copy); strand texels are multiplied by the
+// layer's shadow factor.
+//
+// Fur mask (image_f32 in [0, 1]): skin triangles rasterized in UV space with
+// per-vertex values 0 on bare regions (eyes, lips, nose, mouth, ...) and 1
+// elsewhere, interpolated, min over overlapping triangles, dilated by a few
+// texels across UV seams; uncovered texels are 0. apply_fur_mask scales strand
+// heights by the mask (nearest sampling, any mask size), so a user-painted
+// mask simply replaces the rasterized one; mask 0 leaves no strand texel.
+//
+// UV convention (glTF): texel (x, y), top row first, covers
+// u in [x/W, (x+1)/W), v in [y/H, (y+1)/H).
+//
+// Cost: strand map O(W H + S R^2) for S strands; mask O(W H + sum of triangle
+// UV bounding boxes); layer textures O(N W H). Allocates the images through
+// the context (strand map 4 W H bytes, mask 4 W H bytes, layers 4 N W H).
+#ifndef PELT_FUR_OPACITY_HPP
+#define PELT_FUR_OPACITY_HPP
+
+// ---- begin pelt/fur/random.hpp ----
+// pelt/fur/random.hpp - the fur module's small deterministic random source
+// (SplitMix64, Steele, Lea, Flood 2014). Same bits on every compiler and
+// standard library, for a given seed: no <random> distributions. O(1) per
+// draw, allocates nothing.
+#ifndef PELT_FUR_RANDOM_HPP
+#define PELT_FUR_RANDOM_HPP
+
+
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+class fur_random {
+public:
+    explicit fur_random(std::uint64_t seed = 0) noexcept : state_(seed) {}
+
+    std::uint64_t next_u64() noexcept {
+        std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return z ^ (z >> 31);
+    }
+    /// Uniform in [0, 1), 24 random bits (exact in float).
+    float next_float() noexcept { return float(next_u64() >> 40) * (1.0f / 16777216.0f); }
+    /// Uniform in [lo, hi).
+    float uniform(float lo, float hi) noexcept { return lo + (hi - lo) * next_float(); }
+
+private:
+    std::uint64_t state_;
+};
+
+/// A seed for an independent stream `stream` of a user seed.
+constexpr std::uint64_t fur_stream_seed(std::uint64_t seed, std::uint64_t stream) noexcept {
+    return seed * 0xD1B54A32D192ED03ull + (stream + 1) * 0x9E3779B97F4A7C15ull;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_FUR_RANDOM_HPP
+// ---- end pelt/fur/random.hpp ----
+// ---- begin pelt/fur/shells.hpp ----
+// pelt/fur/shells.hpp - shell fur geometry: a stack of N displaced copies of
+// the skin (Lengyel, Praun, Finkelstein, Hoppe 2001, "Real-time fur over
+// arbitrary surfaces"; stacked shells thresholded per layer after Papaioannou
+// 2002, as used by the anatomy-guided skinning method).
+//
+// The shells share the skin's topology: every engine can draw all of them from
+// the skin's index buffer. Two outputs:
+//   * per-vertex offset and droop vectors plus per-layer parameters (height
+//     fraction, opacity threshold, shadow factor) for a vertex shader, and
+//   * per-layer positions written into engine buffers through vec3_out_view.
+//
+// Strand shape. For vertex v with unit normal n, comb direction c (the global
+// comb direction, or the per-vertex direction field when given), comb
+// strength s, fur length L (times an optional per-vertex length scale k):
+//     t      = c - n (n.c)                 tangent part of the comb direction
+//     d      = normalize(n + s t)          strand direction at the root
+//     offset = k L d
+//     g'     = g - n min(0, n.g)           gravity without its part into the skin
+//     droop  = k L w g'                    w = gravity strength
+//     p(h)   = x + h offset + h^2 droop    point at height fraction h in [0, 1]
+// so without gravity shell i sits exactly at height L i / N along d, and
+// gravity bends the strand as a parabola whose sag grows with h^2.
+//
+// Layers. Shell i (1-based, stored at index i - 1) has
+//     height    h_i = i / N
+//     threshold t_i = (i - 1/2) / N        a texel with strand height H shows iff H >= t_i
+//     shadow    s_i = mix(root_shadow, 1, h_i) * mix(ao_root, 1, h_i^ao_exponent)
+// (darkening of lower layers for hair-over-skin shadowing, times an ambient
+// occlusion ramp).
+//
+// Level of detail: M < N layers chosen as i_k = ceil(k N / M), k = 1..M (the
+// outermost shell N is always kept, so the silhouette keeps its length), each
+// with threshold (h_{i_(k-1)} + h_{i_k}) / 2 (the middle of the slab it now
+// stands for, h_{i_0} = 0) so that strands ending anywhere inside the slab
+// still show. With M = N this is the full set.
+//
+// Cost: O(V) time for the vectors (O(V + F) when normals are computed), O(V)
+// per written layer. Allocates the offset/droop vectors (2 V vec3) and the
+// layer table through the context.
+#ifndef PELT_FUR_SHELLS_HPP
+#define PELT_FUR_SHELLS_HPP
+
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+/// Largest shell count pelt builds (the paper uses 8-32).
+constexpr std::size_t max_fur_layers = 256;
+
+struct shell_options {
+    std::size_t layers = 16;          ///< N, 1..max_fur_layers
+    float length = 0.01f;             ///< L, fur length in mesh units, > 0
+    glm::vec3 comb_direction{0.0f};   ///< c, global comb direction (any length); zero: along the normal
+    float comb_strength = 0.0f;       ///< s, >= 0; s = 1 tilts a strand 45 degrees for a tangent unit c
+    vec3_view direction_field;        ///< optional per-vertex comb direction; replaces comb_direction
+    glm::vec3 gravity{0.0f, -1.0f, 0.0f};  ///< g
+    float gravity_strength = 0.0f;    ///< w, >= 0; droop at the tip in units of L
+    const float* length_scale = nullptr;   ///< optional per-vertex length factor k (>= 0), e.g. 0 on bare regions
+    float root_shadow = 0.55f;        ///< shadow factor of a layer at the root (0..1)
+    float ao_root = 0.7f;             ///< ambient occlusion factor at the root (0..1)
+    float ao_exponent = 1.5f;         ///< AO ramp exponent, > 0
+};
+
+/// Per-layer parameters for a renderer.
+struct fur_layer {
+    float height = 0.0f;     ///< h, fraction of the fur length
+    float threshold = 0.0f;  ///< opacity threshold: strand heights >= threshold show
+    float shadow = 1.0f;     ///< color factor (hair-over-skin shadow times AO)
+};
+
+/// The shells: base mesh (the engine keeps it) + per-vertex vectors + layers.
+struct shell_set {
+    vector<glm::vec3> offsets;  ///< per vertex: k L d
+    vector<glm::vec3> droops;   ///< per vertex: k L w g'
+    vector<fur_layer> layers;   ///< N entries, innermost first
+    float length = 0.0f;
+
+    explicit shell_set(const context& ctx = default_context())
+        : offsets(ctx.allocator_for<glm::vec3>()), droops(ctx.allocator_for<glm::vec3>()),
+          layers(ctx.allocator_for<fur_layer>()) {}
+
+    std::size_t vertex_count() const noexcept { return offsets.size(); }
+    std::size_t layer_count() const noexcept { return layers.size(); }
+    /// p(h) = x + h offset + h^2 droop.
+    glm::vec3 position(const glm::vec3& base, std::size_t vertex, float h) const noexcept {
+        return base + h * offsets[vertex] + (h * h) * droops[vertex];
+    }
+    /// Strand tangent dp/dh (not normalized).
+    glm::vec3 tangent(std::size_t vertex, float h) const noexcept {
+        return offsets[vertex] + (2.0f * h) * droops[vertex];
+    }
+};
+
+namespace detail {
+inline bool fur_finite(const glm::vec3& v) noexcept {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+inline bool fur_finite01(float v) noexcept { return std::isfinite(v) && v >= 0.0f && v <= 1.0f; }
+}  // namespace detail
+
+/// The layer table alone (heights, thresholds, shadows) for N layers.
+inline status make_fur_layers(vector<fur_layer>& out, const shell_options& o) {
+    if (o.layers == 0)
+        return status::error(errc::invalid_argument, "fur needs at least one shell layer (layers = 0)");
+    if (o.layers > max_fur_layers)
+        return status::error(errc::invalid_argument, "fur has %zu shell layers, more than the limit of %zu", o.layers,
+                             max_fur_layers);
+    if (!detail::fur_finite01(o.root_shadow) || !detail::fur_finite01(o.ao_root))
+        return status::error(errc::invalid_argument, "root_shadow (%g) and ao_root (%g) must lie in [0, 1]",
+                             double(o.root_shadow), double(o.ao_root));
+    if (!(o.ao_exponent > 0.0f) || !std::isfinite(o.ao_exponent))
+        return status::error(errc::invalid_argument, "ao_exponent must be finite and > 0, got %g", double(o.ao_exponent));
+    out.resize(o.layers);
+    const float n = float(o.layers);
+    for (std::size_t i = 1; i <= o.layers; ++i) {
+        fur_layer& l = out[i - 1];
+        l.height = float(i) / n;
+        l.threshold = (float(i) - 0.5f) / n;
+        const float shadow = o.root_shadow + (1.0f - o.root_shadow) * l.height;
+        const float ao = o.ao_root + (1.0f - o.ao_root) * std::pow(l.height, o.ao_exponent);
+        l.shadow = shadow * ao;
+    }
+    return status::success();
+}
+
+/// Per-vertex length factors from region labels: `bare_value` (default 0: no
+/// fur) on the listed bare regions, 1 elsewhere; for shell_options::length_scale.
+inline status fur_length_scale_from_regions(vector<float>& out, const region_id* regions, std::size_t count,
+                                            const region_id* bare, std::size_t bare_count, float bare_value = 0.0f) {
+    if (count > 0 && !regions) return status::error(errc::invalid_argument, "region labels are null");
+    if (bare_count > 0 && !bare) return status::error(errc::invalid_argument, "bare region list is null");
+    if (!std::isfinite(bare_value) || bare_value < 0.0f)
+        return status::error(errc::invalid_argument, "bare_value must be finite and >= 0, got %g", double(bare_value));
+    out.assign(count, 1.0f);
+    for (std::size_t v = 0; v < count; ++v)
+        for (std::size_t k = 0; k < bare_count; ++k)
+            if (regions[v] == bare[k]) {
+                out[v] = bare_value;
+                break;
+            }
+    return status::success();
+}
+
+/// Build the shell vectors and layers for a skin given through a view. Normals
+/// are computed (area weighted) when the view has none.
+inline result<shell_set> build_shells(const mesh_view& skin, const shell_options& o,
+                                      const context& ctx = default_context()) {
+    PELT_TRY(validate(skin));
+    if (!std::isfinite(o.length) || !(o.length > 0.0f))
+        return status::error(errc::invalid_argument, "fur length must be finite and > 0, got %g", double(o.length));
+    if (!std::isfinite(o.comb_strength) || o.comb_strength < 0.0f)
+        return status::error(errc::invalid_argument, "comb_strength must be finite and >= 0, got %g",
+                             double(o.comb_strength));
+    if (!std::isfinite(o.gravity_strength) || o.gravity_strength < 0.0f)
+        return status::error(errc::invalid_argument, "gravity_strength must be finite and >= 0, got %g",
+                             double(o.gravity_strength));
+    if (!detail::fur_finite(o.comb_direction) || !detail::fur_finite(o.gravity))
+        return status::error(errc::invalid_argument, "comb_direction and gravity must be finite");
+    const std::size_t nv = skin.vertex_count();
+    if (!o.direction_field.empty() && o.direction_field.size() != nv)
+        return status::error(errc::invalid_argument, "direction field has %zu vectors for %zu skin vertices",
+                             o.direction_field.size(), nv);
+
+    shell_set s(ctx);
+    s.length = o.length;
+    PELT_TRY(make_fur_layers(s.layers, o));
+
+    vector<glm::vec3> computed = ctx.make_vector<glm::vec3>();
+    if (skin.normals.empty()) {
+        computed.resize(nv);
+        auto out = vec3_out_view::make(computed.data(), nv);
+        if (!out) return out.error();
+        PELT_TRY(compute_vertex_normals(*out, skin, ctx));
+    }
+    const float g_len = glm::length(o.gravity);
+    const glm::vec3 g = g_len > 0.0f ? o.gravity / g_len : glm::vec3(0.0f);
+
+    s.offsets.resize(nv);
+    s.droops.resize(nv);
+    for (std::size_t v = 0; v < nv; ++v) {
+        glm::vec3 n = skin.normals.empty() ? computed[v] : skin.normals[v];
+        if (!detail::fur_finite(n))
+            return status::error(errc::invalid_mesh, "skin normal %zu is not finite (NaN or Inf)", v);
+        const float nl = glm::length(n);
+        float k = 1.0f;
+        if (o.length_scale) {
+            k = o.length_scale[v];
+            if (!std::isfinite(k) || k < 0.0f)
+                return status::error(errc::invalid_argument, "length_scale[%zu] = %g; it must be finite and >= 0", v,
+                                     double(k));
+        }
+        if (!(nl > 1e-12f)) {  // unreferenced or degenerate vertex: no fur
+            s.offsets[v] = glm::vec3(0.0f);
+            s.droops[v] = glm::vec3(0.0f);
+            continue;
+        }
+        n /= nl;
+        glm::vec3 c = o.comb_direction;
+        if (!o.direction_field.empty()) {
+            c = o.direction_field[v];
+            if (!detail::fur_finite(c))
+                return status::error(errc::invalid_argument, "direction field vector %zu is not finite", v);
+        }
+        const glm::vec3 t = c - n * glm::dot(n, c);
+        const glm::vec3 d = glm::normalize(n + o.comb_strength * t);  // |n + s t| >= 1: t is orthogonal to n
+        s.offsets[v] = (k * o.length) * d;
+        const glm::vec3 gp = g - n * std::min(0.0f, glm::dot(n, g));
+        s.droops[v] = (k * o.length * o.gravity_strength) * gp;
+    }
+    return s;
+}
+
+/// pelt::mesh overload (uses its normals when present).
+inline result<shell_set> build_shells(const mesh& skin, const shell_options& o, const context& ctx = default_context()) {
+    return build_shells(view_of(skin), o, ctx);
+}
+
+/// Positions at any height fraction h in [0, 1] (e.g. for LOD or animation).
+inline status write_shell_positions_at(const vec3_out_view& out, const mesh_view& skin, const shell_set& s, float h) {
+    if (skin.vertex_count() != s.vertex_count())
+        return status::error(errc::invalid_argument, "skin has %zu vertices, the shell set was built for %zu",
+                             skin.vertex_count(), s.vertex_count());
+    if (out.size() < s.vertex_count())
+        return status::error(errc::invalid_argument, "output view holds %zu positions, %zu are needed", out.size(),
+                             s.vertex_count());
+    if (!detail::fur_finite01(h))
+        return status::error(errc::invalid_argument, "shell height fraction %g is outside [0, 1]", double(h));
+    for (std::size_t v = 0; v < s.vertex_count(); ++v) out.set(v, s.position(skin.positions[v], v, h));
+    return status::success();
+}
+
+/// Write the positions of layer `layer` (0-based, height layers[layer].height)
+/// into an engine buffer of at least V elements.
+inline status write_shell_positions(const vec3_out_view& out, const mesh_view& skin, const shell_set& s,
+                                    std::size_t layer) {
+    if (layer >= s.layer_count())
+        return status::error(errc::invalid_argument, "layer %zu requested, the shell set has %zu layers", layer,
+                             s.layer_count());
+    return write_shell_positions_at(out, skin, s, s.layers[layer].height);
+}
+
+/// All N layers into one engine buffer of N * V positions (layer-major:
+/// layer i's vertex v at i * V + v), e.g. one vertex buffer for all shells
+/// with a base-vertex offset per draw.
+inline status write_all_shell_positions(const vec3_out_view& out, const mesh_view& skin, const shell_set& s) {
+    if (skin.vertex_count() != s.vertex_count())
+        return status::error(errc::invalid_argument, "skin has %zu vertices, the shell set was built for %zu",
+                             skin.vertex_count(), s.vertex_count());
+    const std::size_t nv = s.vertex_count();
+    if (out.size() < nv * s.layer_count())
+        return status::error(errc::invalid_argument, "output view holds %zu positions, %zu layers x %zu are needed",
+                             out.size(), s.layer_count(), nv);
+    for (std::size_t i = 0; i < s.layer_count(); ++i) {
+        const float h = s.layers[i].height;
+        for (std::size_t v = 0; v < nv; ++v) out.set(i * nv + v, s.position(skin.positions[v], v, h));
+    }
+    return status::success();
+}
+
+/// Layer `layer` as a pelt::mesh: shell positions, the skin's normals (or the
+/// computed ones), UVs and indices (the same topology).
+inline status make_shell_mesh(mesh& out, const mesh_view& skin, const shell_set& s, std::size_t layer,
+                              const context& ctx = default_context()) {
+    PELT_TRY(assign(out, skin));
+    auto pv = vec3_out_view::make(out.positions.data(), out.positions.size());
+    if (!pv) return pv.error();
+    PELT_TRY(write_shell_positions(*pv, skin, s, layer));
+    if (out.normals.empty()) {
+        out.normals.resize(out.positions.size());
+        auto nv = vec3_out_view::make(out.normals.data(), out.normals.size());
+        if (!nv) return nv.error();
+        PELT_TRY(compute_vertex_normals(*nv, skin, ctx));
+    }
+    return status::success();
+}
+
+/// A subset of layers for level of detail (see the top of this file).
+struct fur_lod {
+    vector<std::uint32_t> layers;  ///< 0-based indices into shell_set::layers, innermost first
+    vector<fur_layer> params;      ///< same height and shadow, widened threshold
+
+    explicit fur_lod(const context& ctx = default_context())
+        : layers(ctx.allocator_for<std::uint32_t>()), params(ctx.allocator_for<fur_layer>()) {}
+};
+
+inline result<fur_lod> select_lod_layers(const vector<fur_layer>& all, std::size_t count,
+                                         const context& ctx = default_context()) {
+    const std::size_t n = all.size();
+    if (n == 0) return status::error(errc::invalid_argument, "cannot select LOD layers from an empty layer table");
+    if (count == 0 || count > n)
+        return status::error(errc::invalid_argument, "LOD layer count %zu must lie in [1, %zu]", count, n);
+    fur_lod lod(ctx);
+    float previous_height = 0.0f;
+    for (std::size_t k = 1; k <= count; ++k) {
+        const std::size_t i = (k * n + count - 1) / count;  // ceil(k N / M), 1-based
+        const fur_layer& src = all[i - 1];
+        fur_layer p = src;
+        p.threshold = 0.5f * (previous_height + src.height);
+        previous_height = src.height;
+        lod.layers.push_back(std::uint32_t(i - 1));
+        lod.params.push_back(p);
+    }
+    return lod;
+}
+
+/// A suggested layer count for a viewing distance: N at or inside
+/// `full_detail_distance`, falling as full_detail_distance / distance, never
+/// below `min_layers` (clamped to [1, N]).
+inline std::size_t lod_layer_count(std::size_t layers, float distance, float full_detail_distance,
+                                   std::size_t min_layers = 4) noexcept {
+    if (layers == 0) return 0;
+    min_layers = std::max<std::size_t>(1, std::min(min_layers, layers));
+    if (!(distance > full_detail_distance) || !(full_detail_distance > 0.0f)) return layers;
+    const double m = std::ceil(double(layers) * double(full_detail_distance) / double(distance));
+    return std::max(min_layers, std::min(layers, std::size_t(m)));
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_FUR_SHELLS_HPP
+// ---- end pelt/fur/shells.hpp ----
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <string>
+
+PELT_NAMESPACE_BEGIN
+
+/// One coat of strands.
+struct strand_coat {
+    float density = 0.01f;   ///< expected strand roots per texel, >= 0
+    float length = 1.0f;     ///< tallest strand height, fraction of the fur length, (0, 1]
+    float length_jitter = 0.35f;  ///< heights uniform in [length (1 - jitter), length], [0, 1]
+    float radius = 1.6f;     ///< root radius in texels, (0, 64]
+    float taper = 0.7f;      ///< tip radius = radius (1 - taper), [0, 1)
+    glm::vec3 color{0.62f, 0.45f, 0.28f};  ///< linear-ish RGB in [0, 1]
+    float color_jitter = 0.2f;    ///< per-strand brightness jitter, [0, 1]
+};
+
+struct strand_map_options {
+    std::uint32_t width = 1024, height = 1024;
+    std::uint64_t seed = 1;
+    strand_coat overcoat{};
+    strand_coat undercoat{0.05f, 0.5f, 0.4f, 1.0f, 0.6f, {0.42f, 0.30f, 0.19f}, 0.15f};
+    std::uint32_t max_size = default_max_image_size;   ///< per side
+    std::size_t max_strands = std::size_t(1) << 24;    ///< both coats together
+};
+
+namespace detail {
+inline status check_coat(const strand_coat& c, const char* name) {
+    if (!std::isfinite(c.density) || c.density < 0.0f)
+        return status::error(errc::invalid_argument, "%s density must be finite and >= 0, got %g", name,
+                             double(c.density));
+    if (!std::isfinite(c.length) || !(c.length > 0.0f) || c.length > 1.0f)
+        return status::error(errc::invalid_argument, "%s length must lie in (0, 1] (a fraction of the fur length), got %g",
+                             name, double(c.length));
+    if (!fur_finite01(c.length_jitter) || !fur_finite01(c.color_jitter))
+        return status::error(errc::invalid_argument, "%s length_jitter (%g) and color_jitter (%g) must lie in [0, 1]",
+                             name, double(c.length_jitter), double(c.color_jitter));
+    if (!std::isfinite(c.radius) || !(c.radius > 0.0f) || c.radius > 64.0f)
+        return status::error(errc::invalid_argument, "%s radius must lie in (0, 64] texels, got %g", name,
+                             double(c.radius));
+    if (!std::isfinite(c.taper) || c.taper < 0.0f || !(c.taper < 1.0f))
+        return status::error(errc::invalid_argument, "%s taper must lie in [0, 1), got %g", name, double(c.taper));
+    if (!fur_finite01(c.color.x) || !fur_finite01(c.color.y) || !fur_finite01(c.color.z))
+        return status::error(errc::invalid_argument, "%s color components must lie in [0, 1]", name);
+    return status::success();
+}
+
+inline std::uint8_t fur_to_byte(float v) noexcept {
+    v = std::min(1.0f, std::max(0.0f, v));
+    return std::uint8_t(v * 255.0f + 0.5f);
+}
+
+inline std::uint32_t fur_wrap(std::int64_t i, std::uint32_t n) noexcept {
+    const std::int64_t m = i % std::int64_t(n);
+    return std::uint32_t(m < 0 ? m + n : m);
+}
+
+inline void splat_coat(image_rgba8& img, const strand_coat& c, std::size_t count, fur_random& rng) {
+    const std::uint32_t w = img.width, h = img.height;
+    const float r = c.radius, inv_r = 1.0f / c.radius;
+    const float inv_taper = c.taper > 0.0f ? 1.0f / c.taper : 0.0f;
+    for (std::size_t s = 0; s < count; ++s) {
+        const float cx = rng.next_float() * float(w), cy = rng.next_float() * float(h);
+        const float hs = c.length * (1.0f - c.length_jitter * rng.next_float());
+        const float b = 1.0f + c.color_jitter * (2.0f * rng.next_float() - 1.0f);
+        const std::uint8_t col[3] = {fur_to_byte(c.color.x * b), fur_to_byte(c.color.y * b), fur_to_byte(c.color.z * b)};
+        const std::int64_t x0 = std::int64_t(std::floor(cx - r)), x1 = std::int64_t(std::floor(cx + r));
+        const std::int64_t y0 = std::int64_t(std::floor(cy - r)), y1 = std::int64_t(std::floor(cy + r));
+        for (std::int64_t y = y0; y <= y1; ++y) {
+            const float dy = float(y) + 0.5f - cy;
+            std::uint8_t* row = img.pixels.data() + std::size_t(fur_wrap(y, h)) * w * 4;
+            for (std::int64_t x = x0; x <= x1; ++x) {
+                const float dx = float(x) + 0.5f - cx;
+                const float d2 = dx * dx + dy * dy;
+                if (d2 > r * r) continue;
+                float hh = hs;
+                if (c.taper > 0.0f) hh = std::min(hs, hs * (1.0f - std::sqrt(d2) * inv_r) * inv_taper);
+                const std::uint8_t a = fur_to_byte(hh);
+                if (a == 0) continue;
+                std::uint8_t* p = row + std::size_t(fur_wrap(x, w)) * 4;
+                if (a > p[3]) {
+                    p[0] = col[0];
+                    p[1] = col[1];
+                    p[2] = col[2];
+                    p[3] = a;
+                }
+            }
+        }
+    }
+}
+}  // namespace detail
+
+/// The strand map: RGB = strand color, A = strand height (see the top).
+inline result<image_rgba8> make_strand_map(const strand_map_options& o, const context& ctx = default_context()) {
+    PELT_TRY(check_image_size(o.width, o.height, o.max_size));
+    PELT_TRY(detail::check_coat(o.overcoat, "overcoat"));
+    PELT_TRY(detail::check_coat(o.undercoat, "undercoat"));
+    const double texels = double(o.width) * double(o.height);
+    const double under = std::floor(double(o.undercoat.density) * texels + 0.5);
+    const double over = std::floor(double(o.overcoat.density) * texels + 0.5);
+    if (under + over > double(o.max_strands))
+        return status::error(errc::out_of_memory,
+                             "%.0f strands requested (density x %ux%u texels), more than max_strands = %zu; lower the "
+                             "densities",
+                             under + over, o.width, o.height, o.max_strands);
+    if (under + over < 1.0)
+        return status::error(errc::degenerate_input, "both coats give no strand on %ux%u texels: raise a density",
+                             o.width, o.height);
+    image_rgba8 img(ctx);
+    PELT_TRY(resize_image(img, o.width, o.height, 4, std::uint8_t(0), o.max_size));
+    fur_random under_rng(fur_stream_seed(o.seed, 0)), over_rng(fur_stream_seed(o.seed, 1));
+    detail::splat_coat(img, o.undercoat, std::size_t(under), under_rng);
+    detail::splat_coat(img, o.overcoat, std::size_t(over), over_rng);
+    return img;
+}
+
+/// The smallest 8-bit alpha A with A / 255 >= t (256 when none): the byte test
+/// equivalent to a shader's `alpha >= threshold`.
+inline unsigned fur_threshold_byte(float t) noexcept {
+    if (!(t > 0.0f)) return 0;
+    if (t > 1.0f) return 256;
+    unsigned b = unsigned(std::ceil(t * 255.0f));
+    while (b > 0 && float(b - 1) / 255.0f >= t) --b;
+    while (b <= 255 && float(b) / 255.0f < t) ++b;
+    return b;
+}
+
+/// Fraction of texels whose strand height passes threshold t.
+inline double fur_coverage(const image_rgba8& strand_map, float t) noexcept {
+    if (strand_map.empty()) return 0.0;
+    const unsigned b = fur_threshold_byte(t);
+    std::size_t n = 0;
+    const std::size_t count = std::size_t(strand_map.width) * strand_map.height;
+    for (std::size_t i = 0; i < count; ++i) n += strand_map.pixels[4 * i + 3] >= b ? 1u : 0u;
+    return double(n) / double(count);
+}
+
+// ---------------------------------------------------------------------------
+// Fur mask
+
+/// Region labels from names: every name that starts with one of `prefixes`
+/// (default: eye, lip, nose, nostril, mouth) gives its index as a bare label.
+inline status bare_regions_from_names(vector<region_id>& out, const std::string* names, std::size_t name_count,
+                                      const char* const* prefixes = nullptr, std::size_t prefix_count = 0) {
+    static const char* const defaults[] = {"eye", "lip", "nose", "nostril", "mouth"};
+    if (!prefixes) {
+        prefixes = defaults;
+        prefix_count = sizeof(defaults) / sizeof(defaults[0]);
+    }
+    if (name_count > 0 && !names) return status::error(errc::invalid_argument, "region name list is null");
+    if (name_count >= no_region)
+        return status::error(errc::invalid_argument, "%zu region names, more than 16-bit labels hold", name_count);
+    out.clear();
+    for (std::size_t i = 0; i < name_count; ++i)
+        for (std::size_t k = 0; k < prefix_count; ++k)
+            if (prefixes[k] && names[i].compare(0, std::strlen(prefixes[k]), prefixes[k]) == 0) {
+                out.push_back(region_id(i));
+                break;
+            }
+    return status::success();
+}
+
+struct fur_mask_options {
+    std::uint32_t width = 1024, height = 1024;
+    const region_id* bare_regions = nullptr;  ///< labels that grow no fur
+    std::size_t bare_region_count = 0;
+    std::uint32_t padding = 2;                ///< texels of dilation across UV seams (<= 64)
+    std::uint32_t max_size = default_max_image_size;
+};
+
+/// Rasterize the fur mask in UV space. `regions` (one label per vertex, may be
+/// null: no bare region) is usually `skin.regions` of a pelt::mesh.
+inline result<image_f32> rasterize_fur_mask(const mesh_view& skin, const region_id* regions, std::size_t region_count,
+                                            const fur_mask_options& o, const context& ctx = default_context()) {
+    PELT_TRY(validate(skin));
+    if (skin.uvs.empty())
+        return status::error(errc::invalid_mesh,
+                             "skin has no UVs: fur opacity maps live in UV space (give the skin texture coordinates)");
+    if (regions && region_count != skin.vertex_count())
+        return status::error(errc::invalid_argument, "%zu region labels for %zu skin vertices", region_count,
+                             skin.vertex_count());
+    if (o.bare_region_count > 0 && !o.bare_regions)
+        return status::error(errc::invalid_argument, "bare_region_count is %zu but bare_regions is null",
+                             o.bare_region_count);
+    if (o.padding > 64) return status::error(errc::invalid_argument, "mask padding %u exceeds 64 texels", o.padding);
+    image_f32 mask(ctx);
+    PELT_TRY(resize_image(mask, o.width, o.height, 1, -1.0f, o.max_size));
+    const std::uint32_t w = o.width, h = o.height;
+
+    vector<float> value = ctx.make_vector<float>(skin.vertex_count(), 1.0f);
+    if (regions)
+        for (std::size_t v = 0; v < skin.vertex_count(); ++v)
+            for (std::size_t k = 0; k < o.bare_region_count; ++k)
+                if (regions[v] == o.bare_regions[k]) {
+                    value[v] = 0.0f;
+                    break;
+                }
+    for (std::size_t v = 0; v < skin.uvs.size(); ++v) {
+        const glm::vec2 t = skin.uvs[v];
+        if (!std::isfinite(t.x) || !std::isfinite(t.y) || std::fabs(t.x) > 1e6f || std::fabs(t.y) > 1e6f)
+            return status::error(errc::invalid_mesh, "skin UV %zu is not finite or is beyond +-1e6", v);
+    }
+
+    for (std::size_t tri = 0; tri < skin.triangle_count(); ++tri) {
+        const glm::uvec3 f = skin.triangle(tri);
+        glm::vec2 p[3];
+        float val[3];
+        for (int k = 0; k < 3; ++k) {
+            const glm::vec2 t = skin.uvs[f[k]];
+            p[k] = glm::vec2(t.x * float(w) - 0.5f, t.y * float(h) - 0.5f);  // texel centers at integers
+            val[k] = value[f[k]];
+        }
+        const float area = (p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[1].y - p[0].y) * (p[2].x - p[0].x);
+        if (!(std::fabs(area) > 1e-12f)) continue;
+        const float inv = 1.0f / area;
+        float minx = std::min({p[0].x, p[1].x, p[2].x}), maxx = std::max({p[0].x, p[1].x, p[2].x});
+        float miny = std::min({p[0].y, p[1].y, p[2].y}), maxy = std::max({p[0].y, p[1].y, p[2].y});
+        // A triangle larger than the texture covers it (wrapped) at most once per texel.
+        maxx = std::min(maxx, minx + float(w));
+        maxy = std::min(maxy, miny + float(h));
+        const std::int64_t x0 = std::int64_t(std::ceil(minx)), x1 = std::int64_t(std::floor(maxx));
+        const std::int64_t y0 = std::int64_t(std::ceil(miny)), y1 = std::int64_t(std::floor(maxy));
+        const float eps = -1e-5f;
+        for (std::int64_t y = y0; y <= y1; ++y) {
+            const float py = float(y);
+            float* row = mask.pixels.data() + std::size_t(detail::fur_wrap(y, h)) * w;
+            for (std::int64_t x = x0; x <= x1; ++x) {
+                const float px = float(x);
+                const float b0 = ((p[1].x - px) * (p[2].y - py) - (p[1].y - py) * (p[2].x - px)) * inv;
+                const float b1 = ((p[2].x - px) * (p[0].y - py) - (p[2].y - py) * (p[0].x - px)) * inv;
+                const float b2 = 1.0f - b0 - b1;
+                if (b0 < eps || b1 < eps || b2 < eps) continue;
+                const float m = std::min(1.0f, std::max(0.0f, b0 * val[0] + b1 * val[1] + b2 * val[2]));
+                float& dst = row[detail::fur_wrap(x, w)];
+                dst = dst < 0.0f ? m : std::min(dst, m);
+            }
+        }
+    }
+    // Dilation across seams: an uncovered texel takes the minimum of its covered 4-neighbours.
+    vector<float> next = ctx.make_vector<float>();
+    for (std::uint32_t pass = 0; pass < o.padding; ++pass) {
+        next.assign(mask.pixels.begin(), mask.pixels.end());
+        bool changed = false;
+        for (std::uint32_t y = 0; y < h; ++y)
+            for (std::uint32_t x = 0; x < w; ++x) {
+                if (mask.at(x, y) >= 0.0f) continue;
+                float best = 2.0f;
+                if (x > 0 && mask.at(x - 1, y) >= 0.0f) best = std::min(best, mask.at(x - 1, y));
+                if (x + 1 < w && mask.at(x + 1, y) >= 0.0f) best = std::min(best, mask.at(x + 1, y));
+                if (y > 0 && mask.at(x, y - 1) >= 0.0f) best = std::min(best, mask.at(x, y - 1));
+                if (y + 1 < h && mask.at(x, y + 1) >= 0.0f) best = std::min(best, mask.at(x, y + 1));
+                if (best <= 1.0f) {
+                    next[std::size_t(y) * w + x] = best;
+                    changed = true;
+                }
+            }
+        mask.pixels.swap(next);
+        if (!changed) break;
+    }
+    for (float& m : mask.pixels) m = std::max(0.0f, m);
+    return mask;
+}
+
+/// pelt::mesh overload: uses skin.regions when it has one label per vertex.
+inline result<image_f32> rasterize_fur_mask(const mesh& skin, const fur_mask_options& o,
+                                            const context& ctx = default_context()) {
+    const bool has = !skin.regions.empty();
+    return rasterize_fur_mask(view_of(skin), has ? skin.regions.data() : nullptr, skin.regions.size(), o, ctx);
+}
+
+/// Scale strand heights by a mask in [0, 1] (sampled nearest; any size). Texels
+/// whose height falls to 0 become fully transparent black.
+inline status apply_fur_mask(image_rgba8& strand_map, const image_f32& mask) {
+    if (strand_map.empty() || strand_map.pixels.size() != std::size_t(strand_map.width) * strand_map.height * 4)
+        return status::error(errc::invalid_argument, "strand map is empty or its pixel buffer has the wrong size");
+    if (mask.empty() || mask.pixels.size() != std::size_t(mask.width) * mask.height)
+        return status::error(errc::invalid_argument, "fur mask is empty or its pixel buffer has the wrong size");
+    const std::uint32_t w = strand_map.width, h = strand_map.height;
+    for (std::uint32_t y = 0; y < h; ++y) {
+        const std::uint32_t my = std::uint32_t((std::uint64_t(y) * mask.height) / h);
+        for (std::uint32_t x = 0; x < w; ++x) {
+            const std::uint32_t mx = std::uint32_t((std::uint64_t(x) * mask.width) / w);
+            float m = mask.at(mx, my);
+            if (!(m > 0.0f)) m = 0.0f;  // NaN and negatives: no fur
+            if (m > 1.0f) m = 1.0f;
+            std::uint8_t* p = strand_map.at(x, y);
+            const std::uint8_t a = std::uint8_t(float(p[3]) * m + 0.5f);
+            if (a == 0) {
+                p[0] = p[1] = p[2] = p[3] = 0;
+            } else {
+                p[3] = a;
+            }
+        }
+    }
+    return status::success();
+}
+
+// ---------------------------------------------------------------------------
+// Layer textures
+
+struct layer_texture_options {
+    glm::vec2 shadow_offset{2.0f, 2.0f};  ///< texels: where the shadow copy of the layer above falls
+    float shadow_opacity = 0.45f;         ///< alpha of shadow texels, [0, 1]; 0 disables the copy
+    bool bake_shadow = true;              ///< multiply strand texels by the layer's shadow factor
+    std::size_t max_total_bytes = std::size_t(1) << 30;  ///< all layers together
+};
+
+/// Bake one RGBA8 texture per entry of `layers` (usually shell_set::layers or
+/// an LOD's params) from the strand map, in one pass over its texels.
+inline status make_layer_textures(vector<image_rgba8>& out, const image_rgba8& strand_map, const fur_layer* layers,
+                                  std::size_t layer_count, const layer_texture_options& o,
+                                  const context& ctx = default_context()) {
+    if (strand_map.empty() || strand_map.pixels.size() != std::size_t(strand_map.width) * strand_map.height * 4)
+        return status::error(errc::invalid_argument, "strand map is empty or its pixel buffer has the wrong size");
+    if (layer_count == 0 || !layers)
+        return status::error(errc::invalid_argument, "no layers to bake textures for");
+    if (layer_count > max_fur_layers)
+        return status::error(errc::invalid_argument, "%zu layers, more than the limit of %zu", layer_count,
+                             max_fur_layers);
+    if (!std::isfinite(o.shadow_offset.x) || !std::isfinite(o.shadow_offset.y) ||
+        std::fabs(o.shadow_offset.x) > 1e6f || std::fabs(o.shadow_offset.y) > 1e6f)
+        return status::error(errc::invalid_argument, "shadow offset must be finite (and within +-1e6 texels)");
+    if (!detail::fur_finite01(o.shadow_opacity))
+        return status::error(errc::invalid_argument, "shadow_opacity must lie in [0, 1], got %g",
+                             double(o.shadow_opacity));
+    const std::uint32_t w = strand_map.width, h = strand_map.height;
+    const std::size_t texels = std::size_t(w) * h;
+    if (double(texels) * 4.0 * double(layer_count) > double(o.max_total_bytes))
+        return status::error(errc::out_of_memory, "%zu layer textures of %ux%u need %.0f bytes, more than %zu",
+                             layer_count, w, h, double(texels) * 4.0 * double(layer_count), o.max_total_bytes);
+    unsigned tb[max_fur_layers + 1];
+    for (std::size_t i = 0; i < layer_count; ++i) {
+        const fur_layer& l = layers[i];
+        if (!detail::fur_finite01(l.threshold) || !detail::fur_finite01(l.shadow))
+            return status::error(errc::invalid_argument, "layer %zu has threshold %g and shadow %g; both must lie in [0, 1]",
+                                 i, double(l.threshold), double(l.shadow));
+        tb[i] = std::max(1u, fur_threshold_byte(l.threshold));
+        if (i > 0 && tb[i] < tb[i - 1])
+            return status::error(errc::invalid_argument, "layer thresholds must not decrease (layer %zu)", i);
+    }
+    tb[layer_count] = 256;
+    // shown[a]: how many layers a strand of height byte a reaches.
+    std::uint16_t shown[256];
+    for (unsigned a = 0; a < 256; ++a) {
+        std::uint16_t k = 0;
+        while (k < layer_count && a >= tb[k]) ++k;
+        shown[a] = k;
+    }
+    const std::uint8_t shadow_a = detail::fur_to_byte(o.shadow_opacity);
+    std::uint32_t shadow_px;
+    {
+        const std::uint8_t px[4] = {0, 0, 0, shadow_a};
+        std::memcpy(&shadow_px, px, 4);
+    }
+    std::uint16_t scale[max_fur_layers];  // 8.8 fixed point shadow factor
+    for (std::size_t i = 0; i < layer_count; ++i)
+        scale[i] = std::uint16_t(o.bake_shadow ? std::lround(layers[i].shadow * 256.0f) : 256);
+
+    out.clear();
+    out.reserve(layer_count);
+    for (std::size_t i = 0; i < layer_count; ++i) {
+        out.emplace_back(ctx);
+        out.back().width = w;
+        out.back().height = h;
+        out.back().pixels.resize(texels * 4);
+    }
+    vector<std::uint8_t*> dst = ctx.make_vector<std::uint8_t*>(layer_count);
+    for (std::size_t i = 0; i < layer_count; ++i) dst[i] = out[i].pixels.data();
+
+    const std::int64_t sx = std::int64_t(std::lround(o.shadow_offset.x)), sy = std::int64_t(std::lround(o.shadow_offset.y));
+    const bool shadows = shadow_a > 0;
+    const std::uint8_t* src = strand_map.pixels.data();
+    for (std::uint32_t y = 0; y < h; ++y) {
+        const std::uint8_t* shadow_row = src + std::size_t(detail::fur_wrap(std::int64_t(y) + sy, h)) * w * 4;
+        for (std::uint32_t x = 0; x < w; ++x) {
+            const std::size_t p = std::size_t(y) * w + x;
+            const std::uint8_t* s = src + p * 4;
+            const std::size_t k = shown[s[3]];
+            std::size_t k2 = 0;  // layers [k, k2 - 1) get a shadow texel
+            if (shadows) {
+                const std::uint8_t a2 = shadow_row[std::size_t(detail::fur_wrap(std::int64_t(x) + sx, w)) * 4 + 3];
+                k2 = shown[a2];
+            }
+            std::size_t i = 0;
+            for (; i < k; ++i) {
+                std::uint8_t* d = dst[i] + p * 4;
+                d[0] = std::uint8_t((unsigned(s[0]) * scale[i]) >> 8);
+                d[1] = std::uint8_t((unsigned(s[1]) * scale[i]) >> 8);
+                d[2] = std::uint8_t((unsigned(s[2]) * scale[i]) >> 8);
+                d[3] = 255;
+            }
+            for (; i + 1 < k2; ++i) std::memcpy(dst[i] + p * 4, &shadow_px, 4);
+            // the rest stays 0 (resize zero-filled it)
+        }
+    }
+    return status::success();
+}
+
+inline status make_layer_textures(vector<image_rgba8>& out, const image_rgba8& strand_map,
+                                  const vector<fur_layer>& layers, const layer_texture_options& o = {},
+                                  const context& ctx = default_context()) {
+    return make_layer_textures(out, strand_map, layers.data(), layers.size(), o, ctx);
+}
+
+// ---------------------------------------------------------------------------
+// Everything at once
+
+struct fur_texture_options {
+    strand_map_options strands{};
+    const region_id* bare_regions = nullptr;  ///< labels that grow no fur (see bare_regions_from_names)
+    std::size_t bare_region_count = 0;
+    std::uint32_t mask_padding = 2;
+    const image_f32* painted_mask = nullptr;  ///< overrides the region mask when given
+    bool layer_textures = true;               ///< also bake per-layer textures
+    layer_texture_options layers{};
+};
+
+struct fur_textures {
+    image_rgba8 strand_map;            ///< masked; RGB color, A strand height
+    image_f32 mask;                    ///< the rasterized mask (empty when a painted mask was used)
+    vector<image_rgba8> layers;        ///< one per layer when asked for
+
+    explicit fur_textures(const context& ctx = default_context())
+        : strand_map(ctx), mask(ctx), layers(ctx.allocator_for<image_rgba8>()) {}
+};
+
+/// Strand map + mask (rasterized from regions, or the painted one) + layer textures.
+inline result<fur_textures> make_fur_textures(const mesh_view& skin, const region_id* regions,
+                                              std::size_t region_count, const vector<fur_layer>& layers,
+                                              const fur_texture_options& o, const context& ctx = default_context()) {
+    fur_textures t(ctx);
+    auto sm = make_strand_map(o.strands, ctx);
+    if (!sm) return sm.error();
+    t.strand_map = std::move(*sm);
+    if (o.painted_mask) {
+        PELT_TRY(apply_fur_mask(t.strand_map, *o.painted_mask));
+    } else {
+        fur_mask_options mo;
+        mo.width = o.strands.width;
+        mo.height = o.strands.height;
+        mo.bare_regions = o.bare_regions;
+        mo.bare_region_count = o.bare_region_count;
+        mo.padding = o.mask_padding;
+        mo.max_size = o.strands.max_size;
+        auto m = rasterize_fur_mask(skin, regions, region_count, mo, ctx);
+        if (!m) return m.error();
+        t.mask = std::move(*m);
+        PELT_TRY(apply_fur_mask(t.strand_map, t.mask));
+    }
+    if (o.layer_textures) PELT_TRY(make_layer_textures(t.layers, t.strand_map, layers, o.layers, ctx));
+    return t;
+}
+
+inline result<fur_textures> make_fur_textures(const mesh& skin, const vector<fur_layer>& layers,
+                                              const fur_texture_options& o, const context& ctx = default_context()) {
+    const bool has = !skin.regions.empty();
+    return make_fur_textures(view_of(skin), has ? skin.regions.data() : nullptr, skin.regions.size(), layers, o, ctx);
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_FUR_OPACITY_HPP
+// ---- end pelt/fur/opacity.hpp ----
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+struct fin_options {
+    float texture_length = 0.0f;     ///< edge length that spans u in [0, 1]; 0: the mean edge length
+    float min_length_fraction = 0.05f;  ///< skip fins shorter than this fraction of the fur length at both ends
+    bool boundary_edges = true;      ///< also grow fins on boundary edges
+    std::uint64_t seed = 1;          ///< u offsets
+};
+
+struct fin_set {
+    mesh fins;                      ///< 4 vertices, 2 triangles per fin (normals: skin normals)
+    vector<glm::vec3> normal0;      ///< per fin vertex: first face normal of the edge
+    vector<glm::vec3> normal1;      ///< per fin vertex: second face normal (= normal0 on boundaries)
+    vector<std::uint32_t> edges;    ///< 2 skin vertex ids per fin
+
+    explicit fin_set(const context& ctx = default_context())
+        : fins(ctx), normal0(ctx.allocator_for<glm::vec3>()), normal1(ctx.allocator_for<glm::vec3>()),
+          edges(ctx.allocator_for<std::uint32_t>()) {}
+    std::size_t fin_count() const noexcept { return edges.size() / 2; }
+};
+
+/// The fade factor of the top of this file; view_dir points from the fin to the eye.
+inline float fin_fade(const glm::vec3& n0, const glm::vec3& n1, const glm::vec3& view_dir, float fade_width) noexcept {
+    const float d0 = glm::dot(n0, view_dir), d1 = glm::dot(n1, view_dir);
+    if (d0 * d1 <= 0.0f) return 1.0f;
+    const glm::vec3 s = n0 + n1;
+    const float len = glm::length(s);
+    if (!(len > 0.0f) || !(fade_width > 0.0f)) return 0.0f;
+    const float f = 1.0f - std::fabs(glm::dot(s / len, view_dir)) / fade_width;
+    return std::min(1.0f, std::max(0.0f, f));
+}
+
+namespace detail {
+struct fin_edge_key {
+    std::uint32_t lo, hi, face;
+    bool operator<(const fin_edge_key& o) const noexcept {
+        if (lo != o.lo) return lo < o.lo;
+        if (hi != o.hi) return hi < o.hi;
+        return face < o.face;
+    }
+};
+}  // namespace detail
+
+inline result<fin_set> build_fins(const mesh_view& skin, const shell_set& shells, const fin_options& o = {},
+                                  const context& ctx = default_context()) {
+    PELT_TRY(validate(skin));
+    if (shells.vertex_count() != skin.vertex_count())
+        return status::error(errc::invalid_argument, "shell set has %zu vertices, the skin %zu", shells.vertex_count(),
+                             skin.vertex_count());
+    if (!std::isfinite(o.texture_length) || o.texture_length < 0.0f)
+        return status::error(errc::invalid_argument, "fin texture_length must be finite and >= 0, got %g",
+                             double(o.texture_length));
+    if (!std::isfinite(o.min_length_fraction) || o.min_length_fraction < 0.0f)
+        return status::error(errc::invalid_argument, "min_length_fraction must be finite and >= 0");
+    const std::size_t nf = skin.triangle_count();
+    if (nf > (std::size_t(1) << 28)) return status::error(errc::out_of_memory, "skin has too many triangles for fins");
+
+    vector<glm::vec3> face_n = ctx.make_vector<glm::vec3>(nf);
+    for (std::size_t t = 0; t < nf; ++t) {
+        const glm::uvec3 f = skin.triangle(t);
+        const glm::vec3 c = glm::cross(skin.positions[f.y] - skin.positions[f.x], skin.positions[f.z] - skin.positions[f.x]);
+        const float l = glm::length(c);
+        face_n[t] = l > 0.0f ? c / l : glm::vec3(0.0f);
+    }
+    vector<detail::fin_edge_key> keys = ctx.make_vector<detail::fin_edge_key>();
+    keys.reserve(3 * nf);
+    double total_length = 0.0;
+    for (std::size_t t = 0; t < nf; ++t) {
+        const glm::uvec3 f = skin.triangle(t);
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t a = f[k], b = f[(k + 1) % 3];
+            if (a == b) continue;
+            keys.push_back({std::min(a, b), std::max(a, b), std::uint32_t(t)});
+        }
+    }
+    std::sort(keys.begin(), keys.end());
+    std::size_t unique_edges = 0;
+    for (std::size_t i = 0; i < keys.size();) {
+        std::size_t j = i;
+        while (j < keys.size() && keys[j].lo == keys[i].lo && keys[j].hi == keys[i].hi) ++j;
+        total_length += glm::length(skin.positions[keys[i].hi] - skin.positions[keys[i].lo]);
+        ++unique_edges;
+        i = j;
+    }
+    const float tex_len = o.texture_length > 0.0f ? o.texture_length
+                                                   : float(unique_edges ? total_length / double(unique_edges) : 1.0);
+    const float min_len = o.min_length_fraction * shells.length;
+
+    fin_set out(ctx);
+    out.fins.positions.reserve(4 * unique_edges);
+    out.fins.normals.reserve(4 * unique_edges);
+    out.fins.uvs.reserve(4 * unique_edges);
+    out.normal0.reserve(4 * unique_edges);
+    out.normal1.reserve(4 * unique_edges);
+    out.fins.indices.reserve(6 * unique_edges);
+    fur_random rng(fur_stream_seed(o.seed, 7));
+    for (std::size_t i = 0; i < keys.size();) {
+        std::size_t j = i;
+        while (j < keys.size() && keys[j].lo == keys[i].lo && keys[j].hi == keys[i].hi) ++j;
+        const detail::fin_edge_key& k = keys[i];
+        const bool boundary = (j - i) == 1;
+        const glm::vec3 n0 = face_n[k.face];
+        const glm::vec3 m1 = boundary ? n0 : face_n[keys[i + 1].face];  // non-manifold: the first two faces
+        i = j;
+        if (boundary && !o.boundary_edges) continue;
+        const std::uint32_t a = k.lo, b = k.hi;
+        const glm::vec3 ta = shells.offsets[a] + shells.droops[a], tb = shells.offsets[b] + shells.droops[b];
+        if (glm::length(shells.offsets[a]) <= min_len && glm::length(shells.offsets[b]) <= min_len) continue;
+        const glm::vec3 pa = skin.positions[a], pb = skin.positions[b];
+        const float u0 = rng.next_float();
+        const float u1 = u0 + glm::length(pb - pa) / tex_len;
+        const std::uint32_t base = std::uint32_t(out.fins.positions.size());
+        const glm::vec3 pos[4] = {pa, pb, pb + tb, pa + ta};
+        const glm::vec2 uv[4] = {{u0, 0.0f}, {u1, 0.0f}, {u1, 1.0f}, {u0, 1.0f}};
+        const std::uint32_t sv[4] = {a, b, b, a};
+        for (int q = 0; q < 4; ++q) {
+            out.fins.positions.push_back(pos[q]);
+            glm::vec3 n = skin.normals.empty() ? glm::normalize(n0 + m1) : skin.normals[sv[q]];
+            if (!detail::fur_finite(n)) n = n0;
+            out.fins.normals.push_back(n);
+            out.fins.uvs.push_back(uv[q]);
+            out.normal0.push_back(n0);
+            out.normal1.push_back(m1);
+        }
+        const std::uint32_t idx[6] = {base, base + 1, base + 2, base, base + 2, base + 3};
+        out.fins.indices.insert(out.fins.indices.end(), idx, idx + 6);
+        out.edges.push_back(a);
+        out.edges.push_back(b);
+    }
+    return out;
+}
+
+inline result<fin_set> build_fins(const mesh& skin, const shell_set& shells, const fin_options& o = {},
+                                  const context& ctx = default_context()) {
+    return build_fins(view_of(skin), shells, o, ctx);
+}
+
+struct fin_texture_options {
+    std::uint32_t width = 256, height = 128;
+    std::uint64_t seed = 1;
+    strand_coat overcoat{0.35f, 1.0f, 0.35f, 1.5f, 0.8f, {0.62f, 0.45f, 0.28f}, 0.2f};  ///< density per texel column
+    strand_coat undercoat{0.6f, 0.5f, 0.4f, 1.0f, 0.6f, {0.42f, 0.30f, 0.19f}, 0.15f};
+    float slant = 3.0f;        ///< max sideways drift of a strand from root to tip, texels
+    float root_shadow = 0.55f; ///< color factor at the root, rising linearly to 1 at the tip
+    std::uint32_t max_size = default_max_image_size;
+};
+
+/// The fin texture: row 0 is the root (v = 0), the last row the tip.
+inline result<image_rgba8> make_fin_texture(const fin_texture_options& o, const context& ctx = default_context()) {
+    PELT_TRY(check_image_size(o.width, o.height, o.max_size));
+    PELT_TRY(detail::check_coat(o.overcoat, "fin overcoat"));
+    PELT_TRY(detail::check_coat(o.undercoat, "fin undercoat"));
+    if (!std::isfinite(o.slant) || std::fabs(o.slant) > 1e4f)
+        return status::error(errc::invalid_argument, "fin slant must be finite (within +-1e4 texels)");
+    if (!detail::fur_finite01(o.root_shadow))
+        return status::error(errc::invalid_argument, "fin root_shadow must lie in [0, 1]");
+    const double columns = double(o.width);
+    if (double(o.overcoat.density + o.undercoat.density) * columns > 1e7)
+        return status::error(errc::out_of_memory, "fin texture strand count exceeds 1e7; lower the densities");
+    image_rgba8 img(ctx);
+    PELT_TRY(resize_image(img, o.width, o.height, 4, std::uint8_t(0), o.max_size));
+    const strand_coat* coats[2] = {&o.undercoat, &o.overcoat};
+    for (int c = 0; c < 2; ++c) {
+        const strand_coat& coat = *coats[c];
+        fur_random rng(fur_stream_seed(o.seed, 10 + std::uint64_t(c)));
+        const std::size_t count = std::size_t(std::floor(double(coat.density) * columns + 0.5));
+        for (std::size_t s = 0; s < count; ++s) {
+            const float x0 = rng.next_float() * float(o.width);
+            const float hs = coat.length * (1.0f - coat.length_jitter * rng.next_float());
+            const float drift = o.slant * (2.0f * rng.next_float() - 1.0f);
+            const float b = 1.0f + coat.color_jitter * (2.0f * rng.next_float() - 1.0f);
+            const float rows = hs * float(o.height);
+            for (std::uint32_t y = 0; y < o.height && float(y) + 0.5f <= rows; ++y) {
+                const float t = (float(y) + 0.5f) / rows;  // 0 root .. 1 tip
+                const float r = coat.radius * (1.0f - coat.taper * t);
+                const float cx = x0 + drift * t * t;
+                const float shade = (o.root_shadow + (1.0f - o.root_shadow) * (float(y) + 0.5f) / float(o.height)) * b;
+                const std::int64_t xa = std::int64_t(std::ceil(cx - r - 0.5f)), xb = std::int64_t(std::floor(cx + r - 0.5f));
+                for (std::int64_t x = xa; x <= xb; ++x) {
+                    std::uint8_t* p = img.at(detail::fur_wrap(x, o.width), y);
+                    p[0] = detail::fur_to_byte(coat.color.x * shade);
+                    p[1] = detail::fur_to_byte(coat.color.y * shade);
+                    p[2] = detail::fur_to_byte(coat.color.z * shade);
+                    p[3] = 255;
+                }
+            }
+        }
+    }
+    return img;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_FUR_FINS_HPP
+// ---- end pelt/fur/fins.hpp ----
 
 #endif  // PELT_PELT_HPP
 // ---- end pelt/pelt.hpp ----
