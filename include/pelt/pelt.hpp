@@ -25,5 +25,9 @@
 #include "pelt/fur/opacity.hpp"
 #include "pelt/fur/random.hpp"
 #include "pelt/fur/shells.hpp"
+#include "pelt/geometry/spline.hpp"
+#include "pelt/wrinkles/furrows.hpp"
+#include "pelt/wrinkles/rng.hpp"
+#include "pelt/wrinkles/strain.hpp"
 
 #endif  // PELT_PELT_HPP

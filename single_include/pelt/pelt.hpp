@@ -4579,6 +4579,1036 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_FUR_FINS_HPP
 // ---- end pelt/fur/fins.hpp ----
+// ---- begin pelt/geometry/spline.hpp ----
+// pelt/geometry/spline.hpp - uniform cubic B-spline curves (approximating,
+// or interpolating through given points) and tensor-product B-spline patches
+// (open, clamped or closed in each direction).
+//
+// Technique: uniform cubic B-splines (de Boor; the matrix form in Bartels,
+// Beatty, Barsky, "An Introduction to Splines for Use in Computer Graphics and
+// Geometric Modeling", 1987). Clamped ends use phantom control points
+// 2 P_0 - P_1, which make the curve start at P_0 with zero curvature.
+// Interpolation solves the tridiagonal system (D_{i-1} + 4 D_i + D_{i+1}) / 6 =
+// P_i with natural ends (Thomas algorithm), or its cyclic version for closed
+// curves (Gauss-Seidel, which contracts by 1/2 per sweep).
+//
+// Complexity: building is O(n) (O(n * sweeps) for closed interpolation);
+// each evaluation is O(1) for curves and O(16) for patches.
+// Allocates: the control polygon (plus phantom points) through the context.
+#ifndef PELT_GEOMETRY_SPLINE_HPP
+#define PELT_GEOMETRY_SPLINE_HPP
+
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+/// How a B-spline treats its first and last control points.
+enum class spline_ends : std::uint8_t {
+    open,     ///< plain uniform B-spline: n - 3 segments, ends do not reach P_0 / P_{n-1} (n >= 4)
+    clamped,  ///< phantom points 2P_0 - P_1 and 2P_{n-1} - P_{n-2}: passes through both ends, n - 1 segments (n >= 2)
+    closed,   ///< periodic: n segments, C2 everywhere (n >= 3)
+};
+
+/// Uniform cubic B-spline basis at local parameter s in [0, 1]: the weights
+/// of the four control points of a segment. They sum to 1 and are >= 0.
+inline void cubic_bspline_basis(double s, double w[4]) noexcept {
+    const double r = 1.0 - s, s2 = s * s, s3 = s2 * s;
+    w[0] = r * r * r / 6.0;
+    w[1] = (3.0 * s3 - 6.0 * s2 + 4.0) / 6.0;
+    w[2] = (-3.0 * s3 + 3.0 * s2 + 3.0 * s + 1.0) / 6.0;
+    w[3] = s3 / 6.0;
+}
+/// d/ds of the basis.
+inline void cubic_bspline_basis_derivative(double s, double w[4]) noexcept {
+    const double r = 1.0 - s;
+    w[0] = -0.5 * r * r;
+    w[1] = 1.5 * s * s - 2.0 * s;
+    w[2] = -1.5 * s * s + s + 0.5;
+    w[3] = 0.5 * s * s;
+}
+/// d2/ds2 of the basis.
+inline void cubic_bspline_basis_second(double s, double w[4]) noexcept {
+    w[0] = 1.0 - s;
+    w[1] = 3.0 * s - 2.0;
+    w[2] = -3.0 * s + 1.0;
+    w[3] = s;
+}
+
+namespace detail {
+// Segment and local parameter for a global t in [0, 1] (closed: wrapped).
+inline void spline_locate(double t, std::size_t segments, bool closed, std::size_t& seg, double& s) noexcept {
+    if (!(t == t)) t = 0.0;  // NaN
+    if (closed) {
+        t -= std::floor(t);
+    } else {
+        t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+    }
+    double x = t * static_cast<double>(segments);
+    double k = std::floor(x);
+    if (k >= static_cast<double>(segments)) k = static_cast<double>(segments) - 1.0;
+    if (k < 0.0) k = 0.0;
+    seg = static_cast<std::size_t>(k);
+    s = x - k;
+}
+
+template <class Vec>
+bool spline_points_finite(const Vec* p, std::size_t n) noexcept {
+    for (std::size_t i = 0; i < n; ++i)
+        for (int k = 0; k < Vec::length(); ++k)
+            if (!std::isfinite(static_cast<double>(p[i][k]))) return false;
+    return true;
+}
+
+inline std::size_t spline_min_points(spline_ends e) noexcept {
+    return e == spline_ends::open ? 4 : (e == spline_ends::closed ? 3 : 2);
+}
+inline const char* spline_ends_name(spline_ends e) noexcept {
+    return e == spline_ends::open ? "open" : (e == spline_ends::closed ? "closed" : "clamped");
+}
+
+// Control polygon with phantom points for clamped ends (stride: distance
+// between consecutive points in `src`, in elements).
+template <class Vec>
+void spline_effective(vector<Vec>& out, const Vec* src, std::size_t n, std::size_t stride, spline_ends ends) {
+    using S = typename Vec::value_type;
+    out.clear();
+    if (ends == spline_ends::clamped) {
+        out.reserve(n + 2);
+        out.push_back(S(2) * src[0] - src[stride]);
+        for (std::size_t i = 0; i < n; ++i) out.push_back(src[i * stride]);
+        out.push_back(S(2) * src[(n - 1) * stride] - src[(n - 2) * stride]);
+    } else {
+        out.reserve(n);
+        for (std::size_t i = 0; i < n; ++i) out.push_back(src[i * stride]);
+    }
+}
+inline std::size_t spline_segments(std::size_t effective, bool closed) noexcept {
+    return closed ? effective : effective - 3;
+}
+}  // namespace detail
+
+/// A uniform cubic B-spline curve over Vec (glm::vec2, vec3, dvec2, dvec3 ...),
+/// parameterized by t in [0, 1] over all its segments.
+template <class Vec>
+class cubic_bspline {
+public:
+    using scalar = typename Vec::value_type;
+
+    explicit cubic_bspline(const context& ctx = default_context()) : control_(ctx.allocator_for<Vec>()) {}
+
+    /// Build from control points (the curve approximates them).
+    static result<cubic_bspline> make(const Vec* control, std::size_t count, spline_ends ends = spline_ends::clamped,
+                                      const context& ctx = default_context()) {
+        const std::size_t need = detail::spline_min_points(ends);
+        if (count < need || control == nullptr)
+            return status::error(errc::invalid_argument, "a %s cubic B-spline needs at least %zu control points, got %zu",
+                                 detail::spline_ends_name(ends), need, count);
+        if (!detail::spline_points_finite(control, count))
+            return status::error(errc::invalid_argument, "a B-spline control point is NaN or infinite");
+        cubic_bspline c(ctx);
+        c.closed_ = ends == spline_ends::closed;
+        detail::spline_effective(c.control_, control, count, 1, ends);
+        return c;
+    }
+
+    /// The curve through `points` (knot i at t = i / (n - 1), or i / n when
+    /// closed), natural ends when open. n >= 2 (>= 3 when closed).
+    static result<cubic_bspline> interpolate(const Vec* points, std::size_t count, bool closed = false,
+                                             const context& ctx = default_context()) {
+        const std::size_t need = closed ? 3 : 2;
+        if (count < need || points == nullptr)
+            return status::error(errc::invalid_argument,
+                                 "an interpolating %s B-spline needs at least %zu points, got %zu",
+                                 closed ? "closed" : "open", need, count);
+        if (!detail::spline_points_finite(points, count))
+            return status::error(errc::invalid_argument, "a B-spline interpolation point is NaN or infinite");
+        using D = glm::vec<Vec::length(), double, glm::defaultp>;
+        vector<D> d = ctx.make_vector<D>(count, D(0.0));
+        if (!closed) {
+            // Natural ends give D_0 = P_0 and D_{n-1} = P_{n-1}; Thomas on the interior.
+            d[0] = D(points[0]);
+            d[count - 1] = D(points[count - 1]);
+            if (count > 2) {
+                const std::size_t m = count - 2;
+                vector<double> cp = ctx.make_vector<double>(m, 0.0);
+                vector<D> rhs = ctx.make_vector<D>(m, D(0.0));
+                for (std::size_t i = 0; i < m; ++i) rhs[i] = 6.0 * D(points[i + 1]);
+                rhs[0] -= d[0];
+                rhs[m - 1] -= d[count - 1];
+                // Forward sweep: diagonal 4, off-diagonals 1.
+                double denom = 4.0;
+                cp[0] = 1.0 / denom;
+                rhs[0] /= denom;
+                for (std::size_t i = 1; i < m; ++i) {
+                    denom = 4.0 - cp[i - 1];
+                    cp[i] = 1.0 / denom;
+                    rhs[i] = (rhs[i] - rhs[i - 1]) / denom;
+                }
+                for (std::size_t i = m - 1; i-- > 0;) rhs[i] -= cp[i] * rhs[i + 1];
+                for (std::size_t i = 0; i < m; ++i) d[i + 1] = rhs[i];
+            }
+        } else {
+            for (std::size_t i = 0; i < count; ++i) d[i] = D(points[i]);
+            // Contraction 1/2 per sweep: 80 sweeps reach double precision.
+            for (int sweep = 0; sweep < 80; ++sweep)
+                for (std::size_t i = 0; i < count; ++i) {
+                    const D& a = d[(i + count - 1) % count];
+                    const D& b = d[(i + 1) % count];
+                    d[i] = (6.0 * D(points[i]) - a - b) / 4.0;
+                }
+        }
+        vector<Vec> dv = ctx.make_vector<Vec>();
+        dv.reserve(count);
+        for (const D& x : d) dv.push_back(Vec(x));
+        return make(dv.data(), count, closed ? spline_ends::closed : spline_ends::clamped, ctx);
+    }
+
+    std::size_t segment_count() const noexcept { return detail::spline_segments(control_.size(), closed_); }
+    bool closed() const noexcept { return closed_; }
+    /// The effective control polygon (phantom points included for clamped ends).
+    const vector<Vec>& control() const noexcept { return control_; }
+
+    Vec point(double t) const noexcept { return eval(t, 0); }
+    /// dC/dt with t over [0, 1].
+    Vec derivative(double t) const noexcept { return eval(t, 1); }
+    Vec second_derivative(double t) const noexcept { return eval(t, 2); }
+
+private:
+    Vec eval(double t, int order) const noexcept {
+        const std::size_t segs = segment_count();
+        std::size_t k;
+        double s;
+        detail::spline_locate(t, segs, closed_, k, s);
+        double w[4];
+        if (order == 0)
+            cubic_bspline_basis(s, w);
+        else if (order == 1)
+            cubic_bspline_basis_derivative(s, w);
+        else
+            cubic_bspline_basis_second(s, w);
+        const double scale = order == 0 ? 1.0 : (order == 1 ? double(segs) : double(segs) * double(segs));
+        Vec r(scalar(0));
+        const std::size_t n = control_.size();
+        for (int j = 0; j < 4; ++j) r += scalar(w[j] * scale) * control_[closed_ ? (k + n - 1 + j) % n : k + j];
+        return r;
+    }
+
+    vector<Vec> control_;
+    bool closed_ = false;
+};
+
+/// A tensor-product uniform cubic B-spline patch: S(u, v) with u, v in [0, 1].
+/// Control points are a row-major grid, u fastest: control[j * count_u + i].
+template <class Vec>
+class bspline_patch {
+public:
+    using scalar = typename Vec::value_type;
+
+    explicit bspline_patch(const context& ctx = default_context()) : control_(ctx.allocator_for<Vec>()) {}
+
+    static result<bspline_patch> make(const Vec* control, std::size_t count_u, std::size_t count_v,
+                                      spline_ends ends_u = spline_ends::clamped, spline_ends ends_v = spline_ends::clamped,
+                                      const context& ctx = default_context()) {
+        const std::size_t nu = detail::spline_min_points(ends_u), nv = detail::spline_min_points(ends_v);
+        if (control == nullptr || count_u < nu || count_v < nv)
+            return status::error(errc::invalid_argument,
+                                 "a B-spline patch (%s in u, %s in v) needs at least %zu x %zu control points, got %zu x %zu",
+                                 detail::spline_ends_name(ends_u), detail::spline_ends_name(ends_v), nu, nv, count_u,
+                                 count_v);
+        if (count_u > (std::size_t(1) << 20) || count_v > (std::size_t(1) << 20) || count_u * count_v > (std::size_t(1) << 24))
+            return status::error(errc::out_of_memory, "B-spline patch of %zu x %zu control points is too large",
+                                 count_u, count_v);
+        if (!detail::spline_points_finite(control, count_u * count_v))
+            return status::error(errc::invalid_argument, "a B-spline patch control point is NaN or infinite");
+        bspline_patch p(ctx);
+        p.closed_u_ = ends_u == spline_ends::closed;
+        p.closed_v_ = ends_v == spline_ends::closed;
+        // Phantoms in u for every row, then in v for every column of the result.
+        vector<Vec> row = ctx.make_vector<Vec>();
+        vector<Vec> rows = ctx.make_vector<Vec>();
+        std::size_t mu = 0;
+        for (std::size_t j = 0; j < count_v; ++j) {
+            detail::spline_effective(row, control + j * count_u, count_u, 1, ends_u);
+            mu = row.size();
+            rows.insert(rows.end(), row.begin(), row.end());
+        }
+        vector<Vec> col = ctx.make_vector<Vec>();
+        std::size_t mv = 0;
+        for (std::size_t i = 0; i < mu; ++i) {
+            detail::spline_effective(col, rows.data() + i, count_v, mu, ends_v);
+            mv = col.size();
+            if (p.control_.empty()) p.control_.assign(mu * mv, Vec(scalar(0)));
+            for (std::size_t j = 0; j < mv; ++j) p.control_[j * mu + i] = col[j];
+        }
+        p.mu_ = mu;
+        p.mv_ = mv;
+        return p;
+    }
+
+    std::size_t segments_u() const noexcept { return detail::spline_segments(mu_, closed_u_); }
+    std::size_t segments_v() const noexcept { return detail::spline_segments(mv_, closed_v_); }
+    bool closed_u() const noexcept { return closed_u_; }
+    bool closed_v() const noexcept { return closed_v_; }
+
+    Vec point(double u, double v) const noexcept { return eval(u, v, 0, 0); }
+    Vec derivative_u(double u, double v) const noexcept { return eval(u, v, 1, 0); }
+    Vec derivative_v(double u, double v) const noexcept { return eval(u, v, 0, 1); }
+
+private:
+    Vec eval(double u, double v, int du, int dv) const noexcept {
+        std::size_t ku, kv;
+        double su, sv;
+        const std::size_t segu = segments_u(), segv = segments_v();
+        detail::spline_locate(u, segu, closed_u_, ku, su);
+        detail::spline_locate(v, segv, closed_v_, kv, sv);
+        double wu[4], wv[4];
+        if (du) cubic_bspline_basis_derivative(su, wu); else cubic_bspline_basis(su, wu);
+        if (dv) cubic_bspline_basis_derivative(sv, wv); else cubic_bspline_basis(sv, wv);
+        const double scale = (du ? double(segu) : 1.0) * (dv ? double(segv) : 1.0);
+        Vec r(scalar(0));
+        for (int b = 0; b < 4; ++b) {
+            const std::size_t j = closed_v_ ? (kv + mv_ - 1 + b) % mv_ : kv + b;
+            for (int a = 0; a < 4; ++a) {
+                const std::size_t i = closed_u_ ? (ku + mu_ - 1 + a) % mu_ : ku + a;
+                r += scalar(wu[a] * wv[b] * scale) * control_[j * mu_ + i];
+            }
+        }
+        return r;
+    }
+
+    vector<Vec> control_;
+    std::size_t mu_ = 0, mv_ = 0;
+    bool closed_u_ = false, closed_v_ = false;
+};
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_GEOMETRY_SPLINE_HPP
+// ---- end pelt/geometry/spline.hpp ----
+// ---- begin pelt/wrinkles/furrows.hpp ----
+// pelt/wrinkles/furrows.hpp - macrostructure wrinkles: furrow lines in
+// texture space with a bulge profile, rasterized into a height field.
+//
+// Technique: Wu, Kalra, Moccozet, Magnenat-Thalmann, "Simulating wrinkles and
+// skin aging", The Visual Computer 1999 (Figure 10): a furrow is located by an
+// array of points, interpolated or approximated by a cubic B-spline, given a
+// random deviation; across it a band whose size is uniform, increasing,
+// decreasing or random from one end to the other carries a shape function:
+// a narrow inward groove flanked by outward bulges, sharper or flatter.
+//
+// Profile, with x = distance to the line / half band size in [0, 1]:
+//   |x| <  g : -cos(pi/2 * |x|/g)^sharpness                   (groove, -1 on the line)
+//   |x| >= g : bulge * sin^2(pi * (|x| - g) / (1 - g))         (bulge, peak at the middle)
+// times an end taper smoothstep(0, e, t) * smoothstep(0, e, 1 - t) along t.
+//
+// Complexity: make_furrow is O(samples); rasterizing is O(sum over polyline
+// segments of their bounding-box pixels). Allocates: the sampled polyline,
+// the stamp and its scratch buffers through the context; nothing else.
+#ifndef PELT_WRINKLES_FURROWS_HPP
+#define PELT_WRINKLES_FURROWS_HPP
+
+// ---- begin pelt/wrinkles/rng.hpp ----
+// pelt/wrinkles/rng.hpp - the small deterministic random source the wrinkle
+// module uses for jittered points, furrow deviations and random band sizes.
+//
+// Technique: splitmix64 (Steele, Lea, Flood, "Fast splittable pseudorandom
+// number generators", OOPSLA 2014). Same sequence on every platform and
+// standard library (no <random> distributions). O(1) per draw, no allocation.
+#ifndef PELT_WRINKLES_RNG_HPP
+#define PELT_WRINKLES_RNG_HPP
+
+
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+class wrinkle_rng {
+public:
+    explicit wrinkle_rng(std::uint64_t seed = 1) noexcept : state_(seed) {}
+    std::uint64_t next() noexcept {
+        std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return z ^ (z >> 31);
+    }
+    /// Uniform in [0, 1) with 53 random bits.
+    double uniform() noexcept { return static_cast<double>(next() >> 11) * (1.0 / 9007199254740992.0); }
+    /// Uniform in [lo, hi).
+    double uniform(double lo, double hi) noexcept { return lo + (hi - lo) * uniform(); }
+
+private:
+    std::uint64_t state_;
+};
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_WRINKLES_RNG_HPP
+// ---- end pelt/wrinkles/rng.hpp ----
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+PELT_NAMESPACE_BEGIN
+
+/// A half-open pixel rectangle [x0, x1) x [y0, y1).
+struct pixel_rect {
+    std::uint32_t x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    bool empty() const noexcept { return x1 <= x0 || y1 <= y0; }
+    std::uint32_t width() const noexcept { return x1 > x0 ? x1 - x0 : 0; }
+    std::uint32_t height() const noexcept { return y1 > y0 ? y1 - y0 : 0; }
+    bool contains(std::uint32_t x, std::uint32_t y) const noexcept { return x >= x0 && x < x1 && y >= y0 && y < y1; }
+    bool overlaps(const pixel_rect& o) const noexcept {
+        return !empty() && !o.empty() && x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1;
+    }
+};
+
+/// How the band size changes from the first furrow point to the last.
+enum class band_mode : std::uint8_t { uniform, increasing, decreasing, random };
+
+struct furrow_params {
+    bool interpolate = true;            ///< B-spline through the points (else approximating them, clamped ends)
+    float band = 0.02f;                 ///< full band size (groove + bulges), as a fraction of the texture width
+    band_mode mode = band_mode::uniform;
+    float band_min = 0.3f;              ///< smallest band, as a fraction of `band` (increasing/decreasing/random)
+    float groove = 0.35f;               ///< groove half-width as a fraction of the half band, in (0, 1)
+    float bulge = 0.35f;                ///< bulge height relative to the groove depth, >= 0
+    float sharpness = 2.0f;             ///< groove exponent: larger is sharper, smaller flatter, in [0.25, 16]
+    float depth = 1.0f;                 ///< groove depth in height units (the runtime scales it)
+    float end_taper = 0.15f;            ///< fraction of the length over which each end fades in, [0, 0.5]
+    float deviation = 0.0f;             ///< random lateral deviation amplitude, fraction of the texture width
+    float deviation_wavelength = 0.08f; ///< distance between deviation knots, fraction of the texture width
+    std::uint32_t random_knots = 5;     ///< band_mode::random: knots of the random band size, >= 2
+    std::uint64_t seed = 1;
+};
+
+/// The furrow's normalized cross profile at x = distance / half band.
+inline float furrow_profile(float x, float groove, float bulge, float sharpness) noexcept {
+    const float pi = 3.14159265358979f;
+    x = std::fabs(x);
+    if (!(x < 1.0f)) return 0.0f;
+    if (x < groove) return -std::pow(std::cos(0.5f * pi * x / groove), sharpness);
+    const float s = std::sin(pi * (x - groove) / (1.0f - groove));
+    return bulge * s * s;
+}
+
+namespace detail {
+inline float smoothstep01(float x) noexcept {
+    x = x < 0.0f ? 0.0f : (x > 1.0f ? 1.0f : x);
+    return x * x * (3.0f - 2.0f * x);
+}
+// Smooth 1D value noise in [-1, 1] through `knots` random values (C1, cubic Hermite with zero slopes).
+inline float knot_noise(const float* knots, std::size_t count, float x) noexcept {
+    if (count == 0) return 0.0f;
+    if (count == 1 || !(x > 0.0f)) return knots[0];
+    const float last = static_cast<float>(count - 1);
+    if (x >= last) return knots[count - 1];
+    const std::size_t k = static_cast<std::size_t>(x);
+    const float f = smoothstep01(x - static_cast<float>(k));
+    return knots[k] + (knots[k + 1] - knots[k]) * f;
+}
+}  // namespace detail
+
+/// A furrow sampled into a polyline in pixel space of a given texture size.
+class furrow {
+public:
+    struct sample {
+        glm::vec2 pixel;    ///< position in pixel coordinates (u * width, v * height)
+        glm::vec2 tangent;  ///< unit tangent in UV space
+        float t;            ///< 0 at the first point, 1 at the last
+        float half_band;    ///< pixels
+    };
+
+    explicit furrow(const context& ctx = default_context())
+        : samples_(ctx.allocator_for<sample>()), band_knots_(ctx.allocator_for<float>()) {}
+
+    const vector<sample>& samples() const noexcept { return samples_; }
+    const furrow_params& params() const noexcept { return params_; }
+    std::uint32_t texture_width() const noexcept { return width_; }
+    std::uint32_t texture_height() const noexcept { return height_; }
+    /// Band size at t as a fraction of params().band (1 for uniform bands).
+    float band_fraction(float t) const noexcept {
+        t = t < 0.0f ? 0.0f : (t > 1.0f ? 1.0f : t);
+        const float lo = params_.band_min;
+        switch (params_.mode) {
+            case band_mode::uniform: return 1.0f;
+            case band_mode::increasing: return lo + (1.0f - lo) * t;
+            case band_mode::decreasing: return 1.0f - (1.0f - lo) * t;
+            case band_mode::random:
+                return detail::knot_noise(band_knots_.data(), band_knots_.size(),
+                                          t * static_cast<float>(band_knots_.size() - 1));
+        }
+        return 1.0f;
+    }
+    /// Depth factor of the end taper at t (1 in the middle, 0 at the ends).
+    float taper(float t) const noexcept {
+        const float e = params_.end_taper;
+        if (e <= 0.0f) return 1.0f;
+        return detail::smoothstep01(t / e) * detail::smoothstep01((1.0f - t) / e);
+    }
+    /// Pixel bounds of the band (half-open, clipped to the texture).
+    pixel_rect bounds() const noexcept { return bounds_; }
+
+private:
+    friend result<furrow> make_furrow(const glm::vec2*, std::size_t, const furrow_params&, std::uint32_t,
+                                      std::uint32_t, const context&);
+    vector<sample> samples_;
+    vector<float> band_knots_;
+    furrow_params params_;
+    std::uint32_t width_ = 0, height_ = 0;
+    pixel_rect bounds_;
+};
+
+namespace detail {
+inline status check_furrow_params(const furrow_params& p) noexcept {
+    auto finite = [](float x) { return std::isfinite(x); };
+    if (!finite(p.band) || !(p.band > 0.0f) || p.band > 1.0f)
+        return status::error(errc::invalid_argument, "furrow band %g must be in (0, 1] (a fraction of the texture width)",
+                             double(p.band));
+    if (!finite(p.band_min) || !(p.band_min > 0.0f) || p.band_min > 1.0f)
+        return status::error(errc::invalid_argument, "furrow band_min %g must be in (0, 1]", double(p.band_min));
+    if (!finite(p.groove) || !(p.groove > 0.0f) || !(p.groove < 1.0f))
+        return status::error(errc::invalid_argument, "furrow groove %g must be in (0, 1)", double(p.groove));
+    if (!finite(p.bulge) || p.bulge < 0.0f || p.bulge > 10.0f)
+        return status::error(errc::invalid_argument, "furrow bulge %g must be in [0, 10]", double(p.bulge));
+    if (!finite(p.sharpness) || p.sharpness < 0.25f || p.sharpness > 16.0f)
+        return status::error(errc::invalid_argument, "furrow sharpness %g must be in [0.25, 16]", double(p.sharpness));
+    if (!finite(p.depth))
+        return status::error(errc::invalid_argument, "furrow depth is NaN or infinite");
+    if (!finite(p.end_taper) || p.end_taper < 0.0f || p.end_taper > 0.5f)
+        return status::error(errc::invalid_argument, "furrow end_taper %g must be in [0, 0.5]", double(p.end_taper));
+    if (!finite(p.deviation) || p.deviation < 0.0f || p.deviation > 0.5f)
+        return status::error(errc::invalid_argument, "furrow deviation %g must be in [0, 0.5]", double(p.deviation));
+    if (!finite(p.deviation_wavelength) || !(p.deviation_wavelength > 0.0f))
+        return status::error(errc::invalid_argument, "furrow deviation_wavelength must be positive");
+    if (p.random_knots < 2 || p.random_knots > 1024)
+        return status::error(errc::invalid_argument, "furrow random_knots %u must be in [2, 1024]", p.random_knots);
+    return status::success();
+}
+}  // namespace detail
+
+/// Build a furrow through (or near) UV points in [0, 1]^2, for a texture of
+/// width x height pixels. Points outside the UV square are an error.
+inline result<furrow> make_furrow(const glm::vec2* uv_points, std::size_t count, const furrow_params& params,
+                                  std::uint32_t width, std::uint32_t height, const context& ctx = default_context()) {
+    PELT_TRY(check_image_size(width, height));
+    PELT_TRY(detail::check_furrow_params(params));
+    if (uv_points == nullptr || count < 2)
+        return status::error(errc::invalid_argument, "a furrow needs at least 2 points, got %zu", count);
+    if (count > 4096) return status::error(errc::invalid_argument, "a furrow has %zu points, at most 4096", count);
+    for (std::size_t i = 0; i < count; ++i) {
+        const glm::vec2 p = uv_points[i];
+        if (!(p.x >= 0.0f && p.x <= 1.0f && p.y >= 0.0f && p.y <= 1.0f))
+            return status::error(errc::invalid_argument,
+                                 "furrow point %zu (%g, %g) is outside the UV range [0, 1]^2 (or NaN)", i, double(p.x),
+                                 double(p.y));
+    }
+    vector<glm::dvec2> pts = ctx.make_vector<glm::dvec2>();
+    pts.reserve(count);
+    for (std::size_t i = 0; i < count; ++i) {
+        const glm::dvec2 p(uv_points[i]);
+        if (!pts.empty() && glm::length(p - pts.back()) < 1e-9) continue;  // repeated point
+        pts.push_back(p);
+    }
+    if (pts.size() < 2)
+        return status::error(errc::degenerate_input, "all %zu furrow points coincide: a furrow needs length", count);
+    result<cubic_bspline<glm::dvec2>> curve =
+        params.interpolate ? cubic_bspline<glm::dvec2>::interpolate(pts.data(), pts.size(), false, ctx)
+                           : cubic_bspline<glm::dvec2>::make(pts.data(), pts.size(), spline_ends::clamped, ctx);
+    if (!curve) return curve.error();
+
+    furrow f(ctx);
+    f.params_ = params;
+    f.width_ = width;
+    f.height_ = height;
+    wrinkle_rng rng(params.seed);
+    if (params.mode == band_mode::random) {
+        f.band_knots_.resize(params.random_knots);
+        for (float& k : f.band_knots_) k = static_cast<float>(rng.uniform(params.band_min, 1.0));
+    }
+    // Length in pixels from a dense pre-sampling, then about one sample per pixel.
+    const glm::dvec2 scale(width, height);
+    double length_px = 0.0, length_uv = 0.0;
+    {
+        glm::dvec2 prev = curve->point(0.0);
+        for (int i = 1; i <= 256; ++i) {
+            const glm::dvec2 p = curve->point(i / 256.0);
+            length_px += glm::length((p - prev) * scale);
+            length_uv += glm::length(p - prev);
+            prev = p;
+        }
+    }
+    const std::size_t n = static_cast<std::size_t>(std::min(8192.0, std::max(16.0, std::ceil(length_px))));
+    // Deviation knots about every deviation_wavelength along the curve.
+    float dev_knots[257];
+    std::size_t dev_count = 0;
+    if (params.deviation > 0.0f) {
+        dev_count = static_cast<std::size_t>(std::min(256.0, std::ceil(length_uv / params.deviation_wavelength))) + 1;
+        for (std::size_t k = 0; k < dev_count; ++k) dev_knots[k] = static_cast<float>(rng.uniform(-1.0, 1.0));
+    }
+    f.samples_.resize(n + 1);
+    const double half_band_px = 0.5 * params.band * width;
+    for (std::size_t i = 0; i <= n; ++i) {
+        const double t = double(i) / double(n);
+        glm::dvec2 p = curve->point(t);
+        glm::dvec2 d = curve->derivative(t);
+        double dl = glm::length(d);
+        if (!(dl > 0.0)) {
+            d = curve->point(std::min(1.0, t + 1e-3)) - curve->point(std::max(0.0, t - 1e-3));
+            dl = glm::length(d);
+        }
+        const glm::dvec2 tan = dl > 0.0 ? d / dl : glm::dvec2(1.0, 0.0);
+        if (dev_count > 0) {
+            const float off =
+                params.deviation * detail::knot_noise(dev_knots, dev_count, float(t * double(dev_count - 1)));
+            p += glm::dvec2(-tan.y, tan.x) * double(off);
+        }
+        furrow::sample& s = f.samples_[i];
+        s.pixel = glm::vec2(p * scale);
+        s.tangent = glm::vec2(tan);
+        s.t = static_cast<float>(t);
+        s.half_band = static_cast<float>(std::max(0.5, half_band_px * f.band_fraction(float(t))));
+    }
+    // Bounds: every pixel centre (x + 0.5, y + 0.5) within a half band of a sample segment.
+    double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
+    for (const furrow::sample& s : f.samples_) {
+        x0 = std::min(x0, double(s.pixel.x - s.half_band));
+        y0 = std::min(y0, double(s.pixel.y - s.half_band));
+        x1 = std::max(x1, double(s.pixel.x + s.half_band));
+        y1 = std::max(y1, double(s.pixel.y + s.half_band));
+    }
+    auto clampi = [](double v, std::uint32_t hi) {
+        return static_cast<std::uint32_t>(std::min<double>(hi, std::max(0.0, v)));
+    };
+    f.bounds_.x0 = clampi(std::floor(x0 - 0.5) - 1.0, width);
+    f.bounds_.y0 = clampi(std::floor(y0 - 0.5) - 1.0, height);
+    f.bounds_.x1 = clampi(std::ceil(x1 - 0.5) + 2.0, width);
+    f.bounds_.y1 = clampi(std::ceil(y1 - 0.5) + 2.0, height);
+    return f;
+}
+
+/// A furrow rasterized at unit depth: values over `rect`, row-major.
+struct furrow_stamp {
+    pixel_rect rect;
+    vector<float> values;  ///< rect.width() * rect.height(); profile * taper (depth 1)
+
+    explicit furrow_stamp(const context& ctx = default_context()) : values(ctx.allocator_for<float>()) {}
+    float at(std::uint32_t x, std::uint32_t y) const noexcept {
+        return rect.contains(x, y) ? values[std::size_t(y - rect.y0) * rect.width() + (x - rect.x0)] : 0.0f;
+    }
+};
+
+/// Rasterize a furrow at unit depth inside its bounding rectangle (clipped to
+/// `clip` when given). Each pixel takes the polyline segment that is closest
+/// relative to the local half band.
+inline status rasterize_furrow(furrow_stamp& out, const furrow& f, const pixel_rect* clip = nullptr,
+                               const context& ctx = default_context()) {
+    pixel_rect r = f.bounds();
+    if (clip) {
+        r.x0 = std::max(r.x0, clip->x0);
+        r.y0 = std::max(r.y0, clip->y0);
+        r.x1 = std::min(r.x1, clip->x1);
+        r.y1 = std::min(r.y1, clip->y1);
+        if (r.empty()) r = pixel_rect{};
+    }
+    out.rect = r;
+    const std::size_t w = r.width(), h = r.height();
+    out.values.assign(w * h, 0.0f);
+    if (w == 0 || h == 0) return status::success();
+    vector<float> best = ctx.make_vector<float>(w * h, std::numeric_limits<float>::infinity());  // distance / half band
+    vector<float> best_t = ctx.make_vector<float>(w * h, 0.0f);
+    const auto& s = f.samples();
+    for (std::size_t i = 0; i + 1 < s.size(); ++i) {
+        const glm::vec2 a = s[i].pixel, b = s[i + 1].pixel;
+        const float ha = s[i].half_band, hb = s[i + 1].half_band, hm = std::max(ha, hb);
+        const glm::vec2 ab = b - a;
+        const float ll = glm::dot(ab, ab);
+        const float fx0 = std::min(a.x, b.x) - hm - 0.5f, fx1 = std::max(a.x, b.x) + hm - 0.5f;
+        const float fy0 = std::min(a.y, b.y) - hm - 0.5f, fy1 = std::max(a.y, b.y) + hm - 0.5f;
+        const long ix0 = std::max<long>(long(r.x0), long(std::floor(fx0))), ix1 = std::min<long>(long(r.x1) - 1, long(std::ceil(fx1)));
+        const long iy0 = std::max<long>(long(r.y0), long(std::floor(fy0))), iy1 = std::min<long>(long(r.y1) - 1, long(std::ceil(fy1)));
+        for (long y = iy0; y <= iy1; ++y)
+            for (long x = ix0; x <= ix1; ++x) {
+                const glm::vec2 p(float(x) + 0.5f, float(y) + 0.5f);
+                float u = ll > 0.0f ? glm::dot(p - a, ab) / ll : 0.0f;
+                u = u < 0.0f ? 0.0f : (u > 1.0f ? 1.0f : u);
+                const glm::vec2 q = a + u * ab;
+                const float hw = ha + (hb - ha) * u;
+                const float d = glm::length(p - q) / hw;
+                const std::size_t k = std::size_t(y - long(r.y0)) * w + std::size_t(x - long(r.x0));
+                if (d < best[k]) {
+                    best[k] = d;
+                    best_t[k] = s[i].t + (s[i + 1].t - s[i].t) * u;
+                }
+            }
+    }
+    const furrow_params& p = f.params();
+    for (std::size_t k = 0; k < w * h; ++k)
+        if (best[k] < 1.0f) out.values[k] = furrow_profile(best[k], p.groove, p.bulge, p.sharpness) * f.taper(best_t[k]);
+    return status::success();
+}
+
+/// Add a furrow into a height field: height += scale * stamp (scale defaults
+/// to the furrow's depth). The height field must match the furrow's texture size.
+inline status add_furrow(image_f32& height, const furrow& f, float scale = std::numeric_limits<float>::quiet_NaN(),
+                         const context& ctx = default_context()) {
+    if (height.width != f.texture_width() || height.height != f.texture_height() ||
+        height.pixels.size() != std::size_t(height.width) * height.height)
+        return status::error(errc::invalid_argument, "height field is %ux%u, the furrow was built for %ux%u",
+                             height.width, height.height, f.texture_width(), f.texture_height());
+    if (scale != scale) scale = f.params().depth;
+    furrow_stamp stamp(ctx);
+    PELT_TRY(rasterize_furrow(stamp, f, nullptr, ctx));
+    const pixel_rect& r = stamp.rect;
+    for (std::uint32_t y = r.y0; y < r.y1; ++y)
+        for (std::uint32_t x = r.x0; x < r.x1; ++x) height.at(x, y) += scale * stamp.at(x, y);
+    return status::success();
+}
+
+namespace detail {
+// Closest point on triangle abc to p, as barycentric coordinates (Ericson, Real-Time Collision Detection 5.1.5).
+inline glm::dvec3 closest_barycentric(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
+                                      const glm::dvec3& c) noexcept {
+    const glm::dvec3 ab = b - a, ac = c - a, ap = p - a;
+    const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+    if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
+    const glm::dvec3 bp = p - b;
+    const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+    if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
+    const double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+        const double v = d1 / (d1 - d3);
+        return {1 - v, v, 0};
+    }
+    const glm::dvec3 cp = p - c;
+    const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+    if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
+    const double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+        const double w = d2 / (d2 - d6);
+        return {1 - w, 0, w};
+    }
+    const double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+        const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return {0, 1 - w, w};
+    }
+    const double denom = va + vb + vc;
+    if (!(std::fabs(denom) > 0)) return {1, 0, 0};
+    const double v = vb / denom, w = vc / denom;
+    return {1 - v - w, v, w};
+}
+}  // namespace detail
+
+/// Map points on (or near) a mesh to its texture space: out[i] is the UV of
+/// the closest surface point to points[i]. Brute force, O(n * triangles):
+/// meant for the few control points of furrows.
+inline status map_points_to_uv(glm::vec2* out, const mesh_view& mesh, const glm::vec3* points, std::size_t count) {
+    PELT_TRY(validate(mesh));
+    if (mesh.uvs.empty())
+        return status::error(errc::invalid_mesh, "mesh has no UVs: points cannot be mapped to texture space");
+    if (count > 0 && (out == nullptr || points == nullptr))
+        return status::error(errc::invalid_argument, "map_points_to_uv: null output or point array");
+    for (std::size_t i = 0; i < count; ++i) {
+        const glm::dvec3 p(points[i]);
+        if (!std::isfinite(p.x + p.y + p.z))
+            return status::error(errc::invalid_argument, "point %zu is NaN or infinite", i);
+        double best = std::numeric_limits<double>::infinity();
+        glm::vec2 uv(0.0f);
+        for (std::size_t t = 0; t < mesh.triangle_count(); ++t) {
+            const glm::uvec3 f = mesh.triangle(t);
+            const glm::dvec3 a(mesh.positions[f.x]), b(mesh.positions[f.y]), c(mesh.positions[f.z]);
+            const glm::dvec3 bc = detail::closest_barycentric(p, a, b, c);
+            const glm::dvec3 q = a * bc.x + b * bc.y + c * bc.z;
+            const double d = glm::dot(q - p, q - p);
+            if (d < best) {
+                best = d;
+                uv = glm::vec2(glm::dvec2(mesh.uvs[f.x]) * bc.x + glm::dvec2(mesh.uvs[f.y]) * bc.y +
+                               glm::dvec2(mesh.uvs[f.z]) * bc.z);
+            }
+        }
+        out[i] = uv;
+    }
+    return status::success();
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_WRINKLES_FURROWS_HPP
+// ---- end pelt/wrinkles/furrows.hpp ----
+// ---- begin pelt/wrinkles/strain.hpp ----
+// pelt/wrinkles/strain.hpp - per-triangle membrane strain of a deformed skin
+// mesh against its rest shape, measured in each triangle's texture (UV)
+// frame.
+//
+// Technique: the deformation gradient of a linear triangle (Wu, Kalra,
+// Moccozet, Magnenat-Thalmann, "Simulating wrinkles and skin aging", The
+// Visual Computer 1999, use the principal strains of each skin triangle to
+// drive expressive wrinkles: the potential wrinkle line is perpendicular to
+// the compression). For a triangle with rest edges E_r, current edges E_c and
+// UV edges D, the surface maps UV to space by J = E D^-1; with the rest metric
+// G_r = J_r^T J_r = L L^T, the right Cauchy-Green tensor in a rest-orthonormal
+// frame is A = (E_c D^-1 L^-T)^T (E_c D^-1 L^-T). Its eigenvalues are the
+// squared principal stretches; rigid motions give A = I.
+//
+// Complexity: O(T) to build the rest data, O(1) per triangle per frame.
+// Allocates: strain_rest::build allocates 8 floats + 3 indices per triangle
+// through the context; compute_strain allocates nothing.
+#ifndef PELT_WRINKLES_STRAIN_HPP
+#define PELT_WRINKLES_STRAIN_HPP
+
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+/// The strain of one triangle. Stretches are current length over rest
+/// length (1: unstrained, < 1: compressed). Directions are unit vectors in
+/// texture (UV) space, the material directions that stretch the most and
+/// the least.
+struct triangle_strain {
+    float stretch_max = 1.0f, stretch_min = 1.0f;
+    glm::vec2 dir_max{1.0f, 0.0f}, dir_min{0.0f, 1.0f};
+    float a11 = 1.0f, a12 = 0.0f, a22 = 1.0f;  ///< right Cauchy-Green tensor in the rest-orthonormal frame
+    float l11 = 1.0f, l21 = 0.0f, l22 = 1.0f;  ///< rest metric factor L (G_r = L L^T), maps UV to that frame
+    bool valid = false;                        ///< false for UV- or rest-degenerate triangles (reported unstrained)
+
+    /// Stretch of the material fibre along a UV direction (need not be unit).
+    float stretch_along(glm::vec2 uv_dir) const noexcept {
+        // y = L^T w
+        const float y0 = l11 * uv_dir.x + l21 * uv_dir.y, y1 = l22 * uv_dir.y;
+        return stretch_of_frame_vector(y0, y1);
+    }
+    /// Stretch across a line whose UV tangent is `uv_tangent`, measured along
+    /// the rest-surface perpendicular to the line (not the UV perpendicular,
+    /// which differ when the UV map is not conformal).
+    float stretch_across(glm::vec2 uv_tangent) const noexcept {
+        const float y0 = l11 * uv_tangent.x + l21 * uv_tangent.y, y1 = l22 * uv_tangent.y;
+        return stretch_of_frame_vector(-y1, y0);
+    }
+    /// Compression across the line: max(0, 1 - stretch_across).
+    float compression_across(glm::vec2 uv_tangent) const noexcept {
+        const float s = stretch_across(uv_tangent);
+        return s < 1.0f ? 1.0f - s : 0.0f;
+    }
+
+private:
+    float stretch_of_frame_vector(float y0, float y1) const noexcept {
+        if (!valid) return 1.0f;
+        const float n = y0 * y0 + y1 * y1;
+        if (!(n > 0.0f)) return 1.0f;
+        const float q = a11 * y0 * y0 + 2.0f * a12 * y0 * y1 + a22 * y1 * y1;
+        return q > 0.0f ? std::sqrt(q / n) : 0.0f;
+    }
+};
+
+namespace detail {
+struct strain_frame {
+    float q00 = 0, q01 = 0, q10 = 0, q11 = 0;  // D^-1 L^-T, column-major: columns (q00,q10), (q01,q11)
+    float l11 = 1, l21 = 0, l22 = 1;
+    bool valid = false;
+};
+
+// Rest frame of one triangle; false when the UV or rest triangle is degenerate.
+inline bool make_strain_frame(strain_frame& f, const glm::dvec3& p0, const glm::dvec3& p1, const glm::dvec3& p2,
+                              const glm::dvec2& w0, const glm::dvec2& w1, const glm::dvec2& w2) noexcept {
+    f = strain_frame{};
+    const glm::dvec2 d1 = w1 - w0, d2 = w2 - w0;
+    const double det = d1.x * d2.y - d2.x * d1.y;
+    const double uv_scale = glm::dot(d1, d1) + glm::dot(d2, d2);
+    if (!(std::fabs(det) > 1e-12 * uv_scale) || !std::isfinite(det)) return false;
+    // D^-1 with D = [d1 d2] (columns).
+    const double i00 = d2.y / det, i01 = -d2.x / det, i10 = -d1.y / det, i11 = d1.x / det;
+    const glm::dvec3 e1 = p1 - p0, e2 = p2 - p0;
+    const glm::dvec3 ju = e1 * i00 + e2 * i10, jv = e1 * i01 + e2 * i11;  // J = E D^-1
+    const double g11 = glm::dot(ju, ju), g12 = glm::dot(ju, jv), g22 = glm::dot(jv, jv);
+    const double gdet = g11 * g22 - g12 * g12;
+    if (!(g11 > 0.0) || !(gdet > 1e-12 * g11 * g22) || !std::isfinite(gdet)) return false;
+    const double l11 = std::sqrt(g11), l21 = g12 / l11, l22 = std::sqrt(gdet / g11);
+    // L^-T = [[1/l11, -l21/(l11 l22)], [0, 1/l22]]
+    const double t00 = 1.0 / l11, t01 = -l21 / (l11 * l22), t11 = 1.0 / l22;
+    // Q = D^-1 L^-T
+    f.q00 = static_cast<float>(i00 * t00);
+    f.q01 = static_cast<float>(i00 * t01 + i01 * t11);
+    f.q10 = static_cast<float>(i10 * t00);
+    f.q11 = static_cast<float>(i10 * t01 + i11 * t11);
+    f.l11 = static_cast<float>(l11);
+    f.l21 = static_cast<float>(l21);
+    f.l22 = static_cast<float>(l22);
+    f.valid = true;
+    return true;
+}
+
+inline triangle_strain evaluate_strain(const strain_frame& f, const glm::vec3& c0, const glm::vec3& c1,
+                                       const glm::vec3& c2) noexcept {
+    triangle_strain s;
+    s.l11 = f.l11;
+    s.l21 = f.l21;
+    s.l22 = f.l22;
+    if (!f.valid) return s;
+    const glm::vec3 e1 = c1 - c0, e2 = c2 - c0;
+    const glm::vec3 fa = e1 * f.q00 + e2 * f.q10, fb = e1 * f.q01 + e2 * f.q11;  // F = E_c Q
+    const double a11 = glm::dot(fa, fa), a12 = glm::dot(fa, fb), a22 = glm::dot(fb, fb);
+    if (!std::isfinite(a11) || !std::isfinite(a12) || !std::isfinite(a22)) return s;
+    const double half_tr = 0.5 * (a11 + a22);
+    const double diff = 0.5 * (a11 - a22);
+    const double r = std::sqrt(diff * diff + a12 * a12);
+    const double lmax = half_tr + r, lmin = half_tr - r > 0.0 ? half_tr - r : 0.0;
+    // Eigenvector of the larger eigenvalue in the rest-orthonormal frame.
+    double y0, y1;
+    if (r <= 1e-12 * (half_tr > 0 ? half_tr : 1.0)) {
+        y0 = 1.0;
+        y1 = 0.0;
+    } else if (diff >= 0.0) {
+        y0 = diff + r;
+        y1 = a12;
+    } else {
+        y0 = a12;
+        y1 = r - diff;
+    }
+    // UV direction w = L^-T y (and the Gr-orthogonal partner from perp(y)).
+    auto to_uv = [&](double z0, double z1) {
+        const double w1 = z1 / f.l22;
+        const double w0 = (z0 - f.l21 * w1) / f.l11;
+        const double n = std::sqrt(w0 * w0 + w1 * w1);
+        return n > 0.0 ? glm::vec2(static_cast<float>(w0 / n), static_cast<float>(w1 / n)) : glm::vec2(1.0f, 0.0f);
+    };
+    s.a11 = static_cast<float>(a11);
+    s.a12 = static_cast<float>(a12);
+    s.a22 = static_cast<float>(a22);
+    s.stretch_max = static_cast<float>(std::sqrt(lmax));
+    s.stretch_min = static_cast<float>(std::sqrt(lmin));
+    s.dir_max = to_uv(y0, y1);
+    s.dir_min = to_uv(-y1, y0);
+    s.valid = true;
+    return s;
+}
+}  // namespace detail
+
+/// Strain of a single triangle: rest positions, current positions, UVs.
+inline triangle_strain triangle_strain_of(const glm::vec3 rest[3], const glm::vec3 current[3],
+                                          const glm::vec2 uv[3]) noexcept {
+    detail::strain_frame f;
+    detail::make_strain_frame(f, glm::dvec3(rest[0]), glm::dvec3(rest[1]), glm::dvec3(rest[2]), glm::dvec2(uv[0]),
+                              glm::dvec2(uv[1]), glm::dvec2(uv[2]));
+    return detail::evaluate_strain(f, current[0], current[1], current[2]);
+}
+
+/// Per-triangle rest frames of a skin mesh (positions + UVs), reused every frame.
+class strain_rest {
+public:
+    explicit strain_rest(const context& ctx = default_context())
+        : frames_(ctx.allocator_for<detail::strain_frame>()), indices_(ctx.allocator_for<std::uint32_t>()) {}
+
+    /// Fails on an invalid mesh, a mesh without UVs, or one whose every
+    /// triangle is degenerate in UV or in space.
+    static result<strain_rest> build(const mesh_view& rest, const context& ctx = default_context()) {
+        PELT_TRY(validate(rest));
+        if (rest.uvs.empty())
+            return status::error(errc::invalid_mesh,
+                                 "mesh has no UVs: strain is measured in the texture frame, give the mesh texture "
+                                 "coordinates");
+        strain_rest out(ctx);
+        const std::size_t t_count = rest.triangle_count();
+        out.vertex_count_ = rest.vertex_count();
+        out.frames_.resize(t_count);
+        out.indices_.resize(3 * t_count);
+        for (std::size_t t = 0; t < t_count; ++t) {
+            const glm::uvec3 f = rest.triangle(t);
+            out.indices_[3 * t] = f.x;
+            out.indices_[3 * t + 1] = f.y;
+            out.indices_[3 * t + 2] = f.z;
+            const glm::vec2 w0 = rest.uvs[f.x], w1 = rest.uvs[f.y], w2 = rest.uvs[f.z];
+            if (!std::isfinite(w0.x + w0.y + w1.x + w1.y + w2.x + w2.y))
+                return status::error(errc::invalid_mesh, "triangle %zu has a non-finite UV coordinate", t);
+            if (!detail::make_strain_frame(out.frames_[t], glm::dvec3(rest.positions[f.x]),
+                                           glm::dvec3(rest.positions[f.y]), glm::dvec3(rest.positions[f.z]),
+                                           glm::dvec2(w0), glm::dvec2(w1), glm::dvec2(w2)))
+                ++out.degenerate_;
+        }
+        if (out.degenerate_ == t_count)
+            return status::error(errc::degenerate_input,
+                                 "all %zu triangles are degenerate in UV space or in space: no strain can be measured",
+                                 t_count);
+        return out;
+    }
+
+    std::size_t triangle_count() const noexcept { return frames_.size(); }
+    std::size_t vertex_count() const noexcept { return vertex_count_; }
+    /// Triangles with zero UV or rest area (reported as unstrained, valid = false).
+    std::size_t degenerate_count() const noexcept { return degenerate_; }
+    glm::uvec3 triangle(std::size_t t) const noexcept {
+        return glm::uvec3(indices_[3 * t], indices_[3 * t + 1], indices_[3 * t + 2]);
+    }
+
+    /// Strain of triangle t for the current positions (unchecked sizes).
+    triangle_strain evaluate(std::size_t t, const vec3_view& current) const noexcept {
+        const std::uint32_t* i = indices_.data() + 3 * t;
+        return detail::evaluate_strain(frames_[t], current[i[0]], current[i[1]], current[i[2]]);
+    }
+
+private:
+    vector<detail::strain_frame> frames_;
+    vector<std::uint32_t> indices_;
+    std::size_t vertex_count_ = 0;
+    std::size_t degenerate_ = 0;
+};
+
+/// Strain of every triangle: out[t] for t < rest.triangle_count().
+/// `current` holds the deformed positions, one per rest vertex.
+inline status compute_strain(triangle_strain* out, const strain_rest& rest, const vec3_view& current,
+                             const context& ctx = default_context()) {
+    if (current.size() != rest.vertex_count())
+        return status::error(errc::invalid_argument, "current positions hold %zu vertices, the rest mesh has %zu",
+                             current.size(), rest.vertex_count());
+    if (rest.triangle_count() > 0 && out == nullptr)
+        return status::error(errc::invalid_argument, "strain output is null");
+    parallel_for(ctx, rest.triangle_count(), 2048, [&](std::size_t b, std::size_t e) {
+        for (std::size_t t = b; t < e; ++t) out[t] = rest.evaluate(t, current);
+    });
+    return status::success();
+}
+
+/// Strain of the listed triangles only: out[k] is the strain of triangles[k].
+inline status compute_strain(triangle_strain* out, const strain_rest& rest, const vec3_view& current,
+                             const std::uint32_t* triangles, std::size_t count, const context& ctx = default_context()) {
+    if (current.size() != rest.vertex_count())
+        return status::error(errc::invalid_argument, "current positions hold %zu vertices, the rest mesh has %zu",
+                             current.size(), rest.vertex_count());
+    if (count > 0 && (out == nullptr || triangles == nullptr))
+        return status::error(errc::invalid_argument, "strain output or triangle list is null");
+    for (std::size_t k = 0; k < count; ++k)
+        if (triangles[k] >= rest.triangle_count())
+            return status::error(errc::invalid_argument, "triangle %u is out of range (the mesh has %zu triangles)",
+                                 triangles[k], rest.triangle_count());
+    parallel_for(ctx, count, 2048, [&](std::size_t b, std::size_t e) {
+        for (std::size_t k = b; k < e; ++k) out[k] = rest.evaluate(triangles[k], current);
+    });
+    return status::success();
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_WRINKLES_STRAIN_HPP
+// ---- end pelt/wrinkles/strain.hpp ----
 
 #endif  // PELT_PELT_HPP
 // ---- end pelt/pelt.hpp ----
