@@ -29,5 +29,8 @@
 #include "pelt/wrinkles/furrows.hpp"
 #include "pelt/wrinkles/rng.hpp"
 #include "pelt/wrinkles/strain.hpp"
+#include "pelt/geometry/bvh.hpp"
+#include "pelt/geometry/bvh_build.hpp"
+#include "pelt/geometry/distance.hpp"
 
 #endif  // PELT_PELT_HPP
