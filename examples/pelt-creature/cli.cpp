@@ -1,6 +1,8 @@
 // pelt-creature command line parsing and help.
 #include "cli.hpp"
 
+#include <pelt/wrinkles/runtime.hpp>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -10,18 +12,14 @@
 namespace creature {
 
 const std::vector<action_unit_info>& action_units() {
-    static const std::vector<action_unit_info> table = {
-        {1, "inner brow raiser"},   {2, "outer brow raiser"},   {4, "brow lowerer"},
-        {5, "upper lid raiser"},    {6, "cheek raiser"},        {7, "lid tightener"},
-        {9, "nose wrinkler"},       {10, "upper lip raiser"},   {11, "nasolabial deepener"},
-        {12, "lip corner puller"},  {13, "cheek puffer"},       {14, "dimpler"},
-        {15, "lip corner depressor"}, {16, "lower lip depressor"}, {17, "chin raiser"},
-        {18, "lip pucker"},         {20, "lip stretcher"},      {22, "lip funneler"},
-        {23, "lip tightener"},      {24, "lip pressor"},        {25, "lips part"},
-        {26, "jaw drop"},           {27, "mouth stretch"},      {28, "lip suck"},
-        {41, "lid droop"},          {43, "eyes closed"},        {45, "blink"},
-        {46, "wink"},
-    };
+    // pelt's own FACS table (the wrinkle runtime accepts exactly these).
+    static const std::vector<action_unit_info> table = [] {
+        std::vector<action_unit_info> t;
+        std::size_t n = 0;
+        const pelt::action_unit_info* aus = pelt::facs_action_units(&n);
+        for (std::size_t i = 0; i < n; ++i) t.push_back({aus[i].number, aus[i].name});
+        return t;
+    }();
     return table;
 }
 
