@@ -37,5 +37,6 @@
 #include "pelt/geometry/bvh.hpp"
 #include "pelt/geometry/bvh_build.hpp"
 #include "pelt/geometry/distance.hpp"
+#include "pelt/io/off_obj.hpp"
 
 #endif  // PELT_PELT_HPP
