@@ -108,7 +108,7 @@ inline std::size_t find_part(const anatomy& a, const char* name) noexcept {
 }
 
 namespace detail {
-inline bool finite3(const glm::vec3& v) noexcept {
+inline bool anatomy_finite3(const glm::vec3& v) noexcept {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 /// A part is on the wrong side when any of its geometry reaches further than
@@ -133,7 +133,7 @@ inline bool part_crosses(const anatomy_part& p, const mirror_plane& plane, int s
 /// anatomy's size); a non-zero, finite plane normal and unit scale.
 inline status validate(const anatomy& a) {
     if (a.parts.empty()) return status::error(errc::invalid_argument, "anatomy has no parts: add bones, muscles, organs or markers");
-    if (!detail::finite3(a.plane.normal) || !std::isfinite(a.plane.offset) || glm::length(a.plane.normal) < 1e-20f)
+    if (!detail::anatomy_finite3(a.plane.normal) || !std::isfinite(a.plane.offset) || glm::length(a.plane.normal) < 1e-20f)
         return status::error(errc::invalid_argument,
                              "mirror plane normal (%g, %g, %g) offset %g must be finite with a non-zero normal",
                              double(a.plane.normal.x), double(a.plane.normal.y), double(a.plane.normal.z),
@@ -170,7 +170,7 @@ inline status validate(const anatomy& a) {
         }
         for (std::size_t k = 0; k < p.spheres.size(); ++k) {
             const sphere& s = p.spheres[k];
-            if (!detail::finite3(s.center) || !std::isfinite(s.radius))
+            if (!detail::anatomy_finite3(s.center) || !std::isfinite(s.radius))
                 return status::error(errc::invalid_argument, "anatomy part '%s' sphere %zu has a NaN or infinite value", nm, k);
             if (!(s.radius > 0.0f))
                 return status::error(errc::invalid_argument, "anatomy part '%s' sphere %zu has radius %g: it must be positive",
@@ -179,7 +179,7 @@ inline status validate(const anatomy& a) {
         }
         for (std::size_t k = 0; k < p.capsules.size(); ++k) {
             const capsule& c = p.capsules[k];
-            if (!detail::finite3(c.a) || !detail::finite3(c.b) || !std::isfinite(c.radius))
+            if (!detail::anatomy_finite3(c.a) || !detail::anatomy_finite3(c.b) || !std::isfinite(c.radius))
                 return status::error(errc::invalid_argument, "anatomy part '%s' capsule %zu has a NaN or infinite value", nm, k);
             if (!(c.radius > 0.0f))
                 return status::error(errc::invalid_argument, "anatomy part '%s' capsule %zu has radius %g: it must be positive",
