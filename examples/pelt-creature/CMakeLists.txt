@@ -7,5 +7,42 @@ if(PELT_HAS_GLTF AND EXISTS ${PROJECT_SOURCE_DIR}/cmake/pelt_gltf_impl.cpp)
     list(APPEND _pelt_creature_libs pelt::gltf pelt_gltf_impl)
   endif()
 endif()
-pelt_add_example(pelt-creature SOURCES main.cpp cli.cpp report.cpp files.cpp pipeline.cpp LIBS ${_pelt_creature_libs})
+pelt_add_example(pelt-creature SOURCES main.cpp cli.cpp report.cpp files.cpp pipeline.cpp anatomy_io.cpp wrinkle_map.cpp LIBS ${_pelt_creature_libs})
 target_compile_definitions(pelt-creature PRIVATE PELT_CREATURE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
+
+# The end-to-end tests need the skin and warm-towel modules (stages wired as they land).
+if(EXISTS ${PROJECT_SOURCE_DIR}/include/pelt/skin/skin.hpp AND EXISTS ${PROJECT_SOURCE_DIR}/include/pelt/skin/warm_towel.hpp)
+  set(_pelt_creature_complete ON)
+else()
+  set(_pelt_creature_complete OFF)
+  message(STATUS "pelt: pelt-creature end-to-end tests need pelt/skin/skin.hpp and pelt/skin/warm_towel.hpp")
+endif()
+if(PELT_BUILD_TESTS AND _pelt_creature_complete)
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/test)
+  # The README's main job: no arguments, in a fresh directory, writes out/creature.glb (+ previews).
+  add_test(NAME example.pelt-creature.default
+           COMMAND sh -c "rm -rf out && \"$<TARGET_FILE:pelt-creature>\" --json > creature-report.json"
+           WORKING_DIRECTORY ${_dir})
+  set_tests_properties(example.pelt-creature.default PROPERTIES TIMEOUT 600 LABELS example
+                       FIXTURES_SETUP pelt_creature_output)
+  file(MAKE_DIRECTORY ${_dir})
+  find_program(PELT_NODE node)
+  if(PELT_NODE)
+    # Khronos validator (0 errors, 0 warnings) and a Draco decode that matches the reported counts.
+    add_test(NAME example.pelt-creature.check
+             COMMAND ${PELT_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/check_creature.mjs creature-report.json
+             WORKING_DIRECTORY ${_dir})
+    # The viewer loads the file in headless Chromium with the reported triangle count.
+    add_test(NAME example.pelt-creature.viewer
+             COMMAND sh -c "\"${PELT_NODE}\" \"${PROJECT_SOURCE_DIR}/tools/screenshot.mjs\" out/creature.glb --out-prefix viewer-check --width 480 --height 360 --expect-triangles $(\"${PELT_NODE}\" -p 'require(\"./creature-report.json\").summary.output.triangles')"
+             WORKING_DIRECTORY ${_dir})
+    set_tests_properties(example.pelt-creature.check example.pelt-creature.viewer PROPERTIES
+                         TIMEOUT 300 LABELS example FIXTURES_REQUIRED pelt_creature_output)
+  endif()
+endif()
+if(PELT_BUILD_TESTS)
+  add_test(NAME example.pelt-creature.bad_input
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh $<TARGET_FILE:pelt-creature> ${CMAKE_CURRENT_BINARY_DIR}/bad-input
+                   $<IF:$<BOOL:${_pelt_creature_complete}>,complete,partial>)
+  set_tests_properties(example.pelt-creature.bad_input PROPERTIES TIMEOUT 300 LABELS example)
+endif()

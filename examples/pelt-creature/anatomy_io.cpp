@@ -1,0 +1,597 @@
+// pelt-creature anatomy files, BVH and scene assembly.
+#include "anatomy_io.hpp"
+#include "report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+namespace creature {
+
+namespace {
+
+using pelt::detail::json_document;
+using pelt::detail::json_node;
+using pelt::detail::json_type;
+constexpr std::uint32_t json_end = 0xFFFFFFFFu;
+
+std::string at(const json_node& n) {
+    return "line " + std::to_string(n.line) + " column " + std::to_string(n.column);
+}
+
+bool read_text(std::string& out, const std::string& path, std::string& error) {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) {
+        error = "cannot open " + path + ": " + std::strerror(errno);
+        return false;
+    }
+    char buf[65536];
+    std::size_t n;
+    while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) {
+        out.append(buf, n);
+        if (out.size() > (std::size_t(1) << 28)) {
+            std::fclose(f);
+            error = path + " is larger than 256 MiB";
+            return false;
+        }
+    }
+    const bool bad = std::ferror(f) != 0;
+    std::fclose(f);
+    if (bad) error = "error reading " + path;
+    return !bad;
+}
+
+bool numbers(std::vector<double>& out, const json_document& doc, const json_node& n, std::size_t want,
+             const std::string& what, std::string& error) {
+    out.clear();
+    if (n.type != json_type::array) {
+        error = what + " (" + at(n) + ") must be an array of " + std::to_string(want) + " numbers";
+        return false;
+    }
+    for (std::uint32_t c = n.first; c != json_end; c = doc.node(c).next) {
+        const json_node& e = doc.node(c);
+        if (e.type != json_type::number || !std::isfinite(e.number)) {
+            error = what + " (" + at(e) + ") must contain only finite numbers";
+            return false;
+        }
+        out.push_back(e.number);
+    }
+    if (out.size() != want) {
+        error = what + " (" + at(n) + ") has " + std::to_string(out.size()) + " numbers, " + std::to_string(want) +
+                " are needed";
+        return false;
+    }
+    return true;
+}
+
+bool kind_from_name(pelt::part_kind& k, const std::string& name) {
+    struct entry {
+        const char* prefix;
+        pelt::part_kind kind;
+    };
+    static const entry table[] = {{"bone.", pelt::part_kind::bone},
+                                  {"muscle.", pelt::part_kind::muscle},
+                                  {"organ.", pelt::part_kind::organ},
+                                  {"marker.", pelt::part_kind::marker}};
+    for (const entry& e : table) {
+        if (name.compare(0, std::strlen(e.prefix), e.prefix) == 0) {
+            k = e.kind;
+            return true;
+        }
+    }
+    return false;
+}
+
+bool kind_from_word(pelt::part_kind& k, const std::string& w) {
+    return kind_from_name(k, w + ".");
+}
+
+std::string region_from_name(const std::string& name) {
+    const std::size_t dot = name.find('.');
+    return dot == std::string::npos ? name : name.substr(dot + 1);
+}
+
+std::string resolve(const std::string& base_file, const std::string& rel) {
+    if (!rel.empty() && rel[0] == '/') return rel;
+    const std::size_t slash = base_file.rfind('/');
+    return slash == std::string::npos ? rel : base_file.substr(0, slash + 1) + rel;
+}
+
+bool ends_with(const std::string& s, const char* suffix) {
+    const std::size_t n = std::strlen(suffix);
+    if (s.size() < n) return false;
+    for (std::size_t i = 0; i < n; ++i)
+        if (static_cast<char>(s[s.size() - n + i] | 0x20) != suffix[i]) return false;
+    return true;
+}
+
+bool read_mesh_file(pelt::mesh& out, const std::string& path, const pelt::context& ctx, std::string& error) {
+    if (ends_with(path, ".off")) {
+        auto m = pelt::read_off(path.c_str(), {}, ctx);
+        if (!m) {
+            error = m.error().message();  // names the file
+            return false;
+        }
+        out = std::move(*m);
+        return true;
+    }
+    if (ends_with(path, ".obj")) {
+        auto m = pelt::read_obj(path.c_str(), {}, ctx);
+        if (!m) {
+            error = m.error().message();  // names the file
+            return false;
+        }
+        out = std::move(*m);
+        return true;
+    }
+    error = path + ": part meshes must be .off or .obj files";
+    return false;
+}
+
+// Spheres and capsules of a part from JSON arrays [[x,y,z,r], ...] / [[ax,ay,az,bx,by,bz,r], ...].
+bool read_shapes(pelt::anatomy_part& p, const json_document& doc, const json_node& n, bool capsules,
+                 const std::string& what, std::string& error) {
+    if (n.type != json_type::array) {
+        error = what + " (" + at(n) + ") must be an array";
+        return false;
+    }
+    std::vector<double> v;
+    for (std::uint32_t c = n.first; c != json_end; c = doc.node(c).next) {
+        if (!numbers(v, doc, doc.node(c), capsules ? 7 : 4, what + " entry", error)) return false;
+        if (capsules) {
+            pelt::capsule cap;
+            cap.a = glm::vec3(float(v[0]), float(v[1]), float(v[2]));
+            cap.b = glm::vec3(float(v[3]), float(v[4]), float(v[5]));
+            cap.radius = float(v[6]);
+            p.capsules.push_back(cap);
+        } else {
+            pelt::sphere s;
+            s.center = glm::vec3(float(v[0]), float(v[1]), float(v[2]));
+            s.radius = float(v[3]);
+            p.spheres.push_back(s);
+        }
+    }
+    return true;
+}
+
+bool load_anatomy_json(pelt::anatomy& out, const std::string& path, const pelt::context& ctx, std::string& error) {
+    std::string text;
+    if (!read_text(text, path, error)) return false;
+    json_document doc(ctx);
+    pelt::status s = doc.parse(text.data(), text.size());
+    if (!s.ok()) {
+        error = path + ": " + s.message();
+        return false;
+    }
+    const json_node& root = doc.node(doc.root());
+    if (root.type != json_type::object) {
+        error = path + ": an anatomy file is a JSON object with \"parts\"";
+        return false;
+    }
+    bool have_parts = false;
+    for (std::uint32_t c = root.first; c != json_end; c = doc.node(c).next) {
+        const json_node& n = doc.node(c);
+        const std::string key = doc.key_of(n);
+        if (key == "unit_scale") {
+            if (n.type != json_type::number || !(n.number > 0) || !std::isfinite(n.number)) {
+                error = path + ": unit_scale (" + at(n) + ") must be a positive number of meters per unit";
+                return false;
+            }
+            out.unit_scale = float(n.number);
+        } else if (key == "mirror_plane") {
+            if (n.type != json_type::object) {
+                error = path + ": mirror_plane (" + at(n) + ") must be {\"normal\": [x,y,z], \"offset\": d}";
+                return false;
+            }
+            for (std::uint32_t m = n.first; m != json_end; m = doc.node(m).next) {
+                const json_node& f = doc.node(m);
+                std::vector<double> v;
+                if (doc.key_is(f, "normal")) {
+                    if (!numbers(v, doc, f, 3, path + ": mirror_plane.normal", error)) return false;
+                    out.plane.normal = glm::vec3(float(v[0]), float(v[1]), float(v[2]));
+                } else if (doc.key_is(f, "offset") && f.type == json_type::number) {
+                    out.plane.offset = float(f.number);
+                } else {
+                    error = path + ": mirror_plane." + doc.key_of(f) + " (" + at(f) + ") is not a field (normal, offset)";
+                    return false;
+                }
+            }
+        } else if (key == "parts") {
+            if (n.type != json_type::array) {
+                error = path + ": parts (" + at(n) + ") must be an array of part objects";
+                return false;
+            }
+            have_parts = true;
+            std::size_t index = 0;
+            for (std::uint32_t pc = n.first; pc != json_end; pc = doc.node(pc).next, ++index) {
+                const json_node& pn = doc.node(pc);
+                const std::string what = path + ": part " + std::to_string(index);
+                if (pn.type != json_type::object) {
+                    error = what + " (" + at(pn) + ") must be an object";
+                    return false;
+                }
+                pelt::anatomy_part part(ctx);
+                bool kind_set = false;
+                for (std::uint32_t fc = pn.first; fc != json_end; fc = doc.node(fc).next) {
+                    const json_node& f = doc.node(fc);
+                    const std::string fk = doc.key_of(f);
+                    if ((fk == "name" || fk == "region" || fk == "kind" || fk == "mesh") && f.type != json_type::string) {
+                        error = what + " field '" + fk + "' (" + at(f) + ") must be a string";
+                        return false;
+                    }
+                    if (fk == "name") {
+                        part.name = doc.string_of(f);
+                    } else if (fk == "region") {
+                        part.region = doc.string_of(f);
+                    } else if (fk == "kind") {
+                        if (!kind_from_word(part.kind, doc.string_of(f))) {
+                            error = what + " kind '" + doc.string_of(f) + "' must be bone, muscle, organ or marker";
+                            return false;
+                        }
+                        kind_set = true;
+                    } else if (fk == "mesh") {
+                        if (!read_mesh_file(part.mesh, resolve(path, doc.string_of(f)), ctx, error)) {
+                            error = what + ": " + error;
+                            return false;
+                        }
+                    } else if (fk == "spheres") {
+                        if (!read_shapes(part, doc, f, false, what + " spheres", error)) return false;
+                    } else if (fk == "capsules") {
+                        if (!read_shapes(part, doc, f, true, what + " capsules", error)) return false;
+                    } else {
+                        error = what + ": '" + fk + "' (" + at(f) +
+                                ") is not a part field (name, kind, region, mesh, spheres, capsules)";
+                        return false;
+                    }
+                }
+                if (part.name.empty()) {
+                    error = what + " has no name";
+                    return false;
+                }
+                if (!kind_set && !kind_from_name(part.kind, part.name)) {
+                    error = what + " '" + part.name + "': give a kind, or name it bone.*, muscle.*, organ.* or marker.*";
+                    return false;
+                }
+                if (part.region.empty()) part.region = region_from_name(part.name);
+                out.parts.push_back(std::move(part));
+            }
+        } else {
+            error = path + ": '" + key + "' (" + at(n) + ") is not an anatomy field (unit_scale, mirror_plane, parts)";
+            return false;
+        }
+    }
+    if (!have_parts) {
+        error = path + ": no \"parts\" array";
+        return false;
+    }
+    return true;
+}
+
+// Extras of a part written by pelt-creature: {"pelt_part": {"kind", "region", "spheres", "capsules"}}.
+bool apply_part_extras(pelt::anatomy_part& part, const std::string& extras, const pelt::context& ctx,
+                       const std::string& what, std::string& error) {
+    if (extras.empty()) return true;
+    json_document doc(ctx);
+    pelt::status s = doc.parse(extras.data(), extras.size());
+    if (!s.ok()) {
+        error = what + " extras: " + s.message();
+        return false;
+    }
+    const json_node& root = doc.node(doc.root());
+    if (root.type != json_type::object) return true;
+    for (std::uint32_t c = root.first; c != json_end; c = doc.node(c).next) {
+        const json_node& n = doc.node(c);
+        if (!doc.key_is(n, "pelt_part") || n.type != json_type::object) continue;
+        for (std::uint32_t fc = n.first; fc != json_end; fc = doc.node(fc).next) {
+            const json_node& f = doc.node(fc);
+            if (doc.key_is(f, "region") && f.type == json_type::string) {
+                part.region = doc.string_of(f);
+            } else if (doc.key_is(f, "kind") && f.type == json_type::string) {
+                if (!kind_from_word(part.kind, doc.string_of(f))) {
+                    error = what + ": extras kind '" + doc.string_of(f) + "' is not bone, muscle, organ or marker";
+                    return false;
+                }
+            } else if (doc.key_is(f, "spheres")) {
+                part.spheres.clear();
+                if (!read_shapes(part, doc, f, false, what + " extras spheres", error)) return false;
+            } else if (doc.key_is(f, "capsules")) {
+                part.capsules.clear();
+                if (!read_shapes(part, doc, f, true, what + " extras capsules", error)) return false;
+            }
+        }
+    }
+    return true;
+}
+
+bool load_anatomy_gltf(pelt::anatomy& out, const std::string& path, const pelt::context& ctx, std::string& error) {
+    auto sc = pelt::read_gltf(path.c_str(), {}, ctx);
+    if (!sc) {
+        error = sc.error().message();  // names the file
+        return false;
+    }
+    for (pelt::scene_mesh& m : sc->meshes) {
+        pelt::anatomy_part part(ctx);
+        if (!kind_from_name(part.kind, m.name)) continue;  // skin, lips, fur, ...: not anatomy
+        part.name = m.name;
+        part.region = region_from_name(m.name);
+        const std::string what = path + ": node '" + m.name + "'";
+        if (!apply_part_extras(part, m.extras_json, ctx, what, error)) return false;
+        const bool shapes = !part.spheres.empty() || !part.capsules.empty();
+        if (!shapes) {
+            part.mesh = std::move(m.mesh);
+            part.mesh.uvs.clear();
+            part.mesh.regions.clear();
+            if (part.kind == pelt::part_kind::marker) {
+                // A marker is a sphere: the one bounding its mesh.
+                const pelt::aabb box = pelt::bounds(part.mesh);
+                if (box.empty()) {
+                    error = what + " is a marker without geometry";
+                    return false;
+                }
+                pelt::sphere s;
+                s.center = box.center();
+                s.radius = 0.5f * std::max(box.extent().x, std::max(box.extent().y, box.extent().z));
+                part.spheres.push_back(s);
+                part.mesh = pelt::mesh(ctx);
+            }
+        }
+        out.parts.push_back(std::move(part));
+    }
+    if (out.parts.empty()) {
+        error = path + " has no anatomy nodes (names starting with bone., muscle., organ. or marker.)";
+        return false;
+    }
+    return true;
+}
+
+}  // namespace
+
+bool load_anatomy(pelt::anatomy& out, const std::string& path, const pelt::context& ctx, std::string& error) {
+    out = pelt::anatomy(ctx);
+    if (ends_with(path, ".json")) return load_anatomy_json(out, path, ctx, error);
+    if (ends_with(path, ".glb") || ends_with(path, ".gltf")) return load_anatomy_gltf(out, path, ctx, error);
+    error = "--anatomy " + path + ": expected a .glb, .gltf or .json file";
+    return false;
+}
+
+bool build_anatomy_bvh(pelt::compound_bvh& out, pelt::vector<glm::vec3>& inside, const pelt::anatomy& a,
+                       const pelt::context& ctx, std::string& error) {
+    for (const pelt::anatomy_part& p : a.parts) {
+        if (!p.mesh.indices.empty()) {
+            auto b = pelt::triangle_bvh::build(pelt::view_of(p.mesh), {}, ctx);
+            if (!b) {
+                error = "part '" + p.name + "': " + b.error().message();
+                return false;
+            }
+            out.add(std::move(*b));
+            inside.insert(inside.end(), p.mesh.positions.begin(), p.mesh.positions.end());
+        }
+        if (!p.spheres.empty()) {
+            auto b = pelt::sphere_bvh::build(p.spheres.data(), p.spheres.size(), {}, ctx);
+            if (!b) {
+                error = "part '" + p.name + "': " + b.error().message();
+                return false;
+            }
+            out.add(std::move(*b));
+            for (const pelt::sphere& s : p.spheres) inside.push_back(s.center);
+        }
+        if (!p.capsules.empty()) {
+            auto b = pelt::capsule_bvh::build(p.capsules.data(), p.capsules.size(), {}, ctx);
+            if (!b) {
+                error = "part '" + p.name + "': " + b.error().message();
+                return false;
+            }
+            out.add(std::move(*b));
+            for (const pelt::capsule& c : p.capsules) {
+                inside.push_back(c.a);
+                inside.push_back(c.b);
+            }
+        }
+    }
+    return true;
+}
+
+pelt::region_id find_region(const pelt::vector<std::string>& names, const char* name) {
+    for (std::size_t i = 0; i < names.size(); ++i)
+        if (names[i] == name) return static_cast<pelt::region_id>(i);
+    return pelt::no_region;
+}
+
+namespace {
+
+// A sphere or capsule as triangles, for writing the anatomy.
+void append_mesh(pelt::mesh& dst, const pelt::mesh& src, const glm::vec3& scale, const glm::vec3& offset) {
+    const std::uint32_t base = static_cast<std::uint32_t>(dst.positions.size());
+    for (std::size_t i = 0; i < src.positions.size(); ++i) {
+        dst.positions.push_back(src.positions[i] * scale + offset);
+        dst.normals.push_back(src.normals.empty() ? glm::vec3(0, 1, 0) : src.normals[i]);
+    }
+    for (std::uint32_t i : src.indices) dst.indices.push_back(base + i);
+}
+
+void append_capsule(pelt::mesh& dst, const pelt::capsule& c, int sides, int rings) {
+    const glm::vec3 axis = c.b - c.a;
+    const float len = glm::length(axis);
+    const glm::vec3 z = len > 1e-12f ? axis / len : glm::vec3(0, 1, 0);
+    const glm::vec3 x = glm::normalize(std::fabs(z.x) < 0.9f ? glm::cross(z, glm::vec3(1, 0, 0)) : glm::cross(z, glm::vec3(0, 1, 0)));
+    const glm::vec3 y = glm::cross(z, x);
+    const std::uint32_t base = static_cast<std::uint32_t>(dst.positions.size());
+    // Rings from the a pole to the b pole: hemisphere at a, hemisphere at b.
+    const int total = 2 * rings + 2;
+    for (int r = 0; r < total; ++r) {
+        const bool top = r > rings;
+        const int k = top ? r - 1 : r;
+        const float phi = -0.5f * 3.14159265f + 3.14159265f * float(k) / float(2 * rings);
+        const glm::vec3 center = top ? c.b : c.a;
+        for (int s = 0; s < sides; ++s) {
+            const float th = 2.0f * 3.14159265f * float(s) / float(sides);
+            const glm::vec3 n = std::cos(phi) * (std::cos(th) * x + std::sin(th) * y) + std::sin(phi) * z;
+            dst.positions.push_back(center + c.radius * n);
+            dst.normals.push_back(n);
+        }
+    }
+    for (int r = 0; r + 1 < total; ++r)
+        for (int s = 0; s < sides; ++s) {
+            const std::uint32_t a0 = base + std::uint32_t(r * sides + s), a1 = base + std::uint32_t(r * sides + (s + 1) % sides);
+            const std::uint32_t b0 = a0 + std::uint32_t(sides), b1 = a1 + std::uint32_t(sides);
+            const std::uint32_t t[6] = {a0, a1, b1, a0, b1, b0};
+            dst.indices.insert(dst.indices.end(), t, t + 6);
+        }
+}
+
+std::string part_extras(const pelt::anatomy_part& p) {
+    std::string e = "{\"pelt_part\":{\"kind\":\"" + std::string(pelt::part_kind_name(p.kind)) + "\",\"region\":" +
+                    json_escape(p.region);
+    char buf[256];
+    if (!p.spheres.empty()) {
+        e += ",\"spheres\":[";
+        for (std::size_t i = 0; i < p.spheres.size(); ++i) {
+            const pelt::sphere& s = p.spheres[i];
+            std::snprintf(buf, sizeof(buf), "%s[%.9g,%.9g,%.9g,%.9g]", i ? "," : "", double(s.center.x),
+                          double(s.center.y), double(s.center.z), double(s.radius));
+            e += buf;
+        }
+        e += "]";
+    }
+    if (!p.capsules.empty()) {
+        e += ",\"capsules\":[";
+        for (std::size_t i = 0; i < p.capsules.size(); ++i) {
+            const pelt::capsule& c = p.capsules[i];
+            std::snprintf(buf, sizeof(buf), "%s[%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g]", i ? "," : "", double(c.a.x),
+                          double(c.a.y), double(c.a.z), double(c.b.x), double(c.b.y), double(c.b.z), double(c.radius));
+            e += buf;
+        }
+        e += "]";
+    }
+    return e + "}}";
+}
+
+int add_material(pelt::scene& sc, const char* name, glm::vec4 color, float roughness) {
+    pelt::material m;
+    m.name = name;
+    m.base_color = color;
+    m.roughness = roughness;
+    sc.materials.push_back(m);
+    return static_cast<int>(sc.materials.size() - 1);
+}
+
+}  // namespace
+
+bool assemble_scene(pelt::scene& sc, const scene_inputs& in, const pelt::context& ctx, std::string& error) {
+    const options& o = in.o;
+    // skin
+    {
+        pelt::material m;
+        m.name = "skin";
+        m.base_color = glm::vec4(0.80f, 0.62f, 0.52f, 1.0f);
+        m.roughness = 0.7f;
+        if (in.skin_color) {
+            sc.textures.push_back(*in.skin_color);
+            m.base_color_texture = static_cast<int>(sc.textures.size() - 1);
+            m.base_color = glm::vec4(1.0f);
+        }
+        sc.materials.push_back(m);
+        pelt::scene_mesh sm(ctx);
+        sm.name = "skin";
+        sm.mesh = in.skin;
+        sm.material = static_cast<int>(sc.materials.size() - 1);
+        sc.meshes.push_back(std::move(sm));
+    }
+    if (in.lips) {
+        pelt::scene_mesh sm(ctx);
+        sm.name = "lips";
+        sm.mesh = *in.lips;
+        sm.material = add_material(sc, "lips", glm::vec4(0.18f, 0.10f, 0.10f, 1.0f), 0.45f);
+        sc.meshes.push_back(std::move(sm));
+    }
+    if (in.shells && in.strand_map) {
+        sc.textures.push_back(*in.strand_map);
+        const int tex = static_cast<int>(sc.textures.size() - 1);
+        const pelt::mesh_view skin_view = pelt::view_of(in.skin);
+        const glm::vec3 fur_color(0.55f, 0.38f, 0.22f);
+        for (std::size_t i = 0; i < in.shells->layer_count(); ++i) {
+            const pelt::fur_layer& layer = in.shells->layers[i];
+            char name[32];
+            std::snprintf(name, sizeof(name), "fur.shell.%02zu", i);
+            pelt::material m;
+            m.name = name;
+            m.base_color = glm::vec4(fur_color * layer.shadow, 1.0f);
+            m.base_color_texture = tex;
+            m.alpha_mode = pelt::material::alpha::mask;
+            m.alpha_cutoff = std::max(layer.threshold, 1.0f / 255.0f);
+            m.double_sided = true;
+            m.roughness = 0.9f;
+            sc.materials.push_back(m);
+            pelt::scene_mesh sm(ctx);
+            sm.name = name;
+            pelt::status s = pelt::make_shell_mesh(sm.mesh, skin_view, *in.shells, i, ctx);
+            if (!s.ok()) {
+                error = std::string("fur shell ") + name + ": " + s.message();
+                return false;
+            }
+            sm.mesh.regions.clear();
+            sm.material = static_cast<int>(sc.materials.size() - 1);
+            char extras[160];
+            std::snprintf(extras, sizeof(extras), "{\"pelt_fur\":{\"layer\":%zu,\"height\":%.7g,\"threshold\":%.5g}}", i,
+                          double(layer.height * in.shells->length), double(layer.threshold));
+            sm.extras_json = extras;
+            sc.meshes.push_back(std::move(sm));
+        }
+    }
+    if (o.include_anatomy) {
+        const int bone = add_material(sc, "bone", glm::vec4(0.89f, 0.85f, 0.74f, 1.0f), 0.6f);
+        const int muscle = add_material(sc, "muscle", glm::vec4(0.62f, 0.16f, 0.14f, 1.0f), 0.5f);
+        const int organ = add_material(sc, "organ", glm::vec4(0.90f, 0.90f, 0.86f, 1.0f), 0.2f);
+        const int marker = add_material(sc, "marker", glm::vec4(0.95f, 0.80f, 0.15f, 1.0f), 0.5f);
+        auto ico = pelt::make_icosphere(2, ctx);
+        if (!ico) {
+            error = ico.error().message();
+            return false;
+        }
+        for (const pelt::anatomy_part& p : in.anatomy.parts) {
+            pelt::scene_mesh sm(ctx);
+            sm.name = p.name;
+            if (!p.mesh.indices.empty()) {
+                sm.mesh = p.mesh;
+                sm.mesh.uvs.clear();
+                sm.mesh.regions.clear();
+                if (sm.mesh.normals.size() != sm.mesh.positions.size()) {
+                    pelt::status s = pelt::compute_vertex_normals(sm.mesh, ctx);
+                    if (!s.ok()) {
+                        error = "part '" + p.name + "': " + s.message();
+                        return false;
+                    }
+                }
+            }
+            for (const pelt::sphere& s : p.spheres) append_mesh(sm.mesh, *ico, glm::vec3(s.radius), s.center);
+            for (const pelt::capsule& c : p.capsules) append_capsule(sm.mesh, c, 12, 4);
+            if (sm.mesh.indices.empty()) continue;
+            switch (p.kind) {
+                case pelt::part_kind::bone: sm.material = bone; break;
+                case pelt::part_kind::muscle: sm.material = muscle; break;
+                case pelt::part_kind::organ: sm.material = organ; break;
+                case pelt::part_kind::marker: sm.material = marker; break;
+            }
+            sm.extras_json = part_extras(p);
+            sc.meshes.push_back(std::move(sm));
+        }
+    }
+    char extras[512];
+    std::snprintf(extras, sizeof(extras),
+                  "{\"pelt\":{\"generator\":\"pelt-creature %s\",\"front\":[0,0,1],\"up\":[0,1,0],\"unit_scale\":%.7g,"
+                  "\"seed\":%llu%s",
+                  PELT_VERSION_STRING, double(in.anatomy.unit_scale), static_cast<unsigned long long>(o.seed),
+                  "");
+    std::string e = extras;
+    if (in.shells) {
+        std::snprintf(extras, sizeof(extras), ",\"fur\":{\"layers\":%zu,\"length\":%.7g}", in.shells->layer_count(),
+                      double(in.shells->length));
+        e += extras;
+    }
+    sc.extras_json = e + "}}";
+    return true;
+}
+
+}  // namespace creature

@@ -1,0 +1,56 @@
+// pelt-creature anatomy files, the anatomy BVH, and the glTF scene.
+//
+// --anatomy FILE.glb / .gltf: every mesh node named bone.* / muscle.* /
+//   organ.* / marker.* becomes a part (kind from the prefix). Its region is
+//   the node's extras {"pelt_part": {"region": ...}} when present, else the
+//   name without its kind ("organ.eye.L" -> "eye.L"). Markers become the
+//   sphere bounding their mesh, unless the extras give "spheres".
+//   A file written by pelt-creature --include-anatomy reads back exactly
+//   (the extras carry kind, region, spheres and capsules).
+// --anatomy FILE.json: {"unit_scale": 1, "mirror_plane": {"normal": [1,0,0], "offset": 0},
+//   "parts": [{"name": "bone.skull", "kind": "bone", "region": "skull", "mesh": "skull.off"},
+//             {"name": "organ.eye.L", "region": "eye.L", "spheres": [[x, y, z, r]]},
+//             {"name": "muscle.masseter.L", "region": "jaw", "capsules": [[ax, ay, az, bx, by, bz, r]]}]}
+//   (mesh paths are relative to the JSON file; OFF or OBJ).
+#ifndef PELT_CREATURE_ANATOMY_IO_HPP
+#define PELT_CREATURE_ANATOMY_IO_HPP
+
+#include "cli.hpp"
+
+#include <pelt/io/gltf.hpp>
+#include <pelt/pelt.hpp>
+
+#include <string>
+
+namespace creature {
+
+bool load_anatomy(pelt::anatomy& out, const std::string& path, const pelt::context& ctx, std::string& error);
+
+/// Every part in one compound BVH; `inside` gets the points that must end up
+/// inside the skin (mesh vertices, sphere centres, capsule end points).
+bool build_anatomy_bvh(pelt::compound_bvh& out, pelt::vector<glm::vec3>& inside, const pelt::anatomy& a,
+                       const pelt::context& ctx, std::string& error);
+
+pelt::region_id find_region(const pelt::vector<std::string>& names, const char* name);
+
+/// The skin's base color map: the wrinkle color map for --expression/--age
+/// when the wrinkles stage exists, else a plain skin tone (left empty).
+bool paint_skin_color(pelt::image_rgba8& out, const pelt::mesh& skin, const pelt::vector<std::string>& region_names,
+                      const options& o, const pelt::context& ctx, std::string& note, std::string& error);
+
+struct scene_inputs {
+    const pelt::anatomy& anatomy;
+    const pelt::mesh& skin;
+    const pelt::mesh* lips;
+    const pelt::shell_set* shells;
+    const pelt::image_rgba8* strand_map;
+    const pelt::image_rgba8* skin_color;
+    const options& o;
+};
+
+/// Nodes: skin, lips, fur.shell.00 ... and, with --include-anatomy, every part.
+bool assemble_scene(pelt::scene& out, const scene_inputs& in, const pelt::context& ctx, std::string& error);
+
+}  // namespace creature
+
+#endif  // PELT_CREATURE_ANATOMY_IO_HPP

@@ -1,0 +1,108 @@
+#!/usr/bin/env bash
+# Bad invocations of pelt-creature: each must exit with its documented code,
+# print a clear message on stderr, and write nothing.
+#   bad_input_test.sh PELT_CREATURE WORK_DIR [complete]
+# ("complete": the build has every stage, so the unreachable-threshold case runs too)
+set -uo pipefail
+exe=$1
+work=$2
+complete=${3:-}
+rm -rf "$work"
+mkdir -p "$work"
+failed=0
+
+# expect CODE PATTERN NAME -- ARGS...: run with --out $work/NAME/creature.glb
+expect() {
+  local code=$1 pattern=$2 name=$3
+  shift 4
+  local out="$work/$name/creature.glb"
+  local err rc
+  err=$("$exe" --no-preview --out "$out" "$@" 2>&1 >/dev/null)
+  rc=$?
+  local ok=1
+  [[ $rc -eq $code ]] || ok=0
+  grep -qiE -- "$pattern" <<<"$err" || ok=0
+  if [[ -e "$work/$name" ]]; then
+    ok=0
+    err="$err [left behind: $(find "$work/$name" | tr '\n' ' ')]"
+  fi
+  if ((ok)); then
+    echo "ok   $name: exit $rc: $(head -n 1 <<<"$err")"
+  else
+    echo "FAIL $name: exit $rc (expected $code, message matching '$pattern'): $err"
+    failed=$((failed + 1))
+  fi
+}
+
+printf '{"generators": [ {"name": "eye.L", "kind": "eyelid_ring",, } ]}' >"$work/malformed_recipe.json"
+printf '{"generators": [ {"name": "eye.L", "kind": "no_such_kind"} ]}' >"$work/wrong_recipe.json"
+printf '{"parts": [ {"name": "bone.skull", "mesh": "skull.off"' >"$work/truncated_anatomy.json"
+printf '{"parts": [ {"name": "bone.skull", "mesh": "missing.off"} ]}' >"$work/missing_mesh_anatomy.json"
+printf 'OFF\n8 12 0\n0 0 0\n1 0 0\n' >"$work/truncated.off"
+printf '{"parts": [ {"name": "bone.skull", "mesh": "truncated.off"} ]}' >"$work/truncated_mesh_anatomy.json"
+printf '{"parts": [ {"name": "organ.eye.L", "spheres": [[0.03, 0, 0, -1]]} ]}' >"$work/negative_radius_anatomy.json"
+glb_src=/usr/share/assimp/models/glTF2/BoxTextured-glTF-Binary/BoxTextured.glb
+if [[ -f $glb_src ]]; then
+  head -c 700 "$glb_src" >"$work/truncated_anatomy.glb"
+else
+  printf 'glTF\x02\x00\x00\x00\xff\xff\x00\x00' >"$work/truncated_anatomy.glb"
+fi
+printf 'not a glb at all' >"$work/garbage_anatomy.glb"
+
+expect 1 "unknown option --frobnicate" unknown_flag -- --frobnicate
+expect 1 "needs a value" missing_value -- --seed
+expect 1 "from 0 to 5" subdiv_range -- --subdiv 9
+expect 1 "not a number|expected a number" threshold_text -- --threshold abc
+expect 1 "AU99" unknown_action_unit -- --expression AU99=0.5
+expect 1 "from 0 to 1" intensity_range -- --expression AU12=1.5
+expect 1 "unexpected argument" positional -- creature.glb
+expect 2 "no such file" missing_anatomy -- --anatomy "$work/nope.glb"
+expect 2 "no such file" missing_recipe -- --recipe "$work/nope.json"
+expect 2 "line 1 column" malformed_recipe -- --recipe "$work/malformed_recipe.json"
+expect 2 "no_such_kind|kind" wrong_recipe -- --recipe "$work/wrong_recipe.json"
+expect 2 "truncated_anatomy.json" truncated_anatomy_json -- --anatomy "$work/truncated_anatomy.json" --recipe "$work/wrong_recipe.json"
+expect 2 "missing.off" missing_part_mesh -- --anatomy "$work/missing_mesh_anatomy.json"
+expect 2 "truncated.off" truncated_part_mesh -- --anatomy "$work/truncated_mesh_anatomy.json"
+expect 2 "radius" negative_radius -- --anatomy "$work/negative_radius_anatomy.json"
+expect 2 "truncated_anatomy.glb" truncated_anatomy_glb -- --anatomy "$work/truncated_anatomy.glb"
+expect 2 "garbage_anatomy.glb" garbage_anatomy_glb -- --anatomy "$work/garbage_anatomy.glb"
+if [[ $complete == complete ]]; then
+  expect 3 "threshold" unreachable_threshold -- --threshold 0.00000001 --max-iterations 2 --no-fur
+fi
+
+# An output that cannot be written (a path under a regular file) also leaves nothing.
+touch "$work/a_file"
+err=$("$exe" --no-preview --out "$work/a_file/creature.glb" 2>&1 >/dev/null)
+rc=$?
+if [[ $rc -eq 4 ]] && grep -q "a_file" <<<"$err"; then
+  echo "ok   unwritable_output: exit $rc: $err"
+else
+  echo "FAIL unwritable_output: exit $rc (expected 4): $err"
+  failed=$((failed + 1))
+fi
+
+# --json reports the failure on stdout as JSON too.
+json=$("$exe" --json --frobnicate 2>/dev/null)
+if grep -q '"ok": false' <<<"$json" && grep -q '"exit_code": 1' <<<"$json"; then
+  echo "ok   json_failure"
+else
+  echo "FAIL json_failure: $json"
+  failed=$((failed + 1))
+fi
+
+# --help lists every option and every action unit it accepts.
+help=$("$exe" --help)
+for word in --out --anatomy --recipe --seed --subdiv --threshold --step --fur-layers --fur-length --fur-comb \
+  --no-fur --expression --age --no-draco --quantize-position --quantize-normal --quantize-uv --include-anatomy \
+  --json --no-preview AU1 AU4 AU12 "Exit codes"; do
+  if ! grep -q -- "$word" <<<"$help"; then
+    echo "FAIL help does not mention $word"
+    failed=$((failed + 1))
+  fi
+done
+
+if ((failed)); then
+  echo "bad input test: $failed failed"
+  exit 1
+fi
+echo "bad input test: all passed"

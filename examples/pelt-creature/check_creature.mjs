@@ -1,0 +1,104 @@
+#!/usr/bin/env node
+// Third-party checks of a .glb written by pelt-creature, against the report it
+// printed with --json:
+//   * the Khronos glTF validator finds 0 errors and 0 warnings,
+//   * glTF Transform + draco3dgltf decode every mesh, and the decoded triangle
+//     and vertex counts equal what pelt-creature reported,
+//   * node names follow the convention (skin, lips, fur.shell.NN, anatomy parts),
+//   * the previews the report lists exist and are PNGs.
+//
+//   node examples/pelt-creature/check_creature.mjs REPORT.json [FILE.glb]
+import fs from 'node:fs';
+import path from 'node:path';
+import { createRequire } from 'node:module';
+import { fileURLToPath } from 'node:url';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const tools = path.resolve(here, '..', '..', 'tools');
+const require = createRequire(path.join(tools, 'package.json'));
+
+const failures = [];
+function check(cond, what) {
+  console.log(`${cond ? 'ok  ' : 'FAIL'} ${what}`);
+  if (!cond) failures.push(what);
+}
+
+async function main() {
+  const [reportPath, glbArg] = process.argv.slice(2);
+  if (!reportPath) {
+    console.error('usage: node check_creature.mjs REPORT.json [FILE.glb]');
+    return 1;
+  }
+  const report = JSON.parse(fs.readFileSync(reportPath, 'utf8'));
+  check(report.ok === true, 'the report says ok');
+  const glb = glbArg || path.resolve(path.dirname(reportPath), report.out);
+  check(fs.existsSync(glb), `${glb} exists`);
+  const bytes = new Uint8Array(fs.readFileSync(glb));
+  const out = report.summary.output || {};
+  check(out.bytes === bytes.length, `file size ${bytes.length} matches the report (${out.bytes})`);
+
+  // Khronos validator.
+  const validator = require('gltf-validator');
+  const v = await validator.validateBytes(bytes, { maxIssues: 100, writeTimestamp: false });
+  const issues = v.issues || {};
+  const msgs = (issues.messages || []).filter((m) => m.severity <= 1).map((m) => `${m.code} ${m.pointer || ''}: ${m.message}`);
+  check(issues.numErrors === 0, `validator: ${issues.numErrors} errors${issues.numErrors ? '\n      ' + msgs.join('\n      ') : ''}`);
+  check(issues.numWarnings === 0, `validator: ${issues.numWarnings} warnings${issues.numWarnings ? '\n      ' + msgs.join('\n      ') : ''}`);
+
+  // Decode with glTF Transform + draco3dgltf.
+  const { NodeIO } = await import(require.resolve('@gltf-transform/core'));
+  const { ALL_EXTENSIONS } = await import(require.resolve('@gltf-transform/extensions'));
+  const draco3d = (await import(require.resolve('draco3dgltf'))).default;
+  const io = new NodeIO().registerExtensions(ALL_EXTENSIONS).registerDependencies({
+    'draco3d.decoder': await draco3d.createDecoderModule(),
+  });
+  const doc = await io.readBinary(bytes);
+  let triangles = 0, vertices = 0;
+  const names = [];
+  for (const node of doc.getRoot().listNodes()) {
+    const mesh = node.getMesh();
+    if (!mesh) continue;
+    names.push(node.getName());
+    for (const prim of mesh.listPrimitives()) {
+      const pos = prim.getAttribute('POSITION');
+      const idx = prim.getIndices();
+      vertices += pos ? pos.getCount() : 0;
+      triangles += idx ? idx.getCount() / 3 : (pos ? pos.getCount() / 3 : 0);
+      const bad = pos && Array.from(pos.getArray()).some((x) => !Number.isFinite(x));
+      if (bad) check(false, `${node.getName()}: decoded positions are finite`);
+      if (idx) {
+        const arr = idx.getArray();
+        let max = 0;
+        for (let i = 0; i < arr.length; i++) if (arr[i] > max) max = arr[i];
+        if (max >= pos.getCount()) check(false, `${node.getName()}: indices in range (${max} >= ${pos.getCount()})`);
+      }
+    }
+  }
+  check(triangles === out.triangles, `decoded triangles ${triangles} = reported ${out.triangles}`);
+  check(vertices === out.vertices, `decoded vertices ${vertices} = reported ${out.vertices}`);
+  check(names.includes('skin'), 'a node named skin');
+  const lips = report.summary.lips;
+  if (lips) check(names.includes('lips'), 'a node named lips');
+  const fur = report.summary.fur;
+  if (fur) {
+    const shells = names.filter((n) => /^fur\.shell\.\d\d$/.test(n)).length;
+    check(shells === fur.layers, `${fur.layers} fur.shell.NN nodes (found ${shells})`);
+  }
+  const unknown = names.filter((n) => !/^(skin|lips|fur\.shell\.\d\d|(bone|muscle|organ|marker)\..+)$/.test(n));
+  check(unknown.length === 0, `every node name follows the convention (${unknown.join(', ')})`);
+  const skinTris = report.summary.skin && report.summary.skin.triangles;
+  if (skinTris !== undefined) {
+    const skinMesh = doc.getRoot().listNodes().find((n) => n.getName() === 'skin').getMesh();
+    const t = skinMesh.listPrimitives().reduce((s, p) => s + p.getIndices().getCount() / 3, 0);
+    check(t === skinTris, `skin triangles ${t} = reported ${skinTris}`);
+  }
+  for (const p of report.previews || []) {
+    const file = path.resolve(path.dirname(reportPath), p);
+    const ok = fs.existsSync(file) && fs.readFileSync(file).subarray(1, 4).toString() === 'PNG';
+    check(ok, `preview ${p} is a PNG`);
+  }
+  console.log(failures.length ? `check_creature: ${failures.length} failed` : 'check_creature: all passed');
+  return failures.length ? 1 : 0;
+}
+
+main().then((c) => process.exit(c), (e) => { console.error(`check_creature: ${e.stack || e}`); process.exit(1); });
