@@ -68,6 +68,7 @@ let parts = [];              // {object, name, group, layer}
 let furShells = [];          // {object, layer, height, base: Float32Array, normal}
 let framing = { center: new THREE.Vector3(), radius: 1, front: new THREE.Vector3(0, 0, 1), up: new THREE.Vector3(0, 1, 0) };
 let renderPending = false;
+let dirty = false;
 
 function resize() {
   const w = canvas.clientWidth || window.innerWidth;
@@ -80,10 +81,13 @@ function resize() {
 window.addEventListener('resize', resize);
 
 function requestRender() {
+  dirty = true;
   if (renderPending) return;
   renderPending = true;
   requestAnimationFrame(() => {
     renderPending = false;
+    if (!dirty) return;  // canvasStats() drew this state already
+    dirty = false;
     renderer.render(scene, camera);
   });
 }
@@ -447,7 +451,7 @@ function setView(name) {
   if (side.lengthSq() > 0) dir.applyAxisAngle(side, el);
   const fov = (camera.fov * Math.PI) / 180;
   const fit = Math.min(fov, 2 * Math.atan(Math.tan(fov / 2) * camera.aspect));
-  const dist = (framing.radius / Math.sin(fit / 2)) * 1.05;
+  const dist = (framing.radius / Math.sin(fit / 2)) * 0.8;  // the bounding sphere is loose: frame a little tighter
   camera.position.copy(framing.center).addScaledVector(dir, dist);
   controls.target.copy(framing.center);
   camera.lookAt(framing.center);
@@ -466,6 +470,7 @@ for (const name of ['front', 'three-quarter', 'side']) {
 // luminance, and the fraction of pixels that differ from the background.
 function canvasStats() {
   renderer.render(scene, camera);
+  dirty = false;
   const gl = renderer.getContext();
   const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
   const px = new Uint8Array(w * h * 4);
