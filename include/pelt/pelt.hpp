@@ -38,5 +38,6 @@
 #include "pelt/geometry/bvh_build.hpp"
 #include "pelt/geometry/distance.hpp"
 #include "pelt/io/off_obj.hpp"
+#include "pelt/skin/warm_towel.hpp"
 
 #endif  // PELT_PELT_HPP

@@ -1,0 +1,497 @@
+#include "pelt/skin/warm_towel.hpp"
+
+#include "pelt/skin/initial_skin.hpp"
+#include "support/off_reader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace {
+
+using pelt::capsule;
+using pelt::sphere;
+
+// ---- brute-force references, independent of the BVH
+
+double solid_angle(const glm::dvec3& q, const glm::dvec3& a0, const glm::dvec3& b0, const glm::dvec3& c0) {
+    const glm::dvec3 a = a0 - q, b = b0 - q, c = c0 - q;
+    const double la = glm::length(a), lb = glm::length(b), lc = glm::length(c);
+    const double num = glm::dot(a, glm::cross(b, c));
+    const double den = la * lb * lc + glm::dot(a, b) * lc + glm::dot(b, c) * la + glm::dot(c, a) * lb;
+    return 2.0 * std::atan2(num, den);
+}
+
+// Winding number of q with every boundary loop of the skin closed by a centroid fan.
+struct capped {
+    std::vector<glm::dvec3> p;
+    std::vector<std::uint32_t> idx;
+    std::size_t skin_triangles = 0;
+    explicit capped(const pelt::mesh& m) {
+        for (const glm::vec3& v : m.positions) p.emplace_back(v);
+        idx.assign(m.indices.begin(), m.indices.end());
+        skin_triangles = m.triangle_count();
+        pelt::boundary_loops loops;
+        auto topo = pelt::analyze_topology(pelt::view_of(m), &loops);
+        EXPECT_TRUE(topo.has_value());
+        for (std::size_t l = 0; l < loops.size(); ++l) {
+            glm::dvec3 c(0);
+            for (std::size_t i = 0; i < loops.loop_size(l); ++i) c += glm::dvec3(m.positions[loops.loop(l)[i]]);
+            c /= double(loops.loop_size(l));
+            const std::uint32_t ci = std::uint32_t(p.size());
+            p.push_back(c);
+            for (std::size_t i = 0; i < loops.loop_size(l); ++i)
+                idx.insert(idx.end(), {loops.loop(l)[(i + 1) % loops.loop_size(l)], loops.loop(l)[i], ci});
+        }
+    }
+    double winding(const glm::vec3& q) const {
+        double s = 0;
+        for (std::size_t t = 0; t < idx.size(); t += 3) s += solid_angle(glm::dvec3(q), p[idx[t]], p[idx[t + 1]], p[idx[t + 2]]);
+        return s / (4.0 * 3.14159265358979323846);
+    }
+};
+
+float capsule_signed(const glm::vec3& q, const capsule& c) {
+    const glm::vec3 ab = c.b - c.a;
+    const float d2 = glm::dot(ab, ab);
+    const float t = d2 > 0 ? std::max(0.0f, std::min(1.0f, glm::dot(q - c.a, ab) / d2)) : 0.0f;
+    return glm::length(q - (c.a + t * ab)) - c.radius;
+}
+
+// Analytic anatomy: spheres and capsules, exact signed distance.
+struct analytic {
+    std::vector<sphere> spheres;
+    std::vector<capsule> capsules;
+    float signed_distance(const glm::vec3& q) const {
+        float d = std::numeric_limits<float>::max();
+        for (const sphere& s : spheres) d = std::min(d, glm::length(q - s.center) - s.radius);
+        for (const capsule& c : capsules) d = std::min(d, capsule_signed(q, c));
+        return d;
+    }
+    pelt::compound_bvh bvh() const {
+        pelt::compound_bvh c;
+        if (!spheres.empty()) {
+            auto b = pelt::sphere_bvh::build(spheres.data(), spheres.size());
+            EXPECT_TRUE(b.has_value());
+            c.add(std::move(*b));
+        }
+        if (!capsules.empty()) {
+            auto b = pelt::capsule_bvh::build(capsules.data(), capsules.size());
+            EXPECT_TRUE(b.has_value());
+            c.add(std::move(*b));
+        }
+        return c;
+    }
+    pelt::anatomy as_anatomy() const {
+        pelt::anatomy a;
+        int k = 0;
+        for (const sphere& s : spheres) {
+            pelt::anatomy_part p;
+            p.name = "organ.ball." + std::to_string(k++);
+            p.kind = pelt::part_kind::organ;
+            p.region = "skull";
+            p.spheres.push_back(s);
+            a.parts.push_back(std::move(p));
+        }
+        for (const capsule& c : capsules) {
+            pelt::anatomy_part p;
+            p.name = "muscle.bar." + std::to_string(k++);
+            p.kind = pelt::part_kind::muscle;
+            p.region = "jaw";
+            p.capsules.push_back(c);
+            a.parts.push_back(std::move(p));
+        }
+        return a;
+    }
+};
+
+pelt::mesh sphere_skin(int level, const glm::vec3& c, float r) {
+    auto m = pelt::make_icosphere(level);
+    EXPECT_TRUE(m.has_value());
+    for (glm::vec3& p : m->positions) p = c + r * p;
+    return std::move(*m);
+}
+
+struct expectations {
+    float step = 0.002f;
+    std::function<float(std::size_t)> threshold;  // per vertex
+    std::size_t boundary_loops = 0;
+    std::size_t max_unreachable = std::numeric_limits<std::size_t>::max();
+    std::size_t winding_stride = 1;  // check every k-th anatomy point with the brute-force winding number
+};
+
+// Every property the issue asks for, checked without trusting the fit's own report.
+void check_fit(const pelt::mesh& skin, const std::vector<glm::vec3>& points,
+               const std::function<float(const glm::vec3&)>& signed_distance, const pelt::warm_towel_report& rep,
+               const expectations& e) {
+    EXPECT_TRUE(rep.ok()) << "penetrations " << rep.penetrations << " self " << rep.self_intersections << " uncontained "
+                          << rep.uncontained_points;
+    EXPECT_EQ(rep.penetrations, 0u);
+    EXPECT_EQ(rep.self_intersections, 0u);
+    EXPECT_EQ(rep.uncontained_points, 0u);
+    // topology: manifold, the expected boundary loops
+    auto topo = pelt::analyze_topology(pelt::view_of(skin));
+    ASSERT_TRUE(topo.has_value());
+    EXPECT_TRUE(topo->manifold());
+    EXPECT_TRUE(topo->oriented());
+    EXPECT_EQ(topo->boundary_loop_count, e.boundary_loops);
+    // zero self-intersections, measured again
+    auto si = pelt::count_self_intersections(pelt::view_of(skin));
+    ASSERT_TRUE(si.has_value());
+    EXPECT_EQ(*si, 0u);
+    // every anatomy point inside (brute-force winding number on the capped skin)
+    const capped cs(skin);
+    pelt::mesh cm;
+    for (const glm::dvec3& p : cs.p) cm.positions.push_back(glm::vec3(p));
+    cm.indices.assign(cs.idx.begin(), cs.idx.end());
+    auto cbvh = pelt::triangle_bvh::build(pelt::view_of(cm));
+    ASSERT_TRUE(cbvh.has_value());
+    std::size_t outside = 0, exposed = 0;
+    for (std::size_t i = 0; i < points.size(); i += e.winding_stride)
+        if (cs.winding(points[i]) < 0.5) {
+            // outside through a hole (the cap is the closest part of the capped skin) is allowed
+            if (cbvh->closest_point(points[i]).primitive >= cs.skin_triangles)
+                ++exposed;
+            else
+                ++outside;
+        }
+    EXPECT_EQ(outside, 0u) << "anatomy points outside the skin";
+    if (e.winding_stride == 1) {
+        EXPECT_EQ(exposed, rep.exposed_points);
+    }
+    if (e.boundary_loops == 0) {
+        EXPECT_EQ(exposed, 0u);
+    }
+    // every skin vertex outside the anatomy, within threshold + one step unless reported
+    std::vector<unsigned char> reported(skin.vertex_count(), 0);
+    for (const pelt::unreachable_vertex& u : rep.unreachable) {
+        ASSERT_LT(u.vertex, skin.vertex_count());
+        EXPECT_NE(u.reason, pelt::unreachable_reason::none);
+        reported[u.vertex] = 1;
+    }
+    EXPECT_EQ(rep.unreachable.size(), rep.unreachable_vertices);
+    EXPECT_EQ(rep.spans_gap + rep.iteration_cap + rep.blocked_by_self_intersection + rep.held_for_containment +
+                  rep.too_coarse,
+              rep.unreachable_vertices);
+    EXPECT_LE(rep.unreachable_vertices, e.max_unreachable);
+    std::size_t inside = 0, far = 0;
+    float max_d = 0;
+    ASSERT_EQ(rep.distances.size(), skin.vertex_count());
+    for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+        const float d = signed_distance(skin.positions[v]);
+        if (d <= 0.0f) ++inside;
+        if (!reported[v] && d > e.threshold(v) + e.step + 1e-5f) ++far;
+        max_d = std::max(max_d, std::fabs(d));
+        EXPECT_NEAR(rep.distances[v], std::fabs(d), 2e-4f + 1e-3f * std::fabs(d));
+    }
+    EXPECT_EQ(inside, 0u) << "skin vertices inside the anatomy";
+    EXPECT_EQ(far, 0u) << "vertices beyond threshold + step that the report does not list";
+    EXPECT_NEAR(rep.max_distance, max_d, 2e-4f + 1e-3f * max_d);
+    EXPECT_LE(rep.p95_distance, rep.max_distance);
+    EXPECT_LE(rep.mean_distance, rep.max_distance);
+    EXPECT_GT(rep.min_angle_deg, 0.0f);
+    EXPECT_GE(rep.max_aspect, 1.0f);
+}
+
+std::vector<glm::vec3> samples_of(const pelt::anatomy& a, float spacing) {
+    pelt::vector<glm::vec3> pts;
+    pelt::anatomy_sampling_options so;
+    so.spacing = spacing;
+    EXPECT_TRUE(pelt::sample_anatomy(pts, a, so).ok());
+    return std::vector<glm::vec3>(pts.begin(), pts.end());
+}
+
+pelt::vec3_view view(const std::vector<glm::vec3>& v) { return *pelt::vec3_view::make(v.data(), v.size()); }
+
+}  // namespace
+
+TEST(warm_towel, inflates_a_skin_that_starts_inside_and_deflates_onto_the_anatomy) {
+    analytic an;
+    an.spheres.push_back({{0, 0, 0}, 0.05f});
+    an.capsules.push_back({{0.0f, 0, 0}, {0.085f, 0.01f, 0}, 0.012f});
+    const std::vector<glm::vec3> pts = samples_of(an.as_anatomy(), 0.004f);
+    pelt::mesh skin = sphere_skin(3, {0.005f, 0, 0}, 0.03f);  // entirely inside the ball
+    const pelt::compound_bvh bvh = an.bvh();
+    pelt::warm_towel_options o;
+    auto rep = pelt::warm_towel_fit(skin, bvh, view(pts), o);
+    ASSERT_TRUE(rep.has_value()) << rep.error().message();
+    EXPECT_GT(rep->inflate_iterations, 0);
+    EXPECT_GT(rep->inflate_offset, 0.02f);
+    EXPECT_GT(rep->deflate_iterations, 0);
+    expectations e;
+    e.threshold = [](std::size_t) { return 0.004f; };
+    e.winding_stride = 3;
+    e.max_unreachable = skin.vertex_count() / 4;
+    check_fit(skin, pts, [&](const glm::vec3& q) { return an.signed_distance(q); }, *rep, e);
+    // most of the towel hugs the ball
+    EXPECT_LE(rep->p95_distance, 0.004f + 0.002f);
+}
+
+TEST(warm_towel, membrane_spans_the_gap_between_two_balls) {
+    analytic an;
+    an.spheres.push_back({{-0.05f, 0, 0}, 0.03f});
+    an.spheres.push_back({{0.05f, 0, 0}, 0.03f});
+    const std::vector<glm::vec3> pts = samples_of(an.as_anatomy(), 0.004f);
+    auto start = pelt::initial_skin_from_bounds(view(pts), {3, 0.1f, true});
+    ASSERT_TRUE(start.has_value());
+    pelt::mesh skin = std::move(*start);
+    auto rep = pelt::warm_towel_fit(skin, an.bvh(), view(pts));
+    ASSERT_TRUE(rep.has_value()) << rep.error().message();
+    EXPECT_EQ(rep->inflate_iterations, 0);  // the bounding ellipsoid already encloses both balls
+    expectations e;
+    e.threshold = [](std::size_t) { return 0.004f; };
+    e.winding_stride = 2;
+    check_fit(skin, pts, [&](const glm::vec3& q) { return an.signed_distance(q); }, *rep, e);
+    // The towel is not sucked into the gap: near x = 0 it stays well off the axis...
+    float neck = std::numeric_limits<float>::max();
+    for (const glm::vec3& p : skin.positions)
+        if (std::fabs(p.x) < 0.006f) neck = std::min(neck, std::sqrt(p.y * p.y + p.z * p.z));
+    EXPECT_GT(neck, 0.006f);
+    // ...and the vertices held there are reported as spanning a gap.
+    EXPECT_GT(rep->spans_gap, 0u);
+    for (const pelt::unreachable_vertex& u : rep->unreachable) EXPECT_GT(u.distance, u.threshold);
+}
+
+TEST(warm_towel, keeps_boundary_loops_and_per_region_thresholds) {
+    analytic an;
+    an.spheres.push_back({{0, 0, 0}, 0.05f});
+    const std::vector<glm::vec3> pts = samples_of(an.as_anatomy(), 0.005f);
+    pelt::mesh skin = sphere_skin(3, {0, 0, 0}, 0.065f);
+    // open a hole (a "neck") around -y: drop the triangles whose centroid is low
+    pelt::mesh open;
+    open.positions = skin.positions;
+    for (std::size_t t = 0; t < skin.triangle_count(); ++t) {
+        const glm::vec3 c = (skin.positions[skin.indices[3 * t]] + skin.positions[skin.indices[3 * t + 1]] +
+                             skin.positions[skin.indices[3 * t + 2]]) / 3.0f;
+        if (c.y > -0.055f) open.indices.insert(open.indices.end(), &skin.indices[3 * t], &skin.indices[3 * t] + 3);
+    }
+    // drop the vertices left unreferenced
+    std::vector<std::uint32_t> remap(open.positions.size(), 0xFFFFFFFFu);
+    pelt::mesh m;
+    for (std::uint32_t& i : open.indices) {
+        if (remap[i] == 0xFFFFFFFFu) {
+            remap[i] = std::uint32_t(m.positions.size());
+            m.positions.push_back(open.positions[i]);
+        }
+        m.indices.push_back(remap[i]);
+    }
+    // two regions: thin above the equator, thicker below
+    const float thin = 0.003f, thick = 0.007f;
+    for (const glm::vec3& p : m.positions) m.regions.push_back(p.y > 0 ? 0 : 1);
+    const float th[2] = {thin, thick};
+    pelt::warm_towel_options o;
+    o.region_thresholds = th;
+    o.region_threshold_count = 2;
+    o.step = 0.0015f;
+    auto rep = pelt::warm_towel_fit(m, an.bvh(), view(pts), o);
+    ASSERT_TRUE(rep.has_value()) << rep.error().message();
+    expectations e;
+    e.step = o.step;
+    e.threshold = [&](std::size_t v) { return th[m.regions[v]]; };
+    e.boundary_loops = 1;
+    e.winding_stride = 2;
+    check_fit(m, pts, [&](const glm::vec3& q) { return an.signed_distance(q); }, *rep, e);
+    std::size_t thick_far = 0, thick_count = 0;
+    for (std::size_t v = 0; v < m.vertex_count(); ++v)
+        if (m.regions[v] == 1) {
+            ++thick_count;
+            thick_far += rep->distances[v] > thin + o.step;
+        }
+    // thicker region stopped further out (it did not deflate down to the thin threshold)
+    EXPECT_GT(thick_far, thick_count / 2);
+}
+
+TEST(warm_towel, deterministic_and_reports_progress) {
+    analytic an;
+    an.spheres.push_back({{0, 0, 0}, 0.04f});
+    an.capsules.push_back({{-0.05f, -0.02f, 0}, {0.05f, -0.02f, 0.01f}, 0.01f});
+    const std::vector<glm::vec3> pts = samples_of(an.as_anatomy(), 0.005f);
+    pelt::mesh a = sphere_skin(3, {0, 0, 0}, 0.03f), b = a;
+    struct log {
+        int calls = 0, last = 0;
+        bool monotonic = true;
+    } la;
+    pelt::warm_towel_options o;
+    o.progress = [](void* u, int it, float d) {
+        auto* l = static_cast<log*>(u);
+        l->monotonic = l->monotonic && it > l->last && std::isfinite(d);
+        l->last = it;
+        ++l->calls;
+    };
+    o.progress_user = &la;
+    const pelt::compound_bvh bvh = an.bvh();
+    auto ra = pelt::warm_towel_fit(a, bvh, view(pts), o);
+    o.progress = nullptr;
+    auto rb = pelt::warm_towel_fit(b, bvh, view(pts), o);
+    ASSERT_TRUE(ra.has_value() && rb.has_value());
+    for (std::size_t i = 0; i < a.positions.size(); ++i) ASSERT_EQ(a.positions[i], b.positions[i]);
+    EXPECT_EQ(ra->unreachable_vertices, rb->unreachable_vertices);
+    EXPECT_EQ(la.calls, ra->inflate_iterations + ra->deflate_iterations + (ra->deflate_iterations < o.max_iterations));
+    EXPECT_TRUE(la.monotonic);
+}
+
+TEST(warm_towel, anatomy_overload_validates_and_fits) {
+    analytic an;
+    an.spheres.push_back({{0, 0.01f, 0}, 0.04f});
+    an.capsules.push_back({{-0.03f, -0.02f, 0.02f}, {0.03f, -0.02f, 0.02f}, 0.012f});
+    pelt::anatomy a = an.as_anatomy();
+    pelt::mesh skin = sphere_skin(3, {0, 0, 0}, 0.07f);
+    auto rep = pelt::warm_towel_fit(skin, a);
+    ASSERT_TRUE(rep.has_value()) << rep.error().message();
+    expectations e;
+    e.threshold = [](std::size_t) { return 0.004f; };
+    e.winding_stride = 3;
+    check_fit(skin, samples_of(a, 0.004f), [&](const glm::vec3& q) { return an.signed_distance(q); }, *rep, e);
+    // a part crossing the mirror plane is refused with the anatomy's own message
+    pelt::anatomy bad = an.as_anatomy();
+    bad.parts[0].name = "organ.eye.L";
+    bad.parts[0].spheres[0].center.x = -0.05f;
+    pelt::mesh s2 = sphere_skin(2, {0, 0, 0}, 0.07f);
+    auto r2 = pelt::warm_towel_fit(s2, bad);
+    EXPECT_FALSE(r2.has_value());
+}
+
+TEST(warm_towel, bad_input_gives_clear_errors_and_no_hang) {
+    analytic an;
+    an.spheres.push_back({{0, 0, 0}, 0.05f});
+    const std::vector<glm::vec3> pts = samples_of(an.as_anatomy(), 0.01f);
+    const pelt::compound_bvh bvh = an.bvh();
+    auto fit = [&](pelt::mesh skin, const pelt::warm_towel_options& o, const std::vector<glm::vec3>& p) {
+        return pelt::warm_towel_fit(skin, bvh, view(p), o);
+    };
+    const pelt::mesh good = sphere_skin(2, {0, 0, 0}, 0.06f);
+    auto msg = [](const pelt::result<pelt::warm_towel_report>& r) { return std::string(r.error().message()); };
+    pelt::warm_towel_options o;
+    o.threshold = 0;
+    auto r = fit(good, o, pts);
+    ASSERT_FALSE(r.has_value());
+    EXPECT_EQ(r.error().code(), pelt::errc::invalid_argument);
+    EXPECT_NE(msg(r).find("threshold"), std::string::npos);
+    o.threshold = -0.01f;
+    EXPECT_FALSE(fit(good, o, pts).has_value());
+    o = {};
+    o.step = std::numeric_limits<float>::quiet_NaN();
+    r = fit(good, o, pts);
+    ASSERT_FALSE(r.has_value());
+    EXPECT_NE(msg(r).find("step"), std::string::npos);
+    o = {};
+    o.smoothing = 1.5f;
+    EXPECT_FALSE(fit(good, o, pts).has_value());
+    o = {};
+    float bad_region[1] = {0.0f};
+    o.region_thresholds = bad_region;
+    o.region_threshold_count = 1;
+    EXPECT_FALSE(fit(good, o, pts).has_value());
+    // NaN in the skin or in the anatomy points
+    pelt::mesh nan = good;
+    nan.positions[5].y = std::numeric_limits<float>::quiet_NaN();
+    r = fit(nan, {}, pts);
+    ASSERT_FALSE(r.has_value());
+    EXPECT_EQ(r.error().code(), pelt::errc::invalid_mesh);
+    std::vector<glm::vec3> nan_pts = pts;
+    nan_pts[3].z = std::numeric_limits<float>::infinity();
+    r = fit(good, {}, nan_pts);
+    ASSERT_FALSE(r.has_value());
+    EXPECT_NE(msg(r).find("anatomy point 3"), std::string::npos);
+    EXPECT_FALSE(fit(good, {}, {}).has_value());
+    // an empty anatomy
+    pelt::compound_bvh empty;
+    pelt::mesh s = good;
+    EXPECT_FALSE(pelt::warm_towel_fit(s, empty, view(pts)).has_value());
+    // inside-out skin
+    pelt::mesh flipped = good;
+    for (std::size_t t = 0; t < flipped.triangle_count(); ++t) std::swap(flipped.indices[3 * t + 1], flipped.indices[3 * t + 2]);
+    r = fit(flipped, {}, pts);
+    ASSERT_FALSE(r.has_value());
+    EXPECT_NE(msg(r).find("inward"), std::string::npos);
+    // a skin seeded far away from the anatomy cannot enclose it: not_converged, quickly
+    r = fit(sphere_skin(2, {3.0f, 0, 0}, 0.05f), {}, pts);
+    ASSERT_FALSE(r.has_value());
+    EXPECT_EQ(r.error().code(), pelt::errc::not_converged);
+    EXPECT_NE(msg(r).find("could not enclose"), std::string::npos);
+    // the inflation cap
+    o = {};
+    o.max_inflate_iterations = 1;
+    o.inflate_step = 0.0001f;
+    r = fit(sphere_skin(2, {0, 0, 0}, 0.02f), o, pts);
+    ASSERT_FALSE(r.has_value());
+    EXPECT_EQ(r.error().code(), pelt::errc::not_converged);
+    // a non-manifold skin
+    pelt::mesh nm = good;
+    nm.indices.insert(nm.indices.end(), {nm.indices[0], nm.indices[1], nm.indices[5]});
+    r = fit(nm, {}, pts);
+    ASSERT_FALSE(r.has_value());
+    EXPECT_EQ(r.error().code(), pelt::errc::invalid_mesh);
+}
+
+TEST(warm_towel, iteration_cap_is_reported_per_vertex) {
+    analytic an;
+    an.spheres.push_back({{0, 0, 0}, 0.03f});
+    const std::vector<glm::vec3> pts = samples_of(an.as_anatomy(), 0.005f);
+    pelt::mesh skin = sphere_skin(2, {0, 0, 0}, 0.09f);
+    pelt::warm_towel_options o;
+    o.max_iterations = 3;
+    auto rep = pelt::warm_towel_fit(skin, an.bvh(), view(pts), o);
+    ASSERT_TRUE(rep.has_value()) << rep.error().message();
+    EXPECT_EQ(rep->deflate_iterations, 3);
+    EXPECT_EQ(rep->iteration_cap, skin.vertex_count());
+    expectations e;
+    e.threshold = [](std::size_t) { return 0.004f; };
+    check_fit(skin, pts, [&](const glm::vec3& q) { return an.signed_distance(q); }, *rep, e);
+}
+
+// ---- real bone meshes (libcgal-demo), starting from an enclosing ellipsoid
+
+namespace {
+void fit_real_bones(const char* file, float threshold, float step, int level, std::size_t stride) {
+    const std::string path = std::string(PELT_TEST_DATA_DIR) + "/data/meshes/" + file;
+    if (!pelt_test::file_exists(path)) GTEST_SKIP() << path << " is not available";
+    pelt::mesh bone;
+    ASSERT_TRUE(pelt_test::read_off(bone, path));
+    pelt::anatomy a;
+    pelt::anatomy_part part;
+    part.name = std::string("bone.") + file;
+    part.kind = pelt::part_kind::bone;
+    part.region = "skull";
+    part.mesh = bone;
+    a.parts.push_back(std::move(part));
+    auto bvh = pelt::build_anatomy_bvh(a);
+    ASSERT_TRUE(bvh.has_value()) << bvh.error().message();
+    std::vector<glm::vec3> pts(bone.positions.begin(), bone.positions.end());
+    auto start = pelt::initial_skin_from_bounds(view(pts), {level, 0.05f, true});
+    ASSERT_TRUE(start.has_value());
+    pelt::mesh skin = std::move(*start);
+    pelt::warm_towel_options o;
+    o.threshold = threshold;
+    o.step = step;
+    auto rep = pelt::warm_towel_fit(skin, *bvh, view(pts), o);
+    ASSERT_TRUE(rep.has_value()) << rep.error().message();
+    auto tb = pelt::triangle_bvh::build(pelt::view_of(bone));
+    ASSERT_TRUE(tb.has_value());
+    expectations e;
+    e.step = step;
+    e.threshold = [&](std::size_t) { return threshold; };
+    e.winding_stride = stride;
+    // signed distance to the bone: closest point from the BVH, sign from the brute-force winding number
+    const capped bone_cap(bone);
+    check_fit(skin, pts,
+              [&](const glm::vec3& q) {
+                  const float d = std::sqrt(tb->closest_point(q).distance_squared);
+                  return bone_cap.winding(q) >= 0.5 ? -d : d;
+              },
+              *rep, e);
+    std::printf("%s: %zu skin vertices, inflate %d, deflate %d, max %.4g mean %.4g p95 %.4g, unreachable %zu "
+                "(gap %zu, cap %zu, self %zu, contain %zu, coarse %zu), backoffs %zu, uncontained %zu exposed %zu, self-x %zu, min angle %.1f, %.3f s\n",
+                file, skin.vertex_count(), rep->inflate_iterations, rep->deflate_iterations, rep->max_distance,
+                rep->mean_distance, rep->p95_distance, rep->unreachable_vertices, rep->spans_gap, rep->iteration_cap,
+                rep->blocked_by_self_intersection, rep->held_for_containment, rep->too_coarse, rep->backoffs, rep->uncontained_points,
+                rep->exposed_points, rep->self_intersections, rep->min_angle_deg, rep->seconds);
+}
+}  // namespace
+
+TEST(warm_towel, real_femur) { fit_real_bones("femur.off", 0.01f, 0.005f, 4, 13); }
+TEST(warm_towel, real_bones) { fit_real_bones("bones.off", 0.1f, 0.05f, 4, 7); }
