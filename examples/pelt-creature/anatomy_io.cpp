@@ -356,43 +356,6 @@ bool load_anatomy(pelt::anatomy& out, const std::string& path, const pelt::conte
     return false;
 }
 
-bool build_anatomy_bvh(pelt::compound_bvh& out, pelt::vector<glm::vec3>& inside, const pelt::anatomy& a,
-                       const pelt::context& ctx, std::string& error) {
-    for (const pelt::anatomy_part& p : a.parts) {
-        if (!p.mesh.indices.empty()) {
-            auto b = pelt::triangle_bvh::build(pelt::view_of(p.mesh), {}, ctx);
-            if (!b) {
-                error = "part '" + p.name + "': " + b.error().message();
-                return false;
-            }
-            out.add(std::move(*b));
-            inside.insert(inside.end(), p.mesh.positions.begin(), p.mesh.positions.end());
-        }
-        if (!p.spheres.empty()) {
-            auto b = pelt::sphere_bvh::build(p.spheres.data(), p.spheres.size(), {}, ctx);
-            if (!b) {
-                error = "part '" + p.name + "': " + b.error().message();
-                return false;
-            }
-            out.add(std::move(*b));
-            for (const pelt::sphere& s : p.spheres) inside.push_back(s.center);
-        }
-        if (!p.capsules.empty()) {
-            auto b = pelt::capsule_bvh::build(p.capsules.data(), p.capsules.size(), {}, ctx);
-            if (!b) {
-                error = "part '" + p.name + "': " + b.error().message();
-                return false;
-            }
-            out.add(std::move(*b));
-            for (const pelt::capsule& c : p.capsules) {
-                inside.push_back(c.a);
-                inside.push_back(c.b);
-            }
-        }
-    }
-    return true;
-}
-
 pelt::region_id find_region(const pelt::vector<std::string>& names, const char* name) {
     for (std::size_t i = 0; i < names.size(); ++i)
         if (names[i] == name) return static_cast<pelt::region_id>(i);

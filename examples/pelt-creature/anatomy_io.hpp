@@ -26,11 +26,6 @@ namespace creature {
 
 bool load_anatomy(pelt::anatomy& out, const std::string& path, const pelt::context& ctx, std::string& error);
 
-/// Every part in one compound BVH; `inside` gets the points that must end up
-/// inside the skin (mesh vertices, sphere centres, capsule end points).
-bool build_anatomy_bvh(pelt::compound_bvh& out, pelt::vector<glm::vec3>& inside, const pelt::anatomy& a,
-                       const pelt::context& ctx, std::string& error);
-
 pelt::region_id find_region(const pelt::vector<std::string>& names, const char* name);
 
 /// The skin's base color map: the wrinkle color map for --expression/--age

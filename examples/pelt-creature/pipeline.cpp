@@ -169,10 +169,6 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
     // ---------------------------------------------------------------- warm towel
     prog.begin("warm towel");
     {
-        pelt::compound_bvh bvh;
-        pelt::vector<glm::vec3> inside = ctx.make_vector<glm::vec3>();
-        std::string error;
-        if (!build_anatomy_bvh(bvh, inside, st.anatomy, ctx, error)) return stop({exit_pipeline, "warm towel: " + error});
         pelt::warm_towel_options wo;
         wo.step = o.step / st.anatomy.unit_scale;
         wo.threshold = o.threshold / st.anatomy.unit_scale;
@@ -186,9 +182,7 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
             static_cast<tick*>(user)->p->update(buf);
         };
         wo.progress_user = &t;
-        auto view = pelt::vec3_view::make(inside.data(), inside.size());
-        if (!view) return stop(fail_with(exit_pipeline, "warm towel", view.error()));
-        auto r = pelt::warm_towel_fit(st.skin, bvh, *view, wo, ctx);
+        auto r = pelt::warm_towel_fit(st.skin, st.anatomy, wo, ctx);
         if (!r) {
             const bool unreachable = r.error().code() == pelt::errc::not_converged;
             return stop({exit_pipeline, std::string("warm towel: ") + r.error().message() +
@@ -202,15 +196,33 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
         rep.length_mm("warm towel", "p95_distance_m", "95th percentile distance", r->p95_distance * unit);
         rep.length_mm("warm towel", "threshold_m", "threshold", o.threshold);
         rep.count("warm towel", "unreachable_vertices", "vertices above threshold", r->unreachable_vertices);
+        if (r->unreachable_vertices) {
+            char buf[200];
+            std::snprintf(buf, sizeof(buf), "%zu over gaps, %zu at the iteration cap, %zu held by self-contact, %zu held "
+                          "for containment, %zu too coarse", r->spans_gap, r->iteration_cap,
+                          r->blocked_by_self_intersection, r->held_for_containment, r->too_coarse);
+            rep.text("warm towel", "unreachable_reasons", "  of which", buf);
+        }
         rep.count("warm towel", "penetrations", "penetrations", r->penetrations);
         rep.count("warm towel", "self_intersections", "self-intersections", r->self_intersections);
+        rep.count("warm towel", "uncontained_points", "anatomy points outside", r->uncontained_points);
         rep.number("warm towel", "min_angle_deg", "min triangle angle", r->min_angle_deg, "deg", 2);
         rep.number("warm towel", "max_aspect", "max aspect ratio", r->max_aspect, "", 2);
-        if (r->max_distance > wo.threshold * 1.0001f || r->unreachable_vertices > 0) {
-            return stop({exit_pipeline, "warm towel: " + std::to_string(r->unreachable_vertices) +
-                                            " skin vertices stay farther than --threshold " + fmt("%g", o.threshold) +
-                                            " m from the anatomy (max " + fmt("%.4f", r->max_distance * unit) +
+        // Vertices the membrane holds over a gap are what a warm towel does; still
+        // moving at the iteration cap means the threshold was not reached.
+        if (r->iteration_cap > 0) {
+            return stop({exit_pipeline, "warm towel: " + std::to_string(r->iteration_cap) +
+                                            " skin vertices were still farther than --threshold " + fmt("%g", o.threshold) +
+                                            " m from the anatomy after --max-iterations " +
+                                            std::to_string(o.max_iterations) + " (max distance " +
+                                            fmt("%.4f", r->max_distance * unit) +
                                             " m); raise --threshold or --max-iterations, or lower --step"});
+        }
+        if (r->penetrations > 0 || r->self_intersections > 0 || r->uncontained_points > 0) {
+            return stop({exit_pipeline, "warm towel: the fitted skin has " + std::to_string(r->penetrations) +
+                                            " penetrating vertices, " + std::to_string(r->self_intersections) +
+                                            " self-intersections and " + std::to_string(r->uncontained_points) +
+                                            " anatomy points outside it"});
         }
         rep.stage("warm towel",
                   prog.end(std::to_string(r->inflate_iterations + r->deflate_iterations) + " iterations, max " +

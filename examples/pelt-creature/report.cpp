@@ -103,7 +103,7 @@ void report::print_table(std::FILE* f) const {
     for (const stage_row& s : stages_) label_w = std::max(label_w, s.name.size());
     std::size_t text_w = 10;
     for (const row& r : rows_) text_w = std::max(text_w, r.text.size());
-    const std::size_t width = label_w + text_w + 7;
+    const std::size_t width = std::min<std::size_t>(label_w + text_w + 7, 78);
     const std::string rule(width, '-');
     std::fprintf(f, "%s\n", rule.c_str());
     std::vector<std::string> sections;
