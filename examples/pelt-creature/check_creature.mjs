@@ -12,6 +12,7 @@ import fs from 'node:fs';
 import path from 'node:path';
 import { createRequire } from 'node:module';
 import { fileURLToPath } from 'node:url';
+import { spawnSync } from 'node:child_process';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const tools = path.resolve(here, '..', '..', 'tools');
@@ -91,6 +92,13 @@ async function main() {
     const skinMesh = doc.getRoot().listNodes().find((n) => n.getName() === 'skin').getMesh();
     const t = skinMesh.listPrimitives().reduce((s, p) => s + p.getIndices().getCount() / 3, 0);
     check(t === skinTris, `skin triangles ${t} = reported ${skinTris}`);
+  }
+  // pelt's own decode check (tools/check_gltf.mjs, shared with the glTF tests) agrees.
+  const shared = path.join(tools, 'check_gltf.mjs');
+  if (fs.existsSync(shared)) {
+    const r = spawnSync(process.execPath, [shared, glb, '--expect-triangles', String(out.triangles),
+      '--expect-vertices', String(out.vertices), '--expect-meshes', String(out.meshes)], { encoding: 'utf8' });
+    check(r.status === 0, `tools/check_gltf.mjs agrees: ${(r.stdout + r.stderr).trim()}`);
   }
   for (const p of report.previews || []) {
     const file = path.resolve(path.dirname(reportPath), p);
