@@ -426,6 +426,7 @@ function frame(peltExtras) {
   if (box.isEmpty()) box.set(new THREE.Vector3(-1, -1, -1), new THREE.Vector3(1, 1, 1));
   const sphere = box.getBoundingSphere(new THREE.Sphere());
   framing = {
+    box,
     center: sphere.center,
     radius: Math.max(sphere.radius, 1e-6),
     front: vec(peltExtras.front, new THREE.Vector3(0, 0, 1)),
@@ -451,7 +452,25 @@ function setView(name) {
   if (side.lengthSq() > 0) dir.applyAxisAngle(side, el);
   const fov = (camera.fov * Math.PI) / 180;
   const fit = Math.min(fov, 2 * Math.atan(Math.tan(fov / 2) * camera.aspect));
-  const dist = (framing.radius / Math.sin(fit / 2)) * 0.8;  // the bounding sphere is loose: frame a little tighter
+  let dist = framing.radius / Math.sin(fit / 2);
+  // The bounding sphere is loose: move in until the box's corners fill ~85% of the view.
+  for (let pass = 0; pass < 3; pass++) {
+    camera.position.copy(framing.center).addScaledVector(dir, dist);
+    camera.lookAt(framing.center);
+    camera.updateMatrixWorld(true);
+    let extent = 0;
+    const b = framing.box;
+    if (!b || b.isEmpty()) break;
+    for (let i = 0; i < 8; i++) {
+      const c = new THREE.Vector3(i & 1 ? b.max.x : b.min.x, i & 2 ? b.max.y : b.min.y, i & 4 ? b.max.z : b.min.z);
+      const ndc = c.project(camera);
+      if (ndc.z > 1 || ndc.z < -1) { extent = 2; break; }
+      extent = Math.max(extent, Math.abs(ndc.x), Math.abs(ndc.y));
+    }
+    if (!(extent > 0)) break;
+    // Apparent size goes as 1 / distance; step halfway there, never inside the bounding sphere.
+    dist = Math.max(dist * (0.5 + 0.5 * extent / 0.85), framing.radius * 1.2);
+  }
   camera.position.copy(framing.center).addScaledVector(dir, dist);
   controls.target.copy(framing.center);
   camera.lookAt(framing.center);
