@@ -469,39 +469,14 @@ bool assemble_scene(pelt::scene& sc, const scene_inputs& in, const pelt::context
         sm.material = add_material(sc, "lips", glm::vec4(0.18f, 0.10f, 0.10f, 1.0f), 0.45f);
         sc.meshes.push_back(std::move(sm));
     }
-    if (in.shells && in.strand_map) {
-        sc.textures.push_back(*in.strand_map);
-        const int tex = static_cast<int>(sc.textures.size() - 1);
-        const pelt::mesh_view skin_view = pelt::view_of(in.skin);
-        const glm::vec3 fur_color(0.55f, 0.38f, 0.22f);
-        for (std::size_t i = 0; i < in.shells->layer_count(); ++i) {
-            const pelt::fur_layer& layer = in.shells->layers[i];
-            char name[32];
-            std::snprintf(name, sizeof(name), "fur.shell.%02zu", i);
-            pelt::material m;
-            m.name = name;
-            m.base_color = glm::vec4(fur_color * layer.shadow, 1.0f);
-            m.base_color_texture = tex;
-            m.alpha_mode = pelt::material::alpha::mask;
-            m.alpha_cutoff = std::max(layer.threshold, 1.0f / 255.0f);
-            m.double_sided = true;
-            m.roughness = 0.9f;
-            sc.materials.push_back(m);
-            pelt::scene_mesh sm(ctx);
-            sm.name = name;
-            pelt::status s = pelt::make_shell_mesh(sm.mesh, skin_view, *in.shells, i, ctx);
-            if (!s.ok()) {
-                error = std::string("fur shell ") + name + ": " + s.message();
-                return false;
-            }
-            sm.mesh.regions.clear();
-            sm.material = static_cast<int>(sc.materials.size() - 1);
-            char extras[160];
-            std::snprintf(extras, sizeof(extras), "{\"pelt_fur\":{\"layer\":%zu,\"height\":%.7g,\"threshold\":%.5g}}", i,
-                          double(layer.height * in.shells->length), double(layer.threshold));
-            sm.extras_json = extras;
-            sc.meshes.push_back(std::move(sm));
+    if (in.shells && in.fur) {
+        // pelt's fur-to-glTF: one shared strand map, each shell an alpha-mask material cut at its threshold.
+        auto r = pelt::add_fur_to_scene(sc, in.skin, *in.shells, *in.fur, nullptr, nullptr, {}, ctx);
+        if (!r) {
+            error = std::string("fur: ") + r.error().message();
+            return false;
         }
+        for (std::size_t i = r->first_mesh; i < r->first_mesh + r->mesh_count; ++i) sc.meshes[i].mesh.regions.clear();
     }
     if (o.include_anatomy) {
         const int bone = add_material(sc, "bone", glm::vec4(0.89f, 0.85f, 0.74f, 1.0f), 0.6f);

@@ -17,6 +17,7 @@
 
 #include "cli.hpp"
 
+#include <pelt/fur/gltf_fur.hpp>
 #include <pelt/io/gltf.hpp>
 #include <pelt/pelt.hpp>
 
@@ -38,7 +39,7 @@ struct scene_inputs {
     const pelt::mesh& skin;
     const pelt::mesh* lips;
     const pelt::shell_set* shells;
-    const pelt::image_rgba8* strand_map;
+    const pelt::fur_textures* fur;
     const pelt::image_rgba8* skin_color;
     const options& o;
 };

@@ -59,7 +59,7 @@ struct failure {
 struct creature_state {
     explicit creature_state(const pelt::context& ctx)
         : anatomy(ctx), recipe(ctx), skin(ctx), region_names(ctx.allocator_for<std::string>()), lips(ctx),
-          shells(ctx), strand_map(ctx), skin_color(ctx) {}
+          shells(ctx), fur(ctx), skin_color(ctx) {}
     pelt::anatomy anatomy;
     std::string anatomy_source;
     pelt::skin_recipe recipe;
@@ -69,7 +69,7 @@ struct creature_state {
     pelt::mesh lips;
     bool has_fur = false;
     pelt::shell_set shells;
-    pelt::image_rgba8 strand_map;
+    pelt::fur_textures fur;
     bool has_color = false;
     pelt::image_rgba8 skin_color;
 };
@@ -106,6 +106,11 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
         cp.ear_size = o.ear_size;
         cp.eye_spacing = o.eye_spacing;
 #endif
+        if (!o.recipe_file.empty()) {
+            auto r = pelt::read_skin_recipe_file(o.recipe_file.c_str(), ctx);
+            if (!r) return stop({exit_input, std::string("--recipe: ") + r.error().message()});
+            st.recipe = std::move(*r);
+        }
         if (o.anatomy_file.empty()) {
 #if PELT_CREATURE_HAVE_SKIN
             auto a = pelt::make_builtin_creature(cp, ctx);
@@ -123,9 +128,7 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
         pelt::status v = pelt::validate(st.anatomy);
         if (!v.ok()) return stop({o.anatomy_file.empty() ? exit_pipeline : exit_input, "anatomy: " + std::string(v.message())});
         if (!o.recipe_file.empty()) {
-            auto r = pelt::read_skin_recipe_file(o.recipe_file.c_str(), ctx);
-            if (!r) return stop({exit_input, std::string("--recipe: ") + r.error().message()});
-            st.recipe = std::move(*r);
+            // (read before any anatomy is built)
         } else if (o.anatomy_file.empty()) {
 #if PELT_CREATURE_HAVE_SKIN
             st.recipe = pelt::builtin_creature_recipe(cp);
@@ -303,7 +306,7 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
         to.layer_textures = false;  // one strand map; each shell material cuts it at its threshold
         auto tex = pelt::make_fur_textures(st.skin, st.shells.layers, to, ctx);
         if (!tex) return stop(fail_with(exit_pipeline, "fur", tex.error()));
-        st.strand_map = std::move(tex->strand_map);
+        st.fur = std::move(*tex);
         st.has_fur = true;
         rep.count("fur", "layers", "shells", st.shells.layer_count());
         rep.length_mm("fur", "length_m", "fur length", o.fur_length);
@@ -328,7 +331,7 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
         pelt::scene sc(ctx);
         std::string error;
         scene_inputs in{st.anatomy, st.skin, st.has_lips ? &st.lips : nullptr, st.has_fur ? &st.shells : nullptr,
-                        st.has_fur ? &st.strand_map : nullptr, st.has_color ? &st.skin_color : nullptr, o};
+                        st.has_fur ? &st.fur : nullptr, st.has_color ? &st.skin_color : nullptr, o};
         if (!assemble_scene(sc, in, ctx, error)) return stop({exit_pipeline, "glTF: " + error});
         pelt::write_options wo;
         wo.draco = o.draco;

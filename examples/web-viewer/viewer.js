@@ -208,7 +208,10 @@ function onLoaded(gltf, label) {
       part.layer = Number(m[1]);
       o.renderOrder = 10 + part.layer;  // inner shells first so blending stacks outward
       const furExtras = extrasOf(o, 'pelt_fur') || {};
-      part.shell = { object: o, layer: part.layer, rank: 0, height: Number(furExtras.height), extras: furExtras };
+      // height: meters, or a fraction of "length" when the extras give one (pelt's fur writer)
+      const len = Number(furExtras.length);
+      const height = len > 0 ? Number(furExtras.height) * len : Number(furExtras.height);
+      part.shell = { object: o, layer: part.layer, rank: 0, height, extras: furExtras };
       furShells.push(part.shell);
     } else if (group === 'fur') {
       o.renderOrder = 1000;
