@@ -20,6 +20,7 @@
 #include "pelt/anatomy/anatomy.hpp"
 #include "pelt/anatomy/feature_points.hpp"
 #include "pelt/anatomy/recipe_json.hpp"
+#include "pelt/anatomy/builtin_creature.hpp"
 #include "pelt/geometry/subdivision.hpp"
 #include "pelt/fur/fins.hpp"
 #include "pelt/fur/opacity.hpp"
@@ -39,5 +40,8 @@
 #include "pelt/geometry/distance.hpp"
 #include "pelt/io/off_obj.hpp"
 #include "pelt/skin/warm_towel.hpp"
+#include "pelt/skin/topology_rules.hpp"
+#include "pelt/skin/mirror_stitch.hpp"
+#include "pelt/skin/bottom_up.hpp"
 
 #endif  // PELT_PELT_HPP

@@ -1,5 +1,3 @@
-# subdivision
-pelt_add_test_suite(pelt_geometry_subdivision_tests SOURCES subdivision_test.cpp LABELS geometry)
 # delaunay
 pelt_add_test_suite(pelt_geometry_delaunay_tests SOURCES predicates_test.cpp delaunay_test.cpp LABELS geometry)
 pelt_add_fuzzer(pelt_delaunay_fuzz SOURCE delaunay_fuzz.cpp SECONDS 20)
@@ -8,3 +6,5 @@ pelt_add_fuzzer(pelt_delaunay_fuzz SOURCE delaunay_fuzz.cpp SECONDS 20)
 pelt_add_test_suite(pelt_geometry_spline_tests SOURCES spline_test.cpp LABELS geometry)
 # bvh
 pelt_add_test_suite(pelt_geometry_bvh_tests SOURCES bvh_test.cpp LABELS geometry)
+# subdivision
+pelt_add_test_suite(pelt_geometry_subdivision_tests SOURCES subdivision_test.cpp LABELS geometry)
