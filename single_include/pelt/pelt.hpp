@@ -1948,8 +1948,10 @@ PELT_NAMESPACE_END
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <string>
 
@@ -1997,10 +1999,12 @@ struct feature_generator {
                                   ///< (zero: outward, along the plane normal on the skin side)
     vector<float> radii;          ///< marker_axis: D0, D1, D2, ... per marker (empty: the sphere radii)
     float angle_begin_deg = -90.0f, angle_end_deg = 90.0f;  ///< marker_axis: ring arc (0 = outward);
-                                                            ///< plane_outline: sweep (0 = forward, 90 = up)
+                                                            ///< plane_outline: sweep (0 = forward, 90 = up) of rays
+                                                            ///< from points[0] (or the parts' box centre)
     float t_begin = 0.0f, t_end = 1.0f;  ///< muscle_path: the stretch of the chain (arc length fraction)
     std::uint8_t which = 0;       ///< extremes: extreme_bits
     int projected_rings = 1000;   ///< marker_axis: rings past this one are generated but not projected (ears)
+    int ring_begin = 0, ring_end = 1000;  ///< marker_axis: emit rings [ring_begin, ring_end) (the axis uses all markers)
     bool hole = false;            ///< the points lie on a hole boundary (eyes, mouth, neck opening)
     bool closed = false;          ///< the chain is a closed loop (eyelid rings: a hole constraint with a seed inside)
     bool midline = false;         ///< the points lie on the mirror plane (snapped onto it)
@@ -2140,6 +2144,51 @@ inline bool part_support(glm::vec3& out, float& best, const anatomy_part& p, con
         take(c.b + c.radius * d);
     }
     return any;
+}
+
+/// Far end (ray parameter) of a 2D ray leaving a part's projection onto the
+/// plane, or -1 when the ray misses it.
+inline double ray_exit(const anatomy_part& p, const plane_frame& fr, const glm::dvec2& c, const glm::dvec2& d) noexcept {
+    double best = -1.0;
+    auto segment = [&](const glm::dvec2& a, const glm::dvec2& b) {
+        const glm::dvec2 e = b - a;
+        const double den = d.x * e.y - d.y * e.x;
+        if (den == 0.0) return;
+        const glm::dvec2 w = a - c;
+        const double t = (w.x * e.y - w.y * e.x) / den;
+        const double s = (w.x * d.y - w.y * d.x) / den;
+        if (t >= 0.0 && s >= 0.0 && s <= 1.0) best = std::max(best, t);
+    };
+    auto circle = [&](const glm::dvec2& m, double r) {
+        const glm::dvec2 w = m - c;
+        const double along = w.x * d.x + w.y * d.y;
+        const double perp2 = (w.x * w.x + w.y * w.y) - along * along;
+        if (perp2 > r * r) return;
+        const double t = along + std::sqrt(r * r - perp2);
+        if (t >= 0.0) best = std::max(best, t);
+    };
+    const vector<glm::vec3>& v = p.mesh.positions;
+    for (std::size_t t = 0; t + 2 < p.mesh.indices.size(); t += 3) {
+        const glm::dvec2 a = fr.to_2d(v[p.mesh.indices[t]]), b = fr.to_2d(v[p.mesh.indices[t + 1]]),
+                         cc = fr.to_2d(v[p.mesh.indices[t + 2]]);
+        segment(a, b);
+        segment(b, cc);
+        segment(cc, a);
+    }
+    for (const sphere& s : p.spheres) circle(fr.to_2d(s.center), double(s.radius));
+    for (const capsule& k : p.capsules) {
+        const glm::dvec2 a = fr.to_2d(k.a), b = fr.to_2d(k.b);
+        circle(a, double(k.radius));
+        circle(b, double(k.radius));
+        const glm::dvec2 e = b - a;
+        const double l = std::sqrt(e.x * e.x + e.y * e.y);
+        if (l > 0.0) {
+            const glm::dvec2 n = glm::dvec2(-e.y, e.x) * (double(k.radius) / l);
+            segment(a + n, b + n);
+            segment(a - n, b - n);
+        }
+    }
+    return best;
 }
 
 }  // namespace detail
@@ -2293,7 +2342,9 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
                     return detail::generator_error(g, errc::invalid_argument, "'radii' must give one radius (D0, D1, ...) per marker");
                 if (!g.ring_regions.empty() && g.ring_regions.size() != markers.size())
                     return detail::generator_error(g, errc::invalid_argument, "'ring_regions' must give one region per marker");
-                for (std::size_t k = 0; k < markers.size(); ++k) {
+                if (g.ring_begin < 0 || g.ring_begin >= g.ring_end || std::size_t(g.ring_begin) >= markers.size())
+                    return detail::generator_error(g, errc::invalid_argument, "'ring_begin'..'ring_end' selects no marker ring");
+                for (std::size_t k = std::size_t(g.ring_begin); k < markers.size() && int(k) < g.ring_end; ++k) {
                     const glm::vec3 prev = markers[k == 0 ? 0 : k - 1].center;
                     const glm::vec3 next = markers[k + 1 < markers.size() ? k + 1 : k].center;
                     if (!(glm::length(next - prev) > 0.0f))
@@ -2320,22 +2371,35 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
                 break;
             }
             case generator_kind::plane_outline: {
+                // The outline as seen across the plane: rays from a centre in
+                // the plane (points[0], else the parts' box centre), each
+                // leaving the parts' projected silhouette at its far end.
                 if (g.count < 2 && g.angle_begin_deg != g.angle_end_deg)
                     return detail::generator_error(g, errc::invalid_argument, "'count' must be at least 2 for a sweep");
+                aabb box;
+                for (const std::string& pn : g.parts) {
+                    const anatomy_part& part = a.parts[find_part(a, pn.c_str())];
+                    for (const glm::vec3& q : part.mesh.positions) box.expand(q);
+                    for (const sphere& sp : part.spheres) box.expand(sp.center - sp.radius), box.expand(sp.center + sp.radius);
+                    for (const capsule& c : part.capsules) box.expand(c.a), box.expand(c.b);
+                }
+                if (box.empty()) return detail::generator_error(g, errc::degenerate_input, "the parts have no geometry");
+                const glm::vec3 centre3 = fr.snap(g.points.empty() ? box.center() : g.points[0]);
+                const glm::dvec2 c2 = fr.to_2d(centre3);
                 for (int k = 0; k < g.count; ++k) {
                     const float t = g.count == 1 ? 0.0f : float(k) / float(g.count - 1);
-                    const glm::vec3 d = fr.in_plane(g.angle_begin_deg + t * (g.angle_end_deg - g.angle_begin_deg));
-                    glm::vec3 best_p(0.0f);
-                    float best = 0.0f;
-                    bool any = false;
-                    for (const std::string& pn : g.parts) {
-                        glm::vec3 p;
-                        float s = 0.0f;
-                        if (detail::part_support(p, s, a.parts[find_part(a, pn.c_str())], d, &fr) && (!any || s > best))
-                            best = s, best_p = p, any = true;
+                    const float ang = g.angle_begin_deg + t * (g.angle_end_deg - g.angle_begin_deg);
+                    const glm::vec3 d3 = fr.in_plane(ang);
+                    const glm::dvec2 d2 = fr.to_2d(d3);
+                    double far = -1.0;
+                    for (const std::string& pn : g.parts)
+                        far = std::max(far, detail::ray_exit(a.parts[find_part(a, pn.c_str())], fr, c2, d2));
+                    if (!(far >= 0.0)) {
+                        char what[160];
+                        std::snprintf(what, sizeof(what), "the ray at %g degrees from the centre misses the parts", double(ang));
+                        return detail::generator_error(g, errc::degenerate_input, what);
                     }
-                    if (!any) return detail::generator_error(g, errc::degenerate_input, "the parts have no geometry");
-                    push(best_p + g.threshold * d, reg, std::uint8_t(flags | feature_midline));
+                    push(centre3 + (float(far) + g.threshold) * d3, reg, std::uint8_t(flags | feature_midline));
                 }
                 break;
             }
@@ -2390,7 +2454,7 @@ PELT_NAMESPACE_END
 //                { "name": "neck", "kind": "joins_only", "regions": ["neck.lower"], "allowed": ["neck", "neck.lower"] } ] }
 // Generator fields: name, kind, parts (or "part"), source, region, ring_regions, count, threshold,
 // distance, inclination_deg, direction [x,y,z], radii [...], angle_begin_deg, angle_end_deg, t_begin,
-// t_end, which ["left","right","up","down","front","back"], projected_rings, hole, closed, midline,
+// t_end, which ["left","right","up","down","front","back"], projected_rings, ring_begin, ring_end, hole, closed, midline,
 // project, points [[x,y,z], ...].
 #ifndef PELT_ANATOMY_RECIPE_JSON_HPP
 #define PELT_ANATOMY_RECIPE_JSON_HPP
@@ -2796,6 +2860,10 @@ inline status read_generator(feature_generator& g, const json_document& doc, con
             PELT_TRY(rd.get(g.t_end, n));
         } else if (doc.key_is(n, "projected_rings")) {
             PELT_TRY(rd.get(g.projected_rings, n));
+        } else if (doc.key_is(n, "ring_begin")) {
+            PELT_TRY(rd.get(g.ring_begin, n));
+        } else if (doc.key_is(n, "ring_end")) {
+            PELT_TRY(rd.get(g.ring_end, n));
         } else if (doc.key_is(n, "hole")) {
             PELT_TRY(rd.get(g.hole, n));
         } else if (doc.key_is(n, "closed")) {
@@ -2935,6 +3003,26 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_ANATOMY_RECIPE_JSON_HPP
 // ---- end pelt/anatomy/recipe_json.hpp ----
+// ---- begin pelt/anatomy/builtin_creature.hpp ----
+// pelt/anatomy/builtin_creature.hpp - a procedural dog head in the spirit of
+// "Londra", the creature of "Anatomy-guided bottom-up creature skinning"
+// (Navarro Newball, Herrera Botero, Loaiza Buitrago): a skull (cranium and
+// muzzle) with a mandible and teeth, twenty-three facial muscles per side as
+// capsule chains, eyeballs, a nose and a tongue, neck and ear marker spheres;
+// and its feature-point recipe with topology rules, so a whole skin can be
+// grown with no input files.
+//
+// Units are meters: the default head is about 0.24 m from the back of the
+// skull to the nose. +x is the dog's left, +y up, +z forward; the mirror
+// plane is x = 0. Parameters scale the whole head, stretch the muzzle, scale
+// the ears, and spread the eyes; the seed adds small deterministic
+// variations (a few percent) to the bones.
+//
+// Complexity: O(vertices of the bone meshes), a few thousand. Allocations:
+// the anatomy's meshes and vectors (context allocator), names (std::string).
+#ifndef PELT_ANATOMY_BUILTIN_CREATURE_HPP
+#define PELT_ANATOMY_BUILTIN_CREATURE_HPP
+
 // ---- begin pelt/geometry/subdivision.hpp ----
 // pelt/geometry/subdivision.hpp - Loop subdivision (C. Loop, "Smooth
 // subdivision surfaces based on triangles", 1987) with the usual boundary and
@@ -3460,6 +3548,399 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_GEOMETRY_SUBDIVISION_HPP
 // ---- end pelt/geometry/subdivision.hpp ----
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+PELT_NAMESPACE_BEGIN
+
+struct creature_params {
+    std::uint64_t seed = 1;
+    float size = 1.0f;          ///< overall scale (1: a ~0.24 m head); 0.05 .. 50
+    float snout_length = 1.0f;  ///< muzzle length factor; 0.5 .. 2
+    float ear_size = 1.0f;      ///< ear marker scale; 0.3 .. 3
+    float eye_spacing = 1.0f;   ///< eye distance from the midline factor; 0.7 .. 1.4
+};
+
+namespace detail {
+
+/// splitmix64: a tiny, portable, seedable generator.
+struct creature_rng {
+    std::uint64_t s;
+    std::uint64_t next() noexcept {
+        std::uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+        z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+        z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+        return z ^ (z >> 31);
+    }
+    /// Uniform in [-1, 1].
+    float symmetric() noexcept { return float(double(next() >> 11) * (2.0 / 9007199254740992.0) - 1.0); }
+};
+
+/// The head's shape transform: muzzle stretch, then overall size.
+struct creature_shape {
+    float size, snout;
+    glm::vec3 operator()(glm::vec3 p) const noexcept {
+        const float pivot = 0.04f;  // in front of the eyes: the cranium and the eyes keep their place
+        if (p.z > pivot) p.z = pivot + (p.z - pivot) * snout;
+        return p * size;
+    }
+};
+
+/// Append an ellipsoid (a unit icosphere of `levels` Loop levels, pushed onto
+/// the sphere, then scaled) to `m`; `bend` lowers its front (a muzzle droop).
+inline status append_ellipsoid(mesh& m, const glm::vec3& centre, const glm::vec3& radii, int levels,
+                               const creature_shape& shape, const context& ctx) {
+    mesh ico(ctx);
+    const float t = (1.0f + std::sqrt(5.0f)) / 2.0f;
+    const glm::vec3 p[12] = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                             {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+    for (const glm::vec3& q : p) ico.positions.push_back(glm::normalize(q));
+    const std::uint32_t idx[60] = {0, 11, 5, 0, 5, 1, 0, 1, 7, 0, 7, 10, 0, 10, 11, 1, 5, 9, 5, 11, 4, 11, 10, 2, 10, 7, 6, 7, 1, 8,
+                                   3, 9, 4, 3, 4, 2, 3, 2, 6, 3, 6, 8, 3, 8, 9, 4, 9, 5, 2, 4, 11, 6, 2, 10, 8, 6, 7, 9, 8, 1};
+    ico.indices.assign(idx, idx + 60);
+    auto sub = loop_subdivider::build(ico, levels, {}, ctx);
+    if (!sub) return sub.error();
+    vector<glm::vec3> pos = ctx.make_vector<glm::vec3>(sub->vertex_count());
+    PELT_TRY(sub->evaluate(pos.data(), ico.positions.data()));
+    const std::uint32_t base = static_cast<std::uint32_t>(m.positions.size());
+    for (const glm::vec3& q : pos) m.positions.push_back(shape(centre + radii * glm::normalize(q)));
+    for (std::uint32_t i : sub->indices()) m.indices.push_back(base + i);
+    return status::success();
+}
+
+struct muscle_spec {
+    const char* name;
+    const char* region;
+    float radius;
+    int count;
+    float pts[4][3];
+};
+
+/// The twenty-three facial muscles of the left side (x > 0), as centerline
+/// chains of up to four points (unused points are zero).
+inline const muscle_spec* creature_muscles(std::size_t& n) noexcept {
+    static const muscle_spec table[] = {
+        {"temporalis", "skull", 0.008f, 3, {{0.020f, 0.072f, -0.050f}, {0.040f, 0.052f, -0.030f}, {0.046f, 0.022f, -0.010f}, {0, 0, 0}}},
+        {"masseter", "jaw", 0.010f, 3, {{0.046f, 0.002f, 0.000f}, {0.040f, -0.024f, 0.020f}, {0.032f, -0.040f, 0.030f}, {0, 0, 0}}},
+        {"zygomaticus", "cheek", 0.003f, 3, {{0.046f, 0.006f, -0.010f}, {0.036f, -0.010f, 0.030f}, {0.031f, -0.018f, 0.045f}, {0, 0, 0}}},
+        {"levator_labii_superioris", "muzzle", 0.003f, 3, {{0.022f, 0.034f, 0.055f}, {0.024f, 0.012f, 0.080f}, {0.022f, -0.008f, 0.100f}, {0, 0, 0}}},
+        {"levator_nasolabialis", "muzzle", 0.003f, 3, {{0.012f, 0.040f, 0.050f}, {0.016f, 0.028f, 0.090f}, {0.014f, 0.016f, 0.112f}, {0, 0, 0}}},
+        {"caninus", "muzzle", 0.003f, 2, {{0.026f, 0.010f, 0.070f}, {0.027f, -0.011f, 0.082f}, {0, 0, 0}, {0, 0, 0}}},
+        {"orbicularis_oris_upper", "mouth", 0.003f, 4, {{0.008f, -0.016f, 0.117f}, {0.020f, -0.018f, 0.095f}, {0.027f, -0.019f, 0.060f}, {0.030f, -0.020f, 0.030f}}},
+        {"orbicularis_oris_lower", "mouth", 0.003f, 4, {{0.008f, -0.028f, 0.111f}, {0.019f, -0.029f, 0.090f}, {0.026f, -0.027f, 0.060f}, {0.029f, -0.024f, 0.033f}}},
+        {"buccinator", "cheek", 0.005f, 2, {{0.030f, -0.018f, 0.020f}, {0.027f, -0.020f, 0.060f}, {0, 0, 0}, {0, 0, 0}}},
+        {"depressor_labii_inferioris", "jaw", 0.003f, 2, {{0.030f, -0.040f, 0.030f}, {0.021f, -0.040f, 0.085f}, {0, 0, 0}, {0, 0, 0}}},
+        {"mentalis", "jaw", 0.003f, 2, {{0.006f, -0.040f, 0.100f}, {0.008f, -0.046f, 0.110f}, {0, 0, 0}, {0, 0, 0}}},
+        {"orbicularis_oculi", "skull", 0.003f, 3, {{0.030f, 0.056f, 0.020f}, {0.040f, 0.052f, 0.035f}, {0.043f, 0.038f, 0.050f}, {0, 0, 0}}},
+        {"levator_anguli_oculi", "skull", 0.002f, 2, {{0.012f, 0.062f, 0.010f}, {0.022f, 0.054f, 0.030f}, {0, 0, 0}, {0, 0, 0}}},
+        {"retractor_anguli_oculi", "skull", 0.002f, 2, {{0.046f, 0.032f, 0.030f}, {0.050f, 0.026f, 0.000f}, {0, 0, 0}, {0, 0, 0}}},
+        {"frontalis", "skull", 0.003f, 3, {{0.006f, 0.078f, -0.030f}, {0.015f, 0.068f, 0.000f}, {0.020f, 0.058f, 0.020f}, {0, 0, 0}}},
+        {"malaris", "cheek", 0.003f, 2, {{0.040f, 0.020f, 0.045f}, {0.045f, 0.005f, 0.020f}, {0, 0, 0}, {0, 0, 0}}},
+        {"platysma", "neck", 0.004f, 3, {{0.035f, -0.045f, 0.000f}, {0.042f, -0.050f, -0.050f}, {0.046f, -0.052f, -0.095f}, {0, 0, 0}}},
+        {"sphincter_colli", "neck", 0.004f, 2, {{0.042f, -0.030f, -0.060f}, {0.050f, -0.030f, -0.100f}, {0, 0, 0}, {0, 0, 0}}},
+        {"auricularis_rostralis", "skull", 0.002f, 2, {{0.030f, 0.068f, -0.030f}, {0.040f, 0.066f, -0.045f}, {0, 0, 0}, {0, 0, 0}}},
+        {"auricularis_caudalis", "skull", 0.003f, 2, {{0.020f, 0.070f, -0.085f}, {0.036f, 0.066f, -0.062f}, {0, 0, 0}, {0, 0, 0}}},
+        {"zygomaticoauricularis", "cheek", 0.002f, 2, {{0.047f, 0.032f, -0.030f}, {0.046f, 0.016f, 0.015f}, {0, 0, 0}, {0, 0, 0}}},
+        {"nasalis", "muzzle", 0.002f, 2, {{0.006f, 0.030f, 0.100f}, {0.010f, 0.020f, 0.116f}, {0, 0, 0}, {0, 0, 0}}},
+        {"digastricus", "jaw", 0.004f, 2, {{0.020f, -0.046f, 0.000f}, {0.025f, -0.050f, -0.040f}, {0, 0, 0}, {0, 0, 0}}},
+    };
+    n = sizeof(table) / sizeof(table[0]);
+    return table;
+}
+
+inline status check_creature_params(const creature_params& p) {
+    auto bad = [](float v, float lo, float hi) { return !(v >= lo && v <= hi); };
+    if (bad(p.size, 0.05f, 50.0f)) return status::error(errc::invalid_argument, "creature size %g must be within 0.05 .. 50", double(p.size));
+    if (bad(p.snout_length, 0.5f, 2.0f))
+        return status::error(errc::invalid_argument, "creature snout_length %g must be within 0.5 .. 2", double(p.snout_length));
+    if (bad(p.ear_size, 0.3f, 3.0f)) return status::error(errc::invalid_argument, "creature ear_size %g must be within 0.3 .. 3", double(p.ear_size));
+    if (bad(p.eye_spacing, 0.7f, 1.4f))
+        return status::error(errc::invalid_argument, "creature eye_spacing %g must be within 0.7 .. 1.4", double(p.eye_spacing));
+    return status::success();
+}
+
+/// Key positions shared by the anatomy and its recipe (before the shape transform).
+struct creature_layout {
+    glm::vec3 eye{0.032f, 0.030f, 0.028f};
+    float eye_radius = 0.013f;
+    glm::vec3 nose{0.0f, 0.012f, 0.120f};
+    float nose_radius = 0.016f;
+    glm::vec3 ear[3];
+    float ear_radius[3];
+    glm::vec3 neck[3] = {{0.0f, -0.020f, -0.085f}, {0.0f, -0.035f, -0.115f}, {0.0f, -0.050f, -0.145f}};
+    float neck_radius[3] = {0.050f, 0.052f, 0.054f};
+
+    explicit creature_layout(const creature_params& p) {
+        eye.x *= p.eye_spacing;
+        const glm::vec3 root(0.036f, 0.066f, -0.050f);
+        const glm::vec3 dir[3] = {{0.0f, 0.0f, 0.0f}, {0.016f, 0.026f, -0.008f}, {0.030f, 0.050f, -0.012f}};
+        const float rad[3] = {0.016f, 0.012f, 0.006f};
+        for (int k = 0; k < 3; ++k) {
+            ear[k] = root + p.ear_size * dir[k];
+            // The root ring grows slower than the ear, so it stays on its side of the plane.
+            ear_radius[k] = rad[k] * (k == 0 ? std::sqrt(p.ear_size) : p.ear_size);
+        }
+    }
+};
+
+}  // namespace detail
+
+/// The built-in dog head anatomy.
+inline result<anatomy> make_builtin_creature(const creature_params& p, const context& ctx = default_context()) {
+    PELT_TRY(detail::check_creature_params(p));
+    detail::creature_rng rng{p.seed ^ 0x70656C74ull};
+    const detail::creature_shape shape{p.size, p.snout_length};
+    const detail::creature_layout lay(p);
+    auto vary = [&](float amount) { return 1.0f + amount * rng.symmetric(); };
+    anatomy a(ctx);
+    a.unit_scale = 1.0f;
+
+    auto add = [&](const char* name, part_kind kind, const char* region) -> anatomy_part& {
+        anatomy_part part(ctx);
+        part.name = name;
+        part.kind = kind;
+        part.region = region;
+        a.parts.push_back(std::move(part));
+        return a.parts.back();
+    };
+    // Skull: cranium and muzzle; mandible; teeth.
+    {
+        anatomy_part& skull = add("bone.skull", part_kind::bone, "skull");
+        PELT_TRY(detail::append_ellipsoid(skull.mesh, {0.0f, 0.030f, -0.030f},
+                                          glm::vec3(0.050f * vary(0.04f), 0.050f * vary(0.04f), 0.070f * vary(0.03f)), 3, shape, ctx));
+        PELT_TRY(detail::append_ellipsoid(skull.mesh, {0.0f, 0.004f, 0.058f},
+                                          glm::vec3(0.027f * vary(0.05f), 0.025f * vary(0.04f), 0.066f), 3, shape, ctx));
+        anatomy_part& jaw = add("bone.mandible", part_kind::bone, "jaw");
+        PELT_TRY(detail::append_ellipsoid(jaw.mesh, {0.0f, -0.036f, 0.038f},
+                                          glm::vec3(0.030f * vary(0.05f), 0.011f * vary(0.05f), 0.082f), 3, shape, ctx));
+        anatomy_part& teeth = add("bone.teeth", part_kind::bone, "mouth");
+        for (int jawi = 0; jawi < 2; ++jawi)
+            for (int side = -1; side <= 1; side += 2)
+                for (int k = 0; k < 6; ++k) {
+                    const float t = float(k) / 5.0f;
+                    const float z = 0.108f - 0.075f * t;
+                    const float x = float(side) * (0.005f + 0.017f * std::sqrt(t));
+                    const bool canine = k == 1;
+                    const float h = canine ? 0.007f : 0.0035f;
+                    const float y = jawi == 0 ? -0.019f : -0.027f;
+                    PELT_TRY(detail::append_ellipsoid(teeth.mesh, {x, y, z}, glm::vec3(0.0022f, h, 0.0025f), 1, shape, ctx));
+                }
+    }
+    // Organs.
+    for (int side = 0; side < 2; ++side) {
+        const float sx = side == 0 ? 1.0f : -1.0f;
+        anatomy_part& eye = add(side == 0 ? "organ.eye.L" : "organ.eye.R", part_kind::organ, side == 0 ? "eye.L" : "eye.R");
+        eye.spheres.push_back({shape(glm::vec3(sx * lay.eye.x, lay.eye.y, lay.eye.z)), lay.eye_radius * p.size});
+    }
+    {
+        anatomy_part& nose = add("organ.nose", part_kind::organ, "nose");
+        nose.spheres.push_back({shape(lay.nose), lay.nose_radius * p.size});
+        anatomy_part& tongue = add("organ.tongue", part_kind::organ, "mouth");
+        const glm::vec3 t[3] = {{0.0f, -0.024f, 0.0f}, {0.0f, -0.024f, 0.060f}, {0.0f, -0.022f, 0.098f}};
+        for (int k = 0; k < 2; ++k) tongue.capsules.push_back({shape(t[k]), shape(t[k + 1]), 0.008f * p.size});
+    }
+    // Muscles, both sides.
+    std::size_t nm = 0;
+    const detail::muscle_spec* ms = detail::creature_muscles(nm);
+    for (int side = 0; side < 2; ++side) {
+        const float sx = side == 0 ? 1.0f : -1.0f;
+        for (std::size_t i = 0; i < nm; ++i) {
+            std::string name = std::string("muscle.") + ms[i].name + (side == 0 ? ".L" : ".R");
+            anatomy_part& m = add(name.c_str(), part_kind::muscle, ms[i].region);
+            for (int k = 0; k + 1 < ms[i].count; ++k) {
+                const glm::vec3 pa(sx * ms[i].pts[k][0], ms[i].pts[k][1], ms[i].pts[k][2]);
+                const glm::vec3 pb(sx * ms[i].pts[k + 1][0], ms[i].pts[k + 1][1], ms[i].pts[k + 1][2]);
+                m.capsules.push_back({shape(pa), shape(pb), ms[i].radius * p.size});
+            }
+        }
+    }
+    // Markers: neck along its axis; ears from root to tip.
+    for (int k = 0; k < 3; ++k) {
+        std::string name = "marker.neck." + std::to_string(k);
+        anatomy_part& m = add(name.c_str(), part_kind::marker, "neck");
+        m.spheres.push_back({shape(lay.neck[k]), lay.neck_radius[k] * p.size});
+    }
+    for (int side = 0; side < 2; ++side) {
+        const float sx = side == 0 ? 1.0f : -1.0f;
+        for (int k = 0; k < 3; ++k) {
+            std::string name = std::string("marker.ear.") + (side == 0 ? "L." : "R.") + std::to_string(k);
+            anatomy_part& m = add(name.c_str(), part_kind::marker, side == 0 ? "ear_root.L" : "ear_root.R");
+            m.spheres.push_back({shape(glm::vec3(sx * lay.ear[k].x, lay.ear[k].y, lay.ear[k].z)), lay.ear_radius[k] * p.size});
+        }
+    }
+    PELT_TRY(validate(a));
+    return a;
+}
+
+/// The feature-point recipe of the built-in creature (skin side: left, x > 0).
+inline skin_recipe builtin_creature_recipe(const creature_params& p, const context& ctx = default_context()) {
+    skin_recipe r(ctx);
+    const float s = p.size;
+    const detail::creature_layout lay(p);
+    const detail::creature_shape shape{p.size, p.snout_length};
+    auto gen = [&](const char* name, generator_kind kind) -> feature_generator& {
+        feature_generator g(ctx);
+        g.name = name;
+        g.kind = kind;
+        r.generators.push_back(std::move(g));
+        return r.generators.back();
+    };
+    // The midline profile: top of the head, the muzzle, the nose (as seen
+    // across the plane), each swept by rays from its own centre.
+    {
+        feature_generator& g = gen("profile.top", generator_kind::plane_outline);
+        g.parts = {"bone.skull"};
+        g.angle_begin_deg = 160.0f;
+        g.angle_end_deg = 40.0f;
+        g.count = 10;
+        g.threshold = 0.004f * s;
+        g.region = "skull";
+        g.points = {shape(glm::vec3(0.0f, 0.030f, -0.030f))};
+    }
+    {
+        feature_generator& g = gen("profile.muzzle", generator_kind::plane_outline);
+        g.parts = {"bone.skull"};
+        g.angle_begin_deg = 105.0f;
+        g.angle_end_deg = 45.0f;
+        g.count = 7;
+        g.threshold = 0.004f * s;
+        g.region = "muzzle";
+        g.points = {shape(glm::vec3(0.0f, 0.004f, 0.058f))};
+    }
+    {
+        feature_generator& g = gen("nose", generator_kind::plane_outline);
+        g.parts = {"organ.nose", "bone.skull"};
+        g.angle_begin_deg = 70.0f;
+        g.angle_end_deg = -80.0f;
+        g.count = 7;
+        g.threshold = 0.003f * s;
+        g.points = {shape(lay.nose)};
+    }
+    // Lips along the orbicularis oris (front to the mouth corner).
+    for (int k = 0; k < 2; ++k) {
+        feature_generator& g = gen(k == 0 ? "mouth.upper" : "mouth.lower", generator_kind::muscle_path);
+        g.parts = {k == 0 ? "muscle.orbicularis_oris_upper.L" : "muscle.orbicularis_oris_lower.L"};
+        g.count = 6;
+        g.threshold = 0.002f * s;
+        g.hole = true;
+    }
+    {
+        feature_generator& g = gen("profile.bottom", generator_kind::plane_outline);
+        g.parts = {"bone.mandible"};
+        // Aim the first ray at the chin, whatever the muzzle length.
+        const glm::vec3 centre = shape(glm::vec3(0.0f, -0.005f, 0.02f));
+        const glm::vec3 chin = shape(glm::vec3(0.0f, -0.038f, 0.105f));
+        g.angle_begin_deg = std::atan2(chin.y - centre.y, chin.z - centre.z) * 57.29578f;
+        g.angle_end_deg = -150.0f;
+        g.count = 10;
+        g.points = {centre};
+        g.threshold = 0.004f * s;
+    }
+    // Neck rings at D0, D1, D2 around the neck markers' axis; the last is the opening.
+    for (int k = 0; k < 3; ++k) {
+        const char* names[3] = {"neck.0", "neck.1", "neck.lower"};
+        feature_generator& g = gen(names[k], generator_kind::marker_axis);
+        g.parts = {"marker.neck.0", "marker.neck.1", "marker.neck.2"};
+        g.radii = {lay.neck_radius[0] * s + 0.004f * s, lay.neck_radius[1] * s + 0.004f * s, lay.neck_radius[2] * s + 0.004f * s};
+        g.ring_begin = k;
+        g.ring_end = k + 1;
+        g.count = 7;
+        g.region = k == 2 ? "neck.lower" : "neck";
+        g.hole = k == 2;
+    }
+    // Eyelids (Fig. 4A): the opening ring and an outer ring.
+    {
+        feature_generator& g = gen("eye.L", generator_kind::eyelid_ring);
+        g.parts = {"organ.eye.L"};
+        g.count = 10;
+        g.distance = 0.0015f * s;
+        g.inclination_deg = 50.0f;
+        g.direction = glm::vec3(0.75f, 0.12f, 0.65f);
+        g.hole = true;
+        g.closed = true;
+    }
+    {
+        feature_generator& g = gen("eye.L.outer", generator_kind::eyelid_ring);
+        g.parts = {"organ.eye.L"};
+        g.count = 10;
+        g.distance = 0.006f * s;
+        g.inclination_deg = 80.0f;
+        g.direction = glm::vec3(0.75f, 0.12f, 0.65f);
+        g.region = "skull";
+    }
+    // Ear root (Fig. 4B): only the root ring is projected; a centre point closes it.
+    {
+        feature_generator& g = gen("ear_root.L", generator_kind::marker_axis);
+        g.parts = {"marker.ear.L.0", "marker.ear.L.1", "marker.ear.L.2"};
+        g.count = 8;
+        g.angle_begin_deg = 0.0f;
+        g.angle_end_deg = 360.0f;
+        g.closed = true;
+        g.projected_rings = 1;
+    }
+    {
+        feature_generator& g = gen("ear_root.L.centre", generator_kind::points);
+        g.points = {shape(lay.ear[0]) + glm::vec3(0.006f * s, 0.0f, 0.0f)};  // lateral only: projects onto the ring's centre
+        g.region = "skull";
+    }
+    // The lateral surface: points at a threshold along the muscles.
+    std::size_t nm = 0;
+    const detail::muscle_spec* ms = detail::creature_muscles(nm);
+    for (std::size_t i = 0; i < nm; ++i) {
+        const std::string n = ms[i].name;
+        if (n == "orbicularis_oris_upper" || n == "orbicularis_oris_lower" || n == "auricularis_rostralis" ||
+            n == "levator_anguli_oculi" || n == "sphincter_colli" || n == "retractor_anguli_oculi")
+            continue;
+        feature_generator& g = gen(("muscle." + n).c_str(), generator_kind::muscle_path);
+        g.parts = {"muscle." + n + ".L"};
+        g.count = ms[i].count + 1;
+        g.threshold = 0.004f * s;
+    }
+    {
+        feature_generator& g = gen("cranium.side", generator_kind::extremes);
+        g.parts = {"bone.skull"};
+        g.which = extreme_left;
+        g.threshold = 0.004f * s;
+    }
+    {
+        feature_generator& g = gen("nose.side", generator_kind::extremes);
+        g.parts = {"organ.nose"};
+        g.which = extreme_left;
+        g.threshold = 0.002f * s;
+        g.region = "muzzle";
+    }
+    r.outline = {"profile.top", "profile.muzzle", "nose", "mouth.upper", "-mouth.lower", "profile.bottom", "neck.0[-1]", "neck.1[-1]",
+                 "-neck.lower", "neck.1[0]", "neck.0[0]"};
+    {
+        topology_rule rule(ctx);
+        rule.name = "holes";
+        rule.kind = rule_kind::at_most_two;
+        // The ear root is not listed: its ring projects to a thin ellipse
+        // whose tips form three-point triangles; the ear attaches to a
+        // closed patch (ring plus centre) instead of a hole.
+        rule.regions = {"eye.L", "nose", "mouth"};
+        r.rules.push_back(std::move(rule));
+    }
+    {
+        topology_rule rule(ctx);
+        rule.name = "lower neck";
+        rule.kind = rule_kind::joins_only;
+        rule.regions = {"neck.lower"};
+        rule.allowed = {"neck"};
+        r.rules.push_back(std::move(rule));
+    }
+    return r;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_ANATOMY_BUILTIN_CREATURE_HPP
+// ---- end pelt/anatomy/builtin_creature.hpp ----
 // ---- begin pelt/fur/fins.hpp ----
 // pelt/fur/fins.hpp - fins for shell fur silhouettes (Lengyel, Praun,
 // Finkelstein, Hoppe 2001): one textured quad per skin edge, standing from
@@ -12089,6 +12570,747 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_SKIN_WARM_TOWEL_HPP
 // ---- end pelt/skin/warm_towel.hpp ----
+// ---- begin pelt/skin/topology_rules.hpp ----
+// pelt/skin/topology_rules.hpp - the anatomical topology rules that filter
+// the half skin's triangulation, after "Anatomy-guided bottom-up creature
+// skinning" (Navarro Newball, Herrera Botero, Loaiza Buitrago): no triangle
+// joins more than two points of one hole region (eyes, nose, ear roots,
+// mouth), and lower-neck points join only neck points. Rules are data
+// (pelt::topology_rule in a skin_recipe) so other creatures add theirs.
+//
+//   at_most_two: for each listed region, a triangle with all three points in
+//                it is removed.
+//   joins_only:  a triangle with a point in a listed region is removed unless
+//                every point is in a listed region or in `allowed`.
+//
+// Complexity: compiling is O(rules x regions x names); testing a triangle is
+// O(listed regions). Allocations: the compiled tables (context allocator).
+#ifndef PELT_SKIN_TOPOLOGY_RULES_HPP
+#define PELT_SKIN_TOPOLOGY_RULES_HPP
+
+
+#include <cstdint>
+#include <string>
+
+PELT_NAMESPACE_BEGIN
+
+/// Rules resolved against a region names table.
+class compiled_rules {
+public:
+    explicit compiled_rules(const context& ctx = default_context())
+        : kind_(ctx.allocator_for<rule_kind>()), start_(ctx.allocator_for<std::uint32_t>()),
+          listed_(ctx.allocator_for<region_id>()), allowed_start_(ctx.allocator_for<std::uint32_t>()),
+          allowed_(ctx.allocator_for<region_id>()) {}
+
+    /// Resolve `rules` against `region_names`. A rule naming a region no
+    /// feature point has is an error (a typo would silently disable it),
+    /// unless `allow_missing` (shared rule sets across creatures).
+    static result<compiled_rules> compile(const vector<topology_rule>& rules, const vector<std::string>& region_names,
+                                          bool allow_missing = false, const context& ctx = default_context()) {
+        compiled_rules c(ctx);
+        c.start_.push_back(0);
+        c.allowed_start_.push_back(0);
+        auto find = [&](const std::string& n) -> region_id {
+            for (std::size_t i = 0; i < region_names.size(); ++i)
+                if (region_names[i] == n) return static_cast<region_id>(i);
+            return no_region;
+        };
+        for (std::size_t i = 0; i < rules.size(); ++i) {
+            const topology_rule& r = rules[i];
+            if (r.regions.empty())
+                return status::error(errc::invalid_argument, "topology rule %zu '%s' lists no regions", i, r.name.c_str());
+            if (r.kind == rule_kind::joins_only && r.allowed.empty())
+                return status::error(errc::invalid_argument, "topology rule %zu '%s' (joins_only) has no 'allowed' regions", i,
+                                     r.name.c_str());
+            for (int pass = 0; pass < 2; ++pass) {
+                const vector<std::string>& names = pass == 0 ? r.regions : r.allowed;
+                for (const std::string& n : names) {
+                    const region_id id = find(n);
+                    if (id == no_region) {
+                        if (allow_missing) continue;
+                        return status::error(errc::invalid_argument,
+                                             "topology rule %zu '%s' names region '%s', which no feature point has", i,
+                                             r.name.c_str(), n.c_str());
+                    }
+                    (pass == 0 ? c.listed_ : c.allowed_).push_back(id);
+                }
+            }
+            c.kind_.push_back(r.kind);
+            c.start_.push_back(static_cast<std::uint32_t>(c.listed_.size()));
+            c.allowed_start_.push_back(static_cast<std::uint32_t>(c.allowed_.size()));
+        }
+        return c;
+    }
+
+    std::size_t size() const noexcept { return kind_.size(); }
+
+    /// The first rule that removes a triangle with these labels, or -1.
+    int violated(const region_id lab[3]) const noexcept {
+        for (std::size_t r = 0; r < kind_.size(); ++r) {
+            if (kind_[r] == rule_kind::at_most_two) {
+                for (std::uint32_t k = start_[r]; k < start_[r + 1]; ++k) {
+                    const region_id id = listed_[k];
+                    if (lab[0] == id && lab[1] == id && lab[2] == id) return int(r);
+                }
+            } else {
+                bool touches = false, all_ok = true;
+                for (int j = 0; j < 3; ++j) {
+                    bool listed = false, allowed = false;
+                    for (std::uint32_t k = start_[r]; k < start_[r + 1]; ++k) listed |= lab[j] == listed_[k];
+                    for (std::uint32_t k = allowed_start_[r]; k < allowed_start_[r + 1]; ++k) allowed |= lab[j] == allowed_[k];
+                    touches |= listed;
+                    all_ok &= listed || allowed;
+                }
+                if (touches && !all_ok) return int(r);
+            }
+        }
+        return -1;
+    }
+
+private:
+    vector<rule_kind> kind_;
+    vector<std::uint32_t> start_;
+    vector<region_id> listed_;
+    vector<std::uint32_t> allowed_start_;
+    vector<region_id> allowed_;
+};
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_SKIN_TOPOLOGY_RULES_HPP
+// ---- end pelt/skin/topology_rules.hpp ----
+// ---- begin pelt/skin/mirror_stitch.hpp ----
+// pelt/skin/mirror_stitch.hpp - the second half of the bottom-up skin
+// (Navarro Newball, Herrera Botero, Loaiza Buitrago): mirror the half skin
+// across the mirror plane and stitch the two halves along the midline,
+// sharing the midline vertices; and the UV layout (each half's mirror-plane
+// projection is a planar chart; the two charts sit side by side in [0,1]^2).
+//
+// UV seam choice: the skin mesh stays position-welded (one vertex per
+// midline point, what the warm towel and any cloth-like stage need); a
+// midline vertex carries the skin side's chart UV in mesh.uvs and the
+// mirrored chart's UV in seam_uvs. split_uv_seam() makes the texturing copy
+// where triangles of the mirrored half use duplicated midline vertices.
+//
+// Complexity: O(V + F). Allocations: the output mesh and tables (context).
+#ifndef PELT_SKIN_MIRROR_STITCH_HPP
+#define PELT_SKIN_MIRROR_STITCH_HPP
+
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+
+PELT_NAMESPACE_BEGIN
+
+/// Per vertex: which side of the mirror plane it belongs to.
+enum class skin_side : std::uint8_t { midline = 0, skin = 1, mirrored = 2 };
+
+/// Mirror `half` (triangles counter-clockwise seen from the skin side) and
+/// stitch: vertices flagged in `shared` are snapped onto the plane and used
+/// by both halves; the others get a mirrored copy. Mirrored triangles are
+/// reversed so the whole mesh stays outward oriented. Regions map through
+/// `mirror_region` (per region id; empty: unchanged). `side` gets one entry
+/// per output vertex.
+inline status mirror_and_stitch(mesh& out, vector<skin_side>& side, const mesh& half, const std::uint8_t* shared,
+                                const plane_frame& frame, const vector<region_id>& mirror_region,
+                                const context& ctx = default_context()) {
+    const std::size_t n = half.positions.size();
+    if (n == 0 || half.indices.empty()) return status::error(errc::degenerate_input, "the half skin is empty");
+    PELT_TRY(validate(view_of(half)));
+    if (!shared) return status::error(errc::invalid_argument, "mirror_and_stitch needs the shared (midline) flags");
+    out = mesh(ctx);
+    vector<std::uint32_t> mirror_of = ctx.make_vector<std::uint32_t>(n, 0u);
+    out.positions.reserve(2 * n);
+    side.assign(n, skin_side::skin);
+    for (std::size_t i = 0; i < n; ++i) {
+        glm::vec3 p = half.positions[i];
+        if (shared[i]) {
+            p = frame.snap(p);
+            side[i] = skin_side::midline;
+        }
+        out.positions.push_back(p);
+    }
+    const bool has_regions = half.regions.size() == n;
+    if (has_regions) out.regions.assign(half.regions.begin(), half.regions.end());
+    for (std::size_t i = 0; i < n; ++i) {
+        if (shared[i]) {
+            mirror_of[i] = static_cast<std::uint32_t>(i);
+            continue;
+        }
+        const glm::vec3 p = out.positions[i];
+        mirror_of[i] = static_cast<std::uint32_t>(out.positions.size());
+        out.positions.push_back(p - 2.0f * frame.side_distance(p) * frame.n);
+        side.push_back(skin_side::mirrored);
+        if (has_regions) {
+            const region_id r = half.regions[i];
+            out.regions.push_back(r < mirror_region.size() ? mirror_region[r] : r);
+        }
+    }
+    const std::size_t f = half.indices.size() / 3;
+    out.indices.reserve(6 * f);
+    out.indices.insert(out.indices.end(), half.indices.begin(), half.indices.end());
+    for (std::size_t t = 0; t < f; ++t) {
+        out.indices.push_back(mirror_of[half.indices[3 * t]]);
+        out.indices.push_back(mirror_of[half.indices[3 * t + 2]]);
+        out.indices.push_back(mirror_of[half.indices[3 * t + 1]]);
+    }
+    return status::success();
+}
+
+/// The two planar charts: the skin side in u in [0, 0.5], the mirrored side
+/// in [0.5, 1] as its mirror image (back of the head at u = 0 and u = 1, the
+/// snouts meeting near u = 0.5); v runs up.
+struct skin_uv_layout {
+    double up_min = 0, forward_min = 0, scale = 1;
+    float margin = 0.01f;
+
+    glm::vec2 chart(const glm::vec3& p, const plane_frame& f, bool mirrored) const noexcept {
+        const glm::dvec2 q = f.to_2d(p);
+        const float u = float(margin + (q.y - forward_min) * scale);
+        const float v = float(margin + (q.x - up_min) * scale);
+        return mirrored ? glm::vec2(1.0f - u, v) : glm::vec2(u, v);
+    }
+};
+
+/// Fit the charts to the points' projection (aspect kept).
+inline skin_uv_layout fit_uv_layout(const vector<glm::vec3>& positions, const plane_frame& f, float margin = 0.01f) {
+    skin_uv_layout l;
+    l.margin = margin;
+    double amin = std::numeric_limits<double>::max(), amax = -amin, bmin = amin, bmax = -amin;
+    for (const glm::vec3& p : positions) {
+        const glm::dvec2 q = f.to_2d(p);
+        amin = std::min(amin, q.x), amax = std::max(amax, q.x);
+        bmin = std::min(bmin, q.y), bmax = std::max(bmax, q.y);
+    }
+    const double ra = std::max(amax - amin, 1e-12), rb = std::max(bmax - bmin, 1e-12);
+    l.up_min = amin;
+    l.forward_min = bmin;
+    l.scale = std::min((0.5 - 2.0 * margin) / rb, (1.0 - 2.0 * margin) / ra);
+    return l;
+}
+
+/// Fill m.uvs (skin side chart for skin and midline vertices, mirrored chart
+/// for mirrored ones) and seam_uvs (the mirrored chart's UV for every vertex;
+/// it differs from m.uvs on the midline only).
+inline void compute_skin_uvs(mesh& m, vector<glm::vec2>& seam_uvs, const vector<skin_side>& side, const plane_frame& f,
+                             const skin_uv_layout& l) {
+    m.uvs.resize(m.positions.size());
+    seam_uvs.resize(m.positions.size());
+    for (std::size_t i = 0; i < m.positions.size(); ++i) {
+        const bool mir = side[i] == skin_side::mirrored;
+        m.uvs[i] = l.chart(m.positions[i], f, mir);
+        seam_uvs[i] = side[i] == skin_side::midline ? l.chart(m.positions[i], f, true) : m.uvs[i];
+    }
+}
+
+/// The texturing copy of a welded skin: every midline vertex used by a
+/// triangle of the mirrored half gets a duplicate carrying its seam UV.
+/// A triangle belongs to the mirrored half when any of its vertices does.
+/// `remap` (optional) receives, per output vertex, the welded vertex index.
+inline status split_uv_seam(mesh& out, const mesh& welded, const vector<skin_side>& side, const vector<glm::vec2>& seam_uvs,
+                            vector<std::uint32_t>* remap = nullptr, const context& ctx = default_context()) {
+    const std::size_t n = welded.positions.size();
+    if (side.size() != n || seam_uvs.size() != n || welded.uvs.size() != n)
+        return status::error(errc::invalid_argument, "split_uv_seam needs side, seam_uvs and uvs per vertex (%zu vertices)", n);
+    out = welded;
+    vector<std::uint32_t> dup = ctx.make_vector<std::uint32_t>(n, 0xFFFFFFFFu);
+    if (remap) {
+        remap->resize(n);
+        for (std::size_t i = 0; i < n; ++i) (*remap)[i] = static_cast<std::uint32_t>(i);
+    }
+    for (std::size_t t = 0; t + 2 < out.indices.size(); t += 3) {
+        bool mir = false;
+        for (int k = 0; k < 3; ++k) mir |= side[out.indices[t + k]] == skin_side::mirrored;
+        if (!mir) continue;
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t v = out.indices[t + k];
+            if (side[v] != skin_side::midline) continue;
+            if (dup[v] == 0xFFFFFFFFu) {
+                dup[v] = static_cast<std::uint32_t>(out.positions.size());
+                out.positions.push_back(welded.positions[v]);
+                out.uvs.push_back(seam_uvs[v]);
+                if (welded.normals.size() == n) out.normals.push_back(welded.normals[v]);
+                if (welded.regions.size() == n) out.regions.push_back(welded.regions[v]);
+                if (remap) remap->push_back(v);
+            }
+            out.indices[t + k] = dup[v];
+        }
+    }
+    return status::success();
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_SKIN_MIRROR_STITCH_HPP
+// ---- end pelt/skin/mirror_stitch.hpp ----
+// ---- begin pelt/skin/bottom_up.hpp ----
+// pelt/skin/bottom_up.hpp - the bottom-up skin of "Anatomy-guided bottom-up
+// creature skinning" (Navarro Newball, Herrera Botero, Loaiza Buitrago):
+//   1. feature points from the anatomy (pelt/anatomy/feature_points.hpp);
+//   2. half skin: the skin side's points are projected onto the mirror
+//      plane and triangulated with pelt's constrained Delaunay (the recipe's
+//      outline as the outer constraint loop; closed hole chains, e.g. eyelid
+//      rings, as hole loops with a seed inside);
+//   3. the triangles are filtered by the recipe's topology rules
+//      (pelt/skin/topology_rules.hpp) and lifted back to 3D; the outline's
+//      midline points lie on the plane so the halves meet;
+//   4. mirror and stitch, sharing the midline vertices: the openings (eyes,
+//      mouth, neck) are boundary loops, the rest is a manifold, outward
+//      oriented surface (checked, with a clear error when a recipe breaks it);
+//   5. Loop subdivision (pelt/geometry/subdivision.hpp), midline kept on the
+//      plane; planar UV charts per half; region labels per vertex; a report.
+//
+// Complexity: O(P log P) for P feature points (Delaunay), then O(4^L F) for
+// L subdivision levels. Allocations: through the context (the Delaunay
+// working set, the coarse and final meshes, the report tables); names are
+// std::string.
+#ifndef PELT_SKIN_BOTTOM_UP_HPP
+#define PELT_SKIN_BOTTOM_UP_HPP
+
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+
+PELT_NAMESPACE_BEGIN
+
+struct skin_options {
+    int subdivision_levels = 2;
+    /// Points closer than this to the mirror plane (meters x unit_scale^-1)
+    /// count as on it; points further than this on the wrong side are an error.
+    float midline_tolerance = 1e-5f;
+    /// Projected points closer than this (in the plane) are merged.
+    double duplicate_tolerance = 1e-7;
+    /// Accept rules that name regions no point has (shared rule sets).
+    bool allow_missing_rule_regions = false;
+    float uv_margin = 0.01f;
+    bool compute_normals = true;
+};
+
+struct skin_report {
+    std::size_t feature_points = 0, projected_points = 0, duplicate_points = 0, unused_points = 0;
+    vector<std::size_t> points_per_region;   ///< by region id (skin side, projected points)
+    std::size_t delaunay_triangles = 0;      ///< kept by the triangulation (inside the outline, outside holes)
+    std::size_t removed_as_hole = 0;         ///< removed by hole seeds
+    vector<std::size_t> removed_per_rule;    ///< by recipe rule
+    std::size_t half_vertices = 0, half_triangles = 0, midline_vertices = 0;
+    std::size_t coarse_vertices = 0, coarse_triangles = 0;
+    std::size_t vertices = 0, triangles = 0;
+    topology_report topology;                ///< of the final mesh
+    std::size_t boundary_loops = 0;
+    std::ptrdiff_t euler_characteristic = 0;
+    int genus = 0;                           ///< (2 - chi - boundary loops) / 2
+    bool manifold = false, oriented = false;
+    double seconds_points = 0, seconds_triangulate = 0, seconds_stitch = 0, seconds_subdivide = 0, seconds_uv = 0,
+           seconds_total = 0;
+
+    explicit skin_report(const context& ctx = default_context())
+        : points_per_region(ctx.allocator_for<std::size_t>()), removed_per_rule(ctx.allocator_for<std::size_t>()) {}
+};
+
+struct skin_result {
+    pelt::mesh mesh;                     ///< welded, subdivided skin: positions, normals, uvs, regions
+    skin_report report;
+    vector<std::string> region_names;    ///< mesh.regions index this (".L" regions get a ".R" twin)
+    vector<skin_side> side;              ///< per vertex of `mesh`
+    vector<glm::vec2> seam_uvs;          ///< per vertex: the mirrored chart's UV (differs on the midline)
+    pelt::mesh half;                     ///< the lifted half skin before mirroring (preview, debugging)
+    pelt::mesh coarse;                   ///< the stitched mesh before subdivision
+    feature_set features;
+
+    explicit skin_result(const context& ctx = default_context())
+        : mesh(ctx), report(ctx), region_names(ctx.allocator_for<std::string>()), side(ctx.allocator_for<skin_side>()),
+          seam_uvs(ctx.allocator_for<glm::vec2>()), half(ctx), coarse(ctx), features(ctx) {}
+
+    /// The id of a region name in region_names, or no_region.
+    region_id find_region(const char* name) const noexcept {
+        for (std::size_t i = 0; i < region_names.size(); ++i)
+            if (region_names[i] == name) return static_cast<region_id>(i);
+        return no_region;
+    }
+};
+
+namespace detail {
+
+inline double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+inline std::string mirrored_region_name(const std::string& n) {
+    const std::size_t s = n.size();
+    if (s >= 2 && n[s - 2] == '.' && (n[s - 1] == 'L' || n[s - 1] == 'R')) {
+        std::string m = n;
+        m[s - 1] = n[s - 1] == 'L' ? 'R' : 'L';
+        return m;
+    }
+    return n;
+}
+
+}  // namespace detail
+
+/// The whole bottom-up skin. See the file comment for the stages.
+inline result<skin_result> build_skin(const anatomy& a, const skin_recipe& recipe, const skin_options& o = {},
+                                      const context& ctx = default_context()) {
+    using clock = std::chrono::steady_clock;
+    const clock::time_point t_start = clock::now();
+    PELT_TRY(validate(a));
+    if (o.subdivision_levels < 0 || o.subdivision_levels > 6)
+        return status::error(errc::invalid_argument, "subdivision_levels %d must be within 0..6", o.subdivision_levels);
+    if (!(o.midline_tolerance >= 0.0f) || !std::isfinite(o.midline_tolerance) || !(o.duplicate_tolerance >= 0.0) ||
+        !std::isfinite(o.duplicate_tolerance))
+        return status::error(errc::invalid_argument, "skin tolerances must be finite and non-negative");
+    skin_result res(ctx);
+    skin_report& rep = res.report;
+    const plane_frame fr = plane_frame::of(a.plane);
+
+    // 1. Feature points.
+    clock::time_point t0 = clock::now();
+    PELT_TRY(generate_feature_points(res.features, a, recipe));
+    const feature_set& fs = res.features;
+    rep.feature_points = fs.points.size();
+    auto gen_name = [&](std::uint32_t i) { return recipe.generators[fs.points[i].generator].name.c_str(); };
+    vector<std::uint32_t> proj = ctx.make_vector<std::uint32_t>();  // feature index per projected point
+    vector<std::uint32_t> local = ctx.make_vector<std::uint32_t>(fs.points.size(), 0xFFFFFFFFu);
+    for (std::uint32_t i = 0; i < fs.points.size(); ++i) {
+        const feature_point& p = fs.points[i];
+        if (!(p.flags & feature_projected)) continue;
+        if (!detail::finite3(p.position))
+            return status::error(errc::invalid_argument, "feature point %u of generator '%s' is NaN or infinite", i, gen_name(i));
+        const float d = fr.side_distance(p.position);
+        if (d < -o.midline_tolerance)
+            return status::error(errc::invalid_argument,
+                                 "feature point %u of generator '%s' is %g units on the wrong side of the mirror plane: the "
+                                 "half skin is built from the side the plane normal points to (mirror the generator or its parts)",
+                                 i, gen_name(i), double(-d));
+        local[i] = static_cast<std::uint32_t>(proj.size());
+        proj.push_back(i);
+    }
+    rep.projected_points = proj.size();
+    if (proj.size() < 3)
+        return status::error(errc::degenerate_input, "only %zu projected feature points: a skin needs at least three", proj.size());
+    rep.points_per_region.assign(fs.region_names.size(), 0);
+    for (std::uint32_t i : proj) ++rep.points_per_region[fs.points[i].region];
+    auto compiled = compiled_rules::compile(recipe.rules, fs.region_names, o.allow_missing_rule_regions, ctx);
+    if (!compiled) return compiled.error();
+    rep.seconds_points = detail::seconds_since(t0);
+
+    // 2. Project and triangulate.
+    t0 = clock::now();
+    vector<glm::dvec2> pts = ctx.make_vector<glm::dvec2>(proj.size());
+    for (std::size_t k = 0; k < proj.size(); ++k) pts[k] = fr.to_2d(fs.points[proj[k]].position);
+    {
+        // All on one line? Largest triangle from the two furthest points.
+        std::size_t i0 = 0, i1 = 0;
+        double best = -1.0;
+        for (std::size_t k = 1; k < pts.size(); ++k) {
+            const double d = glm::length(pts[k] - pts[0]);
+            if (d > best) best = d, i1 = k;
+        }
+        const glm::dvec2 e = pts[i1] - pts[i0];
+        double area = 0.0;
+        for (const glm::dvec2& q : pts) area = std::max(area, std::fabs(e.x * (q.y - pts[i0].y) - e.y * (q.x - pts[i0].x)));
+        if (!(best > 0.0) || area <= 1e-12 * best * best)
+            return status::error(errc::degenerate_input,
+                                 "the %zu projected feature points are all on one line (or one point) in the mirror plane",
+                                 pts.size());
+    }
+    if (recipe.outline.empty())
+        return status::error(errc::invalid_argument,
+                             "skin recipe has no 'outline': list the generators whose chains form the half skin's boundary");
+    vector<std::uint32_t> outline = ctx.make_vector<std::uint32_t>();  // local indices, in loop order
+    for (const std::string& entry : recipe.outline) {
+        // "name", "-name" (backwards) or "name[k]" (one point; k < 0 counts from the end).
+        const bool rev = !entry.empty() && entry[0] == '-';
+        std::string nm = rev ? entry.substr(1) : entry;
+        bool single = false;
+        long pick = 0;
+        if (!nm.empty() && nm.back() == ']') {
+            const std::size_t lb = nm.rfind('[');
+            char* end = nullptr;
+            const std::string num = lb == std::string::npos ? std::string() : nm.substr(lb + 1, nm.size() - lb - 2);
+            pick = std::strtol(num.c_str(), &end, 10);
+            if (lb == std::string::npos || num.empty() || !end || *end != '\0')
+                return status::error(errc::invalid_argument, "skin recipe outline entry '%s': expected name[index]", entry.c_str());
+            single = true;
+            nm = nm.substr(0, lb);
+        }
+        std::size_t gi = recipe.generators.size();
+        for (std::size_t g = 0; g < recipe.generators.size(); ++g)
+            if (recipe.generators[g].name == nm) gi = g;
+        if (gi == recipe.generators.size())
+            return status::error(errc::invalid_argument, "skin recipe outline names generator '%s', which the recipe does not have",
+                                 nm.c_str());
+        std::uint32_t b = fs.generator_begin[gi], e = fs.generator_begin[gi + 1];
+        if (single) {
+            const long cnt = long(e - b);
+            const long at = pick < 0 ? cnt + pick : pick;
+            if (at < 0 || at >= cnt)
+                return status::error(errc::invalid_argument, "skin recipe outline entry '%s': generator '%s' has %ld points",
+                                     entry.c_str(), nm.c_str(), cnt);
+            b = b + std::uint32_t(at);
+            e = b + 1;
+        }
+        for (std::uint32_t k = 0; k < e - b; ++k) {
+            const std::uint32_t fi = rev ? e - 1 - k : b + k;
+            if (local[fi] == 0xFFFFFFFFu) continue;
+            if (!outline.empty() && glm::length(pts[outline.back()] - pts[local[fi]]) <= o.duplicate_tolerance) continue;
+            outline.push_back(local[fi]);
+        }
+    }
+    while (outline.size() > 1 && glm::length(pts[outline.back()] - pts[outline.front()]) <= o.duplicate_tolerance) outline.pop_back();
+    if (outline.size() < 3)
+        return status::error(errc::degenerate_input, "the skin outline has %zu distinct points: at least three are needed", outline.size());
+    vector<std::uint8_t> on_outline = ctx.make_vector<std::uint8_t>(proj.size(), 0);
+    vector<std::uint32_t> cons = ctx.make_vector<std::uint32_t>();
+    for (std::size_t k = 0; k < outline.size(); ++k) {
+        if (on_outline[outline[k]])
+            return status::error(errc::invalid_argument, "feature point %u of generator '%s' appears twice on the skin outline",
+                                 proj[outline[k]], gen_name(proj[outline[k]]));
+        on_outline[outline[k]] = 1;
+        cons.push_back(outline[k]);
+        cons.push_back(outline[(k + 1) % outline.size()]);
+    }
+    vector<glm::dvec2> seeds = ctx.make_vector<glm::dvec2>();
+    for (std::size_t g = 0; g < recipe.generators.size(); ++g) {
+        const feature_generator& gen = recipe.generators[g];
+        if (!gen.closed || !gen.hole) continue;
+        vector<std::uint32_t> ring = ctx.make_vector<std::uint32_t>();
+        for (std::uint32_t fi = fs.generator_begin[g]; fi < fs.generator_begin[g + 1]; ++fi)
+            if (local[fi] != 0xFFFFFFFFu) ring.push_back(local[fi]);
+        if (ring.size() < 3) continue;
+        glm::dvec2 c(0.0);
+        for (std::size_t k = 0; k < ring.size(); ++k) {
+            c += pts[ring[k]];
+            cons.push_back(ring[k]);
+            cons.push_back(ring[(k + 1) % ring.size()]);
+        }
+        seeds.push_back(c / double(ring.size()));
+    }
+    delaunay_options dopt;
+    dopt.constraints = cons.data();
+    dopt.constraint_count = cons.size() / 2;
+    dopt.on_intersection = delaunay_options::intersection_policy::reject;
+    dopt.hole_seeds = seeds.data();
+    dopt.hole_seed_count = seeds.size();
+    dopt.remove_outside_constraints = true;
+    dopt.duplicate_tolerance = o.duplicate_tolerance;
+    auto tri = delaunay_2d_with([&](std::size_t i) { return pts[i]; }, pts.size(), dopt, ctx);
+    if (!tri) {
+        status s = tri.error();
+        return s.prepend("half skin triangulation (the outline or a hole ring may cross itself or another): ");
+    }
+    rep.duplicate_points = tri->duplicate_count;
+    rep.removed_as_hole = tri->removed_as_hole;
+    rep.delaunay_triangles = tri->triangles.size() / 3;
+    if (!tri->steiner_points.empty())
+        return status::error(errc::invalid_argument, "half skin triangulation added %zu Steiner points", tri->steiner_points.size());
+
+    // 3. Topology rules, lift back.
+    rep.removed_per_rule.assign(compiled->size(), 0);
+    vector<std::uint32_t> kept = ctx.make_vector<std::uint32_t>();
+    for (std::size_t t = 0; t + 2 < tri->triangles.size(); t += 3) {
+        std::uint32_t id[3];
+        region_id lab[3];
+        for (int k = 0; k < 3; ++k) {
+            id[k] = tri->triangles[t + k];
+            if (id[k] >= pts.size())
+                return status::error(errc::invalid_argument, "half skin triangulation returned an out-of-range point");
+            lab[k] = fs.points[proj[id[k]]].region;
+        }
+        const int r = compiled->violated(lab);
+        if (r >= 0) {
+            ++rep.removed_per_rule[std::size_t(r)];
+            continue;
+        }
+        kept.insert(kept.end(), id, id + 3);
+    }
+    if (kept.empty()) return status::error(errc::degenerate_input, "no triangle of the half skin is left after the topology rules");
+    vector<std::uint32_t> vmap = ctx.make_vector<std::uint32_t>(pts.size(), 0xFFFFFFFFu);
+    mesh& half = res.half;
+    for (std::uint32_t& v : kept) {
+        if (vmap[v] == 0xFFFFFFFFu) {
+            vmap[v] = static_cast<std::uint32_t>(half.positions.size());
+            half.positions.push_back(fs.points[proj[v]].position);
+            half.regions.push_back(fs.points[proj[v]].region);
+        }
+        v = vmap[v];
+    }
+    half.indices = std::move(kept);
+    rep.unused_points = pts.size() - half.positions.size();
+    rep.half_vertices = half.positions.size();
+    rep.half_triangles = half.indices.size() / 3;
+    rep.seconds_triangulate = detail::seconds_since(t0);
+
+    // 4. Mirror and stitch.
+    t0 = clock::now();
+    boundary_loops half_loops(ctx);
+    auto htopo = analyze_topology(view_of(half), &half_loops, ctx);
+    if (!htopo) return htopo.error();
+    if (!htopo->manifold())
+        return status::error(errc::degenerate_input,
+                             "the half skin is not manifold after the topology rules (%zu non-manifold vertices, %zu edges): "
+                             "a rule removed triangles that pinch the surface; add feature points or relax the rule",
+                             htopo->nonmanifold_vertices, htopo->nonmanifold_edges);
+    vector<std::uint8_t> boundary = ctx.make_vector<std::uint8_t>(half.positions.size(), 0);
+    for (std::uint32_t v : half_loops.vertices) boundary[v] = 1;
+    vector<std::uint32_t> feature_of = ctx.make_vector<std::uint32_t>(half.positions.size(), 0u);
+    for (std::size_t k = 0; k < pts.size(); ++k)
+        if (vmap[k] != 0xFFFFFFFFu) feature_of[vmap[k]] = proj[k];
+    vector<std::uint8_t> shared = ctx.make_vector<std::uint8_t>(half.positions.size(), 0);
+    for (std::size_t v = 0; v < half.positions.size(); ++v) {
+        const std::uint32_t fi = feature_of[v];
+        const bool near = std::fabs(fr.side_distance(half.positions[v])) <= o.midline_tolerance;
+        const bool mid = (fs.points[fi].flags & feature_midline) || near;
+        if (mid && !boundary[v])
+            return status::error(errc::invalid_argument,
+                                 "feature point %u of generator '%s' lies on the mirror plane inside the skin outline: move it "
+                                 "off the plane or put its generator on the outline",
+                                 fi, gen_name(fi));
+        if (!mid && near)
+            return status::error(errc::invalid_argument, "feature point %u of generator '%s' is on the mirror plane", fi, gen_name(fi));
+        shared[v] = mid ? 1 : 0;
+        if (mid) ++rep.midline_vertices;
+    }
+    // An edge between two midline vertices must be an outline edge, else the
+    // two halves would both own it (a triangle spanning the head's width).
+    for (std::size_t t = 0; t < half.indices.size(); t += 3)
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t p = half.indices[t + std::size_t(k)], q = half.indices[t + std::size_t((k + 1) % 3)];
+            if (!shared[p] || !shared[q]) continue;
+            bool on_boundary = false;
+            for (std::size_t l = 0; l < half_loops.size() && !on_boundary; ++l) {
+                const std::uint32_t* lp = half_loops.loop(l);
+                const std::size_t ls = half_loops.loop_size(l);
+                for (std::size_t j = 0; j < ls; ++j)
+                    if ((lp[j] == p && lp[(j + 1) % ls] == q) || (lp[j] == q && lp[(j + 1) % ls] == p)) on_boundary = true;
+            }
+            if (!on_boundary)
+                return status::error(errc::degenerate_input,
+                                     "the half skin joins midline points %u ('%s') and %u ('%s') across its inside: add feature "
+                                     "points off the plane between them",
+                                     feature_of[p], gen_name(feature_of[p]), feature_of[q], gen_name(feature_of[q]));
+        }
+    // Region names: every ".L" region gets its ".R" twin for the mirrored half.
+    res.region_names.assign(fs.region_names.begin(), fs.region_names.end());
+    vector<region_id> mirror_region = ctx.make_vector<region_id>(fs.region_names.size(), no_region);
+    for (std::size_t r = 0; r < fs.region_names.size(); ++r) {
+        const std::string m = detail::mirrored_region_name(fs.region_names[r]);
+        region_id id = no_region;
+        for (std::size_t j = 0; j < res.region_names.size(); ++j)
+            if (res.region_names[j] == m) id = static_cast<region_id>(j);
+        if (id == no_region) {
+            res.region_names.push_back(m);
+            id = static_cast<region_id>(res.region_names.size() - 1);
+        }
+        mirror_region[r] = id;
+    }
+    vector<skin_side> coarse_side = ctx.make_vector<skin_side>();
+    PELT_TRY(mirror_and_stitch(res.coarse, coarse_side, half, shared.data(), fr, mirror_region, ctx));
+    rep.coarse_vertices = res.coarse.positions.size();
+    rep.coarse_triangles = res.coarse.indices.size() / 3;
+    auto ctopo = analyze_topology(view_of(res.coarse), nullptr, ctx);
+    if (!ctopo) return ctopo.error();
+    if (!ctopo->manifold() || !ctopo->oriented())
+        return status::error(errc::degenerate_input,
+                             "the stitched skin is not a manifold, oriented surface (%zu non-manifold edges, %zu non-manifold "
+                             "vertices, %zu misoriented edges): check the outline's midline points",
+                             ctopo->nonmanifold_edges, ctopo->nonmanifold_vertices, ctopo->misoriented_edges);
+    rep.seconds_stitch = detail::seconds_since(t0);
+
+    // 5. Loop subdivision; the midline stays on the plane.
+    t0 = clock::now();
+    auto sub = loop_subdivider::build(res.coarse, o.subdivision_levels, {}, ctx);
+    if (!sub) return sub.error();
+    mesh& m = res.mesh;
+    m.positions.resize(sub->vertex_count());
+    PELT_TRY(sub->evaluate(m.positions.data(), res.coarse.positions.data()));
+    m.indices = sub->indices();
+    vector<region_id> reg(res.coarse.regions.begin(), res.coarse.regions.end(), ctx.allocator_for<region_id>());
+    vector<skin_side> sd(coarse_side.begin(), coarse_side.end(), ctx.allocator_for<skin_side>());
+    for (int l = 0; l < o.subdivision_levels; ++l) {
+        const std::size_t nv = sub->vertex_count_at(l + 1);
+        vector<region_id> nreg = ctx.make_vector<region_id>(nv, no_region);
+        vector<skin_side> nsd = ctx.make_vector<skin_side>(nv, skin_side::midline);
+        for (std::size_t v = 0; v < nv; ++v) {
+            std::uint32_t pa = 0, pb = 0;
+            sub->parents(l, v, pa, pb);
+            nreg[v] = reg[pa] == reg[pb] ? reg[pa] : std::min(reg[pa], reg[pb]);
+            nsd[v] = sd[pa] == skin_side::midline ? sd[pb] : sd[pa];
+        }
+        reg = std::move(nreg);
+        sd = std::move(nsd);
+    }
+    m.regions = std::move(reg);
+    res.side = std::move(sd);
+    for (std::size_t v = 0; v < m.positions.size(); ++v)
+        if (res.side[v] == skin_side::midline) m.positions[v] = fr.snap(m.positions[v]);
+    rep.seconds_subdivide = detail::seconds_since(t0);
+
+    // UVs, normals, report.
+    t0 = clock::now();
+    const skin_uv_layout layout = fit_uv_layout(m.positions, fr, o.uv_margin);
+    compute_skin_uvs(m, res.seam_uvs, res.side, fr, layout);
+    if (o.compute_normals) PELT_TRY(compute_vertex_normals(m, ctx));
+    rep.seconds_uv = detail::seconds_since(t0);
+    boundary_loops floops(ctx);
+    auto ftopo = analyze_topology(view_of(m), &floops, ctx);
+    if (!ftopo) return ftopo.error();
+    // An opening's loop carries one region: the one most of its vertices
+    // have (the mouth loop passes through two midline profile points).
+    for (std::size_t l = 0; l < floops.size(); ++l) {
+        vector<std::size_t> count = ctx.make_vector<std::size_t>(res.region_names.size(), 0);
+        for (std::size_t k = 0; k < floops.loop_size(l); ++k)
+            if (m.regions[floops.loop(l)[k]] < count.size()) ++count[m.regions[floops.loop(l)[k]]];
+        const std::size_t best = std::size_t(std::max_element(count.begin(), count.end()) - count.begin());
+        for (std::size_t k = 0; k < floops.loop_size(l); ++k) m.regions[floops.loop(l)[k]] = static_cast<region_id>(best);
+    }
+    rep.topology = *ftopo;
+    rep.vertices = m.positions.size();
+    rep.triangles = m.indices.size() / 3;
+    rep.boundary_loops = ftopo->boundary_loop_count;
+    rep.euler_characteristic = ftopo->euler_characteristic;
+    rep.genus = int((2 - rep.euler_characteristic - std::ptrdiff_t(rep.boundary_loops)) / 2);
+    rep.manifold = ftopo->manifold();
+    rep.oriented = ftopo->oriented();
+    rep.seconds_total = detail::seconds_since(t_start);
+    return res;
+}
+
+/// Boundary loops of a skin whose vertices all carry `region` (e.g. the
+/// mouth opening for the lips). Loops are as analyze_topology gives them.
+inline status find_region_loops(boundary_loops& out, const mesh& skin, region_id region, const context& ctx = default_context()) {
+    boundary_loops all(ctx);
+    auto t = analyze_topology(view_of(skin), &all, ctx);
+    if (!t) return t.error();
+    if (skin.regions.size() != skin.positions.size())
+        return status::error(errc::invalid_argument, "the skin has no region per vertex");
+    out.vertices.clear();
+    out.offsets.assign(1, 0);
+    for (std::size_t l = 0; l < all.size(); ++l) {
+        std::size_t hits = 0;
+        for (std::size_t k = 0; k < all.loop_size(l); ++k) hits += skin.regions[all.loop(l)[k]] == region;
+        if (hits * 2 <= all.loop_size(l)) continue;  // a loop mostly of this region
+        out.vertices.insert(out.vertices.end(), all.loop(l), all.loop(l) + all.loop_size(l));
+        out.offsets.push_back(out.vertices.size());
+    }
+    return status::success();
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_SKIN_BOTTOM_UP_HPP
+// ---- end pelt/skin/bottom_up.hpp ----
 
 #endif  // PELT_PELT_HPP
 // ---- end pelt/pelt.hpp ----
