@@ -1290,6 +1290,38 @@ PELT_NAMESPACE_END
 
 PELT_NAMESPACE_BEGIN
 
+/// One 1-to-4 midpoint subdivision of every triangle (new vertices at edge
+/// midpoints, shared between the two triangles of an edge; normals, UVs and
+/// regions are dropped). O(F log F).
+inline status subdivide_midpoint(mesh& m, const context& ctx = default_context()) {
+    vector<edge> edges = ctx.make_vector<edge>();
+    PELT_TRY(extract_edges(edges, view_of(m), ctx));
+    if (m.positions.size() + edges.size() >= 0xFFFFFFFFu)
+        return status::error(errc::out_of_memory, "subdivision would exceed 32-bit vertex ids");
+    const std::uint32_t first = static_cast<std::uint32_t>(m.positions.size());
+    for (const edge& e : edges) m.positions.push_back(0.5f * (m.positions[e.a] + m.positions[e.b]));
+    auto mid = [&](std::uint32_t a, std::uint32_t b) {
+        const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
+        const auto it = std::lower_bound(edges.begin(), edges.end(), lo, [hi](const edge& e, std::uint32_t x) {
+            return e.a < x || (e.a == x && e.b < hi);
+        });
+        return first + static_cast<std::uint32_t>(it - edges.begin());
+    };
+    vector<std::uint32_t> next = ctx.make_vector<std::uint32_t>();
+    next.reserve(m.indices.size() * 4);
+    for (std::size_t f = 0; f + 2 < m.indices.size(); f += 3) {
+        const std::uint32_t a = m.indices[f], b = m.indices[f + 1], c = m.indices[f + 2];
+        const std::uint32_t ab = mid(a, b), bc = mid(b, c), ca = mid(c, a);
+        const std::uint32_t tri[12] = {a, ab, ca, b, bc, ab, c, ca, bc, ab, bc, ca};
+        next.insert(next.end(), tri, tri + 12);
+    }
+    m.indices.assign(next.begin(), next.end());
+    m.normals.clear();
+    m.uvs.clear();
+    m.regions.clear();
+    return status::success();
+}
+
 /// A unit geodesic sphere (radius 1, centred at the origin) with outward
 /// normals, counter-clockwise triangles seen from outside. Levels 0 to 8.
 inline result<mesh> make_icosphere(int subdivisions, const context& ctx = default_context()) {
@@ -1305,27 +1337,9 @@ inline result<mesh> make_icosphere(int subdivisions, const context& ctx = defaul
                                      3, 8,  9, 4, 9,  5, 2, 4, 11, 6, 2, 10, 8, 6, 7,  9, 8, 1};
     for (const glm::vec3& p : base) m.positions.push_back(glm::normalize(p));
     m.indices.assign(faces, faces + 60);
-    vector<edge> edges = ctx.make_vector<edge>();
-    vector<std::uint32_t> next = ctx.make_vector<std::uint32_t>();
     for (int level = 0; level < subdivisions; ++level) {
-        PELT_TRY(extract_edges(edges, view_of(m), ctx));
-        const std::uint32_t first = static_cast<std::uint32_t>(m.positions.size());
-        for (const edge& e : edges) m.positions.push_back(glm::normalize(m.positions[e.a] + m.positions[e.b]));
-        auto mid = [&](std::uint32_t a, std::uint32_t b) {
-            const std::uint32_t lo = std::min(a, b), hi = std::max(a, b);
-            const auto it = std::lower_bound(edges.begin(), edges.end(), lo, [hi](const edge& e, std::uint32_t x) {
-                return e.a < x || (e.a == x && e.b < hi);
-            });
-            return first + static_cast<std::uint32_t>(it - edges.begin());
-        };
-        next.clear();
-        for (std::size_t f = 0; f + 2 < m.indices.size(); f += 3) {
-            const std::uint32_t a = m.indices[f], b = m.indices[f + 1], c = m.indices[f + 2];
-            const std::uint32_t ab = mid(a, b), bc = mid(b, c), ca = mid(c, a);
-            const std::uint32_t tri[12] = {a, ab, ca, b, bc, ab, c, ca, bc, ab, bc, ca};
-            next.insert(next.end(), tri, tri + 12);
-        }
-        m.indices.assign(next.begin(), next.end());
+        PELT_TRY(subdivide_midpoint(m, ctx));
+        for (glm::vec3& p : m.positions) p = glm::normalize(p);
     }
     m.normals.assign(m.positions.begin(), m.positions.end());
     return m;
@@ -11665,6 +11679,7 @@ struct warm_towel_options {
     float fan_clearance = 0.25f;
     int stall_iterations = 24;  ///< a vertex that gains < 5% of a step for this long is held by the membrane
     int self_intersection_check_interval = 8;  ///< deflation iterations between two self-intersection checkpoints
+    int relax_iterations = 0;  ///< tangential relaxation passes after deflation (experimental; costs n queries each)
     bool inflate_only = false;  ///< stop after inflation (previews, debugging); the report still measures the skin
     void (*progress)(void* user, int iteration, float max_distance) = nullptr;  ///< after every iteration
     void* progress_user = nullptr;
@@ -12167,7 +12182,8 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
             any = any || tri_moved[t];
         }
         if (!any) return status::success();
-        for (int round = 0; round < 4; ++round) {
+        bool clean = false;
+        for (int round = 0; round < 4 && !clean; ++round) {
             PELT_TRY(tri_bvh.refit(view_of(skin), ctx));
             if (tri_bvh.refit_cost_ratio() > 1.5) {  // moved far since it was built: rebuild
                 auto rebuilt = triangle_bvh::build(view_of(skin), bvh_build_options{}, ctx);
@@ -12195,9 +12211,14 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
                                 if (ft[x] == fj[y]) return;
                         glm::dvec3 cj[3];
                         for (int k = 0; k < 3; ++k) cj[k] = glm::dvec3(pos[fj[k]]);
-                        if (triangles_intersect(ct, cj)) {
-                            hit = true;
+                        if (!triangles_intersect(ct, cj)) return;
+                        // a pair that already intersected at the checkpoint is not new
+                        glm::dvec3 pt[3], pj[3];
+                        for (int k = 0; k < 3; ++k) {
+                            pt[k] = glm::dvec3(cp_pos[ft[k]]);
+                            pj[k] = glm::dvec3(cp_pos[fj[k]]);
                         }
+                        if (!triangles_intersect(pt, pj)) hit = true;
                     });
                     tri_hit[t] = hit ? 1 : 0;
                 }
@@ -12209,7 +12230,10 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
                         const std::uint32_t v = skin.indices[3 * t + k];
                         if (moved_since[v]) queue.push_back(v);
                     }
-            if (queue.empty()) break;  // clean, or only intersections the inflated skin had already
+            if (queue.empty()) {  // clean, or only intersections the inflated skin had already
+                clean = true;
+                break;
+            }
             std::sort(queue.begin(), queue.end());
             queue.erase(std::unique(queue.begin(), queue.end()), queue.end());
             for (std::uint32_t v : queue) {
@@ -12217,6 +12241,20 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
                 moved_since[v] = 0;
                 state[v] = detail::towel_state::self;
             }
+            query(queue);
+            ++rep.backoffs;
+        }
+        if (!clean) {
+            // Local back-offs keep colliding: return every vertex that moved
+            // since the last (clean) checkpoint and stop it there.
+            queue.clear();
+            for (std::size_t v = 0; v < n; ++v)
+                if (moved_since[v]) {
+                    pos[v] = cp_pos[v];
+                    moved_since[v] = 0;
+                    state[v] = detail::towel_state::self;
+                    queue.push_back(static_cast<std::uint32_t>(v));
+                }
             query(queue);
             ++rep.backoffs;
         }
@@ -12360,6 +12398,45 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
     }
     if (!o.inflate_only) PELT_TRY(checkpoint());
     rep.deflate_iterations = it;
+
+    // ---- tangential relaxation of every vertex (triangle quality): slide
+    // toward the neighbours' centroid within the tangent plane, each move
+    // clamped by the vertex's distance bound; then requery and checkpoint.
+    for (int pass = 0; pass < o.relax_iterations && !o.inflate_only; ++pass) {
+        for (std::size_t v = 0; v < n; ++v) local_geometry(v);
+        parallel_for(ctx, n, 512, [&](std::size_t b, std::size_t e) {
+            for (std::size_t v = b; v < e; ++v) {
+                glm::vec3 lap = laplacian(v);
+                lap -= glm::dot(lap, normals[v]) * normals[v];
+                glm::vec3 d = 0.5f * lap;
+                const float clear = std::max(o.clearance * target[v], o.fan_clearance * reach[v]);
+                const float room = std::min(dist[v] - moved[v] - clear, 0.5f * o.step);
+                const float len = glm::length(d);
+                if (!(room > 0.0f))
+                    d = glm::vec3(0.0f);
+                else if (len > room)
+                    d *= room / len;
+                delta[v] = d;
+            }
+        });
+        queue.clear();
+        for (std::size_t v = 0; v < n; ++v) {
+            const float len = glm::length(delta[v]);
+            if (!(len > 0.0f)) continue;
+            pos[v] += delta[v];
+            moved[v] += len;
+            moved_since[v] = 1;
+            queue.push_back(static_cast<std::uint32_t>(v));
+        }
+        PELT_TRY(checkpoint());
+        // exact distances again, so that converged vertices stay within reach
+        queue.clear();
+        for (std::size_t v = 0; v < n; ++v)
+            if (moved[v] != 0.0f) queue.push_back(static_cast<std::uint32_t>(v));
+        query(queue);
+        for (std::uint32_t v : queue)
+            if (state[v] == detail::towel_state::converged && dist[v] > target[v] + o.step) state[v] = detail::towel_state::cap;
+    }
     for (std::size_t v = 0; v < n; ++v)
         if (state[v] == detail::towel_state::active) state[v] = detail::towel_state::cap;
 
