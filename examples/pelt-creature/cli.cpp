@@ -205,10 +205,10 @@ std::string help_text(const char* program) {
         "      --recipe FILE         feature points and topology rules (.json) instead of the built-in recipe\n");
     std::snprintf(line, sizeof(line),
                   "      --seed N              random seed of the built-in creature's variation (default %llu)\n"
-                  "      --size F              overall size factor, 0.25-4 (default %g)\n"
-                  "      --snout-length F      snout length factor, 0.25-4 (default %g)\n"
-                  "      --ear-size F          ear size factor, 0.25-4 (default %g)\n"
-                  "      --eye-spacing F       eye spacing factor, 0.5-2 (default %g)\n"
+                  "      --size F              overall size factor (1: a ~0.24 m head), 0.05-50 (default %g)\n"
+                  "      --snout-length F      muzzle length factor, 0.5-2 (default %g)\n"
+                  "      --ear-size F          ear size factor, 0.3-3 (default %g)\n"
+                  "      --eye-spacing F       eye distance from the midline factor, 0.7-1.4 (default %g)\n"
                   "\n",
                   static_cast<unsigned long long>(d.seed), double(d.size), double(d.snout_length), double(d.ear_size),
                   double(d.eye_spacing));
@@ -390,13 +390,13 @@ parse_outcome parse_command_line(options& o, int argc, const char* const* argv) 
             if (!next(v)) return need("a whole number >= 0");
             if (!parse_u64(v, o.seed)) return fail(format("--seed %s: expected a whole number from 0 to 2^64-1", v));
         } else if (arg == "--size") {
-            r = float_opt(o.size, 0.25f, 4.0f, false, ok);
+            r = float_opt(o.size, 0.05f, 50.0f, false, ok);
         } else if (arg == "--snout-length") {
-            r = float_opt(o.snout_length, 0.25f, 4.0f, false, ok);
+            r = float_opt(o.snout_length, 0.5f, 2.0f, false, ok);
         } else if (arg == "--ear-size") {
-            r = float_opt(o.ear_size, 0.25f, 4.0f, false, ok);
+            r = float_opt(o.ear_size, 0.3f, 3.0f, false, ok);
         } else if (arg == "--eye-spacing") {
-            r = float_opt(o.eye_spacing, 0.5f, 2.0f, false, ok);
+            r = float_opt(o.eye_spacing, 0.7f, 1.4f, false, ok);
         } else if (arg == "--subdiv") {
             r = int_opt(o.subdiv, 0, 5, ok);
         } else if (arg == "--threshold") {

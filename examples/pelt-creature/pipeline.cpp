@@ -9,8 +9,9 @@
 #include <pelt/pelt.hpp>
 
 // Stages whose modules may not be in this build yet.
-#if __has_include(<pelt/skin/skin.hpp>)
-#include <pelt/skin/skin.hpp>
+#if __has_include(<pelt/skin/bottom_up.hpp>) && __has_include(<pelt/anatomy/builtin_creature.hpp>)
+#include <pelt/anatomy/builtin_creature.hpp>
+#include <pelt/skin/bottom_up.hpp>
 #define PELT_CREATURE_HAVE_SKIN 1
 #else
 #define PELT_CREATURE_HAVE_SKIN 0
@@ -118,7 +119,7 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
             st.anatomy = std::move(*a);
             st.anatomy_source = "built-in creature (seed " + std::to_string(o.seed) + ")";
 #else
-            return stop({exit_pipeline, "this build of pelt-creature has no built-in creature yet (pelt/skin/skin.hpp)"});
+            return stop({exit_pipeline, "this build of pelt-creature has no built-in creature yet (pelt/skin/bottom_up.hpp)"});
 #endif
         } else {
             std::string error;
@@ -131,7 +132,7 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
             // (read before any anatomy is built)
         } else if (o.anatomy_file.empty()) {
 #if PELT_CREATURE_HAVE_SKIN
-            st.recipe = pelt::builtin_creature_recipe(cp);
+            st.recipe = pelt::builtin_creature_recipe(cp, ctx);
 #endif
         } else {
             return stop({exit_usage, "--anatomy " + o.anatomy_file + " needs a --recipe FILE.json (feature points and "
@@ -149,7 +150,7 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
 #if !PELT_CREATURE_HAVE_SKIN
     (void)glb_path;
     (void)anatomy_triangles;
-    return stop({exit_pipeline, "this build of pelt-creature has no skin module yet (pelt/skin/skin.hpp)"});
+    return stop({exit_pipeline, "this build of pelt-creature has no skin module yet (pelt/skin/bottom_up.hpp)"});
 #else
     {
         pelt::skin_options so;
@@ -185,11 +186,23 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
             static_cast<tick*>(user)->p->update(buf);
         };
         wo.progress_user = &t;
-        auto r = pelt::warm_towel_fit(st.skin, st.anatomy, wo, ctx);
+        // The skin must enclose the bones, muscles and organs; marker spheres only
+        // guide the feature points (ear markers stand out of the head, neck
+        // markers run out through the neck opening), so they are distance
+        // targets but need not end inside.
+        auto bvh = pelt::build_anatomy_bvh(st.anatomy, ctx);
+        if (!bvh) return stop(fail_with(exit_pipeline, "warm towel", bvh.error()));
+        pelt::vector<glm::vec3> inside = ctx.make_vector<glm::vec3>();
+        pelt::anatomy_sampling_options so;
+        so.spacing = wo.threshold;
+        so.include_markers = false;
+        pelt::status ss = pelt::sample_anatomy(inside, st.anatomy, so);
+        if (!ss.ok()) return stop(fail_with(exit_pipeline, "warm towel", ss));
+        auto inside_view = pelt::vec3_view::make(inside.data(), inside.size());
+        if (!inside_view) return stop(fail_with(exit_pipeline, "warm towel", inside_view.error()));
+        auto r = pelt::warm_towel_fit(st.skin, *bvh, *inside_view, wo, ctx);
         if (!r) {
-            const bool unreachable = r.error().code() == pelt::errc::not_converged;
-            return stop({exit_pipeline, std::string("warm towel: ") + r.error().message() +
-                                            (unreachable ? " (raise --threshold or --max-iterations, or lower --step)" : "")});
+            return stop({exit_pipeline, std::string("warm towel: ") + r.error().message()});
         }
         const double unit = st.anatomy.unit_scale;
         rep.count("warm towel", "inflate_iterations", "inflate iterations", static_cast<unsigned long long>(r->inflate_iterations));
