@@ -67,7 +67,7 @@ expect 2 "radius" negative_radius -- --anatomy "$work/negative_radius_anatomy.js
 expect 2 "truncated_anatomy.glb" truncated_anatomy_glb -- --anatomy "$work/truncated_anatomy.glb"
 expect 2 "garbage_anatomy.glb" garbage_anatomy_glb -- --anatomy "$work/garbage_anatomy.glb"
 if [[ $complete == complete ]]; then
-  expect 3 "threshold" unreachable_threshold -- --threshold 0.00000001 --max-iterations 2 --no-fur
+  expect 3 "warm towel" unreachable_threshold -- --threshold 0.00000001 --max-iterations 2 --no-fur
 fi
 
 # An output that cannot be written (a path under a regular file) also leaves nothing.
