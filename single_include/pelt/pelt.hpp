@@ -1829,9 +1829,13 @@ inline std::size_t find_part(const anatomy& a, const char* name) noexcept {
 }
 
 namespace detail {
-inline bool anatomy_finite3(const glm::vec3& v) noexcept {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+// Shared with other pelt headers (anatomy.hpp, bvh.hpp): defined once per TU.
+#ifndef PELT_DETAIL_FINITE3_DEFINED
+#define PELT_DETAIL_FINITE3_DEFINED
+PELT_FORCE_INLINE bool finite3(const glm::vec3& p) noexcept {
+    return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
 }
+#endif
 /// A part is on the wrong side when any of its geometry reaches further than
 /// `tolerance` across the plane from its side.
 inline bool part_crosses(const anatomy_part& p, const mirror_plane& plane, int side, float tolerance) noexcept {
@@ -1854,7 +1858,7 @@ inline bool part_crosses(const anatomy_part& p, const mirror_plane& plane, int s
 /// anatomy's size); a non-zero, finite plane normal and unit scale.
 inline status validate(const anatomy& a) {
     if (a.parts.empty()) return status::error(errc::invalid_argument, "anatomy has no parts: add bones, muscles, organs or markers");
-    if (!detail::anatomy_finite3(a.plane.normal) || !std::isfinite(a.plane.offset) || glm::length(a.plane.normal) < 1e-20f)
+    if (!detail::finite3(a.plane.normal) || !std::isfinite(a.plane.offset) || glm::length(a.plane.normal) < 1e-20f)
         return status::error(errc::invalid_argument,
                              "mirror plane normal (%g, %g, %g) offset %g must be finite with a non-zero normal",
                              double(a.plane.normal.x), double(a.plane.normal.y), double(a.plane.normal.z),
@@ -1891,7 +1895,7 @@ inline status validate(const anatomy& a) {
         }
         for (std::size_t k = 0; k < p.spheres.size(); ++k) {
             const sphere& s = p.spheres[k];
-            if (!detail::anatomy_finite3(s.center) || !std::isfinite(s.radius))
+            if (!detail::finite3(s.center) || !std::isfinite(s.radius))
                 return status::error(errc::invalid_argument, "anatomy part '%s' sphere %zu has a NaN or infinite value", nm, k);
             if (!(s.radius > 0.0f))
                 return status::error(errc::invalid_argument, "anatomy part '%s' sphere %zu has radius %g: it must be positive",
@@ -1900,7 +1904,7 @@ inline status validate(const anatomy& a) {
         }
         for (std::size_t k = 0; k < p.capsules.size(); ++k) {
             const capsule& c = p.capsules[k];
-            if (!detail::anatomy_finite3(c.a) || !detail::anatomy_finite3(c.b) || !std::isfinite(c.radius))
+            if (!detail::finite3(c.a) || !detail::finite3(c.b) || !std::isfinite(c.radius))
                 return status::error(errc::invalid_argument, "anatomy part '%s' capsule %zu has a NaN or infinite value", nm, k);
             if (!(c.radius > 0.0f))
                 return status::error(errc::invalid_argument, "anatomy part '%s' capsule %zu has radius %g: it must be positive",
@@ -2269,7 +2273,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
         if (counted && (g.count < 1 || g.count > 100000))
             return detail::generator_error(g, errc::invalid_argument, "'count' must be within 1..100000");
         if (!std::isfinite(g.threshold) || !std::isfinite(g.distance) || !std::isfinite(g.inclination_deg) ||
-            !detail::anatomy_finite3(g.direction) || !std::isfinite(g.angle_begin_deg) || !std::isfinite(g.angle_end_deg) ||
+            !detail::finite3(g.direction) || !std::isfinite(g.angle_begin_deg) || !std::isfinite(g.angle_end_deg) ||
             !std::isfinite(g.t_begin) || !std::isfinite(g.t_end))
             return detail::generator_error(g, errc::invalid_argument, "a parameter is NaN or infinite");
         auto push = [&](const glm::vec3& p, region_id rg, std::uint8_t fl) {
@@ -2431,7 +2435,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
             case generator_kind::points: {
                 if (g.points.empty()) return detail::generator_error(g, errc::invalid_argument, "'points' is empty");
                 for (const glm::vec3& p : g.points) {
-                    if (!detail::anatomy_finite3(p)) return detail::generator_error(g, errc::invalid_argument, "a point is NaN or infinite");
+                    if (!detail::finite3(p)) return detail::generator_error(g, errc::invalid_argument, "a point is NaN or infinite");
                     push(p, reg, flags);
                 }
                 break;
@@ -3048,7 +3052,8 @@ PELT_NAMESPACE_END
 // creases.
 //
 // Topology is set up once (`loop_subdivider::build`): per level it keeps the
-// stencils (vertex points as a CSR table, edge points as four fixed weights)
+// stencils as the topology itself (vertex rings in CSR with a beta table by
+// valence, crease neighbours; per edge its endpoints and opposite corners),
 // and, for the finest level, the triangle indices. `evaluate` then maps any
 // per-vertex attribute (positions, UVs, ...) of the coarse mesh to the finest
 // level; it may be called many times (animated cages).
@@ -3095,14 +3100,13 @@ constexpr std::uint32_t loop_none = 0xFFFFFFFFu;
 struct loop_edges {
     vector<std::uint32_t> v0, v1;     // endpoints (v0 < v1)
     vector<std::uint32_t> opp0, opp1; // opposite corners of the first two faces (loop_none if absent)
-    vector<std::uint32_t> uses;       // number of half-edges
-    vector<std::uint8_t> sharp;       // boundary, crease or non-manifold
+    vector<std::uint8_t> sharp;       // 0 smooth; 1 crease or non-manifold; 2 boundary (one half-edge)
     vector<std::uint32_t> of_half;    // per half-edge
 
     explicit loop_edges(const context& ctx)
         : v0(ctx.allocator_for<std::uint32_t>()), v1(ctx.allocator_for<std::uint32_t>()),
           opp0(ctx.allocator_for<std::uint32_t>()), opp1(ctx.allocator_for<std::uint32_t>()),
-          uses(ctx.allocator_for<std::uint32_t>()), sharp(ctx.allocator_for<std::uint8_t>()),
+          sharp(ctx.allocator_for<std::uint8_t>()),
           of_half(ctx.allocator_for<std::uint32_t>()) {}
 };
 
@@ -3129,7 +3133,6 @@ inline void loop_find_edges(loop_edges& e, const std::uint32_t* idx, std::size_t
     e.v1.reserve(edge_guess);
     e.opp0.reserve(edge_guess);
     e.opp1.reserve(edge_guess);
-    e.uses.reserve(edge_guess);
     e.sharp.reserve(edge_guess);
     // Edge ids follow the first half-edge that meets them, so the numbering
     // depends only on the triangle order (walk half-edges in order; the
@@ -3143,28 +3146,23 @@ inline void loop_find_edges(loop_edges& e, const std::uint32_t* idx, std::size_t
         e.v1.push_back(hi);
         e.opp0.push_back(loop_none);
         e.opp1.push_back(loop_none);
-        e.uses.push_back(0);
         e.sharp.push_back(0);
+        std::uint32_t uses = 0;
         for (std::uint32_t k = start[lo]; k < start[lo + 1]; ++k) {
             const std::uint32_t j = bucket[k];
             const std::uint32_t c = idx[j], d = idx[(j / 3) * 3 + (j + 1) % 3];
             if ((c < d ? d : c) != hi || (c < d ? c : d) != lo) continue;
             e.of_half[j] = id;
             const std::uint32_t opp = idx[(j / 3) * 3 + (j + 2) % 3];
-            if (e.uses[id] == 0)
+            if (uses == 0)
                 e.opp0[id] = opp;
-            else if (e.uses[id] == 1)
+            else if (uses == 1)
                 e.opp1[id] = opp;
-            ++e.uses[id];
+            ++uses;
         }
-        if (e.uses[id] != 2) e.sharp[id] = 1;
+        if (uses != 2) e.sharp[id] = uses == 1 ? 2 : 1;
     }
 }
-
-struct loop_edge_stencil {
-    std::uint32_t v[4];
-    float w[4];
-};
 
 inline double loop_beta(std::size_t n) {
     if (n == 0) return 0.0;
@@ -3338,21 +3336,26 @@ public:
         if (v < lv.vertex_in) {
             a = b = static_cast<std::uint32_t>(v);
         } else {
-            const detail::loop_edge_stencil& es = lv.edge_stencils[v - lv.vertex_in];
-            a = es.v[0];
-            b = es.v[1];
+            a = lv.v0[v - lv.vertex_in];
+            b = lv.v1[v - lv.vertex_in];
         }
     }
 
 private:
+    // One level's stencils, kept in the edge and ring tables themselves.
     struct level {
         std::size_t vertex_in = 0, vertex_out = 0;
-        vector<std::uint32_t> vstart, vsrc;  // vertex-point stencils (CSR)
-        vector<float> vw;
-        vector<detail::loop_edge_stencil> edge_stencils;
+        vector<std::uint32_t> ring_start, ring;            // vertex neighbours (CSR)
+        vector<std::uint32_t> sharp_count, sharp_a, sharp_b;
+        vector<float> beta;                                // by valence
+        vector<std::uint32_t> v0, v1, opp0, opp1;          // per edge
+        vector<std::uint8_t> sharp;
         explicit level(const context& ctx)
-            : vstart(ctx.allocator_for<std::uint32_t>()), vsrc(ctx.allocator_for<std::uint32_t>()),
-              vw(ctx.allocator_for<float>()), edge_stencils(ctx.allocator_for<detail::loop_edge_stencil>()) {}
+            : ring_start(ctx.allocator_for<std::uint32_t>()), ring(ctx.allocator_for<std::uint32_t>()),
+              sharp_count(ctx.allocator_for<std::uint32_t>()), sharp_a(ctx.allocator_for<std::uint32_t>()),
+              sharp_b(ctx.allocator_for<std::uint32_t>()), beta(ctx.allocator_for<float>()), v0(ctx.allocator_for<std::uint32_t>()),
+              v1(ctx.allocator_for<std::uint32_t>()), opp0(ctx.allocator_for<std::uint32_t>()),
+              opp1(ctx.allocator_for<std::uint32_t>()), sharp(ctx.allocator_for<std::uint8_t>()) {}
     };
 
     explicit loop_subdivider(const context& ctx)
@@ -3377,7 +3380,7 @@ private:
             const std::uint32_t lo = std::min(creases[c], creases[c + 1]), hi = std::max(creases[c], creases[c + 1]);
             if (lo >= vmax) continue;
             for (std::uint32_t k = start[lo]; k < start[lo + 1]; ++k)
-                if (e.v1[by[k]] == hi) e.sharp[by[k]] = 1;
+                if (e.v1[by[k]] == hi && e.sharp[by[k]] == 0) e.sharp[by[k]] = 1;
         }
     }
 
@@ -3416,60 +3419,15 @@ private:
         if (lv.vertex_out >= detail::loop_none)
             return status::error(errc::out_of_memory, "Loop subdivision would make %zu vertices, more than 32-bit indices hold",
                                  lv.vertex_out);
-        // Vertex points.
-        lv.vstart.assign(vc + 1, 0u);
-        for (std::size_t v = 0; v < vc; ++v) {
-            const std::uint32_t n = r.start[v + 1] - r.start[v];
-            std::uint32_t len = 1;
-            if (r.sharp_count[v] == 2) len = 3;
-            else if (r.sharp_count[v] < 2 && n > 0) len = n + 1;
-            lv.vstart[v + 1] = lv.vstart[v] + len;
-        }
-        lv.vsrc.resize(lv.vstart[vc]);
-        lv.vw.resize(lv.vstart[vc]);
-        for (std::size_t v = 0; v < vc; ++v) {
-            std::uint32_t o = lv.vstart[v];
-            const std::uint32_t n = r.start[v + 1] - r.start[v];
-            lv.vsrc[o] = static_cast<std::uint32_t>(v);
-            if (r.sharp_count[v] == 2) {
-                lv.vw[o] = 0.75f;
-                lv.vsrc[o + 1] = r.sharp_a[v];
-                lv.vw[o + 1] = 0.125f;
-                lv.vsrc[o + 2] = r.sharp_b[v];
-                lv.vw[o + 2] = 0.125f;
-            } else if (r.sharp_count[v] < 2 && n > 0) {
-                const double beta = detail::loop_beta(n);
-                lv.vw[o] = float(1.0 - double(n) * beta);
-                for (std::uint32_t k = 0; k < n; ++k) {
-                    lv.vsrc[o + 1 + k] = r.nbr[r.start[v] + k];
-                    lv.vw[o + 1 + k] = float(beta);
-                }
-            } else {
-                lv.vw[o] = 1.0f;
-            }
-        }
-        // Edge points.
-        lv.edge_stencils.resize(ne);
-        for (std::size_t k = 0; k < ne; ++k) {
-            detail::loop_edge_stencil& s = lv.edge_stencils[k];
-            s.v[0] = e.v0[k];
-            s.v[1] = e.v1[k];
-            if (e.sharp[k]) {
-                s.v[2] = s.v[3] = e.v0[k];
-                s.w[0] = s.w[1] = 0.5f;
-                s.w[2] = s.w[3] = 0.0f;
-            } else {
-                s.v[2] = e.opp0[k];
-                s.v[3] = e.opp1[k];
-                s.w[0] = s.w[1] = 0.375f;
-                s.w[2] = s.w[3] = 0.125f;
-            }
-        }
+        std::uint32_t max_valence = 0;
+        for (std::size_t v = 0; v < vc; ++v) max_valence = std::max(max_valence, r.start[v + 1] - r.start[v]);
+        lv.beta.resize(std::size_t(max_valence) + 1);
+        for (std::uint32_t n = 0; n <= max_valence; ++n) lv.beta[n] = float(detail::loop_beta(n));
         // Next level's creases: both halves of every crease edge (boundary
         // and non-manifold edges are found again from the topology).
         vector<std::uint32_t> next_creases = ctx_.make_vector<std::uint32_t>();
         for (std::size_t k = 0; k < ne; ++k) {
-            if (!e.sharp[k] || e.uses[k] == 1) continue;
+            if (e.sharp[k] != 1) continue;
             const std::uint32_t m = static_cast<std::uint32_t>(vc + k);
             next_creases.push_back(e.v0[k]);
             next_creases.push_back(m);
@@ -3493,6 +3451,16 @@ private:
         idx = std::move(out);
         creases = next_creases;
         final_creases_ = std::move(next_creases);
+        lv.ring_start = std::move(r.start);
+        lv.ring = std::move(r.nbr);
+        lv.sharp_count = std::move(r.sharp_count);
+        lv.sharp_a = std::move(r.sharp_a);
+        lv.sharp_b = std::move(r.sharp_b);
+        lv.v0 = std::move(e.v0);
+        lv.v1 = std::move(e.v1);
+        lv.opp0 = std::move(e.opp0);
+        lv.opp1 = std::move(e.opp1);
+        lv.sharp = std::move(e.sharp);
         return status::success();
     }
 
@@ -3501,17 +3469,27 @@ private:
         const std::size_t vc = lv.vertex_in;
         parallel_for(ctx_, vc, 8192, [&](std::size_t b, std::size_t en) {
             for (std::size_t v = b; v < en; ++v) {
-                const std::uint32_t s0 = lv.vstart[v], s1 = lv.vstart[v + 1];
-                T acc = src[lv.vsrc[s0]] * lv.vw[s0];
-                for (std::uint32_t k = s0 + 1; k < s1; ++k) acc = acc + src[lv.vsrc[k]] * lv.vw[k];
-                dst[v] = acc;
+                const std::uint32_t sc = lv.sharp_count[v];
+                if (sc == 2) {
+                    dst[v] = src[v] * 0.75f + (src[lv.sharp_a[v]] + src[lv.sharp_b[v]]) * 0.125f;
+                    continue;
+                }
+                const std::uint32_t s0 = lv.ring_start[v], s1 = lv.ring_start[v + 1];
+                if (sc > 2 || s0 == s1) {
+                    dst[v] = src[v];
+                    continue;
+                }
+                T sum = src[lv.ring[s0]];
+                for (std::uint32_t k = s0 + 1; k < s1; ++k) sum = sum + src[lv.ring[k]];
+                const float beta = lv.beta[s1 - s0];
+                dst[v] = src[v] * (1.0f - float(s1 - s0) * beta) + sum * beta;
             }
         });
-        const std::size_t ne = lv.edge_stencils.size();
+        const std::size_t ne = lv.v0.size();
         parallel_for(ctx_, ne, 8192, [&](std::size_t b, std::size_t en) {
             for (std::size_t k = b; k < en; ++k) {
-                const detail::loop_edge_stencil& s = lv.edge_stencils[k];
-                dst[vc + k] = (src[s.v[0]] + src[s.v[1]]) * s.w[0] + (src[s.v[2]] + src[s.v[3]]) * s.w[2];
+                const T ab = src[lv.v0[k]] + src[lv.v1[k]];
+                dst[vc + k] = lv.sharp[k] ? ab * 0.5f : ab * 0.375f + (src[lv.opp0[k]] + src[lv.opp1[k]]) * 0.125f;
             }
         });
     }
@@ -3914,6 +3892,37 @@ inline skin_recipe builtin_creature_recipe(const creature_params& p, const conte
         g.parts = {"muscle." + n + ".L"};
         g.count = ms[i].count + 1;
         g.threshold = 0.004f * s;
+    }
+    // Rounding points over the bones' lateral faces (on their ellipsoids,
+    // one threshold out), so the skin is not pulled flat between muscles.
+    {
+        struct dome {
+            const char* name;
+            const char* region;
+            glm::vec3 c, r;
+            float theta[2];
+            int phis;
+            float phi[6];
+        };
+        const dome domes[3] = {
+            {"cranium.dome", "skull", {0.0f, 0.030f, -0.030f}, {0.050f, 0.050f, 0.070f}, {35.0f, 62.0f}, 6, {0, 60, 120, 180, 240, 300}},
+            {"muzzle.dome", "muzzle", {0.0f, 0.004f, 0.058f}, {0.027f, 0.025f, 0.066f}, {40.0f, 62.0f}, 4, {-40, 0, 40, 80, 0, 0}},
+            {"jaw.dome", "jaw", {0.0f, -0.036f, 0.038f}, {0.030f, 0.011f, 0.082f}, {45.0f, 45.0f}, 3, {200, 250, 320, 0, 0, 0}},
+        };
+        for (const dome& d : domes) {
+            feature_generator& g = gen(d.name, generator_kind::points);
+            g.region = d.region;
+            for (int t = 0; t < 2; ++t) {
+                if (t == 1 && d.theta[1] == d.theta[0]) break;
+                const float th = d.theta[t] * 0.017453293f;
+                for (int k = 0; k < d.phis; ++k) {
+                    const float ph = d.phi[k] * 0.017453293f;
+                    const glm::vec3 u(std::cos(th), std::sin(th) * std::sin(ph), std::sin(th) * std::cos(ph));
+                    const glm::vec3 rr = d.r + glm::vec3(0.004f);
+                    g.points.push_back(shape(d.c + rr * u));
+                }
+            }
+        }
     }
     {
         feature_generator& g = gen("cranium.side", generator_kind::extremes);
@@ -9749,9 +9758,13 @@ struct ray_hit {
 
 namespace detail {
 
+// Shared with other pelt headers (anatomy.hpp, bvh.hpp): defined once per TU.
+#ifndef PELT_DETAIL_FINITE3_DEFINED
+#define PELT_DETAIL_FINITE3_DEFINED
 PELT_FORCE_INLINE bool finite3(const glm::vec3& p) noexcept {
     return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
 }
+#endif
 
 // A triangle in leaf order with its edge dot products, 48 bytes. abab is
 // stored negated for slivers, which take the robust (slower) kernel.
@@ -11680,6 +11693,9 @@ struct warm_towel_options {
     int stall_iterations = 24;  ///< a vertex that gains < 5% of a step for this long is held by the membrane
     int self_intersection_check_interval = 8;  ///< deflation iterations between two self-intersection checkpoints
     int relax_iterations = 0;  ///< tangential relaxation passes after deflation (experimental; costs n queries each)
+    /// Inflate only around the anatomy points still outside (experimental: can
+    /// fold the skin) instead of uniformly along every normal.
+    bool local_inflation = false;
     bool inflate_only = false;  ///< stop after inflation (previews, debugging); the report still measures the skin
     void (*progress)(void* user, int iteration, float max_distance) = nullptr;  ///< after every iteration
     void* progress_user = nullptr;
@@ -11717,7 +11733,7 @@ struct unreachable_vertex {
 struct warm_towel_report {
     int inflate_iterations = 0;
     int deflate_iterations = 0;
-    float inflate_offset = 0.0f;  ///< total offset applied while inflating
+    float inflate_offset = 0.0f;  ///< largest total inflation of a vertex
     float max_distance = 0.0f;    ///< over all skin vertices, to the anatomy surface
     float mean_distance = 0.0f;
     float p95_distance = 0.0f;
@@ -12030,12 +12046,32 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
     // (angle-weighted pseudonormals) decides inside; it costs one closest-point
     // query, several times less than a winding number.
     const bool capped_closed = skin_bvh.closed();
+    // The caps alone, to tell points seen through a hole (close to its cap)
+    // from points that poke through the skin.
+    triangle_bvh cap_bvh(ctx);
+    const bool has_caps = skin_triangles < capped.indices.size() / 3;
+    vector<std::uint32_t> cap_indices(capped.indices.begin() + static_cast<std::ptrdiff_t>(3 * skin_triangles),
+                                      capped.indices.end(), ctx.allocator_for<std::uint32_t>());
+    auto rebuild_caps = [&]() -> status {
+        if (!has_caps) return status::success();
+        mesh_view cv;
+        cv.positions = *vec3_view::make(capped.positions.data(), capped.positions.size());
+        cv.indices = *index_view::make(cap_indices.data(), cap_indices.size());
+        auto b = triangle_bvh::build(cv, bvh_build_options{}, ctx);
+        if (!b) return b.error();
+        cap_bvh = std::move(*b);
+        return status::success();
+    };
+    PELT_TRY(rebuild_caps());
     auto classify = [&](std::size_t i) -> unsigned char {
-        if (capped_closed ? skin_bvh.signed_distance(anatomy_points[i]) < 0.0f : skin_bvh.inside(anatomy_points[i]))
-            return 0;
-        if (skin_triangles == capped.indices.size() / 3) return 1;
-        const closest_hit h = skin_bvh.closest_point(anatomy_points[i]);
-        return h.found() && h.primitive >= skin_triangles ? 2 : 1;
+        const glm::vec3 q = anatomy_points[i];
+        if (capped_closed ? skin_bvh.signed_distance(q) < 0.0f : skin_bvh.inside(q)) return 0;
+        if (!has_caps) return 1;
+        const closest_hit h = skin_bvh.closest_point(q);
+        if (!h.found()) return 1;
+        if (h.primitive >= skin_triangles) return 2;
+        const float reach_cap = std::sqrt(h.distance_squared) + 2.0f * o.threshold;
+        return cap_bvh.closest_point(q, reach_cap).found() ? 2 : 1;
     };
     auto collect_outside = [&](bool all) {
         if (all) {
@@ -12084,31 +12120,96 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
     const float offset_limit = (o.max_inflation > 0.0f ? o.max_inflation : 0.5f * scene) + 4.0f * o.threshold;
     collect_outside(true);
     const float inflate_smoothing = 0.25f * o.smoothing;
+    vector<float> push = ctx.make_vector<float>(n, 0.0f);
+    vector<glm::vec3> direct = ctx.make_vector<glm::vec3>(n, glm::vec3(0.0f));
+    vector<float> inflated_by = ctx.make_vector<float>(n, 0.0f);  // per vertex, total inflation so far
+    float most = 0.0f;
+    std::size_t best_outside = outside.size();
+    int no_progress = 0;
     while (!outside.empty()) {
-        if (rep.inflate_iterations >= o.max_inflate_iterations || rep.inflate_offset > offset_limit)
+        // A handful of points that stop responding (they sit in a fold or at a
+        // hole's rim) do not stall the fit: they are reported as uncontained.
+        if (outside.size() < best_outside) {
+            best_outside = outside.size();
+            no_progress = 0;
+        } else if (++no_progress >= 6 && outside.size() * 1000 <= point_count) {
+            break;
+        }
+        if (rep.inflate_iterations >= o.max_inflate_iterations || most > offset_limit)
             return status::error(errc::not_converged,
                                  "the skin could not enclose the anatomy: %zu of %zu anatomy points are still outside "
                                  "after %d inflation steps (total offset %g, limit %g, anatomy size %g); the skin may "
                                  "not surround the anatomy at all (seeds far away, parts crossing the mirror plane)",
                                  outside.size(), point_count, rep.inflate_iterations, double(rep.inflate_offset),
                                  double(offset_limit), double(scene));
+        // Local inflation: the vertices of the skin triangles closest to the
+        // points still outside move out along their normals by the gap (plus a
+        // threshold), the push spreading over a few rings so the skin bulges
+        // smoothly instead of spiking.
+        std::fill(push.begin(), push.end(), 0.0f);
+        std::fill(direct.begin(), direct.end(), glm::vec3(0.0f));
         float gap = 0.0f;
-        for (std::uint32_t i : outside)
-            gap = std::max(gap, std::sqrt(skin_bvh.closest_point(anatomy_points[i]).distance_squared));
-        float h = o.inflate_step;
-        if (h == 0.0f) h = std::min(std::max(0.5f * gap + o.threshold, o.step), std::max(o.step, 0.05f * scene));
-        h = std::min(h, std::max(offset_limit - rep.inflate_offset, o.step));
+        for (std::uint32_t i : outside) {
+            const glm::vec3 q = anatomy_points[i];
+            const closest_hit h = skin_bvh.closest_point(q);
+            if (!h.found() || h.primitive >= skin_triangles) continue;
+            const float dq = std::sqrt(h.distance_squared);
+            const float d = dq + o.threshold;
+            gap = std::max(gap, d);
+            // the closest triangle moves straight past the point
+            const glm::vec3 way = dq > 0.0f ? (q - h.point) * (d / dq) : glm::vec3(0.0f);
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t v = skin.indices[3 * h.primitive + k];
+                push[v] = std::max(push[v], d);
+                if (glm::dot(way, way) > glm::dot(direct[v], direct[v])) direct[v] = way;
+            }
+        }
+        const float cap_h = o.inflate_step > 0.0f ? o.inflate_step : std::max(o.step, 0.05f * scene);
+        if (!o.local_inflation) {  // the paper's uniform inflation along the normals
+            const float hu = std::min(std::max(0.5f * gap, o.step), cap_h);
+            std::fill(push.begin(), push.end(), hu);
+            std::fill(direct.begin(), direct.end(), glm::vec3(0.0f));
+        }
+        for (int ring = 0; ring < (o.local_inflation ? 4 : 0); ++ring) {
+            for (std::size_t v = 0; v < n; ++v) {
+                float m = push[v];
+                for (std::uint32_t k = adj.offsets[v]; k < adj.offsets[v + 1]; ++k)
+                    m = std::max(m, 0.75f * push[adj.neighbors[k]]);
+                delta[v].x = m;
+            }
+            for (std::size_t v = 0; v < n; ++v) push[v] = delta[v].x;
+        }
+        float h = 0.0f;
         detail::towel_normals(normals, pos, skin.indices);
-        for (std::size_t v = 0; v < n; ++v) pos[v] += h * normals[v];
+        for (std::size_t v = 0; v < n; ++v) {
+            const float mv = std::min(push[v], cap_h);
+            h = std::max(h, mv);
+            const float dl = glm::length(direct[v]);
+            if (dl > 0.0f) {
+                pos[v] += direct[v] * (std::min(dl, cap_h) / dl);
+                inflated_by[v] += std::min(dl, cap_h);
+            } else {
+                pos[v] += mv * normals[v];
+                inflated_by[v] += mv;
+            }
+            most = std::max(most, inflated_by[v]);
+        }
         if (inflate_smoothing > 0.0f) {
-            for (std::size_t v = 0; v < n; ++v) delta[v] = inflate_smoothing * laplacian(v);
+            for (std::size_t v = 0; v < n; ++v) delta[v] = push[v] > 0.0f ? inflate_smoothing * laplacian(v) : glm::vec3(0.0f);
             for (std::size_t v = 0; v < n; ++v) pos[v] += delta[v];
         }
-        rep.inflate_offset += h;
+        if (h == 0.0f) {  // every point left is closest to a cap: nothing to push, yet not exposed
+            return status::error(errc::not_converged,
+                                 "the skin could not enclose the anatomy: %zu anatomy points are outside but behind no "
+                                 "skin triangle (they face a hole)",
+                                 outside.size());
+        }
+        rep.inflate_offset = most;
         ++rep.inflate_iterations;
         ++iteration;
         capped.update(pos);
         PELT_TRY(skin_bvh.refit(capped.view()));
+        PELT_TRY(rebuild_caps());
         collect_outside(false);
         if (outside.empty()) collect_outside(true);
         report_progress(gap);
@@ -12446,6 +12547,7 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
     for (int round = 0; round < 8; ++round) {
         capped.update(pos);
         PELT_TRY(skin_bvh.refit(capped.view()));
+        PELT_TRY(rebuild_caps());
         collect_outside(true);
         if (outside.empty() || round == 7) break;
         repaired = true;

@@ -345,7 +345,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
         if (counted && (g.count < 1 || g.count > 100000))
             return detail::generator_error(g, errc::invalid_argument, "'count' must be within 1..100000");
         if (!std::isfinite(g.threshold) || !std::isfinite(g.distance) || !std::isfinite(g.inclination_deg) ||
-            !detail::anatomy_finite3(g.direction) || !std::isfinite(g.angle_begin_deg) || !std::isfinite(g.angle_end_deg) ||
+            !detail::finite3(g.direction) || !std::isfinite(g.angle_begin_deg) || !std::isfinite(g.angle_end_deg) ||
             !std::isfinite(g.t_begin) || !std::isfinite(g.t_end))
             return detail::generator_error(g, errc::invalid_argument, "a parameter is NaN or infinite");
         auto push = [&](const glm::vec3& p, region_id rg, std::uint8_t fl) {
@@ -507,7 +507,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
             case generator_kind::points: {
                 if (g.points.empty()) return detail::generator_error(g, errc::invalid_argument, "'points' is empty");
                 for (const glm::vec3& p : g.points) {
-                    if (!detail::anatomy_finite3(p)) return detail::generator_error(g, errc::invalid_argument, "a point is NaN or infinite");
+                    if (!detail::finite3(p)) return detail::generator_error(g, errc::invalid_argument, "a point is NaN or infinite");
                     push(p, reg, flags);
                 }
                 break;
