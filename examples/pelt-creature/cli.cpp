@@ -164,7 +164,7 @@ bool parse_vec3(const char* s, float out[3]) {
 
 std::string help_text(const char* program) {
     std::string h;
-    char line[512];
+    char line[1536];
     auto add = [&](const char* text) { h += text; };
     const options d;
     std::snprintf(line, sizeof(line),
@@ -221,6 +221,8 @@ std::string help_text(const char* program) {
                   "      --step METERS         inflate/deflate step along the vertex normals (default %g)\n"
                   "      --max-iterations N    give up after N warm-towel iterations, 1-100000 (default %d)\n"
                   "      --no-lips             do not grow lips along the mouth opening\n"
+                  "      --allow-defects       write the file even when the fitted skin penetrates the anatomy,\n"
+                  "                            intersects itself or leaves anatomy outside (they are reported)\n"
                   "\n",
                   d.subdiv, double(d.threshold), double(d.step), d.max_iterations);
     add(line);
@@ -407,6 +409,8 @@ parse_outcome parse_command_line(options& o, int argc, const char* const* argv) 
             r = int_opt(o.max_iterations, 1, 100000, ok);
         } else if (arg == "--no-lips" && flag()) {
             o.lips = false;
+        } else if (arg == "--allow-defects" && flag()) {
+            o.allow_defects = true;
         } else if (arg == "--fur-layers") {
             r = int_opt(o.fur_layers, 1, 128, ok);
         } else if (arg == "--fur-length") {
@@ -428,7 +432,7 @@ parse_outcome parse_command_line(options& o, int argc, const char* const* argv) 
             r = int_opt(o.threads, 1, 256, ok);
         } else if (arg.size() > 1 && arg[0] == '-') {
             const bool known_flag = arg == "--json" || arg == "--no-preview" || arg == "--quiet" ||
-                                    arg == "--include-anatomy" || arg == "--no-draco" || arg == "--no-lips" ||
+                                    arg == "--include-anatomy" || arg == "--no-draco" || arg == "--no-lips" || arg == "--allow-defects" ||
                                     arg == "--no-fur";
             if (known_flag) return fail(format("%s takes no value", arg.c_str()));
             return fail(format("unknown option %s", arg.c_str()));

@@ -54,6 +54,7 @@ struct options {
     float step = 0.002f;       ///< meters
     int max_iterations = 500;
     bool lips = true;
+    bool allow_defects = false;  ///< write even when the fitted skin penetrates or intersects itself
     // fur
     bool fur = true;
     int fur_layers = 16;

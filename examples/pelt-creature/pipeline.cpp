@@ -186,21 +186,8 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
             static_cast<tick*>(user)->p->update(buf);
         };
         wo.progress_user = &t;
-        // The skin must enclose the bones, muscles and organs; marker spheres only
-        // guide the feature points (ear markers stand out of the head, neck
-        // markers run out through the neck opening), so they are distance
-        // targets but need not end inside.
-        auto bvh = pelt::build_anatomy_bvh(st.anatomy, ctx);
-        if (!bvh) return stop(fail_with(exit_pipeline, "warm towel", bvh.error()));
-        pelt::vector<glm::vec3> inside = ctx.make_vector<glm::vec3>();
-        pelt::anatomy_sampling_options so;
-        so.spacing = wo.threshold;
-        so.include_markers = false;
-        pelt::status ss = pelt::sample_anatomy(inside, st.anatomy, so);
-        if (!ss.ok()) return stop(fail_with(exit_pipeline, "warm towel", ss));
-        auto inside_view = pelt::vec3_view::make(inside.data(), inside.size());
-        if (!inside_view) return stop(fail_with(exit_pipeline, "warm towel", inside_view.error()));
-        auto r = pelt::warm_towel_fit(st.skin, *bvh, *inside_view, wo, ctx);
+        // Every part must end inside the skin (the towel samples spheres and capsules).
+        auto r = pelt::warm_towel_fit(st.skin, st.anatomy, wo, ctx);
         if (!r) {
             return stop({exit_pipeline, std::string("warm towel: ") + r.error().message()});
         }
@@ -235,10 +222,13 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
                                             " m); raise --threshold or --max-iterations, or lower --step"});
         }
         if (r->penetrations > 0 || r->self_intersections > 0 || r->uncontained_points > 0) {
-            return stop({exit_pipeline, "warm towel: the fitted skin has " + std::to_string(r->penetrations) +
-                                            " penetrating vertices, " + std::to_string(r->self_intersections) +
-                                            " self-intersections and " + std::to_string(r->uncontained_points) +
-                                            " anatomy points outside it"});
+            const std::string what = "the fitted skin has " + std::to_string(r->penetrations) +
+                                     " penetrating vertices, " + std::to_string(r->self_intersections) +
+                                     " self-intersections and " + std::to_string(r->uncontained_points) +
+                                     " anatomy points outside it";
+            if (!o.allow_defects)
+                return stop({exit_pipeline, "warm towel: " + what + " (--allow-defects writes it anyway)"});
+            rep.note("DEFECTIVE SKIN written because of --allow-defects: " + what);
         }
         rep.stage("warm towel",
                   prog.end(std::to_string(r->inflate_iterations + r->deflate_iterations) + " iterations, max " +
