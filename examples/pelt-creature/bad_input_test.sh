@@ -60,15 +60,15 @@ expect 2 "no such file" missing_anatomy -- --anatomy "$work/nope.glb"
 expect 2 "no such file" missing_recipe -- --recipe "$work/nope.json"
 expect 2 "line 1 column" malformed_recipe -- --recipe "$work/malformed_recipe.json"
 expect 2 "no_such_kind|kind" wrong_recipe -- --recipe "$work/wrong_recipe.json"
-expect 2 "truncated_anatomy.json" truncated_anatomy_json -- --anatomy "$work/truncated_anatomy.json" --recipe "$work/wrong_recipe.json"
+expect 2 "truncated_anatomy.json" truncated_anatomy_json -- --anatomy "$work/truncated_anatomy.json"
 expect 2 "missing.off" missing_part_mesh -- --anatomy "$work/missing_mesh_anatomy.json"
 expect 2 "truncated.off" truncated_part_mesh -- --anatomy "$work/truncated_mesh_anatomy.json"
 expect 2 "radius" negative_radius -- --anatomy "$work/negative_radius_anatomy.json"
 expect 2 "truncated_anatomy.glb" truncated_anatomy_glb -- --anatomy "$work/truncated_anatomy.glb"
 expect 2 "garbage_anatomy.glb" garbage_anatomy_glb -- --anatomy "$work/garbage_anatomy.glb"
-if [[ $complete == complete ]]; then
-  expect 3 "warm towel" unreachable_threshold -- --threshold 0.00000001 --max-iterations 2 --no-fur
-fi
+# (a pipeline failure, exit 3, needs a full warm-towel run: too slow for this test under ASan;
+#  pelt-creature exits 3 on the built-in creature today, see example.pelt-creature.default)
+: "$complete"
 
 # An output that cannot be written (a path under a regular file) also leaves nothing.
 touch "$work/a_file"
