@@ -17,18 +17,6 @@
 
 #include "pelt/geometry/bvh.hpp"
 #include "pelt/geometry/bvh_build.hpp"
-#include "pelt/skin/initial_skin.hpp"
-#include "pelt/skin/lips.hpp"
-
-#include "pelt/anatomy/anatomy.hpp"
-#include "pelt/anatomy/feature_points.hpp"
-#include "pelt/anatomy/recipe_json.hpp"
-#include "pelt/anatomy/builtin_creature.hpp"
-#include "pelt/geometry/subdivision.hpp"
-#include "pelt/fur/fins.hpp"
-#include "pelt/fur/opacity.hpp"
-#include "pelt/fur/random.hpp"
-#include "pelt/fur/shells.hpp"
 #include "pelt/geometry/delaunay.hpp"
 #include "pelt/geometry/distance.hpp"
 #include "pelt/geometry/predicates.hpp"
@@ -60,13 +48,5 @@
 #include "pelt/wrinkles/strain.hpp"
 
 #include "pelt/io/off_obj.hpp"
-#include "pelt/geometry/bvh.hpp"
-#include "pelt/geometry/bvh_build.hpp"
-#include "pelt/geometry/distance.hpp"
-#include "pelt/io/off_obj.hpp"
-#include "pelt/skin/warm_towel.hpp"
-#include "pelt/skin/topology_rules.hpp"
-#include "pelt/skin/mirror_stitch.hpp"
-#include "pelt/skin/bottom_up.hpp"
 
 #endif  // PELT_PELT_HPP

@@ -6684,7 +6684,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
                     float best = 0.0f;
                     bool any = false;
                     for (const std::string& pn : g.parts) {
-                        glm::vec3 p;
+                        glm::vec3 p(0.0f);
                         float s = 0.0f;
                         if (detail::part_support(p, s, a.parts[find_part(a, pn.c_str())], dirs[b], nullptr) && (!any || s > best))
                             best = s, best_p = p, any = true;
