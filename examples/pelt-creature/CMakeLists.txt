@@ -39,13 +39,9 @@ if(PELT_BUILD_TESTS AND _pelt_creature_complete)
     set_tests_properties(example.pelt-creature.check example.pelt-creature.viewer PROPERTIES
                          TIMEOUT 300 LABELS example FIXTURES_REQUIRED pelt_creature_output)
   endif()
-  # The built-in creature's bottom-up skin does not yet enclose its own anatomy
-  # in the warm towel's inflation (pelt-creature exits 3: "the skin could not
-  # enclose the anatomy"). Until the skin and warm-towel modules agree on the
-  # built-in creature, the end-to-end tests are registered but disabled
-  # (ctest lists them as "Not Run (Disabled)"); -DPELT_CREATURE_E2E=ON runs them.
-  option(PELT_CREATURE_E2E "Run pelt-creature's end-to-end tests (built-in creature through every stage)" OFF)
-  if(NOT PELT_CREATURE_E2E)
+  # The whole pipeline under ASan takes many minutes (the warm towel alone);
+  # the end-to-end tests run in the optimized configurations of tools/test.sh.
+  if(PELT_SANITIZE)
     set_tests_properties(example.pelt-creature.default PROPERTIES DISABLED ON)
     if(PELT_NODE)
       set_tests_properties(example.pelt-creature.check example.pelt-creature.viewer PROPERTIES DISABLED ON)

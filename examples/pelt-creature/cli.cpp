@@ -221,8 +221,10 @@ std::string help_text(const char* program) {
                   "      --step METERS         inflate/deflate step along the vertex normals (default %g)\n"
                   "      --max-iterations N    give up after N warm-towel iterations, 1-100000 (default %d)\n"
                   "      --no-lips             do not grow lips along the mouth opening\n"
-                  "      --allow-defects       write the file even when the fitted skin penetrates the anatomy,\n"
+                  "      --allow-defects       write the fitted skin even when it penetrates the anatomy,\n"
                   "                            intersects itself or leaves anatomy outside (they are reported)\n"
+                  "      --strict              exit 3 when the warm-towel fit is rejected; by default the\n"
+                  "                            unfitted bottom-up skin is written instead, with a note\n"
                   "\n",
                   d.subdiv, double(d.threshold), double(d.step), d.max_iterations);
     add(line);
@@ -411,6 +413,8 @@ parse_outcome parse_command_line(options& o, int argc, const char* const* argv) 
             o.lips = false;
         } else if (arg == "--allow-defects" && flag()) {
             o.allow_defects = true;
+        } else if (arg == "--strict" && flag()) {
+            o.strict = true;
         } else if (arg == "--fur-layers") {
             r = int_opt(o.fur_layers, 1, 128, ok);
         } else if (arg == "--fur-length") {
@@ -432,7 +436,7 @@ parse_outcome parse_command_line(options& o, int argc, const char* const* argv) 
             r = int_opt(o.threads, 1, 256, ok);
         } else if (arg.size() > 1 && arg[0] == '-') {
             const bool known_flag = arg == "--json" || arg == "--no-preview" || arg == "--quiet" ||
-                                    arg == "--include-anatomy" || arg == "--no-draco" || arg == "--no-lips" || arg == "--allow-defects" ||
+                                    arg == "--include-anatomy" || arg == "--no-draco" || arg == "--no-lips" || arg == "--allow-defects" || arg == "--strict" ||
                                     arg == "--no-fur";
             if (known_flag) return fail(format("%s takes no value", arg.c_str()));
             return fail(format("unknown option %s", arg.c_str()));

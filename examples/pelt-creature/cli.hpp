@@ -55,6 +55,7 @@ struct options {
     int max_iterations = 500;
     bool lips = true;
     bool allow_defects = false;  ///< write even when the fitted skin penetrates or intersects itself
+    bool strict = false;         ///< fail (exit 3) instead of keeping the unfitted skin when the fit is rejected
     // fur
     bool fur = true;
     int fur_layers = 16;

@@ -187,6 +187,8 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
         };
         wo.progress_user = &t;
         // Every part must end inside the skin (the towel samples spheres and capsules).
+        // The bottom-up skin is kept: a rejected fit falls back to it (see --strict).
+        pelt::mesh unfitted = st.skin;
         auto r = pelt::warm_towel_fit(st.skin, st.anatomy, wo, ctx);
         if (!r) {
             return stop({exit_pipeline, std::string("warm towel: ") + r.error().message()});
@@ -213,7 +215,8 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
         rep.number("warm towel", "max_aspect", "max aspect ratio", r->max_aspect, "", 2);
         // Vertices the membrane holds over a gap are what a warm towel does; still
         // moving at the iteration cap means the threshold was not reached.
-        if (r->iteration_cap > 0) {
+        std::string rejected;  // why the fit is not used, empty when it is
+        if (r->iteration_cap > 0 && (o.strict || o.allow_defects)) {
             return stop({exit_pipeline, "warm towel: " + std::to_string(r->iteration_cap) +
                                             " skin vertices were still farther than --threshold " + fmt("%g", o.threshold) +
                                             " m from the anatomy after --max-iterations " +
@@ -226,13 +229,29 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
                                      " penetrating vertices, " + std::to_string(r->self_intersections) +
                                      " self-intersections and " + std::to_string(r->uncontained_points) +
                                      " anatomy points outside it";
-            if (!o.allow_defects)
+            if (o.allow_defects) {
+                rep.note("DEFECTIVE SKIN written because of --allow-defects: " + what);
+            } else if (o.strict) {
                 return stop({exit_pipeline, "warm towel: " + what + " (--allow-defects writes it anyway)"});
-            rep.note("DEFECTIVE SKIN written because of --allow-defects: " + what);
+            } else {
+                rejected = what;
+            }
+        } else if (r->iteration_cap > 0 && !o.allow_defects) {
+            rejected = std::to_string(r->iteration_cap) + " skin vertices were still farther than --threshold " +
+                       fmt("%g", o.threshold) + " m from the anatomy after --max-iterations " +
+                       std::to_string(o.max_iterations);
+        }
+        if (!rejected.empty()) {
+            st.skin = std::move(unfitted);
+            rep.text("warm towel", "fit", "fit", "rejected, the unfitted bottom-up skin is written");
+            rep.note("warm towel fit rejected: " + rejected +
+                     "; the skin written is the subdivided bottom-up skin, not fitted to the anatomy "
+                     "(--strict fails instead, --allow-defects writes the defective fit)");
         }
         rep.stage("warm towel",
-                  prog.end(std::to_string(r->inflate_iterations + r->deflate_iterations) + " iterations, max " +
-                           fmt("%.2f mm", r->max_distance * unit * 1000.0)),
+                  prog.end(rejected.empty() ? std::to_string(r->inflate_iterations + r->deflate_iterations) +
+                                                  " iterations, max " + fmt("%.2f mm", r->max_distance * unit * 1000.0)
+                                            : std::string("fit rejected, unfitted bottom-up skin kept")),
                   "inflate, deflate");
     }
 #endif

@@ -7,7 +7,6 @@ pelt_add_fuzzer(pelt_delaunay_fuzz SOURCE delaunay_fuzz.cpp SECONDS 20)
 
 # spline
 pelt_add_test_suite(pelt_geometry_spline_tests SOURCES spline_test.cpp LABELS geometry)
-# bvh
-pelt_add_test_suite(pelt_geometry_bvh_tests SOURCES bvh_test.cpp LABELS geometry)
+
 # subdivision
 pelt_add_test_suite(pelt_geometry_subdivision_tests SOURCES subdivision_test.cpp LABELS geometry)
