@@ -3,6 +3,7 @@
 #   1. g++, C++17, ASan + UBSan
 #   2. clang++, C++20, against the single header, with the fuzzers (run briefly)
 #      and the benchmarks built
+#   3. g++ -O3 build of the examples, as tools/run.sh builds them
 # - both with -Wall -Wextra -Wpedantic -Werror -fno-exceptions -fno-rtti.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -38,5 +39,14 @@ run_config gcc-cxx17-asan -DCMAKE_CXX_COMPILER=g++ -DCMAKE_CXX_STANDARD=17 -DCMA
   "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" -DPELT_SANITIZE=ON || status=1
 run_config clang-cxx20-single -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_STANDARD=20 -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DPELT_USE_SINGLE_INCLUDE=ON -DPELT_BUILD_FUZZERS=ON -DPELT_BUILD_BENCHMARKS=ON || status=1
+# 3. what tools/run.sh builds: g++ -O3 examples (catches optimizer-only warnings)
+echo "== pelt tests: gcc-release examples" >&2
+if cmake -S . -B "$build/gcc-release" -G Ninja -DCMAKE_BUILD_TYPE=Release -DPELT_BUILD_TESTS=OFF -DPELT_BUILD_EXAMPLES=ON \
+     >"$build/gcc-release.configure.log" && cmake --build "$build/gcc-release" -j "$jobs"; then
+  total_passed=$((total_passed + 1))
+else
+  echo "pelt tests: the Release examples failed to build" >&2
+  total_failed=$((total_failed + 1)); status=1
+fi
 echo "pelt: $total_passed passed, $total_failed failed"
 exit $status

@@ -303,7 +303,7 @@ PELT_PRED_NOINLINE inline double incircle_adapt(const double* a, const double* b
         const int ny = scale_expansion(n8, t8, dy[k], yy);
         np[k] = expansion_sum(nx, xx, ny, yy, part[k]);
     }
-    double s64[64], fin[96];
+    double s64[64] = {}, fin[96];  // zeroed: g++ -O3 cannot see expansion_sum writes it
     const int n64 = expansion_sum(np[0], part[0], np[1], part[1], s64);
     const int nfin = expansion_sum(n64, s64, np[2], part[2], fin);
     double det = estimate(nfin, fin);
