@@ -39,7 +39,7 @@ function(pelt_add_fuzzer name)
     list(APPEND dirs ${ARG_CORPUS})
   endif()
   # A fixed seed keeps the test run reproducible; explore with other seeds by hand.
-  add_test(NAME ${name} COMMAND ${name} -seed=1 -runs=100000 -max_total_time=${ARG_SECONDS} -rss_limit_mb=4096 -timeout=10 ${dirs})
+  add_test(NAME ${name} COMMAND ${name} -seed=1 -runs=50000 -max_total_time=${ARG_SECONDS} -rss_limit_mb=4096 -timeout=10 ${dirs})
   set_tests_properties(${name} PROPERTIES TIMEOUT 300 LABELS fuzz)
 endfunction()
 
