@@ -4,9 +4,11 @@
 //
 //   node tools/screenshot.mjs FILE.glb [--out-prefix PREFIX] [--expect-triangles N]
 //                             [--width W] [--height H] [--timeout SECONDS] [--json]
+//                             [--min-coverage F] [--classify [--max-bare F]] [--probe-openings]
 //
 // Writes PREFIX.front.png and PREFIX.three-quarter.png (PREFIX defaults to FILE
-// without .glb). Exit codes: 0 ok; 1 bad usage; 2 the page failed (console
+// without .glb). Both views come from one browser start and one decode of the
+// file; the checks below run in the same page. Exit codes: 0 ok; 1 bad usage; 2 the page failed (console
 // error, load error, blank or uniform canvas, wrong triangle count); 3 Chromium
 // or playwright-core missing or failed to start. On failure no PNG is left behind.
 import fs from 'node:fs';
@@ -36,6 +38,14 @@ options:
   --timeout SECONDS       give up loading after this long (default 90)
   --chromium PATH         browser binary (default: $PELT_CHROMIUM, /usr/bin/chromium, chromium on PATH)
   --json                  print the result as JSON on stdout
+  --min-coverage F        framing rule: fail unless the creature covers at least F (0..1) of
+                          each view's pixels and no creature pixel touches the border
+  --classify              also draw each view with skin, fur and the rest in flat colors
+                          (fur alpha-tested as the file says) and count bare skin
+  --max-bare F            with --classify: fail when bare skin is more than F of the
+                          skin-and-fur pixels in a view (lips count as skin)
+  --probe-openings        cast rays from the front through the skin's openings (eyes,
+                          mouth; not the neck) and fail when one sees through the head
   -h, --help              this text
 
 exit codes: 0 ok, 1 bad usage, 2 the page failed (console error, load error,
@@ -43,7 +53,13 @@ blank or uniform canvas, triangle count mismatch), 3 no browser could be started
 }
 
 function parse(argv) {
-  const o = { glb: null, prefix: null, expect: null, width: 960, height: 720, timeout: 90, json: false, chromium: null };
+  const o = { glb: null, prefix: null, expect: null, width: 960, height: 720, timeout: 90, json: false, chromium: null,
+              minCoverage: null, classify: false, maxBare: null, probe: false };
+  const frac = (name, v) => {
+    const n = Number(v);
+    if (v === undefined || !(n >= 0 && n <= 1)) throw new Error(`${name} needs a number in [0, 1], got ${v}`);
+    return n;
+  };
   const num = (name, v, min) => {
     const n = Number(v);
     if (v === undefined || !Number.isInteger(n) || n < min) throw new Error(`${name} needs an integer >= ${min}, got ${v}`);
@@ -59,6 +75,10 @@ function parse(argv) {
     else if (a === '--timeout') o.timeout = num(a, argv[++i], 1);
     else if (a === '--chromium') o.chromium = argv[++i];
     else if (a === '--json') o.json = true;
+    else if (a === '--min-coverage') o.minCoverage = frac(a, argv[++i]);
+    else if (a === '--classify') o.classify = true;
+    else if (a === '--max-bare') o.maxBare = frac(a, argv[++i]);
+    else if (a === '--probe-openings') o.probe = true;
     else if (a.startsWith('-')) throw new Error(`unknown option ${a}`);
     else if (o.glb === null) o.glb = a;
     else throw new Error(`one .glb at a time (got ${o.glb} and ${a})`);
@@ -67,6 +87,7 @@ function parse(argv) {
   if (!o.glb) throw new Error('no .glb given');
   if (o.prefix === undefined || o.prefix === '') throw new Error('--out-prefix needs a value');
   if (o.chromium === undefined) throw new Error('--chromium needs a path');
+  if (o.maxBare !== null && !o.classify) throw new Error('--max-bare needs --classify');
   if (o.prefix === null) o.prefix = o.glb.replace(/\.glb$/i, '');
   return o;
 }
@@ -173,15 +194,38 @@ async function run(o) {
     if (info.error) throw new PageFailure(summarize(problems));
     const shots = [];
     for (const view of ['front', 'three-quarter']) {
-      await page.evaluate((v) => window.peltViewer.setView(v), view);
-      const stats = await page.evaluate(() => window.peltViewer.canvasStats());
+      const stats = await page.evaluate((v) => { window.peltViewer.setView(v); return window.peltViewer.canvasStats(); }, view);
       // Blank: almost nothing but background. Uniform: one flat color everywhere.
       if (stats.coverage < 0.02) problems.push(`${view} view is blank (${(stats.coverage * 100).toFixed(2)}% of pixels differ from the background)`);
       if (stats.stddev < 2) problems.push(`${view} view is uniform (luminance stddev ${stats.stddev.toFixed(2)})`);
+      if (o.minCoverage !== null) {
+        if (stats.coverage < o.minCoverage) {
+          problems.push(`${view} view: the creature covers ${(stats.coverage * 100).toFixed(1)}% of the frame, less than ${(o.minCoverage * 100).toFixed(1)}%`);
+        }
+        if (stats.border > 0) problems.push(`${view} view: ${stats.border} creature pixels touch the frame's border (cut off)`);
+      }
       const file = `${o.prefix}.${view}.png`;
       const tmp = `${file}.tmp-${process.pid}.png`;
       await page.locator('#view').screenshot({ path: tmp, animations: 'disabled' });
-      shots.push({ view, file, tmp, stats });
+      const shot = { view, file, tmp, stats };
+      if (o.classify) {
+        shot.classes = await page.evaluate(() => window.peltViewer.classify('skin'));
+        if (o.maxBare !== null && shot.classes.bare > o.maxBare) {
+          problems.push(`${view} view: bare skin is ${(shot.classes.bare * 100).toFixed(2)}% of the skin-and-fur pixels, more than ${(o.maxBare * 100).toFixed(2)}%`);
+        }
+      }
+      shots.push(shot);
+    }
+    let openings = null;
+    if (o.probe) {
+      await page.addScriptTag({ path: new URL('./probe_openings.js', import.meta.url).pathname });
+      openings = await page.evaluate(() => peltProbeOpenings(9));  // eslint-disable-line no-undef
+      if (openings.error) problems.push(`openings: ${openings.error}`);
+      for (const op of openings.openings || []) {
+        const at = op.centre.map((c) => c.toFixed(3)).join(', ');
+        if (op.rays === 0) problems.push(`opening at (${at}): no ray fits inside it`);
+        else if (op.hits < op.rays) problems.push(`opening at (${at}): ${op.rays - op.hits} of ${op.rays} rays from the front see through the head`);
+      }
     }
     if (problems.length) {
       for (const s of shots) fs.rmSync(s.tmp, { force: true });
@@ -194,7 +238,9 @@ async function run(o) {
     return {
       ok: true, file: o.glb, triangles: info.triangles, vertices: info.vertices, meshes: info.meshes, groups: info.groups,
       load_seconds: loadSeconds,
-      images: shots.map((s) => ({ view: s.view, file: s.file, coverage: s.stats.coverage, stddev: s.stats.stddev })),
+      images: shots.map((s) => ({ view: s.view, file: s.file, coverage: s.stats.coverage, border: s.stats.border,
+                                  stddev: s.stats.stddev, classes: s.classes })),
+      openings: openings && openings.openings,
     };
   } catch (err) {
     for (const f of written) fs.rmSync(f, { force: true });
@@ -223,7 +269,13 @@ async function main() {
     if (o.json) console.log(JSON.stringify(r, null, 2));
     else {
       console.log(`screenshot: ${r.triangles} triangles in ${r.meshes.length} meshes, loaded in ${r.load_seconds.toFixed(1)} s`);
-      for (const im of r.images) console.log(`  ${im.file}  (${(im.coverage * 100).toFixed(1)}% covered, stddev ${im.stddev.toFixed(1)})`);
+      for (const im of r.images) {
+        const bare = im.classes ? `, bare skin ${(im.classes.bare * 100).toFixed(2)}% of skin and fur` : '';
+        console.log(`  ${im.file}  (${(im.coverage * 100).toFixed(1)}% covered, stddev ${im.stddev.toFixed(1)}${bare})`);
+      }
+      for (const op of r.openings || []) {
+        console.log(`  opening at (${op.centre.map((c) => c.toFixed(3)).join(', ')}): ${op.hits} of ${op.rays} rays hit ${JSON.stringify(op.hit_nodes)}`);
+      }
     }
     return 0;
   } catch (err) {

@@ -34,7 +34,7 @@ if(PELT_BUILD_TESTS AND _pelt_creature_complete)
              WORKING_DIRECTORY ${_dir})
     # The viewer loads the file in headless Chromium with the reported triangle count.
     add_test(NAME example.pelt-creature.viewer
-             COMMAND sh -c "\"${PELT_NODE}\" \"${PROJECT_SOURCE_DIR}/tools/screenshot.mjs\" out/creature.glb --out-prefix viewer-check --width 480 --height 360 --expect-triangles $(\"${PELT_NODE}\" -p 'require(\"./creature-report.json\").summary.output.triangles')"
+             COMMAND sh -c "\"${PELT_NODE}\" \"${PROJECT_SOURCE_DIR}/tools/screenshot.mjs\" out/creature.glb --out-prefix viewer-check --width 480 --height 360 --min-coverage 0.25 --expect-triangles $(\"${PELT_NODE}\" -p 'require(\"./creature-report.json\").summary.output.triangles')"
              WORKING_DIRECTORY ${_dir})
     set_tests_properties(example.pelt-creature.check example.pelt-creature.viewer PROPERTIES
                          TIMEOUT 300 LABELS example FIXTURES_REQUIRED pelt_creature_output)

@@ -41,7 +41,7 @@ window.peltViewer = state;
 // ---------------------------------------------------------------- renderer
 
 const canvas = document.getElementById('view');
-const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+const renderer = new THREE.WebGLRenderer({ canvas, antialias: params.get('aa') !== '0', preserveDrawingBuffer: true });
 renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
 renderer.setClearColor(background, 1);
 renderer.outputColorSpace = THREE.SRGBColorSpace;
@@ -439,12 +439,50 @@ function frame(peltExtras) {
   camera.far = framing.radius * 100;
   camera.updateProjectionMatrix();
   camera.up.copy(framing.up);
+  collectFramePoints();
   setView(params.get('view') || 'three-quarter');
 }
 
 // Views turn the front direction about the up axis (azimuth, degrees) and
 // raise the camera (elevation, degrees).
 const views = { front: [0, 5], 'three-quarter': [40, 18], side: [90, 5], back: [180, 10], top: [0, 80] };
+// Fraction of the frame's width or height the silhouette's bounding rectangle
+// fills (the rest is margin, so nothing touches the border).
+const frameFill = Math.min(0.98, Math.max(0.2, Number(params.get('fill')) || 0.92));
+
+// World positions of (a sample of) the vertices of every mesh shown at load:
+// the views are framed on what is drawn, not on a loose bounding sphere.
+let framePoints = new Float32Array(0);
+
+function collectFramePoints() {
+  const pts = [];
+  const v = new THREE.Vector3();
+  model.updateMatrixWorld(true);
+  for (const p of parts) {
+    if (p.hidden) continue;
+    const pos = p.object.geometry && p.object.geometry.getAttribute('position');
+    if (!pos) continue;
+    const step = Math.max(1, Math.floor(pos.count / 6000));
+    for (let i = 0; i < pos.count; i += step) {
+      v.fromBufferAttribute(pos, i).applyMatrix4(p.object.matrixWorld);
+      pts.push(v.x, v.y, v.z);
+    }
+  }
+  framePoints = new Float32Array(pts);
+}
+
+// The rectangle (NDC) that the frame points cover from the current camera.
+function projectedRect() {
+  const v = new THREE.Vector3();
+  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity, behind = false;
+  for (let i = 0; i < framePoints.length; i += 3) {
+    v.set(framePoints[i], framePoints[i + 1], framePoints[i + 2]).project(camera);
+    if (v.z > 1 || v.z < -1) { behind = true; continue; }
+    x0 = Math.min(x0, v.x); x1 = Math.max(x1, v.x);
+    y0 = Math.min(y0, v.y); y1 = Math.max(y1, v.y);
+  }
+  return { x0, y0, x1, y1, behind, empty: !(x1 >= x0) };
+}
 
 function setView(name) {
   const v = views[name];
@@ -456,27 +494,29 @@ function setView(name) {
   const fov = (camera.fov * Math.PI) / 180;
   const fit = Math.min(fov, 2 * Math.atan(Math.tan(fov / 2) * camera.aspect));
   let dist = framing.radius / Math.sin(fit / 2);
-  // The bounding sphere is loose: move in until the box's corners fill ~85% of the view.
-  for (let pass = 0; pass < 3; pass++) {
-    camera.position.copy(framing.center).addScaledVector(dir, dist);
-    camera.lookAt(framing.center);
+  const target = framing.center.clone();
+  const right = new THREE.Vector3(), up = new THREE.Vector3();
+  // Centre the drawn points' rectangle and scale it to frameFill of the
+  // frame: apparent size goes as 1 / distance, so a few passes converge.
+  for (let pass = 0; pass < 6 && framePoints.length; pass++) {
+    camera.position.copy(target).addScaledVector(dir, dist);
+    camera.lookAt(target);
     camera.updateMatrixWorld(true);
-    let extent = 0;
-    const b = framing.box;
-    if (!b || b.isEmpty()) break;
-    for (let i = 0; i < 8; i++) {
-      const c = new THREE.Vector3(i & 1 ? b.max.x : b.min.x, i & 2 ? b.max.y : b.min.y, i & 4 ? b.max.z : b.min.z);
-      const ndc = c.project(camera);
-      if (ndc.z > 1 || ndc.z < -1) { extent = 2; break; }
-      extent = Math.max(extent, Math.abs(ndc.x), Math.abs(ndc.y));
-    }
+    const r = projectedRect();
+    if (r.empty) break;
+    if (r.behind) { dist *= 1.5; continue; }
+    const extent = Math.max(r.x1 - r.x0, r.y1 - r.y0) / 2;
     if (!(extent > 0)) break;
-    // Apparent size goes as 1 / distance; step halfway there, never inside the bounding sphere.
-    dist = Math.max(dist * (0.5 + 0.5 * extent / 0.85), framing.radius * 1.2);
+    const halfH = dist * Math.tan(fov / 2);
+    right.setFromMatrixColumn(camera.matrixWorld, 0);
+    up.setFromMatrixColumn(camera.matrixWorld, 1);
+    target.addScaledVector(right, 0.5 * (r.x0 + r.x1) * halfH * camera.aspect)
+          .addScaledVector(up, 0.5 * (r.y0 + r.y1) * halfH);
+    dist = Math.max(dist * extent / frameFill, framing.radius * 0.05);
   }
-  camera.position.copy(framing.center).addScaledVector(dir, dist);
-  controls.target.copy(framing.center);
-  camera.lookAt(framing.center);
+  camera.position.copy(target).addScaledVector(dir, dist);
+  controls.target.copy(target);
+  camera.lookAt(target);
   controls.update();
   requestRender();
   return name;
@@ -499,17 +539,22 @@ function canvasStats() {
   gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
   const bg = background.clone().convertLinearToSRGB();
   const br = Math.round(bg.r * 255), bgG = Math.round(bg.g * 255), bb = Math.round(bg.b * 255);
-  let sum = 0, sum2 = 0, covered = 0;
+  let sum = 0, sum2 = 0, covered = 0, border = 0;
   const n = w * h;
   for (let i = 0; i < n; i++) {
     const r = px[4 * i], g = px[4 * i + 1], b = px[4 * i + 2];
     const y = 0.2126 * r + 0.7152 * g + 0.0722 * b;
     sum += y;
     sum2 += y * y;
-    if (Math.abs(r - br) + Math.abs(g - bgG) + Math.abs(b - bb) > 12) covered++;
+    if (Math.abs(r - br) + Math.abs(g - bgG) + Math.abs(b - bb) > 12) {
+      covered++;
+      const x = i % w, row = (i - x) / w;
+      if (x === 0 || row === 0 || x === w - 1 || row === h - 1) border++;
+    }
   }
   const mean = sum / n;
-  return { width: w, height: h, mean, stddev: Math.sqrt(Math.max(0, sum2 / n - mean * mean)), coverage: covered / n };
+  // border: silhouette pixels on the frame's outermost rows and columns (a cut-off creature)
+  return { width: w, height: h, mean, stddev: Math.sqrt(Math.max(0, sum2 / n - mean * mean)), coverage: covered / n, border };
 }
 
 // ---------------------------------------------------------------- drag and drop
@@ -539,7 +584,58 @@ window.addEventListener('drop', (e) => {
 
 // ---------------------------------------------------------------- start
 
-Object.assign(state, { load, loadBuffer, setView, setVisible, setFurLayers, setFurLength, canvasStats });
+// ---------------------------------------------------------------- classification
+
+// Draws the current view with skin, fur and everything else in three flat
+// colors (fur alpha-tested exactly as its material says, on the same texture)
+// and counts the pixels of each. Materials are restored afterwards.
+const classColors = { skin: new THREE.Color(1, 0, 0), fur: new THREE.Color(0, 1, 0), other: new THREE.Color(0, 0, 1) };
+const classVertex = 'varying vec2 vUv;\nvoid main() { vUv = uv; gl_Position = projectionMatrix * modelViewMatrix * vec4(position, 1.0); }';
+const classFragment = 'uniform sampler2D map; uniform float useMap; uniform float cutoff; uniform vec3 color; varying vec2 vUv;\n' +
+  'void main() { if (useMap > 0.5 && texture2D(map, vUv).a < cutoff) discard; gl_FragColor = vec4(color, 1.0); }';
+
+function classifyPixels(lipsAs = 'skin') {
+  const saved = [];
+  for (const p of parts) {
+    if (!p.object.visible) continue;
+    const m = p.object.material;
+    const cls = p.group === 'fur' ? 'fur' : (p.group === 'skin' || (p.group === 'lips' && lipsAs === 'skin')) ? 'skin' : 'other';
+    const masked = m && m.alphaTest > 0 && m.map;
+    const mat = new THREE.ShaderMaterial({
+      uniforms: { map: { value: masked ? m.map : null }, useMap: { value: masked ? 1 : 0 },
+                  cutoff: { value: masked ? m.alphaTest / Math.max(m.opacity ?? 1, 1e-6) : 0 }, color: { value: classColors[cls] } },
+      vertexShader: classVertex, fragmentShader: classFragment, side: m ? m.side : THREE.FrontSide,
+    });
+    saved.push([p.object, m, mat]);
+    p.object.material = mat;
+  }
+  const bg = scene.background;
+  scene.background = new THREE.Color(0, 0, 0);
+  renderer.setClearColor(0x000000, 1);
+  renderer.render(scene, camera);
+  const gl = renderer.getContext();
+  const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+  const px = new Uint8Array(w * h * 4);
+  gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+  const counts = { skin: 0, fur: 0, other: 0, background: 0 };
+  for (let i = 0; i < w * h; i++) {
+    const r = px[4 * i], g = px[4 * i + 1], b = px[4 * i + 2];
+    const mx = Math.max(r, g, b);
+    if (mx < 128) counts.background++;
+    else if (r === mx) counts.skin++;
+    else if (g === mx) counts.fur++;
+    else counts.other++;
+  }
+  for (const [o, m, mat] of saved) { o.material = m; mat.dispose(); }
+  scene.background = bg;
+  renderer.setClearColor(background, 1);
+  dirty = true;
+  requestRender();
+  return { width: w, height: h, ...counts, bare: counts.skin / Math.max(1, counts.skin + counts.fur) };
+}
+
+Object.assign(state, { load, loadBuffer, setView, setVisible, setFurLayers, setFurLength, canvasStats, classify: classifyPixels,
+                       three: THREE, scene: () => model, camera: () => camera, parts: () => parts });
 if (params.get('ui') === '0') document.body.classList.add('hide-ui');
 resize();
 const modelUrl = params.get('model');
