@@ -7,7 +7,7 @@ if(PELT_HAS_GLTF AND EXISTS ${PROJECT_SOURCE_DIR}/cmake/pelt_gltf_impl.cpp)
     list(APPEND _pelt_creature_libs pelt::gltf pelt_gltf_impl)
   endif()
 endif()
-pelt_add_example(pelt-creature SOURCES main.cpp cli.cpp report.cpp files.cpp pipeline.cpp anatomy_io.cpp wrinkle_map.cpp LIBS ${_pelt_creature_libs})
+pelt_add_example(pelt-creature SOURCES main.cpp cli.cpp report.cpp files.cpp pipeline.cpp anatomy_io.cpp LIBS ${_pelt_creature_libs})
 target_compile_definitions(pelt-creature PRIVATE PELT_CREATURE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 
 # The end-to-end tests need the skin and warm-towel modules (stages wired as they land).

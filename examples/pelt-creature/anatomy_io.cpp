@@ -356,12 +356,6 @@ bool load_anatomy(pelt::anatomy& out, const std::string& path, const pelt::conte
     return false;
 }
 
-pelt::region_id find_region(const pelt::vector<std::string>& names, const char* name) {
-    for (std::size_t i = 0; i < names.size(); ++i)
-        if (names[i] == name) return static_cast<pelt::region_id>(i);
-    return pelt::no_region;
-}
-
 namespace {
 
 // A sphere or capsule as triangles, for writing the anatomy.

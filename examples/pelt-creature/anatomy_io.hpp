@@ -27,13 +27,6 @@ namespace creature {
 
 bool load_anatomy(pelt::anatomy& out, const std::string& path, const pelt::context& ctx, std::string& error);
 
-pelt::region_id find_region(const pelt::vector<std::string>& names, const char* name);
-
-/// The skin's base color map: the wrinkle color map for --expression/--age
-/// when the wrinkles stage exists, else a plain skin tone (left empty).
-bool paint_skin_color(pelt::image_rgba8& out, const pelt::mesh& skin, const pelt::vector<std::string>& region_names,
-                      const options& o, const pelt::context& ctx, std::string& note, std::string& error);
-
 struct scene_inputs {
     const pelt::anatomy& anatomy;
     const pelt::mesh& skin;

@@ -41,6 +41,7 @@
 #include "pelt/fur/shells.hpp"
 
 #include "pelt/wrinkles/dynamic.hpp"
+#include "pelt/wrinkles/face_furrows.hpp"
 #include "pelt/wrinkles/furrows.hpp"
 #include "pelt/wrinkles/microstructure.hpp"
 #include "pelt/wrinkles/runtime.hpp"
@@ -50,6 +51,8 @@
 #include "pelt/tissue/membrane.hpp"
 #include "pelt/tissue/muscle.hpp"
 #include "pelt/tissue/tissue_model.hpp"
+
+#include "pelt/creature.hpp"
 
 #include "pelt/io/off_obj.hpp"
 

@@ -1,0 +1,11 @@
+pelt_add_test_suite(pelt_creature_tests SOURCES creature_test.cpp LABELS creature)
+# grow_creature gives the creature pelt-creature wrote (the skin hash in its report).
+add_executable(pelt_creature_same_as_command same_as_command.cpp)
+target_link_libraries(pelt_creature_same_as_command PRIVATE pelt::pelt)
+pelt_internal_target(pelt_creature_same_as_command)
+if(PELT_BUILD_EXAMPLES AND NOT PELT_SANITIZE)
+  add_test(NAME creature.same_as_command
+           COMMAND pelt_creature_same_as_command ${CMAKE_BINARY_DIR}/examples/pelt-creature/test/creature-report.json)
+  set_tests_properties(creature.same_as_command PROPERTIES TIMEOUT 300 LABELS creature
+                       FIXTURES_REQUIRED pelt_creature_output)
+endif()
