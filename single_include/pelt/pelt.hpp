@@ -12865,6 +12865,28 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_WRINKLES_DYNAMIC_HPP
 // ---- end pelt/wrinkles/dynamic.hpp ----
+// ---- begin pelt/wrinkles/face_furrows.hpp ----
+// pelt/wrinkles/face_furrows.hpp - where a creature's expressive furrows run:
+// a layout in 3D from the skin's face regions, mapped to texture space, bound
+// to FACS action units, and the wrinkle runtime that draws it.
+//
+// Technique: Wu, Kalra, Moccozet, Magnenat-Thalmann, "Simulating wrinkles and
+// skin aging" (The Visual Computer 1999) place expressive wrinkles across the
+// pull of the muscles that cause them. Without muscle patches the region
+// layout below puts the classic lines at the region centres: forehead lines
+// above the eyes, glabella lines between them, crow's feet at the outer eye
+// corners, nose wrinkles across the snout, nasolabial folds from the nose to
+// the mouth corners and the lip corner lines. Frame: +x lateral (the
+// creature's left), +y up, +z forward. Every line is planned per side so no
+// furrow crosses the midline seam; a furrow whose mapped points jump across a
+// UV seam (or collapse onto a point) is dropped and counted.
+//
+// Complexity: O(vertices) per region centre, O(points * triangles) for the UV
+// mapping (a few dozen points). Allocates: the layout's arrays, through the
+// context. Deterministic.
+#ifndef PELT_WRINKLES_FACE_FURROWS_HPP
+#define PELT_WRINKLES_FACE_FURROWS_HPP
+
 // ---- begin pelt/wrinkles/microstructure.hpp ----
 // pelt/wrinkles/microstructure.hpp - the skin's static microstructure: a
 // hierarchical Delaunay triangulation in texture space whose edges are
@@ -13759,6 +13781,304 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_WRINKLES_RUNTIME_HPP
 // ---- end pelt/wrinkles/runtime.hpp ----
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <initializer_list>
+#include <string>
+
+PELT_NAMESPACE_BEGIN
+
+/// At most this many action units deepen one planned furrow.
+constexpr std::size_t max_furrow_action_units = 4;
+
+/// One planned furrow: a polyline near the skin and its action units.
+struct face_furrow {
+    char name[32] = {};
+    std::size_t first = 0, count = 0;  ///< into face_furrow_layout::points / uvs
+    int aus[max_furrow_action_units] = {};
+    float au_weights[max_furrow_action_units] = {};
+    std::size_t au_count = 0;
+    float depth = 1.0f;  ///< groove depth (height units)
+    float band = 0.02f;  ///< band size, fraction of the texture width
+    bool kept = true;    ///< false: dropped at a UV seam or collapsed
+};
+
+struct face_furrow_layout {
+    vector<face_furrow> furrows;
+    vector<glm::vec3> points;  ///< 3D, near the skin
+    vector<glm::vec2> uvs;     ///< the same points in texture space
+    std::size_t dropped = 0;   ///< furrows not kept
+
+    explicit face_furrow_layout(const context& ctx = default_context())
+        : furrows(ctx.allocator_for<face_furrow>()), points(ctx.allocator_for<glm::vec3>()),
+          uvs(ctx.allocator_for<glm::vec2>()) {}
+    std::size_t kept_count() const noexcept { return furrows.size() - dropped; }
+};
+
+/// A region's vertex centre and mean distance from it.
+struct face_region {
+    bool found = false;
+    glm::vec3 center{0.0f};
+    float radius = 0.0f;
+};
+
+inline face_region face_region_of(const mesh& skin, region_id id) noexcept {
+    face_region r;
+    if (id == no_region || skin.regions.size() != skin.vertex_count()) return r;
+    glm::dvec3 sum(0.0);
+    std::size_t n = 0;
+    for (std::size_t v = 0; v < skin.vertex_count(); ++v)
+        if (skin.regions[v] == id) {
+            sum += glm::dvec3(skin.positions[v]);
+            ++n;
+        }
+    if (n == 0) return r;
+    r.center = glm::vec3(sum / double(n));
+    double d = 0.0;
+    for (std::size_t v = 0; v < skin.vertex_count(); ++v)
+        if (skin.regions[v] == id) d += glm::length(glm::dvec3(skin.positions[v]) - glm::dvec3(r.center));
+    r.radius = float(d / double(n));
+    r.found = true;
+    return r;
+}
+
+/// The label of `name` in a region name table, or no_region.
+inline region_id find_region_name(const std::string* names, std::size_t count, const char* name) noexcept {
+    for (std::size_t i = 0; i < count && i < no_region; ++i)
+        if (names[i] == name) return static_cast<region_id>(i);
+    return no_region;
+}
+
+namespace detail {
+
+struct furrow_au {
+    int au;
+    float weight;
+};
+
+inline void plan_furrow(face_furrow_layout& out, const char* base, int index, const char* side, const glm::vec3& a,
+                        const glm::vec3& b, int n, std::initializer_list<furrow_au> aus, float depth, float band) {
+    face_furrow f;
+    if (index >= 0)
+        std::snprintf(f.name, sizeof(f.name), "%s.%d.%s", base, index, side);
+    else
+        std::snprintf(f.name, sizeof(f.name), "%s.%s", base, side);
+    f.first = out.points.size();
+    f.count = std::size_t(n);
+    for (int i = 0; i < n; ++i) out.points.push_back(a + (b - a) * (float(i) / float(n - 1)));
+    for (const furrow_au& x : aus) {
+        if (f.au_count == max_furrow_action_units) break;
+        f.aus[f.au_count] = x.au;
+        f.au_weights[f.au_count] = x.weight;
+        ++f.au_count;
+    }
+    f.depth = depth;
+    f.band = band;
+    out.furrows.push_back(f);
+}
+
+}  // namespace detail
+
+/// Map a layout's points to texture space and drop furrows that jump a seam
+/// (a step longer than `max_uv_step`) or are shorter than `min_uv_length`.
+inline status map_face_furrows(face_furrow_layout& layout, const mesh& skin, float max_uv_step = 0.12f,
+                               float min_uv_length = 0.004f) {
+    const mesh_view view = view_of(skin);
+    layout.uvs.assign(layout.points.size(), glm::vec2(0.0f));
+    layout.dropped = 0;
+    for (face_furrow& f : layout.furrows) {
+        status s = map_points_to_uv(layout.uvs.data() + f.first, view, layout.points.data() + f.first, f.count);
+        if (!s.ok()) {
+            char prefix[64];
+            std::snprintf(prefix, sizeof(prefix), "mapping furrow %s to UV: ", f.name);
+            return s.prepend(prefix);
+        }
+        float length = 0.0f;
+        f.kept = true;
+        for (std::size_t i = 1; i < f.count; ++i) {
+            const float step = glm::length(layout.uvs[f.first + i] - layout.uvs[f.first + i - 1]);
+            length += step;
+            if (step > max_uv_step) f.kept = false;
+        }
+        if (length < min_uv_length) f.kept = false;
+        if (!f.kept) ++layout.dropped;
+    }
+    return status::success();
+}
+
+/// The region layout (see the file comment) on a skin with UVs and the
+/// regions "eye.L", "eye.R" and optionally "nose" and "mouth". A skin
+/// without both eye regions gives an empty layout (not an error).
+inline status layout_face_furrows_from_regions(face_furrow_layout& out, const mesh& skin, const std::string* region_names,
+                                               std::size_t region_count) {
+    out.furrows.clear();
+    out.points.clear();
+    out.uvs.clear();
+    out.dropped = 0;
+    if (region_count > 0 && !region_names) return status::error(errc::invalid_argument, "region name table is null");
+    if (skin.uvs.size() != skin.vertex_count())
+        return status::error(errc::invalid_mesh, "the skin has no UVs: furrows cannot be mapped to texture space");
+    auto region = [&](const char* n) { return face_region_of(skin, find_region_name(region_names, region_count, n)); };
+    const face_region eye_l = region("eye.L"), eye_r = region("eye.R");
+    const face_region nose = region("nose"), mouth = region("mouth");
+    if (!eye_l.found || !eye_r.found) return status::success();
+
+    const glm::vec3 lateral(1, 0, 0), up(0, 1, 0), forward(0, 0, 1);
+    const glm::vec3 mid = 0.5f * (eye_l.center + eye_r.center);
+    const float spread = std::max(1e-6f, 0.5f * glm::length(eye_l.center - eye_r.center));
+    const float er = std::max(eye_l.radius, eye_r.radius);
+    for (int side = -1; side <= 1; side += 2) {
+        const char* s = side > 0 ? "L" : "R";
+        const face_region& eye = side > 0 ? eye_l : eye_r;
+        const glm::vec3 lat = float(side) * lateral;
+        for (int k = 0; k < 3; ++k) {  // forehead lines (brow raisers)
+            const float h = er * (1.9f + 0.7f * float(k));
+            detail::plan_furrow(out, "forehead", k, s, mid + up * h + lat * (0.08f * spread) - forward * (0.3f * er),
+                                mid + up * h + lat * (0.9f * spread) - forward * (0.6f * er), 5, {{1, 0.8f}, {2, 0.6f}},
+                                0.8f, 0.018f);
+        }
+        // Glabella (brow lowerer): short vertical lines between the eyes.
+        detail::plan_furrow(out, "glabella", -1, s, mid + lat * (0.22f * spread) + up * (0.6f * er) + forward * (0.2f * er),
+                            mid + lat * (0.18f * spread) + up * (1.8f * er), 4, {{4, 1.0f}, {9, 0.4f}}, 1.0f, 0.016f);
+        for (int k = -1; k <= 1; ++k) {  // crow's feet (cheek raiser, lid tightener)
+            const glm::vec3 corner = eye.center + lat * (1.25f * eye.radius);
+            const glm::vec3 dir = glm::normalize(lat + up * (0.45f * float(k)) - forward * 0.3f);
+            detail::plan_furrow(out, "crows_feet", k + 1, s, corner, corner + dir * (1.1f * eye.radius), 3,
+                                {{6, 1.0f}, {7, 0.6f}, {12, 0.3f}}, 0.9f, 0.012f);
+        }
+        if (nose.found) {
+            for (int k = 0; k < 2; ++k) {  // across the top of the snout, behind the nose
+                const glm::vec3 c =
+                    nose.center + (mid - nose.center) * (0.35f + 0.12f * float(k)) + up * (0.6f * nose.radius);
+                detail::plan_furrow(out, "nose", k, s, c + lat * (0.05f * spread),
+                                    c + lat * (0.5f * spread) - up * (0.2f * nose.radius), 4, {{9, 1.0f}, {10, 0.5f}},
+                                    0.9f, 0.014f);
+            }
+        }
+        if (nose.found && mouth.found) {  // nasolabial fold: beside the nose down to the mouth corner
+            const glm::vec3 top = nose.center + lat * (1.2f * nose.radius) - forward * (0.4f * nose.radius);
+            const glm::vec3 corner = mouth.center + lat * (1.1f * mouth.radius) - forward * (0.5f * mouth.radius) +
+                                     up * (0.3f * mouth.radius);
+            detail::plan_furrow(out, "nasolabial", -1, s, top, corner, 5, {{10, 0.6f}, {11, 1.0f}, {12, 0.8f}, {13, 0.3f}},
+                                1.1f, 0.022f);
+        }
+        if (mouth.found) {  // lip corner line (depressor, dimpler)
+            const glm::vec3 corner = mouth.center + lat * (1.15f * mouth.radius) - forward * (0.5f * mouth.radius);
+            detail::plan_furrow(out, "mouth_corner", -1, s, corner,
+                                corner - up * (0.9f * mouth.radius) - forward * (0.2f * mouth.radius), 3,
+                                {{14, 0.7f}, {15, 1.0f}, {17, 0.5f}}, 0.8f, 0.012f);
+        }
+    }
+    return map_face_furrows(out, skin);
+}
+
+struct face_wrinkle_options {
+    std::uint32_t texture_size = 512;  ///< color map width and height
+    std::uint8_t base_rgba[4] = {205, 160, 138, 255};
+    std::uint64_t seed = 1;            ///< microstructure seed; furrow f uses seed + f
+    float deviation = 0.002f;          ///< furrow lateral deviation, fraction of the texture width
+    float micro_scale = 0.25f;
+    bool normal_map = false;
+    wrinkle_drive drive = wrinkle_drive::action_units;
+};
+
+/// The wrinkle runtime of a layout's kept furrows over a plain base color
+/// with a Delaunay microstructure; each action unit is bound to the furrows
+/// that name it. Drawn once (neutral, not aged) before it is returned.
+inline result<wrinkle_runtime> make_face_wrinkle_runtime(const face_furrow_layout& layout, const mesh& skin,
+                                                         const face_wrinkle_options& o,
+                                                         const context& ctx = default_context()) {
+    if (o.texture_size < 16 || o.texture_size > 8192)
+        return status::error(errc::invalid_argument, "wrinkle texture size %u must be within 16..8192", o.texture_size);
+    if (layout.uvs.size() != layout.points.size())
+        return status::error(errc::invalid_argument, "the furrow layout is not mapped to texture space");
+    const std::uint32_t size = o.texture_size;
+    image_rgba8 base(ctx);
+    base.width = base.height = size;
+    base.pixels.assign(std::size_t(size) * size * 4, 0);
+    for (std::size_t i = 0; i < std::size_t(size) * size; ++i)
+        for (int c = 0; c < 4; ++c) base.pixels[4 * i + std::size_t(c)] = o.base_rgba[c];
+    microstructure_params mp;
+    mp.width = mp.height = size;
+    mp.edge_size = std::max(8.0f, float(size) / 24.0f);
+    mp.seed = o.seed;
+    auto micro = make_microstructure(mp, nullptr, ctx);
+    if (!micro) {
+        status e = micro.error();
+        return e.prepend("microstructure: ");
+    }
+
+    vector<runtime_furrow> furrows = ctx.make_vector<runtime_furrow>();
+    vector<std::size_t> plan_of = ctx.make_vector<std::size_t>();
+    for (std::size_t f = 0; f < layout.furrows.size(); ++f) {
+        const face_furrow& p = layout.furrows[f];
+        if (!p.kept) continue;
+        runtime_furrow rf;
+        rf.points = layout.uvs.data() + p.first;
+        rf.point_count = p.count;
+        rf.params.band = p.band;
+        rf.params.depth = p.depth;
+        rf.params.seed = o.seed + f;
+        rf.params.deviation = o.deviation;
+        rf.rest = 0.0f;
+        furrows.push_back(rf);
+        plan_of.push_back(f);
+    }
+    // The action unit table: each action unit with the furrows it deepens, in FACS order.
+    vector<int> au_numbers = ctx.make_vector<int>();
+    for (std::size_t f : plan_of)
+        for (std::size_t a = 0; a < layout.furrows[f].au_count; ++a)
+            if (std::find(au_numbers.begin(), au_numbers.end(), layout.furrows[f].aus[a]) == au_numbers.end())
+                au_numbers.push_back(layout.furrows[f].aus[a]);
+    std::sort(au_numbers.begin(), au_numbers.end());
+    vector<au_furrow> pairs = ctx.make_vector<au_furrow>();
+    vector<std::size_t> start = ctx.make_vector<std::size_t>(au_numbers.size() + 1, 0);
+    for (std::size_t i = 0; i < au_numbers.size(); ++i) {
+        start[i] = pairs.size();
+        for (std::size_t k = 0; k < plan_of.size(); ++k) {
+            const face_furrow& p = layout.furrows[plan_of[k]];
+            for (std::size_t a = 0; a < p.au_count; ++a)
+                if (p.aus[a] == au_numbers[i]) pairs.push_back({static_cast<std::uint32_t>(k), p.au_weights[a]});
+        }
+    }
+    start[au_numbers.size()] = pairs.size();
+    vector<action_unit_binding> bindings = ctx.make_vector<action_unit_binding>(au_numbers.size());
+    for (std::size_t i = 0; i < au_numbers.size(); ++i) {
+        bindings[i].au = au_numbers[i];
+        bindings[i].furrows = pairs.data() + start[i];
+        bindings[i].furrow_count = start[i + 1] - start[i];
+    }
+    runtime_setup setup;
+    setup.base_color = &base;
+    setup.microstructure = &*micro;
+    setup.furrows = furrows.data();
+    setup.furrow_count = furrows.size();
+    setup.action_units = bindings.data();
+    setup.action_unit_count = bindings.size();
+    setup.rest_mesh = view_of(skin);
+    setup.params.normal_map = o.normal_map;
+    setup.params.shading.micro_scale = o.micro_scale;
+    setup.params.drive = o.drive;
+    auto rt = wrinkle_runtime::create(setup, ctx);
+    if (!rt) {
+        status e = rt.error();
+        return e.prepend("wrinkle runtime: ");
+    }
+    return rt;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_WRINKLES_FACE_FURROWS_HPP
+// ---- end pelt/wrinkles/face_furrows.hpp ----
 
 // ---- begin pelt/tissue/action_units.hpp ----
 // pelt/tissue/action_units.hpp - FACS action units to muscle activations.
@@ -15208,6 +15528,398 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_TISSUE_TISSUE_MODEL_HPP
 // ---- end pelt/tissue/tissue_model.hpp ----
+
+// ---- begin pelt/creature.hpp ----
+// pelt/creature.hpp - one call grows a creature: grow_creature() composes the
+// bottom-up skin, the warm-towel fit (with its accept / fall-back rule),
+// the lips, the shell fur and the wrinkle runtime.
+//
+// Technique: the pipeline of "Anatomy-guided bottom-up creature skinning"
+// (Navarro Newball, Herrera Botero, Loaiza Buitrago) - feature points,
+// Delaunay, topology rules, mirror, subdivision, warm towel, lips, shell fur -
+// followed by the real-time wrinkles of Wu, Kalra, Moccozet,
+// Magnenat-Thalmann, "Simulating wrinkles and skin aging" (1999): furrows
+// bound to FACS action units, embossed into the skin's color map.
+//
+// The whole built-in path is
+//
+//     auto a = pelt::make_builtin_creature(params, ctx);
+//     auto c = pelt::grow_creature(*a, pelt::builtin_creature_recipe(params, ctx),
+//                                  pelt::builtin_creature_options(params), ctx);
+//
+// and every stage is also a function of its own (grow_creature_skin,
+// fit_creature_skin, grow_creature_lips, grow_creature_fur,
+// grow_creature_wrinkles) that reads and writes a `creature`, so an engine
+// can run, time or replace one stage. A stage that fails leaves the
+// creature's earlier stages as they were and returns a status whose message
+// starts with the stage's name.
+//
+// The fit rule (fit_rule): the warm towel reports penetrating vertices,
+// self-intersections, anatomy points left outside the skin, and vertices
+// still moving when its iteration cap ran out. By default a fit with any of
+// these is rejected and the subdivided bottom-up skin is kept (the report
+// says why: creature_report::fit and fit_message). `strict` makes a rejected
+// fit an error instead; `allow_defects` keeps a fit that penetrates or
+// intersects itself (the report still counts the defects). A fit stopped by
+// the iteration cap is an error under either flag: the threshold was not
+// reached and the caller asked not to fall back.
+//
+// Layer: above skin, fur, wrinkles and tissue, below io: it never writes
+// files. Allocates: every stage's results through the context (the region
+// names are std::string, as the skin module gives them). The context's
+// allocator and job system must outlive the creature (its wrinkle runtime
+// keeps them). Deterministic for a seed, with or without a job system.
+#ifndef PELT_CREATURE_HPP
+#define PELT_CREATURE_HPP
+
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <utility>
+
+PELT_NAMESPACE_BEGIN
+
+enum class creature_stage : std::uint8_t { skin = 0, fit, lips, fur, wrinkles };
+constexpr std::size_t creature_stage_count = 5;
+
+constexpr const char* creature_stage_name(creature_stage s) noexcept {
+    switch (s) {
+        case creature_stage::skin: return "skin";
+        case creature_stage::fit: return "warm towel";
+        case creature_stage::lips: return "lips";
+        case creature_stage::fur: return "fur";
+        case creature_stage::wrinkles: return "wrinkles";
+    }
+    return "unknown";
+}
+
+struct creature;
+
+/// Whether a warm-towel fit is used (see the file comment).
+struct fit_rule {
+    bool enabled = true;         ///< false: no fit, the bottom-up skin is the creature's skin
+    bool strict = false;         ///< a rejected fit is an error instead of falling back to the bottom-up skin
+    bool allow_defects = false;  ///< keep a fit that penetrates the anatomy or intersects itself
+};
+
+enum class fit_verdict : std::uint8_t {
+    not_run,                ///< fit_rule::enabled was false
+    accepted,               ///< no defects, every moving vertex reached its threshold
+    accepted_with_defects,  ///< kept because of fit_rule::allow_defects (see the towel report's counts)
+    rejected_defects,       ///< penetrations, self-intersections or uncontained points: bottom-up skin kept
+    rejected_iteration_cap, ///< vertices still moving at the iteration cap: bottom-up skin kept
+};
+
+constexpr const char* fit_verdict_name(fit_verdict v) noexcept {
+    switch (v) {
+        case fit_verdict::not_run: return "not run";
+        case fit_verdict::accepted: return "accepted";
+        case fit_verdict::accepted_with_defects: return "accepted with defects";
+        case fit_verdict::rejected_defects: return "rejected (defects)";
+        case fit_verdict::rejected_iteration_cap: return "rejected (iteration cap)";
+    }
+    return "unknown";
+}
+
+struct creature_options {
+    skin_options skin;
+    warm_towel_options towel;  ///< step and threshold in anatomy units
+    fit_rule fit;
+    bool lips = true;
+    lips_options lips_shape;
+    bool fur = true;
+    /// Shell fur; `length` is in meters (divided by the anatomy's unit_scale).
+    /// length_scale is set by the fur stage (0 on bare regions).
+    shell_options shells;
+    /// Region name prefixes that grow no fur (null: eye, lip, nose, nostril, mouth).
+    const char* const* bare_prefixes = nullptr;
+    std::size_t bare_prefix_count = 0;
+    /// The strand map (bare_regions are set by the fur stage).
+    fur_texture_options fur_textures;
+    bool wrinkles = true;
+    face_wrinkle_options wrinkle;
+    /// Called before (finished false) and after (finished true) every stage
+    /// grow_creature runs; not called for stages switched off or on failure.
+    void (*on_stage)(void* user, creature_stage stage, bool finished, const creature& c) = nullptr;
+    void* on_stage_user = nullptr;
+
+    creature_options() {
+        shells.layers = 16;
+        shells.length = 0.012f;
+        shells.comb_direction = glm::vec3(0.0f, -0.6f, -1.0f);
+        shells.comb_strength = 0.7f;
+        shells.gravity_strength = 0.15f;
+        fur_textures.strands.width = fur_textures.strands.height = 512;
+        fur_textures.layer_textures = false;  // one strand map; each shell cuts it at its threshold
+    }
+};
+
+/// Options for the built-in creature: the towel's step and threshold follow
+/// its size (a small head has narrower gaps); everything else the defaults.
+inline creature_options builtin_creature_options(const creature_params& p) {
+    creature_options o;
+    o.towel.step = 0.002f * p.size;
+    o.towel.threshold = 0.004f * p.size;
+    o.fur_textures.strands.seed = p.seed;
+    o.wrinkle.seed = p.seed;
+    return o;
+}
+
+struct creature_report {
+    skin_report skin;
+    warm_towel_report towel;  ///< of the fit, also when it was rejected
+    fit_verdict fit = fit_verdict::not_run;
+    char fit_message[320] = {};  ///< why a fit was rejected or kept with defects; empty when accepted
+    bool mouth_found = false;
+    std::size_t mouth_loop_vertices = 0, lip_spheres = 0, lip_clamped_rings = 0;
+    std::size_t fur_layers = 0;
+    std::size_t furrows = 0, furrows_dropped = 0;
+    bool ran[creature_stage_count] = {};
+    double seconds[creature_stage_count] = {};
+    double total_seconds = 0.0;
+
+    explicit creature_report(const context& ctx = default_context()) : skin(ctx), towel(ctx) {}
+    double stage_seconds(creature_stage s) const noexcept { return seconds[std::size_t(s)]; }
+};
+
+/// Everything grow_creature makes. The skin carries positions, normals,
+/// UVs and one region label per vertex (region_names index them).
+struct creature {
+    mesh skin;
+    vector<std::string> region_names;
+    bool has_lips = false;
+    lips_result lips;  ///< lips.tube is the lip mesh
+    bool has_fur = false;
+    shell_set shells;
+    fur_textures fur;
+    bool has_wrinkles = false;
+    face_furrow_layout furrows;
+    wrinkle_runtime wrinkles;  ///< set action units and age, update(), read color()
+    creature_report report;
+
+    explicit creature(const context& ctx = default_context())
+        : skin(ctx), region_names(ctx.allocator_for<std::string>()), lips(ctx), shells(ctx), fur(ctx), furrows(ctx),
+          wrinkles(ctx), report(ctx) {}
+
+    region_id find_region(const char* name) const noexcept {
+        return find_region_name(region_names.data(), region_names.size(), name);
+    }
+};
+
+namespace detail {
+
+inline status creature_stage_error(creature_stage s, status e) noexcept {
+    char prefix[32];
+    std::snprintf(prefix, sizeof(prefix), "%s: ", creature_stage_name(s));
+    return e.prepend(prefix);
+}
+
+}  // namespace detail
+
+/// Stage 1: the bottom-up skin (feature points, Delaunay, topology rules,
+/// lift, mirror, subdivision, UVs).
+inline status grow_creature_skin(creature& c, const anatomy& a, const skin_recipe& recipe, const creature_options& o,
+                                 const context& ctx = default_context()) {
+    auto s = build_skin(a, recipe, o.skin, ctx);
+    if (!s) return detail::creature_stage_error(creature_stage::skin, s.error());
+    c.skin = std::move(s->mesh);
+    c.region_names = std::move(s->region_names);
+    c.report.skin = std::move(s->report);
+    return status::success();
+}
+
+/// Stage 2: the warm-towel fit and its accept / fall-back rule.
+inline status fit_creature_skin(creature& c, const anatomy& a, const creature_options& o,
+                                const context& ctx = default_context()) {
+    creature_report& rep = c.report;
+    rep.fit_message[0] = '\0';
+    if (!o.fit.enabled) {
+        rep.fit = fit_verdict::not_run;
+        return status::success();
+    }
+    mesh fitted = c.skin;
+    auto r = warm_towel_fit(fitted, a, o.towel, ctx);
+    if (!r) return detail::creature_stage_error(creature_stage::fit, r.error());
+    rep.towel = std::move(*r);
+    const warm_towel_report& t = rep.towel;
+    const double unit = a.unit_scale;
+    if (t.iteration_cap > 0 && (o.fit.strict || o.fit.allow_defects))
+        return status::error(errc::not_converged,
+                             "warm towel: %zu skin vertices were still farther than the threshold %g m from the anatomy "
+                             "after %d iterations (max distance %.4f m); raise the threshold or the iteration cap, or "
+                             "lower the step",
+                             t.iteration_cap, double(o.towel.threshold) * unit, o.towel.max_iterations,
+                             double(t.max_distance) * unit);
+    const bool defects = t.penetrations > 0 || t.self_intersections > 0 || t.uncontained_points > 0;
+    if (defects) {
+        char what[200];
+        std::snprintf(what, sizeof(what),
+                      "the fitted skin has %zu penetrating vertices, %zu self-intersections and %zu anatomy points "
+                      "outside it",
+                      t.penetrations, t.self_intersections, t.uncontained_points);
+        if (o.fit.allow_defects) {
+            rep.fit = fit_verdict::accepted_with_defects;
+            std::snprintf(rep.fit_message, sizeof(rep.fit_message), "%s", what);
+        } else if (o.fit.strict) {
+            return status::error(errc::not_converged, "warm towel: %s (fit_rule::allow_defects keeps it anyway)", what);
+        } else {
+            rep.fit = fit_verdict::rejected_defects;
+            std::snprintf(rep.fit_message, sizeof(rep.fit_message), "%s", what);
+        }
+    } else if (t.iteration_cap > 0) {
+        rep.fit = fit_verdict::rejected_iteration_cap;
+        std::snprintf(rep.fit_message, sizeof(rep.fit_message),
+                      "%zu skin vertices were still farther than the threshold %g m from the anatomy after %d "
+                      "iterations",
+                      t.iteration_cap, double(o.towel.threshold) * unit, o.towel.max_iterations);
+    } else {
+        rep.fit = fit_verdict::accepted;
+    }
+    if (rep.fit == fit_verdict::accepted || rep.fit == fit_verdict::accepted_with_defects) c.skin = std::move(fitted);
+    return status::success();
+}
+
+/// Stage 3: lips along the mouth opening (the boundary loop mostly labelled
+/// "mouth"; the one with the most such vertices when there are several). A
+/// skin without one grows no lips (report.mouth_found is false).
+inline status grow_creature_lips(creature& c, const creature_options& o, const context& ctx = default_context()) {
+    c.has_lips = false;
+    c.report.mouth_found = false;
+    const region_id mouth = c.find_region("mouth");
+    if (mouth == no_region || c.skin.regions.size() != c.skin.vertex_count()) return status::success();
+    boundary_loops loops(ctx);
+    status s = find_region_loops(loops, c.skin, mouth, ctx);
+    if (!s.ok()) return detail::creature_stage_error(creature_stage::lips, s);
+    std::size_t best = loops.size(), best_count = 0;
+    for (std::size_t l = 0; l < loops.size(); ++l) {
+        std::size_t in_mouth = 0;
+        for (std::size_t k = 0; k < loops.loop_size(l); ++k) in_mouth += c.skin.regions[loops.loop(l)[k]] == mouth;
+        if (in_mouth > best_count) {
+            best = l;
+            best_count = in_mouth;
+        }
+    }
+    if (best == loops.size()) return status::success();
+    auto lr = grow_lips(c.skin, loops.loop(best), loops.loop_size(best), o.lips_shape, ctx);
+    if (!lr) return detail::creature_stage_error(creature_stage::lips, lr.error());
+    c.lips = std::move(*lr);
+    c.has_lips = true;
+    c.report.mouth_found = true;
+    c.report.mouth_loop_vertices = loops.loop_size(best);
+    c.report.lip_spheres = c.lips.spheres.size();
+    c.report.lip_clamped_rings = c.lips.clamped_rings;
+    return status::success();
+}
+
+/// Stage 4: shell fur and its strand map; no fur on bare regions.
+/// `unit_scale` is the anatomy's (meters per unit).
+inline status grow_creature_fur(creature& c, const creature_options& o, float unit_scale = 1.0f,
+                                const context& ctx = default_context()) {
+    c.has_fur = false;
+    auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::fur, e); };
+    if (!(unit_scale > 0.0f) || !std::isfinite(unit_scale))
+        return fail(status::error(errc::invalid_argument, "unit_scale %g must be positive and finite", double(unit_scale)));
+    if (c.skin.uvs.size() != c.skin.vertex_count())
+        return fail(status::error(errc::invalid_mesh, "the skin has no texture coordinates"));
+    if (c.skin.normals.size() != c.skin.vertex_count()) {
+        status s = compute_vertex_normals(c.skin, ctx);
+        if (!s.ok()) return fail(s);
+    }
+    vector<region_id> bare = ctx.make_vector<region_id>();
+    status s = bare_regions_from_names(bare, c.region_names.data(), c.region_names.size(), o.bare_prefixes,
+                                       o.bare_prefix_count);
+    if (!s.ok()) return fail(s);
+    vector<float> scale = ctx.make_vector<float>();
+    shell_options so = o.shells;
+    so.length = o.shells.length / unit_scale;
+    if (c.skin.regions.size() == c.skin.vertex_count()) {
+        s = fur_length_scale_from_regions(scale, c.skin.regions.data(), c.skin.regions.size(), bare.data(), bare.size());
+        if (!s.ok()) return fail(s);
+        so.length_scale = scale.data();
+    }
+    auto shells = build_shells(c.skin, so, ctx);
+    if (!shells) return fail(shells.error());
+    fur_texture_options to = o.fur_textures;
+    to.bare_regions = bare.data();
+    to.bare_region_count = bare.size();
+    auto tex = make_fur_textures(c.skin, shells->layers, to, ctx);
+    if (!tex) return fail(tex.error());
+    c.shells = std::move(*shells);
+    c.fur = std::move(*tex);
+    c.has_fur = true;
+    c.report.fur_layers = c.shells.layer_count();
+    return status::success();
+}
+
+/// Stage 5: the furrow layout and the wrinkle runtime (neutral, not aged).
+/// A skin without UVs or without both eye regions gets none (has_wrinkles
+/// false, not an error).
+inline status grow_creature_wrinkles(creature& c, const creature_options& o, const context& ctx = default_context()) {
+    c.has_wrinkles = false;
+    c.report.furrows = c.report.furrows_dropped = 0;
+    if (c.skin.uvs.size() != c.skin.vertex_count()) return status::success();
+    face_furrow_layout layout(ctx);
+    status s = layout_face_furrows_from_regions(layout, c.skin, c.region_names.data(), c.region_names.size());
+    if (!s.ok()) return detail::creature_stage_error(creature_stage::wrinkles, s);
+    if (layout.furrows.empty()) return status::success();
+    auto rt = make_face_wrinkle_runtime(layout, c.skin, o.wrinkle, ctx);
+    if (!rt) return detail::creature_stage_error(creature_stage::wrinkles, rt.error());
+    c.furrows = std::move(layout);
+    c.wrinkles = std::move(*rt);
+    c.has_wrinkles = true;
+    c.report.furrows = c.furrows.kept_count();
+    c.report.furrows_dropped = c.furrows.dropped;
+    return status::success();
+}
+
+/// The whole pipeline (see the file comment).
+inline result<creature> grow_creature(const anatomy& a, const skin_recipe& recipe, const creature_options& o = {},
+                                      const context& ctx = default_context()) {
+    using clock = std::chrono::steady_clock;
+    const clock::time_point t_all = clock::now();
+    creature c(ctx);
+    auto run = [&](creature_stage st, auto&& body) -> status {
+        if (o.on_stage) o.on_stage(o.on_stage_user, st, false, c);
+        const clock::time_point t0 = clock::now();
+        status s = body();
+        c.report.seconds[std::size_t(st)] = std::chrono::duration<double>(clock::now() - t0).count();
+        if (!s.ok()) return s;
+        c.report.ran[std::size_t(st)] = true;
+        if (o.on_stage) o.on_stage(o.on_stage_user, st, true, c);
+        return status::success();
+    };
+    PELT_TRY(run(creature_stage::skin, [&] { return grow_creature_skin(c, a, recipe, o, ctx); }));
+    if (o.fit.enabled) PELT_TRY(run(creature_stage::fit, [&] { return fit_creature_skin(c, a, o, ctx); }));
+    if (o.lips) PELT_TRY(run(creature_stage::lips, [&] { return grow_creature_lips(c, o, ctx); }));
+    if (o.fur) PELT_TRY(run(creature_stage::fur, [&] { return grow_creature_fur(c, o, a.unit_scale, ctx); }));
+    if (o.wrinkles) PELT_TRY(run(creature_stage::wrinkles, [&] { return grow_creature_wrinkles(c, o, ctx); }));
+    c.report.total_seconds = std::chrono::duration<double>(clock::now() - t_all).count();
+    return c;
+}
+
+/// FNV-1a over the skin's positions and indices: a quick identity for tests
+/// and reports (the same creature gives the same hash on the same machine).
+inline std::uint64_t creature_skin_hash(const mesh& skin) noexcept {
+    std::uint64_t h = 1469598103934665603ull;
+    auto mix = [&h](const void* d, std::size_t n) {
+        const unsigned char* b = static_cast<const unsigned char*>(d);
+        for (std::size_t i = 0; i < n; ++i) {
+            h ^= b[i];
+            h *= 1099511628211ull;
+        }
+    };
+    if (!skin.positions.empty()) mix(skin.positions.data(), skin.positions.size() * sizeof(glm::vec3));
+    if (!skin.indices.empty()) mix(skin.indices.data(), skin.indices.size() * sizeof(std::uint32_t));
+    return h;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_CREATURE_HPP
+// ---- end pelt/creature.hpp ----
 
 // ---- begin pelt/io/off_obj.hpp ----
 // pelt/io/off_obj.hpp - readers for the plain mesh formats anatomy and test
