@@ -18,9 +18,11 @@
 
 #include "pelt/geometry/bvh.hpp"
 #include "pelt/geometry/bvh_build.hpp"
+#include "pelt/geometry/containment.hpp"
 #include "pelt/geometry/delaunay.hpp"
 #include "pelt/geometry/distance.hpp"
 #include "pelt/geometry/predicates.hpp"
+#include "pelt/geometry/self_intersection.hpp"
 #include "pelt/geometry/spline.hpp"
 #include "pelt/geometry/subdivision.hpp"
 
@@ -28,6 +30,7 @@
 #include "pelt/anatomy/builtin_creature.hpp"
 #include "pelt/anatomy/feature_points.hpp"
 #include "pelt/anatomy/recipe_json.hpp"
+#include "pelt/anatomy/sampling.hpp"
 
 #include "pelt/skin/bottom_up.hpp"
 #include "pelt/skin/initial_skin.hpp"

@@ -11,3 +11,6 @@ pelt_add_test_suite(pelt_geometry_spline_tests SOURCES spline_test.cpp LABELS ge
 
 # subdivision
 pelt_add_test_suite(pelt_geometry_subdivision_tests SOURCES subdivision_test.cpp LABELS geometry)
+
+# containment oracle and self-intersection guard (the warm towel's two reusable parts)
+pelt_add_test_suite(pelt_geometry_guard_tests SOURCES containment_test.cpp self_intersection_test.cpp LABELS geometry)

@@ -611,3 +611,134 @@ TEST(warm_towel, builtin_creature_from_bounds) {
                 skin.vertex_count(), rep->deflate_iterations, rep->max_distance, rep->mean_distance, rep->p95_distance,
                 rep->unreachable_vertices, rep->seconds);
 }
+
+// ---- the solver's phases, one at a time
+
+namespace {
+
+struct ball_and_bar {
+    analytic an;
+    std::vector<glm::vec3> pts;
+    pelt::compound_bvh bvh;
+    ball_and_bar() {
+        an.spheres.push_back({{0, 0, 0}, 0.05f});
+        an.capsules.push_back({{0.0f, 0, 0}, {0.085f, 0.01f, 0}, 0.012f});
+        pts = samples_of(an.as_anatomy(), 0.004f);
+        bvh = an.bvh();
+    }
+    std::size_t points_outside(const pelt::mesh& skin) const {
+        const capped cs(skin);
+        std::size_t n = 0;
+        for (std::size_t i = 0; i < pts.size(); i += 3) n += cs.winding(pts[i]) < 0.5;
+        return n;
+    }
+};
+
+}  // namespace
+
+TEST(warm_towel_solver, each_phase_leaves_its_own_guarantee) {
+    const ball_and_bar sc;
+    pelt::mesh skin = sphere_skin(3, {0.005f, 0, 0}, 0.03f);  // inside the ball
+    const pelt::warm_towel_options o;
+    pelt::warm_towel_solver s(skin, sc.bvh, view(sc.pts), o);
+    ASSERT_TRUE(s.setup().ok());
+    EXPECT_GT(sc.points_outside(skin), 0u);
+    // inflate: the anatomy is enclosed (brute-force winding number)
+    ASSERT_TRUE(s.inflate().ok());
+    EXPECT_GT(s.report().inflate_iterations, 0);
+    EXPECT_EQ(sc.points_outside(skin), 0u);
+    // push out: every vertex off the anatomy by at least its clearance
+    ASSERT_TRUE(s.push_out().ok());
+    float after_push = 0.0f;
+    for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+        const float d = sc.an.signed_distance(skin.positions[v]);
+        EXPECT_GE(d, 1.5f * o.clearance * o.threshold - 1e-5f) << "vertex " << v;
+        EXPECT_NEAR(s.distances()[v], d, 1e-4f);
+        after_push = std::max(after_push, d);
+    }
+    // deflate: closer, still outside, still clean
+    ASSERT_TRUE(s.deflate().ok());
+    EXPECT_GT(s.report().deflate_iterations, 0);
+    float after_deflate = 0.0f;
+    std::size_t converged = 0;
+    for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+        const float d = sc.an.signed_distance(skin.positions[v]);
+        EXPECT_GT(d, 0.0f);
+        after_deflate = std::max(after_deflate, d);
+        converged += s.states()[v] == pelt::warm_towel_solver::converged;
+    }
+    EXPECT_LT(after_deflate, 0.5f * after_push);
+    EXPECT_GT(converged, skin.vertex_count() / 2);
+    EXPECT_EQ(*pelt::count_self_intersections(pelt::view_of(skin)), 0u);
+    // fair, repair, measure: the whole guarantee
+    ASSERT_TRUE(s.fair().ok());
+    EXPECT_EQ(*pelt::count_self_intersections(pelt::view_of(skin)), 0u);
+    ASSERT_TRUE(s.repair_containment().ok());
+    EXPECT_EQ(s.report().uncontained_points, 0u);
+    ASSERT_TRUE(s.measure().ok());
+    expectations e;
+    e.threshold = [](std::size_t) { return 0.004f; };
+    e.winding_stride = 3;
+    e.max_unreachable = skin.vertex_count() / 4;
+    check_fit(skin, sc.pts, [&](const glm::vec3& q) { return sc.an.signed_distance(q); }, s.report(), e);
+}
+
+TEST(warm_towel_solver, the_phases_run_by_hand_give_what_warm_towel_fit_gives) {
+    const ball_and_bar sc;
+    pelt::mesh a = sphere_skin(3, {0.005f, 0, 0}, 0.03f), b = a;
+    const pelt::warm_towel_options o;
+    auto ra = pelt::warm_towel_fit(a, sc.bvh, view(sc.pts), o);
+    ASSERT_TRUE(ra.has_value()) << ra.error().message();
+    pelt::warm_towel_solver s(b, sc.bvh, view(sc.pts), o);
+    ASSERT_TRUE(s.setup().ok());
+    ASSERT_TRUE(s.inflate().ok());
+    ASSERT_TRUE(s.push_out().ok());
+    ASSERT_TRUE(s.deflate().ok());
+    ASSERT_TRUE(s.relax().ok());
+    ASSERT_TRUE(s.fair().ok());
+    ASSERT_TRUE(s.repair_containment().ok());
+    ASSERT_TRUE(s.measure().ok());
+    ASSERT_EQ(a.positions.size(), b.positions.size());
+    for (std::size_t v = 0; v < a.positions.size(); ++v) ASSERT_EQ(a.positions[v], b.positions[v]) << v;
+    EXPECT_EQ(ra->unreachable_vertices, s.report().unreachable_vertices);
+    EXPECT_EQ(ra->deflate_iterations, s.report().deflate_iterations);
+    const pelt::warm_towel_phase_seconds& ph = ra->phases;
+    EXPECT_GT(ph.inflate + ph.deflate, 0.0);
+    EXPECT_LE(ph.setup + ph.inflate + ph.push_out + ph.deflate + ph.relax + ph.fair + ph.repair + ph.measure,
+              ra->seconds + 1e-6);
+}
+
+TEST(warm_towel_solver, refresh_topology_between_deflation_rounds_keeps_the_guarantees) {
+    // what a remeshing phase does between two deflation rounds: the arrays are
+    // re-derived from the skin, and the fit goes on from there
+    const ball_and_bar sc;
+    pelt::mesh skin = sphere_skin(3, {0.005f, 0, 0}, 0.03f);
+    const pelt::warm_towel_options o;
+    pelt::warm_towel_solver s(skin, sc.bvh, view(sc.pts), o);
+    ASSERT_TRUE(s.setup().ok());
+    ASSERT_TRUE(s.inflate().ok());
+    ASSERT_TRUE(s.push_out().ok());
+    ASSERT_TRUE(s.begin_deflation().ok());
+    bool more = true;
+    for (int round = 0; round < 3 && more; ++round) {
+        for (int it = 0; it < 8 && more; ++it) ASSERT_TRUE(s.deflate_iteration(more).ok());
+        ASSERT_TRUE(s.checkpoint().ok());
+        ASSERT_TRUE(s.refresh_topology().ok());
+        EXPECT_EQ(s.states().size(), skin.vertex_count());
+    }
+    for (int it = 0; it < o.max_iterations && more; ++it) {
+        ASSERT_TRUE(s.deflate_iteration(more).ok());
+        if ((it + 1) % 8 == 0) {
+            ASSERT_TRUE(s.checkpoint().ok());
+        }
+    }
+    ASSERT_TRUE(s.checkpoint().ok());
+    ASSERT_TRUE(s.fair().ok());
+    ASSERT_TRUE(s.repair_containment().ok());
+    ASSERT_TRUE(s.measure().ok());
+    expectations e;
+    e.threshold = [](std::size_t) { return 0.004f; };
+    e.winding_stride = 3;
+    e.max_unreachable = skin.vertex_count() / 4;
+    check_fit(skin, sc.pts, [&](const glm::vec3& q) { return sc.an.signed_distance(q); }, s.report(), e);
+}
