@@ -87,7 +87,7 @@ inline status sample_anatomy(vector<glm::vec3>& out, const anatomy& a, const ana
 /// `fit == false` are left out).
 inline result<compound_bvh> build_anatomy_bvh(const anatomy& a, const context& ctx = default_context()) {
     PELT_TRY(validate(a));
-    compound_bvh c;
+    compound_bvh c(ctx);
     vector<sphere> spheres = ctx.make_vector<sphere>();
     vector<capsule> capsules = ctx.make_vector<capsule>();
     for (const anatomy_part& p : a.parts) {

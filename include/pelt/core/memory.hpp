@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <new>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 PELT_NAMESPACE_BEGIN
@@ -50,10 +51,19 @@ inline const allocator& default_allocator() noexcept {
 /// turned into a PELT_ASSERT. Stages that allocate large, input-dependent
 /// amounts check sizes against their limits first and report
 /// `errc::out_of_memory` as a status before asking for the memory.
+///
+/// The allocator travels with the contents: move and copy assignment and swap
+/// propagate it, so `x = ctx.make_vector<T>()` leaves `x` allocating through
+/// `ctx` (not through whatever `x` was constructed with), and a container's
+/// memory always returns to the table it came from.
 template <class T>
 class allocator_ref {
 public:
     using value_type = T;
+    using propagate_on_container_copy_assignment = std::true_type;
+    using propagate_on_container_move_assignment = std::true_type;
+    using propagate_on_container_swap = std::true_type;
+    using is_always_equal = std::false_type;
 
     allocator_ref() noexcept : table_(&default_allocator()) {}
     explicit allocator_ref(const allocator& table) noexcept : table_(&table) {}
