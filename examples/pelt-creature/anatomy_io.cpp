@@ -251,7 +251,7 @@ bool load_anatomy_json(pelt::anatomy& out, const std::string& path, const pelt::
                     return false;
                 }
                 if (!kind_set && !kind_from_name(part.kind, part.name)) {
-                    error = what + " '" + part.name + "': give a kind, or name it bone.*, muscle.*, organ.* or marker.*";
+                    error = what + " '" + std::string(part.name) + "': give a kind, or name it bone.*, muscle.*, organ.* or marker.*";
                     return false;
                 }
                 if (part.region.empty()) part.region = region_from_name(part.name);
@@ -492,7 +492,7 @@ bool assemble_scene(pelt::scene& sc, const scene_inputs& in, const pelt::context
                 if (sm.mesh.normals.size() != sm.mesh.positions.size()) {
                     pelt::status s = pelt::compute_vertex_normals(sm.mesh, ctx);
                     if (!s.ok()) {
-                        error = "part '" + p.name + "': " + s.message();
+                        error = "part '" + std::string(p.name) + "': " + s.message();
                         return false;
                     }
                 }

@@ -117,10 +117,12 @@ int main(int argc, char** argv) {
             return 1;
         }
         pelt::anatomy_part p;
-        std::string kind = "bone", off;
-        if (!text(doc, jp, "name", p.name, true) || !text(doc, jp, "region", p.region, true) ||
+        std::string kind = "bone", off, name, region;
+        if (!text(doc, jp, "name", name, true) || !text(doc, jp, "region", region, true) ||
             !text(doc, jp, "kind", kind, false) || !text(doc, jp, "off", off, true))
             return 1;
+        p.name = name;
+        p.region = region;
         if (kind == "bone") p.kind = pelt::part_kind::bone;
         else if (kind == "muscle") p.kind = pelt::part_kind::muscle;
         else if (kind == "organ") p.kind = pelt::part_kind::organ;

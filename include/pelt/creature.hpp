@@ -34,7 +34,7 @@
 //
 // Layer: above skin, fur, wrinkles and tissue, below io: it never writes
 // files. Allocates: every stage's results through the context (the region
-// names are std::string, as the skin module gives them). The context's
+// names are pelt::name_string, held in place). The context's
 // allocator and job system must outlive the creature (its wrinkle runtime
 // keeps them). Deterministic for a seed, with or without a job system.
 #ifndef PELT_CREATURE_HPP
@@ -171,7 +171,7 @@ struct creature_report {
 /// UVs and one region label per vertex (region_names index them).
 struct creature {
     mesh skin;
-    vector<std::string> region_names;
+    vector<name_string> region_names;
     bool has_lips = false;
     lips_result lips;  ///< lips.tube is the lip mesh
     bool has_fur = false;
@@ -183,7 +183,7 @@ struct creature {
     creature_report report;
 
     explicit creature(const context& ctx = default_context())
-        : skin(ctx), region_names(ctx.allocator_for<std::string>()), lips(ctx), shells(ctx), fur(ctx), furrows(ctx),
+        : skin(ctx), region_names(ctx.allocator_for<name_string>()), lips(ctx), shells(ctx), fur(ctx), furrows(ctx),
           wrinkles(ctx), report(ctx) {}
 
     region_id find_region(const char* name) const noexcept {

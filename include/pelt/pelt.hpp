@@ -12,6 +12,7 @@
 #include "pelt/core/jobs.hpp"
 #include "pelt/core/memory.hpp"
 #include "pelt/core/mesh.hpp"
+#include "pelt/core/name.hpp"
 #include "pelt/core/random.hpp"
 #include "pelt/core/shapes.hpp"
 #include "pelt/core/status.hpp"

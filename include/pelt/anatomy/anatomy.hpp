@@ -8,10 +8,9 @@
 // +z points forward (out of the snout). Units are meters unless unit_scale
 // says otherwise.
 //
-// Names and regions are std::string: they are short, set once when the
-// anatomy is described, and engines compare them with string literals. Their
-// storage is NOT routed through the pelt allocator hook (everything large,
-// meshes, spheres and capsules, is). validate() is O(total vertices +
+// Names and regions are pelt::name_string: short, held in place (no
+// allocation at all), compared with string literals; everything large
+// (meshes, spheres and capsules) allocates through the context. validate() is O(total vertices +
 // parts^2 name comparisons) and allocates nothing.
 #ifndef PELT_ANATOMY_ANATOMY_HPP
 #define PELT_ANATOMY_ANATOMY_HPP
@@ -22,6 +21,7 @@
 #include "pelt/core/memory.hpp"
 #include "pelt/core/mesh.hpp"
 #include "pelt/core/shapes.hpp"
+#include "pelt/core/name.hpp"
 #include "pelt/core/status.hpp"
 
 #include <glm/geometric.hpp>
@@ -30,7 +30,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <string>
 
 PELT_NAMESPACE_BEGIN
 
@@ -50,9 +49,9 @@ constexpr const char* part_kind_name(part_kind k) noexcept {
 /// spheres (eyeballs, markers) and capsules (muscle centerline chains: each
 /// capsule is one segment of the chain, in order).
 struct anatomy_part {
-    std::string name;    ///< e.g. "bone.skull", "muscle.masseter.L", "organ.eye.L", "marker.neck.0"
+    name_string name;    ///< e.g. "bone.skull", "muscle.masseter.L", "organ.eye.L", "marker.neck.0"
     part_kind kind = part_kind::bone;
-    std::string region;  ///< e.g. "skull", "jaw", "eye.L", "nose", "mouth", "ear_root.L", "neck"
+    name_string region;  ///< e.g. "skull", "jaw", "eye.L", "nose", "mouth", "ear_root.L", "neck"
     pelt::mesh mesh;
     vector<sphere> spheres;
     vector<capsule> capsules;
@@ -148,6 +147,9 @@ inline status validate(const anatomy& a) {
         const anatomy_part& p = a.parts[i];
         const char* nm = p.name.c_str();
         if (p.name.empty()) return status::error(errc::invalid_argument, "anatomy part %zu has an empty name", i);
+        if (p.name.truncated() || p.region.truncated())
+            return status::error(errc::invalid_argument, "anatomy part %zu ('%s...', region '%s') has a name longer than %zu characters",
+                                 i, nm, p.region.c_str(), name_string::capacity);
         for (std::size_t j = 0; j < i; ++j)
             if (a.parts[j].name == p.name)
                 return status::error(errc::invalid_argument, "anatomy parts %zu and %zu are both named '%s'", j, i, nm);

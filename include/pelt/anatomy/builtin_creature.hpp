@@ -13,7 +13,7 @@
 // variations (a few percent) to the bones.
 //
 // Complexity: O(vertices of the bone meshes), a few thousand. Allocations:
-// the anatomy's meshes and vectors (context allocator), names (std::string).
+// the anatomy's meshes and vectors (context allocator), names (pelt::name_string, in place).
 #ifndef PELT_ANATOMY_BUILTIN_CREATURE_HPP
 #define PELT_ANATOMY_BUILTIN_CREATURE_HPP
 
@@ -33,7 +33,7 @@
 
 #include <cmath>
 #include <cstdint>
-#include <string>
+#include <string_view>
 
 PELT_NAMESPACE_BEGIN
 
@@ -216,7 +216,8 @@ inline result<anatomy> make_builtin_creature(const creature_params& p, const con
     for (int side = 0; side < 2; ++side) {
         const float sx = side == 0 ? 1.0f : -1.0f;
         for (std::size_t i = 0; i < nm; ++i) {
-            std::string name = std::string("muscle.") + ms[i].name + (side == 0 ? ".L" : ".R");
+            name_string name("muscle.");
+            name.append(ms[i].name).append(side == 0 ? ".L" : ".R");
             anatomy_part& m = add(name.c_str(), part_kind::muscle, ms[i].region);
             for (int k = 0; k + 1 < ms[i].count; ++k) {
                 const glm::vec3 pa(sx * ms[i].pts[k][0], ms[i].pts[k][1], ms[i].pts[k][2]);
@@ -227,14 +228,16 @@ inline result<anatomy> make_builtin_creature(const creature_params& p, const con
     }
     // Markers: neck along its axis; ears from root to tip.
     for (int k = 0; k < 3; ++k) {
-        std::string name = "marker.neck." + std::to_string(k);
+        name_string name("marker.neck.");
+        name.append_number(static_cast<unsigned>(k));
         anatomy_part& m = add(name.c_str(), part_kind::marker, "neck");
         m.spheres.push_back({shape(lay.neck[k]), lay.neck_radius[k] * p.size});
     }
     for (int side = 0; side < 2; ++side) {
         const float sx = side == 0 ? 1.0f : -1.0f;
         for (int k = 0; k < 3; ++k) {
-            std::string name = std::string("marker.ear.") + (side == 0 ? "L." : "R.") + std::to_string(k);
+            name_string name("marker.ear.");
+            name.append(side == 0 ? "L." : "R.").append_number(static_cast<unsigned>(k));
             anatomy_part& m = add(name.c_str(), part_kind::marker, side == 0 ? "ear_root.L" : "ear_root.R");
             m.fit = false;  // the ear grows out of the skin: its markers stay outside
             m.spheres.push_back({shape(glm::vec3(sx * lay.ear[k].x, lay.ear[k].y, lay.ear[k].z)), lay.ear_radius[k] * p.size});
@@ -363,12 +366,14 @@ inline skin_recipe builtin_creature_recipe(const creature_params& p, const conte
     std::size_t nm = 0;
     const detail::muscle_spec* ms = detail::creature_muscles(nm);
     for (std::size_t i = 0; i < nm; ++i) {
-        const std::string n = ms[i].name;
+        const std::string_view n = ms[i].name;
         if (n == "orbicularis_oris_upper" || n == "orbicularis_oris_lower" || n == "auricularis_rostralis" ||
             n == "levator_anguli_oculi" || n == "sphincter_colli" || n == "retractor_anguli_oculi")
             continue;
-        feature_generator& g = gen(("muscle." + n).c_str(), generator_kind::muscle_path);
-        g.parts = {"muscle." + n + ".L"};
+        name_string gname("muscle.");
+        gname.append(n);
+        feature_generator& g = gen(gname.c_str(), generator_kind::muscle_path);
+        g.parts.push_back(name_string(gname).append(".L"));
         g.count = ms[i].count + 1;
         g.threshold = 0.004f * s;
     }

@@ -23,7 +23,7 @@
 //
 // Complexity: O(points + vertices of the parts that extremes/plane_outline
 // read x directions). Allocations: the output vectors (context allocator);
-// names are std::string (configuration, not routed through the hook).
+// names are pelt::name_string (held in place, never allocated).
 #ifndef PELT_ANATOMY_FEATURE_POINTS_HPP
 #define PELT_ANATOMY_FEATURE_POINTS_HPP
 
@@ -43,7 +43,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <string>
+#include <string_view>
 
 PELT_NAMESPACE_BEGIN
 
@@ -75,12 +75,12 @@ enum extreme_bits : std::uint8_t {
 
 /// One generator. Which fields matter depends on `kind` (see each field).
 struct feature_generator {
-    std::string name;             ///< unique; outline entries and sources refer to it
+    name_string name;             ///< unique; outline entries and sources refer to it
     generator_kind kind = generator_kind::points;
-    vector<std::string> parts;    ///< source parts (marker_axis: markers in axis order; others: the first, or all for plane_outline/extremes)
-    std::string source;           ///< displaced / mirrored: the generator whose points are used (must come earlier)
-    std::string region;           ///< region label; empty: the first part's region (or the source's)
-    vector<std::string> ring_regions;  ///< marker_axis: a region per ring (empty: `region`)
+    vector<name_string> parts;    ///< source parts (marker_axis: markers in axis order; others: the first, or all for plane_outline/extremes)
+    name_string source;           ///< displaced / mirrored: the generator whose points are used (must come earlier)
+    name_string region;           ///< region label; empty: the first part's region (or the source's)
+    vector<name_string> ring_regions;  ///< marker_axis: a region per ring (empty: `region`)
     int count = 8;                ///< points per path / ring / sweep
     float threshold = 0.0f;       ///< muscle_path, extremes, plane_outline: distance added outward
     float distance = 0.0f;        ///< eyelid_ring: d (the ring is at R + d from the centre)
@@ -102,7 +102,7 @@ struct feature_generator {
     vector<glm::vec3> points;     ///< points: explicit positions
 
     explicit feature_generator(const context& ctx = default_context())
-        : parts(ctx.allocator_for<std::string>()), ring_regions(ctx.allocator_for<std::string>()),
+        : parts(ctx.allocator_for<name_string>()), ring_regions(ctx.allocator_for<name_string>()),
           radii(ctx.allocator_for<float>()), points(ctx.allocator_for<glm::vec3>()) {}
 };
 
@@ -112,13 +112,13 @@ enum class rule_kind : std::uint8_t {
 };
 
 struct topology_rule {
-    std::string name;
+    name_string name;
     rule_kind kind = rule_kind::at_most_two;
-    vector<std::string> regions;
-    vector<std::string> allowed;
+    vector<name_string> regions;
+    vector<name_string> allowed;
 
     explicit topology_rule(const context& ctx = default_context())
-        : regions(ctx.allocator_for<std::string>()), allowed(ctx.allocator_for<std::string>()) {}
+        : regions(ctx.allocator_for<name_string>()), allowed(ctx.allocator_for<name_string>()) {}
 };
 
 /// Everything the bottom-up skin needs besides the anatomy.
@@ -127,11 +127,11 @@ struct skin_recipe {
     /// The half skin's outer boundary: generator names in loop order, a
     /// leading '-' walks that generator's points backwards. Consecutive
     /// chains are joined by an edge; the last joins the first.
-    vector<std::string> outline;
+    vector<name_string> outline;
     vector<topology_rule> rules;
 
     explicit skin_recipe(const context& ctx = default_context())
-        : generators(ctx.allocator_for<feature_generator>()), outline(ctx.allocator_for<std::string>()),
+        : generators(ctx.allocator_for<feature_generator>()), outline(ctx.allocator_for<name_string>()),
           rules(ctx.allocator_for<topology_rule>()) {}
 };
 
@@ -152,15 +152,15 @@ struct feature_point {
 /// index it) and each generator's range of points.
 struct feature_set {
     vector<feature_point> points;
-    vector<std::string> region_names;
+    vector<name_string> region_names;
     vector<std::uint32_t> generator_begin;  ///< generators + 1 offsets into points
 
     explicit feature_set(const context& ctx = default_context())
-        : points(ctx.allocator_for<feature_point>()), region_names(ctx.allocator_for<std::string>()),
+        : points(ctx.allocator_for<feature_point>()), region_names(ctx.allocator_for<name_string>()),
           generator_begin(ctx.allocator_for<std::uint32_t>()) {}
 
     /// The id of a region name, or no_region.
-    region_id find_region(const std::string& name) const noexcept {
+    region_id find_region(std::string_view name) const noexcept {
         for (std::size_t i = 0; i < region_names.size(); ++i)
             if (region_names[i] == name) return static_cast<region_id>(i);
         return no_region;
@@ -292,7 +292,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
     if (r.generators.empty()) return status::error(errc::invalid_argument, "skin recipe has no feature generators");
     if (r.generators.size() > 0xFFFFu) return status::error(errc::invalid_argument, "skin recipe has more than 65535 generators");
     const plane_frame fr = plane_frame::of(a.plane);
-    auto region_of = [&](const std::string& name) -> region_id {
+    auto region_of = [&](const name_string& name) -> region_id {
         for (std::size_t i = 0; i < out.region_names.size(); ++i)
             if (out.region_names[i] == name) return static_cast<region_id>(i);
         out.region_names.push_back(name);
@@ -301,6 +301,9 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
     for (std::size_t gi = 0; gi < r.generators.size(); ++gi) {
         const feature_generator& g = r.generators[gi];
         if (g.name.empty()) return status::error(errc::invalid_argument, "feature generator %zu has no name", gi);
+        if (g.name.truncated() || g.source.truncated() || g.region.truncated())
+            return status::error(errc::invalid_argument, "feature generator %zu ('%s...') has a name longer than %zu characters",
+                                 gi, g.name.c_str(), name_string::capacity);
         for (std::size_t j = 0; j < gi; ++j)
             if (r.generators[j].name == g.name)
                 return status::error(errc::invalid_argument, "feature generators %zu and %zu are both named '%s'", j, gi,
@@ -309,7 +312,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
                                                 (g.project ? feature_projected : 0));
         // Parts.
         const anatomy_part* first = nullptr;
-        for (const std::string& pn : g.parts) {
+        for (const name_string& pn : g.parts) {
             const std::size_t pi = find_part(a, pn.c_str());
             if (pi == no_part)
                 return status::error(errc::invalid_argument,
@@ -331,7 +334,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
                                      g.name.c_str(), generator_kind_name(g.kind), g.source.c_str());
             }
         }
-        std::string region_name = g.region;
+        name_string region_name = g.region;
         if (region_name.empty()) {
             if (first) region_name = first->region;
             else if (src && out.generator_begin[src_index] < out.generator_begin[src_index + 1])
@@ -395,7 +398,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
                     glm::vec3 best_p(0.0f);
                     float best = 0.0f;
                     bool any = false;
-                    for (const std::string& pn : g.parts) {
+                    for (const name_string& pn : g.parts) {
                         glm::vec3 p(0.0f);
                         float s = 0.0f;
                         if (detail::part_support(p, s, a.parts[find_part(a, pn.c_str())], dirs[b], nullptr) && (!any || s > best))
@@ -424,7 +427,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
             }
             case generator_kind::marker_axis: {
                 vector<sphere> markers(a.parts.get_allocator());
-                for (const std::string& pn : g.parts)
+                for (const name_string& pn : g.parts)
                     for (const sphere& s : a.parts[find_part(a, pn.c_str())].spheres) markers.push_back(s);
                 if (markers.size() < 2)
                     return detail::generator_error(g, errc::invalid_argument, "needs at least two marker spheres to define an axis");
@@ -467,7 +470,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
                 if (g.count < 2 && g.angle_begin_deg != g.angle_end_deg)
                     return detail::generator_error(g, errc::invalid_argument, "'count' must be at least 2 for a sweep");
                 aabb box;
-                for (const std::string& pn : g.parts) {
+                for (const name_string& pn : g.parts) {
                     const anatomy_part& part = a.parts[find_part(a, pn.c_str())];
                     for (const glm::vec3& q : part.mesh.positions) box.expand(q);
                     for (const sphere& sp : part.spheres) box.expand(sp.center - sp.radius), box.expand(sp.center + sp.radius);
@@ -482,7 +485,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
                     const glm::vec3 d3 = fr.in_plane(ang);
                     const glm::dvec2 d2 = fr.to_2d(d3);
                     double far = -1.0;
-                    for (const std::string& pn : g.parts)
+                    for (const name_string& pn : g.parts)
                         far = std::max(far, detail::ray_exit(a.parts[find_part(a, pn.c_str())], fr, c2, d2));
                     if (!(far >= 0.0)) {
                         char what[160];

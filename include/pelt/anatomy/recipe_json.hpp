@@ -38,6 +38,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <string_view>
 
 PELT_NAMESPACE_BEGIN
 
@@ -81,6 +82,7 @@ public:
     const json_node& node(std::uint32_t i) const noexcept { return nodes_[i]; }
     std::uint32_t root() const noexcept { return 0; }
     std::string string_of(const json_node& n) const { return std::string(pool_.data() + n.str, n.str_len); }
+    std::string_view view_of(const json_node& n) const noexcept { return std::string_view(pool_.data() + n.str, n.str_len); }
     std::string key_of(const json_node& n) const { return std::string(pool_.data() + n.key, n.key_len); }
     bool key_is(const json_node& n, const char* k) const noexcept {
         return std::strlen(k) == n.key_len && std::memcmp(pool_.data() + n.key, k, n.key_len) == 0;
@@ -334,17 +336,20 @@ struct recipe_reader {
         out = n.boolean;
         return status::success();
     }
-    status get(std::string& out, const json_node& n) const {
+    status get(name_string& out, const json_node& n) const {
         if (n.type != json_type::string) return bad(n, "must be a string");
-        out = doc.string_of(n);
+        if (n.str_len > name_string::capacity) return bad(n, "is longer than pelt::name_string::capacity (63 characters)");
+        out = doc.view_of(n);
         return status::success();
     }
-    status get(vector<std::string>& out, const json_node& n) const {
+    status get(vector<name_string>& out, const json_node& n) const {
         if (n.type != json_type::array) return bad(n, "must be an array of strings");
         out.clear();
         for (std::uint32_t c = n.first; c != 0xFFFFFFFFu; c = doc.node(c).next) {
             if (doc.node(c).type != json_type::string) return bad(n, "must hold only strings");
-            out.push_back(doc.string_of(doc.node(c)));
+            if (doc.node(c).str_len > name_string::capacity)
+                return bad(n, "holds a string longer than pelt::name_string::capacity (63 characters)");
+            out.push_back(name_string(doc.view_of(doc.node(c))));
         }
         return status::success();
     }
@@ -375,7 +380,12 @@ inline status read_generator(feature_generator& g, const json_document& doc, con
     bool have_kind = false;
     for (std::uint32_t c = obj.first; c != 0xFFFFFFFFu; c = doc.node(c).next) {
         const json_node& n = doc.node(c);
-        if (doc.key_is(n, "name") && n.type == json_type::string) g.name = doc.string_of(n);
+        if (doc.key_is(n, "name") && n.type == json_type::string) {
+            if (n.str_len > name_string::capacity)
+                return status::error(errc::parse_error, "skin recipe generator %zu (line %u) has a name longer than 63 characters",
+                                     index, obj.line);
+            g.name = doc.view_of(n);
+        }
     }
     char who[200];
     std::snprintf(who, sizeof(who), "generator %zu '%s'", index, g.name.c_str());
@@ -385,7 +395,7 @@ inline status read_generator(feature_generator& g, const json_document& doc, con
         const json_node& n = doc.node(c);
         if (doc.key_is(n, "name")) continue;
         if (doc.key_is(n, "kind")) {
-            std::string k;
+            name_string k;
             PELT_TRY(rd.get(k, n));
             const generator_kind all[] = {generator_kind::muscle_path, generator_kind::extremes, generator_kind::eyelid_ring,
                                           generator_kind::marker_axis, generator_kind::plane_outline, generator_kind::displaced,
@@ -399,7 +409,7 @@ inline status read_generator(feature_generator& g, const json_document& doc, con
         } else if (doc.key_is(n, "parts")) {
             PELT_TRY(rd.get(g.parts, n));
         } else if (doc.key_is(n, "part")) {
-            std::string p;
+            name_string p;
             PELT_TRY(rd.get(p, n));
             g.parts.assign(1, p);
         } else if (doc.key_is(n, "source")) {
@@ -443,11 +453,11 @@ inline status read_generator(feature_generator& g, const json_document& doc, con
         } else if (doc.key_is(n, "project")) {
             PELT_TRY(rd.get(g.project, n));
         } else if (doc.key_is(n, "which")) {
-            vector<std::string> w(g.parts.get_allocator());
+            vector<name_string> w(g.parts.get_allocator());
             PELT_TRY(rd.get(w, n));
             g.which = 0;
             const char* names[6] = {"left", "right", "up", "down", "front", "back"};
-            for (const std::string& s : w) {
+            for (const name_string& s : w) {
                 int bit = -1;
                 for (int b = 0; b < 6; ++b)
                     if (s == names[b]) bit = b;
@@ -482,7 +492,7 @@ inline status read_rule(topology_rule& r, const json_document& doc, const json_n
         if (doc.key_is(n, "name")) {
             PELT_TRY(rd.get(r.name, n));
         } else if (doc.key_is(n, "kind")) {
-            std::string k;
+            name_string k;
             PELT_TRY(rd.get(k, n));
             if (k == "at_most_two") r.kind = rule_kind::at_most_two;
             else if (k == "joins_only") r.kind = rule_kind::joins_only;

@@ -54,6 +54,7 @@
 #include "pelt/core/context.hpp"
 #include "pelt/core/image.hpp"
 #include "pelt/core/mesh.hpp"
+#include "pelt/core/name.hpp"
 #include "pelt/core/random.hpp"
 #include "pelt/core/status.hpp"
 #include "pelt/fur/shells.hpp"
@@ -66,7 +67,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
-#include <string>
 
 PELT_NAMESPACE_BEGIN
 
@@ -264,7 +264,7 @@ inline double fur_coverage(const image_rgba8& strand_map, float t) noexcept {
 
 /// Region labels from names: every name that starts with one of `prefixes`
 /// (default: eye, lip, nose, nostril, mouth) gives its index as a bare label.
-inline status bare_regions_from_names(vector<region_id>& out, const std::string* names, std::size_t name_count,
+inline status bare_regions_from_names(vector<region_id>& out, const name_string* names, std::size_t name_count,
                                       const char* const* prefixes = nullptr, std::size_t prefix_count = 0) {
     static const char* const defaults[] = {"eye", "lip", "nose", "nostril", "mouth"};
     if (!prefixes) {
@@ -277,7 +277,7 @@ inline status bare_regions_from_names(vector<region_id>& out, const std::string*
     out.clear();
     for (std::size_t i = 0; i < name_count; ++i)
         for (std::size_t k = 0; k < prefix_count; ++k)
-            if (prefixes[k] && names[i].compare(0, std::strlen(prefixes[k]), prefixes[k]) == 0) {
+            if (prefixes[k] && names[i].view().substr(0, std::strlen(prefixes[k])) == prefixes[k]) {
                 out.push_back(region_id(i));
                 break;
             }

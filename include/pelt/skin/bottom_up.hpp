@@ -17,7 +17,7 @@
 // Complexity: O(P log P) for P feature points (Delaunay), then O(4^L F) for
 // L subdivision levels. Allocations: through the context (the Delaunay
 // working set, the coarse and final meshes, the report tables); names are
-// std::string.
+// pelt::name_string (in place).
 #ifndef PELT_SKIN_BOTTOM_UP_HPP
 #define PELT_SKIN_BOTTOM_UP_HPP
 
@@ -40,9 +40,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <cstdint>
 #include <cstdlib>
-#include <string>
+#include <string_view>
 
 PELT_NAMESPACE_BEGIN
 
@@ -83,7 +84,7 @@ struct skin_report {
 struct skin_result {
     pelt::mesh mesh;                     ///< welded, subdivided skin: positions, normals, uvs, regions
     skin_report report;
-    vector<std::string> region_names;    ///< mesh.regions index this (".L" regions get a ".R" twin)
+    vector<name_string> region_names;    ///< mesh.regions index this (".L" regions get a ".R" twin)
     vector<skin_side> side;              ///< per vertex of `mesh`
     vector<glm::vec2> seam_uvs;          ///< per vertex: the mirrored chart's UV (differs on the midline)
     pelt::mesh half;                     ///< the lifted half skin before mirroring (preview, debugging)
@@ -91,7 +92,7 @@ struct skin_result {
     feature_set features;
 
     explicit skin_result(const context& ctx = default_context())
-        : mesh(ctx), report(ctx), region_names(ctx.allocator_for<std::string>()), side(ctx.allocator_for<skin_side>()),
+        : mesh(ctx), report(ctx), region_names(ctx.allocator_for<name_string>()), side(ctx.allocator_for<skin_side>()),
           seam_uvs(ctx.allocator_for<glm::vec2>()), half(ctx), coarse(ctx), features(ctx) {}
 
     /// The id of a region name in region_names, or no_region.
@@ -108,11 +109,11 @@ inline double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-inline std::string mirrored_region_name(const std::string& n) {
+inline name_string mirrored_region_name(const name_string& n) {
     const std::size_t s = n.size();
     if (s >= 2 && n[s - 2] == '.' && (n[s - 1] == 'L' || n[s - 1] == 'R')) {
-        std::string m = n;
-        m[s - 1] = n[s - 1] == 'L' ? 'R' : 'L';
+        name_string m(n.view().substr(0, s - 1));
+        m.push_back(n[s - 1] == 'L' ? 'R' : 'L');
         return m;
     }
     return n;
@@ -190,18 +191,18 @@ inline result<skin_result> build_skin(const anatomy& a, const skin_recipe& recip
         return status::error(errc::invalid_argument,
                              "skin recipe has no 'outline': list the generators whose chains form the half skin's boundary");
     vector<std::uint32_t> outline = ctx.make_vector<std::uint32_t>();  // local indices, in loop order
-    for (const std::string& entry : recipe.outline) {
+    for (const name_string& entry : recipe.outline) {
         // "name", "-name" (backwards) or "name[k]" (one point; k < 0 counts from the end).
         const bool rev = !entry.empty() && entry[0] == '-';
-        std::string nm = rev ? entry.substr(1) : entry;
+        std::string_view nm = rev ? entry.view().substr(1) : entry.view();
         bool single = false;
         long pick = 0;
         if (!nm.empty() && nm.back() == ']') {
             const std::size_t lb = nm.rfind('[');
             char* end = nullptr;
-            const std::string num = lb == std::string::npos ? std::string() : nm.substr(lb + 1, nm.size() - lb - 2);
+            const name_string num = lb == std::string_view::npos ? name_string() : name_string(nm.substr(lb + 1, nm.size() - lb - 2));
             pick = std::strtol(num.c_str(), &end, 10);
-            if (lb == std::string::npos || num.empty() || !end || *end != '\0')
+            if (lb == std::string_view::npos || num.empty() || !end || *end != '\0')
                 return status::error(errc::invalid_argument, "skin recipe outline entry '%s': expected name[index]", entry.c_str());
             single = true;
             nm = nm.substr(0, lb);
@@ -210,15 +211,15 @@ inline result<skin_result> build_skin(const anatomy& a, const skin_recipe& recip
         for (std::size_t g = 0; g < recipe.generators.size(); ++g)
             if (recipe.generators[g].name == nm) gi = g;
         if (gi == recipe.generators.size())
-            return status::error(errc::invalid_argument, "skin recipe outline names generator '%s', which the recipe does not have",
-                                 nm.c_str());
+            return status::error(errc::invalid_argument, "skin recipe outline names generator '%.*s', which the recipe does not have",
+                                 static_cast<int>(nm.size()), nm.data());
         std::uint32_t b = fs.generator_begin[gi], e = fs.generator_begin[gi + 1];
         if (single) {
             const long cnt = long(e - b);
             const long at = pick < 0 ? cnt + pick : pick;
             if (at < 0 || at >= cnt)
-                return status::error(errc::invalid_argument, "skin recipe outline entry '%s': generator '%s' has %ld points",
-                                     entry.c_str(), nm.c_str(), cnt);
+                return status::error(errc::invalid_argument, "skin recipe outline entry '%s': generator '%.*s' has %ld points",
+                                     entry.c_str(), static_cast<int>(nm.size()), nm.data(), cnt);
             b = b + std::uint32_t(at);
             e = b + 1;
         }
@@ -268,8 +269,18 @@ inline result<skin_result> build_skin(const anatomy& a, const skin_recipe& recip
     dopt.duplicate_tolerance = o.duplicate_tolerance;
     auto tri = delaunay_2d_with([&](std::size_t i) { return pts[i]; }, pts.size(), dopt, ctx);
     if (!tri) {
-        status s = tri.error();
-        return s.prepend("half skin triangulation (the outline or a hole ring may cross itself or another): ");
+        // The triangulator's advice to split crossings does not apply here:
+        // a split adds a vertex that is no feature point, which the lift back
+        // to 3D cannot place. Say what the recipe can change instead.
+        const status& e = tri.error();
+        const char* advice = std::strstr(e.message(), "; remove one or set on_intersection = split");
+        const int keep = advice ? static_cast<int>(advice - e.message()) : static_cast<int>(std::strlen(e.message()));
+        return status::error(e.code(),
+                             "half skin triangulation: %.*s; the outline and hole rings of the recipe cross in the "
+                             "mirror plane (a short snout or large eye rings can make them meet): move or shrink the "
+                             "generators named in the constraint's points (build_skin cannot split crossings: every "
+                             "skin vertex must be a feature point)",
+                             keep, e.message());
     }
     rep.duplicate_points = tri->duplicate_count;
     rep.removed_as_hole = tri->removed_as_hole;
@@ -366,7 +377,7 @@ inline result<skin_result> build_skin(const anatomy& a, const skin_recipe& recip
     res.region_names.assign(fs.region_names.begin(), fs.region_names.end());
     vector<region_id> mirror_region = ctx.make_vector<region_id>(fs.region_names.size(), no_region);
     for (std::size_t r = 0; r < fs.region_names.size(); ++r) {
-        const std::string m = detail::mirrored_region_name(fs.region_names[r]);
+        const name_string m = detail::mirrored_region_name(fs.region_names[r]);
         region_id id = no_region;
         for (std::size_t j = 0; j < res.region_names.size(); ++j)
             if (res.region_names[j] == m) id = static_cast<region_id>(j);

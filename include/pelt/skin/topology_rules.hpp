@@ -23,7 +23,6 @@
 #include "pelt/core/status.hpp"
 
 #include <cstdint>
-#include <string>
 
 PELT_NAMESPACE_BEGIN
 
@@ -38,12 +37,12 @@ public:
     /// Resolve `rules` against `region_names`. A rule naming a region no
     /// feature point has is an error (a typo would silently disable it),
     /// unless `allow_missing` (shared rule sets across creatures).
-    static result<compiled_rules> compile(const vector<topology_rule>& rules, const vector<std::string>& region_names,
+    static result<compiled_rules> compile(const vector<topology_rule>& rules, const vector<name_string>& region_names,
                                           bool allow_missing = false, const context& ctx = default_context()) {
         compiled_rules c(ctx);
         c.start_.push_back(0);
         c.allowed_start_.push_back(0);
-        auto find = [&](const std::string& n) -> region_id {
+        auto find = [&](const name_string& n) -> region_id {
             for (std::size_t i = 0; i < region_names.size(); ++i)
                 if (region_names[i] == n) return static_cast<region_id>(i);
             return no_region;
@@ -56,8 +55,8 @@ public:
                 return status::error(errc::invalid_argument, "topology rule %zu '%s' (joins_only) has no 'allowed' regions", i,
                                      r.name.c_str());
             for (int pass = 0; pass < 2; ++pass) {
-                const vector<std::string>& names = pass == 0 ? r.regions : r.allowed;
-                for (const std::string& n : names) {
+                const vector<name_string>& names = pass == 0 ? r.regions : r.allowed;
+                for (const name_string& n : names) {
                     const region_id id = find(n);
                     if (id == no_region) {
                         if (allow_missing) continue;

@@ -23,6 +23,7 @@
 #include "pelt/core/context.hpp"
 #include "pelt/core/image.hpp"
 #include "pelt/core/mesh.hpp"
+#include "pelt/core/name.hpp"
 #include "pelt/core/status.hpp"
 #include "pelt/wrinkles/furrows.hpp"
 #include "pelt/wrinkles/microstructure.hpp"
@@ -97,7 +98,7 @@ inline face_region face_region_of(const mesh& skin, region_id id) noexcept {
 }
 
 /// The label of `name` in a region name table, or no_region.
-inline region_id find_region_name(const std::string* names, std::size_t count, const char* name) noexcept {
+inline region_id find_region_name(const name_string* names, std::size_t count, const char* name) noexcept {
     for (std::size_t i = 0; i < count && i < no_region; ++i)
         if (names[i] == name) return static_cast<region_id>(i);
     return no_region;
@@ -163,7 +164,7 @@ inline status map_face_furrows(face_furrow_layout& layout, const mesh& skin, flo
 /// The region layout (see the file comment) on a skin with UVs and the
 /// regions "eye.L", "eye.R" and optionally "nose" and "mouth". A skin
 /// without both eye regions gives an empty layout (not an error).
-inline status layout_face_furrows_from_regions(face_furrow_layout& out, const mesh& skin, const std::string* region_names,
+inline status layout_face_furrows_from_regions(face_furrow_layout& out, const mesh& skin, const name_string* region_names,
                                                std::size_t region_count) {
     out.furrows.clear();
     out.points.clear();
