@@ -36,10 +36,10 @@ engine_mesh make_quad() {
 
 template <>
 struct pelt::mesh_traits<engine_mesh> {
-    static mesh_view view(const engine_mesh& m) {
-        return *make_interleaved_view(m.vertices.data(), m.vertices.size(), m.indices.data(), m.indices.size(),
-                                      offsetof(engine_vertex, pos), offsetof(engine_vertex, normal),
-                                      offsetof(engine_vertex, uv));
+    static result<mesh_view> view(const engine_mesh& m) {
+        return make_interleaved_view(m.vertices.data(), m.vertices.size(), m.indices.data(), m.indices.size(),
+                                     offsetof(engine_vertex, pos), offsetof(engine_vertex, normal),
+                                     offsetof(engine_vertex, uv), offsetof(engine_vertex, rgba));
     }
     static status resize(engine_mesh& m, std::size_t vertices, std::size_t triangles) {
         m.vertices.assign(vertices, engine_vertex{});
@@ -61,7 +61,9 @@ struct pelt::mesh_traits<engine_mesh> {
 
 TEST(adapter, interleaved_view_reads_engine_memory_in_place) {
     const engine_mesh m = make_quad();
-    const pelt::mesh_view v = pelt::view_of(m);
+    const auto r = pelt::view_of(m);
+    ASSERT_TRUE(r.has_value()) << r.error().message();
+    const pelt::mesh_view& v = *r;
     ASSERT_EQ(v.vertex_count(), 4u);
     ASSERT_EQ(v.triangle_count(), 2u);
     // Zero copy: the view points into the engine buffer.
@@ -74,7 +76,55 @@ TEST(adapter, interleaved_view_reads_engine_memory_in_place) {
         EXPECT_EQ(v.uvs[i], glm::vec2(m.vertices[i].uv[0], m.vertices[i].uv[1]));
     }
     EXPECT_EQ(v.triangle(1), glm::uvec3(0, 2, 3));
+    // The colour stream reads the packed RGBA8 bytes.
+    ASSERT_EQ(v.colors.size(), 4u);
+    EXPECT_EQ(v.colors.format(), pelt::color_format::rgba8);
+    EXPECT_EQ(v.colors[1], glm::vec4(0, 1, 0, 1));
+    EXPECT_EQ(v.colors[2], glm::vec4(0, 0, 1, 1));
     EXPECT_TRUE(pelt::validate(v).ok());
+}
+
+TEST(adapter, float4_colours_and_colour_count_checks) {
+    const float c[2][4] = {{0.25f, 0.5f, 0.75f, 1.0f}, {1.0f, 0.0f, 0.0f, 0.5f}};
+    auto cv = pelt::color_view::make(c, 2, pelt::color_format::float4);
+    ASSERT_TRUE(cv.has_value()) << cv.error().message();
+    EXPECT_EQ((*cv)[0], glm::vec4(0.25f, 0.5f, 0.75f, 1.0f));
+    EXPECT_EQ((*cv)[1].w, 0.5f);
+    EXPECT_FALSE(pelt::color_view::make(c, 2, pelt::color_format::float4, 8).has_value());  // overlapping
+    EXPECT_FALSE(pelt::color_view::make(nullptr, 2, pelt::color_format::rgba8).has_value());
+    const engine_mesh m = make_quad();
+    pelt::mesh_view v = *pelt::view_of(m);
+    v.colors = *cv;  // 2 colours for 4 vertices
+    const pelt::status s = pelt::validate(v);
+    EXPECT_FALSE(s.ok());
+    EXPECT_NE(std::string(s.message()).find("colours"), std::string::npos);
+}
+
+// An engine layout that does not fit is reported where the view is made.
+namespace {
+struct tiny_vertex {
+    float pos[2];
+};
+struct tiny_mesh {
+    std::vector<tiny_vertex> vertices;
+    std::vector<std::uint32_t> indices;
+};
+}  // namespace
+
+template <>
+struct pelt::mesh_traits<tiny_mesh> {
+    static result<mesh_view> view(const tiny_mesh& m) {
+        return make_interleaved_view(m.vertices.data(), m.vertices.size(), m.indices.data(), m.indices.size(), 0);
+    }
+};
+
+TEST(adapter, a_bad_engine_layout_is_an_error_of_view_of) {
+    tiny_mesh m;
+    m.vertices.resize(3);
+    m.indices = {0, 1, 2};
+    const auto v = pelt::view_of(m);
+    ASSERT_FALSE(v.has_value());
+    EXPECT_NE(std::string(v.error().message()).find("position offset"), std::string::npos) << v.error().message();
 }
 
 TEST(adapter, stride_smaller_than_element_is_rejected) {
@@ -129,7 +179,7 @@ TEST(adapter, sixteen_bit_engine_indices_refuse_large_meshes) {
 TEST(adapter, pelt_mesh_round_trips_through_a_view) {
     const engine_mesh m = make_quad();
     pelt::mesh copy;
-    ASSERT_TRUE(pelt::assign(copy, pelt::view_of(m)).ok());
+    ASSERT_TRUE(pelt::assign(copy, *pelt::view_of(m)).ok());
     EXPECT_EQ(copy.vertex_count(), 4u);
     EXPECT_EQ(copy.indices, (pelt::vector<std::uint32_t>{0, 1, 2, 0, 2, 3}));
     EXPECT_EQ(copy.uvs[2], glm::vec2(1, 1));

@@ -13,12 +13,14 @@
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <type_traits>
+#include <utility>
 
 PELT_NAMESPACE_BEGIN
 
@@ -175,13 +177,66 @@ private:
     std::uint8_t width_ = 4;
 };
 
-/// A read-only triangle mesh in engine memory. Normals and UVs are optional
-/// (empty views); when present they have one element per position.
+enum class color_format : std::uint8_t {
+    rgba8,   ///< four bytes per colour, 0..255 (e.g. a packed vertex colour)
+    float4,  ///< four floats per colour, nominally 0..1
+};
+
+/// Vertex colours in engine memory: RGBA8 or four floats per element, read
+/// from `data + i * stride` as a glm::vec4 in [0, 1] (RGBA8) or as stored.
+class color_view {
+public:
+    color_view() = default;
+
+    static result<color_view> make(const void* data, std::size_t count, color_format format, std::size_t stride = 0) {
+        const std::size_t size = format == color_format::rgba8 ? 4 : 16;
+        if (format != color_format::rgba8 && format != color_format::float4)
+            return status::error(errc::invalid_argument, "colour format %u is neither rgba8 nor float4", unsigned(format));
+        if (stride == 0) stride = size;
+        if (count > 0 && data == nullptr)
+            return status::error(errc::invalid_argument, "colour view of %zu elements has a null data pointer", count);
+        if (stride < size)
+            return status::error(errc::invalid_argument, "colour stride %zu bytes is smaller than one colour (%zu bytes)",
+                                 stride, size);
+        color_view v;
+        v.data_ = static_cast<const unsigned char*>(data);
+        v.count_ = count;
+        v.stride_ = stride;
+        v.format_ = format;
+        return v;
+    }
+
+    std::size_t size() const noexcept { return count_; }
+    bool empty() const noexcept { return count_ == 0; }
+    std::size_t stride() const noexcept { return stride_; }
+    color_format format() const noexcept { return format_; }
+    const void* data() const noexcept { return data_; }
+
+    glm::vec4 operator[](std::size_t i) const noexcept {
+        PELT_ASSERT(i < count_, "color_view index out of range");
+        const unsigned char* p = data_ + i * stride_;
+        if (format_ == color_format::rgba8)
+            return glm::vec4(float(p[0]), float(p[1]), float(p[2]), float(p[3])) * (1.0f / 255.0f);
+        float c[4];
+        std::memcpy(c, p, sizeof(c));
+        return glm::vec4(c[0], c[1], c[2], c[3]);
+    }
+
+private:
+    const unsigned char* data_ = nullptr;
+    std::size_t count_ = 0;
+    std::size_t stride_ = 4;
+    color_format format_ = color_format::rgba8;
+};
+
+/// A read-only triangle mesh in engine memory. Normals, UVs and colours are
+/// optional (empty views); when present they have one element per position.
 struct mesh_view {
     vec3_view positions;
     index_view indices;  ///< three per triangle, counter-clockwise seen from outside
     vec3_view normals;
     vec2_view uvs;
+    color_view colors;
 
     std::size_t vertex_count() const noexcept { return positions.size(); }
     std::size_t triangle_count() const noexcept { return indices.size() / 3; }
@@ -204,6 +259,9 @@ inline status validate(const mesh_view& m) noexcept {
                              m.positions.size());
     if (!m.uvs.empty() && m.uvs.size() != m.positions.size())
         return status::error(errc::invalid_mesh, "mesh has %zu uvs for %zu positions", m.uvs.size(),
+                             m.positions.size());
+    if (!m.colors.empty() && m.colors.size() != m.positions.size())
+        return status::error(errc::invalid_mesh, "mesh has %zu colours for %zu positions", m.colors.size(),
                              m.positions.size());
     for (std::size_t i = 0; i < m.positions.size(); ++i) {
         const glm::vec3 p = m.positions[i];
@@ -232,7 +290,8 @@ struct mesh_out_view {
 
 /// Customization point for engine meshes. A specialization provides
 ///
-///   static mesh_view view(const EngineMesh&);          // read without copying
+///   static result<mesh_view> view(const EngineMesh&);  // read without copying;
+///                                                      // a bad layout is an error here
 ///   static status resize(EngineMesh&, std::size_t vertices, std::size_t triangles);
 ///   static mesh_out_view out_view(EngineMesh&);        // after resize
 ///
@@ -247,12 +306,20 @@ template <class M>
 struct has_mesh_traits_view<M, decltype((void)mesh_traits<M>::view(std::declval<const M&>()))> : std::true_type {};
 }  // namespace detail
 
-/// A read-only view of any mesh with a `mesh_traits` specialization.
+namespace detail {
+inline result<mesh_view> as_view_result(result<mesh_view>&& v) { return std::move(v); }
+inline result<mesh_view> as_view_result(const mesh_view& v) { return v; }
+}  // namespace detail
+
+/// A read-only view of any mesh with a `mesh_traits` specialization. The
+/// traits' own layout errors come back here, where the layout is made (a
+/// specialization written for an older pelt may still return a plain
+/// mesh_view).
 template <class EngineMesh>
-mesh_view view_of(const EngineMesh& m) {
+result<mesh_view> view_of(const EngineMesh& m) {
     static_assert(detail::has_mesh_traits_view<EngineMesh>::value,
                   "specialize pelt::mesh_traits<EngineMesh> with a static view() function");
-    return mesh_traits<EngineMesh>::view(m);
+    return detail::as_view_result(mesh_traits<EngineMesh>::view(m));
 }
 
 /// A view of an interleaved vertex array (e.g. struct { float pos[3], normal[3], uv[2]; uint8_t rgba[4]; })
@@ -261,7 +328,8 @@ mesh_view view_of(const EngineMesh& m) {
 template <class Vertex, class Index>
 result<mesh_view> make_interleaved_view(const Vertex* vertices, std::size_t vertex_count, const Index* indices,
                                         std::size_t index_count, std::ptrdiff_t position_offset,
-                                        std::ptrdiff_t normal_offset = -1, std::ptrdiff_t uv_offset = -1) {
+                                        std::ptrdiff_t normal_offset = -1, std::ptrdiff_t uv_offset = -1,
+                                        std::ptrdiff_t color_offset = -1, color_format colors = color_format::rgba8) {
     const unsigned char* base = reinterpret_cast<const unsigned char*>(vertices);  // byte access only
     auto in_vertex = [](std::ptrdiff_t offset, std::size_t bytes) {
         return offset >= 0 && static_cast<std::size_t>(offset) + bytes <= sizeof(Vertex);
@@ -288,6 +356,14 @@ result<mesh_view> make_interleaved_view(const Vertex* vertices, std::size_t vert
         auto t = vec2_view::make(base ? base + uv_offset : nullptr, vertex_count, sizeof(Vertex));
         if (!t) return t.error();
         v.uvs = *t;
+    }
+    if (color_offset >= 0) {
+        if (!in_vertex(color_offset, colors == color_format::rgba8 ? 4 : 16))
+            return status::error(errc::invalid_argument, "colour offset %td does not fit a vertex of %zu bytes",
+                                 color_offset, sizeof(Vertex));
+        auto c = color_view::make(base ? base + color_offset : nullptr, vertex_count, colors, sizeof(Vertex));
+        if (!c) return c.error();
+        v.colors = *c;
     }
     auto i = index_view::make(indices, index_count);
     if (!i) return i.error();

@@ -63,7 +63,7 @@ inline mesh_view view_of(const mesh& m) noexcept {
 
 template <>
 struct mesh_traits<mesh> {
-    static mesh_view view(const mesh& m) { return view_of(m); }
+    static result<mesh_view> view(const mesh& m) { return view_of(m); }
 };
 
 /// Copy a view into a pelt mesh (for stages that must own their input).
