@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <string>
 
 namespace {
 
@@ -23,6 +24,17 @@ TEST(Anatomy, ValidTwoEyes) {
     EXPECT_TRUE(pelt::validate(a).ok()) << pelt::validate(a).message();
     EXPECT_EQ(pelt::find_part(a, "organ.eye.R"), 1u);
     EXPECT_EQ(pelt::find_part(a, "organ.eye.X"), pelt::no_part);
+}
+
+TEST(Anatomy, ANameLongerThanANameStringIsAnError) {
+    pelt::anatomy a;
+    a.parts.push_back(eye("organ.eye.L", 0.05f));
+    a.parts.push_back(eye("organ.eye.R", -0.05f));
+    a.parts[1].name = std::string("organ.eye.R.") + std::string(pelt::name_string::capacity, 'x');
+    ASSERT_TRUE(a.parts[1].name.truncated());
+    const pelt::status s = pelt::validate(a);
+    EXPECT_EQ(s.code(), pelt::errc::invalid_argument);
+    EXPECT_NE(std::strstr(s.message(), "longer than 63 characters"), nullptr) << s.message();
 }
 
 TEST(Anatomy, EmptyIsAnError) {

@@ -1,4 +1,5 @@
 pelt_add_test_suite(pelt_core_tests SOURCES status_test.cpp context_test.cpp adapter_test.cpp mesh_test.cpp random_test.cpp
+                    name_test.cpp
                     LABELS core)
 
 find_package(Python3 COMPONENTS Interpreter REQUIRED)

@@ -23,15 +23,19 @@
 PELT_NAMESPACE_BEGIN
 
 class name_string {
+    template <class S>
+    struct is_string_like
+        : std::integral_constant<bool, std::is_convertible<const S&, std::string_view>::value &&
+                                           !std::is_convertible<const S&, const char*>::value &&
+                                           !std::is_same<S, name_string>::value> {};
+
 public:
     static constexpr std::size_t capacity = 63;
 
     name_string() noexcept { data_[0] = '\0'; }
     name_string(const char* s) noexcept { assign(s ? std::string_view(s) : std::string_view()); }
     /// Any string-like type (std::string, std::string_view, ...).
-    template <class S, class = typename std::enable_if<std::is_convertible<const S&, std::string_view>::value &&
-                                                        !std::is_convertible<const S&, const char*>::value &&
-                                                        !std::is_same<S, name_string>::value>::type>
+    template <class S, class = typename std::enable_if<is_string_like<S>::value>::type>
     name_string(const S& s) noexcept {
         assign(std::string_view(s));
     }
@@ -96,10 +100,24 @@ public:
     friend bool operator==(const name_string& a, const name_string& b) noexcept { return a.view() == b.view(); }
     friend bool operator!=(const name_string& a, const name_string& b) noexcept { return a.view() != b.view(); }
     friend bool operator<(const name_string& a, const name_string& b) noexcept { return a.view() < b.view(); }
-    friend bool operator==(const name_string& a, std::string_view b) noexcept { return a.view() == b; }
-    friend bool operator!=(const name_string& a, std::string_view b) noexcept { return a.view() != b; }
-    friend bool operator==(std::string_view a, const name_string& b) noexcept { return a == b.view(); }
-    friend bool operator!=(std::string_view a, const name_string& b) noexcept { return a != b.view(); }
+    // Any string-like type, compared as a view (exact matches, so a
+    // std::string on either side is not ambiguous with the conversions).
+    template <class S, class = typename std::enable_if<is_string_like<S>::value>::type>
+    friend bool operator==(const name_string& a, const S& b) noexcept {
+        return a.view() == std::string_view(b);
+    }
+    template <class S, class = typename std::enable_if<is_string_like<S>::value>::type>
+    friend bool operator!=(const name_string& a, const S& b) noexcept {
+        return a.view() != std::string_view(b);
+    }
+    template <class S, class = typename std::enable_if<is_string_like<S>::value>::type>
+    friend bool operator==(const S& a, const name_string& b) noexcept {
+        return std::string_view(a) == b.view();
+    }
+    template <class S, class = typename std::enable_if<is_string_like<S>::value>::type>
+    friend bool operator!=(const S& a, const name_string& b) noexcept {
+        return std::string_view(a) != b.view();
+    }
     friend bool operator==(const name_string& a, const char* b) noexcept { return a.view() == std::string_view(b); }
     friend bool operator!=(const name_string& a, const char* b) noexcept { return a.view() != std::string_view(b); }
     friend bool operator==(const char* a, const name_string& b) noexcept { return std::string_view(a) == b.view(); }
