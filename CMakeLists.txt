@@ -21,25 +21,43 @@ target_include_directories(pelt INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR
 target_compile_features(pelt INTERFACE cxx_std_17)
 target_link_libraries(pelt INTERFACE glm::glm)
 
-# pelt::gltf - adds the glTF/Draco reader and writer (tinygltf header-only,
-# nlohmann-json, stb, Draco). Exactly one translation unit of the program
-# defines PELT_GLTF_IMPLEMENTATION before including pelt/io/gltf.hpp.
+# pelt::gltf - adds the glTF/Draco reader and writer (Draco, nlohmann-json,
+# stb: what pelt/io/gltf.hpp includes). It links pelt_gltf_impl, the static
+# library holding the implementation translation unit
+# (cmake/pelt_gltf_impl.cpp), for add_subdirectory and find_package users
+# alike; single-header users define PELT_GLTF_IMPLEMENTATION in one file
+# before including single_include/pelt/gltf.hpp.
 find_package(draco CONFIG QUIET)
-find_path(PELT_TINYGLTF_INCLUDE_DIR tiny_gltf.h)
 find_path(PELT_NLOHMANN_INCLUDE_DIR nlohmann/json.hpp)
 find_path(PELT_STB_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb)
-if(draco_FOUND AND PELT_TINYGLTF_INCLUDE_DIR AND PELT_NLOHMANN_INCLUDE_DIR AND PELT_STB_INCLUDE_DIR)
+set(PELT_GLTF_MISSING)
+if(NOT draco_FOUND)
+  list(APPEND PELT_GLTF_MISSING "Draco (libdraco-dev)")
+endif()
+if(NOT PELT_NLOHMANN_INCLUDE_DIR)
+  list(APPEND PELT_GLTF_MISSING "nlohmann-json (nlohmann-json3-dev)")
+endif()
+if(NOT PELT_STB_INCLUDE_DIR)
+  list(APPEND PELT_GLTF_MISSING "stb (libstb-dev)")
+endif()
+if(NOT PELT_GLTF_MISSING)
   set(PELT_HAS_GLTF ON)
+  add_library(pelt_gltf_impl STATIC cmake/pelt_gltf_impl.cpp)
+  set_target_properties(pelt_gltf_impl PROPERTIES EXPORT_NAME gltf_impl POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(pelt_gltf_impl PUBLIC pelt draco::draco)
+  target_include_directories(pelt_gltf_impl SYSTEM PUBLIC ${PELT_NLOHMANN_INCLUDE_DIR} ${PELT_STB_INCLUDE_DIR})
   add_library(pelt_gltf INTERFACE)
   add_library(pelt::gltf ALIAS pelt_gltf)
   set_target_properties(pelt_gltf PROPERTIES EXPORT_NAME gltf)
-  target_link_libraries(pelt_gltf INTERFACE pelt draco::draco)
-  target_include_directories(pelt_gltf SYSTEM INTERFACE ${PELT_TINYGLTF_INCLUDE_DIR} ${PELT_NLOHMANN_INCLUDE_DIR}
-                                                       ${PELT_STB_INCLUDE_DIR})
+  target_link_libraries(pelt_gltf INTERFACE pelt pelt_gltf_impl)
 else()
   set(PELT_HAS_GLTF OFF)
-  message(STATUS "pelt: Draco/tinygltf/nlohmann-json/stb not all found; pelt::gltf is not available")
 endif()
+
+# What a build without pelt::gltf leaves out, said once at the end of configure.
+function(pelt_skipped_without_gltf what)
+  set_property(GLOBAL APPEND PROPERTY PELT_SKIPPED_WITHOUT_GLTF "${what}")
+endfunction()
 
 if(PELT_BUILD_TESTS OR PELT_BUILD_EXAMPLES OR PELT_BUILD_BENCHMARKS)
   include(cmake/pelt_targets.cmake)
@@ -56,15 +74,27 @@ if(PELT_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
 
+if(NOT PELT_HAS_GLTF)
+  get_property(_pelt_skipped GLOBAL PROPERTY PELT_SKIPPED_WITHOUT_GLTF)
+  list(JOIN PELT_GLTF_MISSING ", " _pelt_missing)
+  list(JOIN _pelt_skipped ", " _pelt_skipped)
+  if(NOT _pelt_skipped)
+    set(_pelt_skipped "nothing else")
+  endif()
+  message(STATUS "pelt: ${_pelt_missing} not found: pelt::gltf (pelt/io/gltf.hpp) is not available; skipped: "
+                 "${_pelt_skipped}")
+endif()
+
 if(PELT_INSTALL)
   include(CMakePackageConfigHelpers)
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(FILES single_include/pelt/pelt.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pelt_single RENAME pelt.hpp)
   set(_pelt_targets pelt)
   if(PELT_HAS_GLTF)
-    list(APPEND _pelt_targets pelt_gltf)
+    list(APPEND _pelt_targets pelt_gltf pelt_gltf_impl)
+    install(FILES single_include/pelt/gltf.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pelt_single)
   endif()
-  install(TARGETS ${_pelt_targets} EXPORT pelt-targets)
+  install(TARGETS ${_pelt_targets} EXPORT pelt-targets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(EXPORT pelt-targets NAMESPACE pelt:: DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/pelt)
   configure_package_config_file(cmake/peltConfig.cmake.in ${PROJECT_BINARY_DIR}/peltConfig.cmake
                                 INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/pelt)

@@ -19,16 +19,18 @@ function(pelt_internal_target target)
   endif()
 endfunction()
 
-# pelt_gltf_implementation(): one static library holding the tinygltf + Draco
-# implementation TU, compiled once and linked by every target that reads or
-# writes glTF.
+# pelt_gltf_implementation(): pelt_gltf_impl (made with pelt::gltf in the
+# top-level CMakeLists.txt) gets pelt's own warning and sanitizer flags when
+# pelt builds its tests and examples.
 function(pelt_gltf_implementation)
-  if(TARGET pelt_gltf_impl OR NOT PELT_HAS_GLTF)
+  if(NOT PELT_HAS_GLTF)
     return()
   endif()
-  add_library(pelt_gltf_impl STATIC ${PROJECT_SOURCE_DIR}/cmake/pelt_gltf_impl.cpp)
-  target_link_libraries(pelt_gltf_impl PUBLIC pelt::gltf)
-  pelt_internal_target(pelt_gltf_impl)
+  get_target_property(_done pelt_gltf_impl PELT_INTERNAL_FLAGS)
+  if(NOT _done)
+    pelt_internal_target(pelt_gltf_impl)
+    set_target_properties(pelt_gltf_impl PROPERTIES PELT_INTERNAL_FLAGS ON)
+  endif()
 endfunction()
 
 # pelt_add_example(<name> SOURCES ... [LIBS ...]): an example program.

@@ -1,4 +1,5 @@
 if(NOT PELT_HAS_GLTF)
+  pelt_skipped_without_gltf("benchmarks/gltf")
   return()
 endif()
 pelt_gltf_implementation()

@@ -1,12 +1,11 @@
 # pelt-creature: the command that grows a creature and writes its .glb and previews.
-find_package(Threads REQUIRED)
-set(_pelt_creature_libs Threads::Threads)
-if(PELT_HAS_GLTF AND EXISTS ${PROJECT_SOURCE_DIR}/cmake/pelt_gltf_impl.cpp)
-  pelt_gltf_implementation()
-  if(TARGET pelt_gltf_impl)
-    list(APPEND _pelt_creature_libs pelt::gltf pelt_gltf_impl)
-  endif()
+if(NOT PELT_HAS_GLTF)
+  pelt_skipped_without_gltf("pelt-creature (it writes .glb files) and its tests")
+  return()
 endif()
+find_package(Threads REQUIRED)
+pelt_gltf_implementation()
+set(_pelt_creature_libs Threads::Threads pelt::gltf)
 pelt_add_example(pelt-creature SOURCES main.cpp cli.cpp report.cpp files.cpp pipeline.cpp anatomy_io.cpp LIBS ${_pelt_creature_libs})
 target_compile_definitions(pelt-creature PRIVATE PELT_CREATURE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 

@@ -9,6 +9,7 @@ pelt_add_test_suite(pelt_io_tests SOURCES ${_io_sources} LIBS ${_io_libs} LABELS
 pelt_add_fuzzer(pelt_meshio_fuzz SOURCE meshio_fuzz.cpp SECONDS 20 CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/meshio_seeds)
 
 if(NOT PELT_HAS_GLTF)
+  pelt_skipped_without_gltf("the glTF reader/writer tests, fuzzer and third-party checks")
   return()
 endif()
 
