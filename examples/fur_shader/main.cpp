@@ -254,7 +254,7 @@ int main(int argc, char** argv) {
 
     std::vector<glm::vec3> around;
     const pelt::mesh skin = small ? make_torus(48, 24, 1.0f, 0.42f, around) : make_torus(160, 64, 1.0f, 0.42f, around);
-    const std::string names[] = {"fur", "eye.L"};
+    const pelt::name_string names[] = {"fur", "eye.L"};
     pelt::vector<pelt::region_id> bare;
     if (auto s = pelt::bare_regions_from_names(bare, names, 2); !s) return fail(s, "region names");
     pelt::vector<float> length_scale;

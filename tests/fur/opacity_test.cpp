@@ -139,7 +139,7 @@ TEST(fur_opacity, region_mask_keeps_fur_off_bare_regions) {
     // Label a cap around the north pole as "eye.L" (label 1), the rest "skull" (0).
     skin.regions.resize(skin.vertex_count());
     for (std::size_t v = 0; v < skin.vertex_count(); ++v) skin.regions[v] = skin.positions[v].y > 0.7f ? 1 : 0;
-    const std::string names[] = {"skull", "eye.L", "ear_root.L"};
+    const pelt::name_string names[] = {"skull", "eye.L", "ear_root.L"};
     pelt::vector<pelt::region_id> bare;
     ASSERT_TRUE(pelt::bare_regions_from_names(bare, names, 3).ok());
     ASSERT_EQ(bare.size(), 1u);
