@@ -7,7 +7,7 @@
 namespace {
 
 TEST(TopologyRules, AtMostTwoAndJoinsOnly) {
-    pelt::vector<std::string> names;
+    pelt::vector<pelt::name_string> names;
     for (const char* n : {"skull", "eye.L", "mouth", "neck", "neck.lower", "jaw"}) names.push_back(n);
     pelt::vector<pelt::topology_rule> rules;
     pelt::topology_rule holes;
@@ -42,7 +42,7 @@ TEST(TopologyRules, AtMostTwoAndJoinsOnly) {
 }
 
 TEST(TopologyRules, MissingRegionIsAnError) {
-    pelt::vector<std::string> names;
+    pelt::vector<pelt::name_string> names;
     names.push_back("skull");
     pelt::vector<pelt::topology_rule> rules;
     pelt::topology_rule r;
