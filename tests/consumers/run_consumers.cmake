@@ -15,6 +15,7 @@ set(common -G ${GENERATOR} -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_BUILD_TYPE=Releas
 # 1. install, then find_package(pelt)
 run(${CMAKE_COMMAND} -S ${PELT_SOURCE} -B ${WORK}/pelt-build ${common} -DPELT_BUILD_TESTS=OFF
     -DPELT_BUILD_EXAMPLES=OFF -DPELT_INSTALL=ON -DCMAKE_INSTALL_PREFIX=${WORK}/prefix)
+run(${CMAKE_COMMAND} --build ${WORK}/pelt-build)  # pelt_gltf_impl, when pelt::gltf is available
 run(${CMAKE_COMMAND} --install ${WORK}/pelt-build)
 if(NOT EXISTS ${WORK}/prefix/include/pelt/pelt.hpp)
   message(FATAL_ERROR "install did not place include/pelt/pelt.hpp")
