@@ -20,7 +20,11 @@ if(PELT_BUILD_TESTS)
              COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_headless.sh $<TARGET_FILE:engine_irrlicht>
                      --check --seed 1 --seed 7 --subdiv 1 --frames 4 --fur-layers 6 --texture 256
                      --max-buffer-vertices 600 --size 320x240 --out ${CMAKE_CURRENT_BINARY_DIR}/frames)
-    set_tests_properties(example.engine_irrlicht PROPERTIES TIMEOUT 600 LABELS example)
+    # Leak checking is the example's own (the engine heap must be empty at the
+    # end); Irrlicht and libX11 keep memory until exit, which LeakSanitizer
+    # would report.
+    set_tests_properties(example.engine_irrlicht PROPERTIES TIMEOUT 600 LABELS example
+                         ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
   else()
     message(STATUS "pelt: Xvfb not found; the engine_irrlicht test is skipped (tools/setup.sh installs xvfb)")
   endif()

@@ -1069,6 +1069,7 @@ int main(int argc, char** argv) {
         if (g_global_news.load() != 0) fail("a pelt call allocated on the global heap", 0);
         if (heap.allocations() == 0) fail("pelt allocated nothing through the engine heap", 0);
         if (pool.loops() == 0) fail("no pelt loop ran on the job pool", 0);
+        if (heap.live_bytes() != 0) fail("pelt memory was still held after every creature was destroyed", 0);
         std::printf(failures ? "engine_irrlicht: %d checks failed\n" : "engine_irrlicht: all checks passed\n", failures);
     }
     return failures ? 1 : 0;
