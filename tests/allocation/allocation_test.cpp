@@ -2,6 +2,7 @@
 // operator new is replaced in this binary by a counting one, and each stage
 // runs between two reads of the counter with a context whose allocator counts
 // separately (and must see the stage's memory).
+#include <pelt/creature.hpp>
 #include <pelt/pelt.hpp>
 
 #include <gtest/gtest.h>
@@ -192,6 +193,22 @@ TEST_F(allocation, the_whole_creature_pipeline) {
             auto b = pelt::triangle_bvh::build(pelt::view_of(skin), pelt::bvh_build_options{}, ctx);
             ASSERT_TRUE(b.has_value()) << b.error().message();
         });
+    });
+}
+
+TEST_F(allocation, grow_creature) {
+    pelt::creature_params cp;
+    expect_context_only("grow_creature", [&] {
+        auto a = pelt::make_builtin_creature(cp, ctx);
+        ASSERT_TRUE(a.has_value()) << a.error().message();
+        pelt::creature_options co = pelt::builtin_creature_options(cp);
+        co.skin.subdivision_levels = 1;
+        co.towel.max_iterations = 12;
+        co.shells.layers = 4;
+        co.fur_textures.strands.width = co.fur_textures.strands.height = 64;
+        co.wrinkle.texture_size = 64;
+        auto c = pelt::grow_creature(*a, pelt::builtin_creature_recipe(cp, ctx), co, ctx);
+        ASSERT_TRUE(c.has_value()) << c.error().message();
     });
 }
 

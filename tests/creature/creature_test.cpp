@@ -133,7 +133,9 @@ TEST(creature, custom_anatomy_in_engine_meshes_goes_through_the_adapters) {
             plain.positions = src.mesh.positions;
             plain.indices = src.mesh.indices;
             ASSERT_TRUE(pelt::assign(engine[i], plain).ok());
-            ASSERT_TRUE(pelt::assign(part.mesh, pelt::view_of(engine[i])).ok());
+            const auto view = pelt::view_of(engine[i]);
+            ASSERT_TRUE(view.has_value()) << view.error().message();
+            ASSERT_TRUE(pelt::assign(part.mesh, *view).ok());
             ++meshes;
         }
         custom.parts.push_back(std::move(part));
