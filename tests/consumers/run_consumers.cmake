@@ -39,7 +39,10 @@ run(${WORK}/as-build/consumer ${WORK}/add_subdirectory.glb)
 #    the one file, Draco linked)
 set(single_gltf)
 if(HAS_GLTF)
-  set(single_gltf -DPELT_CONSUMER_GLTF -DPELT_CONSUMER_SINGLE_HEADER -isystem ${STB_DIR} -isystem ${NLOHMANN_DIR} -ldraco)
+  set(single_gltf -DPELT_CONSUMER_GLTF -DPELT_CONSUMER_SINGLE_HEADER -isystem ${STB_DIR} -ldraco)
+  if(NLOHMANN_DIR AND NOT NLOHMANN_DIR STREQUAL "/usr/include")  # -isystem /usr/include breaks #include_next
+    list(APPEND single_gltf -isystem ${NLOHMANN_DIR})
+  endif()
 endif()
 run(${CXX} -std=c++17 -Wall -Wextra -Wpedantic -Werror -fno-exceptions -fno-rtti -I${PELT_SOURCE}/single_include
     ${PELT_SOURCE}/tests/consumers/consumer_main.cpp ${single_gltf} -o ${WORK}/single-consumer)
