@@ -316,12 +316,14 @@ PELT_NAMESPACE_END
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <type_traits>
+#include <utility>
 
 PELT_NAMESPACE_BEGIN
 
@@ -478,13 +480,66 @@ private:
     std::uint8_t width_ = 4;
 };
 
-/// A read-only triangle mesh in engine memory. Normals and UVs are optional
-/// (empty views); when present they have one element per position.
+enum class color_format : std::uint8_t {
+    rgba8,   ///< four bytes per colour, 0..255 (e.g. a packed vertex colour)
+    float4,  ///< four floats per colour, nominally 0..1
+};
+
+/// Vertex colours in engine memory: RGBA8 or four floats per element, read
+/// from `data + i * stride` as a glm::vec4 in [0, 1] (RGBA8) or as stored.
+class color_view {
+public:
+    color_view() = default;
+
+    static result<color_view> make(const void* data, std::size_t count, color_format format, std::size_t stride = 0) {
+        const std::size_t size = format == color_format::rgba8 ? 4 : 16;
+        if (format != color_format::rgba8 && format != color_format::float4)
+            return status::error(errc::invalid_argument, "colour format %u is neither rgba8 nor float4", unsigned(format));
+        if (stride == 0) stride = size;
+        if (count > 0 && data == nullptr)
+            return status::error(errc::invalid_argument, "colour view of %zu elements has a null data pointer", count);
+        if (stride < size)
+            return status::error(errc::invalid_argument, "colour stride %zu bytes is smaller than one colour (%zu bytes)",
+                                 stride, size);
+        color_view v;
+        v.data_ = static_cast<const unsigned char*>(data);
+        v.count_ = count;
+        v.stride_ = stride;
+        v.format_ = format;
+        return v;
+    }
+
+    std::size_t size() const noexcept { return count_; }
+    bool empty() const noexcept { return count_ == 0; }
+    std::size_t stride() const noexcept { return stride_; }
+    color_format format() const noexcept { return format_; }
+    const void* data() const noexcept { return data_; }
+
+    glm::vec4 operator[](std::size_t i) const noexcept {
+        PELT_ASSERT(i < count_, "color_view index out of range");
+        const unsigned char* p = data_ + i * stride_;
+        if (format_ == color_format::rgba8)
+            return glm::vec4(float(p[0]), float(p[1]), float(p[2]), float(p[3])) * (1.0f / 255.0f);
+        float c[4];
+        std::memcpy(c, p, sizeof(c));
+        return glm::vec4(c[0], c[1], c[2], c[3]);
+    }
+
+private:
+    const unsigned char* data_ = nullptr;
+    std::size_t count_ = 0;
+    std::size_t stride_ = 4;
+    color_format format_ = color_format::rgba8;
+};
+
+/// A read-only triangle mesh in engine memory. Normals, UVs and colours are
+/// optional (empty views); when present they have one element per position.
 struct mesh_view {
     vec3_view positions;
     index_view indices;  ///< three per triangle, counter-clockwise seen from outside
     vec3_view normals;
     vec2_view uvs;
+    color_view colors;
 
     std::size_t vertex_count() const noexcept { return positions.size(); }
     std::size_t triangle_count() const noexcept { return indices.size() / 3; }
@@ -507,6 +562,9 @@ inline status validate(const mesh_view& m) noexcept {
                              m.positions.size());
     if (!m.uvs.empty() && m.uvs.size() != m.positions.size())
         return status::error(errc::invalid_mesh, "mesh has %zu uvs for %zu positions", m.uvs.size(),
+                             m.positions.size());
+    if (!m.colors.empty() && m.colors.size() != m.positions.size())
+        return status::error(errc::invalid_mesh, "mesh has %zu colours for %zu positions", m.colors.size(),
                              m.positions.size());
     for (std::size_t i = 0; i < m.positions.size(); ++i) {
         const glm::vec3 p = m.positions[i];
@@ -535,7 +593,8 @@ struct mesh_out_view {
 
 /// Customization point for engine meshes. A specialization provides
 ///
-///   static mesh_view view(const EngineMesh&);          // read without copying
+///   static result<mesh_view> view(const EngineMesh&);  // read without copying;
+///                                                      // a bad layout is an error here
 ///   static status resize(EngineMesh&, std::size_t vertices, std::size_t triangles);
 ///   static mesh_out_view out_view(EngineMesh&);        // after resize
 ///
@@ -550,12 +609,20 @@ template <class M>
 struct has_mesh_traits_view<M, decltype((void)mesh_traits<M>::view(std::declval<const M&>()))> : std::true_type {};
 }  // namespace detail
 
-/// A read-only view of any mesh with a `mesh_traits` specialization.
+namespace detail {
+inline result<mesh_view> as_view_result(result<mesh_view>&& v) { return std::move(v); }
+inline result<mesh_view> as_view_result(const mesh_view& v) { return v; }
+}  // namespace detail
+
+/// A read-only view of any mesh with a `mesh_traits` specialization. The
+/// traits' own layout errors come back here, where the layout is made (a
+/// specialization written for an older pelt may still return a plain
+/// mesh_view).
 template <class EngineMesh>
-mesh_view view_of(const EngineMesh& m) {
+result<mesh_view> view_of(const EngineMesh& m) {
     static_assert(detail::has_mesh_traits_view<EngineMesh>::value,
                   "specialize pelt::mesh_traits<EngineMesh> with a static view() function");
-    return mesh_traits<EngineMesh>::view(m);
+    return detail::as_view_result(mesh_traits<EngineMesh>::view(m));
 }
 
 /// A view of an interleaved vertex array (e.g. struct { float pos[3], normal[3], uv[2]; uint8_t rgba[4]; })
@@ -564,7 +631,8 @@ mesh_view view_of(const EngineMesh& m) {
 template <class Vertex, class Index>
 result<mesh_view> make_interleaved_view(const Vertex* vertices, std::size_t vertex_count, const Index* indices,
                                         std::size_t index_count, std::ptrdiff_t position_offset,
-                                        std::ptrdiff_t normal_offset = -1, std::ptrdiff_t uv_offset = -1) {
+                                        std::ptrdiff_t normal_offset = -1, std::ptrdiff_t uv_offset = -1,
+                                        std::ptrdiff_t color_offset = -1, color_format colors = color_format::rgba8) {
     const unsigned char* base = reinterpret_cast<const unsigned char*>(vertices);  // byte access only
     auto in_vertex = [](std::ptrdiff_t offset, std::size_t bytes) {
         return offset >= 0 && static_cast<std::size_t>(offset) + bytes <= sizeof(Vertex);
@@ -591,6 +659,14 @@ result<mesh_view> make_interleaved_view(const Vertex* vertices, std::size_t vert
         auto t = vec2_view::make(base ? base + uv_offset : nullptr, vertex_count, sizeof(Vertex));
         if (!t) return t.error();
         v.uvs = *t;
+    }
+    if (color_offset >= 0) {
+        if (!in_vertex(color_offset, colors == color_format::rgba8 ? 4 : 16))
+            return status::error(errc::invalid_argument, "colour offset %td does not fit a vertex of %zu bytes",
+                                 color_offset, sizeof(Vertex));
+        auto c = color_view::make(base ? base + color_offset : nullptr, vertex_count, colors, sizeof(Vertex));
+        if (!c) return c.error();
+        v.colors = *c;
     }
     auto i = index_view::make(indices, index_count);
     if (!i) return i.error();
@@ -654,6 +730,7 @@ PELT_NAMESPACE_END
 #include <cstddef>
 #include <new>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 PELT_NAMESPACE_BEGIN
@@ -692,10 +769,19 @@ inline const allocator& default_allocator() noexcept {
 /// turned into a PELT_ASSERT. Stages that allocate large, input-dependent
 /// amounts check sizes against their limits first and report
 /// `errc::out_of_memory` as a status before asking for the memory.
+///
+/// The allocator travels with the contents: move and copy assignment and swap
+/// propagate it, so `x = ctx.make_vector<T>()` leaves `x` allocating through
+/// `ctx` (not through whatever `x` was constructed with), and a container's
+/// memory always returns to the table it came from.
 template <class T>
 class allocator_ref {
 public:
     using value_type = T;
+    using propagate_on_container_copy_assignment = std::true_type;
+    using propagate_on_container_move_assignment = std::true_type;
+    using propagate_on_container_swap = std::true_type;
+    using is_always_equal = std::false_type;
 
     allocator_ref() noexcept : table_(&default_allocator()) {}
     explicit allocator_ref(const allocator& table) noexcept : table_(&table) {}
@@ -928,7 +1014,7 @@ inline mesh_view view_of(const mesh& m) noexcept {
 
 template <>
 struct mesh_traits<mesh> {
-    static mesh_view view(const mesh& m) { return view_of(m); }
+    static result<mesh_view> view(const mesh& m) { return view_of(m); }
 };
 
 /// Copy a view into a pelt mesh (for stages that must own their input).
@@ -1246,6 +1332,141 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_CORE_MESH_HPP
 // ---- end pelt/core/mesh.hpp ----
+// ---- begin pelt/core/name.hpp ----
+// pelt/core/name.hpp - short names of parts, regions and recipe entries.
+//
+// A `pelt::name_string` holds up to `name_string::capacity` characters in
+// place: copying, assigning and comparing names never allocates, so anatomy,
+// recipes and skins carry their names without going around the context's
+// allocator (a std::string longer than its small buffer would reach the
+// global heap). A longer input is cut and remembered as truncated;
+// validate(anatomy) and the recipe readers report it as an error naming it.
+//
+// Reads like a std::string_view (it converts to one), builds like a small
+// string (append, push_back); converts to std::string (an owning copy).
+#ifndef PELT_CORE_NAME_HPP
+#define PELT_CORE_NAME_HPP
+
+
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <string_view>
+#include <type_traits>
+
+PELT_NAMESPACE_BEGIN
+
+class name_string {
+    template <class S>
+    struct is_string_like
+        : std::integral_constant<bool, std::is_convertible<const S&, std::string_view>::value &&
+                                           !std::is_convertible<const S&, const char*>::value &&
+                                           !std::is_same<S, name_string>::value> {};
+
+public:
+    static constexpr std::size_t capacity = 63;
+
+    name_string() noexcept { data_[0] = '\0'; }
+    name_string(const char* s) noexcept { assign(s ? std::string_view(s) : std::string_view()); }
+    /// Any string-like type (std::string, std::string_view, ...).
+    template <class S, class = typename std::enable_if<is_string_like<S>::value>::type>
+    name_string(const S& s) noexcept {
+        assign(std::string_view(s));
+    }
+
+    name_string& assign(std::string_view s) noexcept {
+        size_ = 0;
+        truncated_ = false;
+        return append(s);
+    }
+    name_string& append(std::string_view s) noexcept {
+        std::size_t n = s.size();
+        if (size_ + n > capacity) {
+            n = capacity - size_;
+            truncated_ = true;
+        }
+        if (n) std::memcpy(data_ + size_, s.data(), n);
+        size_ = static_cast<std::uint8_t>(size_ + n);
+        data_[size_] = '\0';
+        return *this;
+    }
+    /// Appends the decimal digits of `v`.
+    name_string& append_number(unsigned long long v) noexcept {
+        char digits[24];
+        std::size_t n = 0;
+        do {
+            digits[sizeof(digits) - 1 - n++] = static_cast<char>('0' + v % 10);
+            v /= 10;
+        } while (v && n < sizeof(digits));
+        return append(std::string_view(digits + sizeof(digits) - n, n));
+    }
+    name_string& push_back(char c) noexcept { return append(std::string_view(&c, 1)); }
+    name_string& operator+=(std::string_view s) noexcept { return append(s); }
+    name_string& operator+=(char c) noexcept { return push_back(c); }
+    void clear() noexcept {
+        size_ = 0;
+        truncated_ = false;
+        data_[0] = '\0';
+    }
+
+    const char* c_str() const noexcept { return data_; }
+    const char* data() const noexcept { return data_; }
+    std::size_t size() const noexcept { return size_; }
+    std::size_t length() const noexcept { return size_; }
+    bool empty() const noexcept { return size_ == 0; }
+    /// True when an assignment or append did not fit and was cut.
+    bool truncated() const noexcept { return truncated_; }
+    char operator[](std::size_t i) const noexcept { return data_[i]; }
+    const char* begin() const noexcept { return data_; }
+    const char* end() const noexcept { return data_ + size_; }
+
+    std::string_view view() const noexcept { return std::string_view(data_, size_); }
+    operator std::string_view() const noexcept { return view(); }
+    /// An owning copy in any string type built from (pointer, length), e.g.
+    /// std::string (which this header does not include).
+    template <class String,
+              class = typename std::enable_if<std::is_constructible<String, const char*, std::size_t>::value &&
+                                              !std::is_same<String, std::string_view>::value>::type>
+    operator String() const {
+        return String(data_, size_);
+    }
+
+    friend bool operator==(const name_string& a, const name_string& b) noexcept { return a.view() == b.view(); }
+    friend bool operator!=(const name_string& a, const name_string& b) noexcept { return a.view() != b.view(); }
+    friend bool operator<(const name_string& a, const name_string& b) noexcept { return a.view() < b.view(); }
+    // Any string-like type, compared as a view (exact matches, so a
+    // std::string on either side is not ambiguous with the conversions).
+    template <class S, class = typename std::enable_if<is_string_like<S>::value>::type>
+    friend bool operator==(const name_string& a, const S& b) noexcept {
+        return a.view() == std::string_view(b);
+    }
+    template <class S, class = typename std::enable_if<is_string_like<S>::value>::type>
+    friend bool operator!=(const name_string& a, const S& b) noexcept {
+        return a.view() != std::string_view(b);
+    }
+    template <class S, class = typename std::enable_if<is_string_like<S>::value>::type>
+    friend bool operator==(const S& a, const name_string& b) noexcept {
+        return std::string_view(a) == b.view();
+    }
+    template <class S, class = typename std::enable_if<is_string_like<S>::value>::type>
+    friend bool operator!=(const S& a, const name_string& b) noexcept {
+        return std::string_view(a) != b.view();
+    }
+    friend bool operator==(const name_string& a, const char* b) noexcept { return a.view() == std::string_view(b); }
+    friend bool operator!=(const name_string& a, const char* b) noexcept { return a.view() != std::string_view(b); }
+    friend bool operator==(const char* a, const name_string& b) noexcept { return std::string_view(a) == b.view(); }
+    friend bool operator!=(const char* a, const name_string& b) noexcept { return std::string_view(a) != b.view(); }
+
+private:
+    char data_[capacity + 1];
+    std::uint8_t size_ = 0;
+    bool truncated_ = false;
+};
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_CORE_NAME_HPP
+// ---- end pelt/core/name.hpp ----
 // ---- begin pelt/core/random.hpp ----
 // pelt/core/random.hpp - the one small deterministic random source every
 // seeded pelt stage draws from (fur strands and fins, wrinkle
@@ -6784,10 +7005,9 @@ PELT_NAMESPACE_END
 // +z points forward (out of the snout). Units are meters unless unit_scale
 // says otherwise.
 //
-// Names and regions are std::string: they are short, set once when the
-// anatomy is described, and engines compare them with string literals. Their
-// storage is NOT routed through the pelt allocator hook (everything large,
-// meshes, spheres and capsules, is). validate() is O(total vertices +
+// Names and regions are pelt::name_string: short, held in place (no
+// allocation at all), compared with string literals; everything large
+// (meshes, spheres and capsules) allocates through the context. validate() is O(total vertices +
 // parts^2 name comparisons) and allocates nothing.
 #ifndef PELT_ANATOMY_ANATOMY_HPP
 #define PELT_ANATOMY_ANATOMY_HPP
@@ -6799,7 +7019,6 @@ PELT_NAMESPACE_END
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <string>
 
 PELT_NAMESPACE_BEGIN
 
@@ -6819,9 +7038,9 @@ constexpr const char* part_kind_name(part_kind k) noexcept {
 /// spheres (eyeballs, markers) and capsules (muscle centerline chains: each
 /// capsule is one segment of the chain, in order).
 struct anatomy_part {
-    std::string name;    ///< e.g. "bone.skull", "muscle.masseter.L", "organ.eye.L", "marker.neck.0"
+    name_string name;    ///< e.g. "bone.skull", "muscle.masseter.L", "organ.eye.L", "marker.neck.0"
     part_kind kind = part_kind::bone;
-    std::string region;  ///< e.g. "skull", "jaw", "eye.L", "nose", "mouth", "ear_root.L", "neck"
+    name_string region;  ///< e.g. "skull", "jaw", "eye.L", "nose", "mouth", "ear_root.L", "neck"
     pelt::mesh mesh;
     vector<sphere> spheres;
     vector<capsule> capsules;
@@ -6917,6 +7136,9 @@ inline status validate(const anatomy& a) {
         const anatomy_part& p = a.parts[i];
         const char* nm = p.name.c_str();
         if (p.name.empty()) return status::error(errc::invalid_argument, "anatomy part %zu has an empty name", i);
+        if (p.name.truncated() || p.region.truncated())
+            return status::error(errc::invalid_argument, "anatomy part %zu ('%s...', region '%s') has a name longer than %zu characters",
+                                 i, nm, p.region.c_str(), name_string::capacity);
         for (std::size_t j = 0; j < i; ++j)
             if (a.parts[j].name == p.name)
                 return status::error(errc::invalid_argument, "anatomy parts %zu and %zu are both named '%s'", j, i, nm);
@@ -6993,7 +7215,7 @@ PELT_NAMESPACE_END
 // variations (a few percent) to the bones.
 //
 // Complexity: O(vertices of the bone meshes), a few thousand. Allocations:
-// the anatomy's meshes and vectors (context allocator), names (std::string).
+// the anatomy's meshes and vectors (context allocator), names (pelt::name_string, in place).
 #ifndef PELT_ANATOMY_BUILTIN_CREATURE_HPP
 #define PELT_ANATOMY_BUILTIN_CREATURE_HPP
 
@@ -7023,7 +7245,7 @@ PELT_NAMESPACE_END
 //
 // Complexity: O(points + vertices of the parts that extremes/plane_outline
 // read x directions). Allocations: the output vectors (context allocator);
-// names are std::string (configuration, not routed through the hook).
+// names are pelt::name_string (held in place, never allocated).
 #ifndef PELT_ANATOMY_FEATURE_POINTS_HPP
 #define PELT_ANATOMY_FEATURE_POINTS_HPP
 
@@ -7037,7 +7259,7 @@ PELT_NAMESPACE_END
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <string>
+#include <string_view>
 
 PELT_NAMESPACE_BEGIN
 
@@ -7069,12 +7291,12 @@ enum extreme_bits : std::uint8_t {
 
 /// One generator. Which fields matter depends on `kind` (see each field).
 struct feature_generator {
-    std::string name;             ///< unique; outline entries and sources refer to it
+    name_string name;             ///< unique; outline entries and sources refer to it
     generator_kind kind = generator_kind::points;
-    vector<std::string> parts;    ///< source parts (marker_axis: markers in axis order; others: the first, or all for plane_outline/extremes)
-    std::string source;           ///< displaced / mirrored: the generator whose points are used (must come earlier)
-    std::string region;           ///< region label; empty: the first part's region (or the source's)
-    vector<std::string> ring_regions;  ///< marker_axis: a region per ring (empty: `region`)
+    vector<name_string> parts;    ///< source parts (marker_axis: markers in axis order; others: the first, or all for plane_outline/extremes)
+    name_string source;           ///< displaced / mirrored: the generator whose points are used (must come earlier)
+    name_string region;           ///< region label; empty: the first part's region (or the source's)
+    vector<name_string> ring_regions;  ///< marker_axis: a region per ring (empty: `region`)
     int count = 8;                ///< points per path / ring / sweep
     float threshold = 0.0f;       ///< muscle_path, extremes, plane_outline: distance added outward
     float distance = 0.0f;        ///< eyelid_ring: d (the ring is at R + d from the centre)
@@ -7096,7 +7318,7 @@ struct feature_generator {
     vector<glm::vec3> points;     ///< points: explicit positions
 
     explicit feature_generator(const context& ctx = default_context())
-        : parts(ctx.allocator_for<std::string>()), ring_regions(ctx.allocator_for<std::string>()),
+        : parts(ctx.allocator_for<name_string>()), ring_regions(ctx.allocator_for<name_string>()),
           radii(ctx.allocator_for<float>()), points(ctx.allocator_for<glm::vec3>()) {}
 };
 
@@ -7106,13 +7328,13 @@ enum class rule_kind : std::uint8_t {
 };
 
 struct topology_rule {
-    std::string name;
+    name_string name;
     rule_kind kind = rule_kind::at_most_two;
-    vector<std::string> regions;
-    vector<std::string> allowed;
+    vector<name_string> regions;
+    vector<name_string> allowed;
 
     explicit topology_rule(const context& ctx = default_context())
-        : regions(ctx.allocator_for<std::string>()), allowed(ctx.allocator_for<std::string>()) {}
+        : regions(ctx.allocator_for<name_string>()), allowed(ctx.allocator_for<name_string>()) {}
 };
 
 /// Everything the bottom-up skin needs besides the anatomy.
@@ -7121,11 +7343,11 @@ struct skin_recipe {
     /// The half skin's outer boundary: generator names in loop order, a
     /// leading '-' walks that generator's points backwards. Consecutive
     /// chains are joined by an edge; the last joins the first.
-    vector<std::string> outline;
+    vector<name_string> outline;
     vector<topology_rule> rules;
 
     explicit skin_recipe(const context& ctx = default_context())
-        : generators(ctx.allocator_for<feature_generator>()), outline(ctx.allocator_for<std::string>()),
+        : generators(ctx.allocator_for<feature_generator>()), outline(ctx.allocator_for<name_string>()),
           rules(ctx.allocator_for<topology_rule>()) {}
 };
 
@@ -7146,15 +7368,15 @@ struct feature_point {
 /// index it) and each generator's range of points.
 struct feature_set {
     vector<feature_point> points;
-    vector<std::string> region_names;
+    vector<name_string> region_names;
     vector<std::uint32_t> generator_begin;  ///< generators + 1 offsets into points
 
     explicit feature_set(const context& ctx = default_context())
-        : points(ctx.allocator_for<feature_point>()), region_names(ctx.allocator_for<std::string>()),
+        : points(ctx.allocator_for<feature_point>()), region_names(ctx.allocator_for<name_string>()),
           generator_begin(ctx.allocator_for<std::uint32_t>()) {}
 
     /// The id of a region name, or no_region.
-    region_id find_region(const std::string& name) const noexcept {
+    region_id find_region(std::string_view name) const noexcept {
         for (std::size_t i = 0; i < region_names.size(); ++i)
             if (region_names[i] == name) return static_cast<region_id>(i);
         return no_region;
@@ -7286,7 +7508,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
     if (r.generators.empty()) return status::error(errc::invalid_argument, "skin recipe has no feature generators");
     if (r.generators.size() > 0xFFFFu) return status::error(errc::invalid_argument, "skin recipe has more than 65535 generators");
     const plane_frame fr = plane_frame::of(a.plane);
-    auto region_of = [&](const std::string& name) -> region_id {
+    auto region_of = [&](const name_string& name) -> region_id {
         for (std::size_t i = 0; i < out.region_names.size(); ++i)
             if (out.region_names[i] == name) return static_cast<region_id>(i);
         out.region_names.push_back(name);
@@ -7295,6 +7517,9 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
     for (std::size_t gi = 0; gi < r.generators.size(); ++gi) {
         const feature_generator& g = r.generators[gi];
         if (g.name.empty()) return status::error(errc::invalid_argument, "feature generator %zu has no name", gi);
+        if (g.name.truncated() || g.source.truncated() || g.region.truncated())
+            return status::error(errc::invalid_argument, "feature generator %zu ('%s...') has a name longer than %zu characters",
+                                 gi, g.name.c_str(), name_string::capacity);
         for (std::size_t j = 0; j < gi; ++j)
             if (r.generators[j].name == g.name)
                 return status::error(errc::invalid_argument, "feature generators %zu and %zu are both named '%s'", j, gi,
@@ -7303,7 +7528,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
                                                 (g.project ? feature_projected : 0));
         // Parts.
         const anatomy_part* first = nullptr;
-        for (const std::string& pn : g.parts) {
+        for (const name_string& pn : g.parts) {
             const std::size_t pi = find_part(a, pn.c_str());
             if (pi == no_part)
                 return status::error(errc::invalid_argument,
@@ -7325,7 +7550,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
                                      g.name.c_str(), generator_kind_name(g.kind), g.source.c_str());
             }
         }
-        std::string region_name = g.region;
+        name_string region_name = g.region;
         if (region_name.empty()) {
             if (first) region_name = first->region;
             else if (src && out.generator_begin[src_index] < out.generator_begin[src_index + 1])
@@ -7389,7 +7614,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
                     glm::vec3 best_p(0.0f);
                     float best = 0.0f;
                     bool any = false;
-                    for (const std::string& pn : g.parts) {
+                    for (const name_string& pn : g.parts) {
                         glm::vec3 p(0.0f);
                         float s = 0.0f;
                         if (detail::part_support(p, s, a.parts[find_part(a, pn.c_str())], dirs[b], nullptr) && (!any || s > best))
@@ -7418,7 +7643,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
             }
             case generator_kind::marker_axis: {
                 vector<sphere> markers(a.parts.get_allocator());
-                for (const std::string& pn : g.parts)
+                for (const name_string& pn : g.parts)
                     for (const sphere& s : a.parts[find_part(a, pn.c_str())].spheres) markers.push_back(s);
                 if (markers.size() < 2)
                     return detail::generator_error(g, errc::invalid_argument, "needs at least two marker spheres to define an axis");
@@ -7461,7 +7686,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
                 if (g.count < 2 && g.angle_begin_deg != g.angle_end_deg)
                     return detail::generator_error(g, errc::invalid_argument, "'count' must be at least 2 for a sweep");
                 aabb box;
-                for (const std::string& pn : g.parts) {
+                for (const name_string& pn : g.parts) {
                     const anatomy_part& part = a.parts[find_part(a, pn.c_str())];
                     for (const glm::vec3& q : part.mesh.positions) box.expand(q);
                     for (const sphere& sp : part.spheres) box.expand(sp.center - sp.radius), box.expand(sp.center + sp.radius);
@@ -7476,7 +7701,7 @@ inline status generate_feature_points(feature_set& out, const anatomy& a, const 
                     const glm::vec3 d3 = fr.in_plane(ang);
                     const glm::dvec2 d2 = fr.to_2d(d3);
                     double far = -1.0;
-                    for (const std::string& pn : g.parts)
+                    for (const name_string& pn : g.parts)
                         far = std::max(far, detail::ray_exit(a.parts[find_part(a, pn.c_str())], fr, c2, d2));
                     if (!(far >= 0.0)) {
                         char what[160];
@@ -7522,7 +7747,7 @@ PELT_NAMESPACE_END
 
 #include <cmath>
 #include <cstdint>
-#include <string>
+#include <string_view>
 
 PELT_NAMESPACE_BEGIN
 
@@ -7705,7 +7930,8 @@ inline result<anatomy> make_builtin_creature(const creature_params& p, const con
     for (int side = 0; side < 2; ++side) {
         const float sx = side == 0 ? 1.0f : -1.0f;
         for (std::size_t i = 0; i < nm; ++i) {
-            std::string name = std::string("muscle.") + ms[i].name + (side == 0 ? ".L" : ".R");
+            name_string name("muscle.");
+            name.append(ms[i].name).append(side == 0 ? ".L" : ".R");
             anatomy_part& m = add(name.c_str(), part_kind::muscle, ms[i].region);
             for (int k = 0; k + 1 < ms[i].count; ++k) {
                 const glm::vec3 pa(sx * ms[i].pts[k][0], ms[i].pts[k][1], ms[i].pts[k][2]);
@@ -7716,14 +7942,16 @@ inline result<anatomy> make_builtin_creature(const creature_params& p, const con
     }
     // Markers: neck along its axis; ears from root to tip.
     for (int k = 0; k < 3; ++k) {
-        std::string name = "marker.neck." + std::to_string(k);
+        name_string name("marker.neck.");
+        name.append_number(static_cast<unsigned>(k));
         anatomy_part& m = add(name.c_str(), part_kind::marker, "neck");
         m.spheres.push_back({shape(lay.neck[k]), lay.neck_radius[k] * p.size});
     }
     for (int side = 0; side < 2; ++side) {
         const float sx = side == 0 ? 1.0f : -1.0f;
         for (int k = 0; k < 3; ++k) {
-            std::string name = std::string("marker.ear.") + (side == 0 ? "L." : "R.") + std::to_string(k);
+            name_string name("marker.ear.");
+            name.append(side == 0 ? "L." : "R.").append_number(static_cast<unsigned>(k));
             anatomy_part& m = add(name.c_str(), part_kind::marker, side == 0 ? "ear_root.L" : "ear_root.R");
             m.fit = false;  // the ear grows out of the skin: its markers stay outside
             m.spheres.push_back({shape(glm::vec3(sx * lay.ear[k].x, lay.ear[k].y, lay.ear[k].z)), lay.ear_radius[k] * p.size});
@@ -7852,12 +8080,14 @@ inline skin_recipe builtin_creature_recipe(const creature_params& p, const conte
     std::size_t nm = 0;
     const detail::muscle_spec* ms = detail::creature_muscles(nm);
     for (std::size_t i = 0; i < nm; ++i) {
-        const std::string n = ms[i].name;
+        const std::string_view n = ms[i].name;
         if (n == "orbicularis_oris_upper" || n == "orbicularis_oris_lower" || n == "auricularis_rostralis" ||
             n == "levator_anguli_oculi" || n == "sphincter_colli" || n == "retractor_anguli_oculi")
             continue;
-        feature_generator& g = gen(("muscle." + n).c_str(), generator_kind::muscle_path);
-        g.parts = {"muscle." + n + ".L"};
+        name_string gname("muscle.");
+        gname.append(n);
+        feature_generator& g = gen(gname.c_str(), generator_kind::muscle_path);
+        g.parts.push_back(name_string(gname).append(".L"));
         g.count = ms[i].count + 1;
         g.threshold = 0.004f * s;
     }
@@ -7968,6 +8198,7 @@ PELT_NAMESPACE_END
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <string_view>
 
 PELT_NAMESPACE_BEGIN
 
@@ -8011,6 +8242,7 @@ public:
     const json_node& node(std::uint32_t i) const noexcept { return nodes_[i]; }
     std::uint32_t root() const noexcept { return 0; }
     std::string string_of(const json_node& n) const { return std::string(pool_.data() + n.str, n.str_len); }
+    std::string_view view_of(const json_node& n) const noexcept { return std::string_view(pool_.data() + n.str, n.str_len); }
     std::string key_of(const json_node& n) const { return std::string(pool_.data() + n.key, n.key_len); }
     bool key_is(const json_node& n, const char* k) const noexcept {
         return std::strlen(k) == n.key_len && std::memcmp(pool_.data() + n.key, k, n.key_len) == 0;
@@ -8264,17 +8496,20 @@ struct recipe_reader {
         out = n.boolean;
         return status::success();
     }
-    status get(std::string& out, const json_node& n) const {
+    status get(name_string& out, const json_node& n) const {
         if (n.type != json_type::string) return bad(n, "must be a string");
-        out = doc.string_of(n);
+        if (n.str_len > name_string::capacity) return bad(n, "is longer than pelt::name_string::capacity (63 characters)");
+        out = doc.view_of(n);
         return status::success();
     }
-    status get(vector<std::string>& out, const json_node& n) const {
+    status get(vector<name_string>& out, const json_node& n) const {
         if (n.type != json_type::array) return bad(n, "must be an array of strings");
         out.clear();
         for (std::uint32_t c = n.first; c != 0xFFFFFFFFu; c = doc.node(c).next) {
             if (doc.node(c).type != json_type::string) return bad(n, "must hold only strings");
-            out.push_back(doc.string_of(doc.node(c)));
+            if (doc.node(c).str_len > name_string::capacity)
+                return bad(n, "holds a string longer than pelt::name_string::capacity (63 characters)");
+            out.push_back(name_string(doc.view_of(doc.node(c))));
         }
         return status::success();
     }
@@ -8305,7 +8540,12 @@ inline status read_generator(feature_generator& g, const json_document& doc, con
     bool have_kind = false;
     for (std::uint32_t c = obj.first; c != 0xFFFFFFFFu; c = doc.node(c).next) {
         const json_node& n = doc.node(c);
-        if (doc.key_is(n, "name") && n.type == json_type::string) g.name = doc.string_of(n);
+        if (doc.key_is(n, "name") && n.type == json_type::string) {
+            if (n.str_len > name_string::capacity)
+                return status::error(errc::parse_error, "skin recipe generator %zu (line %u) has a name longer than 63 characters",
+                                     index, obj.line);
+            g.name = doc.view_of(n);
+        }
     }
     char who[200];
     std::snprintf(who, sizeof(who), "generator %zu '%s'", index, g.name.c_str());
@@ -8315,7 +8555,7 @@ inline status read_generator(feature_generator& g, const json_document& doc, con
         const json_node& n = doc.node(c);
         if (doc.key_is(n, "name")) continue;
         if (doc.key_is(n, "kind")) {
-            std::string k;
+            name_string k;
             PELT_TRY(rd.get(k, n));
             const generator_kind all[] = {generator_kind::muscle_path, generator_kind::extremes, generator_kind::eyelid_ring,
                                           generator_kind::marker_axis, generator_kind::plane_outline, generator_kind::displaced,
@@ -8329,7 +8569,7 @@ inline status read_generator(feature_generator& g, const json_document& doc, con
         } else if (doc.key_is(n, "parts")) {
             PELT_TRY(rd.get(g.parts, n));
         } else if (doc.key_is(n, "part")) {
-            std::string p;
+            name_string p;
             PELT_TRY(rd.get(p, n));
             g.parts.assign(1, p);
         } else if (doc.key_is(n, "source")) {
@@ -8373,11 +8613,11 @@ inline status read_generator(feature_generator& g, const json_document& doc, con
         } else if (doc.key_is(n, "project")) {
             PELT_TRY(rd.get(g.project, n));
         } else if (doc.key_is(n, "which")) {
-            vector<std::string> w(g.parts.get_allocator());
+            vector<name_string> w(g.parts.get_allocator());
             PELT_TRY(rd.get(w, n));
             g.which = 0;
             const char* names[6] = {"left", "right", "up", "down", "front", "back"};
-            for (const std::string& s : w) {
+            for (const name_string& s : w) {
                 int bit = -1;
                 for (int b = 0; b < 6; ++b)
                     if (s == names[b]) bit = b;
@@ -8412,7 +8652,7 @@ inline status read_rule(topology_rule& r, const json_document& doc, const json_n
         if (doc.key_is(n, "name")) {
             PELT_TRY(rd.get(r.name, n));
         } else if (doc.key_is(n, "kind")) {
-            std::string k;
+            name_string k;
             PELT_TRY(rd.get(k, n));
             if (k == "at_most_two") r.kind = rule_kind::at_most_two;
             else if (k == "joins_only") r.kind = rule_kind::joins_only;
@@ -8587,7 +8827,7 @@ inline status sample_anatomy(vector<glm::vec3>& out, const anatomy& a, const ana
 /// `fit == false` are left out).
 inline result<compound_bvh> build_anatomy_bvh(const anatomy& a, const context& ctx = default_context()) {
     PELT_TRY(validate(a));
-    compound_bvh c;
+    compound_bvh c(ctx);
     vector<sphere> spheres = ctx.make_vector<sphere>();
     vector<capsule> capsules = ctx.make_vector<capsule>();
     for (const anatomy_part& p : a.parts) {
@@ -8645,7 +8885,7 @@ PELT_NAMESPACE_END
 // Complexity: O(P log P) for P feature points (Delaunay), then O(4^L F) for
 // L subdivision levels. Allocations: through the context (the Delaunay
 // working set, the coarse and final meshes, the report tables); names are
-// std::string.
+// pelt::name_string (in place).
 #ifndef PELT_SKIN_BOTTOM_UP_HPP
 #define PELT_SKIN_BOTTOM_UP_HPP
 
@@ -8837,7 +9077,6 @@ PELT_NAMESPACE_END
 
 
 #include <cstdint>
-#include <string>
 
 PELT_NAMESPACE_BEGIN
 
@@ -8852,12 +9091,12 @@ public:
     /// Resolve `rules` against `region_names`. A rule naming a region no
     /// feature point has is an error (a typo would silently disable it),
     /// unless `allow_missing` (shared rule sets across creatures).
-    static result<compiled_rules> compile(const vector<topology_rule>& rules, const vector<std::string>& region_names,
+    static result<compiled_rules> compile(const vector<topology_rule>& rules, const vector<name_string>& region_names,
                                           bool allow_missing = false, const context& ctx = default_context()) {
         compiled_rules c(ctx);
         c.start_.push_back(0);
         c.allowed_start_.push_back(0);
-        auto find = [&](const std::string& n) -> region_id {
+        auto find = [&](const name_string& n) -> region_id {
             for (std::size_t i = 0; i < region_names.size(); ++i)
                 if (region_names[i] == n) return static_cast<region_id>(i);
             return no_region;
@@ -8870,8 +9109,8 @@ public:
                 return status::error(errc::invalid_argument, "topology rule %zu '%s' (joins_only) has no 'allowed' regions", i,
                                      r.name.c_str());
             for (int pass = 0; pass < 2; ++pass) {
-                const vector<std::string>& names = pass == 0 ? r.regions : r.allowed;
-                for (const std::string& n : names) {
+                const vector<name_string>& names = pass == 0 ? r.regions : r.allowed;
+                for (const name_string& n : names) {
                     const region_id id = find(n);
                     if (id == no_region) {
                         if (allow_missing) continue;
@@ -8934,9 +9173,10 @@ PELT_NAMESPACE_END
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <cstdint>
 #include <cstdlib>
-#include <string>
+#include <string_view>
 
 PELT_NAMESPACE_BEGIN
 
@@ -8977,7 +9217,7 @@ struct skin_report {
 struct skin_result {
     pelt::mesh mesh;                     ///< welded, subdivided skin: positions, normals, uvs, regions
     skin_report report;
-    vector<std::string> region_names;    ///< mesh.regions index this (".L" regions get a ".R" twin)
+    vector<name_string> region_names;    ///< mesh.regions index this (".L" regions get a ".R" twin)
     vector<skin_side> side;              ///< per vertex of `mesh`
     vector<glm::vec2> seam_uvs;          ///< per vertex: the mirrored chart's UV (differs on the midline)
     pelt::mesh half;                     ///< the lifted half skin before mirroring (preview, debugging)
@@ -8985,7 +9225,7 @@ struct skin_result {
     feature_set features;
 
     explicit skin_result(const context& ctx = default_context())
-        : mesh(ctx), report(ctx), region_names(ctx.allocator_for<std::string>()), side(ctx.allocator_for<skin_side>()),
+        : mesh(ctx), report(ctx), region_names(ctx.allocator_for<name_string>()), side(ctx.allocator_for<skin_side>()),
           seam_uvs(ctx.allocator_for<glm::vec2>()), half(ctx), coarse(ctx), features(ctx) {}
 
     /// The id of a region name in region_names, or no_region.
@@ -9002,11 +9242,11 @@ inline double seconds_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-inline std::string mirrored_region_name(const std::string& n) {
+inline name_string mirrored_region_name(const name_string& n) {
     const std::size_t s = n.size();
     if (s >= 2 && n[s - 2] == '.' && (n[s - 1] == 'L' || n[s - 1] == 'R')) {
-        std::string m = n;
-        m[s - 1] = n[s - 1] == 'L' ? 'R' : 'L';
+        name_string m(n.view().substr(0, s - 1));
+        m.push_back(n[s - 1] == 'L' ? 'R' : 'L');
         return m;
     }
     return n;
@@ -9084,18 +9324,18 @@ inline result<skin_result> build_skin(const anatomy& a, const skin_recipe& recip
         return status::error(errc::invalid_argument,
                              "skin recipe has no 'outline': list the generators whose chains form the half skin's boundary");
     vector<std::uint32_t> outline = ctx.make_vector<std::uint32_t>();  // local indices, in loop order
-    for (const std::string& entry : recipe.outline) {
+    for (const name_string& entry : recipe.outline) {
         // "name", "-name" (backwards) or "name[k]" (one point; k < 0 counts from the end).
         const bool rev = !entry.empty() && entry[0] == '-';
-        std::string nm = rev ? entry.substr(1) : entry;
+        std::string_view nm = rev ? entry.view().substr(1) : entry.view();
         bool single = false;
         long pick = 0;
         if (!nm.empty() && nm.back() == ']') {
             const std::size_t lb = nm.rfind('[');
             char* end = nullptr;
-            const std::string num = lb == std::string::npos ? std::string() : nm.substr(lb + 1, nm.size() - lb - 2);
+            const name_string num = lb == std::string_view::npos ? name_string() : name_string(nm.substr(lb + 1, nm.size() - lb - 2));
             pick = std::strtol(num.c_str(), &end, 10);
-            if (lb == std::string::npos || num.empty() || !end || *end != '\0')
+            if (lb == std::string_view::npos || num.empty() || !end || *end != '\0')
                 return status::error(errc::invalid_argument, "skin recipe outline entry '%s': expected name[index]", entry.c_str());
             single = true;
             nm = nm.substr(0, lb);
@@ -9104,15 +9344,15 @@ inline result<skin_result> build_skin(const anatomy& a, const skin_recipe& recip
         for (std::size_t g = 0; g < recipe.generators.size(); ++g)
             if (recipe.generators[g].name == nm) gi = g;
         if (gi == recipe.generators.size())
-            return status::error(errc::invalid_argument, "skin recipe outline names generator '%s', which the recipe does not have",
-                                 nm.c_str());
+            return status::error(errc::invalid_argument, "skin recipe outline names generator '%.*s', which the recipe does not have",
+                                 static_cast<int>(nm.size()), nm.data());
         std::uint32_t b = fs.generator_begin[gi], e = fs.generator_begin[gi + 1];
         if (single) {
             const long cnt = long(e - b);
             const long at = pick < 0 ? cnt + pick : pick;
             if (at < 0 || at >= cnt)
-                return status::error(errc::invalid_argument, "skin recipe outline entry '%s': generator '%s' has %ld points",
-                                     entry.c_str(), nm.c_str(), cnt);
+                return status::error(errc::invalid_argument, "skin recipe outline entry '%s': generator '%.*s' has %ld points",
+                                     entry.c_str(), static_cast<int>(nm.size()), nm.data(), cnt);
             b = b + std::uint32_t(at);
             e = b + 1;
         }
@@ -9162,8 +9402,18 @@ inline result<skin_result> build_skin(const anatomy& a, const skin_recipe& recip
     dopt.duplicate_tolerance = o.duplicate_tolerance;
     auto tri = delaunay_2d_with([&](std::size_t i) { return pts[i]; }, pts.size(), dopt, ctx);
     if (!tri) {
-        status s = tri.error();
-        return s.prepend("half skin triangulation (the outline or a hole ring may cross itself or another): ");
+        // The triangulator's advice to split crossings does not apply here:
+        // a split adds a vertex that is no feature point, which the lift back
+        // to 3D cannot place. Say what the recipe can change instead.
+        const status& e = tri.error();
+        const char* advice = std::strstr(e.message(), "; remove one or set on_intersection = split");
+        const int keep = advice ? static_cast<int>(advice - e.message()) : static_cast<int>(std::strlen(e.message()));
+        return status::error(e.code(),
+                             "half skin triangulation: %.*s; the outline and hole rings of the recipe cross in the "
+                             "mirror plane (a short snout or large eye rings can make them meet): move or shrink the "
+                             "generators named in the constraint's points (build_skin cannot split crossings: every "
+                             "skin vertex must be a feature point)",
+                             keep, e.message());
     }
     rep.duplicate_points = tri->duplicate_count;
     rep.removed_as_hole = tri->removed_as_hole;
@@ -9260,7 +9510,7 @@ inline result<skin_result> build_skin(const anatomy& a, const skin_recipe& recip
     res.region_names.assign(fs.region_names.begin(), fs.region_names.end());
     vector<region_id> mirror_region = ctx.make_vector<region_id>(fs.region_names.size(), no_region);
     for (std::size_t r = 0; r < fs.region_names.size(); ++r) {
-        const std::string m = detail::mirrored_region_name(fs.region_names[r]);
+        const name_string m = detail::mirrored_region_name(fs.region_names[r]);
         region_id id = no_region;
         for (std::size_t j = 0; j < res.region_names.size(); ++j)
             if (res.region_names[j] == m) id = static_cast<region_id>(j);
@@ -11615,7 +11865,6 @@ PELT_NAMESPACE_END
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
-#include <string>
 
 PELT_NAMESPACE_BEGIN
 
@@ -11813,7 +12062,7 @@ inline double fur_coverage(const image_rgba8& strand_map, float t) noexcept {
 
 /// Region labels from names: every name that starts with one of `prefixes`
 /// (default: eye, lip, nose, nostril, mouth) gives its index as a bare label.
-inline status bare_regions_from_names(vector<region_id>& out, const std::string* names, std::size_t name_count,
+inline status bare_regions_from_names(vector<region_id>& out, const name_string* names, std::size_t name_count,
                                       const char* const* prefixes = nullptr, std::size_t prefix_count = 0) {
     static const char* const defaults[] = {"eye", "lip", "nose", "nostril", "mouth"};
     if (!prefixes) {
@@ -11826,7 +12075,7 @@ inline status bare_regions_from_names(vector<region_id>& out, const std::string*
     out.clear();
     for (std::size_t i = 0; i < name_count; ++i)
         for (std::size_t k = 0; k < prefix_count; ++k)
-            if (prefixes[k] && names[i].compare(0, std::strlen(prefixes[k]), prefixes[k]) == 0) {
+            if (prefixes[k] && names[i].view().substr(0, std::strlen(prefixes[k])) == prefixes[k]) {
                 out.push_back(region_id(i));
                 break;
             }
@@ -14278,7 +14527,7 @@ inline face_region face_region_of(const mesh& skin, region_id id) noexcept {
 }
 
 /// The label of `name` in a region name table, or no_region.
-inline region_id find_region_name(const std::string* names, std::size_t count, const char* name) noexcept {
+inline region_id find_region_name(const name_string* names, std::size_t count, const char* name) noexcept {
     for (std::size_t i = 0; i < count && i < no_region; ++i)
         if (names[i] == name) return static_cast<region_id>(i);
     return no_region;
@@ -14344,7 +14593,7 @@ inline status map_face_furrows(face_furrow_layout& layout, const mesh& skin, flo
 /// The region layout (see the file comment) on a skin with UVs and the
 /// regions "eye.L", "eye.R" and optionally "nose" and "mouth". A skin
 /// without both eye regions gives an empty layout (not an error).
-inline status layout_face_furrows_from_regions(face_furrow_layout& out, const mesh& skin, const std::string* region_names,
+inline status layout_face_furrows_from_regions(face_furrow_layout& out, const mesh& skin, const name_string* region_names,
                                                std::size_t region_count) {
     out.furrows.clear();
     out.points.clear();
@@ -15993,7 +16242,7 @@ PELT_NAMESPACE_END
 //
 // Layer: above skin, fur, wrinkles and tissue, below io: it never writes
 // files. Allocates: every stage's results through the context (the region
-// names are std::string, as the skin module gives them). The context's
+// names are pelt::name_string, held in place). The context's
 // allocator and job system must outlive the creature (its wrinkle runtime
 // keeps them). Deterministic for a seed, with or without a job system.
 #ifndef PELT_CREATURE_HPP
@@ -16116,7 +16365,7 @@ struct creature_report {
 /// UVs and one region label per vertex (region_names index them).
 struct creature {
     mesh skin;
-    vector<std::string> region_names;
+    vector<name_string> region_names;
     bool has_lips = false;
     lips_result lips;  ///< lips.tube is the lip mesh
     bool has_fur = false;
@@ -16128,7 +16377,7 @@ struct creature {
     creature_report report;
 
     explicit creature(const context& ctx = default_context())
-        : skin(ctx), region_names(ctx.allocator_for<std::string>()), lips(ctx), shells(ctx), fur(ctx), furrows(ctx),
+        : skin(ctx), region_names(ctx.allocator_for<name_string>()), lips(ctx), shells(ctx), fur(ctx), furrows(ctx),
           wrinkles(ctx), report(ctx) {}
 
     region_id find_region(const char* name) const noexcept {
