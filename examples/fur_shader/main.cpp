@@ -25,7 +25,7 @@
 #include "raster.hpp"
 
 #if defined(PELT_FUR_SHADER_GLTF)
-#include <pelt/fur/gltf_fur.hpp>
+#include <pelt/io/gltf_fur.hpp>
 #include <pelt/io/gltf.hpp>
 #endif
 

@@ -17,7 +17,7 @@
 
 #include "cli.hpp"
 
-#include <pelt/fur/gltf_fur.hpp>
+#include <pelt/io/gltf_fur.hpp>
 #include <pelt/io/gltf.hpp>
 #include <pelt/pelt.hpp>
 

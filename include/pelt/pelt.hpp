@@ -29,6 +29,7 @@
 
 #include "pelt/anatomy/anatomy.hpp"
 #include "pelt/anatomy/builtin_creature.hpp"
+#include "pelt/anatomy/facs.hpp"
 #include "pelt/anatomy/feature_points.hpp"
 #include "pelt/anatomy/recipe_json.hpp"
 #include "pelt/anatomy/sampling.hpp"

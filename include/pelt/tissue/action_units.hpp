@@ -4,18 +4,19 @@
 // the muscles behind each action unit; an expression is a set of action-unit
 // intensities in [0, 1], and a muscle's activation is the weighted sum of
 // the intensities of the units that use it, clamped to [0, 1]. The action
-// unit numbers are the wrinkle runtime's (pelt::facs_action_units()), so one
-// expression drives both the muscles and the action-unit wrinkle regions.
+// unit numbers are pelt/anatomy/facs.hpp's (pelt::facs_action_units()), shared
+// with the wrinkle runtime, so one expression drives both the muscles and the
+// action-unit wrinkle regions.
 //
 // Complexity: O(rows) per change. Allocates the table at make(); set() and
 // activations() allocate nothing.
 #ifndef PELT_TISSUE_ACTION_UNITS_HPP
 #define PELT_TISSUE_ACTION_UNITS_HPP
 
+#include "pelt/anatomy/facs.hpp"
 #include "pelt/core/config.hpp"
 #include "pelt/core/context.hpp"
 #include "pelt/core/status.hpp"
-#include "pelt/wrinkles/runtime.hpp"
 
 #include <cmath>
 #include <cstddef>

@@ -24,6 +24,7 @@
 #ifndef PELT_WRINKLES_RUNTIME_HPP
 #define PELT_WRINKLES_RUNTIME_HPP
 
+#include "pelt/anatomy/facs.hpp"
 #include "pelt/core/adapter.hpp"
 #include "pelt/core/config.hpp"
 #include "pelt/core/context.hpp"
@@ -72,38 +73,6 @@ inline float inverse_sqrt_ge1(float q) noexcept {
     return y;
 }
 }  // namespace detail
-
-/// A FACS action unit: its number and name.
-struct action_unit_info {
-    std::uint16_t number;
-    const char* name;
-};
-
-/// The action units pelt knows (Ekman and Friesen's FACS), in number order.
-inline const action_unit_info* facs_action_units(std::size_t* count) noexcept {
-    static constexpr action_unit_info table[] = {
-        {1, "Inner Brow Raiser"},     {2, "Outer Brow Raiser"},    {4, "Brow Lowerer"},
-        {5, "Upper Lid Raiser"},      {6, "Cheek Raiser"},         {7, "Lid Tightener"},
-        {9, "Nose Wrinkler"},         {10, "Upper Lip Raiser"},    {11, "Nasolabial Deepener"},
-        {12, "Lip Corner Puller"},    {13, "Cheek Puffer"},        {14, "Dimpler"},
-        {15, "Lip Corner Depressor"}, {16, "Lower Lip Depressor"}, {17, "Chin Raiser"},
-        {18, "Lip Puckerer"},         {20, "Lip Stretcher"},       {22, "Lip Funneler"},
-        {23, "Lip Tightener"},        {24, "Lip Pressor"},         {25, "Lips Part"},
-        {26, "Jaw Drop"},             {27, "Mouth Stretch"},       {28, "Lip Suck"},
-        {43, "Eyes Closed"},          {45, "Blink"},               {46, "Wink"},
-    };
-    if (count) *count = sizeof(table) / sizeof(table[0]);
-    return table;
-}
-
-/// The FACS name of an action unit, or nullptr when pelt does not know it.
-inline const char* action_unit_name(int au) noexcept {
-    std::size_t n = 0;
-    const action_unit_info* t = facs_action_units(&n);
-    for (std::size_t i = 0; i < n; ++i)
-        if (t[i].number == au) return t[i].name;
-    return nullptr;
-}
 
 constexpr std::uint32_t no_texture_region = 0xFFFFFFFFu;
 

@@ -1,4 +1,4 @@
-#include "pelt/fur/gltf_fur.hpp"
+#include "pelt/io/gltf_fur.hpp"
 
 #include <gtest/gtest.h>
 
@@ -67,7 +67,6 @@ TEST(fur_gltf, shared_strand_map_uses_mask_cutoffs_per_shell) {
     EXPECT_EQ(s.meshes[6].name, "fur.fins");
     EXPECT_TRUE(s.meshes[6].hidden);
 
-#if defined(PELT_FUR_TEST_GLTF_IO)
     for (bool draco : {false, true}) {
         const std::string path = temp_path(draco ? "fur_draco.glb" : "fur_raw.glb");
         pelt::write_options wo;
@@ -93,7 +92,6 @@ TEST(fur_gltf, shared_strand_map_uses_mask_cutoffs_per_shell) {
         EXPECT_EQ(shells_seen, 6u);
         std::remove(path.c_str());
     }
-#endif
 }
 
 TEST(fur_gltf, baked_layers_and_lod_subsets) {

@@ -1,4 +1,4 @@
-// pelt/fur/gltf_fur.hpp - shell fur into a pelt::scene for the glTF writer
+// pelt/io/gltf_fur.hpp - shell fur into a pelt::scene for the glTF writer
 // (pelt/io/gltf.hpp). Uses only the scene structs: no tinygltf, no Draco.
 //
 // Each shell becomes one scene_mesh (one node, one triangle primitive) named
@@ -24,8 +24,8 @@
 // Cost: O(N V) to copy shell meshes; textures are copied into the scene
 // (4 W H bytes, or 4 N W H for baked layers). Allocates through the scene's
 // containers and the context.
-#ifndef PELT_FUR_GLTF_FUR_HPP
-#define PELT_FUR_GLTF_FUR_HPP
+#ifndef PELT_IO_GLTF_FUR_HPP
+#define PELT_IO_GLTF_FUR_HPP
 
 #include "pelt/core/adapter.hpp"
 #include "pelt/core/config.hpp"
@@ -172,4 +172,4 @@ inline result<fur_gltf_report> add_fur_to_scene(scene& s, const mesh& skin, cons
 
 PELT_NAMESPACE_END
 
-#endif  // PELT_FUR_GLTF_FUR_HPP
+#endif  // PELT_IO_GLTF_FUR_HPP
