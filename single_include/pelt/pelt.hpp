@@ -8162,6 +8162,61 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_ANATOMY_BUILTIN_CREATURE_HPP
 // ---- end pelt/anatomy/builtin_creature.hpp ----
+// ---- begin pelt/anatomy/facs.hpp ----
+// pelt/anatomy/facs.hpp - the FACS action units pelt knows: numbers and names.
+//
+// The Facial Action Coding System (Ekman and Friesen, 1978) numbers the
+// visible actions of the face. One table, shared data below every module that
+// speaks of action units: the wrinkle runtime ties texture regions and
+// furrows to them, the tissue model ties muscles to them, so one expression
+// drives both.
+//
+// Complexity: O(units) per lookup (27 entries). Allocates nothing.
+#ifndef PELT_ANATOMY_FACS_HPP
+#define PELT_ANATOMY_FACS_HPP
+
+
+#include <cstddef>
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+/// A FACS action unit: its number and name.
+struct action_unit_info {
+    std::uint16_t number;
+    const char* name;
+};
+
+/// The action units pelt knows (Ekman and Friesen's FACS), in number order.
+inline const action_unit_info* facs_action_units(std::size_t* count) noexcept {
+    static constexpr action_unit_info table[] = {
+        {1, "Inner Brow Raiser"},     {2, "Outer Brow Raiser"},    {4, "Brow Lowerer"},
+        {5, "Upper Lid Raiser"},      {6, "Cheek Raiser"},         {7, "Lid Tightener"},
+        {9, "Nose Wrinkler"},         {10, "Upper Lip Raiser"},    {11, "Nasolabial Deepener"},
+        {12, "Lip Corner Puller"},    {13, "Cheek Puffer"},        {14, "Dimpler"},
+        {15, "Lip Corner Depressor"}, {16, "Lower Lip Depressor"}, {17, "Chin Raiser"},
+        {18, "Lip Puckerer"},         {20, "Lip Stretcher"},       {22, "Lip Funneler"},
+        {23, "Lip Tightener"},        {24, "Lip Pressor"},         {25, "Lips Part"},
+        {26, "Jaw Drop"},             {27, "Mouth Stretch"},       {28, "Lip Suck"},
+        {43, "Eyes Closed"},          {45, "Blink"},               {46, "Wink"},
+    };
+    if (count) *count = sizeof(table) / sizeof(table[0]);
+    return table;
+}
+
+/// The FACS name of an action unit, or nullptr when pelt does not know it.
+inline const char* action_unit_name(int au) noexcept {
+    std::size_t n = 0;
+    const action_unit_info* t = facs_action_units(&n);
+    for (std::size_t i = 0; i < n; ++i)
+        if (t[i].number == au) return t[i].name;
+    return nullptr;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_ANATOMY_FACS_HPP
+// ---- end pelt/anatomy/facs.hpp ----
 // ---- begin pelt/anatomy/recipe_json.hpp ----
 // pelt/anatomy/recipe_json.hpp - a skin recipe (feature generators, outline,
 // topology rules) read from JSON, with a small strict JSON parser of pelt's
@@ -13856,38 +13911,6 @@ inline float inverse_sqrt_ge1(float q) noexcept {
 }
 }  // namespace detail
 
-/// A FACS action unit: its number and name.
-struct action_unit_info {
-    std::uint16_t number;
-    const char* name;
-};
-
-/// The action units pelt knows (Ekman and Friesen's FACS), in number order.
-inline const action_unit_info* facs_action_units(std::size_t* count) noexcept {
-    static constexpr action_unit_info table[] = {
-        {1, "Inner Brow Raiser"},     {2, "Outer Brow Raiser"},    {4, "Brow Lowerer"},
-        {5, "Upper Lid Raiser"},      {6, "Cheek Raiser"},         {7, "Lid Tightener"},
-        {9, "Nose Wrinkler"},         {10, "Upper Lip Raiser"},    {11, "Nasolabial Deepener"},
-        {12, "Lip Corner Puller"},    {13, "Cheek Puffer"},        {14, "Dimpler"},
-        {15, "Lip Corner Depressor"}, {16, "Lower Lip Depressor"}, {17, "Chin Raiser"},
-        {18, "Lip Puckerer"},         {20, "Lip Stretcher"},       {22, "Lip Funneler"},
-        {23, "Lip Tightener"},        {24, "Lip Pressor"},         {25, "Lips Part"},
-        {26, "Jaw Drop"},             {27, "Mouth Stretch"},       {28, "Lip Suck"},
-        {43, "Eyes Closed"},          {45, "Blink"},               {46, "Wink"},
-    };
-    if (count) *count = sizeof(table) / sizeof(table[0]);
-    return table;
-}
-
-/// The FACS name of an action unit, or nullptr when pelt does not know it.
-inline const char* action_unit_name(int au) noexcept {
-    std::size_t n = 0;
-    const action_unit_info* t = facs_action_units(&n);
-    for (std::size_t i = 0; i < n; ++i)
-        if (t[i].number == au) return t[i].name;
-    return nullptr;
-}
-
 constexpr std::uint32_t no_texture_region = 0xFFFFFFFFu;
 
 /// A named rectangle of the texture (forehead, glabella, crow's feet L ...).
@@ -14763,8 +14786,9 @@ PELT_NAMESPACE_END
 // the muscles behind each action unit; an expression is a set of action-unit
 // intensities in [0, 1], and a muscle's activation is the weighted sum of
 // the intensities of the units that use it, clamped to [0, 1]. The action
-// unit numbers are the wrinkle runtime's (pelt::facs_action_units()), so one
-// expression drives both the muscles and the action-unit wrinkle regions.
+// unit numbers are pelt/anatomy/facs.hpp's (pelt::facs_action_units()), shared
+// with the wrinkle runtime, so one expression drives both the muscles and the
+// action-unit wrinkle regions.
 //
 // Complexity: O(rows) per change. Allocates the table at make(); set() and
 // activations() allocate nothing.
