@@ -23,6 +23,7 @@
 #include "pelt/geometry/delaunay.hpp"
 #include "pelt/geometry/distance.hpp"
 #include "pelt/geometry/predicates.hpp"
+#include "pelt/geometry/remesh.hpp"
 #include "pelt/geometry/self_intersection.hpp"
 #include "pelt/geometry/spline.hpp"
 #include "pelt/geometry/subdivision.hpp"

@@ -14,3 +14,6 @@ pelt_add_test_suite(pelt_geometry_subdivision_tests SOURCES subdivision_test.cpp
 
 # containment oracle and self-intersection guard (the warm towel's two reusable parts)
 pelt_add_test_suite(pelt_geometry_guard_tests SOURCES containment_test.cpp self_intersection_test.cpp LABELS geometry)
+
+# remesh
+pelt_add_test_suite(pelt_geometry_remesh_tests SOURCES remesh_test.cpp LABELS geometry)
