@@ -126,6 +126,10 @@ struct remesh_options {
     /// this times the target (two nearly coincident rim vertices make
     /// slivers no other operation can mend). Never across the boundary.
     float boundary_collapse_ratio = 0.0f;
+    /// After the iterations, triangles with a smaller angle than this get a
+    /// quality-driven flip or collapse (whichever raises the smallest angle
+    /// around them), a relaxation and a second such pass. 0: none.
+    float sliver_angle_deg = 20.0f;
     /// A new or moved triangle may deviate at most this much from the
     /// reference normal of each of its vertices.
     float max_normal_deviation_deg = 60.0f;
@@ -375,14 +379,16 @@ private:
         return true;
     }
 
+    // The smallest angle is the one opposite the shortest edge.
     static float min_angle_of(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
-        const glm::vec3 p[3] = {a, b, c};
-        float m = 4.0f;
-        for (int k = 0; k < 3; ++k) {
-            const glm::vec3 u = p[(k + 1) % 3] - p[k], v = p[(k + 2) % 3] - p[k];
-            m = std::min(m, std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v)));
-        }
-        return m;
+        const glm::vec3 ab = b - a, bc = c - b, ca = a - c;
+        const float lab = glm::dot(ab, ab), lbc = glm::dot(bc, bc), lca = glm::dot(ca, ca);
+        const float area2 = glm::length(glm::cross(ab, -ca));
+        float d;
+        if (lab <= lbc && lab <= lca) d = -glm::dot(bc, ca);       // at c
+        else if (lbc <= lca) d = -glm::dot(ab, ca);                // at a
+        else d = -glm::dot(ab, bc);                                // at b
+        return std::atan2(area2, d);
     }
 
     bool project(glm::vec3& p, glm::vec3& n, float& curv) const {
@@ -453,6 +459,8 @@ private:
     std::size_t collapse_pass();
     std::size_t flip_pass();
     std::size_t relax_pass();
+    std::size_t sliver_pass();
+    bool flip_improves(std::uint32_t k, float current);
     template <class Pass>
     std::size_t guarded(Pass&& pass);
 
@@ -507,14 +515,14 @@ inline status remesher::setup(const mesh& m) {
     auto bad = [](float v) { return !std::isfinite(v) || v < 0.0f; };
     if (bad(o_.target_edge_length) || bad(o_.min_edge_length) || bad(o_.max_edge_length) ||
         bad(o_.curvature_tolerance) || bad(o_.gradation) || bad(o_.midline_tolerance) ||
-        bad(o_.boundary_collapse_ratio))
+        bad(o_.boundary_collapse_ratio) || bad(o_.sliver_angle_deg) || o_.sliver_angle_deg > 60.0f)
         return status::error(errc::invalid_argument,
                              "remesh lengths, tolerances and ratios must be finite and >= 0 (target %g, min %g, "
                              "max %g, curvature tolerance %g, gradation %g, midline tolerance %g, boundary collapse "
-                             "ratio %g)",
+                             "ratio %g); the sliver angle must be in [0, 60] (%g)",
                              double(o_.target_edge_length), double(o_.min_edge_length), double(o_.max_edge_length),
                              double(o_.curvature_tolerance), double(o_.gradation), double(o_.midline_tolerance),
-                             double(o_.boundary_collapse_ratio));
+                             double(o_.boundary_collapse_ratio), double(o_.sliver_angle_deg));
     if (o_.iterations < 0 || o_.iterations > 1000)
         return status::error(errc::invalid_argument, "remesh iterations must be in [0, 1000], got %d", o_.iterations);
     if (!(o_.max_normal_deviation_deg > 0.0f && o_.max_normal_deviation_deg <= 180.0f))
@@ -1014,8 +1022,17 @@ inline std::size_t remesher::collapse_pass() {
 }
 
 inline std::size_t remesher::flip_pass() {
-    std::size_t done = 0;
+    // Valences from corner counts (a boundary vertex has one neighbour more
+    // than corners), kept up to date as edges flip.
+    const std::uint32_t nv = std::uint32_t(s_.pos.size());
+    vector<std::uint32_t>& val = nb3_;
+    val.assign(nv, 0);
     const std::uint32_t nc = std::uint32_t(s_.V.size());
+    for (std::uint32_t c = 0; c < nc; ++c)
+        if (s_.V[c] != rm_none) ++val[s_.V[c]];
+    for (std::uint32_t v = 0; v < nv; ++v)
+        if (is_bnd(v)) ++val[v];
+    std::size_t done = 0;
     for (std::uint32_t k = 0; k < nc; ++k) {
         if (s_.V[k - k % 3] == rm_none) continue;
         const std::uint32_t o = s_.O[k];
@@ -1023,43 +1040,117 @@ inline std::size_t remesher::flip_pass() {
         const std::uint32_t x = s_.V[k], a = s_.V[rm_next(k)], b = s_.V[rm_prev(k)], y = s_.V[o];
         if (x == y) continue;
         if (s_.flag[a] & s_.flag[b] & rm_midline) continue;  // keep the midline's edges
-        neighbors(a, nb_, ring_);
-        const int va = int(nb_.size());
-        neighbors(b, nb_, ring_);
-        const int vb = int(nb_.size());
-        neighbors(y, nb_, ring_);
-        const int vy = int(nb_.size());
-        neighbors(x, nb_, ring_);
-        const int vx = int(nb_.size());
-        bool exists = false;
-        for (std::uint32_t w : nb_) exists |= w == y;
-        if (exists) continue;
+        const int va = int(val[a]), vb = int(val[b]), vx = int(val[x]), vy = int(val[y]);
         auto opt = [&](std::uint32_t v) { return is_bnd(v) ? 4 : 6; };
         if (va - 1 < (is_bnd(a) ? 2 : 3) || vb - 1 < (is_bnd(b) ? 2 : 3)) continue;
         const int before = std::abs(va - opt(a)) + std::abs(vb - opt(b)) + std::abs(vx - opt(x)) + std::abs(vy - opt(y));
         const int after = std::abs(va - 1 - opt(a)) + std::abs(vb - 1 - opt(b)) + std::abs(vx + 1 - opt(x)) +
                           std::abs(vy + 1 - opt(y));
         const glm::vec3 &px = s_.pos[x], &pa = s_.pos[a], &pb = s_.pos[b], &py = s_.pos[y];
-        const float old_min = std::min(min_angle_of(px, pa, pb), min_angle_of(py, pb, pa));
+        // Not locally Delaunay: the angles at x and y add up to more than pi
+        // (cot x + cot y < 0), with a margin against flipping back and forth.
+        const glm::vec3 xa = pa - px, xb = pb - px, ya = pa - py, yb = pb - py;
+        const float sx = glm::length(glm::cross(xa, xb)), sy = glm::length(glm::cross(ya, yb));
+        const bool delaunay_flip =
+            after <= before + 1 && sx > 0.0f && sy > 0.0f && glm::dot(xa, xb) / sx + glm::dot(ya, yb) / sy < -0.05f;
+        const bool valence_flip = after < before;
+        if (!valence_flip && !delaunay_flip) continue;
         float m1 = 0.0f, m2 = 0.0f;
         if (!triangle_ok(px, pa, py, s_.ref[x], s_.ref[a], s_.ref[y], &m1)) continue;
         if (!triangle_ok(py, pb, px, s_.ref[y], s_.ref[b], s_.ref[x], &m2)) continue;
-        const float new_min = std::min(m1, m2);
-        // Valence first (Botsch & Kobbelt); a flip that keeps the valence
-        // deviation but sharpens the pair's smallest angle also goes (the
-        // Delaunay flip), and no flip makes a sliver out of a good pair.
-        const bool valence_flip = after < before && new_min >= std::min(old_min, 0.35f);
-        const bool angle_flip = after <= before + 1 && new_min > old_min + 0.05f;
-        if (!valence_flip && !angle_flip) continue;
+        // Valence first (Botsch & Kobbelt), but no flip makes a sliver out of
+        // a good pair; a Delaunay flip always sharpens the pair's smallest angle.
+        if (!delaunay_flip) {
+            const float old_min = std::min(min_angle_of(px, pa, pb), min_angle_of(py, pb, pa));
+            if (std::min(m1, m2) < std::min(old_min, 0.35f)) continue;
+        }
         // Across a ridge the flip would change the shape: the new pair must
         // not fold more than the old one (or more than 30 degrees).
-        const glm::vec3 n_old1 = glm::normalize(glm::cross(pa - px, pb - px)),
-                        n_old2 = glm::normalize(glm::cross(pb - py, pa - py));
+        const glm::vec3 n_old1 = glm::cross(xa, xb) / sx, n_old2 = glm::cross(yb, ya) / sy;
         const glm::vec3 n_new1 = glm::normalize(glm::cross(pa - px, py - px)),
                         n_new2 = glm::normalize(glm::cross(pb - py, px - py));
         if (glm::dot(n_new1, n_new2) < std::min(glm::dot(n_old1, n_old2), 0.866f)) continue;
+        // x and y must not be joined already.
+        ring(x, ring_);
+        bool exists = false;
+        for (std::uint32_t c : ring_) exists |= s_.V[rm_next(c)] == y || s_.V[rm_prev(c)] == y;
+        if (exists) continue;
         flip(k);
+        --val[a];
+        --val[b];
+        ++val[x];
+        ++val[y];
         ++done;
+    }
+    return done;
+}
+
+// Whether flipping the edge opposite corner k is allowed and raises the
+// pair's smallest angle above `current`.
+inline bool remesher::flip_improves(std::uint32_t k, float current) {
+    const std::uint32_t o = s_.O[k];
+    if (o == rm_none) return false;
+    const std::uint32_t x = s_.V[k], a = s_.V[rm_next(k)], b = s_.V[rm_prev(k)], y = s_.V[o];
+    if (x == y || (s_.flag[a] & s_.flag[b] & rm_midline)) return false;
+    neighbors(a, nb_, ring_);
+    if (nb_.size() < (is_bnd(a) ? 3u : 4u)) return false;
+    neighbors(b, nb_, ring_);
+    if (nb_.size() < (is_bnd(b) ? 3u : 4u)) return false;
+    const glm::vec3 &px = s_.pos[x], &pa = s_.pos[a], &pb = s_.pos[b], &py = s_.pos[y];
+    float m1 = 0.0f, m2 = 0.0f;
+    if (!triangle_ok(px, pa, py, s_.ref[x], s_.ref[a], s_.ref[y], &m1)) return false;
+    if (!triangle_ok(py, pb, px, s_.ref[y], s_.ref[b], s_.ref[x], &m2)) return false;
+    if (!(std::min(m1, m2) > current)) return false;
+    const glm::vec3 n_old1 = glm::normalize(glm::cross(pa - px, pb - px)),
+                    n_old2 = glm::normalize(glm::cross(pb - py, pa - py));
+    const glm::vec3 n_new1 = glm::normalize(glm::cross(pa - px, py - px)),
+                    n_new2 = glm::normalize(glm::cross(pb - py, px - py));
+    if (glm::dot(n_new1, n_new2) < std::min(glm::dot(n_old1, n_old2), 0.866f)) return false;
+    neighbors(x, nb_, ring_);
+    for (std::uint32_t w : nb_)
+        if (w == y) return false;
+    return true;
+}
+
+// Quality-driven clean-up of the triangles still below sliver_angle: flip
+// the longest edge of a cap, or collapse the shortest edge of a needle,
+// whichever raises the smallest angle around it (no length test).
+inline std::size_t remesher::sliver_pass() {
+    const float limit = o_.sliver_angle_deg * 0.017453292f;
+    std::size_t done = 0;
+    const std::size_t nf = s_.V.size() / 3;
+    for (std::uint32_t f = 0; f < nf; ++f) {
+        const std::uint32_t c0 = 3 * f;
+        if (s_.V[c0] == rm_none) continue;
+        const glm::vec3 p[3] = {s_.pos[s_.V[c0]], s_.pos[s_.V[c0 + 1]], s_.pos[s_.V[c0 + 2]]};
+        const float current = min_angle_of(p[0], p[1], p[2]);
+        if (!(current < limit)) continue;
+        // corner opposite the longest and the shortest edge
+        std::uint32_t longest = c0, shortest = c0;
+        float lmax = -1.0f, lmin = std::numeric_limits<float>::max();
+        for (std::uint32_t i = 0; i < 3; ++i) {
+            const float l = glm::length(p[(i + 1) % 3] - p[(i + 2) % 3]);
+            if (l > lmax) {
+                lmax = l;
+                longest = c0 + i;
+            }
+            if (l < lmin) {
+                lmin = l;
+                shortest = c0 + i;
+            }
+        }
+        if (flip_improves(longest, current)) {
+            flip(longest);
+            ++done;
+            continue;
+        }
+        const std::uint32_t a = s_.V[rm_next(shortest)], b = s_.V[rm_prev(shortest)];
+        const float qa = collapse_quality(shortest, a, b), qb = collapse_quality(shortest, b, a);
+        if (std::max(qa, qb) > current) {
+            if (qa >= qb) collapse(shortest, a, b);
+            else collapse(shortest, b, a);
+            ++done;
+        }
     }
     return done;
 }
@@ -1230,6 +1321,11 @@ inline status remesher::run(mesh& m) {
         guarded([&] { return flip_pass(); });
         guarded([&] { return relax_pass(); });
         ++report.iterations;
+    }
+    if (o_.sliver_angle_deg > 0.0f) {
+        guarded([&] { return sliver_pass(); });
+        guarded([&] { return relax_pass(); });
+        guarded([&] { return sliver_pass(); });
     }
     mesh out(ctx_);
     emit(out, true);
