@@ -101,6 +101,14 @@ struct remesh_sizing {
     void* user = nullptr;
 };
 
+/// Decides where a new or moved vertex may go: may adjust `point` (for
+/// example push it out of an obstacle along `normal`, the reference normal
+/// there) and returns false to refuse the place (the split or move is not made).
+struct remesh_placement {
+    bool (*place)(void* user, glm::vec3& point, const glm::vec3& normal) = nullptr;
+    void* user = nullptr;
+};
+
 /// Asked after every pass with the whole current mesh (mirrored in
 /// mirror_symmetric mode); returning false takes the pass back. A
 /// self-intersection guard returns false when the mesh intersects itself.
@@ -151,7 +159,12 @@ struct remesh_options {
 
     remesh_projector projector;
     remesh_sizing sizing;
+    remesh_placement placement;
     remesh_guard guard;
+    /// Ask the guard once per iteration (and once for the final sliver
+    /// passes) instead of after every pass: a quarter of the guard's cost, but
+    /// a refusal takes a whole iteration back.
+    bool guard_per_iteration = false;
     std::size_t max_triangles = std::size_t(1) << 24;  ///< splitting stops at this many triangles
 };
 
@@ -213,6 +226,8 @@ inline mesh_quality measure_mesh_quality(const mesh& m) noexcept {
 namespace detail {
 
 constexpr std::uint32_t rm_none = 0xFFFFFFFFu;
+constexpr float quality_floor = 0.35f;   // radians (20 degrees)
+constexpr float collapse_floor = 0.1f;   // radians (5.7 degrees): coarsening passes through worse fans
 
 enum rm_flag : std::uint8_t {
     rm_boundary = 1,  // on a boundary loop of the input
@@ -280,7 +295,7 @@ private:
     float target_ = 0.0f, lo_ = 0.0f, hi_ = 0.0f, cos_dev_ = 0.5f, tol_ = 0.0f;
     glm::vec3 pn_{1.0f, 0.0f, 0.0f};
     float pd_ = 0.0f;
-    bool plane_ = false, half_ = false;
+    bool plane_ = false, half_ = false, guarding_ = false;
     triangle_bvh bvh_;
     bool have_bvh_ = false;
     vector<glm::vec3> in_normals_;
@@ -465,6 +480,15 @@ private:
     std::size_t guarded(Pass&& pass);
 
     void emit(mesh& out, bool attributes) const;
+
+    // The caller's say on a vertex position (midline vertices go back onto the plane).
+    bool place(glm::vec3& p, const glm::vec3& n, bool midline) const {
+        if (!o_.placement.place) return true;
+        glm::vec3 q = p;
+        if (!o_.placement.place(o_.placement.user, q, n) || !detail::finite3(q)) return false;
+        p = midline ? snap(q) : q;
+        return true;
+    }
 };
 
 inline void remesher::compute_curvature_targets(const mesh& m, const vector<edge>& edges) {
@@ -883,7 +907,9 @@ inline float remesher::collapse_quality(std::uint32_t k, std::uint32_t a, std::u
     // Geometry of the new fan of b; ring_ still holds a's corners.
     const glm::vec3 pb = s_.pos[b];
     const float reach = 4.0f / 3.0f;
-    float q = 4.0f;
+    float q = 4.0f, old_min = 4.0f;
+    for (std::uint32_t c : ring_)
+        old_min = std::min(old_min, min_angle_of(s_.pos[a], s_.pos[s_.V[rm_next(c)]], s_.pos[s_.V[rm_prev(c)]]));
     for (std::uint32_t c : ring_) {
         const std::uint32_t v1 = s_.V[rm_next(c)], v2 = s_.V[rm_prev(c)];
         if (v1 == b || v2 == b) continue;  // a face that goes away
@@ -893,6 +919,9 @@ inline float remesher::collapse_quality(std::uint32_t k, std::uint32_t a, std::u
         if (!triangle_ok(pb, s_.pos[v1], s_.pos[v2], s_.ref[b], s_.ref[v1], s_.ref[v2], &ang)) return -1.0f;
         q = std::min(q, ang);
     }
+    // No collapse makes the neighbourhood's smallest angle worse than it was
+    // or than collapse_floor, whichever is lower.
+    if (q < std::min(old_min, collapse_floor)) return -1.0f;
     return q;
 }
 
@@ -982,6 +1011,24 @@ inline std::size_t remesher::split_pass() {
                 }
                 if ((s_.flag[a] & s_.flag[b] & rm_midline) != 0) pm = snap(pm);
             }
+            if (!place(pm, nm, (s_.flag[a] & s_.flag[b] & rm_midline) != 0)) continue;
+            {
+                // The new triangles must be valid and not much worse than the
+                // old ones: splitting the long edge of a cap whose apex lies
+                // near it makes a sliver (the flip pass mends such caps).
+                const std::uint32_t x = s_.V[k], y = oo != rm_none ? s_.V[oo] : rm_none;
+                float m1 = 0.0f, m2 = 0.0f, m3 = 4.0f, m4 = 4.0f;
+                float old_min = min_angle_of(s_.pos[x], s_.pos[a], s_.pos[b]);
+                bool ok = triangle_ok(s_.pos[x], s_.pos[a], pm, s_.ref[x], s_.ref[a], nm, &m1) &&
+                          triangle_ok(s_.pos[x], pm, s_.pos[b], s_.ref[x], nm, s_.ref[b], &m2);
+                if (ok && y != rm_none) {
+                    old_min = std::min(old_min, min_angle_of(s_.pos[y], s_.pos[b], s_.pos[a]));
+                    ok = triangle_ok(s_.pos[y], s_.pos[b], pm, s_.ref[y], s_.ref[b], nm, &m3) &&
+                         triangle_ok(s_.pos[y], pm, s_.pos[a], s_.ref[y], nm, s_.ref[a], &m4);
+                }
+                if (!ok || std::min(std::min(m1, m2), std::min(m3, m4)) < std::min(0.5f * old_min, quality_floor))
+                    continue;
+            }
             split(k, pm, nm, curv);
             faces += oo != rm_none ? 2 : 1;
             ++done;
@@ -1062,7 +1109,7 @@ inline std::size_t remesher::flip_pass() {
         // a good pair; a Delaunay flip always sharpens the pair's smallest angle.
         if (!delaunay_flip) {
             const float old_min = std::min(min_angle_of(px, pa, pb), min_angle_of(py, pb, pa));
-            if (std::min(m1, m2) < std::min(old_min, 0.35f)) continue;
+            if (std::min(m1, m2) < std::min(old_min, quality_floor)) continue;
         }
         // Across a ridge the flip would change the shape: the new pair must
         // not fold more than the old one (or more than 30 degrees).
@@ -1206,12 +1253,19 @@ inline std::size_t remesher::relax_pass() {
             float qc = s_.curv[v];
             if (!project(q, qn, qc)) qn = s_.ref[v];
             if (fl & rm_midline) q = snap(q);
+            if (!place(q, qn, (fl & rm_midline) != 0)) continue;
             bool ok = detail::finite3(q);
+            float before = 4.0f, after = 4.0f;
             for (std::size_t i = 0; ok && i < ring_.size(); ++i) {
                 const std::uint32_t r = ring_[i], v1 = s_.V[rm_next(r)], v2 = s_.V[rm_prev(r)];
-                ok = triangle_ok(q, s_.pos[v1], s_.pos[v2], qn, s_.ref[v1], s_.ref[v2], nullptr);
+                float ang = 0.0f;
+                ok = triangle_ok(q, s_.pos[v1], s_.pos[v2], qn, s_.ref[v1], s_.ref[v2], &ang);
+                after = std::min(after, ang);
+                before = std::min(before, min_angle_of(p, s_.pos[v1], s_.pos[v2]));
             }
-            if (!ok) continue;
+            // A move may not make the fan's smallest angle worse than it was
+            // or than quality_floor, whichever is lower.
+            if (!ok || after < std::min(before, quality_floor)) continue;
             if (has_uv_) {
                 // Interpolate in the old fan at the new place.
                 float best = -std::numeric_limits<float>::infinity();
@@ -1248,10 +1302,12 @@ inline std::size_t remesher::relax_pass() {
 
 template <class Pass>
 std::size_t remesher::guarded(Pass&& pass) {
-    if (!o_.guard.accept) return pass();
+    if (!o_.guard.accept || guarding_) return pass();
+    guarding_ = true;
     snapshot_ = s_;
     const remesh_report before = report;
     const std::size_t n = pass();
+    guarding_ = false;
     if (n == 0) return 0;
     emit(out_, false);
     if (o_.guard.accept(o_.guard.user, view_of(out_))) return n;
@@ -1315,17 +1371,30 @@ inline status remesher::run(mesh& m) {
     const mesh_quality q0 = measure_mesh_quality(m);
     report.min_angle_before_deg = q0.min_angle_deg;
     report.max_aspect_before = q0.max_aspect;
+    // With guard_per_iteration the outer guarded() holds the guard and the
+    // inner ones run their passes unguarded.
+    const bool outer = o_.guard_per_iteration && o_.guard.accept;
+    auto iteration = [&] {
+        std::size_t n = guarded([&] { return split_pass(); });
+        n += guarded([&] { return collapse_pass(); });
+        n += guarded([&] { return flip_pass(); });
+        n += guarded([&] { return relax_pass(); });
+        return n;
+    };
+    auto slivers = [&] {
+        std::size_t n = guarded([&] { return sliver_pass(); });
+        n += guarded([&] { return relax_pass(); });
+        n += guarded([&] { return sliver_pass(); });
+        return n;
+    };
     for (int it = 0; it < o_.iterations; ++it) {
-        guarded([&] { return split_pass(); });
-        guarded([&] { return collapse_pass(); });
-        guarded([&] { return flip_pass(); });
-        guarded([&] { return relax_pass(); });
+        if (outer) guarded(iteration);
+        else iteration();
         ++report.iterations;
     }
     if (o_.sliver_angle_deg > 0.0f) {
-        guarded([&] { return sliver_pass(); });
-        guarded([&] { return relax_pass(); });
-        guarded([&] { return sliver_pass(); });
+        if (outer) guarded(slivers);
+        else slivers();
     }
     mesh out(ctx_);
     emit(out, true);
