@@ -39,6 +39,7 @@
 #include "pelt/skin/initial_skin.hpp"
 #include "pelt/skin/lips.hpp"
 #include "pelt/skin/mirror_stitch.hpp"
+#include "pelt/skin/remesh_skin.hpp"
 #include "pelt/skin/topology_rules.hpp"
 #include "pelt/skin/warm_towel.hpp"
 
