@@ -81,7 +81,7 @@ if(NOT PELT_HAS_GLTF)
   if(NOT _pelt_skipped)
     set(_pelt_skipped "nothing else")
   endif()
-  message(STATUS "pelt: ${_pelt_missing} not found: pelt::gltf (pelt/io/gltf.hpp) is not available; skipped: "
+  message(STATUS "pelt: ${_pelt_missing} not found: pelt::gltf (pelt/io/gltf.hpp) is not available, skipped: "
                  "${_pelt_skipped}")
 endif()
 
