@@ -27,6 +27,7 @@
 #include "pelt/geometry/self_intersection.hpp"
 #include "pelt/geometry/spline.hpp"
 #include "pelt/geometry/subdivision.hpp"
+#include "pelt/geometry/uv_raster.hpp"
 
 #include "pelt/anatomy/anatomy.hpp"
 #include "pelt/anatomy/builtin_creature.hpp"
@@ -36,15 +37,19 @@
 #include "pelt/anatomy/sampling.hpp"
 
 #include "pelt/skin/bottom_up.hpp"
+#include "pelt/skin/eyes.hpp"
 #include "pelt/skin/initial_skin.hpp"
 #include "pelt/skin/lips.hpp"
 #include "pelt/skin/mirror_stitch.hpp"
+#include "pelt/skin/mouth.hpp"
 #include "pelt/skin/remesh_skin.hpp"
+#include "pelt/skin/skin_color.hpp"
 #include "pelt/skin/topology_rules.hpp"
 #include "pelt/skin/warm_towel.hpp"
 
 #include "pelt/fur/fins.hpp"
 #include "pelt/fur/opacity.hpp"
+#include "pelt/fur/regions.hpp"
 #include "pelt/fur/shells.hpp"
 
 #include "pelt/wrinkles/dynamic.hpp"

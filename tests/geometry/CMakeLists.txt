@@ -7,7 +7,7 @@ pelt_add_test_suite(pelt_geometry_delaunay_tests SOURCES predicates_test.cpp del
 pelt_add_fuzzer(pelt_delaunay_fuzz SOURCE delaunay_fuzz.cpp SECONDS 20 CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/delaunay_fuzz_corpus)
 
 # spline
-pelt_add_test_suite(pelt_geometry_spline_tests SOURCES spline_test.cpp LABELS geometry)
+pelt_add_test_suite(pelt_geometry_spline_tests SOURCES spline_test.cpp uv_raster_test.cpp LABELS geometry)
 
 # subdivision
 pelt_add_test_suite(pelt_geometry_subdivision_tests SOURCES subdivision_test.cpp LABELS geometry)

@@ -88,6 +88,13 @@ struct strand_map_options {
     strand_coat undercoat{0.2f, 0.55f, 0.4f, 1.0f, 0.6f, {0.42f, 0.30f, 0.19f}, 0.15f};
     std::uint32_t max_size = default_max_image_size;   ///< per side
     std::size_t max_strands = std::size_t(1) << 24;    ///< both coats together
+    /// Dense underfur at the roots, [0, 1): every texel whose strands end below
+    /// this height (a fraction of the fur length) is raised to it, in the
+    /// undercoat's colour darkened by root_shade. The shells below base_height
+    /// are then opaque wherever fur grows: the skin shows only where the mask
+    /// takes the fur away. 0 keeps the gaps between strands.
+    float base_height = 0.0f;
+    float root_shade = 0.7f;  ///< colour factor of the underfur texels, [0, 1]
 };
 
 namespace detail {
@@ -185,6 +192,10 @@ inline status make_strand_map(image_rgba8& out, const strand_map_options& o, con
     PELT_TRY(check_image_size(o.width, o.height, o.max_size));
     PELT_TRY(detail::check_coat(o.overcoat, "overcoat"));
     PELT_TRY(detail::check_coat(o.undercoat, "undercoat"));
+    if (!(o.base_height >= 0.0f && o.base_height < 1.0f))
+        return status::error(errc::invalid_argument, "base_height must lie in [0, 1), got %g", double(o.base_height));
+    if (!detail::fur_finite01(o.root_shade))
+        return status::error(errc::invalid_argument, "root_shade must lie in [0, 1], got %g", double(o.root_shade));
     const double texels = double(o.width) * double(o.height);
     const double under = double(o.undercoat.density) * texels, over = double(o.overcoat.density) * texels;
     if (under + over > double(o.max_strands))
@@ -229,6 +240,24 @@ inline status make_strand_map(image_rgba8& out, const strand_map_options& o, con
         });
     }
     if (odd_tail) run_band(bands - 1);
+    if (o.base_height > 0.0f) {
+        const std::uint8_t base = std::max<std::uint8_t>(1, detail::fur_to_byte(o.base_height));
+        const std::uint8_t col[3] = {detail::fur_to_byte(o.undercoat.color.x * o.root_shade),
+                                     detail::fur_to_byte(o.undercoat.color.y * o.root_shade),
+                                     detail::fur_to_byte(o.undercoat.color.z * o.root_shade)};
+        parallel_for(ctx, o.height, 64, [&](std::size_t begin, std::size_t end) {
+            for (std::size_t y = begin; y < end; ++y) {
+                std::uint8_t* p = out.at(0, std::uint32_t(y));
+                for (std::uint32_t x = 0; x < o.width; ++x, p += 4)
+                    if (p[3] < base) {
+                        p[0] = col[0];
+                        p[1] = col[1];
+                        p[2] = col[2];
+                        p[3] = base;
+                    }
+            }
+        });
+    }
     return status::success();
 }
 
@@ -290,6 +319,9 @@ struct fur_mask_options {
     std::size_t bare_region_count = 0;
     std::uint32_t padding = 2;                ///< texels of dilation across UV seams (<= 64)
     std::uint32_t max_size = default_max_image_size;
+    /// Optional mask value per skin vertex in [0, 1] (e.g. fading fur out
+    /// toward the openings); replaces the 0 / 1 from bare_regions when given.
+    const float* vertex_values = nullptr;
 };
 
 /// Rasterize the fur mask in UV space. `regions` (one label per vertex, may be
@@ -312,7 +344,15 @@ inline status rasterize_fur_mask(image_f32& mask, const mesh_view& skin, const r
     const std::uint32_t w = o.width, h = o.height;
 
     vector<float> value = ctx.make_vector<float>(skin.vertex_count(), 1.0f);
-    if (regions)
+    if (o.vertex_values) {
+        for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+            const float m = o.vertex_values[v];
+            if (!(m >= 0.0f && m <= 1.0f))
+                return status::error(errc::invalid_argument, "fur mask value of vertex %zu is %g, outside [0, 1]", v,
+                                     double(m));
+            value[v] = m;
+        }
+    } else if (regions)
         for (std::size_t v = 0; v < skin.vertex_count(); ++v)
             for (std::size_t k = 0; k < o.bare_region_count; ++k)
                 if (regions[v] == o.bare_regions[k]) {
@@ -582,6 +622,7 @@ struct fur_texture_options {
     std::size_t bare_region_count = 0;
     std::uint32_t mask_padding = 2;
     const image_f32* painted_mask = nullptr;  ///< overrides the region mask when given
+    const float* vertex_mask = nullptr;       ///< per-vertex mask values in [0, 1], replacing bare_regions
     bool layer_textures = false;              ///< also bake per-layer textures (not needed by shaders or the shared-map glTF export)
     layer_texture_options layers{};
 };
@@ -614,6 +655,7 @@ inline status update_fur_textures(fur_textures& t, const mesh_view& skin, const 
         mo.bare_region_count = o.bare_region_count;
         mo.padding = o.mask_padding;
         mo.max_size = o.strands.max_size;
+        mo.vertex_values = o.vertex_mask;
         PELT_TRY(rasterize_fur_mask(t.mask, skin, regions, region_count, mo, ctx));
         PELT_TRY(apply_fur_mask(t.strand_map, t.mask, ctx));
     }

@@ -17,9 +17,9 @@
 //     BLEND (default) or MASK (cutoff 0.5; the shadow texels are then dropped).
 // Each shell node's extras hold {"pelt_fur": {"layer", "height", "threshold",
 // "shadow", "length"}} so an engine can rebuild its own shader parameters.
-// Fins, when given, become one hidden node "fur.fins" (a BLEND material with
-// the fin texture): glTF has no silhouette fade, so viewers would show them as
-// cards everywhere; engines that fade them (fin_fade) unhide it.
+// Fins, when given, become one node "fur.fins": hidden with a BLEND material
+// by default (glTF has no silhouette fade; engines that fade them with
+// fin_fade unhide it), or, with fins_visible, shown with a MASK material.
 //
 // Cost: O(N V) to copy shell meshes; textures are copied into the scene
 // (4 W H bytes, or 4 N W H for baked layers). Allocates through the scene's
@@ -51,6 +51,12 @@ struct fur_gltf_options {
     const std::uint32_t* layer_ids = nullptr;  ///< with `layers`: the shell index of each (fur_lod::layers)
     std::size_t layer_count = 0;
     float roughness = 0.85f;
+    /// Fins: hidden by default (BLEND cards, for engines that fade them). With
+    /// fins_visible they are drawn in the default scene as MASK cards cut at
+    /// fin_alpha_cutoff: without a fade they stand edge-on where the skin faces
+    /// the viewer and show their strands toward the silhouette, softening it.
+    bool fins_visible = false;
+    float fin_alpha_cutoff = 0.5f;
 };
 
 struct fur_gltf_report {
@@ -89,6 +95,8 @@ inline result<fur_gltf_report> add_fur_to_scene(scene& s, const mesh_view& skin,
     if (fins && !fin_texture) return status::error(errc::invalid_argument, "fins need a fin texture");
     if (!(o.roughness >= 0.0f && o.roughness <= 1.0f))
         return status::error(errc::invalid_argument, "roughness must lie in [0, 1]");
+    if (!(o.fin_alpha_cutoff >= 0.0f && o.fin_alpha_cutoff <= 1.0f))
+        return status::error(errc::invalid_argument, "fin_alpha_cutoff must lie in [0, 1]");
 
     fur_gltf_report r;
     r.first_mesh = s.meshes.size();
@@ -143,7 +151,8 @@ inline result<fur_gltf_report> add_fur_to_scene(scene& s, const mesh_view& skin,
         m.name = "fur.fins";
         m.double_sided = true;
         m.roughness = o.roughness;
-        m.alpha_mode = material::alpha::blend;
+        m.alpha_mode = o.fins_visible ? material::alpha::mask : material::alpha::blend;
+        m.alpha_cutoff = o.fin_alpha_cutoff;
         m.base_color_texture = int(s.textures.size());
         s.textures.push_back(*fin_texture);
         const int material_index = int(s.materials.size());
@@ -153,7 +162,7 @@ inline result<fur_gltf_report> add_fur_to_scene(scene& s, const mesh_view& skin,
         sm.name = "fur.fins";
         sm.material = material_index;
         sm.mesh = fins->fins;
-        sm.hidden = true;
+        sm.hidden = !o.fins_visible;
         sm.extras_json = "{\"pelt_fur\":{\"fins\":true,\"fade\":\"silhouette, see pelt/fur/fins.hpp\"}}";
     }
     r.mesh_count = s.meshes.size() - r.first_mesh;
