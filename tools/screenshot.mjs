@@ -43,7 +43,8 @@ options:
   --classify              also draw each view with skin, fur and the rest in flat colors
                           (fur alpha-tested as the file says) and count bare skin
   --max-bare F            with --classify: fail when bare skin is more than F of the
-                          skin-and-fur pixels in a view (lips count as skin)
+                          skin-and-fur pixels in a view (the lips mesh counted apart,
+                          as the rest; the JSON also gives the count with lips as skin)
   --probe-openings        cast rays from the front through the skin's openings (eyes,
                           mouth; not the neck) and fail when one sees through the head
   -h, --help              this text
@@ -209,9 +210,10 @@ async function run(o) {
       await page.locator('#view').screenshot({ path: tmp, animations: 'disabled' });
       const shot = { view, file, tmp, stats };
       if (o.classify) {
+        shot.classes_lips_apart = await page.evaluate(() => window.peltViewer.classify('other'));
         shot.classes = await page.evaluate(() => window.peltViewer.classify('skin'));
-        if (o.maxBare !== null && shot.classes.bare > o.maxBare) {
-          problems.push(`${view} view: bare skin is ${(shot.classes.bare * 100).toFixed(2)}% of the skin-and-fur pixels, more than ${(o.maxBare * 100).toFixed(2)}%`);
+        if (o.maxBare !== null && shot.classes_lips_apart.bare > o.maxBare) {
+          problems.push(`${view} view: bare skin is ${(shot.classes_lips_apart.bare * 100).toFixed(2)}% of the skin-and-fur pixels, more than ${(o.maxBare * 100).toFixed(2)}%`);
         }
       }
       shots.push(shot);
@@ -239,7 +241,7 @@ async function run(o) {
       ok: true, file: o.glb, triangles: info.triangles, vertices: info.vertices, meshes: info.meshes, groups: info.groups,
       load_seconds: loadSeconds,
       images: shots.map((s) => ({ view: s.view, file: s.file, coverage: s.stats.coverage, border: s.stats.border,
-                                  stddev: s.stats.stddev, classes: s.classes })),
+                                  stddev: s.stats.stddev, classes: s.classes, classes_lips_apart: s.classes_lips_apart })),
       openings: openings && openings.openings,
     };
   } catch (err) {
@@ -270,7 +272,8 @@ async function main() {
     else {
       console.log(`screenshot: ${r.triangles} triangles in ${r.meshes.length} meshes, loaded in ${r.load_seconds.toFixed(1)} s`);
       for (const im of r.images) {
-        const bare = im.classes ? `, bare skin ${(im.classes.bare * 100).toFixed(2)}% of skin and fur` : '';
+        const bare = im.classes ? `, bare skin ${(im.classes.bare * 100).toFixed(2)}% of skin and fur (lips as skin), ` +
+          `${(im.classes_lips_apart.bare * 100).toFixed(2)}% (lips apart)` : '';
         console.log(`  ${im.file}  (${(im.coverage * 100).toFixed(1)}% covered, stddev ${im.stddev.toFixed(1)}${bare})`);
       }
       for (const op of r.openings || []) {

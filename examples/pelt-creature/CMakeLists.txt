@@ -31,9 +31,11 @@ if(PELT_BUILD_TESTS AND _pelt_creature_complete)
     add_test(NAME example.pelt-creature.check
              COMMAND ${PELT_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/check_creature.mjs creature-report.json
              WORKING_DIRECTORY ${_dir})
-    # The viewer loads the file in headless Chromium with the reported triangle count.
+    # The viewer loads the file in headless Chromium with the reported triangle count; in the same
+    # browser start: the framing rule (>= 25% of each view, nothing at the border), bare skin in a
+    # flat-colour render (<= 3% of skin and fur), and rays through the eyes and mouth hit the creature.
     add_test(NAME example.pelt-creature.viewer
-             COMMAND sh -c "\"${PELT_NODE}\" \"${PROJECT_SOURCE_DIR}/tools/screenshot.mjs\" out/creature.glb --out-prefix viewer-check --width 480 --height 360 --min-coverage 0.25 --expect-triangles $(\"${PELT_NODE}\" -p 'require(\"./creature-report.json\").summary.output.triangles')"
+             COMMAND sh -c "\"${PELT_NODE}\" \"${PROJECT_SOURCE_DIR}/tools/screenshot.mjs\" out/creature.glb --out-prefix viewer-check --width 480 --height 360 --min-coverage 0.25 --classify --max-bare 0.03 --probe-openings --expect-triangles $(\"${PELT_NODE}\" -p 'require(\"./creature-report.json\").summary.output.triangles')"
              WORKING_DIRECTORY ${_dir})
     set_tests_properties(example.pelt-creature.check example.pelt-creature.viewer PROPERTIES
                          TIMEOUT 300 LABELS example FIXTURES_REQUIRED pelt_creature_output)

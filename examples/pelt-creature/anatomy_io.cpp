@@ -463,9 +463,62 @@ bool assemble_scene(pelt::scene& sc, const scene_inputs& in, const pelt::context
         sm.material = add_material(sc, "lips", glm::vec4(0.18f, 0.10f, 0.10f, 1.0f), 0.45f);
         sc.meshes.push_back(std::move(sm));
     }
+    if (in.eye_l && in.eye_r && in.eye_texture) {
+        // Glossy (the wet highlight), one procedural texture for both; the
+        // extras give each ball's pivot so an engine can turn it.
+        pelt::material m;
+        m.name = "eye";
+        m.base_color_texture = static_cast<int>(sc.textures.size());
+        sc.textures.push_back(*in.eye_texture);
+        m.roughness = 0.08f;
+        sc.materials.push_back(m);
+        const int eye_material = static_cast<int>(sc.materials.size() - 1);
+        for (const pelt::eye_part* e : {in.eye_l, in.eye_r}) {
+            pelt::scene_mesh sm(ctx);
+            sm.name = e == in.eye_l ? "eye.L" : "eye.R";
+            sm.mesh = e->ball_mesh;
+            sm.material = eye_material;
+            char buf[256];
+            std::snprintf(buf, sizeof(buf), "{\"pelt_eye\":{\"center\":[%.7g,%.7g,%.7g],\"radius\":%.7g,\"gaze\":[%.5g,%.5g,%.5g]}}",
+                          double(e->ball.center.x), double(e->ball.center.y), double(e->ball.center.z),
+                          double(e->ball.radius), double(e->gaze.x), double(e->gaze.y), double(e->gaze.z));
+            sm.extras_json = buf;
+            sc.meshes.push_back(std::move(sm));
+        }
+    }
+    if (in.mouth_cavity) {
+        pelt::material m;
+        m.name = "mouth.interior";
+        m.base_color = glm::vec4(0.30f, 0.07f, 0.08f, 1.0f);
+        m.roughness = 0.5f;
+        m.double_sided = true;
+        sc.materials.push_back(m);
+        pelt::scene_mesh sm(ctx);
+        sm.name = "mouth.interior";
+        sm.mesh = *in.mouth_cavity;
+        sm.mesh.uvs.clear();
+        sm.material = static_cast<int>(sc.materials.size() - 1);
+        sc.meshes.push_back(std::move(sm));
+        if (in.teeth && !in.teeth->indices.empty()) {
+            pelt::scene_mesh t(ctx);
+            t.name = "teeth";
+            t.mesh = *in.teeth;
+            t.material = add_material(sc, "teeth", glm::vec4(0.92f, 0.89f, 0.80f, 1.0f), 0.3f);
+            sc.meshes.push_back(std::move(t));
+        }
+        if (in.tongue && !in.tongue->indices.empty()) {
+            pelt::scene_mesh t(ctx);
+            t.name = "tongue";
+            t.mesh = *in.tongue;
+            t.material = add_material(sc, "tongue", glm::vec4(0.72f, 0.30f, 0.32f, 1.0f), 0.35f);
+            sc.meshes.push_back(std::move(t));
+        }
+    }
     if (in.shells && in.fur) {
         // pelt's fur-to-glTF: one shared strand map, each shell an alpha-mask material cut at its threshold.
-        auto r = pelt::add_fur_to_scene(sc, in.skin, *in.shells, *in.fur, nullptr, nullptr, {}, ctx);
+        pelt::fur_gltf_options fo;
+        fo.fins_visible = true;
+        auto r = pelt::add_fur_to_scene(sc, in.skin, *in.shells, *in.fur, in.fins, in.fins ? in.fin_texture : nullptr, fo, ctx);
         if (!r) {
             error = std::string("fur: ") + r.error().message();
             return false;

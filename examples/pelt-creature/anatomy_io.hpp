@@ -20,6 +20,7 @@
 #include <pelt/io/gltf_fur.hpp>
 #include <pelt/io/gltf.hpp>
 #include <pelt/pelt.hpp>
+#include <pelt/skin/eyes.hpp>
 
 #include <string>
 
@@ -35,9 +36,18 @@ struct scene_inputs {
     const pelt::fur_textures* fur;
     const pelt::image_rgba8* skin_color;
     const options& o;
+    const pelt::eye_part* eye_l = nullptr;  ///< eyeballs (both or neither) and their texture
+    const pelt::eye_part* eye_r = nullptr;
+    const pelt::image_rgba8* eye_texture = nullptr;
+    const pelt::mesh* mouth_cavity = nullptr;  ///< the closed mouth's inside, teeth and tongue
+    const pelt::mesh* teeth = nullptr;
+    const pelt::mesh* tongue = nullptr;
+    const pelt::fin_set* fins = nullptr;  ///< shown, alpha-masked (they soften the silhouette)
+    const pelt::image_rgba8* fin_texture = nullptr;
 };
 
-/// Nodes: skin, lips, fur.shell.00 ... and, with --include-anatomy, every part.
+/// Nodes: skin, lips, eye.L, eye.R, mouth.interior, teeth, tongue, fur.shell.00 ... and, with
+/// --include-anatomy, every part.
 bool assemble_scene(pelt::scene& out, const scene_inputs& in, const pelt::context& ctx, std::string& error);
 
 }  // namespace creature

@@ -4,7 +4,8 @@
 //   * the Khronos glTF validator finds 0 errors and 0 warnings,
 //   * glTF Transform + draco3dgltf decode every mesh, and the decoded triangle
 //     and vertex counts equal what pelt-creature reported,
-//   * node names follow the convention (skin, lips, fur.shell.NN, anatomy parts),
+//   * node names follow the convention (skin, lips, eye.L/R, mouth.interior, teeth, tongue,
+//     fur.shell.NN, fur.fins, anatomy parts), and the built-in creature has its eyes and mouth,
 //   * the previews the report lists exist and are PNGs.
 //
 //   node examples/pelt-creature/check_creature.mjs REPORT.json [FILE.glb]
@@ -85,7 +86,12 @@ async function main() {
     const shells = names.filter((n) => /^fur\.shell\.\d\d$/.test(n)).length;
     check(shells === fur.layers, `${fur.layers} fur.shell.NN nodes (found ${shells})`);
   }
-  const unknown = names.filter((n) => !/^(skin|lips|fur\.shell\.\d\d|(bone|muscle|organ|marker)\..+)$/.test(n));
+  // The built-in creature has eyes and a mouth: its file must carry the eyeballs and the closed mouth.
+  const source = String((report.summary.anatomy || {}).source || '');
+  if (source.startsWith('built-in')) {
+    for (const n of ['eye.L', 'eye.R', 'mouth.interior', 'teeth', 'tongue']) check(names.includes(n), `a node named ${n}`);
+  }
+  const unknown = names.filter((n) => !/^(skin|lips|eye\.[LR]|mouth\.interior|teeth|tongue|fur\.shell\.\d\d|fur\.fins|(bone|muscle|organ|marker)\..+)$/.test(n));
   check(unknown.length === 0, `every node name follows the convention (${unknown.join(', ')})`);
   const skinTris = report.summary.skin && report.summary.skin.triangles;
   if (skinTris !== undefined) {

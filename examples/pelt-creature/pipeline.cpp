@@ -151,7 +151,23 @@ void on_stage(void* user, pelt::creature_stage stage, bool finished, const pelt:
             rep.stage("lips", p.prog->end(note), "spheres on the mouth loop, tube envelope");
             break;
         }
+        case pelt::creature_stage::face: {
+            std::string note;
+            if (c.has_eyes) {
+                rep.length_mm("eyes", "radius_m", "eyeball radius", c.eye_l.ball.radius * p.unit);
+                note = "eyeballs";
+            } else {
+                rep.note("the anatomy has no eye.L / eye.R spheres: no eyeballs written");
+            }
+            if (c.has_mouth) {
+                rep.count("mouth", "triangles", "mouth interior triangles", c.mouth_cavity.triangle_count());
+                note += std::string(note.empty() ? "" : ", ") + "mouth interior, teeth, tongue";
+            }
+            rep.stage("eyes and mouth", p.prog->end(note.empty() ? std::string("none") : note), "eyeballs, mouth cavity");
+            break;
+        }
         case pelt::creature_stage::fur:
+            rep.count("fur", "fins", "fins", c.report.fins);
             rep.count("fur", "layers", "shells", c.shells.layer_count());
             rep.length_mm("fur", "length_m", "fur length", p.o->fur_length);
             rep.count("fur", "triangles", "shell triangles", c.shells.layer_count() * c.skin.triangle_count());
@@ -205,6 +221,7 @@ bool express(pelt::creature& c, const options& o, std::string& note, std::string
 int pipeline_stage_count(const options& o) {
     int n = 4;  // anatomy, skin, warm towel, write
     if (o.lips) ++n;
+    ++n;  // eyes and mouth
     if (o.fur) ++n;
     ++n;  // wrinkles / color
     return n;
@@ -297,7 +314,11 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
         std::string error;
         const bool color = c.has_wrinkles && !c.wrinkles.color().empty();
         scene_inputs in{anatomy, c.skin, c.has_lips ? &c.lips.tube : nullptr, c.has_fur ? &c.shells : nullptr,
-                        c.has_fur ? &c.fur : nullptr, color ? &c.wrinkles.color() : nullptr, o};
+                        c.has_fur ? &c.fur : nullptr, color ? &c.wrinkles.color() : nullptr, o,
+                        c.has_eyes ? &c.eye_l : nullptr, c.has_eyes ? &c.eye_r : nullptr,
+                        c.has_eyes ? &c.eye_texture : nullptr, c.has_mouth ? &c.mouth_cavity : nullptr,
+                        c.has_mouth ? &c.teeth : nullptr, c.has_mouth ? &c.tongue : nullptr,
+                        c.has_fur && c.fins.fin_count() ? &c.fins : nullptr, &c.fin_texture};
         if (!assemble_scene(sc, in, ctx, error)) return stop({exit_pipeline, "glTF: " + error});
         pelt::write_options wo;
         wo.draco = o.draco;

@@ -47,10 +47,16 @@
 #include "pelt/core/context.hpp"
 #include "pelt/core/mesh.hpp"
 #include "pelt/core/status.hpp"
+#include "pelt/fur/fins.hpp"
 #include "pelt/fur/opacity.hpp"
+#include "pelt/fur/regions.hpp"
 #include "pelt/fur/shells.hpp"
+#include "pelt/geometry/uv_raster.hpp"
 #include "pelt/skin/bottom_up.hpp"
+#include "pelt/skin/eyes.hpp"
 #include "pelt/skin/lips.hpp"
+#include "pelt/skin/mouth.hpp"
+#include "pelt/skin/skin_color.hpp"
 #include "pelt/skin/warm_towel.hpp"
 #include "pelt/wrinkles/face_furrows.hpp"
 #include "pelt/wrinkles/runtime.hpp"
@@ -59,13 +65,15 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <utility>
 
 PELT_NAMESPACE_BEGIN
 
-enum class creature_stage : std::uint8_t { skin = 0, fit, lips, fur, wrinkles };
-constexpr std::size_t creature_stage_count = 5;
+/// Stages in enum order; grow_creature runs face right after lips.
+enum class creature_stage : std::uint8_t { skin = 0, fit, lips, fur, wrinkles, face };
+constexpr std::size_t creature_stage_count = 6;
 
 constexpr const char* creature_stage_name(creature_stage s) noexcept {
     switch (s) {
@@ -74,6 +82,7 @@ constexpr const char* creature_stage_name(creature_stage s) noexcept {
         case creature_stage::lips: return "lips";
         case creature_stage::fur: return "fur";
         case creature_stage::wrinkles: return "wrinkles";
+        case creature_stage::face: return "eyes and mouth";
     }
     return "unknown";
 }
@@ -121,8 +130,20 @@ struct creature_options {
     std::size_t bare_prefix_count = 0;
     /// The strand map (bare_regions are set by the fur stage).
     fur_texture_options fur_textures;
+    /// Fur by region (length, tint, mask) fading out toward the eye and mouth
+    /// rims; rim_bare and rim_ramp are in meters (divided by unit_scale).
+    fur_layout_options fur_layout;
+    bool fins = true;  ///< fins on the skin's edges (written visible by pelt-creature)
+    fin_options fin;
+    fin_texture_options fin_texture;
+    /// Eyeballs in the eye openings, the closed mouth's cavity, teeth and tongue.
+    bool face = true;
+    eye_options eyes;
+    mouth_options mouth;
     bool wrinkles = true;
     face_wrinkle_options wrinkle;
+    /// The base colour under the wrinkles, by region (its raster size follows wrinkle.texture_size).
+    skin_color_options skin_color;
     /// Called before (finished false) and after (finished true) every stage
     /// grow_creature runs; not called for stages switched off or on failure.
     void (*on_stage)(void* user, creature_stage stage, bool finished, const creature& c) = nullptr;
@@ -136,6 +157,12 @@ struct creature_options {
         shells.gravity_strength = 0.15f;
         fur_textures.strands.width = fur_textures.strands.height = 512;
         fur_textures.layer_textures = false;  // one strand map; each shell cuts it at its threshold
+        fur_textures.strands.base_height = 0.06f;  // opaque underfur below the second shell
+        fur_textures.mask_padding = 8;             // strands continue past the charts' edges (mipmaps)
+        fur_layout.rim_bare = 0.0012f;
+        fur_layout.rim_ramp = 0.004f;
+        fin.min_length_fraction = 0.2f;
+        skin_color.raster.padding = 8;
     }
 };
 
@@ -147,6 +174,8 @@ inline creature_options builtin_creature_options(const creature_params& p) {
     o.towel.threshold = 0.004f * p.size;
     o.fur_textures.strands.seed = p.seed;
     o.wrinkle.seed = p.seed;
+    o.eyes.seed = p.seed;
+    o.fin.seed = o.fin_texture.seed = p.seed;
     return o;
 }
 
@@ -157,7 +186,8 @@ struct creature_report {
     char fit_message[320] = {};  ///< why a fit was rejected or kept with defects; empty when accepted
     bool mouth_found = false;
     std::size_t mouth_loop_vertices = 0, lip_spheres = 0, lip_clamped_rings = 0;
-    std::size_t fur_layers = 0;
+    std::size_t fur_layers = 0, fins = 0;
+    bool eyes_found = false;
     std::size_t furrows = 0, furrows_dropped = 0;
     bool ran[creature_stage_count] = {};
     double seconds[creature_stage_count] = {};
@@ -178,13 +208,21 @@ struct creature {
     shell_set shells;
     fur_textures fur;
     bool has_wrinkles = false;
+    fin_set fins;               ///< empty when creature_options::fins is off
+    image_rgba8 fin_texture;
+    bool has_eyes = false;
+    eye_part eye_l, eye_r;      ///< rigid balls: eye_part::ball is the pivot
+    image_rgba8 eye_texture;
+    bool has_mouth = false;
+    mesh mouth_cavity, teeth, tongue;
     face_furrow_layout furrows;
     wrinkle_runtime wrinkles;  ///< set action units and age, update(), read color()
     creature_report report;
 
     explicit creature(const context& ctx = default_context())
-        : skin(ctx), region_names(ctx.allocator_for<name_string>()), lips(ctx), shells(ctx), fur(ctx), furrows(ctx),
-          wrinkles(ctx), report(ctx) {}
+        : skin(ctx), region_names(ctx.allocator_for<name_string>()), lips(ctx), shells(ctx), fur(ctx), fins(ctx),
+          fin_texture(ctx), eye_l(ctx), eye_r(ctx), eye_texture(ctx), mouth_cavity(ctx), teeth(ctx), tongue(ctx),
+          furrows(ctx), wrinkles(ctx), report(ctx) {}
 
     region_id find_region(const char* name) const noexcept {
         return find_region_name(region_names.data(), region_names.size(), name);
@@ -296,7 +334,10 @@ inline status grow_creature_lips(creature& c, const creature_options& o, const c
     return status::success();
 }
 
-/// Stage 4: shell fur and its strand map; no fur on bare regions.
+/// Stage 4: shell fur and its strand map. Length, colour and mask follow the
+/// regions (fur_layout: a dark velvet nose, short muzzle fur, long neck fur)
+/// and fade out toward the eye and mouth rims (the openings named by
+/// bare_prefixes when given); an opaque underfur closes the roots; fins.
 /// `unit_scale` is the anatomy's (meters per unit).
 inline status grow_creature_fur(creature& c, const creature_options& o, float unit_scale = 1.0f,
                                 const context& ctx = default_context()) {
@@ -310,29 +351,140 @@ inline status grow_creature_fur(creature& c, const creature_options& o, float un
         status s = compute_vertex_normals(c.skin, ctx);
         if (!s.ok()) return fail(s);
     }
-    vector<region_id> bare = ctx.make_vector<region_id>();
-    status s = bare_regions_from_names(bare, c.region_names.data(), c.region_names.size(), o.bare_prefixes,
-                                       o.bare_prefix_count);
-    if (!s.ok()) return fail(s);
-    vector<float> scale = ctx.make_vector<float>();
     shell_options so = o.shells;
     so.length = o.shells.length / unit_scale;
-    if (c.skin.regions.size() == c.skin.vertex_count()) {
-        s = fur_length_scale_from_regions(scale, c.skin.regions.data(), c.skin.regions.size(), bare.data(), bare.size());
-        if (!s.ok()) return fail(s);
-        so.length_scale = scale.data();
+    fur_texture_options to = o.fur_textures;
+    const bool labelled = c.skin.regions.size() == c.skin.vertex_count();
+    fur_layout layout(ctx);
+    if (labelled) {
+        fur_layout_options lo = o.fur_layout;
+        lo.rim_bare = o.fur_layout.rim_bare / unit_scale;
+        lo.rim_ramp = o.fur_layout.rim_ramp / unit_scale;
+        if (o.bare_prefixes) {
+            lo.opening_prefixes = o.bare_prefixes;
+            lo.opening_prefix_count = o.bare_prefix_count;
+        }
+        auto l = layout_fur(c.skin, c.region_names.data(), c.region_names.size(), lo, ctx);
+        if (!l) return fail(l.error());
+        layout = std::move(*l);
+        so.length_scale = layout.length_scale.data();
+        to.vertex_mask = layout.mask.data();
     }
     auto shells = build_shells(c.skin, so, ctx);
     if (!shells) return fail(shells.error());
-    fur_texture_options to = o.fur_textures;
-    to.bare_regions = bare.data();
-    to.bare_region_count = bare.size();
     auto tex = make_fur_textures(c.skin, shells->layers, to, ctx);
     if (!tex) return fail(tex.error());
+    if (labelled) {
+        uv_raster_options ro;
+        ro.width = tex->strand_map.width;
+        ro.height = tex->strand_map.height;
+        ro.padding = to.mask_padding;
+        ro.background = glm::vec3(1.0f);
+        image_rgba8 tint(ctx);
+        status s = rasterize_vertex_colors(tint, view_of(c.skin), layout.tint.data(), ro, ctx);
+        if (s.ok()) s = tint_rgb(tex->strand_map, tint);
+        if (!s.ok()) return fail(s);
+    }
+    c.fins = fin_set(ctx);
+    c.fin_texture = image_rgba8(ctx);
+    if (o.fins) {
+        auto fins = build_fins(c.skin, *shells, o.fin, ctx);
+        if (!fins) return fail(fins.error());
+        auto ft = make_fin_texture(o.fin_texture, ctx);
+        if (!ft) return fail(ft.error());
+        c.fins = std::move(*fins);
+        c.fin_texture = std::move(*ft);
+    }
     c.shells = std::move(*shells);
     c.fur = std::move(*tex);
     c.has_fur = true;
     c.report.fur_layers = c.shells.layer_count();
+    c.report.fins = c.fins.fin_count();
+    return status::success();
+}
+
+namespace detail {
+// The boundary loop mostly labelled `region` whose centroid is nearest `near` (none: loops.size()).
+inline std::size_t creature_loop_near(const boundary_loops& loops, const mesh& skin, const glm::vec3& near) {
+    std::size_t best = loops.size();
+    float best_d = 3.4e38f;
+    for (std::size_t l = 0; l < loops.size(); ++l) {
+        glm::vec3 centre(0.0f);
+        for (std::size_t k = 0; k < loops.loop_size(l); ++k) centre += skin.positions[loops.loop(l)[k]];
+        centre /= float(loops.loop_size(l));
+        const float d = glm::length(centre - near);
+        if (d < best_d) {
+            best_d = d;
+            best = l;
+        }
+    }
+    return best;
+}
+}  // namespace detail
+
+/// Stage 3b (after the lips): an eyeball in each eye opening (anatomy parts
+/// with spheres in regions eye.L / eye.R, sized to the opening's rim), the
+/// cavity behind the mouth opening, and the teeth and tongue of the anatomy.
+/// A creature without eye parts or a mouth opening gets none of that part.
+inline status grow_creature_face(creature& c, const anatomy& a, const creature_options& o,
+                                 const context& ctx = default_context()) {
+    auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::face, e); };
+    c.has_eyes = c.has_mouth = false;
+    c.report.eyes_found = false;
+    const bool labelled = c.skin.regions.size() == c.skin.vertex_count();
+    const char* sides[2] = {"eye.L", "eye.R"};
+    eye_part* balls[2] = {&c.eye_l, &c.eye_r};
+    int grown = 0;
+    for (int k = 0; k < 2; ++k) {
+        const anatomy_part* part = nullptr;
+        for (const anatomy_part& p : a.parts)
+            if (std::strcmp(p.region.c_str(), sides[k]) == 0 && !p.spheres.empty() && !part) part = &p;
+        if (!part) continue;
+        vector<glm::vec3> rim = ctx.make_vector<glm::vec3>();
+        const region_id id = c.find_region(sides[k]);
+        if (labelled && id != no_region) {
+            boundary_loops loops(ctx);
+            status s = find_region_loops(loops, c.skin, id, ctx);
+            if (!s.ok()) return fail(s);
+            const std::size_t l = detail::creature_loop_near(loops, c.skin, part->spheres[0].center);
+            if (l < loops.size())
+                for (std::size_t i = 0; i < loops.loop_size(l); ++i) rim.push_back(c.skin.positions[loops.loop(l)[i]]);
+        }
+        auto e = make_eye(part->spheres[0], rim.data(), rim.size(), o.eyes, ctx);
+        if (!e) return fail(e.error());
+        *balls[k] = std::move(*e);
+        ++grown;
+    }
+    if (grown == 2) {
+        status s = make_eye_texture(c.eye_texture, o.eyes, ctx);
+        if (!s.ok()) return fail(s);
+        c.has_eyes = c.report.eyes_found = true;
+    }
+    const region_id mouth = c.find_region("mouth");
+    if (!labelled || mouth == no_region) return status::success();
+    boundary_loops loops(ctx);
+    status s = find_region_loops(loops, c.skin, mouth, ctx);
+    if (!s.ok()) return fail(s);
+    std::size_t best = loops.size(), best_count = 0;
+    for (std::size_t l = 0; l < loops.size(); ++l) {
+        std::size_t in_mouth = 0;
+        for (std::size_t k = 0; k < loops.loop_size(l); ++k) in_mouth += c.skin.regions[loops.loop(l)[k]] == mouth;
+        if (in_mouth > best_count) {
+            best = l;
+            best_count = in_mouth;
+        }
+    }
+    if (best == loops.size()) return status::success();
+    auto cav = make_mouth_cavity(c.skin, loops.loop(best), loops.loop_size(best), o.mouth, ctx);
+    if (!cav) return fail(cav.error());
+    auto teeth = anatomy_parts_mesh(a, "teeth", ctx);
+    if (!teeth) return fail(teeth.error());
+    auto tongue = anatomy_parts_mesh(a, "tongue", ctx);
+    if (!tongue) return fail(tongue.error());
+    c.mouth_cavity = std::move(*cav);
+    c.teeth = std::move(*teeth);
+    c.tongue = std::move(*tongue);
+    c.has_mouth = true;
     return status::success();
 }
 
@@ -347,7 +499,15 @@ inline status grow_creature_wrinkles(creature& c, const creature_options& o, con
     status s = layout_face_furrows_from_regions(layout, c.skin, c.region_names.data(), c.region_names.size());
     if (!s.ok()) return detail::creature_stage_error(creature_stage::wrinkles, s);
     if (layout.furrows.empty()) return status::success();
-    auto rt = make_face_wrinkle_runtime(layout, c.skin, o.wrinkle, ctx);
+    // The base colour by region, for the emboss to act on.
+    image_rgba8 base(ctx);
+    skin_color_options co = o.skin_color;
+    co.raster.width = co.raster.height = o.wrinkle.texture_size;
+    s = paint_skin_base_color(base, c.skin, c.region_names.data(), c.region_names.size(), co, ctx);
+    if (!s.ok()) return detail::creature_stage_error(creature_stage::wrinkles, s);
+    face_wrinkle_options wo = o.wrinkle;
+    wo.base_color = &base;
+    auto rt = make_face_wrinkle_runtime(layout, c.skin, wo, ctx);
     if (!rt) return detail::creature_stage_error(creature_stage::wrinkles, rt.error());
     c.furrows = std::move(layout);
     c.wrinkles = std::move(*rt);
@@ -376,6 +536,7 @@ inline result<creature> grow_creature(const anatomy& a, const skin_recipe& recip
     PELT_TRY(run(creature_stage::skin, [&] { return grow_creature_skin(c, a, recipe, o, ctx); }));
     if (o.fit.enabled) PELT_TRY(run(creature_stage::fit, [&] { return fit_creature_skin(c, a, o, ctx); }));
     if (o.lips) PELT_TRY(run(creature_stage::lips, [&] { return grow_creature_lips(c, o, ctx); }));
+    if (o.face) PELT_TRY(run(creature_stage::face, [&] { return grow_creature_face(c, a, o, ctx); }));
     if (o.fur) PELT_TRY(run(creature_stage::fur, [&] { return grow_creature_fur(c, o, a.unit_scale, ctx); }));
     if (o.wrinkles) PELT_TRY(run(creature_stage::wrinkles, [&] { return grow_creature_wrinkles(c, o, ctx); }));
     c.report.total_seconds = std::chrono::duration<double>(clock::now() - t_all).count();

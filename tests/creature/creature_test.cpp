@@ -71,13 +71,27 @@ TEST(creature, builtin_path_grows_every_part) {
     ASSERT_TRUE(c->has_fur);
     EXPECT_EQ(c->shells.layer_count(), 16u);
     EXPECT_EQ(c->shells.vertex_count(), c->skin.vertex_count());
-    // No fur on the eyes, nose or mouth.
-    const pelt::region_id eye = c->find_region("eye.L");
-    ASSERT_NE(eye, pelt::no_region);
-    for (std::size_t v = 0; v < c->skin.vertex_count(); ++v)
-        if (c->skin.regions[v] == eye) {
-            EXPECT_EQ(glm::length(c->shells.offsets[v]), 0.0f) << v;
-        }
+    // No fur on the rims of the eye and mouth openings; fur on most of the eye region around them.
+    for (const char* region : {"eye.L", "mouth"}) {
+        const pelt::region_id id = c->find_region(region);
+        ASSERT_NE(id, pelt::no_region);
+        pelt::boundary_loops loops;
+        ASSERT_TRUE(pelt::find_region_loops(loops, c->skin, id).ok());
+        ASSERT_GT(loops.size(), 0u) << region;
+        for (std::size_t l = 0; l < loops.size(); ++l)
+            for (std::size_t k = 0; k < loops.loop_size(l); ++k)
+                EXPECT_EQ(glm::length(c->shells.offsets[loops.loop(l)[k]]), 0.0f) << region;
+    }
+    EXPECT_GT(c->report.fins, 0u);
+    // Eyes in the openings and the closed mouth.
+    ASSERT_TRUE(c->has_eyes);
+    EXPECT_GT(c->eye_l.ball_mesh.triangle_count(), 0u);
+    EXPECT_GT(c->eye_l.ball.center.x * c->eye_r.ball.center.x, -1.0f);
+    EXPECT_LT(c->eye_l.ball.center.x * c->eye_r.ball.center.x, 0.0f);  // one on each side
+    ASSERT_TRUE(c->has_mouth);
+    EXPECT_GT(c->mouth_cavity.triangle_count(), 0u);
+    EXPECT_GT(c->teeth.triangle_count(), 0u);
+    EXPECT_GT(c->tongue.triangle_count(), 0u);
     ASSERT_TRUE(c->has_wrinkles);
     EXPECT_GT(c->report.furrows, 0u);
     EXPECT_EQ(c->wrinkles.color().width, 128u);

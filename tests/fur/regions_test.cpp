@@ -12,7 +12,7 @@ namespace {
 
 // A grid with a square hole in the middle (the "eye"), its ring labelled eye,
 // the left columns "nose", the right columns "neck".
-pelt::mesh holed_grid(int n, std::string* names) {
+pelt::mesh holed_grid(int n, pelt::name_string* names) {
     pelt::mesh g = pelt_test::fur_grid(n);
     pelt::mesh m = g;
     m.indices.clear();
@@ -38,7 +38,7 @@ pelt::mesh holed_grid(int n, std::string* names) {
 }
 
 TEST(fur_regions, length_tint_and_rim_fade_follow_the_regions) {
-    std::string names[4];
+    pelt::name_string names[4];
     const pelt::mesh m = holed_grid(20, names);
     pelt::fur_layout_options o;
     o.rim_bare = 0.02f;
@@ -85,7 +85,7 @@ TEST(fur_regions, length_tint_and_rim_fade_follow_the_regions) {
 }
 
 TEST(fur_regions, bad_input_is_an_error) {
-    std::string names[4];
+    pelt::name_string names[4];
     pelt::mesh m = holed_grid(8, names);
     pelt::fur_layout_options o;
     o.rim_ramp = 0.0f;

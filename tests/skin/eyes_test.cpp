@@ -115,7 +115,7 @@ TEST(skin_color, colours_follow_the_regions_and_blend_at_borders) {
             m.regions.push_back(pelt::region_id(x < 4 ? 0 : 1));
         }
     for (std::uint32_t x = 0; x < 8; ++x) m.indices.insert(m.indices.end(), {x, x + 1, x + 10, x, x + 10, x + 9});
-    const std::string names[2] = {"nose", "skull"};
+    const pelt::name_string names[2] = {"nose", "skull"};
     pelt::skin_color_options o;
     o.smoothing = 0;
     pelt::vector<glm::vec3> c;

@@ -30,6 +30,7 @@
 #include "pelt/core/context.hpp"
 #include "pelt/core/image.hpp"
 #include "pelt/core/mesh.hpp"
+#include "pelt/core/name.hpp"
 #include "pelt/core/status.hpp"
 
 #include <glm/common.hpp>
@@ -91,14 +92,14 @@ struct fur_layout {
 };
 
 namespace detail {
-inline bool fur_name_starts(const std::string& name, const char* prefix) noexcept {
-    return prefix && name.compare(0, std::strlen(prefix), prefix) == 0;
+inline bool fur_name_starts(const name_string& name, const char* prefix) noexcept {
+    return prefix && std::strncmp(name.c_str(), prefix, std::strlen(prefix)) == 0;
 }
 }  // namespace detail
 
 /// The per-vertex fur layout of `skin` (positions, indices, one region label
 /// per vertex naming `region_names`).
-inline result<fur_layout> layout_fur(const mesh& skin, const std::string* region_names, std::size_t name_count,
+inline result<fur_layout> layout_fur(const mesh& skin, const name_string* region_names, std::size_t name_count,
                                      const fur_layout_options& o = {}, const context& ctx = default_context()) {
     const mesh_view view = view_of(skin);
     PELT_TRY(validate(view));

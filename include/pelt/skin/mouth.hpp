@@ -192,7 +192,7 @@ inline result<mesh> anatomy_parts_mesh(const anatomy& a, const char* key, const 
     auto ico = make_icosphere(2, ctx);
     if (!ico) return ico.error();
     for (const anatomy_part& part : a.parts) {
-        if (part.name.find(key) == std::string::npos) continue;
+        if (!std::strstr(part.name.c_str(), key)) continue;
         if (!part.mesh.indices.empty()) {
             mesh pm = part.mesh;
             if (pm.normals.size() != pm.positions.size()) PELT_TRY(compute_vertex_normals(pm, ctx));

@@ -15,6 +15,7 @@
 #include "pelt/core/context.hpp"
 #include "pelt/core/image.hpp"
 #include "pelt/core/mesh.hpp"
+#include "pelt/core/name.hpp"
 #include "pelt/core/status.hpp"
 #include "pelt/geometry/uv_raster.hpp"
 
@@ -51,7 +52,7 @@ inline const skin_region_color* default_skin_region_colors(std::size_t& count) n
 }
 
 /// One colour per skin vertex from its region label.
-inline status skin_vertex_colors(vector<glm::vec3>& out, const mesh& skin, const std::string* region_names,
+inline status skin_vertex_colors(vector<glm::vec3>& out, const mesh& skin, const name_string* region_names,
                                  std::size_t name_count, const skin_color_options& o = {},
                                  const context& ctx = default_context()) {
     const std::size_t nv = skin.vertex_count();
@@ -74,7 +75,7 @@ inline status skin_vertex_colors(vector<glm::vec3>& out, const mesh& skin, const
     vector<glm::vec3> by_label = ctx.make_vector<glm::vec3>(name_count, o.base);
     for (std::size_t r = 0; r < name_count; ++r)
         for (std::size_t i = 0; i < count; ++i)
-            if (table[i].prefix && region_names[r].compare(0, std::strlen(table[i].prefix), table[i].prefix) == 0) {
+            if (table[i].prefix && std::strncmp(region_names[r].c_str(), table[i].prefix, std::strlen(table[i].prefix)) == 0) {
                 by_label[r] = table[i].color;
                 break;
             }
@@ -102,7 +103,7 @@ inline status skin_vertex_colors(vector<glm::vec3>& out, const mesh& skin, const
 }
 
 /// The base colour map (RGBA8) of `skin` by region, painted at its UVs.
-inline status paint_skin_base_color(image_rgba8& out, const mesh& skin, const std::string* region_names,
+inline status paint_skin_base_color(image_rgba8& out, const mesh& skin, const name_string* region_names,
                                     std::size_t name_count, const skin_color_options& o = {},
                                     const context& ctx = default_context()) {
     vector<glm::vec3> colors = ctx.make_vector<glm::vec3>();

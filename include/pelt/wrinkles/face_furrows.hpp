@@ -230,6 +230,9 @@ inline status layout_face_furrows_from_regions(face_furrow_layout& out, const me
 struct face_wrinkle_options {
     std::uint32_t texture_size = 512;  ///< color map width and height
     std::uint8_t base_rgba[4] = {205, 160, 138, 255};
+    /// Optional base colour map (texture_size square, e.g. paint_skin_base_color);
+    /// replaces the plain base_rgba.
+    const image_rgba8* base_color = nullptr;
     std::uint64_t seed = 1;            ///< microstructure seed; furrow f uses seed + f
     float deviation = 0.002f;          ///< furrow lateral deviation, fraction of the texture width
     float micro_scale = 0.25f;
@@ -250,9 +253,17 @@ inline result<wrinkle_runtime> make_face_wrinkle_runtime(const face_furrow_layou
     const std::uint32_t size = o.texture_size;
     image_rgba8 base(ctx);
     base.width = base.height = size;
-    base.pixels.assign(std::size_t(size) * size * 4, 0);
-    for (std::size_t i = 0; i < std::size_t(size) * size; ++i)
-        for (int c = 0; c < 4; ++c) base.pixels[4 * i + std::size_t(c)] = o.base_rgba[c];
+    if (o.base_color) {
+        if (o.base_color->width != size || o.base_color->height != size ||
+            o.base_color->pixels.size() != std::size_t(size) * size * 4)
+            return status::error(errc::invalid_argument, "the base colour map is %ux%u, the wrinkle texture %ux%u",
+                                 o.base_color->width, o.base_color->height, size, size);
+        base.pixels.assign(o.base_color->pixels.begin(), o.base_color->pixels.end());
+    } else {
+        base.pixels.assign(std::size_t(size) * size * 4, 0);
+        for (std::size_t i = 0; i < std::size_t(size) * size; ++i)
+            for (int c = 0; c < 4; ++c) base.pixels[4 * i + std::size_t(c)] = o.base_rgba[c];
+    }
     microstructure_params mp;
     mp.width = mp.height = size;
     mp.edge_size = std::max(8.0f, float(size) / 24.0f);
