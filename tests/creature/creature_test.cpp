@@ -239,7 +239,7 @@ TEST(creature, stage_hook_sees_every_stage_in_order) {
     };
     auto c = pelt::grow_creature(*a, pelt::builtin_creature_recipe(p), o);
     ASSERT_TRUE(c);
-    const std::vector<int> expected = {0, 1, 4, 5, 6, 7, 8, 9};  // skin, (no fit), lips, fur, wrinkles
+    const std::vector<int> expected = {0, 1, 4, 5, 10, 11, 6, 7, 8, 9};  // skin, (no fit), lips, face, fur, wrinkles
     EXPECT_EQ(l.events, expected);
 }
 
