@@ -8423,6 +8423,137 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_GEOMETRY_SUBDIVISION_HPP
 // ---- end pelt/geometry/subdivision.hpp ----
+// ---- begin pelt/geometry/uv_raster.hpp ----
+// pelt/geometry/uv_raster.hpp - per-vertex colours painted into texture
+// space: every triangle of a mesh rasterized at its UVs with its vertex
+// colours interpolated (barycentric, texel centres), then dilated across
+// UV seams so bilinear and mipmapped lookups near a chart's edge read the
+// chart's own colours. Used for region-coloured skin and fur tints; the UVs
+// are taken from the mesh as given, whatever atlas made them.
+//
+// UV convention (glTF): texel (x, y), top row first, covers
+// u in [x/W, (x+1)/W), v in [y/H, (y+1)/H). Overlapping triangles: the
+// later one wins. Texels no triangle covers and dilation does not reach
+// keep `background`.
+//
+// Cost: O(W H + sum of the triangles' UV bounding boxes) plus O(padding W H)
+// for the dilation. Allocates the image (4 W H bytes) and a W H coverage
+// mask through the context.
+#ifndef PELT_GEOMETRY_UV_RASTER_HPP
+#define PELT_GEOMETRY_UV_RASTER_HPP
+
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+struct uv_raster_options {
+    std::uint32_t width = 1024, height = 1024;
+    std::uint32_t padding = 4;               ///< texels of dilation past the charts' edges, <= 64
+    glm::vec3 background{0.0f};              ///< colour of texels outside every chart
+    std::uint32_t max_size = default_max_image_size;
+};
+
+/// Paint `colors` (one linear-ish RGB in [0, 1] per vertex of `m`) into `out`
+/// (RGBA8, alpha 255) at the mesh's UVs.
+inline status rasterize_vertex_colors(image_rgba8& out, const mesh_view& m, const glm::vec3* colors,
+                                      const uv_raster_options& o = {}, const context& ctx = default_context()) {
+    PELT_TRY(validate(m));
+    if (m.uvs.size() != m.vertex_count())
+        return status::error(errc::invalid_mesh, "the mesh has %zu UVs for %zu vertices: colours are painted at the UVs",
+                             m.uvs.size(), m.vertex_count());
+    if (!colors && m.vertex_count() > 0) return status::error(errc::invalid_argument, "vertex colours are null");
+    if (o.padding > 64) return status::error(errc::invalid_argument, "padding %u exceeds 64 texels", o.padding);
+    for (std::size_t v = 0; v < m.vertex_count(); ++v) {
+        const glm::vec3 c = colors[v];
+        if (!(c.x >= 0.0f && c.x <= 1.0f && c.y >= 0.0f && c.y <= 1.0f && c.z >= 0.0f && c.z <= 1.0f))
+            return status::error(errc::invalid_argument, "colour of vertex %zu is outside [0, 1] (or NaN)", v);
+        const glm::vec2 t = m.uvs[v];
+        if (!std::isfinite(t.x) || !std::isfinite(t.y) || std::fabs(t.x) > 1e6f || std::fabs(t.y) > 1e6f)
+            return status::error(errc::invalid_mesh, "UV %zu is not finite or is beyond +-1e6", v);
+    }
+    const glm::vec3 bg = o.background;
+    if (!(bg.x >= 0.0f && bg.x <= 1.0f && bg.y >= 0.0f && bg.y <= 1.0f && bg.z >= 0.0f && bg.z <= 1.0f))
+        return status::error(errc::invalid_argument, "background colour is outside [0, 1]");
+    PELT_TRY(resize_image(out, o.width, o.height, 4, std::uint8_t(255), o.max_size));
+    const std::uint32_t w = o.width, h = o.height;
+    auto byte = [](float v) { return std::uint8_t(std::min(255.0f, std::max(0.0f, v * 255.0f + 0.5f))); };
+    vector<std::uint8_t> covered = ctx.make_vector<std::uint8_t>(std::size_t(w) * h, std::uint8_t(0));
+    for (std::size_t tri = 0; tri < m.triangle_count(); ++tri) {
+        const std::uint32_t f[3] = {m.indices[3 * tri], m.indices[3 * tri + 1], m.indices[3 * tri + 2]};
+        glm::vec2 p[3];
+        for (int k = 0; k < 3; ++k) p[k] = glm::vec2(m.uvs[f[k]].x * float(w) - 0.5f, m.uvs[f[k]].y * float(h) - 0.5f);
+        const float area = (p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[1].y - p[0].y) * (p[2].x - p[0].x);
+        if (!(std::fabs(area) > 1e-12f)) continue;
+        const float inv = 1.0f / area;
+        const float minx = std::max(0.0f, std::min({p[0].x, p[1].x, p[2].x}));
+        const float maxx = std::min(float(w - 1), std::max({p[0].x, p[1].x, p[2].x}));
+        const float miny = std::max(0.0f, std::min({p[0].y, p[1].y, p[2].y}));
+        const float maxy = std::min(float(h - 1), std::max({p[0].y, p[1].y, p[2].y}));
+        if (!(minx <= maxx && miny <= maxy)) continue;
+        const glm::vec3 c0 = colors[f[0]], c1 = colors[f[1]], c2 = colors[f[2]];
+        for (std::int64_t y = std::int64_t(std::ceil(miny)); y <= std::int64_t(std::floor(maxy)); ++y)
+            for (std::int64_t x = std::int64_t(std::ceil(minx)); x <= std::int64_t(std::floor(maxx)); ++x) {
+                const glm::vec2 q{static_cast<float>(x), static_cast<float>(y)};
+                const float b1 = ((q.x - p[0].x) * (p[2].y - p[0].y) - (q.y - p[0].y) * (p[2].x - p[0].x)) * inv;
+                const float b2 = ((p[1].x - p[0].x) * (q.y - p[0].y) - (p[1].y - p[0].y) * (q.x - p[0].x)) * inv;
+                const float b0 = 1.0f - b1 - b2;
+                const float eps = -1e-4f;
+                if (b0 < eps || b1 < eps || b2 < eps) continue;
+                const glm::vec3 c = b0 * c0 + b1 * c1 + b2 * c2;
+                std::uint8_t* px = out.at(std::uint32_t(x), std::uint32_t(y));
+                px[0] = byte(c.x);
+                px[1] = byte(c.y);
+                px[2] = byte(c.z);
+                covered[std::size_t(y) * w + std::size_t(x)] = 1;
+            }
+    }
+    // Dilation: an uncovered texel takes the mean of its covered 4-neighbours.
+    vector<std::uint8_t> next = ctx.make_vector<std::uint8_t>();
+    for (std::uint32_t pass = 0; pass < o.padding; ++pass) {
+        next.assign(covered.begin(), covered.end());
+        bool changed = false;
+        for (std::uint32_t y = 0; y < h; ++y)
+            for (std::uint32_t x = 0; x < w; ++x) {
+                if (covered[std::size_t(y) * w + x]) continue;
+                unsigned sum[3] = {0, 0, 0}, n = 0;
+                const std::int64_t nb[4][2] = {{-1, 0}, {1, 0}, {0, -1}, {0, 1}};
+                for (const auto& d : nb) {
+                    const std::int64_t nx = std::int64_t(x) + d[0], ny = std::int64_t(y) + d[1];
+                    if (nx < 0 || ny < 0 || nx >= std::int64_t(w) || ny >= std::int64_t(h)) continue;
+                    if (covered[std::size_t(ny) * w + std::size_t(nx)] != 1) continue;
+                    const std::uint8_t* q = out.at(std::uint32_t(nx), std::uint32_t(ny));
+                    for (int k = 0; k < 3; ++k) sum[k] += q[k];
+                    ++n;
+                }
+                if (!n) continue;
+                std::uint8_t* px = out.at(x, y);
+                for (int k = 0; k < 3; ++k) px[k] = std::uint8_t((sum[k] + n / 2) / n);
+                next[std::size_t(y) * w + x] = 2;  // covered from this pass on
+                changed = true;
+            }
+        for (std::uint8_t& c : next)
+            if (c == 2) c = 1;
+        covered.swap(next);
+        if (!changed) break;
+    }
+    const std::uint8_t b[3] = {byte(bg.x), byte(bg.y), byte(bg.z)};
+    for (std::size_t i = 0; i < covered.size(); ++i)
+        if (!covered[i])
+            for (int k = 0; k < 3; ++k) out.pixels[4 * i + std::size_t(k)] = b[k];
+    return status::success();
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_GEOMETRY_UV_RASTER_HPP
+// ---- end pelt/geometry/uv_raster.hpp ----
 
 // ---- begin pelt/anatomy/anatomy.hpp ----
 // pelt/anatomy/anatomy.hpp - the anatomy a skin grows from, after
@@ -11101,6 +11232,36 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_SKIN_BOTTOM_UP_HPP
 // ---- end pelt/skin/bottom_up.hpp ----
+// ---- begin pelt/skin/eyes.hpp ----
+// pelt/skin/eyes.hpp - eyeballs that fill the skin's eye openings: a sphere
+// mesh centred on the anatomy's eye, sized to meet the eyelid rim, with a
+// small procedural texture (sclera, iris fibres, limbal ring, pupil) for a
+// glossy PBR material whose low roughness gives the wet highlight.
+//
+// Geometry. The anatomy's eye sphere (centre c, radius r) places the ball.
+// Its radius grows to the 90th percentile of the distances from c to the rim
+// vertices (clamped to [r, max_growth r]), so the lids close on the ball
+// instead of leaving a dark slit between skin and eye. The gaze g (the pole the
+// iris is painted around) is the direction from c to the rim's centroid,
+// blended with the creature's forward direction (`gaze_forward`): the ball
+// looks out of its opening. The ball is a geodesic sphere (`subdivisions`
+// Loop levels of an icosahedron) and rigid: an engine animates it with its
+// centre as the pivot (eye_part::ball), which is why it is a separate mesh
+// and not part of the skin.
+//
+// Texture mapping. Azimuthal equidistant around g: a direction at polar angle
+// theta from g and azimuth phi maps to uv = 0.5 + 0.5 (theta / pi)(cos phi,
+// sin phi), so the iris is a disc in the middle of the texture and the only
+// singular point is the back pole, inside the head. The texture paints, by
+// polar angle: pupil (theta < pupil_angle), iris (radial fibres from a seeded
+// hash of the azimuth, darker toward the limbal ring), sclera (faint
+// pinkening toward the back).
+//
+// Cost: O(4^subdivisions) vertices per ball, O(rim) for the fit, O(S^2) for
+// the texture. Allocates the mesh and the image through the context.
+#ifndef PELT_SKIN_EYES_HPP
+#define PELT_SKIN_EYES_HPP
+
 // ---- begin pelt/skin/initial_skin.hpp ----
 // pelt/skin/initial_skin.hpp - an enclosing starting skin for the warm towel:
 // a subdivided icosahedron (geodesic sphere), optionally stretched into the
@@ -11222,6 +11383,195 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_SKIN_INITIAL_SKIN_HPP
 // ---- end pelt/skin/initial_skin.hpp ----
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+struct eye_options {
+    glm::vec3 forward{0.0f, 0.0f, 1.0f};  ///< creature forward (+z, the anatomy convention)
+    float gaze_forward = 0.35f;           ///< 0: look out of the opening, 1: straight forward
+    float max_growth = 1.4f;              ///< the ball grows at most to this times the anatomy radius, >= 1
+    int subdivisions = 3;                 ///< icosphere levels, 0..6 (3: 1280 triangles)
+    std::uint32_t texture_size = 256;     ///< eye texture side, 16..4096
+    float pupil_angle = 0.34f;            ///< radians from the gaze pole, (0, iris_angle)
+    float iris_angle = 0.88f;             ///< radians, (pupil_angle, pi/2]
+    glm::vec3 pupil_color{0.015f, 0.012f, 0.010f};
+    glm::vec3 iris_color{0.42f, 0.24f, 0.08f};
+    glm::vec3 sclera_color{0.90f, 0.86f, 0.80f};
+    std::uint64_t seed = 1;               ///< iris fibres
+};
+
+/// One eyeball: its mesh (positions, normals, uvs), the sphere it is, its gaze.
+struct eye_part {
+    mesh ball_mesh;
+    sphere ball;
+    glm::vec3 gaze{0.0f, 0.0f, 1.0f};
+
+    explicit eye_part(const context& ctx = default_context()) : ball_mesh(ctx) {}
+};
+
+namespace detail {
+inline bool eye_finite(const glm::vec3& v) noexcept {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+inline status check_eye_options(const eye_options& o) {
+    if (!eye_finite(o.forward) || !(glm::length(o.forward) > 1e-12f))
+        return status::error(errc::invalid_argument, "eye forward direction must be finite and non-zero");
+    if (!(o.gaze_forward >= 0.0f && o.gaze_forward <= 1.0f))
+        return status::error(errc::invalid_argument, "gaze_forward must lie in [0, 1], got %g", double(o.gaze_forward));
+    if (!(o.max_growth >= 1.0f && o.max_growth <= 4.0f))
+        return status::error(errc::invalid_argument, "max_growth must lie in [1, 4], got %g", double(o.max_growth));
+    if (o.subdivisions < 0 || o.subdivisions > 6)
+        return status::error(errc::invalid_argument, "eye subdivisions must lie in [0, 6], got %d", o.subdivisions);
+    if (o.texture_size < 16 || o.texture_size > 4096)
+        return status::error(errc::invalid_argument, "eye texture size must lie in [16, 4096], got %u", o.texture_size);
+    if (!(o.pupil_angle > 0.0f && o.pupil_angle < o.iris_angle && o.iris_angle <= 1.5707964f))
+        return status::error(errc::invalid_argument,
+                             "eye angles need 0 < pupil_angle (%g) < iris_angle (%g) <= pi/2", double(o.pupil_angle),
+                             double(o.iris_angle));
+    const glm::vec3 c[3] = {o.pupil_color, o.iris_color, o.sclera_color};
+    for (const glm::vec3& v : c)
+        if (!(v.x >= 0.0f && v.x <= 1.0f && v.y >= 0.0f && v.y <= 1.0f && v.z >= 0.0f && v.z <= 1.0f))
+            return status::error(errc::invalid_argument, "eye colors must lie in [0, 1]");
+    return status::success();
+}
+
+/// uv of a unit direction d around gaze g (azimuthal equidistant), with a
+/// tangent frame (t, b) completing g.
+inline glm::vec2 eye_uv(const glm::vec3& d, const glm::vec3& g, const glm::vec3& t, const glm::vec3& b) noexcept {
+    const float cos_theta = std::min(1.0f, std::max(-1.0f, glm::dot(d, g)));
+    const float theta = std::acos(cos_theta);
+    const float x = glm::dot(d, t), y = glm::dot(d, b);
+    const float l = std::sqrt(x * x + y * y);
+    const float r = 0.5f * theta / 3.14159265f;
+    if (!(l > 1e-12f)) return glm::vec2(0.5f + (cos_theta < 0.0f ? r : 0.0f), 0.5f);
+    return glm::vec2(0.5f + r * x / l, 0.5f + r * y / l);
+}
+
+inline float eye_smoothstep(float e0, float e1, float x) noexcept {
+    const float t = std::min(1.0f, std::max(0.0f, (x - e0) / (e1 - e0)));
+    return t * t * (3.0f - 2.0f * t);
+}
+}  // namespace detail
+
+/// The eyeball for the anatomy eye `eye` in the opening whose rim vertices are
+/// `rim` (may be empty: the ball keeps the anatomy radius and looks forward).
+inline result<eye_part> make_eye(const sphere& eye, const glm::vec3* rim, std::size_t rim_count,
+                                 const eye_options& o = {}, const context& ctx = default_context()) {
+    PELT_TRY(detail::check_eye_options(o));
+    if (!detail::eye_finite(eye.center) || !std::isfinite(eye.radius) || !(eye.radius > 0.0f))
+        return status::error(errc::invalid_argument, "eye sphere must have a finite centre and a radius > 0 (got %g)",
+                             double(eye.radius));
+    if (rim_count > 0 && !rim) return status::error(errc::invalid_argument, "eye rim points are null");
+    const glm::vec3 forward = glm::normalize(o.forward);
+    eye_part e(ctx);
+    e.ball = eye;
+    glm::vec3 gaze = forward;
+    if (rim_count > 0) {
+        vector<float> d = ctx.make_vector<float>(rim_count);
+        glm::dvec3 sum(0.0);
+        for (std::size_t i = 0; i < rim_count; ++i) {
+            if (!detail::eye_finite(rim[i]))
+                return status::error(errc::invalid_argument, "eye rim point %zu is not finite", i);
+            d[i] = glm::length(rim[i] - eye.center);
+            sum += glm::dvec3(rim[i]);
+        }
+        std::nth_element(d.begin(), d.begin() + std::ptrdiff_t((rim_count * 9) / 10), d.end());
+        e.ball.radius = std::min(eye.radius * o.max_growth, std::max(eye.radius, d[(rim_count * 9) / 10]));
+        const glm::vec3 out = glm::vec3(sum / double(rim_count)) - eye.center;
+        const float ol = glm::length(out);
+        if (ol > 1e-6f * eye.radius) {
+            const glm::vec3 g = glm::normalize((1.0f - o.gaze_forward) * (out / ol) + o.gaze_forward * forward);
+            if (detail::eye_finite(g)) gaze = g;
+        }
+    }
+    e.gaze = gaze;
+    auto ico = make_icosphere(o.subdivisions, ctx);
+    if (!ico) return ico.error();
+    e.ball_mesh = std::move(*ico);
+    const glm::vec3 helper = std::fabs(gaze.y) < 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(1, 0, 0);
+    const glm::vec3 t = glm::normalize(glm::cross(helper, gaze));
+    const glm::vec3 b = glm::cross(gaze, t);
+    e.ball_mesh.uvs.resize(e.ball_mesh.positions.size());
+    for (std::size_t v = 0; v < e.ball_mesh.positions.size(); ++v) {
+        const glm::vec3 n = e.ball_mesh.positions[v];  // unit
+        e.ball_mesh.uvs[v] = detail::eye_uv(n, gaze, t, b);
+        e.ball_mesh.normals[v] = n;
+        e.ball_mesh.positions[v] = e.ball.center + e.ball.radius * n;
+    }
+    // The back pole's triangles would span the whole texture rim: give their
+    // vertices the sclera at the rim instead (they are inside the head).
+    for (std::size_t k = 0; k + 2 < e.ball_mesh.indices.size(); k += 3) {
+        glm::vec2 uv[3];
+        for (int j = 0; j < 3; ++j) uv[j] = e.ball_mesh.uvs[e.ball_mesh.indices[k + std::size_t(j)]];
+        const float span = std::max({glm::length(uv[0] - uv[1]), glm::length(uv[1] - uv[2]), glm::length(uv[2] - uv[0])});
+        if (span > 0.25f)
+            for (int j = 0; j < 3; ++j) {
+                glm::vec2& w = e.ball_mesh.uvs[e.ball_mesh.indices[k + std::size_t(j)]];
+                const glm::vec2 r = w - glm::vec2(0.5f);
+                const float l = glm::length(r);
+                w = l > 1e-6f ? glm::vec2(0.5f) + r * (0.49f / l) : glm::vec2(0.99f, 0.5f);
+            }
+    }
+    return e;
+}
+
+/// The eye texture (RGBA8, alpha 255) for the mapping above.
+inline status make_eye_texture(image_rgba8& out, const eye_options& o = {}, const context& ctx = default_context()) {
+    (void)ctx;
+    PELT_TRY(detail::check_eye_options(o));
+    PELT_TRY(resize_image(out, o.texture_size, o.texture_size, 4, std::uint8_t(255)));
+    // Iris fibres: 96 azimuth bins of seeded brightness, interpolated.
+    constexpr int bins = 96;
+    float fibre[bins];
+    splitmix64 rng(splitmix64_stream_seed(o.seed, 0xE7E));
+    for (float& f : fibre) f = 0.7f + 0.6f * rng.next_float();
+    const float s = float(o.texture_size);
+    const float pi = 3.14159265f;
+    for (std::uint32_t y = 0; y < o.texture_size; ++y)
+        for (std::uint32_t x = 0; x < o.texture_size; ++x) {
+            const float dx = (float(x) + 0.5f) / s - 0.5f, dy = (float(y) + 0.5f) / s - 0.5f;
+            const float theta = 2.0f * pi * std::sqrt(dx * dx + dy * dy);
+            const float phi = std::atan2(dy, dx);
+            float a = (phi + pi) / (2.0f * pi) * float(bins);
+            const int i0 = int(std::floor(a)) % bins;
+            a -= std::floor(a);
+            const float fib = fibre[i0] * (1.0f - a) + fibre[(i0 + 1) % bins] * a;
+            const float radial = (theta - o.pupil_angle) / (o.iris_angle - o.pupil_angle);  // 0 at the pupil, 1 at the limbus
+            glm::vec3 iris = o.iris_color * fib * (1.15f - 0.35f * radial);
+            iris *= 1.0f - 0.55f * detail::eye_smoothstep(0.75f, 1.0f, radial);           // limbal ring
+            iris += (o.iris_color * 1.6f - iris) * 0.25f * detail::eye_smoothstep(0.25f, 0.0f, radial);  // collarette
+            const glm::vec3 back = o.sclera_color * glm::vec3(1.0f, 0.82f, 0.80f);
+            const glm::vec3 sclera = o.sclera_color + (back - o.sclera_color) * detail::eye_smoothstep(1.2f, 2.6f, theta);
+            const float to_iris = detail::eye_smoothstep(o.pupil_angle - 0.02f, o.pupil_angle + 0.02f, theta);
+            const float to_sclera = detail::eye_smoothstep(o.iris_angle - 0.015f, o.iris_angle + 0.015f, theta);
+            glm::vec3 c = o.pupil_color + (iris - o.pupil_color) * to_iris;
+            c = c + (sclera - c) * to_sclera;
+            std::uint8_t* p = out.at(x, y);
+            for (int k = 0; k < 3; ++k) p[k] = std::uint8_t(std::min(255.0f, std::max(0.0f, c[k] * 255.0f + 0.5f)));
+            p[3] = 255;
+        }
+    return status::success();
+}
+
+inline result<image_rgba8> make_eye_texture(const eye_options& o = {}, const context& ctx = default_context()) {
+    image_rgba8 img(ctx);
+    PELT_TRY(make_eye_texture(img, o, ctx));
+    return img;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_SKIN_EYES_HPP
+// ---- end pelt/skin/eyes.hpp ----
 // ---- begin pelt/skin/lips.hpp ----
 // pelt/skin/lips.hpp - lips grown along the mouth opening of a skin.
 //
@@ -11557,6 +11907,223 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_SKIN_LIPS_HPP
 // ---- end pelt/skin/lips.hpp ----
+// ---- begin pelt/skin/mouth.hpp ----
+// pelt/skin/mouth.hpp - the inside of a closed mouth: a cavity mesh behind the
+// skin's mouth opening, so that nothing looks through the head, and the
+// teeth and tongue of the anatomy as meshes to draw in it.
+//
+// Cavity. A pouch swept from the mouth's boundary loop into the head. With c
+// the loop's centroid and, for a loop vertex p, d = p - c, ring t in [0, 1]
+// (t = 0 is the loop itself) holds
+//     q(t) = c + g(t) d + H sin(pi t) s(p) up - D sin(pi t / 2) forward,
+//     g(t) = cos(pi t / 2),
+// where s(p) in [-1, 1] is how high p lies on the loop (upper lip +1, lower
+// lip -1, saturating at half the loop's vertical half-extent), D = depth x the
+// loop's extent along `forward` and H = height x its lateral half-extent: the
+// rim follows the opening exactly, the pouch opens into a cavity as tall as
+// 2H (palate and floor) and closes at the apex c - D forward. Normals point
+// into the cavity (it is seen from inside, through the opening); draw it
+// double sided. UV: u along the loop (ping-pong, continuous), v = t.
+//
+// Teeth and tongue. Anatomy parts are matched by name: a part whose name
+// contains "teeth" or "tooth" gives the teeth, "tongue" the tongue; each
+// part's triangle mesh is copied, its spheres and capsules are meshed (a
+// capsule as a cylinder with hemispherical caps). They are rigid: an engine
+// moves them with the jaw.
+//
+// Cost: O(L R) cavity vertices for L loop vertices and R rings; O(parts) to
+// mesh the teeth and tongue. Allocates the meshes through the context.
+#ifndef PELT_SKIN_MOUTH_HPP
+#define PELT_SKIN_MOUTH_HPP
+
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+PELT_NAMESPACE_BEGIN
+
+struct mouth_options {
+    glm::vec3 up{0.0f, 1.0f, 0.0f};       ///< creature up (+y)
+    glm::vec3 forward{0.0f, 0.0f, 1.0f};  ///< out of the snout (+z)
+    float depth = 0.6f;    ///< D as a fraction of the loop's extent along forward, (0, 4]
+    float height = 0.35f;  ///< H as a fraction of the loop's lateral half-extent, [0, 2]
+    int rings = 8;         ///< R rings after the rim, 2..256
+};
+
+namespace detail {
+inline bool mouth_finite(const glm::vec3& v) noexcept {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+}  // namespace detail
+
+/// The cavity behind the mouth opening `loop` (indices into skin.positions, a
+/// closed loop in order, e.g. the loop the lips were grown on).
+inline result<mesh> make_mouth_cavity(const mesh& skin, const std::uint32_t* loop, std::size_t loop_size,
+                                      const mouth_options& o = {}, const context& ctx = default_context()) {
+    if (!loop && loop_size) return status::error(errc::invalid_argument, "mouth loop pointer is null");
+    if (loop_size < 3)
+        return status::error(errc::invalid_argument, "a mouth loop needs at least 3 vertices, got %zu", loop_size);
+    if (!(o.depth > 0.0f && o.depth <= 4.0f))
+        return status::error(errc::invalid_argument, "mouth depth must lie in (0, 4], got %g", double(o.depth));
+    if (!(o.height >= 0.0f && o.height <= 2.0f))
+        return status::error(errc::invalid_argument, "mouth height must lie in [0, 2], got %g", double(o.height));
+    if (o.rings < 2 || o.rings > 256)
+        return status::error(errc::invalid_argument, "mouth rings must lie in [2, 256], got %d", o.rings);
+    if (!detail::mouth_finite(o.up) || !detail::mouth_finite(o.forward) || !(glm::length(o.up) > 1e-12f) ||
+        !(glm::length(o.forward) > 1e-12f))
+        return status::error(errc::invalid_argument, "mouth up and forward directions must be finite and non-zero");
+    glm::vec3 fwd = glm::normalize(o.forward);
+    glm::vec3 up = o.up - fwd * glm::dot(o.up, fwd);
+    if (!(glm::length(up) > 1e-6f))
+        return status::error(errc::invalid_argument, "mouth up and forward directions are parallel");
+    up = glm::normalize(up);
+    const glm::vec3 lat = glm::cross(up, fwd);
+
+    vector<glm::vec3> p = ctx.make_vector<glm::vec3>(loop_size);
+    glm::dvec3 sum(0.0);
+    for (std::size_t i = 0; i < loop_size; ++i) {
+        if (loop[i] >= skin.vertex_count())
+            return status::error(errc::invalid_argument, "mouth loop entry %zu is vertex %u, the skin has %zu vertices", i,
+                                 loop[i], skin.vertex_count());
+        p[i] = skin.positions[loop[i]];
+        if (!detail::mouth_finite(p[i]))
+            return status::error(errc::invalid_mesh, "mouth loop vertex %u has a non-finite coordinate", loop[i]);
+        sum += glm::dvec3(p[i]);
+    }
+    const glm::vec3 c = glm::vec3(sum / double(loop_size));
+    float f0 = 1e30f, f1 = -1e30f, u_half = 0.0f, l_half = 0.0f;
+    for (const glm::vec3& q : p) {
+        const glm::vec3 d = q - c;
+        f0 = std::min(f0, glm::dot(d, fwd));
+        f1 = std::max(f1, glm::dot(d, fwd));
+        u_half = std::max(u_half, std::fabs(glm::dot(d, up)));
+        l_half = std::max(l_half, std::fabs(glm::dot(d, lat)));
+    }
+    const float extent = std::max(f1 - f0, std::max(u_half, l_half));
+    if (!(extent > 0.0f)) return status::error(errc::degenerate_input, "the mouth loop's vertices coincide");
+    const float depth = o.depth * std::max(f1 - f0, 0.5f * l_half);
+    const float height = o.height * l_half;
+    const float s_scale = u_half > 0.0f ? 2.0f / u_half : 0.0f;  // saturate at half the vertical half-extent
+
+    const std::size_t n = loop_size, rings = std::size_t(o.rings);
+    mesh m(ctx);
+    m.positions.reserve(n * rings + 1);
+    m.uvs.reserve(n * rings + 1);
+    const float pi = 3.14159265f;
+    for (std::size_t r = 0; r < rings; ++r) {
+        const float t = float(r) / float(rings);
+        const float g = std::cos(0.5f * pi * t), bulge = height * std::sin(pi * t), back = depth * std::sin(0.5f * pi * t);
+        for (std::size_t i = 0; i < n; ++i) {
+            const glm::vec3 d = p[i] - c;
+            const float s = std::min(1.0f, std::max(-1.0f, glm::dot(d, up) * s_scale));
+            m.positions.push_back(r == 0 ? p[i] : c + g * d + (bulge * s) * up - back * fwd);
+            m.uvs.push_back(glm::vec2(1.0f - std::fabs(2.0f * float(i) / float(n) - 1.0f), t));
+        }
+    }
+    const std::uint32_t apex = std::uint32_t(m.positions.size());
+    m.positions.push_back(c - depth * fwd);
+    m.uvs.push_back(glm::vec2(0.5f, 1.0f));
+    for (std::size_t r = 0; r + 1 < rings; ++r)
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::uint32_t a = std::uint32_t(r * n + i), b = std::uint32_t(r * n + (i + 1) % n);
+            const std::uint32_t a1 = a + std::uint32_t(n), b1 = b + std::uint32_t(n);
+            const std::uint32_t tri[6] = {a, b, b1, a, b1, a1};
+            m.indices.insert(m.indices.end(), tri, tri + 6);
+        }
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::uint32_t a = std::uint32_t((rings - 1) * n + i), b = std::uint32_t((rings - 1) * n + (i + 1) % n);
+        const std::uint32_t tri[3] = {a, b, apex};
+        m.indices.insert(m.indices.end(), tri, tri + 3);
+    }
+    // Normals into the cavity: flip the winding when the mean normal of the
+    // triangles points away from the pouch's axis point.
+    const glm::vec3 inside = c - 0.5f * depth * fwd;
+    double facing = 0.0;
+    for (std::size_t k = 0; k < m.indices.size(); k += 3) {
+        const glm::vec3 a = m.positions[m.indices[k]], b = m.positions[m.indices[k + 1]], q = m.positions[m.indices[k + 2]];
+        facing += double(glm::dot(glm::cross(b - a, q - a), inside - (a + b + q) / 3.0f));
+    }
+    if (facing < 0.0)
+        for (std::size_t k = 0; k < m.indices.size(); k += 3) std::swap(m.indices[k + 1], m.indices[k + 2]);
+    PELT_TRY(compute_vertex_normals(m, ctx));
+    return m;
+}
+
+/// Append a capsule (cylinder with hemispherical caps) to `m`.
+inline void append_capsule_mesh(mesh& m, const capsule& c, int sides = 12, int cap_rings = 4) {
+    const glm::vec3 axis = c.b - c.a;
+    const float len = glm::length(axis);
+    const glm::vec3 z = len > 1e-12f ? axis / len : glm::vec3(0, 1, 0);
+    const glm::vec3 x = glm::normalize(std::fabs(z.x) < 0.9f ? glm::cross(z, glm::vec3(1, 0, 0)) : glm::cross(z, glm::vec3(0, 1, 0)));
+    const glm::vec3 y = glm::cross(z, x);
+    const std::uint32_t base = std::uint32_t(m.positions.size());
+    const int rows = 2 * cap_rings + 2;  // cap at a (cap_rings + 1 rows), cap at b (cap_rings + 1 rows)
+    const float pi = 3.14159265f;
+    for (int r = 0; r < rows; ++r) {
+        const bool top = r > cap_rings;
+        const int k = top ? r - 1 : r;
+        const float phi = -0.5f * pi + pi * float(k) / float(2 * cap_rings);
+        const glm::vec3 centre = top ? c.b : c.a;
+        for (int s = 0; s < sides; ++s) {
+            const float th = 2.0f * pi * float(s) / float(sides);
+            const glm::vec3 n = std::cos(phi) * (std::cos(th) * x + std::sin(th) * y) + std::sin(phi) * z;
+            m.positions.push_back(centre + c.radius * n);
+            m.normals.push_back(n);
+        }
+    }
+    for (int r = 0; r + 1 < rows; ++r)
+        for (int s = 0; s < sides; ++s) {
+            const std::uint32_t a0 = base + std::uint32_t(r * sides + s), a1 = base + std::uint32_t(r * sides + (s + 1) % sides);
+            const std::uint32_t b0 = a0 + std::uint32_t(sides), b1 = a1 + std::uint32_t(sides);
+            const std::uint32_t t[6] = {a0, a1, b1, a0, b1, b0};
+            m.indices.insert(m.indices.end(), t, t + 6);
+        }
+}
+
+/// The meshes of every anatomy part whose name contains `key` (meshes copied,
+/// spheres and capsules meshed), as one mesh with normals. Empty when no
+/// part matches.
+inline result<mesh> anatomy_parts_mesh(const anatomy& a, const char* key, const context& ctx = default_context()) {
+    if (!key || !*key) return status::error(errc::invalid_argument, "no part name to look for");
+    mesh out(ctx);
+    auto ico = make_icosphere(2, ctx);
+    if (!ico) return ico.error();
+    for (const anatomy_part& part : a.parts) {
+        if (!std::strstr(part.name.c_str(), key)) continue;
+        if (!part.mesh.indices.empty()) {
+            mesh pm = part.mesh;
+            if (pm.normals.size() != pm.positions.size()) PELT_TRY(compute_vertex_normals(pm, ctx));
+            const std::uint32_t base = std::uint32_t(out.positions.size());
+            out.positions.insert(out.positions.end(), pm.positions.begin(), pm.positions.end());
+            out.normals.insert(out.normals.end(), pm.normals.begin(), pm.normals.end());
+            for (std::uint32_t i : pm.indices) out.indices.push_back(base + i);
+        }
+        for (const sphere& s : part.spheres) {
+            const std::uint32_t base = std::uint32_t(out.positions.size());
+            for (std::size_t v = 0; v < ico->vertex_count(); ++v) {
+                out.positions.push_back(s.center + s.radius * ico->positions[v]);
+                out.normals.push_back(ico->normals[v]);
+            }
+            for (std::uint32_t i : ico->indices) out.indices.push_back(base + i);
+        }
+        for (const capsule& c : part.capsules) append_capsule_mesh(out, c);
+    }
+    for (const glm::vec3& q : out.positions)
+        if (!detail::mouth_finite(q))
+            return status::error(errc::invalid_mesh, "a part named like '%s' has a non-finite coordinate", key);
+    return out;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_SKIN_MOUTH_HPP
+// ---- end pelt/skin/mouth.hpp ----
 // ---- begin pelt/skin/remesh_skin.hpp ----
 // pelt/skin/remesh_skin.hpp - remesh a fitted skin against its anatomy and
 // check the fit's guarantees again.
@@ -11843,6 +12410,119 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_SKIN_REMESH_SKIN_HPP
 // ---- end pelt/skin/remesh_skin.hpp ----
+// ---- begin pelt/skin/skin_color.hpp ----
+// pelt/skin/skin_color.hpp - the skin's base colour by region: a colour per
+// region (matched on region-name prefixes: a darker muzzle, darker skin
+// around the eyes, a pinker ear root, a dark nose), blended across region
+// borders by neighbour averaging, and painted into texture space at the
+// skin's UVs (rasterize_vertex_colors). The wrinkle runtime embosses its
+// furrows into this map, so the furrows have tone to darken and lighten.
+//
+// Cost: O(V + F) per smoothing pass plus the rasterization (see
+// pelt/geometry/uv_raster.hpp). Allocates the per-vertex colours, O(V)
+// scratch and the image through the context.
+#ifndef PELT_SKIN_SKIN_COLOR_HPP
+#define PELT_SKIN_SKIN_COLOR_HPP
+
+
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cstddef>
+#include <cstring>
+#include <string>
+
+PELT_NAMESPACE_BEGIN
+
+struct skin_region_color {
+    const char* prefix = "";
+    glm::vec3 color{0.8f, 0.63f, 0.54f};
+};
+
+struct skin_color_options {
+    glm::vec3 base{0.80f, 0.63f, 0.54f};        ///< regions no entry names
+    const skin_region_color* regions = nullptr;  ///< null: the built-in dog's table
+    std::size_t region_count = 0;
+    int smoothing = 4;                           ///< neighbour-averaging passes, 0..64
+    uv_raster_options raster{};                  ///< size and padding of the map
+};
+
+inline const skin_region_color* default_skin_region_colors(std::size_t& count) noexcept {
+    static const skin_region_color table[] = {
+        {"nose", {0.22f, 0.17f, 0.16f}},   {"muzzle", {0.70f, 0.52f, 0.47f}}, {"mouth", {0.62f, 0.42f, 0.40f}},
+        {"lip", {0.45f, 0.30f, 0.30f}},    {"jaw", {0.74f, 0.57f, 0.50f}},    {"eye", {0.52f, 0.38f, 0.35f}},
+        {"ear", {0.90f, 0.60f, 0.57f}},    {"neck", {0.83f, 0.67f, 0.58f}},
+    };
+    count = sizeof(table) / sizeof(table[0]);
+    return table;
+}
+
+/// One colour per skin vertex from its region label.
+inline status skin_vertex_colors(vector<glm::vec3>& out, const mesh& skin, const name_string* region_names,
+                                 std::size_t name_count, const skin_color_options& o = {},
+                                 const context& ctx = default_context()) {
+    const std::size_t nv = skin.vertex_count();
+    if (!skin.regions.empty() && skin.regions.size() != nv)
+        return status::error(errc::invalid_argument, "the skin has %zu region labels for %zu vertices",
+                             skin.regions.size(), nv);
+    if (name_count > 0 && !region_names) return status::error(errc::invalid_argument, "region names are null");
+    if (o.smoothing < 0 || o.smoothing > 64)
+        return status::error(errc::invalid_argument, "smoothing must lie in [0, 64], got %d", o.smoothing);
+    std::size_t count = o.region_count;
+    const skin_region_color* table = o.regions ? o.regions : default_skin_region_colors(count);
+    auto in01 = [](const glm::vec3& c) {
+        return c.x >= 0.0f && c.x <= 1.0f && c.y >= 0.0f && c.y <= 1.0f && c.z >= 0.0f && c.z <= 1.0f;
+    };
+    if (!in01(o.base)) return status::error(errc::invalid_argument, "base skin colour is outside [0, 1]");
+    for (std::size_t i = 0; i < count; ++i)
+        if (!in01(table[i].color))
+            return status::error(errc::invalid_argument, "skin colour %zu ('%s') is outside [0, 1]", i,
+                                 table[i].prefix ? table[i].prefix : "");
+    vector<glm::vec3> by_label = ctx.make_vector<glm::vec3>(name_count, o.base);
+    for (std::size_t r = 0; r < name_count; ++r)
+        for (std::size_t i = 0; i < count; ++i)
+            if (table[i].prefix && std::strncmp(region_names[r].c_str(), table[i].prefix, std::strlen(table[i].prefix)) == 0) {
+                by_label[r] = table[i].color;
+                break;
+            }
+    out.assign(nv, o.base);
+    for (std::size_t v = 0; v < nv && !skin.regions.empty(); ++v)
+        if (skin.regions[v] < name_count) out[v] = by_label[skin.regions[v]];
+    vector<glm::vec3> sum = ctx.make_vector<glm::vec3>(nv);
+    vector<float> weight = ctx.make_vector<float>(nv);
+    for (int pass = 0; pass < o.smoothing; ++pass) {
+        std::fill(sum.begin(), sum.end(), glm::vec3(0.0f));
+        std::fill(weight.begin(), weight.end(), 0.0f);
+        for (std::size_t k = 0; k + 2 < skin.indices.size(); k += 3)
+            for (int j = 0; j < 3; ++j) {
+                const std::uint32_t a = skin.indices[k + std::size_t(j)], b = skin.indices[k + std::size_t((j + 1) % 3)];
+                if (a >= nv || b >= nv) return status::error(errc::invalid_mesh, "skin index out of range");
+                sum[a] += out[b];
+                sum[b] += out[a];
+                weight[a] += 1.0f;
+                weight[b] += 1.0f;
+            }
+        for (std::size_t v = 0; v < nv; ++v)
+            if (weight[v] > 0.0f) out[v] = 0.5f * out[v] + 0.5f * sum[v] / weight[v];
+    }
+    return status::success();
+}
+
+/// The base colour map (RGBA8) of `skin` by region, painted at its UVs.
+inline status paint_skin_base_color(image_rgba8& out, const mesh& skin, const name_string* region_names,
+                                    std::size_t name_count, const skin_color_options& o = {},
+                                    const context& ctx = default_context()) {
+    vector<glm::vec3> colors = ctx.make_vector<glm::vec3>();
+    PELT_TRY(skin_vertex_colors(colors, skin, region_names, name_count, o, ctx));
+    uv_raster_options ro = o.raster;
+    ro.background = o.base;
+    return rasterize_vertex_colors(out, view_of(skin), colors.data(), ro, ctx);
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_SKIN_SKIN_COLOR_HPP
+// ---- end pelt/skin/skin_color.hpp ----
 // ---- begin pelt/skin/warm_towel.hpp ----
 // pelt/skin/warm_towel.hpp - the "warm towel" fit of a skin onto its anatomy.
 //
@@ -13657,6 +14337,13 @@ struct strand_map_options {
     strand_coat undercoat{0.2f, 0.55f, 0.4f, 1.0f, 0.6f, {0.42f, 0.30f, 0.19f}, 0.15f};
     std::uint32_t max_size = default_max_image_size;   ///< per side
     std::size_t max_strands = std::size_t(1) << 24;    ///< both coats together
+    /// Dense underfur at the roots, [0, 1): every texel whose strands end below
+    /// this height (a fraction of the fur length) is raised to it, in the
+    /// undercoat's colour darkened by root_shade. The shells below base_height
+    /// are then opaque wherever fur grows: the skin shows only where the mask
+    /// takes the fur away. 0 keeps the gaps between strands.
+    float base_height = 0.0f;
+    float root_shade = 0.7f;  ///< colour factor of the underfur texels, [0, 1]
 };
 
 namespace detail {
@@ -13754,6 +14441,10 @@ inline status make_strand_map(image_rgba8& out, const strand_map_options& o, con
     PELT_TRY(check_image_size(o.width, o.height, o.max_size));
     PELT_TRY(detail::check_coat(o.overcoat, "overcoat"));
     PELT_TRY(detail::check_coat(o.undercoat, "undercoat"));
+    if (!(o.base_height >= 0.0f && o.base_height < 1.0f))
+        return status::error(errc::invalid_argument, "base_height must lie in [0, 1), got %g", double(o.base_height));
+    if (!detail::fur_finite01(o.root_shade))
+        return status::error(errc::invalid_argument, "root_shade must lie in [0, 1], got %g", double(o.root_shade));
     const double texels = double(o.width) * double(o.height);
     const double under = double(o.undercoat.density) * texels, over = double(o.overcoat.density) * texels;
     if (under + over > double(o.max_strands))
@@ -13798,6 +14489,24 @@ inline status make_strand_map(image_rgba8& out, const strand_map_options& o, con
         });
     }
     if (odd_tail) run_band(bands - 1);
+    if (o.base_height > 0.0f) {
+        const std::uint8_t base = std::max<std::uint8_t>(1, detail::fur_to_byte(o.base_height));
+        const std::uint8_t col[3] = {detail::fur_to_byte(o.undercoat.color.x * o.root_shade),
+                                     detail::fur_to_byte(o.undercoat.color.y * o.root_shade),
+                                     detail::fur_to_byte(o.undercoat.color.z * o.root_shade)};
+        parallel_for(ctx, o.height, 64, [&](std::size_t begin, std::size_t end) {
+            for (std::size_t y = begin; y < end; ++y) {
+                std::uint8_t* p = out.at(0, std::uint32_t(y));
+                for (std::uint32_t x = 0; x < o.width; ++x, p += 4)
+                    if (p[3] < base) {
+                        p[0] = col[0];
+                        p[1] = col[1];
+                        p[2] = col[2];
+                        p[3] = base;
+                    }
+            }
+        });
+    }
     return status::success();
 }
 
@@ -13859,6 +14568,9 @@ struct fur_mask_options {
     std::size_t bare_region_count = 0;
     std::uint32_t padding = 2;                ///< texels of dilation across UV seams (<= 64)
     std::uint32_t max_size = default_max_image_size;
+    /// Optional mask value per skin vertex in [0, 1] (e.g. fading fur out
+    /// toward the openings); replaces the 0 / 1 from bare_regions when given.
+    const float* vertex_values = nullptr;
 };
 
 /// Rasterize the fur mask in UV space. `regions` (one label per vertex, may be
@@ -13881,7 +14593,15 @@ inline status rasterize_fur_mask(image_f32& mask, const mesh_view& skin, const r
     const std::uint32_t w = o.width, h = o.height;
 
     vector<float> value = ctx.make_vector<float>(skin.vertex_count(), 1.0f);
-    if (regions)
+    if (o.vertex_values) {
+        for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+            const float m = o.vertex_values[v];
+            if (!(m >= 0.0f && m <= 1.0f))
+                return status::error(errc::invalid_argument, "fur mask value of vertex %zu is %g, outside [0, 1]", v,
+                                     double(m));
+            value[v] = m;
+        }
+    } else if (regions)
         for (std::size_t v = 0; v < skin.vertex_count(); ++v)
             for (std::size_t k = 0; k < o.bare_region_count; ++k)
                 if (regions[v] == o.bare_regions[k]) {
@@ -14151,6 +14871,7 @@ struct fur_texture_options {
     std::size_t bare_region_count = 0;
     std::uint32_t mask_padding = 2;
     const image_f32* painted_mask = nullptr;  ///< overrides the region mask when given
+    const float* vertex_mask = nullptr;       ///< per-vertex mask values in [0, 1], replacing bare_regions
     bool layer_textures = false;              ///< also bake per-layer textures (not needed by shaders or the shared-map glTF export)
     layer_texture_options layers{};
 };
@@ -14183,6 +14904,7 @@ inline status update_fur_textures(fur_textures& t, const mesh_view& skin, const 
         mo.bare_region_count = o.bare_region_count;
         mo.padding = o.mask_padding;
         mo.max_size = o.strands.max_size;
+        mo.vertex_values = o.vertex_mask;
         PELT_TRY(rasterize_fur_mask(t.mask, skin, regions, region_count, mo, ctx));
         PELT_TRY(apply_fur_mask(t.strand_map, t.mask, ctx));
     }
@@ -14417,6 +15139,234 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_FUR_FINS_HPP
 // ---- end pelt/fur/fins.hpp ----
+// ---- begin pelt/fur/regions.hpp ----
+// pelt/fur/regions.hpp - fur that follows the skin's regions: a length
+// factor, a colour tint and a mask value per skin vertex, from a table of
+// styles matched on region names (short dark velvet on the nose, short fur
+// on the muzzle, long fur on the neck, ...), blended across region borders,
+// and faded out toward the rims of the skin's openings (eyes, mouth), so the
+// bare skin is a narrow rim where the eyelids and lips meet the coat rather
+// than whole regions.
+//
+// Per vertex v with style s(v) (the first style whose prefix starts v's
+// region name; no match: length 1, tint 1, mask 1):
+//   1. length, tint and mask start at s(v)'s values and are averaged with
+//      their edge neighbours `smoothing` times (uniform Laplacian), so a
+//      region border becomes a gradient a few rings wide;
+//   2. with d(v) the distance to the nearest vertex of an opening rim (a
+//      boundary loop most of whose vertices lie in regions named by
+//      `opening_prefixes`), r = smoothstep(rim_bare, rim_bare + rim_ramp, d)
+//      multiplies both the length and the mask: no fur within rim_bare of a
+//      rim, full fur past rim_bare + rim_ramp.
+// The outputs feed shell_options::length_scale, fur_texture_options::
+// vertex_mask, and (painted with rasterize_vertex_colors) a tint for the
+// strand map. Nothing here reads UVs: any atlas works.
+//
+// Cost: O(V + F) per smoothing pass, O(V R) for the rim distances (R rim
+// vertices). Allocates the three per-vertex outputs and O(V + F) scratch.
+#ifndef PELT_FUR_REGIONS_HPP
+#define PELT_FUR_REGIONS_HPP
+
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <string>
+
+PELT_NAMESPACE_BEGIN
+
+struct fur_region_style {
+    const char* prefix = "";       ///< region names starting with this
+    float length = 1.0f;           ///< factor on the fur length, [0, 4]
+    glm::vec3 tint{1.0f};          ///< factor on the strand colour, each in [0, 1]
+    float mask = 1.0f;             ///< 0: bare, 1: full fur
+};
+
+/// The built-in dog's coat: a dark velvet nose, short muzzle and mouth fur,
+/// shorter fur around the eyes, long fur on the neck, darker on the skull.
+inline const fur_region_style* default_fur_region_styles(std::size_t& count) noexcept {
+    static const fur_region_style styles[] = {
+        {"nose", 0.12f, {0.22f, 0.18f, 0.17f}, 1.0f},
+        {"muzzle", 0.45f, {0.92f, 0.86f, 0.78f}, 1.0f},
+        {"mouth", 0.35f, {0.85f, 0.78f, 0.70f}, 1.0f},
+        {"jaw", 0.7f, {1.0f, 0.95f, 0.88f}, 1.0f},
+        {"eye", 0.45f, {0.70f, 0.62f, 0.55f}, 1.0f},
+        {"ear", 0.8f, {0.85f, 0.75f, 0.68f}, 1.0f},
+        {"neck", 1.45f, {1.0f, 0.97f, 0.92f}, 1.0f},
+        {"skull", 1.0f, {0.82f, 0.76f, 0.72f}, 1.0f},
+    };
+    count = sizeof(styles) / sizeof(styles[0]);
+    return styles;
+}
+
+struct fur_layout_options {
+    const fur_region_style* styles = nullptr;  ///< null: default_fur_region_styles
+    std::size_t style_count = 0;
+    const char* const* opening_prefixes = nullptr;  ///< null: {"eye", "mouth", "lip"}
+    std::size_t opening_prefix_count = 0;
+    float rim_bare = 0.0015f;  ///< no fur this close to an opening rim (mesh units), >= 0
+    float rim_ramp = 0.004f;   ///< then fur grows to full over this distance, > 0
+    int smoothing = 3;         ///< neighbour-averaging passes over the style values, 0..64
+};
+
+struct fur_layout {
+    vector<float> length_scale;  ///< per vertex, for shell_options::length_scale
+    vector<float> mask;          ///< per vertex in [0, 1], for fur_texture_options::vertex_mask
+    vector<glm::vec3> tint;      ///< per vertex in [0, 1]^3, painted onto the strand map
+    std::size_t rim_vertices = 0;  ///< vertices on the openings' rims
+
+    explicit fur_layout(const context& ctx = default_context())
+        : length_scale(ctx.allocator_for<float>()), mask(ctx.allocator_for<float>()),
+          tint(ctx.allocator_for<glm::vec3>()) {}
+};
+
+namespace detail {
+inline bool fur_name_starts(const name_string& name, const char* prefix) noexcept {
+    return prefix && std::strncmp(name.c_str(), prefix, std::strlen(prefix)) == 0;
+}
+}  // namespace detail
+
+/// The per-vertex fur layout of `skin` (positions, indices, one region label
+/// per vertex naming `region_names`).
+inline result<fur_layout> layout_fur(const mesh& skin, const name_string* region_names, std::size_t name_count,
+                                     const fur_layout_options& o = {}, const context& ctx = default_context()) {
+    const mesh_view view = view_of(skin);
+    PELT_TRY(validate(view));
+    const std::size_t nv = skin.vertex_count();
+    if (skin.regions.size() != nv)
+        return status::error(errc::invalid_argument, "the skin has %zu region labels for %zu vertices",
+                             skin.regions.size(), nv);
+    if (name_count > 0 && !region_names) return status::error(errc::invalid_argument, "region names are null");
+    if (!(o.rim_bare >= 0.0f) || !std::isfinite(o.rim_bare) || !(o.rim_ramp > 0.0f) || !std::isfinite(o.rim_ramp))
+        return status::error(errc::invalid_argument, "rim_bare (%g) must be >= 0 and rim_ramp (%g) > 0, both finite",
+                             double(o.rim_bare), double(o.rim_ramp));
+    if (o.smoothing < 0 || o.smoothing > 64)
+        return status::error(errc::invalid_argument, "smoothing must lie in [0, 64], got %d", o.smoothing);
+    std::size_t style_count = o.style_count;
+    const fur_region_style* styles = o.styles ? o.styles : default_fur_region_styles(style_count);
+    if (style_count > 0 && !styles) return status::error(errc::invalid_argument, "styles are null");
+    for (std::size_t i = 0; i < style_count; ++i) {
+        const fur_region_style& s = styles[i];
+        const bool tint_ok = s.tint.x >= 0.0f && s.tint.x <= 1.0f && s.tint.y >= 0.0f && s.tint.y <= 1.0f &&
+                             s.tint.z >= 0.0f && s.tint.z <= 1.0f;
+        if (!(s.length >= 0.0f && s.length <= 4.0f) || !(s.mask >= 0.0f && s.mask <= 1.0f) || !tint_ok)
+            return status::error(errc::invalid_argument,
+                                 "fur style %zu ('%s'): length must lie in [0, 4], mask and tint in [0, 1]", i,
+                                 s.prefix ? s.prefix : "");
+    }
+    static const char* const default_openings[] = {"eye", "mouth", "lip"};
+    const char* const* openings = o.opening_prefixes ? o.opening_prefixes : default_openings;
+    const std::size_t opening_count = o.opening_prefixes ? o.opening_prefix_count : 3;
+
+    // Style per region label.
+    vector<int> style_of = ctx.make_vector<int>(name_count, -1);
+    vector<std::uint8_t> opening_label = ctx.make_vector<std::uint8_t>(name_count, std::uint8_t(0));
+    for (std::size_t r = 0; r < name_count; ++r) {
+        for (std::size_t i = 0; i < style_count && style_of[r] < 0; ++i)
+            if (detail::fur_name_starts(region_names[r], styles[i].prefix)) style_of[r] = int(i);
+        for (std::size_t i = 0; i < opening_count; ++i)
+            if (detail::fur_name_starts(region_names[r], openings[i])) opening_label[r] = 1;
+    }
+    fur_layout out(ctx);
+    out.length_scale.assign(nv, 1.0f);
+    out.mask.assign(nv, 1.0f);
+    out.tint.assign(nv, glm::vec3(1.0f));
+    for (std::size_t v = 0; v < nv; ++v) {
+        const region_id r = skin.regions[v];
+        if (r >= name_count || style_of[r] < 0) continue;
+        const fur_region_style& s = styles[style_of[r]];
+        out.length_scale[v] = s.length;
+        out.mask[v] = s.mask;
+        out.tint[v] = s.tint;
+    }
+    // Smoothing over edges (each triangle edge once per side; uniform weights).
+    if (o.smoothing > 0) {
+        vector<float> acc = ctx.make_vector<float>(nv * 5, 0.0f);
+        for (int pass = 0; pass < o.smoothing; ++pass) {
+            std::fill(acc.begin(), acc.end(), 0.0f);
+            vector<float> weight = ctx.make_vector<float>(nv, 0.0f);
+            for (std::size_t k = 0; k + 2 < skin.indices.size(); k += 3)
+                for (int j = 0; j < 3; ++j) {
+                    const std::uint32_t a = skin.indices[k + std::size_t(j)], b = skin.indices[k + std::size_t((j + 1) % 3)];
+                    const std::uint32_t ends[2][2] = {{a, b}, {b, a}};
+                    for (const auto& e : ends) {
+                        float* t = acc.data() + std::size_t(e[0]) * 5;
+                        t[0] += out.length_scale[e[1]];
+                        t[1] += out.mask[e[1]];
+                        t[2] += out.tint[e[1]].x;
+                        t[3] += out.tint[e[1]].y;
+                        t[4] += out.tint[e[1]].z;
+                        weight[e[0]] += 1.0f;
+                    }
+                }
+            for (std::size_t v = 0; v < nv; ++v) {
+                if (!(weight[v] > 0.0f)) continue;
+                const float* t = acc.data() + v * 5;
+                const float w = 1.0f / weight[v];
+                out.length_scale[v] = 0.5f * out.length_scale[v] + 0.5f * t[0] * w;
+                out.mask[v] = 0.5f * out.mask[v] + 0.5f * t[1] * w;
+                out.tint[v] = 0.5f * out.tint[v] + 0.5f * glm::vec3(t[2], t[3], t[4]) * w;
+            }
+        }
+    }
+    // Openings: boundary loops most of whose vertices carry an opening label.
+    boundary_loops loops(ctx);
+    auto topo = analyze_topology(view, &loops, ctx);
+    if (!topo) return topo.error();
+    vector<glm::vec3> rim = ctx.make_vector<glm::vec3>();
+    for (std::size_t l = 0; l < loops.size(); ++l) {
+        std::size_t hits = 0;
+        for (std::size_t k = 0; k < loops.loop_size(l); ++k) {
+            const region_id r = skin.regions[loops.loop(l)[k]];
+            hits += r < name_count && opening_label[r];
+        }
+        if (hits * 2 <= loops.loop_size(l)) continue;
+        for (std::size_t k = 0; k < loops.loop_size(l); ++k) rim.push_back(skin.positions[loops.loop(l)[k]]);
+    }
+    out.rim_vertices = rim.size();
+    if (!rim.empty()) {
+        const float e0 = o.rim_bare, e1 = o.rim_bare + o.rim_ramp;
+        for (std::size_t v = 0; v < nv; ++v) {
+            float d2 = 3.4e38f;
+            for (const glm::vec3& q : rim) {
+                const glm::vec3 d = skin.positions[v] - q;
+                d2 = std::min(d2, glm::dot(d, d));
+            }
+            const float t = std::min(1.0f, std::max(0.0f, (std::sqrt(d2) - e0) / (e1 - e0)));
+            const float r = t * t * (3.0f - 2.0f * t);
+            out.length_scale[v] *= r;
+            out.mask[v] *= r;
+        }
+    }
+    for (std::size_t v = 0; v < nv; ++v) {
+        out.mask[v] = std::min(1.0f, std::max(0.0f, out.mask[v]));
+        out.tint[v] = glm::clamp(out.tint[v], glm::vec3(0.0f), glm::vec3(1.0f));
+    }
+    return out;
+}
+
+/// Multiply the RGB of `target` by `tint` (same size; e.g. a strand map by a
+/// tint painted with rasterize_vertex_colors). Alpha is kept.
+inline status tint_rgb(image_rgba8& target, const image_rgba8& tint) {
+    if (target.width != tint.width || target.height != tint.height || target.pixels.size() != tint.pixels.size())
+        return status::error(errc::invalid_argument, "tint is %ux%u, the image %ux%u", tint.width, tint.height,
+                             target.width, target.height);
+    for (std::size_t i = 0; i + 3 < target.pixels.size(); i += 4)
+        for (std::size_t k = 0; k < 3; ++k)
+            target.pixels[i + k] = std::uint8_t((unsigned(target.pixels[i + k]) * unsigned(tint.pixels[i + k]) + 127u) / 255u);
+    return status::success();
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_FUR_REGIONS_HPP
+// ---- end pelt/fur/regions.hpp ----
 
 // ---- begin pelt/wrinkles/dynamic.hpp ----
 // pelt/wrinkles/dynamic.hpp - how deep a furrow is at this instant:
@@ -16398,6 +17348,9 @@ inline status layout_face_furrows_from_regions(face_furrow_layout& out, const me
 struct face_wrinkle_options {
     std::uint32_t texture_size = 512;  ///< color map width and height
     std::uint8_t base_rgba[4] = {205, 160, 138, 255};
+    /// Optional base colour map (texture_size square, e.g. paint_skin_base_color);
+    /// replaces the plain base_rgba.
+    const image_rgba8* base_color = nullptr;
     std::uint64_t seed = 1;            ///< microstructure seed; furrow f uses seed + f
     float deviation = 0.002f;          ///< furrow lateral deviation, fraction of the texture width
     float micro_scale = 0.25f;
@@ -16418,9 +17371,17 @@ inline result<wrinkle_runtime> make_face_wrinkle_runtime(const face_furrow_layou
     const std::uint32_t size = o.texture_size;
     image_rgba8 base(ctx);
     base.width = base.height = size;
-    base.pixels.assign(std::size_t(size) * size * 4, 0);
-    for (std::size_t i = 0; i < std::size_t(size) * size; ++i)
-        for (int c = 0; c < 4; ++c) base.pixels[4 * i + std::size_t(c)] = o.base_rgba[c];
+    if (o.base_color) {
+        if (o.base_color->width != size || o.base_color->height != size ||
+            o.base_color->pixels.size() != std::size_t(size) * size * 4)
+            return status::error(errc::invalid_argument, "the base colour map is %ux%u, the wrinkle texture %ux%u",
+                                 o.base_color->width, o.base_color->height, size, size);
+        base.pixels.assign(o.base_color->pixels.begin(), o.base_color->pixels.end());
+    } else {
+        base.pixels.assign(std::size_t(size) * size * 4, 0);
+        for (std::size_t i = 0; i < std::size_t(size) * size; ++i)
+            for (int c = 0; c < 4; ++c) base.pixels[4 * i + std::size_t(c)] = o.base_rgba[c];
+    }
     microstructure_params mp;
     mp.width = mp.height = size;
     mp.edge_size = std::max(8.0f, float(size) / 24.0f);
@@ -17993,13 +18954,15 @@ PELT_NAMESPACE_END
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <utility>
 
 PELT_NAMESPACE_BEGIN
 
-enum class creature_stage : std::uint8_t { skin = 0, fit, lips, fur, wrinkles };
-constexpr std::size_t creature_stage_count = 5;
+/// Stages in enum order; grow_creature runs face right after lips.
+enum class creature_stage : std::uint8_t { skin = 0, fit, lips, fur, wrinkles, face };
+constexpr std::size_t creature_stage_count = 6;
 
 constexpr const char* creature_stage_name(creature_stage s) noexcept {
     switch (s) {
@@ -18008,6 +18971,7 @@ constexpr const char* creature_stage_name(creature_stage s) noexcept {
         case creature_stage::lips: return "lips";
         case creature_stage::fur: return "fur";
         case creature_stage::wrinkles: return "wrinkles";
+        case creature_stage::face: return "eyes and mouth";
     }
     return "unknown";
 }
@@ -18055,8 +19019,20 @@ struct creature_options {
     std::size_t bare_prefix_count = 0;
     /// The strand map (bare_regions are set by the fur stage).
     fur_texture_options fur_textures;
+    /// Fur by region (length, tint, mask) fading out toward the eye and mouth
+    /// rims; rim_bare and rim_ramp are in meters (divided by unit_scale).
+    fur_layout_options fur_layout;
+    bool fins = true;  ///< fins on the skin's edges (written visible by pelt-creature)
+    fin_options fin;
+    fin_texture_options fin_texture;
+    /// Eyeballs in the eye openings, the closed mouth's cavity, teeth and tongue.
+    bool face = true;
+    eye_options eyes;
+    mouth_options mouth;
     bool wrinkles = true;
     face_wrinkle_options wrinkle;
+    /// The base colour under the wrinkles, by region (its raster size follows wrinkle.texture_size).
+    skin_color_options skin_color;
     /// Called before (finished false) and after (finished true) every stage
     /// grow_creature runs; not called for stages switched off or on failure.
     void (*on_stage)(void* user, creature_stage stage, bool finished, const creature& c) = nullptr;
@@ -18070,6 +19046,12 @@ struct creature_options {
         shells.gravity_strength = 0.15f;
         fur_textures.strands.width = fur_textures.strands.height = 512;
         fur_textures.layer_textures = false;  // one strand map; each shell cuts it at its threshold
+        fur_textures.strands.base_height = 0.06f;  // opaque underfur below the second shell
+        fur_textures.mask_padding = 8;             // strands continue past the charts' edges (mipmaps)
+        fur_layout.rim_bare = 0.0012f;
+        fur_layout.rim_ramp = 0.004f;
+        fin.min_length_fraction = 0.2f;
+        skin_color.raster.padding = 8;
     }
 };
 
@@ -18081,6 +19063,8 @@ inline creature_options builtin_creature_options(const creature_params& p) {
     o.towel.threshold = 0.004f * p.size;
     o.fur_textures.strands.seed = p.seed;
     o.wrinkle.seed = p.seed;
+    o.eyes.seed = p.seed;
+    o.fin.seed = o.fin_texture.seed = p.seed;
     return o;
 }
 
@@ -18091,7 +19075,8 @@ struct creature_report {
     char fit_message[320] = {};  ///< why a fit was rejected or kept with defects; empty when accepted
     bool mouth_found = false;
     std::size_t mouth_loop_vertices = 0, lip_spheres = 0, lip_clamped_rings = 0;
-    std::size_t fur_layers = 0;
+    std::size_t fur_layers = 0, fins = 0;
+    bool eyes_found = false;
     std::size_t furrows = 0, furrows_dropped = 0;
     bool ran[creature_stage_count] = {};
     double seconds[creature_stage_count] = {};
@@ -18112,13 +19097,21 @@ struct creature {
     shell_set shells;
     fur_textures fur;
     bool has_wrinkles = false;
+    fin_set fins;               ///< empty when creature_options::fins is off
+    image_rgba8 fin_texture;
+    bool has_eyes = false;
+    eye_part eye_l, eye_r;      ///< rigid balls: eye_part::ball is the pivot
+    image_rgba8 eye_texture;
+    bool has_mouth = false;
+    mesh mouth_cavity, teeth, tongue;
     face_furrow_layout furrows;
     wrinkle_runtime wrinkles;  ///< set action units and age, update(), read color()
     creature_report report;
 
     explicit creature(const context& ctx = default_context())
-        : skin(ctx), region_names(ctx.allocator_for<name_string>()), lips(ctx), shells(ctx), fur(ctx), furrows(ctx),
-          wrinkles(ctx), report(ctx) {}
+        : skin(ctx), region_names(ctx.allocator_for<name_string>()), lips(ctx), shells(ctx), fur(ctx), fins(ctx),
+          fin_texture(ctx), eye_l(ctx), eye_r(ctx), eye_texture(ctx), mouth_cavity(ctx), teeth(ctx), tongue(ctx),
+          furrows(ctx), wrinkles(ctx), report(ctx) {}
 
     region_id find_region(const char* name) const noexcept {
         return find_region_name(region_names.data(), region_names.size(), name);
@@ -18230,7 +19223,10 @@ inline status grow_creature_lips(creature& c, const creature_options& o, const c
     return status::success();
 }
 
-/// Stage 4: shell fur and its strand map; no fur on bare regions.
+/// Stage 4: shell fur and its strand map. Length, colour and mask follow the
+/// regions (fur_layout: a dark velvet nose, short muzzle fur, long neck fur)
+/// and fade out toward the eye and mouth rims (the openings named by
+/// bare_prefixes when given); an opaque underfur closes the roots; fins.
 /// `unit_scale` is the anatomy's (meters per unit).
 inline status grow_creature_fur(creature& c, const creature_options& o, float unit_scale = 1.0f,
                                 const context& ctx = default_context()) {
@@ -18244,29 +19240,140 @@ inline status grow_creature_fur(creature& c, const creature_options& o, float un
         status s = compute_vertex_normals(c.skin, ctx);
         if (!s.ok()) return fail(s);
     }
-    vector<region_id> bare = ctx.make_vector<region_id>();
-    status s = bare_regions_from_names(bare, c.region_names.data(), c.region_names.size(), o.bare_prefixes,
-                                       o.bare_prefix_count);
-    if (!s.ok()) return fail(s);
-    vector<float> scale = ctx.make_vector<float>();
     shell_options so = o.shells;
     so.length = o.shells.length / unit_scale;
-    if (c.skin.regions.size() == c.skin.vertex_count()) {
-        s = fur_length_scale_from_regions(scale, c.skin.regions.data(), c.skin.regions.size(), bare.data(), bare.size());
-        if (!s.ok()) return fail(s);
-        so.length_scale = scale.data();
+    fur_texture_options to = o.fur_textures;
+    const bool labelled = c.skin.regions.size() == c.skin.vertex_count();
+    fur_layout layout(ctx);
+    if (labelled) {
+        fur_layout_options lo = o.fur_layout;
+        lo.rim_bare = o.fur_layout.rim_bare / unit_scale;
+        lo.rim_ramp = o.fur_layout.rim_ramp / unit_scale;
+        if (o.bare_prefixes) {
+            lo.opening_prefixes = o.bare_prefixes;
+            lo.opening_prefix_count = o.bare_prefix_count;
+        }
+        auto l = layout_fur(c.skin, c.region_names.data(), c.region_names.size(), lo, ctx);
+        if (!l) return fail(l.error());
+        layout = std::move(*l);
+        so.length_scale = layout.length_scale.data();
+        to.vertex_mask = layout.mask.data();
     }
     auto shells = build_shells(c.skin, so, ctx);
     if (!shells) return fail(shells.error());
-    fur_texture_options to = o.fur_textures;
-    to.bare_regions = bare.data();
-    to.bare_region_count = bare.size();
     auto tex = make_fur_textures(c.skin, shells->layers, to, ctx);
     if (!tex) return fail(tex.error());
+    if (labelled) {
+        uv_raster_options ro;
+        ro.width = tex->strand_map.width;
+        ro.height = tex->strand_map.height;
+        ro.padding = to.mask_padding;
+        ro.background = glm::vec3(1.0f);
+        image_rgba8 tint(ctx);
+        status s = rasterize_vertex_colors(tint, view_of(c.skin), layout.tint.data(), ro, ctx);
+        if (s.ok()) s = tint_rgb(tex->strand_map, tint);
+        if (!s.ok()) return fail(s);
+    }
+    c.fins = fin_set(ctx);
+    c.fin_texture = image_rgba8(ctx);
+    if (o.fins) {
+        auto fins = build_fins(c.skin, *shells, o.fin, ctx);
+        if (!fins) return fail(fins.error());
+        auto ft = make_fin_texture(o.fin_texture, ctx);
+        if (!ft) return fail(ft.error());
+        c.fins = std::move(*fins);
+        c.fin_texture = std::move(*ft);
+    }
     c.shells = std::move(*shells);
     c.fur = std::move(*tex);
     c.has_fur = true;
     c.report.fur_layers = c.shells.layer_count();
+    c.report.fins = c.fins.fin_count();
+    return status::success();
+}
+
+namespace detail {
+// The boundary loop mostly labelled `region` whose centroid is nearest `near` (none: loops.size()).
+inline std::size_t creature_loop_near(const boundary_loops& loops, const mesh& skin, const glm::vec3& near) {
+    std::size_t best = loops.size();
+    float best_d = 3.4e38f;
+    for (std::size_t l = 0; l < loops.size(); ++l) {
+        glm::vec3 centre(0.0f);
+        for (std::size_t k = 0; k < loops.loop_size(l); ++k) centre += skin.positions[loops.loop(l)[k]];
+        centre /= float(loops.loop_size(l));
+        const float d = glm::length(centre - near);
+        if (d < best_d) {
+            best_d = d;
+            best = l;
+        }
+    }
+    return best;
+}
+}  // namespace detail
+
+/// Stage 3b (after the lips): an eyeball in each eye opening (anatomy parts
+/// with spheres in regions eye.L / eye.R, sized to the opening's rim), the
+/// cavity behind the mouth opening, and the teeth and tongue of the anatomy.
+/// A creature without eye parts or a mouth opening gets none of that part.
+inline status grow_creature_face(creature& c, const anatomy& a, const creature_options& o,
+                                 const context& ctx = default_context()) {
+    auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::face, e); };
+    c.has_eyes = c.has_mouth = false;
+    c.report.eyes_found = false;
+    const bool labelled = c.skin.regions.size() == c.skin.vertex_count();
+    const char* sides[2] = {"eye.L", "eye.R"};
+    eye_part* balls[2] = {&c.eye_l, &c.eye_r};
+    int grown = 0;
+    for (int k = 0; k < 2; ++k) {
+        const anatomy_part* part = nullptr;
+        for (const anatomy_part& p : a.parts)
+            if (std::strcmp(p.region.c_str(), sides[k]) == 0 && !p.spheres.empty() && !part) part = &p;
+        if (!part) continue;
+        vector<glm::vec3> rim = ctx.make_vector<glm::vec3>();
+        const region_id id = c.find_region(sides[k]);
+        if (labelled && id != no_region) {
+            boundary_loops loops(ctx);
+            status s = find_region_loops(loops, c.skin, id, ctx);
+            if (!s.ok()) return fail(s);
+            const std::size_t l = detail::creature_loop_near(loops, c.skin, part->spheres[0].center);
+            if (l < loops.size())
+                for (std::size_t i = 0; i < loops.loop_size(l); ++i) rim.push_back(c.skin.positions[loops.loop(l)[i]]);
+        }
+        auto e = make_eye(part->spheres[0], rim.data(), rim.size(), o.eyes, ctx);
+        if (!e) return fail(e.error());
+        *balls[k] = std::move(*e);
+        ++grown;
+    }
+    if (grown == 2) {
+        status s = make_eye_texture(c.eye_texture, o.eyes, ctx);
+        if (!s.ok()) return fail(s);
+        c.has_eyes = c.report.eyes_found = true;
+    }
+    const region_id mouth = c.find_region("mouth");
+    if (!labelled || mouth == no_region) return status::success();
+    boundary_loops loops(ctx);
+    status s = find_region_loops(loops, c.skin, mouth, ctx);
+    if (!s.ok()) return fail(s);
+    std::size_t best = loops.size(), best_count = 0;
+    for (std::size_t l = 0; l < loops.size(); ++l) {
+        std::size_t in_mouth = 0;
+        for (std::size_t k = 0; k < loops.loop_size(l); ++k) in_mouth += c.skin.regions[loops.loop(l)[k]] == mouth;
+        if (in_mouth > best_count) {
+            best = l;
+            best_count = in_mouth;
+        }
+    }
+    if (best == loops.size()) return status::success();
+    auto cav = make_mouth_cavity(c.skin, loops.loop(best), loops.loop_size(best), o.mouth, ctx);
+    if (!cav) return fail(cav.error());
+    auto teeth = anatomy_parts_mesh(a, "teeth", ctx);
+    if (!teeth) return fail(teeth.error());
+    auto tongue = anatomy_parts_mesh(a, "tongue", ctx);
+    if (!tongue) return fail(tongue.error());
+    c.mouth_cavity = std::move(*cav);
+    c.teeth = std::move(*teeth);
+    c.tongue = std::move(*tongue);
+    c.has_mouth = true;
     return status::success();
 }
 
@@ -18281,7 +19388,15 @@ inline status grow_creature_wrinkles(creature& c, const creature_options& o, con
     status s = layout_face_furrows_from_regions(layout, c.skin, c.region_names.data(), c.region_names.size());
     if (!s.ok()) return detail::creature_stage_error(creature_stage::wrinkles, s);
     if (layout.furrows.empty()) return status::success();
-    auto rt = make_face_wrinkle_runtime(layout, c.skin, o.wrinkle, ctx);
+    // The base colour by region, for the emboss to act on.
+    image_rgba8 base(ctx);
+    skin_color_options co = o.skin_color;
+    co.raster.width = co.raster.height = o.wrinkle.texture_size;
+    s = paint_skin_base_color(base, c.skin, c.region_names.data(), c.region_names.size(), co, ctx);
+    if (!s.ok()) return detail::creature_stage_error(creature_stage::wrinkles, s);
+    face_wrinkle_options wo = o.wrinkle;
+    wo.base_color = &base;
+    auto rt = make_face_wrinkle_runtime(layout, c.skin, wo, ctx);
     if (!rt) return detail::creature_stage_error(creature_stage::wrinkles, rt.error());
     c.furrows = std::move(layout);
     c.wrinkles = std::move(*rt);
@@ -18310,6 +19425,7 @@ inline result<creature> grow_creature(const anatomy& a, const skin_recipe& recip
     PELT_TRY(run(creature_stage::skin, [&] { return grow_creature_skin(c, a, recipe, o, ctx); }));
     if (o.fit.enabled) PELT_TRY(run(creature_stage::fit, [&] { return fit_creature_skin(c, a, o, ctx); }));
     if (o.lips) PELT_TRY(run(creature_stage::lips, [&] { return grow_creature_lips(c, o, ctx); }));
+    if (o.face) PELT_TRY(run(creature_stage::face, [&] { return grow_creature_face(c, a, o, ctx); }));
     if (o.fur) PELT_TRY(run(creature_stage::fur, [&] { return grow_creature_fur(c, o, a.unit_scale, ctx); }));
     if (o.wrinkles) PELT_TRY(run(creature_stage::wrinkles, [&] { return grow_creature_wrinkles(c, o, ctx); }));
     c.report.total_seconds = std::chrono::duration<double>(clock::now() - t_all).count();
