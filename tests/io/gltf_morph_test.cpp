@@ -1,0 +1,276 @@
+// Morph targets in pelt's glTF writer and reader: sparse accessors, target
+// names, Draco's decoded vertex order, and the reader's checks.
+#include "pelt/io/gltf.hpp"
+
+#include "io/gltf_test_util.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace {
+
+using gltf_test::sheet;
+using json = nlohmann::json;
+
+struct glb_parts {
+    json doc;
+    std::vector<std::uint8_t> bin;
+};
+
+glb_parts split(const pelt::vector<std::uint8_t>& glb) {
+    glb_parts g;
+    std::uint32_t jlen = 0, blen = 0;
+    std::memcpy(&jlen, glb.data() + 12, 4);
+    g.doc = json::parse(glb.begin() + 20, glb.begin() + 20 + jlen, nullptr, false);
+    const std::size_t b = 20 + jlen;
+    std::memcpy(&blen, glb.data() + b, 4);
+    g.bin.assign(glb.begin() + long(b + 8), glb.begin() + long(b + 8 + blen));
+    return g;
+}
+
+std::vector<std::uint8_t> join(const glb_parts& g) {
+    std::string text = g.doc.dump();
+    while (text.size() % 4) text.push_back(' ');
+    std::vector<std::uint8_t> bin = g.bin;
+    while (bin.size() % 4) bin.push_back(0);
+    std::vector<std::uint8_t> out(12);
+    auto put = [&](std::uint32_t v) {
+        std::uint8_t b[4];
+        std::memcpy(b, &v, 4);
+        out.insert(out.end(), b, b + 4);
+    };
+    put(std::uint32_t(text.size()));
+    put(0x4E4F534Au);
+    out.insert(out.end(), text.begin(), text.end());
+    put(std::uint32_t(bin.size()));
+    put(0x004E4942u);
+    out.insert(out.end(), bin.begin(), bin.end());
+    const std::uint32_t magic = 0x46546C67u, version = 2, total = std::uint32_t(out.size());
+    std::memcpy(out.data(), &magic, 4);
+    std::memcpy(out.data() + 4, &version, 4);
+    std::memcpy(out.data() + 8, &total, 4);
+    return out;
+}
+
+// A sheet with two targets: "AU1" lifts the right third, "AU2" pushes a disc in;
+// normal deltas on the moved vertices of AU1 only (zero elsewhere).
+pelt::scene morph_scene(std::size_t* moved1 = nullptr, std::size_t* moved2 = nullptr) {
+    pelt::scene s;
+    pelt::scene_mesh sm;
+    sm.name = "skin";
+    sm.mesh = sheet(30, 20, true, true);
+    const std::size_t n = sm.mesh.vertex_count();
+    pelt::morph_target a, b;
+    a.name = "AU1";
+    b.name = "AU2";
+    a.positions.assign(n, glm::vec3(0.0f));
+    a.normals.assign(n, glm::vec3(0.0f));
+    b.positions.assign(n, glm::vec3(0.0f));
+    b.normals.assign(n, glm::vec3(0.0f));
+    std::size_t m1 = 0, m2 = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        const glm::vec3 p = sm.mesh.positions[i];
+        if (p.x > 0.35f) {
+            a.positions[i] = glm::vec3(0.0f, 0.01f * float(i % 7), 0.05f * (p.x - 0.35f));
+            a.normals[i] = glm::vec3(-0.1f, 0.0f, 0.0f);
+            ++m1;
+        }
+        const float r = glm::length(glm::vec2(p.x + 0.4f, p.y - 0.2f));
+        if (r < 0.3f) {
+            b.positions[i] = glm::vec3(0.0f, 0.0f, -0.02f * (0.3f - r));
+            ++m2;
+        }
+    }
+    sm.targets.push_back(a);
+    sm.targets.push_back(b);
+    s.meshes.push_back(sm);
+    if (moved1) *moved1 = m1;
+    if (moved2) *moved2 = m2;
+    return s;
+}
+
+void expect_targets_equal(const pelt::scene_mesh& src, const pelt::scene_mesh& got) {
+    ASSERT_EQ(got.targets.size(), src.targets.size());
+    for (std::size_t k = 0; k < src.targets.size(); ++k) {
+        EXPECT_EQ(got.targets[k].name, src.targets[k].name);
+        ASSERT_EQ(got.targets[k].positions.size(), src.targets[k].positions.size());
+        ASSERT_EQ(got.targets[k].normals.size(), src.targets[k].normals.size());
+        for (std::size_t i = 0; i < src.targets[k].positions.size(); ++i) {
+            ASSERT_EQ(got.targets[k].positions[i], src.targets[k].positions[i]) << "target " << k << " vertex " << i;
+            ASSERT_EQ(got.targets[k].normals[i], src.targets[k].normals[i]) << "target " << k << " vertex " << i;
+        }
+    }
+}
+
+TEST(gltf_morph, targets_round_trip_as_sparse_accessors_raw_and_draco) {
+    std::size_t moved1 = 0, moved2 = 0;
+    const pelt::scene s = morph_scene(&moved1, &moved2);
+    ASSERT_GT(moved1, 10u);
+    ASSERT_GT(moved2, 3u);
+    for (bool draco : {false, true}) {
+        SCOPED_TRACE(draco ? "draco" : "raw");
+        pelt::write_options o;
+        o.draco = draco;
+        pelt::vector<std::uint8_t> glb;
+        auto rep = pelt::write_glb_to_memory(glb, s, o);
+        ASSERT_TRUE(rep.has_value()) << rep.error().message();
+        // indices (2 bytes) + 3 floats per moved vertex, POSITION and NORMAL of AU1, POSITION of AU2
+        EXPECT_EQ(rep->morph_bytes, 14 * moved1 + 14 * moved1 + 14 * moved2);
+        const glb_parts g = split(glb);
+        const json& mesh = g.doc["meshes"][0];
+        EXPECT_EQ(mesh["extras"]["targetNames"], json::array({"AU1", "AU2"}));
+        EXPECT_EQ(mesh["weights"], json::array({0.0, 0.0}));
+        const json& targets = mesh["primitives"][0]["targets"];
+        ASSERT_EQ(targets.size(), 2u);
+        const json& a = g.doc["accessors"][targets[0]["POSITION"].get<int>()];
+        EXPECT_FALSE(a.contains("bufferView"));
+        EXPECT_EQ(a["count"], s.meshes[0].mesh.vertex_count());
+        EXPECT_EQ(a["sparse"]["count"], moved1);
+        EXPECT_EQ(a["min"][0].get<double>(), 0.0);  // the implicit zeros count
+        EXPECT_GT(a["max"][2].get<double>(), 0.0);
+        EXPECT_EQ(g.doc["accessors"][targets[1]["POSITION"].get<int>()]["sparse"]["count"], moved2);
+        // AU2 has zero normal deltas everywhere: an accessor of zeros without data.
+        const json& zn = g.doc["accessors"][targets[1]["NORMAL"].get<int>()];
+        EXPECT_FALSE(zn.contains("sparse"));
+        EXPECT_FALSE(zn.contains("bufferView"));
+
+        auto r = pelt::read_gltf_from_memory(glb.data(), glb.size());
+        ASSERT_TRUE(r.has_value()) << r.error().message();
+        ASSERT_EQ(r->meshes.size(), 1u);
+        expect_targets_equal(s.meshes[0], r->meshes[0]);
+        // The decoded vertex order is the targets' order: vertex i is source vertex i.
+        const pelt::mesh& src = s.meshes[0].mesh;
+        const pelt::mesh& got = r->meshes[0].mesh;
+        ASSERT_EQ(got.vertex_count(), src.vertex_count());
+        for (std::size_t i = 0; i < src.vertex_count(); ++i) {
+            ASSERT_LT(glm::length(got.positions[i] - src.positions[i]), 1e-3f) << "vertex " << i;
+            ASSERT_LT(glm::length(got.uvs[i] - src.uvs[i]), 2e-3f) << "vertex " << i;
+        }
+        if (draco) {
+            // Sequential encoding keeps the order but the mesh is still Draco-compressed.
+            EXPECT_TRUE(mesh["primitives"][0]["extensions"].contains("KHR_draco_mesh_compression"));
+        }
+    }
+}
+
+TEST(gltf_morph, meshes_without_targets_keep_edgebreaker_and_write_no_target_json) {
+    pelt::scene s = morph_scene();
+    s.meshes[0].targets.clear();
+    pelt::vector<std::uint8_t> glb;
+    auto rep = pelt::write_glb_to_memory(glb, s, {});
+    ASSERT_TRUE(rep.has_value()) << rep.error().message();
+    EXPECT_EQ(rep->morph_bytes, 0u);
+    const glb_parts g = split(glb);
+    EXPECT_FALSE(g.doc["meshes"][0].contains("weights"));
+    EXPECT_FALSE(g.doc["meshes"][0]["primitives"][0].contains("targets"));
+    // Edgebreaker reorders: some decoded vertex is not the source vertex of the same index.
+    auto r = pelt::read_gltf_from_memory(glb.data(), glb.size());
+    ASSERT_TRUE(r.has_value()) << r.error().message();
+    std::size_t moved = 0;
+    for (std::size_t i = 0; i < s.meshes[0].mesh.vertex_count(); ++i)
+        moved += glm::length(r->meshes[0].mesh.positions[i] - s.meshes[0].mesh.positions[i]) > 1e-3f;
+    EXPECT_GT(moved, 0u) << "without targets the writer is expected to use Edgebreaker, which reorders vertices";
+}
+
+TEST(gltf_morph, writer_rejects_bad_targets_with_clear_messages) {
+    auto expect_error = [](const pelt::scene& s, const char* fragment) {
+        pelt::vector<std::uint8_t> glb;
+        auto rep = pelt::write_glb_to_memory(glb, s, {});
+        ASSERT_FALSE(rep.has_value()) << fragment;
+        EXPECT_NE(std::string(rep.error().message()).find(fragment), std::string::npos) << rep.error().message();
+    };
+    pelt::scene s = morph_scene();
+    s.meshes[0].targets[1].positions.pop_back();
+    expect_error(s, "position deltas for");
+    s = morph_scene();
+    s.meshes[0].targets[0].positions[5].y = std::numeric_limits<float>::quiet_NaN();
+    expect_error(s, "is not finite");
+    s = morph_scene();
+    s.meshes[0].targets[1].normals[3].x = std::numeric_limits<float>::infinity();
+    expect_error(s, "is not finite");
+    s = morph_scene();
+    s.meshes[0].targets[1].normals.clear();
+    expect_error(s, "the same for all targets");
+    s = morph_scene();
+    s.meshes[0].mesh.normals.clear();
+    expect_error(s, "the mesh has no normals");
+    // Sequential Draco keeps even an unused vertex (Edgebreaker would drop it), so the targets still line up.
+    s = morph_scene();
+    pelt::scene_mesh& m = s.meshes[0];
+    m.mesh.positions.push_back({5, 5, 5});
+    m.mesh.normals.push_back({0, 0, 1});
+    m.mesh.uvs.push_back({0, 0});
+    for (pelt::morph_target& t : m.targets) {
+        t.positions.push_back(glm::vec3(0.0f));
+        t.normals.push_back(glm::vec3(0.0f));
+    }
+    m.targets[0].positions.back() = glm::vec3(0.5f, 0.0f, 0.0f);
+    pelt::vector<std::uint8_t> glb;
+    auto rep = pelt::write_glb_to_memory(glb, s, {});
+    ASSERT_TRUE(rep.has_value()) << rep.error().message();
+    auto r = pelt::read_gltf_from_memory(glb.data(), glb.size());
+    ASSERT_TRUE(r.has_value()) << r.error().message();
+    ASSERT_EQ(r->meshes[0].mesh.vertex_count(), m.mesh.vertex_count());
+    EXPECT_LT(glm::length(r->meshes[0].mesh.positions.back() - glm::vec3(5, 5, 5)), 1e-3f);
+    expect_targets_equal(m, r->meshes[0]);
+}
+
+TEST(gltf_morph, reader_rejects_wrong_counts_and_non_finite_deltas) {
+    pelt::write_options o;
+    o.draco = false;
+    pelt::vector<std::uint8_t> glb;
+    auto rep = pelt::write_glb_to_memory(glb, morph_scene(), o);
+    ASSERT_TRUE(rep.has_value()) << rep.error().message();
+    const glb_parts good = split(glb);
+    auto expect_error = [](const std::vector<std::uint8_t>& bytes, const char* fragment) {
+        auto r = pelt::read_gltf_from_memory(bytes.data(), bytes.size());
+        ASSERT_FALSE(r.has_value()) << fragment;
+        EXPECT_NE(std::string(r.error().message()).find(fragment), std::string::npos) << r.error().message();
+    };
+    const int pos0 = good.doc["meshes"][0]["primitives"][0]["targets"][0]["POSITION"].get<int>();
+
+    glb_parts g = good;  // a target with the wrong number of deltas
+    g.doc["accessors"][pos0]["count"] = g.doc["accessors"][pos0]["count"].get<int>() - 1;
+    expect_error(join(g), "deltas, the primitive has");
+
+    g = good;  // a NaN among the sparse values
+    {
+        const int vv = g.doc["accessors"][pos0]["sparse"]["values"]["bufferView"].get<int>();
+        const std::size_t off = g.doc["bufferViews"][vv]["byteOffset"].get<std::size_t>();
+        const float nan = std::numeric_limits<float>::quiet_NaN();
+        std::memcpy(g.bin.data() + off + 4, &nan, 4);
+    }
+    expect_error(join(g), "is not finite");
+
+    g = good;  // sparse indices that do not increase
+    {
+        const int iv = g.doc["accessors"][pos0]["sparse"]["indices"]["bufferView"].get<int>();
+        const std::size_t off = g.doc["bufferViews"][iv]["byteOffset"].get<std::size_t>();
+        std::uint16_t first;
+        std::memcpy(&first, g.bin.data() + off, 2);
+        std::memcpy(g.bin.data() + off + 2, &first, 2);
+    }
+    expect_error(join(g), "indices must increase");
+
+    g = good;  // more names than targets
+    g.doc["meshes"][0]["extras"]["targetNames"].push_back("AU4");
+    expect_error(join(g), "weights and");
+    g = good;
+    g.doc["meshes"][0]["extras"]["targetNames"].push_back("AU4");
+    g.doc["meshes"][0]["weights"].push_back(0.0);
+    expect_error(join(g), "morph targets but its weights / targetNames count");
+
+    g = good;  // the unchanged file reads
+    const std::vector<std::uint8_t> same = join(g);
+    auto r = pelt::read_gltf_from_memory(same.data(), same.size());
+    ASSERT_TRUE(r.has_value()) << r.error().message();
+    EXPECT_EQ(r->meshes[0].targets.size(), 2u);
+}
+
+}  // namespace
