@@ -6,6 +6,11 @@
 //        [--tolerance T] [--expect-json FILE.json]
 // The JSON form holds the same keys: {"triangles", "vertices", "meshes",
 // "min", "max", "tolerance"}. Bounds are over all primitives, in mesh space.
+// Its optional "morph": {"mesh", "names", "positions", "probes": [[target,
+// vertex, dx, dy, dz], ...]} checks a mesh's morph targets: the names in
+// extras.targetNames, one POSITION delta per decoded vertex, the decoded
+// vertex order equal to the source order (positions within the tolerance),
+// and the probed deltas.
 import fs from 'node:fs';
 import { NodeIO } from '@gltf-transform/core';
 import { ALL_EXTENSIONS } from '@gltf-transform/extensions';
@@ -70,6 +75,34 @@ for (const mesh of doc.getRoot().listMeshes()) {
   }
 }
 const tol = expect.tolerance ?? 0;
+if (expect.morph) {
+  const want = expect.morph;
+  const mesh = doc.getRoot().listMeshes().find((m) => m.getName() === want.mesh);
+  if (!mesh) problems.push(`morph: no mesh ${want.mesh}`);
+  else {
+    const names = (mesh.getExtras() || {}).targetNames;
+    if (JSON.stringify(names) !== JSON.stringify(want.names)) problems.push(`morph: targetNames ${JSON.stringify(names)}, expected ${JSON.stringify(want.names)}`);
+    const prim = mesh.listPrimitives()[0];
+    const targets = prim.listTargets();
+    if (targets.length !== want.names.length) problems.push(`morph: ${targets.length} targets, expected ${want.names.length}`);
+    const p = prim.getAttribute('POSITION').getArray();
+    const n = p.length / 3;
+    if (n * 3 !== want.positions.length) problems.push(`morph: ${n} decoded vertices, the source has ${want.positions.length / 3}`);
+    let misplaced = 0;
+    for (let i = 0; i < Math.min(p.length, want.positions.length); i++) if (!(Math.abs(p[i] - want.positions[i]) <= tol + 1e-6)) misplaced++;
+    if (misplaced) problems.push(`morph: ${misplaced} decoded coordinates are not at their source vertex (the order changed)`);
+    for (const t of targets) {
+      const d = t.getAttribute('POSITION');
+      if (!d || d.getCount() !== n) problems.push(`morph: a target has ${d ? d.getCount() : 0} POSITION deltas for ${n} vertices`);
+    }
+    for (const [k, i, dx, dy, dz] of want.probes) {
+      const d = targets[k] && targets[k].getAttribute('POSITION');
+      const got = d ? d.getElement(i, []) : [NaN, NaN, NaN];
+      if (got[0] !== Math.fround(dx) || got[1] !== Math.fround(dy) || got[2] !== Math.fround(dz))
+        problems.push(`morph: target ${k} vertex ${i} delta ${got}, expected ${[dx, dy, dz]}`);
+    }
+  }
+}
 const check = (what, got, want) => {
   if (want !== undefined && got !== want) problems.push(`${what}: decoded ${got}, expected ${want}`);
 };

@@ -27,7 +27,7 @@ pelt_internal_target(pelt_gltf_samples)
 
 set(_samples_dir ${CMAKE_CURRENT_BINARY_DIR}/gltf_samples)
 set(_cgal_meshes ${PELT_TEST_DATA_DIR}/data/meshes)
-set(_samples creature_draco.glb creature_raw.glb creature_draco.gltf creature_raw.gltf plain_draco.glb plain_raw.glb
+set(_samples morph_draco.glb morph_raw.glb creature_draco.glb creature_raw.glb creature_draco.gltf creature_raw.gltf plain_draco.glb plain_raw.glb
              big32_draco.glb big32_raw.glb)
 set(_sample_args ${_samples_dir})
 if(EXISTS ${_cgal_meshes}/bunny00.off AND EXISTS ${_cgal_meshes}/femur.off AND EXISTS ${_cgal_meshes}/ChineseDragon-10kv.off)

@@ -24,6 +24,32 @@ float tolerance(const pelt::scene& s, const pelt::write_options& o) {
     return 0.5f * worst * 1.01f + 1e-6f;
 }
 
+// The "morph" expectation of check_gltf.mjs: the mesh's targets by name, its
+// source positions in order (the decoded order must be the same) and some
+// target deltas to find again.
+std::string morph_expectation(const pelt::scene_mesh& m) {
+    std::string e = ", \"morph\": {\"mesh\": \"" + m.name + "\", \"names\": [";
+    char buf[192];
+    for (std::size_t k = 0; k < m.targets.size(); ++k) e += (k ? ", \"" : "\"") + m.targets[k].name + "\"";
+    e += "], \"positions\": [";
+    for (std::size_t i = 0; i < m.mesh.vertex_count(); ++i) {
+        const glm::vec3 p = m.mesh.positions[i];
+        std::snprintf(buf, sizeof(buf), "%s%.9g, %.9g, %.9g", i ? ", " : "", double(p.x), double(p.y), double(p.z));
+        e += buf;
+    }
+    e += "], \"probes\": [";
+    bool first = true;
+    for (std::size_t k = 0; k < m.targets.size(); ++k)
+        for (std::size_t i = 0; i < m.mesh.vertex_count(); i += 37) {
+            const glm::vec3 d = m.targets[k].positions[i];
+            std::snprintf(buf, sizeof(buf), "%s[%zu, %zu, %.9g, %.9g, %.9g]", first ? "" : ", ", k, i, double(d.x),
+                          double(d.y), double(d.z));
+            e += buf;
+            first = false;
+        }
+    return e + "]}";
+}
+
 bool write(const std::string& dir, const char* name, const pelt::scene& s, const pelt::write_options& o) {
     const std::string path = dir + "/" + name;
     auto rep = pelt::write_gltf(path.c_str(), s, o);
@@ -44,9 +70,15 @@ bool write(const std::string& dir, const char* name, const pelt::scene& s, const
     if (!f) return false;
     std::fprintf(f,
                  "{\"meshes\": %zu, \"triangles\": %zu, \"vertices\": %zu, \"min\": [%.9g, %.9g, %.9g], "
-                 "\"max\": [%.9g, %.9g, %.9g], \"tolerance\": %.9g}\n",
+                 "\"max\": [%.9g, %.9g, %.9g], \"tolerance\": %.9g",
                  s.meshes.size(), triangles, rep->vertices, double(box.min.x), double(box.min.y), double(box.min.z),
                  double(box.max.x), double(box.max.y), double(box.max.z), double(tolerance(s, o)));
+    for (const auto& m : s.meshes)
+        if (!m.targets.empty()) {
+            std::fputs(morph_expectation(m).c_str(), f);
+            break;
+        }
+    std::fputs("}\n", f);
     std::fclose(f);
     std::printf("%s: %zu bytes, %zu vertices, %zu triangles\n", path.c_str(), rep->bytes, rep->vertices, rep->triangles);
     return triangles == rep->triangles;
@@ -89,6 +121,33 @@ pelt::scene creature_like() {
     return s;
 }
 
+// A skin with three action-unit targets (POSITION and NORMAL deltas, each on a region).
+pelt::scene morphing() {
+    pelt::scene s;
+    pelt::scene_mesh sm;
+    sm.name = "skin";
+    sm.mesh = gltf_test::sheet(40, 30, true, true);
+    const std::size_t n = sm.mesh.vertex_count();
+    const char* names[] = {"AU1", "AU2", "AU12"};
+    for (int k = 0; k < 3; ++k) {
+        pelt::morph_target t;
+        t.name = names[k];
+        t.positions.assign(n, glm::vec3(0.0f));
+        t.normals.assign(n, glm::vec3(0.0f));
+        for (std::size_t i = 0; i < n; ++i) {
+            const glm::vec3 p = sm.mesh.positions[i];
+            const float r = glm::length(glm::vec2(p.x - 0.5f * float(k - 1), p.y - 0.3f * float(k % 2)));
+            if (r < 0.35f) {
+                t.positions[i] = glm::vec3(0.02f * float(k), 0.01f, 0.1f * (0.35f - r));
+                t.normals[i] = glm::vec3(0.05f, -0.02f * float(k), 0.0f);
+            }
+        }
+        sm.targets.push_back(std::move(t));
+    }
+    s.meshes.push_back(std::move(sm));
+    return s;
+}
+
 pelt::scene single(pelt::mesh m, const char* name) {
     pelt::scene s;
     pelt::scene_mesh sm;
@@ -114,6 +173,9 @@ int main(int argc, char** argv) {
     ok &= write(dir, "creature_raw.glb", c, raw);
     ok &= write(dir, "creature_draco.gltf", c, draco);
     ok &= write(dir, "creature_raw.gltf", c, raw);
+    const pelt::scene morph = morphing();
+    ok &= write(dir, "morph_draco.glb", morph, draco);
+    ok &= write(dir, "morph_raw.glb", morph, raw);
     const pelt::scene plain = single(gltf_test::sheet(12, 9, false, false), "positions_only");
     ok &= write(dir, "plain_draco.glb", plain, draco);
     ok &= write(dir, "plain_raw.glb", plain, raw);
