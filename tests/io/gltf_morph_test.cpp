@@ -274,3 +274,131 @@ TEST(gltf_morph, reader_rejects_wrong_counts_and_non_finite_deltas) {
 }
 
 }  // namespace
+
+namespace {
+
+// morph_scene() plus a second mesh ("lips") with the same two targets, and two
+// animations: "smile" drives both meshes with equal key frames, "blink" only
+// the skin.
+pelt::scene animated_scene() {
+    pelt::scene s = morph_scene();
+    pelt::scene_mesh lips = s.meshes[0];
+    lips.name = "lips";
+    s.meshes.push_back(lips);
+    pelt::morph_animation smile;
+    smile.name = "smile";
+    for (std::uint32_t m : {0u, 1u}) {
+        pelt::morph_channel ch;
+        ch.mesh = m;
+        ch.times.assign({0.0f, 0.4f, 1.2f});
+        ch.weights.assign({0.0f, 0.0f, 1.0f, 0.25f, 0.0f, 0.0f});
+        smile.channels.push_back(ch);
+    }
+    pelt::morph_animation blink;
+    blink.name = "blink";
+    pelt::morph_channel ch;
+    ch.mesh = 0;
+    ch.times.assign({0.0f, 0.1f, 0.2f, 0.35f});
+    ch.weights.assign({0.0f, 0.0f, 0.0f, 1.0f, 0.0f, 1.0f, 0.0f, 0.0f});
+    blink.channels.push_back(ch);
+    s.animations.push_back(smile);
+    s.animations.push_back(blink);
+    return s;
+}
+
+}  // namespace
+
+TEST(gltf_morph, weight_animations_round_trip_and_share_equal_samplers) {
+    const pelt::scene s = animated_scene();
+    for (bool draco : {false, true}) {
+        SCOPED_TRACE(draco ? "draco" : "raw");
+        pelt::write_options o;
+        o.draco = draco;
+        pelt::vector<std::uint8_t> glb;
+        auto rep = pelt::write_glb_to_memory(glb, s, o);
+        ASSERT_TRUE(rep.has_value()) << rep.error().message();
+        const glb_parts g = split(glb);
+        ASSERT_EQ(g.doc["animations"].size(), 2u);
+        const json& smile = g.doc["animations"][0];
+        EXPECT_EQ(smile["name"], "smile");
+        EXPECT_EQ(smile["samplers"].size(), 1u) << "equal key frames share one sampler";
+        ASSERT_EQ(smile["channels"].size(), 2u);
+        EXPECT_EQ(smile["channels"][1]["target"]["node"], 1);
+        EXPECT_EQ(smile["channels"][1]["target"]["path"], "weights");
+        const json& input = g.doc["accessors"][smile["samplers"][0]["input"].get<int>()];
+        EXPECT_EQ(input["min"][0].get<double>(), 0.0);
+        EXPECT_NEAR(input["max"][0].get<double>(), 1.2, 1e-6);
+        EXPECT_EQ(g.doc["accessors"][smile["samplers"][0]["output"].get<int>()]["count"], 6);
+
+        auto r = pelt::read_gltf_from_memory(glb.data(), glb.size());
+        ASSERT_TRUE(r.has_value()) << r.error().message();
+        ASSERT_EQ(r->animations.size(), s.animations.size());
+        for (std::size_t a = 0; a < s.animations.size(); ++a) {
+            EXPECT_EQ(r->animations[a].name, s.animations[a].name);
+            ASSERT_EQ(r->animations[a].channels.size(), s.animations[a].channels.size());
+            for (std::size_t c = 0; c < s.animations[a].channels.size(); ++c) {
+                const pelt::morph_channel &want = s.animations[a].channels[c], &got = r->animations[a].channels[c];
+                EXPECT_EQ(r->meshes[got.mesh].name, s.meshes[want.mesh].name);
+                EXPECT_EQ(got.times, want.times);
+                EXPECT_EQ(got.weights, want.weights);
+            }
+        }
+    }
+}
+
+TEST(gltf_morph, writer_rejects_bad_animations_and_reader_bad_channels) {
+    auto expect_error = [](const pelt::scene& s, const char* fragment) {
+        pelt::vector<std::uint8_t> glb;
+        auto rep = pelt::write_glb_to_memory(glb, s, {});
+        ASSERT_FALSE(rep.has_value()) << fragment;
+        EXPECT_NE(std::string(rep.error().message()).find(fragment), std::string::npos) << rep.error().message();
+    };
+    pelt::scene s = animated_scene();
+    s.animations[1].channels[0].times[2] = 0.1f;
+    expect_error(s, "not after the previous key");
+    s = animated_scene();
+    s.animations[1].channels[0].weights.pop_back();
+    expect_error(s, "7 weights for 4 keys x 2 targets");
+    s = animated_scene();
+    s.animations[0].channels[1].mesh = 0;
+    expect_error(s, "two channels for mesh 'skin'");
+    s = animated_scene();
+    s.animations[0].channels[1].mesh = 9;
+    expect_error(s, "drives mesh 9, the scene has 2");
+    s = animated_scene();
+    s.animations[0].channels[0].weights[1] = std::numeric_limits<float>::quiet_NaN();
+    expect_error(s, "weight 1 is not finite");
+    s = animated_scene();
+    s.meshes[1].targets.clear();
+    s.animations.pop_back();
+    expect_error(s, "which has no morph targets");
+
+    pelt::write_options o;
+    o.draco = false;
+    pelt::vector<std::uint8_t> glb;
+    ASSERT_TRUE(pelt::write_glb_to_memory(glb, animated_scene(), o).has_value());
+    const glb_parts good = split(glb);
+    auto expect_read_error = [&](const glb_parts& g, const char* fragment) {
+        const std::vector<std::uint8_t> bytes = join(g);
+        auto r = pelt::read_gltf_from_memory(bytes.data(), bytes.size());
+        ASSERT_FALSE(r.has_value()) << fragment;
+        EXPECT_NE(std::string(r.error().message()).find(fragment), std::string::npos) << r.error().message();
+    };
+    glb_parts g = good;
+    g.doc["animations"][0]["channels"][0]["sampler"] = 7;
+    expect_read_error(g, "samplers");
+    g = good;
+    g.doc["animations"][1]["samplers"][0]["output"] = g.doc["animations"][0]["samplers"][0]["output"];  // 6 weights, 4 keys
+    expect_read_error(g, "6 weights for 4 keys");
+    g = good;
+    g.doc["animations"][0]["samplers"][0]["interpolation"] = "BEZIER";
+    expect_read_error(g, "unknown interpolation 'BEZIER'");
+    // A node transform channel is not read; the animation's weight channels still are.
+    g = good;
+    g.doc["animations"][1]["channels"].push_back({{"sampler", 0}, {"target", {{"node", 1}, {"path", "rotation"}}}});
+    const std::vector<std::uint8_t> bytes = join(g);
+    auto r = pelt::read_gltf_from_memory(bytes.data(), bytes.size());
+    ASSERT_TRUE(r.has_value()) << r.error().message();
+    ASSERT_EQ(r->animations.size(), 2u);
+    EXPECT_EQ(r->animations[1].channels.size(), 1u);
+}

@@ -145,6 +145,15 @@ pelt::scene morphing() {
         sm.targets.push_back(std::move(t));
     }
     s.meshes.push_back(std::move(sm));
+    // An expression: rest, AU1 + AU12 at full weight, rest (the validator checks the animation too).
+    pelt::morph_animation a;
+    a.name = "smile";
+    pelt::morph_channel ch;
+    ch.mesh = 0;
+    ch.times.assign({0.0f, 0.5f, 1.5f});
+    ch.weights.assign({0.0f, 0.0f, 0.0f, 1.0f, 0.0f, 1.0f, 0.0f, 0.0f, 0.0f});
+    a.channels.push_back(std::move(ch));
+    s.animations.push_back(std::move(a));
     return s;
 }
 

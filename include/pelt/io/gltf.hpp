@@ -94,16 +94,41 @@ struct scene_mesh {
           targets(ctx.allocator_for<morph_target>()) {}
 };
 
+/// Key frames of one mesh's morph target weights: at `times[k]` (seconds,
+/// strictly increasing, from 0) the weights are `weights[k * targets ..
+/// (k + 1) * targets)`, linearly interpolated between keys. Written as a glTF
+/// animation channel with the path "weights" on the mesh's node; channels with
+/// equal key frames share one sampler.
+struct morph_channel {
+    std::uint32_t mesh = 0;       ///< index into scene::meshes (a mesh with targets)
+    pelt::vector<float> times;    ///< key times in seconds
+    pelt::vector<float> weights;  ///< times.size() x the mesh's target count, key-major
+
+    explicit morph_channel(const context& ctx = default_context())
+        : times(ctx.allocator_for<float>()), weights(ctx.allocator_for<float>()) {}
+};
+
+/// A named animation of morph weights (a facial expression played on the skin
+/// and on every part that carries the skin's targets).
+struct morph_animation {
+    std::string name;
+    pelt::vector<morph_channel> channels;  ///< at most one per mesh
+
+    explicit morph_animation(const context& ctx = default_context()) : channels(ctx.allocator_for<morph_channel>()) {}
+};
+
 struct scene {
     pelt::vector<scene_mesh> meshes;
     pelt::vector<material> materials;
     pelt::vector<image_rgba8> textures;  ///< written as PNG
+    pelt::vector<morph_animation> animations;  ///< read: the "weights" channels of the file's animations
     std::string extras_json;             ///< a JSON object (or empty): generation parameters; pelt adds its version
 
     explicit scene(const context& ctx = default_context())
         : meshes(ctx.allocator_for<scene_mesh>()),
           materials(ctx.allocator_for<material>()),
-          textures(ctx.allocator_for<image_rgba8>()) {}
+          textures(ctx.allocator_for<image_rgba8>()),
+          animations(ctx.allocator_for<morph_animation>()) {}
 };
 
 /// Writer settings. Quantization bits are Draco's (1..30); speeds 0..9
@@ -765,6 +790,40 @@ inline status check_scene(const scene& s) {
                                      m.material, mat.name.c_str());
         }
     }
+    for (std::size_t a = 0; a < s.animations.size(); ++a) {
+        const morph_animation& an = s.animations[a];
+        if (!valid_utf8(an.name)) return status::error(errc::invalid_argument, "animation %zu's name is not valid UTF-8", a);
+        if (an.channels.empty())
+            return status::error(errc::invalid_argument, "animation %zu ('%s') has no channels", a, an.name.c_str());
+        for (std::size_t c = 0; c < an.channels.size(); ++c) {
+            const morph_channel& ch = an.channels[c];
+            if (ch.mesh >= s.meshes.size())
+                return status::error(errc::invalid_argument, "animation '%s' channel %zu drives mesh %u, the scene has %zu",
+                                     an.name.c_str(), c, ch.mesh, s.meshes.size());
+            const scene_mesh& m = s.meshes[ch.mesh];
+            if (m.targets.empty())
+                return status::error(errc::invalid_argument, "animation '%s' drives the weights of mesh '%s', which has no morph targets",
+                                     an.name.c_str(), m.name.c_str());
+            for (std::size_t d = 0; d < c; ++d)
+                if (an.channels[d].mesh == ch.mesh)
+                    return status::error(errc::invalid_argument, "animation '%s' has two channels for mesh '%s'", an.name.c_str(),
+                                         m.name.c_str());
+            if (ch.times.empty() || ch.weights.size() != ch.times.size() * m.targets.size())
+                return status::error(errc::invalid_argument,
+                                     "animation '%s' channel %zu (mesh '%s'): %zu weights for %zu keys x %zu targets",
+                                     an.name.c_str(), c, m.name.c_str(), ch.weights.size(), ch.times.size(), m.targets.size());
+            for (std::size_t k = 0; k < ch.times.size(); ++k)
+                if (!std::isfinite(ch.times[k]) || ch.times[k] < 0.0f || (k > 0 && !(ch.times[k] > ch.times[k - 1])))
+                    return status::error(errc::invalid_argument,
+                                         "animation '%s' channel %zu: key time %zu (%g) is not finite, negative or not after the "
+                                         "previous key",
+                                         an.name.c_str(), c, k, double(ch.times[k]));
+            for (std::size_t k = 0; k < ch.weights.size(); ++k)
+                if (!std::isfinite(ch.weights[k]))
+                    return status::error(errc::invalid_argument, "animation '%s' channel %zu: weight %zu is not finite",
+                                         an.name.c_str(), c, k);
+        }
+    }
     return status::success();
 }
 
@@ -1000,6 +1059,46 @@ inline status encode_scene(encoded_file& out, write_report& report, const scene&
             materials.push_back(std::move(mat));
         }
         root["materials"] = std::move(materials);
+    }
+
+    if (!s.animations.empty()) {
+        // Key times and weights as plain float accessors (times with the
+        // min/max glTF requires); channels with equal key frames share a sampler.
+        auto scalars = [&](const pelt::vector<float>& v, bool with_bounds) {
+            const std::size_t off = append(bin, v.data(), v.size() * sizeof(float));
+            report.morph_bytes += v.size() * sizeof(float);
+            json a = {{"bufferView", add_view(off, v.size() * sizeof(float), 0)},
+                      {"componentType", ct_float},
+                      {"count", v.size()},
+                      {"type", "SCALAR"}};
+            if (with_bounds) {
+                a["min"] = {double(v.front())};
+                a["max"] = {double(v.back())};
+            }
+            accessors.push_back(std::move(a));
+            return accessors.size() - 1;
+        };
+        json animations = json::array();
+        for (const morph_animation& an : s.animations) {
+            json samplers = json::array(), channels = json::array();
+            for (std::size_t c = 0; c < an.channels.size(); ++c) {
+                const morph_channel& ch = an.channels[c];
+                std::size_t sampler = samplers.size();
+                for (std::size_t d = 0; d < c; ++d)
+                    if (an.channels[d].times == ch.times && an.channels[d].weights == ch.weights) {
+                        sampler = channels[d]["sampler"].get<std::size_t>();
+                        break;
+                    }
+                if (sampler == samplers.size())
+                    samplers.push_back(
+                        {{"input", scalars(ch.times, true)}, {"output", scalars(ch.weights, false)}, {"interpolation", "LINEAR"}});
+                channels.push_back({{"sampler", sampler}, {"target", {{"node", ch.mesh}, {"path", "weights"}}}});
+            }
+            json a = {{"samplers", std::move(samplers)}, {"channels", std::move(channels)}};
+            if (!an.name.empty()) a["name"] = an.name;
+            animations.push_back(std::move(a));
+        }
+        root["animations"] = std::move(animations);
     }
 
     align4(bin);
@@ -1906,6 +2005,90 @@ inline status check_extensions(const json& j, std::string& where) {
     return status::success();
 }
 
+/// The "weights" channels of the file's animations, on the scene meshes read
+/// from each channel's node (a node's primitives share its weights). Node
+/// transform channels are not read (pelt bakes transforms); a CUBICSPLINE
+/// channel is read as its key values, linearly interpolated. An animation with
+/// no weight channel on a read mesh is left out.
+inline status read_animations(scene& out, const reader& r, const std::vector<std::size_t>& node_first,
+                              const std::vector<std::size_t>& node_meshes) {
+    const auto it = r.doc.find("animations");
+    if (it == r.doc.end()) return status::success();
+    if (!it->is_array()) return status::error(errc::parse_error, "\"animations\" must be an array");
+    for (std::size_t ai = 0; ai < it->size(); ++ai) {
+        const json& an = (*it)[ai];
+        if (!an.is_object()) return status::error(errc::parse_error, "animations[%zu] is not an object", ai);
+        const auto samplers = an.find("samplers"), channels = an.find("channels");
+        if (samplers == an.end() || !samplers->is_array() || channels == an.end() || !channels->is_array())
+            return status::error(errc::parse_error, "animations[%zu] needs samplers and channels arrays", ai);
+        morph_animation ma(r.ctx);
+        PELT_TRY(get_string(ma.name, an, "name", "animations", ai));
+        for (std::size_t ci = 0; ci < channels->size(); ++ci) {
+            const json& ch = (*channels)[ci];
+            const auto target = ch.is_object() ? ch.find("target") : ch.end();
+            if (!ch.is_object() || target == ch.end() || !target->is_object())
+                return status::error(errc::parse_error, "animations[%zu].channels[%zu] needs a target object", ai, ci);
+            const auto path = target->find("path");
+            if (path == target->end() || !path->is_string())
+                return status::error(errc::parse_error, "animations[%zu].channels[%zu].target.path must be a string", ai, ci);
+            if (path->get<std::string>() != "weights" || target->find("node") == target->end()) continue;
+            std::size_t node = 0, si = 0;
+            PELT_TRY(get_index(node, *target, "node", "animations", ai, node_first.size(), "nodes"));
+            PELT_TRY(get_index(si, ch, "sampler", "animations", ai, samplers->size(), "samplers"));
+            if (node_meshes[node] == 0) continue;
+            const json& sp = (*samplers)[si];
+            if (!sp.is_object()) return status::error(errc::parse_error, "animations[%zu].samplers[%zu] is not an object", ai, si);
+            std::string interp = "LINEAR";
+            PELT_TRY(get_string(interp, sp, "interpolation", "animations", ai));
+            if (interp.empty()) interp = "LINEAR";
+            if (interp != "LINEAR" && interp != "STEP" && interp != "CUBICSPLINE")
+                return status::error(errc::parse_error, "animations[%zu].samplers[%zu]: unknown interpolation '%s'", ai, si,
+                                     interp.c_str());
+            std::size_t in = 0, outi = 0;
+            const std::size_t accessor_count = r.doc.find("accessors") != r.doc.end() && r.doc["accessors"].is_array()
+                                                   ? r.doc["accessors"].size()
+                                                   : 0;
+            PELT_TRY(get_index(in, sp, "input", "animations", ai, accessor_count, "accessors"));
+            PELT_TRY(get_index(outi, sp, "output", "animations", ai, accessor_count, "accessors"));
+            std::vector<float> times, values;
+            PELT_TRY(read_floats(times, r, in, 1, 1, "animation input", 0));
+            PELT_TRY(read_floats(values, r, outi, 1, 1, "animation output", 0));
+            for (std::size_t k = 0; k < times.size(); ++k)
+                if (!std::isfinite(times[k]) || times[k] < 0.0f || (k > 0 && !(times[k] > times[k - 1])))
+                    return status::error(errc::parse_error,
+                                         "animations[%zu].samplers[%zu]: key time %zu is not finite, negative or increasing", ai,
+                                         si, k);
+            for (std::size_t q = 0; q < node_meshes[node]; ++q) {
+                const std::size_t mesh = node_first[node] + q;
+                const std::size_t targets = out.meshes[mesh].targets.size();
+                const std::size_t per_key = interp == "CUBICSPLINE" ? 3 * targets : targets;
+                if (targets == 0 || values.size() != times.size() * per_key)
+                    return status::error(errc::invalid_mesh,
+                                         "animations[%zu].channels[%zu]: %zu weights for %zu keys, but mesh '%s' has %zu morph "
+                                         "targets",
+                                         ai, ci, values.size(), times.size(), out.meshes[mesh].name.c_str(), targets);
+                morph_channel mc(r.ctx);
+                mc.mesh = static_cast<std::uint32_t>(mesh);
+                mc.times.assign(times.begin(), times.end());
+                mc.weights.resize(times.size() * targets);
+                for (std::size_t k = 0; k < times.size(); ++k)
+                    for (std::size_t t = 0; t < targets; ++t) {
+                        const float w = values[k * per_key + (per_key == targets ? t : targets + t)];
+                        if (!std::isfinite(w))
+                            return status::error(errc::parse_error, "animations[%zu].channels[%zu]: weight is not finite", ai, ci);
+                        mc.weights[k * targets + t] = w;
+                    }
+                for (const morph_channel& other : ma.channels)
+                    if (other.mesh == mc.mesh)
+                        return status::error(errc::parse_error, "animations[%zu] drives the weights of node %zu twice", ai, node);
+                ma.channels.push_back(std::move(mc));
+            }
+        }
+        if (!ma.channels.empty()) out.animations.push_back(std::move(ma));
+    }
+    return status::success();
+}
+
 inline status read_document(scene& out, reader& r) {
     if (!r.doc.is_object()) return status::error(errc::parse_error, "the glTF JSON root is not an object");
     {
@@ -2003,8 +2186,10 @@ inline status read_document(scene& out, reader& r) {
     }
 
     std::vector<char> mesh_used(meshes->size(), 0);
+    std::vector<std::size_t> node_first(node_count, 0), node_meshes(node_count, 0);  // scene meshes read from each node
     for (std::size_t ni = 0; ni < node_count; ++ni) {
         const json& node = (*nodes)[ni];
+        node_first[ni] = out.meshes.size();
         if (node.find("mesh") == node.end()) continue;
         std::size_t mi = 0;
         PELT_TRY(get_index(mi, node, "mesh", "nodes", ni, meshes->size(), "meshes"));
@@ -2150,9 +2335,10 @@ inline status read_document(scene& out, reader& r) {
             out.meshes.push_back(std::move(sm));
             ++written;
         }
+        node_meshes[ni] = written;
     }
     if (out.meshes.empty()) return status::error(errc::invalid_mesh, "the file holds no triangle meshes on any node");
-    return status::success();
+    return read_animations(out, r, node_first, node_meshes);
 }
 
 inline std::uint32_t le32(const std::uint8_t* p) {
