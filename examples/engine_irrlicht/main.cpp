@@ -7,7 +7,7 @@
 // units touch, and the example copies only those dirty rectangles into the
 // locked skin texture. Frames go to PNG; per-frame times go to stdout.
 //
-//   engine_irrlicht [--seed N]... [--expression frown|smile|surprise|disgust]
+//   engine_irrlicht [--seed N]... [--expression NAME (pelt::facs_expressions)]
 //                   [--frames N] [--size WxH] [--subdiv L] [--fur-layers N]
 //                   [--texture N] [--max-buffer-vertices N] [--out DIR] [--check]
 //
@@ -193,27 +193,6 @@ bool parse(options& o, int argc, char** argv) {
 // ---------------------------------------------------------------------------
 // Named expressions: FACS action units and intensities.
 
-struct au_weight {
-    int au;
-    float intensity;
-};
-struct expression {
-    const char* name;
-    au_weight aus[4];
-    int count;
-};
-const expression expressions[] = {
-    {"frown", {{4, 1.0f}, {9, 0.5f}, {15, 0.6f}}, 3},
-    {"smile", {{6, 1.0f}, {12, 1.0f}}, 2},
-    {"surprise", {{1, 1.0f}, {2, 1.0f}, {5, 0.6f}}, 3},
-    {"disgust", {{9, 1.0f}, {10, 0.8f}, {4, 0.4f}}, 3},
-};
-
-const expression* find_expression(const std::string& name) {
-    for (const expression& e : expressions)
-        if (name == e.name) return &e;
-    return nullptr;
-}
 
 // ---------------------------------------------------------------------------
 // The creature, as pelt grows it (all memory in the engine's heap).
@@ -871,9 +850,13 @@ double draw(irr::IrrlichtDevice* device) {
 int main(int argc, char** argv) {
     options o;
     if (!parse(o, argc, argv)) return 2;
-    const expression* expr = find_expression(o.expression);
-    if (!expr) {
-        std::fprintf(stderr, "engine_irrlicht: unknown expression '%s' (frown, smile, surprise, disgust)\n", o.expression.c_str());
+    const pelt::facs_expression* expr = pelt::find_facs_expression(o.expression.c_str());
+    if (!expr || expr->count == 0) {
+        std::string names;
+        std::size_t n = 0;
+        const pelt::facs_expression* all = pelt::facs_expressions(&n);
+        for (std::size_t i = 1; i < n; ++i) names += std::string(i > 1 ? ", " : "") + all[i].name;
+        std::fprintf(stderr, "engine_irrlicht: unknown expression '%s' (%s)\n", o.expression.c_str(), names.c_str());
         return 2;
     }
     std::string mkdir = "mkdir -p '" + o.out + "'";
@@ -950,8 +933,8 @@ int main(int argc, char** argv) {
             const clock_type::time_point t_update = clock_type::now();
             {
                 pelt_call call;
-                for (int a = 0; a < expr->count; ++a) {
-                    const pelt::status s = c.runtime.set_action_unit(expr->aus[a].au, w * expr->aus[a].intensity);
+                for (std::size_t a = 0; a < expr->count; ++a) {
+                    const pelt::status s = c.runtime.set_action_unit(expr->units[a].au, w * expr->units[a].intensity);
                     if (!s.ok()) {
                         std::fprintf(stderr, "engine_irrlicht: %s\n", s.message());
                         return 1;

@@ -1,6 +1,7 @@
 // pelt-creature command line parsing and help.
 #include "cli.hpp"
 
+#include <pelt/anatomy/facs.hpp>
 #include <pelt/wrinkles/runtime.hpp>
 
 #include <cerrno>
@@ -31,21 +32,16 @@ const action_unit_info* find_action_unit(int number) {
 
 namespace {
 
-// Named expressions, as sums of action units (intensity 0..1).
-struct preset {
-    const char* name;
-    const char* units;
-};
-const preset presets[] = {
-    {"neutral", ""},
-    {"smile", "AU6=0.8,AU12=1"},
-    {"frown", "AU4=1,AU15=0.6"},
-    {"surprise", "AU1=1,AU2=1,AU5=0.6,AU26=0.5"},
-    {"anger", "AU4=1,AU5=0.5,AU7=0.8,AU23=0.7"},
-    {"disgust", "AU9=1,AU10=0.8,AU15=0.4"},
-    {"sadness", "AU1=0.8,AU4=0.6,AU15=0.8"},
-    {"snarl", "AU9=1,AU10=1,AU25=0.6"},
-};
+// "AU6=0.8,AU12=1": a named expression's units in --expression syntax.
+std::string expression_units(const pelt::facs_expression& e) {
+    std::string out;
+    for (std::size_t i = 0; i < e.count; ++i) {
+        char buf[32];
+        std::snprintf(buf, sizeof(buf), "%sAU%u=%g", i ? "," : "", unsigned(e.units[i].au), double(e.units[i].intensity));
+        out += buf;
+    }
+    return out;
+}
 
 std::string format(const char* fmt, const char* a = "", const char* b = "") {
     char buf[512];
@@ -85,12 +81,10 @@ bool parse_u64(const char* s, std::uint64_t& out) {
 
 // "AU12=0.8,AU6=C,AU4" or a preset name ("smile").
 bool parse_expression(const char* text, std::vector<action_unit_setting>& out, std::string& error) {
-    for (const preset& p : presets) {
-        if (std::strcmp(text, p.name) == 0) {
-            out.clear();
-            if (!*p.units) return true;
-            return parse_expression(p.units, out, error);
-        }
+    if (const pelt::facs_expression* e = pelt::find_facs_expression(text)) {
+        out.clear();
+        if (e->count == 0) return true;
+        return parse_expression(expression_units(*e).c_str(), out, error);
     }
     out.clear();
     std::string s(text);
@@ -245,9 +239,11 @@ std::string help_text(const char* program) {
         "      --expression LIST     action units with intensities, AU<n>=<0..1 or FACS letter A-E>,\n"
         "                            comma separated (AU12=0.8,AU6=C), or one of the named expressions:\n"
         "                            ");
-    for (std::size_t i = 0; i < sizeof(presets) / sizeof(presets[0]); ++i) {
+    std::size_t expression_count = 0;
+    const pelt::facs_expression* expressions = pelt::facs_expressions(&expression_count);
+    for (std::size_t i = 0; i < expression_count; ++i) {
         if (i) add(", ");
-        add(presets[i].name);
+        add(expressions[i].name);
     }
     add("\n      --age YEARS           age the skin (plastic aging, age wrinkles), 0-120 (default: not aged)\n"
         "\n"
@@ -261,8 +257,9 @@ std::string help_text(const char* program) {
         add(line);
     }
     add("\n  Named expressions:\n");
-    for (const preset& p : presets) {
-        std::snprintf(line, sizeof(line), "    %-10s %s\n", p.name, *p.units ? p.units : "(no action units)");
+    for (std::size_t i = 0; i < expression_count; ++i) {
+        const std::string units = expression_units(expressions[i]);
+        std::snprintf(line, sizeof(line), "    %-10s %s\n", expressions[i].name, units.empty() ? "(no action units)" : units.c_str());
         add(line);
     }
     add("\nOther:\n"

@@ -53,3 +53,30 @@ TEST(action_units, bad_input_is_reported) {
     EXPECT_FALSE(m->set(12, -0.1f).ok());
     EXPECT_FALSE(m->set(12, std::nanf("")).ok());
 }
+
+TEST(action_units, named_expressions_use_known_units_once_each) {
+    std::size_t n = 0;
+    const pelt::facs_expression* e = pelt::facs_expressions(&n);
+    ASSERT_GE(n, 9u);
+    EXPECT_STREQ(e[0].name, "neutral");
+    EXPECT_EQ(e[0].count, 0u);
+    for (std::size_t i = 0; i < n; ++i) {
+        SCOPED_TRACE(e[i].name);
+        EXPECT_EQ(pelt::find_facs_expression(e[i].name), &e[i]);
+        for (std::size_t j = 0; j < i; ++j) EXPECT_STRNE(e[i].name, e[j].name);
+        if (i > 0) EXPECT_GT(e[i].count, 0u);
+        for (std::size_t k = 0; k < e[i].count; ++k) {
+            EXPECT_NE(pelt::action_unit_name(e[i].units[k].au), nullptr) << "AU" << e[i].units[k].au;
+            EXPECT_GT(e[i].units[k].intensity, 0.0f);
+            EXPECT_LE(e[i].units[k].intensity, 1.0f);
+            for (std::size_t q = 0; q < k; ++q) EXPECT_NE(e[i].units[k].au, e[i].units[q].au);
+        }
+    }
+    for (const char* name : {"smile", "frown", "surprise", "anger", "disgust", "sadness", "snarl", "blink"})
+        EXPECT_NE(pelt::find_facs_expression(name), nullptr) << name;
+    EXPECT_EQ(pelt::find_facs_expression("Smile"), nullptr);
+    EXPECT_EQ(pelt::find_facs_expression("smil"), nullptr);
+    EXPECT_EQ(pelt::find_facs_expression("smiles"), nullptr);
+    EXPECT_EQ(pelt::find_facs_expression(""), nullptr);
+    EXPECT_EQ(pelt::find_facs_expression(nullptr), nullptr);
+}
