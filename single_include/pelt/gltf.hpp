@@ -69,29 +69,71 @@ struct material {
     float metallic = 0.0f, roughness = 1.0f;
 };
 
+/// A morph target: per-vertex deltas, one per position of the mesh. The
+/// writer stores only the vertices that move (sparse accessors) and lists the
+/// names in the glTF mesh's `extras.targetNames` (what three.js and Blender
+/// read); with Draco the mesh is sequentially encoded so that the decoded
+/// vertex order is the targets' order (KHR_draco_mesh_compression, "Morph
+/// targets"), and the writer checks the decoded order against the source.
+struct morph_target {
+    std::string name;
+    pelt::vector<glm::vec3> positions;  ///< POSITION deltas (required)
+    pelt::vector<glm::vec3> normals;    ///< NORMAL deltas: empty, or one per position (the mesh needs normals)
+
+    explicit morph_target(const context& ctx = default_context())
+        : positions(ctx.allocator_for<glm::vec3>()), normals(ctx.allocator_for<glm::vec3>()) {}
+};
+
 /// One node with one triangle primitive.
 struct scene_mesh {
     std::string name;
     pelt::mesh mesh;                ///< positions, optional normals / uvs (one per position)
     pelt::vector<glm::vec4> tangents, colors;  ///< optional, one per position (tangent w = +-1)
+    pelt::vector<morph_target> targets;  ///< optional; all with normals or all without
     int material = -1;              ///< index into scene::materials, -1: glTF default material
     bool hidden = false;            ///< see "Visibility" above
     std::string extras_json;        ///< a JSON object (or empty) stored as the node's extras
 
     explicit scene_mesh(const context& ctx = default_context())
-        : mesh(ctx), tangents(ctx.allocator_for<glm::vec4>()), colors(ctx.allocator_for<glm::vec4>()) {}
+        : mesh(ctx), tangents(ctx.allocator_for<glm::vec4>()), colors(ctx.allocator_for<glm::vec4>()),
+          targets(ctx.allocator_for<morph_target>()) {}
+};
+
+/// Key frames of one mesh's morph target weights: at `times[k]` (seconds,
+/// strictly increasing, from 0) the weights are `weights[k * targets ..
+/// (k + 1) * targets)`, linearly interpolated between keys. Written as a glTF
+/// animation channel with the path "weights" on the mesh's node; channels with
+/// equal key frames share one sampler.
+struct morph_channel {
+    std::uint32_t mesh = 0;       ///< index into scene::meshes (a mesh with targets)
+    pelt::vector<float> times;    ///< key times in seconds
+    pelt::vector<float> weights;  ///< times.size() x the mesh's target count, key-major
+
+    explicit morph_channel(const context& ctx = default_context())
+        : times(ctx.allocator_for<float>()), weights(ctx.allocator_for<float>()) {}
+};
+
+/// A named animation of morph weights (a facial expression played on the skin
+/// and on every part that carries the skin's targets).
+struct morph_animation {
+    std::string name;
+    pelt::vector<morph_channel> channels;  ///< at most one per mesh
+
+    explicit morph_animation(const context& ctx = default_context()) : channels(ctx.allocator_for<morph_channel>()) {}
 };
 
 struct scene {
     pelt::vector<scene_mesh> meshes;
     pelt::vector<material> materials;
     pelt::vector<image_rgba8> textures;  ///< written as PNG
+    pelt::vector<morph_animation> animations;  ///< read: the "weights" channels of the file's animations
     std::string extras_json;             ///< a JSON object (or empty): generation parameters; pelt adds its version
 
     explicit scene(const context& ctx = default_context())
         : meshes(ctx.allocator_for<scene_mesh>()),
           materials(ctx.allocator_for<material>()),
-          textures(ctx.allocator_for<image_rgba8>()) {}
+          textures(ctx.allocator_for<image_rgba8>()),
+          animations(ctx.allocator_for<morph_animation>()) {}
 };
 
 /// Writer settings. Quantization bits are Draco's (1..30); speeds 0..9
@@ -117,6 +159,7 @@ struct write_report {
     std::size_t vertices = 0, triangles = 0;  ///< decoded counts, summed over meshes
     std::size_t geometry_bytes = 0;   ///< Draco (or raw attribute + index) bytes
     std::size_t texture_bytes = 0;    ///< PNG bytes
+    std::size_t morph_bytes = 0;      ///< sparse morph target indices + deltas
     std::size_t repaired_normals = 0; ///< zero or non-finite normals written as (0,0,1)
     pelt::vector<std::uint32_t> mesh_vertices, mesh_triangles;  ///< per scene mesh, decoded
 
@@ -134,6 +177,7 @@ struct read_options {
     bool load_textures = true;        ///< decode PNG/JPEG images (stb_image) into scene::textures
     bool apply_transforms = true;     ///< bake node world transforms into positions/normals
     std::uint32_t max_texture_size = default_max_image_size;
+    std::size_t max_morph_deltas = std::size_t(1) << 24;   ///< morph targets x vertices, summed over the scene
 };
 
 /// Write `s` to `path` atomically (temporary file in the same directory, then
@@ -552,6 +596,45 @@ inline int add_draco_attribute(draco::Mesh& dm, draco::GeometryAttribute::Type t
     return id;
 }
 
+/// Morph targets index the source vertices: the decoded mesh must have every
+/// vertex, in the source order (each decoded position and uv within one
+/// quantization step of its source vertex).
+inline status check_decoded_order(const draco::Mesh& dm, const encoded_mesh& e, const scene_mesh& m,
+                                  const write_options& o) {
+    const std::size_t n = m.mesh.vertex_count();
+    if (dm.num_points() != n)
+        return status::error(errc::invalid_mesh,
+                             "mesh '%s' has morph targets but Draco decodes %u of its %zu vertices (unused vertices are "
+                             "dropped: remove them first)",
+                             m.name.c_str(), dm.num_points(), n);
+    const aabb box = bounds(m.mesh);
+    const glm::vec3 ext = box.max - box.min;
+    const float range = std::max(ext.x, std::max(ext.y, ext.z));
+    const float pos_tol = 1.01f * range / float((1u << std::min(o.position_bits, 30)) - 1) + 1e-6f * (1.0f + range);
+    const draco::PointAttribute* pos = dm.GetAttributeByUniqueId(static_cast<std::uint32_t>(e.ids[0]));
+    const draco::PointAttribute* uv = e.ids[2] >= 0 ? dm.GetAttributeByUniqueId(static_cast<std::uint32_t>(e.ids[2])) : nullptr;
+    float uv_range = 0.0f;
+    for (const glm::vec2& t : m.mesh.uvs) uv_range = std::max(uv_range, std::max(std::fabs(t.x), std::fabs(t.y)));
+    const float uv_tol = 2.02f * uv_range / float((1u << std::min(o.uv_bits, 30)) - 1) + 1e-6f;
+    for (std::uint32_t i = 0; i < n; ++i) {
+        float v[3] = {0, 0, 0};
+        pos->ConvertValue<float>(pos->mapped_index(draco::PointIndex(i)), 3, v);
+        const glm::vec3 d = glm::abs(glm::vec3(v[0], v[1], v[2]) - m.mesh.positions[i]);
+        bool off = std::max(d.x, std::max(d.y, d.z)) > pos_tol;
+        if (uv && !off) {
+            float t[2] = {0, 0};
+            uv->ConvertValue<float>(uv->mapped_index(draco::PointIndex(i)), 2, t);
+            off = std::max(std::fabs(t[0] - m.mesh.uvs[i].x), std::fabs(t[1] - m.mesh.uvs[i].y)) > uv_tol;
+        }
+        if (off)
+            return status::error(errc::invalid_mesh,
+                                 "Draco changed the vertex order of mesh '%s' (decoded vertex %u is not source vertex %u): "
+                                 "its morph targets would not line up",
+                                 m.name.c_str(), i, i);
+    }
+    return status::success();
+}
+
 inline status draco_encode(encoded_mesh& out, const scene_mesh& m, const prepared_mesh& p, const write_options& o) {
     const std::size_t n = m.mesh.vertex_count(), t = m.mesh.triangle_count();
     draco::Mesh dm;
@@ -574,7 +657,8 @@ inline status draco_encode(encoded_mesh& out, const scene_mesh& m, const prepare
     for (int k = 0; k < 5; ++k)
         if (att[k] >= 0) enc.SetAttributeQuantization(att[k], bits[k]);
     enc.SetSpeedOptions(o.encode_speed, o.decode_speed);
-    enc.SetEncodingMethod(draco::MESH_EDGEBREAKER_ENCODING);
+    // Edgebreaker reorders vertices; morph targets (stored outside Draco) need the source order.
+    enc.SetEncodingMethod(m.targets.empty() ? draco::MESH_EDGEBREAKER_ENCODING : draco::MESH_SEQUENTIAL_ENCODING);
     draco::EncoderBuffer buffer;
     const draco::Status es = enc.EncodeToBuffer(&buffer);
     if (!es.ok())
@@ -613,6 +697,7 @@ inline status draco_encode(encoded_mesh& out, const scene_mesh& m, const prepare
         out.min = glm::min(out.min, q);
         out.max = glm::max(out.max, q);
     }
+    if (!m.targets.empty()) PELT_TRY(check_decoded_order(*dmesh, out, m, o));
     return status::success();
 }
 
@@ -675,6 +760,30 @@ inline status check_scene(const scene& s) {
         for (std::size_t k = 0; k < m.mesh.uvs.size(); ++k)
             if (!std::isfinite(m.mesh.uvs[k].x) || !std::isfinite(m.mesh.uvs[k].y))
                 return status::error(errc::invalid_mesh, "scene mesh '%s': uv %zu is not finite", m.name.c_str(), k);
+        for (std::size_t k = 0; k < m.targets.size(); ++k) {
+            const morph_target& tg = m.targets[k];
+            if (tg.positions.size() != n)
+                return status::error(errc::invalid_mesh, "scene mesh '%s' morph target %zu has %zu position deltas for %zu vertices",
+                                     m.name.c_str(), k, tg.positions.size(), n);
+            if (tg.normals.empty() != m.targets[0].normals.empty() || (!tg.normals.empty() && tg.normals.size() != n))
+                return status::error(errc::invalid_mesh,
+                                     "scene mesh '%s' morph target %zu has %zu normal deltas: every target needs none or "
+                                     "one per vertex (%zu), the same for all targets",
+                                     m.name.c_str(), k, tg.normals.size(), n);
+            if (!tg.normals.empty() && m.mesh.normals.empty())
+                return status::error(errc::invalid_mesh, "scene mesh '%s' morph target %zu has normal deltas but the mesh has no normals",
+                                     m.name.c_str(), k);
+            if (!valid_utf8(tg.name))
+                return status::error(errc::invalid_argument, "scene mesh '%s' morph target %zu's name is not valid UTF-8",
+                                     m.name.c_str(), k);
+            for (std::size_t i = 0; i < n; ++i) {
+                const glm::vec3 d = tg.positions[i], e = tg.normals.empty() ? glm::vec3(0.0f) : tg.normals[i];
+                if (!std::isfinite(d.x) || !std::isfinite(d.y) || !std::isfinite(d.z) || !std::isfinite(e.x) ||
+                    !std::isfinite(e.y) || !std::isfinite(e.z))
+                    return status::error(errc::invalid_mesh, "scene mesh '%s' morph target %zu ('%s'): delta of vertex %zu is not finite",
+                                         m.name.c_str(), k, tg.name.c_str(), i);
+            }
+        }
         if (m.material < -1 || m.material >= static_cast<int>(s.materials.size()))
             return status::error(errc::invalid_argument, "scene mesh '%s' uses material %d, the scene has %zu",
                                  m.name.c_str(), m.material, s.materials.size());
@@ -684,6 +793,40 @@ inline status check_scene(const scene& s) {
                 return status::error(errc::invalid_mesh,
                                      "scene mesh '%s' uses textured material %d ('%s') but has no uvs", m.name.c_str(),
                                      m.material, mat.name.c_str());
+        }
+    }
+    for (std::size_t a = 0; a < s.animations.size(); ++a) {
+        const morph_animation& an = s.animations[a];
+        if (!valid_utf8(an.name)) return status::error(errc::invalid_argument, "animation %zu's name is not valid UTF-8", a);
+        if (an.channels.empty())
+            return status::error(errc::invalid_argument, "animation %zu ('%s') has no channels", a, an.name.c_str());
+        for (std::size_t c = 0; c < an.channels.size(); ++c) {
+            const morph_channel& ch = an.channels[c];
+            if (ch.mesh >= s.meshes.size())
+                return status::error(errc::invalid_argument, "animation '%s' channel %zu drives mesh %u, the scene has %zu",
+                                     an.name.c_str(), c, ch.mesh, s.meshes.size());
+            const scene_mesh& m = s.meshes[ch.mesh];
+            if (m.targets.empty())
+                return status::error(errc::invalid_argument, "animation '%s' drives the weights of mesh '%s', which has no morph targets",
+                                     an.name.c_str(), m.name.c_str());
+            for (std::size_t d = 0; d < c; ++d)
+                if (an.channels[d].mesh == ch.mesh)
+                    return status::error(errc::invalid_argument, "animation '%s' has two channels for mesh '%s'", an.name.c_str(),
+                                         m.name.c_str());
+            if (ch.times.empty() || ch.weights.size() != ch.times.size() * m.targets.size())
+                return status::error(errc::invalid_argument,
+                                     "animation '%s' channel %zu (mesh '%s'): %zu weights for %zu keys x %zu targets",
+                                     an.name.c_str(), c, m.name.c_str(), ch.weights.size(), ch.times.size(), m.targets.size());
+            for (std::size_t k = 0; k < ch.times.size(); ++k)
+                if (!std::isfinite(ch.times[k]) || ch.times[k] < 0.0f || (k > 0 && !(ch.times[k] > ch.times[k - 1])))
+                    return status::error(errc::invalid_argument,
+                                         "animation '%s' channel %zu: key time %zu (%g) is not finite, negative or not after the "
+                                         "previous key",
+                                         an.name.c_str(), c, k, double(ch.times[k]));
+            for (std::size_t k = 0; k < ch.weights.size(); ++k)
+                if (!std::isfinite(ch.weights[k]))
+                    return status::error(errc::invalid_argument, "animation '%s' channel %zu: weight %zu is not finite",
+                                         an.name.c_str(), c, k);
         }
     }
     return status::success();
@@ -729,6 +872,52 @@ inline status encode_scene(encoded_file& out, write_report& report, const scene&
     auto vec_accessor = [&](int view, std::size_t count, const char* type) {
         json a = {{"componentType", ct_float}, {"count", count}, {"type", type}};
         if (view >= 0) a["bufferView"] = view;
+        accessors.push_back(std::move(a));
+        return accessors.size() - 1;
+    };
+
+    // A morph target attribute as a sparse accessor: only the vertices whose
+    // delta is not exactly zero (none: an accessor of zeros without data).
+    auto sparse_deltas = [&](const pelt::vector<glm::vec3>& deltas, bool with_bounds) {
+        const std::size_t n = deltas.size();
+        std::vector<std::uint32_t> moved;
+        std::vector<float> values;
+        glm::vec3 lo(0.0f), hi(0.0f);
+        for (std::size_t i = 0; i < n; ++i) {
+            const glm::vec3 d = deltas[i];
+            if (d.x == 0.0f && d.y == 0.0f && d.z == 0.0f) continue;
+            moved.push_back(static_cast<std::uint32_t>(i));
+            values.insert(values.end(), {d.x, d.y, d.z});
+            lo = glm::min(lo, d);
+            hi = glm::max(hi, d);
+        }
+        if (moved.size() == n) lo = hi = deltas[0];
+        if (moved.size() == n)
+            for (const glm::vec3& d : deltas) lo = glm::min(lo, d), hi = glm::max(hi, d);
+        json a = {{"componentType", ct_float}, {"count", n}, {"type", "VEC3"}};
+        if (!moved.empty()) {
+            std::size_t index_bytes, off;
+            const bool narrow = n <= 65536;
+            if (narrow) {
+                std::vector<std::uint16_t> idx(moved.begin(), moved.end());
+                index_bytes = idx.size() * 2;
+                off = append(bin, idx.data(), index_bytes);
+            } else {
+                index_bytes = moved.size() * 4;
+                off = append(bin, moved.data(), index_bytes);
+            }
+            const std::size_t iv = add_view(off, index_bytes, 0);
+            const std::size_t voff = append(bin, values.data(), values.size() * sizeof(float));
+            const std::size_t vv = add_view(voff, values.size() * sizeof(float), 0);
+            report.morph_bytes += index_bytes + values.size() * sizeof(float);
+            a["sparse"] = {{"count", moved.size()},
+                           {"indices", {{"bufferView", iv}, {"componentType", narrow ? ct_ushort : ct_uint}}},
+                           {"values", {{"bufferView", vv}}}};
+        }
+        if (with_bounds) {
+            a["min"] = {double(lo.x), double(lo.y), double(lo.z)};
+            a["max"] = {double(hi.x), double(hi.y), double(hi.z)};
+        }
         accessors.push_back(std::move(a));
         return accessors.size() - 1;
     };
@@ -805,8 +994,23 @@ inline status encode_scene(encoded_file& out, write_report& report, const scene&
         prim["attributes"] = std::move(attributes);
         prim["mode"] = 4;
         if (m.material >= 0) prim["material"] = m.material;
+        json target_names = json::array();
+        if (!m.targets.empty()) {
+            json targets = json::array();
+            for (const morph_target& tg : m.targets) {
+                json target = {{"POSITION", sparse_deltas(tg.positions, true)}};
+                if (!tg.normals.empty()) target["NORMAL"] = sparse_deltas(tg.normals, false);
+                targets.push_back(std::move(target));
+                target_names.push_back(tg.name);
+            }
+            prim["targets"] = std::move(targets);
+        }
         json mesh = {{"primitives", json::array({std::move(prim)})}};
         if (!m.name.empty()) mesh["name"] = m.name;
+        if (!m.targets.empty()) {
+            mesh["weights"] = json(std::vector<double>(m.targets.size(), 0.0));
+            mesh["extras"] = {{"targetNames", std::move(target_names)}};
+        }
         meshes.push_back(std::move(mesh));
         report.vertices += points;
         report.triangles += faces;
@@ -860,6 +1064,46 @@ inline status encode_scene(encoded_file& out, write_report& report, const scene&
             materials.push_back(std::move(mat));
         }
         root["materials"] = std::move(materials);
+    }
+
+    if (!s.animations.empty()) {
+        // Key times and weights as plain float accessors (times with the
+        // min/max glTF requires); channels with equal key frames share a sampler.
+        auto scalars = [&](const pelt::vector<float>& v, bool with_bounds) {
+            const std::size_t off = append(bin, v.data(), v.size() * sizeof(float));
+            report.morph_bytes += v.size() * sizeof(float);
+            json a = {{"bufferView", add_view(off, v.size() * sizeof(float), 0)},
+                      {"componentType", ct_float},
+                      {"count", v.size()},
+                      {"type", "SCALAR"}};
+            if (with_bounds) {
+                a["min"] = {double(v.front())};
+                a["max"] = {double(v.back())};
+            }
+            accessors.push_back(std::move(a));
+            return accessors.size() - 1;
+        };
+        json animations = json::array();
+        for (const morph_animation& an : s.animations) {
+            json samplers = json::array(), channels = json::array();
+            for (std::size_t c = 0; c < an.channels.size(); ++c) {
+                const morph_channel& ch = an.channels[c];
+                std::size_t sampler = samplers.size();
+                for (std::size_t d = 0; d < c; ++d)
+                    if (an.channels[d].times == ch.times && an.channels[d].weights == ch.weights) {
+                        sampler = channels[d]["sampler"].get<std::size_t>();
+                        break;
+                    }
+                if (sampler == samplers.size())
+                    samplers.push_back(
+                        {{"input", scalars(ch.times, true)}, {"output", scalars(ch.weights, false)}, {"interpolation", "LINEAR"}});
+                channels.push_back({{"sampler", sampler}, {"target", {{"node", ch.mesh}, {"path", "weights"}}}});
+            }
+            json a = {{"samplers", std::move(samplers)}, {"channels", std::move(channels)}};
+            if (!an.name.empty()) a["name"] = an.name;
+            animations.push_back(std::move(a));
+        }
+        root["animations"] = std::move(animations);
     }
 
     align4(bin);
@@ -929,7 +1173,7 @@ struct reader {
     const std::uint8_t* glb_bin = nullptr;
     std::size_t glb_bin_size = 0;
     std::vector<bytes> buffers;
-    std::size_t total_vertices = 0, total_triangles = 0;
+    std::size_t total_vertices = 0, total_triangles = 0, total_morph_deltas = 0;
 
     reader(const read_options& o, const context& c) : opt(o), ctx(c) {}
 };
@@ -1173,7 +1417,7 @@ struct accessor_info {
     std::uint64_t offset = 0;
 };
 
-inline status get_accessor(accessor_info& a, const reader& r, std::size_t index) {
+inline status get_accessor(accessor_info& a, const reader& r, std::size_t index, bool allow_sparse = false) {
     const json* arr = nullptr;
     PELT_TRY(get_array(arr, r.doc, "accessors"));
     if (index >= arr->size())
@@ -1194,8 +1438,9 @@ inline status get_accessor(accessor_info& a, const reader& r, std::size_t index)
         if (!norm->is_boolean()) return status::error(errc::parse_error, "accessors[%zu].normalized must be a boolean", index);
         a.normalized = norm->get<bool>();
     }
-    if (j.find("sparse") != j.end())
-        return status::error(errc::unsupported, "accessors[%zu] is sparse; pelt reads dense accessors only", index);
+    if (!allow_sparse && j.find("sparse") != j.end())
+        return status::error(errc::unsupported, "accessors[%zu] is sparse; pelt reads sparse accessors in morph targets only",
+                             index);
     a.has_view = j.find("bufferView") != j.end();
     if (a.has_view) PELT_TRY(get_uint(a.view, j, "bufferView", "accessors", index, true));
     PELT_TRY(get_uint(a.offset, j, "byteOffset", "accessors", index, false));
@@ -1307,7 +1552,112 @@ struct primitive_data {
     std::vector<float> positions, normals, uvs, tangents, colors;
     std::vector<std::uint32_t> indices;
     int material = -1;
+    std::vector<std::vector<float>> target_positions, target_normals;  // 3 floats per vertex each
 };
+
+/// One morph target attribute: `n` VEC3 float deltas, dense, zero (no
+/// bufferView) or sparse (indices strictly increasing, below n).
+inline status read_target_deltas(std::vector<float>& out, const reader& r, const json& target, const char* semantic,
+                                 std::size_t n, std::size_t target_index, std::size_t mesh_index) {
+    const auto it = target.find(semantic);
+    if (it == target.end()) return status::success();
+    if (!it->is_number_unsigned())
+        return status::error(errc::parse_error, "meshes[%zu] morph target %zu: %s is not an accessor index", mesh_index,
+                             target_index, semantic);
+    const std::size_t index = static_cast<std::size_t>(it->get<std::uint64_t>());
+    accessor_info a;
+    PELT_TRY(get_accessor(a, r, index, true));
+    if (a.count != n)
+        return status::error(errc::invalid_mesh, "meshes[%zu] morph target %zu: %s has %llu deltas, the primitive has %zu vertices",
+                             mesh_index, target_index, semantic, static_cast<unsigned long long>(a.count), n);
+    if (a.comps != 3 || a.component_type != ct_float)
+        return status::error(errc::unsupported, "meshes[%zu] morph target %zu: %s deltas must be float VEC3", mesh_index,
+                             target_index, semantic);
+    const json& acc = r.doc["accessors"][index];
+    const auto sp = acc.find("sparse");
+    if (a.has_view && sp != acc.end())
+        return status::error(errc::unsupported, "meshes[%zu] morph target %zu: %s is sparse over a bufferView (not supported)",
+                             mesh_index, target_index, semantic);
+    if (a.has_view) {
+        PELT_TRY(read_floats(out, r, index, 3, 3, semantic, n));
+    } else {
+        out.assign(3 * n, 0.0f);
+    }
+    if (sp != acc.end()) {
+        if (!sp->is_object()) return status::error(errc::parse_error, "accessors[%zu].sparse is not an object", index);
+        std::uint64_t count = 0, iview = 0, ioff = 0, ict = 0, vview = 0, voff = 0;
+        PELT_TRY(get_uint(count, *sp, "count", "accessors", index, true));
+        const auto ij = sp->find("indices"), vj = sp->find("values");
+        if (ij == sp->end() || !ij->is_object() || vj == sp->end() || !vj->is_object())
+            return status::error(errc::parse_error, "accessors[%zu].sparse needs indices and values objects", index);
+        PELT_TRY(get_uint(iview, *ij, "bufferView", "accessors", index, true));
+        PELT_TRY(get_uint(ioff, *ij, "byteOffset", "accessors", index, false));
+        PELT_TRY(get_uint(ict, *ij, "componentType", "accessors", index, true));
+        PELT_TRY(get_uint(vview, *vj, "bufferView", "accessors", index, true));
+        PELT_TRY(get_uint(voff, *vj, "byteOffset", "accessors", index, false));
+        if (count < 1 || count > n)
+            return status::error(errc::invalid_mesh, "meshes[%zu] morph target %zu: %s has %llu sparse values for %zu vertices",
+                                 mesh_index, target_index, semantic, static_cast<unsigned long long>(count), n);
+        const int cs = ict == ct_ubyte ? 1 : ict == ct_ushort ? 2 : ict == ct_uint ? 4 : 0;
+        if (!cs) return status::error(errc::parse_error, "accessors[%zu].sparse.indices has componentType %llu", index,
+                                      static_cast<unsigned long long>(ict));
+        view_range iv, vv;
+        PELT_TRY(get_view(iv, r, static_cast<std::size_t>(iview)));
+        PELT_TRY(get_view(vv, r, static_cast<std::size_t>(vview)));
+        if (ioff > iv.size || count * std::uint64_t(cs) > iv.size - ioff || voff > vv.size ||
+            count * 12u > vv.size - voff || ioff % std::uint64_t(cs) || voff % 4)
+            return status::error(errc::parse_error, "accessors[%zu].sparse: %llu values do not fit their bufferViews", index,
+                                 static_cast<unsigned long long>(count));
+        std::uint64_t previous = 0;
+        for (std::size_t k = 0; k < count; ++k) {
+            const std::uint8_t* ip = iv.data + ioff + k * std::size_t(cs);
+            std::uint32_t x = 0;
+            if (cs == 1) x = ip[0];
+            else if (cs == 2) { std::uint16_t v16; std::memcpy(&v16, ip, 2); x = v16; }
+            else std::memcpy(&x, ip, 4);
+            if (x >= n || (k > 0 && x <= previous))
+                return status::error(errc::invalid_mesh,
+                                     "meshes[%zu] morph target %zu: %s sparse index %zu is %u (indices must increase and stay "
+                                     "below %zu)",
+                                     mesh_index, target_index, semantic, k, x, n);
+            previous = x;
+            float d[3];
+            std::memcpy(d, vv.data + voff + 12 * k, 12);
+            for (int q = 0; q < 3; ++q) out[3 * std::size_t(x) + q] = d[q];
+        }
+    }
+    for (std::size_t i = 0; i < out.size(); ++i)
+        if (!std::isfinite(out[i]))
+            return status::error(errc::invalid_mesh, "meshes[%zu] morph target %zu: %s delta of vertex %zu is not finite",
+                                 mesh_index, target_index, semantic, i / 3);
+    return status::success();
+}
+
+/// The primitive's morph targets (POSITION and NORMAL deltas; TANGENT deltas are ignored).
+inline status read_targets(primitive_data& p, const reader& r, const json& prim, std::size_t mesh_index) {
+    const auto it = prim.find("targets");
+    if (it == prim.end()) return status::success();
+    if (!it->is_array() || it->empty())
+        return status::error(errc::parse_error, "meshes[%zu]: primitive targets must be a non-empty array", mesh_index);
+    const std::size_t n = p.positions.size() / 3;
+    if (it->size() > 4096 || it->size() * n > r.opt.max_morph_deltas - std::min(r.opt.max_morph_deltas, r.total_morph_deltas))
+        return status::error(errc::out_of_memory, "meshes[%zu]: %zu morph targets of %zu vertices exceed read_options::max_morph_deltas",
+                             mesh_index, it->size(), n);
+    p.target_positions.resize(it->size());
+    p.target_normals.resize(it->size());
+    for (std::size_t k = 0; k < it->size(); ++k) {
+        const json& t = (*it)[k];
+        if (!t.is_object())
+            return status::error(errc::parse_error, "meshes[%zu]: morph target %zu is not an object", mesh_index, k);
+        PELT_TRY(read_target_deltas(p.target_positions[k], r, t, "POSITION", n, k, mesh_index));
+        PELT_TRY(read_target_deltas(p.target_normals[k], r, t, "NORMAL", n, k, mesh_index));
+        if (p.target_positions[k].empty()) p.target_positions[k].assign(3 * n, 0.0f);
+        if (!p.target_normals[k].empty() && p.normals.empty())
+            return status::error(errc::invalid_mesh, "meshes[%zu]: morph target %zu has NORMAL deltas but the primitive has no normals",
+                                 mesh_index, k);
+    }
+    return status::success();
+}
 
 inline status decode_draco_primitive(primitive_data& p, const reader& r, const json& ext, const json& attributes,
                                      std::size_t mesh_index) {
@@ -1430,7 +1780,8 @@ inline status read_primitive(primitive_data& p, bool& skipped, const reader& r, 
     if (draco_json) {
         if (mode != 4)
             return status::error(errc::parse_error, "meshes[%zu]: Draco primitives must be triangles (mode 4)", mesh_index);
-        return decode_draco_primitive(p, r, *draco_json, attributes, mesh_index);
+        PELT_TRY(decode_draco_primitive(p, r, *draco_json, attributes, mesh_index));
+        return read_targets(p, r, prim, mesh_index);
     }
     const auto pos_it = attributes.find("POSITION");
     if (pos_it == attributes.end() || !pos_it->is_number_unsigned())
@@ -1472,7 +1823,7 @@ inline status read_primitive(primitive_data& p, bool& skipped, const reader& r, 
         }
     }
     if (p.indices.empty()) skipped = true;
-    return status::success();
+    return read_targets(p, r, prim, mesh_index);
 }
 
 inline status node_matrix(glm::mat4& out, const json& node, std::size_t index) {
@@ -1659,6 +2010,90 @@ inline status check_extensions(const json& j, std::string& where) {
     return status::success();
 }
 
+/// The "weights" channels of the file's animations, on the scene meshes read
+/// from each channel's node (a node's primitives share its weights). Node
+/// transform channels are not read (pelt bakes transforms); a CUBICSPLINE
+/// channel is read as its key values, linearly interpolated. An animation with
+/// no weight channel on a read mesh is left out.
+inline status read_animations(scene& out, const reader& r, const std::vector<std::size_t>& node_first,
+                              const std::vector<std::size_t>& node_meshes) {
+    const auto it = r.doc.find("animations");
+    if (it == r.doc.end()) return status::success();
+    if (!it->is_array()) return status::error(errc::parse_error, "\"animations\" must be an array");
+    for (std::size_t ai = 0; ai < it->size(); ++ai) {
+        const json& an = (*it)[ai];
+        if (!an.is_object()) return status::error(errc::parse_error, "animations[%zu] is not an object", ai);
+        const auto samplers = an.find("samplers"), channels = an.find("channels");
+        if (samplers == an.end() || !samplers->is_array() || channels == an.end() || !channels->is_array())
+            return status::error(errc::parse_error, "animations[%zu] needs samplers and channels arrays", ai);
+        morph_animation ma(r.ctx);
+        PELT_TRY(get_string(ma.name, an, "name", "animations", ai));
+        for (std::size_t ci = 0; ci < channels->size(); ++ci) {
+            const json& ch = (*channels)[ci];
+            const auto target = ch.is_object() ? ch.find("target") : ch.end();
+            if (!ch.is_object() || target == ch.end() || !target->is_object())
+                return status::error(errc::parse_error, "animations[%zu].channels[%zu] needs a target object", ai, ci);
+            const auto path = target->find("path");
+            if (path == target->end() || !path->is_string())
+                return status::error(errc::parse_error, "animations[%zu].channels[%zu].target.path must be a string", ai, ci);
+            if (path->get<std::string>() != "weights" || target->find("node") == target->end()) continue;
+            std::size_t node = 0, si = 0;
+            PELT_TRY(get_index(node, *target, "node", "animations", ai, node_first.size(), "nodes"));
+            PELT_TRY(get_index(si, ch, "sampler", "animations", ai, samplers->size(), "samplers"));
+            if (node_meshes[node] == 0) continue;
+            const json& sp = (*samplers)[si];
+            if (!sp.is_object()) return status::error(errc::parse_error, "animations[%zu].samplers[%zu] is not an object", ai, si);
+            std::string interp = "LINEAR";
+            PELT_TRY(get_string(interp, sp, "interpolation", "animations", ai));
+            if (interp.empty()) interp = "LINEAR";
+            if (interp != "LINEAR" && interp != "STEP" && interp != "CUBICSPLINE")
+                return status::error(errc::parse_error, "animations[%zu].samplers[%zu]: unknown interpolation '%s'", ai, si,
+                                     interp.c_str());
+            std::size_t in = 0, outi = 0;
+            const std::size_t accessor_count = r.doc.find("accessors") != r.doc.end() && r.doc["accessors"].is_array()
+                                                   ? r.doc["accessors"].size()
+                                                   : 0;
+            PELT_TRY(get_index(in, sp, "input", "animations", ai, accessor_count, "accessors"));
+            PELT_TRY(get_index(outi, sp, "output", "animations", ai, accessor_count, "accessors"));
+            std::vector<float> times, values;
+            PELT_TRY(read_floats(times, r, in, 1, 1, "animation input", 0));
+            PELT_TRY(read_floats(values, r, outi, 1, 1, "animation output", 0));
+            for (std::size_t k = 0; k < times.size(); ++k)
+                if (!std::isfinite(times[k]) || times[k] < 0.0f || (k > 0 && !(times[k] > times[k - 1])))
+                    return status::error(errc::parse_error,
+                                         "animations[%zu].samplers[%zu]: key time %zu is not finite, negative or increasing", ai,
+                                         si, k);
+            for (std::size_t q = 0; q < node_meshes[node]; ++q) {
+                const std::size_t mesh = node_first[node] + q;
+                const std::size_t targets = out.meshes[mesh].targets.size();
+                const std::size_t per_key = interp == "CUBICSPLINE" ? 3 * targets : targets;
+                if (targets == 0 || values.size() != times.size() * per_key)
+                    return status::error(errc::invalid_mesh,
+                                         "animations[%zu].channels[%zu]: %zu weights for %zu keys, but mesh '%s' has %zu morph "
+                                         "targets",
+                                         ai, ci, values.size(), times.size(), out.meshes[mesh].name.c_str(), targets);
+                morph_channel mc(r.ctx);
+                mc.mesh = static_cast<std::uint32_t>(mesh);
+                mc.times.assign(times.begin(), times.end());
+                mc.weights.resize(times.size() * targets);
+                for (std::size_t k = 0; k < times.size(); ++k)
+                    for (std::size_t t = 0; t < targets; ++t) {
+                        const float w = values[k * per_key + (per_key == targets ? t : targets + t)];
+                        if (!std::isfinite(w))
+                            return status::error(errc::parse_error, "animations[%zu].channels[%zu]: weight is not finite", ai, ci);
+                        mc.weights[k * targets + t] = w;
+                    }
+                for (const morph_channel& other : ma.channels)
+                    if (other.mesh == mc.mesh)
+                        return status::error(errc::parse_error, "animations[%zu] drives the weights of node %zu twice", ai, node);
+                ma.channels.push_back(std::move(mc));
+            }
+        }
+        if (!ma.channels.empty()) out.animations.push_back(std::move(ma));
+    }
+    return status::success();
+}
+
 inline status read_document(scene& out, reader& r) {
     if (!r.doc.is_object()) return status::error(errc::parse_error, "the glTF JSON root is not an object");
     {
@@ -1756,8 +2191,10 @@ inline status read_document(scene& out, reader& r) {
     }
 
     std::vector<char> mesh_used(meshes->size(), 0);
+    std::vector<std::size_t> node_first(node_count, 0), node_meshes(node_count, 0);  // scene meshes read from each node
     for (std::size_t ni = 0; ni < node_count; ++ni) {
         const json& node = (*nodes)[ni];
+        node_first[ni] = out.meshes.size();
         if (node.find("mesh") == node.end()) continue;
         std::size_t mi = 0;
         PELT_TRY(get_index(mi, node, "mesh", "nodes", ni, meshes->size(), "meshes"));
@@ -1783,6 +2220,36 @@ inline status read_document(scene& out, reader& r) {
                 }
             } else {
                 extras = json::object({{"value", *ex}});
+            }
+        }
+        // Morph target names (extras.targetNames, the three.js / Blender convention) and default weights.
+        std::vector<std::string> target_names;
+        std::size_t declared_targets = 0;
+        {
+            const auto mex = mesh.find("extras");
+            if (mex != mesh.end() && mex->is_object()) {
+                const auto tn = mex->find("targetNames");
+                if (tn != mex->end()) {
+                    if (!tn->is_array())
+                        return status::error(errc::parse_error, "meshes[%zu].extras.targetNames is not an array", mi);
+                    for (const json& nm : *tn) {
+                        if (!nm.is_string())
+                            return status::error(errc::parse_error, "meshes[%zu].extras.targetNames holds a non-string", mi);
+                        target_names.push_back(nm.get<std::string>());
+                    }
+                    declared_targets = target_names.size() + 1;
+                }
+            }
+            const auto wt = mesh.find("weights");
+            if (wt != mesh.end()) {
+                if (!wt->is_array()) return status::error(errc::parse_error, "meshes[%zu].weights is not an array", mi);
+                for (const json& x : *wt)
+                    if (!x.is_number() || !std::isfinite(x.get<double>()))
+                        return status::error(errc::parse_error, "meshes[%zu].weights holds a non-finite value", mi);
+                if (declared_targets && wt->size() + 1 != declared_targets)
+                    return status::error(errc::invalid_mesh, "meshes[%zu] has %zu weights and %zu targetNames", mi, wt->size(),
+                                         target_names.size());
+                declared_targets = wt->size() + 1;
             }
         }
         const glm::mat4& w = world[ni];
@@ -1844,15 +2311,39 @@ inline status read_document(scene& out, reader& r) {
                 for (std::size_t i = 0; i < n; ++i)
                     sm.colors[i] = glm::vec4(p.colors[4 * i], p.colors[4 * i + 1], p.colors[4 * i + 2], p.colors[4 * i + 3]);
             }
+            if (declared_targets && p.target_positions.size() + 1 != declared_targets)
+                return status::error(errc::invalid_mesh,
+                                     "mesh '%s' has %zu morph targets but its weights / targetNames count %zu",
+                                     sm.name.c_str(), p.target_positions.size(), declared_targets - 1);
+            r.total_morph_deltas += p.target_positions.size() * n;
+            for (std::size_t k = 0; k < p.target_positions.size(); ++k) {
+                morph_target tg(r.ctx);
+                tg.name = k < target_names.size() ? target_names[k] : std::string();
+                const glm::mat3 lin(w);
+                tg.positions.resize(n);
+                for (std::size_t i = 0; i < n; ++i) {
+                    glm::vec3 d(p.target_positions[k][3 * i], p.target_positions[k][3 * i + 1], p.target_positions[k][3 * i + 2]);
+                    tg.positions[i] = r.opt.apply_transforms ? lin * d : d;
+                }
+                if (!p.target_normals[k].empty()) {
+                    tg.normals.resize(n);
+                    for (std::size_t i = 0; i < n; ++i) {
+                        glm::vec3 d(p.target_normals[k][3 * i], p.target_normals[k][3 * i + 1], p.target_normals[k][3 * i + 2]);
+                        tg.normals[i] = r.opt.apply_transforms ? normal_matrix * d : d;
+                    }
+                }
+                sm.targets.push_back(std::move(tg));
+            }
             sm.mesh.indices.assign(p.indices.begin(), p.indices.end());
             if (flip && r.opt.apply_transforms)
                 for (std::size_t f = 0; f < t; ++f) std::swap(sm.mesh.indices[3 * f + 1], sm.mesh.indices[3 * f + 2]);
             out.meshes.push_back(std::move(sm));
             ++written;
         }
+        node_meshes[ni] = written;
     }
     if (out.meshes.empty()) return status::error(errc::invalid_mesh, "the file holds no triangle meshes on any node");
-    return status::success();
+    return read_animations(out, r, node_first, node_meshes);
 }
 
 inline std::uint32_t le32(const std::uint8_t* p) {
