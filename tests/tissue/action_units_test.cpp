@@ -64,7 +64,9 @@ TEST(action_units, named_expressions_use_known_units_once_each) {
         SCOPED_TRACE(e[i].name);
         EXPECT_EQ(pelt::find_facs_expression(e[i].name), &e[i]);
         for (std::size_t j = 0; j < i; ++j) EXPECT_STRNE(e[i].name, e[j].name);
-        if (i > 0) EXPECT_GT(e[i].count, 0u);
+        if (i > 0) {
+            EXPECT_GT(e[i].count, 0u);
+        }
         for (std::size_t k = 0; k < e[i].count; ++k) {
             EXPECT_NE(pelt::action_unit_name(e[i].units[k].au), nullptr) << "AU" << e[i].units[k].au;
             EXPECT_GT(e[i].units[k].intensity, 0.0f);
