@@ -197,6 +197,10 @@ bool parse(options& o, int argc, char** argv) {
 // ---------------------------------------------------------------------------
 // The creature, as pelt grows it (all memory in the engine's heap).
 
+struct au_weight {
+    int au;
+    float intensity;
+};
 struct furrow_plan {
     pelt::name_string name;
     glm::vec3 points[5];
