@@ -27,6 +27,7 @@
 #include "pelt/geometry/self_intersection.hpp"
 #include "pelt/geometry/spline.hpp"
 #include "pelt/geometry/subdivision.hpp"
+#include "pelt/geometry/texel_map.hpp"
 #include "pelt/geometry/uv_raster.hpp"
 
 #include "pelt/anatomy/anatomy.hpp"
@@ -45,6 +46,7 @@
 #include "pelt/skin/remesh_skin.hpp"
 #include "pelt/skin/skin_color.hpp"
 #include "pelt/skin/topology_rules.hpp"
+#include "pelt/skin/uv_atlas.hpp"
 #include "pelt/skin/warm_towel.hpp"
 
 #include "pelt/fur/fins.hpp"
@@ -58,6 +60,7 @@
 #include "pelt/wrinkles/microstructure.hpp"
 #include "pelt/wrinkles/runtime.hpp"
 #include "pelt/wrinkles/strain.hpp"
+#include "pelt/wrinkles/surface_furrows.hpp"
 
 #include "pelt/tissue/action_units.hpp"
 #include "pelt/tissue/membrane.hpp"

@@ -99,10 +99,15 @@ struct action_unit_binding {
 
 /// A furrow of the runtime: where it runs (UV points), its shape, its depth
 /// at rest (0: invisible until expressed or aged), and its region (the stamp
-/// is clipped to it).
+/// is clipped to it). A furrow drawn elsewhere (on the surface, through a
+/// texel map: surface_furrows.hpp) gives its unit-depth stamps instead of
+/// points: one per piece, each piece drawn at the furrow's depth (params.depth
+/// and rest are used; the action-unit drive only).
 struct runtime_furrow {
     const glm::vec2* points = nullptr;
     std::size_t point_count = 0;
+    const furrow_stamp* stamps = nullptr;
+    std::size_t stamp_count = 0;
     furrow_params params;
     float rest = 0.0f;
     std::uint32_t region = no_texture_region;
@@ -148,7 +153,8 @@ class wrinkle_runtime {
 public:
     explicit wrinkle_runtime(const context& ctx = default_context())
         : ctx_(ctx), base_(ctx.allocator_for<std::uint8_t>()), micro_(ctx.allocator_for<float>()), color_(ctx), height_(ctx),
-          normal_(ctx), stamps_(ctx.allocator_for<furrow_stamp>()), furrow_depth_(ctx.allocator_for<float>()),
+          normal_(ctx), stamps_(ctx.allocator_for<furrow_stamp>()), piece_furrow_(ctx.allocator_for<std::uint32_t>()),
+          furrow_piece_start_(ctx.allocator_for<std::uint32_t>()), furrow_depth_(ctx.allocator_for<float>()),
           furrow_rest_(ctx.allocator_for<float>()), furrow_region_(ctx.allocator_for<std::uint32_t>()),
           load_(ctx.allocator_for<float>()), plastic_(ctx.allocator_for<float>()),
           level_(ctx.allocator_for<std::int64_t>()), furrow_tiles_(ctx.allocator_for<std::uint32_t>()),
@@ -224,13 +230,18 @@ public:
     /// Empty when runtime_params::normal_map is false.
     const image_rgba8& normal_map() const noexcept { return normal_; }
 
-    std::size_t furrow_count() const noexcept { return stamps_.size(); }
+    std::size_t furrow_count() const noexcept { return furrow_depth_.size(); }
+    /// Stamps drawn: one per furrow given by points, one per piece otherwise.
+    std::size_t piece_count() const noexcept { return stamps_.size(); }
+    std::size_t piece_furrow(std::size_t p) const noexcept { return piece_furrow_[p]; }
     /// Depth of furrow f as drawn (height units, quantized).
     float furrow_depth(std::size_t f) const noexcept { return level_depth(level_[f]); }
     float furrow_load(std::size_t f) const noexcept { return load_[f]; }
     float furrow_plastic(std::size_t f) const noexcept { return plastic_[f]; }
-    pixel_rect furrow_rect(std::size_t f) const noexcept { return stamps_[f].rect; }
-    const furrow_stamp& stamp(std::size_t f) const noexcept { return stamps_[f]; }
+    /// The rectangle of the furrow's first piece (its only one when given by points).
+    pixel_rect furrow_rect(std::size_t f) const noexcept { return stamps_[furrow_piece_start_[f]].rect; }
+    /// A piece's stamp (for furrows given by points, piece f is furrow f).
+    const furrow_stamp& stamp(std::size_t p) const noexcept { return stamps_[p]; }
     std::size_t region_count() const noexcept { return region_rects_.size(); }
     pixel_rect region_rect(std::size_t r) const noexcept { return region_rects_[r]; }
     std::uint32_t tile_size() const noexcept { return tile_; }
@@ -241,7 +252,7 @@ private:
     }
 
     void advance(float dt, const vec3_view& current, bool force) noexcept {
-        const std::size_t fc = stamps_.size();
+        const std::size_t fc = furrow_depth_.size();
         // Aged skin: the microstructure deepens everywhere.
         const float ms = params_.shading.micro_scale * (1.0f + params_.aging.age * params_.aging.micro_age_gain);
         if (ms != micro_scale_now_ || force) {
@@ -295,10 +306,10 @@ private:
             }
         }
         for (std::uint32_t k = tile_furrow_start_[t]; k < tile_furrow_start_[t + 1]; ++k) {
-            const std::uint32_t f = tile_furrows_[k];
-            const float d = level_depth(level_[f]);
+            const std::uint32_t pc = tile_furrows_[k];
+            const float d = level_depth(level_[piece_furrow_[pc]]);
             if (d == 0.0f) continue;
-            const furrow_stamp& s = stamps_[f];
+            const furrow_stamp& s = stamps_[pc];
             const std::uint32_t sx0 = std::max(x0, s.rect.x0), sx1 = std::min(x1, s.rect.x1);
             const std::uint32_t sy0 = std::max(y0, s.rect.y0), sy1 = std::min(y1, s.rect.y1);
             const std::uint32_t sw = s.rect.width();
@@ -419,13 +430,14 @@ private:
     image_rgba8 color_;
     image_f32 height_;
     image_rgba8 normal_;
-    vector<furrow_stamp> stamps_;
+    vector<furrow_stamp> stamps_;                              // one per piece
+    vector<std::uint32_t> piece_furrow_, furrow_piece_start_;  // piece -> furrow; furrow -> first piece
     vector<float> furrow_depth_, furrow_rest_;
     vector<std::uint32_t> furrow_region_;
     vector<float> load_, plastic_;
     vector<std::int64_t> level_;
     vector<std::uint32_t> furrow_tiles_, furrow_tile_start_;   // furrow -> tiles (CSR)
-    vector<std::uint32_t> tile_furrows_, tile_furrow_start_;   // tile -> furrows (CSR, ascending)
+    vector<std::uint32_t> tile_furrows_, tile_furrow_start_;   // tile -> pieces (CSR, ascending)
     vector<au_furrow> furrow_aus_;                             // furrow -> (action unit index, weight) (CSR)
     vector<std::uint32_t> furrow_au_start_;
     vector<int> au_numbers_;
@@ -519,23 +531,72 @@ inline result<wrinkle_runtime> wrinkle_runtime::create(const runtime_setup& setu
         if (!std::isfinite(rf.rest) || rf.rest < 0.0f)
             return status::error(errc::invalid_argument, "furrow %zu rest depth %g must be finite and >= 0", f,
                                  double(rf.rest));
-        result<furrow> made = make_furrow(rf.points, rf.point_count, rf.params, base.width, base.height, ctx);
-        if (!made) {
-            status s = made.error();
-            char prefix[48];
-            std::snprintf(prefix, sizeof(prefix), "furrow %zu: ", f);
-            s.prepend(prefix);
-            return s;
+        rt.furrow_piece_start_.push_back(static_cast<std::uint32_t>(rt.stamps_.size()));
+        if (rf.stamp_count > 0 || rf.stamps) {
+            if (!rf.stamps || rf.stamp_count == 0)
+                return status::error(errc::invalid_argument, "furrow %zu: %zu stamps announced, stamp array is %s", f,
+                                     rf.stamp_count, rf.stamps ? "given" : "null");
+            if (p.drive == wrinkle_drive::strain)
+                return status::error(errc::unsupported,
+                                     "furrow %zu is given as stamps: the strain drive needs furrows given by UV points", f);
+            if (!std::isfinite(rf.params.depth))
+                return status::error(errc::invalid_argument, "furrow %zu depth is NaN or infinite", f);
+            for (std::size_t k = 0; k < rf.stamp_count; ++k) {
+                const furrow_stamp& st = rf.stamps[k];
+                const pixel_rect& r = st.rect;
+                if (r.empty() || r.x1 > base.width || r.y1 > base.height ||
+                    st.values.size() != std::size_t(r.width()) * r.height())
+                    return status::error(errc::invalid_argument,
+                                         "furrow %zu stamp %zu: rectangle [%u,%u)x[%u,%u) is empty, outside the %ux%u "
+                                         "texture or does not match its %zu values",
+                                         f, k, r.x0, r.x1, r.y0, r.y1, base.width, base.height, st.values.size());
+                for (float v : st.values)
+                    if (!std::isfinite(v))
+                        return status::error(errc::invalid_argument, "furrow %zu stamp %zu has a NaN or infinite value", f, k);
+                rt.stamps_.push_back(st);
+                rt.piece_furrow_.push_back(static_cast<std::uint32_t>(f));
+            }
+        } else {
+            result<furrow> made = make_furrow(rf.points, rf.point_count, rf.params, base.width, base.height, ctx);
+            if (!made) {
+                status s = made.error();
+                char prefix[48];
+                std::snprintf(prefix, sizeof(prefix), "furrow %zu: ", f);
+                s.prepend(prefix);
+                return s;
+            }
+            furrows.push_back(std::move(*made));
+            rt.stamps_.emplace_back(ctx);
+            rt.piece_furrow_.push_back(static_cast<std::uint32_t>(f));
+            PELT_TRY(rasterize_furrow(rt.stamps_.back(), furrows.back(),
+                                      rf.region != no_texture_region ? &rt.region_rects_[rf.region] : nullptr, ctx));
         }
-        furrows.push_back(std::move(*made));
-        rt.stamps_.emplace_back(ctx);
-        PELT_TRY(rasterize_furrow(rt.stamps_.back(), furrows.back(),
-                                  rf.region != no_texture_region ? &rt.region_rects_[rf.region] : nullptr, ctx));
         rt.furrow_depth_.push_back(rf.params.depth);
         rt.furrow_rest_.push_back(rf.rest);
         rt.furrow_region_.push_back(rf.region);
-        // Tiles with a non-zero texel within one texel (the shading stencil).
-        const furrow_stamp& s = rt.stamps_.back();
+        // Tiles with a non-zero texel within one texel (the shading stencil), over the furrow's pieces.
+        std::fill(mark.begin(), mark.end(), std::uint8_t(0));
+        for (std::size_t pc = rt.furrow_piece_start_.back(); pc < rt.stamps_.size(); ++pc) {
+            const furrow_stamp& s = rt.stamps_[pc];
+            for (std::uint32_t y = s.rect.y0; y < s.rect.y1; ++y)
+                for (std::uint32_t x = s.rect.x0; x < s.rect.x1; ++x) {
+                    if (s.at(x, y) == 0.0f) continue;
+                    const std::uint32_t xa = x > 0 ? x - 1 : 0, xb = std::min(rt.width_ - 1, x + 1);
+                    const std::uint32_t ya = y > 0 ? y - 1 : 0, yb = std::min(rt.height_px_ - 1, y + 1);
+                    for (std::uint32_t ty = ya / rt.tile_; ty <= yb / rt.tile_; ++ty)
+                        for (std::uint32_t tx = xa / rt.tile_; tx <= xb / rt.tile_; ++tx) mark[ty * rt.tiles_x_ + tx] = 1;
+                }
+        }
+        for (std::uint32_t t = 0; t < tile_count; ++t)
+            if (mark[t]) rt.furrow_tiles_.push_back(t);
+        rt.furrow_tile_start_.push_back(static_cast<std::uint32_t>(rt.furrow_tiles_.size()));
+    }
+    rt.furrow_piece_start_.push_back(static_cast<std::uint32_t>(rt.stamps_.size()));
+    // Pieces' tiles (a piece marks the tiles its own non-zero texels reach).
+    vector<std::uint32_t> piece_tiles = ctx.make_vector<std::uint32_t>();
+    vector<std::uint32_t> piece_tile_start = ctx.make_vector<std::uint32_t>(1, 0u);
+    for (std::size_t pc = 0; pc < rt.stamps_.size(); ++pc) {
+        const furrow_stamp& s = rt.stamps_[pc];
         std::fill(mark.begin(), mark.end(), std::uint8_t(0));
         for (std::uint32_t y = s.rect.y0; y < s.rect.y1; ++y)
             for (std::uint32_t x = s.rect.x0; x < s.rect.x1; ++x) {
@@ -547,18 +608,18 @@ inline result<wrinkle_runtime> wrinkle_runtime::create(const runtime_setup& setu
             }
         for (std::uint32_t t = 0; t < tile_count; ++t)
             if (mark[t]) {
-                rt.furrow_tiles_.push_back(t);
+                piece_tiles.push_back(t);
                 ++tile_count_of[t + 1];
             }
-        rt.furrow_tile_start_.push_back(static_cast<std::uint32_t>(rt.furrow_tiles_.size()));
+        piece_tile_start.push_back(static_cast<std::uint32_t>(piece_tiles.size()));
     }
-    // Invert: tile -> furrows, ascending furrow order.
+    // Invert: tile -> pieces, ascending piece (so furrow) order.
     for (std::uint32_t t = 0; t < tile_count; ++t) tile_count_of[t + 1] += tile_count_of[t];
     rt.tile_furrow_start_.assign(tile_count_of.begin(), tile_count_of.end());
     rt.tile_furrows_.resize(tile_count_of.back());
-    for (std::size_t f = 0; f < fc; ++f)
-        for (std::uint32_t k = rt.furrow_tile_start_[f]; k < rt.furrow_tile_start_[f + 1]; ++k)
-            rt.tile_furrows_[tile_count_of[rt.furrow_tiles_[k]]++] = static_cast<std::uint32_t>(f);
+    for (std::size_t pc = 0; pc < rt.stamps_.size(); ++pc)
+        for (std::uint32_t k = piece_tile_start[pc]; k < piece_tile_start[pc + 1]; ++k)
+            rt.tile_furrows_[tile_count_of[piece_tiles[k]]++] = static_cast<std::uint32_t>(pc);
 
     // Action units: furrow -> (action unit index, weight).
     vector<au_furrow> pairs = ctx.make_vector<au_furrow>();     // (furrow, au index) as (furrow, weight) pairs below
