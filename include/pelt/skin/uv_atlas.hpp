@@ -874,8 +874,10 @@ inline bool atlas_rasterize_mask(atlas_mask& mk, const atlas_chart& c, const vec
         mk.grow_hi[y] = std::min(std::int32_t(mk.w) - 1, hi2 + std::int32_t(pad));
         mk.rows.push_back(y);
     }
-    std::stable_sort(mk.rows.begin(), mk.rows.end(), [&](std::uint32_t a, std::uint32_t b) {
-        return mk.grow_hi[a] - mk.grow_lo[a] > mk.grow_hi[b] - mk.grow_lo[b];
+    // Widest first, ties by row (std::stable_sort would take a buffer from the global heap).
+    std::sort(mk.rows.begin(), mk.rows.end(), [&](std::uint32_t a, std::uint32_t b) {
+        const std::int32_t wa = mk.grow_hi[a] - mk.grow_lo[a], wb = mk.grow_hi[b] - mk.grow_lo[b];
+        return wa != wb ? wa > wb : a < b;
     });
     return !mk.rows.empty();
 }
@@ -1188,7 +1190,8 @@ inline result<uv_atlas> build_uv_atlas(const mesh& welded, const uv_atlas_option
                      : variant == 2 ? std::max(ext.x, ext.y)
                                     : double(charts[i].tris.size());
         }
-        std::stable_sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) { return key[x] > key[y]; });
+        std::sort(order.begin(), order.end(),
+                  [&](std::uint32_t x, std::uint32_t y) { return key[x] != key[y] ? key[x] > key[y] : x < y; });
         // The first order brackets the scale; the others only look above it.
         // Coverage is the squared scale over `upper` squared: between 49% and 85% here.
         double vlo = variant == 0 ? 0.7 * upper : lo, vhi = variant == 0 ? 0.92 * upper : std::min(upper, 1.06 * lo);
