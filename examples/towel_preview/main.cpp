@@ -1,6 +1,7 @@
 // towel_preview: the warm towel at work, as PNG previews - the starting skin
 // (before inflation), the inflated skin and the fitted skin, each drawn whole
-// and cut in half so the anatomy inside shows.
+// and cut in half so the anatomy inside shows; for the built-in creature also
+// its left eye up close, whole and cut open through the eye (towel_eye.png).
 //
 //   towel_preview [out_dir] [anatomy.off | analytic | bounds]
 //
@@ -128,6 +129,34 @@ bool render(const std::string& path, const scene& sc, const pelt::mesh& skin, co
     return example_png::write(path, both.width, both.height, 4, both.pixels.data());
 }
 
+// The left eye up close: the skin whole, seen from the front and the side
+// (left), and cut open by the plane x = eye centre seen from outside that
+// plane, anatomy cut by the same plane (right), so the eyelid rim, the
+// eyeball and whatever shows through the opening are visible.
+bool render_eye(const std::string& path, const scene& sc, const pelt::mesh& skin, const glm::vec3& eye, float radius) {
+    towel_preview::canvas left(480, 480), right(480, 480);
+    towel_preview::camera front, side;
+    front.target = side.target = eye;
+    front.eye = eye + glm::normalize(glm::vec3(0.6f, 0.15f, 1.0f)) * (15.0f * radius);
+    side.eye = eye + glm::vec3(15.0f * radius, 0.0f, 0.0f);
+    const glm::vec3 bone(0.93f, 0.88f, 0.74f), skin_color(0.85f, 0.55f, 0.45f);
+    for (const pelt::mesh& m : sc.shown) towel_preview::draw(left, m, front, bone);
+    towel_preview::draw(left, skin, front, skin_color);
+    // everything with x > eye.x (between the plane and the camera) is left out
+    const glm::vec3 cut_n(1.0f, 0.0f, 0.0f);
+    for (const pelt::mesh& m : sc.shown) towel_preview::draw(right, m, side, bone, true, cut_n, eye.x);
+    towel_preview::draw(right, skin, side, skin_color, true, cut_n, eye.x);
+    pelt::image_rgba8 both;
+    both.width = 960;
+    both.height = 480;
+    both.pixels.resize(960 * 480 * 4);
+    for (std::uint32_t y = 0; y < 480; ++y) {
+        std::copy(left.image.at(0, y), left.image.at(0, y) + 480 * 4, both.at(0, y));
+        std::copy(right.image.at(0, y), right.image.at(0, y) + 480 * 4, both.at(480, y));
+    }
+    return example_png::write(path, both.width, both.height, 4, both.pixels.data());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -180,6 +209,7 @@ int main(int argc, char** argv) {
     pelt::warm_towel_options o;
     o.threshold = sc.threshold;
     o.step = sc.step;
+    o.mirror = &sc.anatomy.plane;  // symmetric anatomy: a symmetric fit
     pelt::mesh inflated = before;
     o.inflate_only = true;
     auto ri = pelt::warm_towel_fit(inflated, *bvh, pv, o);
@@ -204,5 +234,10 @@ int main(int argc, char** argv) {
         return 1;
     }
     std::printf("wrote %s/towel_before.png, towel_inflated.png, towel_fitted.png\n", out.c_str());
+    for (const pelt::anatomy_part& p : sc.anatomy.parts)
+        if (bottom_up && p.name == "organ.eye.L" && !p.spheres.empty()) {
+            if (!render_eye(out + "/towel_eye.png", sc, fitted, p.spheres[0].center, p.spheres[0].radius)) return 1;
+            std::printf("wrote %s/towel_eye.png\n", out.c_str());
+        }
     return rf->ok() ? 0 : 1;
 }

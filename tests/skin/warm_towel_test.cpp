@@ -742,3 +742,112 @@ TEST(warm_towel_solver, refresh_topology_between_deflation_rounds_keeps_the_guar
     e.max_unreachable = skin.vertex_count() / 4;
     check_fit(skin, sc.pts, [&](const glm::vec3& q) { return sc.an.signed_distance(q); }, s.report(), e);
 }
+
+// ---- mirror symmetry
+
+namespace {
+
+// Brute force: the partner of every vertex across the plane (itself within
+// `tol` of the plane), or an empty vector when some vertex has none.
+std::vector<std::uint32_t> brute_mirror_partners(const pelt::mesh& m, const pelt::mirror_plane& pl, float tol) {
+    std::vector<std::uint32_t> partner(m.vertex_count());
+    for (std::size_t v = 0; v < m.vertex_count(); ++v) {
+        if (std::fabs(pl.signed_distance(m.positions[v])) <= tol) {
+            partner[v] = std::uint32_t(v);
+            continue;
+        }
+        const glm::vec3 r = pl.reflect(m.positions[v]);
+        float best = tol;
+        std::size_t found = m.vertex_count();
+        for (std::size_t c = 0; c < m.vertex_count(); ++c) {
+            const float d = glm::length(m.positions[c] - r);
+            if (c != v && d <= best) {
+                best = d;
+                found = c;
+            }
+        }
+        if (found == m.vertex_count()) return {};
+        partner[v] = std::uint32_t(found);
+    }
+    return partner;
+}
+
+struct creature_case {
+    pelt::anatomy anatomy;
+    pelt::mesh skin;
+    float diag = 0.0f;
+};
+
+creature_case creature_with_skin(std::uint64_t seed) {
+    creature_case c;
+    pelt::creature_params cp;
+    cp.seed = seed;
+    auto a = pelt::make_builtin_creature(cp);
+    EXPECT_TRUE(a.has_value());
+    c.anatomy = std::move(*a);
+    pelt::skin_options so;
+    so.subdivision_levels = 2;
+    auto built = pelt::build_skin(c.anatomy, pelt::builtin_creature_recipe(cp), so);
+    EXPECT_TRUE(built.has_value());
+    c.skin = std::move(built->mesh);
+    const std::vector<glm::vec3> pts = samples_of(c.anatomy, 0.004f);
+    pelt::aabb box = pelt::bounds(view(pts));
+    c.diag = glm::length(box.extent());
+    return c;
+}
+
+}  // namespace
+
+TEST(warm_towel, symmetric_anatomy_gives_a_mirror_symmetric_skin) {
+    creature_case c = creature_with_skin(1);
+    const std::vector<std::uint32_t> partner = brute_mirror_partners(c.skin, c.anatomy.plane, 1e-4f * c.diag);
+    ASSERT_EQ(partner.size(), c.skin.vertex_count()) << "the bottom-up skin pairs up across the plane";
+    std::size_t midline = 0;
+    for (std::size_t v = 0; v < partner.size(); ++v) midline += partner[v] == v;
+    ASSERT_GT(midline, 10u);
+    auto rep = pelt::warm_towel_fit(c.skin, c.anatomy);
+    ASSERT_TRUE(rep.has_value()) << rep.error().message();
+    EXPECT_TRUE(rep->ok());
+    EXPECT_TRUE(rep->symmetric);
+    EXPECT_LE(rep->anatomy_asymmetry, 1e-4f);
+    EXPECT_EQ(rep->midline_vertices, midline);
+    EXPECT_EQ(rep->mirror_pairs * 2 + midline, c.skin.vertex_count());
+    float worst = 0.0f, worst_mid = 0.0f;
+    for (std::size_t v = 0; v < partner.size(); ++v) {
+        if (partner[v] == v)
+            worst_mid = std::max(worst_mid, std::fabs(c.anatomy.plane.signed_distance(c.skin.positions[v])));
+        else
+            worst = std::max(worst, glm::length(c.anatomy.plane.reflect(c.skin.positions[v]) - c.skin.positions[partner[v]]));
+    }
+    EXPECT_LE(worst, 1e-5f * c.diag) << "mirrored vertices apart";
+    EXPECT_LE(worst_mid, 1e-5f * c.diag) << "midline vertices off the plane";
+    EXPECT_LE(rep->symmetry_error, 1e-5f);
+    EXPECT_EQ(*pelt::count_self_intersections(pelt::view_of(c.skin)), 0u);
+}
+
+TEST(warm_towel, asymmetric_anatomy_is_fitted_on_both_sides_alone) {
+    creature_case c = creature_with_skin(1);
+    // one eye 3 mm higher than the other: the anatomy is no longer symmetric
+    bool moved = false;
+    for (pelt::anatomy_part& p : c.anatomy.parts)
+        if (p.name == "organ.eye.R") {
+            for (pelt::sphere& s : p.spheres) s.center.y += 0.003f;
+            for (glm::vec3& q : p.mesh.positions) q.y += 0.003f;
+            moved = true;
+        }
+    ASSERT_TRUE(moved);
+    auto rep = pelt::warm_towel_fit(c.skin, c.anatomy);
+    ASSERT_TRUE(rep.has_value()) << rep.error().message();
+    EXPECT_FALSE(rep->symmetric);
+    EXPECT_GT(rep->anatomy_asymmetry, 1e-4f);
+    EXPECT_GT(rep->mirror_pairs, 0u);  // the skin itself still pairs up
+    EXPECT_GT(rep->symmetry_error, 1e-5f);
+    auto bvh = pelt::build_anatomy_bvh(c.anatomy);
+    ASSERT_TRUE(bvh.has_value());
+    const std::vector<glm::vec3> pts = samples_of(c.anatomy, 0.004f);
+    expectations e;
+    e.threshold = [](std::size_t) { return 0.004f; };
+    e.boundary_loops = 4;
+    e.winding_stride = 7;
+    check_fit(c.skin, pts, [&](const glm::vec3& q) { return bvh->signed_distance(q); }, *rep, e);
+}
