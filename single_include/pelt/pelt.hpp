@@ -14170,6 +14170,17 @@ struct warm_towel_options {
     /// n + P queries per pass.
     int fair_iterations = 8;
     bool inflate_only = false;  ///< stop after inflation (previews, debugging); the report still measures the skin
+    /// The mirror plane of the anatomy (the anatomy overload uses the
+    /// anatomy's own when this is null). When the anatomy is mirror-symmetric
+    /// about it (every anatomy point and its reflection equally far from the
+    /// anatomy, within symmetry_tolerance times the points' bounding-box
+    /// diagonal) and the skin's
+    /// vertices pair up across it, the fit solves one half: every mirrored
+    /// vertex is the reflection of its partner and midline vertices stay on
+    /// the plane. Otherwise both halves are fitted on their own.
+    const mirror_plane* mirror = nullptr;
+    bool symmetric = true;             ///< false: never enforce symmetry
+    float symmetry_tolerance = 1e-4f;  ///< relative to the anatomy points' bounding-box diagonal
     void (*progress)(void* user, int iteration, float max_distance) = nullptr;  ///< after every iteration
     void* progress_user = nullptr;
 };
@@ -14229,6 +14240,16 @@ struct warm_towel_report {
     float max_aspect = 0.0f;             ///< largest L_max * perimeter / (4 sqrt(3) area); 1 for equilateral
     double seconds = 0.0;
     warm_towel_phase_seconds phases;
+    bool symmetric = false;         ///< the fit solved one half and mirrored it
+    std::size_t mirror_pairs = 0;   ///< skin vertex pairs across the mirror plane (0: the skin does not pair up)
+    std::size_t midline_vertices = 0;
+    /// Largest difference between the distances of an anatomy point and of its
+    /// reflection to the anatomy, over the points' bounding-box diagonal (-1:
+    /// no mirror plane given).
+    float anatomy_asymmetry = -1.0f;
+    /// Largest |reflect(p_v) - p_partner(v)| (and midline distance to the
+    /// plane) at the end, over the diagonal; -1 when the skin does not pair up.
+    float symmetry_error = -1.0f;
     pelt::vector<unreachable_vertex> unreachable;  ///< one entry per unreachable vertex, by vertex index
     pelt::vector<float> distances;                 ///< final distance of every skin vertex to the anatomy
 
@@ -14331,6 +14352,81 @@ inline void grow_marks(vector<unsigned char>& mark, const vector<std::uint32_t>&
     }
 }
 
+// partner[v]: the vertex at the reflection of v across the plane (v itself
+// on the midline), found within `tolerance`; false unless the map is an
+// involution that maps every triangle onto a triangle (the skin is
+// mirror-symmetric as a mesh). O(V log V + F).
+inline bool find_mirror_pairs(vector<std::uint32_t>& partner, const vector<glm::vec3>& p,
+                              const vector<std::uint32_t>& idx, const mirror_plane& plane, float tolerance,
+                              const context& ctx) {
+    const std::size_t n = p.size();
+    partner.assign(n, 0xFFFFFFFFu);
+    if (n == 0 || !(tolerance > 0.0f)) return false;
+    // sort vertices along a direction in the plane's complement-free axis: the
+    // reflection keeps in-plane coordinates, so pairs share them
+    const glm::vec3 nn = plane.unit_normal();
+    const glm::vec3 ref = std::fabs(nn.x) < 0.9f ? glm::vec3(1, 0, 0) : glm::vec3(0, 1, 0);
+    const glm::vec3 u = glm::normalize(glm::cross(nn, ref)), w = glm::cross(nn, u);
+    vector<std::uint32_t> order = ctx.make_vector<std::uint32_t>(n);
+    vector<float> key = ctx.make_vector<float>(n);
+    for (std::size_t v = 0; v < n; ++v) {
+        order[v] = static_cast<std::uint32_t>(v);
+        key[v] = glm::dot(p[v], u);
+    }
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+        return key[a] < key[b] || (key[a] == key[b] && a < b);
+    });
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::uint32_t v = order[i];
+        const glm::vec3 r = plane.reflect(p[v]);
+        if (std::fabs(plane.signed_distance(p[v])) <= tolerance) {
+            partner[v] = v;
+            continue;
+        }
+        float best = tolerance * tolerance;
+        std::uint32_t found = 0xFFFFFFFFu;
+        const float kr = glm::dot(r, u);
+        std::size_t lo = static_cast<std::size_t>(
+            std::lower_bound(order.begin(), order.end(), kr - tolerance,
+                             [&](std::uint32_t a, float k) { return key[a] < k; }) -
+            order.begin());
+        for (; lo < n && key[order[lo]] <= kr + tolerance; ++lo) {
+            const std::uint32_t c = order[lo];
+            if (c == v) continue;
+            const glm::vec3 d = p[c] - r;
+            if (std::fabs(glm::dot(d, w)) > tolerance) continue;
+            const float d2 = glm::dot(d, d);
+            if (d2 < best) {
+                best = d2;
+                found = c;
+            }
+        }
+        if (found == 0xFFFFFFFFu) return false;
+        partner[v] = found;
+    }
+    for (std::size_t v = 0; v < n; ++v)
+        if (partner[partner[v]] != v) return false;
+    // every triangle (a, b, c) has its mirror (m(a), m(c), m(b)): compare sorted triples
+    const std::size_t f = idx.size() / 3;
+    vector<glm::uvec3> tris = ctx.make_vector<glm::uvec3>(f), mirrored = ctx.make_vector<glm::uvec3>(f);
+    auto sorted3 = [](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+        if (a > b) std::swap(a, b);
+        if (b > c) std::swap(b, c);
+        if (a > b) std::swap(a, b);
+        return glm::uvec3(a, b, c);
+    };
+    auto less3 = [](const glm::uvec3& a, const glm::uvec3& b) {
+        return a.x != b.x ? a.x < b.x : a.y != b.y ? a.y < b.y : a.z < b.z;
+    };
+    for (std::size_t t = 0; t < f; ++t) {
+        tris[t] = sorted3(idx[3 * t], idx[3 * t + 1], idx[3 * t + 2]);
+        mirrored[t] = sorted3(partner[idx[3 * t]], partner[idx[3 * t + 1]], partner[idx[3 * t + 2]]);
+    }
+    std::sort(tris.begin(), tris.end(), less3);
+    std::sort(mirrored.begin(), mirrored.end(), less3);
+    return tris == mirrored;
+}
+
 }  // namespace detail
 
 /// The warm towel as a solver object: one method per phase, each leaving the
@@ -14358,6 +14454,7 @@ public:
           o_(o),
           ctx_(ctx),
           rep_(ctx),
+          partner_(ctx.make_vector<std::uint32_t>()),
           loops_(ctx),
           adj_{ctx.make_vector<std::uint32_t>(), ctx.make_vector<std::uint32_t>()},
           oracle_(ctx),
@@ -14405,7 +14502,77 @@ public:
             return status::error(errc::invalid_mesh,
                                  "the skin encloses a non-positive volume: its triangles face inward (reverse their "
                                  "winding) or it is flat");
+        setup_symmetry();
+        if (symmetric_) PELT_TRY(oracle_.update(skin_.positions));
         return status::success();
+    }
+
+    /// Checks whether the anatomy is mirror-symmetric about options.mirror and
+    /// whether the skin's vertices pair up across it; if both, from here on
+    /// every phase keeps the skin exactly symmetric (enforce_symmetry).
+    void setup_symmetry() {
+        symmetric_ = false;
+        partner_.clear();
+        rep_.symmetric = false;
+        rep_.mirror_pairs = rep_.midline_vertices = 0;
+        if (!o_.mirror) return;
+        plane_ = *o_.mirror;
+        const float diag = glm::length(bounds(points_).extent());
+        vector<float> off = ctx_.make_vector<float>(points_.size(), 0.0f);
+        parallel_for(ctx_, points_.size(), 256, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) {
+                // (samples need not lie on the surface: capsule end spheres reach
+                // inside, so the two distances are compared, not one taken as 0)
+                const closest_hit h = anatomy_.closest_point(points_[i]);
+                const closest_hit r = anatomy_.closest_point(plane_.reflect(points_[i]));
+                off[i] = h.found() && r.found() ? std::fabs(std::sqrt(r.distance_squared) - std::sqrt(h.distance_squared))
+                                                : std::numeric_limits<float>::infinity();
+            }
+        });
+        float worst = 0.0f;
+        for (float d : off) worst = std::max(worst, d);
+        rep_.anatomy_asymmetry = diag > 0.0f ? worst / diag : 0.0f;
+        if (!detail::find_mirror_pairs(partner_, skin_.positions, skin_.indices, plane_, 1e-4f * diag, ctx_)) {
+            partner_.clear();
+            return;
+        }
+        for (std::size_t v = 0; v < partner_.size(); ++v) {
+            rep_.midline_vertices += partner_[v] == v;
+            rep_.mirror_pairs += partner_[v] > v;
+        }
+        symmetric_ = o_.symmetric && rep_.anatomy_asymmetry <= o_.symmetry_tolerance;
+        rep_.symmetric = symmetric_;
+        enforce_symmetry();
+    }
+
+    /// With symmetry on: every vertex of the mirrored half becomes the
+    /// reflection of its partner (position and per-vertex state), midline
+    /// vertices are projected onto the plane, and per-vertex marks are shared
+    /// by both partners. O(V).
+    void enforce_symmetry() {
+        if (!symmetric_) return;
+        vector<glm::vec3>& pos = skin_.positions;
+        const std::size_t n = vertex_count();
+        for (std::size_t v = 0; v < n; ++v) {
+            const std::uint32_t m = partner_[v];
+            if (m == v) {
+                pos[v] = plane_.project(pos[v]);
+                continue;
+            }
+            if (m < v) continue;
+            pos[m] = plane_.reflect(pos[v]);
+            dist_[m] = dist_[v];
+            moved_[m] = moved_[v];
+            state_[m] = state_[v];
+            closest_[m] = plane_.reflect(closest_[v]);
+            anchor_[m] = plane_.reflect(anchor_[v]);
+            since_[m] = since_[v];
+            inflated_by_[m] = inflated_by_[v];
+            const unsigned char ms = moved_since_[v] | moved_since_[m];
+            moved_since_[v] = moved_since_[m] = ms;
+            const unsigned char rm = round_moved_[v] | round_moved_[m];
+            round_moved_[v] = round_moved_[m] = rm;
+        }
     }
 
     /// Everything derived from the skin's triangles: boundary loops, adjacency,
@@ -14455,6 +14622,8 @@ public:
         cp_pos_ = skin_.positions;
         std::fill(moved_since_.begin(), moved_since_.end(), 0);
         if (deflating_) {
+            // the remeshed skin pairs up again (or the fit goes on without symmetry)
+            if (symmetric_) setup_symmetry();
             // the remeshed skin is the new clean checkpoint; every vertex is queried again
             queue_.clear();
             for (std::size_t v = 0; v < n; ++v) queue_.push_back(static_cast<std::uint32_t>(v));
@@ -14586,6 +14755,7 @@ public:
                 inflated_by_[v] += h;
                 most = std::max(most, inflated_by_[v]);
             }
+            enforce_symmetry();
             // the membrane: umbrella smoothing where the skin moved, so that a
             // bulge stays a fair surface instead of folding in concave regions;
             // its inward part is dropped (it would undo the inflation on convex
@@ -14602,6 +14772,7 @@ public:
                     delta_[v] = 0.5f * l;
                 }
                 for (std::size_t v = 0; v < n; ++v) pos[v] += delta_[v];
+                enforce_symmetry();
             }
             PELT_TRY(untangle());
             rep_.inflate_offset = most;
@@ -14643,16 +14814,20 @@ public:
             }
             std::fill(round_moved_.begin(), round_moved_.end(), 0);
             for (std::uint32_t v : queue_) round_moved_[v] = 1;
+            enforce_symmetry();
             auto crossing = mark_crossings(inflate_guard_);
             if (!crossing) return crossing.error();
             if (*crossing) {
                 std::fill(near_fold_.begin(), near_fold_.end(), 0);
                 mark_hit_vertices();
+                close_marks(near_fold_);
                 for (std::size_t i = 0; i < queue_.size(); ++i)
                     if (near_fold_[queue_[i]]) {
                         pos[queue_[i]] = before_push_[i];
                         pinned_[queue_[i]] = 1;
                     }
+                close_marks(pinned_);
+                enforce_symmetry();
             }
             query(queue_);
             if (round == 63)
@@ -14797,6 +14972,7 @@ public:
                                                                        : unreachable_reason::spans_gap;
             }
         }
+        enforce_symmetry();
         return status::success();
     }
 
@@ -14825,8 +15001,7 @@ public:
                 clean = true;
                 break;
             }
-            std::sort(queue_.begin(), queue_.end());
-            queue_.erase(std::unique(queue_.begin(), queue_.end()), queue_.end());
+            close_list(queue_);
             for (std::uint32_t v : queue_) {
                 pos[v] = cp_pos_[v];
                 moved_since_[v] = 0;
@@ -14888,6 +15063,7 @@ public:
                 moved_[v] += len;
                 moved_since_[v] = 1;
             }
+            enforce_symmetry();
             PELT_TRY(checkpoint());
             // exact distances again, so that converged vertices stay within reach
             queue_.clear();
@@ -14947,6 +15123,7 @@ public:
                 ++count;
             }
             if (count == 0) break;
+            enforce_symmetry();
             PELT_TRY(checkpoint());
             PELT_TRY(oracle_.update(pos));
             oracle_.collect(true);
@@ -14966,6 +15143,7 @@ public:
                     }
                 }
                 detail::grow_marks(near_fold_, skin_.indices, 2);
+                close_marks(near_fold_);
                 for (std::size_t v = 0; v < n; ++v)
                     if (near_fold_[v] && pos[v] != fair_prev_[v]) {
                         pos[v] = fair_prev_[v];
@@ -15007,6 +15185,26 @@ public:
     /// vertices that made the skin cross itself are backed off. Sets the
     /// report's uncontained and exposed point counts and its self-intersections.
     status repair_containment() {
+        // A back-off after the pushes can let a point out again: repair again
+        // (at most three times); the last time without symmetry, so that a
+        // symmetric fit never buys its symmetry with an escaped point.
+        for (int attempt = 0; attempt < 3; ++attempt) {
+            if (attempt == 2 && symmetric_ && !oracle_.outside().empty()) {
+                symmetric_ = false;
+                rep_.symmetric = false;
+            }
+            PELT_TRY(repair_round());
+            if (oracle_.outside().empty()) break;
+        }
+        rep_.uncontained_points = oracle_.outside().size();
+        rep_.exposed_points = oracle_.exposed();
+        PELT_TRY(checkpoint_guard_.refit(view_of(skin_), ctx_));
+        rep_.self_intersections = checkpoint_guard_.count_pairs(ctx_);
+        return status::success();
+    }
+
+private:
+    status repair_round() {
         const std::size_t n = vertex_count();
         vector<glm::vec3>& pos = skin_.positions;
         outside_known_ = false;  // repairs move vertices without a distance bound: measure signs again
@@ -15035,12 +15233,19 @@ public:
                     queue_.push_back(v);
                 }
             }
-            std::sort(queue_.begin(), queue_.end());
-            queue_.erase(std::unique(queue_.begin(), queue_.end()), queue_.end());
+            if (symmetric_)
+                for (std::uint32_t v : queue_) {
+                    // both partners take the larger push (the anatomy points need not be symmetric)
+                    const std::uint32_t m = partner_[v];
+                    const glm::vec3 mirrored = delta_[m] - 2.0f * glm::dot(delta_[m], plane_.unit_normal()) * plane_.unit_normal();
+                    if (glm::dot(mirrored, mirrored) > glm::dot(delta_[v], delta_[v])) delta_[v] = mirrored;
+                }
+            close_list(queue_);
             for (std::uint32_t v : queue_) {
                 pos[v] += delta_[v];
                 state_[v] = unreachable_reason::containment;
             }
+            enforce_symmetry();
             query(queue_);
         }
         if (repaired) {
@@ -15052,12 +15257,10 @@ public:
             PELT_TRY(oracle_.update(pos));
             oracle_.collect(true);
         }
-        rep_.uncontained_points = oracle_.outside().size();
-        rep_.exposed_points = oracle_.exposed();
-        PELT_TRY(checkpoint_guard_.refit(view_of(skin_), ctx_));
-        rep_.self_intersections = checkpoint_guard_.count_pairs(ctx_);
         return status::success();
     }
+
+public:
 
     /// Final distances (exact for every vertex that moved since its last
     /// query), the unreachable list with reasons, distance statistics,
@@ -15109,6 +15312,15 @@ public:
             rep_.p95_distance = sorted[k];
         }
         detail::triangle_quality(rep_.min_angle_deg, rep_.max_aspect, pos, skin_.indices);
+        rep_.symmetry_error = -1.0f;
+        if (!partner_.empty() && partner_.size() == n) {
+            const float diag = glm::length(bounds(points_).extent());
+            float worst = 0.0f;
+            for (std::size_t v = 0; v < n; ++v)
+                worst = std::max(worst, partner_[v] == v ? std::fabs(plane_.signed_distance(pos[v]))
+                                                         : glm::length(plane_.reflect(pos[v]) - pos[partner_[v]]));
+            rep_.symmetry_error = diag > 0.0f ? worst / diag : 0.0f;
+        }
         if (!skin_.normals.empty()) {
             detail::towel_normals(normals_, pos, skin_.indices);
             skin_.normals = normals_;
@@ -15218,6 +15430,7 @@ private:
                 moved_[v] = 0.0f;
             }
         });
+        enforce_symmetry();
     }
 
     // Umbrella Laplacian of vertex v.
@@ -15313,6 +15526,24 @@ private:
         return count;
     }
 
+    // A mark on one partner marks both (symmetry on).
+    void close_marks(vector<unsigned char>& mark) const {
+        if (!symmetric_) return;
+        for (std::size_t v = 0; v < mark.size(); ++v) {
+            const std::uint32_t m = partner_[v];
+            if (m > v) mark[v] = mark[m] = static_cast<unsigned char>(mark[v] | mark[m]);
+        }
+    }
+    // Adds every listed vertex's partner (symmetry on); sorted, unique.
+    void close_list(vector<std::uint32_t>& ids) const {
+        if (symmetric_) {
+            const std::size_t k = ids.size();
+            for (std::size_t i = 0; i < k; ++i) ids.push_back(partner_[ids[i]]);
+        }
+        std::sort(ids.begin(), ids.end());
+        ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    }
+
     void mark_hit_vertices() {
         for (std::size_t t = 0; t < tri_hit_.size(); ++t)
             if (tri_hit_[t])
@@ -15331,9 +15562,11 @@ private:
             std::fill(near_fold_.begin(), near_fold_.end(), 0);
             mark_hit_vertices();
             detail::grow_marks(near_fold_, skin_.indices, 2);
+            close_marks(near_fold_);
             for (int pass = 0; pass < 4; ++pass) {
                 for (std::size_t v = 0; v < n; ++v) delta_[v] = near_fold_[v] ? 0.5f * laplacian(v) : glm::vec3(0.0f);
                 for (std::size_t v = 0; v < n; ++v) skin_.positions[v] += delta_[v];
+                enforce_symmetry();
             }
             for (std::size_t v = 0; v < n; ++v) round_moved_[v] |= near_fold_[v];
         }
@@ -15349,6 +15582,9 @@ private:
     int iteration_ = 0;  // for the progress callback: inflation then deflation
     bool outside_known_ = false;
     bool deflating_ = false;
+    bool symmetric_ = false;        // solving one half (setup_symmetry)
+    mirror_plane plane_;
+    vector<std::uint32_t> partner_;  // per vertex, its mirror partner (itself on the midline); empty: no pairs
     boundary_loops loops_;
     detail::towel_adjacency adj_;
     containment_oracle oracle_;
@@ -15437,7 +15673,9 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const anatomy& a, co
     PELT_TRY(sample_anatomy(pts, a, so));
     auto view = vec3_view::make(pts.data(), pts.size());
     if (!view) return view.error();
-    return warm_towel_fit(skin, *bvh, *view, o, ctx);
+    warm_towel_options with_plane = o;
+    if (!with_plane.mirror) with_plane.mirror = &a.plane;
+    return warm_towel_fit(skin, *bvh, *view, with_plane, ctx);
 }
 
 PELT_NAMESPACE_END
