@@ -573,6 +573,11 @@ void fit_builtin_bottom_up(int levels, std::uint64_t seed, float snout) {
     auto rep = pelt::warm_towel_fit(skin, *a, o);
     ASSERT_TRUE(rep.has_value()) << rep.error().message();
     EXPECT_GT(rep->inflate_iterations, 0);
+    // the anatomy is mirror-symmetric: the fit solves one half and keeps
+    // symmetry to the end (it would give it up only to keep a point inside)
+    EXPECT_TRUE(rep->symmetric);
+    EXPECT_GE(rep->symmetry_error, 0.0f);
+    EXPECT_LE(rep->symmetry_error, 1e-5f);
     expectations e;
     e.threshold = [](std::size_t) { return 0.004f; };
     e.boundary_loops = 4;  // eyes, mouth, neck
