@@ -14736,6 +14736,7 @@ public:
                                      "the skin could not enclose the anatomy: %zu anatomy points are outside but behind "
                                      "no skin triangle (they face a hole)",
                                      outside);
+            share_demand();
             dilate_demand(slope);
             detail::towel_normals(normals_, pos, idx);
             for (std::size_t v = 0; v < n; ++v) {
@@ -15233,14 +15234,8 @@ private:
                     queue_.push_back(v);
                 }
             }
-            if (symmetric_)
-                for (std::uint32_t v : queue_) {
-                    // both partners take the larger push (the anatomy points need not be symmetric)
-                    const std::uint32_t m = partner_[v];
-                    const glm::vec3 mirrored = delta_[m] - 2.0f * glm::dot(delta_[m], plane_.unit_normal()) * plane_.unit_normal();
-                    if (glm::dot(mirrored, mirrored) > glm::dot(delta_[v], delta_[v])) delta_[v] = mirrored;
-                }
             close_list(queue_);
+            share_between_partners(queue_);
             for (std::uint32_t v : queue_) {
                 pos[v] += delta_[v];
                 state_[v] = unreachable_reason::containment;
@@ -15526,6 +15521,30 @@ private:
         return count;
     }
 
+    // Both partners of every listed vertex take the larger of their two
+    // pushes (delta_), mirrored (symmetry on; `ids` must hold both partners).
+    // The anatomy points need not be symmetric, and enforce_symmetry keeps
+    // only the lower-indexed partner's position: a push asked of the other
+    // one alone would be lost.
+    void share_between_partners(const vector<std::uint32_t>& ids) {
+        if (!symmetric_) return;
+        const glm::vec3 nn = plane_.unit_normal();
+        for (std::uint32_t v : ids) {
+            const std::uint32_t m = partner_[v];
+            if (m <= v) continue;
+            const glm::vec3 mirrored = delta_[m] - 2.0f * glm::dot(delta_[m], nn) * nn;
+            if (glm::dot(mirrored, mirrored) > glm::dot(delta_[v], delta_[v])) delta_[v] = mirrored;
+            delta_[m] = delta_[v] - 2.0f * glm::dot(delta_[v], nn) * nn;
+        }
+    }
+    // Both partners take the larger inflation demand (symmetry on).
+    void share_demand() {
+        if (!symmetric_) return;
+        for (std::size_t v = 0; v < need_.size(); ++v) {
+            const std::uint32_t m = partner_[v];
+            if (m > v) need_[v] = need_[m] = std::max(need_[v], need_[m]);
+        }
+    }
     // A mark on one partner marks both (symmetry on).
     void close_marks(vector<unsigned char>& mark) const {
         if (!symmetric_) return;
