@@ -40,9 +40,14 @@ class self_intersection_guard {
 public:
     explicit self_intersection_guard(const context& ctx = default_context()) : tree_(ctx) {}
 
-    /// Builds the BVH over `m` (validated by triangle_bvh::build).
+    /// Builds the BVH over `m` (validated by triangle_bvh::build). Crossing
+    /// tests need boxes and positions only: the tree is built without the
+    /// topology, pseudonormals and dipoles of signed queries, which every
+    /// refit would otherwise recompute.
     status reset(const mesh_view& m, const context& ctx = default_context()) {
-        auto b = triangle_bvh::build(m, bvh_build_options{}, ctx);
+        bvh_build_options bo;
+        bo.closest_point_only = true;
+        auto b = triangle_bvh::build(m, bo, ctx);
         if (!b) return b.error();
         tree_ = std::move(*b);
         return status::success();
