@@ -420,7 +420,9 @@ public:
           active_(ctx.make_vector<std::uint32_t>()),
           anchor_(ctx.make_vector<glm::vec3>()),
           since_(ctx.make_vector<std::uint16_t>()),
-          fair_prev_(ctx.make_vector<glm::vec3>()) {}
+          fair_prev_(ctx.make_vector<glm::vec3>()),
+          fair_dist_(ctx.make_vector<float>()),
+          fair_closest_(ctx.make_vector<glm::vec3>()) {}
 
     warm_towel_solver(const warm_towel_solver&) = delete;
     warm_towel_solver& operator=(const warm_towel_solver&) = delete;
@@ -1029,6 +1031,8 @@ public:
         for (int pass = 0; pass < o_.fair_iterations && !o_.inflate_only; ++pass) {
             const std::size_t n = vertex_count();
             fair_prev_ = pos;
+            fair_dist_.resize(n);
+            fair_closest_.resize(n);
             for (std::size_t v = 0; v < n; ++v) local_geometry(v);
             for (std::size_t v = 0; v < n; ++v) delta_[v] = 0.5f * laplacian(v);
             parallel_for(ctx_, n, 256, [&](std::size_t b, std::size_t e) {
@@ -1044,7 +1048,15 @@ public:
                     const float limit = std::max(target_[v], known);
                     // and no closer than a step inside its threshold (or than it already is)
                     const float floor_d = std::max(clear, std::min(known, target_[v] - o_.step));
-                    if (!(known - len > 0.0f) || d < floor_d || d > limit) delta_[v] = glm::vec3(0.0f);
+                    if (!(known - len > 0.0f) || d < floor_d || d > limit) {
+                        delta_[v] = glm::vec3(0.0f);
+                        continue;
+                    }
+                    // an accepted move was queried at its destination (d <= limit
+                    // is within the search bound): that is the vertex's new exact
+                    // distance, so it needs no query after the pass
+                    fair_dist_[v] = d;
+                    fair_closest_[v] = h.point;
                 }
             });
             std::size_t count = 0;
@@ -1052,7 +1064,9 @@ public:
                 const float len = glm::length(delta_[v]);
                 if (!(len > 0.0f)) continue;
                 pos[v] += delta_[v];
-                moved_[v] += len;
+                dist_[v] = fair_dist_[v];
+                closest_[v] = fair_closest_[v];
+                moved_[v] = 0.0f;
                 moved_since_[v] = 1;
                 ++count;
             }
@@ -1565,6 +1579,8 @@ private:
     vector<glm::vec3> anchor_;
     vector<std::uint16_t> since_;
     vector<glm::vec3> fair_prev_;
+    vector<float> fair_dist_;         // distance at an accepted fairing move's destination
+    vector<glm::vec3> fair_closest_;  // and the anatomy point closest to it
 };
 
 /// Fit `skin` (positions updated in place, normals recomputed when present)
