@@ -120,6 +120,38 @@ inline result<compound_bvh> build_anatomy_bvh(const anatomy& a, const context& c
     return c;
 }
 
+/// What a fit against an anatomy works with: the anatomy's BVH and the
+/// points that must end inside the skin. `points` owns the samples that
+/// `points_view()` shows; the view stays valid while the object lives (a
+/// move keeps the buffer).
+struct anatomy_fit_input {
+    compound_bvh bvh;
+    vector<glm::vec3> points;
+
+    explicit anatomy_fit_input(const context& ctx = default_context())
+        : bvh(ctx), points(ctx.make_vector<glm::vec3>()) {}
+    vec3_view points_view() const { return *vec3_view::make(points.data(), points.size()); }
+};
+
+/// Validates the anatomy, builds its BVH and samples it `spacing` apart (a
+/// spacing that is not a positive finite length samples 1 unit apart: the
+/// caller's own option validation names the bad value). What
+/// warm_towel_fit(skin, anatomy) and remesh_skin(skin, anatomy) both start
+/// from. O(N log N + samples), allocated through the context.
+inline result<anatomy_fit_input> prepare_anatomy_fit(const anatomy& a, float spacing,
+                                                     const context& ctx = default_context()) {
+    anatomy_fit_input in(ctx);
+    auto bvh = build_anatomy_bvh(a, ctx);
+    if (!bvh) return bvh.error();
+    in.bvh = std::move(*bvh);
+    anatomy_sampling_options so;
+    so.spacing = std::isfinite(spacing) && spacing > 0.0f ? spacing : 1.0f;
+    PELT_TRY(sample_anatomy(in.points, a, so));
+    auto view = vec3_view::make(in.points.data(), in.points.size());
+    if (!view) return view.error();
+    return in;
+}
+
 PELT_NAMESPACE_END
 
 #endif  // PELT_ANATOMY_SAMPLING_HPP

@@ -277,15 +277,9 @@ inline result<skin_remesh_report> remesh_skin(mesh& skin, const compound_bvh& an
 /// towel builds them (spacing: the threshold), its mirror plane.
 inline result<skin_remesh_report> remesh_skin(mesh& skin, const anatomy& a, const skin_remesh_options& o = {},
                                               const context& ctx = default_context()) {
-    auto bvh = build_anatomy_bvh(a, ctx);
-    if (!bvh) return bvh.error();
-    vector<glm::vec3> pts = ctx.make_vector<glm::vec3>();
-    anatomy_sampling_options so;
-    so.spacing = std::isfinite(o.threshold) && o.threshold > 0.0f ? o.threshold : 1.0f;
-    PELT_TRY(sample_anatomy(pts, a, so));
-    auto view = vec3_view::make(pts.data(), pts.size());
-    if (!view) return view.error();
-    return remesh_skin(skin, *bvh, *view, a.plane, o, ctx);
+    auto in = prepare_anatomy_fit(a, o.threshold, ctx);
+    if (!in) return in.error();
+    return remesh_skin(skin, in->bvh, in->points_view(), a.plane, o, ctx);
 }
 
 PELT_NAMESPACE_END

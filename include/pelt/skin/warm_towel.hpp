@@ -1633,17 +1633,11 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
 /// BVH, samples it (spacing: the threshold) and runs warm_towel_fit.
 inline result<warm_towel_report> warm_towel_fit(mesh& skin, const anatomy& a, const warm_towel_options& o = {},
                                                 const context& ctx = default_context()) {
-    auto bvh = build_anatomy_bvh(a, ctx);
-    if (!bvh) return bvh.error();
-    vector<glm::vec3> pts = ctx.make_vector<glm::vec3>();
-    anatomy_sampling_options so;
-    so.spacing = std::isfinite(o.threshold) && o.threshold > 0.0f ? o.threshold : 1.0f;
-    PELT_TRY(sample_anatomy(pts, a, so));
-    auto view = vec3_view::make(pts.data(), pts.size());
-    if (!view) return view.error();
+    auto in = prepare_anatomy_fit(a, o.threshold, ctx);
+    if (!in) return in.error();
     warm_towel_options with_plane = o;
     if (!with_plane.mirror) with_plane.mirror = &a.plane;
-    return warm_towel_fit(skin, *bvh, *view, with_plane, ctx);
+    return warm_towel_fit(skin, in->bvh, in->points_view(), with_plane, ctx);
 }
 
 PELT_NAMESPACE_END
