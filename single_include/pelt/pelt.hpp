@@ -7405,9 +7405,14 @@ class self_intersection_guard {
 public:
     explicit self_intersection_guard(const context& ctx = default_context()) : tree_(ctx) {}
 
-    /// Builds the BVH over `m` (validated by triangle_bvh::build).
+    /// Builds the BVH over `m` (validated by triangle_bvh::build). Crossing
+    /// tests need boxes and positions only: the tree is built without the
+    /// topology, pseudonormals and dipoles of signed queries, which every
+    /// refit would otherwise recompute.
     status reset(const mesh_view& m, const context& ctx = default_context()) {
-        auto b = triangle_bvh::build(m, bvh_build_options{}, ctx);
+        bvh_build_options bo;
+        bo.closest_point_only = true;
+        auto b = triangle_bvh::build(m, bo, ctx);
         if (!b) return b.error();
         tree_ = std::move(*b);
         return status::success();
@@ -10682,6 +10687,38 @@ inline result<compound_bvh> build_anatomy_bvh(const anatomy& a, const context& c
     return c;
 }
 
+/// What a fit against an anatomy works with: the anatomy's BVH and the
+/// points that must end inside the skin. `points` owns the samples that
+/// `points_view()` shows; the view stays valid while the object lives (a
+/// move keeps the buffer).
+struct anatomy_fit_input {
+    compound_bvh bvh;
+    vector<glm::vec3> points;
+
+    explicit anatomy_fit_input(const context& ctx = default_context())
+        : bvh(ctx), points(ctx.make_vector<glm::vec3>()) {}
+    vec3_view points_view() const { return *vec3_view::make(points.data(), points.size()); }
+};
+
+/// Validates the anatomy, builds its BVH and samples it `spacing` apart (a
+/// spacing that is not a positive finite length samples 1 unit apart: the
+/// caller's own option validation names the bad value). What
+/// warm_towel_fit(skin, anatomy) and remesh_skin(skin, anatomy) both start
+/// from. O(N log N + samples), allocated through the context.
+inline result<anatomy_fit_input> prepare_anatomy_fit(const anatomy& a, float spacing,
+                                                     const context& ctx = default_context()) {
+    anatomy_fit_input in(ctx);
+    auto bvh = build_anatomy_bvh(a, ctx);
+    if (!bvh) return bvh.error();
+    in.bvh = std::move(*bvh);
+    anatomy_sampling_options so;
+    so.spacing = std::isfinite(spacing) && spacing > 0.0f ? spacing : 1.0f;
+    PELT_TRY(sample_anatomy(in.points, a, so));
+    auto view = vec3_view::make(in.points.data(), in.points.size());
+    if (!view) return view.error();
+    return in;
+}
+
 PELT_NAMESPACE_END
 
 #endif  // PELT_ANATOMY_SAMPLING_HPP
@@ -12601,15 +12638,9 @@ inline result<skin_remesh_report> remesh_skin(mesh& skin, const compound_bvh& an
 /// towel builds them (spacing: the threshold), its mirror plane.
 inline result<skin_remesh_report> remesh_skin(mesh& skin, const anatomy& a, const skin_remesh_options& o = {},
                                               const context& ctx = default_context()) {
-    auto bvh = build_anatomy_bvh(a, ctx);
-    if (!bvh) return bvh.error();
-    vector<glm::vec3> pts = ctx.make_vector<glm::vec3>();
-    anatomy_sampling_options so;
-    so.spacing = std::isfinite(o.threshold) && o.threshold > 0.0f ? o.threshold : 1.0f;
-    PELT_TRY(sample_anatomy(pts, a, so));
-    auto view = vec3_view::make(pts.data(), pts.size());
-    if (!view) return view.error();
-    return remesh_skin(skin, *bvh, *view, a.plane, o, ctx);
+    auto in = prepare_anatomy_fit(a, o.threshold, ctx);
+    if (!in) return in.error();
+    return remesh_skin(skin, in->bvh, in->points_view(), a.plane, o, ctx);
 }
 
 PELT_NAMESPACE_END
@@ -14487,7 +14518,9 @@ public:
           active_(ctx.make_vector<std::uint32_t>()),
           anchor_(ctx.make_vector<glm::vec3>()),
           since_(ctx.make_vector<std::uint16_t>()),
-          fair_prev_(ctx.make_vector<glm::vec3>()) {}
+          fair_prev_(ctx.make_vector<glm::vec3>()),
+          fair_dist_(ctx.make_vector<float>()),
+          fair_closest_(ctx.make_vector<glm::vec3>()) {}
 
     warm_towel_solver(const warm_towel_solver&) = delete;
     warm_towel_solver& operator=(const warm_towel_solver&) = delete;
@@ -15096,6 +15129,8 @@ public:
         for (int pass = 0; pass < o_.fair_iterations && !o_.inflate_only; ++pass) {
             const std::size_t n = vertex_count();
             fair_prev_ = pos;
+            fair_dist_.resize(n);
+            fair_closest_.resize(n);
             for (std::size_t v = 0; v < n; ++v) local_geometry(v);
             for (std::size_t v = 0; v < n; ++v) delta_[v] = 0.5f * laplacian(v);
             parallel_for(ctx_, n, 256, [&](std::size_t b, std::size_t e) {
@@ -15111,7 +15146,15 @@ public:
                     const float limit = std::max(target_[v], known);
                     // and no closer than a step inside its threshold (or than it already is)
                     const float floor_d = std::max(clear, std::min(known, target_[v] - o_.step));
-                    if (!(known - len > 0.0f) || d < floor_d || d > limit) delta_[v] = glm::vec3(0.0f);
+                    if (!(known - len > 0.0f) || d < floor_d || d > limit) {
+                        delta_[v] = glm::vec3(0.0f);
+                        continue;
+                    }
+                    // an accepted move was queried at its destination (d <= limit
+                    // is within the search bound): that is the vertex's new exact
+                    // distance, so it needs no query after the pass
+                    fair_dist_[v] = d;
+                    fair_closest_[v] = h.point;
                 }
             });
             std::size_t count = 0;
@@ -15119,7 +15162,9 @@ public:
                 const float len = glm::length(delta_[v]);
                 if (!(len > 0.0f)) continue;
                 pos[v] += delta_[v];
-                moved_[v] += len;
+                dist_[v] = fair_dist_[v];
+                closest_[v] = fair_closest_[v];
+                moved_[v] = 0.0f;
                 moved_since_[v] = 1;
                 ++count;
             }
@@ -15632,6 +15677,8 @@ private:
     vector<glm::vec3> anchor_;
     vector<std::uint16_t> since_;
     vector<glm::vec3> fair_prev_;
+    vector<float> fair_dist_;         // distance at an accepted fairing move's destination
+    vector<glm::vec3> fair_closest_;  // and the anatomy point closest to it
 };
 
 /// Fit `skin` (positions updated in place, normals recomputed when present)
@@ -15684,17 +15731,11 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
 /// BVH, samples it (spacing: the threshold) and runs warm_towel_fit.
 inline result<warm_towel_report> warm_towel_fit(mesh& skin, const anatomy& a, const warm_towel_options& o = {},
                                                 const context& ctx = default_context()) {
-    auto bvh = build_anatomy_bvh(a, ctx);
-    if (!bvh) return bvh.error();
-    vector<glm::vec3> pts = ctx.make_vector<glm::vec3>();
-    anatomy_sampling_options so;
-    so.spacing = std::isfinite(o.threshold) && o.threshold > 0.0f ? o.threshold : 1.0f;
-    PELT_TRY(sample_anatomy(pts, a, so));
-    auto view = vec3_view::make(pts.data(), pts.size());
-    if (!view) return view.error();
+    auto in = prepare_anatomy_fit(a, o.threshold, ctx);
+    if (!in) return in.error();
     warm_towel_options with_plane = o;
     if (!with_plane.mirror) with_plane.mirror = &a.plane;
-    return warm_towel_fit(skin, *bvh, *view, with_plane, ctx);
+    return warm_towel_fit(skin, in->bvh, in->points_view(), with_plane, ctx);
 }
 
 PELT_NAMESPACE_END
