@@ -123,7 +123,9 @@ void BM_creature_bottom_up(benchmark::State& state, int levels) {
     so.subdivision_levels = levels;
     std::size_t tris = 0, lip_tris = 0;
     double t_skin = 0, t_lips = 0, t_towel = 0, fit_ok = 0, unreachable = 0;
-    float max_dev = 0, p95 = 0;
+    float max_dev = 0, p95 = 0, min_angle = 0, max_aspect = 0, symmetry = -1;
+    double symmetric = 0, outside = 0;
+    pelt::warm_towel_phase_seconds phases;
     for (auto _ : state) {
         std::clock_t c0 = std::clock();
         auto sk = pelt::build_skin(*a, recipe, so);
@@ -149,6 +151,12 @@ void BM_creature_bottom_up(benchmark::State& state, int levels) {
         }
         max_dev = fit->max_distance;
         p95 = fit->p95_distance;
+        min_angle = fit->min_angle_deg;
+        max_aspect = fit->max_aspect;
+        symmetry = fit->symmetry_error;
+        symmetric = fit->symmetric ? 1.0 : 0.0;
+        outside = double(fit->uncontained_points);
+        phases = fit->phases;
         fit_ok = fit->ok() ? 1.0 : 0.0;
         unreachable = double(fit->unreachable_vertices);
         tris = sk->mesh.triangle_count();
@@ -165,6 +173,19 @@ void BM_creature_bottom_up(benchmark::State& state, int levels) {
     state.counters["p95_mm"] = double(p95) * 1e3;
     state.counters["fit_ok"] = fit_ok;
     state.counters["unreachable"] = unreachable;
+    state.counters["min_angle_deg"] = double(min_angle);
+    state.counters["max_aspect"] = double(max_aspect);
+    state.counters["symmetric"] = symmetric;
+    state.counters["symmetry_error"] = double(symmetry);  // over the anatomy's diagonal
+    state.counters["points_outside"] = outside;
+    // wall time per phase of the last fit
+    state.counters["ms_setup"] = phases.setup * 1e3;
+    state.counters["ms_inflate"] = phases.inflate * 1e3;
+    state.counters["ms_push_out"] = phases.push_out * 1e3;
+    state.counters["ms_deflate"] = phases.deflate * 1e3;
+    state.counters["ms_fair"] = phases.fair * 1e3;
+    state.counters["ms_repair"] = phases.repair * 1e3;
+    state.counters["ms_measure"] = phases.measure * 1e3;
 }
 
 // A skin that starts near the anatomy, as the bottom-up skin does: the bone
