@@ -173,7 +173,21 @@ void on_stage(void* user, pelt::creature_stage stage, bool finished, const pelt:
             rep.count("fur", "triangles", "shell triangles", c.shells.layer_count() * c.skin.triangle_count());
             rep.stage("fur", p.prog->end(std::to_string(c.shells.layer_count()) + " shells"), "shells, strand map, mask");
             break;
-        case pelt::creature_stage::wrinkles: break;  // ended after the expression is set (run_pipeline)
+        case pelt::creature_stage::wrinkles: {
+            std::string note = c.has_wrinkles ? std::to_string(c.report.furrows) + " furrows" : std::string("none");
+            if (c.report.furrows_dropped) note += ", " + std::to_string(c.report.furrows_dropped) + " dropped at UV seams";
+            rep.stage("wrinkles", p.prog->end(note), "furrow layout, microstructure, runtime");
+            break;
+        }
+        case pelt::creature_stage::tissue:
+            rep.count("tissue", "muscles", "patch muscles", c.report.muscles);
+            rep.count("tissue", "pseudo_muscles", "pseudo-muscles", c.report.pseudo_muscles);
+            rep.count("tissue", "bindings", "skin bindings", c.report.bound_vertices);
+            rep.stage("tissue", p.prog->end(c.has_tissue ? std::to_string(c.report.muscles) + " muscles, " +
+                                                               std::to_string(c.report.pseudo_muscles) + " pseudo-muscles"
+                                                         : std::string("no patch muscles")),
+                      "patch muscles, pseudo-muscles, skin membrane");
+            break;
     }
 }
 
@@ -191,7 +205,7 @@ bool express(pelt::creature& c, const options& o, std::string& note, std::string
     }
     std::string aus;
     for (const action_unit_setting& e : o.expression) {
-        pelt::status s = c.wrinkles.set_action_unit(e.number, e.intensity);
+        pelt::status s = c.set_action_unit(e.number, e.intensity);
         if (!s.ok()) {
             error = s.message();
             return false;
@@ -203,6 +217,9 @@ bool express(pelt::creature& c, const options& o, std::string& note, std::string
     // Years to pelt's age in [0, 1]: no age wrinkles before 20, fully aged at 90.
     const float age01 = o.age < 0.0f ? 0.0f : std::min(1.0f, std::max(0.0f, (o.age - 20.0f) / 70.0f));
     pelt::status s = c.wrinkles.set_age(age01);
+    // The tissue settles into the expression (the skin moves), then the
+    // expression is held for a second for the wrinkles' plastic model.
+    if (s.ok() && c.has_tissue && !o.expression.empty()) s = c.settle();
     if (s.ok()) s = c.wrinkles.update(1.0f);
     if (!s.ok()) {
         error = s.message();
@@ -224,6 +241,8 @@ int pipeline_stage_count(const options& o) {
     ++n;  // eyes and mouth
     if (o.fur) ++n;
     ++n;  // wrinkles / color
+    ++n;  // tissue
+    ++n;  // expression (color map, posed skin)
     return n;
 }
 
@@ -300,8 +319,9 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
     pelt::creature& c = *grown;
     {
         std::string note, error;
-        if (!express(c, o, note, error)) return stop({exit_pipeline, "wrinkles: " + error});
-        rep.stage("wrinkles", prog.end(note), note);
+        prog.begin("expression");
+        if (!express(c, o, note, error)) return stop({exit_pipeline, "expression: " + error});
+        rep.stage("expression", prog.end(note), note);
     }
     char hash[24];
     std::snprintf(hash, sizeof(hash), "%016" PRIx64, pelt::creature_skin_hash(c.skin));
@@ -313,7 +333,24 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
         pelt::scene sc(ctx);
         std::string error;
         const bool color = c.has_wrinkles && !c.wrinkles.color().empty();
-        scene_inputs in{anatomy, c.skin, c.has_lips ? &c.lips.tube : nullptr, c.has_fur ? &c.shells : nullptr,
+        // The skin and lips as the tissue model posed them (the rest skin without an expression).
+        pelt::mesh posed_skin(ctx), posed_lips(ctx);
+        const bool posed = c.has_tissue && !o.expression.empty();
+        if (posed) {
+            posed_skin = c.skin;
+            const pelt::vec3_view x = c.skin_positions();
+            for (std::size_t i = 0; i < posed_skin.positions.size(); ++i) posed_skin.positions[i] = x[i];
+            pelt::status s = pelt::compute_vertex_normals(posed_skin, ctx);
+            if (!s.ok()) return stop({exit_pipeline, std::string("posed skin: ") + s.message()});
+            if (c.has_lips) {
+                posed_lips = c.lips.tube;
+                posed_lips.positions.assign(c.lip_positions.begin(), c.lip_positions.end());
+                s = pelt::compute_vertex_normals(posed_lips, ctx);
+                if (!s.ok()) return stop({exit_pipeline, std::string("posed lips: ") + s.message()});
+            }
+        }
+        scene_inputs in{anatomy, posed ? posed_skin : c.skin,
+                        c.has_lips ? (posed ? &posed_lips : &c.lips.tube) : nullptr, c.has_fur ? &c.shells : nullptr,
                         c.has_fur ? &c.fur : nullptr, color ? &c.wrinkles.color() : nullptr, o,
                         c.has_eyes ? &c.eye_l : nullptr, c.has_eyes ? &c.eye_r : nullptr,
                         c.has_eyes ? &c.eye_texture : nullptr, c.has_mouth ? &c.mouth_cavity : nullptr,

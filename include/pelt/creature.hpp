@@ -43,6 +43,7 @@
 #include "pelt/anatomy/anatomy.hpp"
 #include "pelt/anatomy/builtin_creature.hpp"
 #include "pelt/anatomy/feature_points.hpp"
+#include "pelt/anatomy/muscle_sheet.hpp"
 #include "pelt/core/config.hpp"
 #include "pelt/core/context.hpp"
 #include "pelt/core/mesh.hpp"
@@ -58,6 +59,8 @@
 #include "pelt/skin/mouth.hpp"
 #include "pelt/skin/skin_color.hpp"
 #include "pelt/skin/warm_towel.hpp"
+#include "pelt/tissue/muscle.hpp"
+#include "pelt/tissue/tissue_model.hpp"
 #include "pelt/wrinkles/face_furrows.hpp"
 #include "pelt/wrinkles/runtime.hpp"
 
@@ -66,14 +69,15 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <utility>
 
 PELT_NAMESPACE_BEGIN
 
 /// Stages in enum order; grow_creature runs face right after lips.
-enum class creature_stage : std::uint8_t { skin = 0, fit, lips, fur, wrinkles, face };
-constexpr std::size_t creature_stage_count = 6;
+enum class creature_stage : std::uint8_t { skin = 0, fit, lips, fur, wrinkles, face, tissue };
+constexpr std::size_t creature_stage_count = 7;
 
 constexpr const char* creature_stage_name(creature_stage s) noexcept {
     switch (s) {
@@ -83,6 +87,7 @@ constexpr const char* creature_stage_name(creature_stage s) noexcept {
         case creature_stage::fur: return "fur";
         case creature_stage::wrinkles: return "wrinkles";
         case creature_stage::face: return "eyes and mouth";
+        case creature_stage::tissue: return "tissue";
     }
     return "unknown";
 }
@@ -144,6 +149,13 @@ struct creature_options {
     face_wrinkle_options wrinkle;
     /// The base colour under the wrinkles, by region (its raster size follows wrinkle.texture_size).
     skin_color_options skin_color;
+    /// The tissue model (needs patch muscles, anatomy::muscles): Wu's skin
+    /// over the muscles and the region pseudo-muscles (jaw, eyelids, nose
+    /// wings, lower lip).
+    bool tissue = true;
+    membrane_params membrane;
+    float jaw_open_angle = 0.30f;      ///< radians at AU27 (AU26 opens 0.6 of it)
+    std::uint32_t settle_steps = 40;   ///< quasi-static steps of action_unit_displacement()
     /// Called before (finished false) and after (finished true) every stage
     /// grow_creature runs; not called for stages switched off or on failure.
     void (*on_stage)(void* user, creature_stage stage, bool finished, const creature& c) = nullptr;
@@ -189,6 +201,7 @@ struct creature_report {
     std::size_t fur_layers = 0, fins = 0;
     bool eyes_found = false;
     std::size_t furrows = 0, furrows_dropped = 0;
+    std::size_t muscles = 0, pseudo_muscles = 0, bound_vertices = 0;
     bool ran[creature_stage_count] = {};
     double seconds[creature_stage_count] = {};
     double total_seconds = 0.0;
@@ -217,15 +230,135 @@ struct creature {
     mesh mouth_cavity, teeth, tongue;
     face_furrow_layout furrows;
     wrinkle_runtime wrinkles;  ///< set action units and age, update(), read color()
+    bool has_tissue = false;
+    tissue_model tissue;       ///< muscles + pseudo-muscles under Wu's skin
+    vector<std::uint32_t> lip_anchor;  ///< per lip tube vertex: the skin vertex it follows
+    vector<glm::vec3> lip_positions;   ///< the lip tube, deformed (after update())
+    sphere eyes[2] = {};               ///< the eyeballs the lids slide over (radius 0: none)
+    vector<std::uint32_t> eye_vertices[2];  ///< skin vertices that may touch them
+    std::uint32_t settle_steps = 40;
     creature_report report;
 
     explicit creature(const context& ctx = default_context())
         : skin(ctx), region_names(ctx.allocator_for<name_string>()), lips(ctx), shells(ctx), fur(ctx), fins(ctx),
           fin_texture(ctx), eye_l(ctx), eye_r(ctx), eye_texture(ctx), mouth_cavity(ctx), teeth(ctx), tongue(ctx),
-          furrows(ctx), wrinkles(ctx), report(ctx) {}
+          furrows(ctx), wrinkles(ctx), tissue(ctx), lip_anchor(ctx.allocator_for<std::uint32_t>()),
+          lip_positions(ctx.allocator_for<glm::vec3>()),
+          eye_vertices{vector<std::uint32_t>(ctx.allocator_for<std::uint32_t>()),
+                       vector<std::uint32_t>(ctx.allocator_for<std::uint32_t>())},
+          report(ctx) {}
 
     region_id find_region(const char* name) const noexcept {
         return find_region_name(region_names.data(), region_names.size(), name);
+    }
+
+    /// Set a FACS action unit's intensity in [0, 1] on the tissue model and
+    /// the wrinkle runtime. An unknown action unit or an intensity outside
+    /// [0, 1] is an error and changes nothing. The face moves at update().
+    status set_action_unit(int au, float intensity) noexcept {
+        if (!action_unit_name(au))
+            return status::error(errc::invalid_argument, "unknown action unit AU%d: see pelt::facs_action_units()", au);
+        if (!(intensity >= 0.0f && intensity <= 1.0f))
+            return status::error(errc::invalid_argument, "AU%d intensity %g must be in [0, 1]", au, double(intensity));
+        if (has_tissue) PELT_TRY(tissue.set_action_unit(au, intensity));
+        if (has_wrinkles) PELT_TRY(wrinkles.set_action_unit(au, intensity));
+        return status::success();
+    }
+
+    /// One frame of dt seconds (0: quasi-static): the tissue model steps, the
+    /// lips follow the skin, the wrinkle runtime redraws (by strain when its
+    /// drive is wrinkle_drive::strain). A bad dt is an error and changes nothing.
+    status update(float dt) noexcept {
+        if (!std::isfinite(dt) || dt < 0.0f || dt > 10.0f || (dt > 0.0f && dt < 1e-6f))
+            return status::error(errc::invalid_argument, "frame time %g s must be 0 (quasi-static) or in [1e-6, 10]",
+                                 double(dt));
+        if (has_tissue) {
+            PELT_TRY(tissue.step(dt));
+            for (int e = 0; e < 2; ++e)
+                if (eyes[e].radius > 0.0f)
+                    tissue.membrane().keep_outside_sphere(eyes[e].center, eyes[e].radius * 1.0005f, eye_vertices[e].data(),
+                                                          eye_vertices[e].size());
+            follow_lips();
+        }
+        if (has_wrinkles) {
+            if (has_tissue)
+                PELT_TRY(wrinkles.update(dt, tissue.positions()));
+            else
+                PELT_TRY(wrinkles.update(dt));
+        }
+        return status::success();
+    }
+
+    /// The skin as the tissue model has it now (the rest skin without one).
+    /// Fur shells follow it: shell k of vertex i sits at
+    /// skin_positions()[i] + h offsets[i] + h^2 droops[i].
+    vec3_view skin_positions() const noexcept {
+        if (has_tissue) return tissue.positions();
+        return skin.positions.empty() ? vec3_view() : *vec3_view::make(skin.positions.data(), skin.positions.size());
+    }
+
+    /// For morph targets: the tissue model's skin displacement (deformed
+    /// minus rest, one per skin vertex) for action unit `au` alone at full
+    /// intensity, after settle_steps quasi-static steps from rest. Call it
+    /// after grow_creature, once per action unit:
+    ///
+    ///     pelt::vector<glm::vec3> d = ctx.make_vector<glm::vec3>();
+    ///     status s = c.action_unit_displacement(d, 12);  // AU12, lip corner puller
+    ///
+    /// The creature's own action units are kept; its tissue is left at rest
+    /// (call update() to move it again). Unknown action units are an error.
+    status action_unit_displacement(vector<glm::vec3>& out, int au) {
+        if (!action_unit_name(au))
+            return status::error(errc::invalid_argument, "unknown action unit AU%d: see pelt::facs_action_units()", au);
+        if (!has_tissue) return status::error(errc::unsupported, "the creature has no tissue model (no patch muscles)");
+        const std::size_t n = tissue.actuator_count();
+        vector<float> saved = vector<float>(n, 0.0f, lip_anchor.get_allocator());
+        for (std::size_t m = 0; m < n; ++m) saved[m] = tissue.activation(m);
+        vector<float> saved_aus = vector<float>(lip_anchor.get_allocator());
+        std::size_t known = 0;
+        const action_unit_info* info = facs_action_units(&known);
+        for (std::size_t k = 0; k < known; ++k) saved_aus.push_back(tissue.action_units().intensity(info[k].number));
+        for (std::size_t m = 0; m < n; ++m) (void)tissue.set_activation(m, 0.0f);
+        for (std::size_t k = 0; k < known; ++k) (void)tissue.set_action_unit(info[k].number, 0.0f);
+        (void)tissue.set_action_unit(au, 1.0f);
+        tissue.reset();
+        status s = status::success();
+        for (std::uint32_t k = 0; k < settle_steps && s.ok(); ++k) {
+            s = tissue.step(0.0f);
+            for (int e = 0; e < 2; ++e)
+                if (eyes[e].radius > 0.0f)
+                    tissue.membrane().keep_outside_sphere(eyes[e].center, eyes[e].radius * 1.0005f, eye_vertices[e].data(),
+                                                          eye_vertices[e].size());
+        }
+        const vector<glm::vec3>& x = tissue.membrane().positions();
+        const vector<glm::vec3>& r = tissue.membrane().rest_positions();
+        if (s.ok()) {
+            out.resize(x.size());
+            for (std::size_t i = 0; i < x.size(); ++i) out[i] = x[i] - r[i];
+        }
+        for (std::size_t k = 0; k < known; ++k) (void)tissue.set_action_unit(info[k].number, saved_aus[k]);
+        for (std::size_t m = 0; m < n; ++m) (void)tissue.set_activation(m, saved[m]);
+        tissue.reset();
+        follow_lips();
+        return s;
+    }
+
+    /// Settle the tissue at the current action units: `steps` quasi-static
+    /// updates (0: settle_steps).
+    status settle(std::uint32_t steps = 0) noexcept {
+        if (steps == 0) steps = settle_steps;
+        for (std::uint32_t k = 0; k < steps; ++k) PELT_TRY(update(0.0f));
+        return status::success();
+    }
+
+private:
+    void follow_lips() noexcept {
+        if (!has_lips || !has_tissue || lip_anchor.size() != lips.tube.positions.size()) return;
+        const vector<glm::vec3>& x = tissue.membrane().positions();
+        const vector<glm::vec3>& r = tissue.membrane().rest_positions();
+        lip_positions.resize(lips.tube.positions.size());
+        for (std::size_t i = 0; i < lip_anchor.size(); ++i)
+            lip_positions[i] = lips.tube.positions[i] + (x[lip_anchor[i]] - r[lip_anchor[i]]);
     }
 };
 
@@ -488,15 +621,58 @@ inline status grow_creature_face(creature& c, const anatomy& a, const creature_o
     return status::success();
 }
 
+namespace detail {
+
+// Wu's potential wrinkle lines: every linear patch muscle that an action
+// unit drives gets furrows along two u-lines (across its fibres, where its
+// contraction folds the skin), bound to those action units. The region
+// layout already draws the lines of the eyes, nose and mouth corners; the
+// muscle lines add the cheeks, muzzle, lips and brow.
+inline status creature_muscle_furrows(face_furrow_layout& layout, const mesh& skin, const anatomy& a,
+                                      const context& ctx) {
+    std::size_t rows = 0;
+    const facs_muscle_row* t = facs_muscle_table(&rows);
+    vector<glm::vec3> line = ctx.make_vector<glm::vec3>();
+    const std::size_t first = layout.furrows.size();
+    for (const muscle_sheet& m : a.muscles) {
+        if (m.closed_v) continue;  // ring muscles: their u-lines are rings around the opening (the region layout's)
+        face_furrow f;
+        for (std::size_t k = 0; k < rows && f.au_count < max_furrow_action_units; ++k)
+            if (detail::muscle_name_matches(m.name.c_str(), t[k].muscle)) {
+                f.aus[f.au_count] = t[k].au;
+                f.au_weights[f.au_count] = t[k].weight;
+                ++f.au_count;
+            }
+        if (f.au_count == 0) continue;
+        PELT_TRY(potential_wrinkle_lines(line, m, 2, 5, 0.35f, 0.65f, ctx));
+        for (std::uint32_t l = 0; l < 2; ++l) {
+            face_furrow g = f;
+            std::snprintf(g.name, sizeof(g.name), "%.26s.%u", m.name.c_str(), l);
+            g.first = layout.points.size();
+            g.count = 5;
+            for (std::uint32_t k = 0; k < 5; ++k) layout.points.push_back(line[l * 5 + k]);
+            g.depth = 0.7f;
+            g.band = 0.014f;
+            layout.furrows.push_back(g);
+        }
+    }
+    if (layout.furrows.size() == first) return status::success();
+    return map_face_furrows(layout, skin);
+}
+
+}  // namespace detail
+
 /// Stage 5: the furrow layout and the wrinkle runtime (neutral, not aged).
 /// A skin without UVs or without both eye regions gets none (has_wrinkles
 /// false, not an error).
-inline status grow_creature_wrinkles(creature& c, const creature_options& o, const context& ctx = default_context()) {
+inline status grow_creature_wrinkles(creature& c, const anatomy& a, const creature_options& o,
+                                     const context& ctx = default_context()) {
     c.has_wrinkles = false;
     c.report.furrows = c.report.furrows_dropped = 0;
     if (c.skin.uvs.size() != c.skin.vertex_count()) return status::success();
     face_furrow_layout layout(ctx);
     status s = layout_face_furrows_from_regions(layout, c.skin, c.region_names.data(), c.region_names.size());
+    if (s.ok() && !layout.furrows.empty()) s = detail::creature_muscle_furrows(layout, c.skin, a, ctx);
     if (!s.ok()) return detail::creature_stage_error(creature_stage::wrinkles, s);
     if (layout.furrows.empty()) return status::success();
     // The base colour by region, for the emboss to act on.
@@ -514,6 +690,382 @@ inline status grow_creature_wrinkles(creature& c, const creature_options& o, con
     c.has_wrinkles = true;
     c.report.furrows = c.furrows.kept_count();
     c.report.furrows_dropped = c.furrows.dropped;
+    return status::success();
+}
+
+
+namespace detail {
+
+inline double creature_smoothstep(double e0, double e1, double x) noexcept {
+    double t = (x - e0) / (e1 - e0);
+    t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+    return t * t * (3.0 - 2.0 * t);
+}
+
+// The pseudo-muscles' vertex lists, kept until the tissue model copied them.
+struct creature_pseudo {
+    vector<std::uint32_t> vertices;
+    vector<float> weights;
+    pseudo_muscle_desc desc;
+    explicit creature_pseudo(const context& ctx)
+        : vertices(ctx.allocator_for<std::uint32_t>()), weights(ctx.allocator_for<float>()) {}
+    void add(std::uint32_t v, double w) {
+        if (w < 1e-3) return;
+        vertices.push_back(v);
+        weights.push_back(static_cast<float>(w > 1.0 ? 1.0 : w));
+    }
+};
+
+// The boundary loop of a region with the most of its vertices (empty: none).
+inline status creature_region_loop(vector<std::uint32_t>& out, const creature& c, const char* region, const context& ctx) {
+    out.clear();
+    const region_id id = c.find_region(region);
+    if (id == no_region || c.skin.regions.size() != c.skin.vertex_count()) return status::success();
+    boundary_loops loops(ctx);
+    PELT_TRY(find_region_loops(loops, c.skin, id, ctx));
+    std::size_t best = loops.size(), best_count = 0;
+    for (std::size_t l = 0; l < loops.size(); ++l) {
+        std::size_t hits = 0;
+        for (std::size_t k = 0; k < loops.loop_size(l); ++k) hits += c.skin.regions[loops.loop(l)[k]] == id;
+        if (hits > best_count) {
+            best = l;
+            best_count = hits;
+        }
+    }
+    if (best < loops.size()) out.assign(loops.loop(best), loops.loop(best) + loops.loop_size(best));
+    return status::success();
+}
+
+// Eyelids: the skin above (below) the eye opening turns about the eyeball's
+// centre, each meridian by the angle that brings its rim to the closing line.
+inline status creature_eyelids(vector<creature_pseudo>& out, const creature& c, const anatomy& a, int side,
+                               const context& ctx) {
+    const char* region = side > 0 ? "eye.L" : "eye.R";
+    const std::size_t part = find_part(a, side > 0 ? "organ.eye.L" : "organ.eye.R");
+    if (part == no_part || a.parts[part].spheres.empty()) return status::success();
+    const sphere eye = a.parts[part].spheres[0];
+    vector<std::uint32_t> loop = ctx.make_vector<std::uint32_t>();
+    PELT_TRY(creature_region_loop(loop, c, region, ctx));
+    if (loop.size() < 6) return status::success();
+    const glm::dvec3 ctr(eye.center);
+    glm::dvec3 mid(0.0);
+    for (std::uint32_t v : loop) mid += glm::dvec3(c.skin.positions[v]);
+    mid /= double(loop.size());
+    const glm::dvec3 g = glm::normalize(mid - ctr);
+    const glm::dvec3 up0(0, 1, 0);
+    const glm::dvec3 e_up = glm::normalize(up0 - g * glm::dot(up0, g));
+    const glm::dvec3 axis = glm::normalize(glm::cross(e_up, g));  // +angle turns e_up toward g: the upper lid closes
+    auto coords = [&](const glm::dvec3& x, double& elev, double& lat) {
+        const glm::dvec3 r = x - ctr;
+        elev = std::atan2(glm::dot(r, e_up), glm::dot(r, g));
+        lat = std::atan2(glm::dot(r, axis), glm::dot(r, g));
+    };
+    // The rim's elevation by lateral angle, upper and lower.
+    constexpr int bins = 24;
+    double up_rim[bins], low_rim[bins];
+    bool has_up[bins] = {}, has_low[bins] = {};
+    double lat_min = 1e9, lat_max = -1e9;
+    for (std::uint32_t v : loop) {
+        double el, la;
+        coords(glm::dvec3(c.skin.positions[v]), el, la);
+        lat_min = std::min(lat_min, la);
+        lat_max = std::max(lat_max, la);
+    }
+    if (!(lat_max > lat_min)) return status::success();
+    auto bin_of = [&](double la) {
+        int b = int((la - lat_min) / (lat_max - lat_min) * bins);
+        return b < 0 ? 0 : (b >= bins ? bins - 1 : b);
+    };
+    double el_sum = 0.0;
+    for (std::uint32_t v : loop) {
+        double el, la;
+        coords(glm::dvec3(c.skin.positions[v]), el, la);
+        el_sum += el;
+    }
+    const double meet = el_sum / double(loop.size()) - 0.1;  // the closing line, a little below the middle
+    for (std::uint32_t v : loop) {
+        double el, la;
+        coords(glm::dvec3(c.skin.positions[v]), el, la);
+        const int b = bin_of(la);
+        if (el >= meet) {
+            if (!has_up[b] || el > up_rim[b]) up_rim[b] = el;
+            has_up[b] = true;
+        } else {
+            if (!has_low[b] || el < low_rim[b]) low_rim[b] = el;
+            has_low[b] = true;
+        }
+    }
+    for (int pass = 0; pass < bins; ++pass)  // fill empty bins from their neighbours
+        for (int b = 0; b < bins; ++b) {
+            if (!has_up[b]) {
+                if (b > 0 && has_up[b - 1]) { up_rim[b] = up_rim[b - 1]; has_up[b] = true; }
+                else if (b + 1 < bins && has_up[b + 1]) { up_rim[b] = up_rim[b + 1]; has_up[b] = true; }
+            }
+            if (!has_low[b]) {
+                if (b > 0 && has_low[b - 1]) { low_rim[b] = low_rim[b - 1]; has_low[b] = true; }
+                else if (b + 1 < bins && has_low[b + 1]) { low_rim[b] = low_rim[b + 1]; has_low[b] = true; }
+            }
+        }
+    double up_max = 0.0, low_max = 0.0;
+    for (int b = 0; b < bins; ++b) {
+        if (has_up[b]) up_max = std::max(up_max, up_rim[b] - meet);
+        if (has_low[b]) low_max = std::max(low_max, meet - low_rim[b]);
+    }
+    if (!(up_max > 0.0) || !(low_max > 0.0)) return status::success();
+    creature_pseudo upper(ctx), lower(ctx);
+    const double reach = 2.4 * double(eye.radius), fade = 0.5;  // radians above the rim over which the turn fades
+    const double lat_pad = 0.25 * (lat_max - lat_min);
+    for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) {
+        const glm::dvec3 x(c.skin.positions[v]);
+        if (glm::length(x - ctr) > reach || glm::dot(x - ctr, g) <= 0.0) continue;
+        double el, la;
+        coords(x, el, la);
+        const double lat_w = creature_smoothstep(lat_min - lat_pad, lat_min, la) *
+                             (1.0 - creature_smoothstep(lat_max, lat_max + lat_pad, la));
+        if (lat_w <= 0.0) continue;
+        const int b = bin_of(la);
+        if (el >= meet && has_up[b]) {
+            const double over = el - up_rim[b];
+            const double w = (up_rim[b] - meet) / up_max * (1.0 - creature_smoothstep(0.0, fade, over)) * lat_w;
+            upper.add(std::uint32_t(v), w);
+        } else if (el < meet && has_low[b]) {
+            const double under = low_rim[b] - el;
+            const double w = (meet - low_rim[b]) / low_max * (1.0 - creature_smoothstep(0.0, fade, under)) * lat_w;
+            lower.add(std::uint32_t(v), w);
+        }
+    }
+    upper.desc.name = side > 0 ? "eyelid.upper.L" : "eyelid.upper.R";
+    lower.desc.name = side > 0 ? "eyelid.lower.L" : "eyelid.lower.R";
+    upper.desc.pivot = lower.desc.pivot = glm::vec3(ctr);
+    upper.desc.axis = lower.desc.axis = glm::vec3(axis);
+    upper.desc.angle = static_cast<float>(up_max);
+    lower.desc.angle = -static_cast<float>(low_max);
+    if (!upper.vertices.empty()) out.push_back(std::move(upper));
+    if (!lower.vertices.empty()) out.push_back(std::move(lower));
+    return status::success();
+}
+
+// The jaw: skin below the mouth's line and in front of the joint turns
+// about the joint axis (the mirror plane's normal through the joint).
+inline status creature_jaw(vector<creature_pseudo>& out, const creature& c, const anatomy& a, float angle,
+                           const context& ctx) {
+    vector<std::uint32_t> loop = ctx.make_vector<std::uint32_t>();
+    PELT_TRY(creature_region_loop(loop, c, "mouth", ctx));
+    const std::size_t jaw = find_part(a, "bone.mandible");
+    if (loop.size() < 6 || jaw == no_part || a.parts[jaw].mesh.positions.empty()) return status::success();
+    // The joint: the back end of the mandible, at the mouth's height.
+    glm::dvec3 mid(0.0), front(0.0);
+    double zmax = -1e30;
+    for (std::uint32_t v : loop) {
+        const glm::dvec3 p(c.skin.positions[v]);
+        mid += p;
+        if (p.z > zmax) { zmax = p.z; front = p; }
+    }
+    mid /= double(loop.size());
+    double zmin = 1e30;
+    for (const glm::vec3& p : a.parts[jaw].mesh.positions) zmin = std::min(zmin, double(p.z));
+    const glm::dvec3 lateral = glm::dvec3(a.plane.unit_normal());
+    const glm::dvec3 pivot(0.0, mid.y, zmin);
+    glm::dvec3 fwd = mid - pivot;  // the mouth's line: from the joint through the rim's centre
+    fwd -= lateral * glm::dot(fwd, lateral);
+    fwd = glm::normalize(fwd);
+    const glm::dvec3 down = glm::normalize(glm::cross(lateral, fwd));  // below the mouth's line
+    double gap = 0.0;  // how far the lower lip lies below it
+    for (std::uint32_t v : loop) gap = std::max(gap, glm::dot(glm::dvec3(c.skin.positions[v]) - pivot, down));
+    gap = std::max(gap, 1e-4);
+    creature_pseudo p(ctx);
+    const double len = glm::length(front - pivot);
+    for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) {
+        const glm::dvec3 r = glm::dvec3(c.skin.positions[v]) - pivot;
+        const double h = glm::dot(r, down), f = glm::dot(r, fwd);
+        const double w = creature_smoothstep(0.1 * gap, 0.8 * gap, h) * creature_smoothstep(0.05 * len, 0.35 * len, f);
+        p.add(std::uint32_t(v), w);
+    }
+    p.desc.name = "jaw";
+    p.desc.pivot = glm::vec3(pivot);
+    p.desc.axis = glm::vec3(glm::cross(fwd, down));  // +angle turns fwd toward down: the jaw drops
+    p.desc.angle = angle;
+    if (!p.vertices.empty()) out.push_back(std::move(p));
+    return status::success();
+}
+
+// Nose wings: the skin around the nose opening, each side outward and up.
+inline status creature_nose_wings(vector<creature_pseudo>& out, const creature& c, const anatomy& a, const context& ctx) {
+    vector<std::uint32_t> loop = ctx.make_vector<std::uint32_t>();
+    PELT_TRY(creature_region_loop(loop, c, "nose", ctx));
+    if (loop.size() < 4) return status::success();
+    glm::dvec3 mid(0.0);
+    double r = 0.0;
+    for (std::uint32_t v : loop) mid += glm::dvec3(c.skin.positions[v]);
+    mid /= double(loop.size());
+    for (std::uint32_t v : loop) r = std::max(r, glm::length(glm::dvec3(c.skin.positions[v]) - mid));
+    const glm::vec3 lateral = a.plane.unit_normal();
+    for (int side = -1; side <= 1; side += 2) {
+        creature_pseudo p(ctx);
+        for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) {
+            const glm::dvec3 d = glm::dvec3(c.skin.positions[v]) - mid;
+            const double across = glm::dot(d, glm::dvec3(lateral)) * side;
+            if (across <= 0.0) continue;
+            p.add(std::uint32_t(v), (1.0 - creature_smoothstep(0.6 * r, 1.8 * r, glm::length(d))) *
+                                        creature_smoothstep(0.0, 0.5 * r, across));
+        }
+        p.desc.name = side > 0 ? "nose_wing.L" : "nose_wing.R";
+        p.desc.translation = glm::vec3(lateral * (0.12f * float(r) * float(side)) + glm::vec3(0, 0.05f * float(r), 0));
+        if (!p.vertices.empty()) out.push_back(std::move(p));
+    }
+    return status::success();
+}
+
+}  // namespace detail
+
+/// Stage 6: the tissue model over the (fitted) skin: one muscle per patch
+/// muscle of the anatomy, the pseudo-muscles, and the action-unit table
+/// (FACS by muscle names, plus AU26/27 on the jaw, AU43/45/46 on the
+/// eyelids, AU9 also on the nose wings). An anatomy without patch muscles gets
+/// none (has_tissue false, not an error). The skin's longest boundary (the
+/// neck rim) is fixed; the openings move.
+inline status grow_creature_tissue(creature& c, const anatomy& a, const creature_options& o,
+                                   const context& ctx = default_context()) {
+    c.has_tissue = false;
+    c.settle_steps = o.settle_steps;
+    auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::tissue, e); };
+    if (a.muscles.empty()) return status::success();
+    vector<muscle_desc> descs = ctx.make_vector<muscle_desc>();
+    for (const muscle_sheet& m : a.muscles) {
+        status s = validate(m);
+        if (!s.ok()) return fail(s);
+        muscle_desc d;
+        d.name = m.name.c_str();
+        d.control = m.control.data();
+        d.count_u = m.count_u;
+        d.count_v = m.count_v;
+        d.ends_u = spline_ends::clamped;
+        d.ends_v = m.closed_v ? spline_ends::closed : spline_ends::clamped;
+        d.fibers = muscle_axis::u;
+        d.anchor = m.anchor;
+        d.max_contraction = m.max_contraction;
+        d.thickness = m.thickness;
+        d.influence_radius = m.influence_radius;
+        d.influence_depth = m.influence_depth;
+        descs.push_back(d);
+    }
+    vector<detail::creature_pseudo> pseudo(ctx.allocator_for<detail::creature_pseudo>());
+    status s = detail::creature_jaw(pseudo, c, a, o.jaw_open_angle, ctx);
+    if (s.ok()) s = detail::creature_eyelids(pseudo, c, a, 1, ctx);
+    if (s.ok()) s = detail::creature_eyelids(pseudo, c, a, -1, ctx);
+    if (s.ok()) s = detail::creature_nose_wings(pseudo, c, a, ctx);
+    if (!s.ok()) return fail(s);
+    vector<pseudo_muscle_desc> pd = ctx.make_vector<pseudo_muscle_desc>();
+    for (detail::creature_pseudo& p : pseudo) {
+        p.desc.vertices = p.vertices.data();
+        p.desc.weights = p.weights.data();
+        p.desc.count = p.vertices.size();
+        pd.push_back(p.desc);
+    }
+    // The action-unit table: FACS by name for the muscles, then the pseudo-muscles.
+    vector<au_muscle> rows = ctx.make_vector<au_muscle>();
+    {
+        std::size_t n = 0;
+        const facs_muscle_row* t = facs_muscle_table(&n);
+        for (std::size_t k = 0; k < n; ++k) {
+            if (t[k].au == 43 || t[k].au == 45 || t[k].au == 46) continue;  // the lids are pseudo-muscles here
+            for (std::size_t m = 0; m < descs.size(); ++m)
+                if (detail::muscle_name_matches(descs[m].name, t[k].muscle))
+                    rows.push_back({t[k].au, static_cast<std::uint32_t>(m), t[k].weight});
+        }
+        for (std::size_t k = 0; k < pd.size(); ++k) {
+            const std::uint32_t id = static_cast<std::uint32_t>(descs.size() + k);
+            const char* nm = pd[k].name;
+            if (std::strcmp(nm, "jaw") == 0) {
+                rows.push_back({26, id, 0.6f});
+                rows.push_back({27, id, 1.0f});
+                rows.push_back({25, id, 0.15f});
+            } else if (std::strncmp(nm, "eyelid.", 7) == 0) {
+                rows.push_back({45, id, 1.0f});
+                rows.push_back({46, id, std::strstr(nm, ".L") ? 1.0f : 0.0f});
+                rows.push_back({43, id, 0.85f});
+            } else if (std::strncmp(nm, "nose_wing.", 10) == 0) {
+                rows.push_back({9, id, 0.5f});  // the nose wrinkler lifts and flares the wings
+            }
+        }
+    }
+    // Fixed: the longest boundary loop (the neck rim).
+    vector<std::uint8_t> fixed = ctx.make_vector<std::uint8_t>(c.skin.vertex_count(), std::uint8_t(0));
+    {
+        boundary_loops loops(ctx);
+        auto topo = analyze_topology(view_of(c.skin), &loops, ctx);
+        if (!topo) return fail(topo.error());
+        // The neck rim: the loop furthest back (the mouth's loop may be longer).
+        std::size_t best = loops.size();
+        double back = std::numeric_limits<double>::infinity();
+        for (std::size_t l = 0; l < loops.size(); ++l) {
+            double z = 0.0;
+            for (std::size_t k = 0; k < loops.loop_size(l); ++k) z += double(c.skin.positions[loops.loop(l)[k]].z);
+            z /= double(std::max<std::size_t>(1, loops.loop_size(l)));
+            if (z < back) {
+                back = z;
+                best = l;
+            }
+        }
+        if (best < loops.size())
+            for (std::size_t k = 0; k < loops.loop_size(best); ++k) fixed[loops.loop(best)[k]] = 1;
+    }
+    tissue_setup ts;
+    ts.skin = view_of(c.skin);
+    ts.muscles = descs.data();
+    ts.muscle_count = descs.size();
+    ts.fixed = fixed.data();
+    ts.fix_boundary = false;
+    ts.membrane = o.membrane;
+    ts.action_units = rows.data();
+    ts.action_unit_count = rows.size();
+    ts.pseudo_muscles = pd.data();
+    ts.pseudo_muscle_count = pd.size();
+    ts.allow_unbound_muscles = true;  // deep muscles (temporalis, digastricus) may lie beyond the skin's reach
+    auto t = tissue_model::create(ts, ctx);
+    if (!t) return fail(t.error());
+    // The lips follow their nearest skin vertex on the mouth's rim.
+    vector<std::uint32_t> anchor = ctx.make_vector<std::uint32_t>();
+    if (c.has_lips) {
+        vector<std::uint32_t> loop = ctx.make_vector<std::uint32_t>();
+        s = detail::creature_region_loop(loop, c, "mouth", ctx);
+        if (!s.ok()) return fail(s);
+        if (loop.empty())
+            for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) loop.push_back(std::uint32_t(v));
+        anchor.resize(c.lips.tube.positions.size());
+        for (std::size_t i = 0; i < anchor.size(); ++i) {
+            float best = std::numeric_limits<float>::infinity();
+            for (std::uint32_t v : loop) {
+                const glm::vec3 d = c.skin.positions[v] - c.lips.tube.positions[i];
+                const float dd = glm::dot(d, d);
+                if (dd < best) {
+                    best = dd;
+                    anchor[i] = v;
+                }
+            }
+        }
+    }
+    c.tissue = std::move(*t);
+    c.lip_anchor = std::move(anchor);
+    // The eyeballs: skin within 2.5 radii of one never enters it.
+    for (int e = 0; e < 2; ++e) {
+        c.eyes[e] = sphere{};
+        c.eye_vertices[e].clear();
+        const std::size_t part = find_part(a, e == 0 ? "organ.eye.L" : "organ.eye.R");
+        if (part == no_part || a.parts[part].spheres.empty()) continue;
+        c.eyes[e] = a.parts[part].spheres[0];
+        for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) {
+            const float l = glm::length(c.skin.positions[v] - c.eyes[e].center);
+            if (l < 2.5f * c.eyes[e].radius && l >= c.eyes[e].radius) c.eye_vertices[e].push_back(std::uint32_t(v));
+        }
+    }
+    c.lip_positions.assign(c.lips.tube.positions.begin(), c.lips.tube.positions.end());
+    c.has_tissue = true;
+    c.report.muscles = c.tissue.muscle_count();
+    c.report.pseudo_muscles = c.tissue.pseudo_muscle_count();
+    std::size_t bound = 0;
+    for (std::size_t m = 0; m < c.tissue.muscle_count(); ++m) bound += c.tissue.binding_count(m);
+    c.report.bound_vertices = bound;
     return status::success();
 }
 
@@ -538,7 +1090,8 @@ inline result<creature> grow_creature(const anatomy& a, const skin_recipe& recip
     if (o.lips) PELT_TRY(run(creature_stage::lips, [&] { return grow_creature_lips(c, o, ctx); }));
     if (o.face) PELT_TRY(run(creature_stage::face, [&] { return grow_creature_face(c, a, o, ctx); }));
     if (o.fur) PELT_TRY(run(creature_stage::fur, [&] { return grow_creature_fur(c, o, a.unit_scale, ctx); }));
-    if (o.wrinkles) PELT_TRY(run(creature_stage::wrinkles, [&] { return grow_creature_wrinkles(c, o, ctx); }));
+    if (o.wrinkles) PELT_TRY(run(creature_stage::wrinkles, [&] { return grow_creature_wrinkles(c, a, o, ctx); }));
+    if (o.tissue) PELT_TRY(run(creature_stage::tissue, [&] { return grow_creature_tissue(c, a, o, ctx); }));
     c.report.total_seconds = std::chrono::duration<double>(clock::now() - t_all).count();
     return c;
 }

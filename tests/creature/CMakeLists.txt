@@ -1,4 +1,4 @@
-pelt_add_test_suite(pelt_creature_tests SOURCES creature_test.cpp LABELS creature)
+pelt_add_test_suite(pelt_creature_tests SOURCES creature_test.cpp creature_face_test.cpp LABELS creature)
 # grow_creature gives the creature pelt-creature wrote (the skin hash in its report).
 add_executable(pelt_creature_same_as_command same_as_command.cpp)
 target_link_libraries(pelt_creature_same_as_command PRIVATE pelt::pelt)

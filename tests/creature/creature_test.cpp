@@ -114,7 +114,7 @@ TEST(creature, stages_alone_give_what_grow_creature_gives) {
     ASSERT_TRUE(pelt::grow_creature_skin(c, *a, r, o).ok());
     ASSERT_TRUE(pelt::grow_creature_lips(c, o).ok());
     ASSERT_TRUE(pelt::grow_creature_fur(c, o, a->unit_scale).ok());
-    ASSERT_TRUE(pelt::grow_creature_wrinkles(c, o).ok());
+    ASSERT_TRUE(pelt::grow_creature_wrinkles(c, *a, o).ok());
     EXPECT_EQ(pelt::creature_skin_hash(c.skin), pelt::creature_skin_hash(whole->skin));
     EXPECT_EQ(pelt::creature_skin_hash(c.lips.tube), pelt::creature_skin_hash(whole->lips.tube));
     ASSERT_EQ(c.fur.strand_map.pixels.size(), whole->fur.strand_map.pixels.size());
@@ -221,7 +221,7 @@ TEST(creature, bad_input_names_the_stage) {
     // No mouth region: no lips, not an error; no UVs: no wrinkles.
     EXPECT_TRUE(pelt::grow_creature_lips(bare, pelt::creature_options{}).ok());
     EXPECT_FALSE(bare.has_lips);
-    EXPECT_TRUE(pelt::grow_creature_wrinkles(bare, pelt::creature_options{}).ok());
+    EXPECT_TRUE(pelt::grow_creature_wrinkles(bare, pelt::anatomy{}, pelt::creature_options{}).ok());
     EXPECT_FALSE(bare.has_wrinkles);
 }
 
@@ -239,7 +239,8 @@ TEST(creature, stage_hook_sees_every_stage_in_order) {
     };
     auto c = pelt::grow_creature(*a, pelt::builtin_creature_recipe(p), o);
     ASSERT_TRUE(c);
-    const std::vector<int> expected = {0, 1, 4, 5, 10, 11, 6, 7, 8, 9};  // skin, (no fit), lips, face, fur, wrinkles
+    // skin, (no fit), lips, face, fur, wrinkles, tissue
+    const std::vector<int> expected = {0, 1, 4, 5, 10, 11, 6, 7, 8, 9, 12, 13};
     EXPECT_EQ(l.events, expected);
 }
 

@@ -83,13 +83,65 @@ struct mirror_plane {
     glm::vec3 reflect(const glm::vec3& p) const noexcept { return p - 2.0f * signed_distance(p) * unit_normal(); }
 };
 
+/// A facial muscle as a bicubic B-spline patch (Wu et al. 1999): its
+/// bone-side sheet, fibres along u from the origin (u = 0) to the insertion
+/// (u = 1); open in both directions for a linear muscle, closed in v (a ring)
+/// for a sphincter, whose u runs from the outer ring inward. The tissue
+/// model (pelt/tissue) makes its muscles from these; the design operations
+/// (key points on the skin, symmetry copy, sub-muscles) are in
+/// pelt/anatomy/muscle_sheet.hpp.
+struct muscle_sheet {
+    name_string name;      ///< e.g. "zygomaticus_major.L" (FACS names let the action-unit table find it)
+    name_string region;    ///< the skin region it lies under, e.g. "cheek"
+    vector<glm::vec3> control;  ///< count_u * count_v points, u fastest: control[j * count_u + i]
+    std::uint32_t count_u = 0, count_v = 0;
+    bool closed_v = false;         ///< a sphincter ring
+    float anchor = 0.0f;           ///< fibre parameter that stays put
+    float max_contraction = 0.3f;  ///< fibre shortening at full activation, (0, 0.9]
+    float thickness = 0.003f;      ///< belly thickness (anatomy units)
+    float influence_radius = 0.008f;  ///< skin is moved up to this far beyond the patch edge
+    float influence_depth = 0.025f;   ///< ... and this far from the sheet along its normal
+
+    explicit muscle_sheet(const context& ctx = default_context()) : control(ctx.allocator_for<glm::vec3>()) {}
+};
+
 struct anatomy {
     vector<anatomy_part> parts;
+    vector<muscle_sheet> muscles;  ///< patch muscles (optional; the tissue model's)
     mirror_plane plane;
     float unit_scale = 1.0f;  ///< meters per unit
 
-    explicit anatomy(const context& ctx = default_context()) : parts(ctx.allocator_for<anatomy_part>()) {}
+    explicit anatomy(const context& ctx = default_context())
+        : parts(ctx.allocator_for<anatomy_part>()), muscles(ctx.allocator_for<muscle_sheet>()) {}
 };
+
+/// A sheet's grid: counts that match its control points, at least 2 x 2
+/// (3 around a ring), finite points, parameters in range.
+inline status validate(const muscle_sheet& m) {
+    const char* nm = m.name.c_str();
+    if (m.name.empty() || m.name.truncated() || m.region.truncated())
+        return status::error(errc::invalid_argument, "muscle sheet '%s' (region '%s') needs a name of 1 to %zu characters",
+                             nm, m.region.c_str(), name_string::capacity);
+    const std::size_t min_v = m.closed_v ? 3 : 2;
+    if (m.count_u < 2 || m.count_v < min_v)
+        return status::error(errc::invalid_argument, "muscle sheet '%s' has %u x %u control points, at least 2 x %zu are needed",
+                             nm, m.count_u, m.count_v, min_v);
+    if (std::size_t(m.count_u) * m.count_v != m.control.size())
+        return status::error(errc::invalid_argument, "muscle sheet '%s' has %zu control points for a %u x %u grid", nm,
+                             m.control.size(), m.count_u, m.count_v);
+    for (std::size_t i = 0; i < m.control.size(); ++i)
+        if (!detail::finite3(m.control[i]))
+            return status::error(errc::invalid_argument, "muscle sheet '%s' control point %zu is NaN or infinite", nm, i);
+    if (!(m.anchor >= 0.0f && m.anchor <= 1.0f) || !(m.max_contraction > 0.0f && m.max_contraction <= 0.9f) ||
+        !(m.thickness > 0.0f && m.thickness < 1e6f) || !(m.influence_radius > 0.0f && m.influence_radius < 1e6f) ||
+        !(m.influence_depth > 0.0f && m.influence_depth < 1e6f))
+        return status::error(errc::invalid_argument,
+                             "muscle sheet '%s': anchor %g must be in [0, 1], max_contraction %g in (0, 0.9], thickness "
+                             "%g and influence %g / %g positive",
+                             nm, double(m.anchor), double(m.max_contraction), double(m.thickness),
+                             double(m.influence_radius), double(m.influence_depth));
+    return status::success();
+}
 
 /// Which side of the mirror plane a part belongs to, from its name suffix:
 /// +1 for "*.L", -1 for "*.R", 0 for midline parts (which may cross).
@@ -193,6 +245,7 @@ inline status validate(const anatomy& a) {
         }
         for (const glm::vec3& q : p.mesh.positions) box.expand(q);
     }
+    for (const muscle_sheet& m : a.muscles) PELT_TRY(validate(m));
     const float size = box.empty() ? 0.0f : glm::length(box.extent());
     const float tolerance = 1e-4f * size;
     for (const anatomy_part& p : a.parts) {

@@ -18,6 +18,7 @@
 #define PELT_ANATOMY_BUILTIN_CREATURE_HPP
 
 #include "pelt/anatomy/anatomy.hpp"
+#include "pelt/anatomy/muscle_sheet.hpp"
 #include "pelt/anatomy/feature_points.hpp"
 #include "pelt/core/config.hpp"
 #include "pelt/core/context.hpp"
@@ -31,8 +32,10 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <string_view>
 
 PELT_NAMESPACE_BEGIN
@@ -154,6 +157,172 @@ struct creature_layout {
     }
 };
 
+/// The built-in creature's patch muscles (Wu's B-spline sheets): every
+/// muscle chain of the table becomes an open sheet whose centre fibre runs
+/// through the chain (origin first), spread across the skin's outward
+/// direction; the orbicularis oris is one closed ring through the upper and
+/// lower lip chains of both sides, the orbicularis oculi a ring around each
+/// eye whose inner half is its palpebral sub-muscle, and the frontalis is
+/// split into medial and lateral sub-muscles. The right side is the
+/// symmetry copy of the left. Names follow FACS where one fits, so the
+/// action-unit table finds them.
+inline const char* builtin_sheet_name(const char* chain) noexcept {
+    static const char* const map[][2] = {
+        {"zygomaticus", "zygomaticus_major"},          {"levator_labii_superioris", "levator_labii"},
+        {"levator_nasolabialis", "levator_labii_alaeque_nasi"}, {"caninus", "levator_anguli_oris"},
+        {"depressor_labii_inferioris", "depressor_labii"},
+    };
+    for (const auto& m : map)
+        if (std::strcmp(m[0], chain) == 0) return m[1];
+    return chain;
+}
+
+inline status sheet_along_chain(muscle_sheet& out, const glm::vec3* pts, int count, float width,
+                                const glm::vec3& centre, const context& ctx) {
+    vector<glm::dvec3> q = ctx.make_vector<glm::dvec3>();
+    for (int k = 0; k < count; ++k) q.push_back(glm::dvec3(pts[k]));
+    auto c = cubic_bspline<glm::dvec3>::interpolate(q.data(), q.size(), false, ctx);
+    if (!c) return c.error();
+    out.count_u = 5;
+    out.count_v = 3;
+    out.closed_v = false;
+    out.control.resize(15);
+    for (std::uint32_t i = 0; i < out.count_u; ++i) {
+        const double t = double(i) / double(out.count_u - 1);
+        const glm::dvec3 x = c->point(t), tan = c->derivative(t);
+        glm::dvec3 across = glm::cross(glm::normalize(x - glm::dvec3(centre)), tan);
+        across /= std::max(1e-30, glm::length(across));
+        for (std::uint32_t j = 0; j < out.count_v; ++j)
+            out.control[std::size_t(j) * out.count_u + i] = glm::vec3(x + across * ((double(j) - 1.0) * 0.5 * double(width)));
+    }
+    return status::success();
+}
+
+inline status ring_sheet(muscle_sheet& out, const glm::vec3* ring, std::size_t count, float inner_fraction,
+                         const context& ctx) {
+    vector<glm::dvec3> q = ctx.make_vector<glm::dvec3>();
+    glm::dvec3 mid(0.0);
+    for (std::size_t k = 0; k < count; ++k) {
+        q.push_back(glm::dvec3(ring[k]));
+        mid += q.back();
+    }
+    mid /= double(count);
+    auto c = cubic_bspline<glm::dvec3>::interpolate(q.data(), q.size(), true, ctx);
+    if (!c) return c.error();
+    out.count_u = 4;
+    out.count_v = 16;
+    out.closed_v = true;
+    out.anchor = 1.0f;  // the inner ring stays; the sphincter gathers toward it
+    out.control.resize(std::size_t(out.count_u) * out.count_v);
+    for (std::uint32_t j = 0; j < out.count_v; ++j) {
+        const glm::dvec3 r = c->point(double(j) / double(out.count_v));
+        for (std::uint32_t i = 0; i < out.count_u; ++i)
+            out.control[std::size_t(j) * out.count_u + i] =
+                glm::vec3(r + (mid - r) * (double(inner_fraction) * double(i) / double(out.count_u - 1)));
+    }
+    return status::success();
+}
+
+inline status add_builtin_muscle_sheets(anatomy& a, const creature_params& p, const creature_shape& shape,
+                                        const creature_layout& lay, const context& ctx) {
+    std::size_t nm = 0;
+    const muscle_spec* ms = creature_muscles(nm);
+    const glm::vec3 centre = shape(glm::vec3(0.0f, 0.005f, 0.02f));
+    auto push_pair = [&](muscle_sheet& left) -> status {
+        PELT_TRY(validate(left));
+        muscle_sheet right(ctx);
+        name_string rn(left.name.view().substr(0, left.name.size() - 1));
+        rn.push_back('R');
+        PELT_TRY(mirror_muscle_sheet(right, left, a.plane, rn.c_str()));
+        a.muscles.push_back(std::move(left));
+        a.muscles.push_back(std::move(right));
+        return status::success();
+    };
+    const muscle_spec* oris_upper = nullptr;
+    const muscle_spec* oris_lower = nullptr;
+    for (std::size_t i = 0; i < nm; ++i) {
+        const muscle_spec& m = ms[i];
+        if (std::strcmp(m.name, "orbicularis_oris_upper") == 0) { oris_upper = &m; continue; }
+        if (std::strcmp(m.name, "orbicularis_oris_lower") == 0) { oris_lower = &m; continue; }
+        if (std::strcmp(m.name, "orbicularis_oculi") == 0) continue;  // a ring around the eye, below
+        glm::vec3 pts[4];
+        for (int k = 0; k < m.count; ++k) pts[k] = shape(glm::vec3(m.pts[k][0], m.pts[k][1], m.pts[k][2]));
+        muscle_sheet s(ctx);
+        s.region = m.region;
+        s.thickness = 2.0f * m.radius * p.size;
+        s.influence_radius = 0.006f * p.size;
+        s.influence_depth = 0.03f * p.size;
+        const float width = std::max(6.0f * m.radius, 0.010f) * p.size;
+        PELT_TRY(sheet_along_chain(s, pts, m.count, width, centre, ctx));
+        if (std::strcmp(m.name, "frontalis") == 0) {
+            // Sub-muscles by v range: the half nearer the midline is the medial part.
+            muscle_sheet a0(ctx), a1(ctx);
+            s.name = "frontalis.L";
+            PELT_TRY(sub_muscle_sheet(a0, s, 0.0f, 1.0f, 0.0f, 0.5f, 5, 3, "", ctx));
+            PELT_TRY(sub_muscle_sheet(a1, s, 0.0f, 1.0f, 0.5f, 1.0f, 5, 3, "", ctx));
+            float x0 = 0.0f, x1 = 0.0f;
+            for (const glm::vec3& c : a0.control) x0 += c.x;
+            for (const glm::vec3& c : a1.control) x1 += c.x;
+            a0.name = x0 < x1 ? "frontalis.medial.L" : "frontalis.lateral.L";
+            a1.name = x0 < x1 ? "frontalis.lateral.L" : "frontalis.medial.L";
+            PELT_TRY(push_pair(a0));
+            PELT_TRY(push_pair(a1));
+            continue;
+        }
+        s.name = builtin_sheet_name(m.name);
+        s.name += ".L";
+        PELT_TRY(push_pair(s));
+    }
+    // Orbicularis oculi: a ring around each eye opening; its inner half is the palpebral part.
+    {
+        const glm::vec3 eye = shape(lay.eye);
+        const float r = lay.eye_radius * p.size;
+        const glm::vec3 gaze = glm::normalize(glm::vec3(0.75f, 0.05f, 0.66f));
+        glm::vec3 e1 = glm::normalize(glm::cross(gaze, glm::vec3(0, 1, 0)));
+        const glm::vec3 e2 = glm::cross(e1, gaze);
+        glm::vec3 ring[12];
+        for (int k = 0; k < 12; ++k) {
+            const float t = 6.2831853f * float(k) / 12.0f;
+            ring[k] = eye + gaze * (0.75f * r) + (std::cos(t) * e1 + std::sin(t) * e2) * (1.7f * r);
+        }
+        muscle_sheet s(ctx);
+        s.name = "orbicularis_oculi.orbital.L";
+        s.region = "eye.L";
+        s.thickness = 0.002f * p.size;
+        s.influence_radius = 0.005f * p.size;
+        s.influence_depth = 0.02f * p.size;
+        s.max_contraction = 0.25f;
+        PELT_TRY(ring_sheet(s, ring, 12, 0.55f, ctx));
+        muscle_sheet inner(ctx);
+        PELT_TRY(sub_muscle_sheet(inner, s, 0.5f, 1.0f, 0.0f, 1.0f, 3, 16, "orbicularis_oculi.palpebral.L", ctx));
+        muscle_sheet outer(ctx);
+        PELT_TRY(sub_muscle_sheet(outer, s, 0.0f, 0.5f, 0.0f, 1.0f, 3, 16, "orbicularis_oculi.orbital.L", ctx));
+        PELT_TRY(push_pair(outer));
+        PELT_TRY(push_pair(inner));
+    }
+    // Orbicularis oris: one ring through both lips of both sides (a midline muscle).
+    if (oris_upper && oris_lower) {
+        vector<glm::vec3> ring = ctx.make_vector<glm::vec3>();
+        auto at = [&](const muscle_spec& m, int k, float sx) {
+            return shape(glm::vec3(sx * m.pts[k][0], m.pts[k][1], m.pts[k][2]));
+        };
+        for (int k = 0; k < oris_upper->count; ++k) ring.push_back(at(*oris_upper, k, 1.0f));
+        for (int k = oris_lower->count - 1; k >= 0; --k) ring.push_back(at(*oris_lower, k, 1.0f));
+        for (int k = 0; k < oris_lower->count; ++k) ring.push_back(at(*oris_lower, k, -1.0f));
+        for (int k = oris_upper->count - 1; k >= 0; --k) ring.push_back(at(*oris_upper, k, -1.0f));
+        muscle_sheet s(ctx);
+        s.name = "orbicularis_oris";
+        s.region = "mouth";
+        s.thickness = 2.0f * oris_upper->radius * p.size;
+        s.influence_radius = 0.006f * p.size;
+        s.influence_depth = 0.02f * p.size;
+        PELT_TRY(ring_sheet(s, ring.data(), ring.size(), 0.5f, ctx));
+        PELT_TRY(validate(s));
+        a.muscles.push_back(std::move(s));
+    }
+    return status::success();
+}
+
 }  // namespace detail
 
 /// The built-in dog head anatomy.
@@ -226,6 +395,7 @@ inline result<anatomy> make_builtin_creature(const creature_params& p, const con
             }
         }
     }
+    PELT_TRY(detail::add_builtin_muscle_sheets(a, p, shape, lay, ctx));
     // Markers: neck along its axis; ears from root to tip.
     for (int k = 0; k < 3; ++k) {
         name_string name("marker.neck.");

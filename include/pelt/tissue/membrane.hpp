@@ -243,6 +243,18 @@ public:
         return e;
     }
 
+    /// Contact with a rigid sphere (an eyeball): the listed vertices that are
+    /// inside it after a step are put back on its surface (radius r around c).
+    void keep_outside_sphere(const glm::vec3& c, float r, const std::uint32_t* vertices, std::size_t count) noexcept {
+        for (std::size_t k = 0; k < count; ++k) {
+            const std::uint32_t i = vertices[k];
+            if (i >= x_.size() || fixed_[i]) continue;
+            const glm::vec3 d = x_[i] - c;
+            const float l = detail::membrane_length(d);
+            if (l < r && l > 0.0f) x_[i] = c + d * (r / l);
+        }
+    }
+
     /// Back to rest, at rest.
     void reset() noexcept {
         std::copy(rest_.begin(), rest_.end(), x_.begin());

@@ -30,6 +30,7 @@
 #include "pelt/tissue/membrane.hpp"
 #include "pelt/tissue/muscle.hpp"
 
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
 #include <cmath>
@@ -38,6 +39,24 @@
 #include <cstdio>
 
 PELT_NAMESPACE_BEGIN
+
+/// A region pseudo-muscle (Wu et al. 1999): a group of skin vertices moved
+/// as a whole, by a rotation about an axis (the jaw about its joint, an
+/// eyelid about the eyeball's centre) and/or a translation (nose wings,
+/// lips). At activation a, vertex x with weight w moves to
+///   pivot + R(axis, a w angle) (x - pivot) + a w translation;
+/// the angle is scaled per vertex (not the displacement), so a lid rotating
+/// about the eyeball's centre keeps its distance to it everywhere.
+struct pseudo_muscle_desc {
+    const char* name = "";                  ///< for messages and the action-unit table (not copied)
+    const std::uint32_t* vertices = nullptr;
+    const float* weights = nullptr;         ///< per vertex in (0, 1]; null: all 1
+    std::size_t count = 0;
+    glm::vec3 pivot{0.0f};
+    glm::vec3 axis{1.0f, 0.0f, 0.0f};       ///< non-zero when angle is
+    float angle = 0.0f;                     ///< radians at activation 1, right-handed about axis, |angle| <= pi
+    glm::vec3 translation{0.0f};            ///< model units at activation 1
+};
 
 struct tissue_setup {
     mesh_view skin;                          ///< rest skin (positions, triangles; UVs only matter for strain)
@@ -50,6 +69,13 @@ struct tissue_setup {
     /// (action_unit_map::from_names).
     const au_muscle* action_units = nullptr;
     std::size_t action_unit_count = 0;
+    /// Pseudo-muscles; in the action-unit table and set_activation they
+    /// follow the muscles (index muscle_count + k).
+    const pseudo_muscle_desc* pseudo_muscles = nullptr;
+    std::size_t pseudo_muscle_count = 0;
+    /// Keep a muscle that binds no skin vertex (it then moves nothing)
+    /// instead of failing.
+    bool allow_unbound_muscles = false;
 };
 
 class tissue_model {
@@ -59,11 +85,17 @@ public:
           binding_muscle_(ctx.allocator_for<std::uint32_t>()), muscle_binding_start_(ctx.allocator_for<std::uint32_t>()),
           displacement_(ctx.allocator_for<glm::vec3>()), vertex_binding_start_(ctx.allocator_for<std::uint32_t>()),
           vertex_bindings_(ctx.allocator_for<std::uint32_t>()), bound_vertices_(ctx.allocator_for<std::uint32_t>()),
-          activation_(ctx.allocator_for<float>()), aus_(ctx) {}
+          activation_(ctx.allocator_for<float>()), aus_(ctx), pseudo_(ctx.allocator_for<pseudo_muscle_desc>()),
+          pseudo_start_(ctx.allocator_for<std::uint32_t>()), pseudo_vertices_(ctx.allocator_for<std::uint32_t>()),
+          pseudo_weights_(ctx.allocator_for<float>()), driven_(ctx.allocator_for<std::uint32_t>()),
+          vertex_displacement_(ctx.allocator_for<glm::vec3>()) {}
 
     static result<tissue_model> create(const tissue_setup& setup, const context& ctx = default_context());
 
     std::size_t muscle_count() const noexcept { return muscles_.size(); }
+    std::size_t pseudo_muscle_count() const noexcept { return pseudo_.size(); }
+    /// Muscles and pseudo-muscles: the range of set_activation.
+    std::size_t actuator_count() const noexcept { return activation_.size(); }
     const muscle& muscle_at(std::size_t m) const noexcept { return muscles_[m]; }
     /// The skin vertices bound to muscle m.
     const muscle_binding* bindings_of(std::size_t m) const noexcept {
@@ -75,8 +107,9 @@ public:
 
     /// Activation of muscle m in [0, 1].
     status set_activation(std::size_t m, float a) noexcept {
-        if (m >= muscles_.size())
-            return status::error(errc::invalid_argument, "muscle %zu is out of range (there are %zu)", m, muscles_.size());
+        if (m >= activation_.size())
+            return status::error(errc::invalid_argument, "muscle %zu is out of range (there are %zu, pseudo-muscles included)",
+                                 m, activation_.size());
         if (!(a >= 0.0f && a <= 1.0f))
             return status::error(errc::invalid_argument, "muscle %zu activation %g must be in [0, 1]", m, double(a));
         activation_[m] = a;
@@ -114,6 +147,7 @@ public:
                 }
             });
         }
+        for (std::uint32_t v : driven_) vertex_displacement_[v] = glm::vec3(0.0f);
         for (std::size_t k = 0; k < bound_vertices_.size(); ++k) {
             glm::vec3 sum(0.0f);
             float w = 0.0f;
@@ -122,8 +156,25 @@ public:
                 sum += bindings_[b].weight * displacement_[b];
                 w += bindings_[b].weight;
             }
-            membrane_.set_muscle_displacement(bound_vertices_[k], w > 1.0f ? sum / w : sum);
+            vertex_displacement_[bound_vertices_[k]] = w > 1.0f ? sum / w : sum;
         }
+        const vector<glm::vec3>& rest = membrane_.rest_positions();
+        for (std::size_t k = 0; k < pseudo_.size(); ++k) {
+            const float a = activation_[muscles_.size() + k];
+            if (a == 0.0f) continue;
+            const pseudo_muscle_desc& p = pseudo_[k];
+            const glm::dvec3 axis = glm::length(p.axis) > 0.0f ? glm::normalize(glm::dvec3(p.axis)) : glm::dvec3(1, 0, 0);
+            for (std::uint32_t j = pseudo_start_[k]; j < pseudo_start_[k + 1]; ++j) {
+                const std::uint32_t v = pseudo_vertices_[j];
+                const double aw = double(a) * double(pseudo_weights_[j]);
+                const glm::dvec3 r = glm::dvec3(rest[v]) - glm::dvec3(p.pivot);
+                // Rodrigues' rotation of r by aw * angle about axis.
+                const double th = aw * double(p.angle), c = std::cos(th), sn = std::sin(th);
+                const glm::dvec3 rr = r * c + glm::cross(axis, r) * sn + axis * (glm::dot(axis, r) * (1.0 - c));
+                vertex_displacement_[v] += glm::vec3(rr - r + glm::dvec3(p.translation) * aw);
+            }
+        }
+        for (std::uint32_t v : driven_) membrane_.set_muscle_displacement(v, vertex_displacement_[v]);
     }
 
     /// One frame of dt seconds (0: quasi-static).
@@ -157,6 +208,11 @@ private:
     vector<std::uint32_t> bound_vertices_;
     vector<float> activation_;
     action_unit_map aus_;
+    vector<pseudo_muscle_desc> pseudo_;               // names not copied
+    vector<std::uint32_t> pseudo_start_, pseudo_vertices_;
+    vector<float> pseudo_weights_;
+    vector<std::uint32_t> driven_;                    // bound or pseudo-driven vertices, ascending
+    vector<glm::vec3> vertex_displacement_;           // per skin vertex, this frame
 };
 
 inline result<tissue_model> tissue_model::create(const tissue_setup& setup, const context& ctx) {
@@ -187,7 +243,7 @@ inline result<tissue_model> tissue_model::create(const tissue_setup& setup, cons
         }
         t.muscles_.push_back(std::move(*mu));
         PELT_TRY(t.muscles_.back().bind_skin(one, setup.skin.positions));
-        if (one.empty())
+        if (one.empty() && !setup.allow_unbound_muscles)
             return status::error(errc::invalid_argument,
                                  "muscle %zu (%s) binds no skin vertex: none lies within its influence radius %g and "
                                  "depth %g of the patch",
@@ -199,7 +255,40 @@ inline result<tissue_model> tissue_model::create(const tissue_setup& setup, cons
         t.muscle_binding_start_.push_back(static_cast<std::uint32_t>(t.bindings_.size()));
     }
     t.displacement_.assign(t.bindings_.size(), glm::vec3(0.0f));
-    t.activation_.assign(setup.muscle_count, 0.0f);
+    if (setup.pseudo_muscle_count > 0 && setup.pseudo_muscles == nullptr)
+        return status::error(errc::invalid_argument, "%zu pseudo-muscles announced, array is null", setup.pseudo_muscle_count);
+    if (setup.pseudo_muscle_count > 256)
+        return status::error(errc::invalid_argument, "%zu pseudo-muscles, at most 256", setup.pseudo_muscle_count);
+    t.pseudo_start_.push_back(0);
+    for (std::size_t k = 0; k < setup.pseudo_muscle_count; ++k) {
+        const pseudo_muscle_desc& p = setup.pseudo_muscles[k];
+        const char* nm = p.name ? p.name : "";
+        if (p.count == 0 || p.vertices == nullptr)
+            return status::error(errc::invalid_argument, "pseudo-muscle %zu (%s) moves no vertex", k, nm);
+        if (!detail::finite3(p.pivot) || !detail::finite3(p.axis) || !detail::finite3(p.translation) ||
+            !std::isfinite(p.angle) || std::fabs(p.angle) > 3.1415927f)
+            return status::error(errc::invalid_argument,
+                                 "pseudo-muscle %zu (%s): pivot, axis and translation must be finite and |angle| <= pi", k, nm);
+        if (p.angle != 0.0f && !(glm::length(p.axis) > 0.0f))
+            return status::error(errc::degenerate_input, "pseudo-muscle %zu (%s) rotates about a zero axis", k, nm);
+        for (std::size_t i = 0; i < p.count; ++i) {
+            if (p.vertices[i] >= n)
+                return status::error(errc::invalid_argument, "pseudo-muscle %zu (%s) vertex %u is out of range (%zu)", k,
+                                     nm, p.vertices[i], n);
+            const float w = p.weights ? p.weights[i] : 1.0f;
+            if (!(w > 0.0f && w <= 1.0f))
+                return status::error(errc::invalid_argument, "pseudo-muscle %zu (%s) weight %g must be in (0, 1]", k, nm,
+                                     double(w));
+            t.pseudo_vertices_.push_back(p.vertices[i]);
+            t.pseudo_weights_.push_back(w);
+        }
+        t.pseudo_.push_back(p);
+        t.pseudo_.back().vertices = nullptr;  // copied above; the caller's arrays may go
+        t.pseudo_.back().weights = nullptr;
+        t.pseudo_.back().name = nullptr;
+        t.pseudo_start_.push_back(static_cast<std::uint32_t>(t.pseudo_vertices_.size()));
+    }
+    t.activation_.assign(setup.muscle_count + setup.pseudo_muscle_count, 0.0f);
 
     // Vertex -> bindings (muscle order within a vertex), and attachment weights.
     vector<std::uint32_t> count = ctx.make_vector<std::uint32_t>(n, 0u);
@@ -222,17 +311,22 @@ inline result<tissue_model> tissue_model::create(const tissue_setup& setup, cons
     }
     vector<float> weight = ctx.make_vector<float>(n, 0.0f);
     for (const muscle_binding& b : t.bindings_) weight[b.vertex] += b.weight;
+    for (std::size_t j = 0; j < t.pseudo_vertices_.size(); ++j) weight[t.pseudo_vertices_[j]] += t.pseudo_weights_[j];
+    for (std::size_t i = 0; i < n; ++i)
+        if (weight[i] > 0.0f) t.driven_.push_back(static_cast<std::uint32_t>(i));
+    t.vertex_displacement_.assign(n, glm::vec3(0.0f));
     for (float& w : weight) w = w > 1.0f ? 1.0f : w;
     PELT_TRY(t.membrane_.set_attachment_weights(weight.data(), n));
 
     // Action units.
     if (setup.action_units || setup.action_unit_count > 0) {
-        auto a = action_unit_map::make(setup.action_units, setup.action_unit_count, setup.muscle_count, ctx);
+        auto a = action_unit_map::make(setup.action_units, setup.action_unit_count, t.activation_.size(), ctx);
         if (!a) return a.error();
         t.aus_ = std::move(*a);
     } else {
         vector<const char*> names = ctx.make_vector<const char*>();
         for (std::size_t m = 0; m < setup.muscle_count; ++m) names.push_back(setup.muscles[m].name);
+        for (std::size_t k = 0; k < setup.pseudo_muscle_count; ++k) names.push_back(setup.pseudo_muscles[k].name);
         auto a = action_unit_map::from_names(names.data(), names.size(), ctx);
         if (!a) return a.error();
         t.aus_ = std::move(*a);
