@@ -119,8 +119,8 @@ struct anatomy {
 /// (3 around a ring), finite points, parameters in range.
 inline status validate(const muscle_sheet& m) {
     const char* nm = m.name.c_str();
-    if (m.name.empty() || m.name.truncated() || m.region.truncated())
-        return status::error(errc::invalid_argument, "muscle sheet '%s' (region '%s') needs a name of 1 to %zu characters",
+    if (m.name.truncated() || m.region.truncated())
+        return status::error(errc::invalid_argument, "muscle sheet '%s...' (region '%s') has a name longer than %zu characters",
                              nm, m.region.c_str(), name_string::capacity);
     const std::size_t min_v = m.closed_v ? 3 : 2;
     if (m.count_u < 2 || m.count_v < min_v)
@@ -245,7 +245,15 @@ inline status validate(const anatomy& a) {
         }
         for (const glm::vec3& q : p.mesh.positions) box.expand(q);
     }
-    for (const muscle_sheet& m : a.muscles) PELT_TRY(validate(m));
+    for (std::size_t i = 0; i < a.muscles.size(); ++i) {
+        const muscle_sheet& m = a.muscles[i];
+        PELT_TRY(validate(m));
+        if (m.name.empty()) return status::error(errc::invalid_argument, "muscle sheet %zu has an empty name", i);
+        for (std::size_t j = 0; j < i; ++j)
+            if (a.muscles[j].name == m.name)
+                return status::error(errc::invalid_argument, "muscle sheets %zu and %zu are both named '%s'", j, i,
+                                     m.name.c_str());
+    }
     const float size = box.empty() ? 0.0f : glm::length(box.extent());
     const float tolerance = 1e-4f * size;
     for (const anatomy_part& p : a.parts) {
