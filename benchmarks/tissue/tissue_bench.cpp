@@ -1,7 +1,8 @@
 // Tissue per frame: a 20k-triangle face skin with 12 B-spline patch muscles
 // (a 4 x 3 grid of them), all contracting: the muscle pass, one membrane
 // sweep, and the whole step (muscles + 12 sweeps), then the strain of the
-// result through pelt/wrinkles/strain.hpp.
+// result through pelt/wrinkles/strain.hpp; two of them contracting, with and
+// without influence zones.
 #include <pelt/pelt.hpp>
 
 #include <benchmark/benchmark.h>
@@ -103,6 +104,32 @@ void BM_tissue_step_20k_triangles_12_muscles(benchmark::State& state) {
     state.counters["sweeps"] = double(t.membrane().params().iterations);
 }
 BENCHMARK(BM_tissue_step_20k_triangles_12_muscles)->ArgName("sweeps")->Arg(6)->Arg(12)->Unit(benchmark::kMicrosecond);
+
+// Influence zones: 2 of the 12 muscles (two muscle groups) contracting,
+// the whole membrane solved every frame (zone_mm 0) against only the skin
+// within zone_mm of them (the full solve at 12 sweeps is the reference).
+void BM_tissue_step_2_active_muscles(benchmark::State& state) {
+    pelt::tissue_setup setup = the_scene().setup;
+    setup.zone_radius = float(state.range(0)) * 1e-3f;
+    auto made = pelt::tissue_model::create(setup);
+    if (!made) {
+        state.SkipWithError(made.error().message());
+        return;
+    }
+    pelt::tissue_model& t = *made;
+    std::size_t frame = 0;
+    for (auto _ : state) {
+        const float a = 0.5f + 0.5f * std::sin(0.05f * float(frame++));
+        (void)t.set_activation(1, a);
+        (void)t.set_activation(6, a);
+        (void)t.step(1.0f / 60.0f);
+        benchmark::DoNotOptimize(t.membrane().positions().data());
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(the_scene().skin.triangle_count()));
+    state.counters["solved_vertices"] = double(t.solved_vertex_count());
+    state.counters["vertices"] = double(t.membrane().vertex_count());
+}
+BENCHMARK(BM_tissue_step_2_active_muscles)->ArgName("zone_mm")->Arg(0)->Arg(10)->Arg(20)->Unit(benchmark::kMicrosecond);
 
 void BM_muscles_only(benchmark::State& state) {
     pelt::tissue_model t = make_model();

@@ -155,6 +155,12 @@ struct creature_options {
     bool tissue = true;
     membrane_params membrane;
     float jaw_open_angle = 0.30f;      ///< radians at AU27 (AU26 opens 0.6 of it)
+    /// Influence zones (tissue_setup::zone_radius, anatomy units): a frame
+    /// solves only the skin this close to active muscles. 0 (the default):
+    /// the whole skin. With the paper's connective tissue (8000 N/m^3) the
+    /// membrane carries deformation far past any zone, so zones trade
+    /// accuracy for time (see pelt_creature_bench).
+    float tissue_zone_radius = 0.0f;
     std::uint32_t settle_steps = 40;   ///< quasi-static steps of action_unit_displacement()
     /// Called before (finished false) and after (finished true) every stage
     /// grow_creature runs; not called for stages switched off or on failure.
@@ -1022,6 +1028,7 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
     ts.pseudo_muscles = pd.data();
     ts.pseudo_muscle_count = pd.size();
     ts.allow_unbound_muscles = true;  // deep muscles (temporalis, digastricus) may lie beyond the skin's reach
+    ts.zone_radius = o.tissue_zone_radius;
     auto t = tissue_model::create(ts, ctx);
     if (!t) return fail(t.error());
     // The lips follow their nearest skin vertex on the mouth's rim.

@@ -6,8 +6,12 @@
 
 #include "tissue_fixture.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <limits>
+#include <string>
 #include <vector>
 
 namespace {
@@ -236,4 +240,127 @@ TEST(tissue_model, bad_input_is_reported) {
         EXPECT_EQ(t.error().code(), pelt::errc::invalid_mesh);
         EXPECT_NE(std::strstr(t.error().message(), "rescale"), nullptr) << t.error().message();
     }
+}
+
+// Influence zones: a muscle in one corner of the sheet and one in the
+// other; with only the first active, a zone solve moves only its zone and
+// gives the full solve's positions within 1% of the largest displacement.
+// The full solve carries deformation past the zone's edge, where the zone
+// solve holds the skin at rest; it fades over about sqrt(E t / connective),
+// 5.5 mm with the skin bound to the flesh at 1e9 N/m^3 as here (with the
+// paper's 8000 N/m^3 it is metres: the whole face moves a little and zones
+// are an approximation). A far smaller zone misses by more, which the test
+// checks too, so the comparison can fail.
+namespace {
+struct two_muscles {
+    pelt::mesh skin = tissue_test::skin_sheet(60);
+    tissue_test::muscle_grid a{"frontalis.medial.L", 0.10f, 0.30f, 0.10f, 0.40f};
+    tissue_test::muscle_grid b{"zygomaticus_major.L", 0.65f, 0.90f, 0.55f, 0.90f};
+    pelt::muscle_desc descs[2];
+    pelt::tissue_setup setup;
+    two_muscles() {
+        descs[0] = a.desc;
+        descs[1] = b.desc;
+        setup.skin = pelt::view_of(skin);
+        setup.muscles = descs;
+        setup.muscle_count = 2;
+        setup.membrane.connective = 1e9f;
+    }
+};
+
+std::vector<glm::vec3> settle_first(const pelt::tissue_setup& setup, float radius, std::size_t* solved,
+                                    const pelt::context& ctx = pelt::default_context()) {
+    pelt::tissue_setup s = setup;
+    s.zone_radius = radius;
+    auto t = pelt::tissue_model::create(s, ctx);
+    EXPECT_TRUE(t) << t.error().message();
+    if (!t) return {};
+    EXPECT_TRUE(t->set_activation(0, 1.0f).ok());
+    for (int f = 0; f < 60; ++f) EXPECT_TRUE(t->step(0.0f).ok());
+    if (solved) *solved = t->solved_vertex_count();
+    const pelt::vec3_view p = t->positions();
+    std::vector<glm::vec3> out(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) out[i] = p[i];
+    return out;
+}
+}  // namespace
+
+TEST(tissue_model, zones_solve_only_active_muscles_and_match_the_full_solve) {
+    two_muscles m;
+    const std::size_t n = m.skin.positions.size();
+    std::size_t solved_full = 0, solved_zone = 0, solved_small = 0;
+    const std::vector<glm::vec3> full = settle_first(m.setup, 0.0f, &solved_full);
+    const std::vector<glm::vec3> zone = settle_first(m.setup, 0.03f, &solved_zone);
+    const std::vector<glm::vec3> small = settle_first(m.setup, 0.002f, &solved_small);
+    ASSERT_EQ(full.size(), n);
+    ASSERT_EQ(zone.size(), n);
+    float largest = 0.0f, diff = 0.0f, diff_small = 0.0f;
+    for (std::size_t i = 0; i < n; ++i) {
+        largest = std::max(largest, glm::length(full[i] - m.skin.positions[i]));
+        diff = std::max(diff, glm::length(zone[i] - full[i]));
+        diff_small = std::max(diff_small, glm::length(small[i] - full[i]));
+    }
+    EXPECT_GT(largest, 1e-3f);
+    EXPECT_LT(solved_zone, solved_full / 2) << solved_zone << " of " << solved_full;
+    std::printf("zones: %zu of %zu vertices solved, largest displacement %.3f mm, zone solve differs by %.4f mm "
+                "(%.2f%%); a 2 mm zone by %.4f mm\n",
+                solved_zone, solved_full, largest * 1e3, diff * 1e3, 100.0 * diff / largest, diff_small * 1e3);
+    EXPECT_LT(diff, 0.01f * largest) << diff << " vs largest displacement " << largest;
+    EXPECT_GT(diff_small, 0.01f * largest) << "a 2 mm zone should miss the full solve";
+    // The second muscle's corner never moves in the zone solve.
+    for (std::size_t i = 0; i < n; ++i)
+        if (m.skin.uvs[i].x > 0.75f && m.skin.uvs[i].y > 0.75f) {
+            ASSERT_EQ(zone[i], m.skin.positions[i]) << i;
+        }
+
+    // Through a job system (chunks run in reverse): bit-identical.
+    pelt::context jobs;
+    jobs.jobs.parallel_for = &tissue_test::reverse_jobs;
+    const std::vector<glm::vec3> zone_jobs = settle_first(m.setup, 0.03f, nullptr, jobs);
+    ASSERT_EQ(zone_jobs.size(), n);
+    for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(std::memcmp(&zone[i], &zone_jobs[i], sizeof(glm::vec3)), 0) << i;
+}
+
+TEST(tissue_model, a_released_zone_settles_back_exactly_to_rest) {
+    two_muscles m;
+    pelt::tissue_setup s = m.setup;
+    s.zone_radius = 0.03f;
+    auto t = pelt::tissue_model::create(s);
+    ASSERT_TRUE(t) << t.error().message();
+    ASSERT_TRUE(t->has_zones());
+    EXPECT_GT(t->zone_size(0), t->binding_count(0));
+    EXPECT_EQ(t->solved_vertex_count(), 0u);  // nothing active: nothing solved
+    ASSERT_TRUE(t->set_activation(0, 1.0f).ok());
+    for (int f = 0; f < 20; ++f) ASSERT_TRUE(t->step(1.0f / 60.0f).ok());
+    EXPECT_TRUE(t->zone_live(0));
+    EXPECT_FALSE(t->zone_live(1));
+    ASSERT_TRUE(t->set_activation(0, 0.0f).ok());
+    int frames = 0;
+    while (t->zone_live(0) && frames < 2000) {
+        ASSERT_TRUE(t->step(1.0f / 60.0f).ok());
+        ++frames;
+    }
+    EXPECT_FALSE(t->zone_live(0)) << "still live after " << frames << " frames";
+    EXPECT_GT(frames, 1);
+    EXPECT_EQ(t->solved_vertex_count(), 0u);
+    const pelt::vec3_view p = t->positions();
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const glm::vec3 q = p[i];
+        ASSERT_EQ(std::memcmp(&q, &m.skin.positions[i], sizeof(q)), 0) << i;
+    }
+}
+
+TEST(tissue_model, bad_zone_parameters_are_reported) {
+    two_muscles m;
+    for (float r : {-0.01f, std::nanf(""), std::numeric_limits<float>::infinity()}) {
+        pelt::tissue_setup s = m.setup;
+        s.zone_radius = r;
+        auto t = pelt::tissue_model::create(s);
+        ASSERT_FALSE(t) << r;
+        EXPECT_NE(std::string(t.error().message()).find("zone radius"), std::string::npos) << t.error().message();
+    }
+    pelt::tissue_setup s = m.setup;
+    s.zone_radius = 0.03f;
+    s.zone_rest_tolerance = 0.0f;
+    EXPECT_FALSE(pelt::tissue_model::create(s));
 }

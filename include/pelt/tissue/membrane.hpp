@@ -38,8 +38,14 @@
 // system; the number of sweeps per step is fixed, so a step is deterministic
 // and costs the same every frame. dt = 0 gives a quasi-static solve.
 //
+// Influence zones: solve_only(mask) restricts the sweeps to the masked
+// vertices (the rest keep their positions, like fixed vertices, with no
+// velocity), in the same color order, so the zone's result is the full
+// solve's with the skin beyond the zone held where it is.
+//
 // Complexity: build O(T log T) (edge sort) and O(V * degree) coloring;
-// a sweep is O(springs). Allocates at build only; step() allocates nothing.
+// a sweep is O(springs) (of the solved vertices). Allocates at build only;
+// step() and solve_only() allocate nothing.
 #ifndef PELT_TISSUE_MEMBRANE_HPP
 #define PELT_TISSUE_MEMBRANE_HPP
 
@@ -144,7 +150,8 @@ public:
           normal_(ctx.allocator_for<glm::vec3>()), k_normal_(ctx.allocator_for<float>()),
           fixed_(ctx.allocator_for<std::uint8_t>()), spring_start_(ctx.allocator_for<std::uint32_t>()),
           springs_(ctx.allocator_for<detail::membrane_spring>()), order_(ctx.allocator_for<std::uint32_t>()),
-          color_start_(ctx.allocator_for<std::uint32_t>()) {}
+          color_start_(ctx.allocator_for<std::uint32_t>()), zone_order_(ctx.allocator_for<std::uint32_t>()),
+          zone_color_start_(ctx.allocator_for<std::uint32_t>()) {}
 
     /// The membrane of a rest skin mesh. `fixed` (optional, one byte per
     /// vertex, non-zero: fixed) marks bone-attached vertices; with
@@ -198,12 +205,18 @@ public:
         dt_ = dt;
         const double m2 = double(params_.meters_per_unit) * double(params_.meters_per_unit);
         inertia_scale_ = dt > 0.0f ? static_cast<float>(double(params_.density) * m2 / (double(dt) * double(dt))) : 0.0f;
-        std::copy(x_.begin(), x_.end(), x_start_.begin());
+        if (zoned_) {
+            for (std::size_t k = 0; k < zone_size_; ++k) x_start_[zone_order_[k]] = x_[zone_order_[k]];
+        } else {
+            std::copy(x_.begin(), x_.end(), x_start_.begin());
+        }
     }
     void sweep() noexcept {
-        for (std::size_t c = 0; c + 1 < color_start_.size(); ++c) {
-            const std::uint32_t* list = order_.data() + color_start_[c];
-            const std::size_t n = color_start_[c + 1] - color_start_[c];
+        const vector<std::uint32_t>& order = zoned_ ? zone_order_ : order_;
+        const vector<std::uint32_t>& start = zoned_ ? zone_color_start_ : color_start_;
+        for (std::size_t c = 0; c + 1 < start.size(); ++c) {
+            const std::uint32_t* list = order.data() + start[c];
+            const std::size_t n = start[c + 1] - start[c];
             parallel_for(ctx_, n, 1024, [this, list](std::size_t b, std::size_t e) {
                 for (std::size_t k = b; k < e; ++k) relax(list[k]);
             });
@@ -212,8 +225,57 @@ public:
     void end_step() noexcept {
         if (dt_ > 0.0f) {
             const float keep = (1.0f - params_.damping) / dt_;
-            for (std::size_t i = 0; i < x_.size(); ++i) vel_[i] = (x_[i] - x_start_[i]) * keep;
+            if (zoned_) {
+                for (std::size_t k = 0; k < zone_size_; ++k) {
+                    const std::uint32_t i = zone_order_[k];
+                    vel_[i] = (x_[i] - x_start_[i]) * keep;
+                }
+            } else {
+                for (std::size_t i = 0; i < x_.size(); ++i) vel_[i] = (x_[i] - x_start_[i]) * keep;
+            }
         }
+    }
+
+    /// Influence zones: from now on the sweeps move only the free vertices
+    /// with a non-zero mask byte (one per vertex); the others stay where they
+    /// are and lose their velocity. Null: the whole membrane again.
+    /// Allocation-free, O(V).
+    void solve_only(const std::uint8_t* mask) noexcept {
+        if (!mask) {
+            zoned_ = false;
+            return;
+        }
+        if (color_start_.empty()) return;
+        zoned_ = true;
+        std::uint32_t k = 0;
+        for (std::size_t c = 0; c + 1 < color_start_.size(); ++c) {
+            zone_color_start_[c] = k;
+            for (std::uint32_t j = color_start_[c]; j < color_start_[c + 1]; ++j) {
+                const std::uint32_t i = order_[j];
+                if (mask[i]) {
+                    zone_order_[k++] = i;
+                } else {
+                    vel_[i] = glm::vec3(0.0f);
+                    x_start_[i] = x_[i];
+                }
+            }
+        }
+        zone_color_start_[color_start_.size() - 1] = k;
+        zone_size_ = k;
+    }
+    bool zoned() const noexcept { return zoned_; }
+    /// How many vertices a step moves (every free vertex without zones).
+    std::size_t solved_count() const noexcept { return zoned_ ? zone_size_ : order_.size(); }
+    /// Vertex i back at rest (position, step start, anchor target, velocity).
+    void put_at_rest(std::size_t i) noexcept {
+        x_[i] = x_start_[i] = target_[i] = rest_[i];
+        vel_[i] = glm::vec3(0.0f);
+    }
+    /// The springs of vertex i (edges and bending): other endpoints and rest lengths.
+    std::uint32_t neighbour_count(std::size_t i) const noexcept { return spring_start_[i + 1] - spring_start_[i]; }
+    std::uint32_t neighbour(std::size_t i, std::uint32_t k) const noexcept { return springs_[spring_start_[i] + k].other; }
+    float neighbour_rest_length(std::size_t i, std::uint32_t k) const noexcept {
+        return springs_[spring_start_[i] + k].rest;
     }
 
     /// The objective the current step minimizes (J), at the current positions.
@@ -330,6 +392,9 @@ private:
     vector<std::uint32_t> spring_start_;
     vector<detail::membrane_spring> springs_;
     vector<std::uint32_t> order_, color_start_;
+    bool zoned_ = false;
+    std::size_t zone_size_ = 0;
+    vector<std::uint32_t> zone_order_, zone_color_start_;  // order_ / color_start_ restricted to the zone
 };
 
 inline result<skin_membrane> skin_membrane::build(const mesh_view& rest, const std::uint8_t* fixed, bool fix_boundary,
@@ -475,6 +540,8 @@ inline result<skin_membrane> skin_membrane::build(const mesh_view& rest, const s
     }
     m.report_.vertices = n;
     m.report_.colors = colors;
+    m.zone_order_.assign(m.order_.size(), 0u);
+    m.zone_color_start_.assign(m.color_start_.size(), 0u);
 
     m.x_.assign(m.rest_.begin(), m.rest_.end());
     m.x_start_.assign(m.rest_.begin(), m.rest_.end());

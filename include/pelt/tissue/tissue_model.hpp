@@ -15,9 +15,22 @@
 // min(1, sum w_m): the pull fades in both strength and reach at the edge of a
 // muscle, and the membrane alone carries the deformation beyond it.
 //
-// Complexity: create() binds every muscle (see muscle.hpp) and builds the
-// membrane; a frame is O(bindings) for the muscles plus the membrane step
-// (O(iterations * springs)).
+// Influence zones (Wu et al. 1999, section 3.2: only the skin of active
+// muscle groups is simulated): with tissue_setup::zone_radius > 0 every
+// muscle and pseudo-muscle owns the skin within that distance along the mesh
+// of the vertices it drives, and a step solves only the zones of active
+// actuators, plus the zones of released ones until their skin is back at rest
+// within zone_rest_tolerance (it is then put exactly at rest). Beyond the
+// zones the skin stays at rest, which is where the full solve leaves it up to
+// what the membrane carries past zone_radius: the difference is bounded by
+// the full solve's displacement at the zone's edge (the tests measure it on
+// the built-in creature).
+//
+// Complexity: create() binds every muscle (see muscle.hpp), builds the
+// membrane and, with zones, one bounded Dijkstra per actuator over the
+// membrane's springs; a frame is O(bindings) for the muscles plus the
+// membrane step (O(iterations * springs) of the solved vertices) and O(V)
+// when the set of live zones changes.
 // Allocates: everything at create(); step() allocates nothing.
 #ifndef PELT_TISSUE_TISSUE_MODEL_HPP
 #define PELT_TISSUE_TISSUE_MODEL_HPP
@@ -33,10 +46,12 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 
 PELT_NAMESPACE_BEGIN
 
@@ -76,6 +91,13 @@ struct tissue_setup {
     /// Keep a muscle that binds no skin vertex (it then moves nothing)
     /// instead of failing.
     bool allow_unbound_muscles = false;
+    /// Influence zones: the skin within this distance (model units, along
+    /// the mesh edges) of an actuator's vertices is its zone, and a step
+    /// solves only live zones. 0: the whole membrane every step.
+    float zone_radius = 0.0f;
+    /// A released actuator's zone is solved until all of its skin outside
+    /// the active zones is this close to rest (model units).
+    float zone_rest_tolerance = 1e-6f;
 };
 
 class tissue_model {
@@ -88,7 +110,10 @@ public:
           activation_(ctx.allocator_for<float>()), aus_(ctx), pseudo_(ctx.allocator_for<pseudo_muscle_desc>()),
           pseudo_start_(ctx.allocator_for<std::uint32_t>()), pseudo_vertices_(ctx.allocator_for<std::uint32_t>()),
           pseudo_weights_(ctx.allocator_for<float>()), driven_(ctx.allocator_for<std::uint32_t>()),
-          vertex_displacement_(ctx.allocator_for<glm::vec3>()) {}
+          vertex_displacement_(ctx.allocator_for<glm::vec3>()), zone_start_(ctx.allocator_for<std::uint32_t>()),
+          zone_vertices_(ctx.allocator_for<std::uint32_t>()), zone_live_(ctx.allocator_for<std::uint8_t>()),
+          zone_applied_(ctx.allocator_for<std::uint8_t>()), zone_mask_(ctx.allocator_for<std::uint8_t>()),
+          zone_active_mask_(ctx.allocator_for<std::uint8_t>()) {}
 
     static result<tissue_model> create(const tissue_setup& setup, const context& ctx = default_context());
 
@@ -183,11 +208,32 @@ public:
             return status::error(errc::invalid_argument,
                                  "tissue time step %g s must be 0 (quasi-static) or in [1e-6, 10]", double(dt));
         apply_muscles();
-        return membrane_.step(dt);
+        if (zones_) open_zones();
+        PELT_TRY(membrane_.step(dt));
+        if (zones_) close_settled_zones();
+        return status::success();
     }
 
     /// Everything back at rest (activations kept).
-    void reset() noexcept { membrane_.reset(); }
+    void reset() noexcept {
+        membrane_.reset();
+        if (zones_) {
+            std::fill(zone_live_.begin(), zone_live_.end(), std::uint8_t(0));
+            rebuild_zone_masks();
+        }
+    }
+
+    /// Influence zones (tissue_setup::zone_radius > 0).
+    bool has_zones() const noexcept { return zones_; }
+    /// The skin vertices of actuator m's zone, ascending (none without zones).
+    const std::uint32_t* zone_of(std::size_t m) const noexcept {
+        return zones_ ? zone_vertices_.data() + zone_start_[m] : nullptr;
+    }
+    std::size_t zone_size(std::size_t m) const noexcept { return zones_ ? zone_start_[m + 1] - zone_start_[m] : 0; }
+    /// Whether actuator m's zone is solved now (active, or released and not yet at rest).
+    bool zone_live(std::size_t m) const noexcept { return zones_ && zone_live_[m] == 1; }
+    /// Skin vertices the last step solved (every free vertex without zones).
+    std::size_t solved_vertex_count() const noexcept { return membrane_.solved_count(); }
 
     const skin_membrane& membrane() const noexcept { return membrane_; }
     skin_membrane& membrane() noexcept { return membrane_; }
@@ -213,6 +259,67 @@ private:
     vector<float> pseudo_weights_;
     vector<std::uint32_t> driven_;                    // bound or pseudo-driven vertices, ascending
     vector<glm::vec3> vertex_displacement_;           // per skin vertex, this frame
+    bool zones_ = false;
+    float zone_rest_tolerance_ = 0.0f;
+    vector<std::uint32_t> zone_start_, zone_vertices_;  // per actuator (CSR)
+    vector<std::uint8_t> zone_live_;     // per actuator: 1 solved now, 2 closing (inside close_settled_zones)
+    vector<std::uint8_t> zone_applied_;  // per actuator: live | active << 1 when the masks were built
+    vector<std::uint8_t> zone_mask_, zone_active_mask_;  // per vertex: in a live zone / in an active actuator's zone
+
+    // Live zones: every active actuator's, and released ones not yet at rest.
+    void open_zones() noexcept {
+        bool changed = false;
+        for (std::size_t m = 0; m < activation_.size(); ++m) {
+            if (activation_[m] > 0.0f) zone_live_[m] = 1;
+            const std::uint8_t applied = std::uint8_t(zone_live_[m] == 1 ? 1 : 0) | std::uint8_t(activation_[m] > 0.0f ? 2 : 0);
+            if (applied != zone_applied_[m]) changed = true;
+        }
+        if (changed) rebuild_zone_masks();
+    }
+    void rebuild_zone_masks() noexcept {
+        std::fill(zone_mask_.begin(), zone_mask_.end(), std::uint8_t(0));
+        std::fill(zone_active_mask_.begin(), zone_active_mask_.end(), std::uint8_t(0));
+        for (std::size_t m = 0; m < activation_.size(); ++m) {
+            const std::uint8_t live = zone_live_[m] == 1 ? 1 : 0;
+            zone_applied_[m] = live | std::uint8_t(activation_[m] > 0.0f ? 2 : 0);
+            if (!live) continue;
+            const bool active = activation_[m] > 0.0f;
+            for (std::uint32_t j = zone_start_[m]; j < zone_start_[m + 1]; ++j) {
+                zone_mask_[zone_vertices_[j]] = 1;
+                if (active) zone_active_mask_[zone_vertices_[j]] = 1;
+            }
+        }
+        membrane_.solve_only(zone_mask_.data());
+    }
+    // A released zone whose skin (outside the active zones) is back at rest
+    // within the tolerance stops being solved, and that skin is put at rest.
+    void close_settled_zones() noexcept {
+        const vector<glm::vec3>& x = membrane_.positions();
+        const vector<glm::vec3>& r = membrane_.rest_positions();
+        const float tol2 = zone_rest_tolerance_ * zone_rest_tolerance_;
+        bool closed = false;
+        for (std::size_t m = 0; m < activation_.size(); ++m) {
+            if (!zone_live_[m] || activation_[m] > 0.0f) continue;
+            bool at_rest = true;
+            for (std::uint32_t j = zone_start_[m]; j < zone_start_[m + 1] && at_rest; ++j) {
+                const std::uint32_t v = zone_vertices_[j];
+                const glm::vec3 d = x[v] - r[v];
+                if (!zone_active_mask_[v] && glm::dot(d, d) > tol2) at_rest = false;
+            }
+            if (!at_rest) continue;
+            zone_live_[m] = 2;  // closing
+            closed = true;
+        }
+        if (!closed) return;
+        rebuild_zone_masks();
+        for (std::size_t m = 0; m < activation_.size(); ++m) {
+            if (zone_live_[m] != 2) continue;
+            zone_live_[m] = 0;
+            for (std::uint32_t j = zone_start_[m]; j < zone_start_[m + 1]; ++j)
+                if (!zone_mask_[zone_vertices_[j]]) membrane_.put_at_rest(zone_vertices_[j]);
+        }
+    }
+    status build_zones(float radius, const context& ctx);
 };
 
 inline result<tissue_model> tissue_model::create(const tissue_setup& setup, const context& ctx) {
@@ -317,6 +424,16 @@ inline result<tissue_model> tissue_model::create(const tissue_setup& setup, cons
     t.vertex_displacement_.assign(n, glm::vec3(0.0f));
     for (float& w : weight) w = w > 1.0f ? 1.0f : w;
     PELT_TRY(t.membrane_.set_attachment_weights(weight.data(), n));
+    if (!(setup.zone_radius >= 0.0f && setup.zone_radius < 1e6f) ||
+        !(setup.zone_rest_tolerance > 0.0f && setup.zone_rest_tolerance < 1e6f))
+        return status::error(errc::invalid_argument,
+                             "tissue zone radius %g must be >= 0 (0: no zones) and the zone rest tolerance %g > 0, both "
+                             "finite",
+                             double(setup.zone_radius), double(setup.zone_rest_tolerance));
+    if (setup.zone_radius > 0.0f) {
+        t.zone_rest_tolerance_ = setup.zone_rest_tolerance;
+        PELT_TRY(t.build_zones(setup.zone_radius, ctx));
+    }
 
     // Action units.
     if (setup.action_units || setup.action_unit_count > 0) {
@@ -332,6 +449,68 @@ inline result<tissue_model> tissue_model::create(const tissue_setup& setup, cons
         t.aus_ = std::move(*a);
     }
     return t;
+}
+
+// One Dijkstra per actuator from the vertices it drives over the membrane's
+// springs, cut at `radius`.
+inline status tissue_model::build_zones(float radius, const context& ctx) {
+    const std::size_t n = membrane_.vertex_count(), na = activation_.size();
+    vector<float> dist = ctx.make_vector<float>(n, std::numeric_limits<float>::infinity());
+    vector<std::uint32_t> touched = ctx.make_vector<std::uint32_t>();
+    struct item {
+        float d;
+        std::uint32_t v;
+        bool operator<(const item& o) const noexcept { return d > o.d || (d == o.d && v > o.v); }  // min-heap
+    };
+    vector<item> heap = ctx.make_vector<item>();
+    zone_start_.assign(1, 0u);
+    for (std::size_t m = 0; m < na; ++m) {
+        touched.clear();
+        heap.clear();
+        auto seed = [&](std::uint32_t v) {
+            if (dist[v] == 0.0f) return;
+            if (dist[v] == std::numeric_limits<float>::infinity()) touched.push_back(v);
+            dist[v] = 0.0f;
+            heap.push_back({0.0f, v});
+            std::push_heap(heap.begin(), heap.end());
+        };
+        if (m < muscles_.size()) {
+            for (std::uint32_t b = muscle_binding_start_[m]; b < muscle_binding_start_[m + 1]; ++b) seed(bindings_[b].vertex);
+        } else {
+            const std::size_t k = m - muscles_.size();
+            for (std::uint32_t j = pseudo_start_[k]; j < pseudo_start_[k + 1]; ++j) seed(pseudo_vertices_[j]);
+        }
+        while (!heap.empty()) {
+            std::pop_heap(heap.begin(), heap.end());
+            const item it = heap.back();
+            heap.pop_back();
+            if (it.d > dist[it.v]) continue;
+            for (std::uint32_t k = 0; k < membrane_.neighbour_count(it.v); ++k) {
+                const std::uint32_t o = membrane_.neighbour(it.v, k);
+                const float d = it.d + membrane_.neighbour_rest_length(it.v, k);
+                if (d > radius || !(d < dist[o])) continue;
+                if (dist[o] == std::numeric_limits<float>::infinity()) touched.push_back(o);
+                dist[o] = d;
+                heap.push_back({d, o});
+                std::push_heap(heap.begin(), heap.end());
+            }
+        }
+        std::sort(touched.begin(), touched.end());
+        for (std::uint32_t v : touched) {
+            zone_vertices_.push_back(v);
+            dist[v] = std::numeric_limits<float>::infinity();
+        }
+        if (zone_vertices_.size() >= 0xFFFFFFFFu)
+            return status::error(errc::out_of_memory, "tissue zones hold more than 2^32 vertices: lower zone_radius");
+        zone_start_.push_back(static_cast<std::uint32_t>(zone_vertices_.size()));
+    }
+    zone_live_.assign(na, std::uint8_t(0));
+    zone_applied_.assign(na, std::uint8_t(0));
+    zone_mask_.assign(n, std::uint8_t(0));
+    zone_active_mask_.assign(n, std::uint8_t(0));
+    zones_ = true;
+    membrane_.solve_only(zone_mask_.data());
+    return status::success();
 }
 
 PELT_NAMESPACE_END

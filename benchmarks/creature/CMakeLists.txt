@@ -1,0 +1,1 @@
+pelt_add_benchmark(pelt_creature_bench SOURCES creature_bench.cpp)
