@@ -1031,7 +1031,9 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
     ts.zone_radius = o.tissue_zone_radius;
     auto t = tissue_model::create(ts, ctx);
     if (!t) return fail(t.error());
-    // The lips follow their nearest skin vertex on the mouth's rim.
+    // The lips follow the mouth's rim ring by ring: every tube vertex moves
+    // with the rim vertex nearest to its ring's centre, so a ring's cross
+    // section moves as a whole and the tube does not crumple.
     vector<std::uint32_t> anchor = ctx.make_vector<std::uint32_t>();
     if (c.has_lips) {
         vector<std::uint32_t> loop = ctx.make_vector<std::uint32_t>();
@@ -1039,17 +1041,28 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
         if (!s.ok()) return fail(s);
         if (loop.empty())
             for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) loop.push_back(std::uint32_t(v));
-        anchor.resize(c.lips.tube.positions.size());
-        for (std::size_t i = 0; i < anchor.size(); ++i) {
+        auto nearest = [](const glm::vec3* pts, const std::uint32_t* ids, std::size_t n, const glm::vec3& q) {
+            std::size_t best_k = 0;
             float best = std::numeric_limits<float>::infinity();
-            for (std::uint32_t v : loop) {
-                const glm::vec3 d = c.skin.positions[v] - c.lips.tube.positions[i];
+            for (std::size_t k = 0; k < n; ++k) {
+                const glm::vec3 d = pts[ids ? ids[k] : k] - q;
                 const float dd = glm::dot(d, d);
                 if (dd < best) {
                     best = dd;
-                    anchor[i] = v;
+                    best_k = k;
                 }
             }
+            return best_k;
+        };
+        const vector<glm::vec3>& centre = c.lips.centerline;
+        vector<std::uint32_t> ring_anchor = ctx.make_vector<std::uint32_t>(centre.size(), 0u);
+        for (std::size_t r = 0; r < centre.size(); ++r)
+            ring_anchor[r] = loop[nearest(c.skin.positions.data(), loop.data(), loop.size(), centre[r])];
+        anchor.resize(c.lips.tube.positions.size());
+        for (std::size_t i = 0; i < anchor.size(); ++i) {
+            const glm::vec3& q = c.lips.tube.positions[i];
+            anchor[i] = centre.empty() ? loop[nearest(c.skin.positions.data(), loop.data(), loop.size(), q)]
+                                       : ring_anchor[nearest(centre.data(), nullptr, centre.size(), q)];
         }
     }
     c.tissue = std::move(*t);
