@@ -8796,13 +8796,65 @@ struct mirror_plane {
     glm::vec3 reflect(const glm::vec3& p) const noexcept { return p - 2.0f * signed_distance(p) * unit_normal(); }
 };
 
+/// A facial muscle as a bicubic B-spline patch (Wu et al. 1999): its
+/// bone-side sheet, fibres along u from the origin (u = 0) to the insertion
+/// (u = 1); open in both directions for a linear muscle, closed in v (a ring)
+/// for a sphincter, whose u runs from the outer ring inward. The tissue
+/// model (pelt/tissue) makes its muscles from these; the design operations
+/// (key points on the skin, symmetry copy, sub-muscles) are in
+/// pelt/anatomy/muscle_sheet.hpp.
+struct muscle_sheet {
+    name_string name;      ///< e.g. "zygomaticus_major.L" (FACS names let the action-unit table find it)
+    name_string region;    ///< the skin region it lies under, e.g. "cheek"
+    vector<glm::vec3> control;  ///< count_u * count_v points, u fastest: control[j * count_u + i]
+    std::uint32_t count_u = 0, count_v = 0;
+    bool closed_v = false;         ///< a sphincter ring
+    float anchor = 0.0f;           ///< fibre parameter that stays put
+    float max_contraction = 0.3f;  ///< fibre shortening at full activation, (0, 0.9]
+    float thickness = 0.003f;      ///< belly thickness (anatomy units)
+    float influence_radius = 0.008f;  ///< skin is moved up to this far beyond the patch edge
+    float influence_depth = 0.025f;   ///< ... and this far from the sheet along its normal
+
+    explicit muscle_sheet(const context& ctx = default_context()) : control(ctx.allocator_for<glm::vec3>()) {}
+};
+
 struct anatomy {
     vector<anatomy_part> parts;
+    vector<muscle_sheet> muscles;  ///< patch muscles (optional; the tissue model's)
     mirror_plane plane;
     float unit_scale = 1.0f;  ///< meters per unit
 
-    explicit anatomy(const context& ctx = default_context()) : parts(ctx.allocator_for<anatomy_part>()) {}
+    explicit anatomy(const context& ctx = default_context())
+        : parts(ctx.allocator_for<anatomy_part>()), muscles(ctx.allocator_for<muscle_sheet>()) {}
 };
+
+/// A sheet's grid: counts that match its control points, at least 2 x 2
+/// (3 around a ring), finite points, parameters in range.
+inline status validate(const muscle_sheet& m) {
+    const char* nm = m.name.c_str();
+    if (m.name.truncated() || m.region.truncated())
+        return status::error(errc::invalid_argument, "muscle sheet '%s...' (region '%s') has a name longer than %zu characters",
+                             nm, m.region.c_str(), name_string::capacity);
+    const std::size_t min_v = m.closed_v ? 3 : 2;
+    if (m.count_u < 2 || m.count_v < min_v)
+        return status::error(errc::invalid_argument, "muscle sheet '%s' has %u x %u control points, at least 2 x %zu are needed",
+                             nm, m.count_u, m.count_v, min_v);
+    if (std::size_t(m.count_u) * m.count_v != m.control.size())
+        return status::error(errc::invalid_argument, "muscle sheet '%s' has %zu control points for a %u x %u grid", nm,
+                             m.control.size(), m.count_u, m.count_v);
+    for (std::size_t i = 0; i < m.control.size(); ++i)
+        if (!detail::finite3(m.control[i]))
+            return status::error(errc::invalid_argument, "muscle sheet '%s' control point %zu is NaN or infinite", nm, i);
+    if (!(m.anchor >= 0.0f && m.anchor <= 1.0f) || !(m.max_contraction > 0.0f && m.max_contraction <= 0.9f) ||
+        !(m.thickness > 0.0f && m.thickness < 1e6f) || !(m.influence_radius > 0.0f && m.influence_radius < 1e6f) ||
+        !(m.influence_depth > 0.0f && m.influence_depth < 1e6f))
+        return status::error(errc::invalid_argument,
+                             "muscle sheet '%s': anchor %g must be in [0, 1], max_contraction %g in (0, 0.9], thickness "
+                             "%g and influence %g / %g positive",
+                             nm, double(m.anchor), double(m.max_contraction), double(m.thickness),
+                             double(m.influence_radius), double(m.influence_depth));
+    return status::success();
+}
 
 /// Which side of the mirror plane a part belongs to, from its name suffix:
 /// +1 for "*.L", -1 for "*.R", 0 for midline parts (which may cross).
@@ -8906,6 +8958,15 @@ inline status validate(const anatomy& a) {
         }
         for (const glm::vec3& q : p.mesh.positions) box.expand(q);
     }
+    for (std::size_t i = 0; i < a.muscles.size(); ++i) {
+        const muscle_sheet& m = a.muscles[i];
+        PELT_TRY(validate(m));
+        if (m.name.empty()) return status::error(errc::invalid_argument, "muscle sheet %zu has an empty name", i);
+        for (std::size_t j = 0; j < i; ++j)
+            if (a.muscles[j].name == m.name)
+                return status::error(errc::invalid_argument, "muscle sheets %zu and %zu are both named '%s'", j, i,
+                                     m.name.c_str());
+    }
     const float size = box.empty() ? 0.0f : glm::length(box.extent());
     const float tolerance = 1e-4f * size;
     for (const anatomy_part& p : a.parts) {
@@ -8943,6 +9004,286 @@ PELT_NAMESPACE_END
 #ifndef PELT_ANATOMY_BUILTIN_CREATURE_HPP
 #define PELT_ANATOMY_BUILTIN_CREATURE_HPP
 
+// ---- begin pelt/anatomy/muscle_sheet.hpp ----
+// pelt/anatomy/muscle_sheet.hpp - designing patch muscles (Wu, Kalra,
+// Moccozet, Magnenat-Thalmann, "Simulating wrinkles and skin aging", The
+// Visual Computer 1999, sections 3.1.1-3.1.2).
+//
+// The operations of the paper's muscle design:
+// - muscle_sheet_from_key_points: key points picked on the skin, each moved
+//   under it by an offset along the skin normal there; a centre fibre is
+//   interpolated through them (cubic B-spline) and resampled at the
+//   resolution asked for; the sheet spreads across it (across = skin normal
+//   x fibre tangent) to the width given. A ring of key points (a sphincter)
+//   gives a sheet closed in v whose u runs from the ring inward to
+//   `inner_fraction` of the way to the ring's centre.
+// - mirror_muscle_sheet: the symmetry copy across the mirror plane (v order
+//   reversed so the sheet's normal still points out of the head).
+// - sub_muscle_sheet: the part of a sheet over a (u, v) range, resampled
+//   (the sub-sheet's control points are points of the parent patch).
+// - potential_wrinkle_lines: the u-lines of the patch, across its fibres,
+//   where its contraction folds the skin (the lines a furrow layout follows).
+//
+// Complexity: key points O(keys * triangles) (closest points, brute force on
+// a handful of keys); the others O(control points). Allocates: the output
+// sheets' grids and small scratch arrays, through the context.
+#ifndef PELT_ANATOMY_MUSCLE_SHEET_HPP
+#define PELT_ANATOMY_MUSCLE_SHEET_HPP
+
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+PELT_NAMESPACE_BEGIN
+
+struct muscle_design_options {
+    float offset = 0.004f;           ///< depth of the sheet under the skin (anatomy units, >= 0)
+    float width = 0.012f;            ///< across the fibres (linear muscles), > 0
+    std::uint32_t resolution_u = 6;  ///< control points along the fibres, 2..64
+    std::uint32_t resolution_v = 4;  ///< across (around the ring for a sphincter), 2..64 (3.. for a ring)
+    bool ring = false;               ///< the key points go around a sphincter (closed in v)
+    float inner_fraction = 0.75f;    ///< a ring's u = 1 lies this far toward the ring's centre, (0, 1)
+};
+
+namespace detail {
+
+inline glm::dvec3 sheet_closest_on_mesh(const mesh& m, const glm::dvec3& p, glm::dvec3& normal) noexcept {
+    double best = std::numeric_limits<double>::infinity();
+    glm::dvec3 q(p);
+    for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+        const std::uint32_t i0 = m.indices[t], i1 = m.indices[t + 1], i2 = m.indices[t + 2];
+        const glm::dvec3 a(m.positions[i0]), b(m.positions[i1]), c(m.positions[i2]);
+        // Closest point on the triangle (Ericson, Real-Time Collision Detection 5.1.5).
+        const glm::dvec3 ab = b - a, ac = c - a, ap = p - a;
+        const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+        glm::dvec3 bc(1, 0, 0);
+        if (d1 <= 0 && d2 <= 0) {
+            bc = {1, 0, 0};
+        } else {
+            const glm::dvec3 bp = p - b;
+            const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+            const glm::dvec3 cp = p - c;
+            const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+            const double vc = d1 * d4 - d3 * d2, vb = d5 * d2 - d1 * d6, va = d3 * d6 - d5 * d4;
+            if (d3 >= 0 && d4 <= d3) bc = {0, 1, 0};
+            else if (d6 >= 0 && d5 <= d6) bc = {0, 0, 1};
+            else if (vc <= 0 && d1 >= 0 && d3 <= 0) bc = {1 - d1 / (d1 - d3), d1 / (d1 - d3), 0};
+            else if (vb <= 0 && d2 >= 0 && d6 <= 0) bc = {1 - d2 / (d2 - d6), 0, d2 / (d2 - d6)};
+            else if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+                const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+                bc = {0, 1 - w, w};
+            } else {
+                const double den = va + vb + vc;
+                if (!(std::fabs(den) > 0)) continue;
+                bc = {va / den, vb / den, vc / den};
+            }
+        }
+        const glm::dvec3 x = a * bc.x + b * bc.y + c * bc.z;
+        const double d = glm::dot(x - p, x - p);
+        if (d < best) {
+            best = d;
+            q = x;
+            if (m.normals.size() == m.positions.size())
+                normal = glm::dvec3(m.normals[i0]) * bc.x + glm::dvec3(m.normals[i1]) * bc.y + glm::dvec3(m.normals[i2]) * bc.z;
+            else
+                normal = glm::cross(ab, ac);
+        }
+    }
+    const double l = glm::length(normal);
+    normal = l > 0 ? normal / l : glm::dvec3(0, 0, 1);
+    return q;
+}
+
+}  // namespace detail
+
+/// Wu 3.1.1: a muscle from key points picked on (or near) the skin, moved
+/// `offset` under it. Linear muscle: keys from origin to insertion. Ring:
+/// keys around the sphincter, in order.
+inline status muscle_sheet_from_key_points(muscle_sheet& out, const mesh& skin, const glm::vec3* keys, std::size_t key_count,
+                                           const muscle_design_options& o, const context& ctx = default_context()) {
+    PELT_TRY(validate(view_of(skin)));
+    const std::size_t min_keys = o.ring ? 3 : 2;
+    if (!keys || key_count < min_keys || key_count > 256)
+        return status::error(errc::invalid_argument, "a %s muscle needs %zu to 256 key points, got %zu",
+                             o.ring ? "ring" : "linear", min_keys, keys ? key_count : 0);
+    if (!(o.offset >= 0.0f) || !std::isfinite(o.offset) || !(o.width > 0.0f) || !std::isfinite(o.width))
+        return status::error(errc::invalid_argument, "muscle offset %g must be >= 0 and width %g > 0", double(o.offset),
+                             double(o.width));
+    if (o.resolution_u < 2 || o.resolution_u > 64 || o.resolution_v < (o.ring ? 3u : 2u) || o.resolution_v > 64)
+        return status::error(errc::invalid_argument, "muscle resolution %u x %u must be within 2..64 (3.. around a ring)",
+                             o.resolution_u, o.resolution_v);
+    if (o.ring && !(o.inner_fraction > 0.0f && o.inner_fraction < 1.0f))
+        return status::error(errc::invalid_argument, "ring inner_fraction %g must be in (0, 1)", double(o.inner_fraction));
+    vector<glm::dvec3> q = ctx.make_vector<glm::dvec3>(key_count);
+    vector<glm::dvec3> nrm = ctx.make_vector<glm::dvec3>(key_count);
+    for (std::size_t k = 0; k < key_count; ++k) {
+        if (!detail::finite3(keys[k])) return status::error(errc::invalid_argument, "key point %zu is NaN or infinite", k);
+        glm::dvec3 n(0.0);
+        const glm::dvec3 p = detail::sheet_closest_on_mesh(skin, glm::dvec3(keys[k]), n);
+        q[k] = p - double(o.offset) * n;
+        nrm[k] = n;
+    }
+    for (std::size_t k = 1; k < key_count; ++k)
+        if (glm::length(q[k] - q[k - 1]) < 1e-9)
+            return status::error(errc::degenerate_input, "key points %zu and %zu land on the same skin point", k - 1, k);
+    auto centre = cubic_bspline<glm::dvec3>::interpolate(q.data(), key_count, o.ring, ctx);
+    if (!centre) return centre.error();
+    auto normals = cubic_bspline<glm::dvec3>::interpolate(nrm.data(), key_count, o.ring, ctx);
+    if (!normals) return normals.error();
+    out.control.clear();
+    out.closed_v = o.ring;
+    if (!o.ring) {
+        out.count_u = o.resolution_u;
+        out.count_v = o.resolution_v;
+        out.control.resize(std::size_t(out.count_u) * out.count_v);
+        for (std::uint32_t i = 0; i < out.count_u; ++i) {
+            const double t = double(i) / double(out.count_u - 1);
+            const glm::dvec3 c = centre->point(t);
+            const glm::dvec3 tan = centre->derivative(t);
+            glm::dvec3 across = glm::cross(normals->point(t), tan);
+            const double l = glm::length(across);
+            if (!(l > 0)) return status::error(errc::degenerate_input, "the skin normal runs along the fibre at t = %g", t);
+            across /= l;
+            for (std::uint32_t j = 0; j < out.count_v; ++j) {
+                const double s = double(j) / double(out.count_v - 1) - 0.5;
+                out.control[std::size_t(j) * out.count_u + i] = glm::vec3(c + across * (s * double(o.width)));
+            }
+        }
+    } else {
+        glm::dvec3 mid(0.0);
+        for (const glm::dvec3& p : q) mid += p;
+        mid /= double(key_count);
+        out.count_u = o.resolution_u;
+        out.count_v = o.resolution_v;
+        out.control.resize(std::size_t(out.count_u) * out.count_v);
+        for (std::uint32_t j = 0; j < out.count_v; ++j) {
+            const glm::dvec3 ring = centre->point(double(j) / double(out.count_v));
+            for (std::uint32_t i = 0; i < out.count_u; ++i) {
+                const double f = double(o.inner_fraction) * double(i) / double(out.count_u - 1);
+                out.control[std::size_t(j) * out.count_u + i] = glm::vec3(ring + (mid - ring) * f);
+            }
+        }
+        out.anchor = 1.0f;  // the inner ring stays; the sphincter gathers toward it
+    }
+    return validate(out);
+}
+
+/// Wu 3.1.2: the symmetry copy across the mirror plane, named `name`.
+inline status mirror_muscle_sheet(muscle_sheet& out, const muscle_sheet& in, const mirror_plane& plane, const char* name) {
+    PELT_TRY(validate(in));
+    if (&out == &in) return status::error(errc::invalid_argument, "mirror_muscle_sheet needs a separate output");
+    const std::uint32_t nu = in.count_u, nv = in.count_v;
+    out.name = name ? name : "";
+    out.region = in.region;
+    out.count_u = nu;
+    out.count_v = nv;
+    out.closed_v = in.closed_v;
+    out.anchor = in.anchor;
+    out.max_contraction = in.max_contraction;
+    out.thickness = in.thickness;
+    out.influence_radius = in.influence_radius;
+    out.influence_depth = in.influence_depth;
+    out.control.resize(in.control.size());
+    for (std::uint32_t j = 0; j < nv; ++j)
+        for (std::uint32_t i = 0; i < nu; ++i)
+            out.control[std::size_t(nv - 1 - j) * nu + i] = plane.reflect(in.control[std::size_t(j) * nu + i]);
+    return status::success();
+}
+
+/// Wu 3.1.2: the sub-muscle over u in [u0, u1], v in [v0, v1] (each within
+/// [0, 1], u0 < u1, v0 < v1), with res_u x res_v control points taken on the
+/// parent patch. A ring's sub-muscle over its whole v range stays a ring;
+/// any other v range opens it. The anchor is re-expressed in the new u.
+inline status sub_muscle_sheet(muscle_sheet& out, const muscle_sheet& in, float u0, float u1, float v0, float v1,
+                               std::uint32_t res_u, std::uint32_t res_v, const char* name,
+                               const context& ctx = default_context()) {
+    PELT_TRY(validate(in));
+    if (&out == &in) return status::error(errc::invalid_argument, "sub_muscle_sheet needs a separate output");
+    if (!(u0 >= 0.0f && u1 <= 1.0f && u0 < u1 && v0 >= 0.0f && v1 <= 1.0f && v0 < v1))
+        return status::error(errc::invalid_argument, "sub-muscle range u [%g, %g] v [%g, %g] must be increasing within [0, 1]",
+                             double(u0), double(u1), double(v0), double(v1));
+    const bool ring = in.closed_v && v0 == 0.0f && v1 == 1.0f;
+    if (res_u < 2 || res_u > 64 || res_v < (ring ? 3u : 2u) || res_v > 64)
+        return status::error(errc::invalid_argument, "sub-muscle resolution %u x %u must be within 2..64", res_u, res_v);
+    vector<glm::dvec3> grid = ctx.make_vector<glm::dvec3>(in.control.size());
+    for (std::size_t k = 0; k < in.control.size(); ++k) grid[k] = glm::dvec3(in.control[k]);
+    auto p = bspline_patch<glm::dvec3>::make(grid.data(), in.count_u, in.count_v, spline_ends::clamped,
+                                             in.closed_v ? spline_ends::closed : spline_ends::clamped, ctx);
+    if (!p) return p.error();
+    out.name = name ? name : "";
+    out.region = in.region;
+    out.count_u = res_u;
+    out.count_v = res_v;
+    out.closed_v = ring;
+    out.max_contraction = in.max_contraction;
+    out.thickness = in.thickness;
+    out.influence_radius = in.influence_radius;
+    out.influence_depth = in.influence_depth;
+    const float a = (in.anchor - u0) / (u1 - u0);
+    out.anchor = a < 0.0f ? 0.0f : (a > 1.0f ? 1.0f : a);
+    out.control.resize(std::size_t(res_u) * res_v);
+    for (std::uint32_t j = 0; j < res_v; ++j) {
+        const double v = ring ? double(j) / double(res_v) : double(v0) + (double(v1) - double(v0)) * double(j) / double(res_v - 1);
+        for (std::uint32_t i = 0; i < res_u; ++i) {
+            const double u = double(u0) + (double(u1) - double(u0)) * double(i) / double(res_u - 1);
+            out.control[std::size_t(j) * res_u + i] = glm::vec3(p->point(u, v));
+        }
+    }
+    return validate(out);
+}
+
+/// The patch's point at (u, v) (for tools and tests).
+inline result<glm::vec3> muscle_sheet_point(const muscle_sheet& m, double u, double v, const context& ctx = default_context()) {
+    PELT_TRY(validate(m));
+    vector<glm::dvec3> grid = ctx.make_vector<glm::dvec3>(m.control.size());
+    for (std::size_t k = 0; k < m.control.size(); ++k) grid[k] = glm::dvec3(m.control[k]);
+    auto p = bspline_patch<glm::dvec3>::make(grid.data(), m.count_u, m.count_v, spline_ends::clamped,
+                                             m.closed_v ? spline_ends::closed : spline_ends::clamped, ctx);
+    if (!p) return p.error();
+    return glm::vec3(p->point(u, v));
+}
+
+/// Wu 3.1.1: the potential wrinkle lines of a muscle, its u-lines (constant
+/// u, across the fibres), at `count` fibre parameters spread over
+/// [u_begin, u_end], each sampled at `samples` points: out gets count *
+/// samples points, line after line.
+inline status potential_wrinkle_lines(vector<glm::vec3>& out, const muscle_sheet& m, std::uint32_t count,
+                                      std::uint32_t samples, float u_begin = 0.25f, float u_end = 0.75f,
+                                      const context& ctx = default_context()) {
+    PELT_TRY(validate(m));
+    if (count < 1 || count > 64 || samples < 2 || samples > 256)
+        return status::error(errc::invalid_argument, "wrinkle lines: %u lines of %u samples (1..64 lines, 2..256 samples)",
+                             count, samples);
+    if (!(u_begin >= 0.0f && u_end <= 1.0f && u_begin <= u_end))
+        return status::error(errc::invalid_argument, "wrinkle line range [%g, %g] must lie in [0, 1]", double(u_begin),
+                             double(u_end));
+    vector<glm::dvec3> grid = ctx.make_vector<glm::dvec3>(m.control.size());
+    for (std::size_t k = 0; k < m.control.size(); ++k) grid[k] = glm::dvec3(m.control[k]);
+    auto p = bspline_patch<glm::dvec3>::make(grid.data(), m.count_u, m.count_v, spline_ends::clamped,
+                                             m.closed_v ? spline_ends::closed : spline_ends::clamped, ctx);
+    if (!p) return p.error();
+    out.clear();
+    for (std::uint32_t l = 0; l < count; ++l) {
+        const double u = count == 1 ? 0.5 * (double(u_begin) + double(u_end))
+                                    : double(u_begin) + (double(u_end) - double(u_begin)) * double(l) / double(count - 1);
+        for (std::uint32_t s = 0; s < samples; ++s) {
+            const double v = m.closed_v ? double(s) / double(samples) : double(s) / double(samples - 1);
+            out.push_back(glm::vec3(p->point(u, v)));
+        }
+    }
+    return status::success();
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_ANATOMY_MUSCLE_SHEET_HPP
+// ---- end pelt/anatomy/muscle_sheet.hpp ----
 // ---- begin pelt/anatomy/feature_points.hpp ----
 // pelt/anatomy/feature_points.hpp - feature points generated from the
 // anatomy, after "Anatomy-guided bottom-up creature skinning" (Navarro
@@ -9469,8 +9810,10 @@ PELT_NAMESPACE_END
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <string_view>
 
 PELT_NAMESPACE_BEGIN
@@ -9592,6 +9935,172 @@ struct creature_layout {
     }
 };
 
+/// The built-in creature's patch muscles (Wu's B-spline sheets): every
+/// muscle chain of the table becomes an open sheet whose centre fibre runs
+/// through the chain (origin first), spread across the skin's outward
+/// direction; the orbicularis oris is one closed ring through the upper and
+/// lower lip chains of both sides, the orbicularis oculi a ring around each
+/// eye whose inner half is its palpebral sub-muscle, and the frontalis is
+/// split into medial and lateral sub-muscles. The right side is the
+/// symmetry copy of the left. Names follow FACS where one fits, so the
+/// action-unit table finds them.
+inline const char* builtin_sheet_name(const char* chain) noexcept {
+    static const char* const map[][2] = {
+        {"zygomaticus", "zygomaticus_major"},          {"levator_labii_superioris", "levator_labii"},
+        {"levator_nasolabialis", "levator_labii_alaeque_nasi"}, {"caninus", "levator_anguli_oris"},
+        {"depressor_labii_inferioris", "depressor_labii"},
+    };
+    for (const auto& m : map)
+        if (std::strcmp(m[0], chain) == 0) return m[1];
+    return chain;
+}
+
+inline status sheet_along_chain(muscle_sheet& out, const glm::vec3* pts, int count, float width,
+                                const glm::vec3& centre, const context& ctx) {
+    vector<glm::dvec3> q = ctx.make_vector<glm::dvec3>();
+    for (int k = 0; k < count; ++k) q.push_back(glm::dvec3(pts[k]));
+    auto c = cubic_bspline<glm::dvec3>::interpolate(q.data(), q.size(), false, ctx);
+    if (!c) return c.error();
+    out.count_u = 5;
+    out.count_v = 3;
+    out.closed_v = false;
+    out.control.resize(15);
+    for (std::uint32_t i = 0; i < out.count_u; ++i) {
+        const double t = double(i) / double(out.count_u - 1);
+        const glm::dvec3 x = c->point(t), tan = c->derivative(t);
+        glm::dvec3 across = glm::cross(glm::normalize(x - glm::dvec3(centre)), tan);
+        across /= std::max(1e-30, glm::length(across));
+        for (std::uint32_t j = 0; j < out.count_v; ++j)
+            out.control[std::size_t(j) * out.count_u + i] = glm::vec3(x + across * ((double(j) - 1.0) * 0.5 * double(width)));
+    }
+    return status::success();
+}
+
+inline status ring_sheet(muscle_sheet& out, const glm::vec3* ring, std::size_t count, float inner_fraction,
+                         const context& ctx) {
+    vector<glm::dvec3> q = ctx.make_vector<glm::dvec3>();
+    glm::dvec3 mid(0.0);
+    for (std::size_t k = 0; k < count; ++k) {
+        q.push_back(glm::dvec3(ring[k]));
+        mid += q.back();
+    }
+    mid /= double(count);
+    auto c = cubic_bspline<glm::dvec3>::interpolate(q.data(), q.size(), true, ctx);
+    if (!c) return c.error();
+    out.count_u = 4;
+    out.count_v = 16;
+    out.closed_v = true;
+    out.anchor = 1.0f;  // the inner ring stays; the sphincter gathers toward it
+    out.control.resize(std::size_t(out.count_u) * out.count_v);
+    for (std::uint32_t j = 0; j < out.count_v; ++j) {
+        const glm::dvec3 r = c->point(double(j) / double(out.count_v));
+        for (std::uint32_t i = 0; i < out.count_u; ++i)
+            out.control[std::size_t(j) * out.count_u + i] =
+                glm::vec3(r + (mid - r) * (double(inner_fraction) * double(i) / double(out.count_u - 1)));
+    }
+    return status::success();
+}
+
+inline status add_builtin_muscle_sheets(anatomy& a, const creature_params& p, const creature_shape& shape,
+                                        const creature_layout& lay, const context& ctx) {
+    std::size_t nm = 0;
+    const muscle_spec* ms = creature_muscles(nm);
+    const glm::vec3 centre = shape(glm::vec3(0.0f, 0.005f, 0.02f));
+    auto push_pair = [&](muscle_sheet& left) -> status {
+        PELT_TRY(validate(left));
+        muscle_sheet right(ctx);
+        name_string rn(left.name.view().substr(0, left.name.size() - 1));
+        rn.push_back('R');
+        PELT_TRY(mirror_muscle_sheet(right, left, a.plane, rn.c_str()));
+        a.muscles.push_back(std::move(left));
+        a.muscles.push_back(std::move(right));
+        return status::success();
+    };
+    const muscle_spec* oris_upper = nullptr;
+    const muscle_spec* oris_lower = nullptr;
+    for (std::size_t i = 0; i < nm; ++i) {
+        const muscle_spec& m = ms[i];
+        if (std::strcmp(m.name, "orbicularis_oris_upper") == 0) { oris_upper = &m; continue; }
+        if (std::strcmp(m.name, "orbicularis_oris_lower") == 0) { oris_lower = &m; continue; }
+        if (std::strcmp(m.name, "orbicularis_oculi") == 0) continue;  // a ring around the eye, below
+        glm::vec3 pts[4];
+        for (int k = 0; k < m.count; ++k) pts[k] = shape(glm::vec3(m.pts[k][0], m.pts[k][1], m.pts[k][2]));
+        muscle_sheet s(ctx);
+        s.region = m.region;
+        s.thickness = 2.0f * m.radius * p.size;
+        s.influence_radius = 0.006f * p.size;
+        s.influence_depth = 0.03f * p.size;
+        const float width = std::max(6.0f * m.radius, 0.010f) * p.size;
+        PELT_TRY(sheet_along_chain(s, pts, m.count, width, centre, ctx));
+        if (std::strcmp(m.name, "frontalis") == 0) {
+            // Sub-muscles by v range: the half nearer the midline is the medial part.
+            muscle_sheet a0(ctx), a1(ctx);
+            s.name = "frontalis.L";
+            PELT_TRY(sub_muscle_sheet(a0, s, 0.0f, 1.0f, 0.0f, 0.5f, 5, 3, "", ctx));
+            PELT_TRY(sub_muscle_sheet(a1, s, 0.0f, 1.0f, 0.5f, 1.0f, 5, 3, "", ctx));
+            float x0 = 0.0f, x1 = 0.0f;
+            for (const glm::vec3& c : a0.control) x0 += c.x;
+            for (const glm::vec3& c : a1.control) x1 += c.x;
+            a0.name = x0 < x1 ? "frontalis.medial.L" : "frontalis.lateral.L";
+            a1.name = x0 < x1 ? "frontalis.lateral.L" : "frontalis.medial.L";
+            PELT_TRY(push_pair(a0));
+            PELT_TRY(push_pair(a1));
+            continue;
+        }
+        s.name = builtin_sheet_name(m.name);
+        s.name += ".L";
+        PELT_TRY(push_pair(s));
+    }
+    // Orbicularis oculi: a ring around each eye opening; its inner half is the palpebral part.
+    {
+        const glm::vec3 eye = shape(lay.eye);
+        const float r = lay.eye_radius * p.size;
+        const glm::vec3 gaze = glm::normalize(glm::vec3(0.75f, 0.05f, 0.66f));
+        glm::vec3 e1 = glm::normalize(glm::cross(gaze, glm::vec3(0, 1, 0)));
+        const glm::vec3 e2 = glm::cross(e1, gaze);
+        glm::vec3 ring[12];
+        for (int k = 0; k < 12; ++k) {
+            const float t = 6.2831853f * float(k) / 12.0f;
+            ring[k] = eye + gaze * (0.75f * r) + (std::cos(t) * e1 + std::sin(t) * e2) * (1.7f * r);
+        }
+        muscle_sheet s(ctx);
+        s.name = "orbicularis_oculi.orbital.L";
+        s.region = "eye.L";
+        s.thickness = 0.002f * p.size;
+        s.influence_radius = 0.005f * p.size;
+        s.influence_depth = 0.02f * p.size;
+        s.max_contraction = 0.25f;
+        PELT_TRY(ring_sheet(s, ring, 12, 0.55f, ctx));
+        muscle_sheet inner(ctx);
+        PELT_TRY(sub_muscle_sheet(inner, s, 0.5f, 1.0f, 0.0f, 1.0f, 3, 16, "orbicularis_oculi.palpebral.L", ctx));
+        muscle_sheet outer(ctx);
+        PELT_TRY(sub_muscle_sheet(outer, s, 0.0f, 0.5f, 0.0f, 1.0f, 3, 16, "orbicularis_oculi.orbital.L", ctx));
+        PELT_TRY(push_pair(outer));
+        PELT_TRY(push_pair(inner));
+    }
+    // Orbicularis oris: one ring through both lips of both sides (a midline muscle).
+    if (oris_upper && oris_lower) {
+        vector<glm::vec3> ring = ctx.make_vector<glm::vec3>();
+        auto at = [&](const muscle_spec& m, int k, float sx) {
+            return shape(glm::vec3(sx * m.pts[k][0], m.pts[k][1], m.pts[k][2]));
+        };
+        for (int k = 0; k < oris_upper->count; ++k) ring.push_back(at(*oris_upper, k, 1.0f));
+        for (int k = oris_lower->count - 1; k >= 0; --k) ring.push_back(at(*oris_lower, k, 1.0f));
+        for (int k = 0; k < oris_lower->count; ++k) ring.push_back(at(*oris_lower, k, -1.0f));
+        for (int k = oris_upper->count - 1; k >= 0; --k) ring.push_back(at(*oris_upper, k, -1.0f));
+        muscle_sheet s(ctx);
+        s.name = "orbicularis_oris";
+        s.region = "mouth";
+        s.thickness = 2.0f * oris_upper->radius * p.size;
+        s.influence_radius = 0.006f * p.size;
+        s.influence_depth = 0.02f * p.size;
+        PELT_TRY(ring_sheet(s, ring.data(), ring.size(), 0.5f, ctx));
+        PELT_TRY(validate(s));
+        a.muscles.push_back(std::move(s));
+    }
+    return status::success();
+}
+
 }  // namespace detail
 
 /// The built-in dog head anatomy.
@@ -9664,6 +10173,7 @@ inline result<anatomy> make_builtin_creature(const creature_params& p, const con
             }
         }
     }
+    PELT_TRY(detail::add_builtin_muscle_sheets(a, p, shape, lay, ctx));
     // Markers: neck along its axis; ears from root to tip.
     for (int k = 0; k < 3; ++k) {
         name_string name("marker.neck.");
@@ -19769,8 +20279,14 @@ PELT_NAMESPACE_END
 // system; the number of sweeps per step is fixed, so a step is deterministic
 // and costs the same every frame. dt = 0 gives a quasi-static solve.
 //
+// Influence zones: solve_only(mask) restricts the sweeps to the masked
+// vertices (the rest keep their positions, like fixed vertices, with no
+// velocity), in the same color order, so the zone's result is the full
+// solve's with the skin beyond the zone held where it is.
+//
 // Complexity: build O(T log T) (edge sort) and O(V * degree) coloring;
-// a sweep is O(springs). Allocates at build only; step() allocates nothing.
+// a sweep is O(springs) (of the solved vertices). Allocates at build only;
+// step() and solve_only() allocate nothing.
 #ifndef PELT_TISSUE_MEMBRANE_HPP
 #define PELT_TISSUE_MEMBRANE_HPP
 
@@ -19871,7 +20387,8 @@ public:
           normal_(ctx.allocator_for<glm::vec3>()), k_normal_(ctx.allocator_for<float>()),
           fixed_(ctx.allocator_for<std::uint8_t>()), spring_start_(ctx.allocator_for<std::uint32_t>()),
           springs_(ctx.allocator_for<detail::membrane_spring>()), order_(ctx.allocator_for<std::uint32_t>()),
-          color_start_(ctx.allocator_for<std::uint32_t>()) {}
+          color_start_(ctx.allocator_for<std::uint32_t>()), zone_order_(ctx.allocator_for<std::uint32_t>()),
+          zone_color_start_(ctx.allocator_for<std::uint32_t>()) {}
 
     /// The membrane of a rest skin mesh. `fixed` (optional, one byte per
     /// vertex, non-zero: fixed) marks bone-attached vertices; with
@@ -19925,12 +20442,18 @@ public:
         dt_ = dt;
         const double m2 = double(params_.meters_per_unit) * double(params_.meters_per_unit);
         inertia_scale_ = dt > 0.0f ? static_cast<float>(double(params_.density) * m2 / (double(dt) * double(dt))) : 0.0f;
-        std::copy(x_.begin(), x_.end(), x_start_.begin());
+        if (zoned_) {
+            for (std::size_t k = 0; k < zone_size_; ++k) x_start_[zone_order_[k]] = x_[zone_order_[k]];
+        } else {
+            std::copy(x_.begin(), x_.end(), x_start_.begin());
+        }
     }
     void sweep() noexcept {
-        for (std::size_t c = 0; c + 1 < color_start_.size(); ++c) {
-            const std::uint32_t* list = order_.data() + color_start_[c];
-            const std::size_t n = color_start_[c + 1] - color_start_[c];
+        const vector<std::uint32_t>& order = zoned_ ? zone_order_ : order_;
+        const vector<std::uint32_t>& start = zoned_ ? zone_color_start_ : color_start_;
+        for (std::size_t c = 0; c + 1 < start.size(); ++c) {
+            const std::uint32_t* list = order.data() + start[c];
+            const std::size_t n = start[c + 1] - start[c];
             parallel_for(ctx_, n, 1024, [this, list](std::size_t b, std::size_t e) {
                 for (std::size_t k = b; k < e; ++k) relax(list[k]);
             });
@@ -19939,8 +20462,57 @@ public:
     void end_step() noexcept {
         if (dt_ > 0.0f) {
             const float keep = (1.0f - params_.damping) / dt_;
-            for (std::size_t i = 0; i < x_.size(); ++i) vel_[i] = (x_[i] - x_start_[i]) * keep;
+            if (zoned_) {
+                for (std::size_t k = 0; k < zone_size_; ++k) {
+                    const std::uint32_t i = zone_order_[k];
+                    vel_[i] = (x_[i] - x_start_[i]) * keep;
+                }
+            } else {
+                for (std::size_t i = 0; i < x_.size(); ++i) vel_[i] = (x_[i] - x_start_[i]) * keep;
+            }
         }
+    }
+
+    /// Influence zones: from now on the sweeps move only the free vertices
+    /// with a non-zero mask byte (one per vertex); the others stay where they
+    /// are and lose their velocity. Null: the whole membrane again.
+    /// Allocation-free, O(V).
+    void solve_only(const std::uint8_t* mask) noexcept {
+        if (!mask) {
+            zoned_ = false;
+            return;
+        }
+        if (color_start_.empty()) return;
+        zoned_ = true;
+        std::uint32_t k = 0;
+        for (std::size_t c = 0; c + 1 < color_start_.size(); ++c) {
+            zone_color_start_[c] = k;
+            for (std::uint32_t j = color_start_[c]; j < color_start_[c + 1]; ++j) {
+                const std::uint32_t i = order_[j];
+                if (mask[i]) {
+                    zone_order_[k++] = i;
+                } else {
+                    vel_[i] = glm::vec3(0.0f);
+                    x_start_[i] = x_[i];
+                }
+            }
+        }
+        zone_color_start_[color_start_.size() - 1] = k;
+        zone_size_ = k;
+    }
+    bool zoned() const noexcept { return zoned_; }
+    /// How many vertices a step moves (every free vertex without zones).
+    std::size_t solved_count() const noexcept { return zoned_ ? zone_size_ : order_.size(); }
+    /// Vertex i back at rest (position, step start, anchor target, velocity).
+    void put_at_rest(std::size_t i) noexcept {
+        x_[i] = x_start_[i] = target_[i] = rest_[i];
+        vel_[i] = glm::vec3(0.0f);
+    }
+    /// The springs of vertex i (edges and bending): other endpoints and rest lengths.
+    std::uint32_t neighbour_count(std::size_t i) const noexcept { return spring_start_[i + 1] - spring_start_[i]; }
+    std::uint32_t neighbour(std::size_t i, std::uint32_t k) const noexcept { return springs_[spring_start_[i] + k].other; }
+    float neighbour_rest_length(std::size_t i, std::uint32_t k) const noexcept {
+        return springs_[spring_start_[i] + k].rest;
     }
 
     /// The objective the current step minimizes (J), at the current positions.
@@ -19968,6 +20540,18 @@ public:
             }
         }
         return e;
+    }
+
+    /// Contact with a rigid sphere (an eyeball): the listed vertices that are
+    /// inside it after a step are put back on its surface (radius r around c).
+    void keep_outside_sphere(const glm::vec3& c, float r, const std::uint32_t* vertices, std::size_t count) noexcept {
+        for (std::size_t k = 0; k < count; ++k) {
+            const std::uint32_t i = vertices[k];
+            if (i >= x_.size() || fixed_[i]) continue;
+            const glm::vec3 d = x_[i] - c;
+            const float l = detail::membrane_length(d);
+            if (l < r && l > 0.0f) x_[i] = c + d * (r / l);
+        }
     }
 
     /// Back to rest, at rest.
@@ -20045,6 +20629,9 @@ private:
     vector<std::uint32_t> spring_start_;
     vector<detail::membrane_spring> springs_;
     vector<std::uint32_t> order_, color_start_;
+    bool zoned_ = false;
+    std::size_t zone_size_ = 0;
+    vector<std::uint32_t> zone_order_, zone_color_start_;  // order_ / color_start_ restricted to the zone
 };
 
 inline result<skin_membrane> skin_membrane::build(const mesh_view& rest, const std::uint8_t* fixed, bool fix_boundary,
@@ -20190,6 +20777,8 @@ inline result<skin_membrane> skin_membrane::build(const mesh_view& rest, const s
     }
     m.report_.vertices = n;
     m.report_.colors = colors;
+    m.zone_order_.assign(m.order_.size(), 0u);
+    m.zone_color_start_.assign(m.color_start_.size(), 0u);
 
     m.x_.assign(m.rest_.begin(), m.rest_.end());
     m.x_start_.assign(m.rest_.begin(), m.rest_.end());
@@ -20775,22 +21364,56 @@ PELT_NAMESPACE_END
 // min(1, sum w_m): the pull fades in both strength and reach at the edge of a
 // muscle, and the membrane alone carries the deformation beyond it.
 //
-// Complexity: create() binds every muscle (see muscle.hpp) and builds the
-// membrane; a frame is O(bindings) for the muscles plus the membrane step
-// (O(iterations * springs)).
+// Influence zones (Wu et al. 1999, section 3.2: only the skin of active
+// muscle groups is simulated): with tissue_setup::zone_radius > 0 every
+// muscle and pseudo-muscle owns the skin within that distance along the mesh
+// of the vertices it drives, and a step solves only the zones of active
+// actuators, plus the zones of released ones until their skin is back at rest
+// within zone_rest_tolerance (it is then put exactly at rest). Beyond the
+// zones the skin stays at rest, which is where the full solve leaves it up to
+// what the membrane carries past zone_radius: the difference is bounded by
+// the full solve's displacement at the zone's edge (the tests measure it on
+// the built-in creature).
+//
+// Complexity: create() binds every muscle (see muscle.hpp), builds the
+// membrane and, with zones, one bounded Dijkstra per actuator over the
+// membrane's springs; a frame is O(bindings) for the muscles plus the
+// membrane step (O(iterations * springs) of the solved vertices) and O(V)
+// when the set of live zones changes.
 // Allocates: everything at create(); step() allocates nothing.
 #ifndef PELT_TISSUE_TISSUE_MODEL_HPP
 #define PELT_TISSUE_TISSUE_MODEL_HPP
 
 
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 
 PELT_NAMESPACE_BEGIN
+
+/// A region pseudo-muscle (Wu et al. 1999): a group of skin vertices moved
+/// as a whole, by a rotation about an axis (the jaw about its joint, an
+/// eyelid about the eyeball's centre) and/or a translation (nose wings,
+/// lips). At activation a, vertex x with weight w moves to
+///   pivot + R(axis, a w angle) (x - pivot) + a w translation;
+/// the angle is scaled per vertex (not the displacement), so a lid rotating
+/// about the eyeball's centre keeps its distance to it everywhere.
+struct pseudo_muscle_desc {
+    const char* name = "";                  ///< for messages and the action-unit table (not copied)
+    const std::uint32_t* vertices = nullptr;
+    const float* weights = nullptr;         ///< per vertex in (0, 1]; null: all 1
+    std::size_t count = 0;
+    glm::vec3 pivot{0.0f};
+    glm::vec3 axis{1.0f, 0.0f, 0.0f};       ///< non-zero when angle is
+    float angle = 0.0f;                     ///< radians at activation 1, right-handed about axis, |angle| <= pi
+    glm::vec3 translation{0.0f};            ///< model units at activation 1
+};
 
 struct tissue_setup {
     mesh_view skin;                          ///< rest skin (positions, triangles; UVs only matter for strain)
@@ -20803,6 +21426,20 @@ struct tissue_setup {
     /// (action_unit_map::from_names).
     const au_muscle* action_units = nullptr;
     std::size_t action_unit_count = 0;
+    /// Pseudo-muscles; in the action-unit table and set_activation they
+    /// follow the muscles (index muscle_count + k).
+    const pseudo_muscle_desc* pseudo_muscles = nullptr;
+    std::size_t pseudo_muscle_count = 0;
+    /// Keep a muscle that binds no skin vertex (it then moves nothing)
+    /// instead of failing.
+    bool allow_unbound_muscles = false;
+    /// Influence zones: the skin within this distance (model units, along
+    /// the mesh edges) of an actuator's vertices is its zone, and a step
+    /// solves only live zones. 0: the whole membrane every step.
+    float zone_radius = 0.0f;
+    /// A released actuator's zone is solved until all of its skin outside
+    /// the active zones is this close to rest (model units).
+    float zone_rest_tolerance = 1e-6f;
 };
 
 class tissue_model {
@@ -20812,11 +21449,20 @@ public:
           binding_muscle_(ctx.allocator_for<std::uint32_t>()), muscle_binding_start_(ctx.allocator_for<std::uint32_t>()),
           displacement_(ctx.allocator_for<glm::vec3>()), vertex_binding_start_(ctx.allocator_for<std::uint32_t>()),
           vertex_bindings_(ctx.allocator_for<std::uint32_t>()), bound_vertices_(ctx.allocator_for<std::uint32_t>()),
-          activation_(ctx.allocator_for<float>()), aus_(ctx) {}
+          activation_(ctx.allocator_for<float>()), aus_(ctx), pseudo_(ctx.allocator_for<pseudo_muscle_desc>()),
+          pseudo_start_(ctx.allocator_for<std::uint32_t>()), pseudo_vertices_(ctx.allocator_for<std::uint32_t>()),
+          pseudo_weights_(ctx.allocator_for<float>()), driven_(ctx.allocator_for<std::uint32_t>()),
+          vertex_displacement_(ctx.allocator_for<glm::vec3>()), zone_start_(ctx.allocator_for<std::uint32_t>()),
+          zone_vertices_(ctx.allocator_for<std::uint32_t>()), zone_live_(ctx.allocator_for<std::uint8_t>()),
+          zone_applied_(ctx.allocator_for<std::uint8_t>()), zone_mask_(ctx.allocator_for<std::uint8_t>()),
+          zone_active_mask_(ctx.allocator_for<std::uint8_t>()) {}
 
     static result<tissue_model> create(const tissue_setup& setup, const context& ctx = default_context());
 
     std::size_t muscle_count() const noexcept { return muscles_.size(); }
+    std::size_t pseudo_muscle_count() const noexcept { return pseudo_.size(); }
+    /// Muscles and pseudo-muscles: the range of set_activation.
+    std::size_t actuator_count() const noexcept { return activation_.size(); }
     const muscle& muscle_at(std::size_t m) const noexcept { return muscles_[m]; }
     /// The skin vertices bound to muscle m.
     const muscle_binding* bindings_of(std::size_t m) const noexcept {
@@ -20828,8 +21474,9 @@ public:
 
     /// Activation of muscle m in [0, 1].
     status set_activation(std::size_t m, float a) noexcept {
-        if (m >= muscles_.size())
-            return status::error(errc::invalid_argument, "muscle %zu is out of range (there are %zu)", m, muscles_.size());
+        if (m >= activation_.size())
+            return status::error(errc::invalid_argument, "muscle %zu is out of range (there are %zu, pseudo-muscles included)",
+                                 m, activation_.size());
         if (!(a >= 0.0f && a <= 1.0f))
             return status::error(errc::invalid_argument, "muscle %zu activation %g must be in [0, 1]", m, double(a));
         activation_[m] = a;
@@ -20867,6 +21514,7 @@ public:
                 }
             });
         }
+        for (std::uint32_t v : driven_) vertex_displacement_[v] = glm::vec3(0.0f);
         for (std::size_t k = 0; k < bound_vertices_.size(); ++k) {
             glm::vec3 sum(0.0f);
             float w = 0.0f;
@@ -20875,8 +21523,25 @@ public:
                 sum += bindings_[b].weight * displacement_[b];
                 w += bindings_[b].weight;
             }
-            membrane_.set_muscle_displacement(bound_vertices_[k], w > 1.0f ? sum / w : sum);
+            vertex_displacement_[bound_vertices_[k]] = w > 1.0f ? sum / w : sum;
         }
+        const vector<glm::vec3>& rest = membrane_.rest_positions();
+        for (std::size_t k = 0; k < pseudo_.size(); ++k) {
+            const float a = activation_[muscles_.size() + k];
+            if (a == 0.0f) continue;
+            const pseudo_muscle_desc& p = pseudo_[k];
+            const glm::dvec3 axis = glm::length(p.axis) > 0.0f ? glm::normalize(glm::dvec3(p.axis)) : glm::dvec3(1, 0, 0);
+            for (std::uint32_t j = pseudo_start_[k]; j < pseudo_start_[k + 1]; ++j) {
+                const std::uint32_t v = pseudo_vertices_[j];
+                const double aw = double(a) * double(pseudo_weights_[j]);
+                const glm::dvec3 r = glm::dvec3(rest[v]) - glm::dvec3(p.pivot);
+                // Rodrigues' rotation of r by aw * angle about axis.
+                const double th = aw * double(p.angle), c = std::cos(th), sn = std::sin(th);
+                const glm::dvec3 rr = r * c + glm::cross(axis, r) * sn + axis * (glm::dot(axis, r) * (1.0 - c));
+                vertex_displacement_[v] += glm::vec3(rr - r + glm::dvec3(p.translation) * aw);
+            }
+        }
+        for (std::uint32_t v : driven_) membrane_.set_muscle_displacement(v, vertex_displacement_[v]);
     }
 
     /// One frame of dt seconds (0: quasi-static).
@@ -20885,11 +21550,32 @@ public:
             return status::error(errc::invalid_argument,
                                  "tissue time step %g s must be 0 (quasi-static) or in [1e-6, 10]", double(dt));
         apply_muscles();
-        return membrane_.step(dt);
+        if (zones_) open_zones();
+        PELT_TRY(membrane_.step(dt));
+        if (zones_) close_settled_zones();
+        return status::success();
     }
 
     /// Everything back at rest (activations kept).
-    void reset() noexcept { membrane_.reset(); }
+    void reset() noexcept {
+        membrane_.reset();
+        if (zones_) {
+            std::fill(zone_live_.begin(), zone_live_.end(), std::uint8_t(0));
+            rebuild_zone_masks();
+        }
+    }
+
+    /// Influence zones (tissue_setup::zone_radius > 0).
+    bool has_zones() const noexcept { return zones_; }
+    /// The skin vertices of actuator m's zone, ascending (none without zones).
+    const std::uint32_t* zone_of(std::size_t m) const noexcept {
+        return zones_ ? zone_vertices_.data() + zone_start_[m] : nullptr;
+    }
+    std::size_t zone_size(std::size_t m) const noexcept { return zones_ ? zone_start_[m + 1] - zone_start_[m] : 0; }
+    /// Whether actuator m's zone is solved now (active, or released and not yet at rest).
+    bool zone_live(std::size_t m) const noexcept { return zones_ && zone_live_[m] == 1; }
+    /// Skin vertices the last step solved (every free vertex without zones).
+    std::size_t solved_vertex_count() const noexcept { return membrane_.solved_count(); }
 
     const skin_membrane& membrane() const noexcept { return membrane_; }
     skin_membrane& membrane() noexcept { return membrane_; }
@@ -20910,6 +21596,72 @@ private:
     vector<std::uint32_t> bound_vertices_;
     vector<float> activation_;
     action_unit_map aus_;
+    vector<pseudo_muscle_desc> pseudo_;               // names not copied
+    vector<std::uint32_t> pseudo_start_, pseudo_vertices_;
+    vector<float> pseudo_weights_;
+    vector<std::uint32_t> driven_;                    // bound or pseudo-driven vertices, ascending
+    vector<glm::vec3> vertex_displacement_;           // per skin vertex, this frame
+    bool zones_ = false;
+    float zone_rest_tolerance_ = 0.0f;
+    vector<std::uint32_t> zone_start_, zone_vertices_;  // per actuator (CSR)
+    vector<std::uint8_t> zone_live_;     // per actuator: 1 solved now, 2 closing (inside close_settled_zones)
+    vector<std::uint8_t> zone_applied_;  // per actuator: live | active << 1 when the masks were built
+    vector<std::uint8_t> zone_mask_, zone_active_mask_;  // per vertex: in a live zone / in an active actuator's zone
+
+    // Live zones: every active actuator's, and released ones not yet at rest.
+    void open_zones() noexcept {
+        bool changed = false;
+        for (std::size_t m = 0; m < activation_.size(); ++m) {
+            if (activation_[m] > 0.0f) zone_live_[m] = 1;
+            const std::uint8_t applied = std::uint8_t(zone_live_[m] == 1 ? 1 : 0) | std::uint8_t(activation_[m] > 0.0f ? 2 : 0);
+            if (applied != zone_applied_[m]) changed = true;
+        }
+        if (changed) rebuild_zone_masks();
+    }
+    void rebuild_zone_masks() noexcept {
+        std::fill(zone_mask_.begin(), zone_mask_.end(), std::uint8_t(0));
+        std::fill(zone_active_mask_.begin(), zone_active_mask_.end(), std::uint8_t(0));
+        for (std::size_t m = 0; m < activation_.size(); ++m) {
+            const std::uint8_t live = zone_live_[m] == 1 ? 1 : 0;
+            zone_applied_[m] = live | std::uint8_t(activation_[m] > 0.0f ? 2 : 0);
+            if (!live) continue;
+            const bool active = activation_[m] > 0.0f;
+            for (std::uint32_t j = zone_start_[m]; j < zone_start_[m + 1]; ++j) {
+                zone_mask_[zone_vertices_[j]] = 1;
+                if (active) zone_active_mask_[zone_vertices_[j]] = 1;
+            }
+        }
+        membrane_.solve_only(zone_mask_.data());
+    }
+    // A released zone whose skin (outside the active zones) is back at rest
+    // within the tolerance stops being solved, and that skin is put at rest.
+    void close_settled_zones() noexcept {
+        const vector<glm::vec3>& x = membrane_.positions();
+        const vector<glm::vec3>& r = membrane_.rest_positions();
+        const float tol2 = zone_rest_tolerance_ * zone_rest_tolerance_;
+        bool closed = false;
+        for (std::size_t m = 0; m < activation_.size(); ++m) {
+            if (!zone_live_[m] || activation_[m] > 0.0f) continue;
+            bool at_rest = true;
+            for (std::uint32_t j = zone_start_[m]; j < zone_start_[m + 1] && at_rest; ++j) {
+                const std::uint32_t v = zone_vertices_[j];
+                const glm::vec3 d = x[v] - r[v];
+                if (!zone_active_mask_[v] && glm::dot(d, d) > tol2) at_rest = false;
+            }
+            if (!at_rest) continue;
+            zone_live_[m] = 2;  // closing
+            closed = true;
+        }
+        if (!closed) return;
+        rebuild_zone_masks();
+        for (std::size_t m = 0; m < activation_.size(); ++m) {
+            if (zone_live_[m] != 2) continue;
+            zone_live_[m] = 0;
+            for (std::uint32_t j = zone_start_[m]; j < zone_start_[m + 1]; ++j)
+                if (!zone_mask_[zone_vertices_[j]]) membrane_.put_at_rest(zone_vertices_[j]);
+        }
+    }
+    status build_zones(float radius, const context& ctx);
 };
 
 inline result<tissue_model> tissue_model::create(const tissue_setup& setup, const context& ctx) {
@@ -20940,7 +21692,7 @@ inline result<tissue_model> tissue_model::create(const tissue_setup& setup, cons
         }
         t.muscles_.push_back(std::move(*mu));
         PELT_TRY(t.muscles_.back().bind_skin(one, setup.skin.positions));
-        if (one.empty())
+        if (one.empty() && !setup.allow_unbound_muscles)
             return status::error(errc::invalid_argument,
                                  "muscle %zu (%s) binds no skin vertex: none lies within its influence radius %g and "
                                  "depth %g of the patch",
@@ -20952,7 +21704,40 @@ inline result<tissue_model> tissue_model::create(const tissue_setup& setup, cons
         t.muscle_binding_start_.push_back(static_cast<std::uint32_t>(t.bindings_.size()));
     }
     t.displacement_.assign(t.bindings_.size(), glm::vec3(0.0f));
-    t.activation_.assign(setup.muscle_count, 0.0f);
+    if (setup.pseudo_muscle_count > 0 && setup.pseudo_muscles == nullptr)
+        return status::error(errc::invalid_argument, "%zu pseudo-muscles announced, array is null", setup.pseudo_muscle_count);
+    if (setup.pseudo_muscle_count > 256)
+        return status::error(errc::invalid_argument, "%zu pseudo-muscles, at most 256", setup.pseudo_muscle_count);
+    t.pseudo_start_.push_back(0);
+    for (std::size_t k = 0; k < setup.pseudo_muscle_count; ++k) {
+        const pseudo_muscle_desc& p = setup.pseudo_muscles[k];
+        const char* nm = p.name ? p.name : "";
+        if (p.count == 0 || p.vertices == nullptr)
+            return status::error(errc::invalid_argument, "pseudo-muscle %zu (%s) moves no vertex", k, nm);
+        if (!detail::finite3(p.pivot) || !detail::finite3(p.axis) || !detail::finite3(p.translation) ||
+            !std::isfinite(p.angle) || std::fabs(p.angle) > 3.1415927f)
+            return status::error(errc::invalid_argument,
+                                 "pseudo-muscle %zu (%s): pivot, axis and translation must be finite and |angle| <= pi", k, nm);
+        if (p.angle != 0.0f && !(glm::length(p.axis) > 0.0f))
+            return status::error(errc::degenerate_input, "pseudo-muscle %zu (%s) rotates about a zero axis", k, nm);
+        for (std::size_t i = 0; i < p.count; ++i) {
+            if (p.vertices[i] >= n)
+                return status::error(errc::invalid_argument, "pseudo-muscle %zu (%s) vertex %u is out of range (%zu)", k,
+                                     nm, p.vertices[i], n);
+            const float w = p.weights ? p.weights[i] : 1.0f;
+            if (!(w > 0.0f && w <= 1.0f))
+                return status::error(errc::invalid_argument, "pseudo-muscle %zu (%s) weight %g must be in (0, 1]", k, nm,
+                                     double(w));
+            t.pseudo_vertices_.push_back(p.vertices[i]);
+            t.pseudo_weights_.push_back(w);
+        }
+        t.pseudo_.push_back(p);
+        t.pseudo_.back().vertices = nullptr;  // copied above; the caller's arrays may go
+        t.pseudo_.back().weights = nullptr;
+        t.pseudo_.back().name = nullptr;
+        t.pseudo_start_.push_back(static_cast<std::uint32_t>(t.pseudo_vertices_.size()));
+    }
+    t.activation_.assign(setup.muscle_count + setup.pseudo_muscle_count, 0.0f);
 
     // Vertex -> bindings (muscle order within a vertex), and attachment weights.
     vector<std::uint32_t> count = ctx.make_vector<std::uint32_t>(n, 0u);
@@ -20975,22 +21760,99 @@ inline result<tissue_model> tissue_model::create(const tissue_setup& setup, cons
     }
     vector<float> weight = ctx.make_vector<float>(n, 0.0f);
     for (const muscle_binding& b : t.bindings_) weight[b.vertex] += b.weight;
+    for (std::size_t j = 0; j < t.pseudo_vertices_.size(); ++j) weight[t.pseudo_vertices_[j]] += t.pseudo_weights_[j];
+    for (std::size_t i = 0; i < n; ++i)
+        if (weight[i] > 0.0f) t.driven_.push_back(static_cast<std::uint32_t>(i));
+    t.vertex_displacement_.assign(n, glm::vec3(0.0f));
     for (float& w : weight) w = w > 1.0f ? 1.0f : w;
     PELT_TRY(t.membrane_.set_attachment_weights(weight.data(), n));
+    if (!(setup.zone_radius >= 0.0f && setup.zone_radius < 1e6f) ||
+        !(setup.zone_rest_tolerance > 0.0f && setup.zone_rest_tolerance < 1e6f))
+        return status::error(errc::invalid_argument,
+                             "tissue zone radius %g must be >= 0 (0: no zones) and the zone rest tolerance %g > 0, both "
+                             "finite",
+                             double(setup.zone_radius), double(setup.zone_rest_tolerance));
+    if (setup.zone_radius > 0.0f) {
+        t.zone_rest_tolerance_ = setup.zone_rest_tolerance;
+        PELT_TRY(t.build_zones(setup.zone_radius, ctx));
+    }
 
     // Action units.
     if (setup.action_units || setup.action_unit_count > 0) {
-        auto a = action_unit_map::make(setup.action_units, setup.action_unit_count, setup.muscle_count, ctx);
+        auto a = action_unit_map::make(setup.action_units, setup.action_unit_count, t.activation_.size(), ctx);
         if (!a) return a.error();
         t.aus_ = std::move(*a);
     } else {
         vector<const char*> names = ctx.make_vector<const char*>();
         for (std::size_t m = 0; m < setup.muscle_count; ++m) names.push_back(setup.muscles[m].name);
+        for (std::size_t k = 0; k < setup.pseudo_muscle_count; ++k) names.push_back(setup.pseudo_muscles[k].name);
         auto a = action_unit_map::from_names(names.data(), names.size(), ctx);
         if (!a) return a.error();
         t.aus_ = std::move(*a);
     }
     return t;
+}
+
+// One Dijkstra per actuator from the vertices it drives over the membrane's
+// springs, cut at `radius`.
+inline status tissue_model::build_zones(float radius, const context& ctx) {
+    const std::size_t n = membrane_.vertex_count(), na = activation_.size();
+    vector<float> dist = ctx.make_vector<float>(n, std::numeric_limits<float>::infinity());
+    vector<std::uint32_t> touched = ctx.make_vector<std::uint32_t>();
+    struct item {
+        float d;
+        std::uint32_t v;
+        bool operator<(const item& o) const noexcept { return d > o.d || (d == o.d && v > o.v); }  // min-heap
+    };
+    vector<item> heap = ctx.make_vector<item>();
+    zone_start_.assign(1, 0u);
+    for (std::size_t m = 0; m < na; ++m) {
+        touched.clear();
+        heap.clear();
+        auto seed = [&](std::uint32_t v) {
+            if (dist[v] == 0.0f) return;
+            if (dist[v] == std::numeric_limits<float>::infinity()) touched.push_back(v);
+            dist[v] = 0.0f;
+            heap.push_back({0.0f, v});
+            std::push_heap(heap.begin(), heap.end());
+        };
+        if (m < muscles_.size()) {
+            for (std::uint32_t b = muscle_binding_start_[m]; b < muscle_binding_start_[m + 1]; ++b) seed(bindings_[b].vertex);
+        } else {
+            const std::size_t k = m - muscles_.size();
+            for (std::uint32_t j = pseudo_start_[k]; j < pseudo_start_[k + 1]; ++j) seed(pseudo_vertices_[j]);
+        }
+        while (!heap.empty()) {
+            std::pop_heap(heap.begin(), heap.end());
+            const item it = heap.back();
+            heap.pop_back();
+            if (it.d > dist[it.v]) continue;
+            for (std::uint32_t k = 0; k < membrane_.neighbour_count(it.v); ++k) {
+                const std::uint32_t o = membrane_.neighbour(it.v, k);
+                const float d = it.d + membrane_.neighbour_rest_length(it.v, k);
+                if (d > radius || !(d < dist[o])) continue;
+                if (dist[o] == std::numeric_limits<float>::infinity()) touched.push_back(o);
+                dist[o] = d;
+                heap.push_back({d, o});
+                std::push_heap(heap.begin(), heap.end());
+            }
+        }
+        std::sort(touched.begin(), touched.end());
+        for (std::uint32_t v : touched) {
+            zone_vertices_.push_back(v);
+            dist[v] = std::numeric_limits<float>::infinity();
+        }
+        if (zone_vertices_.size() >= 0xFFFFFFFFu)
+            return status::error(errc::out_of_memory, "tissue zones hold more than 2^32 vertices: lower zone_radius");
+        zone_start_.push_back(static_cast<std::uint32_t>(zone_vertices_.size()));
+    }
+    zone_live_.assign(na, std::uint8_t(0));
+    zone_applied_.assign(na, std::uint8_t(0));
+    zone_mask_.assign(n, std::uint8_t(0));
+    zone_active_mask_.assign(n, std::uint8_t(0));
+    zones_ = true;
+    membrane_.solve_only(zone_mask_.data());
+    return status::success();
 }
 
 PELT_NAMESPACE_END
@@ -21047,14 +21909,15 @@ PELT_NAMESPACE_END
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <utility>
 
 PELT_NAMESPACE_BEGIN
 
 /// Stages in enum order; grow_creature runs face right after lips.
-enum class creature_stage : std::uint8_t { skin = 0, fit, lips, fur, wrinkles, face };
-constexpr std::size_t creature_stage_count = 6;
+enum class creature_stage : std::uint8_t { skin = 0, fit, lips, fur, wrinkles, face, tissue };
+constexpr std::size_t creature_stage_count = 7;
 
 constexpr const char* creature_stage_name(creature_stage s) noexcept {
     switch (s) {
@@ -21064,6 +21927,7 @@ constexpr const char* creature_stage_name(creature_stage s) noexcept {
         case creature_stage::fur: return "fur";
         case creature_stage::wrinkles: return "wrinkles";
         case creature_stage::face: return "eyes and mouth";
+        case creature_stage::tissue: return "tissue";
     }
     return "unknown";
 }
@@ -21125,6 +21989,19 @@ struct creature_options {
     face_wrinkle_options wrinkle;
     /// The base colour under the wrinkles, by region (its raster size follows wrinkle.texture_size).
     skin_color_options skin_color;
+    /// The tissue model (needs patch muscles, anatomy::muscles): Wu's skin
+    /// over the muscles and the region pseudo-muscles (jaw, eyelids, nose
+    /// wings, lower lip).
+    bool tissue = true;
+    membrane_params membrane;
+    float jaw_open_angle = 0.30f;      ///< radians at AU27 (AU26 opens 0.6 of it)
+    /// Influence zones (tissue_setup::zone_radius, anatomy units): a frame
+    /// solves only the skin this close to active muscles. 0 (the default):
+    /// the whole skin. With the paper's connective tissue (8000 N/m^3) the
+    /// membrane carries deformation far past any zone, so zones trade
+    /// accuracy for time (see pelt_creature_bench).
+    float tissue_zone_radius = 0.0f;
+    std::uint32_t settle_steps = 40;   ///< quasi-static steps of action_unit_displacement()
     /// Called before (finished false) and after (finished true) every stage
     /// grow_creature runs; not called for stages switched off or on failure.
     void (*on_stage)(void* user, creature_stage stage, bool finished, const creature& c) = nullptr;
@@ -21170,6 +22047,7 @@ struct creature_report {
     std::size_t fur_layers = 0, fins = 0;
     bool eyes_found = false;
     std::size_t furrows = 0, furrows_dropped = 0;
+    std::size_t muscles = 0, pseudo_muscles = 0, bound_vertices = 0;
     bool ran[creature_stage_count] = {};
     double seconds[creature_stage_count] = {};
     double total_seconds = 0.0;
@@ -21198,15 +22076,135 @@ struct creature {
     mesh mouth_cavity, teeth, tongue;
     face_furrow_layout furrows;
     wrinkle_runtime wrinkles;  ///< set action units and age, update(), read color()
+    bool has_tissue = false;
+    tissue_model tissue;       ///< muscles + pseudo-muscles under Wu's skin
+    vector<std::uint32_t> lip_anchor;  ///< per lip tube vertex: the skin vertex it follows
+    vector<glm::vec3> lip_positions;   ///< the lip tube, deformed (after update())
+    sphere eyes[2] = {};               ///< the eyeballs the lids slide over (radius 0: none)
+    vector<std::uint32_t> eye_vertices[2];  ///< skin vertices that may touch them
+    std::uint32_t settle_steps = 40;
     creature_report report;
 
     explicit creature(const context& ctx = default_context())
         : skin(ctx), region_names(ctx.allocator_for<name_string>()), lips(ctx), shells(ctx), fur(ctx), fins(ctx),
           fin_texture(ctx), eye_l(ctx), eye_r(ctx), eye_texture(ctx), mouth_cavity(ctx), teeth(ctx), tongue(ctx),
-          furrows(ctx), wrinkles(ctx), report(ctx) {}
+          furrows(ctx), wrinkles(ctx), tissue(ctx), lip_anchor(ctx.allocator_for<std::uint32_t>()),
+          lip_positions(ctx.allocator_for<glm::vec3>()),
+          eye_vertices{vector<std::uint32_t>(ctx.allocator_for<std::uint32_t>()),
+                       vector<std::uint32_t>(ctx.allocator_for<std::uint32_t>())},
+          report(ctx) {}
 
     region_id find_region(const char* name) const noexcept {
         return find_region_name(region_names.data(), region_names.size(), name);
+    }
+
+    /// Set a FACS action unit's intensity in [0, 1] on the tissue model and
+    /// the wrinkle runtime. An unknown action unit or an intensity outside
+    /// [0, 1] is an error and changes nothing. The face moves at update().
+    status set_action_unit(int au, float intensity) noexcept {
+        if (!action_unit_name(au))
+            return status::error(errc::invalid_argument, "unknown action unit AU%d: see pelt::facs_action_units()", au);
+        if (!(intensity >= 0.0f && intensity <= 1.0f))
+            return status::error(errc::invalid_argument, "AU%d intensity %g must be in [0, 1]", au, double(intensity));
+        if (has_tissue) PELT_TRY(tissue.set_action_unit(au, intensity));
+        if (has_wrinkles) PELT_TRY(wrinkles.set_action_unit(au, intensity));
+        return status::success();
+    }
+
+    /// One frame of dt seconds (0: quasi-static): the tissue model steps, the
+    /// lips follow the skin, the wrinkle runtime redraws (by strain when its
+    /// drive is wrinkle_drive::strain). A bad dt is an error and changes nothing.
+    status update(float dt) noexcept {
+        if (!std::isfinite(dt) || dt < 0.0f || dt > 10.0f || (dt > 0.0f && dt < 1e-6f))
+            return status::error(errc::invalid_argument, "frame time %g s must be 0 (quasi-static) or in [1e-6, 10]",
+                                 double(dt));
+        if (has_tissue) {
+            PELT_TRY(tissue.step(dt));
+            for (int e = 0; e < 2; ++e)
+                if (eyes[e].radius > 0.0f)
+                    tissue.membrane().keep_outside_sphere(eyes[e].center, eyes[e].radius * 1.0005f, eye_vertices[e].data(),
+                                                          eye_vertices[e].size());
+            follow_lips();
+        }
+        if (has_wrinkles) {
+            if (has_tissue)
+                PELT_TRY(wrinkles.update(dt, tissue.positions()));
+            else
+                PELT_TRY(wrinkles.update(dt));
+        }
+        return status::success();
+    }
+
+    /// The skin as the tissue model has it now (the rest skin without one).
+    /// Fur shells follow it: shell k of vertex i sits at
+    /// skin_positions()[i] + h offsets[i] + h^2 droops[i].
+    vec3_view skin_positions() const noexcept {
+        if (has_tissue) return tissue.positions();
+        return skin.positions.empty() ? vec3_view() : *vec3_view::make(skin.positions.data(), skin.positions.size());
+    }
+
+    /// For morph targets: the tissue model's skin displacement (deformed
+    /// minus rest, one per skin vertex) for action unit `au` alone at full
+    /// intensity, after settle_steps quasi-static steps from rest. Call it
+    /// after grow_creature, once per action unit:
+    ///
+    ///     pelt::vector<glm::vec3> d = ctx.make_vector<glm::vec3>();
+    ///     status s = c.action_unit_displacement(d, 12);  // AU12, lip corner puller
+    ///
+    /// The creature's own action units are kept; its tissue is left at rest
+    /// (call update() to move it again). Unknown action units are an error.
+    status action_unit_displacement(vector<glm::vec3>& out, int au) {
+        if (!action_unit_name(au))
+            return status::error(errc::invalid_argument, "unknown action unit AU%d: see pelt::facs_action_units()", au);
+        if (!has_tissue) return status::error(errc::unsupported, "the creature has no tissue model (no patch muscles)");
+        const std::size_t n = tissue.actuator_count();
+        vector<float> saved = vector<float>(n, 0.0f, lip_anchor.get_allocator());
+        for (std::size_t m = 0; m < n; ++m) saved[m] = tissue.activation(m);
+        vector<float> saved_aus = vector<float>(lip_anchor.get_allocator());
+        std::size_t known = 0;
+        const action_unit_info* info = facs_action_units(&known);
+        for (std::size_t k = 0; k < known; ++k) saved_aus.push_back(tissue.action_units().intensity(info[k].number));
+        for (std::size_t m = 0; m < n; ++m) (void)tissue.set_activation(m, 0.0f);
+        for (std::size_t k = 0; k < known; ++k) (void)tissue.set_action_unit(info[k].number, 0.0f);
+        (void)tissue.set_action_unit(au, 1.0f);
+        tissue.reset();
+        status s = status::success();
+        for (std::uint32_t k = 0; k < settle_steps && s.ok(); ++k) {
+            s = tissue.step(0.0f);
+            for (int e = 0; e < 2; ++e)
+                if (eyes[e].radius > 0.0f)
+                    tissue.membrane().keep_outside_sphere(eyes[e].center, eyes[e].radius * 1.0005f, eye_vertices[e].data(),
+                                                          eye_vertices[e].size());
+        }
+        const vector<glm::vec3>& x = tissue.membrane().positions();
+        const vector<glm::vec3>& r = tissue.membrane().rest_positions();
+        if (s.ok()) {
+            out.resize(x.size());
+            for (std::size_t i = 0; i < x.size(); ++i) out[i] = x[i] - r[i];
+        }
+        for (std::size_t k = 0; k < known; ++k) (void)tissue.set_action_unit(info[k].number, saved_aus[k]);
+        for (std::size_t m = 0; m < n; ++m) (void)tissue.set_activation(m, saved[m]);
+        tissue.reset();
+        follow_lips();
+        return s;
+    }
+
+    /// Settle the tissue at the current action units: `steps` quasi-static
+    /// updates (0: settle_steps).
+    status settle(std::uint32_t steps = 0) noexcept {
+        if (steps == 0) steps = settle_steps;
+        for (std::uint32_t k = 0; k < steps; ++k) PELT_TRY(update(0.0f));
+        return status::success();
+    }
+
+private:
+    void follow_lips() noexcept {
+        if (!has_lips || !has_tissue || lip_anchor.size() != lips.tube.positions.size()) return;
+        const vector<glm::vec3>& x = tissue.membrane().positions();
+        const vector<glm::vec3>& r = tissue.membrane().rest_positions();
+        lip_positions.resize(lips.tube.positions.size());
+        for (std::size_t i = 0; i < lip_anchor.size(); ++i)
+            lip_positions[i] = lips.tube.positions[i] + (x[lip_anchor[i]] - r[lip_anchor[i]]);
     }
 };
 
@@ -21469,15 +22467,58 @@ inline status grow_creature_face(creature& c, const anatomy& a, const creature_o
     return status::success();
 }
 
+namespace detail {
+
+// Wu's potential wrinkle lines: every linear patch muscle that an action
+// unit drives gets furrows along two u-lines (across its fibres, where its
+// contraction folds the skin), bound to those action units. The region
+// layout already draws the lines of the eyes, nose and mouth corners; the
+// muscle lines add the cheeks, muzzle, lips and brow.
+inline status creature_muscle_furrows(face_furrow_layout& layout, const mesh& skin, const anatomy& a,
+                                      const context& ctx) {
+    std::size_t rows = 0;
+    const facs_muscle_row* t = facs_muscle_table(&rows);
+    vector<glm::vec3> line = ctx.make_vector<glm::vec3>();
+    const std::size_t first = layout.furrows.size();
+    for (const muscle_sheet& m : a.muscles) {
+        if (m.closed_v) continue;  // ring muscles: their u-lines are rings around the opening (the region layout's)
+        face_furrow f;
+        for (std::size_t k = 0; k < rows && f.au_count < max_furrow_action_units; ++k)
+            if (detail::muscle_name_matches(m.name.c_str(), t[k].muscle)) {
+                f.aus[f.au_count] = t[k].au;
+                f.au_weights[f.au_count] = t[k].weight;
+                ++f.au_count;
+            }
+        if (f.au_count == 0) continue;
+        PELT_TRY(potential_wrinkle_lines(line, m, 2, 5, 0.35f, 0.65f, ctx));
+        for (std::uint32_t l = 0; l < 2; ++l) {
+            face_furrow g = f;
+            std::snprintf(g.name, sizeof(g.name), "%.26s.%u", m.name.c_str(), l);
+            g.first = layout.points.size();
+            g.count = 5;
+            for (std::uint32_t k = 0; k < 5; ++k) layout.points.push_back(line[l * 5 + k]);
+            g.depth = 0.7f;
+            g.band = 0.014f;
+            layout.furrows.push_back(g);
+        }
+    }
+    if (layout.furrows.size() == first) return status::success();
+    return map_face_furrows(layout, skin);
+}
+
+}  // namespace detail
+
 /// Stage 5: the furrow layout and the wrinkle runtime (neutral, not aged).
 /// A skin without UVs or without both eye regions gets none (has_wrinkles
 /// false, not an error).
-inline status grow_creature_wrinkles(creature& c, const creature_options& o, const context& ctx = default_context()) {
+inline status grow_creature_wrinkles(creature& c, const anatomy& a, const creature_options& o,
+                                     const context& ctx = default_context()) {
     c.has_wrinkles = false;
     c.report.furrows = c.report.furrows_dropped = 0;
     if (c.skin.uvs.size() != c.skin.vertex_count()) return status::success();
     face_furrow_layout layout(ctx);
     status s = layout_face_furrows_from_regions(layout, c.skin, c.region_names.data(), c.region_names.size());
+    if (s.ok() && !layout.furrows.empty()) s = detail::creature_muscle_furrows(layout, c.skin, a, ctx);
     if (!s.ok()) return detail::creature_stage_error(creature_stage::wrinkles, s);
     if (layout.furrows.empty()) return status::success();
     // The base colour by region, for the emboss to act on.
@@ -21495,6 +22536,396 @@ inline status grow_creature_wrinkles(creature& c, const creature_options& o, con
     c.has_wrinkles = true;
     c.report.furrows = c.furrows.kept_count();
     c.report.furrows_dropped = c.furrows.dropped;
+    return status::success();
+}
+
+
+namespace detail {
+
+inline double creature_smoothstep(double e0, double e1, double x) noexcept {
+    double t = (x - e0) / (e1 - e0);
+    t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+    return t * t * (3.0 - 2.0 * t);
+}
+
+// The pseudo-muscles' vertex lists, kept until the tissue model copied them.
+struct creature_pseudo {
+    vector<std::uint32_t> vertices;
+    vector<float> weights;
+    pseudo_muscle_desc desc;
+    explicit creature_pseudo(const context& ctx)
+        : vertices(ctx.allocator_for<std::uint32_t>()), weights(ctx.allocator_for<float>()) {}
+    void add(std::uint32_t v, double w) {
+        if (w < 1e-3) return;
+        vertices.push_back(v);
+        weights.push_back(static_cast<float>(w > 1.0 ? 1.0 : w));
+    }
+};
+
+// The boundary loop of a region with the most of its vertices (empty: none).
+inline status creature_region_loop(vector<std::uint32_t>& out, const creature& c, const char* region, const context& ctx) {
+    out.clear();
+    const region_id id = c.find_region(region);
+    if (id == no_region || c.skin.regions.size() != c.skin.vertex_count()) return status::success();
+    boundary_loops loops(ctx);
+    PELT_TRY(find_region_loops(loops, c.skin, id, ctx));
+    std::size_t best = loops.size(), best_count = 0;
+    for (std::size_t l = 0; l < loops.size(); ++l) {
+        std::size_t hits = 0;
+        for (std::size_t k = 0; k < loops.loop_size(l); ++k) hits += c.skin.regions[loops.loop(l)[k]] == id;
+        if (hits > best_count) {
+            best = l;
+            best_count = hits;
+        }
+    }
+    if (best < loops.size()) out.assign(loops.loop(best), loops.loop(best) + loops.loop_size(best));
+    return status::success();
+}
+
+// Eyelids: the skin above (below) the eye opening turns about the eyeball's
+// centre, each meridian by the angle that brings its rim to the closing line.
+inline status creature_eyelids(vector<creature_pseudo>& out, const creature& c, const anatomy& a, int side,
+                               const context& ctx) {
+    const char* region = side > 0 ? "eye.L" : "eye.R";
+    const std::size_t part = find_part(a, side > 0 ? "organ.eye.L" : "organ.eye.R");
+    if (part == no_part || a.parts[part].spheres.empty()) return status::success();
+    const sphere eye = a.parts[part].spheres[0];
+    vector<std::uint32_t> loop = ctx.make_vector<std::uint32_t>();
+    PELT_TRY(creature_region_loop(loop, c, region, ctx));
+    if (loop.size() < 6) return status::success();
+    const glm::dvec3 ctr(eye.center);
+    glm::dvec3 mid(0.0);
+    for (std::uint32_t v : loop) mid += glm::dvec3(c.skin.positions[v]);
+    mid /= double(loop.size());
+    const glm::dvec3 g = glm::normalize(mid - ctr);
+    const glm::dvec3 up0(0, 1, 0);
+    const glm::dvec3 e_up = glm::normalize(up0 - g * glm::dot(up0, g));
+    const glm::dvec3 axis = glm::normalize(glm::cross(e_up, g));  // +angle turns e_up toward g: the upper lid closes
+    auto coords = [&](const glm::dvec3& x, double& elev, double& lat) {
+        const glm::dvec3 r = x - ctr;
+        elev = std::atan2(glm::dot(r, e_up), glm::dot(r, g));
+        lat = std::atan2(glm::dot(r, axis), glm::dot(r, g));
+    };
+    // The rim's elevation by lateral angle, upper and lower.
+    constexpr int bins = 24;
+    double up_rim[bins], low_rim[bins];
+    bool has_up[bins] = {}, has_low[bins] = {};
+    double lat_min = 1e9, lat_max = -1e9;
+    for (std::uint32_t v : loop) {
+        double el, la;
+        coords(glm::dvec3(c.skin.positions[v]), el, la);
+        lat_min = std::min(lat_min, la);
+        lat_max = std::max(lat_max, la);
+    }
+    if (!(lat_max > lat_min)) return status::success();
+    auto bin_of = [&](double la) {
+        int b = int((la - lat_min) / (lat_max - lat_min) * bins);
+        return b < 0 ? 0 : (b >= bins ? bins - 1 : b);
+    };
+    double el_sum = 0.0;
+    for (std::uint32_t v : loop) {
+        double el, la;
+        coords(glm::dvec3(c.skin.positions[v]), el, la);
+        el_sum += el;
+    }
+    const double meet = el_sum / double(loop.size()) - 0.1;  // the closing line, a little below the middle
+    for (std::uint32_t v : loop) {
+        double el, la;
+        coords(glm::dvec3(c.skin.positions[v]), el, la);
+        const int b = bin_of(la);
+        if (el >= meet) {
+            if (!has_up[b] || el > up_rim[b]) up_rim[b] = el;
+            has_up[b] = true;
+        } else {
+            if (!has_low[b] || el < low_rim[b]) low_rim[b] = el;
+            has_low[b] = true;
+        }
+    }
+    for (int pass = 0; pass < bins; ++pass)  // fill empty bins from their neighbours
+        for (int b = 0; b < bins; ++b) {
+            if (!has_up[b]) {
+                if (b > 0 && has_up[b - 1]) { up_rim[b] = up_rim[b - 1]; has_up[b] = true; }
+                else if (b + 1 < bins && has_up[b + 1]) { up_rim[b] = up_rim[b + 1]; has_up[b] = true; }
+            }
+            if (!has_low[b]) {
+                if (b > 0 && has_low[b - 1]) { low_rim[b] = low_rim[b - 1]; has_low[b] = true; }
+                else if (b + 1 < bins && has_low[b + 1]) { low_rim[b] = low_rim[b + 1]; has_low[b] = true; }
+            }
+        }
+    double up_max = 0.0, low_max = 0.0;
+    for (int b = 0; b < bins; ++b) {
+        if (has_up[b]) up_max = std::max(up_max, up_rim[b] - meet);
+        if (has_low[b]) low_max = std::max(low_max, meet - low_rim[b]);
+    }
+    if (!(up_max > 0.0) || !(low_max > 0.0)) return status::success();
+    creature_pseudo upper(ctx), lower(ctx);
+    const double reach = 2.4 * double(eye.radius), fade = 0.5;  // radians above the rim over which the turn fades
+    const double lat_pad = 0.25 * (lat_max - lat_min);
+    for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) {
+        const glm::dvec3 x(c.skin.positions[v]);
+        if (glm::length(x - ctr) > reach || glm::dot(x - ctr, g) <= 0.0) continue;
+        double el, la;
+        coords(x, el, la);
+        const double lat_w = creature_smoothstep(lat_min - lat_pad, lat_min, la) *
+                             (1.0 - creature_smoothstep(lat_max, lat_max + lat_pad, la));
+        if (lat_w <= 0.0) continue;
+        const int b = bin_of(la);
+        if (el >= meet && has_up[b]) {
+            const double over = el - up_rim[b];
+            const double w = (up_rim[b] - meet) / up_max * (1.0 - creature_smoothstep(0.0, fade, over)) * lat_w;
+            upper.add(std::uint32_t(v), w);
+        } else if (el < meet && has_low[b]) {
+            const double under = low_rim[b] - el;
+            const double w = (meet - low_rim[b]) / low_max * (1.0 - creature_smoothstep(0.0, fade, under)) * lat_w;
+            lower.add(std::uint32_t(v), w);
+        }
+    }
+    upper.desc.name = side > 0 ? "eyelid.upper.L" : "eyelid.upper.R";
+    lower.desc.name = side > 0 ? "eyelid.lower.L" : "eyelid.lower.R";
+    upper.desc.pivot = lower.desc.pivot = glm::vec3(ctr);
+    upper.desc.axis = lower.desc.axis = glm::vec3(axis);
+    upper.desc.angle = static_cast<float>(up_max);
+    lower.desc.angle = -static_cast<float>(low_max);
+    if (!upper.vertices.empty()) out.push_back(std::move(upper));
+    if (!lower.vertices.empty()) out.push_back(std::move(lower));
+    return status::success();
+}
+
+// The jaw: skin below the mouth's line and in front of the joint turns
+// about the joint axis (the mirror plane's normal through the joint).
+inline status creature_jaw(vector<creature_pseudo>& out, const creature& c, const anatomy& a, float angle,
+                           const context& ctx) {
+    vector<std::uint32_t> loop = ctx.make_vector<std::uint32_t>();
+    PELT_TRY(creature_region_loop(loop, c, "mouth", ctx));
+    const std::size_t jaw = find_part(a, "bone.mandible");
+    if (loop.size() < 6 || jaw == no_part || a.parts[jaw].mesh.positions.empty()) return status::success();
+    // The joint: the back end of the mandible, at the mouth's height.
+    glm::dvec3 mid(0.0), front(0.0);
+    double zmax = -1e30;
+    for (std::uint32_t v : loop) {
+        const glm::dvec3 p(c.skin.positions[v]);
+        mid += p;
+        if (p.z > zmax) { zmax = p.z; front = p; }
+    }
+    mid /= double(loop.size());
+    double zmin = 1e30;
+    for (const glm::vec3& p : a.parts[jaw].mesh.positions) zmin = std::min(zmin, double(p.z));
+    const glm::dvec3 lateral = glm::dvec3(a.plane.unit_normal());
+    const glm::dvec3 pivot(0.0, mid.y, zmin);
+    glm::dvec3 fwd = mid - pivot;  // the mouth's line: from the joint through the rim's centre
+    fwd -= lateral * glm::dot(fwd, lateral);
+    fwd = glm::normalize(fwd);
+    const glm::dvec3 down = glm::normalize(glm::cross(lateral, fwd));  // below the mouth's line
+    double gap = 0.0;  // how far the lower lip lies below it
+    for (std::uint32_t v : loop) gap = std::max(gap, glm::dot(glm::dvec3(c.skin.positions[v]) - pivot, down));
+    gap = std::max(gap, 1e-4);
+    creature_pseudo p(ctx);
+    const double len = glm::length(front - pivot);
+    for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) {
+        const glm::dvec3 r = glm::dvec3(c.skin.positions[v]) - pivot;
+        const double h = glm::dot(r, down), f = glm::dot(r, fwd);
+        const double w = creature_smoothstep(0.1 * gap, 0.8 * gap, h) * creature_smoothstep(0.05 * len, 0.35 * len, f);
+        p.add(std::uint32_t(v), w);
+    }
+    p.desc.name = "jaw";
+    p.desc.pivot = glm::vec3(pivot);
+    p.desc.axis = glm::vec3(glm::cross(fwd, down));  // +angle turns fwd toward down: the jaw drops
+    p.desc.angle = angle;
+    if (!p.vertices.empty()) out.push_back(std::move(p));
+    return status::success();
+}
+
+// Nose wings: the skin around the nose opening, each side outward and up.
+inline status creature_nose_wings(vector<creature_pseudo>& out, const creature& c, const anatomy& a, const context& ctx) {
+    vector<std::uint32_t> loop = ctx.make_vector<std::uint32_t>();
+    PELT_TRY(creature_region_loop(loop, c, "nose", ctx));
+    if (loop.size() < 4) return status::success();
+    glm::dvec3 mid(0.0);
+    double r = 0.0;
+    for (std::uint32_t v : loop) mid += glm::dvec3(c.skin.positions[v]);
+    mid /= double(loop.size());
+    for (std::uint32_t v : loop) r = std::max(r, glm::length(glm::dvec3(c.skin.positions[v]) - mid));
+    const glm::vec3 lateral = a.plane.unit_normal();
+    for (int side = -1; side <= 1; side += 2) {
+        creature_pseudo p(ctx);
+        for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) {
+            const glm::dvec3 d = glm::dvec3(c.skin.positions[v]) - mid;
+            const double across = glm::dot(d, glm::dvec3(lateral)) * side;
+            if (across <= 0.0) continue;
+            p.add(std::uint32_t(v), (1.0 - creature_smoothstep(0.6 * r, 1.8 * r, glm::length(d))) *
+                                        creature_smoothstep(0.0, 0.5 * r, across));
+        }
+        p.desc.name = side > 0 ? "nose_wing.L" : "nose_wing.R";
+        p.desc.translation = glm::vec3(lateral * (0.12f * float(r) * float(side)) + glm::vec3(0, 0.05f * float(r), 0));
+        if (!p.vertices.empty()) out.push_back(std::move(p));
+    }
+    return status::success();
+}
+
+}  // namespace detail
+
+/// Stage 6: the tissue model over the (fitted) skin: one muscle per patch
+/// muscle of the anatomy, the pseudo-muscles, and the action-unit table
+/// (FACS by muscle names, plus AU26/27 on the jaw, AU43/45/46 on the
+/// eyelids, AU9 also on the nose wings). An anatomy without patch muscles gets
+/// none (has_tissue false, not an error). The skin's longest boundary (the
+/// neck rim) is fixed; the openings move.
+inline status grow_creature_tissue(creature& c, const anatomy& a, const creature_options& o,
+                                   const context& ctx = default_context()) {
+    c.has_tissue = false;
+    c.settle_steps = o.settle_steps;
+    auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::tissue, e); };
+    if (a.muscles.empty()) return status::success();
+    vector<muscle_desc> descs = ctx.make_vector<muscle_desc>();
+    for (const muscle_sheet& m : a.muscles) {
+        status s = validate(m);
+        if (!s.ok()) return fail(s);
+        muscle_desc d;
+        d.name = m.name.c_str();
+        d.control = m.control.data();
+        d.count_u = m.count_u;
+        d.count_v = m.count_v;
+        d.ends_u = spline_ends::clamped;
+        d.ends_v = m.closed_v ? spline_ends::closed : spline_ends::clamped;
+        d.fibers = muscle_axis::u;
+        d.anchor = m.anchor;
+        d.max_contraction = m.max_contraction;
+        d.thickness = m.thickness;
+        d.influence_radius = m.influence_radius;
+        d.influence_depth = m.influence_depth;
+        descs.push_back(d);
+    }
+    vector<detail::creature_pseudo> pseudo(ctx.allocator_for<detail::creature_pseudo>());
+    status s = detail::creature_jaw(pseudo, c, a, o.jaw_open_angle, ctx);
+    if (s.ok()) s = detail::creature_eyelids(pseudo, c, a, 1, ctx);
+    if (s.ok()) s = detail::creature_eyelids(pseudo, c, a, -1, ctx);
+    if (s.ok()) s = detail::creature_nose_wings(pseudo, c, a, ctx);
+    if (!s.ok()) return fail(s);
+    vector<pseudo_muscle_desc> pd = ctx.make_vector<pseudo_muscle_desc>();
+    for (detail::creature_pseudo& p : pseudo) {
+        p.desc.vertices = p.vertices.data();
+        p.desc.weights = p.weights.data();
+        p.desc.count = p.vertices.size();
+        pd.push_back(p.desc);
+    }
+    // The action-unit table: FACS by name for the muscles, then the pseudo-muscles.
+    vector<au_muscle> rows = ctx.make_vector<au_muscle>();
+    {
+        std::size_t n = 0;
+        const facs_muscle_row* t = facs_muscle_table(&n);
+        for (std::size_t k = 0; k < n; ++k) {
+            if (t[k].au == 43 || t[k].au == 45 || t[k].au == 46) continue;  // the lids are pseudo-muscles here
+            for (std::size_t m = 0; m < descs.size(); ++m)
+                if (detail::muscle_name_matches(descs[m].name, t[k].muscle))
+                    rows.push_back({t[k].au, static_cast<std::uint32_t>(m), t[k].weight});
+        }
+        for (std::size_t k = 0; k < pd.size(); ++k) {
+            const std::uint32_t id = static_cast<std::uint32_t>(descs.size() + k);
+            const char* nm = pd[k].name;
+            if (std::strcmp(nm, "jaw") == 0) {
+                rows.push_back({26, id, 0.6f});
+                rows.push_back({27, id, 1.0f});
+                rows.push_back({25, id, 0.15f});
+            } else if (std::strncmp(nm, "eyelid.", 7) == 0) {
+                rows.push_back({45, id, 1.0f});
+                rows.push_back({46, id, std::strstr(nm, ".L") ? 1.0f : 0.0f});
+                rows.push_back({43, id, 0.85f});
+            } else if (std::strncmp(nm, "nose_wing.", 10) == 0) {
+                rows.push_back({9, id, 0.5f});  // the nose wrinkler lifts and flares the wings
+            }
+        }
+    }
+    // Fixed: the longest boundary loop (the neck rim).
+    vector<std::uint8_t> fixed = ctx.make_vector<std::uint8_t>(c.skin.vertex_count(), std::uint8_t(0));
+    {
+        boundary_loops loops(ctx);
+        auto topo = analyze_topology(view_of(c.skin), &loops, ctx);
+        if (!topo) return fail(topo.error());
+        // The neck rim: the loop furthest back (the mouth's loop may be longer).
+        std::size_t best = loops.size();
+        double back = std::numeric_limits<double>::infinity();
+        for (std::size_t l = 0; l < loops.size(); ++l) {
+            double z = 0.0;
+            for (std::size_t k = 0; k < loops.loop_size(l); ++k) z += double(c.skin.positions[loops.loop(l)[k]].z);
+            z /= double(std::max<std::size_t>(1, loops.loop_size(l)));
+            if (z < back) {
+                back = z;
+                best = l;
+            }
+        }
+        if (best < loops.size())
+            for (std::size_t k = 0; k < loops.loop_size(best); ++k) fixed[loops.loop(best)[k]] = 1;
+    }
+    tissue_setup ts;
+    ts.skin = view_of(c.skin);
+    ts.muscles = descs.data();
+    ts.muscle_count = descs.size();
+    ts.fixed = fixed.data();
+    ts.fix_boundary = false;
+    ts.membrane = o.membrane;
+    ts.action_units = rows.data();
+    ts.action_unit_count = rows.size();
+    ts.pseudo_muscles = pd.data();
+    ts.pseudo_muscle_count = pd.size();
+    ts.allow_unbound_muscles = true;  // deep muscles (temporalis, digastricus) may lie beyond the skin's reach
+    ts.zone_radius = o.tissue_zone_radius;
+    auto t = tissue_model::create(ts, ctx);
+    if (!t) return fail(t.error());
+    // The lips follow the mouth's rim ring by ring: every tube vertex moves
+    // with the rim vertex nearest to its ring's centre, so a ring's cross
+    // section moves as a whole and the tube does not crumple.
+    vector<std::uint32_t> anchor = ctx.make_vector<std::uint32_t>();
+    if (c.has_lips) {
+        vector<std::uint32_t> loop = ctx.make_vector<std::uint32_t>();
+        s = detail::creature_region_loop(loop, c, "mouth", ctx);
+        if (!s.ok()) return fail(s);
+        if (loop.empty())
+            for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) loop.push_back(std::uint32_t(v));
+        auto nearest = [](const glm::vec3* pts, const std::uint32_t* ids, std::size_t n, const glm::vec3& q) {
+            std::size_t best_k = 0;
+            float best = std::numeric_limits<float>::infinity();
+            for (std::size_t k = 0; k < n; ++k) {
+                const glm::vec3 d = pts[ids ? ids[k] : k] - q;
+                const float dd = glm::dot(d, d);
+                if (dd < best) {
+                    best = dd;
+                    best_k = k;
+                }
+            }
+            return best_k;
+        };
+        const vector<glm::vec3>& centre = c.lips.centerline;
+        vector<std::uint32_t> ring_anchor = ctx.make_vector<std::uint32_t>(centre.size(), 0u);
+        for (std::size_t r = 0; r < centre.size(); ++r)
+            ring_anchor[r] = loop[nearest(c.skin.positions.data(), loop.data(), loop.size(), centre[r])];
+        anchor.resize(c.lips.tube.positions.size());
+        for (std::size_t i = 0; i < anchor.size(); ++i) {
+            const glm::vec3& q = c.lips.tube.positions[i];
+            anchor[i] = centre.empty() ? loop[nearest(c.skin.positions.data(), loop.data(), loop.size(), q)]
+                                       : ring_anchor[nearest(centre.data(), nullptr, centre.size(), q)];
+        }
+    }
+    c.tissue = std::move(*t);
+    c.lip_anchor = std::move(anchor);
+    // The eyeballs: skin within 2.5 radii of one never enters it.
+    for (int e = 0; e < 2; ++e) {
+        c.eyes[e] = sphere{};
+        c.eye_vertices[e].clear();
+        const std::size_t part = find_part(a, e == 0 ? "organ.eye.L" : "organ.eye.R");
+        if (part == no_part || a.parts[part].spheres.empty()) continue;
+        c.eyes[e] = a.parts[part].spheres[0];
+        for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) {
+            const float l = glm::length(c.skin.positions[v] - c.eyes[e].center);
+            if (l < 2.5f * c.eyes[e].radius && l >= c.eyes[e].radius) c.eye_vertices[e].push_back(std::uint32_t(v));
+        }
+    }
+    c.lip_positions.assign(c.lips.tube.positions.begin(), c.lips.tube.positions.end());
+    c.has_tissue = true;
+    c.report.muscles = c.tissue.muscle_count();
+    c.report.pseudo_muscles = c.tissue.pseudo_muscle_count();
+    std::size_t bound = 0;
+    for (std::size_t m = 0; m < c.tissue.muscle_count(); ++m) bound += c.tissue.binding_count(m);
+    c.report.bound_vertices = bound;
     return status::success();
 }
 
@@ -21519,7 +22950,8 @@ inline result<creature> grow_creature(const anatomy& a, const skin_recipe& recip
     if (o.lips) PELT_TRY(run(creature_stage::lips, [&] { return grow_creature_lips(c, o, ctx); }));
     if (o.face) PELT_TRY(run(creature_stage::face, [&] { return grow_creature_face(c, a, o, ctx); }));
     if (o.fur) PELT_TRY(run(creature_stage::fur, [&] { return grow_creature_fur(c, o, a.unit_scale, ctx); }));
-    if (o.wrinkles) PELT_TRY(run(creature_stage::wrinkles, [&] { return grow_creature_wrinkles(c, o, ctx); }));
+    if (o.wrinkles) PELT_TRY(run(creature_stage::wrinkles, [&] { return grow_creature_wrinkles(c, a, o, ctx); }));
+    if (o.tissue) PELT_TRY(run(creature_stage::tissue, [&] { return grow_creature_tissue(c, a, o, ctx); }));
     c.report.total_seconds = std::chrono::duration<double>(clock::now() - t_all).count();
     return c;
 }
