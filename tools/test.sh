@@ -4,7 +4,9 @@
 #   2. clang++, C++20, against the single header, with the fuzzers (run briefly)
 #      and the benchmarks built
 #   3. g++ -O3 build of the examples, as tools/run.sh builds them
-# - both with -Wall -Wextra -Wpedantic -Werror -fno-exceptions -fno-rtti.
+# - both with -Wall -Wextra -Wpedantic -Werror -fno-exceptions -fno-rtti, and line tables
+#   only for debug info (-g1 / -gline-tables-only): enough for symbolized sanitizer
+#   reports, and it halves the compile time of the large creature translation units.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
@@ -36,8 +38,9 @@ run_config() {
 mkdir -p "$build"
 status=0
 run_config gcc-cxx17-asan -DCMAKE_CXX_COMPILER=g++ -DCMAKE_CXX_STANDARD=17 -DCMAKE_BUILD_TYPE=Debug \
-  "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" -DPELT_SANITIZE=ON || status=1
+  "-DCMAKE_CXX_FLAGS_DEBUG=-g1 -O1" -DPELT_SANITIZE=ON || status=1
 run_config clang-cxx20-single -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_CXX_STANDARD=20 -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -gline-tables-only -DNDEBUG" \
   -DPELT_USE_SINGLE_INCLUDE=ON -DPELT_BUILD_FUZZERS=ON -DPELT_BUILD_BENCHMARKS=ON || status=1
 # 3. what tools/run.sh builds: g++ -O3 examples (catches optimizer-only warnings)
 echo "== pelt tests: gcc-release examples" >&2

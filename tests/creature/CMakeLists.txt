@@ -1,9 +1,13 @@
 pelt_add_test_suite(pelt_creature_tests SOURCES creature_test.cpp creature_face_test.cpp LABELS creature)
+# Both files instantiate the whole pipeline: one translation unit compiles it once.
+set_target_properties(pelt_creature_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 # grow_creature gives the creature pelt-creature wrote (the skin hash in its report).
-add_executable(pelt_creature_same_as_command same_as_command.cpp)
-target_link_libraries(pelt_creature_same_as_command PRIVATE pelt::pelt)
-pelt_internal_target(pelt_creature_same_as_command)
+# Like the end-to-end creature runs it is left out of sanitizer builds, where it
+# would only cost a long compile: it needs pelt-creature's own output.
 if(PELT_BUILD_EXAMPLES AND NOT PELT_SANITIZE)
+  add_executable(pelt_creature_same_as_command same_as_command.cpp)
+  target_link_libraries(pelt_creature_same_as_command PRIVATE pelt::pelt)
+  pelt_internal_target(pelt_creature_same_as_command)
   add_test(NAME creature.same_as_command
            COMMAND pelt_creature_same_as_command ${CMAKE_BINARY_DIR}/examples/pelt-creature/test/creature-report.json)
   set_tests_properties(creature.same_as_command PROPERTIES TIMEOUT 300 LABELS creature
