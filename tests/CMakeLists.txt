@@ -57,11 +57,17 @@ if(_cgal_data AND NOT EXISTS ${PELT_TEST_DATA_DIR}/data/meshes)
                   WORKING_DIRECTORY ${PELT_TEST_DATA_DIR} RESULT_VARIABLE _untar)
 endif()
 
+# tinygltf (header-only, optional): pelt/io/tinygltf.hpp and its tests need it.
+find_path(PELT_TINYGLTF_INCLUDE_DIR tiny_gltf.h)
+
 # Every header, alone in its own translation unit (twice, to check the guards).
 file(GLOB_RECURSE _pelt_headers RELATIVE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/include/pelt/*.hpp)
 set(_header_tus)
 foreach(h ${_pelt_headers})
-  if(h MATCHES "^pelt/io/gltf" AND NOT PELT_HAS_GLTF)
+  if(h MATCHES "^pelt/io/(gltf|tinygltf)" AND NOT PELT_HAS_GLTF)
+    continue()
+  endif()
+  if(h STREQUAL "pelt/io/tinygltf.hpp" AND NOT PELT_TINYGLTF_INCLUDE_DIR)
     continue()
   endif()
   string(MAKE_C_IDENTIFIER ${h} id)

@@ -2,6 +2,8 @@
 #include "anatomy_io.hpp"
 #include "report.hpp"
 
+#include <pelt/io/gltf_anatomy.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -269,80 +271,13 @@ bool load_anatomy_json(pelt::anatomy& out, const std::string& path, const pelt::
     return true;
 }
 
-// Extras of a part written by pelt-creature: {"pelt_part": {"kind", "region", "spheres", "capsules"}}.
-bool apply_part_extras(pelt::anatomy_part& part, const std::string& extras, const pelt::context& ctx,
-                       const std::string& what, std::string& error) {
-    if (extras.empty()) return true;
-    json_document doc(ctx);
-    pelt::status s = doc.parse(extras.data(), extras.size());
-    if (!s.ok()) {
-        error = what + " extras: " + s.message();
-        return false;
-    }
-    const json_node& root = doc.node(doc.root());
-    if (root.type != json_type::object) return true;
-    for (std::uint32_t c = root.first; c != json_end; c = doc.node(c).next) {
-        const json_node& n = doc.node(c);
-        if (!doc.key_is(n, "pelt_part") || n.type != json_type::object) continue;
-        for (std::uint32_t fc = n.first; fc != json_end; fc = doc.node(fc).next) {
-            const json_node& f = doc.node(fc);
-            if (doc.key_is(f, "region") && f.type == json_type::string) {
-                part.region = doc.string_of(f);
-            } else if (doc.key_is(f, "kind") && f.type == json_type::string) {
-                if (!kind_from_word(part.kind, doc.string_of(f))) {
-                    error = what + ": extras kind '" + doc.string_of(f) + "' is not bone, muscle, organ or marker";
-                    return false;
-                }
-            } else if (doc.key_is(f, "spheres")) {
-                part.spheres.clear();
-                if (!read_shapes(part, doc, f, false, what + " extras spheres", error)) return false;
-            } else if (doc.key_is(f, "capsules")) {
-                part.capsules.clear();
-                if (!read_shapes(part, doc, f, true, what + " extras capsules", error)) return false;
-            }
-        }
-    }
-    return true;
-}
-
 bool load_anatomy_gltf(pelt::anatomy& out, const std::string& path, const pelt::context& ctx, std::string& error) {
-    auto sc = pelt::read_gltf(path.c_str(), {}, ctx);
-    if (!sc) {
-        error = sc.error().message();  // names the file
+    auto a = pelt::read_anatomy_gltf(path.c_str(), {}, ctx);  // the node-name convention, in the library
+    if (!a) {
+        error = a.error().message();  // names the file and the node
         return false;
     }
-    for (pelt::scene_mesh& m : sc->meshes) {
-        pelt::anatomy_part part(ctx);
-        if (!kind_from_name(part.kind, m.name)) continue;  // skin, lips, fur, ...: not anatomy
-        part.name = m.name;
-        part.region = region_from_name(m.name);
-        const std::string what = path + ": node '" + m.name + "'";
-        if (!apply_part_extras(part, m.extras_json, ctx, what, error)) return false;
-        const bool shapes = !part.spheres.empty() || !part.capsules.empty();
-        if (!shapes) {
-            part.mesh = std::move(m.mesh);
-            part.mesh.uvs.clear();
-            part.mesh.regions.clear();
-            if (part.kind == pelt::part_kind::marker) {
-                // A marker is a sphere: the one bounding its mesh.
-                const pelt::aabb box = pelt::bounds(part.mesh);
-                if (box.empty()) {
-                    error = what + " is a marker without geometry";
-                    return false;
-                }
-                pelt::sphere s;
-                s.center = box.center();
-                s.radius = 0.5f * std::max(box.extent().x, std::max(box.extent().y, box.extent().z));
-                part.spheres.push_back(s);
-                part.mesh = pelt::mesh(ctx);
-            }
-        }
-        out.parts.push_back(std::move(part));
-    }
-    if (out.parts.empty()) {
-        error = path + " has no anatomy nodes (names starting with bone., muscle., organ. or marker.)";
-        return false;
-    }
+    out = std::move(*a);
     return true;
 }
 

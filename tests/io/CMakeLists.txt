@@ -13,6 +13,15 @@ if(NOT PELT_HAS_GLTF)
   return()
 endif()
 
+# pelt scenes into a tinygltf::Model and back, anatomy out of one
+# (pelt/io/tinygltf.hpp), against Debian's header-only tinygltf.
+if(PELT_TINYGLTF_INCLUDE_DIR)
+  pelt_add_test_suite(pelt_tinygltf_tests SOURCES tinygltf_test.cpp LIBS pelt_gltf_impl LABELS io)
+  target_include_directories(pelt_tinygltf_tests SYSTEM PRIVATE ${PELT_TINYGLTF_INCLUDE_DIR})
+else()
+  message(STATUS "pelt: tiny_gltf.h not found; the tinygltf interop tests are skipped")
+endif()
+
 # Fuzz target for the glTF reader. It compiles the implementation itself so
 # that the reader is instrumented for coverage; the committed seeds are tiny.
 pelt_add_fuzzer(pelt_gltf_fuzz SOURCE gltf_fuzz.cpp LIBS pelt::gltf SECONDS 20
