@@ -203,6 +203,13 @@ struct read_options {
 /// Write an RGBA8 image as PNG, atomically.
 status write_png(const char* path, const image_rgba8& img);
 
+/// Check `s` as the writer does before it encodes anything: counts, indices,
+/// finite values, materials, textures, morph targets, animations, extras.
+[[nodiscard]] status validate_scene(const scene& s);
+
+/// Encode an RGBA8 image as PNG bytes into `out` (replaced).
+[[nodiscard]] status encode_png(pelt::vector<std::uint8_t>& out, const image_rgba8& img);
+
 PELT_NAMESPACE_END
 
 #endif  // PELT_IO_GLTF_HPP
@@ -497,8 +504,9 @@ inline status write_files_atomically(std::vector<pending_file>& files) {
 
 // ---- PNG -------------------------------------------------------------------
 
-inline void png_sink(void* user, void* data, int size) {
-    bytes* out = static_cast<bytes*>(user);
+template <class Bytes>
+void png_sink(void* user, void* data, int size) {
+    Bytes* out = static_cast<Bytes*>(user);
     const std::uint8_t* p = static_cast<const std::uint8_t*>(data);
     out->insert(out->end(), p, p + size);
 }
@@ -518,7 +526,7 @@ inline status check_image(const image_rgba8& img, const char* what, std::size_t 
 inline status encode_png(bytes& out, const image_rgba8& img, std::size_t index) {
     PELT_TRY(check_image(img, "texture", index));
     out.clear();
-    if (!stbi_write_png_to_func(&png_sink, &out, static_cast<int>(img.width), static_cast<int>(img.height), 4,
+    if (!stbi_write_png_to_func(&png_sink<bytes>, &out, static_cast<int>(img.width), static_cast<int>(img.height), 4,
                                 img.pixels.data(), static_cast<int>(img.width * 4)))
         return status::error(errc::out_of_memory, "PNG encoding of texture %zu (%ux%u) failed", index, img.width,
                              img.height);
@@ -2494,6 +2502,17 @@ status write_png(const char* path, const image_rgba8& img) {
     files[0].path = path;
     files[0].pieces = {{png.data(), png.size()}};
     return detail::gltf::write_files_atomically(files);
+}
+
+status validate_scene(const scene& s) { return detail::gltf::check_scene(s); }
+
+status encode_png(pelt::vector<std::uint8_t>& out, const image_rgba8& img) {
+    PELT_TRY(detail::gltf::check_image(img, "image", 0));
+    out.clear();
+    if (!stbi_write_png_to_func(&detail::gltf::png_sink<pelt::vector<std::uint8_t>>, &out, static_cast<int>(img.width),
+                                static_cast<int>(img.height), 4, img.pixels.data(), static_cast<int>(img.width * 4)))
+        return status::error(errc::out_of_memory, "PNG encoding of a %ux%u image failed", img.width, img.height);
+    return status::success();
 }
 
 PELT_NAMESPACE_END
