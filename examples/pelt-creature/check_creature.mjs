@@ -106,6 +106,16 @@ async function main() {
       '--expect-vertices', String(out.vertices), '--expect-meshes', String(out.meshes)], { encoding: 'utf8' });
     check(r.status === 0, `tools/check_gltf.mjs agrees: ${(r.stdout + r.stderr).trim()}`);
   }
+  // The skin's atlas, measured on the decoded file: coverage and texel density spread as issue 15 asks.
+  const atlas = report.summary.atlas;
+  if (atlas) {
+    const r = spawnSync(process.execPath, [path.join(tools, 'check_uv_atlas.mjs'), glb, '--size', '512', '--padding', '2',
+      '--min-coverage', '0.65', '--max-spread', '2'], { encoding: 'utf8' });
+    check(r.status === 0, `skin UV atlas: ${(r.stdout + r.stderr).trim().split('\n').join('; ')}`);
+  }
+  const wrinkles = report.summary.wrinkles;
+  if (wrinkles && wrinkles.furrows_dropped !== undefined)
+    check(wrinkles.furrows_dropped === 0, `no furrow dropped (${wrinkles.furrows} drawn, ${wrinkles.furrows_dropped} dropped)`);
   for (const p of report.previews || []) {
     const file = path.resolve(path.dirname(reportPath), p);
     const ok = fs.existsSync(file) && fs.readFileSync(file).subarray(1, 4).toString() === 'PNG';

@@ -186,7 +186,8 @@ std::string help_text(const char* program) {
                   "      --quantize-normal BITS    Draco normal bits, 1-30 (default %d)\n"
                   "      --quantize-uv BITS        Draco texture coordinate bits, 1-30 (default %d)\n"
                   "      --quantize-color BITS     Draco color bits, 1-30 (default %d)\n"
-                  "      --texture-size N      fur and wrinkle texture size in pixels, 16-4096 (default %d)\n",
+                  "      --texture-size N      fur and wrinkle texture size in pixels, 16-4096 (default %d)\n"
+                  "      --planar-uvs          keep the skin's two planar UV charts instead of its atlas\n",
                   d.position_bits, d.normal_bits, d.uv_bits, d.color_bits, d.texture_size);
     add(line);
     add("      --no-preview          do not render preview PNGs (they need node and chromium)\n"
@@ -427,6 +428,8 @@ parse_outcome parse_command_line(options& o, int argc, const char* const* argv) 
             o.fur_comb_set = true;
         } else if (arg == "--no-fur" && flag()) {
             o.fur = false;
+        } else if (arg == "--planar-uvs" && flag()) {
+            o.planar_uvs = true;
         } else if (arg == "--expression") {
             if (!next(v)) return need("AU<n>=<intensity>,... or a named expression");
             std::string error;
@@ -438,7 +441,7 @@ parse_outcome parse_command_line(options& o, int argc, const char* const* argv) 
         } else if (arg.size() > 1 && arg[0] == '-') {
             const bool known_flag = arg == "--json" || arg == "--no-preview" || arg == "--quiet" ||
                                     arg == "--include-anatomy" || arg == "--no-draco" || arg == "--no-lips" || arg == "--allow-defects" || arg == "--strict" ||
-                                    arg == "--no-fur";
+                                    arg == "--no-fur" || arg == "--planar-uvs";
             if (known_flag) return fail(format("%s takes no value", arg.c_str()));
             return fail(format("unknown option %s", arg.c_str()));
         } else {

@@ -42,6 +42,7 @@ struct options {
     bool draco = true;
     int position_bits = 14, normal_bits = 10, uv_bits = 12, color_bits = 8;
     int texture_size = 512;
+    bool planar_uvs = false;  ///< keep the bottom-up skin's planar UVs instead of the atlas
     // input
     std::string anatomy_file;  ///< empty: the built-in creature
     std::string recipe_file;   ///< empty: the built-in (or anatomy file's) recipe

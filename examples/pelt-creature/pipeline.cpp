@@ -57,6 +57,9 @@ pelt::creature_options creature_options_for(const options& o, const pelt::creatu
     co.fur_textures.strands.width = co.fur_textures.strands.height = static_cast<std::uint32_t>(o.texture_size);
     co.fur_textures.strands.seed = o.seed;
     co.wrinkle.texture_size = static_cast<std::uint32_t>(o.texture_size);
+    co.uv_atlas = !o.planar_uvs;
+    co.atlas.texture_size = static_cast<std::uint32_t>(o.texture_size);
+    co.atlas.padding = std::min<std::uint32_t>(co.atlas.padding, (co.atlas.texture_size - 1) / 4);
     co.wrinkle.seed = o.seed;
     return co;
 }
@@ -166,6 +169,16 @@ void on_stage(void* user, pelt::creature_stage stage, bool finished, const pelt:
             rep.stage("eyes and mouth", p.prog->end(note.empty() ? std::string("none") : note), "eyeballs, mouth cavity");
             break;
         }
+        case pelt::creature_stage::atlas: {
+            const pelt::uv_atlas_report& a = c.report.atlas;
+            rep.count("atlas", "charts", "UV charts", a.charts);
+            rep.number("atlas", "coverage", "texture coverage", 100.0 * a.coverage, "%", 1);
+            rep.number("atlas", "density_spread", "texel density spread (p95/p5)", a.density_spread, "x", 2);
+            rep.count("atlas", "seam_vertices", "vertices added on seams", a.output_vertices - a.welded_vertices);
+            rep.stage("UV atlas", p.prog->end(std::to_string(a.charts) + " charts, " + fmt("%.0f%% covered", 100.0 * a.coverage)),
+                      "seams where least seen, LSCM + ARAP, packing");
+            break;
+        }
         case pelt::creature_stage::fur:
             rep.count("fur", "fins", "fins", c.report.fins);
             rep.count("fur", "layers", "shells", c.shells.layer_count());
@@ -175,7 +188,12 @@ void on_stage(void* user, pelt::creature_stage stage, bool finished, const pelt:
             break;
         case pelt::creature_stage::wrinkles: {
             std::string note = c.has_wrinkles ? std::to_string(c.report.furrows) + " furrows" : std::string("none");
-            if (c.report.furrows_dropped) note += ", " + std::to_string(c.report.furrows_dropped) + " dropped at UV seams";
+            if (c.report.furrows_dropped) note += ", " + std::to_string(c.report.furrows_dropped) + " dropped";
+            if (c.has_wrinkles) {
+                rep.count("wrinkles", "furrows", "furrows drawn", c.report.furrows);
+                rep.count("wrinkles", "furrows_dropped", "furrows dropped", c.report.furrows_dropped);
+                rep.count("wrinkles", "furrows_crossing_seams", "furrows across a UV seam", c.report.furrows_crossing_seams);
+            }
             rep.stage("wrinkles", p.prog->end(note), "furrow layout, microstructure, runtime");
             break;
         }
@@ -227,7 +245,7 @@ bool express(pelt::creature& c, const options& o, std::string& note, std::string
     }
     char buf[160];
     std::snprintf(buf, sizeof(buf), "%zu furrows%s, %s, age %s", c.report.furrows,
-                  c.report.furrows_dropped ? (", " + std::to_string(c.report.furrows_dropped) + " dropped at UV seams").c_str() : "",
+                  c.report.furrows_dropped ? (", " + std::to_string(c.report.furrows_dropped) + " dropped").c_str() : "",
                   aus.empty() ? "neutral" : aus.c_str(), o.age < 0.0f ? "not set" : std::to_string(int(o.age)).c_str());
     note = buf;
     return true;
@@ -239,6 +257,7 @@ int pipeline_stage_count(const options& o) {
     int n = 4;  // anatomy, skin, warm towel, write
     if (o.lips) ++n;
     ++n;  // eyes and mouth
+    if (!o.planar_uvs) ++n;  // UV atlas
     if (o.fur) ++n;
     ++n;  // wrinkles / color
     ++n;  // tissue
@@ -337,10 +356,8 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
         pelt::mesh posed_skin(ctx), posed_lips(ctx);
         const bool posed = c.has_tissue && !o.expression.empty();
         if (posed) {
-            posed_skin = c.skin;
-            const pelt::vec3_view x = c.skin_positions();
-            for (std::size_t i = 0; i < posed_skin.positions.size(); ++i) posed_skin.positions[i] = x[i];
-            pelt::status s = pelt::compute_vertex_normals(posed_skin, ctx);
+            // Normals from the welded skin, so the atlas's seams do not show in the shading.
+            pelt::status s = c.posed_skin(posed_skin, ctx);
             if (!s.ok()) return stop({exit_pipeline, std::string("posed skin: ") + s.message()});
             if (c.has_lips) {
                 posed_lips = c.lips.tube;

@@ -1,6 +1,7 @@
 // pelt/creature.hpp - one call grows a creature: grow_creature() composes the
 // bottom-up skin, the warm-towel fit (with its accept / fall-back rule),
-// the lips, the shell fur and the wrinkle runtime.
+// the lips, the eyes and mouth, the skin's UV atlas, the shell fur, the
+// wrinkle runtime and the tissue model.
 //
 // Technique: the pipeline of "Anatomy-guided bottom-up creature skinning"
 // (Navarro Newball, Herrera Botero, Loaiza Buitrago) - feature points,
@@ -16,8 +17,9 @@
 //                                  pelt::builtin_creature_options(params), ctx);
 //
 // and every stage is also a function of its own (grow_creature_skin,
-// fit_creature_skin, grow_creature_lips, grow_creature_fur,
-// grow_creature_wrinkles) that reads and writes a `creature`, so an engine
+// fit_creature_skin, grow_creature_lips, grow_creature_face,
+// grow_creature_atlas, grow_creature_fur, grow_creature_wrinkles,
+// grow_creature_tissue) that reads and writes a `creature`, so an engine
 // can run, time or replace one stage. A stage that fails leaves the
 // creature's earlier stages as they were and returns a status whose message
 // starts with the stage's name.
@@ -31,6 +33,28 @@
 // intersects itself (the report still counts the defects). A fit stopped by
 // the iteration cap is an error under either flag: the threshold was not
 // reached and the caller asked not to fall back.
+//
+// The UV atlas (creature_options::uv_atlas, on by default): after the lips
+// and the eyes and mouth, which need the welded skin's openings, the skin
+// is laid out anew (pelt/skin/uv_atlas.hpp: seams where least seen, charts
+// of even texel density) and split at the seams. `creature::skin` is then
+// the seam-split skin: vertex i < welded_skin().vertex_count() is welded
+// vertex i, the copies on seams come after, and `welded_vertex` maps every
+// vertex back (triangles keep their order). The fur (shells, length, mask,
+// tint), the base colour and the furrow layout are computed on the welded
+// skin and carried to the copies, so both sides of a seam get the same
+// values; the strand map, the colour, height and normal maps are painted at
+// the atlas's UVs, the furrows on the surface (none is dropped at a seam).
+// Indices into the welded skin (lip and mouth loops, fin edges) stay valid.
+// With uv_atlas off the bottom-up skin's planar UVs are kept.
+//
+// The tissue model (Wu's skin over the patch muscles) runs on the welded
+// skin: a seam-split membrane would tear open at the seams. Its own vertex
+// space is welded_skin()'s (tissue.positions(), lip_anchor, eye_vertices);
+// what the creature hands out is in the space of `skin`, the skin to export:
+// skin_positions(), posed_skin() and action_unit_displacement() give one
+// value per `skin` vertex, the seam copies their welded vertex's, and
+// welded_index(v) is the tissue vertex of skin vertex v.
 //
 // Layer: above skin, fur, wrinkles and tissue, below io: it never writes
 // files. Allocates: every stage's results through the context (the region
@@ -58,12 +82,14 @@
 #include "pelt/skin/lips.hpp"
 #include "pelt/skin/mouth.hpp"
 #include "pelt/skin/skin_color.hpp"
+#include "pelt/skin/uv_atlas.hpp"
 #include "pelt/skin/warm_towel.hpp"
 #include "pelt/tissue/muscle.hpp"
 #include "pelt/tissue/tissue_model.hpp"
 #include "pelt/wrinkles/face_furrows.hpp"
 #include "pelt/wrinkles/runtime.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -75,9 +101,9 @@
 
 PELT_NAMESPACE_BEGIN
 
-/// Stages in enum order; grow_creature runs face right after lips.
-enum class creature_stage : std::uint8_t { skin = 0, fit, lips, fur, wrinkles, face, tissue };
-constexpr std::size_t creature_stage_count = 7;
+/// Stages in enum order; grow_creature runs face right after lips, then atlas, fur, wrinkles, tissue.
+enum class creature_stage : std::uint8_t { skin = 0, fit, lips, fur, wrinkles, face, tissue, atlas };
+constexpr std::size_t creature_stage_count = 8;
 
 constexpr const char* creature_stage_name(creature_stage s) noexcept {
     switch (s) {
@@ -88,6 +114,7 @@ constexpr const char* creature_stage_name(creature_stage s) noexcept {
         case creature_stage::wrinkles: return "wrinkles";
         case creature_stage::face: return "eyes and mouth";
         case creature_stage::tissue: return "tissue";
+        case creature_stage::atlas: return "UV atlas";
     }
     return "unknown";
 }
@@ -145,6 +172,13 @@ struct creature_options {
     bool face = true;
     eye_options eyes;
     mouth_options mouth;
+    /// The skin's UV atlas (see the file comment); false keeps the planar UVs.
+    bool uv_atlas = true;
+    uv_atlas_options atlas;
+    /// Regions (exact names) the atlas draws its seams toward (null: eye.L,
+    /// eye.R, mouth, neck.lower).
+    const char* const* atlas_hidden_regions = nullptr;
+    std::size_t atlas_hidden_region_count = 0;
     bool wrinkles = true;
     face_wrinkle_options wrinkle;
     /// The base colour under the wrinkles, by region (its raster size follows wrinkle.texture_size).
@@ -181,6 +215,10 @@ struct creature_options {
         fur_layout.rim_ramp = 0.004f;
         fin.min_length_fraction = 0.2f;
         skin_color.raster.padding = 8;
+        // Charts cut until each one's area scale spreads at most 1.28x: about 26
+        // charts on the built-in creature, which pack to cover 66% of the texture
+        // (the library's 1.6 gives 11 larger charts covering 58%).
+        atlas.max_area_spread = 1.28f;
     }
 };
 
@@ -206,7 +244,9 @@ struct creature_report {
     std::size_t mouth_loop_vertices = 0, lip_spheres = 0, lip_clamped_rings = 0;
     std::size_t fur_layers = 0, fins = 0;
     bool eyes_found = false;
-    std::size_t furrows = 0, furrows_dropped = 0;
+    uv_atlas_report atlas;  ///< when the atlas stage ran
+    /// Furrows drawn, dropped, and (of those drawn) crossing a UV seam.
+    std::size_t furrows = 0, furrows_dropped = 0, furrows_crossing_seams = 0;
     std::size_t muscles = 0, pseudo_muscles = 0, bound_vertices = 0;
     bool ran[creature_stage_count] = {};
     double seconds[creature_stage_count] = {};
@@ -216,8 +256,14 @@ struct creature_report {
     double stage_seconds(creature_stage s) const noexcept { return seconds[std::size_t(s)]; }
 };
 
+inline status grow_creature_tissue(creature& c, const anatomy& a, const creature_options& o,
+                                   const context& ctx = default_context());
+
 /// Everything grow_creature makes. The skin carries positions, normals,
-/// UVs and one region label per vertex (region_names index them).
+/// UVs and one region label per vertex (region_names index them). With the
+/// UV atlas `skin` is the seam-split skin (the one to export and texture)
+/// and welded_skin() the welded one the tissue model runs on; welded_index()
+/// maps the first to the second (see the file comment).
 struct creature {
     mesh skin;
     vector<name_string> region_names;
@@ -234,25 +280,40 @@ struct creature {
     image_rgba8 eye_texture;
     bool has_mouth = false;
     mesh mouth_cavity, teeth, tongue;
+    bool has_atlas = false;
+    mesh welded;                          ///< the skin before the atlas split it (empty without an atlas)
+    vector<std::uint32_t> welded_vertex;  ///< per skin vertex: its welded vertex (empty without an atlas)
     face_furrow_layout furrows;
     wrinkle_runtime wrinkles;  ///< set action units and age, update(), read color()
     bool has_tissue = false;
     tissue_model tissue;       ///< muscles + pseudo-muscles under Wu's skin
-    vector<std::uint32_t> lip_anchor;  ///< per lip tube vertex: the skin vertex it follows
+    vector<std::uint32_t> lip_anchor;  ///< per lip tube vertex: the welded skin vertex it follows
     vector<glm::vec3> lip_positions;   ///< the lip tube, deformed (after update())
     sphere eyes[2] = {};               ///< the eyeballs the lids slide over (radius 0: none)
-    vector<std::uint32_t> eye_vertices[2];  ///< skin vertices that may touch them
+    vector<std::uint32_t> eye_vertices[2];  ///< welded skin vertices that may touch them
     std::uint32_t settle_steps = 40;
     creature_report report;
 
     explicit creature(const context& ctx = default_context())
         : skin(ctx), region_names(ctx.allocator_for<name_string>()), lips(ctx), shells(ctx), fur(ctx), fins(ctx),
           fin_texture(ctx), eye_l(ctx), eye_r(ctx), eye_texture(ctx), mouth_cavity(ctx), teeth(ctx), tongue(ctx),
-          furrows(ctx), wrinkles(ctx), tissue(ctx), lip_anchor(ctx.allocator_for<std::uint32_t>()),
-          lip_positions(ctx.allocator_for<glm::vec3>()),
+          welded(ctx), welded_vertex(ctx.allocator_for<std::uint32_t>()), furrows(ctx), wrinkles(ctx), tissue(ctx),
+          lip_anchor(ctx.allocator_for<std::uint32_t>()), lip_positions(ctx.allocator_for<glm::vec3>()),
           eye_vertices{vector<std::uint32_t>(ctx.allocator_for<std::uint32_t>()),
                        vector<std::uint32_t>(ctx.allocator_for<std::uint32_t>())},
-          report(ctx) {}
+          report(ctx), skin_pose_(ctx.allocator_for<glm::vec3>()) {}
+
+    /// The welded skin (one vertex per surface point): `welded` after the
+    /// atlas, else `skin`. The tissue model, the lips' anchors, the eyelid
+    /// and eyeball vertex lists and the fins index it.
+    const mesh& welded_skin() const noexcept { return has_atlas ? welded : skin; }
+
+    /// The welded (tissue) vertex of skin vertex `v`: welded_vertex[v] after
+    /// the atlas, else v itself. Skin vertex v < welded_skin().vertex_count()
+    /// is welded vertex v; the seam copies come after.
+    std::uint32_t welded_index(std::size_t v) const noexcept {
+        return has_atlas ? welded_vertex[v] : static_cast<std::uint32_t>(v);
+    }
 
     region_id find_region(const char* name) const noexcept {
         return find_region_name(region_names.data(), region_names.size(), name);
@@ -284,29 +345,58 @@ struct creature {
                 if (eyes[e].radius > 0.0f)
                     tissue.membrane().keep_outside_sphere(eyes[e].center, eyes[e].radius * 1.0005f, eye_vertices[e].data(),
                                                           eye_vertices[e].size());
+            pose_skin();
             follow_lips();
         }
         if (has_wrinkles) {
             if (has_tissue)
-                PELT_TRY(wrinkles.update(dt, tissue.positions()));
+                PELT_TRY(wrinkles.update(dt, skin_positions()));  // the runtime's rest mesh is `skin`
             else
                 PELT_TRY(wrinkles.update(dt));
         }
         return status::success();
     }
 
-    /// The skin as the tissue model has it now (the rest skin without one).
-    /// Fur shells follow it: shell k of vertex i sits at
-    /// skin_positions()[i] + h offsets[i] + h^2 droops[i].
+    /// The skin as the tissue model has it now, one position per `skin`
+    /// vertex (the exported, seam-split skin when there is an atlas: the
+    /// copies on a seam get their welded vertex's position, so the seam
+    /// stays closed); the rest skin without a tissue model. Fur shells
+    /// follow it: shell k of vertex i sits at
+    /// skin_positions()[i] + h offsets[i] + h^2 droops[i]. The tissue model
+    /// itself runs on the welded skin: tissue.positions()[welded_index(i)]
+    /// is the same point.
     vec3_view skin_positions() const noexcept {
-        if (has_tissue) return tissue.positions();
+        if (has_tissue) {
+            if (!has_atlas) return tissue.positions();
+            if (skin_pose_.size() == skin.vertex_count() && !skin_pose_.empty())
+                return *vec3_view::make(skin_pose_.data(), skin_pose_.size());
+        }
         return skin.positions.empty() ? vec3_view() : *vec3_view::make(skin.positions.data(), skin.positions.size());
     }
 
+    /// The skin as skin_positions() has it, with normals computed on the
+    /// welded skin at those positions and carried to the seam copies (so a
+    /// posed skin shows no seam in its shading); UVs and regions as `skin`.
+    status posed_skin(mesh& out, const context& ctx = default_context()) const {
+        const vec3_view x = skin_positions();
+        mesh w = welded_skin();
+        for (std::size_t i = 0; i < w.positions.size(); ++i) w.positions[i] = x[i];  // welded vertex i is skin vertex i
+        PELT_TRY(compute_vertex_normals(w, ctx));
+        out = skin;
+        for (std::size_t i = 0; i < out.positions.size(); ++i) {
+            out.positions[i] = x[i];
+            out.normals.resize(out.positions.size());
+            out.normals[i] = w.normals[welded_index(i)];
+        }
+        return status::success();
+    }
+
     /// For morph targets: the tissue model's skin displacement (deformed
-    /// minus rest, one per skin vertex) for action unit `au` alone at full
-    /// intensity, after settle_steps quasi-static steps from rest. Call it
-    /// after grow_creature, once per action unit:
+    /// minus rest) for action unit `au` alone at full intensity, after
+    /// settle_steps quasi-static steps from rest, one per `skin` vertex (as
+    /// skin_positions(): the seam copies of the atlas get their welded
+    /// vertex's displacement, the same index space as the exported skin).
+    /// Call it after grow_creature, once per action unit:
     ///
     ///     pelt::vector<glm::vec3> d = ctx.make_vector<glm::vec3>();
     ///     status s = c.action_unit_displacement(d, 12);  // AU12, lip corner puller
@@ -339,12 +429,17 @@ struct creature {
         const vector<glm::vec3>& x = tissue.membrane().positions();
         const vector<glm::vec3>& r = tissue.membrane().rest_positions();
         if (s.ok()) {
-            out.resize(x.size());
-            for (std::size_t i = 0; i < x.size(); ++i) out[i] = x[i] - r[i];
+            const std::size_t count = has_atlas ? welded_vertex.size() : x.size();
+            out.resize(count);
+            for (std::size_t i = 0; i < count; ++i) {
+                const std::uint32_t w = welded_index(i);
+                out[i] = x[w] - r[w];
+            }
         }
         for (std::size_t k = 0; k < known; ++k) (void)tissue.set_action_unit(info[k].number, saved_aus[k]);
         for (std::size_t m = 0; m < n; ++m) (void)tissue.set_activation(m, saved[m]);
         tissue.reset();
+        pose_skin();
         follow_lips();
         return s;
     }
@@ -358,6 +453,16 @@ struct creature {
     }
 
 private:
+    vector<glm::vec3> skin_pose_;  // skin_positions() on the atlas's skin (sized by grow_creature_tissue)
+    friend status grow_creature_tissue(creature&, const anatomy&, const creature_options&, const context&);
+
+    // The tissue's positions carried to the skin's vertices (the atlas's seam copies included).
+    void pose_skin() noexcept {
+        if (!has_tissue || !has_atlas || skin_pose_.size() != welded_vertex.size()) return;
+        const vector<glm::vec3>& x = tissue.membrane().positions();
+        for (std::size_t i = 0; i < welded_vertex.size(); ++i) skin_pose_[i] = x[welded_vertex[i]];
+    }
+
     void follow_lips() noexcept {
         if (!has_lips || !has_tissue || lip_anchor.size() != lips.tube.positions.size()) return;
         const vector<glm::vec3>& x = tissue.membrane().positions();
@@ -376,6 +481,15 @@ inline status creature_stage_error(creature_stage s, status e) noexcept {
     return e.prepend(prefix);
 }
 
+// Per-welded-vertex values carried to the skin's vertices (in place when there is no atlas).
+template <class T>
+inline const T* creature_per_skin_vertex(vector<T>& scratch, const creature& c, const vector<T>& welded_values) {
+    if (!c.has_atlas) return welded_values.data();
+    scratch.resize(c.welded_vertex.size());
+    for (std::size_t v = 0; v < c.welded_vertex.size(); ++v) scratch[v] = welded_values[c.welded_vertex[v]];
+    return scratch.data();
+}
+
 }  // namespace detail
 
 /// Stage 1: the bottom-up skin (feature points, Delaunay, topology rules,
@@ -385,14 +499,24 @@ inline status grow_creature_skin(creature& c, const anatomy& a, const skin_recip
     auto s = build_skin(a, recipe, o.skin, ctx);
     if (!s) return detail::creature_stage_error(creature_stage::skin, s.error());
     c.skin = std::move(s->mesh);
+    c.has_atlas = false;
+    c.welded = mesh(ctx);
+    c.welded_vertex.clear();
     c.region_names = std::move(s->region_names);
     c.report.skin = std::move(s->report);
     return status::success();
 }
 
-/// Stage 2: the warm-towel fit and its accept / fall-back rule.
+/// Stage 2: the warm-towel fit and its accept / fall-back rule. It fits the
+/// welded skin: an atlas made earlier is undone (run grow_creature_atlas again).
 inline status fit_creature_skin(creature& c, const anatomy& a, const creature_options& o,
                                 const context& ctx = default_context()) {
+    if (c.has_atlas) {
+        c.skin = std::move(c.welded);
+        c.welded = mesh(ctx);
+        c.welded_vertex.clear();
+        c.has_atlas = false;
+    }
     creature_report& rep = c.report;
     rep.fit_message[0] = '\0';
     if (!o.fit.enabled) {
@@ -447,22 +571,23 @@ inline status fit_creature_skin(creature& c, const anatomy& a, const creature_op
 inline status grow_creature_lips(creature& c, const creature_options& o, const context& ctx = default_context()) {
     c.has_lips = false;
     c.report.mouth_found = false;
+    const mesh& skin = c.welded_skin();
     const region_id mouth = c.find_region("mouth");
-    if (mouth == no_region || c.skin.regions.size() != c.skin.vertex_count()) return status::success();
+    if (mouth == no_region || skin.regions.size() != skin.vertex_count()) return status::success();
     boundary_loops loops(ctx);
-    status s = find_region_loops(loops, c.skin, mouth, ctx);
+    status s = find_region_loops(loops, skin, mouth, ctx);
     if (!s.ok()) return detail::creature_stage_error(creature_stage::lips, s);
     std::size_t best = loops.size(), best_count = 0;
     for (std::size_t l = 0; l < loops.size(); ++l) {
         std::size_t in_mouth = 0;
-        for (std::size_t k = 0; k < loops.loop_size(l); ++k) in_mouth += c.skin.regions[loops.loop(l)[k]] == mouth;
+        for (std::size_t k = 0; k < loops.loop_size(l); ++k) in_mouth += skin.regions[loops.loop(l)[k]] == mouth;
         if (in_mouth > best_count) {
             best = l;
             best_count = in_mouth;
         }
     }
     if (best == loops.size()) return status::success();
-    auto lr = grow_lips(c.skin, loops.loop(best), loops.loop_size(best), o.lips_shape, ctx);
+    auto lr = grow_lips(skin, loops.loop(best), loops.loop_size(best), o.lips_shape, ctx);
     if (!lr) return detail::creature_stage_error(creature_stage::lips, lr.error());
     c.lips = std::move(*lr);
     c.has_lips = true;
@@ -477,7 +602,9 @@ inline status grow_creature_lips(creature& c, const creature_options& o, const c
 /// regions (fur_layout: a dark velvet nose, short muzzle fur, long neck fur)
 /// and fade out toward the eye and mouth rims (the openings named by
 /// bare_prefixes when given); an opaque underfur closes the roots; fins.
-/// `unit_scale` is the anatomy's (meters per unit).
+/// Computed on the welded skin and carried to the atlas's seam copies; the
+/// strand map is painted at the skin's UVs. `unit_scale` is the anatomy's
+/// (meters per unit).
 inline status grow_creature_fur(creature& c, const creature_options& o, float unit_scale = 1.0f,
                                 const context& ctx = default_context()) {
     c.has_fur = false;
@@ -487,14 +614,18 @@ inline status grow_creature_fur(creature& c, const creature_options& o, float un
     if (c.skin.uvs.size() != c.skin.vertex_count())
         return fail(status::error(errc::invalid_mesh, "the skin has no texture coordinates"));
     if (c.skin.normals.size() != c.skin.vertex_count()) {
+        if (c.has_atlas) return fail(status::error(errc::invalid_mesh, "the atlas's skin has no normals"));
         status s = compute_vertex_normals(c.skin, ctx);
         if (!s.ok()) return fail(s);
     }
+    const mesh& welded = c.welded_skin();
     shell_options so = o.shells;
     so.length = o.shells.length / unit_scale;
     fur_texture_options to = o.fur_textures;
-    const bool labelled = c.skin.regions.size() == c.skin.vertex_count();
+    const bool labelled = welded.regions.size() == welded.vertex_count();
     fur_layout layout(ctx);
+    vector<float> skin_mask = ctx.make_vector<float>();
+    vector<glm::vec3> skin_tint = ctx.make_vector<glm::vec3>();
     if (labelled) {
         fur_layout_options lo = o.fur_layout;
         lo.rim_bare = o.fur_layout.rim_bare / unit_scale;
@@ -503,14 +634,36 @@ inline status grow_creature_fur(creature& c, const creature_options& o, float un
             lo.opening_prefixes = o.bare_prefixes;
             lo.opening_prefix_count = o.bare_prefix_count;
         }
-        auto l = layout_fur(c.skin, c.region_names.data(), c.region_names.size(), lo, ctx);
+        auto l = layout_fur(welded, c.region_names.data(), c.region_names.size(), lo, ctx);
         if (!l) return fail(l.error());
         layout = std::move(*l);
         so.length_scale = layout.length_scale.data();
-        to.vertex_mask = layout.mask.data();
+        to.vertex_mask = detail::creature_per_skin_vertex(skin_mask, c, layout.mask);
     }
-    auto shells = build_shells(c.skin, so, ctx);
+    auto shells = build_shells(welded, so, ctx);
     if (!shells) return fail(shells.error());
+    // The fins stand on the welded skin's edges (their vertex ids are the skin's too).
+    c.fins = fin_set(ctx);
+    c.fin_texture = image_rgba8(ctx);
+    if (o.fins) {
+        auto fins = build_fins(welded, *shells, o.fin, ctx);
+        if (!fins) return fail(fins.error());
+        auto ft = make_fin_texture(o.fin_texture, ctx);
+        if (!ft) return fail(ft.error());
+        c.fins = std::move(*fins);
+        c.fin_texture = std::move(*ft);
+    }
+    if (c.has_atlas) {  // the seam copies grow the fur of their welded vertex
+        vector<glm::vec3> offsets = ctx.make_vector<glm::vec3>(), droops = ctx.make_vector<glm::vec3>();
+        shells->offsets.swap(offsets);
+        shells->droops.swap(droops);
+        shells->offsets.resize(c.welded_vertex.size());
+        shells->droops.resize(c.welded_vertex.size());
+        for (std::size_t v = 0; v < c.welded_vertex.size(); ++v) {
+            shells->offsets[v] = offsets[c.welded_vertex[v]];
+            shells->droops[v] = droops[c.welded_vertex[v]];
+        }
+    }
     auto tex = make_fur_textures(c.skin, shells->layers, to, ctx);
     if (!tex) return fail(tex.error());
     if (labelled) {
@@ -520,19 +673,10 @@ inline status grow_creature_fur(creature& c, const creature_options& o, float un
         ro.padding = to.mask_padding;
         ro.background = glm::vec3(1.0f);
         image_rgba8 tint(ctx);
-        status s = rasterize_vertex_colors(tint, view_of(c.skin), layout.tint.data(), ro, ctx);
+        status s = rasterize_vertex_colors(tint, view_of(c.skin), detail::creature_per_skin_vertex(skin_tint, c, layout.tint),
+                                           ro, ctx);
         if (s.ok()) s = tint_rgb(tex->strand_map, tint);
         if (!s.ok()) return fail(s);
-    }
-    c.fins = fin_set(ctx);
-    c.fin_texture = image_rgba8(ctx);
-    if (o.fins) {
-        auto fins = build_fins(c.skin, *shells, o.fin, ctx);
-        if (!fins) return fail(fins.error());
-        auto ft = make_fin_texture(o.fin_texture, ctx);
-        if (!ft) return fail(ft.error());
-        c.fins = std::move(*fins);
-        c.fin_texture = std::move(*ft);
     }
     c.shells = std::move(*shells);
     c.fur = std::move(*tex);
@@ -570,7 +714,8 @@ inline status grow_creature_face(creature& c, const anatomy& a, const creature_o
     auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::face, e); };
     c.has_eyes = c.has_mouth = false;
     c.report.eyes_found = false;
-    const bool labelled = c.skin.regions.size() == c.skin.vertex_count();
+    const mesh& skin = c.welded_skin();
+    const bool labelled = skin.regions.size() == skin.vertex_count();
     const char* sides[2] = {"eye.L", "eye.R"};
     eye_part* balls[2] = {&c.eye_l, &c.eye_r};
     int grown = 0;
@@ -583,11 +728,11 @@ inline status grow_creature_face(creature& c, const anatomy& a, const creature_o
         const region_id id = c.find_region(sides[k]);
         if (labelled && id != no_region) {
             boundary_loops loops(ctx);
-            status s = find_region_loops(loops, c.skin, id, ctx);
+            status s = find_region_loops(loops, skin, id, ctx);
             if (!s.ok()) return fail(s);
-            const std::size_t l = detail::creature_loop_near(loops, c.skin, part->spheres[0].center);
+            const std::size_t l = detail::creature_loop_near(loops, skin, part->spheres[0].center);
             if (l < loops.size())
-                for (std::size_t i = 0; i < loops.loop_size(l); ++i) rim.push_back(c.skin.positions[loops.loop(l)[i]]);
+                for (std::size_t i = 0; i < loops.loop_size(l); ++i) rim.push_back(skin.positions[loops.loop(l)[i]]);
         }
         auto e = make_eye(part->spheres[0], rim.data(), rim.size(), o.eyes, ctx);
         if (!e) return fail(e.error());
@@ -602,19 +747,19 @@ inline status grow_creature_face(creature& c, const anatomy& a, const creature_o
     const region_id mouth = c.find_region("mouth");
     if (!labelled || mouth == no_region) return status::success();
     boundary_loops loops(ctx);
-    status s = find_region_loops(loops, c.skin, mouth, ctx);
+    status s = find_region_loops(loops, skin, mouth, ctx);
     if (!s.ok()) return fail(s);
     std::size_t best = loops.size(), best_count = 0;
     for (std::size_t l = 0; l < loops.size(); ++l) {
         std::size_t in_mouth = 0;
-        for (std::size_t k = 0; k < loops.loop_size(l); ++k) in_mouth += c.skin.regions[loops.loop(l)[k]] == mouth;
+        for (std::size_t k = 0; k < loops.loop_size(l); ++k) in_mouth += skin.regions[loops.loop(l)[k]] == mouth;
         if (in_mouth > best_count) {
             best = l;
             best_count = in_mouth;
         }
     }
     if (best == loops.size()) return status::success();
-    auto cav = make_mouth_cavity(c.skin, loops.loop(best), loops.loop_size(best), o.mouth, ctx);
+    auto cav = make_mouth_cavity(skin, loops.loop(best), loops.loop_size(best), o.mouth, ctx);
     if (!cav) return fail(cav.error());
     auto teeth = anatomy_parts_mesh(a, "teeth", ctx);
     if (!teeth) return fail(teeth.error());
@@ -634,12 +779,16 @@ namespace detail {
 // contraction folds the skin), bound to those action units. The region
 // layout already draws the lines of the eyes, nose and mouth corners; the
 // muscle lines add the cheeks, muzzle, lips and brow.
+// Their points are in 3D: the caller maps the layout to the skin's UVs. The
+// band on the surface is a fraction of the skin's extent, as the region layout's.
 inline status creature_muscle_furrows(face_furrow_layout& layout, const mesh& skin, const anatomy& a,
                                       const context& ctx) {
+    glm::vec3 lo(3.4e38f), hi(-3.4e38f);
+    for (const glm::vec3& p : skin.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    const float extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
     std::size_t rows = 0;
     const facs_muscle_row* t = facs_muscle_table(&rows);
     vector<glm::vec3> line = ctx.make_vector<glm::vec3>();
-    const std::size_t first = layout.furrows.size();
     for (const muscle_sheet& m : a.muscles) {
         if (m.closed_v) continue;  // ring muscles: their u-lines are rings around the opening (the region layout's)
         face_furrow f;
@@ -659,34 +808,95 @@ inline status creature_muscle_furrows(face_furrow_layout& layout, const mesh& sk
             for (std::uint32_t k = 0; k < 5; ++k) layout.points.push_back(line[l * 5 + k]);
             g.depth = 0.7f;
             g.band = 0.014f;
+            g.width = g.band * extent;
             layout.furrows.push_back(g);
         }
     }
-    if (layout.furrows.size() == first) return status::success();
-    return map_face_furrows(layout, skin);
+    return status::success();
 }
 
 }  // namespace detail
 
-/// Stage 5: the furrow layout and the wrinkle runtime (neutral, not aged).
-/// A skin without UVs or without both eye regions gets none (has_wrinkles
-/// false, not an error).
+/// Stage 3c (after the eyes and mouth): the skin's UV atlas (see the file
+/// comment). Normals are computed on the welded skin first when missing, so
+/// the copies on seams share them. Running it again lays out the welded skin anew.
+inline status grow_creature_atlas(creature& c, const creature_options& o, const context& ctx = default_context()) {
+    auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::atlas, e); };
+    if (c.has_atlas) {
+        c.skin = std::move(c.welded);
+        c.welded = mesh(ctx);
+        c.welded_vertex.clear();
+        c.has_atlas = false;
+    }
+    if (c.skin.normals.size() != c.skin.vertex_count()) {
+        status s = compute_vertex_normals(c.skin, ctx);
+        if (!s.ok()) return fail(s);
+    }
+    static const char* const default_hidden[] = {"eye.L", "eye.R", "mouth", "neck.lower"};
+    const char* const* names = o.atlas_hidden_regions ? o.atlas_hidden_regions : default_hidden;
+    const std::size_t count = o.atlas_hidden_regions ? o.atlas_hidden_region_count : 4;
+    vector<region_id> hidden = ctx.make_vector<region_id>();
+    for (std::size_t i = 0; i < count; ++i) {
+        if (!names[i]) return fail(status::error(errc::invalid_argument, "hidden region name %zu is null", i));
+        const region_id id = c.find_region(names[i]);
+        if (id != no_region) hidden.push_back(id);
+    }
+    uv_atlas_options ao = o.atlas;
+    ao.hidden_regions = hidden.data();
+    ao.hidden_region_count = hidden.size();
+    auto at = build_uv_atlas(c.skin, ao, ctx);
+    if (!at) return fail(at.error());
+    c.welded = std::move(c.skin);
+    c.skin = std::move(at->mesh);
+    c.welded_vertex = std::move(at->welded_vertex);
+    c.report.atlas = at->report;
+    c.has_atlas = true;
+    return status::success();
+}
+
+/// Stage 5: the furrow layout and the wrinkle runtime (neutral, not aged)
+/// over the base colour by region. On the atlas the furrows are drawn on the
+/// surface (draw_face_furrows: none dropped at a UV seam); on planar UVs and
+/// under the strain drive by their UV points, as before (a furrow that jumps
+/// the seam is dropped). A skin without UVs or without both eye
+/// regions gets none (has_wrinkles false, not an error).
 inline status grow_creature_wrinkles(creature& c, const anatomy& a, const creature_options& o,
                                      const context& ctx = default_context()) {
     c.has_wrinkles = false;
-    c.report.furrows = c.report.furrows_dropped = 0;
+    c.report.furrows = c.report.furrows_dropped = c.report.furrows_crossing_seams = 0;
     if (c.skin.uvs.size() != c.skin.vertex_count()) return status::success();
+    auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::wrinkles, e); };
+    const mesh& welded = c.welded_skin();
     face_furrow_layout layout(ctx);
-    status s = layout_face_furrows_from_regions(layout, c.skin, c.region_names.data(), c.region_names.size());
-    if (s.ok() && !layout.furrows.empty()) s = detail::creature_muscle_furrows(layout, c.skin, a, ctx);
-    if (!s.ok()) return detail::creature_stage_error(creature_stage::wrinkles, s);
+    // Planned on the welded skin (region centres count each surface point once)
+    // with the muscles' lines, then mapped to the skin's UVs (the atlas's
+    // seam-split skin when there is one).
+    status s = layout_face_furrows_from_regions(layout, welded, c.region_names.data(), c.region_names.size());
+    if (s.ok() && !layout.furrows.empty()) s = detail::creature_muscle_furrows(layout, welded, a, ctx);
+    if (!s.ok()) return fail(s);
     if (layout.furrows.empty()) return status::success();
-    // The base colour by region, for the emboss to act on.
+    if (c.has_atlas && o.wrinkle.drive != wrinkle_drive::strain) {
+        s = map_face_furrows(layout, c.skin);  // marks the seam crossers, for the report
+        if (s.ok()) s = draw_face_furrows(layout, c.skin, o.wrinkle.texture_size, 4, ctx);
+    } else {
+        // Drawn by UV points: the planar charts overlap (both halves share the
+        // texture), so a furrow drawn there shows on both sides; seam crossers are dropped.
+        s = map_face_furrows(layout, c.skin, 0.12f, 0.004f, true);
+    }
+    if (!s.ok()) return fail(s);
+    // The base colour by region (on the welded skin, so both sides of a seam match), for the emboss to act on.
     image_rgba8 base(ctx);
     skin_color_options co = o.skin_color;
     co.raster.width = co.raster.height = o.wrinkle.texture_size;
-    s = paint_skin_base_color(base, c.skin, c.region_names.data(), c.region_names.size(), co, ctx);
-    if (!s.ok()) return detail::creature_stage_error(creature_stage::wrinkles, s);
+    {
+        vector<glm::vec3> colors = ctx.make_vector<glm::vec3>(), skin_colors = ctx.make_vector<glm::vec3>();
+        s = skin_vertex_colors(colors, welded, c.region_names.data(), c.region_names.size(), co, ctx);
+        uv_raster_options ro = co.raster;
+        ro.background = co.base;
+        if (s.ok())
+            s = rasterize_vertex_colors(base, view_of(c.skin), detail::creature_per_skin_vertex(skin_colors, c, colors), ro, ctx);
+        if (!s.ok()) return fail(s);
+    }
     face_wrinkle_options wo = o.wrinkle;
     wo.base_color = &base;
     auto rt = make_face_wrinkle_runtime(layout, c.skin, wo, ctx);
@@ -696,6 +906,7 @@ inline status grow_creature_wrinkles(creature& c, const anatomy& a, const creatu
     c.has_wrinkles = true;
     c.report.furrows = c.furrows.kept_count();
     c.report.furrows_dropped = c.furrows.dropped;
+    c.report.furrows_crossing_seams = c.furrows.crossing_seams;
     return status::success();
 }
 
@@ -724,15 +935,16 @@ struct creature_pseudo {
 
 // The boundary loop of a region with the most of its vertices (empty: none).
 inline status creature_region_loop(vector<std::uint32_t>& out, const creature& c, const char* region, const context& ctx) {
+    const mesh& skin = c.welded_skin();  // the tissue runs on the welded skin
     out.clear();
     const region_id id = c.find_region(region);
-    if (id == no_region || c.skin.regions.size() != c.skin.vertex_count()) return status::success();
+    if (id == no_region || skin.regions.size() != skin.vertex_count()) return status::success();
     boundary_loops loops(ctx);
-    PELT_TRY(find_region_loops(loops, c.skin, id, ctx));
+    PELT_TRY(find_region_loops(loops, skin, id, ctx));
     std::size_t best = loops.size(), best_count = 0;
     for (std::size_t l = 0; l < loops.size(); ++l) {
         std::size_t hits = 0;
-        for (std::size_t k = 0; k < loops.loop_size(l); ++k) hits += c.skin.regions[loops.loop(l)[k]] == id;
+        for (std::size_t k = 0; k < loops.loop_size(l); ++k) hits += skin.regions[loops.loop(l)[k]] == id;
         if (hits > best_count) {
             best = l;
             best_count = hits;
@@ -746,6 +958,7 @@ inline status creature_region_loop(vector<std::uint32_t>& out, const creature& c
 // centre, each meridian by the angle that brings its rim to the closing line.
 inline status creature_eyelids(vector<creature_pseudo>& out, const creature& c, const anatomy& a, int side,
                                const context& ctx) {
+    const mesh& skin = c.welded_skin();  // the tissue runs on the welded skin
     const char* region = side > 0 ? "eye.L" : "eye.R";
     const std::size_t part = find_part(a, side > 0 ? "organ.eye.L" : "organ.eye.R");
     if (part == no_part || a.parts[part].spheres.empty()) return status::success();
@@ -755,7 +968,7 @@ inline status creature_eyelids(vector<creature_pseudo>& out, const creature& c, 
     if (loop.size() < 6) return status::success();
     const glm::dvec3 ctr(eye.center);
     glm::dvec3 mid(0.0);
-    for (std::uint32_t v : loop) mid += glm::dvec3(c.skin.positions[v]);
+    for (std::uint32_t v : loop) mid += glm::dvec3(skin.positions[v]);
     mid /= double(loop.size());
     const glm::dvec3 g = glm::normalize(mid - ctr);
     const glm::dvec3 up0(0, 1, 0);
@@ -773,7 +986,7 @@ inline status creature_eyelids(vector<creature_pseudo>& out, const creature& c, 
     double lat_min = 1e9, lat_max = -1e9;
     for (std::uint32_t v : loop) {
         double el, la;
-        coords(glm::dvec3(c.skin.positions[v]), el, la);
+        coords(glm::dvec3(skin.positions[v]), el, la);
         lat_min = std::min(lat_min, la);
         lat_max = std::max(lat_max, la);
     }
@@ -785,13 +998,13 @@ inline status creature_eyelids(vector<creature_pseudo>& out, const creature& c, 
     double el_sum = 0.0;
     for (std::uint32_t v : loop) {
         double el, la;
-        coords(glm::dvec3(c.skin.positions[v]), el, la);
+        coords(glm::dvec3(skin.positions[v]), el, la);
         el_sum += el;
     }
     const double meet = el_sum / double(loop.size()) - 0.1;  // the closing line, a little below the middle
     for (std::uint32_t v : loop) {
         double el, la;
-        coords(glm::dvec3(c.skin.positions[v]), el, la);
+        coords(glm::dvec3(skin.positions[v]), el, la);
         const int b = bin_of(la);
         if (el >= meet) {
             if (!has_up[b] || el > up_rim[b]) up_rim[b] = el;
@@ -821,8 +1034,8 @@ inline status creature_eyelids(vector<creature_pseudo>& out, const creature& c, 
     creature_pseudo upper(ctx), lower(ctx);
     const double reach = 2.4 * double(eye.radius), fade = 0.5;  // radians above the rim over which the turn fades
     const double lat_pad = 0.25 * (lat_max - lat_min);
-    for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) {
-        const glm::dvec3 x(c.skin.positions[v]);
+    for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+        const glm::dvec3 x(skin.positions[v]);
         if (glm::length(x - ctr) > reach || glm::dot(x - ctr, g) <= 0.0) continue;
         double el, la;
         coords(x, el, la);
@@ -855,6 +1068,7 @@ inline status creature_eyelids(vector<creature_pseudo>& out, const creature& c, 
 // about the joint axis (the mirror plane's normal through the joint).
 inline status creature_jaw(vector<creature_pseudo>& out, const creature& c, const anatomy& a, float angle,
                            const context& ctx) {
+    const mesh& skin = c.welded_skin();  // the tissue runs on the welded skin
     vector<std::uint32_t> loop = ctx.make_vector<std::uint32_t>();
     PELT_TRY(creature_region_loop(loop, c, "mouth", ctx));
     const std::size_t jaw = find_part(a, "bone.mandible");
@@ -863,7 +1077,7 @@ inline status creature_jaw(vector<creature_pseudo>& out, const creature& c, cons
     glm::dvec3 mid(0.0), front(0.0);
     double zmax = -1e30;
     for (std::uint32_t v : loop) {
-        const glm::dvec3 p(c.skin.positions[v]);
+        const glm::dvec3 p(skin.positions[v]);
         mid += p;
         if (p.z > zmax) { zmax = p.z; front = p; }
     }
@@ -877,12 +1091,12 @@ inline status creature_jaw(vector<creature_pseudo>& out, const creature& c, cons
     fwd = glm::normalize(fwd);
     const glm::dvec3 down = glm::normalize(glm::cross(lateral, fwd));  // below the mouth's line
     double gap = 0.0;  // how far the lower lip lies below it
-    for (std::uint32_t v : loop) gap = std::max(gap, glm::dot(glm::dvec3(c.skin.positions[v]) - pivot, down));
+    for (std::uint32_t v : loop) gap = std::max(gap, glm::dot(glm::dvec3(skin.positions[v]) - pivot, down));
     gap = std::max(gap, 1e-4);
     creature_pseudo p(ctx);
     const double len = glm::length(front - pivot);
-    for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) {
-        const glm::dvec3 r = glm::dvec3(c.skin.positions[v]) - pivot;
+    for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+        const glm::dvec3 r = glm::dvec3(skin.positions[v]) - pivot;
         const double h = glm::dot(r, down), f = glm::dot(r, fwd);
         const double w = creature_smoothstep(0.1 * gap, 0.8 * gap, h) * creature_smoothstep(0.05 * len, 0.35 * len, f);
         p.add(std::uint32_t(v), w);
@@ -897,19 +1111,20 @@ inline status creature_jaw(vector<creature_pseudo>& out, const creature& c, cons
 
 // Nose wings: the skin around the nose opening, each side outward and up.
 inline status creature_nose_wings(vector<creature_pseudo>& out, const creature& c, const anatomy& a, const context& ctx) {
+    const mesh& skin = c.welded_skin();  // the tissue runs on the welded skin
     vector<std::uint32_t> loop = ctx.make_vector<std::uint32_t>();
     PELT_TRY(creature_region_loop(loop, c, "nose", ctx));
     if (loop.size() < 4) return status::success();
     glm::dvec3 mid(0.0);
     double r = 0.0;
-    for (std::uint32_t v : loop) mid += glm::dvec3(c.skin.positions[v]);
+    for (std::uint32_t v : loop) mid += glm::dvec3(skin.positions[v]);
     mid /= double(loop.size());
-    for (std::uint32_t v : loop) r = std::max(r, glm::length(glm::dvec3(c.skin.positions[v]) - mid));
+    for (std::uint32_t v : loop) r = std::max(r, glm::length(glm::dvec3(skin.positions[v]) - mid));
     const glm::vec3 lateral = a.plane.unit_normal();
     for (int side = -1; side <= 1; side += 2) {
         creature_pseudo p(ctx);
-        for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) {
-            const glm::dvec3 d = glm::dvec3(c.skin.positions[v]) - mid;
+        for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+            const glm::dvec3 d = glm::dvec3(skin.positions[v]) - mid;
             const double across = glm::dot(d, glm::dvec3(lateral)) * side;
             if (across <= 0.0) continue;
             p.add(std::uint32_t(v), (1.0 - creature_smoothstep(0.6 * r, 1.8 * r, glm::length(d))) *
@@ -924,14 +1139,14 @@ inline status creature_nose_wings(vector<creature_pseudo>& out, const creature& 
 
 }  // namespace detail
 
-/// Stage 6: the tissue model over the (fitted) skin: one muscle per patch
+/// Stage 6: the tissue model over the (fitted) welded skin: one muscle per patch
 /// muscle of the anatomy, the pseudo-muscles, and the action-unit table
 /// (FACS by muscle names, plus AU26/27 on the jaw, AU43/45/46 on the
 /// eyelids, AU9 also on the nose wings). An anatomy without patch muscles gets
 /// none (has_tissue false, not an error). The skin's longest boundary (the
 /// neck rim) is fixed; the openings move.
-inline status grow_creature_tissue(creature& c, const anatomy& a, const creature_options& o,
-                                   const context& ctx = default_context()) {
+inline status grow_creature_tissue(creature& c, const anatomy& a, const creature_options& o, const context& ctx) {
+    const mesh& skin = c.welded_skin();  // the tissue runs on the welded skin
     c.has_tissue = false;
     c.settle_steps = o.settle_steps;
     auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::tissue, e); };
@@ -996,17 +1211,17 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
         }
     }
     // Fixed: the longest boundary loop (the neck rim).
-    vector<std::uint8_t> fixed = ctx.make_vector<std::uint8_t>(c.skin.vertex_count(), std::uint8_t(0));
+    vector<std::uint8_t> fixed = ctx.make_vector<std::uint8_t>(skin.vertex_count(), std::uint8_t(0));
     {
         boundary_loops loops(ctx);
-        auto topo = analyze_topology(view_of(c.skin), &loops, ctx);
+        auto topo = analyze_topology(view_of(skin), &loops, ctx);
         if (!topo) return fail(topo.error());
         // The neck rim: the loop furthest back (the mouth's loop may be longer).
         std::size_t best = loops.size();
         double back = std::numeric_limits<double>::infinity();
         for (std::size_t l = 0; l < loops.size(); ++l) {
             double z = 0.0;
-            for (std::size_t k = 0; k < loops.loop_size(l); ++k) z += double(c.skin.positions[loops.loop(l)[k]].z);
+            for (std::size_t k = 0; k < loops.loop_size(l); ++k) z += double(skin.positions[loops.loop(l)[k]].z);
             z /= double(std::max<std::size_t>(1, loops.loop_size(l)));
             if (z < back) {
                 back = z;
@@ -1017,7 +1232,7 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
             for (std::size_t k = 0; k < loops.loop_size(best); ++k) fixed[loops.loop(best)[k]] = 1;
     }
     tissue_setup ts;
-    ts.skin = view_of(c.skin);
+    ts.skin = view_of(skin);
     ts.muscles = descs.data();
     ts.muscle_count = descs.size();
     ts.fixed = fixed.data();
@@ -1040,7 +1255,7 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
         s = detail::creature_region_loop(loop, c, "mouth", ctx);
         if (!s.ok()) return fail(s);
         if (loop.empty())
-            for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) loop.push_back(std::uint32_t(v));
+            for (std::size_t v = 0; v < skin.vertex_count(); ++v) loop.push_back(std::uint32_t(v));
         auto nearest = [](const glm::vec3* pts, const std::uint32_t* ids, std::size_t n, const glm::vec3& q) {
             std::size_t best_k = 0;
             float best = std::numeric_limits<float>::infinity();
@@ -1057,11 +1272,11 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
         const vector<glm::vec3>& centre = c.lips.centerline;
         vector<std::uint32_t> ring_anchor = ctx.make_vector<std::uint32_t>(centre.size(), 0u);
         for (std::size_t r = 0; r < centre.size(); ++r)
-            ring_anchor[r] = loop[nearest(c.skin.positions.data(), loop.data(), loop.size(), centre[r])];
+            ring_anchor[r] = loop[nearest(skin.positions.data(), loop.data(), loop.size(), centre[r])];
         anchor.resize(c.lips.tube.positions.size());
         for (std::size_t i = 0; i < anchor.size(); ++i) {
             const glm::vec3& q = c.lips.tube.positions[i];
-            anchor[i] = centre.empty() ? loop[nearest(c.skin.positions.data(), loop.data(), loop.size(), q)]
+            anchor[i] = centre.empty() ? loop[nearest(skin.positions.data(), loop.data(), loop.size(), q)]
                                        : ring_anchor[nearest(centre.data(), nullptr, centre.size(), q)];
         }
     }
@@ -1074,12 +1289,13 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
         const std::size_t part = find_part(a, e == 0 ? "organ.eye.L" : "organ.eye.R");
         if (part == no_part || a.parts[part].spheres.empty()) continue;
         c.eyes[e] = a.parts[part].spheres[0];
-        for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) {
-            const float l = glm::length(c.skin.positions[v] - c.eyes[e].center);
+        for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+            const float l = glm::length(skin.positions[v] - c.eyes[e].center);
             if (l < 2.5f * c.eyes[e].radius && l >= c.eyes[e].radius) c.eye_vertices[e].push_back(std::uint32_t(v));
         }
     }
     c.lip_positions.assign(c.lips.tube.positions.begin(), c.lips.tube.positions.end());
+    c.skin_pose_.assign(c.has_atlas ? c.skin.positions.begin() : c.skin.positions.end(), c.skin.positions.end());
     c.has_tissue = true;
     c.report.muscles = c.tissue.muscle_count();
     c.report.pseudo_muscles = c.tissue.pseudo_muscle_count();
@@ -1109,6 +1325,7 @@ inline result<creature> grow_creature(const anatomy& a, const skin_recipe& recip
     if (o.fit.enabled) PELT_TRY(run(creature_stage::fit, [&] { return fit_creature_skin(c, a, o, ctx); }));
     if (o.lips) PELT_TRY(run(creature_stage::lips, [&] { return grow_creature_lips(c, o, ctx); }));
     if (o.face) PELT_TRY(run(creature_stage::face, [&] { return grow_creature_face(c, a, o, ctx); }));
+    if (o.uv_atlas) PELT_TRY(run(creature_stage::atlas, [&] { return grow_creature_atlas(c, o, ctx); }));
     if (o.fur) PELT_TRY(run(creature_stage::fur, [&] { return grow_creature_fur(c, o, a.unit_scale, ctx); }));
     if (o.wrinkles) PELT_TRY(run(creature_stage::wrinkles, [&] { return grow_creature_wrinkles(c, a, o, ctx); }));
     if (o.tissue) PELT_TRY(run(creature_stage::tissue, [&] { return grow_creature_tissue(c, a, o, ctx); }));

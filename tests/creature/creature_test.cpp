@@ -4,6 +4,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <vector>
 
@@ -53,7 +55,21 @@ pelt::creature_options quick_options(const pelt::creature_params& p) {
     o.skin.subdivision_levels = 1;
     o.fur_textures.strands.width = o.fur_textures.strands.height = 128;
     o.wrinkle.texture_size = 128;
+    o.atlas.texture_size = 128;
     return o;
+}
+
+// The colour of an RGBA8 image at a UV (bilinear, texel centres at (i + 0.5) / size).
+glm::vec3 sample(const pelt::image_rgba8& im, glm::vec2 uv) {
+    const float x = uv.x * float(im.width) - 0.5f, y = uv.y * float(im.height) - 0.5f;
+    const int x0 = std::max(0, std::min(int(im.width) - 2, int(std::floor(x))));
+    const int y0 = std::max(0, std::min(int(im.height) - 2, int(std::floor(y))));
+    const float fx = std::min(1.0f, std::max(0.0f, x - float(x0))), fy = std::min(1.0f, std::max(0.0f, y - float(y0)));
+    auto at = [&](int xx, int yy) {
+        const std::uint8_t* p = &im.pixels[(std::size_t(yy) * im.width + std::size_t(xx)) * 4];
+        return glm::vec3(p[0], p[1], p[2]);
+    };
+    return (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) + fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
 }
 
 TEST(creature, builtin_path_grows_every_part) {
@@ -76,7 +92,7 @@ TEST(creature, builtin_path_grows_every_part) {
         const pelt::region_id id = c->find_region(region);
         ASSERT_NE(id, pelt::no_region);
         pelt::boundary_loops loops;
-        ASSERT_TRUE(pelt::find_region_loops(loops, c->skin, id).ok());
+        ASSERT_TRUE(pelt::find_region_loops(loops, c->welded_skin(), id).ok());
         ASSERT_GT(loops.size(), 0u) << region;
         for (std::size_t l = 0; l < loops.size(); ++l)
             for (std::size_t k = 0; k < loops.loop_size(l); ++k)
@@ -102,6 +118,83 @@ TEST(creature, builtin_path_grows_every_part) {
     EXPECT_GE(c->report.total_seconds, c->report.stage_seconds(pelt::creature_stage::skin));
 }
 
+// The atlas splits the skin at its seams; everything per vertex follows the
+// welded vertex, no furrow is dropped, and the seams do not show in the maps.
+TEST(creature, atlas_skin_is_consistent_across_its_seams) {
+    const pelt::creature_params p;
+    auto a = pelt::make_builtin_creature(p);
+    ASSERT_TRUE(a);
+    pelt::creature_options o = quick_options(p);
+    o.wrinkle.texture_size = o.atlas.texture_size = 256;
+    auto c = pelt::grow_creature(*a, pelt::builtin_creature_recipe(p), o);
+    ASSERT_TRUE(c) << c.error().message();
+    ASSERT_TRUE(c->has_atlas);
+    const pelt::mesh& w = c->welded_skin();
+    const std::size_t nv = c->skin.vertex_count();
+    ASSERT_GT(nv, w.vertex_count());  // seams were cut
+    ASSERT_EQ(c->welded_vertex.size(), nv);
+    ASSERT_EQ(c->skin.triangle_count(), w.triangle_count());
+    EXPECT_GE(c->report.atlas.coverage, 0.5);
+    EXPECT_LE(c->report.atlas.density_spread, 2.0);
+    for (std::size_t v = 0; v < nv; ++v) {
+        const std::uint32_t wv = c->welded_vertex[v];
+        ASSERT_LT(wv, w.vertex_count());
+        if (v < w.vertex_count()) {
+            ASSERT_EQ(wv, v);
+        }
+        ASSERT_EQ(c->skin.positions[v], w.positions[wv]);
+        ASSERT_EQ(c->skin.normals[v], w.normals[wv]);
+        ASSERT_EQ(c->skin.regions[v], w.regions[wv]);
+        ASSERT_EQ(c->shells.offsets[v], c->shells.offsets[wv]);  // no crack in the shells along a seam
+        ASSERT_EQ(c->shells.droops[v], c->shells.droops[wv]);
+    }
+    for (std::size_t i = 0; i < c->skin.indices.size(); ++i)
+        ASSERT_EQ(c->welded_vertex[c->skin.indices[i]], w.indices[i]);
+    // Lip and fin vertex ids are welded ids, valid in the split skin.
+    for (std::uint32_t e : c->fins.edges) ASSERT_LT(e, w.vertex_count());
+    // Every planned furrow is drawn; some cross a seam of the atlas.
+    EXPECT_EQ(c->report.furrows_dropped, 0u);
+    EXPECT_EQ(c->report.furrows, c->furrows.furrows.size());
+    EXPECT_GT(c->report.furrows_crossing_seams, 0u);
+    // Seams do not show: both copies of a seam vertex read about the same
+    // colour (furrows deepened so they are in the map).
+    for (int au : {1, 2, 4, 6, 9, 12}) ASSERT_TRUE(c->wrinkles.set_action_unit(au, 1.0f).ok());
+    ASSERT_TRUE(c->wrinkles.update(1.0f).ok());
+    double worst = 0.0, sum = 0.0;
+    std::size_t pairs = 0;
+    for (std::size_t v = w.vertex_count(); v < nv; ++v) {
+        const glm::vec3 d = sample(c->wrinkles.color(), c->skin.uvs[v]) - sample(c->wrinkles.color(), c->skin.uvs[c->welded_vertex[v]]);
+        const double m = std::max({std::fabs(d.x), std::fabs(d.y), std::fabs(d.z)});
+        worst = std::max(worst, m);
+        sum += m;
+        ++pairs;
+    }
+    ASSERT_GT(pairs, 0u);
+    EXPECT_LT(sum / double(pairs), 6.0) << "mean colour step across the seams (of 255)";
+    EXPECT_LT(worst, 60.0) << "largest colour step across the seams (of 255)";
+}
+
+TEST(creature, planar_uvs_are_kept_without_the_atlas) {
+    const pelt::creature_params p;
+    auto a = pelt::make_builtin_creature(p);
+    ASSERT_TRUE(a);
+    pelt::creature_options o = quick_options(p);
+    o.uv_atlas = false;
+    auto c = pelt::grow_creature(*a, pelt::builtin_creature_recipe(p), o);
+    ASSERT_TRUE(c) << c.error().message();
+    EXPECT_FALSE(c->has_atlas);
+    EXPECT_TRUE(c->welded_vertex.empty());
+    EXPECT_FALSE(c->report.ran[std::size_t(pelt::creature_stage::atlas)]);
+    pelt::creature bottom_up;
+    ASSERT_TRUE(pelt::grow_creature_skin(bottom_up, *a, pelt::builtin_creature_recipe(p), o).ok());
+    EXPECT_EQ(pelt::creature_skin_hash(c->skin), pelt::creature_skin_hash(bottom_up.skin));
+    EXPECT_TRUE(c->skin.uvs == bottom_up.skin.uvs);
+    // Drawn by UV points as before: the furrows that jump the planar charts' seam are dropped.
+    EXPECT_GT(c->report.furrows_crossing_seams, 0u);
+    EXPECT_EQ(c->report.furrows_dropped, c->report.furrows_crossing_seams);
+    EXPECT_EQ(c->report.furrows + c->report.furrows_dropped, c->furrows.furrows.size());
+}
+
 TEST(creature, stages_alone_give_what_grow_creature_gives) {
     const pelt::creature_params p;
     auto a = pelt::make_builtin_creature(p);
@@ -113,6 +206,7 @@ TEST(creature, stages_alone_give_what_grow_creature_gives) {
     pelt::creature c;
     ASSERT_TRUE(pelt::grow_creature_skin(c, *a, r, o).ok());
     ASSERT_TRUE(pelt::grow_creature_lips(c, o).ok());
+    ASSERT_TRUE(pelt::grow_creature_atlas(c, o).ok());
     ASSERT_TRUE(pelt::grow_creature_fur(c, o, a->unit_scale).ok());
     ASSERT_TRUE(pelt::grow_creature_wrinkles(c, *a, o).ok());
     EXPECT_EQ(pelt::creature_skin_hash(c.skin), pelt::creature_skin_hash(whole->skin));
@@ -239,8 +333,8 @@ TEST(creature, stage_hook_sees_every_stage_in_order) {
     };
     auto c = pelt::grow_creature(*a, pelt::builtin_creature_recipe(p), o);
     ASSERT_TRUE(c);
-    // skin, (no fit), lips, face, fur, wrinkles, tissue
-    const std::vector<int> expected = {0, 1, 4, 5, 10, 11, 6, 7, 8, 9, 12, 13};
+    // skin, (no fit), lips, face, atlas, fur, wrinkles, tissue
+    const std::vector<int> expected = {0, 1, 4, 5, 10, 11, 14, 15, 6, 7, 8, 9, 12, 13};
     EXPECT_EQ(l.events, expected);
 }
 

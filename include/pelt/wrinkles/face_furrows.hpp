@@ -9,13 +9,20 @@
 // above the eyes, glabella lines between them, crow's feet at the outer eye
 // corners, nose wrinkles across the snout, nasolabial folds from the nose to
 // the mouth corners and the lip corner lines. Frame: +x lateral (the
-// creature's left), +y up, +z forward. Every line is planned per side so no
-// furrow crosses the midline seam; a furrow whose mapped points jump across a
-// UV seam (or collapse onto a point) is dropped and counted.
+// creature's left), +y up, +z forward. Every line is planned per side.
+//
+// Drawing: draw_face_furrows draws every planned furrow on the surface
+// (surface_furrows.hpp) through the skin's texel map, so a furrow that
+// crosses a UV seam of an atlas is drawn in both charts, continuously, and
+// none is dropped (a furrow is dropped only if its band touches no texel).
+// The UV points of map_face_furrows remain for the strain drive, which
+// needs furrows as UV polylines: there a furrow whose points jump a seam
+// is left out.
 //
 // Complexity: O(vertices) per region centre, O(points * triangles) for the UV
-// mapping (a few dozen points). Allocates: the layout's arrays, through the
-// context. Deterministic.
+// mapping (a few dozen points), see surface_furrows.hpp for the drawing.
+// Allocates: the layout's arrays and pieces, through the context.
+// Deterministic.
 #ifndef PELT_WRINKLES_FACE_FURROWS_HPP
 #define PELT_WRINKLES_FACE_FURROWS_HPP
 
@@ -28,7 +35,9 @@
 #include "pelt/wrinkles/furrows.hpp"
 #include "pelt/wrinkles/microstructure.hpp"
 #include "pelt/wrinkles/runtime.hpp"
+#include "pelt/wrinkles/surface_furrows.hpp"
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
@@ -54,8 +63,11 @@ struct face_furrow {
     float au_weights[max_furrow_action_units] = {};
     std::size_t au_count = 0;
     float depth = 1.0f;  ///< groove depth (height units)
-    float band = 0.02f;  ///< band size, fraction of the texture width
-    bool kept = true;    ///< false: dropped at a UV seam or collapsed
+    float band = 0.02f;  ///< band size, fraction of the texture width (furrows drawn by UV points)
+    float width = 0.0f;  ///< band size on the surface (skin units; furrows drawn on the surface)
+    bool crosses_seam = false;  ///< its UV points jump a UV seam (or collapse): not drawable by UV points
+    bool kept = true;    ///< false: dropped (drawn on the surface: its band touched no texel)
+    std::size_t first_piece = 0, piece_count = 0;  ///< into face_furrow_layout::pieces, once drawn
 };
 
 struct face_furrow_layout {
@@ -63,11 +75,17 @@ struct face_furrow_layout {
     vector<glm::vec3> points;  ///< 3D, near the skin
     vector<glm::vec2> uvs;     ///< the same points in texture space
     std::size_t dropped = 0;   ///< furrows not kept
+    std::size_t crossing_seams = 0;  ///< furrows whose UV points jump a seam (see face_furrow::crosses_seam)
+    /// Unit-depth stamps of the furrows drawn on the surface (draw_face_furrows),
+    /// for a pieces_size square texture; empty until drawn.
+    vector<furrow_stamp> pieces;
+    std::uint32_t pieces_size = 0;
 
     explicit face_furrow_layout(const context& ctx = default_context())
         : furrows(ctx.allocator_for<face_furrow>()), points(ctx.allocator_for<glm::vec3>()),
-          uvs(ctx.allocator_for<glm::vec2>()) {}
+          uvs(ctx.allocator_for<glm::vec2>()), pieces(ctx.allocator_for<furrow_stamp>()) {}
     std::size_t kept_count() const noexcept { return furrows.size() - dropped; }
+    bool drawn() const noexcept { return pieces_size > 0; }
 };
 
 /// A region's vertex centre and mean distance from it.
@@ -112,7 +130,8 @@ struct furrow_au {
 };
 
 inline void plan_furrow(face_furrow_layout& out, const char* base, int index, const char* side, const glm::vec3& a,
-                        const glm::vec3& b, int n, std::initializer_list<furrow_au> aus, float depth, float band) {
+                        const glm::vec3& b, int n, std::initializer_list<furrow_au> aus, float depth, float band,
+                        float extent) {
     face_furrow f;
     if (index >= 0)
         std::snprintf(f.name, sizeof(f.name), "%s.%d.%s", base, index, side);
@@ -129,18 +148,22 @@ inline void plan_furrow(face_furrow_layout& out, const char* base, int index, co
     }
     f.depth = depth;
     f.band = band;
+    f.width = band * extent;
     out.furrows.push_back(f);
 }
 
 }  // namespace detail
 
-/// Map a layout's points to texture space and drop furrows that jump a seam
-/// (a step longer than `max_uv_step`) or are shorter than `min_uv_length`.
+/// Map a layout's points to texture space and mark the furrows that jump a
+/// seam (a step longer than `max_uv_step`) or are shorter than
+/// `min_uv_length` (face_furrow::crosses_seam). With `drop` they are also
+/// dropped (not kept), as a layout drawn by UV points needs.
 inline status map_face_furrows(face_furrow_layout& layout, const mesh& skin, float max_uv_step = 0.12f,
-                               float min_uv_length = 0.004f) {
+                               float min_uv_length = 0.004f, bool drop = false) {
     const mesh_view view = view_of(skin);
     layout.uvs.assign(layout.points.size(), glm::vec2(0.0f));
     layout.dropped = 0;
+    layout.crossing_seams = 0;
     for (face_furrow& f : layout.furrows) {
         status s = map_points_to_uv(layout.uvs.data() + f.first, view, layout.points.data() + f.first, f.count);
         if (!s.ok()) {
@@ -149,27 +172,69 @@ inline status map_face_furrows(face_furrow_layout& layout, const mesh& skin, flo
             return s.prepend(prefix);
         }
         float length = 0.0f;
-        f.kept = true;
+        f.crosses_seam = false;
         for (std::size_t i = 1; i < f.count; ++i) {
             const float step = glm::length(layout.uvs[f.first + i] - layout.uvs[f.first + i - 1]);
             length += step;
-            if (step > max_uv_step) f.kept = false;
+            if (step > max_uv_step) f.crosses_seam = true;
         }
-        if (length < min_uv_length) f.kept = false;
+        if (length < min_uv_length) f.crosses_seam = true;
+        layout.crossing_seams += f.crosses_seam;
+        if (drop && f.crosses_seam) f.kept = false;
         if (!f.kept) ++layout.dropped;
     }
     return status::success();
 }
 
+/// Draw every kept furrow of a layout on the surface of `skin` (which may be
+/// another copy of the skin the layout was planned on, e.g. its seam-split
+/// atlas) into unit-depth stamps for a `size` square texture, through the
+/// skin's texel map with a `gutter` texels wide margin around the charts. A
+/// furrow whose band touches no texel is dropped (not kept).
+inline status draw_face_furrows(face_furrow_layout& layout, const mesh& skin, std::uint32_t size, std::uint32_t gutter = 4,
+                                const context& ctx = default_context()) {
+    if (size < 16 || size > 8192) return status::error(errc::invalid_argument, "furrow texture size %u must be within 16..8192", size);
+    const mesh_view view = view_of(skin);
+    texel_map map(ctx);
+    PELT_TRY(build_texel_map(map, view, size, size, gutter, ctx));
+    layout.pieces.clear();
+    layout.pieces_size = 0;
+    layout.dropped = 0;
+    vector<furrow_stamp> pieces = ctx.make_vector<furrow_stamp>();
+    for (face_furrow& f : layout.furrows) {
+        f.first_piece = layout.pieces.size();
+        f.piece_count = 0;
+        if (f.kept) {
+            furrow_params fp;
+            fp.depth = 1.0f;
+            status s = rasterize_surface_furrow(pieces, map, view, layout.points.data() + f.first, f.count, f.width, fp, ctx);
+            if (!s.ok()) {
+                char prefix[64];
+                std::snprintf(prefix, sizeof(prefix), "drawing furrow %s: ", f.name);
+                return s.prepend(prefix);
+            }
+            for (furrow_stamp& p : pieces) layout.pieces.push_back(std::move(p));
+            f.piece_count = pieces.size();
+            f.kept = f.piece_count > 0;
+        }
+        if (!f.kept) ++layout.dropped;
+    }
+    layout.pieces_size = size;
+    return status::success();
+}
+
 /// The region layout (see the file comment) on a skin with UVs and the
-/// regions "eye.L", "eye.R" and optionally "nose" and "mouth". A skin
+/// regions "eye.L", "eye.R" and optionally "nose" and "mouth", mapped to the
+/// skin's UVs (furrows crossing a seam are marked, not dropped). A skin
 /// without both eye regions gives an empty layout (not an error).
 inline status layout_face_furrows_from_regions(face_furrow_layout& out, const mesh& skin, const name_string* region_names,
                                                std::size_t region_count) {
     out.furrows.clear();
     out.points.clear();
     out.uvs.clear();
-    out.dropped = 0;
+    out.pieces.clear();
+    out.pieces_size = 0;
+    out.dropped = out.crossing_seams = 0;
     if (region_count > 0 && !region_names) return status::error(errc::invalid_argument, "region name table is null");
     if (skin.uvs.size() != skin.vertex_count())
         return status::error(errc::invalid_mesh, "the skin has no UVs: furrows cannot be mapped to texture space");
@@ -178,6 +243,10 @@ inline status layout_face_furrows_from_regions(face_furrow_layout& out, const me
     const face_region nose = region("nose"), mouth = region("mouth");
     if (!eye_l.found || !eye_r.found) return status::success();
 
+    // Surface band widths: the texture-space band as a fraction of the skin's extent.
+    glm::vec3 lo(3.4e38f), hi(-3.4e38f);
+    for (const glm::vec3& p : skin.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    const float extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
     const glm::vec3 lateral(1, 0, 0), up(0, 1, 0), forward(0, 0, 1);
     const glm::vec3 mid = 0.5f * (eye_l.center + eye_r.center);
     const float spread = std::max(1e-6f, 0.5f * glm::length(eye_l.center - eye_r.center));
@@ -190,16 +259,16 @@ inline status layout_face_furrows_from_regions(face_furrow_layout& out, const me
             const float h = er * (1.9f + 0.7f * float(k));
             detail::plan_furrow(out, "forehead", k, s, mid + up * h + lat * (0.08f * spread) - forward * (0.3f * er),
                                 mid + up * h + lat * (0.9f * spread) - forward * (0.6f * er), 5, {{1, 0.8f}, {2, 0.6f}},
-                                0.8f, 0.018f);
+                                0.8f, 0.018f, extent);
         }
         // Glabella (brow lowerer): short vertical lines between the eyes.
         detail::plan_furrow(out, "glabella", -1, s, mid + lat * (0.22f * spread) + up * (0.6f * er) + forward * (0.2f * er),
-                            mid + lat * (0.18f * spread) + up * (1.8f * er), 4, {{4, 1.0f}, {9, 0.4f}}, 1.0f, 0.016f);
+                            mid + lat * (0.18f * spread) + up * (1.8f * er), 4, {{4, 1.0f}, {9, 0.4f}}, 1.0f, 0.016f, extent);
         for (int k = -1; k <= 1; ++k) {  // crow's feet (cheek raiser, lid tightener)
             const glm::vec3 corner = eye.center + lat * (1.25f * eye.radius);
             const glm::vec3 dir = glm::normalize(lat + up * (0.45f * float(k)) - forward * 0.3f);
             detail::plan_furrow(out, "crows_feet", k + 1, s, corner, corner + dir * (1.1f * eye.radius), 3,
-                                {{6, 1.0f}, {7, 0.6f}, {12, 0.3f}}, 0.9f, 0.012f);
+                                {{6, 1.0f}, {7, 0.6f}, {12, 0.3f}}, 0.9f, 0.012f, extent);
         }
         if (nose.found) {
             for (int k = 0; k < 2; ++k) {  // across the top of the snout, behind the nose
@@ -207,7 +276,7 @@ inline status layout_face_furrows_from_regions(face_furrow_layout& out, const me
                     nose.center + (mid - nose.center) * (0.35f + 0.12f * float(k)) + up * (0.6f * nose.radius);
                 detail::plan_furrow(out, "nose", k, s, c + lat * (0.05f * spread),
                                     c + lat * (0.5f * spread) - up * (0.2f * nose.radius), 4, {{9, 1.0f}, {10, 0.5f}},
-                                    0.9f, 0.014f);
+                                    0.9f, 0.014f, extent);
             }
         }
         if (nose.found && mouth.found) {  // nasolabial fold: beside the nose down to the mouth corner
@@ -215,13 +284,13 @@ inline status layout_face_furrows_from_regions(face_furrow_layout& out, const me
             const glm::vec3 corner = mouth.center + lat * (1.1f * mouth.radius) - forward * (0.5f * mouth.radius) +
                                      up * (0.3f * mouth.radius);
             detail::plan_furrow(out, "nasolabial", -1, s, top, corner, 5, {{10, 0.6f}, {11, 1.0f}, {12, 0.8f}, {13, 0.3f}},
-                                1.1f, 0.022f);
+                                1.1f, 0.022f, extent);
         }
         if (mouth.found) {  // lip corner line (depressor, dimpler)
             const glm::vec3 corner = mouth.center + lat * (1.15f * mouth.radius) - forward * (0.5f * mouth.radius);
             detail::plan_furrow(out, "mouth_corner", -1, s, corner,
                                 corner - up * (0.9f * mouth.radius) - forward * (0.2f * mouth.radius), 3,
-                                {{14, 0.7f}, {15, 1.0f}, {17, 0.5f}}, 0.8f, 0.012f);
+                                {{14, 0.7f}, {15, 1.0f}, {17, 0.5f}}, 0.8f, 0.012f, extent);
         }
     }
     return map_face_furrows(out, skin);
@@ -242,7 +311,10 @@ struct face_wrinkle_options {
 
 /// The wrinkle runtime of a layout's kept furrows over a plain base color
 /// with a Delaunay microstructure; each action unit is bound to the furrows
-/// that name it. Drawn once (neutral, not aged) before it is returned.
+/// that name it. Drawn once (neutral, not aged) before it is returned. A
+/// layout drawn on the surface (draw_face_furrows, at texture_size) gives
+/// its pieces; otherwise (and always under the strain drive) the furrows
+/// are drawn by their UV points, leaving out those that cross a seam.
 inline result<wrinkle_runtime> make_face_wrinkle_runtime(const face_furrow_layout& layout, const mesh& skin,
                                                          const face_wrinkle_options& o,
                                                          const context& ctx = default_context()) {
@@ -250,6 +322,10 @@ inline result<wrinkle_runtime> make_face_wrinkle_runtime(const face_furrow_layou
         return status::error(errc::invalid_argument, "wrinkle texture size %u must be within 16..8192", o.texture_size);
     if (layout.uvs.size() != layout.points.size())
         return status::error(errc::invalid_argument, "the furrow layout is not mapped to texture space");
+    const bool by_pieces = layout.drawn() && o.drive != wrinkle_drive::strain;
+    if (by_pieces && layout.pieces_size != o.texture_size)
+        return status::error(errc::invalid_argument, "the furrows were drawn for a %u texture, the wrinkle texture is %u",
+                             layout.pieces_size, o.texture_size);
     const std::uint32_t size = o.texture_size;
     image_rgba8 base(ctx);
     base.width = base.height = size;
@@ -278,10 +354,15 @@ inline result<wrinkle_runtime> make_face_wrinkle_runtime(const face_furrow_layou
     vector<std::size_t> plan_of = ctx.make_vector<std::size_t>();
     for (std::size_t f = 0; f < layout.furrows.size(); ++f) {
         const face_furrow& p = layout.furrows[f];
-        if (!p.kept) continue;
+        if (!p.kept || (!by_pieces && p.crosses_seam)) continue;
         runtime_furrow rf;
-        rf.points = layout.uvs.data() + p.first;
-        rf.point_count = p.count;
+        if (by_pieces) {
+            rf.stamps = layout.pieces.data() + p.first_piece;
+            rf.stamp_count = p.piece_count;
+        } else {
+            rf.points = layout.uvs.data() + p.first;
+            rf.point_count = p.count;
+        }
         rf.params.band = p.band;
         rf.params.depth = p.depth;
         rf.params.seed = o.seed + f;
