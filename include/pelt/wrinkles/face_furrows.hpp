@@ -264,8 +264,20 @@ inline status layout_face_furrows_from_regions(face_furrow_layout& out, const me
         // Glabella (brow lowerer): short vertical lines between the eyes.
         detail::plan_furrow(out, "glabella", -1, s, mid + lat * (0.22f * spread) + up * (0.6f * er) + forward * (0.2f * er),
                             mid + lat * (0.18f * spread) + up * (1.8f * er), 4, {{4, 1.0f}, {9, 0.4f}}, 1.0f, 0.016f, extent);
+        // The eye opening's outer corner: its region's vertex farthest from the
+        // midline (a point of the skin, so the furrow cannot collapse onto the
+        // rim when the skin lies away from a corner guessed from the centre).
+        glm::vec3 corner = eye.center + lat * (1.25f * eye.radius);
+        {
+            const region_id id = find_region_name(region_names, region_count, side > 0 ? "eye.L" : "eye.R");
+            float best = -3.4e38f;
+            for (std::size_t v = 0; v < skin.vertex_count(); ++v)
+                if (skin.regions[v] == id && glm::dot(skin.positions[v] - eye.center, lat) > best) {
+                    best = glm::dot(skin.positions[v] - eye.center, lat);
+                    corner = skin.positions[v];
+                }
+        }
         for (int k = -1; k <= 1; ++k) {  // crow's feet (cheek raiser, lid tightener)
-            const glm::vec3 corner = eye.center + lat * (1.25f * eye.radius);
             const glm::vec3 dir = glm::normalize(lat + up * (0.45f * float(k)) - forward * 0.3f);
             detail::plan_furrow(out, "crows_feet", k + 1, s, corner, corner + dir * (1.1f * eye.radius), 3,
                                 {{6, 1.0f}, {7, 0.6f}, {12, 0.3f}}, 0.9f, 0.012f, extent);
