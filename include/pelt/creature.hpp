@@ -215,10 +215,11 @@ struct creature_options {
         fur_layout.rim_ramp = 0.004f;
         fin.min_length_fraction = 0.2f;
         skin_color.raster.padding = 8;
-        // Charts cut until each one's area scale spreads at most 1.28x: about 26
-        // charts on the built-in creature, which pack to cover 66% of the texture
-        // (the library's 1.6 gives 11 larger charts covering 58%).
-        atlas.max_area_spread = 1.28f;
+        // Charts cut until each one's area scale spreads at most 1.25x: about 29
+        // charts on the built-in creature's symmetric fit, which pack to cover
+        // 65.5% of the texture (1.3: 61%; the library's 1.6 gives fewer, larger
+        // charts covering less).
+        atlas.max_area_spread = 1.25f;
     }
 };
 
