@@ -109,7 +109,7 @@ async function main() {
   // The skin's atlas, measured on the decoded file: coverage and texel density spread as issue 15 asks.
   const atlas = report.summary.atlas;
   if (atlas) {
-    const r = spawnSync(process.execPath, [path.join(tools, 'check_uv_atlas.mjs'), glb, '--size', '512', '--padding', '2',
+    const r = spawnSync(process.execPath, [path.join(tools, 'check_uv_atlas.mjs'), glb, '--size', '512', '--padding', '4',
       '--min-coverage', '0.65', '--max-spread', '2'], { encoding: 'utf8' });
     check(r.status === 0, `skin UV atlas: ${(r.stdout + r.stderr).trim().split('\n').join('; ')}`);
   }

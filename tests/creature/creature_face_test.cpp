@@ -16,7 +16,9 @@ struct face {
     bool ok = false;
 };
 
-// One creature for every test (no fit: the bottom-up skin is enough, and cheap).
+// One creature for every test (no fit: the bottom-up skin is enough, and
+// cheap). It has the UV atlas, as by default: the tissue runs on the welded
+// skin and hands out one value per vertex of the seam-split `skin`.
 face& builtin_face() {
     static face f = [] {
         face r;
@@ -28,19 +30,22 @@ face& builtin_face() {
         o.fit.enabled = false;
         o.fur = false;
         o.wrinkle.texture_size = 128;
+        o.atlas.texture_size = 128;
         auto c = pelt::grow_creature(r.anatomy, pelt::builtin_creature_recipe(p), o);
         if (!c) return r;
         r.c = std::move(*c);
-        r.ok = r.c.has_tissue;
+        r.ok = r.c.has_tissue && r.c.has_atlas;
         return r;
     }();
     return f;
 }
 
+// A region's longest boundary loop on the welded skin (the atlas's seams are
+// no boundaries); its vertex ids are skin vertex ids too.
 std::vector<std::uint32_t> loop_of(const pelt::creature& c, const char* region) {
     pelt::boundary_loops loops;
     std::vector<std::uint32_t> out;
-    if (!pelt::find_region_loops(loops, c.skin, c.find_region(region)).ok()) return out;
+    if (!pelt::find_region_loops(loops, c.welded_skin(), c.find_region(region)).ok()) return out;
     std::size_t best = 0;
     for (std::size_t l = 0; l < loops.size(); ++l)
         if (loops.loop_size(l) > loops.loop_size(best)) best = l;
@@ -72,6 +77,10 @@ TEST(creature_face, au12_pulls_the_mouth_corners_up_and_back_and_leaves_the_fore
     ASSERT_TRUE(f.ok);
     const std::vector<glm::vec3> d = displacement(f.c, 12);
     ASSERT_EQ(d.size(), f.c.skin.vertex_count());
+    // The tissue runs on the welded skin; each seam copy moves with its welded vertex.
+    ASSERT_EQ(f.c.tissue.positions().size(), f.c.welded_skin().vertex_count());
+    ASSERT_GT(f.c.skin.vertex_count(), f.c.welded_skin().vertex_count());
+    for (std::size_t v = 0; v < d.size(); ++v) ASSERT_EQ(d[v], d[f.c.welded_index(v)]) << v;
     const std::vector<std::uint32_t> mouth = loop_of(f.c, "mouth");
     ASSERT_GT(mouth.size(), 8u);
     // The corners: the rim vertices furthest back on each side.
@@ -168,11 +177,12 @@ TEST(creature_face, mirrored_muscles_act_mirror_symmetrically) {
     const std::vector<glm::vec3> d = displacement(f.c, 12);
     const pelt::mirror_plane& plane = f.anatomy.plane;
     float worst = 0.0f, largest = 0.0f;
-    for (std::size_t v = 0; v < d.size(); v += 7) {
+    const std::size_t welded = f.c.welded_skin().vertex_count();  // the seam copies repeat welded vertices
+    for (std::size_t v = 0; v < welded; v += 7) {
         const glm::vec3 m = plane.reflect(f.c.skin.positions[v]);
         std::size_t twin = v;
         float best = 1e9f;
-        for (std::size_t w = 0; w < d.size(); ++w) {
+        for (std::size_t w = 0; w < welded; ++w) {
             const float dd = glm::length(f.c.skin.positions[w] - m);
             if (dd < best) {
                 best = dd;
@@ -226,7 +236,7 @@ TEST(creature_face, bad_input_gives_a_status_and_changes_nothing) {
     pelt::anatomy a = f.anatomy;
     a.muscles[0].control[3].x = std::nanf("");
     pelt::creature c2 = pelt::creature();
-    c2.skin = f.c.skin;
+    c2.skin = f.c.welded_skin();
     c2.region_names = f.c.region_names;
     pelt::status s = pelt::grow_creature_tissue(c2, a, pelt::creature_options{});
     EXPECT_FALSE(s.ok());

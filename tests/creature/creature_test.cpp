@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <string>
 #include <vector>
 
 namespace {
@@ -118,16 +119,42 @@ TEST(creature, builtin_path_grows_every_part) {
     EXPECT_GE(c->report.total_seconds, c->report.stage_seconds(pelt::creature_stage::skin));
 }
 
+// The same creature with the atlas (texture 256) and without it (planar UVs),
+// grown once for the tests below.
+struct atlas_pair {
+    pelt::anatomy anatomy;
+    pelt::creature atlas, planar;
+    std::string error;
+};
+
+atlas_pair& atlas_and_planar() {
+    static atlas_pair pair = [] {
+        atlas_pair r;
+        const pelt::creature_params p;
+        auto a = pelt::make_builtin_creature(p);
+        if (!a) return r.error = a.error().message(), r;
+        r.anatomy = std::move(*a);
+        pelt::creature_options o = quick_options(p);
+        o.wrinkle.texture_size = o.atlas.texture_size = 256;
+        auto c = pelt::grow_creature(r.anatomy, pelt::builtin_creature_recipe(p), o);
+        if (!c) return r.error = c.error().message(), r;
+        r.atlas = std::move(*c);
+        o = quick_options(p);
+        o.uv_atlas = false;
+        c = pelt::grow_creature(r.anatomy, pelt::builtin_creature_recipe(p), o);
+        if (!c) return r.error = c.error().message(), r;
+        r.planar = std::move(*c);
+        return r;
+    }();
+    return pair;
+}
+
 // The atlas splits the skin at its seams; everything per vertex follows the
 // welded vertex, no furrow is dropped, and the seams do not show in the maps.
 TEST(creature, atlas_skin_is_consistent_across_its_seams) {
-    const pelt::creature_params p;
-    auto a = pelt::make_builtin_creature(p);
-    ASSERT_TRUE(a);
-    pelt::creature_options o = quick_options(p);
-    o.wrinkle.texture_size = o.atlas.texture_size = 256;
-    auto c = pelt::grow_creature(*a, pelt::builtin_creature_recipe(p), o);
-    ASSERT_TRUE(c) << c.error().message();
+    atlas_pair& pair = atlas_and_planar();
+    ASSERT_TRUE(pair.error.empty()) << pair.error;
+    pelt::creature* c = &pair.atlas;
     ASSERT_TRUE(c->has_atlas);
     const pelt::mesh& w = c->welded_skin();
     const std::size_t nv = c->skin.vertex_count();
@@ -175,13 +202,12 @@ TEST(creature, atlas_skin_is_consistent_across_its_seams) {
 }
 
 TEST(creature, planar_uvs_are_kept_without_the_atlas) {
+    atlas_pair& pair = atlas_and_planar();
+    ASSERT_TRUE(pair.error.empty()) << pair.error;
     const pelt::creature_params p;
-    auto a = pelt::make_builtin_creature(p);
-    ASSERT_TRUE(a);
-    pelt::creature_options o = quick_options(p);
-    o.uv_atlas = false;
-    auto c = pelt::grow_creature(*a, pelt::builtin_creature_recipe(p), o);
-    ASSERT_TRUE(c) << c.error().message();
+    const pelt::creature_options o = quick_options(p);
+    const pelt::anatomy* a = &pair.anatomy;
+    const pelt::creature* c = &pair.planar;
     EXPECT_FALSE(c->has_atlas);
     EXPECT_TRUE(c->welded_vertex.empty());
     EXPECT_FALSE(c->report.ran[std::size_t(pelt::creature_stage::atlas)]);
@@ -193,6 +219,67 @@ TEST(creature, planar_uvs_are_kept_without_the_atlas) {
     EXPECT_GT(c->report.furrows_crossing_seams, 0u);
     EXPECT_EQ(c->report.furrows_dropped, c->report.furrows_crossing_seams);
     EXPECT_EQ(c->report.furrows + c->report.furrows_dropped, c->furrows.furrows.size());
+}
+
+// The tissue model runs on the welded skin: with the atlas it moves exactly
+// as without it, and what the creature hands out is per vertex of the
+// seam-split skin, each seam copy with its welded vertex's value.
+TEST(creature, tissue_runs_on_the_welded_skin_under_the_atlas) {
+    atlas_pair& pair = atlas_and_planar();
+    ASSERT_TRUE(pair.error.empty()) << pair.error;
+    pelt::creature& at = pair.atlas;
+    pelt::creature& pl = pair.planar;
+    ASSERT_TRUE(at.has_tissue && pl.has_tissue);
+    const pelt::mesh& w = at.welded_skin();
+    const std::size_t nv = at.skin.vertex_count(), nw = w.vertex_count();
+    ASSERT_EQ(nw, pl.skin.vertex_count());
+    ASSERT_EQ(at.tissue.positions().size(), nw);
+    ASSERT_TRUE(w.positions == pl.skin.positions);
+    ASSERT_TRUE(w.indices == pl.skin.indices);
+    EXPECT_EQ(at.welded_index(nv - 1), at.welded_vertex[nv - 1]);
+    EXPECT_EQ(pl.welded_index(nw - 1), nw - 1);
+    pelt::vector<glm::vec3> da, dp;
+    ASSERT_TRUE(at.action_unit_displacement(da, 12).ok());
+    ASSERT_TRUE(pl.action_unit_displacement(dp, 12).ok());
+    ASSERT_EQ(da.size(), nv);
+    ASSERT_EQ(dp.size(), nw);
+    float largest = 0.0f, worst = 0.0f;
+    for (std::size_t v = 0; v < nv; ++v) {
+        largest = std::max(largest, glm::length(da[v]));
+        worst = std::max(worst, glm::length(da[v] - dp[at.welded_vertex[v]]));
+    }
+    EXPECT_GT(largest, 1e-3f);
+    EXPECT_LE(worst, 1e-6f) << "the atlas changed the tissue's motion";
+    // Posed: skin_positions() and posed_skin() follow the tissue on every skin
+    // vertex, and the normals do not break along the seams.
+    for (pelt::creature* c : {&at, &pl}) {
+        ASSERT_TRUE(c->set_action_unit(26, 1.0f).ok());
+        ASSERT_TRUE(c->settle(4).ok());
+    }
+    const pelt::vec3_view x = at.skin_positions(), t = at.tissue.positions();
+    ASSERT_EQ(x.size(), nv);
+    pelt::mesh posed, posed_planar;
+    ASSERT_TRUE(at.posed_skin(posed).ok());
+    ASSERT_TRUE(pl.posed_skin(posed_planar).ok());
+    ASSERT_EQ(posed.vertex_count(), nv);
+    ASSERT_EQ(posed.normals.size(), nv);
+    ASSERT_TRUE(posed.uvs == at.skin.uvs);
+    float moved = 0.0f, normal_gap = 0.0f;
+    for (std::size_t v = 0; v < nv; ++v) {
+        const std::uint32_t wv = at.welded_vertex[v];
+        ASSERT_EQ(x[v], t[wv]) << v;
+        ASSERT_EQ(posed.positions[v], x[v]) << v;
+        ASSERT_EQ(posed.normals[v], posed.normals[wv]) << v;
+        moved = std::max(moved, glm::length(x[v] - at.skin.positions[v]));
+        normal_gap = std::max(normal_gap, glm::length(posed.normals[v] - posed_planar.normals[wv]));
+        ASSERT_LE(glm::length(posed.positions[v] - posed_planar.positions[wv]), 1e-6f) << v;
+    }
+    EXPECT_GT(moved, 2e-3f) << "AU26 opens the jaw";
+    EXPECT_LE(normal_gap, 1e-4f);
+    for (pelt::creature* c : {&at, &pl}) {
+        ASSERT_TRUE(c->set_action_unit(26, 0.0f).ok());
+        ASSERT_TRUE(c->settle(1).ok());
+    }
 }
 
 TEST(creature, stages_alone_give_what_grow_creature_gives) {

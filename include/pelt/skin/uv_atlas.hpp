@@ -892,12 +892,14 @@ struct atlas_placement {
 // Bottom-left fill of all charts at `scale` into a size x size grid: each
 // chart goes to the first row (then column) where its grown mask meets no
 // texel of the charts placed before, in the quarter turn that ends lowest.
-// `free_run[y][x]` counts the free texels from x to the right. False when a
-// chart finds no place.
+// `run[y][x]` counts the free texels from x to the right and `busy[y][x]`
+// the occupied ones, so a row that does not fit skips the occupied span
+// after its free run in one step. False when a chart finds no place.
 inline bool atlas_pack_at(vector<atlas_placement>& place, const vector<atlas_chart>& charts,
                           const vector<std::uint32_t>& order, double scale, std::uint32_t size, std::uint32_t pad,
                           const context& ctx) {
     vector<std::int32_t> run = ctx.make_vector<std::int32_t>(std::size_t(size) * size, 0);
+    vector<std::int32_t> busy = ctx.make_vector<std::int32_t>(std::size_t(size) * size, 0);
     vector<std::uint8_t> occ = ctx.make_vector<std::uint8_t>(std::size_t(size) * size, 0);
     for (std::uint32_t y = 0; y < size; ++y)
         for (std::uint32_t x = 0; x < size; ++x) run[std::size_t(y) * size + x] = std::int32_t(size - x);
@@ -919,10 +921,14 @@ inline bool atlas_pack_at(vector<atlas_placement>& place, const vector<atlas_cha
                     bool ok = true;
                     for (std::uint32_t r : mk.rows) {
                         const std::int32_t need = mk.grow_hi[r] - mk.grow_lo[r] + 1;
-                        const std::int32_t have = run[std::size_t(y + r) * size + x + std::uint32_t(mk.grow_lo[r])];
+                        const std::uint32_t at = x + std::uint32_t(mk.grow_lo[r]);
+                        const std::size_t row = std::size_t(y + r) * size;
+                        const std::int32_t have = run[row + at];
                         if (have < need) {
-                            // The run ends at an occupied texel: no start up to it fits this row.
-                            x += std::uint32_t(have);
+                            // The run ends at an occupied span (or the row's end): no start
+                            // that puts this row's span on it fits.
+                            const std::uint32_t end = at + std::uint32_t(have);
+                            x += std::uint32_t(have) + (end < size ? std::uint32_t(busy[row + end]) - 1u : 0u);
                             ok = false;
                             break;
                         }
@@ -943,10 +949,12 @@ inline bool atlas_pack_at(vector<atlas_placement>& place, const vector<atlas_cha
             if (mk.raw_hi[r] < 0) continue;
             const std::size_t row = std::size_t(best.y + r) * size;
             for (std::int32_t x = mk.raw_lo[r]; x <= mk.raw_hi[r]; ++x) occ[row + best.x + std::uint32_t(x)] = 1;
-            std::int32_t n = 0;
+            std::int32_t n = 0, b = 0;
             for (std::uint32_t x = size; x-- > 0;) {
                 n = occ[row + x] ? 0 : n + 1;
+                b = occ[row + x] ? b + 1 : 0;
                 run[row + x] = n;
+                busy[row + x] = b;
             }
         }
         place[ci] = best;

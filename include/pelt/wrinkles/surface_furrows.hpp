@@ -13,10 +13,12 @@
 // one per 8-connected group of touched texels, each with its own rectangle
 // (a furrow over a seam lands in two distant parts of the texture).
 //
-// Cost: O(S) to sample the curve (S about one sample per texel of length),
-// O(W H) to test texels against its bounding box, O(T S) for the T texels
-// inside it. Allocates the samples, the scratch image of the box and the
-// pieces through the context.
+// Cost: O(S (V + F)) to pull S curve samples onto the mesh (S about eight
+// per half band of length; a bounding-sphere test per triangle, the exact
+// closest point on the few near ones), O(W H) to test texels against its
+// bounding box, O(T S) for the T texels inside it. Allocates the triangle
+// bounds, the samples, the scratch image of the box and the pieces through
+// the context.
 #ifndef PELT_WRINKLES_SURFACE_FURROWS_HPP
 #define PELT_WRINKLES_SURFACE_FURROWS_HPP
 
@@ -39,11 +41,48 @@
 PELT_NAMESPACE_BEGIN
 
 namespace detail {
-// The closest point of the mesh to p (brute force: for the few points of a furrow).
-inline glm::dvec3 closest_on_mesh(const mesh_view& m, const glm::dvec3& p) noexcept {
+// Bounding spheres of a mesh's triangles and the vertices they use, for closest_on_mesh.
+struct furrow_mesh_bounds {
+    vector<glm::dvec3> centre;
+    vector<double> radius;
+    vector<std::uint32_t> used;
+    explicit furrow_mesh_bounds(const context& ctx)
+        : centre(ctx.allocator_for<glm::dvec3>()), radius(ctx.allocator_for<double>()),
+          used(ctx.allocator_for<std::uint32_t>()) {}
+    void build(const mesh_view& m, const context& ctx) {
+        centre.resize(m.triangle_count());
+        radius.resize(m.triangle_count());
+        vector<std::uint8_t> seen = ctx.make_vector<std::uint8_t>(m.positions.size(), std::uint8_t(0));
+        used.clear();
+        for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+            const glm::uvec3 f = m.triangle(t);
+            for (int k = 0; k < 3; ++k)
+                if (!seen[f[k]]) seen[f[k]] = 1, used.push_back(f[k]);
+            const glm::dvec3 a(m.positions[f.x]), b(m.positions[f.y]), c(m.positions[f.z]);
+            centre[t] = (a + b + c) / 3.0;
+            radius[t] = std::max({glm::length(a - centre[t]), glm::length(b - centre[t]), glm::length(c - centre[t])});
+        }
+    }
+};
+
+// The closest point of the mesh to p, on the first triangle (by index) at
+// the least distance: brute force over the triangles (for the few points of
+// a furrow), skipping those whose bounding sphere lies farther than the
+// nearest vertex of a triangle (they cannot be closest, so the answer is the
+// full scan's).
+inline glm::dvec3 closest_on_mesh(const mesh_view& m, const furrow_mesh_bounds& bounds, const glm::dvec3& p) noexcept {
+    double reach = std::numeric_limits<double>::infinity();
+    for (std::uint32_t v : bounds.used) {
+        const glm::dvec3 d = glm::dvec3(m.positions[v]) - p;
+        reach = std::min(reach, glm::dot(d, d));
+    }
+    reach = std::sqrt(reach) * (1.0 + 1e-9) + 1e-12;
     double best = std::numeric_limits<double>::infinity();
     glm::dvec3 q = p;
     for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+        const glm::dvec3 e = bounds.centre[t] - p;
+        const double r_out = reach + bounds.radius[t];
+        if (glm::dot(e, e) > r_out * r_out) continue;  // |p - centre| - radius > reach
         const glm::uvec3 f = m.triangle(t);
         const glm::dvec3 a(m.positions[f.x]), b(m.positions[f.y]), c(m.positions[f.z]);
         const glm::dvec3 bc = closest_barycentric(p, a, b, c);
@@ -75,11 +114,13 @@ inline status rasterize_surface_furrow(vector<furrow_stamp>& pieces, const texel
         if (t != texel_map::none && t >= mesh.triangle_count())
             return status::error(errc::invalid_argument, "texel map refers to triangle %u, the mesh has %zu", t,
                                  mesh.triangle_count());
+    detail::furrow_mesh_bounds bounds(ctx);
+    bounds.build(mesh, ctx);
     vector<glm::dvec3> pts = ctx.make_vector<glm::dvec3>();
     for (std::size_t i = 0; i < count; ++i) {
         if (!std::isfinite(points[i].x + points[i].y + points[i].z))
             return status::error(errc::invalid_argument, "furrow point %zu is NaN or infinite", i);
-        const glm::dvec3 p = detail::closest_on_mesh(mesh, glm::dvec3(points[i]));
+        const glm::dvec3 p = detail::closest_on_mesh(mesh, bounds, glm::dvec3(points[i]));
         if (!pts.empty() && glm::length(p - pts.back()) < 1e-12) continue;
         pts.push_back(p);
     }
@@ -101,7 +142,7 @@ inline status rasterize_surface_furrow(vector<furrow_stamp>& pieces, const texel
     vector<glm::dvec3> s = ctx.make_vector<glm::dvec3>(n + 1);
     glm::dvec3 lo(1e300), hi(-1e300);
     for (std::size_t i = 0; i <= n; ++i) {
-        s[i] = detail::closest_on_mesh(mesh, curve->point(double(i) / double(n)));
+        s[i] = detail::closest_on_mesh(mesh, bounds, curve->point(double(i) / double(n)));
         lo = glm::min(lo, s[i]);
         hi = glm::max(hi, s[i]);
     }
