@@ -14159,12 +14159,14 @@ struct atlas_placement {
 // Bottom-left fill of all charts at `scale` into a size x size grid: each
 // chart goes to the first row (then column) where its grown mask meets no
 // texel of the charts placed before, in the quarter turn that ends lowest.
-// `free_run[y][x]` counts the free texels from x to the right. False when a
-// chart finds no place.
+// `run[y][x]` counts the free texels from x to the right and `busy[y][x]`
+// the occupied ones, so a row that does not fit skips the occupied span
+// after its free run in one step. False when a chart finds no place.
 inline bool atlas_pack_at(vector<atlas_placement>& place, const vector<atlas_chart>& charts,
                           const vector<std::uint32_t>& order, double scale, std::uint32_t size, std::uint32_t pad,
                           const context& ctx) {
     vector<std::int32_t> run = ctx.make_vector<std::int32_t>(std::size_t(size) * size, 0);
+    vector<std::int32_t> busy = ctx.make_vector<std::int32_t>(std::size_t(size) * size, 0);
     vector<std::uint8_t> occ = ctx.make_vector<std::uint8_t>(std::size_t(size) * size, 0);
     for (std::uint32_t y = 0; y < size; ++y)
         for (std::uint32_t x = 0; x < size; ++x) run[std::size_t(y) * size + x] = std::int32_t(size - x);
@@ -14186,10 +14188,14 @@ inline bool atlas_pack_at(vector<atlas_placement>& place, const vector<atlas_cha
                     bool ok = true;
                     for (std::uint32_t r : mk.rows) {
                         const std::int32_t need = mk.grow_hi[r] - mk.grow_lo[r] + 1;
-                        const std::int32_t have = run[std::size_t(y + r) * size + x + std::uint32_t(mk.grow_lo[r])];
+                        const std::uint32_t at = x + std::uint32_t(mk.grow_lo[r]);
+                        const std::size_t row = std::size_t(y + r) * size;
+                        const std::int32_t have = run[row + at];
                         if (have < need) {
-                            // The run ends at an occupied texel: no start up to it fits this row.
-                            x += std::uint32_t(have);
+                            // The run ends at an occupied span (or the row's end): no start
+                            // that puts this row's span on it fits.
+                            const std::uint32_t end = at + std::uint32_t(have);
+                            x += std::uint32_t(have) + (end < size ? std::uint32_t(busy[row + end]) - 1u : 0u);
                             ok = false;
                             break;
                         }
@@ -14210,10 +14216,12 @@ inline bool atlas_pack_at(vector<atlas_placement>& place, const vector<atlas_cha
             if (mk.raw_hi[r] < 0) continue;
             const std::size_t row = std::size_t(best.y + r) * size;
             for (std::int32_t x = mk.raw_lo[r]; x <= mk.raw_hi[r]; ++x) occ[row + best.x + std::uint32_t(x)] = 1;
-            std::int32_t n = 0;
+            std::int32_t n = 0, b = 0;
             for (std::uint32_t x = size; x-- > 0;) {
                 n = occ[row + x] ? 0 : n + 1;
+                b = occ[row + x] ? b + 1 : 0;
                 run[row + x] = n;
+                busy[row + x] = b;
             }
         }
         place[ci] = best;
@@ -18633,13 +18641,20 @@ PELT_NAMESPACE_END
 // above the eyes, glabella lines between them, crow's feet at the outer eye
 // corners, nose wrinkles across the snout, nasolabial folds from the nose to
 // the mouth corners and the lip corner lines. Frame: +x lateral (the
-// creature's left), +y up, +z forward. Every line is planned per side so no
-// furrow crosses the midline seam; a furrow whose mapped points jump across a
-// UV seam (or collapse onto a point) is dropped and counted.
+// creature's left), +y up, +z forward. Every line is planned per side.
+//
+// Drawing: draw_face_furrows draws every planned furrow on the surface
+// (surface_furrows.hpp) through the skin's texel map, so a furrow that
+// crosses a UV seam of an atlas is drawn in both charts, continuously, and
+// none is dropped (a furrow is dropped only if its band touches no texel).
+// The UV points of map_face_furrows remain for the strain drive, which
+// needs furrows as UV polylines: there a furrow whose points jump a seam
+// is left out.
 //
 // Complexity: O(vertices) per region centre, O(points * triangles) for the UV
-// mapping (a few dozen points). Allocates: the layout's arrays, through the
-// context. Deterministic.
+// mapping (a few dozen points), see surface_furrows.hpp for the drawing.
+// Allocates: the layout's arrays and pieces, through the context.
+// Deterministic.
 #ifndef PELT_WRINKLES_FACE_FURROWS_HPP
 #define PELT_WRINKLES_FACE_FURROWS_HPP
 
@@ -19566,315 +19581,6 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_WRINKLES_RUNTIME_HPP
 // ---- end pelt/wrinkles/runtime.hpp ----
-
-#include <glm/geometric.hpp>
-#include <glm/vec2.hpp>
-#include <glm/vec3.hpp>
-
-#include <algorithm>
-#include <cmath>
-#include <cstddef>
-#include <cstdint>
-#include <cstdio>
-#include <initializer_list>
-#include <string>
-
-PELT_NAMESPACE_BEGIN
-
-/// At most this many action units deepen one planned furrow.
-constexpr std::size_t max_furrow_action_units = 4;
-
-/// One planned furrow: a polyline near the skin and its action units.
-struct face_furrow {
-    char name[32] = {};
-    std::size_t first = 0, count = 0;  ///< into face_furrow_layout::points / uvs
-    int aus[max_furrow_action_units] = {};
-    float au_weights[max_furrow_action_units] = {};
-    std::size_t au_count = 0;
-    float depth = 1.0f;  ///< groove depth (height units)
-    float band = 0.02f;  ///< band size, fraction of the texture width
-    bool kept = true;    ///< false: dropped at a UV seam or collapsed
-};
-
-struct face_furrow_layout {
-    vector<face_furrow> furrows;
-    vector<glm::vec3> points;  ///< 3D, near the skin
-    vector<glm::vec2> uvs;     ///< the same points in texture space
-    std::size_t dropped = 0;   ///< furrows not kept
-
-    explicit face_furrow_layout(const context& ctx = default_context())
-        : furrows(ctx.allocator_for<face_furrow>()), points(ctx.allocator_for<glm::vec3>()),
-          uvs(ctx.allocator_for<glm::vec2>()) {}
-    std::size_t kept_count() const noexcept { return furrows.size() - dropped; }
-};
-
-/// A region's vertex centre and mean distance from it.
-struct face_region {
-    bool found = false;
-    glm::vec3 center{0.0f};
-    float radius = 0.0f;
-};
-
-inline face_region face_region_of(const mesh& skin, region_id id) noexcept {
-    face_region r;
-    if (id == no_region || skin.regions.size() != skin.vertex_count()) return r;
-    glm::dvec3 sum(0.0);
-    std::size_t n = 0;
-    for (std::size_t v = 0; v < skin.vertex_count(); ++v)
-        if (skin.regions[v] == id) {
-            sum += glm::dvec3(skin.positions[v]);
-            ++n;
-        }
-    if (n == 0) return r;
-    r.center = glm::vec3(sum / double(n));
-    double d = 0.0;
-    for (std::size_t v = 0; v < skin.vertex_count(); ++v)
-        if (skin.regions[v] == id) d += glm::length(glm::dvec3(skin.positions[v]) - glm::dvec3(r.center));
-    r.radius = float(d / double(n));
-    r.found = true;
-    return r;
-}
-
-/// The label of `name` in a region name table, or no_region.
-inline region_id find_region_name(const name_string* names, std::size_t count, const char* name) noexcept {
-    for (std::size_t i = 0; i < count && i < no_region; ++i)
-        if (names[i] == name) return static_cast<region_id>(i);
-    return no_region;
-}
-
-namespace detail {
-
-struct furrow_au {
-    int au;
-    float weight;
-};
-
-inline void plan_furrow(face_furrow_layout& out, const char* base, int index, const char* side, const glm::vec3& a,
-                        const glm::vec3& b, int n, std::initializer_list<furrow_au> aus, float depth, float band) {
-    face_furrow f;
-    if (index >= 0)
-        std::snprintf(f.name, sizeof(f.name), "%s.%d.%s", base, index, side);
-    else
-        std::snprintf(f.name, sizeof(f.name), "%s.%s", base, side);
-    f.first = out.points.size();
-    f.count = std::size_t(n);
-    for (int i = 0; i < n; ++i) out.points.push_back(a + (b - a) * (float(i) / float(n - 1)));
-    for (const furrow_au& x : aus) {
-        if (f.au_count == max_furrow_action_units) break;
-        f.aus[f.au_count] = x.au;
-        f.au_weights[f.au_count] = x.weight;
-        ++f.au_count;
-    }
-    f.depth = depth;
-    f.band = band;
-    out.furrows.push_back(f);
-}
-
-}  // namespace detail
-
-/// Map a layout's points to texture space and drop furrows that jump a seam
-/// (a step longer than `max_uv_step`) or are shorter than `min_uv_length`.
-inline status map_face_furrows(face_furrow_layout& layout, const mesh& skin, float max_uv_step = 0.12f,
-                               float min_uv_length = 0.004f) {
-    const mesh_view view = view_of(skin);
-    layout.uvs.assign(layout.points.size(), glm::vec2(0.0f));
-    layout.dropped = 0;
-    for (face_furrow& f : layout.furrows) {
-        status s = map_points_to_uv(layout.uvs.data() + f.first, view, layout.points.data() + f.first, f.count);
-        if (!s.ok()) {
-            char prefix[64];
-            std::snprintf(prefix, sizeof(prefix), "mapping furrow %s to UV: ", f.name);
-            return s.prepend(prefix);
-        }
-        float length = 0.0f;
-        f.kept = true;
-        for (std::size_t i = 1; i < f.count; ++i) {
-            const float step = glm::length(layout.uvs[f.first + i] - layout.uvs[f.first + i - 1]);
-            length += step;
-            if (step > max_uv_step) f.kept = false;
-        }
-        if (length < min_uv_length) f.kept = false;
-        if (!f.kept) ++layout.dropped;
-    }
-    return status::success();
-}
-
-/// The region layout (see the file comment) on a skin with UVs and the
-/// regions "eye.L", "eye.R" and optionally "nose" and "mouth". A skin
-/// without both eye regions gives an empty layout (not an error).
-inline status layout_face_furrows_from_regions(face_furrow_layout& out, const mesh& skin, const name_string* region_names,
-                                               std::size_t region_count) {
-    out.furrows.clear();
-    out.points.clear();
-    out.uvs.clear();
-    out.dropped = 0;
-    if (region_count > 0 && !region_names) return status::error(errc::invalid_argument, "region name table is null");
-    if (skin.uvs.size() != skin.vertex_count())
-        return status::error(errc::invalid_mesh, "the skin has no UVs: furrows cannot be mapped to texture space");
-    auto region = [&](const char* n) { return face_region_of(skin, find_region_name(region_names, region_count, n)); };
-    const face_region eye_l = region("eye.L"), eye_r = region("eye.R");
-    const face_region nose = region("nose"), mouth = region("mouth");
-    if (!eye_l.found || !eye_r.found) return status::success();
-
-    const glm::vec3 lateral(1, 0, 0), up(0, 1, 0), forward(0, 0, 1);
-    const glm::vec3 mid = 0.5f * (eye_l.center + eye_r.center);
-    const float spread = std::max(1e-6f, 0.5f * glm::length(eye_l.center - eye_r.center));
-    const float er = std::max(eye_l.radius, eye_r.radius);
-    for (int side = -1; side <= 1; side += 2) {
-        const char* s = side > 0 ? "L" : "R";
-        const face_region& eye = side > 0 ? eye_l : eye_r;
-        const glm::vec3 lat = float(side) * lateral;
-        for (int k = 0; k < 3; ++k) {  // forehead lines (brow raisers)
-            const float h = er * (1.9f + 0.7f * float(k));
-            detail::plan_furrow(out, "forehead", k, s, mid + up * h + lat * (0.08f * spread) - forward * (0.3f * er),
-                                mid + up * h + lat * (0.9f * spread) - forward * (0.6f * er), 5, {{1, 0.8f}, {2, 0.6f}},
-                                0.8f, 0.018f);
-        }
-        // Glabella (brow lowerer): short vertical lines between the eyes.
-        detail::plan_furrow(out, "glabella", -1, s, mid + lat * (0.22f * spread) + up * (0.6f * er) + forward * (0.2f * er),
-                            mid + lat * (0.18f * spread) + up * (1.8f * er), 4, {{4, 1.0f}, {9, 0.4f}}, 1.0f, 0.016f);
-        for (int k = -1; k <= 1; ++k) {  // crow's feet (cheek raiser, lid tightener)
-            const glm::vec3 corner = eye.center + lat * (1.25f * eye.radius);
-            const glm::vec3 dir = glm::normalize(lat + up * (0.45f * float(k)) - forward * 0.3f);
-            detail::plan_furrow(out, "crows_feet", k + 1, s, corner, corner + dir * (1.1f * eye.radius), 3,
-                                {{6, 1.0f}, {7, 0.6f}, {12, 0.3f}}, 0.9f, 0.012f);
-        }
-        if (nose.found) {
-            for (int k = 0; k < 2; ++k) {  // across the top of the snout, behind the nose
-                const glm::vec3 c =
-                    nose.center + (mid - nose.center) * (0.35f + 0.12f * float(k)) + up * (0.6f * nose.radius);
-                detail::plan_furrow(out, "nose", k, s, c + lat * (0.05f * spread),
-                                    c + lat * (0.5f * spread) - up * (0.2f * nose.radius), 4, {{9, 1.0f}, {10, 0.5f}},
-                                    0.9f, 0.014f);
-            }
-        }
-        if (nose.found && mouth.found) {  // nasolabial fold: beside the nose down to the mouth corner
-            const glm::vec3 top = nose.center + lat * (1.2f * nose.radius) - forward * (0.4f * nose.radius);
-            const glm::vec3 corner = mouth.center + lat * (1.1f * mouth.radius) - forward * (0.5f * mouth.radius) +
-                                     up * (0.3f * mouth.radius);
-            detail::plan_furrow(out, "nasolabial", -1, s, top, corner, 5, {{10, 0.6f}, {11, 1.0f}, {12, 0.8f}, {13, 0.3f}},
-                                1.1f, 0.022f);
-        }
-        if (mouth.found) {  // lip corner line (depressor, dimpler)
-            const glm::vec3 corner = mouth.center + lat * (1.15f * mouth.radius) - forward * (0.5f * mouth.radius);
-            detail::plan_furrow(out, "mouth_corner", -1, s, corner,
-                                corner - up * (0.9f * mouth.radius) - forward * (0.2f * mouth.radius), 3,
-                                {{14, 0.7f}, {15, 1.0f}, {17, 0.5f}}, 0.8f, 0.012f);
-        }
-    }
-    return map_face_furrows(out, skin);
-}
-
-struct face_wrinkle_options {
-    std::uint32_t texture_size = 512;  ///< color map width and height
-    std::uint8_t base_rgba[4] = {205, 160, 138, 255};
-    /// Optional base colour map (texture_size square, e.g. paint_skin_base_color);
-    /// replaces the plain base_rgba.
-    const image_rgba8* base_color = nullptr;
-    std::uint64_t seed = 1;            ///< microstructure seed; furrow f uses seed + f
-    float deviation = 0.002f;          ///< furrow lateral deviation, fraction of the texture width
-    float micro_scale = 0.25f;
-    bool normal_map = false;
-    wrinkle_drive drive = wrinkle_drive::action_units;
-};
-
-/// The wrinkle runtime of a layout's kept furrows over a plain base color
-/// with a Delaunay microstructure; each action unit is bound to the furrows
-/// that name it. Drawn once (neutral, not aged) before it is returned.
-inline result<wrinkle_runtime> make_face_wrinkle_runtime(const face_furrow_layout& layout, const mesh& skin,
-                                                         const face_wrinkle_options& o,
-                                                         const context& ctx = default_context()) {
-    if (o.texture_size < 16 || o.texture_size > 8192)
-        return status::error(errc::invalid_argument, "wrinkle texture size %u must be within 16..8192", o.texture_size);
-    if (layout.uvs.size() != layout.points.size())
-        return status::error(errc::invalid_argument, "the furrow layout is not mapped to texture space");
-    const std::uint32_t size = o.texture_size;
-    image_rgba8 base(ctx);
-    base.width = base.height = size;
-    if (o.base_color) {
-        if (o.base_color->width != size || o.base_color->height != size ||
-            o.base_color->pixels.size() != std::size_t(size) * size * 4)
-            return status::error(errc::invalid_argument, "the base colour map is %ux%u, the wrinkle texture %ux%u",
-                                 o.base_color->width, o.base_color->height, size, size);
-        base.pixels.assign(o.base_color->pixels.begin(), o.base_color->pixels.end());
-    } else {
-        base.pixels.assign(std::size_t(size) * size * 4, 0);
-        for (std::size_t i = 0; i < std::size_t(size) * size; ++i)
-            for (int c = 0; c < 4; ++c) base.pixels[4 * i + std::size_t(c)] = o.base_rgba[c];
-    }
-    microstructure_params mp;
-    mp.width = mp.height = size;
-    mp.edge_size = std::max(8.0f, float(size) / 24.0f);
-    mp.seed = o.seed;
-    auto micro = make_microstructure(mp, nullptr, ctx);
-    if (!micro) {
-        status e = micro.error();
-        return e.prepend("microstructure: ");
-    }
-
-    vector<runtime_furrow> furrows = ctx.make_vector<runtime_furrow>();
-    vector<std::size_t> plan_of = ctx.make_vector<std::size_t>();
-    for (std::size_t f = 0; f < layout.furrows.size(); ++f) {
-        const face_furrow& p = layout.furrows[f];
-        if (!p.kept) continue;
-        runtime_furrow rf;
-        rf.points = layout.uvs.data() + p.first;
-        rf.point_count = p.count;
-        rf.params.band = p.band;
-        rf.params.depth = p.depth;
-        rf.params.seed = o.seed + f;
-        rf.params.deviation = o.deviation;
-        rf.rest = 0.0f;
-        furrows.push_back(rf);
-        plan_of.push_back(f);
-    }
-    // The action unit table: each action unit with the furrows it deepens, in FACS order.
-    vector<int> au_numbers = ctx.make_vector<int>();
-    for (std::size_t f : plan_of)
-        for (std::size_t a = 0; a < layout.furrows[f].au_count; ++a)
-            if (std::find(au_numbers.begin(), au_numbers.end(), layout.furrows[f].aus[a]) == au_numbers.end())
-                au_numbers.push_back(layout.furrows[f].aus[a]);
-    std::sort(au_numbers.begin(), au_numbers.end());
-    vector<au_furrow> pairs = ctx.make_vector<au_furrow>();
-    vector<std::size_t> start = ctx.make_vector<std::size_t>(au_numbers.size() + 1, 0);
-    for (std::size_t i = 0; i < au_numbers.size(); ++i) {
-        start[i] = pairs.size();
-        for (std::size_t k = 0; k < plan_of.size(); ++k) {
-            const face_furrow& p = layout.furrows[plan_of[k]];
-            for (std::size_t a = 0; a < p.au_count; ++a)
-                if (p.aus[a] == au_numbers[i]) pairs.push_back({static_cast<std::uint32_t>(k), p.au_weights[a]});
-        }
-    }
-    start[au_numbers.size()] = pairs.size();
-    vector<action_unit_binding> bindings = ctx.make_vector<action_unit_binding>(au_numbers.size());
-    for (std::size_t i = 0; i < au_numbers.size(); ++i) {
-        bindings[i].au = au_numbers[i];
-        bindings[i].furrows = pairs.data() + start[i];
-        bindings[i].furrow_count = start[i + 1] - start[i];
-    }
-    runtime_setup setup;
-    setup.base_color = &base;
-    setup.microstructure = &*micro;
-    setup.furrows = furrows.data();
-    setup.furrow_count = furrows.size();
-    setup.action_units = bindings.data();
-    setup.action_unit_count = bindings.size();
-    setup.rest_mesh = view_of(skin);
-    setup.params.normal_map = o.normal_map;
-    setup.params.shading.micro_scale = o.micro_scale;
-    setup.params.drive = o.drive;
-    auto rt = wrinkle_runtime::create(setup, ctx);
-    if (!rt) {
-        status e = rt.error();
-        return e.prepend("wrinkle runtime: ");
-    }
-    return rt;
-}
-
-PELT_NAMESPACE_END
-
-#endif  // PELT_WRINKLES_FACE_FURROWS_HPP
-// ---- end pelt/wrinkles/face_furrows.hpp ----
 // ---- begin pelt/wrinkles/surface_furrows.hpp ----
 // pelt/wrinkles/surface_furrows.hpp - furrows described on the surface and
 // drawn through a texel map, so a furrow that crosses a UV seam is drawn on
@@ -19891,10 +19597,12 @@ PELT_NAMESPACE_END
 // one per 8-connected group of touched texels, each with its own rectangle
 // (a furrow over a seam lands in two distant parts of the texture).
 //
-// Cost: O(S) to sample the curve (S about one sample per texel of length),
-// O(W H) to test texels against its bounding box, O(T S) for the T texels
-// inside it. Allocates the samples, the scratch image of the box and the
-// pieces through the context.
+// Cost: O(S (V + F)) to pull S curve samples onto the mesh (S about eight
+// per half band of length; a bounding-sphere test per triangle, the exact
+// closest point on the few near ones), O(W H) to test texels against its
+// bounding box, O(T S) for the T texels inside it. Allocates the triangle
+// bounds, the samples, the scratch image of the box and the pieces through
+// the context.
 #ifndef PELT_WRINKLES_SURFACE_FURROWS_HPP
 #define PELT_WRINKLES_SURFACE_FURROWS_HPP
 
@@ -19910,11 +19618,48 @@ PELT_NAMESPACE_END
 PELT_NAMESPACE_BEGIN
 
 namespace detail {
-// The closest point of the mesh to p (brute force: for the few points of a furrow).
-inline glm::dvec3 closest_on_mesh(const mesh_view& m, const glm::dvec3& p) noexcept {
+// Bounding spheres of a mesh's triangles and the vertices they use, for closest_on_mesh.
+struct furrow_mesh_bounds {
+    vector<glm::dvec3> centre;
+    vector<double> radius;
+    vector<std::uint32_t> used;
+    explicit furrow_mesh_bounds(const context& ctx)
+        : centre(ctx.allocator_for<glm::dvec3>()), radius(ctx.allocator_for<double>()),
+          used(ctx.allocator_for<std::uint32_t>()) {}
+    void build(const mesh_view& m, const context& ctx) {
+        centre.resize(m.triangle_count());
+        radius.resize(m.triangle_count());
+        vector<std::uint8_t> seen = ctx.make_vector<std::uint8_t>(m.positions.size(), std::uint8_t(0));
+        used.clear();
+        for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+            const glm::uvec3 f = m.triangle(t);
+            for (int k = 0; k < 3; ++k)
+                if (!seen[f[k]]) seen[f[k]] = 1, used.push_back(f[k]);
+            const glm::dvec3 a(m.positions[f.x]), b(m.positions[f.y]), c(m.positions[f.z]);
+            centre[t] = (a + b + c) / 3.0;
+            radius[t] = std::max({glm::length(a - centre[t]), glm::length(b - centre[t]), glm::length(c - centre[t])});
+        }
+    }
+};
+
+// The closest point of the mesh to p, on the first triangle (by index) at
+// the least distance: brute force over the triangles (for the few points of
+// a furrow), skipping those whose bounding sphere lies farther than the
+// nearest vertex of a triangle (they cannot be closest, so the answer is the
+// full scan's).
+inline glm::dvec3 closest_on_mesh(const mesh_view& m, const furrow_mesh_bounds& bounds, const glm::dvec3& p) noexcept {
+    double reach = std::numeric_limits<double>::infinity();
+    for (std::uint32_t v : bounds.used) {
+        const glm::dvec3 d = glm::dvec3(m.positions[v]) - p;
+        reach = std::min(reach, glm::dot(d, d));
+    }
+    reach = std::sqrt(reach) * (1.0 + 1e-9) + 1e-12;
     double best = std::numeric_limits<double>::infinity();
     glm::dvec3 q = p;
     for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+        const glm::dvec3 e = bounds.centre[t] - p;
+        const double r_out = reach + bounds.radius[t];
+        if (glm::dot(e, e) > r_out * r_out) continue;  // |p - centre| - radius > reach
         const glm::uvec3 f = m.triangle(t);
         const glm::dvec3 a(m.positions[f.x]), b(m.positions[f.y]), c(m.positions[f.z]);
         const glm::dvec3 bc = closest_barycentric(p, a, b, c);
@@ -19946,11 +19691,13 @@ inline status rasterize_surface_furrow(vector<furrow_stamp>& pieces, const texel
         if (t != texel_map::none && t >= mesh.triangle_count())
             return status::error(errc::invalid_argument, "texel map refers to triangle %u, the mesh has %zu", t,
                                  mesh.triangle_count());
+    detail::furrow_mesh_bounds bounds(ctx);
+    bounds.build(mesh, ctx);
     vector<glm::dvec3> pts = ctx.make_vector<glm::dvec3>();
     for (std::size_t i = 0; i < count; ++i) {
         if (!std::isfinite(points[i].x + points[i].y + points[i].z))
             return status::error(errc::invalid_argument, "furrow point %zu is NaN or infinite", i);
-        const glm::dvec3 p = detail::closest_on_mesh(mesh, glm::dvec3(points[i]));
+        const glm::dvec3 p = detail::closest_on_mesh(mesh, bounds, glm::dvec3(points[i]));
         if (!pts.empty() && glm::length(p - pts.back()) < 1e-12) continue;
         pts.push_back(p);
     }
@@ -19972,7 +19719,7 @@ inline status rasterize_surface_furrow(vector<furrow_stamp>& pieces, const texel
     vector<glm::dvec3> s = ctx.make_vector<glm::dvec3>(n + 1);
     glm::dvec3 lo(1e300), hi(-1e300);
     for (std::size_t i = 0; i <= n; ++i) {
-        s[i] = detail::closest_on_mesh(mesh, curve->point(double(i) / double(n)));
+        s[i] = detail::closest_on_mesh(mesh, bounds, curve->point(double(i) / double(n)));
         lo = glm::min(lo, s[i]);
         hi = glm::max(hi, s[i]);
     }
@@ -20057,6 +19804,400 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_WRINKLES_SURFACE_FURROWS_HPP
 // ---- end pelt/wrinkles/surface_furrows.hpp ----
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <initializer_list>
+#include <string>
+
+PELT_NAMESPACE_BEGIN
+
+/// At most this many action units deepen one planned furrow.
+constexpr std::size_t max_furrow_action_units = 4;
+
+/// One planned furrow: a polyline near the skin and its action units.
+struct face_furrow {
+    char name[32] = {};
+    std::size_t first = 0, count = 0;  ///< into face_furrow_layout::points / uvs
+    int aus[max_furrow_action_units] = {};
+    float au_weights[max_furrow_action_units] = {};
+    std::size_t au_count = 0;
+    float depth = 1.0f;  ///< groove depth (height units)
+    float band = 0.02f;  ///< band size, fraction of the texture width (furrows drawn by UV points)
+    float width = 0.0f;  ///< band size on the surface (skin units; furrows drawn on the surface)
+    bool crosses_seam = false;  ///< its UV points jump a UV seam (or collapse): not drawable by UV points
+    bool kept = true;    ///< false: dropped (drawn on the surface: its band touched no texel)
+    std::size_t first_piece = 0, piece_count = 0;  ///< into face_furrow_layout::pieces, once drawn
+};
+
+struct face_furrow_layout {
+    vector<face_furrow> furrows;
+    vector<glm::vec3> points;  ///< 3D, near the skin
+    vector<glm::vec2> uvs;     ///< the same points in texture space
+    std::size_t dropped = 0;   ///< furrows not kept
+    std::size_t crossing_seams = 0;  ///< furrows whose UV points jump a seam (see face_furrow::crosses_seam)
+    /// Unit-depth stamps of the furrows drawn on the surface (draw_face_furrows),
+    /// for a pieces_size square texture; empty until drawn.
+    vector<furrow_stamp> pieces;
+    std::uint32_t pieces_size = 0;
+
+    explicit face_furrow_layout(const context& ctx = default_context())
+        : furrows(ctx.allocator_for<face_furrow>()), points(ctx.allocator_for<glm::vec3>()),
+          uvs(ctx.allocator_for<glm::vec2>()), pieces(ctx.allocator_for<furrow_stamp>()) {}
+    std::size_t kept_count() const noexcept { return furrows.size() - dropped; }
+    bool drawn() const noexcept { return pieces_size > 0; }
+};
+
+/// A region's vertex centre and mean distance from it.
+struct face_region {
+    bool found = false;
+    glm::vec3 center{0.0f};
+    float radius = 0.0f;
+};
+
+inline face_region face_region_of(const mesh& skin, region_id id) noexcept {
+    face_region r;
+    if (id == no_region || skin.regions.size() != skin.vertex_count()) return r;
+    glm::dvec3 sum(0.0);
+    std::size_t n = 0;
+    for (std::size_t v = 0; v < skin.vertex_count(); ++v)
+        if (skin.regions[v] == id) {
+            sum += glm::dvec3(skin.positions[v]);
+            ++n;
+        }
+    if (n == 0) return r;
+    r.center = glm::vec3(sum / double(n));
+    double d = 0.0;
+    for (std::size_t v = 0; v < skin.vertex_count(); ++v)
+        if (skin.regions[v] == id) d += glm::length(glm::dvec3(skin.positions[v]) - glm::dvec3(r.center));
+    r.radius = float(d / double(n));
+    r.found = true;
+    return r;
+}
+
+/// The label of `name` in a region name table, or no_region.
+inline region_id find_region_name(const name_string* names, std::size_t count, const char* name) noexcept {
+    for (std::size_t i = 0; i < count && i < no_region; ++i)
+        if (names[i] == name) return static_cast<region_id>(i);
+    return no_region;
+}
+
+namespace detail {
+
+struct furrow_au {
+    int au;
+    float weight;
+};
+
+inline void plan_furrow(face_furrow_layout& out, const char* base, int index, const char* side, const glm::vec3& a,
+                        const glm::vec3& b, int n, std::initializer_list<furrow_au> aus, float depth, float band,
+                        float extent) {
+    face_furrow f;
+    if (index >= 0)
+        std::snprintf(f.name, sizeof(f.name), "%s.%d.%s", base, index, side);
+    else
+        std::snprintf(f.name, sizeof(f.name), "%s.%s", base, side);
+    f.first = out.points.size();
+    f.count = std::size_t(n);
+    for (int i = 0; i < n; ++i) out.points.push_back(a + (b - a) * (float(i) / float(n - 1)));
+    for (const furrow_au& x : aus) {
+        if (f.au_count == max_furrow_action_units) break;
+        f.aus[f.au_count] = x.au;
+        f.au_weights[f.au_count] = x.weight;
+        ++f.au_count;
+    }
+    f.depth = depth;
+    f.band = band;
+    f.width = band * extent;
+    out.furrows.push_back(f);
+}
+
+}  // namespace detail
+
+/// Map a layout's points to texture space and mark the furrows that jump a
+/// seam (a step longer than `max_uv_step`) or are shorter than
+/// `min_uv_length` (face_furrow::crosses_seam). With `drop` they are also
+/// dropped (not kept), as a layout drawn by UV points needs.
+inline status map_face_furrows(face_furrow_layout& layout, const mesh& skin, float max_uv_step = 0.12f,
+                               float min_uv_length = 0.004f, bool drop = false) {
+    const mesh_view view = view_of(skin);
+    layout.uvs.assign(layout.points.size(), glm::vec2(0.0f));
+    layout.dropped = 0;
+    layout.crossing_seams = 0;
+    for (face_furrow& f : layout.furrows) {
+        status s = map_points_to_uv(layout.uvs.data() + f.first, view, layout.points.data() + f.first, f.count);
+        if (!s.ok()) {
+            char prefix[64];
+            std::snprintf(prefix, sizeof(prefix), "mapping furrow %s to UV: ", f.name);
+            return s.prepend(prefix);
+        }
+        float length = 0.0f;
+        f.crosses_seam = false;
+        for (std::size_t i = 1; i < f.count; ++i) {
+            const float step = glm::length(layout.uvs[f.first + i] - layout.uvs[f.first + i - 1]);
+            length += step;
+            if (step > max_uv_step) f.crosses_seam = true;
+        }
+        if (length < min_uv_length) f.crosses_seam = true;
+        layout.crossing_seams += f.crosses_seam;
+        if (drop && f.crosses_seam) f.kept = false;
+        if (!f.kept) ++layout.dropped;
+    }
+    return status::success();
+}
+
+/// Draw every kept furrow of a layout on the surface of `skin` (which may be
+/// another copy of the skin the layout was planned on, e.g. its seam-split
+/// atlas) into unit-depth stamps for a `size` square texture, through the
+/// skin's texel map with a `gutter` texels wide margin around the charts. A
+/// furrow whose band touches no texel is dropped (not kept).
+inline status draw_face_furrows(face_furrow_layout& layout, const mesh& skin, std::uint32_t size, std::uint32_t gutter = 4,
+                                const context& ctx = default_context()) {
+    if (size < 16 || size > 8192) return status::error(errc::invalid_argument, "furrow texture size %u must be within 16..8192", size);
+    const mesh_view view = view_of(skin);
+    texel_map map(ctx);
+    PELT_TRY(build_texel_map(map, view, size, size, gutter, ctx));
+    layout.pieces.clear();
+    layout.pieces_size = 0;
+    layout.dropped = 0;
+    vector<furrow_stamp> pieces = ctx.make_vector<furrow_stamp>();
+    for (face_furrow& f : layout.furrows) {
+        f.first_piece = layout.pieces.size();
+        f.piece_count = 0;
+        if (f.kept) {
+            furrow_params fp;
+            fp.depth = 1.0f;
+            status s = rasterize_surface_furrow(pieces, map, view, layout.points.data() + f.first, f.count, f.width, fp, ctx);
+            if (!s.ok()) {
+                char prefix[64];
+                std::snprintf(prefix, sizeof(prefix), "drawing furrow %s: ", f.name);
+                return s.prepend(prefix);
+            }
+            for (furrow_stamp& p : pieces) layout.pieces.push_back(std::move(p));
+            f.piece_count = pieces.size();
+            f.kept = f.piece_count > 0;
+        }
+        if (!f.kept) ++layout.dropped;
+    }
+    layout.pieces_size = size;
+    return status::success();
+}
+
+/// The region layout (see the file comment) on a skin with UVs and the
+/// regions "eye.L", "eye.R" and optionally "nose" and "mouth", mapped to the
+/// skin's UVs (furrows crossing a seam are marked, not dropped). A skin
+/// without both eye regions gives an empty layout (not an error).
+inline status layout_face_furrows_from_regions(face_furrow_layout& out, const mesh& skin, const name_string* region_names,
+                                               std::size_t region_count) {
+    out.furrows.clear();
+    out.points.clear();
+    out.uvs.clear();
+    out.pieces.clear();
+    out.pieces_size = 0;
+    out.dropped = out.crossing_seams = 0;
+    if (region_count > 0 && !region_names) return status::error(errc::invalid_argument, "region name table is null");
+    if (skin.uvs.size() != skin.vertex_count())
+        return status::error(errc::invalid_mesh, "the skin has no UVs: furrows cannot be mapped to texture space");
+    auto region = [&](const char* n) { return face_region_of(skin, find_region_name(region_names, region_count, n)); };
+    const face_region eye_l = region("eye.L"), eye_r = region("eye.R");
+    const face_region nose = region("nose"), mouth = region("mouth");
+    if (!eye_l.found || !eye_r.found) return status::success();
+
+    // Surface band widths: the texture-space band as a fraction of the skin's extent.
+    glm::vec3 lo(3.4e38f), hi(-3.4e38f);
+    for (const glm::vec3& p : skin.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    const float extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
+    const glm::vec3 lateral(1, 0, 0), up(0, 1, 0), forward(0, 0, 1);
+    const glm::vec3 mid = 0.5f * (eye_l.center + eye_r.center);
+    const float spread = std::max(1e-6f, 0.5f * glm::length(eye_l.center - eye_r.center));
+    const float er = std::max(eye_l.radius, eye_r.radius);
+    for (int side = -1; side <= 1; side += 2) {
+        const char* s = side > 0 ? "L" : "R";
+        const face_region& eye = side > 0 ? eye_l : eye_r;
+        const glm::vec3 lat = float(side) * lateral;
+        for (int k = 0; k < 3; ++k) {  // forehead lines (brow raisers)
+            const float h = er * (1.9f + 0.7f * float(k));
+            detail::plan_furrow(out, "forehead", k, s, mid + up * h + lat * (0.08f * spread) - forward * (0.3f * er),
+                                mid + up * h + lat * (0.9f * spread) - forward * (0.6f * er), 5, {{1, 0.8f}, {2, 0.6f}},
+                                0.8f, 0.018f, extent);
+        }
+        // Glabella (brow lowerer): short vertical lines between the eyes.
+        detail::plan_furrow(out, "glabella", -1, s, mid + lat * (0.22f * spread) + up * (0.6f * er) + forward * (0.2f * er),
+                            mid + lat * (0.18f * spread) + up * (1.8f * er), 4, {{4, 1.0f}, {9, 0.4f}}, 1.0f, 0.016f, extent);
+        // The eye opening's outer corner: its region's vertex farthest from the
+        // midline (a point of the skin, so the furrow cannot collapse onto the
+        // rim when the skin lies away from a corner guessed from the centre).
+        glm::vec3 corner = eye.center + lat * (1.25f * eye.radius);
+        {
+            const region_id id = find_region_name(region_names, region_count, side > 0 ? "eye.L" : "eye.R");
+            float best = -3.4e38f;
+            for (std::size_t v = 0; v < skin.vertex_count(); ++v)
+                if (skin.regions[v] == id && glm::dot(skin.positions[v] - eye.center, lat) > best) {
+                    best = glm::dot(skin.positions[v] - eye.center, lat);
+                    corner = skin.positions[v];
+                }
+        }
+        for (int k = -1; k <= 1; ++k) {  // crow's feet (cheek raiser, lid tightener)
+            const glm::vec3 dir = glm::normalize(lat + up * (0.45f * float(k)) - forward * 0.3f);
+            detail::plan_furrow(out, "crows_feet", k + 1, s, corner, corner + dir * (1.1f * eye.radius), 3,
+                                {{6, 1.0f}, {7, 0.6f}, {12, 0.3f}}, 0.9f, 0.012f, extent);
+        }
+        if (nose.found) {
+            for (int k = 0; k < 2; ++k) {  // across the top of the snout, behind the nose
+                const glm::vec3 c =
+                    nose.center + (mid - nose.center) * (0.35f + 0.12f * float(k)) + up * (0.6f * nose.radius);
+                detail::plan_furrow(out, "nose", k, s, c + lat * (0.05f * spread),
+                                    c + lat * (0.5f * spread) - up * (0.2f * nose.radius), 4, {{9, 1.0f}, {10, 0.5f}},
+                                    0.9f, 0.014f, extent);
+            }
+        }
+        if (nose.found && mouth.found) {  // nasolabial fold: beside the nose down to the mouth corner
+            const glm::vec3 top = nose.center + lat * (1.2f * nose.radius) - forward * (0.4f * nose.radius);
+            const glm::vec3 corner = mouth.center + lat * (1.1f * mouth.radius) - forward * (0.5f * mouth.radius) +
+                                     up * (0.3f * mouth.radius);
+            detail::plan_furrow(out, "nasolabial", -1, s, top, corner, 5, {{10, 0.6f}, {11, 1.0f}, {12, 0.8f}, {13, 0.3f}},
+                                1.1f, 0.022f, extent);
+        }
+        if (mouth.found) {  // lip corner line (depressor, dimpler)
+            const glm::vec3 corner = mouth.center + lat * (1.15f * mouth.radius) - forward * (0.5f * mouth.radius);
+            detail::plan_furrow(out, "mouth_corner", -1, s, corner,
+                                corner - up * (0.9f * mouth.radius) - forward * (0.2f * mouth.radius), 3,
+                                {{14, 0.7f}, {15, 1.0f}, {17, 0.5f}}, 0.8f, 0.012f, extent);
+        }
+    }
+    return map_face_furrows(out, skin);
+}
+
+struct face_wrinkle_options {
+    std::uint32_t texture_size = 512;  ///< color map width and height
+    std::uint8_t base_rgba[4] = {205, 160, 138, 255};
+    /// Optional base colour map (texture_size square, e.g. paint_skin_base_color);
+    /// replaces the plain base_rgba.
+    const image_rgba8* base_color = nullptr;
+    std::uint64_t seed = 1;            ///< microstructure seed; furrow f uses seed + f
+    float deviation = 0.002f;          ///< furrow lateral deviation, fraction of the texture width
+    float micro_scale = 0.25f;
+    bool normal_map = false;
+    wrinkle_drive drive = wrinkle_drive::action_units;
+};
+
+/// The wrinkle runtime of a layout's kept furrows over a plain base color
+/// with a Delaunay microstructure; each action unit is bound to the furrows
+/// that name it. Drawn once (neutral, not aged) before it is returned. A
+/// layout drawn on the surface (draw_face_furrows, at texture_size) gives
+/// its pieces; otherwise (and always under the strain drive) the furrows
+/// are drawn by their UV points, leaving out those that cross a seam.
+inline result<wrinkle_runtime> make_face_wrinkle_runtime(const face_furrow_layout& layout, const mesh& skin,
+                                                         const face_wrinkle_options& o,
+                                                         const context& ctx = default_context()) {
+    if (o.texture_size < 16 || o.texture_size > 8192)
+        return status::error(errc::invalid_argument, "wrinkle texture size %u must be within 16..8192", o.texture_size);
+    if (layout.uvs.size() != layout.points.size())
+        return status::error(errc::invalid_argument, "the furrow layout is not mapped to texture space");
+    const bool by_pieces = layout.drawn() && o.drive != wrinkle_drive::strain;
+    if (by_pieces && layout.pieces_size != o.texture_size)
+        return status::error(errc::invalid_argument, "the furrows were drawn for a %u texture, the wrinkle texture is %u",
+                             layout.pieces_size, o.texture_size);
+    const std::uint32_t size = o.texture_size;
+    image_rgba8 base(ctx);
+    base.width = base.height = size;
+    if (o.base_color) {
+        if (o.base_color->width != size || o.base_color->height != size ||
+            o.base_color->pixels.size() != std::size_t(size) * size * 4)
+            return status::error(errc::invalid_argument, "the base colour map is %ux%u, the wrinkle texture %ux%u",
+                                 o.base_color->width, o.base_color->height, size, size);
+        base.pixels.assign(o.base_color->pixels.begin(), o.base_color->pixels.end());
+    } else {
+        base.pixels.assign(std::size_t(size) * size * 4, 0);
+        for (std::size_t i = 0; i < std::size_t(size) * size; ++i)
+            for (int c = 0; c < 4; ++c) base.pixels[4 * i + std::size_t(c)] = o.base_rgba[c];
+    }
+    microstructure_params mp;
+    mp.width = mp.height = size;
+    mp.edge_size = std::max(8.0f, float(size) / 24.0f);
+    mp.seed = o.seed;
+    auto micro = make_microstructure(mp, nullptr, ctx);
+    if (!micro) {
+        status e = micro.error();
+        return e.prepend("microstructure: ");
+    }
+
+    vector<runtime_furrow> furrows = ctx.make_vector<runtime_furrow>();
+    vector<std::size_t> plan_of = ctx.make_vector<std::size_t>();
+    for (std::size_t f = 0; f < layout.furrows.size(); ++f) {
+        const face_furrow& p = layout.furrows[f];
+        if (!p.kept || (!by_pieces && p.crosses_seam)) continue;
+        runtime_furrow rf;
+        if (by_pieces) {
+            rf.stamps = layout.pieces.data() + p.first_piece;
+            rf.stamp_count = p.piece_count;
+        } else {
+            rf.points = layout.uvs.data() + p.first;
+            rf.point_count = p.count;
+        }
+        rf.params.band = p.band;
+        rf.params.depth = p.depth;
+        rf.params.seed = o.seed + f;
+        rf.params.deviation = o.deviation;
+        rf.rest = 0.0f;
+        furrows.push_back(rf);
+        plan_of.push_back(f);
+    }
+    // The action unit table: each action unit with the furrows it deepens, in FACS order.
+    vector<int> au_numbers = ctx.make_vector<int>();
+    for (std::size_t f : plan_of)
+        for (std::size_t a = 0; a < layout.furrows[f].au_count; ++a)
+            if (std::find(au_numbers.begin(), au_numbers.end(), layout.furrows[f].aus[a]) == au_numbers.end())
+                au_numbers.push_back(layout.furrows[f].aus[a]);
+    std::sort(au_numbers.begin(), au_numbers.end());
+    vector<au_furrow> pairs = ctx.make_vector<au_furrow>();
+    vector<std::size_t> start = ctx.make_vector<std::size_t>(au_numbers.size() + 1, 0);
+    for (std::size_t i = 0; i < au_numbers.size(); ++i) {
+        start[i] = pairs.size();
+        for (std::size_t k = 0; k < plan_of.size(); ++k) {
+            const face_furrow& p = layout.furrows[plan_of[k]];
+            for (std::size_t a = 0; a < p.au_count; ++a)
+                if (p.aus[a] == au_numbers[i]) pairs.push_back({static_cast<std::uint32_t>(k), p.au_weights[a]});
+        }
+    }
+    start[au_numbers.size()] = pairs.size();
+    vector<action_unit_binding> bindings = ctx.make_vector<action_unit_binding>(au_numbers.size());
+    for (std::size_t i = 0; i < au_numbers.size(); ++i) {
+        bindings[i].au = au_numbers[i];
+        bindings[i].furrows = pairs.data() + start[i];
+        bindings[i].furrow_count = start[i + 1] - start[i];
+    }
+    runtime_setup setup;
+    setup.base_color = &base;
+    setup.microstructure = &*micro;
+    setup.furrows = furrows.data();
+    setup.furrow_count = furrows.size();
+    setup.action_units = bindings.data();
+    setup.action_unit_count = bindings.size();
+    setup.rest_mesh = view_of(skin);
+    setup.params.normal_map = o.normal_map;
+    setup.params.shading.micro_scale = o.micro_scale;
+    setup.params.drive = o.drive;
+    auto rt = wrinkle_runtime::create(setup, ctx);
+    if (!rt) {
+        status e = rt.error();
+        return e.prepend("wrinkle runtime: ");
+    }
+    return rt;
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_WRINKLES_FACE_FURROWS_HPP
+// ---- end pelt/wrinkles/face_furrows.hpp ----
 
 // ---- begin pelt/tissue/action_units.hpp ----
 // pelt/tissue/action_units.hpp - FACS action units to muscle activations.
@@ -21863,7 +22004,8 @@ PELT_NAMESPACE_END
 // ---- begin pelt/creature.hpp ----
 // pelt/creature.hpp - one call grows a creature: grow_creature() composes the
 // bottom-up skin, the warm-towel fit (with its accept / fall-back rule),
-// the lips, the shell fur and the wrinkle runtime.
+// the lips, the eyes and mouth, the skin's UV atlas, the shell fur, the
+// wrinkle runtime and the tissue model.
 //
 // Technique: the pipeline of "Anatomy-guided bottom-up creature skinning"
 // (Navarro Newball, Herrera Botero, Loaiza Buitrago) - feature points,
@@ -21879,8 +22021,9 @@ PELT_NAMESPACE_END
 //                                  pelt::builtin_creature_options(params), ctx);
 //
 // and every stage is also a function of its own (grow_creature_skin,
-// fit_creature_skin, grow_creature_lips, grow_creature_fur,
-// grow_creature_wrinkles) that reads and writes a `creature`, so an engine
+// fit_creature_skin, grow_creature_lips, grow_creature_face,
+// grow_creature_atlas, grow_creature_fur, grow_creature_wrinkles,
+// grow_creature_tissue) that reads and writes a `creature`, so an engine
 // can run, time or replace one stage. A stage that fails leaves the
 // creature's earlier stages as they were and returns a status whose message
 // starts with the stage's name.
@@ -21895,6 +22038,28 @@ PELT_NAMESPACE_END
 // the iteration cap is an error under either flag: the threshold was not
 // reached and the caller asked not to fall back.
 //
+// The UV atlas (creature_options::uv_atlas, on by default): after the lips
+// and the eyes and mouth, which need the welded skin's openings, the skin
+// is laid out anew (pelt/skin/uv_atlas.hpp: seams where least seen, charts
+// of even texel density) and split at the seams. `creature::skin` is then
+// the seam-split skin: vertex i < welded_skin().vertex_count() is welded
+// vertex i, the copies on seams come after, and `welded_vertex` maps every
+// vertex back (triangles keep their order). The fur (shells, length, mask,
+// tint), the base colour and the furrow layout are computed on the welded
+// skin and carried to the copies, so both sides of a seam get the same
+// values; the strand map, the colour, height and normal maps are painted at
+// the atlas's UVs, the furrows on the surface (none is dropped at a seam).
+// Indices into the welded skin (lip and mouth loops, fin edges) stay valid.
+// With uv_atlas off the bottom-up skin's planar UVs are kept.
+//
+// The tissue model (Wu's skin over the patch muscles) runs on the welded
+// skin: a seam-split membrane would tear open at the seams. Its own vertex
+// space is welded_skin()'s (tissue.positions(), lip_anchor, eye_vertices);
+// what the creature hands out is in the space of `skin`, the skin to export:
+// skin_positions(), posed_skin() and action_unit_displacement() give one
+// value per `skin` vertex, the seam copies their welded vertex's, and
+// welded_index(v) is the tissue vertex of skin vertex v.
+//
 // Layer: above skin, fur, wrinkles and tissue, below io: it never writes
 // files. Allocates: every stage's results through the context (the region
 // names are pelt::name_string, held in place). The context's
@@ -21904,6 +22069,7 @@ PELT_NAMESPACE_END
 #define PELT_CREATURE_HPP
 
 
+#include <algorithm>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -21915,9 +22081,9 @@ PELT_NAMESPACE_END
 
 PELT_NAMESPACE_BEGIN
 
-/// Stages in enum order; grow_creature runs face right after lips.
-enum class creature_stage : std::uint8_t { skin = 0, fit, lips, fur, wrinkles, face, tissue };
-constexpr std::size_t creature_stage_count = 7;
+/// Stages in enum order; grow_creature runs face right after lips, then atlas, fur, wrinkles, tissue.
+enum class creature_stage : std::uint8_t { skin = 0, fit, lips, fur, wrinkles, face, tissue, atlas };
+constexpr std::size_t creature_stage_count = 8;
 
 constexpr const char* creature_stage_name(creature_stage s) noexcept {
     switch (s) {
@@ -21928,6 +22094,7 @@ constexpr const char* creature_stage_name(creature_stage s) noexcept {
         case creature_stage::wrinkles: return "wrinkles";
         case creature_stage::face: return "eyes and mouth";
         case creature_stage::tissue: return "tissue";
+        case creature_stage::atlas: return "UV atlas";
     }
     return "unknown";
 }
@@ -21985,6 +22152,13 @@ struct creature_options {
     bool face = true;
     eye_options eyes;
     mouth_options mouth;
+    /// The skin's UV atlas (see the file comment); false keeps the planar UVs.
+    bool uv_atlas = true;
+    uv_atlas_options atlas;
+    /// Regions (exact names) the atlas draws its seams toward (null: eye.L,
+    /// eye.R, mouth, neck.lower).
+    const char* const* atlas_hidden_regions = nullptr;
+    std::size_t atlas_hidden_region_count = 0;
     bool wrinkles = true;
     face_wrinkle_options wrinkle;
     /// The base colour under the wrinkles, by region (its raster size follows wrinkle.texture_size).
@@ -22021,6 +22195,11 @@ struct creature_options {
         fur_layout.rim_ramp = 0.004f;
         fin.min_length_fraction = 0.2f;
         skin_color.raster.padding = 8;
+        // Charts cut until each one's area scale spreads at most 1.25x: about 29
+        // charts on the built-in creature's symmetric fit, which pack to cover
+        // 65.5% of the texture (1.3: 61%; the library's 1.6 gives fewer, larger
+        // charts covering less).
+        atlas.max_area_spread = 1.25f;
     }
 };
 
@@ -22046,7 +22225,9 @@ struct creature_report {
     std::size_t mouth_loop_vertices = 0, lip_spheres = 0, lip_clamped_rings = 0;
     std::size_t fur_layers = 0, fins = 0;
     bool eyes_found = false;
-    std::size_t furrows = 0, furrows_dropped = 0;
+    uv_atlas_report atlas;  ///< when the atlas stage ran
+    /// Furrows drawn, dropped, and (of those drawn) crossing a UV seam.
+    std::size_t furrows = 0, furrows_dropped = 0, furrows_crossing_seams = 0;
     std::size_t muscles = 0, pseudo_muscles = 0, bound_vertices = 0;
     bool ran[creature_stage_count] = {};
     double seconds[creature_stage_count] = {};
@@ -22056,8 +22237,14 @@ struct creature_report {
     double stage_seconds(creature_stage s) const noexcept { return seconds[std::size_t(s)]; }
 };
 
+inline status grow_creature_tissue(creature& c, const anatomy& a, const creature_options& o,
+                                   const context& ctx = default_context());
+
 /// Everything grow_creature makes. The skin carries positions, normals,
-/// UVs and one region label per vertex (region_names index them).
+/// UVs and one region label per vertex (region_names index them). With the
+/// UV atlas `skin` is the seam-split skin (the one to export and texture)
+/// and welded_skin() the welded one the tissue model runs on; welded_index()
+/// maps the first to the second (see the file comment).
 struct creature {
     mesh skin;
     vector<name_string> region_names;
@@ -22074,25 +22261,40 @@ struct creature {
     image_rgba8 eye_texture;
     bool has_mouth = false;
     mesh mouth_cavity, teeth, tongue;
+    bool has_atlas = false;
+    mesh welded;                          ///< the skin before the atlas split it (empty without an atlas)
+    vector<std::uint32_t> welded_vertex;  ///< per skin vertex: its welded vertex (empty without an atlas)
     face_furrow_layout furrows;
     wrinkle_runtime wrinkles;  ///< set action units and age, update(), read color()
     bool has_tissue = false;
     tissue_model tissue;       ///< muscles + pseudo-muscles under Wu's skin
-    vector<std::uint32_t> lip_anchor;  ///< per lip tube vertex: the skin vertex it follows
+    vector<std::uint32_t> lip_anchor;  ///< per lip tube vertex: the welded skin vertex it follows
     vector<glm::vec3> lip_positions;   ///< the lip tube, deformed (after update())
     sphere eyes[2] = {};               ///< the eyeballs the lids slide over (radius 0: none)
-    vector<std::uint32_t> eye_vertices[2];  ///< skin vertices that may touch them
+    vector<std::uint32_t> eye_vertices[2];  ///< welded skin vertices that may touch them
     std::uint32_t settle_steps = 40;
     creature_report report;
 
     explicit creature(const context& ctx = default_context())
         : skin(ctx), region_names(ctx.allocator_for<name_string>()), lips(ctx), shells(ctx), fur(ctx), fins(ctx),
           fin_texture(ctx), eye_l(ctx), eye_r(ctx), eye_texture(ctx), mouth_cavity(ctx), teeth(ctx), tongue(ctx),
-          furrows(ctx), wrinkles(ctx), tissue(ctx), lip_anchor(ctx.allocator_for<std::uint32_t>()),
-          lip_positions(ctx.allocator_for<glm::vec3>()),
+          welded(ctx), welded_vertex(ctx.allocator_for<std::uint32_t>()), furrows(ctx), wrinkles(ctx), tissue(ctx),
+          lip_anchor(ctx.allocator_for<std::uint32_t>()), lip_positions(ctx.allocator_for<glm::vec3>()),
           eye_vertices{vector<std::uint32_t>(ctx.allocator_for<std::uint32_t>()),
                        vector<std::uint32_t>(ctx.allocator_for<std::uint32_t>())},
-          report(ctx) {}
+          report(ctx), skin_pose_(ctx.allocator_for<glm::vec3>()) {}
+
+    /// The welded skin (one vertex per surface point): `welded` after the
+    /// atlas, else `skin`. The tissue model, the lips' anchors, the eyelid
+    /// and eyeball vertex lists and the fins index it.
+    const mesh& welded_skin() const noexcept { return has_atlas ? welded : skin; }
+
+    /// The welded (tissue) vertex of skin vertex `v`: welded_vertex[v] after
+    /// the atlas, else v itself. Skin vertex v < welded_skin().vertex_count()
+    /// is welded vertex v; the seam copies come after.
+    std::uint32_t welded_index(std::size_t v) const noexcept {
+        return has_atlas ? welded_vertex[v] : static_cast<std::uint32_t>(v);
+    }
 
     region_id find_region(const char* name) const noexcept {
         return find_region_name(region_names.data(), region_names.size(), name);
@@ -22124,29 +22326,58 @@ struct creature {
                 if (eyes[e].radius > 0.0f)
                     tissue.membrane().keep_outside_sphere(eyes[e].center, eyes[e].radius * 1.0005f, eye_vertices[e].data(),
                                                           eye_vertices[e].size());
+            pose_skin();
             follow_lips();
         }
         if (has_wrinkles) {
             if (has_tissue)
-                PELT_TRY(wrinkles.update(dt, tissue.positions()));
+                PELT_TRY(wrinkles.update(dt, skin_positions()));  // the runtime's rest mesh is `skin`
             else
                 PELT_TRY(wrinkles.update(dt));
         }
         return status::success();
     }
 
-    /// The skin as the tissue model has it now (the rest skin without one).
-    /// Fur shells follow it: shell k of vertex i sits at
-    /// skin_positions()[i] + h offsets[i] + h^2 droops[i].
+    /// The skin as the tissue model has it now, one position per `skin`
+    /// vertex (the exported, seam-split skin when there is an atlas: the
+    /// copies on a seam get their welded vertex's position, so the seam
+    /// stays closed); the rest skin without a tissue model. Fur shells
+    /// follow it: shell k of vertex i sits at
+    /// skin_positions()[i] + h offsets[i] + h^2 droops[i]. The tissue model
+    /// itself runs on the welded skin: tissue.positions()[welded_index(i)]
+    /// is the same point.
     vec3_view skin_positions() const noexcept {
-        if (has_tissue) return tissue.positions();
+        if (has_tissue) {
+            if (!has_atlas) return tissue.positions();
+            if (skin_pose_.size() == skin.vertex_count() && !skin_pose_.empty())
+                return *vec3_view::make(skin_pose_.data(), skin_pose_.size());
+        }
         return skin.positions.empty() ? vec3_view() : *vec3_view::make(skin.positions.data(), skin.positions.size());
     }
 
+    /// The skin as skin_positions() has it, with normals computed on the
+    /// welded skin at those positions and carried to the seam copies (so a
+    /// posed skin shows no seam in its shading); UVs and regions as `skin`.
+    status posed_skin(mesh& out, const context& ctx = default_context()) const {
+        const vec3_view x = skin_positions();
+        mesh w = welded_skin();
+        for (std::size_t i = 0; i < w.positions.size(); ++i) w.positions[i] = x[i];  // welded vertex i is skin vertex i
+        PELT_TRY(compute_vertex_normals(w, ctx));
+        out = skin;
+        for (std::size_t i = 0; i < out.positions.size(); ++i) {
+            out.positions[i] = x[i];
+            out.normals.resize(out.positions.size());
+            out.normals[i] = w.normals[welded_index(i)];
+        }
+        return status::success();
+    }
+
     /// For morph targets: the tissue model's skin displacement (deformed
-    /// minus rest, one per skin vertex) for action unit `au` alone at full
-    /// intensity, after settle_steps quasi-static steps from rest. Call it
-    /// after grow_creature, once per action unit:
+    /// minus rest) for action unit `au` alone at full intensity, after
+    /// settle_steps quasi-static steps from rest, one per `skin` vertex (as
+    /// skin_positions(): the seam copies of the atlas get their welded
+    /// vertex's displacement, the same index space as the exported skin).
+    /// Call it after grow_creature, once per action unit:
     ///
     ///     pelt::vector<glm::vec3> d = ctx.make_vector<glm::vec3>();
     ///     status s = c.action_unit_displacement(d, 12);  // AU12, lip corner puller
@@ -22179,12 +22410,17 @@ struct creature {
         const vector<glm::vec3>& x = tissue.membrane().positions();
         const vector<glm::vec3>& r = tissue.membrane().rest_positions();
         if (s.ok()) {
-            out.resize(x.size());
-            for (std::size_t i = 0; i < x.size(); ++i) out[i] = x[i] - r[i];
+            const std::size_t count = has_atlas ? welded_vertex.size() : x.size();
+            out.resize(count);
+            for (std::size_t i = 0; i < count; ++i) {
+                const std::uint32_t w = welded_index(i);
+                out[i] = x[w] - r[w];
+            }
         }
         for (std::size_t k = 0; k < known; ++k) (void)tissue.set_action_unit(info[k].number, saved_aus[k]);
         for (std::size_t m = 0; m < n; ++m) (void)tissue.set_activation(m, saved[m]);
         tissue.reset();
+        pose_skin();
         follow_lips();
         return s;
     }
@@ -22198,6 +22434,16 @@ struct creature {
     }
 
 private:
+    vector<glm::vec3> skin_pose_;  // skin_positions() on the atlas's skin (sized by grow_creature_tissue)
+    friend status grow_creature_tissue(creature&, const anatomy&, const creature_options&, const context&);
+
+    // The tissue's positions carried to the skin's vertices (the atlas's seam copies included).
+    void pose_skin() noexcept {
+        if (!has_tissue || !has_atlas || skin_pose_.size() != welded_vertex.size()) return;
+        const vector<glm::vec3>& x = tissue.membrane().positions();
+        for (std::size_t i = 0; i < welded_vertex.size(); ++i) skin_pose_[i] = x[welded_vertex[i]];
+    }
+
     void follow_lips() noexcept {
         if (!has_lips || !has_tissue || lip_anchor.size() != lips.tube.positions.size()) return;
         const vector<glm::vec3>& x = tissue.membrane().positions();
@@ -22216,6 +22462,15 @@ inline status creature_stage_error(creature_stage s, status e) noexcept {
     return e.prepend(prefix);
 }
 
+// Per-welded-vertex values carried to the skin's vertices (in place when there is no atlas).
+template <class T>
+inline const T* creature_per_skin_vertex(vector<T>& scratch, const creature& c, const vector<T>& welded_values) {
+    if (!c.has_atlas) return welded_values.data();
+    scratch.resize(c.welded_vertex.size());
+    for (std::size_t v = 0; v < c.welded_vertex.size(); ++v) scratch[v] = welded_values[c.welded_vertex[v]];
+    return scratch.data();
+}
+
 }  // namespace detail
 
 /// Stage 1: the bottom-up skin (feature points, Delaunay, topology rules,
@@ -22225,14 +22480,24 @@ inline status grow_creature_skin(creature& c, const anatomy& a, const skin_recip
     auto s = build_skin(a, recipe, o.skin, ctx);
     if (!s) return detail::creature_stage_error(creature_stage::skin, s.error());
     c.skin = std::move(s->mesh);
+    c.has_atlas = false;
+    c.welded = mesh(ctx);
+    c.welded_vertex.clear();
     c.region_names = std::move(s->region_names);
     c.report.skin = std::move(s->report);
     return status::success();
 }
 
-/// Stage 2: the warm-towel fit and its accept / fall-back rule.
+/// Stage 2: the warm-towel fit and its accept / fall-back rule. It fits the
+/// welded skin: an atlas made earlier is undone (run grow_creature_atlas again).
 inline status fit_creature_skin(creature& c, const anatomy& a, const creature_options& o,
                                 const context& ctx = default_context()) {
+    if (c.has_atlas) {
+        c.skin = std::move(c.welded);
+        c.welded = mesh(ctx);
+        c.welded_vertex.clear();
+        c.has_atlas = false;
+    }
     creature_report& rep = c.report;
     rep.fit_message[0] = '\0';
     if (!o.fit.enabled) {
@@ -22287,22 +22552,23 @@ inline status fit_creature_skin(creature& c, const anatomy& a, const creature_op
 inline status grow_creature_lips(creature& c, const creature_options& o, const context& ctx = default_context()) {
     c.has_lips = false;
     c.report.mouth_found = false;
+    const mesh& skin = c.welded_skin();
     const region_id mouth = c.find_region("mouth");
-    if (mouth == no_region || c.skin.regions.size() != c.skin.vertex_count()) return status::success();
+    if (mouth == no_region || skin.regions.size() != skin.vertex_count()) return status::success();
     boundary_loops loops(ctx);
-    status s = find_region_loops(loops, c.skin, mouth, ctx);
+    status s = find_region_loops(loops, skin, mouth, ctx);
     if (!s.ok()) return detail::creature_stage_error(creature_stage::lips, s);
     std::size_t best = loops.size(), best_count = 0;
     for (std::size_t l = 0; l < loops.size(); ++l) {
         std::size_t in_mouth = 0;
-        for (std::size_t k = 0; k < loops.loop_size(l); ++k) in_mouth += c.skin.regions[loops.loop(l)[k]] == mouth;
+        for (std::size_t k = 0; k < loops.loop_size(l); ++k) in_mouth += skin.regions[loops.loop(l)[k]] == mouth;
         if (in_mouth > best_count) {
             best = l;
             best_count = in_mouth;
         }
     }
     if (best == loops.size()) return status::success();
-    auto lr = grow_lips(c.skin, loops.loop(best), loops.loop_size(best), o.lips_shape, ctx);
+    auto lr = grow_lips(skin, loops.loop(best), loops.loop_size(best), o.lips_shape, ctx);
     if (!lr) return detail::creature_stage_error(creature_stage::lips, lr.error());
     c.lips = std::move(*lr);
     c.has_lips = true;
@@ -22317,7 +22583,9 @@ inline status grow_creature_lips(creature& c, const creature_options& o, const c
 /// regions (fur_layout: a dark velvet nose, short muzzle fur, long neck fur)
 /// and fade out toward the eye and mouth rims (the openings named by
 /// bare_prefixes when given); an opaque underfur closes the roots; fins.
-/// `unit_scale` is the anatomy's (meters per unit).
+/// Computed on the welded skin and carried to the atlas's seam copies; the
+/// strand map is painted at the skin's UVs. `unit_scale` is the anatomy's
+/// (meters per unit).
 inline status grow_creature_fur(creature& c, const creature_options& o, float unit_scale = 1.0f,
                                 const context& ctx = default_context()) {
     c.has_fur = false;
@@ -22327,14 +22595,18 @@ inline status grow_creature_fur(creature& c, const creature_options& o, float un
     if (c.skin.uvs.size() != c.skin.vertex_count())
         return fail(status::error(errc::invalid_mesh, "the skin has no texture coordinates"));
     if (c.skin.normals.size() != c.skin.vertex_count()) {
+        if (c.has_atlas) return fail(status::error(errc::invalid_mesh, "the atlas's skin has no normals"));
         status s = compute_vertex_normals(c.skin, ctx);
         if (!s.ok()) return fail(s);
     }
+    const mesh& welded = c.welded_skin();
     shell_options so = o.shells;
     so.length = o.shells.length / unit_scale;
     fur_texture_options to = o.fur_textures;
-    const bool labelled = c.skin.regions.size() == c.skin.vertex_count();
+    const bool labelled = welded.regions.size() == welded.vertex_count();
     fur_layout layout(ctx);
+    vector<float> skin_mask = ctx.make_vector<float>();
+    vector<glm::vec3> skin_tint = ctx.make_vector<glm::vec3>();
     if (labelled) {
         fur_layout_options lo = o.fur_layout;
         lo.rim_bare = o.fur_layout.rim_bare / unit_scale;
@@ -22343,14 +22615,36 @@ inline status grow_creature_fur(creature& c, const creature_options& o, float un
             lo.opening_prefixes = o.bare_prefixes;
             lo.opening_prefix_count = o.bare_prefix_count;
         }
-        auto l = layout_fur(c.skin, c.region_names.data(), c.region_names.size(), lo, ctx);
+        auto l = layout_fur(welded, c.region_names.data(), c.region_names.size(), lo, ctx);
         if (!l) return fail(l.error());
         layout = std::move(*l);
         so.length_scale = layout.length_scale.data();
-        to.vertex_mask = layout.mask.data();
+        to.vertex_mask = detail::creature_per_skin_vertex(skin_mask, c, layout.mask);
     }
-    auto shells = build_shells(c.skin, so, ctx);
+    auto shells = build_shells(welded, so, ctx);
     if (!shells) return fail(shells.error());
+    // The fins stand on the welded skin's edges (their vertex ids are the skin's too).
+    c.fins = fin_set(ctx);
+    c.fin_texture = image_rgba8(ctx);
+    if (o.fins) {
+        auto fins = build_fins(welded, *shells, o.fin, ctx);
+        if (!fins) return fail(fins.error());
+        auto ft = make_fin_texture(o.fin_texture, ctx);
+        if (!ft) return fail(ft.error());
+        c.fins = std::move(*fins);
+        c.fin_texture = std::move(*ft);
+    }
+    if (c.has_atlas) {  // the seam copies grow the fur of their welded vertex
+        vector<glm::vec3> offsets = ctx.make_vector<glm::vec3>(), droops = ctx.make_vector<glm::vec3>();
+        shells->offsets.swap(offsets);
+        shells->droops.swap(droops);
+        shells->offsets.resize(c.welded_vertex.size());
+        shells->droops.resize(c.welded_vertex.size());
+        for (std::size_t v = 0; v < c.welded_vertex.size(); ++v) {
+            shells->offsets[v] = offsets[c.welded_vertex[v]];
+            shells->droops[v] = droops[c.welded_vertex[v]];
+        }
+    }
     auto tex = make_fur_textures(c.skin, shells->layers, to, ctx);
     if (!tex) return fail(tex.error());
     if (labelled) {
@@ -22360,19 +22654,10 @@ inline status grow_creature_fur(creature& c, const creature_options& o, float un
         ro.padding = to.mask_padding;
         ro.background = glm::vec3(1.0f);
         image_rgba8 tint(ctx);
-        status s = rasterize_vertex_colors(tint, view_of(c.skin), layout.tint.data(), ro, ctx);
+        status s = rasterize_vertex_colors(tint, view_of(c.skin), detail::creature_per_skin_vertex(skin_tint, c, layout.tint),
+                                           ro, ctx);
         if (s.ok()) s = tint_rgb(tex->strand_map, tint);
         if (!s.ok()) return fail(s);
-    }
-    c.fins = fin_set(ctx);
-    c.fin_texture = image_rgba8(ctx);
-    if (o.fins) {
-        auto fins = build_fins(c.skin, *shells, o.fin, ctx);
-        if (!fins) return fail(fins.error());
-        auto ft = make_fin_texture(o.fin_texture, ctx);
-        if (!ft) return fail(ft.error());
-        c.fins = std::move(*fins);
-        c.fin_texture = std::move(*ft);
     }
     c.shells = std::move(*shells);
     c.fur = std::move(*tex);
@@ -22410,7 +22695,8 @@ inline status grow_creature_face(creature& c, const anatomy& a, const creature_o
     auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::face, e); };
     c.has_eyes = c.has_mouth = false;
     c.report.eyes_found = false;
-    const bool labelled = c.skin.regions.size() == c.skin.vertex_count();
+    const mesh& skin = c.welded_skin();
+    const bool labelled = skin.regions.size() == skin.vertex_count();
     const char* sides[2] = {"eye.L", "eye.R"};
     eye_part* balls[2] = {&c.eye_l, &c.eye_r};
     int grown = 0;
@@ -22423,11 +22709,11 @@ inline status grow_creature_face(creature& c, const anatomy& a, const creature_o
         const region_id id = c.find_region(sides[k]);
         if (labelled && id != no_region) {
             boundary_loops loops(ctx);
-            status s = find_region_loops(loops, c.skin, id, ctx);
+            status s = find_region_loops(loops, skin, id, ctx);
             if (!s.ok()) return fail(s);
-            const std::size_t l = detail::creature_loop_near(loops, c.skin, part->spheres[0].center);
+            const std::size_t l = detail::creature_loop_near(loops, skin, part->spheres[0].center);
             if (l < loops.size())
-                for (std::size_t i = 0; i < loops.loop_size(l); ++i) rim.push_back(c.skin.positions[loops.loop(l)[i]]);
+                for (std::size_t i = 0; i < loops.loop_size(l); ++i) rim.push_back(skin.positions[loops.loop(l)[i]]);
         }
         auto e = make_eye(part->spheres[0], rim.data(), rim.size(), o.eyes, ctx);
         if (!e) return fail(e.error());
@@ -22442,19 +22728,19 @@ inline status grow_creature_face(creature& c, const anatomy& a, const creature_o
     const region_id mouth = c.find_region("mouth");
     if (!labelled || mouth == no_region) return status::success();
     boundary_loops loops(ctx);
-    status s = find_region_loops(loops, c.skin, mouth, ctx);
+    status s = find_region_loops(loops, skin, mouth, ctx);
     if (!s.ok()) return fail(s);
     std::size_t best = loops.size(), best_count = 0;
     for (std::size_t l = 0; l < loops.size(); ++l) {
         std::size_t in_mouth = 0;
-        for (std::size_t k = 0; k < loops.loop_size(l); ++k) in_mouth += c.skin.regions[loops.loop(l)[k]] == mouth;
+        for (std::size_t k = 0; k < loops.loop_size(l); ++k) in_mouth += skin.regions[loops.loop(l)[k]] == mouth;
         if (in_mouth > best_count) {
             best = l;
             best_count = in_mouth;
         }
     }
     if (best == loops.size()) return status::success();
-    auto cav = make_mouth_cavity(c.skin, loops.loop(best), loops.loop_size(best), o.mouth, ctx);
+    auto cav = make_mouth_cavity(skin, loops.loop(best), loops.loop_size(best), o.mouth, ctx);
     if (!cav) return fail(cav.error());
     auto teeth = anatomy_parts_mesh(a, "teeth", ctx);
     if (!teeth) return fail(teeth.error());
@@ -22474,12 +22760,16 @@ namespace detail {
 // contraction folds the skin), bound to those action units. The region
 // layout already draws the lines of the eyes, nose and mouth corners; the
 // muscle lines add the cheeks, muzzle, lips and brow.
+// Their points are in 3D: the caller maps the layout to the skin's UVs. The
+// band on the surface is a fraction of the skin's extent, as the region layout's.
 inline status creature_muscle_furrows(face_furrow_layout& layout, const mesh& skin, const anatomy& a,
                                       const context& ctx) {
+    glm::vec3 lo(3.4e38f), hi(-3.4e38f);
+    for (const glm::vec3& p : skin.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    const float extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
     std::size_t rows = 0;
     const facs_muscle_row* t = facs_muscle_table(&rows);
     vector<glm::vec3> line = ctx.make_vector<glm::vec3>();
-    const std::size_t first = layout.furrows.size();
     for (const muscle_sheet& m : a.muscles) {
         if (m.closed_v) continue;  // ring muscles: their u-lines are rings around the opening (the region layout's)
         face_furrow f;
@@ -22499,34 +22789,95 @@ inline status creature_muscle_furrows(face_furrow_layout& layout, const mesh& sk
             for (std::uint32_t k = 0; k < 5; ++k) layout.points.push_back(line[l * 5 + k]);
             g.depth = 0.7f;
             g.band = 0.014f;
+            g.width = g.band * extent;
             layout.furrows.push_back(g);
         }
     }
-    if (layout.furrows.size() == first) return status::success();
-    return map_face_furrows(layout, skin);
+    return status::success();
 }
 
 }  // namespace detail
 
-/// Stage 5: the furrow layout and the wrinkle runtime (neutral, not aged).
-/// A skin without UVs or without both eye regions gets none (has_wrinkles
-/// false, not an error).
+/// Stage 3c (after the eyes and mouth): the skin's UV atlas (see the file
+/// comment). Normals are computed on the welded skin first when missing, so
+/// the copies on seams share them. Running it again lays out the welded skin anew.
+inline status grow_creature_atlas(creature& c, const creature_options& o, const context& ctx = default_context()) {
+    auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::atlas, e); };
+    if (c.has_atlas) {
+        c.skin = std::move(c.welded);
+        c.welded = mesh(ctx);
+        c.welded_vertex.clear();
+        c.has_atlas = false;
+    }
+    if (c.skin.normals.size() != c.skin.vertex_count()) {
+        status s = compute_vertex_normals(c.skin, ctx);
+        if (!s.ok()) return fail(s);
+    }
+    static const char* const default_hidden[] = {"eye.L", "eye.R", "mouth", "neck.lower"};
+    const char* const* names = o.atlas_hidden_regions ? o.atlas_hidden_regions : default_hidden;
+    const std::size_t count = o.atlas_hidden_regions ? o.atlas_hidden_region_count : 4;
+    vector<region_id> hidden = ctx.make_vector<region_id>();
+    for (std::size_t i = 0; i < count; ++i) {
+        if (!names[i]) return fail(status::error(errc::invalid_argument, "hidden region name %zu is null", i));
+        const region_id id = c.find_region(names[i]);
+        if (id != no_region) hidden.push_back(id);
+    }
+    uv_atlas_options ao = o.atlas;
+    ao.hidden_regions = hidden.data();
+    ao.hidden_region_count = hidden.size();
+    auto at = build_uv_atlas(c.skin, ao, ctx);
+    if (!at) return fail(at.error());
+    c.welded = std::move(c.skin);
+    c.skin = std::move(at->mesh);
+    c.welded_vertex = std::move(at->welded_vertex);
+    c.report.atlas = at->report;
+    c.has_atlas = true;
+    return status::success();
+}
+
+/// Stage 5: the furrow layout and the wrinkle runtime (neutral, not aged)
+/// over the base colour by region. On the atlas the furrows are drawn on the
+/// surface (draw_face_furrows: none dropped at a UV seam); on planar UVs and
+/// under the strain drive by their UV points, as before (a furrow that jumps
+/// the seam is dropped). A skin without UVs or without both eye
+/// regions gets none (has_wrinkles false, not an error).
 inline status grow_creature_wrinkles(creature& c, const anatomy& a, const creature_options& o,
                                      const context& ctx = default_context()) {
     c.has_wrinkles = false;
-    c.report.furrows = c.report.furrows_dropped = 0;
+    c.report.furrows = c.report.furrows_dropped = c.report.furrows_crossing_seams = 0;
     if (c.skin.uvs.size() != c.skin.vertex_count()) return status::success();
+    auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::wrinkles, e); };
+    const mesh& welded = c.welded_skin();
     face_furrow_layout layout(ctx);
-    status s = layout_face_furrows_from_regions(layout, c.skin, c.region_names.data(), c.region_names.size());
-    if (s.ok() && !layout.furrows.empty()) s = detail::creature_muscle_furrows(layout, c.skin, a, ctx);
-    if (!s.ok()) return detail::creature_stage_error(creature_stage::wrinkles, s);
+    // Planned on the welded skin (region centres count each surface point once)
+    // with the muscles' lines, then mapped to the skin's UVs (the atlas's
+    // seam-split skin when there is one).
+    status s = layout_face_furrows_from_regions(layout, welded, c.region_names.data(), c.region_names.size());
+    if (s.ok() && !layout.furrows.empty()) s = detail::creature_muscle_furrows(layout, welded, a, ctx);
+    if (!s.ok()) return fail(s);
     if (layout.furrows.empty()) return status::success();
-    // The base colour by region, for the emboss to act on.
+    if (c.has_atlas && o.wrinkle.drive != wrinkle_drive::strain) {
+        s = map_face_furrows(layout, c.skin);  // marks the seam crossers, for the report
+        if (s.ok()) s = draw_face_furrows(layout, c.skin, o.wrinkle.texture_size, 4, ctx);
+    } else {
+        // Drawn by UV points: the planar charts overlap (both halves share the
+        // texture), so a furrow drawn there shows on both sides; seam crossers are dropped.
+        s = map_face_furrows(layout, c.skin, 0.12f, 0.004f, true);
+    }
+    if (!s.ok()) return fail(s);
+    // The base colour by region (on the welded skin, so both sides of a seam match), for the emboss to act on.
     image_rgba8 base(ctx);
     skin_color_options co = o.skin_color;
     co.raster.width = co.raster.height = o.wrinkle.texture_size;
-    s = paint_skin_base_color(base, c.skin, c.region_names.data(), c.region_names.size(), co, ctx);
-    if (!s.ok()) return detail::creature_stage_error(creature_stage::wrinkles, s);
+    {
+        vector<glm::vec3> colors = ctx.make_vector<glm::vec3>(), skin_colors = ctx.make_vector<glm::vec3>();
+        s = skin_vertex_colors(colors, welded, c.region_names.data(), c.region_names.size(), co, ctx);
+        uv_raster_options ro = co.raster;
+        ro.background = co.base;
+        if (s.ok())
+            s = rasterize_vertex_colors(base, view_of(c.skin), detail::creature_per_skin_vertex(skin_colors, c, colors), ro, ctx);
+        if (!s.ok()) return fail(s);
+    }
     face_wrinkle_options wo = o.wrinkle;
     wo.base_color = &base;
     auto rt = make_face_wrinkle_runtime(layout, c.skin, wo, ctx);
@@ -22536,6 +22887,7 @@ inline status grow_creature_wrinkles(creature& c, const anatomy& a, const creatu
     c.has_wrinkles = true;
     c.report.furrows = c.furrows.kept_count();
     c.report.furrows_dropped = c.furrows.dropped;
+    c.report.furrows_crossing_seams = c.furrows.crossing_seams;
     return status::success();
 }
 
@@ -22564,15 +22916,16 @@ struct creature_pseudo {
 
 // The boundary loop of a region with the most of its vertices (empty: none).
 inline status creature_region_loop(vector<std::uint32_t>& out, const creature& c, const char* region, const context& ctx) {
+    const mesh& skin = c.welded_skin();  // the tissue runs on the welded skin
     out.clear();
     const region_id id = c.find_region(region);
-    if (id == no_region || c.skin.regions.size() != c.skin.vertex_count()) return status::success();
+    if (id == no_region || skin.regions.size() != skin.vertex_count()) return status::success();
     boundary_loops loops(ctx);
-    PELT_TRY(find_region_loops(loops, c.skin, id, ctx));
+    PELT_TRY(find_region_loops(loops, skin, id, ctx));
     std::size_t best = loops.size(), best_count = 0;
     for (std::size_t l = 0; l < loops.size(); ++l) {
         std::size_t hits = 0;
-        for (std::size_t k = 0; k < loops.loop_size(l); ++k) hits += c.skin.regions[loops.loop(l)[k]] == id;
+        for (std::size_t k = 0; k < loops.loop_size(l); ++k) hits += skin.regions[loops.loop(l)[k]] == id;
         if (hits > best_count) {
             best = l;
             best_count = hits;
@@ -22586,6 +22939,7 @@ inline status creature_region_loop(vector<std::uint32_t>& out, const creature& c
 // centre, each meridian by the angle that brings its rim to the closing line.
 inline status creature_eyelids(vector<creature_pseudo>& out, const creature& c, const anatomy& a, int side,
                                const context& ctx) {
+    const mesh& skin = c.welded_skin();  // the tissue runs on the welded skin
     const char* region = side > 0 ? "eye.L" : "eye.R";
     const std::size_t part = find_part(a, side > 0 ? "organ.eye.L" : "organ.eye.R");
     if (part == no_part || a.parts[part].spheres.empty()) return status::success();
@@ -22595,7 +22949,7 @@ inline status creature_eyelids(vector<creature_pseudo>& out, const creature& c, 
     if (loop.size() < 6) return status::success();
     const glm::dvec3 ctr(eye.center);
     glm::dvec3 mid(0.0);
-    for (std::uint32_t v : loop) mid += glm::dvec3(c.skin.positions[v]);
+    for (std::uint32_t v : loop) mid += glm::dvec3(skin.positions[v]);
     mid /= double(loop.size());
     const glm::dvec3 g = glm::normalize(mid - ctr);
     const glm::dvec3 up0(0, 1, 0);
@@ -22613,7 +22967,7 @@ inline status creature_eyelids(vector<creature_pseudo>& out, const creature& c, 
     double lat_min = 1e9, lat_max = -1e9;
     for (std::uint32_t v : loop) {
         double el, la;
-        coords(glm::dvec3(c.skin.positions[v]), el, la);
+        coords(glm::dvec3(skin.positions[v]), el, la);
         lat_min = std::min(lat_min, la);
         lat_max = std::max(lat_max, la);
     }
@@ -22625,13 +22979,13 @@ inline status creature_eyelids(vector<creature_pseudo>& out, const creature& c, 
     double el_sum = 0.0;
     for (std::uint32_t v : loop) {
         double el, la;
-        coords(glm::dvec3(c.skin.positions[v]), el, la);
+        coords(glm::dvec3(skin.positions[v]), el, la);
         el_sum += el;
     }
     const double meet = el_sum / double(loop.size()) - 0.1;  // the closing line, a little below the middle
     for (std::uint32_t v : loop) {
         double el, la;
-        coords(glm::dvec3(c.skin.positions[v]), el, la);
+        coords(glm::dvec3(skin.positions[v]), el, la);
         const int b = bin_of(la);
         if (el >= meet) {
             if (!has_up[b] || el > up_rim[b]) up_rim[b] = el;
@@ -22661,8 +23015,8 @@ inline status creature_eyelids(vector<creature_pseudo>& out, const creature& c, 
     creature_pseudo upper(ctx), lower(ctx);
     const double reach = 2.4 * double(eye.radius), fade = 0.5;  // radians above the rim over which the turn fades
     const double lat_pad = 0.25 * (lat_max - lat_min);
-    for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) {
-        const glm::dvec3 x(c.skin.positions[v]);
+    for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+        const glm::dvec3 x(skin.positions[v]);
         if (glm::length(x - ctr) > reach || glm::dot(x - ctr, g) <= 0.0) continue;
         double el, la;
         coords(x, el, la);
@@ -22695,6 +23049,7 @@ inline status creature_eyelids(vector<creature_pseudo>& out, const creature& c, 
 // about the joint axis (the mirror plane's normal through the joint).
 inline status creature_jaw(vector<creature_pseudo>& out, const creature& c, const anatomy& a, float angle,
                            const context& ctx) {
+    const mesh& skin = c.welded_skin();  // the tissue runs on the welded skin
     vector<std::uint32_t> loop = ctx.make_vector<std::uint32_t>();
     PELT_TRY(creature_region_loop(loop, c, "mouth", ctx));
     const std::size_t jaw = find_part(a, "bone.mandible");
@@ -22703,7 +23058,7 @@ inline status creature_jaw(vector<creature_pseudo>& out, const creature& c, cons
     glm::dvec3 mid(0.0), front(0.0);
     double zmax = -1e30;
     for (std::uint32_t v : loop) {
-        const glm::dvec3 p(c.skin.positions[v]);
+        const glm::dvec3 p(skin.positions[v]);
         mid += p;
         if (p.z > zmax) { zmax = p.z; front = p; }
     }
@@ -22717,12 +23072,12 @@ inline status creature_jaw(vector<creature_pseudo>& out, const creature& c, cons
     fwd = glm::normalize(fwd);
     const glm::dvec3 down = glm::normalize(glm::cross(lateral, fwd));  // below the mouth's line
     double gap = 0.0;  // how far the lower lip lies below it
-    for (std::uint32_t v : loop) gap = std::max(gap, glm::dot(glm::dvec3(c.skin.positions[v]) - pivot, down));
+    for (std::uint32_t v : loop) gap = std::max(gap, glm::dot(glm::dvec3(skin.positions[v]) - pivot, down));
     gap = std::max(gap, 1e-4);
     creature_pseudo p(ctx);
     const double len = glm::length(front - pivot);
-    for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) {
-        const glm::dvec3 r = glm::dvec3(c.skin.positions[v]) - pivot;
+    for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+        const glm::dvec3 r = glm::dvec3(skin.positions[v]) - pivot;
         const double h = glm::dot(r, down), f = glm::dot(r, fwd);
         const double w = creature_smoothstep(0.1 * gap, 0.8 * gap, h) * creature_smoothstep(0.05 * len, 0.35 * len, f);
         p.add(std::uint32_t(v), w);
@@ -22737,19 +23092,20 @@ inline status creature_jaw(vector<creature_pseudo>& out, const creature& c, cons
 
 // Nose wings: the skin around the nose opening, each side outward and up.
 inline status creature_nose_wings(vector<creature_pseudo>& out, const creature& c, const anatomy& a, const context& ctx) {
+    const mesh& skin = c.welded_skin();  // the tissue runs on the welded skin
     vector<std::uint32_t> loop = ctx.make_vector<std::uint32_t>();
     PELT_TRY(creature_region_loop(loop, c, "nose", ctx));
     if (loop.size() < 4) return status::success();
     glm::dvec3 mid(0.0);
     double r = 0.0;
-    for (std::uint32_t v : loop) mid += glm::dvec3(c.skin.positions[v]);
+    for (std::uint32_t v : loop) mid += glm::dvec3(skin.positions[v]);
     mid /= double(loop.size());
-    for (std::uint32_t v : loop) r = std::max(r, glm::length(glm::dvec3(c.skin.positions[v]) - mid));
+    for (std::uint32_t v : loop) r = std::max(r, glm::length(glm::dvec3(skin.positions[v]) - mid));
     const glm::vec3 lateral = a.plane.unit_normal();
     for (int side = -1; side <= 1; side += 2) {
         creature_pseudo p(ctx);
-        for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) {
-            const glm::dvec3 d = glm::dvec3(c.skin.positions[v]) - mid;
+        for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+            const glm::dvec3 d = glm::dvec3(skin.positions[v]) - mid;
             const double across = glm::dot(d, glm::dvec3(lateral)) * side;
             if (across <= 0.0) continue;
             p.add(std::uint32_t(v), (1.0 - creature_smoothstep(0.6 * r, 1.8 * r, glm::length(d))) *
@@ -22764,14 +23120,14 @@ inline status creature_nose_wings(vector<creature_pseudo>& out, const creature& 
 
 }  // namespace detail
 
-/// Stage 6: the tissue model over the (fitted) skin: one muscle per patch
+/// Stage 6: the tissue model over the (fitted) welded skin: one muscle per patch
 /// muscle of the anatomy, the pseudo-muscles, and the action-unit table
 /// (FACS by muscle names, plus AU26/27 on the jaw, AU43/45/46 on the
 /// eyelids, AU9 also on the nose wings). An anatomy without patch muscles gets
 /// none (has_tissue false, not an error). The skin's longest boundary (the
 /// neck rim) is fixed; the openings move.
-inline status grow_creature_tissue(creature& c, const anatomy& a, const creature_options& o,
-                                   const context& ctx = default_context()) {
+inline status grow_creature_tissue(creature& c, const anatomy& a, const creature_options& o, const context& ctx) {
+    const mesh& skin = c.welded_skin();  // the tissue runs on the welded skin
     c.has_tissue = false;
     c.settle_steps = o.settle_steps;
     auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::tissue, e); };
@@ -22836,17 +23192,17 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
         }
     }
     // Fixed: the longest boundary loop (the neck rim).
-    vector<std::uint8_t> fixed = ctx.make_vector<std::uint8_t>(c.skin.vertex_count(), std::uint8_t(0));
+    vector<std::uint8_t> fixed = ctx.make_vector<std::uint8_t>(skin.vertex_count(), std::uint8_t(0));
     {
         boundary_loops loops(ctx);
-        auto topo = analyze_topology(view_of(c.skin), &loops, ctx);
+        auto topo = analyze_topology(view_of(skin), &loops, ctx);
         if (!topo) return fail(topo.error());
         // The neck rim: the loop furthest back (the mouth's loop may be longer).
         std::size_t best = loops.size();
         double back = std::numeric_limits<double>::infinity();
         for (std::size_t l = 0; l < loops.size(); ++l) {
             double z = 0.0;
-            for (std::size_t k = 0; k < loops.loop_size(l); ++k) z += double(c.skin.positions[loops.loop(l)[k]].z);
+            for (std::size_t k = 0; k < loops.loop_size(l); ++k) z += double(skin.positions[loops.loop(l)[k]].z);
             z /= double(std::max<std::size_t>(1, loops.loop_size(l)));
             if (z < back) {
                 back = z;
@@ -22857,7 +23213,7 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
             for (std::size_t k = 0; k < loops.loop_size(best); ++k) fixed[loops.loop(best)[k]] = 1;
     }
     tissue_setup ts;
-    ts.skin = view_of(c.skin);
+    ts.skin = view_of(skin);
     ts.muscles = descs.data();
     ts.muscle_count = descs.size();
     ts.fixed = fixed.data();
@@ -22880,7 +23236,7 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
         s = detail::creature_region_loop(loop, c, "mouth", ctx);
         if (!s.ok()) return fail(s);
         if (loop.empty())
-            for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) loop.push_back(std::uint32_t(v));
+            for (std::size_t v = 0; v < skin.vertex_count(); ++v) loop.push_back(std::uint32_t(v));
         auto nearest = [](const glm::vec3* pts, const std::uint32_t* ids, std::size_t n, const glm::vec3& q) {
             std::size_t best_k = 0;
             float best = std::numeric_limits<float>::infinity();
@@ -22897,11 +23253,11 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
         const vector<glm::vec3>& centre = c.lips.centerline;
         vector<std::uint32_t> ring_anchor = ctx.make_vector<std::uint32_t>(centre.size(), 0u);
         for (std::size_t r = 0; r < centre.size(); ++r)
-            ring_anchor[r] = loop[nearest(c.skin.positions.data(), loop.data(), loop.size(), centre[r])];
+            ring_anchor[r] = loop[nearest(skin.positions.data(), loop.data(), loop.size(), centre[r])];
         anchor.resize(c.lips.tube.positions.size());
         for (std::size_t i = 0; i < anchor.size(); ++i) {
             const glm::vec3& q = c.lips.tube.positions[i];
-            anchor[i] = centre.empty() ? loop[nearest(c.skin.positions.data(), loop.data(), loop.size(), q)]
+            anchor[i] = centre.empty() ? loop[nearest(skin.positions.data(), loop.data(), loop.size(), q)]
                                        : ring_anchor[nearest(centre.data(), nullptr, centre.size(), q)];
         }
     }
@@ -22914,12 +23270,13 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
         const std::size_t part = find_part(a, e == 0 ? "organ.eye.L" : "organ.eye.R");
         if (part == no_part || a.parts[part].spheres.empty()) continue;
         c.eyes[e] = a.parts[part].spheres[0];
-        for (std::size_t v = 0; v < c.skin.vertex_count(); ++v) {
-            const float l = glm::length(c.skin.positions[v] - c.eyes[e].center);
+        for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+            const float l = glm::length(skin.positions[v] - c.eyes[e].center);
             if (l < 2.5f * c.eyes[e].radius && l >= c.eyes[e].radius) c.eye_vertices[e].push_back(std::uint32_t(v));
         }
     }
     c.lip_positions.assign(c.lips.tube.positions.begin(), c.lips.tube.positions.end());
+    c.skin_pose_.assign(c.has_atlas ? c.skin.positions.begin() : c.skin.positions.end(), c.skin.positions.end());
     c.has_tissue = true;
     c.report.muscles = c.tissue.muscle_count();
     c.report.pseudo_muscles = c.tissue.pseudo_muscle_count();
@@ -22949,6 +23306,7 @@ inline result<creature> grow_creature(const anatomy& a, const skin_recipe& recip
     if (o.fit.enabled) PELT_TRY(run(creature_stage::fit, [&] { return fit_creature_skin(c, a, o, ctx); }));
     if (o.lips) PELT_TRY(run(creature_stage::lips, [&] { return grow_creature_lips(c, o, ctx); }));
     if (o.face) PELT_TRY(run(creature_stage::face, [&] { return grow_creature_face(c, a, o, ctx); }));
+    if (o.uv_atlas) PELT_TRY(run(creature_stage::atlas, [&] { return grow_creature_atlas(c, o, ctx); }));
     if (o.fur) PELT_TRY(run(creature_stage::fur, [&] { return grow_creature_fur(c, o, a.unit_scale, ctx); }));
     if (o.wrinkles) PELT_TRY(run(creature_stage::wrinkles, [&] { return grow_creature_wrinkles(c, a, o, ctx); }));
     if (o.tissue) PELT_TRY(run(creature_stage::tissue, [&] { return grow_creature_tissue(c, a, o, ctx); }));
