@@ -368,8 +368,11 @@ BENCHMARK_CAPTURE(BM_alpha_wrap, bones_a006, &bones_scene, 0.006)->Unit(benchmar
 
 int main(int argc, char** argv) {
     benchmark::Initialize(&argc, argv);
+    // --no_ratios: only the selected benchmarks (the side-by-side table takes about a minute)
+    bool ratios = true;
+    for (int i = 1; i < argc; ++i) ratios = ratios && std::string(argv[i]) != "--no_ratios";
     benchmark::RunSpecifiedBenchmarks();
-    print_ratios();
+    if (ratios) print_ratios();
     benchmark::Shutdown();
     return 0;
 }

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdlib>
 #include <cstdint>
 #include <set>
 #include <utility>
@@ -143,4 +145,59 @@ TEST(self_intersection_guard, a_closed_sphere_is_clean_and_a_pushed_vertex_is_ca
             EXPECT_TRUE(tested[t]);
         }
     EXPECT_EQ(guard.count_pairs(), *pelt::count_self_intersections(pelt::view_of(s)));
+}
+
+TEST(self_intersection_guard, the_plane_filter_rejects_only_what_the_exact_test_rejects) {
+    // Near-coplanar pairs: the second triangle's corners are blends of the
+    // first's (on its plane up to float rounding), some exactly on it (a grid
+    // plane), some pushed off by a few ulps to either side.
+    std::uint64_t s = 12345;
+    auto uniform = [&]() {
+        s = s * 6364136223846793005ull + 1442695040888963407ull;
+        return float((s >> 40) & 0xFFFFFF) / float(0x1000000);
+    };
+    std::size_t rejected = 0, kept = 0, exact_zero = 0;
+    for (int it = 0; it < 20000; ++it) {
+        glm::dvec3 t1[3], t2[3];
+        const bool grid = it % 4 == 0;
+        for (int k = 0; k < 3; ++k) {
+            if (grid) {  // the plane z = x / 2 + y / 4, exact in float and double
+                const float x = std::floor(64.0f * uniform()) / 16.0f, y = std::floor(64.0f * uniform()) / 16.0f;
+                t1[k] = glm::dvec3(x, y, x / 2.0f + y / 4.0f);
+            } else {
+                t1[k] = glm::dvec3(uniform(), uniform(), uniform());
+            }
+        }
+        for (int k = 0; k < 3; ++k) {
+            const float u = uniform(), v = uniform() * (1.0f - u);
+            glm::vec3 p = glm::vec3(t1[0]) + u * (glm::vec3(t1[1]) - glm::vec3(t1[0])) +
+                          v * (glm::vec3(t1[2]) - glm::vec3(t1[0]));
+            if (grid) p.z = p.x / 2.0f + p.y / 4.0f;  // on the plane exactly when the blend is a dyadic grid point
+            const int ulps = int(uniform() * 7.0f) - 3;
+            for (int step = 0; step < std::abs(ulps); ++step)
+                p.z = std::nextafter(p.z, ulps > 0 ? 2.0f * std::fabs(p.z) + 1.0f : -2.0f * std::fabs(p.z) - 1.0f);
+            t2[k] = glm::dvec3(p);
+        }
+        if (it % 3 == 0) t2[1].z += 0.25;  // lifted off: often strictly on one side
+        const pelt::detail::triangle_plane pl = pelt::detail::make_triangle_plane(t1);
+        int signs[3];
+        for (int k = 0; k < 3; ++k) {
+            const double a[3] = {t1[0].x, t1[0].y, t1[0].z}, b[3] = {t1[1].x, t1[1].y, t1[1].z},
+                         c[3] = {t1[2].x, t1[2].y, t1[2].z}, d[3] = {t2[k].x, t2[k].y, t2[k].z};
+            const double o = pelt::orient3d(a, b, c, d);
+            signs[k] = o > 0 ? 1 : (o < 0 ? -1 : 0);
+            exact_zero += signs[k] == 0;
+        }
+        const bool exact_one_side = signs[0] != 0 && signs[0] == signs[1] && signs[1] == signs[2];
+        if (pelt::detail::strictly_one_side(pl, t2)) {
+            ++rejected;
+            ASSERT_TRUE(exact_one_side) << "pair " << it << ": rejected, but the exact orientations disagree";
+        } else {
+            ++kept;
+        }
+        ASSERT_EQ(pelt::detail::filtered_triangles_intersect(t1, pl, t2), pelt::triangles_intersect(t1, t2)) << it;
+    }
+    EXPECT_GT(rejected, 2000u);
+    EXPECT_GT(kept, 2000u);
+    EXPECT_GT(exact_zero, 100u);  // corners exactly on the plane were tried
 }
