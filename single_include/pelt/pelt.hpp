@@ -7377,7 +7377,11 @@ PELT_NAMESPACE_END
 // once refitting has raised its SAH cost by half); only the
 // triangles that moved search it, each for the first triangle it crosses
 // (pairs that share a vertex excluded; the exact triangle-triangle test of
-// distance.hpp). A pair in which neither triangle moved cannot have started
+// distance.hpp, behind a plane filter: a pair whose one triangle lies strictly
+// on one side of the other's plane, by a margin far above the rounding error
+// of the double determinant, is rejected without the exact predicates; the
+// filter never rejects a pair the exact test would report, so the answers are
+// the exact test's). A pair in which neither triangle moved cannot have started
 // to cross, so a solver that keeps its mesh clean between two checks needs
 // to test only what moved. Against reference positions (the last clean
 // state) a pair that already crossed there is not reported as new.
@@ -7396,10 +7400,60 @@ PELT_NAMESPACE_END
 #include <glm/vec3.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
 PELT_NAMESPACE_BEGIN
+
+namespace detail {
+
+// A triangle's plane for a quick, conservative separation test: the
+// determinant det[b - a, c - a, p - a] in double, and a bound on its rounding
+// error (Shewchuk's orient3d filter bound is (7 + 56 eps) eps times the
+// permanent; 1e-14 times an upper bound of the permanent is far above it).
+struct triangle_plane {
+    glm::dvec3 a{0.0}, n{0.0};
+    double k = 0.0;  // error bound per unit of |p - a|_1
+};
+
+inline triangle_plane make_triangle_plane(const glm::dvec3 t[3]) noexcept {
+    triangle_plane pl;
+    pl.a = t[0];
+    const glm::dvec3 u = t[1] - t[0], v = t[2] - t[0];
+    pl.n = glm::cross(u, v);
+    const double px = std::fabs(u.y * v.z) + std::fabs(u.z * v.y);
+    const double py = std::fabs(u.z * v.x) + std::fabs(u.x * v.z);
+    const double pz = std::fabs(u.x * v.y) + std::fabs(u.y * v.x);
+    pl.k = 1e-14 * std::max(px, std::max(py, pz));
+    return pl;
+}
+
+// True only when every corner of `o` is on the same side of the plane with
+// its determinant farther from zero than its error bound: then the exact
+// orientations agree and triangles_intersect(t, o) is false.
+inline bool strictly_one_side(const triangle_plane& pl, const glm::dvec3 o[3]) noexcept {
+    int side = 0;
+    for (int k = 0; k < 3; ++k) {
+        const glm::dvec3 w = o[k] - pl.a;
+        const double d = pl.n.x * w.x + pl.n.y * w.y + pl.n.z * w.z;
+        const double bound = pl.k * (std::fabs(w.x) + std::fabs(w.y) + std::fabs(w.z));
+        const int s = d > bound ? 1 : (d < -bound ? -1 : 0);
+        if (s == 0 || (side != 0 && s != side)) return false;
+        side = s;
+    }
+    return true;
+}
+
+// triangles_intersect(t1, t2) with the plane filter of t1 (`p1`) in front.
+inline bool filtered_triangles_intersect(const glm::dvec3 t1[3], const triangle_plane& p1,
+                                         const glm::dvec3 t2[3]) noexcept {
+    if (strictly_one_side(p1, t2)) return false;
+    if (strictly_one_side(make_triangle_plane(t2), t1)) return false;
+    return triangles_intersect(t1, t2);
+}
+
+}  // namespace detail
 
 class self_intersection_guard {
 public:
@@ -7453,6 +7507,7 @@ public:
                     lo = glm::min(lo, pos[ft[k]]);
                     hi = glm::max(hi, pos[ft[k]]);
                 }
+                const detail::triangle_plane pt_plane = detail::make_triangle_plane(ct);
                 bool any = false;
                 std::uint32_t with = 0;
                 tree_.for_each_overlapping(lo, hi, [&](std::uint32_t j) {
@@ -7461,7 +7516,7 @@ public:
                     if (detail::share_vertex(ft, fj)) return;
                     glm::dvec3 cj[3];
                     for (int k = 0; k < 3; ++k) cj[k] = glm::dvec3(pos[fj[k]]);
-                    if (!triangles_intersect(ct, cj)) return;
+                    if (!detail::filtered_triangles_intersect(ct, pt_plane, cj)) return;
                     if (reference) {
                         glm::dvec3 pt[3], pj[3];
                         for (int k = 0; k < 3; ++k) {
@@ -7498,12 +7553,13 @@ public:
                 lo = glm::min(lo, pos[fi[k]]);
                 hi = glm::max(hi, pos[fi[k]]);
             }
+            const detail::triangle_plane pi_plane = detail::make_triangle_plane(ti);
             with.clear();
             tree_.for_each_overlapping(lo, hi, [&](std::uint32_t j) {
                 if (j <= i || detail::share_vertex(fi, tris[j])) return;
                 glm::dvec3 tj[3];
                 for (int k = 0; k < 3; ++k) tj[k] = glm::dvec3(pos[tris[j][k]]);
-                if (triangles_intersect(ti, tj)) with.push_back(j);
+                if (detail::filtered_triangles_intersect(ti, pi_plane, tj)) with.push_back(j);
             });
             std::sort(with.begin(), with.end());
             for (std::uint32_t j : with) out.push_back(glm::uvec2(static_cast<std::uint32_t>(i), j));
