@@ -4323,7 +4323,8 @@ PELT_NAMESPACE_END
 // Technique: the skin's boundary loops (mouth, eyes, neck) are closed by fans
 // around their centroids, which makes a closed manifold whose signed distance
 // (angle-weighted pseudonormals, bvh.hpp) decides inside in one closest-point
-// query, several times cheaper than a winding number; when the capped skin is
+// query (whose closest point also serves the exposure test of a point found
+// outside), several times cheaper than a winding number; when the capped skin is
 // not closed the BVH's winding-number inside test is used. A point outside
 // whose closest triangle is a cap, or that has a cap no more than
 // `exposure_margin` farther than its closest skin triangle (a rim leaning over
@@ -4417,6 +4418,7 @@ public:
         if (!b) return b.error();
         skin_bvh_ = std::move(*b);
         closed_ = skin_bvh_.closed();
+        update_band();
         points_ = points;
         exposure_margin_ = exposure_margin;
         snapshot_tolerance_ = snapshot_tolerance;
@@ -4433,6 +4435,7 @@ public:
     status update(const vector<glm::vec3>& skin_positions) {
         move_caps(skin_positions);
         PELT_TRY(skin_bvh_.refit(capped_view()));
+        update_band();
         return rebuild_caps();
     }
 
@@ -4440,17 +4443,27 @@ public:
     /// `depth` (optional) receives how far inside it is (0 when not inside).
     point_containment classify(const glm::vec3& q, float* depth = nullptr) const {
         if (depth) *depth = 0.0f;
+        closest_hit h;
         if (closed_) {
-            const float sd = skin_bvh_.signed_distance(q);
-            if (sd < 0.0f) {
-                if (depth) *depth = -sd;
-                return point_containment::inside;
+            // triangle_bvh::signed_distance's sign rule, keeping its closest
+            // point for the exposure test below (one query instead of two)
+            h = skin_bvh_.closest_point(q);
+            if (h.found()) {
+                const float d = std::sqrt(h.distance_squared);
+                const bool in = skin_bvh_.oriented() && d > near_band_
+                                    ? detail::dot3(q - h.point, skin_bvh_.pseudonormal(h.primitive, h.feature,
+                                                                                       h.feature_index)) < 0.0f
+                                    : skin_bvh_.winding_number(q) >= 0.5;
+                if (in && d > 0.0f) {
+                    if (depth) *depth = d;
+                    return point_containment::inside;
+                }
             }
         } else if (skin_bvh_.inside(q)) {
             return point_containment::inside;
         }
         if (!has_caps()) return point_containment::outside;
-        const closest_hit h = skin_bvh_.closest_point(q);
+        if (!closed_) h = skin_bvh_.closest_point(q);
         if (!h.found()) return point_containment::outside;
         if (h.primitive >= skin_triangles_) return point_containment::exposed;
         const float reach_cap = std::sqrt(h.distance_squared) + exposure_margin_;
@@ -4523,6 +4536,13 @@ public:
     }
 
 private:
+    // The skin BVH's band around its surface where the pseudonormal sign is
+    // not trusted (1e-4 of its box diagonal, as triangle_bvh computes it).
+    void update_band() {
+        const aabb box = skin_bvh_.bounds();
+        const float dx = box.max.x - box.min.x, dy = box.max.y - box.min.y, dz = box.max.z - box.min.z;
+        near_band_ = skin_bvh_.empty() ? 0.0f : 1e-4f * std::sqrt(dx * dx + dy * dy + dz * dz);
+    }
     void move_caps(const vector<glm::vec3>& skin) {
         std::copy(skin.begin(), skin.begin() + static_cast<std::ptrdiff_t>(skin_vertices_), positions_.begin());
         for (std::size_t l = 0; l + 1 < loop_offsets_.size(); ++l) {
@@ -4562,6 +4582,7 @@ private:
     bool closed_ = false;
     vec3_view points_;
     float exposure_margin_ = 0.0f, snapshot_tolerance_ = 0.0f;
+    float near_band_ = 0.0f;
     vector<unsigned char> flag_;
     vector<float> depth_;
     vector<glm::vec3> snapshot_;
