@@ -95,6 +95,14 @@ pelt::scene morph_scene(std::size_t* moved1 = nullptr, std::size_t* moved2 = nul
     return s;
 }
 
+// The writer refuses `s` with a message containing `fragment`.
+void expect_write_error(const pelt::scene& s, const char* fragment) {
+    pelt::vector<std::uint8_t> glb;
+    auto rep = pelt::write_glb_to_memory(glb, s, {});
+    ASSERT_FALSE(rep.has_value()) << fragment;
+    EXPECT_NE(std::string(rep.error().message()).find(fragment), std::string::npos) << rep.error().message();
+}
+
 void expect_targets_equal(const pelt::scene_mesh& src, const pelt::scene_mesh& got) {
     ASSERT_EQ(got.targets.size(), src.targets.size());
     for (std::size_t k = 0; k < src.targets.size(); ++k) {
@@ -159,6 +167,39 @@ TEST(gltf_morph, targets_round_trip_as_sparse_accessors_raw_and_draco) {
     }
 }
 
+TEST(gltf_morph, equal_target_attributes_share_one_accessor) {
+    // A second mesh with the skin's topology and the skin's targets (a fur
+    // shell), except that AU2's positions differ by one vertex.
+    pelt::scene s = morph_scene();
+    pelt::scene_mesh shell = s.meshes[0];
+    shell.name = "fur.shell.00";
+    for (glm::vec3& p : shell.mesh.positions) p.z += 0.01f;
+    std::size_t changed = 0;
+    while (shell.targets[1].positions[changed] != glm::vec3(0.0f)) ++changed;
+    shell.targets[1].positions[changed] = glm::vec3(0.0f, 0.0f, 0.001f);
+    s.meshes.push_back(shell);
+    for (bool draco : {false, true}) {
+        SCOPED_TRACE(draco ? "draco" : "raw");
+        pelt::write_options o;
+        o.draco = draco;
+        pelt::vector<std::uint8_t> glb;
+        auto rep = pelt::write_glb_to_memory(glb, s, o);
+        ASSERT_TRUE(rep.has_value()) << rep.error().message();
+        const glb_parts g = split(glb);
+        const json& t0 = g.doc["meshes"][0]["primitives"][0]["targets"];
+        const json& t1 = g.doc["meshes"][1]["primitives"][0]["targets"];
+        EXPECT_EQ(t0[0]["POSITION"], t1[0]["POSITION"]);
+        EXPECT_EQ(t0[0]["NORMAL"], t1[0]["NORMAL"]);
+        EXPECT_EQ(t0[1]["NORMAL"], t1[1]["NORMAL"]);
+        EXPECT_NE(t0[1]["POSITION"], t1[1]["POSITION"]) << "one delta differs: its own accessor";
+        auto r = pelt::read_gltf_from_memory(glb.data(), glb.size());
+        ASSERT_TRUE(r.has_value()) << r.error().message();
+        ASSERT_EQ(r->meshes.size(), 2u);
+        expect_targets_equal(s.meshes[0], r->meshes[0]);
+        expect_targets_equal(s.meshes[1], r->meshes[1]);
+    }
+}
+
 TEST(gltf_morph, meshes_without_targets_keep_edgebreaker_and_write_no_target_json) {
     pelt::scene s = morph_scene();
     s.meshes[0].targets.clear();
@@ -179,27 +220,21 @@ TEST(gltf_morph, meshes_without_targets_keep_edgebreaker_and_write_no_target_jso
 }
 
 TEST(gltf_morph, writer_rejects_bad_targets_with_clear_messages) {
-    auto expect_error = [](const pelt::scene& s, const char* fragment) {
-        pelt::vector<std::uint8_t> glb;
-        auto rep = pelt::write_glb_to_memory(glb, s, {});
-        ASSERT_FALSE(rep.has_value()) << fragment;
-        EXPECT_NE(std::string(rep.error().message()).find(fragment), std::string::npos) << rep.error().message();
-    };
     pelt::scene s = morph_scene();
     s.meshes[0].targets[1].positions.pop_back();
-    expect_error(s, "position deltas for");
+    expect_write_error(s, "position deltas for");
     s = morph_scene();
     s.meshes[0].targets[0].positions[5].y = std::numeric_limits<float>::quiet_NaN();
-    expect_error(s, "is not finite");
+    expect_write_error(s, "is not finite");
     s = morph_scene();
     s.meshes[0].targets[1].normals[3].x = std::numeric_limits<float>::infinity();
-    expect_error(s, "is not finite");
+    expect_write_error(s, "is not finite");
     s = morph_scene();
     s.meshes[0].targets[1].normals.clear();
-    expect_error(s, "the same for all targets");
+    expect_write_error(s, "the same for all targets");
     s = morph_scene();
     s.meshes[0].mesh.normals.clear();
-    expect_error(s, "the mesh has no normals");
+    expect_write_error(s, "the mesh has no normals");
     // Sequential Draco keeps even an unused vertex (Edgebreaker would drop it), so the targets still line up.
     s = morph_scene();
     pelt::scene_mesh& m = s.meshes[0];
@@ -347,31 +382,25 @@ TEST(gltf_morph, weight_animations_round_trip_and_share_equal_samplers) {
 }
 
 TEST(gltf_morph, writer_rejects_bad_animations_and_reader_bad_channels) {
-    auto expect_error = [](const pelt::scene& s, const char* fragment) {
-        pelt::vector<std::uint8_t> glb;
-        auto rep = pelt::write_glb_to_memory(glb, s, {});
-        ASSERT_FALSE(rep.has_value()) << fragment;
-        EXPECT_NE(std::string(rep.error().message()).find(fragment), std::string::npos) << rep.error().message();
-    };
     pelt::scene s = animated_scene();
     s.animations[1].channels[0].times[2] = 0.1f;
-    expect_error(s, "not after the previous key");
+    expect_write_error(s, "not after the previous key");
     s = animated_scene();
     s.animations[1].channels[0].weights.pop_back();
-    expect_error(s, "7 weights for 4 keys x 2 targets");
+    expect_write_error(s, "7 weights for 4 keys x 2 targets");
     s = animated_scene();
     s.animations[0].channels[1].mesh = 0;
-    expect_error(s, "two channels for mesh 'skin'");
+    expect_write_error(s, "two channels for mesh 'skin'");
     s = animated_scene();
     s.animations[0].channels[1].mesh = 9;
-    expect_error(s, "drives mesh 9, the scene has 2");
+    expect_write_error(s, "drives mesh 9, the scene has 2");
     s = animated_scene();
     s.animations[0].channels[0].weights[1] = std::numeric_limits<float>::quiet_NaN();
-    expect_error(s, "weight 1 is not finite");
+    expect_write_error(s, "weight 1 is not finite");
     s = animated_scene();
     s.meshes[1].targets.clear();
     s.animations.pop_back();
-    expect_error(s, "which has no morph targets");
+    expect_write_error(s, "which has no morph targets");
 
     pelt::write_options o;
     o.draco = false;
