@@ -886,8 +886,26 @@ inline status encode_scene(encoded_file& out, write_report& report, const scene&
 
     // A morph target attribute as a sparse accessor: only the vertices whose
     // delta is not exactly zero (none: an accessor of zeros without data).
+    // Equal attributes (e.g. the normal deltas of fur shells, which are the
+    // skin's) share one accessor.
+    struct written_deltas {
+        const pelt::vector<glm::vec3>* deltas;
+        bool with_bounds;
+        std::uint64_t hash;
+        std::size_t accessor;
+    };
+    std::vector<written_deltas> written;
     auto sparse_deltas = [&](const pelt::vector<glm::vec3>& deltas, bool with_bounds) {
         const std::size_t n = deltas.size();
+        std::uint64_t hash = 1469598103934665603ull;
+        {
+            const unsigned char* b = reinterpret_cast<const unsigned char*>(deltas.data());
+            for (std::size_t i = 0; i < n * sizeof(glm::vec3); ++i) hash = (hash ^ b[i]) * 1099511628211ull;
+        }
+        for (const written_deltas& w : written)
+            if (w.hash == hash && w.with_bounds == with_bounds && w.deltas->size() == n &&
+                std::memcmp(w.deltas->data(), deltas.data(), n * sizeof(glm::vec3)) == 0)
+                return w.accessor;
         std::vector<std::uint32_t> moved;
         std::vector<float> values;
         glm::vec3 lo(0.0f), hi(0.0f);
@@ -927,6 +945,7 @@ inline status encode_scene(encoded_file& out, write_report& report, const scene&
             a["max"] = {double(hi.x), double(hi.y), double(hi.z)};
         }
         accessors.push_back(std::move(a));
+        written.push_back({&deltas, with_bounds, hash, accessors.size() - 1});
         return accessors.size() - 1;
     };
 
