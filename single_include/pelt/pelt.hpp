@@ -2644,6 +2644,9 @@ PELT_PRED_NOINLINE inline double orient3d_exact(const double* a, const double* b
         nc[k] = diff_expansion(c[k], d[k], cd[k]);
     }
     double m1[16], m2[16], m3[16], t1[64], t2[64], t3[64], s12[128], det[192], scratch[96];
+    // expansion_sum reads only the k12 components it wrote, but g++ -O3 cannot
+    // see that through the inlined sums (-Wmaybe-uninitialized): start s12 at 0.
+    s12[0] = 0.0;
     // adx * (bdy*cdz - bdz*cdy) + bdx * (cdy*adz - cdz*ady) + cdx * (ady*bdz - adz*bdy)
     const int n1 = cross2(nb[1], bd[1], nc[2], cd[2], nb[2], bd[2], nc[1], cd[1], m1);
     const int n2 = cross2(nc[1], cd[1], na[2], ad[2], nc[2], cd[2], na[1], ad[1], m2);
