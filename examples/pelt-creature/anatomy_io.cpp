@@ -3,6 +3,7 @@
 #include "report.hpp"
 
 #include <pelt/io/gltf_anatomy.hpp>
+#include <pelt/io/json.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -8,6 +8,7 @@
 
 #include <pelt/creature.hpp>
 #include <pelt/io/gltf.hpp>
+#include <pelt/io/recipe_json.hpp>
 #include <pelt/pelt.hpp>
 
 #include <algorithm>

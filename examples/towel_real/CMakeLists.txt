@@ -1,5 +1,9 @@
-# towel
-pelt_add_example(towel_real SOURCES main.cpp)
+# towel; its recipe goes through pelt/io/json.hpp (nlohmann-json, in pelt::gltf)
+if(NOT PELT_HAS_GLTF)
+  return()
+endif()
+pelt_gltf_implementation()
+pelt_add_example(towel_real SOURCES main.cpp LIBS pelt::gltf)
 if(PELT_BUILD_TESTS AND EXISTS ${CMAKE_BINARY_DIR}/test-data/data/meshes/bones.off)
   set(_d ${CMAKE_BINARY_DIR}/test-data/data/meshes)
   add_test(NAME example.towel_real_bones

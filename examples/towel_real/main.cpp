@@ -8,7 +8,7 @@
 // max_iterations, region_thresholds). Writes the fitted skin as OFF and
 // prints the report. Exit code 0 when the fit keeps its guarantees, 1 on bad
 // input or a failed fit.
-#include "pelt/anatomy/recipe_json.hpp"
+#include "pelt/io/recipe_json.hpp"
 #include "pelt/io/off_obj.hpp"
 #include "pelt/skin/initial_skin.hpp"
 #include "pelt/skin/warm_towel.hpp"
@@ -22,8 +22,8 @@
 
 namespace {
 
-// pelt's own strict JSON reader (the one skin recipes go through): no
-// exceptions, errors with line and column.
+// The strict JSON reader skin recipes go through (nlohmann-json's SAX
+// parser): no exceptions, errors with line and column.
 using pelt::detail::json_document;
 using pelt::detail::json_node;
 using pelt::detail::json_type;

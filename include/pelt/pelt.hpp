@@ -34,7 +34,6 @@
 #include "pelt/anatomy/builtin_creature.hpp"
 #include "pelt/anatomy/facs.hpp"
 #include "pelt/anatomy/feature_points.hpp"
-#include "pelt/anatomy/recipe_json.hpp"
 #include "pelt/anatomy/sampling.hpp"
 
 #include "pelt/skin/bottom_up.hpp"

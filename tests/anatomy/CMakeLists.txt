@@ -1,2 +1,1 @@
-pelt_add_test_suite(pelt_anatomy_tests SOURCES anatomy_test.cpp feature_points_test.cpp recipe_json_test.cpp LABELS anatomy)
-pelt_add_fuzzer(pelt_recipe_json_fuzz SOURCE recipe_json_fuzz.cpp SECONDS 20)
+pelt_add_test_suite(pelt_anatomy_tests SOURCES anatomy_test.cpp feature_points_test.cpp LABELS anatomy)

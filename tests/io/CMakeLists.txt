@@ -13,6 +13,13 @@ if(NOT PELT_HAS_GLTF)
   return()
 endif()
 
+# Skin recipes read and written as JSON (pelt/io/recipe_json.hpp over
+# nlohmann-json's SAX parser); a binary of its own, so it builds without the
+# glTF tests. The fuzzer checks that no input reaches a path where
+# nlohmann-json would throw (and so abort under -fno-exceptions).
+pelt_add_test_suite(pelt_recipe_json_tests SOURCES recipe_json_test.cpp LIBS pelt::gltf LABELS io)
+pelt_add_fuzzer(pelt_recipe_json_fuzz SOURCE recipe_json_fuzz.cpp LIBS pelt::gltf SECONDS 20)
+
 # pelt scenes into a tinygltf::Model and back, anatomy out of one
 # (pelt/io/tinygltf.hpp), against Debian's header-only tinygltf.
 if(PELT_TINYGLTF_INCLUDE_DIR)
