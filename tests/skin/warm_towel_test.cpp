@@ -419,6 +419,11 @@ TEST(warm_towel, bad_input_gives_clear_errors_and_no_hang) {
     o.smoothing = 1.5f;
     EXPECT_FALSE(fit(good, o, pts).has_value());
     o = {};
+    o.fair_check_interval = 0;
+    r = fit(good, o, pts);
+    ASSERT_FALSE(r.has_value());
+    EXPECT_NE(msg(r).find("fair_check_interval"), std::string::npos);
+    o = {};
     float bad_region[1] = {0.0f};
     o.region_thresholds = bad_region;
     o.region_threshold_count = 1;

@@ -98,10 +98,14 @@ struct warm_towel_options {
     int self_intersection_check_interval = 8;  ///< deflation iterations between two self-intersection checkpoints
     int relax_iterations = 0;  ///< tangential relaxation passes after deflation (experimental; costs n queries each)
     /// Fairing passes after deflation (experimental): umbrella smoothing kept
-    /// only where the vertex stays in its distance band; a pass that lets an
-    /// anatomy point out of the skin is taken back whole and ends the fairing.
-    /// n + P queries per pass.
+    /// only where the vertex stays in its distance band; passes that let an
+    /// anatomy point out of the skin are taken back and end the fairing.
+    /// n queries per pass (n / 2 with symmetry) and P per check.
     int fair_iterations = 8;
+    /// Fairing passes between two checks (self-intersection checkpoint and
+    /// anatomy containment); a check that fails takes back every pass since
+    /// the last one around the failure.
+    int fair_check_interval = 2;
     bool inflate_only = false;  ///< stop after inflation (previews, debugging); the report still measures the skin
     /// The mirror plane of the anatomy (the anatomy overload uses the
     /// anatomy's own when this is null). When the anatomy is mirror-symmetric
@@ -421,6 +425,9 @@ public:
           anchor_(ctx.make_vector<glm::vec3>()),
           since_(ctx.make_vector<std::uint16_t>()),
           fair_prev_(ctx.make_vector<glm::vec3>()),
+          fair_frozen_(ctx.make_vector<unsigned char>()),
+          query_mark_(ctx.make_vector<unsigned char>()),
+          query_ids_(ctx.make_vector<std::uint32_t>()),
           fair_dist_(ctx.make_vector<float>()),
           fair_closest_(ctx.make_vector<glm::vec3>()) {}
 
@@ -453,6 +460,28 @@ public:
         if (!o_.mirror) return;
         plane_ = *o_.mirror;
         const float diag = glm::length(bounds(points_).extent());
+        rep_.anatomy_asymmetry = known_asymmetry_ >= 0.0f ? known_asymmetry_ : anatomy_asymmetry(diag);
+        if (!detail::find_mirror_pairs(partner_, skin_.positions, skin_.indices, plane_, 1e-4f * diag, ctx_)) {
+            partner_.clear();
+            return;
+        }
+        for (std::size_t v = 0; v < partner_.size(); ++v) {
+            rep_.midline_vertices += partner_[v] == v;
+            rep_.mirror_pairs += partner_[v] > v;
+        }
+        symmetric_ = o_.symmetric && rep_.anatomy_asymmetry <= o_.symmetry_tolerance;
+        rep_.symmetric = symmetric_;
+        enforce_symmetry();
+    }
+
+    /// The anatomy's asymmetry about options.mirror (report.anatomy_asymmetry),
+    /// already measured for the same anatomy, points and plane (by a coarser
+    /// level's fit): setup then does not measure it again (2 queries per point).
+    void assume_anatomy_asymmetry(float a) noexcept { known_asymmetry_ = a; }
+
+    // Largest difference between the distances of an anatomy point and of its
+    // reflection to the anatomy, over `diag`.
+    float anatomy_asymmetry(float diag) {
         vector<float> off = ctx_.make_vector<float>(points_.size(), 0.0f);
         parallel_for(ctx_, points_.size(), 256, [&](std::size_t b, std::size_t e) {
             for (std::size_t i = b; i < e; ++i) {
@@ -466,18 +495,7 @@ public:
         });
         float worst = 0.0f;
         for (float d : off) worst = std::max(worst, d);
-        rep_.anatomy_asymmetry = diag > 0.0f ? worst / diag : 0.0f;
-        if (!detail::find_mirror_pairs(partner_, skin_.positions, skin_.indices, plane_, 1e-4f * diag, ctx_)) {
-            partner_.clear();
-            return;
-        }
-        for (std::size_t v = 0; v < partner_.size(); ++v) {
-            rep_.midline_vertices += partner_[v] == v;
-            rep_.mirror_pairs += partner_[v] > v;
-        }
-        symmetric_ = o_.symmetric && rep_.anatomy_asymmetry <= o_.symmetry_tolerance;
-        rep_.symmetric = symmetric_;
-        enforce_symmetry();
+        return diag > 0.0f ? worst / diag : 0.0f;
     }
 
     /// With symmetry on: every vertex of the mirrored half becomes the
@@ -621,10 +639,12 @@ public:
                 }
             }
             // distances of the vertices that moved in the last round (all in the first)
+            // (with symmetry on, a mirrored vertex takes its partner's answer)
             const bool first_round = rep_.inflate_iterations == 0;
             parallel_for(ctx_, n, 128, [&](std::size_t b, std::size_t e) {
                 for (std::size_t v = b; v < e; ++v) {
                     if (!first_round && !round_moved_[v]) continue;
+                    if (symmetric_ && partner_[v] < v) continue;
                     const closest_hit hv = anatomy_.closest_point(pos[v]);
                     const float dv = hv.found() ? std::sqrt(hv.distance_squared) : std::numeric_limits<float>::max();
                     const bool in = anatomy_.signed_distance(pos[v]) < 0.0f;
@@ -634,6 +654,15 @@ public:
                         hv.found() && dv > 0.0f ? (pos[v] - hv.point) / (in ? -dv : dv) : glm::vec3(0.0f);
                 }
             });
+            if (symmetric_) {
+                const glm::vec3 nn = plane_.unit_normal();
+                for (std::size_t v = 0; v < n; ++v) {
+                    const std::uint32_t m = partner_[v];
+                    if (m <= v || (!first_round && !round_moved_[v] && !round_moved_[m])) continue;
+                    sd_skin_[m] = sd_skin_[v];
+                    exit_dir_[m] = exit_dir_[v] - 2.0f * glm::dot(exit_dir_[v], nn) * nn;
+                }
+            }
             std::size_t against = 0, penetrating = 0;
             for (std::size_t v = 0; v < n; ++v) {
                 // the margin: a vertex ends at least its threshold off the anatomy
@@ -1016,10 +1045,11 @@ public:
     /// untangled are smoothed out. Each pass moves every vertex toward its
     /// neighbours' centroid and keeps the move only where the vertex stays off
     /// the anatomy (its clearance) and gets no farther from it than its
-    /// threshold (or than it was); then a self-intersection checkpoint. A pass
-    /// that lets an anatomy point out of the skin (a face sweeping over it
-    /// between its vertices) is taken back (locally first, then whole), and
-    /// fairing stops there.
+    /// threshold (or than it was); every fair_check_interval passes a
+    /// self-intersection checkpoint and a containment check. Passes that let
+    /// an anatomy point out of the skin (a face sweeping over it between its
+    /// vertices) are taken back, locally first (those vertices are not faired
+    /// again), then whole, and fairing stops there.
     status fair() {
         vector<glm::vec3>& pos = skin_.positions;
         std::size_t outside_before = 0;
@@ -1028,55 +1058,27 @@ public:
             oracle_.collect(true);
             outside_before = oracle_.outside().size() + oracle_.exposed();  // a hole's rim must not slide off anatomy
         }
-        for (int pass = 0; pass < o_.fair_iterations && !o_.inflate_only; ++pass) {
+        fair_frozen_.assign(vertex_count(), 0);
+        const int interval = std::max(1, o_.fair_check_interval);
+        for (int pass = 0; pass < o_.fair_iterations && !o_.inflate_only;) {
             const std::size_t n = vertex_count();
-            fair_prev_ = pos;
-            fair_dist_.resize(n);
-            fair_closest_.resize(n);
-            for (std::size_t v = 0; v < n; ++v) local_geometry(v);
-            for (std::size_t v = 0; v < n; ++v) delta_[v] = 0.5f * laplacian(v);
-            parallel_for(ctx_, n, 256, [&](std::size_t b, std::size_t e) {
-                for (std::size_t v = b; v < e; ++v) {
-                    if (!(glm::dot(delta_[v], delta_[v]) > 0.0f)) continue;
-                    const glm::vec3 to = pos[v] + delta_[v];
-                    const float len = glm::length(delta_[v]);
-                    const float clear = std::max(o_.clearance * target_[v], o_.fan_clearance * reach_[v]);
-                    // the ball of radius dist - moved around the vertex is free of anatomy
-                    const float known = dist_[v] - moved_[v];
-                    const closest_hit h = anatomy_.closest_point(to, known - len + 4.0f * target_[v] + o_.step);
-                    const float d = h.found() ? std::sqrt(h.distance_squared) : std::numeric_limits<float>::infinity();
-                    const float limit = std::max(target_[v], known);
-                    // and no closer than a step inside its threshold (or than it already is)
-                    const float floor_d = std::max(clear, std::min(known, target_[v] - o_.step));
-                    if (!(known - len > 0.0f) || d < floor_d || d > limit) {
-                        delta_[v] = glm::vec3(0.0f);
-                        continue;
-                    }
-                    // an accepted move was queried at its destination (d <= limit
-                    // is within the search bound): that is the vertex's new exact
-                    // distance, so it needs no query after the pass
-                    fair_dist_[v] = d;
-                    fair_closest_[v] = h.point;
+            fair_prev_ = pos;  // the last checked state: what a take-back returns to
+            bool any = false;
+            for (int k = 0; k < interval && pass < o_.fair_iterations; ++k, ++pass) {
+                if (fair_pass() == 0) {
+                    pass = o_.fair_iterations;  // nothing moves any more: this is the last check
+                    break;
                 }
-            });
-            std::size_t count = 0;
-            for (std::size_t v = 0; v < n; ++v) {
-                const float len = glm::length(delta_[v]);
-                if (!(len > 0.0f)) continue;
-                pos[v] += delta_[v];
-                dist_[v] = fair_dist_[v];
-                closest_[v] = fair_closest_[v];
-                moved_[v] = 0.0f;
-                moved_since_[v] = 1;
-                ++count;
+                any = true;
             }
-            if (count == 0) break;
-            enforce_symmetry();
+            if (!any) break;
             PELT_TRY(checkpoint());
             PELT_TRY(oracle_.update(pos));
             oracle_.collect(true);
             // first take back only the moves around each escaped point (the
-            // triangle in front of it and two rings around), then the whole pass
+            // triangle in front of it and two rings around), then the whole
+            // round; a vertex taken back is not faired again (the same opening
+            // would let the same points out at every round)
             std::fill(round_moved_.begin(), round_moved_.end(), 0);
             for (int local = 0; local < 3 && oracle_.outside().size() + oracle_.exposed() > outside_before; ++local) {
                 std::fill(near_fold_.begin(), near_fold_.end(), 0);
@@ -1092,13 +1094,16 @@ public:
                 }
                 detail::grow_marks(near_fold_, skin_.indices, 2);
                 close_marks(near_fold_);
-                for (std::size_t v = 0; v < n; ++v)
-                    if (near_fold_[v] && pos[v] != fair_prev_[v]) {
+                for (std::size_t v = 0; v < n; ++v) {
+                    if (!near_fold_[v]) continue;
+                    fair_frozen_[v] = 1;
+                    if (pos[v] != fair_prev_[v]) {
                         pos[v] = fair_prev_[v];
                         cp_pos_[v] = pos[v];
                         moved_[v] += 1.0f;
                         round_moved_[v] = 1;
                     }
+                }
                 PELT_TRY(oracle_.update(pos));
                 oracle_.collect(true);
             }
@@ -1328,6 +1333,9 @@ private:
                                  "iteration caps must be in [1, 1000000] (deflation) and [0, 1000000] (inflation), got "
                                  "%d and %d",
                                  o.max_iterations, o.max_inflate_iterations);
+        if (o.fair_check_interval < 1 || o.fair_check_interval > 1000000)
+            return status::error(errc::invalid_argument, "fair_check_interval must be in [1, 1000000], got %d",
+                                 o.fair_check_interval);
         if (o.stall_iterations < 1)
             return status::error(errc::invalid_argument, "stall_iterations must be at least 1, got %d",
                                  o.stall_iterations);
@@ -1357,14 +1365,75 @@ private:
         if (o_.progress) o_.progress(o_.progress_user, iteration_, d);
     }
 
+    // One fairing move of every vertex that is not frozen (fair): toward its
+    // neighbours' centroid, kept where the vertex stays in its distance band.
+    // An accepted move was queried at its destination, which becomes the
+    // vertex's exact distance. With symmetry on only one vertex of each pair
+    // is computed (its partner is its reflection). Returns the moved count.
+    std::size_t fair_pass() {
+        vector<glm::vec3>& pos = skin_.positions;
+        const std::size_t n = vertex_count();
+        fair_dist_.resize(n);
+        fair_closest_.resize(n);
+        for (std::size_t v = 0; v < n; ++v) local_geometry(v);
+        for (std::size_t v = 0; v < n; ++v)
+            delta_[v] = fair_frozen_[v] || (symmetric_ && partner_[v] < v) ? glm::vec3(0.0f) : 0.5f * laplacian(v);
+        parallel_for(ctx_, n, 256, [&](std::size_t b, std::size_t e) {
+            for (std::size_t v = b; v < e; ++v) {
+                if (!(glm::dot(delta_[v], delta_[v]) > 0.0f)) continue;
+                const glm::vec3 to = pos[v] + delta_[v];
+                const float len = glm::length(delta_[v]);
+                const float clear = std::max(o_.clearance * target_[v], o_.fan_clearance * reach_[v]);
+                // the ball of radius dist - moved around the vertex is free of anatomy
+                const float known = dist_[v] - moved_[v];
+                const closest_hit h = anatomy_.closest_point(to, known - len + 4.0f * target_[v] + o_.step);
+                const float d = h.found() ? std::sqrt(h.distance_squared) : std::numeric_limits<float>::infinity();
+                const float limit = std::max(target_[v], known);
+                // and no closer than a step inside its threshold (or than it already is)
+                const float floor_d = std::max(clear, std::min(known, target_[v] - o_.step));
+                if (!(known - len > 0.0f) || d < floor_d || d > limit) {
+                    delta_[v] = glm::vec3(0.0f);
+                    continue;
+                }
+                fair_dist_[v] = d;
+                fair_closest_[v] = h.point;
+            }
+        });
+        std::size_t count = 0;
+        for (std::size_t v = 0; v < n; ++v) {
+            const float len = glm::length(delta_[v]);
+            if (!(len > 0.0f)) continue;
+            pos[v] += delta_[v];
+            dist_[v] = fair_dist_[v];
+            closest_[v] = fair_closest_[v];
+            moved_[v] = 0.0f;
+            moved_since_[v] = 1;
+            ++count;
+        }
+        enforce_symmetry();
+        return count;
+    }
+
     // Exact distance to the anatomy at every listed vertex: signed while some
     // vertex may be inside, else the cheaper closest-point query (which also
     // gives the direction to the anatomy).
+    // With symmetry on, a vertex whose partner is listed too is not queried:
+    // enforce_symmetry gives it its partner's (reflected) answer.
     void query(const vector<std::uint32_t>& ids) {
         const vector<glm::vec3>& pos = skin_.positions;
-        parallel_for(ctx_, ids.size(), 128, [&](std::size_t b, std::size_t e) {
+        const vector<std::uint32_t>* list = &ids;
+        if (symmetric_) {
+            query_mark_.assign(vertex_count(), 0);
+            for (std::uint32_t v : ids) query_mark_[v] = 1;
+            query_ids_.clear();
+            for (std::uint32_t v : ids)
+                if (!(partner_[v] < v && query_mark_[partner_[v]])) query_ids_.push_back(v);
+            list = &query_ids_;
+        }
+        const vector<std::uint32_t>& todo = *list;
+        parallel_for(ctx_, todo.size(), 128, [&](std::size_t b, std::size_t e) {
             for (std::size_t i = b; i < e; ++i) {
-                const std::uint32_t v = ids[i];
+                const std::uint32_t v = todo[i];
                 const closest_hit h = anatomy_.closest_point(pos[v]);
                 const float d = h.found() ? std::sqrt(h.distance_squared) : std::numeric_limits<float>::max();
                 closest_[v] = h.found() ? h.point : pos[v];
@@ -1549,6 +1618,7 @@ private:
     bool outside_known_ = false;
     bool deflating_ = false;
     bool symmetric_ = false;        // solving one half (setup_symmetry)
+    float known_asymmetry_ = -1.0f;  // assume_anatomy_asymmetry; < 0: measure it
     mirror_plane plane_;
     vector<std::uint32_t> partner_;  // per vertex, its mirror partner (itself on the midline); empty: no pairs
     boundary_loops loops_;
@@ -1579,6 +1649,9 @@ private:
     vector<glm::vec3> anchor_;
     vector<std::uint16_t> since_;
     vector<glm::vec3> fair_prev_;
+    vector<unsigned char> fair_frozen_;  // taken back once by the fairing: not faired again
+    vector<unsigned char> query_mark_;   // query(): listed vertices
+    vector<std::uint32_t> query_ids_;    // query(): the ones that need a query of their own
     vector<float> fair_dist_;         // distance at an accepted fairing move's destination
     vector<glm::vec3> fair_closest_;  // and the anatomy point closest to it
 };
