@@ -179,6 +179,7 @@ void BM_creature_bottom_up(benchmark::State& state, int levels) {
     state.counters["symmetry_error"] = double(symmetry);  // over the anatomy's diagonal
     state.counters["points_outside"] = outside;
     // wall time per phase of the last fit
+    state.counters["ms_coarse"] = phases.coarse * 1e3;
     state.counters["ms_setup"] = phases.setup * 1e3;
     state.counters["ms_inflate"] = phases.inflate * 1e3;
     state.counters["ms_push_out"] = phases.push_out * 1e3;

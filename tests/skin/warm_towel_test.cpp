@@ -1,6 +1,7 @@
 #include "pelt/skin/warm_towel.hpp"
 
 #include "pelt/io/off_obj.hpp"
+#include "pelt/geometry/subdivision.hpp"
 #include "pelt/skin/initial_skin.hpp"
 
 #include <gtest/gtest.h>
@@ -546,7 +547,7 @@ TEST(warm_towel, real_bones) { fit_real_bones("bones.off", 0.1f, 0.05f, 4, 7); }
 #include "pelt/skin/bottom_up.hpp"
 
 namespace {
-void fit_builtin_bottom_up(int levels, std::uint64_t seed, float snout) {
+void fit_builtin_bottom_up(int levels, std::uint64_t seed, float snout, bool coarse_kept) {
     pelt::creature_params cp;
     cp.seed = seed;
     cp.snout_length = snout;
@@ -578,6 +579,12 @@ void fit_builtin_bottom_up(int levels, std::uint64_t seed, float snout) {
     auto rep = pelt::warm_towel_fit(skin, *a, o);
     ASSERT_TRUE(rep.has_value()) << rep.error().message();
     EXPECT_GT(rep->inflate_iterations, 0);
+    // coarse to fine: build_skin's skin is one Loop level above a coarser one,
+    // fitted first (the fit says when it dropped that start)
+    if (coarse_kept) {
+        EXPECT_GT(rep->coarse_vertices, 0u);
+        EXPECT_LT(rep->coarse_vertices * 3, skin.vertex_count());
+    }
     // the anatomy is mirror-symmetric: the fit solves one half and keeps
     // symmetry to the end (it would give it up only to keep a point inside)
     EXPECT_TRUE(rep->symmetric);
@@ -599,8 +606,8 @@ void fit_builtin_bottom_up(int levels, std::uint64_t seed, float snout) {
 }
 }  // namespace
 
-TEST(warm_towel, builtin_creature_bottom_up_skin) { fit_builtin_bottom_up(2, 1, 1.0f); }
-TEST(warm_towel, builtin_creature_bottom_up_variation) { fit_builtin_bottom_up(2, 7, 1.3f); }
+TEST(warm_towel, builtin_creature_bottom_up_skin) { fit_builtin_bottom_up(2, 1, 1.0f, true); }
+TEST(warm_towel, builtin_creature_bottom_up_variation) { fit_builtin_bottom_up(2, 7, 1.3f, false); }
 
 TEST(warm_towel, builtin_creature_from_bounds) {
     auto a = pelt::make_builtin_creature(pelt::creature_params{});
@@ -860,4 +867,42 @@ TEST(warm_towel, asymmetric_anatomy_is_fitted_on_both_sides_alone) {
     e.boundary_loops = 4;
     e.winding_stride = 7;
     check_fit(c.skin, pts, [&](const glm::vec3& q) { return bvh->signed_distance(q); }, *rep, e);
+}
+
+TEST(warm_towel, loop_parent_recovers_the_coarser_skin) {
+    // two Loop levels over an icosphere: each level's parent is the one below
+    const pelt::mesh base = *pelt::make_icosphere(1);
+    auto sub = pelt::loop_subdivider::build(base, 2);
+    ASSERT_TRUE(sub.has_value());
+    pelt::mesh fine;
+    fine.positions.resize(sub->vertex_count());
+    ASSERT_TRUE(sub->evaluate(fine.positions.data(), base.positions.data()).ok());
+    fine.indices = sub->indices();
+    fine.regions.resize(fine.vertex_count());
+    for (std::size_t v = 0; v < fine.vertex_count(); ++v) fine.regions[v] = pelt::region_id(v % 5);
+    pelt::mesh mid, low;
+    pelt::vector<glm::uvec2> parents, low_parents;
+    ASSERT_TRUE(pelt::detail::loop_parent(mid, parents, fine, pelt::default_context()));
+    EXPECT_EQ(mid.vertex_count(), sub->vertex_count_at(1));
+    EXPECT_EQ(mid.triangle_count() * 4, fine.triangle_count());
+    for (std::size_t v = 0; v < mid.vertex_count(); ++v) {
+        ASSERT_EQ(mid.positions[v], fine.positions[v]);
+        ASSERT_EQ(mid.regions[v], fine.regions[v]);
+    }
+    for (std::size_t v = mid.vertex_count(); v < fine.vertex_count(); ++v) {
+        std::uint32_t a = 0, b = 0;
+        sub->parents(1, v, a, b);
+        EXPECT_EQ(parents[v], glm::uvec2(std::min(a, b), std::max(a, b))) << v;
+    }
+    ASSERT_TRUE(pelt::detail::loop_parent(low, low_parents, mid, pelt::default_context()));
+    EXPECT_EQ(low.indices, base.indices);  // the very triangles the subdivider started from
+    EXPECT_TRUE(pelt::analyze_topology(pelt::view_of(mid))->manifold());
+    // not a refinement in that order: the icosphere's own midpoint split, a shuffled skin
+    pelt::mesh other;
+    EXPECT_FALSE(pelt::detail::loop_parent(other, parents, *pelt::make_icosphere(2), pelt::default_context()));
+    pelt::mesh shuffled = fine;
+    std::swap(shuffled.indices[0], shuffled.indices[12 * 7]);
+    std::swap(shuffled.indices[1], shuffled.indices[12 * 7 + 1]);
+    std::swap(shuffled.indices[2], shuffled.indices[12 * 7 + 2]);
+    EXPECT_FALSE(pelt::detail::loop_parent(other, parents, shuffled, pelt::default_context()));
 }

@@ -107,6 +107,14 @@ struct warm_towel_options {
     /// the last one around the failure.
     int fair_check_interval = 2;
     bool inflate_only = false;  ///< stop after inflation (previews, debugging); the report still measures the skin
+    /// Coarse to fine: when the skin is one Loop subdivision of a coarser mesh
+    /// in loop_subdivider's vertex and triangle order (what build_skin gives),
+    /// that coarser skin is fitted first (recursively, this many levels down)
+    /// and its fit carried to the skin, which then starts close to the anatomy:
+    /// the fine level needs few inflation and deflation rounds. A coarse fit
+    /// that fails or breaks a guarantee is dropped (the skin is fitted as
+    /// given). 0: fit the skin as given.
+    int coarse_levels = 1;
     /// The mirror plane of the anatomy (the anatomy overload uses the
     /// anatomy's own when this is null). When the anatomy is mirror-symmetric
     /// about it (every anatomy point and its reflection equally far from the
@@ -153,6 +161,7 @@ struct unreachable_vertex {
 
 /// Wall time of each phase of the fit (seconds).
 struct warm_towel_phase_seconds {
+    double coarse = 0.0;  ///< the coarser levels' whole fits (coarse_levels), and a fine fit from them that was dropped
     double setup = 0.0, inflate = 0.0, push_out = 0.0, deflate = 0.0, relax = 0.0, fair = 0.0, repair = 0.0,
            measure = 0.0;
 };
@@ -178,6 +187,7 @@ struct warm_towel_report {
     double seconds = 0.0;
     warm_towel_phase_seconds phases;
     bool symmetric = false;         ///< the fit solved one half and mirrored it
+    std::size_t coarse_vertices = 0;  ///< vertices of the coarser skin fitted first (0: none)
     std::size_t mirror_pairs = 0;   ///< skin vertex pairs across the mirror plane (0: the skin does not pair up)
     std::size_t midline_vertices = 0;
     /// Largest difference between the distances of an anatomy point and of its
@@ -362,6 +372,50 @@ inline bool find_mirror_pairs(vector<std::uint32_t>& partner, const vector<glm::
     std::sort(tris.begin(), tris.end(), less3);
     std::sort(mirrored.begin(), mirrored.end(), less3);
     return tris == mirrored;
+}
+
+// The coarser mesh a skin is one Loop subdivision of, when its vertices and
+// triangles are in loop_subdivider's order (previous level's vertices first;
+// triangle t's children 4t .. 4t+3 are (a, ab, ca), (ab, b, bc), (ca, bc, c),
+// (ab, bc, ca)): coarse gets the triangles (a, b, c), the first vertices'
+// positions and regions, and edge_parents the two ends of every edge vertex.
+// False when the skin is not such a refinement. O(V + F).
+inline bool loop_parent(mesh& coarse, vector<glm::uvec2>& edge_parents, const mesh& fine, const context& ctx) {
+    const std::size_t nf = fine.triangle_count(), nv = fine.vertex_count();
+    if (nf == 0 || nf % 4 != 0) return false;
+    const std::uint32_t* f = fine.indices.data();
+    std::uint32_t vc = 0;
+    for (std::size_t t = 0; t < nf; t += 4) vc = std::max(vc, std::max(f[3 * t], std::max(f[3 * t + 4], f[3 * t + 8])) + 1);
+    if (vc >= nv) return false;
+    edge_parents.assign(nv, glm::uvec2(0xFFFFFFFFu));
+    vector<unsigned char> used = ctx.make_vector<unsigned char>(vc, 0);
+    coarse.indices.resize(3 * (nf / 4));
+    auto set_parent = [&](std::uint32_t e, std::uint32_t a, std::uint32_t b) {
+        if (e < vc) return false;
+        const glm::uvec2 p(std::min(a, b), std::max(a, b));
+        if (edge_parents[e].x == 0xFFFFFFFFu) edge_parents[e] = p;
+        return edge_parents[e] == p;
+    };
+    for (std::size_t t = 0; t < nf; t += 4) {
+        const std::uint32_t* c = f + 3 * t;
+        const std::uint32_t a = c[0], ab = c[1], ca = c[2], b = c[4], bc = c[5], cc = c[8];
+        if (!(c[3] == ab && c[6] == ca && c[7] == bc && c[9] == ab && c[10] == bc && c[11] == ca)) return false;
+        if (a >= vc || b >= vc || cc >= vc || a == b || b == cc || cc == a) return false;
+        if (!set_parent(ab, a, b) || !set_parent(bc, b, cc) || !set_parent(ca, cc, a)) return false;
+        used[a] = used[b] = used[cc] = 1;
+        std::uint32_t* o = &coarse.indices[3 * (t / 4)];
+        o[0] = a;
+        o[1] = b;
+        o[2] = cc;
+    }
+    for (std::size_t v = 0; v < nv; ++v)
+        if ((v < vc) != (edge_parents[v].x == 0xFFFFFFFFu) || (v < vc && !used[v])) return false;
+    coarse.positions.assign(fine.positions.begin(), fine.positions.begin() + vc);
+    coarse.regions.clear();
+    if (fine.regions.size() == nv) coarse.regions.assign(fine.regions.begin(), fine.regions.begin() + vc);
+    coarse.normals.clear();
+    coarse.uvs.clear();
+    return true;
 }
 
 }  // namespace detail
@@ -1656,30 +1710,22 @@ private:
     vector<glm::vec3> fair_closest_;  // and the anatomy point closest to it
 };
 
-/// Fit `skin` (positions updated in place, normals recomputed when present)
-/// onto the anatomy. `anatomy_points` are the points that must end inside the
-/// skin (all anatomy vertices, or samples of its spheres and capsules).
-///
-/// The skin must be a manifold, outward-oriented triangle mesh; boundary loops
-/// (mouth, eyes, neck) are allowed and are capped for the inside tests.
-/// Errors: invalid options (non-positive or non-finite step/threshold,
-/// smoothing outside [0, 1)), an invalid or non-manifold skin, an inside-out
-/// skin, NaN anatomy points, an empty anatomy, and anatomy the inflation
-/// cannot enclose within its iteration cap (`errc::not_converged`).
-inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& anatomy,
-                                                const vec3_view& anatomy_points,
-                                                const warm_towel_options& o = {},
-                                                const context& ctx = default_context()) {
+namespace detail {
+
+// The solver's phases in order, timed into `phases`.
+inline result<warm_towel_report> run_towel_phases(mesh& skin, const compound_bvh& anatomy,
+                                                  const vec3_view& anatomy_points, const warm_towel_options& o,
+                                                  float known_asymmetry, warm_towel_phase_seconds& phases,
+                                                  const context& ctx) {
     using clock = std::chrono::steady_clock;
-    const clock::time_point start = clock::now();
-    clock::time_point last = start;
-    warm_towel_phase_seconds phases;
+    clock::time_point last = clock::now();
     auto lap = [&](double& slot) {
         const clock::time_point now = clock::now();
         slot = std::chrono::duration<double>(now - last).count();
         last = now;
     };
     warm_towel_solver solver(skin, anatomy, anatomy_points, o, ctx);
+    if (known_asymmetry >= 0.0f) solver.assume_anatomy_asymmetry(known_asymmetry);
     PELT_TRY(solver.setup());
     lap(phases.setup);
     PELT_TRY(solver.inflate());
@@ -1696,9 +1742,81 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
     lap(phases.repair);
     PELT_TRY(solver.measure());
     lap(phases.measure);
-    warm_towel_report rep = std::move(solver.report());
-    rep.phases = phases;
-    rep.seconds = std::chrono::duration<double>(clock::now() - start).count();
+    return std::move(solver.report());
+}
+
+}  // namespace detail
+
+/// Fit `skin` (positions updated in place, normals recomputed when present)
+/// onto the anatomy. `anatomy_points` are the points that must end inside the
+/// skin (all anatomy vertices, or samples of its spheres and capsules).
+///
+/// The skin must be a manifold, outward-oriented triangle mesh; boundary loops
+/// (mouth, eyes, neck) are allowed and are capped for the inside tests.
+/// Errors: invalid options (non-positive or non-finite step/threshold,
+/// smoothing outside [0, 1)), an invalid or non-manifold skin, an inside-out
+/// skin, NaN anatomy points, an empty anatomy, and anatomy the inflation
+/// cannot enclose within its iteration cap (`errc::not_converged`).
+///
+/// Coarse to fine (options.coarse_levels): a skin that is one Loop
+/// subdivision of a coarser one is fitted from the coarser skin's fit (every
+/// vertex moved by its coarse vertex's displacement, edge vertices by the
+/// mean of their two ends'). The coarse fit is used only when it keeps every
+/// guarantee (and the symmetry the fine fit would have); when the fit from its
+/// start does not keep them, the skin is fitted again as given.
+inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& anatomy,
+                                                const vec3_view& anatomy_points,
+                                                const warm_towel_options& o = {},
+                                                const context& ctx = default_context()) {
+    using clock = std::chrono::steady_clock;
+    const clock::time_point start = clock::now();
+    warm_towel_phase_seconds phases;
+    std::size_t coarse_vertices = 0;
+    float known_asymmetry = -1.0f;
+    vector<glm::vec3> original = ctx.make_vector<glm::vec3>();
+    if (o.coarse_levels > 0 && !o.inflate_only) {
+        mesh coarse(ctx);
+        vector<glm::uvec2> parents = ctx.make_vector<glm::uvec2>();
+        if (detail::loop_parent(coarse, parents, skin, ctx)) {
+            warm_towel_options oc = o;
+            oc.coarse_levels = o.coarse_levels - 1;
+            oc.progress = nullptr;
+            const vector<glm::vec3> before = coarse.positions;
+            auto rc = warm_towel_fit(coarse, anatomy, anatomy_points, oc, ctx);
+            // a coarse fit that gave up the symmetry the fine one would keep is no start
+            const bool fine_symmetric = o.symmetric && o.mirror && rc && rc->mirror_pairs > 0 &&
+                                        rc->anatomy_asymmetry >= 0.0f && rc->anatomy_asymmetry <= o.symmetry_tolerance;
+            if (rc && rc->ok() && (rc->symmetric || !fine_symmetric)) {
+                coarse_vertices = coarse.vertex_count();
+                known_asymmetry = rc->anatomy_asymmetry;
+                original = skin.positions;
+                const std::size_t vc = coarse.vertex_count();
+                for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+                    if (v < vc) {
+                        skin.positions[v] = coarse.positions[v];
+                        continue;
+                    }
+                    const glm::uvec2 p = parents[v];
+                    skin.positions[v] +=
+                        0.5f * ((coarse.positions[p.x] - before[p.x]) + (coarse.positions[p.y] - before[p.y]));
+                }
+            }
+        }
+        phases.coarse = std::chrono::duration<double>(clock::now() - start).count();
+    }
+    auto rep = detail::run_towel_phases(skin, anatomy, anatomy_points, o, known_asymmetry, phases, ctx);
+    if (coarse_vertices > 0 && !(rep && rep->ok())) {
+        // the start from the coarse fit did not keep the guarantees: fit the skin as given
+        skin.positions = original;
+        coarse_vertices = 0;
+        const clock::time_point again = clock::now();
+        rep = detail::run_towel_phases(skin, anatomy, anatomy_points, o, known_asymmetry, phases, ctx);
+        phases.coarse += std::chrono::duration<double>(again - start).count() - phases.coarse;
+    }
+    if (!rep) return rep.error();
+    rep->phases = phases;
+    rep->coarse_vertices = coarse_vertices;
+    rep->seconds = std::chrono::duration<double>(clock::now() - start).count();
     return rep;
 }
 
