@@ -1762,8 +1762,9 @@ inline result<warm_towel_report> run_towel_phases(mesh& skin, const compound_bvh
 /// subdivision of a coarser one is fitted from the coarser skin's fit (every
 /// vertex moved by its coarse vertex's displacement, edge vertices by the
 /// mean of their two ends'). The coarse fit is used only when it keeps every
-/// guarantee (and the symmetry the fine fit would have); when the fit from its
-/// start does not keep them, the skin is fitted again as given.
+/// guarantee and, for a skin that pairs up across the mirror plane, solved it
+/// symmetrically; when the fit from its start does not keep the guarantees,
+/// the skin is fitted again as given.
 inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& anatomy,
                                                 const vec3_view& anatomy_points,
                                                 const warm_towel_options& o = {},
@@ -1783,10 +1784,11 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
             oc.progress = nullptr;
             const vector<glm::vec3> before = coarse.positions;
             auto rc = warm_towel_fit(coarse, anatomy, anatomy_points, oc, ctx);
-            // a coarse fit that gave up the symmetry the fine one would keep is no start
-            const bool fine_symmetric = o.symmetric && o.mirror && rc && rc->mirror_pairs > 0 &&
-                                        rc->anatomy_asymmetry >= 0.0f && rc->anatomy_asymmetry <= o.symmetry_tolerance;
-            if (rc && rc->ok() && (rc->symmetric || !fine_symmetric)) {
+            // a skin that pairs up across the mirror plane takes a coarse start
+            // only from a symmetric coarse fit: an asymmetric one would leave
+            // the skin's vertices unpaired (and the fine fit unable to keep or
+            // report its symmetry)
+            if (rc && rc->ok() && (rc->symmetric || rc->mirror_pairs == 0)) {
                 coarse_vertices = coarse.vertex_count();
                 known_asymmetry = rc->anatomy_asymmetry;
                 original = skin.positions;
