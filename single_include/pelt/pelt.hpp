@@ -14213,11 +14213,23 @@ struct warm_towel_options {
     int self_intersection_check_interval = 8;  ///< deflation iterations between two self-intersection checkpoints
     int relax_iterations = 0;  ///< tangential relaxation passes after deflation (experimental; costs n queries each)
     /// Fairing passes after deflation (experimental): umbrella smoothing kept
-    /// only where the vertex stays in its distance band; a pass that lets an
-    /// anatomy point out of the skin is taken back whole and ends the fairing.
-    /// n + P queries per pass.
+    /// only where the vertex stays in its distance band; passes that let an
+    /// anatomy point out of the skin are taken back and end the fairing.
+    /// n queries per pass (n / 2 with symmetry) and P per check.
     int fair_iterations = 8;
+    /// Fairing passes between two checks (self-intersection checkpoint and
+    /// anatomy containment); a check that fails takes back every pass since
+    /// the last one around the failure.
+    int fair_check_interval = 2;
     bool inflate_only = false;  ///< stop after inflation (previews, debugging); the report still measures the skin
+    /// Coarse to fine: when the skin is one Loop subdivision of a coarser mesh
+    /// in loop_subdivider's vertex and triangle order (what build_skin gives),
+    /// that coarser skin is fitted first (recursively, this many levels down)
+    /// and its fit carried to the skin, which then starts close to the anatomy:
+    /// the fine level needs few inflation and deflation rounds. A coarse fit
+    /// that fails or breaks a guarantee is dropped (the skin is fitted as
+    /// given). 0: fit the skin as given.
+    int coarse_levels = 1;
     /// The mirror plane of the anatomy (the anatomy overload uses the
     /// anatomy's own when this is null). When the anatomy is mirror-symmetric
     /// about it (every anatomy point and its reflection equally far from the
@@ -14264,6 +14276,7 @@ struct unreachable_vertex {
 
 /// Wall time of each phase of the fit (seconds).
 struct warm_towel_phase_seconds {
+    double coarse = 0.0;  ///< the coarser levels' whole fits (coarse_levels), and a fine fit from them that was dropped
     double setup = 0.0, inflate = 0.0, push_out = 0.0, deflate = 0.0, relax = 0.0, fair = 0.0, repair = 0.0,
            measure = 0.0;
 };
@@ -14289,6 +14302,7 @@ struct warm_towel_report {
     double seconds = 0.0;
     warm_towel_phase_seconds phases;
     bool symmetric = false;         ///< the fit solved one half and mirrored it
+    std::size_t coarse_vertices = 0;  ///< vertices of the coarser skin fitted first (0: none)
     std::size_t mirror_pairs = 0;   ///< skin vertex pairs across the mirror plane (0: the skin does not pair up)
     std::size_t midline_vertices = 0;
     /// Largest difference between the distances of an anatomy point and of its
@@ -14475,6 +14489,50 @@ inline bool find_mirror_pairs(vector<std::uint32_t>& partner, const vector<glm::
     return tris == mirrored;
 }
 
+// The coarser mesh a skin is one Loop subdivision of, when its vertices and
+// triangles are in loop_subdivider's order (previous level's vertices first;
+// triangle t's children 4t .. 4t+3 are (a, ab, ca), (ab, b, bc), (ca, bc, c),
+// (ab, bc, ca)): coarse gets the triangles (a, b, c), the first vertices'
+// positions and regions, and edge_parents the two ends of every edge vertex.
+// False when the skin is not such a refinement. O(V + F).
+inline bool loop_parent(mesh& coarse, vector<glm::uvec2>& edge_parents, const mesh& fine, const context& ctx) {
+    const std::size_t nf = fine.triangle_count(), nv = fine.vertex_count();
+    if (nf == 0 || nf % 4 != 0) return false;
+    const std::uint32_t* f = fine.indices.data();
+    std::uint32_t vc = 0;
+    for (std::size_t t = 0; t < nf; t += 4) vc = std::max(vc, std::max(f[3 * t], std::max(f[3 * t + 4], f[3 * t + 8])) + 1);
+    if (vc >= nv) return false;
+    edge_parents.assign(nv, glm::uvec2(0xFFFFFFFFu));
+    vector<unsigned char> used = ctx.make_vector<unsigned char>(vc, 0);
+    coarse.indices.resize(3 * (nf / 4));
+    auto set_parent = [&](std::uint32_t e, std::uint32_t a, std::uint32_t b) {
+        if (e < vc) return false;
+        const glm::uvec2 p(std::min(a, b), std::max(a, b));
+        if (edge_parents[e].x == 0xFFFFFFFFu) edge_parents[e] = p;
+        return edge_parents[e] == p;
+    };
+    for (std::size_t t = 0; t < nf; t += 4) {
+        const std::uint32_t* c = f + 3 * t;
+        const std::uint32_t a = c[0], ab = c[1], ca = c[2], b = c[4], bc = c[5], cc = c[8];
+        if (!(c[3] == ab && c[6] == ca && c[7] == bc && c[9] == ab && c[10] == bc && c[11] == ca)) return false;
+        if (a >= vc || b >= vc || cc >= vc || a == b || b == cc || cc == a) return false;
+        if (!set_parent(ab, a, b) || !set_parent(bc, b, cc) || !set_parent(ca, cc, a)) return false;
+        used[a] = used[b] = used[cc] = 1;
+        std::uint32_t* o = &coarse.indices[3 * (t / 4)];
+        o[0] = a;
+        o[1] = b;
+        o[2] = cc;
+    }
+    for (std::size_t v = 0; v < nv; ++v)
+        if ((v < vc) != (edge_parents[v].x == 0xFFFFFFFFu) || (v < vc && !used[v])) return false;
+    coarse.positions.assign(fine.positions.begin(), fine.positions.begin() + vc);
+    coarse.regions.clear();
+    if (fine.regions.size() == nv) coarse.regions.assign(fine.regions.begin(), fine.regions.begin() + vc);
+    coarse.normals.clear();
+    coarse.uvs.clear();
+    return true;
+}
+
 }  // namespace detail
 
 /// The warm towel as a solver object: one method per phase, each leaving the
@@ -14536,6 +14594,9 @@ public:
           anchor_(ctx.make_vector<glm::vec3>()),
           since_(ctx.make_vector<std::uint16_t>()),
           fair_prev_(ctx.make_vector<glm::vec3>()),
+          fair_frozen_(ctx.make_vector<unsigned char>()),
+          query_mark_(ctx.make_vector<unsigned char>()),
+          query_ids_(ctx.make_vector<std::uint32_t>()),
           fair_dist_(ctx.make_vector<float>()),
           fair_closest_(ctx.make_vector<glm::vec3>()) {}
 
@@ -14568,6 +14629,28 @@ public:
         if (!o_.mirror) return;
         plane_ = *o_.mirror;
         const float diag = glm::length(bounds(points_).extent());
+        rep_.anatomy_asymmetry = known_asymmetry_ >= 0.0f ? known_asymmetry_ : anatomy_asymmetry(diag);
+        if (!detail::find_mirror_pairs(partner_, skin_.positions, skin_.indices, plane_, 1e-4f * diag, ctx_)) {
+            partner_.clear();
+            return;
+        }
+        for (std::size_t v = 0; v < partner_.size(); ++v) {
+            rep_.midline_vertices += partner_[v] == v;
+            rep_.mirror_pairs += partner_[v] > v;
+        }
+        symmetric_ = o_.symmetric && rep_.anatomy_asymmetry <= o_.symmetry_tolerance;
+        rep_.symmetric = symmetric_;
+        enforce_symmetry();
+    }
+
+    /// The anatomy's asymmetry about options.mirror (report.anatomy_asymmetry),
+    /// already measured for the same anatomy, points and plane (by a coarser
+    /// level's fit): setup then does not measure it again (2 queries per point).
+    void assume_anatomy_asymmetry(float a) noexcept { known_asymmetry_ = a; }
+
+    // Largest difference between the distances of an anatomy point and of its
+    // reflection to the anatomy, over `diag`.
+    float anatomy_asymmetry(float diag) {
         vector<float> off = ctx_.make_vector<float>(points_.size(), 0.0f);
         parallel_for(ctx_, points_.size(), 256, [&](std::size_t b, std::size_t e) {
             for (std::size_t i = b; i < e; ++i) {
@@ -14581,18 +14664,7 @@ public:
         });
         float worst = 0.0f;
         for (float d : off) worst = std::max(worst, d);
-        rep_.anatomy_asymmetry = diag > 0.0f ? worst / diag : 0.0f;
-        if (!detail::find_mirror_pairs(partner_, skin_.positions, skin_.indices, plane_, 1e-4f * diag, ctx_)) {
-            partner_.clear();
-            return;
-        }
-        for (std::size_t v = 0; v < partner_.size(); ++v) {
-            rep_.midline_vertices += partner_[v] == v;
-            rep_.mirror_pairs += partner_[v] > v;
-        }
-        symmetric_ = o_.symmetric && rep_.anatomy_asymmetry <= o_.symmetry_tolerance;
-        rep_.symmetric = symmetric_;
-        enforce_symmetry();
+        return diag > 0.0f ? worst / diag : 0.0f;
     }
 
     /// With symmetry on: every vertex of the mirrored half becomes the
@@ -14736,10 +14808,12 @@ public:
                 }
             }
             // distances of the vertices that moved in the last round (all in the first)
+            // (with symmetry on, a mirrored vertex takes its partner's answer)
             const bool first_round = rep_.inflate_iterations == 0;
             parallel_for(ctx_, n, 128, [&](std::size_t b, std::size_t e) {
                 for (std::size_t v = b; v < e; ++v) {
                     if (!first_round && !round_moved_[v]) continue;
+                    if (symmetric_ && partner_[v] < v) continue;
                     const closest_hit hv = anatomy_.closest_point(pos[v]);
                     const float dv = hv.found() ? std::sqrt(hv.distance_squared) : std::numeric_limits<float>::max();
                     const bool in = anatomy_.signed_distance(pos[v]) < 0.0f;
@@ -14749,6 +14823,15 @@ public:
                         hv.found() && dv > 0.0f ? (pos[v] - hv.point) / (in ? -dv : dv) : glm::vec3(0.0f);
                 }
             });
+            if (symmetric_) {
+                const glm::vec3 nn = plane_.unit_normal();
+                for (std::size_t v = 0; v < n; ++v) {
+                    const std::uint32_t m = partner_[v];
+                    if (m <= v || (!first_round && !round_moved_[v] && !round_moved_[m])) continue;
+                    sd_skin_[m] = sd_skin_[v];
+                    exit_dir_[m] = exit_dir_[v] - 2.0f * glm::dot(exit_dir_[v], nn) * nn;
+                }
+            }
             std::size_t against = 0, penetrating = 0;
             for (std::size_t v = 0; v < n; ++v) {
                 // the margin: a vertex ends at least its threshold off the anatomy
@@ -15131,10 +15214,11 @@ public:
     /// untangled are smoothed out. Each pass moves every vertex toward its
     /// neighbours' centroid and keeps the move only where the vertex stays off
     /// the anatomy (its clearance) and gets no farther from it than its
-    /// threshold (or than it was); then a self-intersection checkpoint. A pass
-    /// that lets an anatomy point out of the skin (a face sweeping over it
-    /// between its vertices) is taken back (locally first, then whole), and
-    /// fairing stops there.
+    /// threshold (or than it was); every fair_check_interval passes a
+    /// self-intersection checkpoint and a containment check. Passes that let
+    /// an anatomy point out of the skin (a face sweeping over it between its
+    /// vertices) are taken back, locally first (those vertices are not faired
+    /// again), then whole, and fairing stops there.
     status fair() {
         vector<glm::vec3>& pos = skin_.positions;
         std::size_t outside_before = 0;
@@ -15143,55 +15227,27 @@ public:
             oracle_.collect(true);
             outside_before = oracle_.outside().size() + oracle_.exposed();  // a hole's rim must not slide off anatomy
         }
-        for (int pass = 0; pass < o_.fair_iterations && !o_.inflate_only; ++pass) {
+        fair_frozen_.assign(vertex_count(), 0);
+        const int interval = std::max(1, o_.fair_check_interval);
+        for (int pass = 0; pass < o_.fair_iterations && !o_.inflate_only;) {
             const std::size_t n = vertex_count();
-            fair_prev_ = pos;
-            fair_dist_.resize(n);
-            fair_closest_.resize(n);
-            for (std::size_t v = 0; v < n; ++v) local_geometry(v);
-            for (std::size_t v = 0; v < n; ++v) delta_[v] = 0.5f * laplacian(v);
-            parallel_for(ctx_, n, 256, [&](std::size_t b, std::size_t e) {
-                for (std::size_t v = b; v < e; ++v) {
-                    if (!(glm::dot(delta_[v], delta_[v]) > 0.0f)) continue;
-                    const glm::vec3 to = pos[v] + delta_[v];
-                    const float len = glm::length(delta_[v]);
-                    const float clear = std::max(o_.clearance * target_[v], o_.fan_clearance * reach_[v]);
-                    // the ball of radius dist - moved around the vertex is free of anatomy
-                    const float known = dist_[v] - moved_[v];
-                    const closest_hit h = anatomy_.closest_point(to, known - len + 4.0f * target_[v] + o_.step);
-                    const float d = h.found() ? std::sqrt(h.distance_squared) : std::numeric_limits<float>::infinity();
-                    const float limit = std::max(target_[v], known);
-                    // and no closer than a step inside its threshold (or than it already is)
-                    const float floor_d = std::max(clear, std::min(known, target_[v] - o_.step));
-                    if (!(known - len > 0.0f) || d < floor_d || d > limit) {
-                        delta_[v] = glm::vec3(0.0f);
-                        continue;
-                    }
-                    // an accepted move was queried at its destination (d <= limit
-                    // is within the search bound): that is the vertex's new exact
-                    // distance, so it needs no query after the pass
-                    fair_dist_[v] = d;
-                    fair_closest_[v] = h.point;
+            fair_prev_ = pos;  // the last checked state: what a take-back returns to
+            bool any = false;
+            for (int k = 0; k < interval && pass < o_.fair_iterations; ++k, ++pass) {
+                if (fair_pass() == 0) {
+                    pass = o_.fair_iterations;  // nothing moves any more: this is the last check
+                    break;
                 }
-            });
-            std::size_t count = 0;
-            for (std::size_t v = 0; v < n; ++v) {
-                const float len = glm::length(delta_[v]);
-                if (!(len > 0.0f)) continue;
-                pos[v] += delta_[v];
-                dist_[v] = fair_dist_[v];
-                closest_[v] = fair_closest_[v];
-                moved_[v] = 0.0f;
-                moved_since_[v] = 1;
-                ++count;
+                any = true;
             }
-            if (count == 0) break;
-            enforce_symmetry();
+            if (!any) break;
             PELT_TRY(checkpoint());
             PELT_TRY(oracle_.update(pos));
             oracle_.collect(true);
             // first take back only the moves around each escaped point (the
-            // triangle in front of it and two rings around), then the whole pass
+            // triangle in front of it and two rings around), then the whole
+            // round; a vertex taken back is not faired again (the same opening
+            // would let the same points out at every round)
             std::fill(round_moved_.begin(), round_moved_.end(), 0);
             for (int local = 0; local < 3 && oracle_.outside().size() + oracle_.exposed() > outside_before; ++local) {
                 std::fill(near_fold_.begin(), near_fold_.end(), 0);
@@ -15207,13 +15263,16 @@ public:
                 }
                 detail::grow_marks(near_fold_, skin_.indices, 2);
                 close_marks(near_fold_);
-                for (std::size_t v = 0; v < n; ++v)
-                    if (near_fold_[v] && pos[v] != fair_prev_[v]) {
+                for (std::size_t v = 0; v < n; ++v) {
+                    if (!near_fold_[v]) continue;
+                    fair_frozen_[v] = 1;
+                    if (pos[v] != fair_prev_[v]) {
                         pos[v] = fair_prev_[v];
                         cp_pos_[v] = pos[v];
                         moved_[v] += 1.0f;
                         round_moved_[v] = 1;
                     }
+                }
                 PELT_TRY(oracle_.update(pos));
                 oracle_.collect(true);
             }
@@ -15443,6 +15502,9 @@ private:
                                  "iteration caps must be in [1, 1000000] (deflation) and [0, 1000000] (inflation), got "
                                  "%d and %d",
                                  o.max_iterations, o.max_inflate_iterations);
+        if (o.fair_check_interval < 1 || o.fair_check_interval > 1000000)
+            return status::error(errc::invalid_argument, "fair_check_interval must be in [1, 1000000], got %d",
+                                 o.fair_check_interval);
         if (o.stall_iterations < 1)
             return status::error(errc::invalid_argument, "stall_iterations must be at least 1, got %d",
                                  o.stall_iterations);
@@ -15472,14 +15534,75 @@ private:
         if (o_.progress) o_.progress(o_.progress_user, iteration_, d);
     }
 
+    // One fairing move of every vertex that is not frozen (fair): toward its
+    // neighbours' centroid, kept where the vertex stays in its distance band.
+    // An accepted move was queried at its destination, which becomes the
+    // vertex's exact distance. With symmetry on only one vertex of each pair
+    // is computed (its partner is its reflection). Returns the moved count.
+    std::size_t fair_pass() {
+        vector<glm::vec3>& pos = skin_.positions;
+        const std::size_t n = vertex_count();
+        fair_dist_.resize(n);
+        fair_closest_.resize(n);
+        for (std::size_t v = 0; v < n; ++v) local_geometry(v);
+        for (std::size_t v = 0; v < n; ++v)
+            delta_[v] = fair_frozen_[v] || (symmetric_ && partner_[v] < v) ? glm::vec3(0.0f) : 0.5f * laplacian(v);
+        parallel_for(ctx_, n, 256, [&](std::size_t b, std::size_t e) {
+            for (std::size_t v = b; v < e; ++v) {
+                if (!(glm::dot(delta_[v], delta_[v]) > 0.0f)) continue;
+                const glm::vec3 to = pos[v] + delta_[v];
+                const float len = glm::length(delta_[v]);
+                const float clear = std::max(o_.clearance * target_[v], o_.fan_clearance * reach_[v]);
+                // the ball of radius dist - moved around the vertex is free of anatomy
+                const float known = dist_[v] - moved_[v];
+                const closest_hit h = anatomy_.closest_point(to, known - len + 4.0f * target_[v] + o_.step);
+                const float d = h.found() ? std::sqrt(h.distance_squared) : std::numeric_limits<float>::infinity();
+                const float limit = std::max(target_[v], known);
+                // and no closer than a step inside its threshold (or than it already is)
+                const float floor_d = std::max(clear, std::min(known, target_[v] - o_.step));
+                if (!(known - len > 0.0f) || d < floor_d || d > limit) {
+                    delta_[v] = glm::vec3(0.0f);
+                    continue;
+                }
+                fair_dist_[v] = d;
+                fair_closest_[v] = h.point;
+            }
+        });
+        std::size_t count = 0;
+        for (std::size_t v = 0; v < n; ++v) {
+            const float len = glm::length(delta_[v]);
+            if (!(len > 0.0f)) continue;
+            pos[v] += delta_[v];
+            dist_[v] = fair_dist_[v];
+            closest_[v] = fair_closest_[v];
+            moved_[v] = 0.0f;
+            moved_since_[v] = 1;
+            ++count;
+        }
+        enforce_symmetry();
+        return count;
+    }
+
     // Exact distance to the anatomy at every listed vertex: signed while some
     // vertex may be inside, else the cheaper closest-point query (which also
     // gives the direction to the anatomy).
+    // With symmetry on, a vertex whose partner is listed too is not queried:
+    // enforce_symmetry gives it its partner's (reflected) answer.
     void query(const vector<std::uint32_t>& ids) {
         const vector<glm::vec3>& pos = skin_.positions;
-        parallel_for(ctx_, ids.size(), 128, [&](std::size_t b, std::size_t e) {
+        const vector<std::uint32_t>* list = &ids;
+        if (symmetric_) {
+            query_mark_.assign(vertex_count(), 0);
+            for (std::uint32_t v : ids) query_mark_[v] = 1;
+            query_ids_.clear();
+            for (std::uint32_t v : ids)
+                if (!(partner_[v] < v && query_mark_[partner_[v]])) query_ids_.push_back(v);
+            list = &query_ids_;
+        }
+        const vector<std::uint32_t>& todo = *list;
+        parallel_for(ctx_, todo.size(), 128, [&](std::size_t b, std::size_t e) {
             for (std::size_t i = b; i < e; ++i) {
-                const std::uint32_t v = ids[i];
+                const std::uint32_t v = todo[i];
                 const closest_hit h = anatomy_.closest_point(pos[v]);
                 const float d = h.found() ? std::sqrt(h.distance_squared) : std::numeric_limits<float>::max();
                 closest_[v] = h.found() ? h.point : pos[v];
@@ -15664,6 +15787,7 @@ private:
     bool outside_known_ = false;
     bool deflating_ = false;
     bool symmetric_ = false;        // solving one half (setup_symmetry)
+    float known_asymmetry_ = -1.0f;  // assume_anatomy_asymmetry; < 0: measure it
     mirror_plane plane_;
     vector<std::uint32_t> partner_;  // per vertex, its mirror partner (itself on the midline); empty: no pairs
     boundary_loops loops_;
@@ -15694,34 +15818,29 @@ private:
     vector<glm::vec3> anchor_;
     vector<std::uint16_t> since_;
     vector<glm::vec3> fair_prev_;
+    vector<unsigned char> fair_frozen_;  // taken back once by the fairing: not faired again
+    vector<unsigned char> query_mark_;   // query(): listed vertices
+    vector<std::uint32_t> query_ids_;    // query(): the ones that need a query of their own
     vector<float> fair_dist_;         // distance at an accepted fairing move's destination
     vector<glm::vec3> fair_closest_;  // and the anatomy point closest to it
 };
 
-/// Fit `skin` (positions updated in place, normals recomputed when present)
-/// onto the anatomy. `anatomy_points` are the points that must end inside the
-/// skin (all anatomy vertices, or samples of its spheres and capsules).
-///
-/// The skin must be a manifold, outward-oriented triangle mesh; boundary loops
-/// (mouth, eyes, neck) are allowed and are capped for the inside tests.
-/// Errors: invalid options (non-positive or non-finite step/threshold,
-/// smoothing outside [0, 1)), an invalid or non-manifold skin, an inside-out
-/// skin, NaN anatomy points, an empty anatomy, and anatomy the inflation
-/// cannot enclose within its iteration cap (`errc::not_converged`).
-inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& anatomy,
-                                                const vec3_view& anatomy_points,
-                                                const warm_towel_options& o = {},
-                                                const context& ctx = default_context()) {
+namespace detail {
+
+// The solver's phases in order, timed into `phases`.
+inline result<warm_towel_report> run_towel_phases(mesh& skin, const compound_bvh& anatomy,
+                                                  const vec3_view& anatomy_points, const warm_towel_options& o,
+                                                  float known_asymmetry, warm_towel_phase_seconds& phases,
+                                                  const context& ctx) {
     using clock = std::chrono::steady_clock;
-    const clock::time_point start = clock::now();
-    clock::time_point last = start;
-    warm_towel_phase_seconds phases;
+    clock::time_point last = clock::now();
     auto lap = [&](double& slot) {
         const clock::time_point now = clock::now();
         slot = std::chrono::duration<double>(now - last).count();
         last = now;
     };
     warm_towel_solver solver(skin, anatomy, anatomy_points, o, ctx);
+    if (known_asymmetry >= 0.0f) solver.assume_anatomy_asymmetry(known_asymmetry);
     PELT_TRY(solver.setup());
     lap(phases.setup);
     PELT_TRY(solver.inflate());
@@ -15738,9 +15857,83 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
     lap(phases.repair);
     PELT_TRY(solver.measure());
     lap(phases.measure);
-    warm_towel_report rep = std::move(solver.report());
-    rep.phases = phases;
-    rep.seconds = std::chrono::duration<double>(clock::now() - start).count();
+    return std::move(solver.report());
+}
+
+}  // namespace detail
+
+/// Fit `skin` (positions updated in place, normals recomputed when present)
+/// onto the anatomy. `anatomy_points` are the points that must end inside the
+/// skin (all anatomy vertices, or samples of its spheres and capsules).
+///
+/// The skin must be a manifold, outward-oriented triangle mesh; boundary loops
+/// (mouth, eyes, neck) are allowed and are capped for the inside tests.
+/// Errors: invalid options (non-positive or non-finite step/threshold,
+/// smoothing outside [0, 1)), an invalid or non-manifold skin, an inside-out
+/// skin, NaN anatomy points, an empty anatomy, and anatomy the inflation
+/// cannot enclose within its iteration cap (`errc::not_converged`).
+///
+/// Coarse to fine (options.coarse_levels): a skin that is one Loop
+/// subdivision of a coarser one is fitted from the coarser skin's fit (every
+/// vertex moved by its coarse vertex's displacement, edge vertices by the
+/// mean of their two ends'). The coarse fit is used only when it keeps every
+/// guarantee and, for a skin that pairs up across the mirror plane, solved it
+/// symmetrically; when the fit from its start does not keep the guarantees,
+/// the skin is fitted again as given.
+inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& anatomy,
+                                                const vec3_view& anatomy_points,
+                                                const warm_towel_options& o = {},
+                                                const context& ctx = default_context()) {
+    using clock = std::chrono::steady_clock;
+    const clock::time_point start = clock::now();
+    warm_towel_phase_seconds phases;
+    std::size_t coarse_vertices = 0;
+    float known_asymmetry = -1.0f;
+    vector<glm::vec3> original = ctx.make_vector<glm::vec3>();
+    if (o.coarse_levels > 0 && !o.inflate_only) {
+        mesh coarse(ctx);
+        vector<glm::uvec2> parents = ctx.make_vector<glm::uvec2>();
+        if (detail::loop_parent(coarse, parents, skin, ctx)) {
+            warm_towel_options oc = o;
+            oc.coarse_levels = o.coarse_levels - 1;
+            oc.progress = nullptr;
+            const vector<glm::vec3> before = coarse.positions;
+            auto rc = warm_towel_fit(coarse, anatomy, anatomy_points, oc, ctx);
+            // a skin that pairs up across the mirror plane takes a coarse start
+            // only from a symmetric coarse fit: an asymmetric one would leave
+            // the skin's vertices unpaired (and the fine fit unable to keep or
+            // report its symmetry)
+            if (rc && rc->ok() && (rc->symmetric || rc->mirror_pairs == 0)) {
+                coarse_vertices = coarse.vertex_count();
+                known_asymmetry = rc->anatomy_asymmetry;
+                original = skin.positions;
+                const std::size_t vc = coarse.vertex_count();
+                for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+                    if (v < vc) {
+                        skin.positions[v] = coarse.positions[v];
+                        continue;
+                    }
+                    const glm::uvec2 p = parents[v];
+                    skin.positions[v] +=
+                        0.5f * ((coarse.positions[p.x] - before[p.x]) + (coarse.positions[p.y] - before[p.y]));
+                }
+            }
+        }
+        phases.coarse = std::chrono::duration<double>(clock::now() - start).count();
+    }
+    auto rep = detail::run_towel_phases(skin, anatomy, anatomy_points, o, known_asymmetry, phases, ctx);
+    if (coarse_vertices > 0 && !(rep && rep->ok())) {
+        // the start from the coarse fit did not keep the guarantees: fit the skin as given
+        skin.positions = original;
+        coarse_vertices = 0;
+        const clock::time_point again = clock::now();
+        rep = detail::run_towel_phases(skin, anatomy, anatomy_points, o, known_asymmetry, phases, ctx);
+        phases.coarse += std::chrono::duration<double>(again - start).count() - phases.coarse;
+    }
+    if (!rep) return rep.error();
+    rep->phases = phases;
+    rep->coarse_vertices = coarse_vertices;
+    rep->seconds = std::chrono::duration<double>(clock::now() - start).count();
     return rep;
 }
 
