@@ -481,15 +481,13 @@ bool grow(creature& c, const options& o, std::uint64_t seed, const pelt::context
         }
         c.skin = std::move(s->mesh);
         c.region_names = std::move(s->region_names);
-        // The warm towel; a fit whose report shows defects falls back to the
-        // bottom-up skin (the towel changes the skin in place, so keep it).
-        pelt::mesh unfitted = c.skin;
+        // The warm towel; a fit that fails or whose report shows defects
+        // leaves the bottom-up skin as it was (no copy to fall back to).
         pelt::warm_towel_options wo;
         wo.step *= cp.size;
         wo.threshold *= cp.size;
         auto r = pelt::warm_towel_fit(c.skin, c.anatomy, wo, ctx);
-        c.fitted = r && r->penetrations == 0 && r->self_intersections == 0 && r->uncontained_points == 0;
-        if (!c.fitted) c.skin = std::move(unfitted);
+        c.fitted = r && r->applied;
         PELT_EXAMPLE_TRY("normals", pelt::compute_vertex_normals(c.skin, ctx));
 
         // Lips along the mouth opening.

@@ -210,6 +210,7 @@ int main(int argc, char** argv) {
     o.threshold = sc.threshold;
     o.step = sc.step;
     o.mirror = &sc.anatomy.plane;  // symmetric anatomy: a symmetric fit
+    o.keep_defective_fit = true;    // draw a fit that broke a guarantee too (the exit code says so)
     pelt::mesh inflated = before;
     o.inflate_only = true;
     auto ri = pelt::warm_towel_fit(inflated, *bvh, pv, o);

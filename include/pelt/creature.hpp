@@ -524,8 +524,11 @@ inline status fit_creature_skin(creature& c, const anatomy& a, const creature_op
         rep.fit = fit_verdict::not_run;
         return status::success();
     }
+    // the accept / fall-back rule below decides on the fit, defects included
     mesh fitted = c.skin;
-    auto r = warm_towel_fit(fitted, a, o.towel, ctx);
+    warm_towel_options towel = o.towel;
+    towel.keep_defective_fit = true;
+    auto r = warm_towel_fit(fitted, a, towel, ctx);
     if (!r) return detail::creature_stage_error(creature_stage::fit, r.error());
     rep.towel = std::move(*r);
     const warm_towel_report& t = rep.towel;
@@ -562,7 +565,8 @@ inline status fit_creature_skin(creature& c, const anatomy& a, const creature_op
     } else {
         rep.fit = fit_verdict::accepted;
     }
-    if (rep.fit == fit_verdict::accepted || rep.fit == fit_verdict::accepted_with_defects) c.skin = std::move(fitted);
+    rep.towel.applied = rep.fit == fit_verdict::accepted || rep.fit == fit_verdict::accepted_with_defects;
+    if (rep.towel.applied) c.skin = std::move(fitted);
     return status::success();
 }
 

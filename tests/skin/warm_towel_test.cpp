@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -469,6 +470,60 @@ TEST(warm_towel, bad_input_gives_clear_errors_and_no_hang) {
     r = fit(nm, {}, pts);
     ASSERT_FALSE(r.has_value());
     EXPECT_EQ(r.error().code(), pelt::errc::invalid_mesh);
+}
+
+TEST(warm_towel, a_fit_that_fails_or_breaks_a_guarantee_leaves_the_skin_as_given) {
+    analytic an;
+    an.spheres.push_back({{0, 0, 0}, 0.05f});
+    const std::vector<glm::vec3> pts = samples_of(an.as_anatomy(), 0.01f);
+    const pelt::compound_bvh bvh = an.bvh();
+    auto same = [](const pelt::mesh& a, const pelt::mesh& b) {
+        return a.positions.size() == b.positions.size() && a.normals.size() == b.normals.size() &&
+               std::equal(a.positions.begin(), a.positions.end(), b.positions.begin()) &&
+               std::equal(a.normals.begin(), a.normals.end(), b.normals.begin());
+    };
+    // an error after the inflation moved the skin: seeded far away, it cannot enclose the anatomy
+    pelt::mesh far = sphere_skin(2, {3.0f, 0, 0}, 0.05f);
+    ASSERT_TRUE(pelt::compute_vertex_normals(far).ok());
+    const pelt::mesh far_given = far;
+    auto r = pelt::warm_towel_fit(far, bvh, view(pts));
+    ASSERT_FALSE(r.has_value());
+    EXPECT_EQ(r.error().code(), pelt::errc::not_converged);
+    EXPECT_TRUE(same(far, far_given));
+    // a fit that breaks a guarantee: a skin of two overlapping balls crosses itself from the start
+    pelt::mesh two = sphere_skin(2, {-0.03f, 0, 0}, 0.075f);
+    {
+        const pelt::mesh b = sphere_skin(2, {0.03f, 0, 0}, 0.075f);
+        const std::uint32_t base = std::uint32_t(two.positions.size());
+        two.positions.insert(two.positions.end(), b.positions.begin(), b.positions.end());
+        for (std::uint32_t i : b.indices) two.indices.push_back(base + i);
+    }
+    ASSERT_TRUE(pelt::compute_vertex_normals(two).ok());
+    ASSERT_GT(*pelt::count_self_intersections(pelt::view_of(two)), 0u);
+    const pelt::mesh two_given = two;
+    auto rep = pelt::warm_towel_fit(two, bvh, view(pts));
+    ASSERT_TRUE(rep.has_value()) << rep.error().message();
+    EXPECT_FALSE(rep->ok());
+    EXPECT_GT(rep->self_intersections, 0u);
+    EXPECT_FALSE(rep->applied);
+    EXPECT_TRUE(same(two, two_given));
+    // asked to keep it: the skin holds the fit the report describes
+    pelt::warm_towel_options keep;
+    keep.keep_defective_fit = true;
+    auto kept = pelt::warm_towel_fit(two, bvh, view(pts), keep);
+    ASSERT_TRUE(kept.has_value());
+    EXPECT_FALSE(kept->ok());
+    EXPECT_TRUE(kept->applied);
+    EXPECT_FALSE(same(two, two_given));
+    ASSERT_EQ(kept->distances.size(), two.vertex_count());
+    for (std::size_t v = 0; v < two.vertex_count(); v += 37)
+        EXPECT_NEAR(kept->distances[v], std::fabs(an.signed_distance(two.positions[v])), 2e-4f);
+    // a clean fit is applied
+    pelt::mesh one = sphere_skin(2, {0, 0, 0}, 0.07f);
+    auto good = pelt::warm_towel_fit(one, bvh, view(pts));
+    ASSERT_TRUE(good.has_value());
+    EXPECT_TRUE(good->ok());
+    EXPECT_TRUE(good->applied);
 }
 
 TEST(warm_towel, iteration_cap_is_reported_per_vertex) {
