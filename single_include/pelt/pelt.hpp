@@ -14222,6 +14222,10 @@ struct warm_towel_options {
     /// the last one around the failure.
     int fair_check_interval = 2;
     bool inflate_only = false;  ///< stop after inflation (previews, debugging); the report still measures the skin
+    /// A fit whose report breaks a guarantee (report.ok() false) leaves the
+    /// skin as given (report.applied false). true: the skin keeps such a fit
+    /// anyway (callers that accept defects, previews, debugging).
+    bool keep_defective_fit = false;
     /// Coarse to fine: when the skin is one Loop subdivision of a coarser mesh
     /// in loop_subdivider's vertex and triangle order (what build_skin gives),
     /// that coarser skin is fitted first (recursively, this many levels down)
@@ -14301,6 +14305,10 @@ struct warm_towel_report {
     float max_aspect = 0.0f;             ///< largest L_max * perimeter / (4 sqrt(3) area); 1 for equilateral
     double seconds = 0.0;
     warm_towel_phase_seconds phases;
+    /// The skin holds the fit this report describes. false: the fit broke a
+    /// guarantee (ok() is false) and the skin was left as given
+    /// (warm_towel_options::keep_defective_fit keeps it instead).
+    bool applied = false;
     bool symmetric = false;         ///< the fit solved one half and mirrored it
     std::size_t coarse_vertices = 0;  ///< vertices of the coarser skin fitted first (0: none)
     std::size_t mirror_pairs = 0;   ///< skin vertex pairs across the mirror plane (0: the skin does not pair up)
@@ -15866,6 +15874,12 @@ inline result<warm_towel_report> run_towel_phases(mesh& skin, const compound_bvh
 /// onto the anatomy. `anatomy_points` are the points that must end inside the
 /// skin (all anatomy vertices, or samples of its spheres and capsules).
 ///
+/// On an error, and when the fit breaks a guarantee (report.ok() false:
+/// penetrations, self-intersections or anatomy points outside), the skin is
+/// left exactly as given: the report then describes the fit that was
+/// rejected and says so (report.applied false), unless
+/// options.keep_defective_fit asks to keep it.
+///
 /// The skin must be a manifold, outward-oriented triangle mesh; boundary loops
 /// (mouth, eyes, neck) are allowed and are capped for the inside tests.
 /// Errors: invalid options (non-positive or non-finite step/threshold,
@@ -15889,7 +15903,13 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
     warm_towel_phase_seconds phases;
     std::size_t coarse_vertices = 0;
     float known_asymmetry = -1.0f;
-    vector<glm::vec3> original = ctx.make_vector<glm::vec3>();
+    // the skin as given: restored on an error or a fit that breaks a guarantee
+    const vector<glm::vec3> original = skin.positions;
+    const vector<glm::vec3> original_normals = skin.normals;
+    auto restore = [&] {
+        skin.positions = original;
+        skin.normals = original_normals;
+    };
     if (o.coarse_levels > 0 && !o.inflate_only) {
         mesh coarse(ctx);
         vector<glm::uvec2> parents = ctx.make_vector<glm::uvec2>();
@@ -15906,7 +15926,6 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
             if (rc && rc->ok() && (rc->symmetric || rc->mirror_pairs == 0)) {
                 coarse_vertices = coarse.vertex_count();
                 known_asymmetry = rc->anatomy_asymmetry;
-                original = skin.positions;
                 const std::size_t vc = coarse.vertex_count();
                 for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
                     if (v < vc) {
@@ -15924,13 +15943,18 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const compound_bvh& 
     auto rep = detail::run_towel_phases(skin, anatomy, anatomy_points, o, known_asymmetry, phases, ctx);
     if (coarse_vertices > 0 && !(rep && rep->ok())) {
         // the start from the coarse fit did not keep the guarantees: fit the skin as given
-        skin.positions = original;
+        restore();
         coarse_vertices = 0;
         const clock::time_point again = clock::now();
         rep = detail::run_towel_phases(skin, anatomy, anatomy_points, o, known_asymmetry, phases, ctx);
-        phases.coarse += std::chrono::duration<double>(again - start).count() - phases.coarse;
+        phases.coarse = std::chrono::duration<double>(again - start).count();
     }
-    if (!rep) return rep.error();
+    if (!rep) {
+        restore();
+        return rep.error();
+    }
+    rep->applied = rep->ok() || o.keep_defective_fit;
+    if (!rep->applied) restore();
     rep->phases = phases;
     rep->coarse_vertices = coarse_vertices;
     rep->seconds = std::chrono::duration<double>(clock::now() - start).count();
@@ -22196,8 +22220,11 @@ inline status fit_creature_skin(creature& c, const anatomy& a, const creature_op
         rep.fit = fit_verdict::not_run;
         return status::success();
     }
+    // the accept / fall-back rule below decides on the fit, defects included
     mesh fitted = c.skin;
-    auto r = warm_towel_fit(fitted, a, o.towel, ctx);
+    warm_towel_options towel = o.towel;
+    towel.keep_defective_fit = true;
+    auto r = warm_towel_fit(fitted, a, towel, ctx);
     if (!r) return detail::creature_stage_error(creature_stage::fit, r.error());
     rep.towel = std::move(*r);
     const warm_towel_report& t = rep.towel;
@@ -22234,7 +22261,8 @@ inline status fit_creature_skin(creature& c, const anatomy& a, const creature_op
     } else {
         rep.fit = fit_verdict::accepted;
     }
-    if (rep.fit == fit_verdict::accepted || rep.fit == fit_verdict::accepted_with_defects) c.skin = std::move(fitted);
+    rep.towel.applied = rep.fit == fit_verdict::accepted || rep.fit == fit_verdict::accepted_with_defects;
+    if (rep.towel.applied) c.skin = std::move(fitted);
     return status::success();
 }
 
