@@ -11,6 +11,7 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -663,6 +664,50 @@ void fit_builtin_bottom_up(int levels, std::uint64_t seed, float snout, bool coa
 
 TEST(warm_towel, builtin_creature_bottom_up_skin) { fit_builtin_bottom_up(2, 1, 1.0f, true); }
 TEST(warm_towel, builtin_creature_bottom_up_variation) { fit_builtin_bottom_up(2, 7, 1.3f, false); }
+
+namespace {
+// A job system that runs the chunks on two threads, each walking its share backwards.
+void two_threads_backwards(void*, std::size_t chunks, void (*task)(void*, std::size_t), void* data) {
+    auto run = [&](std::size_t parity) {
+        for (std::size_t c = chunks; c-- > 0;)
+            if (c % 2 == parity) task(data, c);
+    };
+    std::thread other(run, std::size_t(1));
+    run(0);
+    other.join();
+}
+}  // namespace
+
+// Coarse to fine, symmetry and every phase under a job system give the
+// single-threaded fit bit for bit.
+TEST(warm_towel, builtin_creature_fit_does_not_depend_on_the_job_system) {
+    pelt::creature_params cp;
+    auto a = pelt::make_builtin_creature(cp);
+    ASSERT_TRUE(a.has_value()) << a.error().message();
+    pelt::skin_options so;
+    so.subdivision_levels = 1;
+    auto built = pelt::build_skin(*a, pelt::builtin_creature_recipe(cp), so);
+    ASSERT_TRUE(built.has_value()) << built.error().message();
+    pelt::mesh alone = built->mesh, pooled = built->mesh;
+    pelt::context jobs;
+    jobs.jobs.parallel_for = &two_threads_backwards;
+    auto ra = pelt::warm_towel_fit(alone, *a);
+    auto rb = pelt::warm_towel_fit(pooled, *a, {}, jobs);
+    ASSERT_TRUE(ra.has_value()) << ra.error().message();
+    ASSERT_TRUE(rb.has_value()) << rb.error().message();
+    EXPECT_GT(ra->coarse_vertices, 0u);
+    EXPECT_EQ(ra->coarse_vertices, rb->coarse_vertices);
+    EXPECT_EQ(ra->symmetric, rb->symmetric);
+    ASSERT_EQ(alone.positions.size(), pooled.positions.size());
+    std::size_t differ = 0;
+    for (std::size_t v = 0; v < alone.positions.size(); ++v) differ += !(alone.positions[v] == pooled.positions[v]);
+    EXPECT_EQ(differ, 0u);
+    EXPECT_EQ(ra->inflate_iterations, rb->inflate_iterations);
+    EXPECT_EQ(ra->deflate_iterations, rb->deflate_iterations);
+    EXPECT_EQ(ra->unreachable_vertices, rb->unreachable_vertices);
+    EXPECT_EQ(ra->max_distance, rb->max_distance);
+    EXPECT_EQ(ra->backoffs, rb->backoffs);
+}
 
 TEST(warm_towel, builtin_creature_from_bounds) {
     auto a = pelt::make_builtin_creature(pelt::creature_params{});
