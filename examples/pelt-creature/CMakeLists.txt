@@ -49,6 +49,15 @@ if(PELT_BUILD_TESTS AND _pelt_creature_complete)
     endif()
   endif()
 endif()
+# Anatomy without a recipe: the built-in creature's anatomy written to glTF
+# grows a creature with a derived recipe under --strict, and the recipe written
+# with --write-recipe, read back, grows the same skin. Whole pipelines: too
+# slow under ASan, they run in the optimized builds.
+if(PELT_BUILD_TESTS AND _pelt_creature_complete AND NOT PELT_SANITIZE AND PELT_NODE)
+  add_test(NAME example.pelt-creature.no_recipe
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/no_recipe_test.sh $<TARGET_FILE:pelt-creature> ${CMAKE_CURRENT_BINARY_DIR}/no-recipe)
+  set_tests_properties(example.pelt-creature.no_recipe PROPERTIES TIMEOUT 600 LABELS example)
+endif()
 if(PELT_BUILD_TESTS)
   add_test(NAME example.pelt-creature.bad_input
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh $<TARGET_FILE:pelt-creature> ${CMAKE_CURRENT_BINARY_DIR}/bad-input

@@ -48,6 +48,9 @@ else
   printf 'glTF\x02\x00\x00\x00\xff\xff\x00\x00' >"$work/truncated_anatomy.glb"
 fi
 printf 'not a glb at all' >"$work/garbage_anatomy.glb"
+# Only markers: valid, but nothing to outline, so no recipe can be derived.
+printf '{"parts": [ {"name": "marker.neck.0", "spheres": [[0, 0, 0, 0.02]]},
+                    {"name": "marker.neck.1", "spheres": [[0, -0.05, -0.02, 0.03]]} ]}' >"$work/markers_anatomy.json"
 
 expect 1 "unknown option --frobnicate" unknown_flag -- --frobnicate
 expect 1 "needs a value" missing_value -- --seed
@@ -66,6 +69,8 @@ expect 2 "truncated.off" truncated_part_mesh -- --anatomy "$work/truncated_mesh_
 expect 2 "radius" negative_radius -- --anatomy "$work/negative_radius_anatomy.json"
 expect 2 "truncated_anatomy.glb" truncated_anatomy_glb -- --anatomy "$work/truncated_anatomy.glb"
 expect 2 "garbage_anatomy.glb" garbage_anatomy_glb -- --anatomy "$work/garbage_anatomy.glb"
+expect 2 "none could be derived.*outline" underivable_recipe -- --anatomy "$work/markers_anatomy.json"
+expect 1 "write-recipe must name a file of its own" write_recipe_over_out -- --write-recipe "$work/write_recipe_over_out/creature.glb"
 # (a pipeline failure, exit 3, needs a full warm-towel run: too slow for this test under ASan;
 #  pelt-creature exits 3 on the built-in creature today, see example.pelt-creature.default)
 : "$complete"

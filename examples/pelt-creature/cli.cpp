@@ -197,7 +197,10 @@ std::string help_text(const char* program) {
     add("Input (default: the built-in creature):\n"
         "      --anatomy FILE        anatomy from FILE: a .glb/.gltf whose node names follow the convention\n"
         "                            above, or a .json listing OFF/OBJ meshes, spheres and capsules per part\n"
-        "      --recipe FILE         feature points and topology rules (.json) instead of the built-in recipe\n");
+        "      --recipe FILE         feature points and topology rules (.json); without it the recipe is\n"
+        "                            derived from the anatomy's part names (docs/recipes.md; the built-in\n"
+        "                            recipe for the built-in creature)\n"
+        "      --write-recipe FILE   also write the recipe used as JSON (a starting point to edit)\n");
     std::snprintf(line, sizeof(line),
                   "      --seed N              random seed of the built-in creature's variation (default %llu)\n"
                   "      --size F              overall size factor (1: a ~0.24 m head), 0.05-50 (default %g)\n"
@@ -390,6 +393,9 @@ parse_outcome parse_command_line(options& o, int argc, const char* const* argv) 
             if (!next(v) || !*v) return need("a .json file");
             o.recipe_file = v;
             recipe_set = true;
+        } else if (arg == "--write-recipe") {
+            if (!next(v) || !*v) return need("a .json file");
+            o.write_recipe = v;
         } else if (arg == "--seed") {
             if (!next(v)) return need("a whole number >= 0");
             if (!parse_u64(v, o.seed)) return fail(format("--seed %s: expected a whole number from 0 to 2^64-1", v));
@@ -453,6 +459,9 @@ parse_outcome parse_command_line(options& o, int argc, const char* const* argv) 
     (void)out_set;
     if (anatomy_set && o.anatomy_file == o.out) return fail("--anatomy and --out name the same file");
     if (recipe_set && o.recipe_file == o.out) return fail("--recipe and --out name the same file");
+    if (!o.write_recipe.empty() && (o.write_recipe == o.out || o.write_recipe == o.anatomy_file ||
+                                    o.write_recipe == o.recipe_file))
+        return fail("--write-recipe must name a file of its own (not --out, --anatomy or --recipe)");
     const std::string& p = o.out;
     if (p.size() < 5 || (p.compare(p.size() - 4, 4, ".glb") != 0 && p.compare(p.size() - 4, 4, ".GLB") != 0))
         return fail(format("--out %s: the output must be a .glb file", p.c_str()));

@@ -45,7 +45,8 @@ struct options {
     bool planar_uvs = false;  ///< keep the bottom-up skin's planar UVs instead of the atlas
     // input
     std::string anatomy_file;  ///< empty: the built-in creature
-    std::string recipe_file;   ///< empty: the built-in (or anatomy file's) recipe
+    std::string recipe_file;   ///< empty: the built-in recipe, or one derived from the anatomy's part names
+    std::string write_recipe;  ///< write the recipe used (read, built-in or derived) here as JSON
     // built-in creature variation
     std::uint64_t seed = 1;
     float size = 1.0f, snout_length = 1.0f, ear_size = 1.0f, eye_spacing = 1.0f;

@@ -98,9 +98,29 @@ int main(int argc, char** argv) {
             rep.note(pv.message);
         }
     }
+    // --write-recipe: written beside the .glb, kept only when the .glb is.
+    const std::string recipe_tmp = o.write_recipe.empty() ? std::string() : o.write_recipe + ".tmp";
+    if (!recipe_tmp.empty()) {
+        std::FILE* f = std::fopen(recipe_tmp.c_str(), "wb");
+        const bool wrote = f && std::fwrite(run.recipe_json.data(), 1, run.recipe_json.size(), f) == run.recipe_json.size();
+        const bool closed = f && std::fclose(f) == 0;
+        if (!wrote || !closed) {
+            std::remove(recipe_tmp.c_str());
+            files.abandon();
+            return fail(o, creature::exit_write, "--write-recipe " + o.write_recipe + ": cannot write the file");
+        }
+    }
     if (!files.commit(error)) {
+        if (!recipe_tmp.empty()) std::remove(recipe_tmp.c_str());
         files.abandon();
         return fail(o, creature::exit_write, error);
+    }
+    if (!recipe_tmp.empty()) {
+        if (std::rename(recipe_tmp.c_str(), o.write_recipe.c_str()) != 0) {
+            std::remove(recipe_tmp.c_str());
+            return fail(o, creature::exit_write, "--write-recipe " + o.write_recipe + ": cannot rename the file into place");
+        }
+        rep.text("output", "recipe", "recipe", o.write_recipe);
     }
     // Previews of an earlier run beside the file no longer show it.
     if (!previews_fresh) {

@@ -305,11 +305,28 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
     pelt::status v = pelt::validate(anatomy);
     if (!v.ok()) return stop({o.anatomy_file.empty() ? exit_pipeline : exit_input, "anatomy: " + std::string(v.message())});
     if (o.recipe_file.empty()) {
-        if (!o.anatomy_file.empty())
-            return stop({exit_usage, "--anatomy " + o.anatomy_file + " needs a --recipe FILE.json (feature points and "
-                                     "topology rules for that anatomy)"});
-        recipe = pelt::builtin_creature_recipe(cp, ctx);
+        if (o.anatomy_file.empty()) {
+            recipe = pelt::builtin_creature_recipe(cp, ctx);
+        } else {
+            // No recipe: derive one from the part names and kinds. Files other than
+            // pelt's anatomy JSON carry no mirror plane: it is fitted (bilateral .L/.R
+            // pairs, else the best axis plane).
+            const std::string& f = o.anatomy_file;
+            if (f.size() < 5 || f.compare(f.size() - 5, 5, ".json") != 0) {
+                auto plane = pelt::fit_mirror_plane(anatomy);
+                if (!plane) return stop({exit_input, "--anatomy " + o.anatomy_file + ": " + plane.error().message()});
+                anatomy.plane = *plane;
+            }
+            auto r = pelt::default_recipe(anatomy, {}, ctx);
+            if (!r)
+                return stop({exit_input, "--anatomy " + o.anatomy_file +
+                                             ": no --recipe given and none could be derived from its part names: " +
+                                             r.error().message()});
+            recipe = std::move(*r);
+            rep.text("anatomy", "recipe", "recipe", "derived from the part names");
+        }
     }
+    if (!o.write_recipe.empty()) out.recipe_json = pelt::write_skin_recipe_json(recipe);
     std::size_t anatomy_triangles = 0;
     for (const pelt::anatomy_part& p : anatomy.parts) anatomy_triangles += p.mesh.triangle_count();
     rep.text("anatomy", "source", "source", anatomy_source);

@@ -16,6 +16,7 @@ struct pipeline_outcome {
     int exit_code = exit_ok;
     std::string message;
     unsigned long long triangles = 0;  ///< triangles in the written file (decoded counts)
+    std::string recipe_json;           ///< --write-recipe: the recipe used, as JSON
 };
 
 int pipeline_stage_count(const options& o);

@@ -32,6 +32,7 @@
 
 #include "pelt/anatomy/anatomy.hpp"
 #include "pelt/anatomy/builtin_creature.hpp"
+#include "pelt/anatomy/default_recipe.hpp"
 #include "pelt/anatomy/facs.hpp"
 #include "pelt/anatomy/feature_points.hpp"
 #include "pelt/anatomy/sampling.hpp"

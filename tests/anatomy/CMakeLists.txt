@@ -1,1 +1,1 @@
-pelt_add_test_suite(pelt_anatomy_tests SOURCES anatomy_test.cpp feature_points_test.cpp LABELS anatomy)
+pelt_add_test_suite(pelt_anatomy_tests SOURCES anatomy_test.cpp feature_points_test.cpp default_recipe_test.cpp LABELS anatomy)

@@ -190,7 +190,9 @@ inline status map_face_furrows(face_furrow_layout& layout, const mesh& skin, flo
 /// another copy of the skin the layout was planned on, e.g. its seam-split
 /// atlas) into unit-depth stamps for a `size` square texture, through the
 /// skin's texel map with a `gutter` texels wide margin around the charts. A
-/// furrow whose band touches no texel is dropped (not kept).
+/// furrow whose band touches no texel, or whose points all land on one point
+/// of this surface (a layout planned from regions on a skin whose eye or mouth
+/// opening is shaped unlike the built-in one's), is dropped (not kept).
 inline status draw_face_furrows(face_furrow_layout& layout, const mesh& skin, std::uint32_t size, std::uint32_t gutter = 4,
                                 const context& ctx = default_context()) {
     if (size < 16 || size > 8192) return status::error(errc::invalid_argument, "furrow texture size %u must be within 16..8192", size);
@@ -208,6 +210,10 @@ inline status draw_face_furrows(face_furrow_layout& layout, const mesh& skin, st
             furrow_params fp;
             fp.depth = 1.0f;
             status s = rasterize_surface_furrow(pieces, map, view, layout.points.data() + f.first, f.count, f.width, fp, ctx);
+            if (s.code() == errc::degenerate_input) {
+                pieces.clear();
+                s = status::success();
+            }
             if (!s.ok()) {
                 char prefix[64];
                 std::snprintf(prefix, sizeof(prefix), "drawing furrow %s: ", f.name);
