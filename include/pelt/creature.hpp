@@ -260,6 +260,27 @@ struct creature_report {
 inline status grow_creature_tissue(creature& c, const anatomy& a, const creature_options& o,
                                    const context& ctx = default_context());
 
+/// The jaw's hinge (set by the tissue stage): the jaw pseudo-muscle turns the
+/// skin below the mouth's line by up to `angle` x its activation about `axis`
+/// through `pivot`; the lower teeth and the tongue turn with it rigidly.
+struct jaw_hinge {
+    glm::vec3 pivot{0.0f};
+    glm::vec3 axis{1.0f, 0.0f, 0.0f};  ///< unit; +angle drops the jaw
+    glm::vec3 down{0.0f, -1.0f, 0.0f}; ///< unit, across the mouth's line toward the lower jaw
+    float angle = 0.0f;                ///< radians at activation 1 (0: no jaw)
+    std::uint32_t actuator = 0;        ///< the jaw's index among the tissue's actuators
+
+    /// Whether p lies on the lower jaw's side of the mouth's line.
+    bool below(const glm::vec3& p) const noexcept { return glm::dot(p - pivot, down) > 0.0f; }
+    /// Where a point rigid with the lower jaw moves when it turns by `a` radians.
+    glm::vec3 displacement(const glm::vec3& p, float a) const noexcept {
+        const glm::dvec3 r = glm::dvec3(p - pivot), k = glm::dvec3(axis);
+        const double c = std::cos(double(a)), sn = std::sin(double(a));
+        const glm::dvec3 rr = r * c + glm::cross(k, r) * sn + k * (glm::dot(k, r) * (1.0 - c));
+        return glm::vec3(rr - r);
+    }
+};
+
 /// Everything grow_creature makes. The skin carries positions, normals,
 /// UVs and one region label per vertex (region_names index them). With the
 /// UV atlas `skin` is the seam-split skin (the one to export and texture)
@@ -284,6 +305,7 @@ struct creature {
     bool has_atlas = false;
     mesh welded;                          ///< the skin before the atlas split it (empty without an atlas)
     vector<std::uint32_t> welded_vertex;  ///< per skin vertex: its welded vertex (empty without an atlas)
+    vector<std::uint32_t> mouth_loop;     ///< the mouth opening's welded skin vertices in order (the cavity's rim)
     face_furrow_layout furrows;
     wrinkle_runtime wrinkles;  ///< set action units and age, update(), read color()
     bool has_tissue = false;
@@ -293,12 +315,14 @@ struct creature {
     sphere eyes[2] = {};               ///< the eyeballs the lids slide over (radius 0: none)
     vector<std::uint32_t> eye_vertices[2];  ///< welded skin vertices that may touch them
     std::uint32_t settle_steps = 40;
+    jaw_hinge jaw;                     ///< the jaw's hinge (jaw.angle 0: none)
     creature_report report;
 
     explicit creature(const context& ctx = default_context())
         : skin(ctx), region_names(ctx.allocator_for<name_string>()), lips(ctx), shells(ctx), fur(ctx), fins(ctx),
           fin_texture(ctx), eye_l(ctx), eye_r(ctx), eye_texture(ctx), mouth_cavity(ctx), teeth(ctx), tongue(ctx),
-          welded(ctx), welded_vertex(ctx.allocator_for<std::uint32_t>()), furrows(ctx), wrinkles(ctx), tissue(ctx),
+          welded(ctx), welded_vertex(ctx.allocator_for<std::uint32_t>()),
+          mouth_loop(ctx.allocator_for<std::uint32_t>()), furrows(ctx), wrinkles(ctx), tissue(ctx),
           lip_anchor(ctx.allocator_for<std::uint32_t>()), lip_positions(ctx.allocator_for<glm::vec3>()),
           eye_vertices{vector<std::uint32_t>(ctx.allocator_for<std::uint32_t>()),
                        vector<std::uint32_t>(ctx.allocator_for<std::uint32_t>())},
@@ -392,6 +416,28 @@ struct creature {
         return status::success();
     }
 
+    /// Whether action unit `au` moves the face: the tissue model's table ties
+    /// it to a muscle or pseudo-muscle with a positive weight.
+    bool supports_action_unit(int au) const noexcept {
+        if (!has_tissue) return false;
+        for (const au_muscle& r : tissue.action_units().rows())
+            if (r.au == au && r.weight > 0.0f) return true;
+        return false;
+    }
+
+    /// The jaw's rotation (radians about jaw.axis) with the action units
+    /// `aus` at `intensities` (the tissue's activation of the jaw, times
+    /// jaw.angle); 0 without a jaw.
+    float jaw_angle(const int* aus, const float* intensities, std::size_t count) const noexcept {
+        if (!has_tissue || jaw.angle == 0.0f) return 0.0f;
+        float a = 0.0f;
+        for (const au_muscle& r : tissue.action_units().rows())
+            if (r.muscle == jaw.actuator)
+                for (std::size_t k = 0; k < count; ++k)
+                    if (aus[k] == r.au) a += r.weight * intensities[k];
+        return jaw.angle * (a < 0.0f ? 0.0f : (a > 1.0f ? 1.0f : a));
+    }
+
     /// For morph targets: the tissue model's skin displacement (deformed
     /// minus rest) for action unit `au` alone at full intensity, after
     /// settle_steps quasi-static steps from rest, one per `skin` vertex (as
@@ -405,8 +451,26 @@ struct creature {
     /// The creature's own action units are kept; its tissue is left at rest
     /// (call update() to move it again). Unknown action units are an error.
     status action_unit_displacement(vector<glm::vec3>& out, int au) {
-        if (!action_unit_name(au))
-            return status::error(errc::invalid_argument, "unknown action unit AU%d: see pelt::facs_action_units()", au);
+        const float one = 1.0f;
+        return action_units_displacement(out, &au, &one, 1);
+    }
+
+    /// The same for a combination: action units `aus` at `intensities`
+    /// (count of each) together, settled from rest. A sum of single-unit
+    /// displacements (what morph targets play) approximates it; the
+    /// difference is the tissue's non-linearity.
+    status action_units_displacement(vector<glm::vec3>& out, const int* aus, const float* intensities,
+                                     std::size_t count) {
+        if (count > 0 && (!aus || !intensities))
+            return status::error(errc::invalid_argument, "%zu action units announced, list is null", count);
+        for (std::size_t k = 0; k < count; ++k) {
+            if (!action_unit_name(aus[k]))
+                return status::error(errc::invalid_argument, "unknown action unit AU%d: see pelt::facs_action_units()",
+                                     aus[k]);
+            if (!(intensities[k] >= 0.0f && intensities[k] <= 1.0f))
+                return status::error(errc::invalid_argument, "AU%d intensity %g must be in [0, 1]", aus[k],
+                                     double(intensities[k]));
+        }
         if (!has_tissue) return status::error(errc::unsupported, "the creature has no tissue model (no patch muscles)");
         const std::size_t n = tissue.actuator_count();
         vector<float> saved = vector<float>(n, 0.0f, lip_anchor.get_allocator());
@@ -417,7 +481,7 @@ struct creature {
         for (std::size_t k = 0; k < known; ++k) saved_aus.push_back(tissue.action_units().intensity(info[k].number));
         for (std::size_t m = 0; m < n; ++m) (void)tissue.set_activation(m, 0.0f);
         for (std::size_t k = 0; k < known; ++k) (void)tissue.set_action_unit(info[k].number, 0.0f);
-        (void)tissue.set_action_unit(au, 1.0f);
+        for (std::size_t k = 0; k < count; ++k) (void)tissue.set_action_unit(aus[k], intensities[k]);
         tissue.reset();
         status s = status::success();
         for (std::uint32_t k = 0; k < settle_steps && s.ok(); ++k) {
@@ -430,9 +494,9 @@ struct creature {
         const vector<glm::vec3>& x = tissue.membrane().positions();
         const vector<glm::vec3>& r = tissue.membrane().rest_positions();
         if (s.ok()) {
-            const std::size_t count = has_atlas ? welded_vertex.size() : x.size();
-            out.resize(count);
-            for (std::size_t i = 0; i < count; ++i) {
+            const std::size_t nv = has_atlas ? welded_vertex.size() : x.size();
+            out.resize(nv);
+            for (std::size_t i = 0; i < nv; ++i) {
                 const std::uint32_t w = welded_index(i);
                 out[i] = x[w] - r[w];
             }
@@ -718,6 +782,7 @@ inline status grow_creature_face(creature& c, const anatomy& a, const creature_o
                                  const context& ctx = default_context()) {
     auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::face, e); };
     c.has_eyes = c.has_mouth = false;
+    c.mouth_loop.clear();
     c.report.eyes_found = false;
     const mesh& skin = c.welded_skin();
     const bool labelled = skin.regions.size() == skin.vertex_count();
@@ -771,6 +836,7 @@ inline status grow_creature_face(creature& c, const anatomy& a, const creature_o
     auto tongue = anatomy_parts_mesh(a, "tongue", ctx);
     if (!tongue) return fail(tongue.error());
     c.mouth_cavity = std::move(*cav);
+    c.mouth_loop.assign(loops.loop(best), loops.loop(best) + loops.loop_size(best));
     c.teeth = std::move(*teeth);
     c.tongue = std::move(*tongue);
     c.has_mouth = true;
@@ -1071,8 +1137,9 @@ inline status creature_eyelids(vector<creature_pseudo>& out, const creature& c, 
 
 // The jaw: skin below the mouth's line and in front of the joint turns
 // about the joint axis (the mirror plane's normal through the joint).
-inline status creature_jaw(vector<creature_pseudo>& out, const creature& c, const anatomy& a, float angle,
-                           const context& ctx) {
+inline status creature_jaw(vector<creature_pseudo>& out, jaw_hinge& hinge, const creature& c, const anatomy& a,
+                           float angle, const context& ctx) {
+    hinge = jaw_hinge{};
     const mesh& skin = c.welded_skin();  // the tissue runs on the welded skin
     vector<std::uint32_t> loop = ctx.make_vector<std::uint32_t>();
     PELT_TRY(creature_region_loop(loop, c, "mouth", ctx));
@@ -1110,7 +1177,13 @@ inline status creature_jaw(vector<creature_pseudo>& out, const creature& c, cons
     p.desc.pivot = glm::vec3(pivot);
     p.desc.axis = glm::vec3(glm::cross(fwd, down));  // +angle turns fwd toward down: the jaw drops
     p.desc.angle = angle;
-    if (!p.vertices.empty()) out.push_back(std::move(p));
+    if (!p.vertices.empty()) {
+        hinge.pivot = p.desc.pivot;
+        hinge.axis = glm::normalize(p.desc.axis);
+        hinge.down = glm::vec3(down);
+        hinge.angle = angle;
+        out.push_back(std::move(p));
+    }
     return status::success();
 }
 
@@ -1153,6 +1226,7 @@ inline status creature_nose_wings(vector<creature_pseudo>& out, const creature& 
 inline status grow_creature_tissue(creature& c, const anatomy& a, const creature_options& o, const context& ctx) {
     const mesh& skin = c.welded_skin();  // the tissue runs on the welded skin
     c.has_tissue = false;
+    c.jaw = jaw_hinge{};
     c.settle_steps = o.settle_steps;
     auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::tissue, e); };
     if (a.muscles.empty()) return status::success();
@@ -1176,7 +1250,8 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
         descs.push_back(d);
     }
     vector<detail::creature_pseudo> pseudo(ctx.allocator_for<detail::creature_pseudo>());
-    status s = detail::creature_jaw(pseudo, c, a, o.jaw_open_angle, ctx);
+    jaw_hinge hinge;
+    status s = detail::creature_jaw(pseudo, hinge, c, a, o.jaw_open_angle, ctx);
     if (s.ok()) s = detail::creature_eyelids(pseudo, c, a, 1, ctx);
     if (s.ok()) s = detail::creature_eyelids(pseudo, c, a, -1, ctx);
     if (s.ok()) s = detail::creature_nose_wings(pseudo, c, a, ctx);
@@ -1203,6 +1278,7 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
             const std::uint32_t id = static_cast<std::uint32_t>(descs.size() + k);
             const char* nm = pd[k].name;
             if (std::strcmp(nm, "jaw") == 0) {
+                hinge.actuator = id;
                 rows.push_back({26, id, 0.6f});
                 rows.push_back({27, id, 1.0f});
                 rows.push_back({25, id, 0.15f});
@@ -1286,6 +1362,7 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
         }
     }
     c.tissue = std::move(*t);
+    c.jaw = hinge;
     c.lip_anchor = std::move(anchor);
     // The eyeballs: skin within 2.5 radii of one never enters it.
     for (int e = 0; e < 2; ++e) {

@@ -211,6 +211,71 @@ TEST(creature_face, relaxed_face_returns_to_rest) {
     EXPECT_LT(worst, 2e-5f) << worst;
 }
 
+TEST(creature_face, supported_action_units_and_the_jaw_hinge) {
+    face& f = builtin_face();
+    ASSERT_TRUE(f.ok);
+    // The built-in dog has zygomatics and a jaw, but no corrugator or depressor anguli oris.
+    EXPECT_TRUE(f.c.supports_action_unit(12));
+    EXPECT_TRUE(f.c.supports_action_unit(26));
+    EXPECT_TRUE(f.c.supports_action_unit(45));
+    EXPECT_FALSE(f.c.supports_action_unit(4));
+    EXPECT_FALSE(f.c.supports_action_unit(15));
+    EXPECT_FALSE(f.c.supports_action_unit(99));
+    ASSERT_GT(f.c.jaw.angle, 0.0f);
+    const int au26 = 26, both[2] = {26, 27}, au12 = 12;
+    const float one = 1.0f, ones[2] = {1.0f, 1.0f};
+    EXPECT_FLOAT_EQ(f.c.jaw_angle(&au26, &one, 1), 0.6f * f.c.jaw.angle);
+    EXPECT_FLOAT_EQ(f.c.jaw_angle(both, ones, 2), f.c.jaw.angle) << "the activation saturates at 1";
+    EXPECT_EQ(f.c.jaw_angle(&au12, &one, 1), 0.0f);
+    // The skin on the chin turns about the hinge as the hinge says: the
+    // displacement of a rigid point there matches the tissue's direction.
+    const std::vector<glm::vec3> d = displacement(f.c, 26);
+    std::size_t chin = 0;
+    float largest = 0.0f;
+    for (std::size_t v = 0; v < d.size(); ++v)
+        if (glm::length(d[v]) > largest) largest = glm::length(d[chin = v]);
+    ASSERT_GT(largest, 0.005f);
+    EXPECT_TRUE(f.c.jaw.below(f.c.skin.positions[chin]));
+    const glm::vec3 rigid = f.c.jaw.displacement(f.c.skin.positions[chin], f.c.jaw_angle(&au26, &one, 1));
+    EXPECT_GT(glm::dot(glm::normalize(rigid), d[chin] / largest), 0.8f);
+    // The mouth loop is the cavity's rim (ring 0).
+    ASSERT_TRUE(f.c.has_mouth);
+    ASSERT_GT(f.c.mouth_loop.size(), 8u);
+    for (std::size_t i = 0; i < f.c.mouth_loop.size(); ++i)
+        ASSERT_EQ(f.c.mouth_cavity.positions[i], f.c.skin.positions[f.c.mouth_loop[i]]) << i;
+}
+
+TEST(creature_face, combined_action_units_are_close_to_the_sum_of_single_ones) {
+    face& f = builtin_face();
+    ASSERT_TRUE(f.ok);
+    // Smile: AU6 at 0.8 and AU12 at 1, settled together, against the sum of
+    // the two morph targets at those weights.
+    const std::vector<glm::vec3> d6 = displacement(f.c, 6), d12 = displacement(f.c, 12);
+    const int aus[2] = {6, 12};
+    const float w[2] = {0.8f, 1.0f};
+    pelt::vector<glm::vec3> both;
+    ASSERT_TRUE(f.c.action_units_displacement(both, aus, w, 2).ok());
+    ASSERT_EQ(both.size(), d12.size());
+    float largest = 0.0f, worst = 0.0f, sum_w = 0.0f;
+    for (std::size_t v = 0; v < both.size(); ++v) {
+        const glm::vec3 linear = 0.8f * d6[v] + d12[v];
+        largest = std::max(largest, glm::length(both[v]));
+        worst = std::max(worst, glm::length(both[v] - linear));
+        sum_w += glm::length(both[v] - d12[v]);
+    }
+    EXPECT_GT(largest, 1e-3f);
+    EXPECT_GT(sum_w, 0.0f) << "AU6 adds to AU12";
+    EXPECT_LT(worst, 0.25f * largest) << "linear-combination error " << worst * 1000.0f << " mm of " << largest * 1000.0f;
+    // Bad lists are errors, and the tissue is left at rest.
+    const int bad[2] = {12, 99};
+    const float too_much[2] = {1.0f, 1.5f};
+    EXPECT_FALSE(f.c.action_units_displacement(both, bad, w, 2).ok());
+    EXPECT_FALSE(f.c.action_units_displacement(both, aus, too_much, 2).ok());
+    EXPECT_FALSE(f.c.action_units_displacement(both, nullptr, w, 2).ok());
+    const pelt::vec3_view x = f.c.skin_positions();
+    for (std::size_t v = 0; v < x.size(); ++v) ASSERT_EQ(x[v], f.c.skin.positions[v]) << v;
+}
+
 TEST(creature_face, bad_input_gives_a_status_and_changes_nothing) {
     face& f = builtin_face();
     ASSERT_TRUE(f.ok);
