@@ -5,6 +5,7 @@
 //   node tools/screenshot.mjs FILE.glb [--out-prefix PREFIX] [--expect-triangles N]
 //                             [--width W] [--height H] [--timeout SECONDS] [--json]
 //                             [--min-coverage F] [--classify [--max-bare F]] [--probe-openings]
+//                             [--morph NAME=W,...] [--expect-morph-targets N]
 //
 // Writes PREFIX.front.png and PREFIX.three-quarter.png (PREFIX defaults to FILE
 // without .glb). Both views come from one browser start and one decode of the
@@ -47,6 +48,10 @@ options:
                           as the rest; the JSON also gives the count with lips as skin)
   --probe-openings        cast rays from the front through the skin's openings (eyes,
                           mouth; not the neck) and fail when one sees through the head
+  --morph NAME=W,...      set the morph target weights named (three.js morphTargetDictionary,
+                          from the file's targetNames, e.g. AU12=1) on every mesh before drawing
+  --expect-morph-targets N  fail unless every mesh with targets has the same N named targets
+                          (and at least one has; 0: none may have any)
   -h, --help              this text
 
 exit codes: 0 ok, 1 bad usage, 2 the page failed (console error, load error,
@@ -55,7 +60,7 @@ blank or uniform canvas, triangle count mismatch), 3 no browser could be started
 
 function parse(argv) {
   const o = { glb: null, prefix: null, expect: null, width: 960, height: 720, timeout: 90, json: false, chromium: null,
-              minCoverage: null, classify: false, maxBare: null, probe: false };
+              minCoverage: null, classify: false, maxBare: null, probe: false, morph: [], expectTargets: null };
   const frac = (name, v) => {
     const n = Number(v);
     if (v === undefined || !(n >= 0 && n <= 1)) throw new Error(`${name} needs a number in [0, 1], got ${v}`);
@@ -80,6 +85,15 @@ function parse(argv) {
     else if (a === '--classify') o.classify = true;
     else if (a === '--max-bare') o.maxBare = frac(a, argv[++i]);
     else if (a === '--probe-openings') o.probe = true;
+    else if (a === '--morph') {
+      const v = argv[++i];
+      if (!v) throw new Error('--morph needs NAME=W[,NAME=W...]');
+      for (const item of v.split(',')) {
+        const m = /^([^=]+)=(-?[0-9.]+)$/.exec(item);
+        if (!m || !Number.isFinite(Number(m[2]))) throw new Error(`--morph ${item}: expected NAME=WEIGHT`);
+        o.morph.push([m[1], Number(m[2])]);
+      }
+    } else if (a === '--expect-morph-targets') o.expectTargets = num(a, argv[++i], 0);
     else if (a.startsWith('-')) throw new Error(`unknown option ${a}`);
     else if (o.glb === null) o.glb = a;
     else throw new Error(`one .glb at a time (got ${o.glb} and ${a})`);
@@ -193,6 +207,35 @@ async function run(o) {
     }
 
     if (info.error) throw new PageFailure(summarize(problems));
+    // Morph targets as three.js reads them (targetNames -> morphTargetDictionary).
+    const morph = await page.evaluate((set) => {
+      const out = { meshes: 0, lists: [], missing: [] };
+      const seen = new Set();
+      window.peltViewer.scene().traverse((obj) => {
+        if (!obj.isMesh || !obj.morphTargetDictionary) return;
+        const dict = obj.morphTargetDictionary;
+        const names = Object.keys(dict).sort((a, b) => dict[a] - dict[b]);
+        if (!names.length) return;
+        out.meshes++;
+        const key = names.join(',');
+        if (!seen.has(key)) { seen.add(key); out.lists.push(names); }
+        for (const [name, w] of set) {
+          if (name in dict) obj.morphTargetInfluences[dict[name]] = w;
+          else out.missing.push(`${obj.name}: ${name}`);
+        }
+      });
+      return out;
+    }, o.morph);
+    if (o.expectTargets !== null) {
+      if (o.expectTargets === 0 && morph.meshes > 0) problems.push(`${morph.meshes} meshes have morph targets, none expected`);
+      if (o.expectTargets > 0 && (morph.meshes === 0 || morph.lists.length !== 1 || morph.lists[0].length !== o.expectTargets)) {
+        problems.push(`expected every mesh with targets to have the same ${o.expectTargets} named targets; ${morph.meshes} meshes have ` +
+                      morph.lists.map((l) => `[${l.join(',')}]`).join(' or '));
+      }
+    }
+    if (o.morph.length && (morph.meshes === 0 || morph.missing.length)) {
+      problems.push(`--morph: ${morph.meshes ? 'no target ' + morph.missing.slice(0, 3).join('; ') : 'the file has no morph targets'}`);
+    }
     const shots = [];
     for (const view of ['front', 'three-quarter']) {
       const stats = await page.evaluate((v) => { window.peltViewer.setView(v); return window.peltViewer.canvasStats(); }, view);
@@ -240,6 +283,7 @@ async function run(o) {
     return {
       ok: true, file: o.glb, triangles: info.triangles, vertices: info.vertices, meshes: info.meshes, groups: info.groups,
       load_seconds: loadSeconds,
+      morph: { meshes: morph.meshes, names: morph.lists.length === 1 ? morph.lists[0] : morph.lists, weights: Object.fromEntries(o.morph) },
       images: shots.map((s) => ({ view: s.view, file: s.file, coverage: s.stats.coverage, border: s.stats.border,
                                   stddev: s.stats.stddev, classes: s.classes, classes_lips_apart: s.classes_lips_apart })),
       openings: openings && openings.openings,

@@ -6,7 +6,7 @@ endif()
 find_package(Threads REQUIRED)
 pelt_gltf_implementation()
 set(_pelt_creature_libs Threads::Threads pelt::gltf)
-pelt_add_example(pelt-creature SOURCES main.cpp cli.cpp report.cpp files.cpp pipeline.cpp anatomy_io.cpp LIBS ${_pelt_creature_libs})
+pelt_add_example(pelt-creature SOURCES main.cpp cli.cpp report.cpp files.cpp pipeline.cpp anatomy_io.cpp morph.cpp LIBS ${_pelt_creature_libs})
 target_compile_definitions(pelt-creature PRIVATE PELT_CREATURE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 
 # The end-to-end tests need the skin and warm-towel modules (stages wired as they land).
@@ -33,9 +33,10 @@ if(PELT_BUILD_TESTS AND _pelt_creature_complete)
              WORKING_DIRECTORY ${_dir})
     # The viewer loads the file in headless Chromium with the reported triangle count; in the same
     # browser start: the framing rule (>= 25% of each view, nothing at the border), bare skin in a
-    # flat-colour render (<= 3% of skin and fur), and rays through the eyes and mouth hit the creature.
+    # flat-colour render (<= 3% of skin and fur), rays through the eyes and mouth hit the creature, and
+    # three.js reads the same morph target names (targetNames) on every mesh.
     add_test(NAME example.pelt-creature.viewer
-             COMMAND sh -c "\"${PELT_NODE}\" \"${PROJECT_SOURCE_DIR}/tools/screenshot.mjs\" out/creature.glb --out-prefix viewer-check --width 480 --height 360 --min-coverage 0.25 --classify --max-bare 0.03 --probe-openings --expect-triangles $(\"${PELT_NODE}\" -p 'require(\"./creature-report.json\").summary.output.triangles')"
+             COMMAND sh -c "\"${PELT_NODE}\" \"${PROJECT_SOURCE_DIR}/tools/screenshot.mjs\" out/creature.glb --out-prefix viewer-check --width 480 --height 360 --min-coverage 0.25 --classify --max-bare 0.03 --probe-openings --expect-triangles $(\"${PELT_NODE}\" -p 'require(\"./creature-report.json\").summary.output.triangles') --expect-morph-targets $(\"${PELT_NODE}\" -p '(require(\"./creature-report.json\").summary.morph || {targets: 0}).targets')"
              WORKING_DIRECTORY ${_dir})
     set_tests_properties(example.pelt-creature.check example.pelt-creature.viewer PROPERTIES
                          TIMEOUT 300 LABELS example FIXTURES_REQUIRED pelt_creature_output)

@@ -6,6 +6,8 @@
 //     and vertex counts equal what pelt-creature reported,
 //   * node names follow the convention (skin, lips, eye.L/R, mouth.interior, teeth, tongue,
 //     fur.shell.NN, fur.fins, anatomy parts), and the built-in creature has its eyes and mouth,
+//   * the morph targets (one per action unit, the same names on every mesh) line up
+//     with glTF Transform's decode, and the expression animations go rest -> expression -> rest,
 //   * the previews the report lists exist and are PNGs.
 //
 //   node examples/pelt-creature/check_creature.mjs REPORT.json [FILE.glb]
@@ -98,6 +100,71 @@ async function main() {
     const skinMesh = doc.getRoot().listNodes().find((n) => n.getName() === 'skin').getMesh();
     const t = skinMesh.listPrimitives().reduce((s, p) => s + p.getIndices().getCount() / 3, 0);
     check(t === skinTris, `skin triangles ${t} = reported ${skinTris}`);
+  }
+  // Morph targets: the same names (AU<n>, as the report lists them) on every mesh, one
+  // delta per vertex; glTF Transform's Draco decode keeps the order the targets index
+  // (every shell vertex lies within the fur length of the skin vertex it grows on); the
+  // expression animations drive every mesh with targets, rest -> expression -> rest in 1 s.
+  const morph = report.summary.morph;
+  const meshNodes = doc.getRoot().listNodes().filter((n) => n.getMesh());
+  if (morph) {
+    const names = String(morph.names).split(',');
+    check(names.length === morph.targets && names.every((n) => /^AU\d+$/.test(n)), `report lists ${morph.targets} target names AU<n>`);
+    let carrying = 0;
+    for (const node of meshNodes) {
+      const mesh = node.getMesh();
+      const tn = (mesh.getExtras() || {}).targetNames || [];
+      const prim = mesh.listPrimitives()[0];
+      const targets = prim.listTargets();
+      carrying += targets.length > 0;
+      const n = prim.getAttribute('POSITION').getCount();
+      const ok = targets.length === names.length && JSON.stringify(tn) === JSON.stringify(names) &&
+        targets.every((t) => t.getAttribute('POSITION') && t.getAttribute('POSITION').getCount() === n) &&
+        mesh.getWeights().length === names.length;
+      if (!ok) check(false, `${node.getName()}: ${names.length} targets named ${names.join(',')} with one delta per vertex`);
+    }
+    check(carrying === meshNodes.length, `every mesh carries the targets (${carrying} of ${meshNodes.length})`);
+    const skinNode = meshNodes.find((n) => n.getName() === 'skin');
+    const skinPos = skinNode.getMesh().listPrimitives()[0].getAttribute('POSITION');
+    // (Fur length varies by region up to about twice the nominal; a reordered decode puts
+    // shell vertices centimetres to decimetres from their skin vertex.)
+    let worst = 0, sum = 0, count = 0;
+    for (const node of meshNodes.filter((n) => /^fur\.shell\.\d\d$/.test(n.getName()))) {
+      const p = node.getMesh().listPrimitives()[0].getAttribute('POSITION');
+      if (p.getCount() !== skinPos.getCount()) { worst = Infinity; break; }
+      const a = [0, 0, 0], b = [0, 0, 0];
+      for (let i = 0; i < p.getCount(); i++) {
+        p.getElement(i, a);
+        skinPos.getElement(i, b);
+        const d = Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+        worst = Math.max(worst, d);
+        sum += d;
+        count++;
+      }
+    }
+    const furLength = (report.summary.fur || {}).length_m || 0.012;
+    const mean = count ? sum / count : 0;
+    check(worst <= 2.5 * furLength && mean <= furLength, `decoded shells line up with the decoded skin (mean ${(mean * 1000).toFixed(2)} mm, max ${(worst * 1000).toFixed(2)} mm, fur ${(furLength * 1000).toFixed(1)} mm)`);
+    const anims = doc.getRoot().listAnimations();
+    check(anims.length === morph.animations, `${morph.animations} expression animations (found ${anims.length}: ${anims.map((a) => a.getName()).join(', ')})`);
+    for (const an of anims) {
+      const channels = an.listChannels();
+      const driven = new Set(channels.map((c) => c.getTargetNode()));
+      let ok = driven.size === meshNodes.length && channels.every((c) => c.getTargetPath() === 'weights');
+      let peak = 0;
+      for (const c of channels) {
+        const t = Array.from(c.getSampler().getInput().getArray());
+        const w = Array.from(c.getSampler().getOutput().getArray());
+        const k = names.length;
+        ok = ok && t.length === 3 && t[0] === 0 && Math.abs(t[2] - 1) < 1e-6 && w.length === 3 * k &&
+          w.slice(0, k).every((x) => x === 0) && w.slice(2 * k).every((x) => x === 0);
+        peak = Math.max(peak, ...w.slice(k, 2 * k));
+      }
+      check(ok && peak > 0, `animation ${an.getName()}: weights on every mesh, 0 -> expression (max ${peak}) -> 0 over 1 s`);
+    }
+  } else {
+    const any = meshNodes.some((n) => n.getMesh().listPrimitives()[0].listTargets().length > 0);
+    check(!any && doc.getRoot().listAnimations().length === 0, 'no morph targets or animations (none reported)');
   }
   // pelt's own decode check (tools/check_gltf.mjs, shared with the glTF tests) agrees.
   const shared = path.join(tools, 'check_gltf.mjs');

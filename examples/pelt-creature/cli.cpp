@@ -180,7 +180,9 @@ std::string help_text(const char* program) {
     add(line);
     add("      --include-anatomy     also write every anatomy part as a node named after it\n"
         "                            (bone.skull, muscle.masseter.L, organ.eye.L, marker.neck.0, ...)\n"
-        "      --no-draco            write plain (uncompressed) accessors instead of KHR_draco_mesh_compression\n");
+        "      --no-draco            write plain (uncompressed) accessors instead of KHR_draco_mesh_compression\n"
+        "      --no-morph-targets    leave out the morph targets (one per action unit, named AU1, AU2, ...\n"
+        "                            on the skin and every part that follows it) and the expression animations\n");
     std::snprintf(line, sizeof(line),
                   "      --quantize-position BITS  Draco position bits, 1-30 (default %d)\n"
                   "      --quantize-normal BITS    Draco normal bits, 1-30 (default %d)\n"
@@ -375,6 +377,8 @@ parse_outcome parse_command_line(options& o, int argc, const char* const* argv) 
             o.include_anatomy = true;
         } else if (arg == "--no-draco" && flag()) {
             o.draco = false;
+        } else if (arg == "--no-morph-targets" && flag()) {
+            o.morph_targets = false;
         } else if (arg == "--quantize-position") {
             r = int_opt(o.position_bits, 1, 30, ok);
         } else if (arg == "--quantize-normal") {
@@ -446,7 +450,7 @@ parse_outcome parse_command_line(options& o, int argc, const char* const* argv) 
             r = int_opt(o.threads, 1, 256, ok);
         } else if (arg.size() > 1 && arg[0] == '-') {
             const bool known_flag = arg == "--json" || arg == "--no-preview" || arg == "--quiet" ||
-                                    arg == "--include-anatomy" || arg == "--no-draco" || arg == "--no-lips" || arg == "--allow-defects" || arg == "--strict" ||
+                                    arg == "--include-anatomy" || arg == "--no-draco" || arg == "--no-morph-targets" || arg == "--no-lips" || arg == "--allow-defects" || arg == "--strict" ||
                                     arg == "--no-fur" || arg == "--planar-uvs";
             if (known_flag) return fail(format("%s takes no value", arg.c_str()));
             return fail(format("unknown option %s", arg.c_str()));

@@ -40,6 +40,7 @@ struct options {
     bool quiet = false;
     bool include_anatomy = false;
     bool draco = true;
+    bool morph_targets = true;  ///< one morph target per action unit, expression animations
     int position_bits = 14, normal_bits = 10, uv_bits = 12, color_bits = 8;
     int texture_size = 512;
     bool planar_uvs = false;  ///< keep the bottom-up skin's planar UVs instead of the atlas

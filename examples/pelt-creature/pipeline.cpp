@@ -5,6 +5,7 @@
 #include "pipeline.hpp"
 
 #include "anatomy_io.hpp"
+#include "morph.hpp"
 
 #include <pelt/creature.hpp>
 #include <pelt/io/gltf.hpp>
@@ -263,6 +264,7 @@ int pipeline_stage_count(const options& o) {
     ++n;  // wrinkles / color
     ++n;  // tissue
     ++n;  // expression (color map, posed skin)
+    if (o.morph_targets) ++n;
     return n;
 }
 
@@ -360,6 +362,30 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
         if (!express(c, o, note, error)) return stop({exit_pipeline, "expression: " + error});
         rep.stage("expression", prog.end(note), note);
     }
+    // The skin's displacement for every supported action unit (the morph targets).
+    action_unit_displacements aud;
+    morph_options mo;
+    const bool posed = c.has_tissue && !o.expression.empty();
+    const bool morph = o.morph_targets && c.has_tissue && !posed;
+    if (o.morph_targets) {
+        prog.begin("morph targets");
+        std::string error, note;
+        if (morph) {
+            if (!compute_action_unit_displacements(aud, c, mo, anatomy.unit_scale, error))
+                return stop({exit_pipeline, "morph targets: " + error});
+            note = std::to_string(aud.aus.size()) + " action units";
+            std::string unused;
+            for (int au : aud.unsupported_moving_nothing) unused += (unused.empty() ? "AU" : ", AU") + std::to_string(au);
+            if (!unused.empty())
+                rep.note("action units tied to muscles that move no skin vertex (no morph target): " + unused);
+        } else if (posed) {
+            note = "none: --expression poses the skin";
+            rep.note("--expression writes the posed face without morph targets (they are deltas from the rest face)");
+        } else {
+            note = "none: no tissue model";
+        }
+        rep.stage("morph targets", prog.end(note), "tissue model, one action unit at a time");
+    }
     char hash[24];
     std::snprintf(hash, sizeof(hash), "%016" PRIx64, pelt::creature_skin_hash(c.skin));
     rep.add("skin", "hash", "skin hash", hash, std::string("\"") + hash + "\"");
@@ -372,7 +398,6 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
         const bool color = c.has_wrinkles && !c.wrinkles.color().empty();
         // The skin and lips as the tissue model posed them (the rest skin without an expression).
         pelt::mesh posed_skin(ctx), posed_lips(ctx);
-        const bool posed = c.has_tissue && !o.expression.empty();
         if (posed) {
             // Normals from the welded skin, so the atlas's seams do not show in the shading.
             pelt::status s = c.posed_skin(posed_skin, ctx);
@@ -392,6 +417,12 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
                         c.has_mouth ? &c.teeth : nullptr, c.has_mouth ? &c.tongue : nullptr,
                         c.has_fur && c.fins.fin_count() ? &c.fins : nullptr, &c.fin_texture};
         if (!assemble_scene(sc, in, ctx, error)) return stop({exit_pipeline, "glTF: " + error});
+        morph_summary ms;
+        if (morph) {
+            if (!add_morph_targets(sc, c, aud, co, mo, anatomy.unit_scale, ms, ctx, error) ||
+                !add_expression_animations(sc, aud, mo, ms, ctx, error))
+                return stop({exit_pipeline, "morph targets: " + error});
+        }
         pelt::write_options wo;
         wo.draco = o.draco;
         wo.position_bits = o.position_bits;
@@ -407,6 +438,18 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
         rep.count("output", "triangles", "triangles (decoded)", w->triangles);
         if (o.include_anatomy) rep.count("output", "anatomy_triangles", "anatomy triangles", anatomy_triangles);
         rep.text("output", "compression", "compression", o.draco ? "KHR_draco_mesh_compression" : "none");
+        if (morph) {
+            std::string names;
+            for (int au : aud.aus) names += (names.empty() ? "AU" : ",AU") + std::to_string(au);
+            rep.count("morph", "targets", "morph targets per mesh", ms.targets);
+            rep.add("morph", "names", "target names", names, "\"" + names + "\"");
+            rep.count("morph", "meshes", "meshes with targets", ms.meshes);
+            rep.count("morph", "skin_deltas", "skin position deltas", ms.skin_deltas);
+            rep.count("morph", "deltas", "position deltas, all meshes", ms.all_deltas);
+            rep.count("morph", "lower_jaw_teeth_vertices", "teeth vertices on the jaw", ms.lower_jaw_teeth);
+            rep.count("morph", "animations", "expression animations", ms.animations);
+            rep.count("morph", "bytes", "morph target bytes", w->morph_bytes);
+        }
         rep.stage("write glTF", prog.end(format_bytes(w->bytes)), o.draco ? "Draco" : "plain");
     }
     return out;
