@@ -99,7 +99,7 @@ fi
 help=$("$exe" --help)
 for word in --out --anatomy --recipe --seed --subdiv --threshold --step --fur-layers --fur-length --fur-comb \
   --no-fur --expression --age --no-draco --quantize-position --quantize-normal --quantize-uv --include-anatomy \
-  --json --no-preview AU1 AU4 AU12 "Exit codes"; do
+  --json --no-preview --no-morph-targets --morph-error AU1 AU4 AU12 "Exit codes"; do
   if ! grep -q -- "$word" <<<"$help"; then
     echo "FAIL help does not mention $word"
     failed=$((failed + 1))

@@ -182,7 +182,9 @@ std::string help_text(const char* program) {
         "                            (bone.skull, muscle.masseter.L, organ.eye.L, marker.neck.0, ...)\n"
         "      --no-draco            write plain (uncompressed) accessors instead of KHR_draco_mesh_compression\n"
         "      --no-morph-targets    leave out the morph targets (one per action unit, named AU1, AU2, ...\n"
-        "                            on the skin and every part that follows it) and the expression animations\n");
+        "                            on the skin and every part that follows it) and the expression animations\n"
+        "      --morph-error         report, per named expression, how far the sum of its morph targets lies\n"
+        "                            from the tissue model run with the combination (max and mean, mm)\n");
     std::snprintf(line, sizeof(line),
                   "      --quantize-position BITS  Draco position bits, 1-30 (default %d)\n"
                   "      --quantize-normal BITS    Draco normal bits, 1-30 (default %d)\n"
@@ -379,6 +381,8 @@ parse_outcome parse_command_line(options& o, int argc, const char* const* argv) 
             o.draco = false;
         } else if (arg == "--no-morph-targets" && flag()) {
             o.morph_targets = false;
+        } else if (arg == "--morph-error" && flag()) {
+            o.morph_error = true;
         } else if (arg == "--quantize-position") {
             r = int_opt(o.position_bits, 1, 30, ok);
         } else if (arg == "--quantize-normal") {
@@ -450,7 +454,7 @@ parse_outcome parse_command_line(options& o, int argc, const char* const* argv) 
             r = int_opt(o.threads, 1, 256, ok);
         } else if (arg.size() > 1 && arg[0] == '-') {
             const bool known_flag = arg == "--json" || arg == "--no-preview" || arg == "--quiet" ||
-                                    arg == "--include-anatomy" || arg == "--no-draco" || arg == "--no-morph-targets" || arg == "--no-lips" || arg == "--allow-defects" || arg == "--strict" ||
+                                    arg == "--include-anatomy" || arg == "--no-draco" || arg == "--no-morph-targets" || arg == "--morph-error" || arg == "--no-lips" || arg == "--allow-defects" || arg == "--strict" ||
                                     arg == "--no-fur" || arg == "--planar-uvs";
             if (known_flag) return fail(format("%s takes no value", arg.c_str()));
             return fail(format("unknown option %s", arg.c_str()));

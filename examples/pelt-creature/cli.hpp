@@ -41,6 +41,7 @@ struct options {
     bool include_anatomy = false;
     bool draco = true;
     bool morph_targets = true;  ///< one morph target per action unit, expression animations
+    bool morph_error = false;   ///< report the named expressions' linear-combination error
     int position_bits = 14, normal_bits = 10, uv_bits = 12, color_bits = 8;
     int texture_size = 512;
     bool planar_uvs = false;  ///< keep the bottom-up skin's planar UVs instead of the atlas

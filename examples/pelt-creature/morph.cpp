@@ -15,7 +15,8 @@ namespace creature {
 namespace {
 
 // The tissue model's skin as a mesh (its vertex order): the mesh the tissue
-// was set up on. Changes together with exported_skin_vertices.
+// was set up on. Changes together with exported_skin_vertices (a seam-split
+// skin: the welded skin the tissue runs on).
 const pelt::mesh& tissue_skin(const pelt::creature& c) { return c.skin; }
 
 glm::vec3 clipped(const glm::vec3& d, float eps) { return glm::dot(d, d) < eps * eps ? glm::vec3(0.0f) : d; }
@@ -78,6 +79,9 @@ std::string target_name(int au) { return "AU" + std::to_string(au); }
 }  // namespace
 
 bool exported_skin_vertices(std::vector<std::uint32_t>& out, const pelt::creature& c, std::string& error) {
+    // Today the exported skin is the tissue's skin. A skin split at UV seams
+    // (each copy mapped to its welded vertex by creature::welded_vertex) maps
+    // through that table here; everything else (skin, shells, normals) follows.
     const std::size_t exported = c.skin.vertex_count(), tissue = c.skin_positions().size();
     if (exported != tissue) {
         error = "the exported skin has " + std::to_string(exported) + " vertices, the tissue model's " +
@@ -317,6 +321,53 @@ bool add_expression_animations(pelt::scene& sc, const action_unit_displacements&
         }
         sc.animations.push_back(std::move(an));
         ++sum.animations;
+    }
+    return true;
+}
+
+bool linear_combination_errors(std::vector<expression_error>& out, pelt::creature& c, const action_unit_displacements& d,
+                               const morph_options& o, float unit_scale, std::string& error) {
+    out.clear();
+    if (d.aus.empty()) return true;
+    const float eps = o.position_epsilon / unit_scale;
+    std::size_t count = 0;
+    const pelt::facs_expression* ex = pelt::facs_expressions(&count);
+    for (std::size_t e = 0; e < count; ++e) {
+        if (ex[e].count == 0) continue;
+        std::vector<int> ids;
+        std::vector<float> w;
+        for (std::size_t u = 0; u < ex[e].count; ++u) {
+            ids.push_back(int(ex[e].units[u].au));
+            w.push_back(ex[e].units[u].intensity);
+        }
+        pelt::vector<glm::vec3> tissue;
+        pelt::status s = c.action_units_displacement(tissue, ids.data(), w.data(), ids.size());
+        if (!s.ok()) {
+            error = std::string(ex[e].name) + ": " + s.message();
+            return false;
+        }
+        std::vector<glm::vec3> linear(tissue.size(), glm::vec3(0.0f));
+        bool any = false;
+        for (std::size_t u = 0; u < ids.size(); ++u)
+            for (std::size_t k = 0; k < d.aus.size(); ++k)
+                if (d.aus[k] == ids[u]) {
+                    any = true;
+                    for (std::size_t v = 0; v < linear.size(); ++v) linear[v] += w[u] * clipped(d.skin[k][v], eps);
+                }
+        if (!any) continue;  // no target: no animation either
+        expression_error r;
+        r.name = ex[e].name;
+        double sum = 0.0;
+        for (std::size_t v = 0; v < tissue.size(); ++v) {
+            if (glm::length(tissue[v]) < eps && glm::length(linear[v]) < eps) continue;
+            const double err = double(glm::length(tissue[v] - linear[v]));
+            r.max_m = std::max(r.max_m, err);
+            r.largest_m = std::max(r.largest_m, double(glm::length(tissue[v])));
+            sum += err;
+            ++r.vertices;
+        }
+        r.mean_m = r.vertices ? sum / double(r.vertices) : 0.0;
+        out.push_back(r);
     }
     return true;
 }

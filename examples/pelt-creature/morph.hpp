@@ -75,6 +75,20 @@ bool add_morph_targets(pelt::scene& sc, const pelt::creature& c, const action_un
 bool add_expression_animations(pelt::scene& sc, const action_unit_displacements& d, const morph_options& o,
                                morph_summary& sum, const pelt::context& ctx, std::string& error);
 
+/// The linear-combination error of one named expression: the sum of the
+/// skin's targets at its intensities against the tissue model settled with
+/// the combination (creature::action_units_displacement), over the skin
+/// vertices either moves by at least the position epsilon.
+struct expression_error {
+    std::string name;
+    double max_m = 0.0, mean_m = 0.0;  ///< per vertex
+    double largest_m = 0.0;            ///< the tissue model's largest displacement
+    std::size_t vertices = 0;
+};
+
+bool linear_combination_errors(std::vector<expression_error>& out, pelt::creature& c, const action_unit_displacements& d,
+                               const morph_options& o, float unit_scale, std::string& error);
+
 }  // namespace creature
 
 #endif  // PELT_CREATURE_MORPH_HPP

@@ -378,6 +378,22 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
             for (int au : aud.unsupported_moving_nothing) unused += (unused.empty() ? "AU" : ", AU") + std::to_string(au);
             if (!unused.empty())
                 rep.note("action units tied to muscles that move no skin vertex (no morph target): " + unused);
+            if (o.morph_error) {
+                std::vector<expression_error> errors;
+                if (!linear_combination_errors(errors, c, aud, mo, anatomy.unit_scale, error))
+                    return stop({exit_pipeline, "morph targets: " + error});
+                for (const expression_error& e : errors) {
+                    char text[160], js[200];
+                    std::snprintf(text, sizeof(text), "max %.2f mm, mean %.3f mm over %zu vertices (largest displacement %.2f mm)",
+                                  e.max_m * anatomy.unit_scale * 1e3, e.mean_m * anatomy.unit_scale * 1e3, e.vertices,
+                                  e.largest_m * anatomy.unit_scale * 1e3);
+                    std::snprintf(js, sizeof(js), "{\"max_m\": %.6g, \"mean_m\": %.6g, \"vertices\": %zu, \"largest_m\": %.6g}",
+                                  e.max_m * anatomy.unit_scale, e.mean_m * anatomy.unit_scale, e.vertices,
+                                  e.largest_m * anatomy.unit_scale);
+                    rep.add("morph error", e.name.c_str(), e.name.c_str(), text, js);
+                }
+                note += ", linear error of " + std::to_string(errors.size()) + " expressions";
+            }
         } else if (posed) {
             note = "none: --expression poses the skin";
             rep.note("--expression writes the posed face without morph targets (they are deltas from the rest face)");
