@@ -14,11 +14,6 @@ namespace creature {
 
 namespace {
 
-// The tissue model's skin as a mesh (its vertex order): the mesh the tissue
-// was set up on. Changes together with exported_skin_vertices (a seam-split
-// skin: the welded skin the tissue runs on).
-const pelt::mesh& tissue_skin(const pelt::creature& c) { return c.skin; }
-
 glm::vec3 clipped(const glm::vec3& d, float eps) { return glm::dot(d, d) < eps * eps ? glm::vec3(0.0f) : d; }
 
 int find_mesh(const pelt::scene& sc, const char* name) {
@@ -79,17 +74,25 @@ std::string target_name(int au) { return "AU" + std::to_string(au); }
 }  // namespace
 
 bool exported_skin_vertices(std::vector<std::uint32_t>& out, const pelt::creature& c, std::string& error) {
-    // Today the exported skin is the tissue's skin. A skin split at UV seams
-    // (each copy mapped to its welded vertex by creature::welded_vertex) maps
-    // through that table here; everything else (skin, shells, normals) follows.
-    const std::size_t exported = c.skin.vertex_count(), tissue = c.skin_positions().size();
-    if (exported != tissue) {
-        error = "the exported skin has " + std::to_string(exported) + " vertices, the tissue model's " +
-                std::to_string(tissue) + ": no map between them";
+    // The exported skin is split at the atlas's seams; the tissue runs on the
+    // welded skin. Exported vertex v < welded count is welded vertex v, the
+    // seam copies after map through creature::welded_index.
+    const std::size_t exported = c.skin.vertex_count(), posed = c.skin_positions().size();
+    const std::size_t welded = c.welded_skin().vertex_count();
+    if (exported != posed || welded > exported) {
+        error = "the exported skin has " + std::to_string(exported) + " vertices, the posed skin " +
+                std::to_string(posed) + " and the welded skin " + std::to_string(welded) + ": no map between them";
         return false;
     }
     out.resize(exported);
-    std::iota(out.begin(), out.end(), 0u);
+    for (std::size_t v = 0; v < exported; ++v) {
+        out[v] = c.welded_index(v);
+        if (out[v] >= welded || (v < welded && out[v] != v)) {
+            error = "exported skin vertex " + std::to_string(v) + " maps to welded vertex " + std::to_string(out[v]) +
+                    " of " + std::to_string(welded);
+            return false;
+        }
+    }
     return true;
 }
 
@@ -129,13 +132,15 @@ bool add_morph_targets(pelt::scene& sc, const pelt::creature& c, const action_un
     const float peps = o.position_epsilon / unit_scale, neps = o.normal_epsilon;
     std::vector<std::uint32_t> tissue_of;
     if (!exported_skin_vertices(tissue_of, c, error)) return false;
-    const pelt::mesh& rest = tissue_skin(c);
+    // Normals, the mouth interior and everything anchored to the skin (lips,
+    // fins, the mouth's loop) live on the welded skin; welded vertex w is
+    // exported vertex w, so dx[w] is its displacement.
+    const pelt::mesh& rest = c.welded_skin();
     const std::size_t nt = rest.vertex_count();
-    std::vector<std::uint8_t> exported(nt, 0);  // fins index tissue vertices: each needs an exported copy
-    for (std::uint32_t t : tissue_of) exported[t] = 1;
-    for (std::size_t t = 0; t < nt; ++t)
-        if (!exported[t]) {
-            error = "tissue vertex " + std::to_string(t) + " has no exported vertex";
+    for (std::size_t k = 0; k < d.skin.size(); ++k)
+        if (d.skin[k].size() != tissue_of.size()) {
+            error = "AU" + std::to_string(d.aus[k]) + ": " + std::to_string(d.skin[k].size()) +
+                    " displacements for " + std::to_string(tissue_of.size()) + " skin vertices";
             return false;
         }
 
@@ -152,6 +157,10 @@ bool add_morph_targets(pelt::scene& sc, const pelt::creature& c, const action_un
         char name[32];
         std::snprintf(name, sizeof(name), "fur.shell.%02zu", l);
         shell_i.push_back(find_mesh(sc, name));
+        if (shell_i.back() >= 0 && sc.meshes[std::size_t(shell_i.back())].mesh.vertex_count() != tissue_of.size()) {
+            error = std::string(name) + " does not have one vertex per skin vertex";
+            return false;
+        }
     }
     if (sc.meshes[std::size_t(skin_i)].mesh.vertex_count() != tissue_of.size()) {
         error = "the scene's skin is not the creature's skin";
@@ -199,7 +208,7 @@ bool add_morph_targets(pelt::scene& sc, const pelt::creature& c, const action_un
             pelt::morph_target& t = new_target(skin_i, au);
             for (std::size_t e = 0; e < tissue_of.size(); ++e) {
                 const std::uint32_t v = tissue_of[e];
-                t.positions[e] = clipped(dx[v], peps);
+                t.positions[e] = clipped(dx[e], peps);
                 if (!t.normals.empty()) t.normals[e] = clipped(n1[v] - n0[v], neps);
             }
             const std::size_t moved = count_moved(t);
@@ -225,7 +234,7 @@ bool add_morph_targets(pelt::scene& sc, const pelt::creature& c, const action_un
             pelt::morph_target& t = new_target(shell_i[l], au);
             for (std::size_t e = 0; e < tissue_of.size(); ++e) {
                 const std::uint32_t v = tissue_of[e];
-                t.positions[e] = clipped(dx[v], peps);
+                t.positions[e] = clipped(dx[e], peps);
                 if (!t.normals.empty()) t.normals[e] = clipped(n1[v] - n0[v], neps);
             }
             sum.all_deltas += count_moved(t);
@@ -358,7 +367,9 @@ bool linear_combination_errors(std::vector<expression_error>& out, pelt::creatur
         expression_error r;
         r.name = ex[e].name;
         double sum = 0.0;
-        for (std::size_t v = 0; v < tissue.size(); ++v) {
+        // Over the welded skin (one vertex per surface point: seam copies repeat their welded vertex).
+        const std::size_t nw = std::min(tissue.size(), c.welded_skin().vertex_count());
+        for (std::size_t v = 0; v < nw; ++v) {
             if (glm::length(tissue[v]) < eps && glm::length(linear[v]) < eps) continue;
             const double err = double(glm::length(tissue[v] - linear[v]));
             r.max_m = std::max(r.max_m, err);

@@ -4,8 +4,10 @@
 // (creature::supports_action_unit), named AU1, AU2, ... in FACS order: the
 // skin's displacement with that unit alone at full intensity
 // (creature::action_unit_displacement) as POSITION deltas, and the change of
-// the skin's vertex normals as NORMAL deltas. Every part that moves with the
-// skin carries the same targets, in the same order:
+// the skin's vertex normals (computed on the welded skin, so the atlas's
+// seam copies get their welded vertex's delta and no seam shows) as NORMAL
+// deltas. Every part that moves with the skin carries the same targets, in
+// the same order (lips, fins and the mouth's loop index the welded skin):
 //   * lips: each tube vertex moves with the rim vertex it follows (creature::lip_anchor),
 //   * fur shells and fins (fins: POSITION deltas only): a strand point at height h over
 //     skin vertex v sits at x_v + h offset_v + h^2 droop_v and moves with x_v (offset and
@@ -36,19 +38,20 @@ struct morph_options {
     float animation_seconds = 1.0f;  ///< rest -> expression -> rest
 };
 
-/// The skin's displacement for each supported action unit, over the tissue
-/// model's skin vertices (computed once, used for the targets and the
-/// linear-combination error).
+/// The skin's displacement for each supported action unit, per exported skin
+/// vertex (creature::action_unit_displacement: a seam copy of the atlas has
+/// its welded vertex's displacement; computed once, used for the targets and
+/// the linear-combination error).
 struct action_unit_displacements {
     std::vector<int> aus;                      ///< FACS order
-    std::vector<pelt::vector<glm::vec3>> skin; ///< one per action unit, one delta per tissue vertex
+    std::vector<pelt::vector<glm::vec3>> skin; ///< one per action unit, one delta per exported skin vertex
     std::vector<int> unsupported_moving_nothing;  ///< supported by the table but moving no vertex past the epsilon
 };
 
-/// Per exported skin vertex: the tissue model's skin vertex it moves with.
-/// This is the one place that knows how the exported skin relates to the
-/// tissue's skin: vertex for vertex today (the same mesh). A skin split at
-/// UV seams maps each copy to its welded vertex here.
+/// Per exported skin vertex: the welded skin vertex it moves with (the
+/// tissue model's vertex, creature::welded_index; exported vertex v below
+/// the welded count is welded vertex v, the atlas's seam copies follow).
+/// Checks that the creature's tables agree before anything indexes them.
 bool exported_skin_vertices(std::vector<std::uint32_t>& out, const pelt::creature& c, std::string& error);
 
 bool compute_action_unit_displacements(action_unit_displacements& out, pelt::creature& c, const morph_options& o,
@@ -77,8 +80,8 @@ bool add_expression_animations(pelt::scene& sc, const action_unit_displacements&
 
 /// The linear-combination error of one named expression: the sum of the
 /// skin's targets at its intensities against the tissue model settled with
-/// the combination (creature::action_units_displacement), over the skin
-/// vertices either moves by at least the position epsilon.
+/// the combination (creature::action_units_displacement), over the welded
+/// skin vertices either moves by at least the position epsilon.
 struct expression_error {
     std::string name;
     double max_m = 0.0, mean_m = 0.0;  ///< per vertex

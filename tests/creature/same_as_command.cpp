@@ -126,9 +126,12 @@ int check_file(pelt::creature& c, const char* path) {
                                                         c.shells.position(c.skin.positions[v], v, c.shells.layers[l].height)));
     check(fur_order < 1e-4f, fmt("decoded shells are the creature's shells, in order (max %.3f mm)", fur_order * 1e3));
 
-    pelt::mesh deformed = c.skin;
+    // The tissue, the lips' anchors, the fins and the mouth's loop index the
+    // welded skin; welded vertex w is skin vertex w, the seam copies follow.
+    const std::size_t welded = c.welded_skin().vertex_count();
+    pelt::mesh deformed = c.welded_skin();
     std::vector<glm::vec3> want, want_lips, want_fins, want_rim;
-    float skin_err = 0, lips_err = 0, fins_err = 0, shell_err = 0, rim_err = 0, normal_err = 0, eyes_moved = 0;
+    float skin_err = 0, seam_err = 0, lips_err = 0, fins_err = 0, shell_err = 0, rim_err = 0, normal_err = 0, eyes_moved = 0;
     bool lower_row_only = true;
     for (std::size_t k = 0; k < aus.size(); ++k) {
         pelt::vector<glm::vec3> d;
@@ -155,13 +158,19 @@ int check_file(pelt::creature& c, const char* path) {
         rim_err = std::max(rim_err, target_error(rim, want_rim));
         for (const pelt::scene_mesh* e : eyes)
             for (const glm::vec3& v : e->targets[k].positions) eyes_moved = std::max(eyes_moved, glm::length(v));
-        // Normals: the decoded normal plus its delta is the deformed skin's normal.
-        for (std::size_t v = 0; v < d.size(); ++v) deformed.positions[v] = c.skin.positions[v] + d[v];
+        // Normals: the decoded normal plus its delta is the deformed welded
+        // skin's normal, on every seam copy too.
+        for (std::size_t v = 0; v < welded; ++v) deformed.positions[v] = c.welded_skin().positions[v] + d[v];
         (void)pelt::compute_vertex_normals(deformed);
         for (std::size_t v = 0; v < d.size(); ++v) {
             const glm::vec3 n = skin->mesh.normals[v] + skin->targets[k].normals[v];
-            normal_err = std::max(normal_err, std::acos(std::max(-1.0f, std::min(1.0f, glm::dot(glm::normalize(n), deformed.normals[v])))));
+            const glm::vec3 m = deformed.normals[c.welded_index(v)];
+            normal_err = std::max(normal_err, std::acos(std::max(-1.0f, std::min(1.0f, glm::dot(glm::normalize(n), m)))));
         }
+        // A seam copy moves as its welded vertex.
+        for (std::size_t v = welded; v < d.size(); ++v)
+            seam_err = std::max(seam_err, glm::length(skin->targets[k].positions[v] -
+                                                      skin->targets[k].positions[c.welded_index(v)]));
         // Teeth: only the lower row moves (the built-in dog has two rows of 12
         // teeth, 4 mm apart in height, each tooth the same mesh), and only for
         // the jaw's units.
@@ -208,6 +217,9 @@ int check_file(pelt::creature& c, const char* path) {
     }
     const float tol = 1e-6f;
     check(skin_err <= tol, fmt("skin targets = action_unit_displacement (max %.2g m)", skin_err));
+    check(seam_err == 0.0f && welded < c.skin.vertex_count(),
+          fmt("the atlas's %.0f seam copies carry their welded vertex's targets (max %.2g m)",
+              double(c.skin.vertex_count() - welded), seam_err));
     check(shell_err <= tol, fmt("every shell's targets = the skin's (max %.2g m)", shell_err));
     check(lips_err <= tol, fmt("lip targets = the displacement of their anchors on the mouth's rim (max %.2g m)", lips_err));
     check(fins_err <= tol, fmt("fin targets = the displacement of their skin vertices (max %.2g m)", fins_err));
@@ -266,7 +278,7 @@ int check_file(pelt::creature& c, const char* path) {
                     linear[v] += peak[k] * (skin->targets[k].positions[v]);
         double worst = 0.0, sum = 0.0, largest = 0.0;
         std::size_t moving = 0;
-        for (std::size_t v = 0; v < tissue.size(); ++v) {
+        for (std::size_t v = 0; v < std::min(tissue.size(), welded); ++v) {  // seam copies repeat their welded vertex
             if (glm::length(tissue[v]) < position_epsilon && glm::length(linear[v]) < position_epsilon) continue;
             const double err = double(glm::length(tissue[v] - linear[v]));
             worst = std::max(worst, err);
