@@ -75,6 +75,89 @@ TEST(membrane, job_system_gives_the_same_bits) {
     EXPECT_EQ(std::memcmp(a->positions().data(), b->positions().data(), skin.positions.size() * sizeof(glm::vec3)), 0);
 }
 
+// Skipping settled vertices gives the same bits as relaxing every vertex, through
+// a load on a small patch, a change of it, contact, zones, dynamic steps, a reset
+// and the job system, while most of the sheet has nothing to do.
+TEST(membrane, skipping_settled_vertices_gives_the_same_bits) {
+    pelt::mesh skin = tissue_test::skin_sheet(40);
+    pelt::context jobs;
+    jobs.jobs.parallel_for = &tissue_test::reverse_jobs;
+    pelt::membrane_params all;
+    all.skip_settled = false;
+    auto ref = pelt::skin_membrane::build(pelt::view_of(skin), nullptr, true, all);
+    auto a = pelt::skin_membrane::build(pelt::view_of(skin), nullptr, true);
+    auto b = pelt::skin_membrane::build(pelt::view_of(skin), nullptr, true, {}, jobs);
+    ASSERT_TRUE(ref && a && b);
+    ASSERT_FALSE(ref->params().skip_settled);
+    ASSERT_TRUE(a->params().skip_settled);
+    pelt::skin_membrane* ms[3] = {&*ref, &*a, &*b};
+    const std::size_t n = skin.positions.size();
+    std::vector<float> w(n, 0.0f);
+    for (std::size_t i = 0; i < n; ++i)
+        w[i] = glm::length(skin.uvs[i] - glm::vec2(0.3f, 0.4f)) < 0.12f ? 1.0f : 0.0f;
+    for (pelt::skin_membrane* m : ms) ASSERT_TRUE(m->set_attachment_weights(w.data(), n).ok());
+    auto load = [&](float s) {
+        for (pelt::skin_membrane* m : ms)
+            for (std::size_t i = 0; i < n; ++i)
+                m->set_muscle_displacement(i, w[i] > 0.0f ? glm::vec3(0.003f * s, 0.001f, 0.002f * s * skin.uvs[i].y)
+                                                          : glm::vec3(0.0f));
+    };
+    int checks = 0;
+    auto same = [&](const char* what) {
+        ++checks;
+        for (int k = 1; k < 3; ++k)
+            ASSERT_EQ(std::memcmp(ms[k]->positions().data(), ref->positions().data(), n * sizeof(glm::vec3)), 0)
+                << what << (k == 1 ? " (sequential)" : " (job system)");
+    };
+    std::size_t moved = 0;
+    load(1.0f);
+    for (int f = 0; f < 8; ++f)
+        for (pelt::skin_membrane* m : ms) ASSERT_TRUE(m->step(0.0f).ok());
+    same("quasi-static steps");
+    for (std::size_t i = 0; i < n; ++i) moved += ref->positions()[i] != skin.positions[i];
+    EXPECT_GT(moved, 0u);
+    load(0.5f);
+    for (int f = 0; f < 4; ++f)
+        for (pelt::skin_membrane* m : ms) ASSERT_TRUE(m->step(0.0f).ok());
+    same("after the load changed");
+    // Contact: a sphere pushing into the loaded patch.
+    std::vector<std::uint32_t> near;
+    for (std::uint32_t i = 0; i < n; ++i)
+        if (w[i] > 0.0f) near.push_back(i);
+    const glm::vec3 centre = skin.positions[near[near.size() / 2]] + glm::vec3(0.0f, 0.0f, -0.004f);
+    for (pelt::skin_membrane* m : ms) {
+        m->keep_outside_sphere(centre, 0.006f, near.data(), near.size());
+        ASSERT_TRUE(m->step(0.0f).ok());
+    }
+    same("contact");
+    // A zone: only the left half solves; then the whole sheet again.
+    std::vector<std::uint8_t> mask(n);
+    for (std::size_t i = 0; i < n; ++i) mask[i] = skin.uvs[i].x < 0.5f;
+    for (pelt::skin_membrane* m : ms) {
+        m->solve_only(mask.data());
+        ASSERT_TRUE(m->step(0.0f).ok());
+        ASSERT_TRUE(m->step(1.0f / 60.0f).ok());
+        m->solve_only(nullptr);
+    }
+    same("zones");
+    for (int f = 0; f < 6; ++f)
+        for (pelt::skin_membrane* m : ms) ASSERT_TRUE(m->step(f % 3 ? 1.0f / 60.0f : 0.0f).ok());
+    same("dynamic and quasi-static steps");
+    for (pelt::skin_membrane* m : ms) {
+        m->clear_muscle_displacements();
+        ASSERT_TRUE(m->step(0.0f).ok());
+    }
+    same("released");
+    for (pelt::skin_membrane* m : ms) {
+        m->reset();
+        m->put_at_rest(near[0]);
+    }
+    load(1.0f);
+    for (pelt::skin_membrane* m : ms) ASSERT_TRUE(m->step(0.0f).ok());
+    same("after a reset");
+    EXPECT_EQ(checks, 7);
+}
+
 TEST(membrane, bad_input_is_reported) {
     pelt::mesh empty;
     auto e = pelt::skin_membrane::build(pelt::view_of(empty), nullptr, true);

@@ -38,13 +38,24 @@
 // system; the number of sweeps per step is fixed, so a step is deterministic
 // and costs the same every frame. dt = 0 gives a quasi-static solve.
 //
+// Settled vertices are skipped, exactly: a vertex's move is a function of
+// its position, its spring neighbours' positions, its anchor target and (dt >
+// 0) its inertia target, so when none of them changed since its last move and
+// that move left it where it was, bit for bit, relaxing it again cannot move
+// it. The sweep skips such vertices (one stamp per vertex: when it last
+// changed, when it was last relaxed); the positions are the same bits as
+// with every vertex relaxed (membrane_params::skip_settled off), at a
+// fraction of the cost when a load moves part of the skin (the built-in
+// creature's action units move 2-25% of it per sweep).
+//
 // Influence zones: solve_only(mask) restricts the sweeps to the masked
 // vertices (the rest keep their positions, like fixed vertices, with no
 // velocity), in the same color order, so the zone's result is the full
 // solve's with the skin beyond the zone held where it is.
 //
 // Complexity: build O(T log T) (edge sort) and O(V * degree) coloring;
-// a sweep is O(springs) (of the solved vertices). Allocates at build only;
+// a sweep is O(springs) of the solved vertices that are not settled, plus a
+// stamp read per spring of the settled ones. Allocates at build only;
 // step() and solve_only() allocate nothing.
 #ifndef PELT_TISSUE_MEMBRANE_HPP
 #define PELT_TISSUE_MEMBRANE_HPP
@@ -61,6 +72,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <initializer_list>
 #include <limits>
 
@@ -79,6 +91,7 @@ struct membrane_params {
     float damping = 0.1f;                ///< fraction of velocity lost per step, in [0, 1]
     float meters_per_unit = 1.0f;        ///< size of one model unit (the anatomy's unit_scale)
     std::uint32_t iterations = 12;       ///< Gauss-Seidel sweeps per step, 1..1000
+    bool skip_settled = true;            ///< skip vertices a relaxation cannot move (same bits either way)
 };
 
 inline status check_membrane_params(const membrane_params& p) noexcept {
@@ -138,6 +151,9 @@ struct membrane_edge_key {
     }
 };
 inline float membrane_length(const glm::vec3& d) noexcept { return std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z); }
+inline bool membrane_same_bits(const glm::vec3& a, const glm::vec3& b) noexcept {
+    return std::memcmp(&a, &b, sizeof(glm::vec3)) == 0;
+}
 }  // namespace detail
 
 class skin_membrane {
@@ -151,7 +167,8 @@ public:
           fixed_(ctx.allocator_for<std::uint8_t>()), spring_start_(ctx.allocator_for<std::uint32_t>()),
           springs_(ctx.allocator_for<detail::membrane_spring>()), order_(ctx.allocator_for<std::uint32_t>()),
           color_start_(ctx.allocator_for<std::uint32_t>()), zone_order_(ctx.allocator_for<std::uint32_t>()),
-          zone_color_start_(ctx.allocator_for<std::uint32_t>()) {}
+          zone_color_start_(ctx.allocator_for<std::uint32_t>()), changed_(ctx.allocator_for<std::uint64_t>()),
+          relaxed_(ctx.allocator_for<std::uint64_t>()) {}
 
     /// The membrane of a rest skin mesh. `fixed` (optional, one byte per
     /// vertex, non-zero: fixed) marks bone-attached vertices; with
@@ -177,16 +194,24 @@ public:
             k_normal_[i] = static_cast<float>(double(params_.normal_support) * a * double(weights[i]));
             attach_fraction_[i] = kc + km > 0.0 ? static_cast<float>(km / (kc + km)) : 0.0f;
         }
+        all_changed_ = ++clock_;
         return status::success();
     }
 
     /// Where the muscles pull vertex i (displacement from rest; unchecked).
     /// The anchor target is rest + attachment share * displacement.
     void set_muscle_displacement(std::size_t i, const glm::vec3& d) noexcept {
-        target_[i] = rest_[i] + attach_fraction_[i] * d;
+        const glm::vec3 t = rest_[i] + attach_fraction_[i] * d;
+        if (!detail::membrane_same_bits(t, target_[i])) {
+            target_[i] = t;
+            changed_[i] = ++clock_;
+        }
     }
     /// Every anchor back at rest.
-    void clear_muscle_displacements() noexcept { std::copy(rest_.begin(), rest_.end(), target_.begin()); }
+    void clear_muscle_displacements() noexcept {
+        std::copy(rest_.begin(), rest_.end(), target_.begin());
+        all_changed_ = ++clock_;
+    }
 
     /// One frame: an implicit Euler step of dt seconds (0: quasi-static),
     /// params().iterations sweeps. Allocation-free.
@@ -202,9 +227,12 @@ public:
 
     /// The pieces of step(), for callers that watch each sweep (tests, tools).
     void begin_step(float dt) noexcept {
+        const bool inertia_before = inertia_scale_ > 0.0f;
         dt_ = dt;
         const double m2 = double(params_.meters_per_unit) * double(params_.meters_per_unit);
         inertia_scale_ = dt > 0.0f ? static_cast<float>(double(params_.density) * m2 / (double(dt) * double(dt))) : 0.0f;
+        // A dynamic step moves every inertia target (x_start + dt v); a quasi-static one has none.
+        if (inertia_before || inertia_scale_ > 0.0f) all_changed_ = ++clock_;
         if (zoned_) {
             for (std::size_t k = 0; k < zone_size_; ++k) x_start_[zone_order_[k]] = x_[zone_order_[k]];
         } else {
@@ -217,9 +245,18 @@ public:
         for (std::size_t c = 0; c + 1 < start.size(); ++c) {
             const std::uint32_t* list = order.data() + start[c];
             const std::size_t n = start[c + 1] - start[c];
-            parallel_for(ctx_, n, 1024, [this, list](std::size_t b, std::size_t e) {
-                for (std::size_t k = b; k < e; ++k) relax(list[k]);
-            });
+            // One stamp per color: neighbours never share a color, so a vertex
+            // reads only stamps no other vertex of this color writes.
+            const std::uint64_t pass = ++clock_;
+            if (params_.skip_settled) {
+                parallel_for(ctx_, n, 1024, [this, list, pass](std::size_t b, std::size_t e) {
+                    for (std::size_t k = b; k < e; ++k) relax_unless_settled(list[k], pass);
+                });
+            } else {
+                parallel_for(ctx_, n, 1024, [this, list](std::size_t b, std::size_t e) {
+                    for (std::size_t k = b; k < e; ++k) relax(list[k]);
+                });
+            }
         }
     }
     void end_step() noexcept {
@@ -247,6 +284,7 @@ public:
         }
         if (color_start_.empty()) return;
         zoned_ = true;
+        const std::uint64_t now = ++clock_;
         std::uint32_t k = 0;
         for (std::size_t c = 0; c + 1 < color_start_.size(); ++c) {
             zone_color_start_[c] = k;
@@ -257,6 +295,7 @@ public:
                 } else {
                     vel_[i] = glm::vec3(0.0f);
                     x_start_[i] = x_[i];
+                    if (inertia_scale_ > 0.0f) changed_[i] = now;  // its inertia target moved
                 }
             }
         }
@@ -270,6 +309,7 @@ public:
     void put_at_rest(std::size_t i) noexcept {
         x_[i] = x_start_[i] = target_[i] = rest_[i];
         vel_[i] = glm::vec3(0.0f);
+        changed_[i] = ++clock_;
     }
     /// The springs of vertex i (edges and bending): other endpoints and rest lengths.
     std::uint32_t neighbour_count(std::size_t i) const noexcept { return spring_start_[i + 1] - spring_start_[i]; }
@@ -308,12 +348,16 @@ public:
     /// Contact with a rigid sphere (an eyeball): the listed vertices that are
     /// inside it after a step are put back on its surface (radius r around c).
     void keep_outside_sphere(const glm::vec3& c, float r, const std::uint32_t* vertices, std::size_t count) noexcept {
+        const std::uint64_t now = ++clock_;
         for (std::size_t k = 0; k < count; ++k) {
             const std::uint32_t i = vertices[k];
             if (i >= x_.size() || fixed_[i]) continue;
             const glm::vec3 d = x_[i] - c;
             const float l = detail::membrane_length(d);
-            if (l < r && l > 0.0f) x_[i] = c + d * (r / l);
+            if (l < r && l > 0.0f) {
+                x_[i] = c + d * (r / l);
+                changed_[i] = now;
+            }
         }
     }
 
@@ -323,6 +367,7 @@ public:
         std::copy(rest_.begin(), rest_.end(), x_start_.begin());
         std::copy(rest_.begin(), rest_.end(), target_.begin());
         std::fill(vel_.begin(), vel_.end(), glm::vec3(0.0f));
+        all_changed_ = ++clock_;
     }
 
     const vector<glm::vec3>& positions() const noexcept { return x_; }
@@ -380,6 +425,20 @@ private:
         if (k_sum > 0.0f) x_[i] = xi + (acc - n * (kn / (k_sum + kn) * glm::dot(n, acc))) / k_sum;
     }
 
+    // relax(i) unless nothing it reads changed since its last relaxation and
+    // that one left x_i as it was (then it would give the same bits again).
+    void relax_unless_settled(std::uint32_t i, std::uint64_t pass) noexcept {
+        const std::uint64_t last = relaxed_[i];
+        bool stale = all_changed_ > last || changed_[i] >= last;  // equal: its own last relaxation moved it
+        for (std::uint32_t s = spring_start_[i]; !stale && s < spring_start_[i + 1]; ++s)
+            stale = changed_[springs_[s].other] > last;
+        if (!stale) return;
+        relaxed_[i] = pass;
+        const glm::vec3 before = x_[i];
+        relax(i);
+        if (!detail::membrane_same_bits(x_[i], before)) changed_[i] = pass;
+    }
+
     context ctx_;
     membrane_params params_;
     membrane_report report_;
@@ -395,6 +454,10 @@ private:
     bool zoned_ = false;
     std::size_t zone_size_ = 0;
     vector<std::uint32_t> zone_order_, zone_color_start_;  // order_ / color_start_ restricted to the zone
+    // Settled-vertex stamps (a clock that only grows: one tick per color pass and per outside change).
+    vector<std::uint64_t> changed_;  // per vertex: when x_i or its anchor target last changed
+    vector<std::uint64_t> relaxed_;  // per vertex: the color pass of its last relaxation
+    std::uint64_t clock_ = 1, all_changed_ = 1;  // all_changed_: when every vertex's inputs last changed
 };
 
 inline result<skin_membrane> skin_membrane::build(const mesh_view& rest, const std::uint8_t* fixed, bool fix_boundary,
@@ -547,6 +610,8 @@ inline result<skin_membrane> skin_membrane::build(const mesh_view& rest, const s
     m.x_start_.assign(m.rest_.begin(), m.rest_.end());
     m.target_.assign(m.rest_.begin(), m.rest_.end());
     m.vel_.assign(n, glm::vec3(0.0f));
+    m.changed_.assign(n, 0u);
+    m.relaxed_.assign(n, 0u);
     m.k_anchor_.assign(n, 0.0f);
     m.normal_.assign(n, glm::vec3(0.0f));
     m.k_normal_.assign(n, 0.0f);
