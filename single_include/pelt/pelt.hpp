@@ -20858,13 +20858,24 @@ PELT_NAMESPACE_END
 // system; the number of sweeps per step is fixed, so a step is deterministic
 // and costs the same every frame. dt = 0 gives a quasi-static solve.
 //
+// Settled vertices are skipped, exactly: a vertex's move is a function of
+// its position, its spring neighbours' positions, its anchor target and (dt >
+// 0) its inertia target, so when none of them changed since its last move and
+// that move left it where it was, bit for bit, relaxing it again cannot move
+// it. The sweep skips such vertices (one stamp per vertex: when it last
+// changed, when it was last relaxed); the positions are the same bits as
+// with every vertex relaxed (membrane_params::skip_settled off), at a
+// fraction of the cost when a load moves part of the skin (the built-in
+// creature's action units move 2-25% of it per sweep).
+//
 // Influence zones: solve_only(mask) restricts the sweeps to the masked
 // vertices (the rest keep their positions, like fixed vertices, with no
 // velocity), in the same color order, so the zone's result is the full
 // solve's with the skin beyond the zone held where it is.
 //
 // Complexity: build O(T log T) (edge sort) and O(V * degree) coloring;
-// a sweep is O(springs) (of the solved vertices). Allocates at build only;
+// a sweep is O(springs) of the solved vertices that are not settled, plus a
+// stamp read per spring of the settled ones. Allocates at build only;
 // step() and solve_only() allocate nothing.
 #ifndef PELT_TISSUE_MEMBRANE_HPP
 #define PELT_TISSUE_MEMBRANE_HPP
@@ -20877,6 +20888,7 @@ PELT_NAMESPACE_END
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <initializer_list>
 #include <limits>
 
@@ -20895,6 +20907,7 @@ struct membrane_params {
     float damping = 0.1f;                ///< fraction of velocity lost per step, in [0, 1]
     float meters_per_unit = 1.0f;        ///< size of one model unit (the anatomy's unit_scale)
     std::uint32_t iterations = 12;       ///< Gauss-Seidel sweeps per step, 1..1000
+    bool skip_settled = true;            ///< skip vertices a relaxation cannot move (same bits either way)
 };
 
 inline status check_membrane_params(const membrane_params& p) noexcept {
@@ -20954,6 +20967,9 @@ struct membrane_edge_key {
     }
 };
 inline float membrane_length(const glm::vec3& d) noexcept { return std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z); }
+inline bool membrane_same_bits(const glm::vec3& a, const glm::vec3& b) noexcept {
+    return std::memcmp(&a, &b, sizeof(glm::vec3)) == 0;
+}
 }  // namespace detail
 
 class skin_membrane {
@@ -20967,7 +20983,8 @@ public:
           fixed_(ctx.allocator_for<std::uint8_t>()), spring_start_(ctx.allocator_for<std::uint32_t>()),
           springs_(ctx.allocator_for<detail::membrane_spring>()), order_(ctx.allocator_for<std::uint32_t>()),
           color_start_(ctx.allocator_for<std::uint32_t>()), zone_order_(ctx.allocator_for<std::uint32_t>()),
-          zone_color_start_(ctx.allocator_for<std::uint32_t>()) {}
+          zone_color_start_(ctx.allocator_for<std::uint32_t>()), changed_(ctx.allocator_for<std::uint64_t>()),
+          relaxed_(ctx.allocator_for<std::uint64_t>()) {}
 
     /// The membrane of a rest skin mesh. `fixed` (optional, one byte per
     /// vertex, non-zero: fixed) marks bone-attached vertices; with
@@ -20993,16 +21010,24 @@ public:
             k_normal_[i] = static_cast<float>(double(params_.normal_support) * a * double(weights[i]));
             attach_fraction_[i] = kc + km > 0.0 ? static_cast<float>(km / (kc + km)) : 0.0f;
         }
+        all_changed_ = ++clock_;
         return status::success();
     }
 
     /// Where the muscles pull vertex i (displacement from rest; unchecked).
     /// The anchor target is rest + attachment share * displacement.
     void set_muscle_displacement(std::size_t i, const glm::vec3& d) noexcept {
-        target_[i] = rest_[i] + attach_fraction_[i] * d;
+        const glm::vec3 t = rest_[i] + attach_fraction_[i] * d;
+        if (!detail::membrane_same_bits(t, target_[i])) {
+            target_[i] = t;
+            changed_[i] = ++clock_;
+        }
     }
     /// Every anchor back at rest.
-    void clear_muscle_displacements() noexcept { std::copy(rest_.begin(), rest_.end(), target_.begin()); }
+    void clear_muscle_displacements() noexcept {
+        std::copy(rest_.begin(), rest_.end(), target_.begin());
+        all_changed_ = ++clock_;
+    }
 
     /// One frame: an implicit Euler step of dt seconds (0: quasi-static),
     /// params().iterations sweeps. Allocation-free.
@@ -21018,9 +21043,12 @@ public:
 
     /// The pieces of step(), for callers that watch each sweep (tests, tools).
     void begin_step(float dt) noexcept {
+        const bool inertia_before = inertia_scale_ > 0.0f;
         dt_ = dt;
         const double m2 = double(params_.meters_per_unit) * double(params_.meters_per_unit);
         inertia_scale_ = dt > 0.0f ? static_cast<float>(double(params_.density) * m2 / (double(dt) * double(dt))) : 0.0f;
+        // A dynamic step moves every inertia target (x_start + dt v); a quasi-static one has none.
+        if (inertia_before || inertia_scale_ > 0.0f) all_changed_ = ++clock_;
         if (zoned_) {
             for (std::size_t k = 0; k < zone_size_; ++k) x_start_[zone_order_[k]] = x_[zone_order_[k]];
         } else {
@@ -21033,9 +21061,18 @@ public:
         for (std::size_t c = 0; c + 1 < start.size(); ++c) {
             const std::uint32_t* list = order.data() + start[c];
             const std::size_t n = start[c + 1] - start[c];
-            parallel_for(ctx_, n, 1024, [this, list](std::size_t b, std::size_t e) {
-                for (std::size_t k = b; k < e; ++k) relax(list[k]);
-            });
+            // One stamp per color: neighbours never share a color, so a vertex
+            // reads only stamps no other vertex of this color writes.
+            const std::uint64_t pass = ++clock_;
+            if (params_.skip_settled) {
+                parallel_for(ctx_, n, 1024, [this, list, pass](std::size_t b, std::size_t e) {
+                    for (std::size_t k = b; k < e; ++k) relax_unless_settled(list[k], pass);
+                });
+            } else {
+                parallel_for(ctx_, n, 1024, [this, list](std::size_t b, std::size_t e) {
+                    for (std::size_t k = b; k < e; ++k) relax(list[k]);
+                });
+            }
         }
     }
     void end_step() noexcept {
@@ -21063,6 +21100,7 @@ public:
         }
         if (color_start_.empty()) return;
         zoned_ = true;
+        const std::uint64_t now = ++clock_;
         std::uint32_t k = 0;
         for (std::size_t c = 0; c + 1 < color_start_.size(); ++c) {
             zone_color_start_[c] = k;
@@ -21073,6 +21111,7 @@ public:
                 } else {
                     vel_[i] = glm::vec3(0.0f);
                     x_start_[i] = x_[i];
+                    if (inertia_scale_ > 0.0f) changed_[i] = now;  // its inertia target moved
                 }
             }
         }
@@ -21086,6 +21125,7 @@ public:
     void put_at_rest(std::size_t i) noexcept {
         x_[i] = x_start_[i] = target_[i] = rest_[i];
         vel_[i] = glm::vec3(0.0f);
+        changed_[i] = ++clock_;
     }
     /// The springs of vertex i (edges and bending): other endpoints and rest lengths.
     std::uint32_t neighbour_count(std::size_t i) const noexcept { return spring_start_[i + 1] - spring_start_[i]; }
@@ -21124,12 +21164,16 @@ public:
     /// Contact with a rigid sphere (an eyeball): the listed vertices that are
     /// inside it after a step are put back on its surface (radius r around c).
     void keep_outside_sphere(const glm::vec3& c, float r, const std::uint32_t* vertices, std::size_t count) noexcept {
+        const std::uint64_t now = ++clock_;
         for (std::size_t k = 0; k < count; ++k) {
             const std::uint32_t i = vertices[k];
             if (i >= x_.size() || fixed_[i]) continue;
             const glm::vec3 d = x_[i] - c;
             const float l = detail::membrane_length(d);
-            if (l < r && l > 0.0f) x_[i] = c + d * (r / l);
+            if (l < r && l > 0.0f) {
+                x_[i] = c + d * (r / l);
+                changed_[i] = now;
+            }
         }
     }
 
@@ -21139,6 +21183,7 @@ public:
         std::copy(rest_.begin(), rest_.end(), x_start_.begin());
         std::copy(rest_.begin(), rest_.end(), target_.begin());
         std::fill(vel_.begin(), vel_.end(), glm::vec3(0.0f));
+        all_changed_ = ++clock_;
     }
 
     const vector<glm::vec3>& positions() const noexcept { return x_; }
@@ -21196,6 +21241,20 @@ private:
         if (k_sum > 0.0f) x_[i] = xi + (acc - n * (kn / (k_sum + kn) * glm::dot(n, acc))) / k_sum;
     }
 
+    // relax(i) unless nothing it reads changed since its last relaxation and
+    // that one left x_i as it was (then it would give the same bits again).
+    void relax_unless_settled(std::uint32_t i, std::uint64_t pass) noexcept {
+        const std::uint64_t last = relaxed_[i];
+        bool stale = all_changed_ > last || changed_[i] >= last;  // equal: its own last relaxation moved it
+        for (std::uint32_t s = spring_start_[i]; !stale && s < spring_start_[i + 1]; ++s)
+            stale = changed_[springs_[s].other] > last;
+        if (!stale) return;
+        relaxed_[i] = pass;
+        const glm::vec3 before = x_[i];
+        relax(i);
+        if (!detail::membrane_same_bits(x_[i], before)) changed_[i] = pass;
+    }
+
     context ctx_;
     membrane_params params_;
     membrane_report report_;
@@ -21211,6 +21270,10 @@ private:
     bool zoned_ = false;
     std::size_t zone_size_ = 0;
     vector<std::uint32_t> zone_order_, zone_color_start_;  // order_ / color_start_ restricted to the zone
+    // Settled-vertex stamps (a clock that only grows: one tick per color pass and per outside change).
+    vector<std::uint64_t> changed_;  // per vertex: when x_i or its anchor target last changed
+    vector<std::uint64_t> relaxed_;  // per vertex: the color pass of its last relaxation
+    std::uint64_t clock_ = 1, all_changed_ = 1;  // all_changed_: when every vertex's inputs last changed
 };
 
 inline result<skin_membrane> skin_membrane::build(const mesh_view& rest, const std::uint8_t* fixed, bool fix_boundary,
@@ -21363,6 +21426,8 @@ inline result<skin_membrane> skin_membrane::build(const mesh_view& rest, const s
     m.x_start_.assign(m.rest_.begin(), m.rest_.end());
     m.target_.assign(m.rest_.begin(), m.rest_.end());
     m.vel_.assign(n, glm::vec3(0.0f));
+    m.changed_.assign(n, 0u);
+    m.relaxed_.assign(n, 0u);
     m.k_anchor_.assign(n, 0.0f);
     m.normal_.assign(n, glm::vec3(0.0f));
     m.k_normal_.assign(n, 0.0f);
@@ -22678,6 +22743,27 @@ struct creature_report {
 inline status grow_creature_tissue(creature& c, const anatomy& a, const creature_options& o,
                                    const context& ctx = default_context());
 
+/// The jaw's hinge (set by the tissue stage): the jaw pseudo-muscle turns the
+/// skin below the mouth's line by up to `angle` x its activation about `axis`
+/// through `pivot`; the lower teeth and the tongue turn with it rigidly.
+struct jaw_hinge {
+    glm::vec3 pivot{0.0f};
+    glm::vec3 axis{1.0f, 0.0f, 0.0f};  ///< unit; +angle drops the jaw
+    glm::vec3 down{0.0f, -1.0f, 0.0f}; ///< unit, across the mouth's line toward the lower jaw
+    float angle = 0.0f;                ///< radians at activation 1 (0: no jaw)
+    std::uint32_t actuator = 0;        ///< the jaw's index among the tissue's actuators
+
+    /// Whether p lies on the lower jaw's side of the mouth's line.
+    bool below(const glm::vec3& p) const noexcept { return glm::dot(p - pivot, down) > 0.0f; }
+    /// Where a point rigid with the lower jaw moves when it turns by `a` radians.
+    glm::vec3 displacement(const glm::vec3& p, float a) const noexcept {
+        const glm::dvec3 r = glm::dvec3(p - pivot), k = glm::dvec3(axis);
+        const double c = std::cos(double(a)), sn = std::sin(double(a));
+        const glm::dvec3 rr = r * c + glm::cross(k, r) * sn + k * (glm::dot(k, r) * (1.0 - c));
+        return glm::vec3(rr - r);
+    }
+};
+
 /// Everything grow_creature makes. The skin carries positions, normals,
 /// UVs and one region label per vertex (region_names index them). With the
 /// UV atlas `skin` is the seam-split skin (the one to export and texture)
@@ -22702,6 +22788,7 @@ struct creature {
     bool has_atlas = false;
     mesh welded;                          ///< the skin before the atlas split it (empty without an atlas)
     vector<std::uint32_t> welded_vertex;  ///< per skin vertex: its welded vertex (empty without an atlas)
+    vector<std::uint32_t> mouth_loop;     ///< the mouth opening's welded skin vertices in order (the cavity's rim)
     face_furrow_layout furrows;
     wrinkle_runtime wrinkles;  ///< set action units and age, update(), read color()
     bool has_tissue = false;
@@ -22711,12 +22798,14 @@ struct creature {
     sphere eyes[2] = {};               ///< the eyeballs the lids slide over (radius 0: none)
     vector<std::uint32_t> eye_vertices[2];  ///< welded skin vertices that may touch them
     std::uint32_t settle_steps = 40;
+    jaw_hinge jaw;                     ///< the jaw's hinge (jaw.angle 0: none)
     creature_report report;
 
     explicit creature(const context& ctx = default_context())
         : skin(ctx), region_names(ctx.allocator_for<name_string>()), lips(ctx), shells(ctx), fur(ctx), fins(ctx),
           fin_texture(ctx), eye_l(ctx), eye_r(ctx), eye_texture(ctx), mouth_cavity(ctx), teeth(ctx), tongue(ctx),
-          welded(ctx), welded_vertex(ctx.allocator_for<std::uint32_t>()), furrows(ctx), wrinkles(ctx), tissue(ctx),
+          welded(ctx), welded_vertex(ctx.allocator_for<std::uint32_t>()),
+          mouth_loop(ctx.allocator_for<std::uint32_t>()), furrows(ctx), wrinkles(ctx), tissue(ctx),
           lip_anchor(ctx.allocator_for<std::uint32_t>()), lip_positions(ctx.allocator_for<glm::vec3>()),
           eye_vertices{vector<std::uint32_t>(ctx.allocator_for<std::uint32_t>()),
                        vector<std::uint32_t>(ctx.allocator_for<std::uint32_t>())},
@@ -22810,6 +22899,28 @@ struct creature {
         return status::success();
     }
 
+    /// Whether action unit `au` moves the face: the tissue model's table ties
+    /// it to a muscle or pseudo-muscle with a positive weight.
+    bool supports_action_unit(int au) const noexcept {
+        if (!has_tissue) return false;
+        for (const au_muscle& r : tissue.action_units().rows())
+            if (r.au == au && r.weight > 0.0f) return true;
+        return false;
+    }
+
+    /// The jaw's rotation (radians about jaw.axis) with the action units
+    /// `aus` at `intensities` (the tissue's activation of the jaw, times
+    /// jaw.angle); 0 without a jaw.
+    float jaw_angle(const int* aus, const float* intensities, std::size_t count) const noexcept {
+        if (!has_tissue || jaw.angle == 0.0f) return 0.0f;
+        float a = 0.0f;
+        for (const au_muscle& r : tissue.action_units().rows())
+            if (r.muscle == jaw.actuator)
+                for (std::size_t k = 0; k < count; ++k)
+                    if (aus[k] == r.au) a += r.weight * intensities[k];
+        return jaw.angle * (a < 0.0f ? 0.0f : (a > 1.0f ? 1.0f : a));
+    }
+
     /// For morph targets: the tissue model's skin displacement (deformed
     /// minus rest) for action unit `au` alone at full intensity, after
     /// settle_steps quasi-static steps from rest, one per `skin` vertex (as
@@ -22823,8 +22934,26 @@ struct creature {
     /// The creature's own action units are kept; its tissue is left at rest
     /// (call update() to move it again). Unknown action units are an error.
     status action_unit_displacement(vector<glm::vec3>& out, int au) {
-        if (!action_unit_name(au))
-            return status::error(errc::invalid_argument, "unknown action unit AU%d: see pelt::facs_action_units()", au);
+        const float one = 1.0f;
+        return action_units_displacement(out, &au, &one, 1);
+    }
+
+    /// The same for a combination: action units `aus` at `intensities`
+    /// (count of each) together, settled from rest. A sum of single-unit
+    /// displacements (what morph targets play) approximates it; the
+    /// difference is the tissue's non-linearity.
+    status action_units_displacement(vector<glm::vec3>& out, const int* aus, const float* intensities,
+                                     std::size_t count) {
+        if (count > 0 && (!aus || !intensities))
+            return status::error(errc::invalid_argument, "%zu action units announced, list is null", count);
+        for (std::size_t k = 0; k < count; ++k) {
+            if (!action_unit_name(aus[k]))
+                return status::error(errc::invalid_argument, "unknown action unit AU%d: see pelt::facs_action_units()",
+                                     aus[k]);
+            if (!(intensities[k] >= 0.0f && intensities[k] <= 1.0f))
+                return status::error(errc::invalid_argument, "AU%d intensity %g must be in [0, 1]", aus[k],
+                                     double(intensities[k]));
+        }
         if (!has_tissue) return status::error(errc::unsupported, "the creature has no tissue model (no patch muscles)");
         const std::size_t n = tissue.actuator_count();
         vector<float> saved = vector<float>(n, 0.0f, lip_anchor.get_allocator());
@@ -22835,7 +22964,7 @@ struct creature {
         for (std::size_t k = 0; k < known; ++k) saved_aus.push_back(tissue.action_units().intensity(info[k].number));
         for (std::size_t m = 0; m < n; ++m) (void)tissue.set_activation(m, 0.0f);
         for (std::size_t k = 0; k < known; ++k) (void)tissue.set_action_unit(info[k].number, 0.0f);
-        (void)tissue.set_action_unit(au, 1.0f);
+        for (std::size_t k = 0; k < count; ++k) (void)tissue.set_action_unit(aus[k], intensities[k]);
         tissue.reset();
         status s = status::success();
         for (std::uint32_t k = 0; k < settle_steps && s.ok(); ++k) {
@@ -22848,9 +22977,9 @@ struct creature {
         const vector<glm::vec3>& x = tissue.membrane().positions();
         const vector<glm::vec3>& r = tissue.membrane().rest_positions();
         if (s.ok()) {
-            const std::size_t count = has_atlas ? welded_vertex.size() : x.size();
-            out.resize(count);
-            for (std::size_t i = 0; i < count; ++i) {
+            const std::size_t nv = has_atlas ? welded_vertex.size() : x.size();
+            out.resize(nv);
+            for (std::size_t i = 0; i < nv; ++i) {
                 const std::uint32_t w = welded_index(i);
                 out[i] = x[w] - r[w];
             }
@@ -23136,6 +23265,7 @@ inline status grow_creature_face(creature& c, const anatomy& a, const creature_o
                                  const context& ctx = default_context()) {
     auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::face, e); };
     c.has_eyes = c.has_mouth = false;
+    c.mouth_loop.clear();
     c.report.eyes_found = false;
     const mesh& skin = c.welded_skin();
     const bool labelled = skin.regions.size() == skin.vertex_count();
@@ -23189,6 +23319,7 @@ inline status grow_creature_face(creature& c, const anatomy& a, const creature_o
     auto tongue = anatomy_parts_mesh(a, "tongue", ctx);
     if (!tongue) return fail(tongue.error());
     c.mouth_cavity = std::move(*cav);
+    c.mouth_loop.assign(loops.loop(best), loops.loop(best) + loops.loop_size(best));
     c.teeth = std::move(*teeth);
     c.tongue = std::move(*tongue);
     c.has_mouth = true;
@@ -23489,8 +23620,9 @@ inline status creature_eyelids(vector<creature_pseudo>& out, const creature& c, 
 
 // The jaw: skin below the mouth's line and in front of the joint turns
 // about the joint axis (the mirror plane's normal through the joint).
-inline status creature_jaw(vector<creature_pseudo>& out, const creature& c, const anatomy& a, float angle,
-                           const context& ctx) {
+inline status creature_jaw(vector<creature_pseudo>& out, jaw_hinge& hinge, const creature& c, const anatomy& a,
+                           float angle, const context& ctx) {
+    hinge = jaw_hinge{};
     const mesh& skin = c.welded_skin();  // the tissue runs on the welded skin
     vector<std::uint32_t> loop = ctx.make_vector<std::uint32_t>();
     PELT_TRY(creature_region_loop(loop, c, "mouth", ctx));
@@ -23528,7 +23660,13 @@ inline status creature_jaw(vector<creature_pseudo>& out, const creature& c, cons
     p.desc.pivot = glm::vec3(pivot);
     p.desc.axis = glm::vec3(glm::cross(fwd, down));  // +angle turns fwd toward down: the jaw drops
     p.desc.angle = angle;
-    if (!p.vertices.empty()) out.push_back(std::move(p));
+    if (!p.vertices.empty()) {
+        hinge.pivot = p.desc.pivot;
+        hinge.axis = glm::normalize(p.desc.axis);
+        hinge.down = glm::vec3(down);
+        hinge.angle = angle;
+        out.push_back(std::move(p));
+    }
     return status::success();
 }
 
@@ -23571,6 +23709,7 @@ inline status creature_nose_wings(vector<creature_pseudo>& out, const creature& 
 inline status grow_creature_tissue(creature& c, const anatomy& a, const creature_options& o, const context& ctx) {
     const mesh& skin = c.welded_skin();  // the tissue runs on the welded skin
     c.has_tissue = false;
+    c.jaw = jaw_hinge{};
     c.settle_steps = o.settle_steps;
     auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::tissue, e); };
     if (a.muscles.empty()) return status::success();
@@ -23594,7 +23733,8 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
         descs.push_back(d);
     }
     vector<detail::creature_pseudo> pseudo(ctx.allocator_for<detail::creature_pseudo>());
-    status s = detail::creature_jaw(pseudo, c, a, o.jaw_open_angle, ctx);
+    jaw_hinge hinge;
+    status s = detail::creature_jaw(pseudo, hinge, c, a, o.jaw_open_angle, ctx);
     if (s.ok()) s = detail::creature_eyelids(pseudo, c, a, 1, ctx);
     if (s.ok()) s = detail::creature_eyelids(pseudo, c, a, -1, ctx);
     if (s.ok()) s = detail::creature_nose_wings(pseudo, c, a, ctx);
@@ -23621,6 +23761,7 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
             const std::uint32_t id = static_cast<std::uint32_t>(descs.size() + k);
             const char* nm = pd[k].name;
             if (std::strcmp(nm, "jaw") == 0) {
+                hinge.actuator = id;
                 rows.push_back({26, id, 0.6f});
                 rows.push_back({27, id, 1.0f});
                 rows.push_back({25, id, 0.15f});
@@ -23704,6 +23845,7 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
         }
     }
     c.tissue = std::move(*t);
+    c.jaw = hinge;
     c.lip_anchor = std::move(anchor);
     // The eyeballs: skin within 2.5 radii of one never enters it.
     for (int e = 0; e < 2; ++e) {
