@@ -6,7 +6,7 @@ endif()
 find_package(Threads REQUIRED)
 pelt_gltf_implementation()
 set(_pelt_creature_libs Threads::Threads pelt::gltf)
-pelt_add_example(pelt-creature SOURCES main.cpp cli.cpp report.cpp files.cpp pipeline.cpp anatomy_io.cpp morph.cpp LIBS ${_pelt_creature_libs})
+pelt_add_example(pelt-creature SOURCES main.cpp cli.cpp report.cpp files.cpp pipeline.cpp anatomy_io.cpp morph.cpp raster_preview.cpp LIBS ${_pelt_creature_libs})
 target_compile_definitions(pelt-creature PRIVATE PELT_CREATURE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 
 # The end-to-end tests need the skin and warm-towel modules (stages wired as they land).
@@ -60,6 +60,10 @@ if(PELT_BUILD_TESTS AND _pelt_creature_complete AND NOT PELT_SANITIZE AND PELT_N
   set_tests_properties(example.pelt-creature.no_recipe PROPERTIES TIMEOUT 600 LABELS example)
 endif()
 if(PELT_BUILD_TESTS)
+  # The preview renderer on scenes whose pictures are known.
+  pelt_add_test_suite(pelt_creature_raster_tests SOURCES raster_preview_test.cpp raster_preview.cpp
+                      LIBS pelt::gltf LABELS example)
+  target_include_directories(pelt_creature_raster_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME example.pelt-creature.bad_input
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh $<TARGET_FILE:pelt-creature> ${CMAKE_CURRENT_BINARY_DIR}/bad-input
                    $<IF:$<BOOL:${_pelt_creature_complete}>,complete,partial>)

@@ -194,7 +194,9 @@ std::string help_text(const char* program) {
                   "      --planar-uvs          keep the skin's two planar UV charts instead of its atlas\n",
                   d.position_bits, d.normal_bits, d.uv_bits, d.color_bits, d.texture_size);
     add(line);
-    add("      --no-preview          do not render preview PNGs (they need node and chromium)\n"
+    add("      --no-preview          do not render preview PNGs\n"
+        "      --browser-preview     render the previews in the web viewer (three.js in headless Chromium; needs\n"
+        "                            node, chromium and tools/setup.sh) instead of pelt-creature's own renderer\n"
         "      --json                print the report as JSON on stdout instead of the table\n"
         "  -q, --quiet               no progress lines on stderr (errors are still printed)\n"
         "\n");
@@ -373,6 +375,8 @@ parse_outcome parse_command_line(options& o, int argc, const char* const* argv) 
             o.json = true;
         } else if (arg == "--no-preview" && flag()) {
             o.preview = false;
+        } else if (arg == "--browser-preview" && flag()) {
+            o.browser_preview = true;
         } else if ((arg == "-q" || arg == "--quiet") && flag()) {
             o.quiet = true;
         } else if (arg == "--include-anatomy" && flag()) {
@@ -453,7 +457,7 @@ parse_outcome parse_command_line(options& o, int argc, const char* const* argv) 
         } else if (arg == "--threads") {
             r = int_opt(o.threads, 1, 256, ok);
         } else if (arg.size() > 1 && arg[0] == '-') {
-            const bool known_flag = arg == "--json" || arg == "--no-preview" || arg == "--quiet" ||
+            const bool known_flag = arg == "--json" || arg == "--no-preview" || arg == "--browser-preview" || arg == "--quiet" ||
                                     arg == "--include-anatomy" || arg == "--no-draco" || arg == "--no-morph-targets" || arg == "--morph-error" || arg == "--no-lips" || arg == "--allow-defects" || arg == "--strict" ||
                                     arg == "--no-fur" || arg == "--planar-uvs";
             if (known_flag) return fail(format("%s takes no value", arg.c_str()));

@@ -37,6 +37,7 @@ struct options {
     std::string out = "out/creature.glb";
     bool json = false;
     bool preview = true;
+    bool browser_preview = false;  ///< previews from the web viewer in headless Chromium instead of the built-in renderer
     bool quiet = false;
     bool include_anatomy = false;
     bool draco = true;

@@ -7,6 +7,7 @@
 #include "cli.hpp"
 #include "files.hpp"
 #include "pipeline.hpp"
+#include "raster_preview.hpp"
 #include "report.hpp"
 #include "thread_pool.hpp"
 
@@ -81,7 +82,9 @@ int main(int argc, char** argv) {
     bool previews_fresh = false;
     if (o.preview) {
         prog.begin("preview");
-        creature::preview_outcome pv = creature::render_previews(files.temp_glb(), prefix, run.triangles, o.quiet);
+        creature::preview_outcome pv =
+            o.browser_preview ? creature::render_previews(files.temp_glb(), prefix, run.triangles, o.quiet)
+                              : creature::render_previews_native(files.temp_glb(), prefix, run.triangles, ctx);
         if (pv.kind == creature::preview_outcome::failed) {
             prog.end("failed");
             files.abandon();
@@ -91,7 +94,8 @@ int main(int argc, char** argv) {
         if (pv.kind == creature::preview_outcome::ok) {
             files.previews_written();
             previews_fresh = true;
-            rep.stage("preview", prog.end("front, three-quarter"), "headless chromium");
+            rep.stage("preview", prog.end("front, three-quarter"),
+                      o.browser_preview ? "web viewer, headless chromium" : "built-in renderer");
             for (const std::string& p : files.preview_paths()) rep.preview(p);
         } else {
             rep.stage("preview", prog.end("skipped"), "skipped");
