@@ -129,8 +129,14 @@ PELT_NAMESPACE_END
 // Data errors (bad input meshes, malformed files, unreachable thresholds) are
 // values: `pelt::status` carries a code and a message a person can act on,
 // `pelt::result<T>` carries either a T or a status, with std::expected-like
-// member names. A status owns a fixed-size message buffer, so reporting an
-// error never allocates.
+// member names. A status owns a fixed-size message buffer, so building and
+// returning a status never allocates. A failed `result<T>` keeps its status in
+// a block of its own so that the result stays as small as its value: that
+// block comes from PELT_ERROR_ALLOCATE / PELT_ERROR_DEALLOCATE, global
+// `operator new(std::nothrow)` / `operator delete` unless the engine defines
+// both (before including pelt, or in pelt_user_config.hpp), e.g. to route
+// them to its own heap. Only errors allocate; a result holding a value never
+// does.
 #ifndef PELT_CORE_STATUS_HPP
 #define PELT_CORE_STATUS_HPP
 
@@ -140,6 +146,14 @@ PELT_NAMESPACE_END
 #include <new>
 #include <type_traits>
 #include <utility>
+
+#if defined(PELT_ERROR_ALLOCATE) != defined(PELT_ERROR_DEALLOCATE)
+#error "define both PELT_ERROR_ALLOCATE(size) and PELT_ERROR_DEALLOCATE(pointer, size), or neither"
+#endif
+#ifndef PELT_ERROR_ALLOCATE
+#define PELT_ERROR_ALLOCATE(size) ::operator new((size), std::nothrow)
+#define PELT_ERROR_DEALLOCATE(pointer, size) ::operator delete(pointer)
+#endif
 
 PELT_NAMESPACE_BEGIN
 
@@ -173,7 +187,7 @@ constexpr const char* errc_name(errc code) noexcept {
 
 class [[nodiscard]] status {
 public:
-    status() noexcept { message_[0] = '\0'; }
+    constexpr status() noexcept : message_{} {}
 
     static status success() noexcept { return status(); }
 
@@ -209,14 +223,68 @@ public:
         return *this;
     }
 
+    /// A success, as one constant (what `result::error()` returns for a value).
+    static const status& ok_instance() noexcept;
+    /// The status of a failed result whose message block could not be
+    /// allocated: the code is kept, the message says what happened.
+    static const status& lost_instance(errc code) noexcept;
+
 private:
+    static constexpr const char* lost_text = "(the error message was lost: no memory to keep it)";
+    constexpr status(errc code, const char* text) noexcept : code_(code), message_{} {
+        for (std::size_t i = 0; i + 1 < sizeof(message_) && text[i] != '\0'; ++i) message_[i] = text[i];
+    }
+
     errc code_ = errc::ok;
     char message_[PELT_STATUS_MESSAGE_CAPACITY];
 };
 
+inline const status& status::ok_instance() noexcept {
+    static constexpr status instance{};
+    return instance;
+}
+
+inline const status& status::lost_instance(errc code) noexcept {
+    static constexpr status lost[] = {
+        status(errc::ok, ""),
+        status(errc::invalid_argument, lost_text),
+        status(errc::invalid_mesh, lost_text),
+        status(errc::degenerate_input, lost_text),
+        status(errc::out_of_memory, lost_text),
+        status(errc::io_error, lost_text),
+        status(errc::parse_error, lost_text),
+        status(errc::not_converged, lost_text),
+        status(errc::unsupported, lost_text),
+    };
+    const std::size_t i = static_cast<std::size_t>(code);
+    return i < sizeof(lost) / sizeof(lost[0]) ? lost[i] : lost[static_cast<std::size_t>(errc::invalid_argument)];
+}
+
+namespace detail {
+/// The block a failed result keeps its status in (see `result`).
+inline status* new_error_block(const status& error) noexcept {
+    void* memory = PELT_ERROR_ALLOCATE(sizeof(status));
+    if (!memory) return nullptr;
+    return ::new (memory) status(error);
+}
+inline void delete_error_block(status* block) noexcept {
+    if (!block) return;
+    block->~status();
+    PELT_ERROR_DEALLOCATE(block, sizeof(status));
+}
+}  // namespace detail
+
 /// Either a value or an error status. `has_value()`, `value()`, `error()`,
 /// `operator*`, `operator->`, `value_or()` behave as std::expected's do,
 /// except that accessing the value of an error is a PELT_ASSERT, not a throw.
+///
+/// A result is as small as its value allows (`sizeof(result<float>)` is 16
+/// bytes): the value shares its storage with a pointer to the error's status,
+/// which lives in a block of its own, allocated only when a result is built
+/// from (or copied from) an error, through `PELT_ERROR_ALLOCATE` (global
+/// `operator new(std::nothrow)` unless the engine defines it, see config.hpp).
+/// If that block cannot be allocated the result still fails with the right
+/// code, and its message says the original message was lost.
 template <class T>
 class [[nodiscard]] result {
     static_assert(!std::is_reference<T>::value, "result<T&> is not supported");
@@ -224,54 +292,42 @@ class [[nodiscard]] result {
 public:
     using value_type = T;
 
-    result(const T& value) : has_(true) { ::new (static_cast<void*>(&storage_)) T(value); }
-    result(T&& value) noexcept(std::is_nothrow_move_constructible<T>::value) : has_(true) {
+    result(const T& value) : code_(errc::ok) { ::new (static_cast<void*>(&storage_)) T(value); }
+    result(T&& value) noexcept(std::is_nothrow_move_constructible<T>::value) : code_(errc::ok) {
         ::new (static_cast<void*>(&storage_)) T(std::move(value));
     }
-    result(status error) noexcept : error_(error) {
-        PELT_ASSERT(!error_.ok(), "a result must be built from a value or from a failed status");
-        if (error_.ok()) error_ = status::error(errc::invalid_argument, "result built from an ok status");
-    }
-    result(const result& other) : has_(other.has_), error_(other.error_) {
-        if (has_) ::new (static_cast<void*>(&storage_)) T(*other);
-    }
-    result(result&& other) noexcept(std::is_nothrow_move_constructible<T>::value)
-        : has_(other.has_), error_(other.error_) {
-        if (has_) ::new (static_cast<void*>(&storage_)) T(std::move(*other));
-    }
+    result(const status& error) noexcept { set_error(error); }
+    result(const result& other) { copy_from(other); }
+    result(result&& other) noexcept(std::is_nothrow_move_constructible<T>::value) { move_from(other); }
     result& operator=(const result& other) {
         if (this != &other) {
             reset();
-            has_ = other.has_;
-            error_ = other.error_;
-            if (has_) ::new (static_cast<void*>(&storage_)) T(*other);
+            copy_from(other);
         }
         return *this;
     }
     result& operator=(result&& other) noexcept(std::is_nothrow_move_constructible<T>::value) {
         if (this != &other) {
             reset();
-            has_ = other.has_;
-            error_ = other.error_;
-            if (has_) ::new (static_cast<void*>(&storage_)) T(std::move(*other));
+            move_from(other);
         }
         return *this;
     }
     ~result() { reset(); }
 
-    bool has_value() const noexcept { return has_; }
-    explicit operator bool() const noexcept { return has_; }
+    bool has_value() const noexcept { return code_ == errc::ok; }
+    explicit operator bool() const noexcept { return has_value(); }
 
     T& value() & {
-        PELT_ASSERT(has_, "result::value() called on an error");
+        PELT_ASSERT(has_value(), "result::value() called on an error");
         return *ptr();
     }
     const T& value() const& {
-        PELT_ASSERT(has_, "result::value() called on an error");
+        PELT_ASSERT(has_value(), "result::value() called on an error");
         return *ptr();
     }
     T&& value() && {
-        PELT_ASSERT(has_, "result::value() called on an error");
+        PELT_ASSERT(has_value(), "result::value() called on an error");
         return std::move(*ptr());
     }
     T& operator*() & { return value(); }
@@ -282,23 +338,63 @@ public:
 
     template <class U>
     T value_or(U&& fallback) const& {
-        return has_ ? *ptr() : static_cast<T>(std::forward<U>(fallback));
+        return has_value() ? *ptr() : static_cast<T>(std::forward<U>(fallback));
     }
 
     /// The error; an ok status when the result holds a value.
-    const status& error() const noexcept { return error_; }
+    const status& error() const noexcept {
+        if (has_value()) return status::ok_instance();
+        if (error_) return *error_;
+        return status::lost_instance(code_);
+    }
 
 private:
     T* ptr() noexcept { return std::launder(reinterpret_cast<T*>(&storage_)); }
     const T* ptr() const noexcept { return std::launder(reinterpret_cast<const T*>(&storage_)); }
+
+    void set_error(const status& error) noexcept {
+        PELT_ASSERT(!error.ok(), "a result must be built from a value or from a failed status");
+        if (error.ok()) {
+            code_ = errc::invalid_argument;
+            error_ = detail::new_error_block(status::error(errc::invalid_argument, "result built from an ok status"));
+        } else {
+            code_ = error.code();
+            error_ = detail::new_error_block(error);
+        }
+    }
+    void copy_from(const result& other) {
+        if (other.has_value()) {
+            code_ = errc::ok;
+            ::new (static_cast<void*>(&storage_)) T(*other.ptr());
+        } else {
+            code_ = other.code_;
+            error_ = other.error_ ? detail::new_error_block(*other.error_) : nullptr;
+        }
+    }
+    void move_from(result& other) noexcept(std::is_nothrow_move_constructible<T>::value) {
+        if (other.has_value()) {
+            code_ = errc::ok;
+            ::new (static_cast<void*>(&storage_)) T(std::move(*other.ptr()));
+        } else {
+            code_ = other.code_;
+            error_ = other.error_;
+            other.error_ = nullptr;  // other stays an error; its message is now this one's
+        }
+    }
     void reset() noexcept {
-        if (has_) ptr()->~T();
-        has_ = false;
+        if (has_value())
+            ptr()->~T();
+        else
+            detail::delete_error_block(error_);
+        error_ = nullptr;
+        code_ = errc::invalid_argument;
     }
 
-    typename std::aligned_storage<sizeof(T), alignof(T)>::type storage_;
-    bool has_ = false;
-    status error_;
+    union {
+        typename std::aligned_storage<sizeof(T), alignof(T)>::type storage_;
+        status* error_ = nullptr;
+    };
+    errc code_ = errc::invalid_argument;  ///< errc::ok exactly when the result holds a value
 };
 
 PELT_NAMESPACE_END
