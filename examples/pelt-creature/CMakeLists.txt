@@ -61,6 +61,7 @@ if(PELT_BUILD_TESTS AND _pelt_creature_complete AND NOT PELT_SANITIZE AND PELT_N
 endif()
 if(PELT_BUILD_TESTS)
   # The preview renderer on scenes whose pictures are known.
+  find_package(GTest REQUIRED)
   pelt_add_test_suite(pelt_creature_raster_tests SOURCES raster_preview_test.cpp raster_preview.cpp
                       LIBS pelt::gltf LABELS example)
   target_include_directories(pelt_creature_raster_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
