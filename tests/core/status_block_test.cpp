@@ -23,7 +23,11 @@ void counting_deallocate(void* pointer, std::size_t) {
 
 #define PELT_ERROR_ALLOCATE(size) counting_allocate(size)
 #define PELT_ERROR_DEALLOCATE(pointer, size) counting_deallocate((pointer), (size))
+#ifdef PELT_STATUS_BLOCK_SINGLE_HEADER
+#include "pelt/pelt.hpp"  // single_include/: the whole SDK, with the hook above
+#else
 #include "pelt/core/status.hpp"
+#endif
 
 #include <gtest/gtest.h>
 
