@@ -1,4 +1,4 @@
-pelt_add_example(skin_preview SOURCES main.cpp)
+pelt_add_example(skin_preview SOURCES main.cpp LIBS pelt_example_png)
 target_include_directories(skin_preview PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 if(PELT_BUILD_TESTS)
   add_test(NAME example.skin_preview COMMAND skin_preview ${CMAKE_CURRENT_BINARY_DIR}/preview)

@@ -1,4 +1,4 @@
-pelt_add_example(wrinkle_maps SOURCES main.cpp)
+pelt_add_example(wrinkle_maps SOURCES main.cpp LIBS pelt_example_png)
 target_include_directories(wrinkle_maps PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 if(PELT_BUILD_TESTS)
   set(_out ${CMAKE_CURRENT_BINARY_DIR}/out)
