@@ -1,0 +1,10 @@
+# The pictures of docs/recipes.md (docs/recipes/*.png): recipe_pictures DIR.
+pelt_add_example(recipe_pictures SOURCES main.cpp LIBS pelt_example_png)
+target_include_directories(recipe_pictures PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+if(PELT_BUILD_TESTS)
+  set(_out ${CMAKE_CURRENT_BINARY_DIR}/out)
+  file(MAKE_DIRECTORY ${_out})
+  add_test(NAME example.recipe_pictures COMMAND recipe_pictures ${_out})
+  add_test(NAME example.recipe_pictures.bad_dir COMMAND recipe_pictures /nonexistent-dir)
+  set_tests_properties(example.recipe_pictures.bad_dir PROPERTIES WILL_FAIL TRUE)
+endif()
