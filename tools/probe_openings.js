@@ -106,3 +106,74 @@ function peltProbeOpenings(grid) {
   }
   return { openings: out };
 }
+
+// The pupils seen from the front: for each eyeball (nodes named eye.*), the
+// vertices whose uv lies within `radius` of the texture's centre (the pupil:
+// eye_uv maps the gaze pole to (0.5, 0.5)) are each the target of a ray from
+// the front. A pupil vertex is seen when the first thing the ray meets is that
+// eyeball, at that vertex. Unlike the openings probe, fur counts here: a hit
+// on a shell is alpha tested as the viewer draws it (the texture's alpha at the
+// hit's uv against alphaTest / opacity) and passed through where the shell is
+// clear, so lids that close or fur that hangs over the eye both hide a pupil.
+// eslint-disable-next-line no-unused-vars
+function peltProbePupils(radius) {
+  const v = window.peltViewer;
+  const THREE = v.three;
+  const parts = v.parts().filter((p) => p.object.visible);
+  const extras = (v.extras && v.extras.pelt) || {};
+  const front = new THREE.Vector3(...(Array.isArray(extras.front) ? extras.front : [0, 0, 1])).normalize();
+  const eyes = parts.filter((p) => /^eye\./.test(p.name));
+  if (!eyes.length) return { error: 'no eyeball node (eye.L, eye.R)' };
+  const nameOf = (o) => (v.parts().find((p) => p.object === o) || {}).name || o.name;
+  const alphas = new Map();  // texture -> { w, h, data }
+  const alphaAt = (tex, uv) => {
+    let a = alphas.get(tex);
+    if (!a) {
+      const img = tex.image;
+      const c = document.createElement('canvas');
+      c.width = img.width; c.height = img.height;
+      const g = c.getContext('2d', { willReadFrequently: true });
+      g.drawImage(img, 0, 0);
+      a = { w: img.width, h: img.height, data: g.getImageData(0, 0, img.width, img.height).data };
+      alphas.set(tex, a);
+    }
+    const u = uv.x - Math.floor(uv.x), t = uv.y - Math.floor(uv.y);
+    const x = Math.min(a.w - 1, Math.floor(u * a.w));
+    const y = Math.min(a.h - 1, Math.floor((tex.flipY ? 1 - t : t) * a.h));
+    return a.data[4 * (y * a.w + x) + 3] / 255;
+  };
+  const opaqueAt = (h) => {
+    const m = h.object.material;
+    if (!(m && m.alphaTest > 0 && m.map && h.uv)) return true;
+    return alphaAt(m.map, h.uv) >= m.alphaTest / Math.max(m.opacity ?? 1, 1e-6);
+  };
+  const targets = parts.map((p) => p.object);
+  const ray = new THREE.Raycaster();
+  const out = [];
+  for (const e of eyes) {
+    const o = e.object;
+    o.updateMatrixWorld(true);
+    const g = o.geometry, pos = g.getAttribute('position'), uv = g.getAttribute('uv');
+    if (!uv) { out.push({ name: e.name, error: 'no uv' }); continue; }
+    g.computeBoundingSphere();
+    const r = g.boundingSphere.radius;
+    let n = 0, seen = 0;
+    const blockers = new Map();
+    const w = new THREE.Vector3();
+    for (let i = 0; i < pos.count; i++) {
+      const du = uv.getX(i) - 0.5, dv = uv.getY(i) - 0.5;
+      if (du * du + dv * dv > radius * radius) continue;
+      w.fromBufferAttribute(pos, i).applyMatrix4(o.matrixWorld);
+      n++;
+      ray.set(w.clone().addScaledVector(front, 20 * r), front.clone().negate());
+      const h = ray.intersectObjects(targets, false).find(opaqueAt);
+      if (h && h.object === o && h.point.distanceTo(w) < 0.05 * r) seen++;
+      else {
+        const name = h ? nameOf(h.object) : 'nothing';
+        blockers.set(name, (blockers.get(name) || 0) + 1);
+      }
+    }
+    out.push({ name: e.name, vertices: n, seen, blocked_by: Object.fromEntries(blockers) });
+  }
+  return { pupils: out };
+}

@@ -47,7 +47,9 @@ options:
                           skin-and-fur pixels in a view (the lips mesh counted apart,
                           as the rest; the JSON also gives the count with lips as skin)
   --probe-openings        cast rays from the front through the skin's openings (eyes,
-                          mouth; not the neck) and fail when one sees through the head
+                          mouth; not the neck) and fail when one sees through the head,
+                          and at each eyeball's pupil: fail when the lids or skin hide
+                          more than half of it
   --morph NAME=W,...      set the morph target weights named (three.js morphTargetDictionary,
                           from the file's targetNames, e.g. AU12=1) on every mesh before drawing
   --expect-morph-targets N  fail unless every mesh with targets has the same N named targets
@@ -261,7 +263,7 @@ async function run(o) {
       }
       shots.push(shot);
     }
-    let openings = null;
+    let openings = null, pupils = null;
     if (o.probe) {
       await page.addScriptTag({ path: new URL('./probe_openings.js', import.meta.url).pathname });
       openings = await page.evaluate(() => peltProbeOpenings(9));  // eslint-disable-line no-undef
@@ -270,6 +272,16 @@ async function run(o) {
         const at = op.centre.map((c) => c.toFixed(3)).join(', ');
         if (op.rays === 0) problems.push(`opening at (${at}): no ray fits inside it`);
         else if (op.hits < op.rays) problems.push(`opening at (${at}): ${op.rays - op.hits} of ${op.rays} rays from the front see through the head`);
+      }
+      pupils = await page.evaluate(() => peltProbePupils(0.04));  // eslint-disable-line no-undef
+      if (pupils.error) problems.push(`pupils: ${pupils.error}`);
+      for (const p of pupils.pupils || []) {
+        if (p.error) problems.push(`${p.name}: ${p.error}`);
+        else if (p.vertices === 0) problems.push(`${p.name}: no vertex within the pupil`);
+        else if (p.seen < 0.5 * p.vertices) {
+          problems.push(`${p.name}: the pupil is hidden from the front (${p.seen} of ${p.vertices} pupil vertices seen; ` +
+                        `blocked by ${JSON.stringify(p.blocked_by)})`);
+        }
       }
     }
     if (problems.length) {
@@ -287,6 +299,7 @@ async function run(o) {
       images: shots.map((s) => ({ view: s.view, file: s.file, coverage: s.stats.coverage, border: s.stats.border,
                                   stddev: s.stats.stddev, classes: s.classes, classes_lips_apart: s.classes_lips_apart })),
       openings: openings && openings.openings,
+      pupils: pupils && pupils.pupils,
     };
   } catch (err) {
     for (const f of written) fs.rmSync(f, { force: true });
@@ -323,6 +336,7 @@ async function main() {
       for (const op of r.openings || []) {
         console.log(`  opening at (${op.centre.map((c) => c.toFixed(3)).join(', ')}): ${op.hits} of ${op.rays} rays hit ${JSON.stringify(op.hit_nodes)}`);
       }
+      for (const p of r.pupils || []) console.log(`  ${p.name}: ${p.seen} of ${p.vertices} pupil vertices seen from the front`);
     }
     return 0;
   } catch (err) {

@@ -33,7 +33,8 @@ if(PELT_BUILD_TESTS AND _pelt_creature_complete)
              WORKING_DIRECTORY ${_dir})
     # The viewer loads the file in headless Chromium with the reported triangle count; in the same
     # browser start: the framing rule (>= 25% of each view, nothing at the border), bare skin in a
-    # flat-colour render (<= 3% of skin and fur), rays through the eyes and mouth hit the creature, and
+    # flat-colour render (<= 3% of skin and fur), rays through the eyes and mouth hit the creature, rays
+    # from the front see at least half of each pupil (fur and fins alpha-tested), and
     # three.js reads the same morph target names (targetNames) on every mesh.
     add_test(NAME example.pelt-creature.viewer
              COMMAND sh -c "\"${PELT_NODE}\" \"${PROJECT_SOURCE_DIR}/tools/screenshot.mjs\" out/creature.glb --out-prefix viewer-check --width 480 --height 360 --min-coverage 0.25 --classify --max-bare 0.03 --probe-openings --expect-triangles $(\"${PELT_NODE}\" -p 'require(\"./creature-report.json\").summary.output.triangles') --expect-morph-targets $(\"${PELT_NODE}\" -p '(require(\"./creature-report.json\").summary.morph || {targets: 0}).targets')"
