@@ -22791,7 +22791,7 @@ struct creature_options {
         fur_textures.strands.base_height = 0.06f;  // opaque underfur below the second shell
         fur_textures.mask_padding = 8;             // strands continue past the charts' edges (mipmaps)
         fur_layout.rim_bare = 0.0012f;
-        fur_layout.rim_ramp = 0.004f;
+        fur_layout.rim_ramp = 0.008f;  // 0.004: the combed-down lid fur hangs over half of each pupil
         fin.min_length_fraction = 0.2f;
         skin_color.raster.padding = 8;
         // Charts cut until each one's area scale spreads at most 1.25x: about 29
@@ -22803,11 +22803,16 @@ struct creature_options {
 };
 
 /// Options for the built-in creature: the towel's step and threshold follow
-/// its size (a small head has narrower gaps); everything else the defaults.
+/// its size (a small head has narrower gaps), its skin is fitted without a
+/// coarse start and the fur fades out over 8 mm at the openings; everything
+/// else the defaults.
 inline creature_options builtin_creature_options(const creature_params& p) {
     creature_options o;
     o.towel.step = 0.002f * p.size;
     o.towel.threshold = 0.004f * p.size;
+    // Fitted as given: from its coarse-to-fine start the skin creases under the
+    // eyelid rings and the pupils end up behind the lids and the rim's fins.
+    o.towel.coarse_levels = 0;
     o.fur_textures.strands.seed = p.seed;
     o.wrinkle.seed = p.seed;
     o.eyes.seed = p.seed;
