@@ -511,6 +511,15 @@ bool assemble_scene(pelt::scene& sc, const scene_inputs& in, const pelt::context
                       double(in.shells->length));
         e += extras;
     }
+    // The wrinkle runtime's set-up: the web viewer redraws the color map live from it.
+    if (in.wrinkles) {
+        wrinkle_desc::description d = in.wrinkles->description;
+        d.base_texture = static_cast<int>(sc.textures.size());
+        sc.textures.push_back(in.wrinkles->base);
+        d.stamp_texture = static_cast<int>(sc.textures.size());
+        sc.textures.push_back(in.wrinkles->stamps);
+        e += ",\"wrinkles\":" + wrinkle_desc::to_json(d, named_expressions_json());
+    }
     sc.extras_json = e + "}}";
     return true;
 }

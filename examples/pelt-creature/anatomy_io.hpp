@@ -22,11 +22,20 @@
 #include <pelt/pelt.hpp>
 #include <pelt/skin/eyes.hpp>
 
+#include "../common/wrinkle_description.hpp"
+
 #include <string>
 
 namespace creature {
 
 bool load_anatomy(pelt::anatomy& out, const std::string& path, const pelt::context& ctx, std::string& error);
+
+/// The wrinkle runtime's set-up as the web viewer rebuilds it: the
+/// description and the two textures it names (base colour, packed stamps).
+struct wrinkle_setup {
+    wrinkle_desc::description description;
+    pelt::image_rgba8 base, stamps;
+};
 
 struct scene_inputs {
     const pelt::anatomy& anatomy;
@@ -44,6 +53,8 @@ struct scene_inputs {
     const pelt::mesh* tongue = nullptr;
     const pelt::fin_set* fins = nullptr;  ///< shown, alpha-masked (they soften the silhouette)
     const pelt::image_rgba8* fin_texture = nullptr;
+    /// Written as two more textures and the scene extras {"pelt": {"wrinkles": ...}}.
+    const wrinkle_setup* wrinkles = nullptr;
 };
 
 /// Nodes: skin, lips, eye.L, eye.R, mouth.interior, teeth, tongue, fur.shell.00 ... and, with

@@ -79,7 +79,29 @@ bool parse_u64(const char* s, std::uint64_t& out) {
     return true;
 }
 
-// "AU12=0.8,AU6=C,AU4" or a preset name ("smile").
+}  // namespace
+
+std::string named_expressions_json() {
+    std::string s = "{";
+    std::size_t n = 0;
+    const pelt::facs_expression* t = pelt::facs_expressions(&n);
+    for (std::size_t k = 0; k < n; ++k) {
+        if (t[k].count == 0) continue;  // neutral
+        if (s.size() > 1) s += ',';
+        s += std::string("\"") + t[k].name + "\":{";
+        for (std::size_t i = 0; i < t[k].count; ++i) {
+            char buf[48];
+            std::snprintf(buf, sizeof(buf), "%s\"AU%u\":%.9g", i ? "," : "", unsigned(t[k].units[i].au),
+                          double(t[k].units[i].intensity));
+            s += buf;
+        }
+        s += '}';
+    }
+    return s + "}";
+}
+
+namespace {
+
 bool parse_expression(const char* text, std::vector<action_unit_setting>& out, std::string& error) {
     if (const pelt::facs_expression* e = pelt::find_facs_expression(text)) {
         out.clear();

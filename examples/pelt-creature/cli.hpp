@@ -80,6 +80,10 @@ struct parse_outcome {
     std::string message;  ///< for error: what was wrong (one line, no usage)
 };
 
+/// The named expressions of --expression as a JSON object:
+/// {"smile": {"AU6": 0.8, "AU12": 1}, ...} ("neutral" left out).
+std::string named_expressions_json();
+
 parse_outcome parse_command_line(options& out, int argc, const char* const* argv);
 std::string help_text(const char* program);
 

@@ -253,6 +253,98 @@ bool express(pelt::creature& c, const options& o, std::string& note, std::string
     return true;
 }
 
+// The wrinkle runtime's set-up as data (examples/common/wrinkle_description.hpp),
+// what pelt::grow_creature_wrinkles gave pelt::make_face_wrinkle_runtime: the
+// base colour by region, the kept furrows' pieces drawn on the surface, their
+// action units. False (and a note) when the creature has none to describe.
+bool describe_wrinkles(wrinkle_setup& out, const pelt::creature& c, const pelt::creature_options& co, const options& o,
+                       const pelt::context& ctx, std::string& note) {
+    const pelt::face_furrow_layout& layout = c.furrows;
+    if (!c.has_wrinkles || !layout.drawn() || co.wrinkle.drive != pelt::wrinkle_drive::action_units) {
+        note = c.has_wrinkles ? "furrows drawn by UV points (planar UVs): the viewer shows the baked color map"
+                              : "no wrinkles";
+        return false;
+    }
+    const std::uint32_t size = co.wrinkle.texture_size;
+    wrinkle_desc::description& d = out.description;
+    d.size = size;
+    d.tile = pelt::runtime_params{}.tile_size;
+    d.micro_edge = std::max(8.0f, float(size) / 24.0f);  // as make_face_wrinkle_runtime
+    d.micro_seed = co.wrinkle.seed;
+    d.micro_scale = co.wrinkle.micro_scale;
+    // The base colour by region, rasterized on the atlas as grow_creature_wrinkles does.
+    {
+        const pelt::mesh& welded = c.welded_skin();
+        pelt::skin_color_options sco = co.skin_color;
+        sco.raster.width = sco.raster.height = size;
+        pelt::vector<glm::vec3> colors = ctx.make_vector<glm::vec3>();
+        pelt::status s = pelt::skin_vertex_colors(colors, welded, c.region_names.data(), c.region_names.size(), sco, ctx);
+        std::vector<glm::vec3> per_skin(c.skin.vertex_count());
+        if (s.ok())
+            for (std::size_t v = 0; v < per_skin.size(); ++v) per_skin[v] = colors[c.welded_index(v)];
+        pelt::uv_raster_options ro = sco.raster;
+        ro.background = sco.base;
+        if (s.ok()) s = pelt::rasterize_vertex_colors(out.base, pelt::view_of(c.skin), per_skin.data(), ro, ctx);
+        if (!s.ok()) {
+            note = std::string("base colour: ") + s.message();
+            return false;
+        }
+    }
+    // Kept furrows in layout order (the runtime's furrow k), their pieces and action units.
+    std::vector<std::size_t> plan_of;
+    std::vector<wrinkle_desc::piece*> pieces;
+    std::vector<const float*> values;
+    for (std::size_t f = 0; f < layout.furrows.size(); ++f) {
+        const pelt::face_furrow& p = layout.furrows[f];
+        if (!p.kept) continue;
+        wrinkle_desc::furrow fw;
+        fw.name = p.name;
+        fw.depth = p.depth;
+        fw.rest = 0.0f;
+        for (std::size_t k = 0; k < p.piece_count; ++k) {
+            wrinkle_desc::piece pc;
+            pc.rect = layout.pieces[p.first_piece + k].rect;
+            fw.pieces.push_back(pc);
+        }
+        d.furrows.push_back(std::move(fw));
+        plan_of.push_back(f);
+    }
+    for (std::size_t k = 0; k < d.furrows.size(); ++k) {
+        const pelt::face_furrow& p = layout.furrows[plan_of[k]];
+        for (std::size_t i = 0; i < d.furrows[k].pieces.size(); ++i) {
+            pieces.push_back(&d.furrows[k].pieces[i]);
+            values.push_back(layout.pieces[p.first_piece + i].values.data());
+        }
+    }
+    pelt::status s = wrinkle_desc::pack_stamps(out.stamps, pieces, values, size);
+    if (!s.ok()) {
+        note = std::string("stamps: ") + s.message();
+        return false;
+    }
+    std::vector<int> aus;
+    for (std::size_t f : plan_of)
+        for (std::size_t a = 0; a < layout.furrows[f].au_count; ++a) aus.push_back(layout.furrows[f].aus[a]);
+    std::sort(aus.begin(), aus.end());
+    aus.erase(std::unique(aus.begin(), aus.end()), aus.end());
+    for (int au : aus)
+        for (std::size_t k = 0; k < plan_of.size(); ++k) {
+            const pelt::face_furrow& p = layout.furrows[plan_of[k]];
+            for (std::size_t a = 0; a < p.au_count; ++a)
+                if (p.aus[a] == au) d.bindings.push_back({au, static_cast<std::uint32_t>(k), p.au_weights[a]});
+        }
+    if (d.furrows.size() != c.wrinkles.furrow_count() || pieces.size() != c.wrinkles.piece_count()) {
+        note = "the furrow layout does not match the runtime's furrows";
+        return false;
+    }
+    for (const action_unit_setting& e : o.expression) d.baked_units.push_back({e.number, 0, e.intensity});
+    d.baked_age_years = o.age;
+    char buf[160];
+    std::snprintf(buf, sizeof(buf), "%zu furrows, %zu pieces in a %ux%u stamp texture", d.furrows.size(), pieces.size(),
+                  out.stamps.width, out.stamps.height);
+    note = buf;
+    return true;
+}
+
 }  // namespace
 
 int pipeline_stage_count(const options& o) {
@@ -432,6 +524,10 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
                         c.has_eyes ? &c.eye_texture : nullptr, c.has_mouth ? &c.mouth_cavity : nullptr,
                         c.has_mouth ? &c.teeth : nullptr, c.has_mouth ? &c.tongue : nullptr,
                         c.has_fur && c.fins.fin_count() ? &c.fins : nullptr, &c.fin_texture};
+        wrinkle_setup ws;
+        std::string wrinkle_note;
+        if (color && describe_wrinkles(ws, c, co, o, ctx, wrinkle_note)) in.wrinkles = &ws;
+        if (!wrinkle_note.empty()) rep.text("output", "wrinkle_setup", "wrinkle set-up (viewer)", wrinkle_note);
         if (!assemble_scene(sc, in, ctx, error)) return stop({exit_pipeline, "glTF: " + error});
         morph_summary ms;
         if (morph) {

@@ -11,13 +11,19 @@
 // skin. The height comes from the shell's extras ({"pelt_fur": {"layer", "height"}}),
 // or, failing that, from the scene's extras ({"pelt": {"fur": {"length", "layers"}}}).
 //
+// Expressions (expression.js): sliders for the action units, an age slider and
+// the named expressions drive pelt's wrinkle runtime in WebAssembly (set up
+// from the scene extras {"pelt": {"wrinkles": ...}}) and the AU<n> morph targets.
+//
 // Tests read `window.peltViewer`: {ready, loading, error, triangles, vertices,
 // meshes: [{name, group, triangles, vertices}], groups: {skin: n, ...}} and call
-// its methods (load, setView, setVisible, setFurLayers, setFurLength, canvasStats).
+// its methods (load, setView, setVisible, setFurLayers, setFurLength, canvasStats);
+// `window.peltViewer.expression` is the expression panel (expression.js).
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { DRACOLoader } from 'three/addons/loaders/DRACOLoader.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { createExpressionPanel } from './expression.js';
 
 const params = new URLSearchParams(window.location.search);
 const background = new THREE.Color(params.get('background') || '#20242a');
@@ -58,6 +64,9 @@ camera.add(key);  // the key light follows the camera so every view is lit
 const rim = new THREE.DirectionalLight(0xc8d8ff, 0.8);
 rim.position.set(-1.0, 0.4, -0.8);
 camera.add(rim);
+
+const expression = createExpressionPanel({ renderer, requestRender });
+state.expression = expression;
 
 const controls = new OrbitControls(camera, canvas);
 controls.enableDamping = false;
@@ -147,6 +156,7 @@ function extrasOf(object, key) {
 }
 
 function disposeModel() {
+  expression.detach();
   if (!model) return;
   scene.remove(model);
   model.traverse((o) => {
@@ -232,11 +242,16 @@ function onLoaded(gltf, label) {
   state.file = label;
   document.getElementById('file-name').textContent = label;
   setStatus(describe());
-  // ready once a frame of the new model has been drawn
-  requestAnimationFrame(() => {
-    renderer.render(scene, camera);
+  // ready once the expression panel is set up and a frame of the new model has been drawn
+  const current = model;
+  const skins = parts.filter((p) => p.group === 'skin').map((p) => p.object);
+  expression.attach(model, skins, peltExtras, gltf.parser).catch((e) => console.warn('pelt viewer: expressions: ' + e.message)).then(() => {
+    if (model !== current) return;
     requestAnimationFrame(() => {
-      state.ready = state.error === null;
+      renderer.render(scene, camera);
+      requestAnimationFrame(() => {
+        state.ready = state.error === null;
+      });
     });
   });
 }
@@ -557,6 +572,33 @@ function canvasStats() {
   return { width: w, height: h, mean, stddev: Math.sqrt(Math.max(0, sum2 / n - mean * mean)), coverage: covered / n, border };
 }
 
+// Tests: the screen rectangle of a group's bounding box ({x0, y0, x1, y1} in
+// canvas pixels, y down) and the canvas pixels of a fresh frame.
+function screenBox(group) {
+  const box = new THREE.Box3();
+  for (const p of parts) if (p.group === group && p.object.visible) box.expandByObject(p.object);
+  if (box.isEmpty()) return null;
+  const w = renderer.getContext().drawingBufferWidth, h = renderer.getContext().drawingBufferHeight;
+  let x0 = Infinity, y0 = Infinity, x1 = -Infinity, y1 = -Infinity;
+  for (let i = 0; i < 8; i++) {
+    const c = new THREE.Vector3(i & 1 ? box.max.x : box.min.x, i & 2 ? box.max.y : box.min.y, i & 4 ? box.max.z : box.min.z);
+    c.project(camera);
+    const x = (c.x * 0.5 + 0.5) * w, y = (0.5 - c.y * 0.5) * h;
+    x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y);
+  }
+  return { x0, y0, x1, y1, width: w, height: h };
+}
+
+function readCanvas() {
+  renderer.render(scene, camera);
+  dirty = false;
+  const gl = renderer.getContext();
+  const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight;
+  const px = new Uint8Array(w * h * 4);
+  gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+  return { width: w, height: h, data: px };  // rows bottom first (GL)
+}
+
 // ---------------------------------------------------------------- drag and drop
 
 const fileInput = document.getElementById('file');
@@ -634,7 +676,7 @@ function classifyPixels(lipsAs = 'skin') {
   return { width: w, height: h, ...counts, bare: counts.skin / Math.max(1, counts.skin + counts.fur) };
 }
 
-Object.assign(state, { load, loadBuffer, setView, setVisible, setFurLayers, setFurLength, canvasStats, classify: classifyPixels,
+Object.assign(state, { load, loadBuffer, setView, setVisible, setFurLayers, setFurLength, canvasStats, classify: classifyPixels, screenBox, readCanvas,
                        three: THREE, scene: () => model, camera: () => camera, parts: () => parts });
 if (params.get('ui') === '0') document.body.classList.add('hide-ui');
 resize();
