@@ -39,8 +39,9 @@ function args(argv) {
 }
 
 const failures = [];
+const started = Date.now();
 function check(cond, what) {
-  console.log(`${cond ? 'ok  ' : 'FAIL'} ${what}`);
+  console.log(`${cond ? 'ok  ' : 'FAIL'} ${what} [${((Date.now() - started) / 1000).toFixed(1)} s]`);
   if (!cond) failures.push(what);
 }
 

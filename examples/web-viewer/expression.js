@@ -53,9 +53,13 @@ export function createExpressionPanel({ renderer, requestRender }) {
     values: {},         // AU number -> intensity
     ageYears: 0,
     note: '',
-    stats: { ms: 0, texels: 0, rects: 0, frames: 0, uploadedTexels: 0, fullUploads: 0, size: 0, lastChange: null,
-      changedFrames: 0, changedMs: 0 },
+    stats: null,
   };
+  function freshStats() {
+    return { ms: 0, texels: 0, rects: 0, frames: 0, uploadedTexels: 0, fullUploads: 0, size: 0, lastChange: null,
+      changedFrames: 0, changedMs: 0 };
+  }
+  api.stats = freshStats();
   let wrinkles = null;
   let description = null;
   let pngs = null;         // {base, stamps}: the set-up's textures as PNG bytes
@@ -234,8 +238,7 @@ export function createExpressionPanel({ renderer, requestRender }) {
     skinMaterials = [];
     morphMeshes = [];
     Object.assign(api, { available: false, morphTargets: 0, actionUnits: [], expressions: {}, values: {}, ageYears: 0 });
-    api.stats = { ms: 0, texels: 0, rects: 0, frames: 0, uploadedTexels: 0, fullUploads: 0, size: 0, lastChange: null,
-      changedFrames: 0, changedMs: 0 };
+    api.stats = freshStats();
     fieldset.disabled = true;
     slidersEl.textContent = '';
     buttonsEl.textContent = '';
@@ -367,6 +370,7 @@ export function createExpressionPanel({ renderer, requestRender }) {
       if (!description) return false;
       for (const au of api.actionUnits) api.values[au] = 0;
       api.ageYears = 0;
+      api.stats = freshStats();
       return startRuntime(generation);
     },
     hash: () => (wrinkles ? wrinkles.hash() : null),
