@@ -396,7 +396,19 @@ bool assemble_scene(pelt::scene& sc, const scene_inputs& in, const pelt::context
         pelt::scene_mesh sm(ctx);
         sm.name = "lips";
         sm.mesh = *in.lips;
-        sm.material = add_material(sc, "lips", glm::vec4(0.18f, 0.10f, 0.10f, 1.0f), 0.45f);
+        if (in.lip_texture) {
+            // Pigmented, creased outside and wet inside (make_lip_texture):
+            // a little glossier than the skin.
+            pelt::material m;
+            m.name = "lips";
+            m.base_color_texture = static_cast<int>(sc.textures.size());
+            sc.textures.push_back(*in.lip_texture);
+            m.roughness = 0.4f;
+            sc.materials.push_back(m);
+            sm.material = static_cast<int>(sc.materials.size() - 1);
+        } else {
+            sm.material = add_material(sc, "lips", glm::vec4(0.18f, 0.10f, 0.10f, 1.0f), 0.45f);
+        }
         sc.meshes.push_back(std::move(sm));
     }
     if (in.eye_l && in.eye_r && in.eye_texture) {

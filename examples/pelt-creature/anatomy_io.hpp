@@ -55,6 +55,7 @@ struct scene_inputs {
     const pelt::image_rgba8* fin_texture = nullptr;
     /// Written as two more textures and the scene extras {"pelt": {"wrinkles": ...}}.
     const wrinkle_setup* wrinkles = nullptr;
+    const pelt::image_rgba8* lip_texture = nullptr;  ///< for the lips' uvs (make_lip_texture)
 };
 
 /// Nodes: skin, lips, eye.L, eye.R, mouth.interior, teeth, tongue, fur.shell.00 ... and, with

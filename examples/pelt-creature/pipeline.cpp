@@ -524,6 +524,7 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
                         c.has_eyes ? &c.eye_texture : nullptr, c.has_mouth ? &c.mouth_cavity : nullptr,
                         c.has_mouth ? &c.teeth : nullptr, c.has_mouth ? &c.tongue : nullptr,
                         c.has_fur && c.fins.fin_count() ? &c.fins : nullptr, &c.fin_texture};
+        if (c.has_lips && !c.lip_texture.empty()) in.lip_texture = &c.lip_texture;
         wrinkle_setup ws;
         std::string wrinkle_note;
         if (color && describe_wrinkles(ws, c, co, o, ctx, wrinkle_note)) in.wrinkles = &ws;

@@ -153,6 +153,7 @@ struct creature_options {
     fit_rule fit;
     bool lips = true;
     lips_options lips_shape;
+    lip_texture_options lip_texture;  ///< painted on the lip tube's uvs (creature::lip_texture)
     bool fur = true;
     /// Shell fur; `length` is in meters (divided by the anatomy's unit_scale).
     /// length_scale is set by the fur stage (0 on bare regions).
@@ -237,6 +238,7 @@ inline creature_options builtin_creature_options(const creature_params& p) {
     o.fur_textures.strands.seed = p.seed;
     o.wrinkle.seed = p.seed;
     o.eyes.seed = p.seed;
+    o.lip_texture.seed = p.seed;
     o.fin.seed = o.fin_texture.seed = p.seed;
     return o;
 }
@@ -296,6 +298,7 @@ struct creature {
     vector<name_string> region_names;
     bool has_lips = false;
     lips_result lips;  ///< lips.tube is the lip mesh
+    image_rgba8 lip_texture;  ///< for lips.tube's uvs (make_lip_texture)
     bool has_fur = false;
     shell_set shells;
     fur_textures fur;
@@ -324,7 +327,7 @@ struct creature {
     creature_report report;
 
     explicit creature(const context& ctx = default_context())
-        : skin(ctx), region_names(ctx.allocator_for<name_string>()), lips(ctx), shells(ctx), fur(ctx), fins(ctx),
+        : skin(ctx), region_names(ctx.allocator_for<name_string>()), lips(ctx), lip_texture(ctx), shells(ctx), fur(ctx), fins(ctx),
           fin_texture(ctx), eye_l(ctx), eye_r(ctx), eye_texture(ctx), mouth_cavity(ctx), teeth(ctx), tongue(ctx),
           welded(ctx), welded_vertex(ctx.allocator_for<std::uint32_t>()),
           mouth_loop(ctx.allocator_for<std::uint32_t>()), furrows(ctx), wrinkles(ctx), tissue(ctx),
@@ -663,6 +666,8 @@ inline status grow_creature_lips(creature& c, const creature_options& o, const c
     if (best == loops.size()) return status::success();
     auto lr = grow_lips(skin, loops.loop(best), loops.loop_size(best), o.lips_shape, ctx);
     if (!lr) return detail::creature_stage_error(creature_stage::lips, lr.error());
+    s = make_lip_texture(c.lip_texture, o.lip_texture, ctx);
+    if (!s.ok()) return detail::creature_stage_error(creature_stage::lips, s);
     c.lips = std::move(*lr);
     c.has_lips = true;
     c.report.mouth_found = true;

@@ -217,3 +217,117 @@ TEST(lips, bad_input_gives_clear_errors) {
     ASSERT_FALSE(r.has_value());
     EXPECT_EQ(r.error().code(), pelt::errc::degenerate_input);
 }
+
+TEST(lips, tube_v_runs_from_the_skin_side_to_the_mouth_side) {
+    mouth mo = make_mouth(48);
+    auto lips = pelt::grow_lips(mo.skin, mo.loop.data(), mo.loop.size());
+    ASSERT_TRUE(lips.has_value()) << lips.error().message();
+    const pelt::mesh& tube = lips->tube;
+    const glm::vec3 c = lips->profile.center;
+    std::size_t outer = 0, inner = 0;
+    for (std::size_t i = 0; i < tube.vertex_count(); ++i) {
+        // radial direction of the vertex's ring centre from the mouth's centre
+        // (across the centreline's tangent)
+        const std::size_t m = lips->centerline.size(), ring = i / 12;  // tube_sides
+        const glm::vec3 t = glm::normalize(lips->centerline[(ring + 1) % m] - lips->centerline[(ring + m - 1) % m]);
+        glm::vec3 r = lips->centerline[ring] - c;
+        r = glm::normalize(r - glm::dot(r, t) * t);
+        const float along = glm::dot(tube.normals[i], r);
+        if (tube.uvs[i].y == pelt::lip_v_margin) {
+            ++outer;
+            EXPECT_GT(along, 0.98f) << "vertex " << i << ": the lowest v must face away from the mouth";
+        } else if (tube.uvs[i].y == 1.0f - pelt::lip_v_margin) {
+            ++inner;
+            EXPECT_LT(along, -0.98f) << "vertex " << i << ": the highest v must face into the mouth";
+        }
+    }
+    EXPECT_EQ(outer, lips->centerline.size());
+    EXPECT_EQ(inner, lips->centerline.size());
+}
+
+namespace {
+double mean_row(const pelt::image_rgba8& img, std::uint32_t y, int channel) {
+    double s = 0;
+    for (std::uint32_t x = 0; x < img.width; ++x) s += img.at(x, y)[channel];
+    return s / img.width;
+}
+}  // namespace
+
+TEST(lips, texture_is_pigmented_and_creased_outside_and_wet_inside) {
+    pelt::lip_texture_options o;
+    auto img = pelt::make_lip_texture(o);
+    ASSERT_TRUE(img.has_value()) << img.error().message();
+    ASSERT_EQ(img->width, o.width);
+    ASSERT_EQ(img->height, o.height);
+    const std::uint32_t mid = o.height * 2 / 5, in = o.height - 1;
+    // The inner side is pink and much lighter than the pigmented outside.
+    EXPECT_GT(mean_row(*img, in, 0), mean_row(*img, mid, 0) + 80.0);
+    EXPECT_GT(mean_row(*img, in, 0) - mean_row(*img, in, 1), 30.0);
+    // Creases: along the outer surface some columns are much darker than the
+    // row's brightest; the inner side has no creases (little variation).
+    int lo = 255, hi = 0, lo_in = 255, hi_in = 0;
+    for (std::uint32_t x = 0; x < img->width; ++x) {
+        lo = std::min<int>(lo, img->at(x, mid)[0]);
+        hi = std::max<int>(hi, img->at(x, mid)[0]);
+        lo_in = std::min<int>(lo_in, img->at(x, in)[0]);
+        hi_in = std::max<int>(hi_in, img->at(x, in)[0]);
+    }
+    EXPECT_LT(lo, 0.7 * hi);
+    EXPECT_GT(lo_in, 0.8 * hi_in);
+    // Count the creases as dark runs along the middle row.
+    int runs = 0;
+    bool dark = false;
+    for (std::uint32_t x = 0; x < img->width; ++x) {
+        const bool d = img->at(x, mid)[0] < 0.8 * hi;
+        if (d && !dark) ++runs;
+        dark = d;
+    }
+    EXPECT_GE(runs, o.creases * 3 / 4);
+    EXPECT_LE(runs, o.creases + 1);
+    for (std::size_t i = 3; i < img->pixels.size(); i += 4) ASSERT_EQ(img->pixels[i], 255);
+    // No creases: a smooth lip.
+    o.creases = 0;
+    o.mottling = 0.0f;
+    auto flat = pelt::make_lip_texture(o);
+    ASSERT_TRUE(flat.has_value());
+    for (std::uint32_t x = 1; x < flat->width; ++x) EXPECT_EQ(flat->at(x, mid)[0], flat->at(0, mid)[0]);
+}
+
+TEST(lips, texture_is_deterministic_for_a_seed) {
+    pelt::lip_texture_options o;
+    auto a = pelt::make_lip_texture(o), b = pelt::make_lip_texture(o);
+    ASSERT_TRUE(a.has_value() && b.has_value());
+    EXPECT_TRUE(a->pixels == b->pixels);
+    o.seed = 2;
+    auto c = pelt::make_lip_texture(o);
+    ASSERT_TRUE(c.has_value());
+    EXPECT_FALSE(a->pixels == c->pixels);
+}
+
+TEST(lips, texture_bad_options_give_clear_errors) {
+    auto expect_error = [](const pelt::lip_texture_options& o, const char* what) {
+        pelt::image_rgba8 img;
+        const pelt::status s = pelt::make_lip_texture(img, o);
+        EXPECT_FALSE(s.ok());
+        EXPECT_NE(std::string(s.message()).find(what), std::string::npos) << s.message();
+        EXPECT_TRUE(img.empty());
+    };
+    pelt::lip_texture_options o;
+    o.width = 8;
+    expect_error(o, "texels");
+    o = {};
+    o.height = 5000;
+    expect_error(o, "texels");
+    o = {};
+    o.creases = -1;
+    expect_error(o, "creases");
+    o = {};
+    o.crease_depth = std::numeric_limits<float>::quiet_NaN();
+    expect_error(o, "crease_depth");
+    o = {};
+    o.mottling = 0.9f;
+    expect_error(o, "mottling");
+    o = {};
+    o.inner_color.y = 1.5f;
+    expect_error(o, "colours");
+}

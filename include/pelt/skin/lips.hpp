@@ -7,9 +7,13 @@
 // radii varying along the mouth. pelt outputs those spheres as meshes (as the
 // paper renders them) and, for engines, their envelope as one smooth, closed,
 // manifold, UV-mapped tube: a circle of radius r(s) swept around a closed
-// uniform cubic B-spline through the loop (C2 centreline), with
-// rotation-minimizing frames (Wang et al. 2008, double reflection) whose
-// closing twist is spread evenly along the loop.
+// uniform cubic B-spline through the loop (C2 centreline). Each ring starts on
+// the side away from the mouth's centre, so the tube's v runs from where the
+// lip meets the skin (0) to the side facing into the mouth (1); a loop where
+// that is undefined gets rotation-minimizing frames (Wang et al. 2008, double
+// reflection) with the closing twist spread evenly along the loop.
+// make_lip_texture paints that layout: pigmented lip skin with fine creases
+// across the lip, turning into wet mucosa on the inner side.
 //
 // Radius profile (lips_options): four radii - upper/lower lip, frontal/lateral
 // - blended bilinearly. With c the loop centroid, f in [0, 1] is how frontal a
@@ -30,7 +34,9 @@
 
 #include "pelt/core/config.hpp"
 #include "pelt/core/context.hpp"
+#include "pelt/core/image.hpp"
 #include "pelt/core/mesh.hpp"
+#include "pelt/core/random.hpp"
 #include "pelt/core/shapes.hpp"
 #include "pelt/core/status.hpp"
 #include "pelt/skin/initial_skin.hpp"
@@ -44,6 +50,11 @@
 #include <limits>
 
 PELT_NAMESPACE_BEGIN
+
+/// The tube's v runs over [lip_v_margin, 1 - lip_v_margin]: a repeating
+/// sampler's bilinear filter then stays on its own side of the texture at
+/// the skin side and the mouth side (they do not blend across the wrap).
+constexpr float lip_v_margin = 1.0f / 32.0f;
 
 struct lips_options {
     glm::vec3 up{0.0f, 1.0f, 0.0f};       ///< creature up (+y, the anatomy convention)
@@ -298,17 +309,42 @@ inline result<lips_result> grow_lips(const mesh& skin, const std::uint32_t* mout
     const glm::vec3 binormal0 = glm::cross(tangent[0], normal[0]);
     const float twist = std::atan2(glm::dot(normal[m], binormal0), glm::dot(normal[m], normal[0]));
 
+    // ---- ring frames: the side away from the mouth's centre first (outward,
+    // where the lip meets the skin; v = 0), so the texture's v says which side
+    // of the lip a texel is on; where that direction is undefined (a ring
+    // centre on the axis through the mouth's centre along the tangent), the
+    // rotation-minimizing frames for every ring.
+    vector<glm::vec3> out_dir = ctx.make_vector<glm::vec3>(m);
+    bool outward = true;
+    {
+        float extent = 0.0f;
+        for (std::size_t i = 0; i < m; ++i) extent = std::max(extent, glm::length(out.centerline[i] - out.profile.center));
+        for (std::size_t i = 0; i < m && outward; ++i) {
+            glm::vec3 d = out.centerline[i] - out.profile.center;
+            d -= glm::dot(d, tangent[i]) * tangent[i];
+            const float l = glm::length(d);
+            if (!(l > 1e-3f * extent)) outward = false;
+            else out_dir[i] = d / l;
+        }
+    }
+    for (std::size_t i = 0; i < m && !outward; ++i) {
+        const float correction = -twist * float(i) / float(m);
+        const glm::vec3 n0 = normal[i], b0 = glm::cross(tangent[i], n0);
+        out_dir[i] = std::cos(correction) * n0 + std::sin(correction) * b0;
+    }
+
     // ---- the tube: m rings of k vertices, welded into a torus; ping-pong UVs
+    // (u along the mouth, 0 at the first ring and 1 halfway; v around the lip,
+    // lip_v_margin facing away from the mouth's centre and 1 - lip_v_margin
+    // facing into it)
     mesh& tube = out.tube;
     tube.positions.resize(m * k);
     tube.normals.resize(m * k);
     tube.uvs.resize(m * k);
     const float two_pi = 6.28318530717958647692f;
     for (std::size_t i = 0; i < m; ++i) {
-        const float correction = -twist * float(i) / float(m);
         const glm::vec3 t = tangent[i];
-        const glm::vec3 n0 = normal[i], b0 = glm::cross(t, n0);
-        const glm::vec3 nn = std::cos(correction) * n0 + std::sin(correction) * b0;
+        const glm::vec3 nn = out_dir[i];
         const glm::vec3 bb = glm::cross(t, nn);
         const float u = 1.0f - std::fabs(2.0f * float(i) / float(m) - 1.0f);
         for (std::size_t j = 0; j < k; ++j) {
@@ -316,7 +352,8 @@ inline result<lips_result> grow_lips(const mesh& skin, const std::uint32_t* mout
             const glm::vec3 d = std::cos(th) * nn + std::sin(th) * bb;
             tube.positions[i * k + j] = out.centerline[i] + out.radii[i] * d;
             tube.normals[i * k + j] = d;
-            tube.uvs[i * k + j] = glm::vec2(u, 1.0f - std::fabs(2.0f * float(j) / float(k) - 1.0f));
+            const float v = 1.0f - std::fabs(2.0f * float(j) / float(k) - 1.0f);
+            tube.uvs[i * k + j] = glm::vec2(u, lip_v_margin + (1.0f - 2.0f * lip_v_margin) * v);
         }
     }
     tube.indices.reserve(6 * m * k);
@@ -332,6 +369,100 @@ inline result<lips_result> grow_lips(const mesh& skin, const std::uint32_t* mout
         }
     }
     return out;
+}
+
+/// The lip texture for the tube's uv layout (u along the mouth, v from the
+/// skin side, lip_v_margin, to the side facing into the mouth,
+/// 1 - lip_v_margin). Colours are the texture's own (sRGB) values in [0, 1].
+struct lip_texture_options {
+    std::uint32_t width = 512;   ///< texels along the mouth (u), 16..4096
+    std::uint32_t height = 64;   ///< texels around the lip (v), 8..4096
+    glm::vec3 rim_color{0.19f, 0.13f, 0.12f};    ///< where the lip meets the skin
+    glm::vec3 lip_color{0.16f, 0.10f, 0.10f};    ///< the lip's outer surface (pigmented)
+    glm::vec3 inner_color{0.66f, 0.36f, 0.38f};  ///< the wet inner side
+    int creases = 40;            ///< fine creases across the lip over u in [0, 1], 0..512
+    float crease_depth = 0.45f;  ///< how much a crease darkens the lip, [0, 1]
+    float mottling = 0.10f;      ///< low-frequency brightness variation, [0, 0.5]
+    std::uint64_t seed = 1;
+};
+
+namespace detail {
+inline float lip_smoothstep(float a, float b, float x) noexcept {
+    float t = (x - a) / (b - a);
+    t = std::min(1.0f, std::max(0.0f, t));
+    return t * t * (3.0f - 2.0f * t);
+}
+}  // namespace detail
+
+/// Paint the lip texture (RGBA8, alpha 255). Every crease is a thin dark line
+/// across the lip's outer surface at a seeded position and width, fading out
+/// toward the rim and the inner side; the mottling is a seeded smooth noise
+/// along u. Deterministic for a seed. O(width * height).
+inline status make_lip_texture(image_rgba8& out, const lip_texture_options& o = {},
+                               const context& ctx = default_context()) {
+    if (o.width < 16 || o.width > 4096 || o.height < 8 || o.height > 4096)
+        return status::error(errc::invalid_argument, "lip texture must be 16..4096 x 8..4096 texels, got %u x %u",
+                             o.width, o.height);
+    if (o.creases < 0 || o.creases > 512)
+        return status::error(errc::invalid_argument, "lip creases must lie in [0, 512], got %d", o.creases);
+    if (!(o.crease_depth >= 0.0f && o.crease_depth <= 1.0f))
+        return status::error(errc::invalid_argument, "lip crease_depth must lie in [0, 1], got %g",
+                             double(o.crease_depth));
+    if (!(o.mottling >= 0.0f && o.mottling <= 0.5f))
+        return status::error(errc::invalid_argument, "lip mottling must lie in [0, 0.5], got %g", double(o.mottling));
+    for (const glm::vec3* c : {&o.rim_color, &o.lip_color, &o.inner_color})
+        for (int k = 0; k < 3; ++k)
+            if (!((*c)[k] >= 0.0f && (*c)[k] <= 1.0f))
+                return status::error(errc::invalid_argument, "lip colours must lie in [0, 1], got %g", double((*c)[k]));
+    PELT_TRY(resize_image(out, o.width, o.height, 4, std::uint8_t(255)));
+    splitmix64 rng(splitmix64_stream_seed(o.seed, 0x11B5));
+    // Crease centres (jittered around an even spacing), half widths and depths.
+    vector<float> centre = ctx.make_vector<float>(std::size_t(o.creases)),
+                  half = ctx.make_vector<float>(std::size_t(o.creases)),
+                  depth = ctx.make_vector<float>(std::size_t(o.creases));
+    for (int i = 0; i < o.creases; ++i) {
+        centre[std::size_t(i)] = (float(i) + 0.5f + 0.35f * (2.0f * rng.next_float() - 1.0f)) / float(o.creases);
+        half[std::size_t(i)] = (0.12f + 0.10f * rng.next_float()) / float(o.creases);
+        depth[std::size_t(i)] = o.crease_depth * (0.6f + 0.4f * rng.next_float());
+    }
+    constexpr int knots = 17;  // mottling: a smooth periodic curve through seeded knots
+    float knot[knots];
+    for (float& k : knot) k = 2.0f * rng.next_float() - 1.0f;
+    const float W = float(o.width), H = float(o.height);
+    for (std::uint32_t x = 0; x < o.width; ++x) {
+        const float u = (float(x) + 0.5f) / W;
+        float crease = 0.0f;  // the deepest crease at u
+        for (int i = 0; i < o.creases; ++i) {
+            float d = std::fabs(u - centre[std::size_t(i)]);
+            d = std::min(d, 1.0f - d);
+            const float h = half[std::size_t(i)];
+            if (d < h) crease = std::max(crease, depth[std::size_t(i)] * (1.0f - (d / h) * (d / h)));
+        }
+        float a = u * float(knots);
+        const int k0 = int(std::floor(a)) % knots;
+        a -= std::floor(a);
+        const float sm = a * a * (3.0f - 2.0f * a);
+        const float mottle = 1.0f + o.mottling * (knot[k0] * (1.0f - sm) + knot[(k0 + 1) % knots] * sm);
+        for (std::uint32_t y = 0; y < o.height; ++y) {
+            const float v = ((float(y) + 0.5f) / H - lip_v_margin) / (1.0f - 2.0f * lip_v_margin);
+            const float to_lip = detail::lip_smoothstep(0.0f, 0.22f, v);
+            const float to_inner = detail::lip_smoothstep(0.62f, 0.86f, v);
+            glm::vec3 c = o.rim_color + (o.lip_color - o.rim_color) * to_lip;
+            const float across = to_lip * (1.0f - to_inner);  // creases only on the outer surface
+            c *= mottle * (1.0f - crease * across);
+            c = c + (o.inner_color * (0.92f + 0.08f * mottle) - c) * to_inner;
+            std::uint8_t* p = out.at(x, y);
+            for (int k = 0; k < 3; ++k) p[k] = std::uint8_t(std::min(255.0f, std::max(0.0f, c[k] * 255.0f + 0.5f)));
+            p[3] = 255;
+        }
+    }
+    return status::success();
+}
+
+inline result<image_rgba8> make_lip_texture(const lip_texture_options& o = {}, const context& ctx = default_context()) {
+    image_rgba8 img(ctx);
+    PELT_TRY(make_lip_texture(img, o, ctx));
+    return img;
 }
 
 PELT_NAMESPACE_END
