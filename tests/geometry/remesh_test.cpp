@@ -279,6 +279,55 @@ TEST(Remesh, SliversGetAtLeastFifteenDegrees) {
     EXPECT_GT(r->max_aspect_before, 10.0f);
 }
 
+// sliver_relax_all = false: the sliver passes relax only the vertices of the
+// triangles still below the sliver angle, the rest keeps its place.
+TEST(Remesh, SliverRelaxationCanStayLocal) {
+    const pelt::mesh base = latlong_sphere(32, 16);  // needles at its poles only
+    const float before = pelt::measure_mesh_quality(base).min_angle_deg;
+    ASSERT_LT(before, 15.0f);
+    // the input's vertices, and those whose triangles are all well shaped
+    std::set<std::tuple<float, float, float>> given, calm;
+    std::vector<float> fan_angle(base.vertex_count(), 180.0f);
+    for (std::size_t t = 0; t < base.triangle_count(); ++t) {
+        const std::uint32_t* f = &base.indices[3 * t];
+        const pelt::mesh_quality q = pelt::measure_mesh_quality(
+            *pelt::vec3_view::make(base.positions.data(), base.positions.size()), *pelt::index_view::make(f, 3));
+        for (int k = 0; k < 3; ++k) fan_angle[f[k]] = std::min(fan_angle[f[k]], q.min_angle_deg);
+    }
+    for (std::size_t v = 0; v < base.vertex_count(); ++v) {
+        const glm::vec3 p = base.positions[v];
+        given.insert({p.x, p.y, p.z});
+        if (fan_angle[v] >= 20.0f) calm.insert({p.x, p.y, p.z});
+    }
+    std::size_t calm_moved = 0;
+    auto run = [&](bool all, float& min_angle) {
+        pelt::mesh m = base;
+        pelt::remesh_options o;
+        o.target_edge_length = 0.2f;
+        o.iterations = 0;  // the sliver passes only
+        o.sliver_relax_all = all;
+        auto r = pelt::remesh(m, o);
+        EXPECT_TRUE(r.has_value());
+        expect_manifold_oriented(m);
+        min_angle = r ? r->min_angle_after_deg : 0.0f;
+        std::size_t moved = 0, kept_calm = 0;
+        for (const glm::vec3& p : m.positions) {
+            moved += !given.count({p.x, p.y, p.z});
+            kept_calm += calm.count({p.x, p.y, p.z});
+        }
+        if (!all) calm_moved = calm.size() - kept_calm;
+        return moved;
+    };
+    float angle_all = 0.0f, angle_local = 0.0f;
+    const std::size_t all = run(true, angle_all), local = run(false, angle_local);
+    EXPECT_GT(all, base.vertex_count() / 2);
+    EXPECT_GT(local, 0u);
+    EXPECT_LT(local, all);
+    EXPECT_GT(calm.size(), 20u);
+    EXPECT_EQ(calm_moved, 0u);  // a vertex whose triangles were all above the sliver angle stays
+    EXPECT_GT(angle_local, before + 2.0f);
+}
+
 TEST(Remesh, TorusKeepsGenusAndCapsuleAdaptsToCurvature) {
     pelt::mesh t = torus(48, 16);
     ASSERT_EQ(euler(t), 0);

@@ -138,6 +138,11 @@ struct remesh_options {
     /// quality-driven flip or collapse (whichever raises the smallest angle
     /// around them), a relaxation and a second such pass. 0: none.
     float sliver_angle_deg = 20.0f;
+    /// Between the two sliver passes every vertex is relaxed (true), or only
+    /// the vertices of triangles still below sliver_angle_deg (false: the
+    /// rest of the mesh stays where it is, so a fitted skin keeps its
+    /// distances to what it was fitted to).
+    bool sliver_relax_all = true;
     /// A new or moved triangle may deviate at most this much from the
     /// reference normal of each of its vertices.
     float max_normal_deviation_deg = 60.0f;
@@ -281,7 +286,8 @@ public:
           in_curv_(ctx.allocator_for<float>()), in_tris_(ctx.allocator_for<glm::uvec3>()), ring_(ctx.allocator_for<std::uint32_t>()),
           ring2_(ctx.allocator_for<std::uint32_t>()), ring3_(ctx.allocator_for<std::uint32_t>()),
           nb_(ctx.allocator_for<std::uint32_t>()), nb2_(ctx.allocator_for<std::uint32_t>()),
-          nb3_(ctx.allocator_for<std::uint32_t>()), edges_(ctx.allocator_for<rm_edge>()), out_(ctx) {}
+          nb3_(ctx.allocator_for<std::uint32_t>()), edges_(ctx.allocator_for<rm_edge>()), out_(ctx),
+          relax_only_(ctx.allocator_for<unsigned char>()) {}
 
     remesh_report report;
 
@@ -304,6 +310,7 @@ private:
     vector<std::uint32_t> ring_, ring2_, ring3_, nb_, nb2_, nb3_;
     vector<rm_edge> edges_;
     mesh out_;
+    vector<unsigned char> relax_only_;  // non-empty: relax_pass moves only the marked vertices
 
     // ---- small helpers -------------------------------------------------
     bool face_alive(std::uint32_t c) const { return s_.V[c - c % 3] != rm_none; }
@@ -474,6 +481,7 @@ private:
     std::size_t collapse_pass();
     std::size_t flip_pass();
     std::size_t relax_pass();
+    void mark_sliver_vertices();
     std::size_t sliver_pass();
     bool flip_improves(std::uint32_t k, float current);
     template <class Pass>
@@ -1202,10 +1210,24 @@ inline std::size_t remesher::sliver_pass() {
     return done;
 }
 
+// relax_only_: the vertices of the triangles still below the sliver angle.
+inline void remesher::mark_sliver_vertices() {
+    const float limit = o_.sliver_angle_deg * 0.017453292f;
+    relax_only_.assign(s_.pos.size(), 0);
+    const std::size_t nf = s_.V.size() / 3;
+    for (std::uint32_t f = 0; f < nf; ++f) {
+        const std::uint32_t c0 = 3 * f;
+        if (s_.V[c0] == rm_none) continue;
+        if (!(min_angle_of(s_.pos[s_.V[c0]], s_.pos[s_.V[c0 + 1]], s_.pos[s_.V[c0 + 2]]) < limit)) continue;
+        for (std::uint32_t i = 0; i < 3; ++i) relax_only_[s_.V[c0 + i]] = 1;
+    }
+}
+
 inline std::size_t remesher::relax_pass() {
     std::size_t moved = 0;
     const std::uint32_t nv = std::uint32_t(s_.pos.size());
     for (std::uint32_t v = 0; v < nv; ++v) {
+        if (!relax_only_.empty() && !(v < relax_only_.size() && relax_only_[v])) continue;
         const std::uint8_t fl = s_.flag[v];
         if (fl & (rm_dead | rm_locked | rm_boundary)) continue;
         neighbors(v, nb_, ring_);
@@ -1383,7 +1405,9 @@ inline status remesher::run(mesh& m) {
     };
     auto slivers = [&] {
         std::size_t n = guarded([&] { return sliver_pass(); });
+        if (!o_.sliver_relax_all) mark_sliver_vertices();
         n += guarded([&] { return relax_pass(); });
+        relax_only_.clear();
         n += guarded([&] { return sliver_pass(); });
         return n;
     };
