@@ -9,6 +9,7 @@
 #include "pelt/skin/bottom_up.hpp"
 #include "pelt/skin/initial_skin.hpp"
 #include "pelt/skin/lips.hpp"
+#include "pelt/skin/towel_remesh.hpp"
 #include "pelt/skin/warm_towel.hpp"
 
 #include <benchmark/benchmark.h>
@@ -114,8 +115,10 @@ scene& creature_scene() {
     return s;
 }
 
-// The bottom-up skin of the built-in creature and its lips, per stage.
-void BM_creature_bottom_up(benchmark::State& state, int levels) {
+// The bottom-up skin of the built-in creature and its lips, per stage;
+// `remeshed`: the fit remeshed and fitted again as pelt-creature does it
+// (skin/towel_remesh.hpp; first_* are the first fit's numbers).
+void BM_creature_bottom_up(benchmark::State& state, int levels, bool remeshed) {
     pelt::creature_params cp;
     auto a = pelt::make_builtin_creature(cp);
     const pelt::skin_recipe recipe = pelt::builtin_creature_recipe(cp);
@@ -125,6 +128,8 @@ void BM_creature_bottom_up(benchmark::State& state, int levels) {
     double t_skin = 0, t_lips = 0, t_towel = 0, fit_ok = 0, unreachable = 0;
     float max_dev = 0, p95 = 0, min_angle = 0, max_aspect = 0, symmetry = -1;
     double symmetric = 0, outside = 0;
+    float first_max = 0, first_p95 = 0, first_min_angle = 0;
+    double rounds = 0, ms_remesh = 0, ms_refit = 0, ms_final = 0, ms_first = 0;
     pelt::warm_towel_phase_seconds phases;
     for (auto _ : state) {
         std::clock_t c0 = std::clock();
@@ -143,7 +148,25 @@ void BM_creature_bottom_up(benchmark::State& state, int levels) {
         std::clock_t c2 = std::clock();
         // the warm towel on the bottom-up skin (the lips above grow on the unfitted mouth loop;
         // pelt-creature grows them after the fit, the cost is the same)
-        auto fit = pelt::warm_towel_fit(sk->mesh, *a);
+        pelt::result<pelt::warm_towel_report> fit = pelt::status::error(pelt::errc::invalid_argument, "not run");
+        if (remeshed) {
+            auto r = pelt::warm_towel_fit_remeshed(sk->mesh, *a, pelt::warm_towel_options{});
+            if (r) {
+                first_max = r->first_max_distance;
+                first_p95 = r->first_p95_distance;
+                first_min_angle = r->first_min_angle_deg;
+                rounds = r->rounds;
+                ms_first = r->first_fit_seconds * 1e3;
+                ms_remesh = r->remesh_seconds * 1e3;
+                ms_refit = r->refit_seconds * 1e3;
+                ms_final = r->final_seconds * 1e3;
+                fit = std::move(r->towel);
+            } else {
+                fit = r.error();
+            }
+        } else {
+            fit = pelt::warm_towel_fit(sk->mesh, *a);
+        }
         std::clock_t c3 = std::clock();
         if (!fit) {
             state.SkipWithError(fit.error().message());
@@ -187,6 +210,17 @@ void BM_creature_bottom_up(benchmark::State& state, int levels) {
     state.counters["ms_fair"] = phases.fair * 1e3;
     state.counters["ms_repair"] = phases.repair * 1e3;
     state.counters["ms_measure"] = phases.measure * 1e3;
+    if (remeshed) {
+        // wall time of the first fit, the remeshes, the refits and the final sliver pass
+        state.counters["rounds"] = rounds;
+        state.counters["first_max_mm"] = double(first_max) * 1e3;
+        state.counters["first_p95_mm"] = double(first_p95) * 1e3;
+        state.counters["first_min_angle"] = double(first_min_angle);
+        state.counters["ms_first_fit"] = ms_first;
+        state.counters["ms_remesh"] = ms_remesh;
+        state.counters["ms_refit"] = ms_refit;
+        state.counters["ms_final"] = ms_final;
+    }
 }
 
 // A skin that starts near the anatomy, as the bottom-up skin does: the bone
@@ -354,8 +388,9 @@ void print_ratios() {
 
 }  // namespace
 
-BENCHMARK_CAPTURE(BM_creature_bottom_up, L2, 2)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_creature_bottom_up, L3, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_creature_bottom_up, L2, 2, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_creature_bottom_up, L2_remeshed, 2, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_creature_bottom_up, L3, 3, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_towel, creature_ellipsoid_L5, &creature_scene, 5)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_towel, creature_ellipsoid_L6, &creature_scene, 6)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_towel, femur_ellipsoid_L5, &femur_scene, 5)->Unit(benchmark::kMillisecond);

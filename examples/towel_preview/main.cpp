@@ -3,16 +3,19 @@
 // and cut in half so the anatomy inside shows; for the built-in creature also
 // its left eye up close, whole and cut open through the eye (towel_eye.png).
 //
-//   towel_preview [out_dir] [anatomy.off | analytic | bounds]
+//   towel_preview [out_dir] [anatomy.off | analytic | bounds | remeshed | plain]
 //
 // Without a second argument it fits pelt's built-in creature (the dog head)
-// from its own bottom-up skin; "bounds" starts the creature from a shrunken
+// from its own bottom-up skin as pelt-creature does (the fit remeshed and
+// fitted again, skin/towel_remesh.hpp); "plain" draws the warm-towel fit
+// alone ("remeshed" is the default spelled out); "bounds" starts the creature from a shrunken
 // ellipsoid instead; "analytic" uses a small analytic anatomy; an OFF file a
 // bone mesh. Exit code 0 on success, 1 on bad input or a fit that is not ok.
 #include "pelt/anatomy/builtin_creature.hpp"
 #include "pelt/io/off_obj.hpp"
 #include "pelt/skin/bottom_up.hpp"
 #include "pelt/skin/initial_skin.hpp"
+#include "pelt/skin/towel_remesh.hpp"
 #include "pelt/skin/warm_towel.hpp"
 
 #include "common/png.hpp"
@@ -162,7 +165,11 @@ bool render_eye(const std::string& path, const scene& sc, const pelt::mesh& skin
 int main(int argc, char** argv) {
     const std::string out = argc > 1 ? argv[1] : ".";
     scene sc;
-    if (argc > 2 && std::string(argv[2]) == "analytic") {
+    const std::string mode = argc > 2 ? argv[2] : "remeshed";
+    const bool creature_mode = mode == "remeshed" || mode == "plain";
+    if (creature_mode) {
+        if (!creature_scene(sc)) return 1;
+    } else if (argc > 2 && std::string(argv[2]) == "analytic") {
         analytic_scene(sc);
     } else if (argc > 2 && std::string(argv[2]) == "bounds") {
         if (!creature_scene(sc)) return 1;
@@ -174,7 +181,7 @@ int main(int argc, char** argv) {
     } else if (!creature_scene(sc)) {
         return 1;
     }
-    const bool bottom_up = argc <= 2;
+    const bool bottom_up = creature_mode;
     auto bvh = pelt::build_anatomy_bvh(sc.anatomy);
     if (!bvh) {
         std::fprintf(stderr, "towel_preview: %s\n", bvh.error().message());
@@ -216,7 +223,22 @@ int main(int argc, char** argv) {
     auto ri = pelt::warm_towel_fit(inflated, *bvh, pv, o);
     pelt::mesh fitted = before;
     o.inflate_only = false;
-    auto rf = pelt::warm_towel_fit(fitted, *bvh, pv, o);
+    using result_type = pelt::result<pelt::warm_towel_report>;
+    result_type rf = pelt::warm_towel_fit(fitted, *bvh, pv, o);
+    if (rf && mode == "remeshed") {
+        fitted = before;
+        auto rr = pelt::warm_towel_fit_remeshed(fitted, *bvh, pv, o);
+        if (!rr) {
+            rf = rr.error();
+        } else {
+            std::printf("remeshed: %d rounds, %zu -> %zu triangles, min angle %.2f -> %.2f deg, max %.4g -> %.4g, "
+                        "p95 %.4g -> %.4g\n",
+                        rr->rounds, rr->first_triangles, fitted.triangle_count(), double(rr->first_min_angle_deg),
+                        double(rr->towel.min_angle_deg), double(rr->first_max_distance), double(rr->towel.max_distance),
+                        double(rr->first_p95_distance), double(rr->towel.p95_distance));
+            rf = std::move(rr->towel);
+        }
+    }
     if (!ri || !rf) {
         std::fprintf(stderr, "towel_preview: %s\n", (!ri ? ri.error() : rf.error()).message());
         return 1;

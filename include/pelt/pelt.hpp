@@ -44,6 +44,7 @@
 #include "pelt/skin/mirror_stitch.hpp"
 #include "pelt/skin/mouth.hpp"
 #include "pelt/skin/remesh_skin.hpp"
+#include "pelt/skin/towel_remesh.hpp"
 #include "pelt/skin/skin_color.hpp"
 #include "pelt/skin/topology_rules.hpp"
 #include "pelt/skin/uv_atlas.hpp"
