@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 
 packages=(cmake ninja-build g++ clang libclang-rt-14-dev lld python3 pkg-config
           libglm-dev libtinygltf-dev libdraco-dev draco nlohmann-json3-dev libstb-dev
-          libgtest-dev libbenchmark-dev libcgal-demo assimp-testmodels nodejs chromium
+          libgtest-dev libbenchmark-dev libcgal-demo libassimp-dev assimp-testmodels nodejs chromium
           libirrlicht-dev xvfb xauth emscripten node-acorn)
 if [[ "${1:-}" == "--peers" ]]; then
   packages+=(libcgal-dev libembree-dev libeigen3-dev libgmp-dev libmpfr-dev)

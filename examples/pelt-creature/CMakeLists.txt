@@ -6,8 +6,21 @@ endif()
 find_package(Threads REQUIRED)
 pelt_gltf_implementation()
 set(_pelt_creature_libs Threads::Threads pelt::gltf)
-pelt_add_example(pelt-creature SOURCES main.cpp cli.cpp report.cpp files.cpp pipeline.cpp anatomy_io.cpp morph.cpp raster_preview.cpp LIBS ${_pelt_creature_libs})
-target_compile_definitions(pelt-creature PRIVATE PELT_CREATURE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
+# Artists' anatomy files (FBX, DAE, OBJ, PLY, STL) through Debian's Assimp, when found:
+# a dependency of this command only, never of the header-only SDK.
+set(_pelt_creature_sources main.cpp cli.cpp report.cpp files.cpp pipeline.cpp anatomy_io.cpp morph.cpp raster_preview.cpp)
+find_package(assimp CONFIG QUIET)
+if(TARGET assimp::assimp)
+  list(APPEND _pelt_creature_sources anatomy_assimp.cpp)
+  list(APPEND _pelt_creature_libs assimp::assimp)
+  set(PELT_CREATURE_HAVE_ASSIMP ON)
+else()
+  set(PELT_CREATURE_HAVE_ASSIMP OFF)
+  message(STATUS "pelt: Assimp (libassimp-dev) not found: pelt-creature reads glTF and JSON anatomy only; its FBX, DAE, OBJ, PLY and STL reader and tests are skipped")
+endif()
+pelt_add_example(pelt-creature SOURCES ${_pelt_creature_sources} LIBS ${_pelt_creature_libs})
+target_compile_definitions(pelt-creature PRIVATE PELT_CREATURE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools"
+                                                 PELT_CREATURE_HAVE_ASSIMP=$<BOOL:${PELT_CREATURE_HAVE_ASSIMP}>)
 
 # The end-to-end tests need the skin and warm-towel modules (stages wired as they land).
 if(EXISTS ${PROJECT_SOURCE_DIR}/include/pelt/skin/bottom_up.hpp AND EXISTS ${PROJECT_SOURCE_DIR}/include/pelt/skin/warm_towel.hpp)
@@ -56,8 +69,17 @@ endif()
 # with --write-recipe, read back, grows the same skin. Whole pipelines: too
 # slow under ASan, they run in the optimized builds.
 if(PELT_BUILD_TESTS AND _pelt_creature_complete AND NOT PELT_SANITIZE AND PELT_NODE)
+  set(_artist_writer "")
+  if(PELT_CREATURE_HAVE_ASSIMP)
+    # The test setup writes an artist's anatomy file with Assimp's exporter.
+    add_executable(write_artist_anatomy test/write_artist_anatomy.cpp)
+    target_link_libraries(write_artist_anatomy PRIVATE pelt::pelt assimp::assimp)
+    pelt_internal_target(write_artist_anatomy)
+    set(_artist_writer $<TARGET_FILE:write_artist_anatomy>)
+  endif()
   add_test(NAME example.pelt-creature.no_recipe
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/no_recipe_test.sh $<TARGET_FILE:pelt-creature> ${CMAKE_CURRENT_BINARY_DIR}/no-recipe)
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/no_recipe_test.sh $<TARGET_FILE:pelt-creature> ${CMAKE_CURRENT_BINARY_DIR}/no-recipe
+                   ${_artist_writer})
   set_tests_properties(example.pelt-creature.no_recipe PROPERTIES TIMEOUT 600 LABELS example)
 endif()
 if(PELT_BUILD_TESTS)
@@ -68,6 +90,7 @@ if(PELT_BUILD_TESTS)
   target_include_directories(pelt_creature_raster_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME example.pelt-creature.bad_input
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh $<TARGET_FILE:pelt-creature> ${CMAKE_CURRENT_BINARY_DIR}/bad-input
-                   $<IF:$<BOOL:${_pelt_creature_complete}>,complete,partial>)
+                   $<IF:$<BOOL:${_pelt_creature_complete}>,complete,partial>
+                   $<IF:$<BOOL:${PELT_CREATURE_HAVE_ASSIMP}>,assimp,no-assimp>)
   set_tests_properties(example.pelt-creature.bad_input PROPERTIES TIMEOUT 300 LABELS example)
 endif()

@@ -284,12 +284,33 @@ bool load_anatomy_gltf(pelt::anatomy& out, const std::string& path, const pelt::
 
 }  // namespace
 
-bool load_anatomy(pelt::anatomy& out, const std::string& path, const pelt::context& ctx, std::string& error) {
+bool load_anatomy(pelt::anatomy& out, const std::string& path, float units, const pelt::context& ctx, std::string& error,
+                  std::string& note) {
     out = pelt::anatomy(ctx);
-    if (ends_with(path, ".json")) return load_anatomy_json(out, path, ctx, error);
-    if (ends_with(path, ".glb") || ends_with(path, ".gltf")) return load_anatomy_gltf(out, path, ctx, error);
-    error = "--anatomy " + path + ": expected a .glb, .gltf or .json file";
-    return false;
+    bool ok = false;
+    if (ends_with(path, ".json")) {
+        ok = load_anatomy_json(out, path, ctx, error);
+    } else if (ends_with(path, ".glb") || ends_with(path, ".gltf")) {
+        ok = load_anatomy_gltf(out, path, ctx, error);
+    } else if (ends_with(path, ".fbx") || ends_with(path, ".dae") || ends_with(path, ".obj") || ends_with(path, ".ply") ||
+               ends_with(path, ".stl") || ends_with(path, ".FBX") || ends_with(path, ".DAE") || ends_with(path, ".OBJ") ||
+               ends_with(path, ".PLY") || ends_with(path, ".STL")) {
+#if PELT_CREATURE_HAVE_ASSIMP
+        return load_anatomy_assimp(out, path, units, ctx, error, note);  // converted to meters there
+#else
+        error = "--anatomy " + path + ": this build of pelt-creature reads FBX, DAE, OBJ, PLY and STL through Assimp, "
+                "which was not found when it was built (Debian: libassimp-dev)";
+        return false;
+#endif
+    } else {
+        error = "--anatomy " + path + ": expected a .glb, .gltf, .fbx, .dae, .obj, .ply, .stl or .json file";
+        return false;
+    }
+    if (ok && units > 0.0f) {
+        out.unit_scale = units;
+        note = "--units: " + std::to_string(units) + " m per unit";
+    }
+    return ok;
 }
 
 namespace {

@@ -28,7 +28,16 @@
 
 namespace creature {
 
-bool load_anatomy(pelt::anatomy& out, const std::string& path, const pelt::context& ctx, std::string& error);
+/// `units` > 0: meters per unit of the file (--units), else the file's own
+/// unit. `note` says what was converted (unit, axes), or stays empty.
+bool load_anatomy(pelt::anatomy& out, const std::string& path, float units, const pelt::context& ctx, std::string& error,
+                  std::string& note);
+
+/// FBX, DAE, OBJ, PLY, STL through Assimp (anatomy_assimp.cpp, built when
+/// Assimp is found): node names as part names, converted to meters and +y up
+/// from the file's own unit and axes (`units` > 0 overrides the unit).
+bool load_anatomy_assimp(pelt::anatomy& out, const std::string& path, float units, const pelt::context& ctx,
+                         std::string& error, std::string& note);
 
 /// The wrinkle runtime's set-up as the web viewer rebuilds it: the
 /// description and the two textures it names (base colour, packed stamps).

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Bad invocations of pelt-creature: each must exit with its documented code,
 # print a clear message on stderr, and write nothing.
-#   bad_input_test.sh PELT_CREATURE WORK_DIR [complete]
+#   bad_input_test.sh PELT_CREATURE WORK_DIR [complete] [assimp]
 # ("complete": the build has every stage, so the unreachable-threshold case runs too)
 set -uo pipefail
 exe=$1
 work=$2
 complete=${3:-}
+assimp=${4:-}
 rm -rf "$work"
 mkdir -p "$work"
 failed=0
@@ -71,6 +72,39 @@ expect 2 "truncated_anatomy.glb" truncated_anatomy_glb -- --anatomy "$work/trunc
 expect 2 "garbage_anatomy.glb" garbage_anatomy_glb -- --anatomy "$work/garbage_anatomy.glb"
 expect 2 "none could be derived.*outline" underivable_recipe -- --anatomy "$work/markers_anatomy.json"
 expect 1 "write-recipe must name a file of its own" write_recipe_over_out -- --write-recipe "$work/write_recipe_over_out/creature.glb"
+# Artists' formats through Assimp: files it rejects, empty or truncated files,
+# files without anatomy names and oversized files exit 2 with a message and
+# leave nothing behind.
+if [[ $assimp == assimp ]]; then
+  models=/usr/share/assimp/models
+  for f in malformed.obj malformed2.obj empty.obj empty.ply; do
+    if [[ -f $models/invalid/$f ]]; then
+      cp "$models/invalid/$f" "$work/invalid_$f"
+      expect 2 "invalid_$f" "assimp_invalid_${f//./_}" -- --anatomy "$work/invalid_$f"
+    fi
+  done
+  if [[ -f $models/FBX/box.fbx ]]; then
+    head -c 300 "$models/FBX/box.fbx" >"$work/truncated.fbx"
+    expect 2 "truncated.fbx.*(Assimp|anatomy)" assimp_truncated_fbx -- --anatomy "$work/truncated.fbx"
+    cp "$models/FBX/box.fbx" "$work/box.fbx"
+    expect 2 "no anatomy nodes" assimp_no_part_names -- --anatomy "$work/box.fbx"
+  fi
+  printf 'solid x\n  facet normal 0 0 1\n    outer loop\n      vertex 0 0' >"$work/bone.truncated.stl"
+  expect 2 "bone.truncated.stl" assimp_truncated_stl -- --anatomy "$work/bone.truncated.stl"
+  printf '<?xml version="1.0"?>\n<COLLADA><library_geometries><geometry id="g"><mesh>' >"$work/truncated.dae"
+  expect 2 "truncated.dae" assimp_truncated_dae -- --anatomy "$work/truncated.dae"
+  printf 'o bone.skull\nv nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n' >"$work/nan.obj"
+  expect 2 "nan.obj" assimp_nan_vertex -- --anatomy "$work/nan.obj"
+  : >"$work/empty.fbx"
+  expect 2 "empty" assimp_empty_file -- --anatomy "$work/empty.fbx"
+  truncate -s 300M "$work/huge.fbx"
+  expect 2 "256 MiB" assimp_huge_file -- --anatomy "$work/huge.fbx"
+  rm -f "$work/huge.fbx"
+  expect 1 "--units" units_range -- --units 0
+else
+  printf 'o bone.skull\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n' >"$work/no_assimp.obj"
+  expect 2 "Assimp" no_assimp -- --anatomy "$work/no_assimp.obj"
+fi
 # (a pipeline failure, exit 3, needs a full warm-towel run: too slow for this test under ASan;
 #  pelt-creature exits 3 on the built-in creature today, see example.pelt-creature.default)
 : "$complete"

@@ -228,7 +228,9 @@ std::string help_text(const char* program) {
         "      --recipe FILE         feature points and topology rules (.json); without it the recipe is\n"
         "                            derived from the anatomy's part names (docs/recipes.md; the built-in\n"
         "                            recipe for the built-in creature)\n"
-        "      --write-recipe FILE   also write the recipe used as JSON (a starting point to edit)\n");
+        "      --write-recipe FILE   also write the recipe used as JSON (a starting point to edit)\n"
+        "      --units M             meters per unit of the anatomy file, 1e-6-1e6 (default: the file's own\n"
+        "                            unit: FBX UnitScaleFactor, Collada <unit>; else meters)\n");
     std::snprintf(line, sizeof(line),
                   "      --seed N              random seed of the built-in creature's variation (default %llu)\n"
                   "      --size F              overall size factor (1: a ~0.24 m head), 0.05-50 (default %g)\n"
@@ -420,13 +422,15 @@ parse_outcome parse_command_line(options& o, int argc, const char* const* argv) 
         } else if (arg == "--texture-size") {
             r = int_opt(o.texture_size, 16, 4096, ok);
         } else if (arg == "--anatomy") {
-            if (!next(v) || !*v) return need("a .glb, .gltf or .json file");
+            if (!next(v) || !*v) return need("a .glb, .gltf, .fbx, .dae, .obj, .ply, .stl or .json file");
             o.anatomy_file = v;
             anatomy_set = true;
         } else if (arg == "--recipe") {
             if (!next(v) || !*v) return need("a .json file");
             o.recipe_file = v;
             recipe_set = true;
+        } else if (arg == "--units") {
+            r = float_opt(o.units, 1e-6f, 1e6f, false, ok);
         } else if (arg == "--write-recipe") {
             if (!next(v) || !*v) return need("a .json file");
             o.write_recipe = v;

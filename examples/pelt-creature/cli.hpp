@@ -50,6 +50,7 @@ struct options {
     std::string anatomy_file;  ///< empty: the built-in creature
     std::string recipe_file;   ///< empty: the built-in recipe, or one derived from the anatomy's part names
     std::string write_recipe;  ///< write the recipe used (read, built-in or derived) here as JSON
+    float units = 0.0f;        ///< meters per unit of the anatomy file; 0: the file's own unit (else meters)
     // built-in creature variation
     std::uint64_t seed = 1;
     float size = 1.0f, snout_length = 1.0f, ear_size = 1.0f, eye_spacing = 1.0f;

@@ -393,8 +393,10 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
         anatomy_source = "built-in creature (seed " + std::to_string(o.seed) + ")";
     } else {
         std::string error;
-        if (!load_anatomy(anatomy, o.anatomy_file, ctx, error)) return stop({exit_input, error});
+        std::string note;
+        if (!load_anatomy(anatomy, o.anatomy_file, o.units, ctx, error, note)) return stop({exit_input, error});
         anatomy_source = o.anatomy_file;
+        if (!note.empty()) rep.text("anatomy", "units", "units", note);
     }
     pelt::status v = pelt::validate(anatomy);
     if (!v.ok()) return stop({o.anatomy_file.empty() ? exit_pipeline : exit_input, "anatomy: " + std::string(v.message())});
