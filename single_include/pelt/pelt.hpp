@@ -10605,10 +10605,11 @@ PELT_NAMESPACE_END
 // the side: "bone.skull", "muscle.masseter.L", "organ.eye.L", "organ.nose",
 // "marker.neck.0", "marker.ear.L.0". From it:
 //   eyes (organ.eye.*)             -> an eyelid ring hole and an outer ring
-//   muscles on the skin side       -> muscle_path generators (capsule chains) or
-//                                     points along the mesh's long axis
-//   lips (muscles named orbicularis_oris_upper / _lower, or lip.upper / lip.lower)
-//                                  -> the mouth: two hole chains in the outline
+//   muscles on the skin side       -> muscle_path generators (capsule chains;
+//                                     a mesh muscle is covered by the outline,
+//                                     the surface points and the fit)
+//   lips (muscles named orbicularis_oris_upper / _lower, or lip.upper / lip.lower;
+//   capsule chains or meshes)      -> the mouth: two hole chains in the outline
 //   nose (organ.nose*)             -> its stretch of the outline, a hole-region
 //                                     rule and a lateral extreme
 //   neck markers (marker.neck.N)   -> rings around their axis, the last one the
@@ -10616,6 +10617,8 @@ PELT_NAMESPACE_END
 //   ear markers (marker.ear.S.N)   -> a projected root ring with a centre point
 //   bones                          -> the lateral extreme vertex and points over
 //                                     the lateral face
+// A bone's lateral extreme under another part (within one threshold of it in
+// the plane, more than half a threshold less far out) is dropped.
 // The outline is found from the projected anatomy: rays from the bones'
 // centre in the mirror plane, every 360/N degrees, each ending where it
 // leaves the last part it crosses; runs of rays leaving the same part become
@@ -10740,14 +10743,16 @@ inline double segment_distance(const glm::dvec2& p, const glm::dvec2& a, const g
     return std::sqrt(q.x * q.x + q.y * q.y);
 }
 
-// Points along a mesh muscle's long axis: in each of `count` slices, the
-// vertex farthest out on the skin side, moved out by `threshold`.
-inline void mesh_muscle_points(vector<glm::vec3>& out, const anatomy_part& p, const plane_frame& fr, int count, float threshold) {
+// A lip given as a mesh (an artist's file has no capsule chains): `count`
+// points along its long axis, as muscle_path puts them along a chain. In each
+// slice, the centre of its vertices moved out from the axis by the slice's
+// radius plus `threshold`, toward the skin side; ordered from the end nearer
+// the mirror plane (the front of the mouth) to the corner.
+inline void mesh_path_points(vector<glm::vec3>& out, const anatomy_part& p, const plane_frame& fr, int count, float threshold) {
     const vector<glm::vec3>& v = p.mesh.positions;
-    if (v.size() < 2) return;
-    float best = -1.0f;
-    // The long axis: the two vertices farthest apart among the extremes of the box axes (no eigen solver needed).
+    if (v.size() < 2 || count < 2) return;
     glm::vec3 a = v[0], b = v[0];
+    float best = -1.0f;
     for (int k = 0; k < 3; ++k) {
         glm::vec3 mn = v[0], mx = v[0];
         for (const glm::vec3& q : v) {
@@ -10757,21 +10762,32 @@ inline void mesh_muscle_points(vector<glm::vec3>& out, const anatomy_part& p, co
         const float d = glm::length(mx - mn);
         if (d > best) best = d, a = mn, b = mx;
     }
+    if (std::fabs(fr.side_distance(b)) < std::fabs(fr.side_distance(a))) std::swap(a, b);
     const glm::vec3 axis = b - a;
     const float len2 = glm::dot(axis, axis);
     if (!(len2 > 0.0f)) return;
+    const glm::vec3 dir = axis / std::sqrt(len2);
+    const glm::vec3 out_dir = any_perpendicular(dir, fr.n);
     for (int s = 0; s < count; ++s) {
         const float t0 = float(s) / float(count), t1 = float(s + 1) / float(count);
-        bool any = false;
-        glm::vec3 far(0.0f);
-        float fd = 0.0f;
+        glm::vec3 c(0.0f);
+        std::size_t n = 0;
         for (const glm::vec3& q : v) {
             const float t = glm::dot(q - a, axis) / len2;
             if (t < t0 || t > t1) continue;
-            const float d = fr.side_distance(q);
-            if (!any || d > fd) fd = d, far = q, any = true;
+            c += q;
+            ++n;
         }
-        if (any) out.push_back(far + threshold * fr.n);
+        if (n == 0) continue;
+        c /= float(n);
+        float r = 0.0f;
+        for (const glm::vec3& q : v) {
+            const float t = glm::dot(q - a, axis) / len2;
+            if (t < t0 || t > t1) continue;
+            const glm::vec3 d = q - c - glm::dot(q - c, dir) * dir;
+            r = std::max(r, glm::length(d));
+        }
+        out.push_back(c + (r + threshold) * out_dir);
     }
 }
 
@@ -10903,7 +10919,8 @@ inline result<skin_recipe> default_recipe(const anatomy& a, const default_recipe
     {
         const anatomy_part *upper = nullptr, *lower = nullptr;
         for (const anatomy_part& p : a.parts) {
-            if (p.kind != part_kind::muscle || !on_skin_side(p) || p.capsules.empty()) continue;
+            // Capsule chains (pelt's own files) or meshes (an artist's file).
+            if (p.kind != part_kind::muscle || !on_skin_side(p) || (p.capsules.empty() && p.mesh.positions.size() < 2)) continue;
             const std::string s = detail::part_stem(p.name);
             const bool lip = contains(s, "orbicularis_oris") || contains(s, "lip");
             if (!lip) continue;
@@ -10911,17 +10928,31 @@ inline result<skin_recipe> default_recipe(const anatomy& a, const default_recipe
             if (contains(s, "lower") || contains(s, "inferior")) lower = &p;
         }
         if (upper && lower) {
+            bool both = true;
             for (int k = 0; k < 2; ++k) {
                 const anatomy_part& p = k == 0 ? *upper : *lower;
-                feature_generator& g = gen(special, k == 0 ? "mouth.upper" : "mouth.lower", generator_kind::muscle_path);
-                g.parts = {p.name};
-                g.count = 6;
-                g.threshold = 0.5f * thr;
-                g.hole = true;
-                g.region = "mouth";
+                const char* name = k == 0 ? "mouth.upper" : "mouth.lower";
+                if (!p.capsules.empty()) {
+                    feature_generator& g = gen(special, name, generator_kind::muscle_path);
+                    g.parts = {p.name};
+                    g.count = 6;
+                    g.threshold = 0.5f * thr;
+                    g.hole = true;
+                    g.region = "mouth";
+                } else {
+                    feature_generator& g = gen(special, name, generator_kind::points);
+                    detail::mesh_path_points(g.points, p, fr, 6, 0.5f * thr);
+                    g.hole = true;
+                    g.region = "mouth";
+                    if (g.points.size() < 2) both = false;
+                }
             }
-            have_mouth = true;
-            hole_regions.push_back("mouth");
+            if (both) {
+                have_mouth = true;
+                hole_regions.push_back("mouth");
+            } else {
+                for (int k = 0; k < 2; ++k) special.generators.pop_back();
+            }
         }
     }
     // Neck markers: rings D0, D1, ... around their axis; the last is the opening.
@@ -11159,11 +11190,15 @@ inline result<skin_recipe> default_recipe(const anatomy& a, const default_recipe
     // Point generators over the lateral surface; kept only when every point
     // lands inside the outline and away from the hole rings.
     skin_recipe extra(ctx);
+    // The part each extra muscle or extreme generator comes from (surface points: none).
+    constexpr std::uint32_t no_own_part = 0xFFFFFFFFu;
+    vector<std::uint32_t> extra_part(ctx.allocator_for<std::uint32_t>());
     const glm::vec3 axes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
     int lateral_bit = 0;
     for (int b = 1; b < 6; ++b)
         if (glm::dot(axes[b], fr.n) > glm::dot(axes[lateral_bit], fr.n)) lateral_bit = b;
-    for (const anatomy_part& p : a.parts) {
+    for (std::size_t pi = 0; pi < a.parts.size(); ++pi) {
+        const anatomy_part& p = a.parts[pi];
         if (!p.fit || !on_skin_side(p) || p.kind == part_kind::marker) continue;
         const std::string stem = detail::part_stem(p.name);
         if (p.kind == part_kind::muscle) {
@@ -11173,12 +11208,12 @@ inline result<skin_recipe> default_recipe(const anatomy& a, const default_recipe
                 g.parts = {p.name};
                 g.count = int(p.capsules.size()) + 2;
                 g.threshold = thr;
-            } else {
-                feature_generator& g = gen(extra, "muscle." + stem, generator_kind::points);
-                detail::mesh_muscle_points(g.points, p, fr, 4, thr);
-                g.region = p.region;
-                if (g.points.empty()) extra.generators.pop_back();
             }
+            // A mesh muscle gives no points of its own: the outline, the
+            // surface points and the fit cover it. (Points on it, at each
+            // slice's outermost vertex or along its centre line, pinned the
+            // skin: an artist's head of meshes left 550-570 muscle vertices
+            // outside the fitted skin; without them, none.)
         } else if (p.kind == part_kind::bone || contains(stem, "nose")) {
             feature_generator& g = gen(extra, stem + ".side", generator_kind::extremes);
             g.parts = {p.name};
@@ -11186,6 +11221,7 @@ inline result<skin_recipe> default_recipe(const anatomy& a, const default_recipe
             g.threshold = thr;
             if (p.kind != part_kind::bone) g.region = nearest_bone_region(detail::part_centroid(p));
         }
+        extra_part.resize(extra.generators.size(), std::uint32_t(pi));
     }
     // The lateral surface: over a grid on the plane, the outermost point of
     // the fitted parts in each cell, one threshold out.
@@ -11221,7 +11257,8 @@ inline result<skin_recipe> default_recipe(const anatomy& a, const default_recipe
             f.region = nearest_bone_region(cell[c]);
         }
     }
-    // Filter against the outline polygon and the hole rings.
+    extra_part.resize(extra.generators.size(), no_own_part);
+    // Filter against the outline polygon, the hole rings and the parts over them.
     {
         skin_recipe probe(ctx);
         probe.generators = r.generators;
@@ -11251,6 +11288,35 @@ inline result<skin_recipe> default_recipe(const anatomy& a, const default_recipe
                 break;
             }
         }
+        // A bone's lateral extreme must not lie under another fitted part
+        // (vertices, the outer side of spheres and capsules): with another
+        // part's point within one threshold of it in the plane and more than
+        // half a threshold farther out (a jaw under the masseter, the teeth
+        // under the cheek), its generator would pin the skin inside the
+        // anatomy (an artist's head as meshes: 554 anatomy points outside).
+        vector<glm::vec3> cover(ctx.allocator_for<glm::vec3>());
+        vector<std::uint32_t> cover_part(ctx.allocator_for<std::uint32_t>());
+        for (std::size_t i = 0; i < a.parts.size(); ++i) {
+            const anatomy_part& p = a.parts[i];
+            if (!p.fit) continue;
+            for (const glm::vec3& v : p.mesh.positions) cover.push_back(v);
+            for (const sphere& sp : p.spheres) cover.push_back(sp.center + sp.radius * fr.n);
+            for (const capsule& c : p.capsules)
+                for (int k = 0; k <= 4; ++k) cover.push_back(c.a + (float(k) / 4.0f) * (c.b - c.a) + c.radius * fr.n);
+            cover_part.resize(cover.size(), std::uint32_t(i));
+        }
+        // Under a part other than `own` (the generator's part).
+        auto covered = [&](const glm::vec3& q, std::uint32_t own) {
+            const glm::dvec2 q2 = fr.to_2d(q);
+            const float out = fr.side_distance(q) - 0.5f * thr;
+            const double r2 = double(thr) * double(thr);
+            for (std::size_t k = 0; k < cover.size(); ++k) {
+                if (cover_part[k] == own || !(fr.side_distance(cover[k]) > out)) continue;
+                const glm::dvec2 d = fr.to_2d(cover[k]) - q2;
+                if (d.x * d.x + d.y * d.y < r2) return true;
+            }
+            return false;
+        };
         // Rings the extra points must stay out of (eyelid and ear rings), with their 2D centres.
         const double margin = 0.5 * double(thr);
         const std::size_t base = r.generators.size();
@@ -11261,6 +11327,9 @@ inline result<skin_recipe> default_recipe(const anatomy& a, const default_recipe
             for (std::uint32_t k = b; k < e && keep; ++k) {
                 const glm::dvec2 q = fr.to_2d(fp.points[k].position);
                 if (!detail::point_in_polygon(q, outline.data(), outline.size())) keep = false;
+                if (keep && extra.generators[j].kind == generator_kind::extremes && extra_part[j] != no_own_part &&
+                    covered(fp.points[k].position, extra_part[j]))
+                    keep = false;
                 for (std::size_t t = 0; t < outline.size() && keep; ++t)
                     if (detail::segment_distance(q, outline[t], outline[(t + 1) % outline.size()]) < margin) keep = false;
                 for (std::size_t i = 0; i < base && keep; ++i) {
