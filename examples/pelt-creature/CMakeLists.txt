@@ -93,4 +93,8 @@ if(PELT_BUILD_TESTS)
                    $<IF:$<BOOL:${_pelt_creature_complete}>,complete,partial>
                    $<IF:$<BOOL:${PELT_CREATURE_HAVE_ASSIMP}>,assimp,no-assimp>)
   set_tests_properties(example.pelt-creature.bad_input PROPERTIES TIMEOUT 300 LABELS example)
+  if(PELT_SANITIZE AND PELT_CREATURE_HAVE_ASSIMP)
+    set_tests_properties(example.pelt-creature.bad_input PROPERTIES
+                         ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test/lsan_assimp.supp")
+  endif()
 endif()
