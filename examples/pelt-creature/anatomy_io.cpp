@@ -391,6 +391,14 @@ int add_material(pelt::scene& sc, const char* name, glm::vec4 color, float rough
     return static_cast<int>(sc.materials.size() - 1);
 }
 
+/// A material whose base colour is `texture` (appended to the scene's textures).
+int add_textured_material(pelt::scene& sc, const char* name, const pelt::image_rgba8& texture, float roughness) {
+    const int m = add_material(sc, name, glm::vec4(1.0f), roughness);
+    sc.materials[std::size_t(m)].base_color_texture = static_cast<int>(sc.textures.size());
+    sc.textures.push_back(texture);
+    return m;
+}
+
 }  // namespace
 
 bool assemble_scene(pelt::scene& sc, const scene_inputs& in, const pelt::context& ctx, std::string& error) {
@@ -417,31 +425,16 @@ bool assemble_scene(pelt::scene& sc, const scene_inputs& in, const pelt::context
         pelt::scene_mesh sm(ctx);
         sm.name = "lips";
         sm.mesh = *in.lips;
-        if (in.lip_texture) {
-            // Pigmented, creased outside and wet inside (make_lip_texture):
-            // a little glossier than the skin.
-            pelt::material m;
-            m.name = "lips";
-            m.base_color_texture = static_cast<int>(sc.textures.size());
-            sc.textures.push_back(*in.lip_texture);
-            m.roughness = 0.4f;
-            sc.materials.push_back(m);
-            sm.material = static_cast<int>(sc.materials.size() - 1);
-        } else {
-            sm.material = add_material(sc, "lips", glm::vec4(0.18f, 0.10f, 0.10f, 1.0f), 0.45f);
-        }
+        // Pigmented, creased outside and wet inside (make_lip_texture): a
+        // little glossier than the skin.
+        sm.material = in.lip_texture ? add_textured_material(sc, "lips", *in.lip_texture, 0.4f)
+                                     : add_material(sc, "lips", glm::vec4(0.18f, 0.10f, 0.10f, 1.0f), 0.45f);
         sc.meshes.push_back(std::move(sm));
     }
     if (in.eye_l && in.eye_r && in.eye_texture) {
         // Glossy (the wet highlight), one procedural texture for both; the
         // extras give each ball's pivot so an engine can turn it.
-        pelt::material m;
-        m.name = "eye";
-        m.base_color_texture = static_cast<int>(sc.textures.size());
-        sc.textures.push_back(*in.eye_texture);
-        m.roughness = 0.08f;
-        sc.materials.push_back(m);
-        const int eye_material = static_cast<int>(sc.materials.size() - 1);
+        const int eye_material = add_textured_material(sc, "eye", *in.eye_texture, 0.08f);
         for (const pelt::eye_part* e : {in.eye_l, in.eye_r}) {
             pelt::scene_mesh sm(ctx);
             sm.name = e == in.eye_l ? "eye.L" : "eye.R";
