@@ -216,6 +216,129 @@ inline pelt::result<pelt::wrinkle_runtime> make_runtime(const description& d, co
     return pelt::wrinkle_runtime::create(setup, ctx);
 }
 
+/// The wrinkles as textures for engines without pelt (Wu et al.'s emboss
+/// done in a shader): the runtime's height field is linear in the action
+/// units and the age as long as no plastic depth has built up (a furrow's
+/// depth is depth * (elastic_gain * load + age * age_depth), the load a
+/// weighted sum of intensities, the microstructure grows by 1 + age *
+/// micro_age_gain), so
+///   H = rest + age * d_age + sum over action units of intensity * d_AU
+/// holds up to the runtime's depth quantum. Channels: "rest", "age", then
+/// one per action unit, four per RGBA8 texture, each byte b meaning
+/// scale * (b - 128) / 127. Masks: one RGBA8 texture, bit k of the 32-bit
+/// word R | G << 8 | B << 16 | A << 24 set where action unit k (in channel
+/// order) changes the height at the texel or a 4-neighbour (the emboss reads
+/// neighbours), so a shader can skip the units that do not touch a texel.
+struct maps {
+    std::vector<pelt::image_rgba8> heights;
+    pelt::image_rgba8 masks;
+    std::vector<std::string> channels;
+    std::vector<float> scales;
+    pelt::shading_params shading;
+    float aging_micro_gain = 0.0f;  ///< informative: what the age channel holds besides the furrows
+};
+
+/// Bakes the maps of the runtime a description sets up (see `maps`).
+inline pelt::status bake_maps(maps& out, const description& d, const pelt::image_rgba8& base, const pelt::image_rgba8& stamps,
+                              const pelt::context& ctx = pelt::default_context()) {
+    auto rt = make_runtime(d, base, stamps, ctx);
+    if (!rt) return rt.error();
+    const std::size_t n = std::size_t(d.size) * d.size;
+    std::vector<int> aus;
+    for (const binding& b : d.bindings)
+        if (aus.empty() || aus.back() != b.au) aus.push_back(b.au);
+    if (aus.size() > 32) return pelt::status::error(pelt::errc::unsupported, "%zu action units: the masks hold 32", aus.size());
+    const std::vector<float> rest(rt->height().pixels.begin(), rt->height().pixels.end());
+    std::vector<std::vector<float>> ch;
+    ch.push_back(rest);
+    out.channels = {"rest", "age"};
+    auto delta = [&]() {
+        std::vector<float> v(n);
+        for (std::size_t i = 0; i < n; ++i) v[i] = rt->height().pixels[i] - rest[i];
+        return v;
+    };
+    PELT_TRY(rt->set_age(1.0f));
+    PELT_TRY(rt->update(0.0f));
+    ch.push_back(delta());
+    PELT_TRY(rt->set_age(0.0f));
+    for (int au : aus) {
+        PELT_TRY(rt->set_action_unit(au, 1.0f));
+        PELT_TRY(rt->update(0.0f));
+        ch.push_back(delta());
+        PELT_TRY(rt->set_action_unit(au, 0.0f));
+        out.channels.push_back("AU" + std::to_string(au));
+    }
+    out.scales.clear();
+    out.heights.clear();
+    for (std::size_t c = 0; c < ch.size(); ++c) {
+        float m = 0.0f;
+        for (float v : ch[c]) m = std::max(m, std::fabs(v));
+        out.scales.push_back(m > 0.0f ? m : 1.0f);
+    }
+    for (std::size_t t = 0; t * 4 < ch.size(); ++t) {
+        pelt::image_rgba8 img(ctx);
+        img.width = img.height = d.size;
+        img.pixels.assign(n * 4, 128);
+        for (std::size_t k = 0; k < 4 && 4 * t + k < ch.size(); ++k) {
+            const std::vector<float>& v = ch[4 * t + k];
+            const float sc = out.scales[4 * t + k];
+            for (std::size_t i = 0; i < n; ++i) {
+                const long q = std::lround(128.0 + 127.0 * double(v[i]) / double(sc));
+                img.pixels[4 * i + k] = static_cast<std::uint8_t>(q < 1 ? 1 : (q > 255 ? 255 : q));
+            }
+        }
+        out.heights.push_back(std::move(img));
+    }
+    out.masks = pelt::image_rgba8(ctx);
+    out.masks.width = out.masks.height = d.size;
+    out.masks.pixels.assign(n * 4, 0);
+    for (std::size_t k = 0; k < aus.size(); ++k) {
+        const std::vector<float>& v = ch[2 + k];
+        for (std::uint32_t y = 0; y < d.size; ++y)
+            for (std::uint32_t x = 0; x < d.size; ++x) {
+                bool on = v[std::size_t(y) * d.size + x] != 0.0f;
+                if (!on && x > 0) on = v[std::size_t(y) * d.size + x - 1] != 0.0f;
+                if (!on && x + 1 < d.size) on = v[std::size_t(y) * d.size + x + 1] != 0.0f;
+                if (!on && y > 0) on = v[std::size_t(y - 1) * d.size + x] != 0.0f;
+                if (!on && y + 1 < d.size) on = v[std::size_t(y + 1) * d.size + x] != 0.0f;
+                if (on) out.masks.pixels[(std::size_t(y) * d.size + x) * 4 + k / 8] |= static_cast<std::uint8_t>(1u << (k % 8));
+            }
+    }
+    out.shading = pelt::shading_params{};
+    out.shading.micro_scale = d.micro_scale;
+    out.aging_micro_gain = pelt::aging_params{}.micro_age_gain;
+    return pelt::status::success();
+}
+
+/// JSON object for the maps (textures from `first_texture`: the height
+/// textures, then the mask texture).
+inline std::string maps_json(const maps& m, int first_texture) {
+    std::string s = "{\"heights\":[";
+    char buf[192];
+    for (std::size_t t = 0; t < m.heights.size(); ++t) {
+        std::snprintf(buf, sizeof(buf), "%s%d", t ? "," : "", first_texture + int(t));
+        s += buf;
+    }
+    std::snprintf(buf, sizeof(buf), "],\"masks\":%d,\"channels\":[", first_texture + int(m.heights.size()));
+    s += buf;
+    for (std::size_t c = 0; c < m.channels.size(); ++c) s += (c ? ",\"" : "\"") + m.channels[c] + "\"";
+    s += "],\"scales\":[";
+    for (std::size_t c = 0; c < m.scales.size(); ++c) {
+        std::snprintf(buf, sizeof(buf), "%s%.9g", c ? "," : "", double(m.scales[c]));
+        s += buf;
+    }
+    const float ll = std::sqrt(m.shading.light.x * m.shading.light.x + m.shading.light.y * m.shading.light.y);
+    std::snprintf(buf, sizeof(buf), "],\"light\":[%.9g,%.9g],\"emboss\":%.9g,\"occlusion\":%.9g",
+                  double(ll > 0.0f ? m.shading.light.x / ll : 0.0f), double(ll > 0.0f ? m.shading.light.y / ll : 0.0f),
+                  double(m.shading.emboss), double(m.shading.occlusion));
+    s += buf;
+    s += ",\"combine\":\"H = sum over channels k of w_k * scales[k] * (byte_k - 128) / 127, w_rest = 1, w_age = age in [0, 1], "
+         "w_AUn = the action unit's intensity; slope g = (H(x+1,y) - H(x-1,y)) / 2 * light[0] + (H(x,y+1) - H(x,y-1)) / 2 * "
+         "light[1] in texels (x right, y down the image, edges clamped); colour = base colour bytes * clamp(1 - emboss * g + "
+         "occlusion * min(H, 0), 0, 2); mask bit k (R | G << 8 | B << 16 | A << 24) marks where channel k + 2 is not 0\"}";
+    return s;
+}
+
 /// 64-bit FNV-1a of bytes: the fingerprint both builds print for a colour map.
 inline std::uint64_t fnv1a(const std::uint8_t* p, std::size_t n) {
     std::uint64_t h = 1469598103934665603ull;
@@ -227,8 +350,10 @@ inline std::uint64_t fnv1a(const std::uint8_t* p, std::size_t n) {
 }
 
 /// JSON object (no trailing newline) for the scene extras; `expressions` is
-/// an already formatted JSON object of named expressions (or empty).
-inline std::string to_json(const description& d, const std::string& expressions = std::string()) {
+/// an already formatted JSON object of named expressions, `maps_text` the
+/// maps' (maps_json), either may be empty.
+inline std::string to_json(const description& d, const std::string& expressions = std::string(),
+                           const std::string& maps_text = std::string()) {
     std::string s;
     char buf[192];
     auto num = [&](float v) {
@@ -288,6 +413,7 @@ inline std::string to_json(const description& d, const std::string& expressions 
         s += "null";
     s += '}';
     if (!expressions.empty()) s += ",\"expressions\":" + expressions;
+    if (!maps_text.empty()) s += ",\"maps\":" + maps_text;
     s += '}';
     return s;
 }

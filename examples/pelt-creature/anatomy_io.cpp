@@ -544,7 +544,13 @@ bool assemble_scene(pelt::scene& sc, const scene_inputs& in, const pelt::context
         sc.textures.push_back(in.wrinkles->base);
         d.stamp_texture = static_cast<int>(sc.textures.size());
         sc.textures.push_back(in.wrinkles->stamps);
-        e += ",\"wrinkles\":" + wrinkle_desc::to_json(d, named_expressions_json());
+        std::string maps;
+        if (!in.wrinkles->maps.heights.empty()) {
+            maps = wrinkle_desc::maps_json(in.wrinkles->maps, static_cast<int>(sc.textures.size()));
+            for (const pelt::image_rgba8& h : in.wrinkles->maps.heights) sc.textures.push_back(h);
+            sc.textures.push_back(in.wrinkles->maps.masks);
+        }
+        e += ",\"wrinkles\":" + wrinkle_desc::to_json(d, named_expressions_json(), maps);
     }
     sc.extras_json = e + "}}";
     return true;

@@ -44,6 +44,7 @@ bool load_anatomy_assimp(pelt::anatomy& out, const std::string& path, float unit
 struct wrinkle_setup {
     wrinkle_desc::description description;
     pelt::image_rgba8 base, stamps;
+    wrinkle_desc::maps maps;  ///< the same wrinkles as textures for engines without pelt (empty: none)
 };
 
 struct scene_inputs {

@@ -338,9 +338,15 @@ bool describe_wrinkles(wrinkle_setup& out, const pelt::creature& c, const pelt::
     }
     for (const action_unit_setting& e : o.expression) d.baked_units.push_back({e.number, 0, e.intensity});
     d.baked_age_years = o.age;
-    char buf[160];
-    std::snprintf(buf, sizeof(buf), "%zu furrows, %zu pieces in a %ux%u stamp texture", d.furrows.size(), pieces.size(),
-                  out.stamps.width, out.stamps.height);
+    s = wrinkle_desc::bake_maps(out.maps, d, out.base, out.stamps, ctx);
+    if (!s.ok()) {
+        note = std::string("wrinkle maps: ") + s.message();
+        return false;
+    }
+    char buf[200];
+    std::snprintf(buf, sizeof(buf), "%zu furrows, %zu pieces in a %ux%u stamp texture; %zu height channels in %zu maps",
+                  d.furrows.size(), pieces.size(), out.stamps.width, out.stamps.height, out.maps.channels.size(),
+                  out.maps.heights.size());
     note = buf;
     return true;
 }

@@ -65,6 +65,14 @@ if(PELT_BUILD_TESTS)
       set_tests_properties(example.web-viewer.runtime PROPERTIES TIMEOUT 300 LABELS "example;viewer"
                            FIXTURES_REQUIRED pelt_creature_output)
     endif()
+    # The wrinkle maps for engines without pelt: the reference shader draws the runtime's colour map.
+    if(PELT_RUNTIME_JS AND TARGET pelt-creature)
+      add_test(NAME example.web-viewer.wrinkle_maps
+               COMMAND ${PELT_NODE} ${PROJECT_SOURCE_DIR}/tools/wrinkle_maps_test.mjs
+                       --glb ${CMAKE_BINARY_DIR}/examples/pelt-creature/test/out/creature.glb --runtime ${PELT_RUNTIME_JS})
+      set_tests_properties(example.web-viewer.wrinkle_maps PROPERTIES TIMEOUT 300 LABELS "example;viewer"
+                           FIXTURES_REQUIRED pelt_creature_output)
+    endif()
   else()
     message(STATUS "pelt: node not found; the web viewer test is not registered")
   endif()
