@@ -1,14 +1,26 @@
-// examples/common/raster.hpp - a small software rasterizer for previews:
-// orthographic camera around a mesh, z-buffer, Lambert shading (two-sided,
-// back faces tinted), optional wireframe and per-region colors, written as
-// PNG through common/png.hpp (no image library needed). Several meshes can be
-// drawn into one canvas (skin over anatomy, side by side views).
+// examples/common/raster.hpp - the examples' one software rasterizer.
+//
+// The core is scan_triangle: it walks the pixel centres a screen triangle
+// covers (edges included, a row span at a time) and hands each one, with its
+// screen-space and perspective-correct barycentric weights, to the caller's
+// fragment function, which does the depth test and the shading. Every
+// software preview the examples write is drawn through it:
+//   - canvas (below): orthographic or perspective camera around meshes,
+//     z-buffer, Lambert shading (two-sided, back faces tinted), optional
+//     wireframe, per-region colors and a cut plane; several meshes and
+//     side-by-side viewports in one picture, written as PNG through
+//     common/png.hpp;
+//   - fur_shader's CPU stand-in for fur.vert/fur.frag (alpha test, blending);
+//   - pelt-creature's own preview renderer (textures, mip levels, the web
+//     viewer's lights, supersampling, row bands through the job hook).
 //
 // Usage:
 //   raster::canvas c(800, 600);
 //   raster::view v; v.yaw_deg = 30; v.pitch_deg = 15;
-//   c.frame(bounds_min, bounds_max, v);          // fit the camera
-//   c.draw(mesh, v, raster::style{});            // any pelt::mesh
+//   c.frame(bounds_min, bounds_max, v);          // orthographic, fitted
+//   c.draw(mesh, raster::style{});               // any pelt::mesh
+//   raster::camera cam; cam.eye = ...; cam.target = ...;
+//   c.look(cam, 0, 400);                         // perspective, left half
 //   c.write_png("out.png");
 //   raster::render_mesh_png("out.png", mesh, v); // one call
 #ifndef PELT_EXAMPLES_COMMON_RASTER_HPP
@@ -31,11 +43,90 @@
 
 namespace raster {
 
+/// A pixel centre inside a triangle, as scan_triangle hands it over.
+struct fragment {
+    int x = 0, y = 0;
+    float w0 = 0, w1 = 0, w2 = 0;  ///< screen-space barycentric weights of a, b, c (sum 1)
+    float q0 = 0, q1 = 0, q2 = 0;  ///< perspective-correct weights (equal to w* when every z is 1)
+    float inv_w = 0;               ///< w0 a.z + w1 b.z + w2 c.z: 1/w for a perspective view
+};
+
+/// Twice the signed area of a screen triangle; with y down, a triangle that
+/// is counter-clockwise in the view has a negative area.
+inline float signed_area(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c) {
+    return (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+}
+
+/// Calls frag(const fragment&) for every pixel centre (x + 0.5, y + 0.5),
+/// x in [col0, col1) and y in [row0, row1), inside the screen triangle a, b,
+/// c (x, y in pixels with y down; z is 1/w of a perspective view, larger is
+/// nearer, or 1 for an orthographic one). Both windings are drawn; pixels on
+/// an edge belong to both triangles. A degenerate triangle draws nothing.
+template <class Frag>
+void scan_triangle(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c, int col0, int col1, int row0, int row1,
+                   Frag&& frag) {
+    const float area = signed_area(a, b, c);
+    if (!(std::fabs(area) > 1e-12f)) return;
+    const int x0 = std::max(col0, int(std::floor(std::min({a.x, b.x, c.x}))));
+    const int x1 = std::min(col1 - 1, int(std::ceil(std::max({a.x, b.x, c.x}))));
+    const int y0 = std::max(row0, int(std::floor(std::min({a.y, b.y, c.y}))));
+    const int y1 = std::min(row1 - 1, int(std::ceil(std::max({a.y, b.y, c.y}))));
+    if (x0 > x1 || y0 > y1) return;
+    const float inv_area = 1.0f / area;
+    // w0, w1, w2 are linear in x along a row: w_i = alpha_i + beta_i * px.
+    const float beta0 = (b.y - c.y) * inv_area, beta1 = (c.y - a.y) * inv_area, beta2 = -beta0 - beta1;
+    fragment f;
+    for (int y = y0; y <= y1; ++y) {
+        const float py = float(y) + 0.5f;
+        const float alpha0 = (b.x * (c.y - py) - c.x * (b.y - py)) * inv_area;
+        const float alpha1 = (c.x * (a.y - py) - a.x * (c.y - py)) * inv_area;
+        const float alpha2 = 1.0f - alpha0 - alpha1;
+        // The span of the row inside all three edges (one pixel of slack; each
+        // pixel is still tested exactly below).
+        float lo = float(x0), hi = float(x1) + 1.0f;
+        bool empty = false;
+        auto clip = [&](float al, float be) {
+            if (be > 0.0f)
+                lo = std::max(lo, -al / be - 1.0f);
+            else if (be < 0.0f)
+                hi = std::min(hi, -al / be + 1.0f);
+            else if (al < 0.0f)
+                empty = true;
+        };
+        clip(alpha0, beta0);
+        clip(alpha1, beta1);
+        clip(alpha2, beta2);
+        if (empty || lo > hi) continue;
+        const int xs = std::max(x0, int(std::floor(lo))), xe = std::min(x1, int(std::ceil(hi)));
+        f.y = y;
+        for (int x = xs; x <= xe; ++x) {
+            const float px = float(x) + 0.5f;
+            const float w0 = alpha0 + beta0 * px, w1 = alpha1 + beta1 * px;
+            const float w2 = 1.0f - w0 - w1;
+            if (w0 < 0.0f || w1 < 0.0f || w2 < 0.0f) continue;
+            f.x = x;
+            f.w0 = w0, f.w1 = w1, f.w2 = w2;
+            f.inv_w = w0 * a.z + w1 * b.z + w2 * c.z;
+            f.q0 = w0 * a.z / f.inv_w;
+            f.q1 = w1 * b.z / f.inv_w;
+            f.q2 = 1.0f - f.q0 - f.q1;
+            frag(static_cast<const fragment&>(f));
+        }
+    }
+}
+
+/// Orthographic view around a box, fitted by canvas::frame.
 struct view {
     float yaw_deg = 30.0f;    ///< rotation about +y (0: looking along -z at the front)
     float pitch_deg = 10.0f;  ///< rotation about the camera's x axis (positive looks down)
     float margin = 0.06f;     ///< fraction of the image left around the fitted bounds
     int width = 800, height = 600;
+};
+
+/// Perspective camera, set by canvas::look.
+struct camera {
+    glm::vec3 eye{0, 0, 1}, target{0, 0, 0}, up{0, 1, 0};
+    float fov_deg = 35.0f;  ///< vertical field of view
 };
 
 struct style {
@@ -44,6 +135,11 @@ struct style {
     glm::vec3 wire_color{0.15f, 0.12f, 0.10f};
     bool region_colors = false;  ///< color by mesh.regions (a fixed palette)
     float opacity = 1.0f;        ///< < 1: blended over what is already drawn (no depth write)
+    /// Cut plane: when set, triangles with a vertex where
+    /// dot(cut_normal, p) > cut_offset are left out (what is inside shows).
+    bool cut = false;
+    glm::vec3 cut_normal{1, 0, 0};
+    float cut_offset = 0.0f;
 };
 
 inline glm::vec3 palette(std::uint32_t i) {
@@ -56,54 +152,91 @@ inline glm::vec3 palette(std::uint32_t i) {
 class canvas {
 public:
     canvas(int w, int h, glm::vec3 background = glm::vec3(0.96f, 0.96f, 0.97f))
-        : w_(w), h_(h), rgb_(std::size_t(w) * std::size_t(h), background),
+        : w_(w), h_(h), vx1_(w), rgb_(std::size_t(w) * std::size_t(h), background),
           depth_(std::size_t(w) * std::size_t(h), std::numeric_limits<float>::infinity()) {}
 
     int width() const { return w_; }
     int height() const { return h_; }
 
-    /// Fit the camera so the box [lo, hi] fills the viewport region
-    /// [x0, x0 + vw) x [0, h) (pass the whole width for one view).
+    /// Orthographic: fit the camera so the box [lo, hi] fills the viewport
+    /// [x0, x0 + vw) x [0, h) (vw < 0: the whole width); drawing is clipped
+    /// to the viewport.
     void frame(const glm::vec3& lo, const glm::vec3& hi, const view& v, int x0 = 0, int vw = -1) {
-        if (vw < 0) vw = w_;
-        set_rotation(v);
+        set_viewport(x0, vw);
+        perspective_ = false;
+        const float y = v.yaw_deg * 0.017453292f, p = v.pitch_deg * 0.017453292f;
+        const float cy = std::cos(y), sy = std::sin(y), cp = std::cos(p), sp = std::sin(p);
+        // Yaw about +y, then pitch about +x; the camera looks along -z.
+        right_ = glm::vec3(cy, 0.0f, sy);
+        up_ = glm::vec3(sp * sy, cp, -sp * cy);
+        back_ = glm::vec3(-cp * sy, sp, cp * cy);
         float mnx = 1e30f, mxx = -1e30f, mny = 1e30f, mxy = -1e30f;
         for (int c = 0; c < 8; ++c) {
-            const glm::vec3 p((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
-            const glm::vec3 q = rotate(p);
-            mnx = std::min(mnx, q.x), mxx = std::max(mxx, q.x), mny = std::min(mny, q.y), mxy = std::max(mxy, q.y);
+            const glm::vec3 q((c & 1) ? hi.x : lo.x, (c & 2) ? hi.y : lo.y, (c & 4) ? hi.z : lo.z);
+            const float qx = glm::dot(right_, q), qy = glm::dot(up_, q);
+            mnx = std::min(mnx, qx), mxx = std::max(mxx, qx), mny = std::min(mny, qy), mxy = std::max(mxy, qy);
         }
-        const float sx = float(vw) * (1.0f - 2.0f * v.margin) / std::max(mxx - mnx, 1e-9f);
-        const float sy = float(h_) * (1.0f - 2.0f * v.margin) / std::max(mxy - mny, 1e-9f);
-        scale_ = std::min(sx, sy);
+        const float sx = float(vx1_ - vx0_) * (1.0f - 2.0f * v.margin) / std::max(mxx - mnx, 1e-9f);
+        const float sy2 = float(h_) * (1.0f - 2.0f * v.margin) / std::max(mxy - mny, 1e-9f);
+        scale_ = std::min(sx, sy2);
         cx_ = 0.5f * (mnx + mxx);
         cy_ = 0.5f * (mny + mxy);
-        ox_ = float(x0) + 0.5f * float(vw);
+        ox_ = 0.5f * float(vx0_ + vx1_);
+        oy_ = 0.5f * float(h_);
+    }
+
+    /// Perspective: look through `cam` into the viewport [x0, x0 + vw) x [0, h)
+    /// (vw < 0: the whole width); drawing is clipped to the viewport.
+    void look(const camera& cam, int x0 = 0, int vw = -1) {
+        set_viewport(x0, vw);
+        perspective_ = true;
+        const glm::vec3 f = glm::normalize(cam.target - cam.eye);
+        right_ = glm::normalize(glm::cross(f, cam.up));
+        up_ = glm::cross(right_, f);
+        back_ = -f;
+        eye_ = cam.eye;
+        scale_ = 0.5f * float(h_) / std::tan(0.5f * cam.fov_deg * 0.017453292f);  // focal length in pixels
+        ox_ = 0.5f * float(vx0_ + vx1_);
         oy_ = 0.5f * float(h_);
     }
 
     void draw(const pelt::mesh& m, const style& st = {}) {
+        // In view space (x right, y up, z toward the viewer): from the upper left, in front.
         const glm::vec3 light = glm::normalize(glm::vec3(-0.4f, 0.6f, 1.0f));
-        std::vector<glm::vec3> sp(m.positions.size());
+        std::vector<glm::vec3> sp(m.positions.size()), vp(m.positions.size());
+        std::vector<char> visible(m.positions.size(), 1);
         for (std::size_t i = 0; i < m.positions.size(); ++i) {
-            const glm::vec3 q = rotate(m.positions[i]);
-            sp[i] = glm::vec3(ox_ + (q.x - cx_) * scale_, oy_ - (q.y - cy_) * scale_, -q.z);
+            const glm::vec3 d = perspective_ ? m.positions[i] - eye_ : m.positions[i];
+            const glm::vec3 q(glm::dot(right_, d), glm::dot(up_, d), glm::dot(back_, d));
+            vp[i] = q;
+            if (perspective_) {
+                // z = 1/distance in front of the camera; the depth buffer keeps -z (smaller is nearer).
+                const float dist = -q.z;
+                if (!(dist > 1e-6f)) {
+                    visible[i] = 0;
+                    continue;
+                }
+                sp[i] = glm::vec3(ox_ + scale_ * q.x / dist, oy_ - scale_ * q.y / dist, 1.0f / dist);
+            } else {
+                sp[i] = glm::vec3(ox_ + (q.x - cx_) * scale_, oy_ - (q.y - cy_) * scale_, 1.0f);
+            }
+            if (st.cut && glm::dot(st.cut_normal, m.positions[i]) > st.cut_offset) visible[i] = 0;
         }
         for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) {
             const std::uint32_t i0 = m.indices[t], i1 = m.indices[t + 1], i2 = m.indices[t + 2];
             if (i0 >= sp.size() || i1 >= sp.size() || i2 >= sp.size()) continue;
-            const glm::vec3 n = glm::cross(rotate(m.positions[i1]) - rotate(m.positions[i0]),
-                                           rotate(m.positions[i2]) - rotate(m.positions[i0]));
+            if (!visible[i0] || !visible[i1] || !visible[i2]) continue;
+            const glm::vec3 n = glm::cross(vp[i1] - vp[i0], vp[i2] - vp[i0]);
             const float len = glm::length(n);
             if (!(len > 0.0f)) continue;
             const glm::vec3 nn = n / len;
-            const bool back = nn.z < 0.0f;
+            // Facing the viewer: toward the eye (perspective) or +z (orthographic).
+            const bool back = perspective_ ? glm::dot(nn, vp[i0]) > 0.0f : nn.z < 0.0f;
             const float lambert = std::fabs(glm::dot(nn, light));
             glm::vec3 base = st.color;
             if (st.region_colors && m.regions.size() == m.positions.size()) base = palette(m.regions[i0]);
             if (back) base = base * glm::vec3(0.55f, 0.65f, 0.9f);
-            const glm::vec3 col = base * (0.25f + 0.75f * lambert);
-            fill(sp[i0], sp[i1], sp[i2], col, st);
+            fill(sp[i0], sp[i1], sp[i2], vp[i0].z, vp[i1].z, vp[i2].z, base * (0.25f + 0.75f * lambert), st);
         }
     }
 
@@ -122,53 +255,41 @@ public:
     }
 
 private:
-    void set_rotation(const view& v) {
-        const float y = v.yaw_deg * 0.017453292f, p = v.pitch_deg * 0.017453292f;
-        cyaw_ = std::cos(y), syaw_ = std::sin(y), cpit_ = std::cos(p), spit_ = std::sin(p);
+    void set_viewport(int x0, int vw) {
+        vx0_ = std::max(0, std::min(x0, w_));
+        vx1_ = vw < 0 ? w_ : std::max(vx0_, std::min(w_, x0 + vw));
     }
-    glm::vec3 rotate(const glm::vec3& p) const {
-        // Yaw about +y, then pitch about +x; the camera looks along -z.
-        const glm::vec3 a(cyaw_ * p.x + syaw_ * p.z, p.y, -syaw_ * p.x + cyaw_ * p.z);
-        return glm::vec3(a.x, cpit_ * a.y - spit_ * a.z, spit_ * a.y + cpit_ * a.z);
-    }
-    void fill(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c, const glm::vec3& col, const style& st) {
-        const float area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
-        if (std::fabs(area) < 1e-12f) return;
-        const int x0 = std::max(0, int(std::floor(std::min({a.x, b.x, c.x}))));
-        const int x1 = std::min(w_ - 1, int(std::ceil(std::max({a.x, b.x, c.x}))));
-        const int y0 = std::max(0, int(std::floor(std::min({a.y, b.y, c.y}))));
-        const int y1 = std::min(h_ - 1, int(std::ceil(std::max({a.y, b.y, c.y}))));
+    // z0..z2: view-space z of the corners (toward the viewer); depth is -z,
+    // interpolated perspective-correctly.
+    void fill(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c, float z0, float z1, float z2, const glm::vec3& col,
+              const style& st) {
+        const float area = std::fabs(signed_area(a, b, c));
         const float e_ab = std::hypot(b.x - a.x, b.y - a.y), e_bc = std::hypot(c.x - b.x, c.y - b.y), e_ca = std::hypot(a.x - c.x, a.y - c.y);
-        for (int y = y0; y <= y1; ++y)
-            for (int x = x0; x <= x1; ++x) {
-                const float px = float(x) + 0.5f, py = float(y) + 0.5f;
-                const float w0 = ((b.x - px) * (c.y - py) - (b.y - py) * (c.x - px)) / area;
-                const float w1 = ((c.x - px) * (a.y - py) - (c.y - py) * (a.x - px)) / area;
-                const float w2 = 1.0f - w0 - w1;
-                if (w0 < 0.0f || w1 < 0.0f || w2 < 0.0f) continue;
-                const float z = w0 * a.z + w1 * b.z + w2 * c.z;
-                const std::size_t k = std::size_t(y) * std::size_t(w_) + std::size_t(x);
-                if (z >= depth_[k]) continue;
-                glm::vec3 out = col;
-                if (st.wireframe) {
-                    // Distance in pixels to the nearest edge.
-                    const float d = std::min({w0 * std::fabs(area) / std::max(e_bc, 1e-6f), w1 * std::fabs(area) / std::max(e_ca, 1e-6f),
-                                              w2 * std::fabs(area) / std::max(e_ab, 1e-6f)});
-                    if (d < 0.8f) out = st.wire_color;
-                }
-                if (st.opacity < 1.0f) {
-                    rgb_[k] = rgb_[k] * (1.0f - st.opacity) + out * st.opacity;
-                } else {
-                    rgb_[k] = out;
-                    depth_[k] = z;
-                }
+        scan_triangle(a, b, c, vx0_, vx1_, 0, h_, [&](const fragment& f) {
+            const float z = -(f.q0 * z0 + f.q1 * z1 + f.q2 * z2);
+            const std::size_t k = std::size_t(f.y) * std::size_t(w_) + std::size_t(f.x);
+            if (z >= depth_[k]) return;
+            glm::vec3 out = col;
+            if (st.wireframe) {
+                // Distance in pixels to the nearest edge.
+                const float d = std::min({f.w0 * area / std::max(e_bc, 1e-6f), f.w1 * area / std::max(e_ca, 1e-6f),
+                                          f.w2 * area / std::max(e_ab, 1e-6f)});
+                if (d < 0.8f) out = st.wire_color;
             }
+            if (st.opacity < 1.0f) {
+                rgb_[k] = rgb_[k] * (1.0f - st.opacity) + out * st.opacity;
+            } else {
+                rgb_[k] = out;
+                depth_[k] = z;
+            }
+        });
     }
-    int w_, h_;
+    int w_, h_, vx0_ = 0, vx1_;
     std::vector<glm::vec3> rgb_;
     std::vector<float> depth_;
+    bool perspective_ = false;
+    glm::vec3 right_{1, 0, 0}, up_{0, 1, 0}, back_{0, 0, 1}, eye_{0, 0, 0};
     float scale_ = 1.0f, cx_ = 0.0f, cy_ = 0.0f, ox_ = 0.0f, oy_ = 0.0f;
-    float cyaw_ = 1.0f, syaw_ = 0.0f, cpit_ = 1.0f, spit_ = 0.0f;
 };
 
 /// Tessellate a sphere (latitude/longitude) into `m`, for drawing analytic shapes.

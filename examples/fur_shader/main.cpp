@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "common/png.hpp"
-#include "raster.hpp"
+#include "stages.hpp"
 
 #if defined(PELT_FUR_SHADER_GLTF)
 #include <pelt/io/gltf_fur.hpp>

@@ -5,7 +5,7 @@ if(NOT PELT_HAS_GLTF)
 endif()
 find_package(Threads REQUIRED)
 pelt_gltf_implementation()
-set(_pelt_creature_libs Threads::Threads pelt::gltf)
+set(_pelt_creature_libs Threads::Threads pelt::gltf pelt_example_png)
 # Artists' anatomy files (FBX, DAE, OBJ, PLY, STL) through Debian's Assimp, when found:
 # a dependency of this command only, never of the header-only SDK.
 set(_pelt_creature_sources main.cpp cli.cpp report.cpp files.cpp pipeline.cpp anatomy_io.cpp morph.cpp raster_preview.cpp)
@@ -19,6 +19,7 @@ else()
   message(STATUS "pelt: Assimp (libassimp-dev) not found: pelt-creature reads glTF and JSON anatomy only; its FBX, DAE, OBJ, PLY and STL reader and tests are skipped")
 endif()
 pelt_add_example(pelt-creature SOURCES ${_pelt_creature_sources} LIBS ${_pelt_creature_libs})
+target_include_directories(pelt-creature PRIVATE ${PROJECT_SOURCE_DIR}/examples)
 target_compile_definitions(pelt-creature PRIVATE PELT_CREATURE_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools"
                                                  PELT_CREATURE_HAVE_ASSIMP=$<BOOL:${PELT_CREATURE_HAVE_ASSIMP}>)
 
@@ -86,8 +87,8 @@ if(PELT_BUILD_TESTS)
   # The preview renderer on scenes whose pictures are known.
   find_package(GTest REQUIRED)
   pelt_add_test_suite(pelt_creature_raster_tests SOURCES raster_preview_test.cpp raster_preview.cpp
-                      LIBS pelt::gltf LABELS example)
-  target_include_directories(pelt_creature_raster_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+                      LIBS pelt::gltf pelt_example_png LABELS example)
+  target_include_directories(pelt_creature_raster_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
   add_test(NAME example.pelt-creature.bad_input
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh $<TARGET_FILE:pelt-creature> ${CMAKE_CURRENT_BINARY_DIR}/bad-input
                    $<IF:$<BOOL:${_pelt_creature_complete}>,complete,partial>

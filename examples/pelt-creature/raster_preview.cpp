@@ -3,6 +3,8 @@
 
 #include "pelt/core/jobs.hpp"
 
+#include "common/raster.hpp"
+
 #include <glm/geometric.hpp>
 #include <glm/mat4x4.hpp>
 #include <glm/vec2.hpp>
@@ -147,15 +149,10 @@ void draw_triangle(const prepared& p, std::size_t t, const lights& L, frame_buff
     const std::uint32_t i0 = m.indices[3 * t], i1 = m.indices[3 * t + 1], i2 = m.indices[3 * t + 2];
     const glm::vec3 &a = p.screen[i0], &b = p.screen[i1], &c = p.screen[i2];
     if (!(a.z > 0.0f && b.z > 0.0f && c.z > 0.0f)) return;  // behind the camera or at the near plane
-    const float area = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+    const float area = raster::signed_area(a, b, c);
     if (!(std::fabs(area) > 1e-12f)) return;
     const bool front = area < 0.0f;  // counter-clockwise in the view is clockwise with y down
     if (!front && !p.double_sided) return;
-    const int x0 = std::max(0, int(std::floor(std::min({a.x, b.x, c.x}))));
-    const int x1 = std::min(fb.w - 1, int(std::ceil(std::max({a.x, b.x, c.x}))));
-    const int y0 = std::max(row0, int(std::floor(std::min({a.y, b.y, c.y}))));
-    const int y1 = std::min(row1 - 1, int(std::ceil(std::max({a.y, b.y, c.y}))));
-    if (x0 > x1 || y0 > y1) return;
 
     const bool has_n = !m.normals.empty(), has_uv = !m.uvs.empty() && p.tex != nullptr;
     const bool has_col = !p.mesh->colors.empty();
@@ -166,64 +163,32 @@ void draw_triangle(const prepared& p, std::size_t t, const lights& L, frame_buff
         face_n = len > 0.0f ? face_n / len : glm::vec3(0.0f, 0.0f, 1.0f);
     }
     const int level = int(p.lod.empty() ? 0.0f : p.lod[t]);
-    const float inv_area = 1.0f / area;
-    // w0, w1, w2 are linear in x along a row: w_i = alpha_i + beta_i * px.
-    const float beta0 = (b.y - c.y) * inv_area, beta1 = (c.y - a.y) * inv_area, beta2 = -beta0 - beta1;
-    for (int y = y0; y <= y1; ++y) {
-        const float py = float(y) + 0.5f;
-        const float alpha0 = (b.x * (c.y - py) - c.x * (b.y - py)) * inv_area;
-        const float alpha1 = (c.x * (a.y - py) - a.x * (c.y - py)) * inv_area;
-        const float alpha2 = 1.0f - alpha0 - alpha1;
-        // The span of the row inside all three edges (one pixel of slack; each
-        // pixel is still tested exactly below).
-        float lo = float(x0), hi = float(x1) + 1.0f;
-        bool empty = false;
-        auto clip = [&](float al, float be) {
-            if (be > 0.0f)
-                lo = std::max(lo, -al / be - 1.0f);
-            else if (be < 0.0f)
-                hi = std::min(hi, -al / be + 1.0f);
-            else if (al < 0.0f)
-                empty = true;
-        };
-        clip(alpha0, beta0);
-        clip(alpha1, beta1);
-        clip(alpha2, beta2);
-        if (empty || lo > hi) continue;
-        const int xs = std::max(x0, int(std::floor(lo))), xe = std::min(x1, int(std::ceil(hi)));
-        for (int x = xs; x <= xe; ++x) {
-            const float px = float(x) + 0.5f;
-            const float w0 = alpha0 + beta0 * px, w1 = alpha1 + beta1 * px;
-            const float w2 = 1.0f - w0 - w1;
-            if (w0 < 0.0f || w1 < 0.0f || w2 < 0.0f) continue;
-            const float inv_w = w0 * a.z + w1 * b.z + w2 * c.z;
-            const std::size_t k = std::size_t(y) * std::size_t(fb.w) + std::size_t(x);
-            if (inv_w <= fb.depth[k]) continue;
-            // Perspective-correct weights.
-            const float q0 = w0 * a.z / inv_w, q1 = w1 * b.z / inv_w, q2 = 1.0f - q0 - q1;
-            glm::vec4 albedo = p.base_color;
-            if (has_col) albedo *= p.mesh->colors[i0] * q0 + p.mesh->colors[i1] * q1 + p.mesh->colors[i2] * q2;
-            if (has_uv) {
-                const texture::taps k = p.tex->locate(level, m.uvs[i0] * q0 + m.uvs[i1] * q1 + m.uvs[i2] * q2);
-                // An alpha-tested fragment is mostly discarded (fur shells): test alpha first.
-                if (p.mode == prepared::mask && albedo.a * texture::alpha(k) < p.cutoff) continue;
-                albedo *= texture::rgba(k);
-            }
-            if (p.mode == prepared::mask && albedo.a < p.cutoff) continue;
-            glm::vec3 n = has_n ? m.normals[i0] * q0 + m.normals[i1] * q1 + m.normals[i2] * q2 : face_n;
-            const float len = glm::length(n);
-            n = len > 0.0f ? n / len : face_n;
-            if (!front) n = -n;
-            const glm::vec3 lit = glm::vec3(albedo) * L.irradiance(n) * (1.0f / pi);
-            if (p.mode == prepared::blend) {
-                const float alpha = std::min(std::max(albedo.a, 0.0f), 1.0f);
-                fb.color[k] = lit * alpha + fb.color[k] * (1.0f - alpha);
-            } else {
-                fb.color[k] = lit;
-                fb.depth[k] = inv_w;
-            }
+    raster::scan_triangle(a, b, c, 0, fb.w, row0, row1, [&](const raster::fragment& f) {
+        const std::size_t k = std::size_t(f.y) * std::size_t(fb.w) + std::size_t(f.x);
+        if (f.inv_w <= fb.depth[k]) return;
+        const float q0 = f.q0, q1 = f.q1, q2 = f.q2;
+        glm::vec4 albedo = p.base_color;
+        if (has_col) albedo *= p.mesh->colors[i0] * q0 + p.mesh->colors[i1] * q1 + p.mesh->colors[i2] * q2;
+        if (has_uv) {
+            const texture::taps tk = p.tex->locate(level, m.uvs[i0] * q0 + m.uvs[i1] * q1 + m.uvs[i2] * q2);
+            // An alpha-tested fragment is mostly discarded (fur shells): test alpha first.
+            if (p.mode == prepared::mask && albedo.a * texture::alpha(tk) < p.cutoff) return;
+            albedo *= texture::rgba(tk);
         }
-    }
+        if (p.mode == prepared::mask && albedo.a < p.cutoff) return;
+        glm::vec3 n = has_n ? m.normals[i0] * q0 + m.normals[i1] * q1 + m.normals[i2] * q2 : face_n;
+        const float len = glm::length(n);
+        n = len > 0.0f ? n / len : face_n;
+        if (!front) n = -n;
+        const glm::vec3 lit = glm::vec3(albedo) * L.irradiance(n) * (1.0f / pi);
+        if (p.mode == prepared::blend) {
+            const float alpha = std::min(std::max(albedo.a, 0.0f), 1.0f);
+            fb.color[k] = lit * alpha + fb.color[k] * (1.0f - alpha);
+        } else {
+            fb.color[k] = lit;
+            fb.depth[k] = f.inv_w;
+        }
+    });
 }
 
 void draw_band(void* data, std::size_t band) {

@@ -19,7 +19,7 @@
 #include "pelt/skin/warm_towel.hpp"
 
 #include "common/png.hpp"
-#include "raster.hpp"
+#include "common/raster.hpp"
 
 #include <cstdio>
 #include <string>
@@ -110,26 +110,26 @@ bool off_scene(scene& sc, const std::string& path) {
 }
 
 bool render(const std::string& path, const scene& sc, const pelt::mesh& skin, const pelt::aabb& box) {
-    towel_preview::canvas left(480, 480), right(480, 480);
-    towel_preview::camera cam;
+    raster::canvas both(960, 480);
+    raster::camera cam;
     const glm::vec3 c = box.center();
     const float r = 0.5f * glm::length(box.extent());
     cam.target = c;
     cam.eye = c + glm::normalize(glm::vec3(1.0f, 0.5f, 1.2f)) * (3.2f * r);
-    const glm::vec3 bone(0.93f, 0.88f, 0.74f), skin_color(0.85f, 0.55f, 0.45f);
+    raster::style bone, skin_style;
+    bone.color = glm::vec3(0.93f, 0.88f, 0.74f);
+    skin_style.color = glm::vec3(0.85f, 0.55f, 0.45f);
     // left: the skin as a whole; right: cut at the centre plane so the anatomy shows
-    towel_preview::draw(left, skin, cam, skin_color);
-    for (const pelt::mesh& m : sc.shown) towel_preview::draw(right, m, cam, bone);
-    towel_preview::draw(right, skin, cam, skin_color, true, glm::normalize(cam.eye - c), 0.0f + glm::dot(glm::normalize(cam.eye - c), c));
-    pelt::image_rgba8 both;
-    both.width = 960;
-    both.height = 480;
-    both.pixels.resize(960 * 480 * 4);
-    for (std::uint32_t y = 0; y < 480; ++y) {
-        std::copy(left.image.at(0, y), left.image.at(0, y) + 480 * 4, both.at(0, y));
-        std::copy(right.image.at(0, y), right.image.at(0, y) + 480 * 4, both.at(480, y));
-    }
-    return example_png::write(path, both.width, both.height, 4, both.pixels.data());
+    both.look(cam, 0, 480);
+    both.draw(skin, skin_style);
+    both.look(cam, 480, 480);
+    for (const pelt::mesh& m : sc.shown) both.draw(m, bone);
+    raster::style cut = skin_style;
+    cut.cut = true;
+    cut.cut_normal = glm::normalize(cam.eye - c);
+    cut.cut_offset = glm::dot(cut.cut_normal, c);
+    both.draw(skin, cut);
+    return both.write_png(path.c_str());
 }
 
 // The left eye up close: the skin whole, seen from the front and the side
@@ -137,27 +137,27 @@ bool render(const std::string& path, const scene& sc, const pelt::mesh& skin, co
 // plane, anatomy cut by the same plane (right), so the eyelid rim, the
 // eyeball and whatever shows through the opening are visible.
 bool render_eye(const std::string& path, const scene& sc, const pelt::mesh& skin, const glm::vec3& eye, float radius) {
-    towel_preview::canvas left(480, 480), right(480, 480);
-    towel_preview::camera front, side;
+    raster::canvas both(960, 480);
+    raster::camera front, side;
     front.target = side.target = eye;
     front.eye = eye + glm::normalize(glm::vec3(0.6f, 0.15f, 1.0f)) * (15.0f * radius);
     side.eye = eye + glm::vec3(15.0f * radius, 0.0f, 0.0f);
-    const glm::vec3 bone(0.93f, 0.88f, 0.74f), skin_color(0.85f, 0.55f, 0.45f);
-    for (const pelt::mesh& m : sc.shown) towel_preview::draw(left, m, front, bone);
-    towel_preview::draw(left, skin, front, skin_color);
+    raster::style bone, skin_style;
+    bone.color = glm::vec3(0.93f, 0.88f, 0.74f);
+    skin_style.color = glm::vec3(0.85f, 0.55f, 0.45f);
+    both.look(front, 0, 480);
+    for (const pelt::mesh& m : sc.shown) both.draw(m, bone);
+    both.draw(skin, skin_style);
     // everything with x > eye.x (between the plane and the camera) is left out
-    const glm::vec3 cut_n(1.0f, 0.0f, 0.0f);
-    for (const pelt::mesh& m : sc.shown) towel_preview::draw(right, m, side, bone, true, cut_n, eye.x);
-    towel_preview::draw(right, skin, side, skin_color, true, cut_n, eye.x);
-    pelt::image_rgba8 both;
-    both.width = 960;
-    both.height = 480;
-    both.pixels.resize(960 * 480 * 4);
-    for (std::uint32_t y = 0; y < 480; ++y) {
-        std::copy(left.image.at(0, y), left.image.at(0, y) + 480 * 4, both.at(0, y));
-        std::copy(right.image.at(0, y), right.image.at(0, y) + 480 * 4, both.at(480, y));
+    both.look(side, 480, 480);
+    for (raster::style* st : {&bone, &skin_style}) {
+        st->cut = true;
+        st->cut_normal = glm::vec3(1.0f, 0.0f, 0.0f);
+        st->cut_offset = eye.x;
     }
-    return example_png::write(path, both.width, both.height, 4, both.pixels.data());
+    for (const pelt::mesh& m : sc.shown) both.draw(m, bone);
+    both.draw(skin, skin_style);
+    return both.write_png(path.c_str());
 }
 
 }  // namespace

@@ -1,9 +1,13 @@
-// A small software rasterizer for previewing shell fur: perspective-correct
-// attribute interpolation, depth test, alpha test / alpha blending. It plays
-// the role of fur.vert + fur.frag on the CPU so the example can write PNGs
-// without a GPU.
-#ifndef PELT_EXAMPLES_FUR_RASTER_HPP
-#define PELT_EXAMPLES_FUR_RASTER_HPP
+// The shader stages of fur_shader's CPU preview: what fur.vert hands on
+// (clip position and attributes), perspective-correct attribute
+// interpolation, depth test, alpha test / alpha blending. It plays the role
+// of fur.vert + fur.frag on the CPU so the example can write PNGs without a
+// GPU; the pixels are walked by the examples' one rasterizer,
+// common/raster.hpp.
+#ifndef PELT_EXAMPLES_FUR_STAGES_HPP
+#define PELT_EXAMPLES_FUR_STAGES_HPP
+
+#include "common/raster.hpp"
 
 #include <glm/glm.hpp>
 
@@ -71,53 +75,36 @@ inline glm::mat4 look_at(const glm::vec3& eye, const glm::vec3& target, const gl
 template <class Shade>
 void draw_triangle(framebuffer& fb, const vertex_out& a, const vertex_out& b, const vertex_out& c, Shade&& shade) {
     const vertex_out* v[3] = {&a, &b, &c};
-    glm::vec3 s[3];
-    float inv_w[3];
+    glm::vec3 s[3];  // x, y in pixels, z = 1/w
+    float ndc_z[3];
     for (int k = 0; k < 3; ++k) {
         if (v[k]->clip.w <= 1e-4f) return;
-        inv_w[k] = 1.0f / v[k]->clip.w;
-        const glm::vec3 ndc = glm::vec3(v[k]->clip) * inv_w[k];
-        s[k] = glm::vec3((ndc.x * 0.5f + 0.5f) * fb.width, (0.5f - ndc.y * 0.5f) * fb.height, ndc.z);
+        const float inv_w = 1.0f / v[k]->clip.w;
+        const glm::vec3 ndc = glm::vec3(v[k]->clip) * inv_w;
+        s[k] = glm::vec3((ndc.x * 0.5f + 0.5f) * fb.width, (0.5f - ndc.y * 0.5f) * fb.height, inv_w);
+        ndc_z[k] = ndc.z;
     }
-    const float area = (s[1].x - s[0].x) * (s[2].y - s[0].y) - (s[1].y - s[0].y) * (s[2].x - s[0].x);
-    if (std::fabs(area) < 1e-12f) return;
-    const int x0 = std::max(0, int(std::floor(std::min({s[0].x, s[1].x, s[2].x}))));
-    const int x1 = std::min(fb.width - 1, int(std::ceil(std::max({s[0].x, s[1].x, s[2].x}))));
-    const int y0 = std::max(0, int(std::floor(std::min({s[0].y, s[1].y, s[2].y}))));
-    const int y1 = std::min(fb.height - 1, int(std::ceil(std::max({s[0].y, s[1].y, s[2].y}))));
-    const float inv_area = 1.0f / area;
-    for (int y = y0; y <= y1; ++y)
-        for (int x = x0; x <= x1; ++x) {
-            const float px = x + 0.5f, py = y + 0.5f;
-            float w0 = ((s[1].x - px) * (s[2].y - py) - (s[1].y - py) * (s[2].x - px)) * inv_area;
-            float w1 = ((s[2].x - px) * (s[0].y - py) - (s[2].y - py) * (s[0].x - px)) * inv_area;
-            float w2 = 1.0f - w0 - w1;
-            if (w0 < 0 || w1 < 0 || w2 < 0) continue;
-            const float z = w0 * s[0].z + w1 * s[1].z + w2 * s[2].z;
-            const std::size_t p = std::size_t(y) * fb.width + x;
-            if (z > fb.depth[p]) continue;
-            // Perspective-correct weights.
-            float q0 = w0 * inv_w[0], q1 = w1 * inv_w[1], q2 = w2 * inv_w[2];
-            const float qs = 1.0f / (q0 + q1 + q2);
-            q0 *= qs;
-            q1 *= qs;
-            q2 *= qs;
-            fragment_in f;
-            f.uv = q0 * a.uv + q1 * b.uv + q2 * c.uv;
-            f.normal = q0 * a.normal + q1 * b.normal + q2 * c.normal;
-            f.tangent = q0 * a.tangent + q1 * b.tangent + q2 * c.tangent;
-            f.world = q0 * a.world + q1 * b.world + q2 * c.world;
-            f.x = x;
-            f.y = y;
-            const fragment_out o = shade(f);
-            if (!o.keep) continue;
-            if (o.alpha >= 1.0f) {
-                fb.color[p] = o.rgb;
-            } else {
-                fb.color[p] = o.rgb * o.alpha + fb.color[p] * (1.0f - o.alpha);
-            }
-            if (o.write_depth) fb.depth[p] = z;
+    raster::scan_triangle(s[0], s[1], s[2], 0, fb.width, 0, fb.height, [&](const raster::fragment& q) {
+        // Window depth is linear in screen space.
+        const float z = q.w0 * ndc_z[0] + q.w1 * ndc_z[1] + q.w2 * ndc_z[2];
+        const std::size_t p = std::size_t(q.y) * fb.width + q.x;
+        if (z > fb.depth[p]) return;
+        fragment_in f;
+        f.uv = q.q0 * a.uv + q.q1 * b.uv + q.q2 * c.uv;
+        f.normal = q.q0 * a.normal + q.q1 * b.normal + q.q2 * c.normal;
+        f.tangent = q.q0 * a.tangent + q.q1 * b.tangent + q.q2 * c.tangent;
+        f.world = q.q0 * a.world + q.q1 * b.world + q.q2 * c.world;
+        f.x = q.x;
+        f.y = q.y;
+        const fragment_out o = shade(f);
+        if (!o.keep) return;
+        if (o.alpha >= 1.0f) {
+            fb.color[p] = o.rgb;
+        } else {
+            fb.color[p] = o.rgb * o.alpha + fb.color[p] * (1.0f - o.alpha);
         }
+        if (o.write_depth) fb.depth[p] = z;
+    });
 }
 
 /// Bilinear RGBA lookup with repeat wrapping; RGB is averaged over texels
