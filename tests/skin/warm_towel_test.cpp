@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <string>
@@ -525,6 +527,141 @@ TEST(warm_towel, a_fit_that_fails_or_breaks_a_guarantee_leaves_the_skin_as_given
     ASSERT_TRUE(good.has_value());
     EXPECT_TRUE(good->ok());
     EXPECT_TRUE(good->applied);
+}
+
+namespace {
+// An engine's own skin: interleaved vertices with a colour, 16-bit indices.
+struct engine_vertex {
+    float pos[3];
+    float normal[3];
+    float uv[2];
+    std::uint8_t rgba[4];
+};
+struct engine_skin {
+    std::vector<engine_vertex> vertices;
+    std::vector<std::uint16_t> indices;
+};
+engine_skin to_engine(const pelt::mesh& m) {
+    engine_skin e;
+    for (std::size_t i = 0; i < m.vertex_count(); ++i) {
+        engine_vertex v{};
+        for (int k = 0; k < 3; ++k) v.pos[k] = m.positions[i][k];
+        if (!m.normals.empty())
+            for (int k = 0; k < 3; ++k) v.normal[k] = m.normals[i][k];
+        v.uv[0] = float(i % 7) / 7.0f;
+        v.uv[1] = float(i % 11) / 11.0f;
+        for (int k = 0; k < 4; ++k) v.rgba[k] = std::uint8_t(i * 3 + std::size_t(k));
+        e.vertices.push_back(v);
+    }
+    for (std::uint32_t i : m.indices) e.indices.push_back(std::uint16_t(i));
+    return e;
+}
+bool same_bytes(const engine_skin& a, const engine_skin& b) {
+    return a.vertices.size() == b.vertices.size() && a.indices == b.indices &&
+           std::memcmp(a.vertices.data(), b.vertices.data(), a.vertices.size() * sizeof(engine_vertex)) == 0;
+}
+}  // namespace
+
+template <>
+struct pelt::mesh_traits<engine_skin> {
+    static result<mesh_view> view(const engine_skin& m) {
+        return make_interleaved_view(m.vertices.data(), m.vertices.size(), m.indices.data(), m.indices.size(),
+                                     offsetof(engine_vertex, pos), offsetof(engine_vertex, normal),
+                                     offsetof(engine_vertex, uv), offsetof(engine_vertex, rgba));
+    }
+    static status resize(engine_skin& m, std::size_t vertices, std::size_t triangles) {
+        m.vertices.assign(vertices, engine_vertex{});
+        m.indices.assign(3 * triangles, 0);
+        return status::success();
+    }
+    static mesh_out_view out_view(engine_skin& m) {
+        mesh_out_view o;
+        auto* base = reinterpret_cast<unsigned char*>(m.vertices.data());
+        o.positions = *vec3_out_view::make(base + offsetof(engine_vertex, pos), m.vertices.size(), sizeof(engine_vertex));
+        o.normals = *vec3_out_view::make(base + offsetof(engine_vertex, normal), m.vertices.size(), sizeof(engine_vertex));
+        o.uvs = *vec2_out_view::make(base + offsetof(engine_vertex, uv), m.vertices.size(), sizeof(engine_vertex));
+        o.indices = m.indices.data();
+        o.index_count = m.indices.size();
+        o.index_width = 2;
+        return o;
+    }
+};
+
+TEST(warm_towel, an_engine_skin_is_fitted_in_place_like_a_pelt_mesh) {
+    analytic an;
+    an.spheres.push_back({{0, 0.01f, 0}, 0.04f});
+    an.capsules.push_back({{-0.03f, -0.02f, 0.02f}, {0.03f, -0.02f, 0.02f}, 0.012f});
+    const pelt::anatomy a = an.as_anatomy();
+    pelt::mesh skin = sphere_skin(3, {0, 0, 0}, 0.07f);
+    ASSERT_TRUE(pelt::compute_vertex_normals(skin).ok());
+    engine_skin engine = to_engine(skin);
+    const engine_skin given = engine;
+    auto ref = pelt::warm_towel_fit(skin, a);
+    ASSERT_TRUE(ref.has_value()) << ref.error().message();
+    ASSERT_TRUE(ref->applied);
+    auto rep = pelt::warm_towel_fit(engine, a);
+    ASSERT_TRUE(rep.has_value()) << rep.error().message();
+    EXPECT_TRUE(rep->applied);
+    EXPECT_EQ(rep->inflate_iterations, ref->inflate_iterations);
+    EXPECT_EQ(rep->deflate_iterations, ref->deflate_iterations);
+    ASSERT_EQ(engine.vertices.size(), skin.vertex_count());
+    std::size_t moved = 0;
+    for (std::size_t i = 0; i < skin.vertex_count(); ++i) {
+        const engine_vertex& v = engine.vertices[i];
+        // the same fit as on the pelt mesh, bit for bit
+        for (int k = 0; k < 3; ++k) {
+            ASSERT_EQ(v.pos[k], skin.positions[i][k]) << "vertex " << i;
+        }
+        if (skin.normals.size() == skin.vertex_count()) {
+            for (int k = 0; k < 3; ++k) ASSERT_EQ(v.normal[k], skin.normals[i][k]) << "vertex " << i;
+        }
+        // the engine's own attributes are not touched
+        EXPECT_EQ(std::memcmp(v.uv, given.vertices[i].uv, sizeof(v.uv)), 0);
+        EXPECT_EQ(std::memcmp(v.rgba, given.vertices[i].rgba, sizeof(v.rgba)), 0);
+        moved += std::memcmp(v.pos, given.vertices[i].pos, sizeof(v.pos)) != 0;
+    }
+    EXPECT_GT(moved, skin.vertex_count() / 2);
+    EXPECT_EQ(engine.indices, given.indices);
+}
+
+TEST(warm_towel, an_engine_skin_is_left_as_given_when_the_fit_fails_or_is_not_applied) {
+    analytic an;
+    an.spheres.push_back({{0, 0, 0}, 0.05f});
+    const std::vector<glm::vec3> pts = samples_of(an.as_anatomy(), 0.01f);
+    const pelt::compound_bvh bvh = an.bvh();
+    // an error after the inflation moved the working copy: seeded far away
+    pelt::mesh far = sphere_skin(2, {3.0f, 0, 0}, 0.05f);
+    ASSERT_TRUE(pelt::compute_vertex_normals(far).ok());
+    engine_skin e_far = to_engine(far);
+    const engine_skin far_given = e_far;
+    auto r = pelt::warm_towel_fit(e_far, bvh, view(pts));
+    ASSERT_FALSE(r.has_value());
+    EXPECT_EQ(r.error().code(), pelt::errc::not_converged);
+    EXPECT_TRUE(same_bytes(e_far, far_given));
+    // a fit that breaks a guarantee (two overlapping balls cross each other) is not applied
+    pelt::mesh two = sphere_skin(2, {-0.03f, 0, 0}, 0.075f);
+    {
+        const pelt::mesh b = sphere_skin(2, {0.03f, 0, 0}, 0.075f);
+        const std::uint32_t base = std::uint32_t(two.positions.size());
+        two.positions.insert(two.positions.end(), b.positions.begin(), b.positions.end());
+        for (std::uint32_t i : b.indices) two.indices.push_back(base + i);
+    }
+    ASSERT_TRUE(pelt::compute_vertex_normals(two).ok());
+    engine_skin e_two = to_engine(two);
+    const engine_skin two_given = e_two;
+    auto rep = pelt::warm_towel_fit(e_two, bvh, view(pts));
+    ASSERT_TRUE(rep.has_value()) << rep.error().message();
+    EXPECT_FALSE(rep->applied);
+    EXPECT_TRUE(same_bytes(e_two, two_given));
+    // a bad engine layout is the view's error, with the engine mesh untouched
+    engine_skin broken = to_engine(sphere_skin(1, {0, 0, 0}, 0.07f));
+    broken.indices.push_back(9999);
+    broken.indices.push_back(0);
+    broken.indices.push_back(1);
+    const engine_skin broken_given = broken;
+    auto bad = pelt::warm_towel_fit(broken, bvh, view(pts));
+    ASSERT_FALSE(bad.has_value());
+    EXPECT_TRUE(same_bytes(broken, broken_given));
 }
 
 TEST(warm_towel, iteration_cap_is_reported_per_vertex) {
