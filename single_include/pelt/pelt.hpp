@@ -13784,6 +13784,7 @@ PELT_NAMESPACE_END
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 PELT_NAMESPACE_BEGIN
 
@@ -15576,6 +15577,68 @@ inline result<warm_towel_report> warm_towel_fit(mesh& skin, const anatomy& a, co
     warm_towel_options with_plane = o;
     if (!with_plane.mirror) with_plane.mirror = &a.plane;
     return warm_towel_fit(skin, in->bvh, in->points_view(), with_plane, ctx);
+}
+
+namespace detail {
+template <class M>
+using if_engine_mesh = std::enable_if_t<!std::is_same<std::decay_t<M>, mesh>::value && has_mesh_traits_view<M>::value>;
+
+/// A stage that moves an engine skin's vertices (and keeps its triangles):
+/// `fit` runs on one working copy of the skin made through the context's
+/// allocator (the fit needs the skin's adjacency and revisits every vertex
+/// many times, which an engine's interleaved buffers would make slow); when
+/// the report says the fit was applied, the positions, and the normals where
+/// the engine's out_view has them, are written back in place through
+/// mesh_traits<EngineMesh>::out_view (no resize: the engine's UVs, colours
+/// and indices are not touched). On an error, or a fit that is not applied,
+/// the engine mesh is left exactly as given.
+template <class EngineMesh, class Fit>
+result<warm_towel_report> fit_engine_skin(EngineMesh& skin, const context& ctx, Fit&& fit) {
+    auto v = view_of(skin);
+    if (!v) return v.error();
+    mesh work(ctx);
+    PELT_TRY(assign(work, *v));
+    const std::size_t vertices = work.vertex_count(), indices = work.indices.size();
+    result<warm_towel_report> rep = fit(work);
+    if (!rep || !rep->applied) return rep;
+    if (work.vertex_count() != vertices || work.indices.size() != indices)
+        return status::error(errc::unsupported, "the fit changed the skin's topology (%zu -> %zu vertices): it cannot be written back in place",
+                             vertices, work.vertex_count());
+    const mesh_out_view o = mesh_traits<EngineMesh>::out_view(skin);
+    if (o.positions.size() < vertices)
+        return status::error(errc::invalid_argument,
+                             "the engine's out_view holds %zu positions, its view has %zu vertices", o.positions.size(),
+                             vertices);
+    for (std::size_t i = 0; i < vertices; ++i) o.positions.set(i, work.positions[i]);
+    if (o.normals.size() >= vertices && work.normals.size() == vertices)
+        for (std::size_t i = 0; i < vertices; ++i) o.normals.set(i, work.normals[i]);
+    return rep;
+}
+}  // namespace detail
+
+/// warm_towel_fit on an engine's own skin mesh: any type with a
+/// pelt::mesh_traits specialization (view and out_view; see core/adapter.hpp).
+/// The skin is read through its view and fitted on one working copy made
+/// through the context's allocator; when the fit is applied, the positions and
+/// (where the engine has them) the normals are written back in place; the
+/// engine's UVs, colours and indices are not touched. On an error, or a fit
+/// that is not applied (report.applied false), the engine mesh is left exactly
+/// as given. Engine views carry no region labels, so
+/// options.region_thresholds do not apply: every vertex uses
+/// options.threshold (fit a pelt::mesh with regions for per-region
+/// thresholds).
+template <class EngineMesh, class = detail::if_engine_mesh<EngineMesh>>
+result<warm_towel_report> warm_towel_fit(EngineMesh& skin, const compound_bvh& anatomy, const vec3_view& anatomy_points,
+                                         const warm_towel_options& o = {}, const context& ctx = default_context()) {
+    return detail::fit_engine_skin(skin, ctx, [&](mesh& work) { return warm_towel_fit(work, anatomy, anatomy_points, o, ctx); });
+}
+
+/// The anatomy form of warm_towel_fit on an engine's own skin mesh (see the
+/// overload above for what is read, written back and left alone).
+template <class EngineMesh, class = detail::if_engine_mesh<EngineMesh>>
+result<warm_towel_report> warm_towel_fit(EngineMesh& skin, const anatomy& a, const warm_towel_options& o = {},
+                                         const context& ctx = default_context()) {
+    return detail::fit_engine_skin(skin, ctx, [&](mesh& work) { return warm_towel_fit(work, a, o, ctx); });
 }
 
 PELT_NAMESPACE_END
