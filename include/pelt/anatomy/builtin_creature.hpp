@@ -593,24 +593,12 @@ inline skin_recipe builtin_creature_recipe(const creature_params& p, const conte
     }
     r.outline = {"profile.top", "profile.muzzle", "nose", "mouth.upper", "-mouth.lower", "profile.bottom", "neck.0[-1]", "neck.1[-1]",
                  "-neck.lower", "neck.1[0]", "neck.0[0]"};
-    {
-        topology_rule rule(ctx);
-        rule.name = "holes";
-        rule.kind = rule_kind::at_most_two;
-        // The ear root is not listed: its ring projects to a thin ellipse
-        // whose tips form three-point triangles; the ear attaches to a
-        // closed patch (ring plus centre) instead of a hole.
-        rule.regions = {"eye.L", "nose", "mouth"};
-        r.rules.push_back(std::move(rule));
-    }
-    {
-        topology_rule rule(ctx);
-        rule.name = "lower neck";
-        rule.kind = rule_kind::joins_only;
-        rule.regions = {"neck.lower"};
-        rule.allowed = {"neck"};
-        r.rules.push_back(std::move(rule));
-    }
+    // The ear root is not a hole: its ring projects to a thin ellipse whose
+    // tips form three-point triangles; the ear attaches to a closed patch
+    // (ring plus centre) instead.
+    const char* const holes[] = {"eye.L", "nose", "mouth"};
+    r.rules.push_back(holes_rule(holes, ctx));
+    r.rules.push_back(lower_neck_rule(ctx));
     return r;
 }
 

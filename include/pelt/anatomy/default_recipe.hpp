@@ -768,21 +768,8 @@ inline result<skin_recipe> default_recipe(const anatomy& a, const default_recipe
             if (in_outline && std::find(hole_regions.begin(), hole_regions.end(), p.region) == hole_regions.end())
                 hole_regions.push_back(p.region);
         }
-    if (!hole_regions.empty()) {
-        topology_rule rule(ctx);
-        rule.name = "holes";
-        rule.kind = rule_kind::at_most_two;
-        rule.regions = hole_regions;
-        r.rules.push_back(std::move(rule));
-    }
-    if (have_neck) {
-        topology_rule rule(ctx);
-        rule.name = "lower neck";
-        rule.kind = rule_kind::joins_only;
-        rule.regions = {"neck.lower"};
-        rule.allowed = {"neck"};
-        r.rules.push_back(std::move(rule));
-    }
+    if (!hole_regions.empty()) r.rules.push_back(holes_rule(hole_regions, ctx));
+    if (have_neck) r.rules.push_back(lower_neck_rule(ctx));
     return r;
 }
 

@@ -121,6 +121,28 @@ struct topology_rule {
         : regions(ctx.allocator_for<name_string>()), allowed(ctx.allocator_for<name_string>()) {}
 };
 
+/// The "holes" rule: no triangle joins more than two points of any one of
+/// these regions, so each stays an opening (eyes, nose, mouth).
+template <class Names>
+topology_rule holes_rule(const Names& hole_regions, const context& ctx = default_context()) {
+    topology_rule rule(ctx);
+    rule.name = "holes";
+    rule.kind = rule_kind::at_most_two;
+    for (const auto& n : hole_regions) rule.regions.push_back(name_string(n));
+    return rule;
+}
+
+/// The "lower neck" rule: the ring where the skin ends below the neck joins
+/// only the neck (never the jaw or the ears above it).
+inline topology_rule lower_neck_rule(const context& ctx = default_context()) {
+    topology_rule rule(ctx);
+    rule.name = "lower neck";
+    rule.kind = rule_kind::joins_only;
+    rule.regions.push_back("neck.lower");
+    rule.allowed.push_back("neck");
+    return rule;
+}
+
 /// Everything the bottom-up skin needs besides the anatomy.
 struct skin_recipe {
     vector<feature_generator> generators;
