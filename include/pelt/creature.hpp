@@ -416,9 +416,9 @@ struct creature {
         for (std::size_t i = 0; i < w.positions.size(); ++i) w.positions[i] = x[i];  // welded vertex i is skin vertex i
         PELT_TRY(compute_vertex_normals(w, ctx));
         out = skin;
+        out.normals.resize(out.positions.size());
         for (std::size_t i = 0; i < out.positions.size(); ++i) {
             out.positions[i] = x[i];
-            out.normals.resize(out.positions.size());
             out.normals[i] = w.normals[welded_index(i)];
         }
         return status::success();
