@@ -9602,6 +9602,28 @@ struct topology_rule {
         : regions(ctx.allocator_for<name_string>()), allowed(ctx.allocator_for<name_string>()) {}
 };
 
+/// The "holes" rule: no triangle joins more than two points of any one of
+/// these regions, so each stays an opening (eyes, nose, mouth).
+template <class Names>
+topology_rule holes_rule(const Names& hole_regions, const context& ctx = default_context()) {
+    topology_rule rule(ctx);
+    rule.name = "holes";
+    rule.kind = rule_kind::at_most_two;
+    for (const auto& n : hole_regions) rule.regions.push_back(name_string(n));
+    return rule;
+}
+
+/// The "lower neck" rule: the ring where the skin ends below the neck joins
+/// only the neck (never the jaw or the ears above it).
+inline topology_rule lower_neck_rule(const context& ctx = default_context()) {
+    topology_rule rule(ctx);
+    rule.name = "lower neck";
+    rule.kind = rule_kind::joins_only;
+    rule.regions.push_back("neck.lower");
+    rule.allowed.push_back("neck");
+    return rule;
+}
+
 /// Everything the bottom-up skin needs besides the anatomy.
 struct skin_recipe {
     vector<feature_generator> generators;
@@ -10571,24 +10593,12 @@ inline skin_recipe builtin_creature_recipe(const creature_params& p, const conte
     }
     r.outline = {"profile.top", "profile.muzzle", "nose", "mouth.upper", "-mouth.lower", "profile.bottom", "neck.0[-1]", "neck.1[-1]",
                  "-neck.lower", "neck.1[0]", "neck.0[0]"};
-    {
-        topology_rule rule(ctx);
-        rule.name = "holes";
-        rule.kind = rule_kind::at_most_two;
-        // The ear root is not listed: its ring projects to a thin ellipse
-        // whose tips form three-point triangles; the ear attaches to a
-        // closed patch (ring plus centre) instead of a hole.
-        rule.regions = {"eye.L", "nose", "mouth"};
-        r.rules.push_back(std::move(rule));
-    }
-    {
-        topology_rule rule(ctx);
-        rule.name = "lower neck";
-        rule.kind = rule_kind::joins_only;
-        rule.regions = {"neck.lower"};
-        rule.allowed = {"neck"};
-        r.rules.push_back(std::move(rule));
-    }
+    // The ear root is not a hole: its ring projects to a thin ellipse whose
+    // tips form three-point triangles; the ear attaches to a closed patch
+    // (ring plus centre) instead.
+    const char* const holes[] = {"eye.L", "nose", "mouth"};
+    r.rules.push_back(holes_rule(holes, ctx));
+    r.rules.push_back(lower_neck_rule(ctx));
     return r;
 }
 
@@ -11359,21 +11369,8 @@ inline result<skin_recipe> default_recipe(const anatomy& a, const default_recipe
             if (in_outline && std::find(hole_regions.begin(), hole_regions.end(), p.region) == hole_regions.end())
                 hole_regions.push_back(p.region);
         }
-    if (!hole_regions.empty()) {
-        topology_rule rule(ctx);
-        rule.name = "holes";
-        rule.kind = rule_kind::at_most_two;
-        rule.regions = hole_regions;
-        r.rules.push_back(std::move(rule));
-    }
-    if (have_neck) {
-        topology_rule rule(ctx);
-        rule.name = "lower neck";
-        rule.kind = rule_kind::joins_only;
-        rule.regions = {"neck.lower"};
-        rule.allowed = {"neck"};
-        r.rules.push_back(std::move(rule));
-    }
+    if (!hole_regions.empty()) r.rules.push_back(holes_rule(hole_regions, ctx));
+    if (have_neck) r.rules.push_back(lower_neck_rule(ctx));
     return r;
 }
 
@@ -23628,9 +23625,9 @@ struct creature {
         for (std::size_t i = 0; i < w.positions.size(); ++i) w.positions[i] = x[i];  // welded vertex i is skin vertex i
         PELT_TRY(compute_vertex_normals(w, ctx));
         out = skin;
+        out.normals.resize(out.positions.size());
         for (std::size_t i = 0; i < out.positions.size(); ++i) {
             out.positions[i] = x[i];
-            out.normals.resize(out.positions.size());
             out.normals[i] = w.normals[welded_index(i)];
         }
         return status::success();
