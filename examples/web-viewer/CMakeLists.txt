@@ -36,7 +36,7 @@ if(PELT_EMXX AND NOT PELT_SANITIZE)
     COMMAND ${CMAKE_COMMAND} -E create_symlink /usr/include/glm ${_out}/sysinc/glm
     COMMAND ${CMAKE_COMMAND} -E create_symlink ${PELT_STB_INCLUDE_DIR} ${_out}/sysinc/stb
     COMMAND ${CMAKE_COMMAND} -E env NODE_PATH=/usr/share/nodejs
-            ${PELT_EMXX} -std=c++17 -O2 -msimd128 -fno-exceptions -fno-rtti -Wall -Wextra -Wpedantic -Werror
+            ${PELT_EMXX} -std=c++17 -O3 -msimd128 -fno-exceptions -fno-rtti -Wall -Wextra -Wpedantic -Werror
             -DPRT_WITH_PNG=1 -I${PROJECT_SOURCE_DIR}/include -I${_out}/sysinc ${_pelt_runtime_dir}/runtime_api.cpp
             -o ${PELT_RUNTIME_JS} -sSINGLE_FILE=1 -sALLOW_MEMORY_GROWTH=1 -sMODULARIZE=1 -sEXPORT_ES6=1
             -sEXPORT_NAME=createPeltRuntime -sENVIRONMENT=web
