@@ -12,7 +12,8 @@
 //
 //   node tools/runtime_test.mjs --glb FILE.glb --runtime pelt_runtime.js --check runtime_check --cases cases.json
 //        [--shots DIR]        also write viewer screenshots (rest, smile, surprise, age 70)
-//        [--bench FRAMES]     time FRAMES updates of the benchmark sequence (no other checks)
+//        [--bench FRAMES]     time FRAMES updates of the benchmark sequence (no other checks; the minimum
+//                             and median of seven passes after four warm-ups)
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -102,8 +103,13 @@ async function runCase(c) {
 }
 
 // In the page: the benchmark sequence (named expressions in turn, each eased in and out over 60
-// frames; as benchmarks/web_runtime), timed as a whole (performance.now() is coarse in a page):
-// first the runtime's update alone, then again on a fresh runtime with the viewer's uploads.
+// frames; as benchmarks/web_runtime), timed as a whole (performance.now() is coarse in a page).
+// Four warm-up passes (the engine runs WebAssembly in a baseline tier first and swaps in the
+// optimized code once it is compiled in the background: the pass after two warm-ups still ran
+// 3-4x slower at times on the loaded 2-core machine), then seven timed passes of the runtime's
+// update alone and three with the viewer's uploads, each on a fresh runtime; the minimum and the
+// median of the passes, so the number compares with the native benchmark's best repetition
+// rather than with whatever else the machine ran meanwhile.
 async function bench(frames) {
   const e = window.peltViewer.expression;
   e.pause(true);
@@ -120,31 +126,41 @@ async function bench(frames) {
     }
     return texels;
   };
-  // Warm-up: the engine compiles WebAssembly in tiers; the optimized code takes over after a while.
-  for (let pass = 0; pass < 2; pass++) {
+  const updateOnly = async () => {
     await e.reset();
-    const warm = e.runtime();
-    run((units) => {
-      for (const au of warm.actionUnits) warm.setActionUnit(au, units[au] || 0);
-      return warm.update(1 / 60).texels;
+    const w = e.runtime();
+    const t0 = performance.now();
+    const texels = run((units) => {
+      for (const au of w.actionUnits) w.setActionUnit(au, units[au] || 0);
+      return w.update(1 / 60).texels;
     });
+    return { ms: (performance.now() - t0) / frames, texels };
+  };
+  const withUploads = async () => {
+    await e.reset();
+    const t0 = performance.now();
+    run((units) => {
+      Object.assign(e.values, units);
+      return e.step(1 / 60).texels;
+    });
+    return (performance.now() - t0) / frames;
+  };
+  for (let pass = 0; pass < 4; pass++) await updateOnly();
+  const update = [], upload = [];
+  let texels = 0;
+  for (let pass = 0; pass < 7; pass++) {
+    const r = await updateOnly();
+    update.push(r.ms);
+    texels = r.texels;
   }
-  await e.reset();
-  const w = e.runtime();
-  let t0 = performance.now();
-  const texels = run((units) => {
-    for (const au of w.actionUnits) w.setActionUnit(au, units[au] || 0);
-    return w.update(1 / 60).texels;
-  });
-  const updateMs = (performance.now() - t0) / frames;
-  await e.reset();
-  t0 = performance.now();
-  run((units) => {
-    Object.assign(e.values, units);
-    return e.step(1 / 60).texels;
-  });
-  const stepMs = (performance.now() - t0) / frames;
-  return { frames, updateMs, withUploadMs: stepMs, texelsPerFrame: texels / frames, size: e.size() };
+  for (let pass = 0; pass < 3; pass++) upload.push(await withUploads());
+  const stats = (v) => {
+    const s = [...v].sort((a, b) => a - b);
+    return { min: s[0], median: s[s.length >> 1] };
+  };
+  const u = stats(update), up = stats(upload);
+  return { frames, updateMinMs: u.min, updateMedianMs: u.median, withUploadMinMs: up.min, withUploadMedianMs: up.median,
+    updatePassesMs: update.map((x) => Number(x.toFixed(4))), texelsPerFrame: texels / frames, size: e.size() };
 }
 
 // In the page: pixels of the front view that change between two states, split by rows of the skin's box.
@@ -192,12 +208,14 @@ async function main() {
   }));
 
   const { chromium } = require('playwright-core');
+  // Extra Chromium switches for experiments, e.g. PELT_CHROMIUM_ARGS=--js-flags=--no-liftoff.
+  const extraArgs = (process.env.PELT_CHROMIUM_ARGS || '').split(' ').filter(Boolean);
   const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'pelt-chromium-'));
   const { server, url } = await startServer({ glb: o.glb, port: 0, runtime: o.runtime });
   const consoleErrors = [];
   const context = await chromium.launchPersistentContext(userDataDir, {
     executablePath, headless: true, viewport: { width: 1000, height: 720 },
-    args: ['--headless', '--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+    args: [...extraArgs, '--headless', '--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
       '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run', '--disable-quic'],
   });
   try {
