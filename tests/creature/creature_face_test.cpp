@@ -208,7 +208,10 @@ TEST(creature_face, relaxed_face_returns_to_rest) {
     const pelt::vec3_view x = f.c.skin_positions();
     float worst = 0.0f;
     for (std::size_t v = 0; v < x.size(); ++v) worst = std::max(worst, glm::length(x[v] - f.c.skin.positions[v]));
-    EXPECT_LT(worst, 2e-5f) << worst;
+    // Within 0.03 mm: the biaxial skin is 23 um off after 200 steps (the spring
+    // network was under 20 um); with the paper's connective tissue
+    // (8000 N/m^3) the last microns creep back slowly (21 um after 400).
+    EXPECT_LT(worst, 3e-5f) << worst;
 }
 
 TEST(creature_face, supported_action_units_and_the_jaw_hinge) {

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <thread>
 #include <vector>
 
 namespace tissue_test {
@@ -78,6 +79,16 @@ struct counting_heap {
 // A job system that runs chunks in reverse order (what a thread pool might do).
 inline void reverse_jobs(void*, std::size_t chunks, void (*task)(void*, std::size_t), void* data) {
     for (std::size_t c = chunks; c-- > 0;) task(data, c);
+}
+
+// A job system on two threads: the calling one and one more per call, each
+// taking every other chunk.
+inline void two_thread_jobs(void*, std::size_t chunks, void (*task)(void*, std::size_t), void* data) {
+    std::thread other([&] {
+        for (std::size_t c = 1; c < chunks; c += 2) task(data, c);
+    });
+    for (std::size_t c = 0; c < chunks; c += 2) task(data, c);
+    other.join();
 }
 
 }  // namespace tissue_test

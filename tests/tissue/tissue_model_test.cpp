@@ -98,7 +98,9 @@ TEST(tissue_model, contraction_shortens_fibre_edges_and_strain_is_compressive_ac
 }
 
 TEST(tissue_model, contraction_deepens_the_furrow_over_the_muscle_in_the_runtime) {
+    for (pelt::membrane_model model : {pelt::membrane_model::biaxial, pelt::membrane_model::springs}) {
     scene s;
+    s.setup.membrane.model = model;
     auto t = pelt::tissue_model::create(s.setup);
     ASSERT_TRUE(t) << t.error().message();
     pelt::image_rgba8 base;
@@ -134,9 +136,20 @@ TEST(tissue_model, contraction_deepens_the_furrow_over_the_muscle_in_the_runtime
             EXPECT_GT(depth, last + 0.05f) << a;
         }
         last = depth;
-        EXPECT_LT(rt->furrow_depth(1), 0.05f) << a;
+        std::printf("model %d, activation %.1f: furrow over the muscle %.3f, 2 cm to its side %.3f\n", int(model),
+                    double(a), double(depth), double(rt->furrow_depth(1)));
+        // The spring network resists compression, so the furrow beside the
+        // muscle stays flat; the biaxial skin does not, and the muscle drags
+        // the skin beside it along, compressed (about a tenth of the depth
+        // over the muscle, 2 cm away).
+        if (model == pelt::membrane_model::springs) {
+            EXPECT_LT(rt->furrow_depth(1), 0.05f) << a;
+        } else {
+            EXPECT_LT(rt->furrow_depth(1), 0.15f * depth + 1e-6f) << a;
+        }
     }
     EXPECT_GT(last, 0.5f);
+    }
 }
 
 TEST(tissue_model, action_units_drive_named_muscles) {
@@ -286,7 +299,9 @@ std::vector<glm::vec3> settle_first(const pelt::tissue_setup& setup, float radiu
 }  // namespace
 
 TEST(tissue_model, zones_solve_only_active_muscles_and_match_the_full_solve) {
+    for (pelt::membrane_model model : {pelt::membrane_model::biaxial, pelt::membrane_model::springs}) {
     two_muscles m;
+    m.setup.membrane.model = model;
     const std::size_t n = m.skin.positions.size();
     std::size_t solved_full = 0, solved_zone = 0, solved_small = 0;
     const std::vector<glm::vec3> full = settle_first(m.setup, 0.0f, &solved_full);
@@ -302,9 +317,9 @@ TEST(tissue_model, zones_solve_only_active_muscles_and_match_the_full_solve) {
     }
     EXPECT_GT(largest, 1e-3f);
     EXPECT_LT(solved_zone, solved_full / 2) << solved_zone << " of " << solved_full;
-    std::printf("zones: %zu of %zu vertices solved, largest displacement %.3f mm, zone solve differs by %.4f mm "
+    std::printf("model %d zones: %zu of %zu vertices solved, largest displacement %.3f mm, zone solve differs by %.4f mm "
                 "(%.2f%%); a 2 mm zone by %.4f mm\n",
-                solved_zone, solved_full, largest * 1e3, diff * 1e3, 100.0 * diff / largest, diff_small * 1e3);
+                int(model), solved_zone, solved_full, largest * 1e3, diff * 1e3, 100.0 * diff / largest, diff_small * 1e3);
     EXPECT_LT(diff, 0.01f * largest) << diff << " vs largest displacement " << largest;
     EXPECT_GT(diff_small, 0.01f * largest) << "a 2 mm zone should miss the full solve";
     // The second muscle's corner never moves in the zone solve.
@@ -319,6 +334,7 @@ TEST(tissue_model, zones_solve_only_active_muscles_and_match_the_full_solve) {
     const std::vector<glm::vec3> zone_jobs = settle_first(m.setup, 0.03f, nullptr, jobs);
     ASSERT_EQ(zone_jobs.size(), n);
     for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(std::memcmp(&zone[i], &zone_jobs[i], sizeof(glm::vec3)), 0) << i;
+    }
 }
 
 TEST(tissue_model, a_released_zone_settles_back_exactly_to_rest) {

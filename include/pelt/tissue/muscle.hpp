@@ -319,6 +319,12 @@ public:
         const double a0 = arc(double(anchor_), c);
         return compose(inverse_arc(a0 + s * (arc(f, c) - a0), c), c);
     }
+    /// Unit fibre direction of the rest sheet at (u, v) (zero where singular).
+    glm::dvec3 fibre_direction(double u, double v) const noexcept {
+        const glm::dvec3 d = fibers_ == muscle_axis::u ? patch_.derivative_u(u, v) : patch_.derivative_v(u, v);
+        const double l = glm::length(d);
+        return l > 0.0 && std::isfinite(l) ? d / l : glm::dvec3(0.0);
+    }
     /// Arc length along the fibre through (u, v) from fibre parameter 0.
     double fibre_length_to(double u, double v) const noexcept { return arc(fibre_of(u, v), cross_of(u, v)); }
 

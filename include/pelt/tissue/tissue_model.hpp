@@ -424,6 +424,29 @@ inline result<tissue_model> tissue_model::create(const tissue_setup& setup, cons
     t.vertex_displacement_.assign(n, glm::vec3(0.0f));
     for (float& w : weight) w = w > 1.0f ? 1.0f : w;
     PELT_TRY(t.membrane_.set_attachment_weights(weight.data(), n));
+    // The membrane's fibre frames: a triangle takes the fibre direction of
+    // its corners' strongest binding (the fallback axis where none is bound).
+    {
+        vector<std::uint32_t> best = ctx.make_vector<std::uint32_t>(n, 0xFFFFFFFFu);
+        for (std::size_t b = 0; b < t.bindings_.size(); ++b) {
+            const std::uint32_t v = t.bindings_[b].vertex;
+            if (best[v] == 0xFFFFFFFFu || t.bindings_[b].weight > t.bindings_[best[v]].weight)
+                best[v] = static_cast<std::uint32_t>(b);
+        }
+        const std::size_t tc = setup.skin.triangle_count();
+        vector<glm::vec3> dirs = ctx.make_vector<glm::vec3>(tc, glm::vec3(0.0f));
+        for (std::size_t k = 0; k < tc; ++k) {
+            const glm::uvec3 f = setup.skin.triangle(k);
+            std::uint32_t pick = 0xFFFFFFFFu;
+            for (std::uint32_t v : {f.x, f.y, f.z})
+                if (best[v] != 0xFFFFFFFFu && (pick == 0xFFFFFFFFu || t.bindings_[best[v]].weight > t.bindings_[pick].weight))
+                    pick = best[v];
+            if (pick == 0xFFFFFFFFu) continue;
+            const muscle_binding& b = t.bindings_[pick];
+            dirs[k] = glm::vec3(t.muscles_[t.binding_muscle_[pick]].fibre_direction(b.u, b.v));
+        }
+        PELT_TRY(t.membrane_.set_fibre_directions(dirs.data(), tc));
+    }
     if (!(setup.zone_radius >= 0.0f && setup.zone_radius < 1e6f) ||
         !(setup.zone_rest_tolerance > 0.0f && setup.zone_rest_tolerance < 1e6f))
         return status::error(errc::invalid_argument,
