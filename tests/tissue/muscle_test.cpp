@@ -248,8 +248,8 @@ TEST(muscle_patch, bad_input_is_reported) {
 }
 
 // A sphincter: a ring patch closed around (u), fibres running across the
-// ring (v) from the inner edge (the anchor) outward; contracting gathers the
-// ring toward its inner edge, so every material ring shrinks.
+// ring (v); contracting shrinks it toward its centre, so every material ring
+// shrinks by the fibre factor, the inner edge with it.
 TEST(muscle_patch, closed_ring_binds_across_the_seam_and_gathers_inward) {
     const int cu = 8, cv = 4;
     std::vector<glm::vec3> c;
@@ -291,9 +291,76 @@ TEST(muscle_patch, closed_ring_binds_across_the_seam_and_gathers_inward) {
             len += glm::length(m->sheet_point((i + 1) / 400.0, v, a) - m->sheet_point(i / 400.0, v, a));
         return len;
     };
-    for (double v : {0.3, 0.6, 0.9}) {
+    ASSERT_TRUE(m->ring());
+    EXPECT_LT(std::fabs(std::fabs(m->axis().z) - 1.0), 1e-6);  // the ring lies around z
+    EXPECT_LT(glm::length(glm::dvec2(m->centre().x, m->centre().y)), 1e-6);
+    const double s = m->shortening(1.0f);
+    for (double v : {0.0, 0.3, 0.6, 0.9}) {
         EXPECT_LT(ring_length(v, 1.0f), 0.95 * ring_length(v, 0.0f)) << v;
+        // Seen along the axis, every material ring shrinks by s exactly.
+        double l0 = 0.0, l1 = 0.0;
+        for (int i = 0; i < 400; ++i) {
+            l0 += glm::length(glm::dvec2(p.point((i + 1) / 400.0, v) - p.point(i / 400.0, v)));
+            l1 += glm::length(glm::dvec2(m->sheet_point((i + 1) / 400.0, v, 1.0f) - m->sheet_point(i / 400.0, v, 1.0f)));
+        }
+        EXPECT_NEAR(l1, s * l0, 1e-6 * l0) << v;
     }
-    // The inner edge (the anchor) stays.
-    EXPECT_LT(glm::length(m->sheet_point(0.3, 0.0, 1.0f) - p.point(0.3, 0.0)), 1e-12);
+    // Every point moves straight toward the axis, by the factor s, at its height.
+    for (double u : {0.0, 0.3, 0.77})
+        for (double v : {0.0, 0.5, 1.0}) {
+            const glm::dvec3 x0 = p.point(u, v), x1 = m->sheet_point(u, v, 1.0f);
+            EXPECT_NEAR(x1.z, x0.z, 1e-8);
+            EXPECT_NEAR(x1.x, s * x0.x, 1e-8);
+            EXPECT_NEAR(x1.y, s * x0.y, 1e-8);
+        }
+    EXPECT_NEAR(m->thickness(0.3, 0.5, 1.0f), m->rest_thickness(0.3, 0.5) / s, 1e-12);
+}
+
+// A sphincter on a rotationally symmetric ring under rotationally symmetric
+// skin: every bound vertex moves as its rotated copy does, toward the centre.
+TEST(muscle_patch, sphincter_contracts_rotationally_symmetrically) {
+    const int cu = 8, cv = 4, sym = 8;
+    std::vector<glm::vec3> c;
+    for (int j = 0; j < cv; ++j)
+        for (int i = 0; i < cu; ++i) {
+            const float a = 6.2831853f * float(i) / cu, r = 0.01f + 0.01f * float(j) / (cv - 1);
+            c.push_back({r * std::cos(a), r * std::sin(a), 0.001f * float(j)});  // a shallow cone
+        }
+    pelt::muscle_desc d;
+    d.name = "orbicularis_oris";
+    d.control = c.data();
+    d.count_u = cu;
+    d.count_v = cv;
+    d.ends_u = pelt::spline_ends::closed;
+    d.fibers = pelt::muscle_axis::v;
+    d.influence_radius = 0.004f;
+    auto m = pelt::muscle::make(d);
+    ASSERT_TRUE(m) << m.error().message();
+    // Skin: rings of vertices above the muscle, 8 copies of one sector.
+    std::vector<glm::vec3> skin;
+    const int per = 5;
+    for (int k = 0; k < sym; ++k)
+        for (int q = 0; q < per; ++q) {
+            const double a = 6.283185307179586 * (double(k) / sym + 0.02 * q), r = 0.011 + 0.002 * q;
+            skin.push_back(glm::vec3(float(r * std::cos(a)), float(r * std::sin(a)), float(0.003 + 0.0005 * q)));
+        }
+    pelt::vector<pelt::muscle_binding> b;
+    ASSERT_TRUE(m->bind_skin(b, *pelt::vec3_view::make(skin.data(), skin.size())).ok());
+    ASSERT_EQ(b.size(), skin.size());
+    std::vector<glm::dvec3> moved(skin.size());
+    for (const pelt::muscle_binding& x : b) moved[x.vertex] = m->follow(x, 1.0f) - glm::dvec3(skin[x.vertex]);
+    double worst = 0.0, scale = 0.0;
+    for (int k = 0; k < sym; ++k)
+        for (int q = 0; q < per; ++q) {
+            const double a = 6.283185307179586 * double(k) / sym, ca = std::cos(a), sa = std::sin(a);
+            const glm::dvec3 m0 = moved[q];
+            const glm::dvec3 rot(ca * m0.x - sa * m0.y, sa * m0.x + ca * m0.y, m0.z);
+            worst = std::max(worst, glm::length(moved[k * per + q] - rot));
+            scale = std::max(scale, glm::length(m0));
+            // Inward: toward the axis.
+            const glm::dvec3 x(skin[k * per + q]);
+            EXPECT_LT(glm::dot(glm::dvec2(moved[k * per + q]), glm::dvec2(x)), 0.0) << k << " " << q;
+        }
+    EXPECT_GT(scale, 1e-3);
+    EXPECT_LT(worst, 1e-6 * scale) << worst << " of " << scale;
 }

@@ -212,7 +212,7 @@ inline status ring_sheet(muscle_sheet& out, const glm::vec3* ring, std::size_t c
     out.count_u = 4;
     out.count_v = 16;
     out.closed_v = true;
-    out.anchor = 1.0f;  // the inner ring stays; the sphincter gathers toward it
+    out.anchor = 1.0f;  // the inner ring (a ring muscle contracts toward its centre and does not use it)
     out.control.resize(std::size_t(out.count_u) * out.count_v);
     for (std::uint32_t j = 0; j < out.count_v; ++j) {
         const glm::dvec3 r = c->point(double(j) / double(out.count_v));

@@ -168,7 +168,7 @@ inline status muscle_sheet_from_key_points(muscle_sheet& out, const mesh& skin, 
                 out.control[std::size_t(j) * out.count_u + i] = glm::vec3(ring + (mid - ring) * f);
             }
         }
-        out.anchor = 1.0f;  // the inner ring stays; the sphincter gathers toward it
+        out.anchor = 1.0f;  // the inner ring (a ring muscle contracts toward its centre and does not use it)
     }
     return validate(out);
 }

@@ -15,6 +15,12 @@
 // (J = |S_u x S_v|, c_u = s |S_u(u, v)| / |S_u(c, v)|), so keeping volume
 // h dA gives the bulge
 //   h(u, v) = h0(u, v) J(u, v) / (c_u J(c, v)).
+// A ring (a patch closed across its fibres: the orbicularis oris and oculi)
+// is a sphincter and contracts toward its centre instead (Wu et al.): the
+// sheet shrinks by s toward the ring's axis (through its area-weighted
+// centroid, along its mean normal), every point moving radially, keeping
+// its height along the axis; the belly thickens by 1/s, as a linear
+// muscle's, and the anchor is not used.
 // A skin vertex is bound once: its closest point (u, v) on the rest sheet
 // (Newton's method on |S(u, v) - x|^2 with the patch's second derivatives,
 // projected onto the parameter box, seeded from a sample grid) and its offset
@@ -62,7 +68,7 @@ struct muscle_desc {
     std::size_t count_u = 0, count_v = 0;
     spline_ends ends_u = spline_ends::clamped, ends_v = spline_ends::clamped;
     muscle_axis fibers = muscle_axis::u;    ///< must not be a closed direction
-    float anchor = 0.0f;                    ///< fibre parameter that stays put (the bone origin), in [0, 1]
+    float anchor = 0.0f;                    ///< fibre parameter that stays put (the bone origin), in [0, 1]; not used by rings
     float max_contraction = 0.3f;           ///< fibre shortening at activation 1, in (0, 0.9]
     float thickness = 0.004f;               ///< belly thickness at rest (model units, > 0)
     float influence_radius = 0.01f;         ///< skin is bound up to this far beyond the patch edge (> 0)
@@ -215,9 +221,8 @@ public:
             (d.fibers == muscle_axis::u ? d.ends_u : d.ends_v) == spline_ends::closed;
         if (fibers_closed)
             return status::error(errc::invalid_argument,
-                                 "muscle fibres run along its closed direction %s: a closed ring has no origin to "
-                                 "shorten toward; put the fibres along the open direction (a sphincter gathers "
-                                 "toward its inner ring)",
+                                 "muscle fibres run along its closed direction %s: put the fibres along the open "
+                                 "direction (a ring contracts toward its centre either way)",
                                  d.fibers == muscle_axis::u ? "u" : "v");
         if (!(d.anchor >= 0.0f && d.anchor <= 1.0f))
             return status::error(errc::invalid_argument, "muscle anchor %g must be a fibre parameter in [0, 1]",
@@ -278,6 +283,31 @@ public:
         m.lo_ = lo;
         m.hi_ = hi;
         m.area_ = area;
+        // A ring's centre and axis: area-weighted centroid and mean normal of the sheet.
+        m.ring_ = m.cross_closed();
+        if (m.ring_) {
+            glm::dvec3 c(0.0), nsum(0.0);
+            double w = 0.0;
+            // Midpoint rule, so the closed direction's seam is not counted twice.
+            const std::uint32_t nu = 64, nv = 16;
+            for (std::uint32_t j = 0; j < nv; ++j)
+                for (std::uint32_t i = 0; i < nu; ++i) {
+                    glm::dvec3 dd[3];
+                    m.patch_.first_derivatives(dd, (double(i) + 0.5) / nu, (double(j) + 0.5) / nv);
+                    const glm::dvec3 nn = glm::cross(dd[1], dd[2]);
+                    const double a = glm::length(nn);
+                    c += a * dd[0];
+                    nsum += nn;
+                    w += a;
+                }
+            const double nl = glm::length(nsum);
+            if (!(w > 0.0) || !(nl > 1e-6 * w))
+                return status::error(errc::degenerate_input,
+                                     "muscle ring has no axis: its sheet's normals cancel out (a ring must be a band "
+                                     "around an opening)");
+            m.centre_ = c / w;
+            m.axis_ = nsum / nl;
+        }
         // Arc length along the fibres, row by row across them (trapezoid rule on the speed).
         m.arc_.assign(std::size_t(arc_fibre) * arc_cross, 0.0);
         for (std::uint32_t j = 0; j < arc_cross; ++j) {
@@ -312,8 +342,15 @@ public:
     /// Fibre length factor at activation a.
     double shortening(float activation) const noexcept { return 1.0 - double(activation) * double(max_contraction_); }
 
-    /// Where material point (u, v) sits on the rest sheet at activation a.
+    /// Whether the muscle is a ring (contracts toward centre() along axis()).
+    bool ring() const noexcept { return ring_; }
+    glm::dvec3 centre() const noexcept { return centre_; }
+    glm::dvec3 axis() const noexcept { return axis_; }
+
+    /// Where material point (u, v) sits on the rest sheet at activation a
+    /// (a ring's material stays at its parameters: the ring shrinks instead).
     glm::dvec2 contracted(double u, double v, float activation) const noexcept {
+        if (ring_) return {u, v};
         const double s = shortening(activation);
         const double f = fibre_of(u, v), c = cross_of(u, v);
         const double a0 = arc(double(anchor_), c);
@@ -345,11 +382,13 @@ public:
 
     /// Volume-preserving thickness of material point (u, v) at activation a.
     double thickness(double u, double v, float activation) const noexcept {
+        if (ring_) return rest_thickness(u, v) / shortening(activation);
         return thickness_from(rest_thickness(u, v), jacobian(u, v), u, v, activation);
     }
 
     /// The deformed bone-side sheet at material point (u, v).
     glm::dvec3 sheet_point(double u, double v, float activation) const noexcept {
+        if (ring_) return ring_map(patch_.point(u, v), shortening(activation));
         const glm::dvec2 c = contracted(u, v, activation);
         return patch_.point(c.x, c.y);
     }
@@ -357,6 +396,16 @@ public:
     /// Where a bound skin vertex goes at activation a (a > 0).
     glm::dvec3 follow(const muscle_binding& b, float activation) const noexcept {
         const double s = shortening(activation);
+        if (ring_) {
+            // The rest frame moves with the sheet point (the shrink is radial,
+            // the frame's tilt is not worth a rotation at these contractions).
+            glm::dvec3 d[3];
+            patch_.first_derivatives(d, b.u, b.v);
+            glm::dvec3 t1, t2, n;
+            double jc;
+            frame_of(d[1], d[2], t1, t2, n, jc);
+            return ring_map(d[0], s) + t1 * b.offset.x + t2 * b.offset.y + n * (b.offset.z + b.rest_thickness * (1.0 / s - 1.0));
+        }
         const double cross = cross_of(b.u, b.v);
         const glm::dvec2 c = compose(inverse_arc(b.arc_anchor + s * (b.arc - b.arc_anchor), cross), cross);
         glm::dvec3 d[3];
@@ -432,6 +481,12 @@ public:
 
 private:
     double grid_param(std::uint32_t i) const noexcept { return double(i) / double(grid_ - 1); }
+    // A ring's contraction: x moved toward the axis by the factor s, at its height along it.
+    glm::dvec3 ring_map(const glm::dvec3& x, double s) const noexcept {
+        const glm::dvec3 r = x - centre_;
+        const glm::dvec3 along = axis_ * glm::dot(axis_, r);
+        return centre_ + along + s * (r - along);
+    }
 
     static constexpr std::uint32_t arc_fibre = 129, arc_cross = 33;
 
@@ -547,6 +602,8 @@ private:
     glm::dvec3 lo_{0.0}, hi_{0.0};
     double area_ = 0.0;
     double normal_sign_ = 1.0;
+    bool ring_ = false;
+    glm::dvec3 centre_{0.0}, axis_{0.0, 0.0, 1.0};
 };
 
 PELT_NAMESPACE_END
