@@ -2,7 +2,9 @@
 // (a 4 x 3 grid of them), all contracting: the muscle pass, one membrane
 // sweep, and the whole step (muscles + 12 sweeps), then the strain of the
 // result through pelt/wrinkles/strain.hpp; two of them contracting, with and
-// without influence zones.
+// without influence zones. Every membrane row runs both elastic laws side by
+// side: model 0 is the biaxial plane-stress skin (Wu et al., the default),
+// model 1 the edge-spring network.
 #include <pelt/pelt.hpp>
 
 #include <benchmark/benchmark.h>
@@ -76,9 +78,14 @@ scene& the_scene() {
     return s;
 }
 
-pelt::tissue_model make_model(std::uint32_t sweeps = 12) {
+pelt::membrane_model model_of(std::int64_t arg) {
+    return arg == 0 ? pelt::membrane_model::biaxial : pelt::membrane_model::springs;
+}
+
+pelt::tissue_model make_model(std::uint32_t sweeps = 12, pelt::membrane_model model = pelt::membrane_model::biaxial) {
     pelt::tissue_setup setup = the_scene().setup;
     setup.membrane.iterations = sweeps;
+    setup.membrane.model = model;
     auto t = pelt::tissue_model::create(setup);
     if (!t) {
         std::fprintf(stderr, "tissue setup failed: %s\n", t.error().message());
@@ -88,7 +95,7 @@ pelt::tissue_model make_model(std::uint32_t sweeps = 12) {
 }
 
 void BM_tissue_step_20k_triangles_12_muscles(benchmark::State& state) {
-    pelt::tissue_model t = make_model(std::uint32_t(state.range(0)));
+    pelt::tissue_model t = make_model(std::uint32_t(state.range(1)), model_of(state.range(0)));
     std::size_t bindings = 0;
     for (std::size_t m = 0; m < t.muscle_count(); ++m) bindings += t.binding_count(m);
     std::size_t frame = 0;
@@ -103,14 +110,21 @@ void BM_tissue_step_20k_triangles_12_muscles(benchmark::State& state) {
     state.counters["colors"] = double(t.membrane().report().colors);
     state.counters["sweeps"] = double(t.membrane().params().iterations);
 }
-BENCHMARK(BM_tissue_step_20k_triangles_12_muscles)->ArgName("sweeps")->Arg(6)->Arg(12)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_tissue_step_20k_triangles_12_muscles)
+    ->ArgNames({"model", "sweeps"})
+    ->Args({0, 6})
+    ->Args({1, 6})
+    ->Args({0, 12})
+    ->Args({1, 12})
+    ->Unit(benchmark::kMicrosecond);
 
 // Influence zones: 2 of the 12 muscles (two muscle groups) contracting,
 // the whole membrane solved every frame (zone_mm 0) against only the skin
 // within zone_mm of them (the full solve at 12 sweeps is the reference).
 void BM_tissue_step_2_active_muscles(benchmark::State& state) {
     pelt::tissue_setup setup = the_scene().setup;
-    setup.zone_radius = float(state.range(0)) * 1e-3f;
+    setup.membrane.model = model_of(state.range(0));
+    setup.zone_radius = float(state.range(1)) * 1e-3f;
     auto made = pelt::tissue_model::create(setup);
     if (!made) {
         state.SkipWithError(made.error().message());
@@ -129,7 +143,15 @@ void BM_tissue_step_2_active_muscles(benchmark::State& state) {
     state.counters["solved_vertices"] = double(t.solved_vertex_count());
     state.counters["vertices"] = double(t.membrane().vertex_count());
 }
-BENCHMARK(BM_tissue_step_2_active_muscles)->ArgName("zone_mm")->Arg(0)->Arg(10)->Arg(20)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_tissue_step_2_active_muscles)
+    ->ArgNames({"model", "zone_mm"})
+    ->Args({0, 0})
+    ->Args({1, 0})
+    ->Args({0, 10})
+    ->Args({1, 10})
+    ->Args({0, 20})
+    ->Args({1, 20})
+    ->Unit(benchmark::kMicrosecond);
 
 void BM_muscles_only(benchmark::State& state) {
     pelt::tissue_model t = make_model();
@@ -142,7 +164,7 @@ void BM_muscles_only(benchmark::State& state) {
 BENCHMARK(BM_muscles_only)->Unit(benchmark::kMicrosecond);
 
 void BM_membrane_sweep(benchmark::State& state) {
-    pelt::tissue_model t = make_model();
+    pelt::tissue_model t = make_model(12, model_of(state.range(0)));
     for (std::size_t m = 0; m < t.muscle_count(); ++m) (void)t.set_activation(m, 0.7f);
     t.apply_muscles();
     t.membrane().begin_step(1.0f / 60.0f);
@@ -152,7 +174,7 @@ void BM_membrane_sweep(benchmark::State& state) {
     }
     state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(t.membrane().vertex_count()));
 }
-BENCHMARK(BM_membrane_sweep)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_membrane_sweep)->ArgName("model")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // Quality: how far the skin over the muscles gets toward the fibre shortening
 // after k frames at full activation (mean compression along the fibres of the
@@ -164,7 +186,7 @@ void BM_convergence(benchmark::State& state) {
     double compression = 0.0;
     for (auto _ : state) {
         state.PauseTiming();
-        pelt::tissue_model t = make_model(std::uint32_t(state.range(1)));
+        pelt::tissue_model t = make_model(std::uint32_t(state.range(1)), model_of(state.range(2)));
         for (std::size_t m = 0; m < t.muscle_count(); ++m) (void)t.set_activation(m, 1.0f);
         state.ResumeTiming();
         for (int f = 0; f < state.range(0); ++f) (void)t.step(1.0f / 60.0f);
@@ -190,13 +212,13 @@ void BM_convergence(benchmark::State& state) {
     state.counters["fibre_compression"] = compression;
 }
 BENCHMARK(BM_convergence)
-    ->ArgNames({"frames", "sweeps"})
-    ->Args({1, 6})
-    ->Args({10, 6})
-    ->Args({60, 6})
-    ->Args({1, 12})
-    ->Args({10, 12})
-    ->Args({60, 12})
+    ->ArgNames({"frames", "sweeps", "model"})
+    ->Args({1, 12, 0})
+    ->Args({1, 12, 1})
+    ->Args({10, 12, 0})
+    ->Args({10, 12, 1})
+    ->Args({60, 12, 0})
+    ->Args({60, 12, 1})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
