@@ -9369,7 +9369,7 @@ inline status muscle_sheet_from_key_points(muscle_sheet& out, const mesh& skin, 
                 out.control[std::size_t(j) * out.count_u + i] = glm::vec3(ring + (mid - ring) * f);
             }
         }
-        out.anchor = 1.0f;  // the inner ring stays; the sphincter gathers toward it
+        out.anchor = 1.0f;  // the inner ring (a ring muscle contracts toward its centre and does not use it)
     }
     return validate(out);
 }
@@ -10212,7 +10212,7 @@ inline status ring_sheet(muscle_sheet& out, const glm::vec3* ring, std::size_t c
     out.count_u = 4;
     out.count_v = 16;
     out.closed_v = true;
-    out.anchor = 1.0f;  // the inner ring stays; the sphincter gathers toward it
+    out.anchor = 1.0f;  // the inner ring (a ring muscle contracts toward its centre and does not use it)
     out.control.resize(std::size_t(out.count_u) * out.count_v);
     for (std::uint32_t j = 0; j < out.count_v; ++j) {
         const glm::dvec3 r = c->point(double(j) / double(out.count_v));
@@ -21544,55 +21544,92 @@ PELT_NAMESPACE_END
 #endif  // PELT_TISSUE_ACTION_UNITS_HPP
 // ---- end pelt/tissue/action_units.hpp ----
 // ---- begin pelt/tissue/membrane.hpp ----
-// pelt/tissue/membrane.hpp - the skin as an elastic membrane: triangle-edge
-// springs with bending springs, tied to the flesh below and to the muscles by
-// soft anchor springs, some vertices fixed (boundary, bone).
+// pelt/tissue/membrane.hpp - the skin as an elastic membrane tied to the
+// flesh below and to the muscles by soft anchor springs, some vertices fixed
+// (boundary, bone).
 //
 // Technique: the biaxial elastic skin of Wu, Kalra, Moccozet,
 // Magnenat-Thalmann, "Simulating wrinkles and skin aging", The Visual
 // Computer 1999 (their Table 1: area density 5 kg/m^2, thickness 3 mm, Young
-// modulus 10 MPa up to 40% strain and 100 MPa above, fat-tissue connection
-// 8000 N/m^2), discretized as a spring network: an edge e gets
-//   k_e = E t (sum of the areas of its triangles) / |e|^2,
-// which reproduces the plane-stress membrane exactly on an equilateral mesh
-// (a triangular spring lattice has Poisson ratio 1/3, the paper's value);
-// the stiffer phase above the strain threshold is a second spring that only
-// pulls once the edge is longer than (1 + threshold) |e|. Springs between the
-// two vertices opposite each interior edge resist bending.
+// modulus 10 MPa up to 40% strain and 100 MPa above, Poisson coefficient
+// 0.333, fat-tissue connection 8000 N/m^2). Two elastic laws
+// (membrane_params::model):
+//
+// biaxial (the default): plane stress per triangle. Each triangle has a
+// local frame in its rest plane, the fibre axis (the bound muscle's fibre
+// direction, set_fibre_directions(), or a fallback: the model's x axis, else
+// its y axis, projected into the plane) and the wrinkle axis across it; its
+// deformation gradient F (3x2) maps that frame to the deformed triangle.
+// With principal stretches s1 >= s2 of F and strains e_i = s_i - 1, the law
+// is linear plane stress, E/(1 - nu^2) (e1 + nu e2) and E/(1 - nu^2) (e2 +
+// nu e1), where both principal stresses are tensile. The skin does not resist
+// compression (tension-field theory): where the second principal stress
+// would be compressive (e2 < -nu e1) the skin buckles across that direction,
+// which then carries no stress, and the first carries E e1 (uniaxial); where
+// e1 <= 0 the triangle is slack. That compression is what the wrinkles draw.
+// The stiff phase adds (E2 - E1)(e_i - threshold) to each principal stress
+// beyond the threshold (stress is continuous: E1 e up to 40% strain, slope
+// E2 above). The law is isotropic, so the frame names the axes of the
+// reported strain and stress (triangle_state(): along the fibres and along
+// the wrinkle lines) without changing the motion. Energy per triangle:
+// thickness * rest area * W(e1, e2), with W = E/(2(1 - nu^2)) (e1^2 + e2^2 +
+// 2 nu e1 e2) taut, E e1^2 / 2 wrinkled, 0 slack, plus the stiff phase.
+// Springs between the two vertices opposite each interior edge resist
+// bending (membrane_params::bending) in both laws.
+//
+// springs: a spring network, faster and resisting compression: an edge e
+// gets k_e = E t (sum of the areas of its triangles) / |e|^2, which
+// reproduces the plane-stress membrane on an equilateral mesh (a triangular
+// spring lattice has Poisson ratio 1/3, whatever membrane_params::poisson
+// says); the stiffer phase is a second spring that only pulls once the edge
+// is longer than (1 + threshold) |e|.
+//
 // Under the skin, every vertex has an anchor spring to its target (its rest
 // place, moved by the muscles it is bound to); where it is bound to a
 // muscle, a stiffer spring along its rest normal keeps it on the muscle's
-// surface, which also stops the spring membrane from buckling at the scale
-// of the mesh where the muscles compress it (that buckling is what the
-// wrinkle textures draw, below the mesh scale). Unbound skin only has the
-// soft connective anchor and slides freely over the flesh. Over a muscle
-// the skin follows it, smoothed over about sqrt(E t / attachment) (1.7 mm
-// at the defaults); the paper's 8000 N/m^2 connection barely holds unbound
-// skin, so deformation spreads far from the muscles, and Gauss-Seidel
-// settles those long, weakly anchored stretches over several frames (each
-// step starts from the last one).
+// surface, which also stops the membrane from buckling at the scale of the
+// mesh where the muscles compress it (that buckling is what the wrinkle
+// textures draw, below the mesh scale). Unbound skin only has the soft
+// connective anchor and slides freely over the flesh. Over a muscle the skin
+// follows it, smoothed over about sqrt(E t / attachment) (1.7 mm at the
+// defaults); the paper's 8000 N/m^2 connection barely holds unbound skin, so
+// deformation spreads far from the muscles, and Gauss-Seidel settles those
+// long, weakly anchored stretches over several frames (each step starts
+// from the last one).
 //
-// Time stepping: one implicit (backward) Euler step per frame, solved as
-// projective dynamics (Bouaziz et al., "Projective Dynamics", SIGGRAPH 2014)
-// with nonlinear Gauss-Seidel: each vertex in turn projects its springs onto
-// their rest lengths and moves to the exact minimizer of the resulting
-// quadratic. Every such move lowers (never raises) the step's objective
-//   sum_i m_i/(2 dt^2) |x_i - y_i|^2 + springs + anchors,
-// as long as no spring crosses the strain threshold during the sweep.
+// Time stepping: implicit (backward) Euler, solved as projective dynamics
+// (Bouaziz et al., "Projective Dynamics", SIGGRAPH 2014) with nonlinear
+// Gauss-Seidel: each vertex in turn moves to the exact minimizer of a
+// quadratic upper bound of the step's objective
+//   sum_i m_i/(2 dt^2) |x_i - y_i|^2 + elastic energy + anchors
+// (for springs: the springs projected onto their rest lengths; for a
+// triangle: its energy's gradient with the curvature bound of its phase,
+// E/(1 - nu), plus E2 - E1 from half the threshold on, as a projective
+// constraint's weight; a slack triangle's weight is left out when the move
+// stays short of where it could become taut), so no move raises the
+// objective as long as no triangle or spring crosses the strain threshold
+// during the sweep.
 // Vertices are swept color by color (a greedy coloring: no two neighbours
-// share a color), so the sweep is the same sequential or through the job
-// system; the number of sweeps per step is fixed, so a step is deterministic
-// and costs the same every frame. dt = 0 gives a quasi-static solve.
+// share a color or a triangle), so the sweep is the same sequential or
+// through the job system; the number of sweeps per step is fixed, so a step
+// is deterministic. dt = 0 gives a quasi-static solve. Adaptive time step:
+// step(dt) splits into n substeps of dt / n, n the smallest count that keeps
+// dt / n <= max_substep_dt and the anchor targets' change per substep at or
+// under max_strain_per_substep of the edges around them (the targets move
+// linearly over the substeps), capped at max_substeps; n is a function of
+// the inputs alone (deterministic) and last_substeps() reports it.
 //
 // Settled vertices are skipped, exactly: a vertex's move is a function of
-// its position, its spring neighbours' positions, its anchor target and (dt >
-// 0) its inertia target, so when none of them changed since its last move and
-// that move left it where it was, bit for bit, relaxing it again cannot move
-// it. The sweep skips such vertices (one stamp per vertex: when it last
-// changed, when it was last relaxed); the positions are the same bits as
-// with every vertex relaxed (membrane_params::skip_settled off), at a
-// fraction of the cost when a load moves part of the skin (the built-in
-// creature's action units move 2-25% of it per sweep).
+// its position, its neighbours' positions (spring and triangle neighbours
+// are the same vertices), its anchor target and (dt > 0) its inertia target,
+// so when none of them changed since its last move and that move left it
+// where it was, bit for bit, relaxing it again cannot move it. The sweep
+// skips such vertices (one stamp per vertex: when it last changed, when it
+// was last relaxed); the positions are the same bits as with every vertex
+// relaxed (membrane_params::skip_settled off), at a fraction of the cost
+// when a load moves part of the skin (the built-in creature's action units
+// move 2-25% of it per sweep). A membrane at rest stays there bit for bit:
+// a triangle is slack up to its rest stretch as computed in float.
 //
 // Influence zones: solve_only(mask) restricts the sweeps to the masked
 // vertices (the rest keep their positions, like fixed vertices, with no
@@ -21600,7 +21637,8 @@ PELT_NAMESPACE_END
 // solve's with the skin beyond the zone held where it is.
 //
 // Complexity: build O(T log T) (edge sort) and O(V * degree) coloring;
-// a sweep is O(springs) of the solved vertices that are not settled, plus a
+// a sweep is O(springs + 3 T) of the solved vertices that are not settled
+// (one 2x2 eigen-decomposition per triangle corner for biaxial), plus a
 // stamp read per spring of the settled ones. Allocates at build only;
 // step() and solve_only() allocate nothing.
 #ifndef PELT_TISSUE_MEMBRANE_HPP
@@ -21620,7 +21658,15 @@ PELT_NAMESPACE_END
 
 PELT_NAMESPACE_BEGIN
 
+/// The membrane's elastic law (see the header comment).
+enum class membrane_model : std::uint8_t {
+    biaxial,  ///< plane stress per triangle, Poisson, two phases, no compression stress (Wu et al.)
+    springs,  ///< edge-spring network (resists compression; Poisson ratio 1/3 fixed by the lattice)
+};
+
 struct membrane_params {
+    membrane_model model = membrane_model::biaxial;
+    float poisson = 0.333f;              ///< Poisson coefficient of the biaxial law, in [0, 0.49]
     float young_modulus = 10.0e6f;       ///< Pa, for strains up to strain_threshold
     float young_modulus_high = 100.0e6f; ///< Pa, above it (>= young_modulus)
     float strain_threshold = 0.4f;       ///< where the stiff phase starts (> 0)
@@ -21632,14 +21678,20 @@ struct membrane_params {
     float normal_support = 1.0e11f;      ///< N/m per m^2 at full binding weight, along the rest normal only
     float damping = 0.1f;                ///< fraction of velocity lost per step, in [0, 1]
     float meters_per_unit = 1.0f;        ///< size of one model unit (the anatomy's unit_scale)
-    std::uint32_t iterations = 12;       ///< Gauss-Seidel sweeps per step, 1..1000
+    std::uint32_t iterations = 12;       ///< Gauss-Seidel sweeps per step (per substep), 1..1000
+    /// Adaptive time step: a step is split into at most this many substeps
+    /// (1..64; 1: one solve per step, as many sweeps as `iterations`).
+    std::uint32_t max_substeps = 1;
+    float max_substep_dt = 1.0f / 60.0f;   ///< s, longest substep of a dynamic step (> 0)
+    float max_strain_per_substep = 0.05f;  ///< anchor target change per substep / nearby rest edge (> 0)
     bool skip_settled = true;            ///< skip vertices a relaxation cannot move (same bits either way)
 };
 
 inline status check_membrane_params(const membrane_params& p) noexcept {
-    const float v[] = {p.young_modulus, p.young_modulus_high, p.strain_threshold, p.thickness,
-                       p.density,       p.bending,            p.connective,       p.attachment,
-                       p.normal_support, p.damping,           p.meters_per_unit};
+    const float v[] = {p.young_modulus,  p.young_modulus_high, p.strain_threshold, p.thickness,
+                       p.density,        p.bending,            p.connective,       p.attachment,
+                       p.normal_support, p.damping,            p.meters_per_unit,  p.poisson,
+                       p.max_substep_dt, p.max_strain_per_substep};
     for (float x : v)
         if (!std::isfinite(x) || x < 0.0f)
             return status::error(errc::invalid_argument, "membrane parameters must be finite and >= 0 (got %g)",
@@ -21664,6 +21716,18 @@ inline status check_membrane_params(const membrane_params& p) noexcept {
                              double(p.young_modulus_high), double(p.young_modulus));
     if (p.damping > 1.0f)
         return status::error(errc::invalid_argument, "membrane damping %g must be in [0, 1]", double(p.damping));
+    if (p.model != membrane_model::biaxial && p.model != membrane_model::springs)
+        return status::error(errc::invalid_argument, "membrane model %u is neither biaxial (0) nor springs (1)",
+                             unsigned(p.model));
+    if (p.poisson > 0.49f)
+        return status::error(errc::invalid_argument, "membrane Poisson coefficient %g must be in [0, 0.49]",
+                             double(p.poisson));
+    if (p.max_substeps < 1 || p.max_substeps > 64 || !(p.max_substep_dt > 0.0f) || p.max_substep_dt > 10.0f ||
+        !(p.max_strain_per_substep > 0.0f) || p.max_strain_per_substep > 10.0f)
+        return status::error(errc::invalid_argument,
+                             "membrane substeps: max_substeps %u must be in [1, 64], max_substep_dt %g in (0, 10] s "
+                             "and max_strain_per_substep %g in (0, 10]",
+                             p.max_substeps, double(p.max_substep_dt), double(p.max_strain_per_substep));
     if (p.iterations < 1 || p.iterations > 1000)
         return status::error(errc::invalid_argument, "membrane iterations %u must be in [1, 1000]", p.iterations);
     return status::success();
@@ -21674,7 +21738,20 @@ struct membrane_report {
     std::size_t vertices = 0, fixed = 0;
     std::size_t edge_springs = 0, bending_springs = 0;
     std::size_t skipped_springs = 0;  ///< zero-length or zero-stiffness pairs left out
+    std::size_t triangles = 0;        ///< plane-stress triangles (every triangle with a frame)
+    std::size_t skipped_triangles = 0;  ///< degenerate ones (no area, or too thin for a frame) left out
     std::size_t colors = 0;
+};
+
+/// One triangle's strain and stress under the biaxial law (triangle_state()).
+struct membrane_triangle_state {
+    float stretch[2] = {1.0f, 1.0f};  ///< principal stretches, largest first
+    float stress[2] = {0.0f, 0.0f};   ///< principal stresses (Pa, per rest area; never compressive)
+    float strain_fibre = 0.0f;        ///< engineering strain along the fibre axis
+    float strain_cross = 0.0f;        ///< ... and across it (along the wrinkle lines' normal)
+    float stress_fibre = 0.0f;        ///< normal stress along the fibre axis (Pa)
+    float stress_cross = 0.0f;        ///< ... and across it
+    bool wrinkled = false;            ///< compressed across its tension (buckles there), or slack
 };
 
 namespace detail {
@@ -21692,6 +21769,78 @@ struct membrane_edge_key {
         return triangle < o.triangle;
     }
 };
+// A plane-stress triangle: the gradient of F with respect to each corner
+// (F = sum_c x_c g_c^T, in the triangle's fibre frame, per model unit).
+struct membrane_triangle {
+    std::uint32_t v[3];
+    float g[3][2];
+    float w;      // rest area (model units^2) * thickness (m): stress * w * g is a force in N/m * units
+    float slack;  // stretch up to which the triangle is slack (1, or its rest stretch as float computes it)
+};
+// The biaxial law's constants.
+struct membrane_law {
+    float young = 0.0f, extra = 0.0f;  // E1, E2 - E1 (Pa)
+    float nu = 0.0f, threshold = 0.0f;
+    float plane = 0.0f;                // E1 / (1 - nu^2)
+    float curvature = 0.0f;            // E1 / (1 - nu): the largest curvature of the first phase
+};
+// F's columns and its principal stretches (squared via C = F^T F).
+struct membrane_deformation {
+    glm::vec3 f0, f1;
+    float h, c01, r;  // C = mid I + [[h, c01], [c01, -h]], r = |(h, c01)|
+    float s1, s2;     // principal stretches, s1 >= s2
+};
+inline void membrane_deform(membrane_deformation& d, const glm::vec3& xa, const glm::vec3& xb, const glm::vec3& xc,
+                            const membrane_triangle& t) noexcept {
+    const glm::vec3 e1 = xb - xa, e2 = xc - xa;
+    d.f0 = e1 * t.g[1][0] + e2 * t.g[2][0];
+    d.f1 = e1 * t.g[1][1] + e2 * t.g[2][1];
+    const float c00 = glm::dot(d.f0, d.f0), c11 = glm::dot(d.f1, d.f1);
+    d.c01 = glm::dot(d.f0, d.f1);
+    d.h = 0.5f * (c00 - c11);
+    d.r = std::sqrt(d.h * d.h + d.c01 * d.c01);
+    const float mid = 0.5f * (c00 + c11);
+    d.s1 = std::sqrt(mid + d.r);
+    d.s2 = std::sqrt(std::max(mid - d.r, 0.0f));
+}
+// Principal stresses from principal strains (e1 >= e2): taut plane stress,
+// wrinkled (uniaxial along 1) or slack, plus the stiff phase.
+inline void membrane_principal_stress(const membrane_law& l, float e1, float e2, float& t1, float& t2) noexcept {
+    if (!(e1 > 0.0f)) {
+        t1 = t2 = 0.0f;
+        return;
+    }
+    if (e2 < -l.nu * e1) {
+        t1 = l.young * e1;
+        t2 = 0.0f;
+    } else {
+        t1 = l.plane * (e1 + l.nu * e2);
+        t2 = l.plane * (e2 + l.nu * e1);
+    }
+    if (e1 > l.threshold) t1 += l.extra * (e1 - l.threshold);
+    if (e2 > l.threshold) t2 += l.extra * (e2 - l.threshold);
+}
+inline double membrane_energy_density(const membrane_law& l, double e1, double e2) noexcept {
+    if (!(e1 > 0.0)) return 0.0;
+    double w = e2 < -double(l.nu) * e1
+                   ? 0.5 * double(l.young) * e1 * e1
+                   : 0.5 * double(l.plane) * (e1 * e1 + e2 * e2 + 2.0 * double(l.nu) * e1 * e2);
+    const double th = double(l.threshold);
+    if (e1 > th) w += 0.5 * double(l.extra) * (e1 - th) * (e1 - th);
+    if (e2 > th) w += 0.5 * double(l.extra) * (e2 - th) * (e2 - th);
+    return w;
+}
+// The symmetric 2x2 matrix V diag(q1, q2) V^T with V the eigenvectors of C
+// (largest first), as (m00, m01, m11).
+inline glm::vec3 membrane_principal_matrix(const membrane_deformation& d, float q1, float q2) noexcept {
+    if (d.r > 0.0f && q1 != q2) {
+        const float a = (q1 - q2) / (2.0f * d.r);
+        return {q2 + a * (d.h + d.r), a * d.c01, q2 + a * (d.r - d.h)};
+    }
+    const float q = 0.5f * (q1 + q2);
+    return {q, 0.0f, q};
+}
+
 inline float membrane_length(const glm::vec3& d) noexcept { return std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z); }
 inline bool membrane_same_bits(const glm::vec3& a, const glm::vec3& b) noexcept {
     return std::memcmp(&a, &b, sizeof(glm::vec3)) == 0;
@@ -21710,7 +21859,10 @@ public:
           springs_(ctx.allocator_for<detail::membrane_spring>()), order_(ctx.allocator_for<std::uint32_t>()),
           color_start_(ctx.allocator_for<std::uint32_t>()), zone_order_(ctx.allocator_for<std::uint32_t>()),
           zone_color_start_(ctx.allocator_for<std::uint32_t>()), changed_(ctx.allocator_for<std::uint64_t>()),
-          relaxed_(ctx.allocator_for<std::uint64_t>()) {}
+          relaxed_(ctx.allocator_for<std::uint64_t>()), tris_(ctx.allocator_for<detail::membrane_triangle>()),
+          tri_start_(ctx.allocator_for<std::uint32_t>()), tri_ref_(ctx.allocator_for<std::uint32_t>()),
+          target_prev_(ctx.allocator_for<glm::vec3>()), target_goal_(ctx.allocator_for<glm::vec3>()),
+          min_edge_(ctx.allocator_for<float>()), tri_mesh_(ctx.allocator_for<std::uint32_t>()) {}
 
     /// The membrane of a rest skin mesh. `fixed` (optional, one byte per
     /// vertex, non-zero: fixed) marks bone-attached vertices; with
@@ -21755,16 +21907,62 @@ public:
         all_changed_ = ++clock_;
     }
 
-    /// One frame: an implicit Euler step of dt seconds (0: quasi-static),
-    /// params().iterations sweeps. Allocation-free.
+    /// One frame: implicit Euler over dt seconds (0: quasi-static) in
+    /// last_substeps() substeps (the adaptive time step), params().iterations
+    /// sweeps each. A bad dt (NaN, negative, over 10 s, or in (0, 1e-6))
+    /// changes nothing. Allocation-free.
     status step(float dt) noexcept {
         if (!std::isfinite(dt) || dt < 0.0f || dt > 10.0f || (dt > 0.0f && dt < 1e-6f))
             return status::error(errc::invalid_argument,
                                  "membrane time step %g s must be 0 (quasi-static) or in [1e-6, 10]", double(dt));
-        begin_step(dt);
-        for (std::uint32_t k = 0; k < params_.iterations; ++k) sweep();
-        end_step();
+        const std::uint32_t n = substeps_for(dt);
+        last_substeps_ = n;
+        const std::uint32_t* list = zoned_ ? zone_order_.data() : order_.data();
+        const std::size_t count = zoned_ ? zone_size_ : order_.size();
+        if (n > 1)
+            for (std::size_t k = 0; k < count; ++k) target_goal_[list[k]] = target_[list[k]];
+        for (std::uint32_t sub = 1; sub <= n; ++sub) {
+            if (n > 1) {
+                // The anchor targets move linearly from where the last step left them.
+                const std::uint64_t now = ++clock_;
+                const float f = float(sub) / float(n);
+                for (std::size_t k = 0; k < count; ++k) {
+                    const std::uint32_t i = list[k];
+                    const glm::vec3 t = sub == n ? target_goal_[i] : target_prev_[i] + (target_goal_[i] - target_prev_[i]) * f;
+                    if (!detail::membrane_same_bits(t, target_[i])) {
+                        target_[i] = t;
+                        changed_[i] = now;
+                    }
+                }
+            }
+            begin_step(n > 1 ? dt / float(n) : dt);
+            for (std::uint32_t k = 0; k < params_.iterations; ++k) sweep();
+            end_step();
+        }
+        if (params_.max_substeps > 1)
+            for (std::size_t k = 0; k < count; ++k) target_prev_[list[k]] = target_[list[k]];
         return status::success();
+    }
+    /// Substeps of the last step() (1 without the adaptive time step).
+    std::uint32_t last_substeps() const noexcept { return last_substeps_; }
+    /// The substeps step(dt) would take now: enough that no substep is longer
+    /// than max_substep_dt and no solved vertex's anchor target moves by more
+    /// than max_strain_per_substep of its shortest rest edge, at most
+    /// max_substeps. O(solved vertices) when max_substeps > 1.
+    std::uint32_t substeps_for(float dt) const noexcept {
+        if (params_.max_substeps <= 1) return 1;
+        double need = dt > 0.0f ? std::ceil(double(dt) / double(params_.max_substep_dt) - 1e-9) : 1.0;
+        const std::uint32_t* list = zoned_ ? zone_order_.data() : order_.data();
+        const std::size_t count = zoned_ ? zone_size_ : order_.size();
+        float worst = 0.0f;
+        for (std::size_t k = 0; k < count; ++k) {
+            const std::uint32_t i = list[k];
+            const float d = detail::membrane_length(target_[i] - target_prev_[i]);
+            if (d > worst * min_edge_[i]) worst = d / min_edge_[i];
+        }
+        need = std::max(need, std::ceil(double(worst) / double(params_.max_strain_per_substep) - 1e-9));
+        if (!(need >= 1.0)) need = 1.0;
+        return need > double(params_.max_substeps) ? params_.max_substeps : static_cast<std::uint32_t>(need);
     }
 
     /// The pieces of step(), for callers that watch each sweep (tests, tools).
@@ -21849,7 +22047,7 @@ public:
     std::size_t solved_count() const noexcept { return zoned_ ? zone_size_ : order_.size(); }
     /// Vertex i back at rest (position, step start, anchor target, velocity).
     void put_at_rest(std::size_t i) noexcept {
-        x_[i] = x_start_[i] = target_[i] = rest_[i];
+        x_[i] = x_start_[i] = target_[i] = target_prev_[i] = rest_[i];
         vel_[i] = glm::vec3(0.0f);
         changed_[i] = ++clock_;
     }
@@ -21861,7 +22059,9 @@ public:
     }
 
     /// The objective the current step minimizes (J), at the current positions.
-    double energy() const noexcept {
+    double energy() const noexcept { return objective(inertia_scale_ > 0.0f); }
+    /// energy() with or without the inertia term.
+    double objective(bool inertia) const noexcept {
         double e = 0.0;
         const double th = 1.0 + double(params_.strain_threshold);
         for (std::size_t i = 0; i < x_.size(); ++i) {
@@ -21878,14 +22078,106 @@ public:
             const glm::dvec3 a = glm::dvec3(x_[i]) - glm::dvec3(target_[i]);
             const double an = glm::dot(a, glm::dvec3(normal_[i]));
             e += 0.5 * (double(k_anchor_[i]) * glm::dot(a, a) + double(k_normal_[i]) * an * an) * mpu2;
-            if (inertia_scale_ > 0.0f) {
+            if (inertia) {
                 const glm::dvec3 y = glm::dvec3(x_start_[i]) + double(dt_) * glm::dvec3(vel_[i]);
                 const glm::dvec3 q = glm::dvec3(x_[i]) - y;
                 e += 0.5 * double(inertia_scale_) * double(area_[i]) * glm::dot(q, q) * mpu2;
             }
         }
+        return e + (params_.model == membrane_model::biaxial ? triangle_energy() : 0.0);
+    }
+    /// The plane-stress energy of the triangles (J) at the current positions
+    /// (what the biaxial law stores; the springs law does not use it).
+    double triangle_energy() const noexcept {
+        double e = 0.0;
+        const double mpu2 = double(params_.meters_per_unit) * double(params_.meters_per_unit);
+        for (const detail::membrane_triangle& t : tris_) {
+            detail::membrane_deformation d;
+            detail::membrane_deform(d, x_[t.v[0]], x_[t.v[1]], x_[t.v[2]], t);  // as relax() sees it
+            e += double(t.w) * mpu2 *
+                 detail::membrane_energy_density(law_, double(d.s1 - t.slack), double(d.s2 - t.slack));
+        }
         return e;
     }
+
+    /// Plane-stress triangles (report().triangles); triangle_state(k) is the
+    /// state of the k-th, whose corners are triangle_vertices(k).
+    std::size_t triangle_count() const noexcept { return tris_.size(); }
+    const std::uint32_t* triangle_vertices(std::size_t k) const noexcept { return tris_[k].v; }
+    /// The mesh triangle index of plane-stress triangle k (degenerate ones are left out).
+    std::uint32_t mesh_triangle(std::size_t k) const noexcept { return tri_mesh_[k]; }
+    /// Strain and stress of plane-stress triangle k under the biaxial law,
+    /// in its fibre frame, at the current positions.
+    membrane_triangle_state triangle_state(std::size_t k) const noexcept {
+        const detail::membrane_triangle& t = tris_[k];
+        detail::membrane_deformation d;
+        detail::membrane_deform(d, x_[t.v[0]], x_[t.v[1]], x_[t.v[2]], t);
+        membrane_triangle_state out;
+        out.stretch[0] = d.s1;
+        out.stretch[1] = d.s2;
+        const float e1 = d.s1 - t.slack, e2 = d.s2 - t.slack;
+        detail::membrane_principal_stress(law_, e1, e2, out.stress[0], out.stress[1]);
+        out.strain_fibre = detail::membrane_length(d.f0) - 1.0f;
+        out.strain_cross = detail::membrane_length(d.f1) - 1.0f;
+        const glm::vec3 m = detail::membrane_principal_matrix(d, out.stress[0], out.stress[1]);
+        out.stress_fibre = m.x;
+        out.stress_cross = m.z;
+        out.wrinkled = !(e1 > 0.0f) || e2 < -law_.nu * e1;
+        return out;
+    }
+
+    /// The fibre axis of every mesh triangle (one direction per triangle of
+    /// the rest mesh, any length; null, or a zero or non-finite direction, or
+    /// one along the triangle's normal: the fallback axis). Re-derives the
+    /// triangles' frames; the motion does not depend on them (the law is
+    /// isotropic), triangle_state() does. Allocation-free.
+    status set_fibre_directions(const glm::vec3* directions, std::size_t count) noexcept {
+        if (directions && count != mesh_triangles_)
+            return status::error(errc::invalid_argument, "%zu fibre directions for a membrane of %zu triangles", count,
+                                 mesh_triangles_);
+        for (std::size_t k = 0; k < tris_.size(); ++k) {
+            detail::membrane_triangle& t = tris_[k];
+            const glm::vec3 dir = directions ? directions[tri_mesh_[k]] : glm::vec3(0.0f);
+            (void)frame_triangle(t, dir);
+        }
+        all_changed_ = ++clock_;
+        return status::success();
+    }
+
+    /// Kinetic energy (J) of the velocities the last dynamic step left.
+    double kinetic_energy() const noexcept {
+        double e = 0.0;
+        const double mpu2 = double(params_.meters_per_unit) * double(params_.meters_per_unit);
+        for (std::size_t i = 0; i < x_.size(); ++i) {
+            const glm::dvec3 v(vel_[i]);
+            e += 0.5 * double(params_.density) * double(area_[i]) * mpu2 * glm::dot(v, v) * mpu2;
+        }
+        return e;
+    }
+    /// Elastic energy (J): the law's (triangles, or edge springs) plus the
+    /// bending springs and the anchors, without the step's inertia term.
+    double potential_energy() const noexcept { return objective(false); }
+
+    /// Put the free vertices at `positions` (one per vertex, finite), at
+    /// rest there (no velocity); fixed vertices keep theirs. A warm start,
+    /// or a test's prescribed deformation. Allocation-free.
+    status set_positions(const glm::vec3* positions, std::size_t count) noexcept {
+        if (count != x_.size() || (count > 0 && positions == nullptr))
+            return status::error(errc::invalid_argument, "%zu positions for a membrane of %zu vertices", count, x_.size());
+        for (std::size_t i = 0; i < count; ++i)
+            if (!detail::finite3(positions[i]))
+                return status::error(errc::invalid_argument, "position %zu is NaN or infinite", i);
+        for (std::size_t i = 0; i < count; ++i) {
+            if (fixed_[i]) continue;
+            x_[i] = x_start_[i] = positions[i];
+            vel_[i] = glm::vec3(0.0f);
+        }
+        all_changed_ = ++clock_;
+        return status::success();
+    }
+
+    /// Anchor stiffness of vertex i (N/m: connective tissue plus its muscle attachment).
+    float anchor_stiffness(std::size_t i) const noexcept { return k_anchor_[i]; }
 
     /// Contact with a rigid sphere (an eyeball): the listed vertices that are
     /// inside it after a step are put back on its surface (radius r around c).
@@ -21909,6 +22201,7 @@ public:
         std::copy(rest_.begin(), rest_.end(), x_start_.begin());
         std::copy(rest_.begin(), rest_.end(), target_.begin());
         std::fill(vel_.begin(), vel_.end(), glm::vec3(0.0f));
+        std::copy(rest_.begin(), rest_.end(), target_prev_.begin());
         all_changed_ = ++clock_;
     }
 
@@ -21935,6 +22228,7 @@ private:
         const float th = 1.0f + params_.strain_threshold;
         for (std::uint32_t s = spring_start_[i]; s < spring_start_[i + 1]; ++s) {
             const detail::membrane_spring& sp = springs_[s];
+            if (sp.k == 0.0f) continue;  // a biaxial membrane's edge (its triangles carry it)
             const glm::vec3 d = xi - x_[sp.other];
             const float l = detail::membrane_length(d);
             if (l > 0.0f) {
@@ -21950,6 +22244,38 @@ private:
             }
             k_sum += sp.k;
         }
+        // Slack triangles (biaxial): their weight, and how far x_i may move
+        // before one of them can become taut.
+        float k_slack = 0.0f, reach = std::numeric_limits<float>::infinity();
+        if (params_.model == membrane_model::biaxial) {
+            // Each triangle: minus its energy's gradient, with the curvature
+            // bound of its phase as the weight (a projective constraint's).
+            const float k_high_from = 0.5f * law_.threshold;
+            for (std::uint32_t r = tri_start_[i]; r < tri_start_[i + 1]; ++r) {
+                const detail::membrane_triangle& t = tris_[tri_ref_[r] >> 2];
+                const std::uint32_t c = tri_ref_[r] & 3u;
+                detail::membrane_deformation d;
+                detail::membrane_deform(d, x_[t.v[0]], x_[t.v[1]], x_[t.v[2]], t);
+                const float e1 = d.s1 - t.slack, e2 = d.s2 - t.slack;
+                const float gx = t.g[c][0], gy = t.g[c][1], g2 = gx * gx + gy * gy;
+                const float k = law_.curvature + (e1 > k_high_from ? law_.extra : 0.0f);
+                if (!(e1 > 0.0f)) {
+                    // Slack: no stress, and none while x_i moves less than
+                    // -e1 / |g| (F changes by |move| |g| in norm, and the
+                    // stretch s1 is 1-Lipschitz in F).
+                    k_slack += t.w * k * g2;
+                    reach = std::min(reach, -e1 / std::sqrt(g2));
+                    continue;
+                }
+                k_sum += t.w * k * g2;
+                float t1, t2;
+                detail::membrane_principal_stress(law_, e1, e2, t1, t2);
+                // First Piola stress P = F V diag(t / s) V^T; the force on corner c is -w P g_c.
+                const glm::vec3 q = detail::membrane_principal_matrix(d, t1 / d.s1, d.s2 > 1e-6f ? t2 / d.s2 : 0.0f);
+                const float sx = q.x * gx + q.y * gy, sy = q.y * gx + q.z * gy;
+                acc -= (d.f0 * sx + d.f1 * sy) * t.w;
+            }
+        }
         const float ka = k_anchor_[i];
         const glm::vec3 to_target = target_[i] - xi;
         acc += to_target * ka;
@@ -21964,6 +22290,19 @@ private:
         const float kn = k_normal_[i];
         const glm::vec3 n = normal_[i];
         acc += n * (kn * glm::dot(n, to_target));
+        if (k_slack > 0.0f && k_sum > 0.0f) {
+            // Without the slack triangles' weight the quadratic still bounds
+            // the objective as long as the move stays within their reach:
+            // take that (longer) move when it does, the fully weighted one
+            // otherwise. The slack skin then follows its anchors at once
+            // instead of creeping back through the stiff triangles' weight.
+            const glm::vec3 move = (acc - n * (kn / (k_sum + kn) * glm::dot(n, acc))) / k_sum;
+            if (detail::membrane_length(move) <= reach) {
+                x_[i] = xi + move;
+                return;
+            }
+        }
+        k_sum += k_slack;
         if (k_sum > 0.0f) x_[i] = xi + (acc - n * (kn / (k_sum + kn) * glm::dot(n, acc))) / k_sum;
     }
 
@@ -22000,6 +22339,59 @@ private:
     vector<std::uint64_t> changed_;  // per vertex: when x_i or its anchor target last changed
     vector<std::uint64_t> relaxed_;  // per vertex: the color pass of its last relaxation
     std::uint64_t clock_ = 1, all_changed_ = 1;  // all_changed_: when every vertex's inputs last changed
+    // Plane-stress triangles and, per vertex, its triangles (triangle << 2 | corner).
+    detail::membrane_law law_;
+    vector<detail::membrane_triangle> tris_;
+    vector<std::uint32_t> tri_start_, tri_ref_;
+    // Adaptive time step: anchor targets at the end of the last step, this step's, shortest rest edge per vertex.
+    vector<glm::vec3> target_prev_, target_goal_;
+    vector<float> min_edge_;
+    vector<std::uint32_t> tri_mesh_;  // mesh triangle of each plane-stress triangle
+    std::size_t mesh_triangles_ = 0;
+    std::uint32_t last_substeps_ = 1;
+
+    // The frame (fibre axis from `dir`, else the fallback), the corner
+    // gradients and the slack stretch of triangle t; false if degenerate.
+    bool frame_triangle(detail::membrane_triangle& t, const glm::vec3& dir) noexcept {
+        const glm::dvec3 a(rest_[t.v[0]]), b(rest_[t.v[1]]), c(rest_[t.v[2]]);
+        const glm::dvec3 e1 = b - a, e2 = c - a, cr = glm::cross(e1, e2);
+        const double area2 = glm::length(cr), l1 = glm::length(e1), l2 = glm::length(e2);
+        if (!(area2 > 1e-6 * l1 * l2) || !std::isfinite(area2)) return false;  // sine of its angle under 1e-6
+        const glm::dvec3 n = cr / area2;
+        auto in_plane = [&n](const glm::dvec3& d) { return d - n * glm::dot(n, d); };
+        glm::dvec3 f(0.0);
+        const glm::dvec3 dd(dir);
+        const double dl = glm::length(dd);
+        if (std::isfinite(dl) && dl > 0.0) {
+            f = in_plane(dd / dl);
+            if (!(glm::length(f) > 0.1)) f = glm::dvec3(0.0);  // (nearly) along the normal
+        }
+        if (!(glm::length(f) > 0.0)) {
+            f = in_plane(glm::dvec3(1.0, 0.0, 0.0));
+            if (!(glm::length(f) > 0.3)) f = in_plane(glm::dvec3(0.0, 1.0, 0.0));
+        }
+        f = glm::normalize(f);
+        const glm::dvec3 g = glm::cross(n, f);
+        const double m00 = glm::dot(e1, f), m01 = glm::dot(e2, f), m10 = glm::dot(e1, g), m11 = glm::dot(e2, g);
+        const double det = m00 * m11 - m01 * m10;
+        if (!(det > 0.0)) return false;
+        const float gb[2] = {static_cast<float>(m11 / det), static_cast<float>(-m01 / det)};
+        const float gc[2] = {static_cast<float>(-m10 / det), static_cast<float>(m00 / det)};
+        for (float x : {gb[0], gb[1], gc[0], gc[1]})
+            if (!std::isfinite(x)) return false;
+        t.g[1][0] = gb[0];
+        t.g[1][1] = gb[1];
+        t.g[2][0] = gc[0];
+        t.g[2][1] = gc[1];
+        t.g[0][0] = -(gb[0] + gc[0]);
+        t.g[0][1] = -(gb[1] + gc[1]);
+        // Slack up to the rest stretch as float computes it (a hair above 1),
+        // so a membrane at rest feels no stress, bit for bit.
+        detail::membrane_deformation d;
+        detail::membrane_deform(d, rest_[t.v[0]], rest_[t.v[1]], rest_[t.v[2]], t);
+        t.slack = std::max(1.0f, d.s1) * (1.0f + 1e-5f);
+        return true;
+    }
 };
 
 inline result<skin_membrane> skin_membrane::build(const mesh_view& rest, const std::uint8_t* fixed, bool fix_boundary,
@@ -22060,6 +22452,7 @@ inline result<skin_membrane> skin_membrane::build(const mesh_view& rest, const s
     struct pair_spring {
         std::uint32_t a, b;
         float rest, k, k_high;
+        bool edge;
     };
     vector<pair_spring> pairs = ctx.make_vector<pair_spring>();
     pairs.reserve(keys.size() + keys.size() / 2);
@@ -22077,14 +22470,14 @@ inline result<skin_membrane> skin_membrane::build(const mesh_view& rest, const s
         const double lm = double(len) * mpu;
         const double k = lm > 0.0 ? et * area * mpu * mpu / (lm * lm) : 0.0;
         if (len > 0.0f && k > 0.0 && std::isfinite(k)) {
-            pairs.push_back({a, b, len, static_cast<float>(k), static_cast<float>(k * high)});
+            pairs.push_back({a, b, len, static_cast<float>(k), static_cast<float>(k * high), true});
             ++m.report_.edge_springs;
             if (uses == 2 && params.bending > 0.0f) {
                 const std::uint32_t c = keys[i].opposite, d = keys[i + 1].opposite;
                 const float lb = detail::membrane_length(m.rest_[c] - m.rest_[d]);
                 if (c != d && lb > 0.0f) {
                     const double kb = double(params.bending) * k;
-                    pairs.push_back({std::min(c, d), std::max(c, d), lb, static_cast<float>(kb), 0.0f});
+                    pairs.push_back({std::min(c, d), std::max(c, d), lb, static_cast<float>(kb), 0.0f, false});
                     ++m.report_.bending_springs;
                 } else {
                     ++m.report_.skipped_springs;
@@ -22095,6 +22488,20 @@ inline result<skin_membrane> skin_membrane::build(const mesh_view& rest, const s
         }
         i = j;
     }
+
+    // Shortest rest edge per vertex (the adaptive time step's strain scale).
+    m.min_edge_.assign(n, std::numeric_limits<float>::infinity());
+    for (const pair_spring& p : pairs)
+        if (p.edge) {
+            m.min_edge_[p.a] = std::min(m.min_edge_[p.a], p.rest);
+            m.min_edge_[p.b] = std::min(m.min_edge_[p.b], p.rest);
+        }
+    // A biaxial membrane keeps its edges as zero-stiffness springs: they are
+    // the neighbourhoods the coloring, the settled-vertex stamps and the
+    // zones walk; its triangles carry the load.
+    if (params.model == membrane_model::biaxial)
+        for (pair_spring& p : pairs)
+            if (p.edge) p.k = p.k_high = 0.0f;
 
     // CSR: both endpoints see every spring (pairs in sorted-key order, so
     // the per-vertex order is deterministic).
@@ -22111,6 +22518,43 @@ inline result<skin_membrane> skin_membrane::build(const mesh_view& rest, const s
             m.springs_[fill[p.a]++] = {p.b, p.rest, p.k, p.k_high};
             m.springs_[fill[p.b]++] = {p.a, p.rest, p.k, p.k_high};
         }
+    }
+
+    // Plane-stress triangles (built for either law: triangle_state() reports
+    // the biaxial law's strain and stress on any membrane).
+    m.law_.young = params.young_modulus;
+    m.law_.extra = params.young_modulus_high - params.young_modulus;
+    m.law_.nu = params.poisson;
+    m.law_.threshold = params.strain_threshold;
+    m.law_.plane = static_cast<float>(double(params.young_modulus) / (1.0 - double(params.poisson) * double(params.poisson)));
+    m.law_.curvature = static_cast<float>(double(params.young_modulus) / (1.0 - double(params.poisson)));
+    m.mesh_triangles_ = tc;
+    m.tris_.reserve(tc);
+    m.tri_mesh_.reserve(tc);
+    for (std::size_t t = 0; t < tc; ++t) {
+        const glm::uvec3 f = rest.triangle(t);
+        detail::membrane_triangle tri{};
+        tri.v[0] = f.x;
+        tri.v[1] = f.y;
+        tri.v[2] = f.z;
+        tri.w = static_cast<float>(tri_area[t] * double(params.thickness));
+        if (f.x == f.y || f.y == f.z || f.x == f.z || !(tri.w > 0.0f) || !m.frame_triangle(tri, glm::vec3(0.0f))) {
+            ++m.report_.skipped_triangles;
+            continue;
+        }
+        m.tris_.push_back(tri);
+        m.tri_mesh_.push_back(static_cast<std::uint32_t>(t));
+    }
+    m.report_.triangles = m.tris_.size();
+    m.tri_start_.assign(n + 1, 0u);
+    for (const detail::membrane_triangle& t : m.tris_)
+        for (std::uint32_t v : t.v) ++m.tri_start_[v + 1];
+    for (std::size_t i = 0; i < n; ++i) m.tri_start_[i + 1] += m.tri_start_[i];
+    m.tri_ref_.resize(m.tri_start_[n]);
+    {
+        vector<std::uint32_t> fill(m.tri_start_.begin(), m.tri_start_.end() - 1, ctx.allocator_for<std::uint32_t>());
+        for (std::size_t k = 0; k < m.tris_.size(); ++k)
+            for (std::uint32_t c = 0; c < 3; ++c) m.tri_ref_[fill[m.tris_[k].v[c]]++] = static_cast<std::uint32_t>(k << 2) | c;
     }
 
     // Greedy coloring of the free vertices.
@@ -22151,6 +22595,8 @@ inline result<skin_membrane> skin_membrane::build(const mesh_view& rest, const s
     m.x_.assign(m.rest_.begin(), m.rest_.end());
     m.x_start_.assign(m.rest_.begin(), m.rest_.end());
     m.target_.assign(m.rest_.begin(), m.rest_.end());
+    m.target_prev_.assign(m.rest_.begin(), m.rest_.end());
+    m.target_goal_.assign(m.rest_.begin(), m.rest_.end());
     m.vel_.assign(n, glm::vec3(0.0f));
     m.changed_.assign(n, 0u);
     m.relaxed_.assign(n, 0u);
@@ -22189,6 +22635,12 @@ PELT_NAMESPACE_END
 // (J = |S_u x S_v|, c_u = s |S_u(u, v)| / |S_u(c, v)|), so keeping volume
 // h dA gives the bulge
 //   h(u, v) = h0(u, v) J(u, v) / (c_u J(c, v)).
+// A ring (a patch closed across its fibres: the orbicularis oris and oculi)
+// is a sphincter and contracts toward its centre instead (Wu et al.): the
+// sheet shrinks by s toward the ring's axis (through its area-weighted
+// centroid, along its mean normal), every point moving radially, keeping
+// its height along the axis; the belly thickens by 1/s, as a linear
+// muscle's, and the anchor is not used.
 // A skin vertex is bound once: its closest point (u, v) on the rest sheet
 // (Newton's method on |S(u, v) - x|^2 with the patch's second derivatives,
 // projected onto the parameter box, seeded from a sample grid) and its offset
@@ -22231,7 +22683,7 @@ struct muscle_desc {
     std::size_t count_u = 0, count_v = 0;
     spline_ends ends_u = spline_ends::clamped, ends_v = spline_ends::clamped;
     muscle_axis fibers = muscle_axis::u;    ///< must not be a closed direction
-    float anchor = 0.0f;                    ///< fibre parameter that stays put (the bone origin), in [0, 1]
+    float anchor = 0.0f;                    ///< fibre parameter that stays put (the bone origin), in [0, 1]; not used by rings
     float max_contraction = 0.3f;           ///< fibre shortening at activation 1, in (0, 0.9]
     float thickness = 0.004f;               ///< belly thickness at rest (model units, > 0)
     float influence_radius = 0.01f;         ///< skin is bound up to this far beyond the patch edge (> 0)
@@ -22384,9 +22836,8 @@ public:
             (d.fibers == muscle_axis::u ? d.ends_u : d.ends_v) == spline_ends::closed;
         if (fibers_closed)
             return status::error(errc::invalid_argument,
-                                 "muscle fibres run along its closed direction %s: a closed ring has no origin to "
-                                 "shorten toward; put the fibres along the open direction (a sphincter gathers "
-                                 "toward its inner ring)",
+                                 "muscle fibres run along its closed direction %s: put the fibres along the open "
+                                 "direction (a ring contracts toward its centre either way)",
                                  d.fibers == muscle_axis::u ? "u" : "v");
         if (!(d.anchor >= 0.0f && d.anchor <= 1.0f))
             return status::error(errc::invalid_argument, "muscle anchor %g must be a fibre parameter in [0, 1]",
@@ -22447,6 +22898,31 @@ public:
         m.lo_ = lo;
         m.hi_ = hi;
         m.area_ = area;
+        // A ring's centre and axis: area-weighted centroid and mean normal of the sheet.
+        m.ring_ = m.cross_closed();
+        if (m.ring_) {
+            glm::dvec3 c(0.0), nsum(0.0);
+            double w = 0.0;
+            // Midpoint rule, so the closed direction's seam is not counted twice.
+            const std::uint32_t nu = 64, nv = 16;
+            for (std::uint32_t j = 0; j < nv; ++j)
+                for (std::uint32_t i = 0; i < nu; ++i) {
+                    glm::dvec3 dd[3];
+                    m.patch_.first_derivatives(dd, (double(i) + 0.5) / nu, (double(j) + 0.5) / nv);
+                    const glm::dvec3 nn = glm::cross(dd[1], dd[2]);
+                    const double a = glm::length(nn);
+                    c += a * dd[0];
+                    nsum += nn;
+                    w += a;
+                }
+            const double nl = glm::length(nsum);
+            if (!(w > 0.0) || !(nl > 1e-6 * w))
+                return status::error(errc::degenerate_input,
+                                     "muscle ring has no axis: its sheet's normals cancel out (a ring must be a band "
+                                     "around an opening)");
+            m.centre_ = c / w;
+            m.axis_ = nsum / nl;
+        }
         // Arc length along the fibres, row by row across them (trapezoid rule on the speed).
         m.arc_.assign(std::size_t(arc_fibre) * arc_cross, 0.0);
         for (std::uint32_t j = 0; j < arc_cross; ++j) {
@@ -22481,12 +22957,25 @@ public:
     /// Fibre length factor at activation a.
     double shortening(float activation) const noexcept { return 1.0 - double(activation) * double(max_contraction_); }
 
-    /// Where material point (u, v) sits on the rest sheet at activation a.
+    /// Whether the muscle is a ring (contracts toward centre() along axis()).
+    bool ring() const noexcept { return ring_; }
+    glm::dvec3 centre() const noexcept { return centre_; }
+    glm::dvec3 axis() const noexcept { return axis_; }
+
+    /// Where material point (u, v) sits on the rest sheet at activation a
+    /// (a ring's material stays at its parameters: the ring shrinks instead).
     glm::dvec2 contracted(double u, double v, float activation) const noexcept {
+        if (ring_) return {u, v};
         const double s = shortening(activation);
         const double f = fibre_of(u, v), c = cross_of(u, v);
         const double a0 = arc(double(anchor_), c);
         return compose(inverse_arc(a0 + s * (arc(f, c) - a0), c), c);
+    }
+    /// Unit fibre direction of the rest sheet at (u, v) (zero where singular).
+    glm::dvec3 fibre_direction(double u, double v) const noexcept {
+        const glm::dvec3 d = fibers_ == muscle_axis::u ? patch_.derivative_u(u, v) : patch_.derivative_v(u, v);
+        const double l = glm::length(d);
+        return l > 0.0 && std::isfinite(l) ? d / l : glm::dvec3(0.0);
     }
     /// Arc length along the fibre through (u, v) from fibre parameter 0.
     double fibre_length_to(double u, double v) const noexcept { return arc(fibre_of(u, v), cross_of(u, v)); }
@@ -22508,11 +22997,13 @@ public:
 
     /// Volume-preserving thickness of material point (u, v) at activation a.
     double thickness(double u, double v, float activation) const noexcept {
+        if (ring_) return rest_thickness(u, v) / shortening(activation);
         return thickness_from(rest_thickness(u, v), jacobian(u, v), u, v, activation);
     }
 
     /// The deformed bone-side sheet at material point (u, v).
     glm::dvec3 sheet_point(double u, double v, float activation) const noexcept {
+        if (ring_) return ring_map(patch_.point(u, v), shortening(activation));
         const glm::dvec2 c = contracted(u, v, activation);
         return patch_.point(c.x, c.y);
     }
@@ -22520,6 +23011,16 @@ public:
     /// Where a bound skin vertex goes at activation a (a > 0).
     glm::dvec3 follow(const muscle_binding& b, float activation) const noexcept {
         const double s = shortening(activation);
+        if (ring_) {
+            // The rest frame moves with the sheet point (the shrink is radial,
+            // the frame's tilt is not worth a rotation at these contractions).
+            glm::dvec3 d[3];
+            patch_.first_derivatives(d, b.u, b.v);
+            glm::dvec3 t1, t2, n;
+            double jc;
+            frame_of(d[1], d[2], t1, t2, n, jc);
+            return ring_map(d[0], s) + t1 * b.offset.x + t2 * b.offset.y + n * (b.offset.z + b.rest_thickness * (1.0 / s - 1.0));
+        }
         const double cross = cross_of(b.u, b.v);
         const glm::dvec2 c = compose(inverse_arc(b.arc_anchor + s * (b.arc - b.arc_anchor), cross), cross);
         glm::dvec3 d[3];
@@ -22595,6 +23096,12 @@ public:
 
 private:
     double grid_param(std::uint32_t i) const noexcept { return double(i) / double(grid_ - 1); }
+    // A ring's contraction: x moved toward the axis by the factor s, at its height along it.
+    glm::dvec3 ring_map(const glm::dvec3& x, double s) const noexcept {
+        const glm::dvec3 r = x - centre_;
+        const glm::dvec3 along = axis_ * glm::dot(axis_, r);
+        return centre_ + along + s * (r - along);
+    }
 
     static constexpr std::uint32_t arc_fibre = 129, arc_cross = 33;
 
@@ -22710,6 +23217,8 @@ private:
     glm::dvec3 lo_{0.0}, hi_{0.0};
     double area_ = 0.0;
     double normal_sign_ = 1.0;
+    bool ring_ = false;
+    glm::dvec3 centre_{0.0}, axis_{0.0, 0.0, 1.0};
 };
 
 PELT_NAMESPACE_END
@@ -23136,6 +23645,29 @@ inline result<tissue_model> tissue_model::create(const tissue_setup& setup, cons
     t.vertex_displacement_.assign(n, glm::vec3(0.0f));
     for (float& w : weight) w = w > 1.0f ? 1.0f : w;
     PELT_TRY(t.membrane_.set_attachment_weights(weight.data(), n));
+    // The membrane's fibre frames: a triangle takes the fibre direction of
+    // its corners' strongest binding (the fallback axis where none is bound).
+    {
+        vector<std::uint32_t> best = ctx.make_vector<std::uint32_t>(n, 0xFFFFFFFFu);
+        for (std::size_t b = 0; b < t.bindings_.size(); ++b) {
+            const std::uint32_t v = t.bindings_[b].vertex;
+            if (best[v] == 0xFFFFFFFFu || t.bindings_[b].weight > t.bindings_[best[v]].weight)
+                best[v] = static_cast<std::uint32_t>(b);
+        }
+        const std::size_t tc = setup.skin.triangle_count();
+        vector<glm::vec3> dirs = ctx.make_vector<glm::vec3>(tc, glm::vec3(0.0f));
+        for (std::size_t k = 0; k < tc; ++k) {
+            const glm::uvec3 f = setup.skin.triangle(k);
+            std::uint32_t pick = 0xFFFFFFFFu;
+            for (std::uint32_t v : {f.x, f.y, f.z})
+                if (best[v] != 0xFFFFFFFFu && (pick == 0xFFFFFFFFu || t.bindings_[best[v]].weight > t.bindings_[pick].weight))
+                    pick = best[v];
+            if (pick == 0xFFFFFFFFu) continue;
+            const muscle_binding& b = t.bindings_[pick];
+            dirs[k] = glm::vec3(t.muscles_[t.binding_muscle_[pick]].fibre_direction(b.u, b.v));
+        }
+        PELT_TRY(t.membrane_.set_fibre_directions(dirs.data(), tc));
+    }
     if (!(setup.zone_radius >= 0.0f && setup.zone_radius < 1e6f) ||
         !(setup.zone_rest_tolerance > 0.0f && setup.zone_rest_tolerance < 1e6f))
         return status::error(errc::invalid_argument,
