@@ -98,6 +98,16 @@ void report_fit(report& rep, const pelt::creature& c, double unit, float thresho
     rep.count("warm towel", "uncontained_points", "anatomy points outside", r.uncontained_points);
     rep.number("warm towel", "min_angle_deg", "min triangle angle", r.min_angle_deg, "deg", 2);
     rep.number("warm towel", "max_aspect", "max aspect ratio", r.max_aspect, "", 2);
+    const pelt::towel_remesh_report& m = c.report.towel_remesh;
+    if (m.first_triangles) {
+        rep.count("warm towel", "remesh_rounds", "remesh and refit rounds", static_cast<unsigned long long>(m.rounds));
+        rep.count("warm towel", "fitted_triangles", "fitted skin triangles", c.skin.triangle_count());
+        rep.number("warm towel", "first_fit_min_angle_deg", "first fit: min triangle angle", m.first_min_angle_deg,
+                   "deg", 2);
+        rep.length_mm("warm towel", "first_fit_max_distance_m", "first fit: max distance", m.first_max_distance * unit);
+        if (m.dropped_round)
+            rep.note("warm towel: remesh round " + std::to_string(m.dropped_round) + " taken back (" + m.dropped_reason + ")");
+    }
     switch (c.report.fit) {
         case pelt::fit_verdict::accepted_with_defects:
             rep.note(std::string("DEFECTIVE SKIN written because of --allow-defects: ") + c.report.fit_message);
@@ -139,7 +149,7 @@ void on_stage(void* user, pelt::creature_stage stage, bool finished, const pelt:
                       p.prog->end(kept ? std::to_string(r.inflate_iterations + r.deflate_iterations) + " iterations, max " +
                                              fmt("%.2f mm", r.max_distance * p.unit * 1000.0)
                                        : std::string("fit rejected, unfitted bottom-up skin kept")),
-                      "inflate, deflate");
+                      c.report.towel_remesh.first_triangles ? "inflate, deflate, remesh, refit" : "inflate, deflate");
             break;
         }
         case pelt::creature_stage::lips: {

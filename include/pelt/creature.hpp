@@ -83,6 +83,7 @@
 #include "pelt/skin/mouth.hpp"
 #include "pelt/skin/skin_color.hpp"
 #include "pelt/skin/uv_atlas.hpp"
+#include "pelt/skin/towel_remesh.hpp"
 #include "pelt/skin/warm_towel.hpp"
 #include "pelt/tissue/muscle.hpp"
 #include "pelt/tissue/tissue_model.hpp"
@@ -150,6 +151,10 @@ constexpr const char* fit_verdict_name(fit_verdict v) noexcept {
 struct creature_options {
     skin_options skin;
     warm_towel_options towel;  ///< step and threshold in anatomy units
+    /// Remesh the fitted skin and fit it again (towel_remesh.hpp: well-shaped
+    /// triangles, a tighter fit); false: the plain warm-towel fit.
+    bool remesh_fit = true;
+    towel_remesh_options towel_remesh;
     fit_rule fit;
     bool lips = true;
     lips_options lips_shape;
@@ -245,7 +250,10 @@ inline creature_options builtin_creature_options(const creature_params& p) {
 
 struct creature_report {
     skin_report skin;
-    warm_towel_report towel;  ///< of the fit, also when it was rejected
+    warm_towel_report towel;  ///< of the fit, also when it was rejected (with remesh_fit: of the final skin)
+    /// With creature_options::remesh_fit: the first fit's numbers, the rounds
+    /// kept and their cost (towel.seconds is the whole stage's).
+    towel_remesh_report towel_remesh;
     fit_verdict fit = fit_verdict::not_run;
     char fit_message[320] = {};  ///< why a fit was rejected or kept with defects; empty when accepted
     bool mouth_found = false;
@@ -260,7 +268,7 @@ struct creature_report {
     double seconds[creature_stage_count] = {};
     double total_seconds = 0.0;
 
-    explicit creature_report(const context& ctx = default_context()) : skin(ctx), towel(ctx) {}
+    explicit creature_report(const context& ctx = default_context()) : skin(ctx), towel(ctx), towel_remesh(ctx) {}
     double stage_seconds(creature_stage s) const noexcept { return seconds[std::size_t(s)]; }
 };
 
@@ -600,9 +608,17 @@ inline status fit_creature_skin(creature& c, const anatomy& a, const creature_op
     mesh fitted = c.skin;
     warm_towel_options towel = o.towel;
     towel.keep_defective_fit = true;
-    auto r = warm_towel_fit(fitted, a, towel, ctx);
-    if (!r) return detail::creature_stage_error(creature_stage::fit, r.error());
-    rep.towel = std::move(*r);
+    if (o.remesh_fit) {
+        auto r = warm_towel_fit_remeshed(fitted, a, towel, o.towel_remesh, ctx);
+        if (!r) return detail::creature_stage_error(creature_stage::fit, r.error());
+        rep.towel = r->towel;
+        rep.towel_remesh = std::move(*r);
+    } else {
+        auto r = warm_towel_fit(fitted, a, towel, ctx);
+        if (!r) return detail::creature_stage_error(creature_stage::fit, r.error());
+        rep.towel = std::move(*r);
+        rep.towel_remesh = towel_remesh_report(ctx);
+    }
     const warm_towel_report& t = rep.towel;
     const double unit = a.unit_scale;
     if (t.iteration_cap > 0 && (o.fit.strict || o.fit.allow_defects))
