@@ -4,6 +4,7 @@
 
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -86,6 +87,55 @@ TEST(remesh_skin, a_guard_that_sees_the_anatomy_refuses_what_would_cut_into_it) 
     ASSERT_TRUE(r.has_value()) << r.error().message();
     EXPECT_TRUE(r->ok());
     for (const glm::vec3& p : skin.positions) EXPECT_GT(glm::length(p), 0.05f);
+}
+
+// Relaxation with hold_distances: a vertex moves only to a place no farther
+// from the ball than the threshold or than it was. Every input vertex gets a
+// label of its own, so (collapses need equal labels) each output vertex is
+// one input vertex, moved or not; its distance is compared with its own.
+std::size_t moves_breaking_hold(bool hold, std::size_t* relaxed, std::size_t* held) {
+    const pelt::anatomy a = ball();
+    pelt::mesh skin = open_skin(0.06f, 48, 12);
+    for (glm::vec3& p : skin.positions) {  // bumps: 5 to 15 mm from the ball
+        const float phi = std::atan2(p.z, p.x);
+        p *= 1.0f + 0.08f * std::sin(3.0f * phi) * std::sqrt(std::max(0.0f, 1.0f - p.y * p.y / 0.0036f));
+    }
+    const std::size_t n = skin.vertex_count();
+    std::vector<float> before(n);
+    for (std::size_t v = 0; v < n; ++v) {
+        skin.regions.push_back(pelt::region_id(v));
+        before[v] = glm::length(skin.positions[v]) - 0.05f;
+    }
+    pelt::skin_remesh_options o;
+    o.threshold = 0.004f;  // below every vertex's distance
+    o.hold_distances = hold;
+    o.remesh.iterations = 0;  // only the sliver passes: flips and a relaxation of every vertex
+    auto r = pelt::remesh_skin(skin, a, o);
+    EXPECT_TRUE(r.has_value()) << r.error().message();
+    if (!r) return 0;
+    EXPECT_TRUE(r->ok());
+    *relaxed = r->remesh.relaxed;
+    *held = r->held_moves;
+    EXPECT_EQ(skin.regions.size(), skin.vertex_count());
+    std::size_t broken = 0;
+    for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+        const float d = glm::length(skin.positions[v]) - 0.05f;
+        EXPECT_GT(d, 0.0f);
+        broken += d > std::max(o.threshold, before[skin.regions[v]]) + 1e-6f;
+    }
+    return broken;
+}
+
+TEST(remesh_skin, hold_distances_refuses_each_move_that_ends_farther) {
+    std::size_t relaxed = 0, held = 0;
+    // without the hold, relaxation slides some vertices up the bumps
+    EXPECT_GT(moves_breaking_hold(false, &relaxed, &held), 0u);
+    EXPECT_EQ(held, 0u);
+    EXPECT_GT(relaxed, 0u);
+    // with it, none ends farther, and the other moves are still made
+    EXPECT_EQ(moves_breaking_hold(true, &relaxed, &held), 0u);
+    EXPECT_GT(held, 0u);
+    EXPECT_GT(relaxed, 0u);
 }
 
 TEST(remesh_skin, bad_input_gives_a_status) {

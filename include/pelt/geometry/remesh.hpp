@@ -107,6 +107,9 @@ struct remesh_sizing {
 struct remesh_placement {
     bool (*place)(void* user, glm::vec3& point, const glm::vec3& normal) = nullptr;
     void* user = nullptr;
+    /// Optional, for relaxation: asked with the vertex's old and new place
+    /// (after place()); false refuses that one move (the rest of the pass stays).
+    bool (*move)(void* user, const glm::vec3& from, const glm::vec3& to) = nullptr;
 };
 
 /// Asked after every pass with the whole current mesh (mirrored in
@@ -1276,6 +1279,7 @@ inline std::size_t remesher::relax_pass() {
             if (!project(q, qn, qc)) qn = s_.ref[v];
             if (fl & rm_midline) q = snap(q);
             if (!place(q, qn, (fl & rm_midline) != 0)) continue;
+            if (o_.placement.move && !o_.placement.move(o_.placement.user, p, q)) continue;
             bool ok = detail::finite3(q);
             float before = 4.0f, after = 4.0f;
             for (std::size_t i = 0; ok && i < ring_.size(); ++i) {

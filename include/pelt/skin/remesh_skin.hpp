@@ -61,6 +61,10 @@ struct skin_remesh_options {
     /// New and moved vertices keep this fraction of the threshold from the
     /// anatomy (pushed out along the skin's normal; refused if that fails).
     float clearance = 0.25f;
+    /// A relaxation move may not end farther from the anatomy than the
+    /// threshold or the vertex's distance before the move, whichever is
+    /// larger (refused one by one: a fitted skin keeps its fit).
+    bool hold_distances = false;
 
     skin_remesh_options() {
         remesh.boundary_collapse_ratio = 0.25f;  // nearly coincident rim vertices merge along their rim
@@ -82,6 +86,8 @@ struct skin_remesh_report {
     skin_fit_check before, after;
     /// Guard refusals by reason (a pass may fail more than one check).
     std::size_t refused_self_intersection = 0, refused_penetration = 0, refused_containment = 0;
+    /// Relaxation moves refused by hold_distances.
+    std::size_t held_moves = 0;
     /// The guarantees hold after as they did before: no new penetration,
     /// self-intersection or uncontained point, the same boundary loops.
     bool ok() const noexcept {
@@ -179,7 +185,18 @@ inline bool skin_guard(void* user, const mesh_view& m) {
 struct skin_sizing_state {
     const compound_bvh* anatomy = nullptr;
     float factor = 0.0f, threshold = 0.0f, clearance = 0.0f;
+    std::size_t held = 0;  // moves refused by skin_hold
 };
+
+// hold_distances: a move may end no farther than max(threshold, the old distance).
+inline bool skin_hold(void* user, const glm::vec3& from, const glm::vec3& to) {
+    skin_sizing_state& s = *static_cast<skin_sizing_state*>(user);
+    const float after = std::fabs(s.anatomy->signed_distance(to));
+    if (after <= s.threshold) return true;
+    const bool ok = std::isfinite(after) && after <= std::fabs(s.anatomy->signed_distance(from));
+    s.held += !ok;
+    return ok;
+}
 
 // A vertex closer to the anatomy than the clearance goes out along the
 // skin's normal until it is that far (refused when that does not get it out).
@@ -245,6 +262,7 @@ inline result<skin_remesh_report> remesh_skin(mesh& skin, const compound_bvh& an
     ro.projector = {};
     ro.placement.place = &detail::skin_place;
     ro.placement.user = &sz;
+    ro.placement.move = o.hold_distances ? &detail::skin_hold : nullptr;
     ro.guard.accept = &detail::skin_guard;
     ro.guard.user = &g;
     if (o.distance_factor > 0.0f) {
@@ -261,6 +279,7 @@ inline result<skin_remesh_report> remesh_skin(mesh& skin, const compound_bvh& an
     rep.refused_self_intersection = g.refused_self;
     rep.refused_penetration = g.refused_penetration;
     rep.refused_containment = g.refused_containment;
+    rep.held_moves = sz.held;
     PELT_TRY(detail::check_skin_fit(rep.after, view_of(work), anatomy, points, true, ctx));
     if (!rep.ok())
         return status::error(errc::not_converged,

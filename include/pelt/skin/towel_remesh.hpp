@@ -15,7 +15,9 @@
 // across concavities let the refit follow them. The last deflation leaves a
 // few slivers again; a last remesh pass mends only those (flip or collapse,
 // and relaxation of their own vertices only, so that the rest of the skin
-// keeps its distances), and the report is measured on the result.
+// keeps its distances; a relaxation move that would end farther from the
+// anatomy than the threshold and than the vertex was is refused on its own),
+// and the report is measured on the result.
 //
 // Guarantees kept: every round starts from a skin that keeps the fit's
 // guarantees (no penetration, no self-intersection, anatomy enclosed) and a
@@ -315,6 +317,7 @@ inline result<towel_remesh_report> warm_towel_fit_remeshed(mesh& skin, const com
         skin_remesh_options fo = ro;
         fo.remesh.iterations = 0;
         fo.remesh.sliver_relax_all = false;
+        fo.hold_distances = true;  // a relaxed vertex keeps its fit, one move at a time
         mesh before = skin;
         auto rm = remesh_skin(skin, anatomy, anatomy_points, plane, fo, ctx);
         if (rm) {
