@@ -138,6 +138,28 @@ TEST(towel_remesh, mends_the_fits_slivers_and_keeps_its_guarantees) {
     }
 }
 
+TEST(towel_remesh, mirror_labels_follow_most_pairs_not_the_last) {
+    // Labels: 1 and 2 an eye's two sides, 3 the cheek around both. The eye's
+    // border is not exactly symmetric: the last eye vertex (v4) pairs with a
+    // cheek vertex. The eye's mirror label is still the other eye.
+    pelt::mesh m;
+    m.positions.assign(8, glm::vec3(0.0f));
+    m.regions = {1, 2, 1, 2, 1, 3, 3, 3};
+    pelt::vector<std::uint32_t> partner = {1, 0, 3, 2, 5, 4, 7, 6};
+    pelt::vector<pelt::region_id> out;
+    pelt::detail::towel_mirror_regions(out, m, partner, pelt::default_context());
+    ASSERT_EQ(out.size(), 4u);
+    EXPECT_EQ(out[0], 0u);  // no vertex: itself
+    EXPECT_EQ(out[1], 2u);
+    EXPECT_EQ(out[2], 1u);
+    EXPECT_EQ(out[3], 3u);
+    // no partners (the skin does not pair up): every label is its own
+    partner.clear();
+    pelt::detail::towel_mirror_regions(out, m, partner, pelt::default_context());
+    ASSERT_EQ(out.size(), 4u);
+    for (std::size_t l = 0; l < out.size(); ++l) EXPECT_EQ(out[l], l);
+}
+
 TEST(towel_remesh, without_rounds_or_final_pass_is_the_plain_fit) {
     const pelt::anatomy a = two_balls();
     const pelt::warm_towel_options o = options();

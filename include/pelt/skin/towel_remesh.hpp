@@ -100,15 +100,37 @@ struct towel_remesh_report {
 
 namespace detail {
 
-// Label l of one half -> the label of its mirror partners (identity where
-// the skin does not say otherwise).
-inline void towel_mirror_regions(vector<region_id>& out, const mesh& skin, const vector<std::uint32_t>& partner) {
+// Label l of one half -> the label most of its vertices' mirror partners
+// carry (identity where the skin does not say otherwise). A label border
+// need not be exactly symmetric (an eye.L vertex whose partner is a cheek
+// vertex): taking any one pair's word would label a whole eye opening cheek.
+inline void towel_mirror_regions(vector<region_id>& out, const mesh& skin, const vector<std::uint32_t>& partner,
+                                 const context& ctx) {
     region_id top = 0;
     for (region_id r : skin.regions) top = std::max(top, r);
-    out.assign(skin.regions.empty() ? 0 : std::size_t(top) + 1, 0);
-    for (std::size_t l = 0; l < out.size(); ++l) out[l] = region_id(l);
+    const std::size_t labels = skin.regions.empty() ? 0 : std::size_t(top) + 1;
+    out.assign(labels, 0);
+    for (std::size_t l = 0; l < labels; ++l) out[l] = region_id(l);
     if (partner.size() != skin.vertex_count() || skin.regions.size() != skin.vertex_count()) return;
-    for (std::size_t v = 0; v < partner.size(); ++v) out[skin.regions[v]] = skin.regions[partner[v]];
+    // (l << 16 | m) per vertex labelled l whose partner is labelled m, sorted: runs are votes
+    vector<std::uint32_t> pairs = ctx.make_vector<std::uint32_t>();
+    pairs.reserve(partner.size());
+    for (std::size_t v = 0; v < partner.size(); ++v)
+        if (partner[v] < partner.size())
+            pairs.push_back(std::uint32_t(skin.regions[v]) << 16 | std::uint32_t(skin.regions[partner[v]]));
+    std::sort(pairs.begin(), pairs.end());
+    std::size_t best = 0;  // votes of out[l] for the current l
+    for (std::size_t i = 0; i < pairs.size();) {
+        std::size_t j = i;
+        while (j < pairs.size() && pairs[j] == pairs[i]) ++j;
+        const std::size_t l = pairs[i] >> 16;
+        if (i == 0 || (pairs[i - 1] >> 16) != l) best = 0;
+        if (j - i > best) {  // ties: the smaller label
+            best = j - i;
+            out[l] = region_id(pairs[i] & 0xffffu);
+        }
+        i = j;
+    }
 }
 
 // The report of `towel` measured on `skin` (its final shape): distances,
@@ -277,7 +299,7 @@ inline result<towel_remesh_report> warm_towel_fit_remeshed(mesh& skin, const com
             const float diag = glm::length(bounds(anatomy_points).extent());
             vector<std::uint32_t> partner = ctx.make_vector<std::uint32_t>();
             if (detail::find_mirror_pairs(partner, m.positions, m.indices, plane, 1e-4f * diag, ctx)) {
-                detail::towel_mirror_regions(mirror_regions, m, partner);
+                detail::towel_mirror_regions(mirror_regions, m, partner, ctx);
                 ro.remesh.mirror_symmetric = true;
                 ro.remesh.mirror_regions = mirror_regions.data();
                 ro.remesh.mirror_region_count = mirror_regions.size();
