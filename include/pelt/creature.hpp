@@ -456,7 +456,8 @@ struct creature {
 
     /// For morph targets: the tissue model's skin displacement (deformed
     /// minus rest) for action unit `au` alone at full intensity, after
-    /// settle_steps quasi-static steps from rest, one per `skin` vertex (as
+    /// settle_steps quasi-static steps from rest (the intensity ramping up
+    /// over the first half of them), one per `skin` vertex (as
     /// skin_positions(): the seam copies of the atlas get their welded
     /// vertex's displacement, the same index space as the exported skin).
     /// Call it after grow_creature, once per action unit:
@@ -497,10 +498,18 @@ struct creature {
         for (std::size_t k = 0; k < known; ++k) saved_aus.push_back(tissue.action_units().intensity(info[k].number));
         for (std::size_t m = 0; m < n; ++m) (void)tissue.set_activation(m, 0.0f);
         for (std::size_t k = 0; k < known; ++k) (void)tissue.set_action_unit(info[k].number, 0.0f);
-        for (std::size_t k = 0; k < count; ++k) (void)tissue.set_action_unit(aus[k], intensities[k]);
         tissue.reset();
         status s = status::success();
+        // The load ramps up over the first half of the steps: a sudden full
+        // contraction can snap compressed skin that no muscle holds (the crown
+        // between the frontalis bellies) through to the inward side of its
+        // buckle, a branch the skin never reaches as the muscles tighten.
+        const std::uint32_t ramp = std::max<std::uint32_t>(1u, settle_steps / 2);
         for (std::uint32_t k = 0; k < settle_steps && s.ok(); ++k) {
+            if (k < ramp) {
+                const float f = float(k + 1) / float(ramp);
+                for (std::size_t u = 0; u < count; ++u) (void)tissue.set_action_unit(aus[u], f * intensities[u]);
+            }
             s = tissue.step(0.0f);
             for (int e = 0; e < 2; ++e)
                 if (eyes[e].radius > 0.0f)
