@@ -95,11 +95,16 @@ async function main() {
   }
   const unknown = names.filter((n) => !/^(skin|lips|eye\.[LR]|mouth\.interior|teeth|tongue|fur\.shell\.\d\d|fur\.fins|(bone|muscle|organ|marker)\..+)$/.test(n));
   check(unknown.length === 0, `every node name follows the convention (${unknown.join(', ')})`);
+  // The file's skin is the one after the fit stage (the remeshed fit has triangles of its own;
+  // without a fit it is the skin stage's).
   const skinTris = report.summary.skin && report.summary.skin.triangles;
   if (skinTris !== undefined) {
+    const towel = report.summary.warm_towel;
+    if (towel) check(Number.isInteger(towel.fitted_triangles), 'the report gives the skin triangles after the fit');
+    const expected = towel ? towel.fitted_triangles : skinTris;
     const skinMesh = doc.getRoot().listNodes().find((n) => n.getName() === 'skin').getMesh();
     const t = skinMesh.listPrimitives().reduce((s, p) => s + p.getIndices().getCount() / 3, 0);
-    check(t === skinTris, `skin triangles ${t} = reported ${skinTris}`);
+    check(t === expected, `skin triangles ${t} = reported after the fit ${expected} (skin stage ${skinTris})`);
   }
   // Morph targets: the same names (AU<n>, as the report lists them) on every mesh, one
   // delta per vertex; glTF Transform's Draco decode keeps the order the targets index

@@ -98,10 +98,12 @@ void report_fit(report& rep, const pelt::creature& c, double unit, float thresho
     rep.count("warm towel", "uncontained_points", "anatomy points outside", r.uncontained_points);
     rep.number("warm towel", "min_angle_deg", "min triangle angle", r.min_angle_deg, "deg", 2);
     rep.number("warm towel", "max_aspect", "max aspect ratio", r.max_aspect, "", 2);
+    // the skin the later stages grow on (the remeshed fit has its own triangles;
+    // a rejected fit leaves the skin stage's)
+    rep.count("warm towel", "fitted_triangles", "skin triangles after the fit", c.skin.triangle_count());
     const pelt::towel_remesh_report& m = c.report.towel_remesh;
     if (m.first_triangles) {
         rep.count("warm towel", "remesh_rounds", "remesh and refit rounds", static_cast<unsigned long long>(m.rounds));
-        rep.count("warm towel", "fitted_triangles", "fitted skin triangles", c.skin.triangle_count());
         rep.number("warm towel", "first_fit_min_angle_deg", "first fit: min triangle angle", m.first_min_angle_deg,
                    "deg", 2);
         rep.length_mm("warm towel", "first_fit_max_distance_m", "first fit: max distance", m.first_max_distance * unit);
