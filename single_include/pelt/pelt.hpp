@@ -6162,6 +6162,9 @@ struct remesh_sizing {
 struct remesh_placement {
     bool (*place)(void* user, glm::vec3& point, const glm::vec3& normal) = nullptr;
     void* user = nullptr;
+    /// Optional, for relaxation: asked with the vertex's old and new place
+    /// (after place()); false refuses that one move (the rest of the pass stays).
+    bool (*move)(void* user, const glm::vec3& from, const glm::vec3& to) = nullptr;
 };
 
 /// Asked after every pass with the whole current mesh (mirrored in
@@ -7331,6 +7334,7 @@ inline std::size_t remesher::relax_pass() {
             if (!project(q, qn, qc)) qn = s_.ref[v];
             if (fl & rm_midline) q = snap(q);
             if (!place(q, qn, (fl & rm_midline) != 0)) continue;
+            if (o_.placement.move && !o_.placement.move(o_.placement.user, p, q)) continue;
             bool ok = detail::finite3(q);
             float before = 4.0f, after = 4.0f;
             for (std::size_t i = 0; ok && i < ring_.size(); ++i) {
@@ -13462,6 +13466,10 @@ struct skin_remesh_options {
     /// New and moved vertices keep this fraction of the threshold from the
     /// anatomy (pushed out along the skin's normal; refused if that fails).
     float clearance = 0.25f;
+    /// A relaxation move may not end farther from the anatomy than the
+    /// threshold or the vertex's distance before the move, whichever is
+    /// larger (refused one by one: a fitted skin keeps its fit).
+    bool hold_distances = false;
 
     skin_remesh_options() {
         remesh.boundary_collapse_ratio = 0.25f;  // nearly coincident rim vertices merge along their rim
@@ -13483,6 +13491,8 @@ struct skin_remesh_report {
     skin_fit_check before, after;
     /// Guard refusals by reason (a pass may fail more than one check).
     std::size_t refused_self_intersection = 0, refused_penetration = 0, refused_containment = 0;
+    /// Relaxation moves refused by hold_distances.
+    std::size_t held_moves = 0;
     /// The guarantees hold after as they did before: no new penetration,
     /// self-intersection or uncontained point, the same boundary loops.
     bool ok() const noexcept {
@@ -13580,7 +13590,18 @@ inline bool skin_guard(void* user, const mesh_view& m) {
 struct skin_sizing_state {
     const compound_bvh* anatomy = nullptr;
     float factor = 0.0f, threshold = 0.0f, clearance = 0.0f;
+    std::size_t held = 0;  // moves refused by skin_hold
 };
+
+// hold_distances: a move may end no farther than max(threshold, the old distance).
+inline bool skin_hold(void* user, const glm::vec3& from, const glm::vec3& to) {
+    skin_sizing_state& s = *static_cast<skin_sizing_state*>(user);
+    const float after = std::fabs(s.anatomy->signed_distance(to));
+    if (after <= s.threshold) return true;
+    const bool ok = std::isfinite(after) && after <= std::fabs(s.anatomy->signed_distance(from));
+    s.held += !ok;
+    return ok;
+}
 
 // A vertex closer to the anatomy than the clearance goes out along the
 // skin's normal until it is that far (refused when that does not get it out).
@@ -13646,6 +13667,7 @@ inline result<skin_remesh_report> remesh_skin(mesh& skin, const compound_bvh& an
     ro.projector = {};
     ro.placement.place = &detail::skin_place;
     ro.placement.user = &sz;
+    ro.placement.move = o.hold_distances ? &detail::skin_hold : nullptr;
     ro.guard.accept = &detail::skin_guard;
     ro.guard.user = &g;
     if (o.distance_factor > 0.0f) {
@@ -13662,6 +13684,7 @@ inline result<skin_remesh_report> remesh_skin(mesh& skin, const compound_bvh& an
     rep.refused_self_intersection = g.refused_self;
     rep.refused_penetration = g.refused_penetration;
     rep.refused_containment = g.refused_containment;
+    rep.held_moves = sz.held;
     PELT_TRY(detail::check_skin_fit(rep.after, view_of(work), anatomy, points, true, ctx));
     if (!rep.ok())
         return status::error(errc::not_converged,
@@ -13705,7 +13728,9 @@ PELT_NAMESPACE_END
 // across concavities let the refit follow them. The last deflation leaves a
 // few slivers again; a last remesh pass mends only those (flip or collapse,
 // and relaxation of their own vertices only, so that the rest of the skin
-// keeps its distances), and the report is measured on the result.
+// keeps its distances; a relaxation move that would end farther from the
+// anatomy than the threshold and than the vertex was is refused on its own),
+// and the report is measured on the result.
 //
 // Guarantees kept: every round starts from a skin that keeps the fit's
 // guarantees (no penetration, no self-intersection, anatomy enclosed) and a
@@ -15694,15 +15719,37 @@ struct towel_remesh_report {
 
 namespace detail {
 
-// Label l of one half -> the label of its mirror partners (identity where
-// the skin does not say otherwise).
-inline void towel_mirror_regions(vector<region_id>& out, const mesh& skin, const vector<std::uint32_t>& partner) {
+// Label l of one half -> the label most of its vertices' mirror partners
+// carry (identity where the skin does not say otherwise). A label border
+// need not be exactly symmetric (an eye.L vertex whose partner is a cheek
+// vertex): taking any one pair's word would label a whole eye opening cheek.
+inline void towel_mirror_regions(vector<region_id>& out, const mesh& skin, const vector<std::uint32_t>& partner,
+                                 const context& ctx) {
     region_id top = 0;
     for (region_id r : skin.regions) top = std::max(top, r);
-    out.assign(skin.regions.empty() ? 0 : std::size_t(top) + 1, 0);
-    for (std::size_t l = 0; l < out.size(); ++l) out[l] = region_id(l);
+    const std::size_t labels = skin.regions.empty() ? 0 : std::size_t(top) + 1;
+    out.assign(labels, 0);
+    for (std::size_t l = 0; l < labels; ++l) out[l] = region_id(l);
     if (partner.size() != skin.vertex_count() || skin.regions.size() != skin.vertex_count()) return;
-    for (std::size_t v = 0; v < partner.size(); ++v) out[skin.regions[v]] = skin.regions[partner[v]];
+    // (l << 16 | m) per vertex labelled l whose partner is labelled m, sorted: runs are votes
+    vector<std::uint32_t> pairs = ctx.make_vector<std::uint32_t>();
+    pairs.reserve(partner.size());
+    for (std::size_t v = 0; v < partner.size(); ++v)
+        if (partner[v] < partner.size())
+            pairs.push_back(std::uint32_t(skin.regions[v]) << 16 | std::uint32_t(skin.regions[partner[v]]));
+    std::sort(pairs.begin(), pairs.end());
+    std::size_t best = 0;  // votes of out[l] for the current l
+    for (std::size_t i = 0; i < pairs.size();) {
+        std::size_t j = i;
+        while (j < pairs.size() && pairs[j] == pairs[i]) ++j;
+        const std::size_t l = pairs[i] >> 16;
+        if (i == 0 || (pairs[i - 1] >> 16) != l) best = 0;
+        if (j - i > best) {  // ties: the smaller label
+            best = j - i;
+            out[l] = region_id(pairs[i] & 0xffffu);
+        }
+        i = j;
+    }
 }
 
 // The report of `towel` measured on `skin` (its final shape): distances,
@@ -15871,7 +15918,7 @@ inline result<towel_remesh_report> warm_towel_fit_remeshed(mesh& skin, const com
             const float diag = glm::length(bounds(anatomy_points).extent());
             vector<std::uint32_t> partner = ctx.make_vector<std::uint32_t>();
             if (detail::find_mirror_pairs(partner, m.positions, m.indices, plane, 1e-4f * diag, ctx)) {
-                detail::towel_mirror_regions(mirror_regions, m, partner);
+                detail::towel_mirror_regions(mirror_regions, m, partner, ctx);
                 ro.remesh.mirror_symmetric = true;
                 ro.remesh.mirror_regions = mirror_regions.data();
                 ro.remesh.mirror_region_count = mirror_regions.size();
@@ -15911,6 +15958,7 @@ inline result<towel_remesh_report> warm_towel_fit_remeshed(mesh& skin, const com
         skin_remesh_options fo = ro;
         fo.remesh.iterations = 0;
         fo.remesh.sliver_relax_all = false;
+        fo.hold_distances = true;  // a relaxed vertex keeps its fit, one move at a time
         mesh before = skin;
         auto rm = remesh_skin(skin, anatomy, anatomy_points, plane, fo, ctx);
         if (rm) {
@@ -23891,6 +23939,10 @@ constexpr const char* fit_verdict_name(fit_verdict v) noexcept {
 struct creature_options {
     skin_options skin;
     warm_towel_options towel;  ///< step and threshold in anatomy units
+    /// Remesh the fitted skin and fit it again (towel_remesh.hpp: well-shaped
+    /// triangles, a tighter fit); false: the plain warm-towel fit.
+    bool remesh_fit = true;
+    towel_remesh_options towel_remesh;
     fit_rule fit;
     bool lips = true;
     lips_options lips_shape;
@@ -23986,7 +24038,10 @@ inline creature_options builtin_creature_options(const creature_params& p) {
 
 struct creature_report {
     skin_report skin;
-    warm_towel_report towel;  ///< of the fit, also when it was rejected
+    warm_towel_report towel;  ///< of the fit, also when it was rejected (with remesh_fit: of the final skin)
+    /// With creature_options::remesh_fit: the first fit's numbers, the rounds
+    /// kept and their cost (towel.seconds is the whole stage's).
+    towel_remesh_report towel_remesh;
     fit_verdict fit = fit_verdict::not_run;
     char fit_message[320] = {};  ///< why a fit was rejected or kept with defects; empty when accepted
     bool mouth_found = false;
@@ -24001,7 +24056,7 @@ struct creature_report {
     double seconds[creature_stage_count] = {};
     double total_seconds = 0.0;
 
-    explicit creature_report(const context& ctx = default_context()) : skin(ctx), towel(ctx) {}
+    explicit creature_report(const context& ctx = default_context()) : skin(ctx), towel(ctx), towel_remesh(ctx) {}
     double stage_seconds(creature_stage s) const noexcept { return seconds[std::size_t(s)]; }
 };
 
@@ -24189,7 +24244,8 @@ struct creature {
 
     /// For morph targets: the tissue model's skin displacement (deformed
     /// minus rest) for action unit `au` alone at full intensity, after
-    /// settle_steps quasi-static steps from rest, one per `skin` vertex (as
+    /// settle_steps quasi-static steps from rest (the intensity ramping up
+    /// over the first half of them), one per `skin` vertex (as
     /// skin_positions(): the seam copies of the atlas get their welded
     /// vertex's displacement, the same index space as the exported skin).
     /// Call it after grow_creature, once per action unit:
@@ -24230,10 +24286,18 @@ struct creature {
         for (std::size_t k = 0; k < known; ++k) saved_aus.push_back(tissue.action_units().intensity(info[k].number));
         for (std::size_t m = 0; m < n; ++m) (void)tissue.set_activation(m, 0.0f);
         for (std::size_t k = 0; k < known; ++k) (void)tissue.set_action_unit(info[k].number, 0.0f);
-        for (std::size_t k = 0; k < count; ++k) (void)tissue.set_action_unit(aus[k], intensities[k]);
         tissue.reset();
         status s = status::success();
+        // The load ramps up over the first half of the steps: a sudden full
+        // contraction can snap compressed skin that no muscle holds (the crown
+        // between the frontalis bellies) through to the inward side of its
+        // buckle, a branch the skin never reaches as the muscles tighten.
+        const std::uint32_t ramp = std::max<std::uint32_t>(1u, settle_steps / 2);
         for (std::uint32_t k = 0; k < settle_steps && s.ok(); ++k) {
+            if (k < ramp) {
+                const float f = float(k + 1) / float(ramp);
+                for (std::size_t u = 0; u < count; ++u) (void)tissue.set_action_unit(aus[u], f * intensities[u]);
+            }
             s = tissue.step(0.0f);
             for (int e = 0; e < 2; ++e)
                 if (eyes[e].radius > 0.0f)
@@ -24341,9 +24405,17 @@ inline status fit_creature_skin(creature& c, const anatomy& a, const creature_op
     mesh fitted = c.skin;
     warm_towel_options towel = o.towel;
     towel.keep_defective_fit = true;
-    auto r = warm_towel_fit(fitted, a, towel, ctx);
-    if (!r) return detail::creature_stage_error(creature_stage::fit, r.error());
-    rep.towel = std::move(*r);
+    if (o.remesh_fit) {
+        auto r = warm_towel_fit_remeshed(fitted, a, towel, o.towel_remesh, ctx);
+        if (!r) return detail::creature_stage_error(creature_stage::fit, r.error());
+        rep.towel = r->towel;
+        rep.towel_remesh = std::move(*r);
+    } else {
+        auto r = warm_towel_fit(fitted, a, towel, ctx);
+        if (!r) return detail::creature_stage_error(creature_stage::fit, r.error());
+        rep.towel = std::move(*r);
+        rep.towel_remesh = towel_remesh_report(ctx);
+    }
     const warm_towel_report& t = rep.towel;
     const double unit = a.unit_scale;
     if (t.iteration_cap > 0 && (o.fit.strict || o.fit.allow_defects))
