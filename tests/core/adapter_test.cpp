@@ -1,6 +1,8 @@
 #include "pelt/core/adapter.hpp"
 #include "pelt/core/mesh.hpp"
 
+#include "support/engine_mesh.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,18 +11,8 @@
 
 namespace {
 
-// What an engine's vertex buffer typically looks like.
-struct engine_vertex {
-    float pos[3];
-    float normal[3];
-    float uv[2];
-    std::uint8_t rgba[4];
-};
-
-struct engine_mesh {
-    std::vector<engine_vertex> vertices;
-    std::vector<std::uint16_t> indices;
-};
+using pelt_test::engine_mesh;
+using pelt_test::engine_vertex;
 
 engine_mesh make_quad() {
     engine_mesh m;
@@ -33,31 +25,6 @@ engine_mesh make_quad() {
 }
 
 }  // namespace
-
-template <>
-struct pelt::mesh_traits<engine_mesh> {
-    static result<mesh_view> view(const engine_mesh& m) {
-        return make_interleaved_view(m.vertices.data(), m.vertices.size(), m.indices.data(), m.indices.size(),
-                                     offsetof(engine_vertex, pos), offsetof(engine_vertex, normal),
-                                     offsetof(engine_vertex, uv), offsetof(engine_vertex, rgba));
-    }
-    static status resize(engine_mesh& m, std::size_t vertices, std::size_t triangles) {
-        m.vertices.assign(vertices, engine_vertex{});
-        m.indices.assign(3 * triangles, 0);
-        return status::success();
-    }
-    static mesh_out_view out_view(engine_mesh& m) {
-        mesh_out_view o;
-        auto* base = reinterpret_cast<unsigned char*>(m.vertices.data());
-        o.positions = *vec3_out_view::make(base + offsetof(engine_vertex, pos), m.vertices.size(), sizeof(engine_vertex));
-        o.normals = *vec3_out_view::make(base + offsetof(engine_vertex, normal), m.vertices.size(), sizeof(engine_vertex));
-        o.uvs = *vec2_out_view::make(base + offsetof(engine_vertex, uv), m.vertices.size(), sizeof(engine_vertex));
-        o.indices = m.indices.data();
-        o.index_count = m.indices.size();
-        o.index_width = 2;
-        return o;
-    }
-};
 
 TEST(adapter, interleaved_view_reads_engine_memory_in_place) {
     const engine_mesh m = make_quad();

@@ -4,6 +4,8 @@
 #include "pelt/geometry/subdivision.hpp"
 #include "pelt/skin/initial_skin.hpp"
 
+#include "support/engine_mesh.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -119,6 +121,16 @@ pelt::mesh sphere_skin(int level, const glm::vec3& c, float r) {
     EXPECT_TRUE(m.has_value());
     for (glm::vec3& p : m->positions) p = c + r * p;
     return std::move(*m);
+}
+
+/// A skin of two overlapping balls: it crosses itself from the start.
+pelt::mesh two_overlapping_balls() {
+    pelt::mesh two = sphere_skin(2, {-0.03f, 0, 0}, 0.075f);
+    const pelt::mesh b = sphere_skin(2, {0.03f, 0, 0}, 0.075f);
+    const std::uint32_t base = std::uint32_t(two.positions.size());
+    two.positions.insert(two.positions.end(), b.positions.begin(), b.positions.end());
+    for (std::uint32_t i : b.indices) two.indices.push_back(base + i);
+    return two;
 }
 
 struct expectations {
@@ -494,13 +506,7 @@ TEST(warm_towel, a_fit_that_fails_or_breaks_a_guarantee_leaves_the_skin_as_given
     EXPECT_EQ(r.error().code(), pelt::errc::not_converged);
     EXPECT_TRUE(same(far, far_given));
     // a fit that breaks a guarantee: a skin of two overlapping balls crosses itself from the start
-    pelt::mesh two = sphere_skin(2, {-0.03f, 0, 0}, 0.075f);
-    {
-        const pelt::mesh b = sphere_skin(2, {0.03f, 0, 0}, 0.075f);
-        const std::uint32_t base = std::uint32_t(two.positions.size());
-        two.positions.insert(two.positions.end(), b.positions.begin(), b.positions.end());
-        for (std::uint32_t i : b.indices) two.indices.push_back(base + i);
-    }
+    pelt::mesh two = two_overlapping_balls();
     ASSERT_TRUE(pelt::compute_vertex_normals(two).ok());
     ASSERT_GT(*pelt::count_self_intersections(pelt::view_of(two)), 0u);
     const pelt::mesh two_given = two;
@@ -531,16 +537,9 @@ TEST(warm_towel, a_fit_that_fails_or_breaks_a_guarantee_leaves_the_skin_as_given
 
 namespace {
 // An engine's own skin: interleaved vertices with a colour, 16-bit indices.
-struct engine_vertex {
-    float pos[3];
-    float normal[3];
-    float uv[2];
-    std::uint8_t rgba[4];
-};
-struct engine_skin {
-    std::vector<engine_vertex> vertices;
-    std::vector<std::uint16_t> indices;
-};
+using pelt_test::engine_vertex;
+using engine_skin = pelt_test::engine_mesh;
+
 engine_skin to_engine(const pelt::mesh& m) {
     engine_skin e;
     for (std::size_t i = 0; i < m.vertex_count(); ++i) {
@@ -561,31 +560,6 @@ bool same_bytes(const engine_skin& a, const engine_skin& b) {
            std::memcmp(a.vertices.data(), b.vertices.data(), a.vertices.size() * sizeof(engine_vertex)) == 0;
 }
 }  // namespace
-
-template <>
-struct pelt::mesh_traits<engine_skin> {
-    static result<mesh_view> view(const engine_skin& m) {
-        return make_interleaved_view(m.vertices.data(), m.vertices.size(), m.indices.data(), m.indices.size(),
-                                     offsetof(engine_vertex, pos), offsetof(engine_vertex, normal),
-                                     offsetof(engine_vertex, uv), offsetof(engine_vertex, rgba));
-    }
-    static status resize(engine_skin& m, std::size_t vertices, std::size_t triangles) {
-        m.vertices.assign(vertices, engine_vertex{});
-        m.indices.assign(3 * triangles, 0);
-        return status::success();
-    }
-    static mesh_out_view out_view(engine_skin& m) {
-        mesh_out_view o;
-        auto* base = reinterpret_cast<unsigned char*>(m.vertices.data());
-        o.positions = *vec3_out_view::make(base + offsetof(engine_vertex, pos), m.vertices.size(), sizeof(engine_vertex));
-        o.normals = *vec3_out_view::make(base + offsetof(engine_vertex, normal), m.vertices.size(), sizeof(engine_vertex));
-        o.uvs = *vec2_out_view::make(base + offsetof(engine_vertex, uv), m.vertices.size(), sizeof(engine_vertex));
-        o.indices = m.indices.data();
-        o.index_count = m.indices.size();
-        o.index_width = 2;
-        return o;
-    }
-};
 
 TEST(warm_towel, an_engine_skin_is_fitted_in_place_like_a_pelt_mesh) {
     analytic an;
@@ -639,13 +613,7 @@ TEST(warm_towel, an_engine_skin_is_left_as_given_when_the_fit_fails_or_is_not_ap
     EXPECT_EQ(r.error().code(), pelt::errc::not_converged);
     EXPECT_TRUE(same_bytes(e_far, far_given));
     // a fit that breaks a guarantee (two overlapping balls cross each other) is not applied
-    pelt::mesh two = sphere_skin(2, {-0.03f, 0, 0}, 0.075f);
-    {
-        const pelt::mesh b = sphere_skin(2, {0.03f, 0, 0}, 0.075f);
-        const std::uint32_t base = std::uint32_t(two.positions.size());
-        two.positions.insert(two.positions.end(), b.positions.begin(), b.positions.end());
-        for (std::uint32_t i : b.indices) two.indices.push_back(base + i);
-    }
+    pelt::mesh two = two_overlapping_balls();
     ASSERT_TRUE(pelt::compute_vertex_normals(two).ok());
     engine_skin e_two = to_engine(two);
     const engine_skin two_given = e_two;
