@@ -9,7 +9,9 @@
 // units (deltas under the writer's epsilon left out), the decoded normals
 // plus their deltas are the deformed skin's normals, the lips, shells, fins,
 // mouth interior, teeth and tongue follow the skin, every mesh with targets
-// has the same names, and the expression animations go rest -> expression ->
+// has the same names, each target moves the skin mostly (>= 80% of its
+// displacement magnitude) in the regions its muscles are bound to, AU12 moves
+// the mouth corners most, and the expression animations go rest -> expression ->
 // rest. Then, for each named expression, the error of the linear combination
 // of the targets against the tissue model run with the combination (printed;
 // the README quotes it).
@@ -61,6 +63,34 @@ float target_error(const pelt::vector<glm::vec3>& got, const std::vector<glm::ve
         worst = std::max(worst, e);
     }
     return worst;
+}
+
+// The welded skin vertices action unit `au` drives at full intensity: the
+// vertices its muscles are bound to and its pseudo-muscles move (their anchor
+// targets leave rest). The tissue is left with every unit released.
+std::vector<std::uint8_t> driven_by(pelt::creature& c, int au) {
+    const std::size_t welded = c.welded_skin().vertex_count();
+    std::vector<std::uint8_t> out(welded, 0);
+    if (!c.tissue.set_action_unit(au, 1.0f).ok()) return out;
+    c.tissue.apply_muscles();
+    const pelt::vector<glm::vec3>& target = c.tissue.membrane().targets();
+    const pelt::vector<glm::vec3>& rest = c.tissue.membrane().rest_positions();
+    for (std::size_t v = 0; v < welded; ++v) out[v] = target[v] != rest[v];
+    (void)c.tissue.set_action_unit(au, 0.0f);
+    c.tissue.apply_muscles();
+    return out;
+}
+
+// The share of a target's displacement magnitude (sum of |delta| over the
+// welded skin vertices) on the vertices marked in `in`.
+double share_of(const pelt::vector<glm::vec3>& delta, const std::vector<std::uint8_t>& in) {
+    double inside = 0.0, all = 0.0;
+    for (std::size_t v = 0; v < in.size(); ++v) {
+        const double l = double(glm::length(delta[v]));
+        all += l;
+        if (in[v]) inside += l;
+    }
+    return all > 0.0 ? inside / all : 0.0;
 }
 
 int check_file(pelt::creature& c, const char* path) {
@@ -198,21 +228,44 @@ int check_file(pelt::creature& c, const char* path) {
         else if (moved || tongue_drop != 0.0f)
             check(false, "AU" + std::to_string(au) + " does not turn the jaw, but the teeth or tongue move");
         if (au == 12) {
-            // AU12's largest displacement is at a mouth corner (the rim's most lateral vertices).
-            std::size_t top = 0;
-            for (std::size_t v = 0; v < d.size(); ++v)
-                if (glm::length(d[v]) > glm::length(d[top])) top = v;
+            // AU12's largest displacements are at the mouth corners (the rim's
+            // most lateral vertices): on each side of the face the vertex it
+            // moves most is near that side's corner, and every vertex it moves
+            // by 90% of its largest displacement or more is near a corner.
             float lo = 1e9f, hi = -1e9f;
-            std::uint32_t left = 0, right = 0;
+            std::uint32_t corner[2] = {0, 0};  // +x side, -x side
             for (std::uint32_t v : c.mouth_loop) {
                 const float x = c.skin.positions[v].x;
-                if (x < lo) lo = x, right = v;
-                if (x > hi) hi = x, left = v;
+                if (x < lo) lo = x, corner[1] = v;
+                if (x > hi) hi = x, corner[0] = v;
             }
-            const float to_corner = std::min(glm::length(c.skin.positions[top] - c.skin.positions[left]),
-                                             glm::length(c.skin.positions[top] - c.skin.positions[right]));
-            check(to_corner < 0.015f, fmt("AU12's largest displacement (%.1f mm) is %.1f mm from a mouth corner",
-                                          glm::length(d[top]) * 1e3, to_corner * 1e3));
+            std::size_t top[2] = {0, 0};
+            float peak[2] = {0.0f, 0.0f};
+            for (std::size_t v = 0; v < d.size(); ++v) {
+                const int side = c.skin.positions[v].x < 0.0f;
+                if (glm::length(d[v]) > peak[side]) peak[side] = glm::length(d[v]), top[side] = v;
+            }
+            float to_corner[2];
+            for (int side = 0; side < 2; ++side)
+                to_corner[side] = glm::length(c.skin.positions[top[side]] - c.skin.positions[corner[side]]);
+            const float largest = std::max(peak[0], peak[1]);
+            float far_strong = 0.0f;
+            std::size_t strong = 0;
+            for (std::size_t v = 0; v < d.size(); ++v) {
+                if (glm::length(d[v]) < 0.9f * largest) continue;
+                ++strong;
+                far_strong = std::max(far_strong, std::min(glm::length(c.skin.positions[v] - c.skin.positions[corner[0]]),
+                                                           glm::length(c.skin.positions[v] - c.skin.positions[corner[1]])));
+            }
+            check(to_corner[0] < 0.015f && to_corner[1] < 0.015f,
+                  fmt("AU12's largest displacement on each side (%.1f mm) is %.1f", double(largest) * 1e3,
+                      double(to_corner[0]) * 1e3) +
+                      fmt(" and %.1f mm from that side's mouth corner (< 15 mm)", double(to_corner[1]) * 1e3));
+            check(strong > 0 && far_strong < 0.02f,
+                  fmt("AU12: the %.0f skin vertices moved by 90%% of its largest displacement or more are within %.1f mm "
+                      "of a mouth corner (< 20 mm; the corners are %.0f mm apart)",
+                      double(strong), double(far_strong) * 1e3,
+                      double(glm::length(c.skin.positions[corner[0]] - c.skin.positions[corner[1]])) * 1e3));
         }
     }
     const float tol = 1e-6f;
@@ -228,6 +281,85 @@ int check_file(pelt::creature& c, const char* path) {
     check(lower_row_only, "the lower row of teeth turns with the jaw, the upper row stays");
     check(normal_err < 0.05f, fmt("decoded normal + delta = the deformed skin's normal (max %.2f deg)",
                                   double(normal_err) * 180.0 / 3.14159265));
+
+    // Each target moves vertices, mostly (>= 80% of its displacement
+    // magnitude) in the skin regions its muscles and pseudo-muscles are bound
+    // to. Two measures: the labelled skin regions (skull, muzzle, cheek, mouth,
+    // jaw, neck, eye.L, eye.R) that hold a vertex the unit drives, and,
+    // finer, the driven vertices themselves and the skin within 10 and 20 mm
+    // of them. Controls: the same shares taken in the other units' regions and
+    // bands, where a target spread over the whole head would score as high.
+    {
+        const pelt::mesh& wm = c.welded_skin();
+        const std::size_t nv = wm.vertex_count(), region_count = c.region_names.size();
+        std::vector<std::vector<std::uint8_t>> regions_of(aus.size(), std::vector<std::uint8_t>(region_count, 0));
+        std::vector<std::vector<std::uint8_t>> driven(aus.size()), band10(aus.size()), band20(aus.size());
+        std::vector<std::uint8_t> labelled(nv, 0);
+        for (std::size_t k = 0; k < aus.size(); ++k) {
+            driven[k] = driven_by(c, aus[k]);
+            std::vector<std::uint32_t> list;
+            for (std::size_t v = 0; v < nv; ++v)
+                if (driven[k][v]) {
+                    list.push_back(std::uint32_t(v));
+                    if (wm.regions[v] < region_count) regions_of[k][wm.regions[v]] = 1;
+                }
+            band10[k].assign(nv, 0);
+            band20[k].assign(nv, 0);
+            for (std::size_t v = 0; v < nv; ++v) {
+                float best = 1e9f;
+                for (std::uint32_t u : list) best = std::min(best, glm::length(wm.positions[u] - wm.positions[v]));
+                band10[k][v] = best <= 0.010f;
+                band20[k][v] = best <= 0.020f;
+            }
+        }
+        for (std::size_t v = 0; v < nv; ++v) labelled[v] = wm.regions[v] < region_count;
+        check(std::count(labelled.begin(), labelled.end(), std::uint8_t(1)) == long(nv), "every skin vertex has a region");
+        auto in_regions = [&](std::size_t k) {
+            std::vector<std::uint8_t> m(nv, 0);
+            for (std::size_t v = 0; v < nv; ++v) m[v] = labelled[v] && regions_of[k][wm.regions[v]];
+            return m;
+        };
+        std::vector<std::vector<std::uint8_t>> region_mask(aus.size());
+        for (std::size_t k = 0; k < aus.size(); ++k) region_mask[k] = in_regions(k);
+        std::printf("\nshare of each target's displacement magnitude in the skin its unit drives\n");
+        std::printf("%-5s %8s %8s %8s %8s %12s  %s\n", "unit", "regions", "driven", "10 mm", "20 mm", "largest (mm)",
+                    "regions");
+        double least_region = 1.0, least_band = 1.0, least_driven = 1.0, cross_region = 1.0, cross_band = 1.0;
+        bool moves = true;
+        for (std::size_t k = 0; k < aus.size(); ++k) {
+            const pelt::vector<glm::vec3>& t = skin->targets[k].positions;
+            float largest = 0.0f;
+            for (std::size_t v = 0; v < nv; ++v) largest = std::max(largest, glm::length(t[v]));
+            moves = moves && largest > 1e-4f;
+            const double sr = share_of(t, region_mask[k]), sd = share_of(t, driven[k]);
+            const double s10 = share_of(t, band10[k]), s20 = share_of(t, band20[k]);
+            for (std::size_t j = 0; j < aus.size(); ++j)
+                if (j != k) {
+                    cross_region = std::min(cross_region, share_of(t, region_mask[j]));
+                    cross_band = std::min(cross_band, share_of(t, band20[j]));
+                }
+            std::string names;
+            for (std::size_t r = 0; r < region_count; ++r)
+                if (regions_of[k][r]) names += (names.empty() ? "" : ",") + std::string(c.region_names[r].c_str());
+            std::printf("AU%-3d %7.1f%% %7.1f%% %7.1f%% %7.1f%% %12.2f  %s\n", aus[k], sr * 100, sd * 100, s10 * 100, s20 * 100,
+                        double(largest) * 1e3, names.c_str());
+            least_region = std::min(least_region, sr);
+            least_band = std::min(least_band, s20);
+            least_driven = std::min(least_driven, sd);
+            if (sr < 0.8 || s20 < 0.8)
+                check(false, "AU" + std::to_string(aus[k]) +
+                                 fmt(": %.1f%% of the target in its regions, %.1f%% within 20 mm of its driven skin (>= 80%%)",
+                                     sr * 100, s20 * 100));
+        }
+        check(moves, "every target moves a vertex by more than 0.1 mm");
+        check(least_region >= 0.8, fmt("every target moves the skin mostly in the regions its muscles are bound to "
+                                       "(least %.1f%%, >= 80%%)", least_region * 100));
+        check(least_band >= 0.8, fmt("... and within 20 mm of the skin its muscles drive (least %.1f%%, >= 80%%; on the "
+                                     "driven vertices themselves least %.1f%%)", least_band * 100, least_driven * 100));
+        check(cross_region < 0.2 && cross_band < 0.2,
+              fmt("the measures discriminate: some target has %.1f%% of its displacement in another unit's regions, "
+                  "%.1f%% within 20 mm of another unit's driven skin (< 20%%)", cross_region * 100, cross_band * 100));
+    }
 
     // Animations: one per named expression with a supported unit, rest -> expression -> rest.
     std::size_t count = 0;
