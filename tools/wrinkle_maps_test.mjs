@@ -6,8 +6,10 @@
 // engine's page would) and the weights the extras describe, draws the colour
 // map pelt's own wrinkle runtime (WebAssembly, the file's set-up) draws for the
 // same action units and age, within the 8-bit rounding of the height maps; it
-// reproduces what an expression changes; and the masks cover every texel an
-// action unit changes.
+// reproduces what an expression changes; its second output, the normal of the
+// combined height, is the runtime's tangent-space normal map within rounding
+// (and closer to it than per-unit normal maps added up would be); and the
+// masks cover every texel an action unit changes.
 //
 //   node tools/wrinkle_maps_test.mjs --glb FILE.glb --runtime pelt_runtime.js
 import fs from 'node:fs';
@@ -30,6 +32,9 @@ function args(argv) {
 }
 
 const failures = [];
+// The normal's largest difference from the runtime's, in 8-bit levels (the heights are 8-bit per
+// channel; measured on the default creature: 1).
+const NORMAL_MAX = 2;
 function check(cond, what) {
   console.log(`${cond ? 'ok  ' : 'FAIL'} ${what}`);
   if (!cond) failures.push(what);
@@ -101,14 +106,22 @@ async function inPage(cases) {
   gl.uniform2f(gl.getUniformLocation(program, 'pelt_light'), maps.light[0], maps.light[1]);
   gl.uniform1f(gl.getUniformLocation(program, 'pelt_emboss'), maps.emboss);
   gl.uniform1f(gl.getUniformLocation(program, 'pelt_occlusion'), maps.occlusion);
-  const target = gl.createTexture();
-  gl.activeTexture(gl.TEXTURE0 + 2 + heights.length);
-  gl.bindTexture(gl.TEXTURE_2D, target);
-  gl.texStorage2D(gl.TEXTURE_2D, 1, gl.RGBA8, size, size);
+  if (!Number.isFinite(maps.normal_scale) || typeof maps.normal !== 'string') {
+    return { error: 'the extras do not say how to derive the normal (maps.normal_scale, maps.normal)' };
+  }
+  gl.uniform1f(gl.getUniformLocation(program, 'pelt_normal_scale'), maps.normal_scale);
   const fb = gl.createFramebuffer();
   gl.bindFramebuffer(gl.FRAMEBUFFER, fb);
-  gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, target, 0);
+  for (let a = 0; a < 2; a++) {
+    const target = gl.createTexture();
+    gl.activeTexture(gl.TEXTURE0 + 2 + heights.length + a);
+    gl.bindTexture(gl.TEXTURE_2D, target);
+    gl.texStorage2D(gl.TEXTURE_2D, 1, gl.RGBA8, size, size);
+    gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0 + a, gl.TEXTURE_2D, target, 0);
+  }
+  gl.drawBuffers([gl.COLOR_ATTACHMENT0, gl.COLOR_ATTACHMENT1]);
   gl.viewport(0, 0, size, size);
+  let lastNormal = null;
 
   // The shader's colour map for intensities {AU<n>: v} and an age in [0, 1].
   const draw = (units, age) => {
@@ -123,17 +136,25 @@ async function inPage(cases) {
     gl.uniform1ui(gl.getUniformLocation(program, 'pelt_active'), active >>> 0);
     gl.drawArrays(gl.TRIANGLES, 0, 3);
     const px = new Uint8Array(size * size * 4);
+    gl.readBuffer(gl.COLOR_ATTACHMENT0);
     gl.readPixels(0, 0, size, size, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    lastNormal = new Uint8Array(size * size * 4);
+    gl.readBuffer(gl.COLOR_ATTACHMENT1);
+    gl.readPixels(0, 0, size, size, gl.RGBA, gl.UNSIGNED_BYTE, lastNormal);
+    gl.readBuffer(gl.COLOR_ATTACHMENT0);
     return px;
   };
   // pelt's runtime for the same state (no plastic depth: update(0)).
   // One runtime for every state: update(0) adds no plastic depth, and an
   // incremental update equals a full redraw bit for bit.
-  const reference = await createWrinkles(d, { base: png(d.base_texture), stamps: png(d.stamp_texture) }, factory);
+  const reference = await createWrinkles(d, { base: png(d.base_texture), stamps: png(d.stamp_texture) }, factory,
+    { normalMap: true });
+  let refNormal = null;
   const runtime = async (units, age) => {
     for (const au of reference.actionUnits) reference.setActionUnit(au, units['AU' + au] || 0);
     reference.setAge(age);
     reference.update(0);
+    refNormal = Uint8Array.from(reference.normal());
     return Uint8Array.from(reference.color());
   };
   const compare = (a, b) => {
@@ -147,11 +168,44 @@ async function inPage(cases) {
   };
   const out = { channels: maps.channels.length, textures: heights.length, cases: [] };
   const restRuntime = await runtime({}, 0);
+  const restNormal = refNormal;
+  // Per-unit normal maps (each unit alone at full intensity, and age 1), as a
+  // file of baked normal maps would hold them, to show what adding them gives.
+  const unitNormal = {};
+  for (const name of maps.channels.slice(1)) {
+    await runtime(name === 'age' ? {} : { [name]: 1 }, name === 'age' ? 1 : 0);
+    unitNormal[name] = refNormal;
+  }
+  // Over every texel (max) and over the texels the state changes from rest (mean; every texel at rest).
+  const normalError = (a, b) => {
+    let sum = 0, max = 0, changed = 0, sumAll = 0;
+    for (let i = 0; i < a.length; i += 4) {
+      let e = 0, dr = 0;
+      for (let k = 0; k < 3; k++) { e = Math.max(e, Math.abs(a[i + k] - b[i + k])); dr = Math.max(dr, Math.abs(b[i + k] - restNormal[i + k])); }
+      max = Math.max(max, e);
+      sumAll += e;
+      if (dr !== 0) { sum += e; changed++; }
+    }
+    return { mean: changed ? sum / changed : sumAll / (a.length / 4), max, changed: changed || a.length / 4 };
+  };
   for (const c of cases) {
     const units = c.expression ? d.expressions[c.expression] : (c.units || {});
     const age = c.age || 0;
     const ref = await runtime(units, age);
+    const runtimeNormal = refNormal;
     const shader = draw(units, age);
+    const normal = { ...normalError(lastNormal, runtimeNormal) };
+    // rest + sum of weight * (unit's normal - rest), each component clamped to a byte.
+    const added = new Uint8Array(runtimeNormal.length);
+    for (let i = 0; i < added.length; i++) {
+      if ((i & 3) === 3) { added[i] = 255; continue; }
+      let v = restNormal[i] + age * (unitNormal.age[i] - restNormal[i]);
+      for (const [name, w] of Object.entries(units)) if (unitNormal[name]) v += w * (unitNormal[name][i] - restNormal[i]);
+      added[i] = Math.min(255, Math.max(0, Math.round(v)));
+    }
+    const add = normalError(added, runtimeNormal);
+    normal.addedMean = add.mean;
+    normal.addedMax = add.max;
     // Texels the state changes in the runtime, and how many of them the shader changes the same way (within 2).
     let changed = 0, followed = 0;
     for (let i = 0; i < ref.length; i += 4) {
@@ -159,7 +213,7 @@ async function inPage(cases) {
       for (let k = 0; k < 3; k++) { dr = Math.max(dr, Math.abs(ref[i + k] - restRuntime[i + k])); ds = Math.max(ds, Math.abs(shader[i + k] - ref[i + k])); }
       if (dr > 4) { changed++; if (ds <= 2) followed++; }
     }
-    out.cases.push({ name: c.name, ...compare(shader, ref), changed, followed });
+    out.cases.push({ name: c.name, ...compare(shader, ref), changed, followed, normal });
   }
   // Masks: every texel an action unit changes at full intensity has its bit.
   const maskPx = draw({}, 0) && (() => {
@@ -222,6 +276,16 @@ async function main() {
         if (c.name !== 'rest') {
           check(c.changed > 100 && c.followed >= 0.98 * c.changed,
             `${c.name}: of the ${c.changed} texels the runtime changes, the shader draws ${c.followed} within 2`);
+        }
+        const n = c.normal;
+        check(n.changed > 100 && n.mean <= 1 && n.max <= NORMAL_MAX,
+          `${c.name}: the shader's normal of the combined height is the runtime's normal map within rounding ` +
+          `(${n.changed} texels differ from rest; mean ${n.mean.toFixed(3)}, max ${n.max} of 255)` +
+          (c.name === 'rest' ? '' : `; per-unit normal maps added: mean ${n.addedMean.toFixed(3)}, max ${n.addedMax}`));
+        // Why the file stores heights and not normals: per-unit normal maps added up miss the normal of the sum.
+        if (c.name !== 'rest') {
+          check(n.addedMax > n.max,
+            `${c.name}: per-unit normal maps added are off by up to ${n.addedMax} levels, the normal of the combined height by ${n.max}`);
         }
       }
       check(r.masks.covered > 0 && r.masks.missing === 0,

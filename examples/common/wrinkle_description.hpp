@@ -74,6 +74,9 @@ struct description {
     /// age held for one update(1 s) after create().
     std::vector<binding> baked_units;  ///< (au, unused, intensity)
     float baked_age_years = -1.0f;     ///< < 0: not aged
+    /// Also keep the runtime's tangent-space normal map (not in the file: a
+    /// choice of the program that rebuilds the runtime; the viewer needs none).
+    bool normal_map = false;
 };
 
 /// Years to the runtime's age in [0, 1] (negative years: not aged).
@@ -210,7 +213,7 @@ inline pelt::result<pelt::wrinkle_runtime> make_runtime(const description& d, co
     setup.furrow_count = furrows.size();
     setup.action_units = table.data();
     setup.action_unit_count = table.size();
-    setup.params.normal_map = false;
+    setup.params.normal_map = d.normal_map;
     setup.params.tile_size = d.tile;
     setup.params.shading.micro_scale = d.micro_scale;
     return pelt::wrinkle_runtime::create(setup, ctx);
@@ -328,14 +331,17 @@ inline std::string maps_json(const maps& m, int first_texture) {
         s += buf;
     }
     const float ll = std::sqrt(m.shading.light.x * m.shading.light.x + m.shading.light.y * m.shading.light.y);
-    std::snprintf(buf, sizeof(buf), "],\"light\":[%.9g,%.9g],\"emboss\":%.9g,\"occlusion\":%.9g",
+    std::snprintf(buf, sizeof(buf), "],\"light\":[%.9g,%.9g],\"emboss\":%.9g,\"occlusion\":%.9g,\"normal_scale\":%.9g",
                   double(ll > 0.0f ? m.shading.light.x / ll : 0.0f), double(ll > 0.0f ? m.shading.light.y / ll : 0.0f),
-                  double(m.shading.emboss), double(m.shading.occlusion));
+                  double(m.shading.emboss), double(m.shading.occlusion), double(m.shading.normal_scale));
     s += buf;
     s += ",\"combine\":\"H = sum over channels k of w_k * scales[k] * (byte_k - 128) / 127, w_rest = 1, w_age = age in [0, 1], "
          "w_AUn = the action unit's intensity; slope g = (H(x+1,y) - H(x-1,y)) / 2 * light[0] + (H(x,y+1) - H(x,y-1)) / 2 * "
          "light[1] in texels (x right, y down the image, edges clamped); colour = base colour bytes * clamp(1 - emboss * g + "
-         "occlusion * min(H, 0), 0, 2); mask bit k (R | G << 8 | B << 16 | A << 24) marks where channel k + 2 is not 0\"}";
+         "occlusion * min(H, 0), 0, 2); mask bit k (R | G << 8 | B << 16 | A << 24) marks where channel k + 2 is not 0\","
+         "\"normal\":\"tangent-space normal n = normalize(-normal_scale * (H(x+1,y) - H(x-1,y)) / 2, normal_scale * (H(x,y+1) - "
+         "H(x,y-1)) / 2, 1) of the combined H (+Y up, glTF normal texture convention; stored n * 0.5 + 0.5): derive it "
+         "from H after the sum, never add per-unit normals (normals do not add; no normal maps are stored)\"}";
     return s;
 }
 

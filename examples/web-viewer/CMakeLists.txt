@@ -25,9 +25,9 @@ if(PELT_EMXX AND NOT PELT_SANITIZE)
   file(GLOB_RECURSE _pelt_runtime_deps ${PROJECT_SOURCE_DIR}/include/pelt/*.hpp)
   list(APPEND _pelt_runtime_deps ${_pelt_runtime_dir}/runtime_api.cpp ${_pelt_runtime_dir}/runtime_api.hpp
        ${PROJECT_SOURCE_DIR}/examples/common/wrinkle_description.hpp)
-  set(_exports _prt_new _prt_set_image _prt_set_png _prt_add_furrow _prt_add_piece _prt_add_binding _prt_create
+  set(_exports _prt_new _prt_set_image _prt_set_png _prt_add_furrow _prt_add_piece _prt_add_binding _prt_set_normal_map _prt_create
       _prt_set_action_unit _prt_set_age _prt_update
-      _prt_color _prt_size _prt_dirty_count _prt_dirty_rects _prt_dirty_texels _prt_color_hash_lo _prt_color_hash_hi
+      _prt_color _prt_normal _prt_size _prt_dirty_count _prt_dirty_rects _prt_dirty_texels _prt_color_hash_lo _prt_color_hash_hi
       _prt_error _prt_alloc _prt_release _prt_free)
   list(JOIN _exports "\",\"" _exports_joined)
   # A folder with only glm and stb: -I/usr/include would pull the host's libc headers into the build.

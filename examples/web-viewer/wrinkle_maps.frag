@@ -19,12 +19,24 @@
 //                  action unit k (channel k + 2) changes the height here or next door
 //   pelt_active    bit k set when action unit k's intensity is not 0
 //   pelt_light, pelt_emboss, pelt_occlusion   "maps.light", "maps.emboss", "maps.occlusion"
+//   pelt_normal_scale                         "maps.normal_scale"
 //
 // H = sum_k w_k * scales[k] * (byte_k - 128) / 127 is the runtime's height
 // field while no plastic depth has built up (expressions held for seconds
 // deepen the runtime's furrows further; this shader does not model that).
 // The shade is Wu et al.'s emboss: 1 - emboss * (dH . light) + occlusion *
 // min(H, 0), clamped to [0, 2], with central differences in texels.
+//
+// The normal (output 1, for engines that light the wrinkles rather than
+// emboss them) is the tangent-space normal of the same combined H, from the
+// same central differences: normalize(-normal_scale * dH/dx, normal_scale *
+// dH/dy, 1) (+Y up as glTF's normal textures, image rows grow downward),
+// stored as n * 0.5 + 0.5; it is pelt's runtime's normal map. The file holds
+// no per-unit normal maps because normals do not add: the normal of
+// rest + sum w_k d_k is not the sum of the units' normals (nor is it at half
+// intensity), while heights do add, so the normal is taken after the sum.
+// Attach a second colour buffer (drawBuffers) to keep it; without one it is
+// discarded.
 precision highp float;
 precision highp int;
 
@@ -40,8 +52,10 @@ uniform uint pelt_active;
 uniform vec2 pelt_light;
 uniform float pelt_emboss;
 uniform float pelt_occlusion;
+uniform float pelt_normal_scale;
 
-out vec4 pelt_color;
+layout(location = 0) out vec4 pelt_color;
+layout(location = 1) out vec4 pelt_normal;
 
 const vec4 pelt_zero = vec4(128.0 / 255.0);
 
@@ -93,4 +107,6 @@ void main() {
     float shade = clamp(1.0 - pelt_emboss * (gx * pelt_light.x + gy * pelt_light.y) + pelt_occlusion * min(h, 0.0), 0.0, 2.0);
     vec4 base = texelFetch(pelt_base, p, 0);
     pelt_color = vec4(min(base.rgb * shade, vec3(1.0)), base.a);
+    vec3 n = normalize(vec3(-pelt_normal_scale * gx, pelt_normal_scale * gy, 1.0));
+    pelt_normal = vec4(n * 0.5 + 0.5, 1.0);
 }

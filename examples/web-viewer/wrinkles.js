@@ -11,6 +11,7 @@
 //   const { rects, texels, ms } = w.update(1 / 60);   // rects: [x0, y0, x1, y1] each
 //   w.color();                                        // Uint8Array view of the RGBA8 map (rows top first)
 //   w.hash();                                         // FNV-1a 64 of the map, 16 hex digits
+//   createWrinkles(d, pngs, factory, { normalMap: true }).normal()   // the runtime's tangent-space normal map too
 //   w.dispose();
 
 function fail(what) {
@@ -84,7 +85,7 @@ export function runtimeAge(d, years) {
 // One WebAssembly instance per factory: runtimes share it (each is a handle).
 const instances = new WeakMap();
 
-export async function createWrinkles(description, pngs, createPeltRuntime) {
+export async function createWrinkles(description, pngs, createPeltRuntime, options = {}) {
   const d = checkDescription(description);
   if (!pngs || !(pngs.base instanceof Uint8Array) || !(pngs.stamps instanceof Uint8Array)) {
     fail('the base colour and stamp textures are missing');
@@ -111,6 +112,7 @@ export async function createWrinkles(description, pngs, createPeltRuntime) {
       }
     });
     for (const [au, furrow, weight] of d.bindings) M._prt_add_binding(h, au, furrow, weight);
+    if (options.normalMap && M._prt_set_normal_map(h, 1) !== 0) fail(error(h));
     if (M._prt_create(h) !== 0) fail(error(h));
   } catch (e) {
     M._prt_free(h);
@@ -145,6 +147,11 @@ export async function createWrinkles(description, pngs, createPeltRuntime) {
     // A view into WebAssembly memory: valid until the next call that may grow it.
     color() {
       return new Uint8Array(M.HEAPU8.buffer, M._prt_color(h), size * size * 4);
+    },
+    // The tangent-space normal map (RGBA8, glTF convention), with { normalMap: true } only; null otherwise.
+    normal() {
+      const p = M._prt_normal(h);
+      return p ? new Uint8Array(M.HEAPU8.buffer, p, size * size * 4) : null;
     },
     hash() {
       const lo = M._prt_color_hash_lo(h) >>> 0, hi = M._prt_color_hash_hi(h) >>> 0;

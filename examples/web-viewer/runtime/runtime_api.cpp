@@ -157,6 +157,12 @@ PRT_API int prt_add_binding(prt_handle* h, int au, std::uint32_t furrow, float w
     return 0;
 }
 
+PRT_API int prt_set_normal_map(prt_handle* h, int on) {
+    if (!before_create(h, "the normal map choice")) return -1;
+    h->desc.normal_map = on != 0;
+    return 0;
+}
+
 PRT_API int prt_create(prt_handle* h) {
     if (!h) return -1;
     if (h->created) {
@@ -192,6 +198,9 @@ PRT_API int prt_update(prt_handle* h, float dt) {
 
 PRT_API const std::uint8_t* prt_color(prt_handle* h) {
     return h && h->created ? h->runtime.color().pixels.data() : nullptr;
+}
+PRT_API const std::uint8_t* prt_normal(prt_handle* h) {
+    return h && h->created && !h->runtime.normal_map().pixels.empty() ? h->runtime.normal_map().pixels.data() : nullptr;
 }
 PRT_API std::uint32_t prt_size(prt_handle* h) { return h && h->created ? h->runtime.color().width : 0; }
 PRT_API std::uint32_t prt_dirty_count(prt_handle* h) {
