@@ -11,7 +11,8 @@
 //     and a broken file are reported; no console errors.
 //
 //   node tools/runtime_test.mjs --glb FILE.glb --runtime pelt_runtime.js --check runtime_check --cases cases.json
-//        [--shots DIR]        also write viewer screenshots (rest, smile, surprise, age 70)
+//        [--shots DIR]        also write viewer screenshots (rest, smile, surprise, age 70) and the
+//                             frame-time readout after the benchmark sequence
 //        [--bench FRAMES]     time FRAMES updates of the benchmark sequence (no other checks; the minimum
 //                             and median of seven passes after four warm-ups)
 import fs from 'node:fs';
@@ -291,6 +292,28 @@ async function main() {
         await page.waitForTimeout(300);
         await page.screenshot({ path: path.join(o.shots, `viewer-${file}.png`) });
       }
+      // The readout after the benchmark sequence played frame by frame (each named expression eased in
+      // and out over 60 frames of 1/60 s), as a person sees it after pressing the buttons in turn.
+      await page.evaluate(async () => {
+        const e = window.peltViewer.expression;
+        e.pause(true);
+        await e.reset();
+        const names = Object.keys(e.expressions);
+        for (const n of names) {
+          const units = e.expressions[n];
+          for (let f = 0; f < 60; f++) {
+            const w = Math.sin(Math.PI * (f + 1) / 61);
+            for (const [k, v] of Object.entries(units)) e.values[Number(k.slice(2))] = v * w;
+            e.step(1 / 60);
+          }
+        }
+        for (const k of Object.keys(e.values)) e.values[k] = 0;
+        e.step(1 / 60);
+        window.peltViewer.setVisible('fur', true);
+        window.peltViewer.setView('front');
+      });
+      await page.waitForTimeout(300);
+      await page.locator('#expression-stats').screenshot({ path: path.join(o.shots, 'viewer-readout.png') });
       console.log(`screenshots in ${o.shots}`);
     }
 

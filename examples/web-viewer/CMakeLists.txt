@@ -78,13 +78,15 @@ if(PELT_BUILD_TESTS)
   endif()
   # The set-up pelt-creature writes rebuilds the library's own runtime: a creature drawn
   # smiling at 70 (the bindings and the age enter the file's color map) is redrawn exactly
-  # by runtime_check from the file's extras and textures alone. A whole pipeline: optimized builds only.
-  if(TARGET runtime_check AND TARGET pelt-creature AND NOT PELT_SANITIZE)
+  # by runtime_check from the file's extras and textures alone; and --no-morph-targets left
+  # every target and animation out of that file. A whole pipeline: optimized builds only.
+  if(TARGET runtime_check AND TARGET pelt-creature AND NOT PELT_SANITIZE AND PELT_NODE)
     set(_baked ${CMAKE_CURRENT_BINARY_DIR}/baked)
     file(MAKE_DIRECTORY ${_baked})
+    set(_no_targets "var b = require('fs').readFileSync('out/creature.glb'), j = JSON.parse(b.subarray(20, 20 + b.readUInt32LE(12))), t = j.meshes.filter((m) => m.primitives.some((p) => p.targets)).length, a = (j.animations || []).length, r = (console.log('--no-morph-targets: ' + t + ' meshes with targets, ' + a + ' animations'), process.exit(t || a ? 1 : 0))")
     add_test(NAME example.web-viewer.runtime_baked
-             COMMAND sh -c "rm -rf out && \"$1\" --expression smile --age 70 --no-morph-targets --no-preview -o out/creature.glb >/dev/null && \"$2\" out/creature.glb \"$3\" >/dev/null"
-                     sh $<TARGET_FILE:pelt-creature> $<TARGET_FILE:runtime_check> ${_pelt_runtime_dir}/cases.json
+             COMMAND sh -c "rm -rf out && \"$1\" --expression smile --age 70 --no-morph-targets --no-preview -o out/creature.glb >/dev/null && \"$2\" out/creature.glb \"$3\" >/dev/null && \"$4\" -e \"$5\""
+                     sh $<TARGET_FILE:pelt-creature> $<TARGET_FILE:runtime_check> ${_pelt_runtime_dir}/cases.json ${PELT_NODE} "${_no_targets}"
              WORKING_DIRECTORY ${_baked})
     set_tests_properties(example.web-viewer.runtime_baked PROPERTIES TIMEOUT 300 LABELS "example;viewer")
   endif()
