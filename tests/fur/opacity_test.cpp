@@ -312,3 +312,221 @@ TEST(fur_opacity, results_do_not_depend_on_the_job_system) {
                                           jobs).ok());
     for (std::size_t i = 0; i < a->layers.size(); ++i) EXPECT_TRUE(a->layers[i].pixels == b->layers[i].pixels) << i;
 }
+
+// ---------------------------------------------------------------------------
+// Strands rooted on the surface
+
+namespace {
+
+// The fur_grid plane (n x n quads over [0,1]^2) laid out on a 256 x 256
+// texture as one chart (gap 0) or cut at x = 0.5 into two charts, the right
+// one moved `gap_texels` to the right (its seam vertices duplicated). Both
+// layouts list the same triangles in the same order.
+pelt::mesh seam_plane(int n, int gap_texels) {
+    const float s = 0.75f, o = 1.0f / 16.0f, gap = float(gap_texels) / 256.0f;
+    pelt::mesh m;
+    auto vertex = [&](int x, int y, bool right) {
+        m.positions.push_back({float(x) / n, float(y) / n, 0.0f});
+        m.normals.push_back({0.0f, 0.0f, 1.0f});
+        m.uvs.push_back({o + s * float(x) / n + (right ? gap : 0.0f), o + s * float(y) / n});
+        return std::uint32_t(m.positions.size() - 1);
+    };
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            const bool right = 2 * x >= n;
+            const std::uint32_t a = vertex(x, y, right), b = vertex(x + 1, y, right), c = vertex(x + 1, y + 1, right),
+                                d = vertex(x, y + 1, right);
+            m.indices.insert(m.indices.end(), {a, b, c, a, c, d});
+        }
+    return m;
+}
+
+pelt::strand_map_options surface_map(std::uint64_t seed = 5) {
+    pelt::strand_map_options o = small_map(seed);
+    o.width = o.height = 256;
+    o.overcoat.radius = 3.0f;  // strands several texels wide: many straddle the seam
+    o.undercoat.radius = 1.5f;
+    return o;
+}
+
+}  // namespace
+
+TEST(fur_surface_strands, roots_follow_triangle_area_and_the_seed) {
+    pelt::mesh plane = seam_plane(8, 0);
+    // Stretch the top row of quads 3x: its triangles hold 3x the strands.
+    for (auto& p : plane.positions)
+        if (p.y > 0.99f) p.y = 1.0f + 2.0f / 8.0f;
+    const pelt::strand_map_options o = surface_map();
+    const double scale = pelt::surface_texel_scale(pelt::view_of(plane), 256, 256);
+    ASSERT_GT(scale, 0.0);
+    pelt::vector<pelt::surface_strand> a, b, c;
+    ASSERT_TRUE(pelt::make_surface_strands(a, pelt::view_of(plane), o, scale).ok());
+    ASSERT_TRUE(pelt::make_surface_strands(b, pelt::view_of(plane), o, scale).ok());
+    ASSERT_TRUE(pelt::make_surface_strands(c, pelt::view_of(plane), surface_map(6), scale).ok());
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].root, b[i].root);
+        EXPECT_EQ(a[i].height, b[i].height);
+    }
+    bool differ = a.size() != c.size();
+    for (std::size_t i = 0; !differ && i < a.size(); ++i) differ = a[i].root != c[i].root;
+    EXPECT_TRUE(differ);
+    // Per triangle and coat: floor or ceil of density x texel area; every root inside its triangle.
+    std::vector<std::size_t> count(plane.triangle_count() * 2, 0);
+    for (const auto& s : a) {
+        ASSERT_LT(s.triangle, plane.triangle_count());
+        ++count[2 * s.triangle + s.coat];
+        const glm::uvec3 f = plane.triangle(s.triangle);
+        const glm::vec3 p0 = plane.positions[f.x], e1 = plane.positions[f.y] - p0, e2 = plane.positions[f.z] - p0;
+        const glm::vec3 n = glm::cross(e1, e2);
+        const glm::vec3 d = s.root - p0;
+        const float w1 = glm::dot(glm::cross(d, e2), n) / glm::dot(n, n), w2 = glm::dot(glm::cross(e1, d), n) / glm::dot(n, n);
+        EXPECT_GE(w1, -1e-5f);
+        EXPECT_GE(w2, -1e-5f);
+        EXPECT_LE(w1 + w2, 1.0f + 1e-5f);
+        EXPECT_NEAR(s.normal.z, 1.0f, 1e-5f);
+        EXPECT_FLOAT_EQ(s.radius, float((s.coat ? o.overcoat.radius : o.undercoat.radius) / scale));
+    }
+    for (std::size_t t = 0; t < plane.triangle_count(); ++t) {
+        const glm::uvec3 f = plane.triangle(t);
+        const double area = 0.5 * double(glm::length(glm::cross(plane.positions[f.y] - plane.positions[f.x],
+                                                                 plane.positions[f.z] - plane.positions[f.x])));
+        for (int k = 0; k < 2; ++k) {
+            const double e = double(k ? o.overcoat.density : o.undercoat.density) * area * scale * scale;
+            EXPECT_GE(double(count[2 * t + k]), std::floor(e)) << t;
+            EXPECT_LE(double(count[2 * t + k]), std::floor(e) + 1.0) << t;
+        }
+    }
+}
+
+TEST(fur_surface_strands, map_is_the_tallest_strand_at_each_texels_surface_point) {
+    pelt::mesh skin = pelt_test::fur_sphere(24, 12);
+    pelt::strand_map_options o = surface_map();
+    o.width = o.height = 128;
+    const pelt::mesh_view v = pelt::view_of(skin);
+    pelt::image_rgba8 map;
+    ASSERT_TRUE(pelt::make_surface_strand_map(map, v, o, 2).ok());
+    const double scale = pelt::surface_texel_scale(v, o.width, o.height);
+    pelt::vector<pelt::surface_strand> strands;
+    ASSERT_TRUE(pelt::make_surface_strands(strands, v, o, scale).ok());
+    pelt::texel_map tm;
+    ASSERT_TRUE(pelt::build_texel_map(tm, v, o.width, o.height, 2).ok());
+    std::size_t mapped = 0, shown = 0;
+    for (std::uint32_t y = 0; y < o.height; ++y)
+        for (std::uint32_t x = 0; x < o.width; ++x) {
+            const std::size_t k = tm.index(x, y);
+            const std::uint8_t* p = map.at(x, y);
+            if (tm.triangle[k] == pelt::texel_map::none) {
+                EXPECT_EQ(p[3], 0) << x << "," << y;
+                continue;
+            }
+            ++mapped;
+            const glm::uvec3 f = skin.triangle(tm.triangle[k]);
+            const glm::vec3 nq = glm::normalize(
+                glm::cross(skin.positions[f.y] - skin.positions[f.x], skin.positions[f.z] - skin.positions[f.x]));
+            const glm::vec3 q = tm.position(v, k);
+            // Brute force over every strand, in list order (ties: first), with
+            // the cone profile tabulated as documented (1024 steps over (d/R)^2).
+            unsigned best = 0;
+            std::size_t who = 0;
+            for (std::size_t i = 0; i < strands.size(); ++i) {
+                const auto& s = strands[i];
+                const glm::vec3 d = q - s.root;
+                const float d2 = glm::dot(d, d);
+                if (d2 > s.radius * s.radius || glm::dot(nq, s.normal) < 0.0f) continue;
+                const float taper = s.coat ? o.overcoat.taper : o.undercoat.taper;
+                const int li = std::min(1024, int(d2 * (1024.0f / (s.radius * s.radius))));
+                const float h = std::min(1.0f, (1.0f - std::sqrt(float(li) / 1024.0f)) / taper);
+                const unsigned a = unsigned(std::min(255.0f, s.height * 255.0f * h + 0.5f));
+                if (a > best) {
+                    best = a;
+                    who = i;
+                }
+            }
+            EXPECT_EQ(unsigned(p[3]), best) << x << "," << y;
+            if (best > 0) {
+                EXPECT_EQ(p[0], strands[who].color[0]) << x << "," << y;
+                EXPECT_EQ(p[2], strands[who].color[2]) << x << "," << y;
+            }
+            shown += p[3] > 0;
+        }
+    EXPECT_GT(mapped, std::size_t(o.width) * o.height / 2);
+    EXPECT_GT(shown, mapped / 2);
+}
+
+TEST(fur_surface_strands, strands_cross_a_uv_seam_unchanged) {
+    const pelt::strand_map_options o = surface_map();
+    const pelt::mesh one = seam_plane(16, 0), two = seam_plane(16, 32);
+    pelt::image_rgba8 a, b;
+    ASSERT_TRUE(pelt::make_surface_strand_map(a, pelt::view_of(one), o, 0).ok());
+    ASSERT_TRUE(pelt::make_surface_strand_map(b, pelt::view_of(two), o, 0).ok());
+    // Left chart: texels 16..111; right chart: texels 112..207 in `one`, 144..239 in `two`.
+    std::size_t compared = 0, equal = 0, seam_strands = 0;
+    for (std::uint32_t y = 16; y < 208; ++y)
+        for (std::uint32_t x = 16; x < 208; ++x) {
+            const std::uint32_t xb = x < 112 ? x : x + 32;
+            ++compared;
+            equal += std::memcmp(a.at(x, y), b.at(xb, y), 4) == 0;
+            seam_strands += (x == 111 || x == 112) && a.at(x, y)[3] > 0;
+        }
+    EXPECT_EQ(equal, compared);
+    EXPECT_GT(seam_strands, 100u);
+    // Between the charts, nothing.
+    for (std::uint32_t y = 0; y < 256; ++y)
+        for (std::uint32_t x = 113; x < 143; ++x) EXPECT_EQ(b.at(x, y)[3], 0) << x << "," << y;
+    // A strand map tiled in texture space is cut at the seam: the two layouts differ there.
+    pelt::strand_map_options tiled = o;
+    auto t = pelt::make_strand_map(tiled);
+    ASSERT_TRUE(t.has_value());
+    std::size_t tiled_equal = 0;
+    for (std::uint32_t y = 16; y < 208; ++y)
+        for (std::uint32_t x = 112; x < 120; ++x) tiled_equal += std::memcmp(t->at(x, y), t->at(x + 32, y), 4) == 0;
+    EXPECT_LT(tiled_equal, 192u * 8u / 2u);
+}
+
+TEST(fur_surface_strands, bad_input_gets_clear_errors) {
+    pelt::image_rgba8 map;
+    pelt::mesh plane = seam_plane(4, 0);
+    pelt::mesh no_uvs = plane;
+    no_uvs.uvs.clear();
+    pelt::status s = pelt::make_surface_strand_map(map, pelt::view_of(no_uvs), surface_map());
+    EXPECT_FALSE(s.ok());
+    EXPECT_NE(std::string(s.message()).find("UV"), std::string::npos) << s.message();
+    pelt::mesh flat = plane;
+    for (auto& p : flat.positions) p = glm::vec3(0.0f);
+    s = pelt::make_surface_strand_map(map, pelt::view_of(flat), surface_map());
+    EXPECT_FALSE(s.ok());
+    EXPECT_EQ(s.code(), pelt::errc::degenerate_input);
+    pelt::strand_map_options dense = surface_map();
+    dense.max_strands = 100;
+    s = pelt::make_surface_strand_map(map, pelt::view_of(plane), dense);
+    EXPECT_FALSE(s.ok());
+    EXPECT_EQ(s.code(), pelt::errc::out_of_memory);
+    pelt::strand_map_options bad = surface_map();
+    bad.overcoat.radius = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_FALSE(pelt::make_surface_strand_map(map, pelt::view_of(plane), bad).ok());
+    pelt::mesh nan = plane;
+    nan.positions[3].x = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_FALSE(pelt::make_surface_strand_map(map, pelt::view_of(nan), surface_map()).ok());
+    pelt::vector<pelt::surface_strand> strands;
+    EXPECT_FALSE(pelt::make_surface_strands(strands, pelt::view_of(plane), surface_map(), 0.0).ok());
+}
+
+TEST(fur_surface_strands, results_do_not_depend_on_the_job_system) {
+    pelt::context jobs;
+    jobs.jobs.parallel_for = &reverse_jobs;
+    pelt::mesh skin = pelt_test::fur_sphere(32, 16);
+    pelt::shell_options so;
+    so.layers = 8;
+    pelt::vector<pelt::fur_layer> layers;
+    ASSERT_TRUE(pelt::make_fur_layers(layers, so).ok());
+    pelt::fur_texture_options o;
+    o.strands = surface_map();
+    o.strands.base_height = 0.1f;
+    o.surface_strands = true;
+    auto a = pelt::make_fur_textures(skin, layers, o);
+    auto b = pelt::make_fur_textures(skin, layers, o, jobs);
+    ASSERT_TRUE(a.has_value() && b.has_value());
+    EXPECT_TRUE(a->strand_map.pixels == b->strand_map.pixels);
+    EXPECT_GT(pelt::fur_coverage(a->strand_map, 0.05f), 0.3);
+}
