@@ -163,3 +163,80 @@ TEST(fur_real_data, bunny_without_normals_or_uvs) {
     EXPECT_EQ(mask.error().code(), pelt::errc::invalid_mesh);
     EXPECT_NE(std::string(mask.error().message()).find("no UVs"), std::string::npos);
 }
+
+TEST(fur_fins, edges_along_the_skip_plane_grow_no_fins) {
+    const pelt::mesh skin = pelt_test::fur_grid(4);  // vertices on x = 0, 0.25, ..., 1
+    pelt::shell_options so;
+    so.length = 0.2f;
+    auto shells = pelt::build_shells(skin, so);
+    ASSERT_TRUE(shells.has_value());
+    auto all = pelt::build_fins(skin, *shells);
+    ASSERT_TRUE(all.has_value());
+    // x = 0.5 (normal not unit). The column's 4 edges; with a band of one
+    // mean edge length (0.28) also the columns at x = 0.25 and 0.75, edges at
+    // most 30 degrees off the plane: the 12 vertical edges there.
+    struct config {
+        float band, sine;
+        std::size_t dropped;
+    };
+    for (const config& k : {config{0.05f, 1.0f, 4}, config{1.0f, 0.5f, 12}}) {
+        pelt::fin_options fo;
+        fo.skip_plane = glm::vec4(2.0f, 0.0f, 0.0f, -1.0f);
+        fo.plane_band = k.band;
+        fo.plane_max_sine = k.sine;
+        auto cut = pelt::build_fins(skin, *shells, fo);
+        ASSERT_TRUE(cut.has_value()) << cut.error().message();
+        EXPECT_EQ(cut->fin_count(), all->fin_count() - k.dropped) << k.band;
+        for (std::size_t f = 0; f < cut->fin_count(); ++f) {
+            const glm::vec3 a = skin.positions[cut->edges[2 * f]], b = skin.positions[cut->edges[2 * f + 1]];
+            const bool vertical = std::fabs(a.x - b.x) < 1e-6f;
+            const bool in_band = std::fabs(a.x - 0.5f) <= (k.band > 0.5f ? 0.26f : 1e-6f);
+            EXPECT_FALSE(vertical && in_band) << f;
+        }
+    }
+    pelt::fin_options fo;
+    fo.skip_plane = glm::vec4(1.0f, 0.0f, 0.0f, std::numeric_limits<float>::quiet_NaN());
+    EXPECT_FALSE(pelt::build_fins(skin, *shells, fo).has_value());
+    fo.skip_plane.w = 0.0f;
+    fo.plane_max_sine = 1.5f;
+    EXPECT_FALSE(pelt::build_fins(skin, *shells, fo).has_value());
+}
+
+TEST(fur_fins, extended_fins_reach_past_their_vertices_along_the_edge) {
+    const pelt::mesh skin = pelt_test::fur_grid(3);
+    pelt::shell_options so;
+    so.length = 0.3f;
+    so.comb_direction = {1, 0, 0};
+    so.comb_strength = 0.5f;
+    so.gravity_strength = 0.2f;
+    auto shells = pelt::build_shells(skin, so);
+    ASSERT_TRUE(shells.has_value());
+    pelt::fin_options fo;
+    fo.extend = 0.3f;
+    auto fins = pelt::build_fins(skin, *shells, fo);
+    ASSERT_TRUE(fins.has_value()) << fins.error().message();
+    auto again = pelt::build_fins(skin, *shells, fo);
+    ASSERT_TRUE(again.has_value());
+    EXPECT_TRUE(fins->fins.positions == again->fins.positions);  // seeded
+    float longest = 0.0f;
+    for (std::size_t f = 0; f < fins->fin_count(); ++f) {
+        const std::uint32_t a = fins->edges[2 * f], b = fins->edges[2 * f + 1];
+        const glm::vec3 pa = skin.positions[a], e = skin.positions[b] - pa;
+        const glm::vec3 ta = shells->position(pa, a, 1.0f) - pa, tb = shells->position(skin.positions[b], b, 1.0f) - skin.positions[b];
+        const glm::vec3* p = fins->fins.positions.data() + 4 * f;
+        // Roots on the edge's line at s0 in [-0.3, 0] and s1 in [1, 1.3]; tips extrapolated alike.
+        const float s0 = glm::dot(p[0] - pa, e) / glm::dot(e, e), s1 = glm::dot(p[1] - pa, e) / glm::dot(e, e);
+        EXPECT_LT(glm::length(p[0] - (pa + s0 * e)), 1e-5f);
+        EXPECT_LT(glm::length(p[1] - (pa + s1 * e)), 1e-5f);
+        EXPECT_GE(s0, -0.3f - 1e-5f);
+        EXPECT_LE(s0, 1e-5f);
+        EXPECT_GE(s1, 1.0f - 1e-5f);
+        EXPECT_LE(s1, 1.3f + 1e-5f);
+        EXPECT_LT(glm::length(p[3] - (p[0] + ta + s0 * (tb - ta))), 1e-5f);
+        EXPECT_LT(glm::length(p[2] - (p[1] + ta + s1 * (tb - ta))), 1e-5f);
+        longest = std::max(longest, s1 - s0);
+    }
+    EXPECT_GT(longest, 1.3f);  // they do reach past
+    fo.extend = 1.5f;
+    EXPECT_FALSE(pelt::build_fins(skin, *shells, fo).has_value());
+}

@@ -4,7 +4,9 @@
 // shells look thin.
 //
 // Geometry. Edge (a, b) with strand tips a' = p_a(1), b' = p_b(1) (shells.hpp)
-// gives the quad a, b, b', a' (two triangles; draw double sided). UV: u runs
+// gives the quad a, b, b', a' (two triangles; draw double sided); with
+// fin_options::extend, the quad reaches a seeded way past a and b along the
+// edge (its tips extrapolated the same way). UV: u runs
 // along the edge, u = u0 + |b - a| / texture_length (u0 a seeded offset per
 // fin so neighbours differ), v = 0 at the root and 1 at the tip.
 //
@@ -16,7 +18,7 @@
 // and the engine multiplies the fin's alpha by fade (fin_fade below is the
 // reference). Fins of edges whose strands are shorter than
 // min_length_fraction of the fur length at both ends (bare regions) are left
-// out.
+// out, and so are those of edges along fin_options::skip_plane.
 //
 // Fin texture (RGBA8, top row = root): seeded strands that taper from root to
 // tip and slant a little, drawn over transparent texels.
@@ -40,6 +42,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -53,6 +56,22 @@ struct fin_options {
     float min_length_fraction = 0.05f;  ///< skip fins shorter than this fraction of the fur length at both ends
     bool boundary_edges = true;      ///< also grow fins on boundary edges
     std::uint64_t seed = 1;          ///< u offsets
+    /// Fins of edges along this plane (dot(xyz, p) + w = 0; a zero xyz turns
+    /// it off) are left out: both ends within plane_band times the mean edge
+    /// length of it, and the edge's direction at most plane_max_sine off the
+    /// plane (|dot(unit edge, unit normal)| <= plane_max_sine). Chains of fins
+    /// along a plane curve, seen along the plane, stack into an opaque line;
+    /// the midline of a mirrored skin and the rows of edges beside it are
+    /// such chains.
+    glm::vec4 skip_plane{0.0f};
+    /// Each end of a fin reaches past its vertex by a seeded fraction in
+    /// [0, extend] of the edge (root and tip alike), so the fins around a
+    /// vertex overlap and their borders do not line up: a row of vertices in a
+    /// plane seen along it (a mirrored skin's midline) would otherwise show
+    /// as a line of fin borders. 0: fins end at their vertices.
+    float extend = 0.0f;
+    float plane_band = 0.05f;
+    float plane_max_sine = 1.0f;
 };
 
 struct fin_set {
@@ -100,6 +119,13 @@ inline result<fin_set> build_fins(const mesh_view& skin, const shell_set& shells
                              double(o.texture_length));
     if (!std::isfinite(o.min_length_fraction) || o.min_length_fraction < 0.0f)
         return status::error(errc::invalid_argument, "min_length_fraction must be finite and >= 0");
+    if (!std::isfinite(o.skip_plane.x) || !std::isfinite(o.skip_plane.y) || !std::isfinite(o.skip_plane.z) ||
+        !std::isfinite(o.skip_plane.w) || !std::isfinite(o.plane_band) || o.plane_band < 0.0f ||
+        !(o.plane_max_sine >= 0.0f && o.plane_max_sine <= 1.0f))
+        return status::error(errc::invalid_argument,
+                             "skip_plane must be finite, plane_band finite and >= 0, plane_max_sine in [0, 1]");
+    if (!(o.extend >= 0.0f && o.extend <= 1.0f))
+        return status::error(errc::invalid_argument, "fin extend must lie in [0, 1], got %g", double(o.extend));
     const std::size_t nf = skin.triangle_count();
     if (nf > (std::size_t(1) << 28)) return status::error(errc::out_of_memory, "skin has too many triangles for fins");
 
@@ -133,6 +159,19 @@ inline result<fin_set> build_fins(const mesh_view& skin, const shell_set& shells
     const float tex_len = o.texture_length > 0.0f ? o.texture_length
                                                    : float(unique_edges ? total_length / double(unique_edges) : 1.0);
     const float min_len = o.min_length_fraction * shells.length;
+    const glm::vec3 plane_n(o.skip_plane);
+    const float plane_len = glm::length(plane_n);
+    const bool skip_plane = plane_len > 0.0f;
+    const float plane_tol = o.plane_band * tex_len;
+    auto in_band = [&](std::uint32_t v) {
+        return std::fabs(glm::dot(plane_n, skin.positions[v]) + o.skip_plane.w) / plane_len <= plane_tol;
+    };
+    auto along_plane = [&](std::uint32_t a, std::uint32_t b) {
+        if (!in_band(a) || !in_band(b)) return false;
+        const glm::vec3 d = skin.positions[b] - skin.positions[a];
+        const float len = glm::length(d);
+        return !(len > 0.0f) || std::fabs(glm::dot(d, plane_n)) <= o.plane_max_sine * len * plane_len;
+    };
 
     fin_set out(ctx);
     out.fins.positions.reserve(4 * unique_edges);
@@ -142,6 +181,7 @@ inline result<fin_set> build_fins(const mesh_view& skin, const shell_set& shells
     out.normal1.reserve(4 * unique_edges);
     out.fins.indices.reserve(6 * unique_edges);
     splitmix64 rng(splitmix64_stream_seed(o.seed, 7));
+    splitmix64 extend_rng(splitmix64_stream_seed(o.seed, 8));
     for (std::size_t i = 0; i < keys.size();) {
         std::size_t j = i;
         while (j < keys.size() && keys[j].lo == keys[i].lo && keys[j].hi == keys[i].hi) ++j;
@@ -154,11 +194,21 @@ inline result<fin_set> build_fins(const mesh_view& skin, const shell_set& shells
         const std::uint32_t a = k.lo, b = k.hi;
         const glm::vec3 ta = shells.offsets[a] + shells.droops[a], tb = shells.offsets[b] + shells.droops[b];
         if (glm::length(shells.offsets[a]) <= min_len && glm::length(shells.offsets[b]) <= min_len) continue;
-        const glm::vec3 pa = skin.positions[a], pb = skin.positions[b];
+        if (skip_plane && along_plane(a, b)) continue;
+        glm::vec3 pa = skin.positions[a], pb = skin.positions[b];
+        glm::vec3 fa = ta, fb = tb;  // strand vectors at the fin's ends
+        if (o.extend > 0.0f) {
+            const float s0 = -o.extend * extend_rng.next_float(), s1 = 1.0f + o.extend * extend_rng.next_float();
+            const glm::vec3 e = pb - pa, et = tb - ta;
+            pa = skin.positions[a] + s0 * e;
+            pb = skin.positions[a] + s1 * e;
+            fa = ta + s0 * et;
+            fb = ta + s1 * et;
+        }
         const float u0 = rng.next_float();
         const float u1 = u0 + glm::length(pb - pa) / tex_len;
         const std::uint32_t base = std::uint32_t(out.fins.positions.size());
-        const glm::vec3 pos[4] = {pa, pb, pb + tb, pa + ta};
+        const glm::vec3 pos[4] = {pa, pb, pb + fb, pa + fa};
         const glm::vec2 uv[4] = {{u0, 0.0f}, {u1, 0.0f}, {u1, 1.0f}, {u0, 1.0f}};
         const std::uint32_t sv[4] = {a, b, b, a};
         for (int q = 0; q < 4; ++q) {
