@@ -173,6 +173,12 @@ struct creature_options {
     fur_layout_options fur_layout;
     bool fins = true;  ///< fins on the skin's edges (written visible by pelt-creature)
     fin_options fin;
+    /// The fur stage leaves out the fins of the edges along the skin's
+    /// midline (fin.skip_plane = creature::mirror, the anatomy's mirror
+    /// plane; edges within 30 degrees of it): seen from the front, those
+    /// chains of fins stack into a parting line down the head.
+    bool fins_skip_midline = true;
+    float midline_fin_band = 1.6f;  ///< mean edge lengths each side of the midline (fin_options::plane_band)
     fin_texture_options fin_texture;
     /// Eyeballs in the eye openings, the closed mouth's cavity, teeth and tongue.
     bool face = true;
@@ -217,9 +223,11 @@ struct creature_options {
         fur_textures.layer_textures = false;  // one strand map; each shell cuts it at its threshold
         fur_textures.strands.base_height = 0.06f;  // opaque underfur below the second shell
         fur_textures.mask_padding = 8;             // strands continue past the charts' edges (mipmaps)
+        fur_textures.surface_strands = true;       // roots on the skin: no parting at the atlas's seams
         fur_layout.rim_bare = 0.0012f;
         fur_layout.rim_ramp = 0.008f;  // 0.004: the combed-down lid fur hangs over half of each pupil
         fin.min_length_fraction = 0.2f;
+        fin.extend = 0.35f;  // fin borders scattered: the midline's row of vertices draws no line
         skin_color.raster.padding = 8;
         // Charts cut until each one's area scale spreads at most 1.25x: about 29
         // charts on the built-in creature's symmetric fit, which pack to cover
@@ -319,6 +327,7 @@ struct creature {
     bool has_mouth = false;
     mesh mouth_cavity, teeth, tongue;
     bool has_atlas = false;
+    mirror_plane mirror;  ///< the anatomy's mirror plane (the skin's midline lies in it)
     mesh welded;                          ///< the skin before the atlas split it (empty without an atlas)
     vector<std::uint32_t> welded_vertex;  ///< per skin vertex: its welded vertex (empty without an atlas)
     vector<std::uint32_t> mouth_loop;     ///< the mouth opening's welded skin vertices in order (the cavity's rim)
@@ -594,6 +603,7 @@ inline status grow_creature_skin(creature& c, const anatomy& a, const skin_recip
     c.welded_vertex.clear();
     c.region_names = std::move(s->region_names);
     c.report.skin = std::move(s->report);
+    c.mirror = a.plane;
     return status::success();
 }
 
@@ -723,9 +733,17 @@ inline status grow_creature_fur(creature& c, const creature_options& o, float un
         if (!s.ok()) return fail(s);
     }
     const mesh& welded = c.welded_skin();
+    fin_options fo = o.fin;
+    if (o.fins_skip_midline) {
+        const float len = glm::length(c.mirror.normal);
+        fo.skip_plane = glm::vec4(c.mirror.unit_normal(), len > 0.0f ? -c.mirror.offset / len : 0.0f);
+        fo.plane_band = o.midline_fin_band;
+        fo.plane_max_sine = 0.5f;
+    }
     shell_options so = o.shells;
     so.length = o.shells.length / unit_scale;
     fur_texture_options to = o.fur_textures;
+    if (!c.has_atlas) to.surface_strands = false;  // the planar charts overlap (the two halves share texels)
     const bool labelled = welded.regions.size() == welded.vertex_count();
     fur_layout layout(ctx);
     vector<float> skin_mask = ctx.make_vector<float>();
@@ -750,7 +768,7 @@ inline status grow_creature_fur(creature& c, const creature_options& o, float un
     c.fins = fin_set(ctx);
     c.fin_texture = image_rgba8(ctx);
     if (o.fins) {
-        auto fins = build_fins(welded, *shells, o.fin, ctx);
+        auto fins = build_fins(welded, *shells, fo, ctx);
         if (!fins) return fail(fins.error());
         auto ft = make_fin_texture(o.fin_texture, ctx);
         if (!ft) return fail(ft.error());

@@ -179,6 +179,24 @@ TEST(creature, atlas_skin_is_consistent_across_its_seams) {
         ASSERT_EQ(c->welded_vertex[c->skin.indices[i]], w.indices[i]);
     // Lip and fin vertex ids are welded ids, valid in the split skin.
     for (std::uint32_t e : c->fins.edges) ASSERT_LT(e, w.vertex_count());
+    // No fin stands on the midline (a chain of them reads as a parting from
+    // the front), though the skin has edges there.
+    {
+        float mean_edge = 0.0f;
+        for (std::size_t t = 0; t < w.triangle_count(); ++t)
+            mean_edge += glm::length(w.positions[w.indices[3 * t + 1]] - w.positions[w.indices[3 * t]]);
+        mean_edge /= float(w.triangle_count());
+        auto on_midline = [&](std::uint32_t v) {
+            return std::fabs(c->mirror.signed_distance(w.positions[v])) <= 0.01f * mean_edge;
+        };
+        std::size_t midline_edges = 0;
+        for (std::size_t t = 0; t < w.triangle_count(); ++t)
+            for (int k = 0; k < 3; ++k)
+                midline_edges += on_midline(w.indices[3 * t + k]) && on_midline(w.indices[3 * t + (k + 1) % 3]);
+        EXPECT_GT(midline_edges, 10u);
+        for (std::size_t f = 0; f < c->fins.fin_count(); ++f)
+            EXPECT_FALSE(on_midline(c->fins.edges[2 * f]) && on_midline(c->fins.edges[2 * f + 1])) << f;
+    }
     // Every planned furrow is drawn; some cross a seam of the atlas.
     EXPECT_EQ(c->report.furrows_dropped, 0u);
     EXPECT_EQ(c->report.furrows, c->furrows.furrows.size());
