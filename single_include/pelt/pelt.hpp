@@ -17474,7 +17474,9 @@ PELT_NAMESPACE_END
 // shells look thin.
 //
 // Geometry. Edge (a, b) with strand tips a' = p_a(1), b' = p_b(1) (shells.hpp)
-// gives the quad a, b, b', a' (two triangles; draw double sided). UV: u runs
+// gives the quad a, b, b', a' (two triangles; draw double sided); with
+// fin_options::extend, the quad reaches a seeded way past a and b along the
+// edge (its tips extrapolated the same way). UV: u runs
 // along the edge, u = u0 + |b - a| / texture_length (u0 a seeded offset per
 // fin so neighbours differ), v = 0 at the root and 1 at the tip.
 //
@@ -17486,7 +17488,7 @@ PELT_NAMESPACE_END
 // and the engine multiplies the fin's alpha by fade (fin_fade below is the
 // reference). Fins of edges whose strands are shorter than
 // min_length_fraction of the fur length at both ends (bare regions) are left
-// out.
+// out, and so are those of edges along fin_options::skip_plane.
 //
 // Fin texture (RGBA8, top row = root): seeded strands that taper from root to
 // tip and slant a little, drawn over transparent texels.
@@ -17519,6 +17521,13 @@ PELT_NAMESPACE_END
 // fixed phase order). The profile H(d) is tabulated over (d/R)^2. The map
 // tiles (strands wrap around the edges). A texel keeps the tallest strand
 // (the first one drawn on ties).
+//
+// Surface strand map (make_surface_strand_map): the same coats with their
+// roots sampled on a skin, triangle by triangle (area-weighted, each
+// triangle's own streams of the seed), and every texel of the skin's texel
+// map taking the tallest strand within reach of its surface point. A UV seam
+// then cuts nothing: a strand that straddles it is drawn into both charts,
+// and the coat is continuous across the seam.
 //
 // Layer i then shows a texel iff A >= byte threshold of t_i (shells.hpp), so
 // its coverage can only fall with height; a shader can do the same test on the
@@ -17881,6 +17890,8 @@ PELT_NAMESPACE_END
 #endif  // PELT_FUR_SHELLS_HPP
 // ---- end pelt/fur/shells.hpp ----
 
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
@@ -18087,6 +18098,271 @@ inline result<image_rgba8> make_strand_map(const strand_map_options& o, const co
     image_rgba8 img(ctx);
     PELT_TRY(make_strand_map(img, o, ctx));
     return img;
+}
+
+// ---------------------------------------------------------------------------
+// Strands rooted on the surface
+
+/// One strand rooted on the skin (make_surface_strands).
+struct surface_strand {
+    glm::vec3 root{0.0f};    ///< surface point
+    glm::vec3 normal{0.0f};  ///< unit normal of the root's triangle (0 when it has no area)
+    std::uint32_t triangle = 0;
+    float radius = 0.0f;     ///< root radius in the skin's units
+    float height = 0.0f;     ///< fraction of the fur length
+    std::uint8_t color[3] = {0, 0, 0};
+    std::uint8_t coat = 0;   ///< 0 undercoat, 1 overcoat
+};
+
+/// Texels per unit of length of `skin`'s UV layout on a width x height
+/// texture: sqrt(UV area in texels / surface area). 0 when either is 0.
+inline double surface_texel_scale(const mesh_view& skin, std::uint32_t width, std::uint32_t height) noexcept {
+    double uv_area = 0.0, area = 0.0;
+    for (std::size_t t = 0; t < skin.triangle_count(); ++t) {
+        const glm::uvec3 f = skin.triangle(t);
+        const glm::dvec3 a(skin.positions[f.x]), b(skin.positions[f.y]), c(skin.positions[f.z]);
+        const glm::dvec3 e1 = b - a, e2 = c - a;
+        const glm::dvec3 n(e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z, e1.x * e2.y - e1.y * e2.x);
+        area += 0.5 * std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
+        const glm::dvec2 ua(skin.uvs[f.x]), ub(skin.uvs[f.y]), uc(skin.uvs[f.z]);
+        uv_area += 0.5 * std::fabs((ub.x - ua.x) * (uc.y - ua.y) - (ub.y - ua.y) * (uc.x - ua.x)) * double(width) *
+                   double(height);
+    }
+    return area > 0.0 && uv_area > 0.0 && std::isfinite(area) && std::isfinite(uv_area) ? std::sqrt(uv_area / area) : 0.0;
+}
+
+/// Roots of both coats sampled on the surface of `skin`: each triangle gets
+/// its expected share of strands, density x its area in texels (area x
+/// texels_per_unit^2), the fraction drawn at random, from the triangle's own
+/// splitmix64 streams of the seed (undercoat then overcoat, uniform
+/// barycentric positions), so a seed reproduces the strands bit for bit.
+/// Radii are the coats' texel radii divided by texels_per_unit. Strands are
+/// listed triangle by triangle, each triangle's undercoat first.
+inline status make_surface_strands(vector<surface_strand>& out, const mesh_view& skin, const strand_map_options& o,
+                                   double texels_per_unit) {
+    PELT_TRY(validate(skin));
+    PELT_TRY(detail::check_coat(o.overcoat, "overcoat"));
+    PELT_TRY(detail::check_coat(o.undercoat, "undercoat"));
+    if (!(texels_per_unit > 0.0) || !std::isfinite(texels_per_unit))
+        return status::error(errc::invalid_argument, "texels per unit must be positive and finite, got %g",
+                             texels_per_unit);
+    const double s2 = texels_per_unit * texels_per_unit;
+    double total = 0.0;
+    for (std::size_t t = 0; t < skin.triangle_count(); ++t) {
+        const glm::uvec3 f = skin.triangle(t);
+        const glm::vec3 a = skin.positions[f.x];
+        const glm::vec3 n = glm::cross(skin.positions[f.y] - a, skin.positions[f.z] - a);
+        total += 0.5 * double(glm::length(n)) * s2 * (double(o.undercoat.density) + double(o.overcoat.density));
+    }
+    if (!std::isfinite(total) || total > double(o.max_strands))
+        return status::error(errc::out_of_memory,
+                             "%.0f strands requested (density x the skin's area in texels), more than max_strands = "
+                             "%zu; lower the densities",
+                             total, o.max_strands);
+    if (total < 1.0)
+        return status::error(errc::degenerate_input, "both coats give no strand on the skin: raise a density");
+    out.clear();
+    out.reserve(std::size_t(total * 1.05) + 64);
+    const strand_coat* coats[2] = {&o.undercoat, &o.overcoat};
+    for (std::size_t t = 0; t < skin.triangle_count(); ++t) {
+        const glm::uvec3 f = skin.triangle(t);
+        const glm::vec3 a = skin.positions[f.x], e1 = skin.positions[f.y] - a, e2 = skin.positions[f.z] - a;
+        const glm::vec3 n = glm::cross(e1, e2);
+        const float len = glm::length(n);
+        const glm::vec3 unit = len > 0.0f ? n / len : glm::vec3(0.0f);
+        const double texel_area = 0.5 * double(len) * s2;
+        for (std::uint8_t k = 0; k < 2; ++k) {
+            const strand_coat& c = *coats[k];
+            splitmix64 rng(splitmix64_stream_seed(o.seed, 2 * std::uint64_t(t) + k));
+            const double expected = double(c.density) * texel_area;
+            std::size_t count = std::size_t(expected);
+            if (rng.next_float() < float(expected - double(count))) ++count;
+            for (std::size_t i = 0; i < count; ++i) {
+                float r1 = rng.next_float(), r2 = rng.next_float();
+                if (r1 + r2 > 1.0f) {
+                    r1 = 1.0f - r1;
+                    r2 = 1.0f - r2;
+                }
+                surface_strand st;
+                st.root = a + r1 * e1 + r2 * e2;
+                st.normal = unit;
+                st.triangle = std::uint32_t(t);
+                st.radius = float(double(c.radius) / texels_per_unit);
+                st.height = c.length * (1.0f - c.length_jitter * rng.next_float());
+                const float b = 1.0f + c.color_jitter * (2.0f * rng.next_float() - 1.0f);
+                st.color[0] = detail::fur_to_byte(c.color.x * b);
+                st.color[1] = detail::fur_to_byte(c.color.y * b);
+                st.color[2] = detail::fur_to_byte(c.color.z * b);
+                st.coat = k;
+                out.push_back(st);
+            }
+        }
+    }
+    return status::success();
+}
+
+/// The strand map of strands rooted on the surface of `skin` (see
+/// make_surface_strands; its texel radii are converted with
+/// surface_texel_scale). Every texel of the skin's texel map (the charts and
+/// a gutter `gutter` texels wide, texel_map.hpp) shows the tallest strand
+/// whose root lies within the strand's radius of the texel's surface point
+/// (straight-line distance; strands rooted on a triangle facing away, normal
+/// dot < 0, are ignored), at the height of the cone profile H(d) of the top,
+/// ties going to the strand listed first. A strand near a UV seam is thus
+/// drawn into every chart it overlaps: both sides of the seam show the same
+/// strands, and the coat has no parting there. Texels outside the texel map
+/// are transparent black; base_height raises the mapped texels as in
+/// make_strand_map. Needs a layout whose charts do not overlap (an
+/// overlapping texel shows the first triangle's surface point). Per texel
+/// independent (parallel over rows): the same map with any job system.
+///
+/// Cost: O(T) for the roots, O(S log S) to bin them in a 3D grid of cells
+/// the size of the largest radius, O(W H g) for the texel map and O(texels
+/// x 27 cells) to gather. Allocates the texel map (16 bytes per texel), the
+/// strands and the grid through the context.
+inline status make_surface_strand_map(image_rgba8& out, const mesh_view& skin, const strand_map_options& o,
+                                      std::uint32_t gutter = 2, const context& ctx = default_context()) {
+    PELT_TRY(check_image_size(o.width, o.height, o.max_size));
+    PELT_TRY(validate(skin));
+    if (skin.uvs.empty()) return status::error(errc::invalid_mesh, "the skin has no UVs: a strand map needs them");
+    if (!(o.base_height >= 0.0f && o.base_height < 1.0f))
+        return status::error(errc::invalid_argument, "base_height must lie in [0, 1), got %g", double(o.base_height));
+    if (!detail::fur_finite01(o.root_shade))
+        return status::error(errc::invalid_argument, "root_shade must lie in [0, 1], got %g", double(o.root_shade));
+    const double scale = surface_texel_scale(skin, o.width, o.height);
+    if (!(scale > 0.0))
+        return status::error(errc::degenerate_input, "the skin has no surface or no UV area: no strand can be placed");
+    vector<surface_strand> strands = ctx.make_vector<surface_strand>();
+    PELT_TRY(make_surface_strands(strands, skin, o, scale));
+    texel_map map(ctx);
+    PELT_TRY(build_texel_map(map, skin, o.width, o.height, gutter, ctx));
+    PELT_TRY(resize_image(out, o.width, o.height, 4, std::uint8_t(0), o.max_size));
+    std::fill(out.pixels.begin(), out.pixels.end(), std::uint8_t(0));
+
+    // Bin the roots in cells of the largest radius, sorted by (cell, index);
+    // an open-addressing table maps a cell to its run.
+    float cell = 0.0f;
+    glm::vec3 lo(3.4e38f);
+    for (const surface_strand& s : strands) {
+        cell = std::max(cell, s.radius);
+        lo = glm::min(lo, s.root);
+    }
+    const glm::vec3 origin = lo - glm::vec3(2.0f * cell);
+    constexpr std::int64_t axis_cells = std::int64_t(1) << 20;
+    auto cell_of = [&](const glm::vec3& p, std::int64_t& ix, std::int64_t& iy, std::int64_t& iz) {
+        ix = std::int64_t(std::floor((p.x - origin.x) / cell));
+        iy = std::int64_t(std::floor((p.y - origin.y) / cell));
+        iz = std::int64_t(std::floor((p.z - origin.z) / cell));
+    };
+    auto key_of = [](std::int64_t ix, std::int64_t iy, std::int64_t iz) {
+        return (std::uint64_t(ix) << 42) | (std::uint64_t(iy) << 21) | std::uint64_t(iz);
+    };
+    vector<std::uint64_t> keys = ctx.make_vector<std::uint64_t>(strands.size());
+    vector<std::uint32_t> order = ctx.make_vector<std::uint32_t>(strands.size());
+    for (std::size_t i = 0; i < strands.size(); ++i) {
+        std::int64_t ix, iy, iz;
+        cell_of(strands[i].root, ix, iy, iz);
+        if (ix < 0 || iy < 0 || iz < 0 || ix >= axis_cells || iy >= axis_cells || iz >= axis_cells)
+            return status::error(errc::invalid_argument,
+                                 "the skin spans more than %lld strand radii along an axis: its UVs are too coarse "
+                                 "for its size",
+                                 static_cast<long long>(axis_cells));
+        keys[i] = key_of(ix, iy, iz);
+        order[i] = std::uint32_t(i);
+    }
+    std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+        return keys[a] != keys[b] ? keys[a] < keys[b] : a < b;
+    });
+    std::size_t table_size = 16;
+    while (table_size < 2 * strands.size() + 16) table_size *= 2;
+    constexpr std::uint64_t empty_key = ~std::uint64_t(0);
+    vector<std::uint64_t> table_key = ctx.make_vector<std::uint64_t>(table_size, empty_key);
+    vector<std::uint32_t> table_begin = ctx.make_vector<std::uint32_t>(table_size, 0u);
+    vector<std::uint32_t> table_end = ctx.make_vector<std::uint32_t>(table_size, 0u);
+    auto slot_of = [&](std::uint64_t key) {
+        std::size_t h = std::size_t((key * 0x9E3779B97F4A7C15ull) >> 17) & (table_size - 1);
+        while (table_key[h] != empty_key && table_key[h] != key) h = (h + 1) & (table_size - 1);
+        return h;
+    };
+    for (std::size_t i = 0; i < order.size();) {
+        std::size_t j = i;
+        while (j < order.size() && keys[order[j]] == keys[order[i]]) ++j;
+        const std::size_t h = slot_of(keys[order[i]]);
+        table_key[h] = keys[order[i]];
+        table_begin[h] = std::uint32_t(i);
+        table_end[h] = std::uint32_t(j);
+        i = j;
+    }
+    vector<glm::vec3> face_normal = ctx.make_vector<glm::vec3>(skin.triangle_count());
+    for (std::size_t t = 0; t < skin.triangle_count(); ++t) {
+        const glm::uvec3 f = skin.triangle(t);
+        const glm::vec3 n =
+            glm::cross(skin.positions[f.y] - skin.positions[f.x], skin.positions[f.z] - skin.positions[f.x]);
+        const float len = glm::length(n);
+        face_normal[t] = len > 0.0f ? n / len : glm::vec3(0.0f);
+    }
+    strand_coat under = o.undercoat, over = o.overcoat;
+    under.radius = float(double(under.radius) / scale);
+    over.radius = float(double(over.radius) / scale);
+    const detail::coat_profile luts[2] = {detail::coat_profile(under), detail::coat_profile(over)};
+    const std::uint8_t base = o.base_height > 0.0f ? std::max<std::uint8_t>(1, detail::fur_to_byte(o.base_height)) : 0;
+    const std::uint8_t base_col[3] = {detail::fur_to_byte(o.undercoat.color.x * o.root_shade),
+                                      detail::fur_to_byte(o.undercoat.color.y * o.root_shade),
+                                      detail::fur_to_byte(o.undercoat.color.z * o.root_shade)};
+    const std::uint32_t w = o.width;
+    parallel_for(ctx, o.height, 16, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t y = begin; y < end; ++y) {
+            std::uint8_t* p = out.at(0, std::uint32_t(y));
+            for (std::uint32_t x = 0; x < w; ++x, p += 4) {
+                const std::size_t k = map.index(x, std::uint32_t(y));
+                const std::uint32_t tri = map.triangle[k];
+                if (tri == texel_map::none) continue;
+                const glm::vec3 q = map.position(skin, k);
+                const glm::vec3 nq = face_normal[tri];
+                std::int64_t cx, cy, cz;
+                cell_of(q, cx, cy, cz);
+                unsigned best = 0;
+                std::uint32_t best_index = 0;
+                for (std::int64_t dz = -1; dz <= 1; ++dz)
+                    for (std::int64_t dy = -1; dy <= 1; ++dy)
+                        for (std::int64_t dx = -1; dx <= 1; ++dx) {
+                            const std::int64_t ix = cx + dx, iy = cy + dy, iz = cz + dz;
+                            if (ix < 0 || iy < 0 || iz < 0 || ix >= axis_cells || iy >= axis_cells || iz >= axis_cells)
+                                continue;
+                            const std::size_t h = slot_of(key_of(ix, iy, iz));
+                            if (table_key[h] == empty_key) continue;
+                            for (std::uint32_t r = table_begin[h]; r < table_end[h]; ++r) {
+                                const std::uint32_t si = order[r];
+                                const surface_strand& s = strands[si];
+                                const glm::vec3 d = q - s.root;
+                                const float d2 = glm::dot(d, d);
+                                if (d2 > s.radius * s.radius || glm::dot(nq, s.normal) < 0.0f) continue;
+                                const detail::coat_profile& lut = luts[s.coat];
+                                const int li = std::min(detail::coat_profile::lut_size, int(d2 * lut.to_lut));
+                                const unsigned a = unsigned(std::min(255.0f, s.height * 255.0f * lut.profile[li] + 0.5f));
+                                if (a > best || (a == best && a > 0 && si < best_index)) {
+                                    best = a;
+                                    best_index = si;
+                                }
+                            }
+                        }
+                if (best > 0) {
+                    const surface_strand& s = strands[best_index];
+                    p[0] = s.color[0];
+                    p[1] = s.color[1];
+                    p[2] = s.color[2];
+                    p[3] = std::uint8_t(best);
+                }
+                if (p[3] < base) {
+                    p[0] = base_col[0];
+                    p[1] = base_col[1];
+                    p[2] = base_col[2];
+                    p[3] = base;
+                }
+            }
+        }
+    });
+    return status::success();
 }
 
 /// The smallest 8-bit alpha A with A / 255 >= t (256 when none): the byte test
@@ -18445,6 +18721,10 @@ struct fur_texture_options {
     std::uint32_t mask_padding = 2;
     const image_f32* painted_mask = nullptr;  ///< overrides the region mask when given
     const float* vertex_mask = nullptr;       ///< per-vertex mask values in [0, 1], replacing bare_regions
+    /// Roots on the surface, each strand drawn into every UV chart it
+    /// overlaps (make_surface_strand_map, gutter = mask_padding), instead of a
+    /// strand map tiled in texture space. Needs charts that do not overlap.
+    bool surface_strands = false;
     bool layer_textures = false;              ///< also bake per-layer textures (not needed by shaders or the shared-map glTF export)
     layer_texture_options layers{};
 };
@@ -18464,7 +18744,11 @@ struct fur_textures {
 inline status update_fur_textures(fur_textures& t, const mesh_view& skin, const region_id* regions,
                                   std::size_t region_count, const vector<fur_layer>& layers,
                                   const fur_texture_options& o, const context& ctx = default_context()) {
-    PELT_TRY(make_strand_map(t.strand_map, o.strands, ctx));
+    if (o.surface_strands) {
+        PELT_TRY(make_surface_strand_map(t.strand_map, skin, o.strands, o.mask_padding, ctx));
+    } else {
+        PELT_TRY(make_strand_map(t.strand_map, o.strands, ctx));
+    }
     if (o.painted_mask) {
         t.mask.width = t.mask.height = 0;
         t.mask.pixels.clear();
@@ -18511,6 +18795,7 @@ PELT_NAMESPACE_END
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -18524,6 +18809,22 @@ struct fin_options {
     float min_length_fraction = 0.05f;  ///< skip fins shorter than this fraction of the fur length at both ends
     bool boundary_edges = true;      ///< also grow fins on boundary edges
     std::uint64_t seed = 1;          ///< u offsets
+    /// Fins of edges along this plane (dot(xyz, p) + w = 0; a zero xyz turns
+    /// it off) are left out: both ends within plane_band times the mean edge
+    /// length of it, and the edge's direction at most plane_max_sine off the
+    /// plane (|dot(unit edge, unit normal)| <= plane_max_sine). Chains of fins
+    /// along a plane curve, seen along the plane, stack into an opaque line;
+    /// the midline of a mirrored skin and the rows of edges beside it are
+    /// such chains.
+    glm::vec4 skip_plane{0.0f};
+    /// Each end of a fin reaches past its vertex by a seeded fraction in
+    /// [0, extend] of the edge (root and tip alike), so the fins around a
+    /// vertex overlap and their borders do not line up: a row of vertices in a
+    /// plane seen along it (a mirrored skin's midline) would otherwise show
+    /// as a line of fin borders. 0: fins end at their vertices.
+    float extend = 0.0f;
+    float plane_band = 0.05f;
+    float plane_max_sine = 1.0f;
 };
 
 struct fin_set {
@@ -18571,6 +18872,13 @@ inline result<fin_set> build_fins(const mesh_view& skin, const shell_set& shells
                              double(o.texture_length));
     if (!std::isfinite(o.min_length_fraction) || o.min_length_fraction < 0.0f)
         return status::error(errc::invalid_argument, "min_length_fraction must be finite and >= 0");
+    if (!std::isfinite(o.skip_plane.x) || !std::isfinite(o.skip_plane.y) || !std::isfinite(o.skip_plane.z) ||
+        !std::isfinite(o.skip_plane.w) || !std::isfinite(o.plane_band) || o.plane_band < 0.0f ||
+        !(o.plane_max_sine >= 0.0f && o.plane_max_sine <= 1.0f))
+        return status::error(errc::invalid_argument,
+                             "skip_plane must be finite, plane_band finite and >= 0, plane_max_sine in [0, 1]");
+    if (!(o.extend >= 0.0f && o.extend <= 1.0f))
+        return status::error(errc::invalid_argument, "fin extend must lie in [0, 1], got %g", double(o.extend));
     const std::size_t nf = skin.triangle_count();
     if (nf > (std::size_t(1) << 28)) return status::error(errc::out_of_memory, "skin has too many triangles for fins");
 
@@ -18604,6 +18912,19 @@ inline result<fin_set> build_fins(const mesh_view& skin, const shell_set& shells
     const float tex_len = o.texture_length > 0.0f ? o.texture_length
                                                    : float(unique_edges ? total_length / double(unique_edges) : 1.0);
     const float min_len = o.min_length_fraction * shells.length;
+    const glm::vec3 plane_n(o.skip_plane);
+    const float plane_len = glm::length(plane_n);
+    const bool skip_plane = plane_len > 0.0f;
+    const float plane_tol = o.plane_band * tex_len;
+    auto in_band = [&](std::uint32_t v) {
+        return std::fabs(glm::dot(plane_n, skin.positions[v]) + o.skip_plane.w) / plane_len <= plane_tol;
+    };
+    auto along_plane = [&](std::uint32_t a, std::uint32_t b) {
+        if (!in_band(a) || !in_band(b)) return false;
+        const glm::vec3 d = skin.positions[b] - skin.positions[a];
+        const float len = glm::length(d);
+        return !(len > 0.0f) || std::fabs(glm::dot(d, plane_n)) <= o.plane_max_sine * len * plane_len;
+    };
 
     fin_set out(ctx);
     out.fins.positions.reserve(4 * unique_edges);
@@ -18613,6 +18934,7 @@ inline result<fin_set> build_fins(const mesh_view& skin, const shell_set& shells
     out.normal1.reserve(4 * unique_edges);
     out.fins.indices.reserve(6 * unique_edges);
     splitmix64 rng(splitmix64_stream_seed(o.seed, 7));
+    splitmix64 extend_rng(splitmix64_stream_seed(o.seed, 8));
     for (std::size_t i = 0; i < keys.size();) {
         std::size_t j = i;
         while (j < keys.size() && keys[j].lo == keys[i].lo && keys[j].hi == keys[i].hi) ++j;
@@ -18625,11 +18947,21 @@ inline result<fin_set> build_fins(const mesh_view& skin, const shell_set& shells
         const std::uint32_t a = k.lo, b = k.hi;
         const glm::vec3 ta = shells.offsets[a] + shells.droops[a], tb = shells.offsets[b] + shells.droops[b];
         if (glm::length(shells.offsets[a]) <= min_len && glm::length(shells.offsets[b]) <= min_len) continue;
-        const glm::vec3 pa = skin.positions[a], pb = skin.positions[b];
+        if (skip_plane && along_plane(a, b)) continue;
+        glm::vec3 pa = skin.positions[a], pb = skin.positions[b];
+        glm::vec3 fa = ta, fb = tb;  // strand vectors at the fin's ends
+        if (o.extend > 0.0f) {
+            const float s0 = -o.extend * extend_rng.next_float(), s1 = 1.0f + o.extend * extend_rng.next_float();
+            const glm::vec3 e = pb - pa, et = tb - ta;
+            pa = skin.positions[a] + s0 * e;
+            pb = skin.positions[a] + s1 * e;
+            fa = ta + s0 * et;
+            fb = ta + s1 * et;
+        }
         const float u0 = rng.next_float();
         const float u1 = u0 + glm::length(pb - pa) / tex_len;
         const std::uint32_t base = std::uint32_t(out.fins.positions.size());
-        const glm::vec3 pos[4] = {pa, pb, pb + tb, pa + ta};
+        const glm::vec3 pos[4] = {pa, pb, pb + fb, pa + fa};
         const glm::vec2 uv[4] = {{u0, 0.0f}, {u1, 0.0f}, {u1, 1.0f}, {u0, 1.0f}};
         const std::uint32_t sv[4] = {a, b, b, a};
         for (int q = 0; q < 4; ++q) {
@@ -23961,6 +24293,12 @@ struct creature_options {
     fur_layout_options fur_layout;
     bool fins = true;  ///< fins on the skin's edges (written visible by pelt-creature)
     fin_options fin;
+    /// The fur stage leaves out the fins of the edges along the skin's
+    /// midline (fin.skip_plane = creature::mirror, the anatomy's mirror
+    /// plane; edges within 30 degrees of it): seen from the front, those
+    /// chains of fins stack into a parting line down the head.
+    bool fins_skip_midline = true;
+    float midline_fin_band = 1.6f;  ///< mean edge lengths each side of the midline (fin_options::plane_band)
     fin_texture_options fin_texture;
     /// Eyeballs in the eye openings, the closed mouth's cavity, teeth and tongue.
     bool face = true;
@@ -24005,9 +24343,11 @@ struct creature_options {
         fur_textures.layer_textures = false;  // one strand map; each shell cuts it at its threshold
         fur_textures.strands.base_height = 0.06f;  // opaque underfur below the second shell
         fur_textures.mask_padding = 8;             // strands continue past the charts' edges (mipmaps)
+        fur_textures.surface_strands = true;       // roots on the skin: no parting at the atlas's seams
         fur_layout.rim_bare = 0.0012f;
         fur_layout.rim_ramp = 0.008f;  // 0.004: the combed-down lid fur hangs over half of each pupil
         fin.min_length_fraction = 0.2f;
+        fin.extend = 0.35f;  // fin borders scattered: the midline's row of vertices draws no line
         skin_color.raster.padding = 8;
         // Charts cut until each one's area scale spreads at most 1.25x: about 29
         // charts on the built-in creature's symmetric fit, which pack to cover
@@ -24107,6 +24447,7 @@ struct creature {
     bool has_mouth = false;
     mesh mouth_cavity, teeth, tongue;
     bool has_atlas = false;
+    mirror_plane mirror;  ///< the anatomy's mirror plane (the skin's midline lies in it)
     mesh welded;                          ///< the skin before the atlas split it (empty without an atlas)
     vector<std::uint32_t> welded_vertex;  ///< per skin vertex: its welded vertex (empty without an atlas)
     vector<std::uint32_t> mouth_loop;     ///< the mouth opening's welded skin vertices in order (the cavity's rim)
@@ -24382,6 +24723,7 @@ inline status grow_creature_skin(creature& c, const anatomy& a, const skin_recip
     c.welded_vertex.clear();
     c.region_names = std::move(s->region_names);
     c.report.skin = std::move(s->report);
+    c.mirror = a.plane;
     return status::success();
 }
 
@@ -24511,9 +24853,17 @@ inline status grow_creature_fur(creature& c, const creature_options& o, float un
         if (!s.ok()) return fail(s);
     }
     const mesh& welded = c.welded_skin();
+    fin_options fo = o.fin;
+    if (o.fins_skip_midline) {
+        const float len = glm::length(c.mirror.normal);
+        fo.skip_plane = glm::vec4(c.mirror.unit_normal(), len > 0.0f ? -c.mirror.offset / len : 0.0f);
+        fo.plane_band = o.midline_fin_band;
+        fo.plane_max_sine = 0.5f;
+    }
     shell_options so = o.shells;
     so.length = o.shells.length / unit_scale;
     fur_texture_options to = o.fur_textures;
+    if (!c.has_atlas) to.surface_strands = false;  // the planar charts overlap (the two halves share texels)
     const bool labelled = welded.regions.size() == welded.vertex_count();
     fur_layout layout(ctx);
     vector<float> skin_mask = ctx.make_vector<float>();
@@ -24538,7 +24888,7 @@ inline status grow_creature_fur(creature& c, const creature_options& o, float un
     c.fins = fin_set(ctx);
     c.fin_texture = image_rgba8(ctx);
     if (o.fins) {
-        auto fins = build_fins(welded, *shells, o.fin, ctx);
+        auto fins = build_fins(welded, *shells, fo, ctx);
         if (!fins) return fail(fins.error());
         auto ft = make_fin_texture(o.fin_texture, ctx);
         if (!ft) return fail(ft.error());
