@@ -82,6 +82,16 @@ if(PELT_BUILD_TESTS AND _pelt_creature_complete AND NOT PELT_SANITIZE AND PELT_N
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/no_recipe_test.sh $<TARGET_FILE:pelt-creature> ${CMAKE_CURRENT_BINARY_DIR}/no-recipe
                    ${_artist_writer})
   set_tests_properties(example.pelt-creature.no_recipe PROPERTIES TIMEOUT 600 LABELS example)
+  if(PELT_CREATURE_HAVE_ASSIMP)
+    # The writer is not a dependency of anything else: a build of selected
+    # targets would leave it out, so the test builds it first (a no-op when it
+    # is up to date).
+    add_test(NAME example.pelt-creature.build_artist_writer
+             COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target write_artist_anatomy)
+    set_tests_properties(example.pelt-creature.build_artist_writer PROPERTIES
+                         FIXTURES_SETUP pelt_artist_writer LABELS example)
+    set_tests_properties(example.pelt-creature.no_recipe PROPERTIES FIXTURES_REQUIRED pelt_artist_writer)
+  endif()
 endif()
 if(PELT_BUILD_TESTS)
   # The preview renderer on scenes whose pictures are known.
