@@ -279,7 +279,8 @@ std::string help_text(const char* program) {
         if (i) add(", ");
         add(expressions[i].name);
     }
-    add("\n      --age YEARS           age the skin (plastic aging, age wrinkles), 0-120 (default: not aged)\n"
+    add("\n      --age YEARS           age the skin (plastic aging, age wrinkles, and the aged face shape: hollow\n"
+        "                            cheeks, lowered nose tip, sagging jowls), 0-120 (default: not aged)\n"
         "\n"
         "  Action units (FACS):\n");
     const auto& aus = action_units();

@@ -248,7 +248,8 @@ bool express(pelt::creature& c, const options& o, std::string& note, std::string
     }
     // Years to pelt's age in [0, 1]: no age wrinkles before 20, fully aged at 90.
     const float age01 = o.age < 0.0f ? 0.0f : std::min(1.0f, std::max(0.0f, (o.age - 20.0f) / 70.0f));
-    pelt::status s = c.wrinkles.set_age(age01);
+    // The age wrinkles, and the aged face shape when the creature has one.
+    pelt::status s = c.set_age(age01);
     // The tissue settles into the expression (the skin moves), then the
     // expression is held for a second for the wrinkles' plastic model.
     if (s.ok() && c.has_tissue && !o.expression.empty()) s = c.settle();
@@ -478,6 +479,9 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
     action_unit_displacements aud;
     morph_options mo;
     const bool posed = c.has_tissue && !o.expression.empty();
+    // --age moves the skin toward its aged shape: the file's rest face is the
+    // aged one, and the morph targets (deltas) play on it.
+    const bool aged = c.age() > 0.0f && !c.aged_offset.empty();
     const bool morph = o.morph_targets && c.has_tissue && !posed;
     if (o.morph_targets) {
         prog.begin("morph targets");
@@ -526,19 +530,20 @@ pipeline_outcome run_pipeline(const std::string& glb_path, const options& o, con
         const bool color = c.has_wrinkles && !c.wrinkles.color().empty();
         // The skin and lips as the tissue model posed them (the rest skin without an expression).
         pelt::mesh posed_skin(ctx), posed_lips(ctx);
-        if (posed) {
+        if (posed || aged) {
             // Normals from the welded skin, so the atlas's seams do not show in the shading.
             pelt::status s = c.posed_skin(posed_skin, ctx);
             if (!s.ok()) return stop({exit_pipeline, std::string("posed skin: ") + s.message()});
-            if (c.has_lips) {
+            if (c.has_lips && c.lip_positions.size() == c.lips.tube.positions.size()) {
                 posed_lips = c.lips.tube;
                 posed_lips.positions.assign(c.lip_positions.begin(), c.lip_positions.end());
                 s = pelt::compute_vertex_normals(posed_lips, ctx);
                 if (!s.ok()) return stop({exit_pipeline, std::string("posed lips: ") + s.message()});
             }
         }
-        scene_inputs in{anatomy, posed ? posed_skin : c.skin,
-                        c.has_lips ? (posed ? &posed_lips : &c.lips.tube) : nullptr, c.has_fur ? &c.shells : nullptr,
+        const bool moved_lips = (posed || aged) && !posed_lips.positions.empty();
+        scene_inputs in{anatomy, posed || aged ? posed_skin : c.skin,
+                        c.has_lips ? (moved_lips ? &posed_lips : &c.lips.tube) : nullptr, c.has_fur ? &c.shells : nullptr,
                         c.has_fur ? &c.fur : nullptr, color ? &c.wrinkles.color() : nullptr, o,
                         c.has_eyes ? &c.eye_l : nullptr, c.has_eyes ? &c.eye_r : nullptr,
                         c.has_eyes ? &c.eye_texture : nullptr, c.has_mouth ? &c.mouth_cavity : nullptr,

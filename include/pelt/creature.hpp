@@ -85,6 +85,7 @@
 #include "pelt/skin/uv_atlas.hpp"
 #include "pelt/skin/towel_remesh.hpp"
 #include "pelt/skin/warm_towel.hpp"
+#include "pelt/tissue/aged_shape.hpp"
 #include "pelt/tissue/muscle.hpp"
 #include "pelt/tissue/tissue_model.hpp"
 #include "pelt/wrinkles/face_furrows.hpp"
@@ -208,6 +209,11 @@ struct creature_options {
     /// accuracy for time (see pelt_creature_bench).
     float tissue_zone_radius = 0.0f;
     std::uint32_t settle_steps = 40;   ///< quasi-static steps of action_unit_displacement()
+    /// The aged face shape (Wu et al. 1999, section 4.3; tissue/aged_shape.hpp):
+    /// made by the tissue stage from the skin's regions, applied by
+    /// creature::set_age(). false: aging only draws wrinkles.
+    bool aged_shape = true;
+    aged_face_options aging;
     /// Called before (finished false) and after (finished true) every stage
     /// grow_creature runs; not called for stages switched off or on failure.
     void (*on_stage)(void* user, creature_stage stage, bool finished, const creature& c) = nullptr;
@@ -272,6 +278,7 @@ struct creature_report {
     /// Furrows drawn, dropped, and (of those drawn) crossing a UV seam.
     std::size_t furrows = 0, furrows_dropped = 0, furrows_crossing_seams = 0;
     std::size_t muscles = 0, pseudo_muscles = 0, bound_vertices = 0;
+    std::size_t aged_features = 0;  ///< features of the aged face shape (tissue stage)
     bool ran[creature_stage_count] = {};
     double seconds[creature_stage_count] = {};
     double total_seconds = 0.0;
@@ -341,6 +348,9 @@ struct creature {
     vector<std::uint32_t> eye_vertices[2];  ///< welded skin vertices that may touch them
     std::uint32_t settle_steps = 40;
     jaw_hinge jaw;                     ///< the jaw's hinge (jaw.angle 0: none)
+    /// The aged face shape: per welded skin vertex, its displacement at full
+    /// age (empty: none; set by the tissue stage). set_age(a) adds a times it.
+    vector<glm::vec3> aged_offset;
     creature_report report;
 
     explicit creature(const context& ctx = default_context())
@@ -351,7 +361,7 @@ struct creature {
           lip_anchor(ctx.allocator_for<std::uint32_t>()), lip_positions(ctx.allocator_for<glm::vec3>()),
           eye_vertices{vector<std::uint32_t>(ctx.allocator_for<std::uint32_t>()),
                        vector<std::uint32_t>(ctx.allocator_for<std::uint32_t>())},
-          report(ctx), skin_pose_(ctx.allocator_for<glm::vec3>()) {}
+          aged_offset(ctx.allocator_for<glm::vec3>()), report(ctx), skin_pose_(ctx.allocator_for<glm::vec3>()) {}
 
     /// The welded skin (one vertex per surface point): `welded` after the
     /// atlas, else `skin`. The tissue model, the lips' anchors, the eyelid
@@ -381,6 +391,22 @@ struct creature {
         if (has_wrinkles) PELT_TRY(wrinkles.set_action_unit(au, intensity));
         return status::success();
     }
+
+    /// The creature's age in [0, 1] (pelt's age: 0 young, 1 old): the wrinkle
+    /// runtime's age wrinkles, and the aged face shape (the skin moves by
+    /// age * aged_offset on top of what the tissue model does). Outside [0, 1]
+    /// or NaN is an error and changes nothing. Allocation-free; the skin and
+    /// lips show it after this call, the wrinkles at the next update().
+    status set_age(float age) noexcept {
+        if (!(age >= 0.0f && age <= 1.0f))
+            return status::error(errc::invalid_argument, "age %g must be in [0, 1] (0 young, 1 old)", double(age));
+        if (has_wrinkles) PELT_TRY(wrinkles.set_age(age));
+        age_ = age;
+        pose_skin();
+        follow_lips();
+        return status::success();
+    }
+    float age() const noexcept { return age_; }
 
     /// One frame of dt seconds (0: quasi-static): the tissue model steps, the
     /// lips follow the skin, the wrinkle runtime redraws (by strain when its
@@ -414,13 +440,11 @@ struct creature {
     /// follow it: shell k of vertex i sits at
     /// skin_positions()[i] + h offsets[i] + h^2 droops[i]. The tissue model
     /// itself runs on the welded skin: tissue.positions()[welded_index(i)]
-    /// is the same point.
+    /// is the same point. The aged face shape (set_age) is included.
     vec3_view skin_positions() const noexcept {
-        if (has_tissue) {
-            if (!has_atlas) return tissue.positions();
-            if (skin_pose_.size() == skin.vertex_count() && !skin_pose_.empty())
-                return *vec3_view::make(skin_pose_.data(), skin_pose_.size());
-        }
+        if (skin_pose_.size() == skin.vertex_count() && !skin_pose_.empty())
+            return *vec3_view::make(skin_pose_.data(), skin_pose_.size());
+        if (has_tissue && !has_atlas) return tissue.positions();
         return skin.positions.empty() ? vec3_view() : *vec3_view::make(skin.positions.data(), skin.positions.size());
     }
 
@@ -476,6 +500,7 @@ struct creature {
     ///
     /// The creature's own action units are kept; its tissue is left at rest
     /// (call update() to move it again). Unknown action units are an error.
+    /// The displacement is the tissue's alone: the aged face shape is not in it.
     status action_unit_displacement(vector<glm::vec3>& out, int au) {
         const float one = 1.0f;
         return action_units_displacement(out, &au, &one, 1);
@@ -552,23 +577,34 @@ struct creature {
     }
 
 private:
-    vector<glm::vec3> skin_pose_;  // skin_positions() on the atlas's skin (sized by grow_creature_tissue)
+    vector<glm::vec3> skin_pose_;  // skin_positions(), one per skin vertex (sized by grow_creature_tissue)
+    float age_ = 0.0f;
     friend status grow_creature_tissue(creature&, const anatomy&, const creature_options&, const context&);
 
-    // The tissue's positions carried to the skin's vertices (the atlas's seam copies included).
+    bool aged() const noexcept { return age_ > 0.0f && aged_offset.size() == welded_skin().vertex_count(); }
+
+    // The tissue's positions (or the rest skin's) and the aged shape carried
+    // to the skin's vertices (the atlas's seam copies included).
     void pose_skin() noexcept {
-        if (!has_tissue || !has_atlas || skin_pose_.size() != welded_vertex.size()) return;
-        const vector<glm::vec3>& x = tissue.membrane().positions();
-        for (std::size_t i = 0; i < welded_vertex.size(); ++i) skin_pose_[i] = x[welded_vertex[i]];
+        if (skin_pose_.size() != skin.vertex_count()) return;
+        const glm::vec3* x = has_tissue ? tissue.membrane().positions().data() : welded_skin().positions.data();
+        const bool old = aged();
+        for (std::size_t i = 0; i < skin_pose_.size(); ++i) {
+            const std::uint32_t w = welded_index(i);
+            skin_pose_[i] = old ? x[w] + age_ * aged_offset[w] : x[w];
+        }
     }
 
     void follow_lips() noexcept {
         if (!has_lips || !has_tissue || lip_anchor.size() != lips.tube.positions.size()) return;
         const vector<glm::vec3>& x = tissue.membrane().positions();
         const vector<glm::vec3>& r = tissue.membrane().rest_positions();
+        const bool old = aged();
         lip_positions.resize(lips.tube.positions.size());
-        for (std::size_t i = 0; i < lip_anchor.size(); ++i)
-            lip_positions[i] = lips.tube.positions[i] + (x[lip_anchor[i]] - r[lip_anchor[i]]);
+        for (std::size_t i = 0; i < lip_anchor.size(); ++i) {
+            const std::uint32_t a = lip_anchor[i];
+            lip_positions[i] = lips.tube.positions[i] + (x[a] - r[a]) + (old ? age_ * aged_offset[a] : glm::vec3(0.0f));
+        }
     }
 };
 
@@ -1281,8 +1317,31 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
     c.has_tissue = false;
     c.jaw = jaw_hinge{};
     c.settle_steps = o.settle_steps;
+    c.age_ = 0.0f;
+    c.aged_offset.clear();
+    c.skin_pose_.clear();
+    c.report.aged_features = 0;
     auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::tissue, e); };
-    if (a.muscles.empty()) return status::success();
+    // The aged face shape (kept when the stage succeeds).
+    vector<glm::vec3> aged = ctx.make_vector<glm::vec3>();
+    std::size_t aged_features = 0;
+    if (o.aged_shape) {
+        vector<aged_shape_feature> features = ctx.make_vector<aged_shape_feature>();
+        status s = aged_face_features(features, skin, c.region_names.data(), c.region_names.size(), a.plane, o.aging);
+        if (s.ok() && !features.empty()) {
+            mesh with_normals = skin;
+            if (with_normals.normals.size() != with_normals.vertex_count()) s = compute_vertex_normals(with_normals, ctx);
+            if (s.ok()) s = aged_shape_displacement(aged, with_normals, features.data(), features.size());
+        }
+        if (!s.ok()) return fail(s);
+        aged_features = features.size();
+    }
+    if (a.muscles.empty()) {
+        if (!aged.empty()) c.skin_pose_.assign(c.skin.positions.begin(), c.skin.positions.end());
+        c.aged_offset = std::move(aged);
+        c.report.aged_features = aged_features;
+        return status::success();
+    }
     vector<muscle_desc> descs = ctx.make_vector<muscle_desc>();
     for (const muscle_sheet& m : a.muscles) {
         status s = validate(m);
@@ -1430,7 +1489,9 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
         }
     }
     c.lip_positions.assign(c.lips.tube.positions.begin(), c.lips.tube.positions.end());
-    c.skin_pose_.assign(c.has_atlas ? c.skin.positions.begin() : c.skin.positions.end(), c.skin.positions.end());
+    c.skin_pose_.assign(c.skin.positions.begin(), c.skin.positions.end());
+    c.aged_offset = std::move(aged);
+    c.report.aged_features = aged_features;
     c.has_tissue = true;
     c.report.muscles = c.tissue.muscle_count();
     c.report.pseudo_muscles = c.tissue.pseudo_muscle_count();

@@ -64,6 +64,7 @@
 #include "pelt/wrinkles/surface_furrows.hpp"
 
 #include "pelt/tissue/action_units.hpp"
+#include "pelt/tissue/aged_shape.hpp"
 #include "pelt/tissue/membrane.hpp"
 #include "pelt/tissue/muscle.hpp"
 #include "pelt/tissue/tissue_model.hpp"

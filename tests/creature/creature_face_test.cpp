@@ -279,6 +279,83 @@ TEST(creature_face, combined_action_units_are_close_to_the_sum_of_single_ones) {
     for (std::size_t v = 0; v < x.size(); ++v) ASSERT_EQ(x[v], f.c.skin.positions[v]) << v;
 }
 
+TEST(creature_face, aged_face_shape_hollows_the_cheeks_lowers_the_nose_and_returns_to_rest) {
+    face& f = builtin_face();
+    ASSERT_TRUE(f.ok);
+    pelt::creature& c = f.c;
+    const pelt::mesh& welded = c.welded_skin();
+    ASSERT_EQ(c.report.aged_features, 5u);  // two cheeks, two jowls, the nose tip
+    ASSERT_EQ(c.aged_offset.size(), welded.vertex_count());
+    ASSERT_EQ(c.age(), 0.0f);
+    const std::vector<glm::vec3> au12 = displacement(c, 12);  // leaves the tissue at rest
+    std::vector<glm::vec3> young(c.skin.vertex_count()), young_lips(c.lip_positions.begin(), c.lip_positions.end());
+    for (std::size_t v = 0; v < young.size(); ++v) young[v] = c.skin_positions()[v];
+
+    ASSERT_TRUE(c.set_age(1.0f).ok());
+    EXPECT_EQ(c.age(), 1.0f);
+    if (c.has_wrinkles) {
+        EXPECT_EQ(c.wrinkles.age(), 1.0f);
+    }
+    // Every skin vertex (seam copies too) moved by its welded vertex's offset.
+    for (std::size_t v = 0; v < young.size(); ++v)
+        ASSERT_LT(glm::length(c.skin_positions()[v] - young[v] - c.aged_offset[c.welded_index(v)]), 1e-6f) << v;
+    // Mean moves by region: the cheeks sink (against their normals), the nose drops.
+    auto mean_of = [&](const char* region, bool along_normal) {
+        const pelt::region_id id = c.find_region(region);
+        double sum = 0.0;
+        std::size_t n = 0;
+        for (std::size_t v = 0; v < welded.vertex_count(); ++v)
+            if (welded.regions[v] == id) {
+                sum += along_normal ? glm::dot(c.aged_offset[v], welded.normals[v]) : c.aged_offset[v].y;
+                ++n;
+            }
+        EXPECT_GT(n, 5u) << region;
+        return n ? sum / double(n) : 0.0;
+    };
+    EXPECT_LT(mean_of("cheek", true), -1e-3);  // over a millimetre inward
+    EXPECT_LT(mean_of("nose", false), -1e-3);  // and down
+    // The forehead and the crown keep their shape.
+    const std::size_t eye = pelt::find_part(f.anatomy, "organ.eye.L");
+    ASSERT_NE(eye, pelt::no_part);
+    const glm::vec3 e = f.anatomy.parts[eye].spheres[0].center;
+    std::size_t still = 0;
+    for (std::size_t v = 0; v < welded.vertex_count(); ++v)
+        if (welded.positions[v].y > e.y + 0.03f) {
+            ASSERT_EQ(c.aged_offset[v], glm::vec3(0.0f)) << v;
+            ++still;
+        }
+    EXPECT_GT(still, 20u);
+    // The sunken cheeks stay out of the eyeballs.
+    for (int k = 0; k < 2; ++k) {
+        if (c.eyes[k].radius <= 0.0f) continue;
+        for (std::size_t v = 0; v < young.size(); ++v)
+            if (glm::length(young[v] - c.eyes[k].center) >= c.eyes[k].radius)
+                ASSERT_GE(glm::length(c.skin_positions()[v] - c.eyes[k].center), c.eyes[k].radius) << k << " " << v;
+    }
+    // The lips follow the sagging mouth corners.
+    if (c.has_lips) {
+        ASSERT_EQ(c.lip_positions.size(), young_lips.size());
+        float lowest = 0.0f;
+        for (std::size_t i = 0; i < young_lips.size(); ++i) lowest = std::min(lowest, c.lip_positions[i].y - young_lips[i].y);
+        EXPECT_LT(lowest, -5e-4f);
+    }
+    // The morph targets are the tissue's alone: the same at any age.
+    const std::vector<glm::vec3> au12_old = displacement(c, 12);
+    ASSERT_EQ(au12_old.size(), au12.size());
+    for (std::size_t v = 0; v < au12.size(); ++v) ASSERT_EQ(au12_old[v], au12[v]) << v;
+    for (std::size_t v = 0; v < young.size(); ++v)
+        ASSERT_LT(glm::length(c.skin_positions()[v] - young[v] - c.aged_offset[c.welded_index(v)]), 1e-6f) << v;
+
+    // A bad age changes nothing; age 0 is the young face again, bit for bit.
+    EXPECT_FALSE(c.set_age(std::nanf("")).ok());
+    EXPECT_FALSE(c.set_age(1.5f).ok());
+    EXPECT_FALSE(c.set_age(-0.1f).ok());
+    EXPECT_EQ(c.age(), 1.0f);
+    ASSERT_TRUE(c.set_age(0.0f).ok());
+    for (std::size_t v = 0; v < young.size(); ++v) ASSERT_EQ(c.skin_positions()[v], young[v]) << v;
+    for (std::size_t i = 0; i < young_lips.size(); ++i) ASSERT_EQ(c.lip_positions[i], young_lips[i]) << i;
+}
+
 TEST(creature_face, bad_input_gives_a_status_and_changes_nothing) {
     face& f = builtin_face();
     ASSERT_TRUE(f.ok);
