@@ -1331,7 +1331,16 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
         if (s.ok() && !features.empty()) {
             mesh with_normals = skin;
             if (with_normals.normals.size() != with_normals.vertex_count()) s = compute_vertex_normals(with_normals, ctx);
-            if (s.ok()) s = aged_shape_displacement(aged, with_normals, features.data(), features.size());
+            // the sunken cheeks stay out of the eyeballs
+            sphere eyes[2];
+            std::size_t eye_count = 0;
+            for (const char* name : {"organ.eye.L", "organ.eye.R"}) {
+                const std::size_t part = find_part(a, name);
+                if (part != no_part && !a.parts[part].spheres.empty() && a.parts[part].spheres[0].radius > 0.0f)
+                    eyes[eye_count++] = a.parts[part].spheres[0];
+            }
+            if (s.ok())
+                s = aged_shape_displacement(aged, with_normals, features.data(), features.size(), eyes, eye_count);
         }
         if (!s.ok()) return fail(s);
         aged_features = features.size();

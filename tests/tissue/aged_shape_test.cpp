@@ -152,6 +152,39 @@ TEST(aged_shape, face_features_are_mirror_symmetric_on_a_symmetric_face) {
     EXPECT_EQ(f.size(), 4u);
 }
 
+TEST(aged_shape, the_skin_stays_out_of_the_keep_out_spheres) {
+    const pelt::mesh m = face_sheet();
+    // A ball just behind the sheet's centre (the sheet is at z = 0.02 there)
+    // and a hollow sinking the skin 6 mm into it.
+    pelt::sphere ball;
+    ball.center = {0.0f, 0.0f, 0.009f};
+    ball.radius = 0.01f;
+    pelt::aged_shape_feature f;
+    f.center = {0.004f, 0.0f, 0.02f};
+    f.radius = 0.03f;
+    f.sink = 0.006f;
+    pelt::vector<glm::vec3> free, kept;
+    ASSERT_TRUE(pelt::aged_shape_displacement(free, m, &f, 1).ok());
+    ASSERT_TRUE(pelt::aged_shape_displacement(kept, m, &f, 1, &ball, 1).ok());
+    std::size_t entered_free = 0;
+    for (std::size_t v = 0; v < m.vertex_count(); ++v) {
+        if (glm::length(m.positions[v] - ball.center) < ball.radius) continue;
+        for (float a : {0.25f, 0.5f, 1.0f}) {
+            EXPECT_GE(glm::length(m.positions[v] + a * kept[v] - ball.center), ball.radius) << v << " " << a;
+            entered_free += glm::length(m.positions[v] + a * free[v] - ball.center) < ball.radius;
+        }
+        // beyond a radius from the ball's surface the displacement is untouched
+        if (glm::length(m.positions[v] - ball.center) >= 2.0f * ball.radius) {
+            EXPECT_EQ(kept[v], free[v]) << v;
+        }
+    }
+    EXPECT_GT(entered_free, 0u);  // without the sphere the hollow would enter it
+    pelt::sphere bad = ball;
+    bad.radius = 0.0f;
+    EXPECT_FALSE(pelt::aged_shape_displacement(kept, m, &f, 1, &bad, 1).ok());
+    EXPECT_FALSE(pelt::aged_shape_displacement(kept, m, &f, 1, nullptr, 1).ok());
+}
+
 TEST(aged_shape, bad_input_gives_a_status_and_leaves_the_output) {
     pelt::mesh m = face_sheet();
     pelt::vector<glm::vec3> d(3, glm::vec3(7.0f));

@@ -12,7 +12,10 @@
 // (n: the vertex normal; a positive sink hollows the skin, an offset moves it:
 // a sag, a lowered nose tip). w is C1 at the rim, so the aged skin has no
 // crease there. The shape at age a in [0, 1] (pelt's age, as the wrinkle
-// runtime's) is rest + a d: creature::set_age() applies it.
+// runtime's) is rest + a d: creature::set_age() applies it. Near spheres the
+// skin must stay out of (the eyeballs) the displacement fades out: it is
+// scaled by smoothstep(0, R, distance to the sphere's surface), R its radius,
+// so a vertex outside never enters one while every move is under 0.88 R.
 //
 // aged_face_features() places the features on a face from its regions:
 // a hollow at the centroid of each side's cheek region, the nose tip (the
@@ -31,6 +34,7 @@
 #include "pelt/core/context.hpp"
 #include "pelt/core/mesh.hpp"
 #include "pelt/core/name.hpp"
+#include "pelt/core/shapes.hpp"
 #include "pelt/core/status.hpp"
 
 #include <glm/geometric.hpp>
@@ -58,11 +62,24 @@ inline float aged_shape_falloff(float s, float r) noexcept {
 }
 
 /// The aged shape's displacement at full age, one per skin vertex (see the
-/// file comment). The skin needs positions and one normal per vertex.
+/// file comment). The skin needs positions and one normal per vertex; the
+/// displacement fades out near the `keep_out` spheres (the eyeballs).
 inline status aged_shape_displacement(vector<glm::vec3>& out, const mesh& skin, const aged_shape_feature* features,
-                                      std::size_t count) {
+                                      std::size_t count, const sphere* keep_out = nullptr,
+                                      std::size_t keep_out_count = 0) {
     if (count > 0 && !features)
         return status::error(errc::invalid_argument, "%zu aged-shape features announced, the array is null", count);
+    if (keep_out_count > 0 && !keep_out)
+        return status::error(errc::invalid_argument, "%zu keep-out spheres announced, the array is null",
+                             keep_out_count);
+    for (std::size_t k = 0; k < keep_out_count; ++k) {
+        const sphere& b = keep_out[k];
+        if (!std::isfinite(b.center.x) || !std::isfinite(b.center.y) || !std::isfinite(b.center.z) ||
+            !(b.radius > 0.0f) || !std::isfinite(b.radius))
+            return status::error(errc::invalid_argument,
+                                 "keep-out sphere %zu: the centre must be finite and the radius > 0 (got %g)", k,
+                                 double(b.radius));
+    }
     if (skin.normals.size() != skin.positions.size())
         return status::error(errc::invalid_argument,
                              "the aged shape needs one normal per skin vertex (%zu normals, %zu vertices): call "
@@ -87,6 +104,12 @@ inline status aged_shape_displacement(vector<glm::vec3>& out, const mesh& skin, 
             if (w > 0.0f) out[v] += w * (f.offset - f.sink * skin.normals[v]);
         }
     }
+    for (std::size_t k = 0; k < keep_out_count; ++k)
+        for (std::size_t v = 0; v < skin.positions.size(); ++v) {
+            const float t = (glm::length(skin.positions[v] - keep_out[k].center) - keep_out[k].radius) / keep_out[k].radius;
+            if (t >= 1.0f) continue;
+            out[v] *= t <= 0.0f ? 0.0f : t * t * (3.0f - 2.0f * t);
+        }
     return status::success();
 }
 
