@@ -329,8 +329,9 @@ TEST(creature_face, aged_face_shape_hollows_the_cheeks_lowers_the_nose_and_retur
     for (int k = 0; k < 2; ++k) {
         if (c.eyes[k].radius <= 0.0f) continue;
         for (std::size_t v = 0; v < young.size(); ++v)
-            if (glm::length(young[v] - c.eyes[k].center) >= c.eyes[k].radius)
+            if (glm::length(young[v] - c.eyes[k].center) >= c.eyes[k].radius) {
                 ASSERT_GE(glm::length(c.skin_positions()[v] - c.eyes[k].center), c.eyes[k].radius) << k << " " << v;
+            }
     }
     // The lips follow the sagging mouth corners.
     if (c.has_lips) {
