@@ -21923,6 +21923,201 @@ PELT_NAMESPACE_END
 
 #endif  // PELT_TISSUE_ACTION_UNITS_HPP
 // ---- end pelt/tissue/action_units.hpp ----
+// ---- begin pelt/tissue/aged_shape.hpp ----
+// pelt/tissue/aged_shape.hpp - the aged face shape: the skin moves toward an
+// older shape as it ages (hollow cheeks, a lowered nose tip, sagging jowls).
+//
+// Technique: Wu, Kalra, Moccozet, Magnenat-Thalmann, "Simulating wrinkles and
+// skin aging", The Visual Computer 1999, section 4.3: besides the wrinkles,
+// an aged face changes shape, which they obtain by interpolating between the
+// young face and an older face geometry by age. pelt builds the older
+// geometry as a displacement field on the rest skin from a few features, each
+// a smooth bump of radius r around a centre c:
+//     d(p) = sum_k  w_k(|p - c_k|) (offset_k - sink_k n(p)),
+//     w(s) = (1 - (s / r)^2)^2 for s < r, 0 beyond
+// (n: the vertex normal; a positive sink hollows the skin, an offset moves it:
+// a sag, a lowered nose tip). w is C1 at the rim, so the aged skin has no
+// crease there. The shape at age a in [0, 1] (pelt's age, as the wrinkle
+// runtime's) is rest + a d: creature::set_age() applies it. Near spheres the
+// skin must stay out of (the eyeballs) the displacement fades out: it is
+// scaled by smoothstep(0, R, distance to the sphere's surface), R its radius,
+// so a vertex outside never enters one while every move is under 0.88 R.
+//
+// aged_face_features() places the features on a face from its regions:
+// a hollow at the centroid of each side's cheek region, the nose tip (the
+// centroid of the nose region) lowered, and at each mouth corner (the mouth
+// region's vertex furthest back on each side, pelt's creatures face +z) a sag;
+// sizes are fractions of the skin's bounding-box diagonal, so a creature of
+// any size ages alike. A face without one of the regions gets the others.
+//
+// Complexity: O(V * features). Allocates only the output (through the
+// context of the vector given).
+#ifndef PELT_TISSUE_AGED_SHAPE_HPP
+#define PELT_TISSUE_AGED_SHAPE_HPP
+
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+PELT_NAMESPACE_BEGIN
+
+/// One feature of the aged shape (model units, at full age).
+struct aged_shape_feature {
+    glm::vec3 center{0.0f};
+    float radius = 0.0f;      ///< > 0: the skin within it moves
+    glm::vec3 offset{0.0f};   ///< translation at the centre (a sag, a lowered nose tip)
+    float sink = 0.0f;        ///< inward along the vertex normal at the centre (> 0 hollows, < 0 swells)
+};
+
+/// The feature weight at distance s from its centre: (1 - (s/r)^2)^2 inside r.
+inline float aged_shape_falloff(float s, float r) noexcept {
+    if (!(r > 0.0f) || !(s < r)) return 0.0f;
+    const float t = 1.0f - (s / r) * (s / r);
+    return t * t;
+}
+
+/// The aged shape's displacement at full age, one per skin vertex (see the
+/// file comment). The skin needs positions and one normal per vertex; the
+/// displacement fades out near the `keep_out` spheres (the eyeballs).
+inline status aged_shape_displacement(vector<glm::vec3>& out, const mesh& skin, const aged_shape_feature* features,
+                                      std::size_t count, const sphere* keep_out = nullptr,
+                                      std::size_t keep_out_count = 0) {
+    if (count > 0 && !features)
+        return status::error(errc::invalid_argument, "%zu aged-shape features announced, the array is null", count);
+    if (keep_out_count > 0 && !keep_out)
+        return status::error(errc::invalid_argument, "%zu keep-out spheres announced, the array is null",
+                             keep_out_count);
+    for (std::size_t k = 0; k < keep_out_count; ++k) {
+        const sphere& b = keep_out[k];
+        if (!std::isfinite(b.center.x) || !std::isfinite(b.center.y) || !std::isfinite(b.center.z) ||
+            !(b.radius > 0.0f) || !std::isfinite(b.radius))
+            return status::error(errc::invalid_argument,
+                                 "keep-out sphere %zu: the centre must be finite and the radius > 0 (got %g)", k,
+                                 double(b.radius));
+    }
+    if (skin.normals.size() != skin.positions.size())
+        return status::error(errc::invalid_argument,
+                             "the aged shape needs one normal per skin vertex (%zu normals, %zu vertices): call "
+                             "compute_vertex_normals first",
+                             skin.normals.size(), skin.positions.size());
+    for (std::size_t k = 0; k < count; ++k) {
+        const aged_shape_feature& f = features[k];
+        const bool finite = std::isfinite(f.center.x) && std::isfinite(f.center.y) && std::isfinite(f.center.z) &&
+                            std::isfinite(f.offset.x) && std::isfinite(f.offset.y) && std::isfinite(f.offset.z) &&
+                            std::isfinite(f.sink);
+        if (!finite || !(f.radius > 0.0f) || !std::isfinite(f.radius))
+            return status::error(errc::invalid_argument,
+                                 "aged-shape feature %zu: centre, offset and sink must be finite and the radius > 0 "
+                                 "(got %g)",
+                                 k, double(f.radius));
+    }
+    out.assign(skin.positions.size(), glm::vec3(0.0f));
+    for (std::size_t k = 0; k < count; ++k) {
+        const aged_shape_feature& f = features[k];
+        for (std::size_t v = 0; v < skin.positions.size(); ++v) {
+            const float w = aged_shape_falloff(glm::length(skin.positions[v] - f.center), f.radius);
+            if (w > 0.0f) out[v] += w * (f.offset - f.sink * skin.normals[v]);
+        }
+    }
+    for (std::size_t k = 0; k < keep_out_count; ++k)
+        for (std::size_t v = 0; v < skin.positions.size(); ++v) {
+            const float t = (glm::length(skin.positions[v] - keep_out[k].center) - keep_out[k].radius) / keep_out[k].radius;
+            if (t >= 1.0f) continue;
+            out[v] *= t <= 0.0f ? 0.0f : t * t * (3.0f - 2.0f * t);
+        }
+    return status::success();
+}
+
+/// Where aged_face_features() puts the older shape; sizes are fractions of
+/// the skin's bounding-box diagonal (0 leaves a feature out).
+struct aged_face_options {
+    float cheek_hollow = 0.02f, cheek_radius = 0.09f;  ///< each side's cheek sinks
+    float nose_drop = 0.02f, nose_radius = 0.09f;      ///< the nose tip moves down
+    float jowl_sag = 0.018f, jowl_radius = 0.08f;      ///< the skin at the mouth corners moves down
+    glm::vec3 up{0.0f, 1.0f, 0.0f};                      ///< the model's up (non-zero)
+    const char* cheek_region = "cheek";
+    const char* nose_region = "nose";
+    const char* mouth_region = "mouth";
+};
+
+/// The aged-shape features of a face from its region labels (see the file
+/// comment): region_names index skin.regions; the sides are the two sides
+/// of `plane`. Clears `out`; a face without the regions gets no feature.
+inline status aged_face_features(vector<aged_shape_feature>& out, const mesh& skin, const name_string* region_names,
+                                 std::size_t region_count, const mirror_plane& plane, const aged_face_options& o = {}) {
+    out.clear();
+    if (region_count > 0 && !region_names)
+        return status::error(errc::invalid_argument, "%zu region names announced, the array is null", region_count);
+    const float sizes[6] = {o.cheek_hollow, o.cheek_radius, o.nose_drop, o.nose_radius, o.jowl_sag, o.jowl_radius};
+    for (float s : sizes)
+        if (!(s >= 0.0f && s <= 1.0f))
+            return status::error(errc::invalid_argument,
+                                 "aged face sizes are fractions of the skin's diagonal in [0, 1] (got %g)", double(s));
+    const float up_len = glm::length(o.up);
+    if (!(up_len > 0.0f) || !std::isfinite(up_len))
+        return status::error(errc::invalid_argument, "the aged face's up direction must be finite and non-zero");
+    if (skin.regions.size() != skin.positions.size() || skin.positions.empty()) return status::success();
+    const glm::vec3 up = o.up / up_len;
+    glm::vec3 lo = skin.positions[0], hi = skin.positions[0];
+    for (const glm::vec3& p : skin.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+    const float diag = glm::length(hi - lo);
+    if (!(diag > 0.0f) || !std::isfinite(diag)) return status::success();
+    auto label = [&](const char* name) -> std::uint32_t {
+        if (!name) return 0xFFFFFFFFu;
+        for (std::size_t i = 0; i < region_count; ++i)
+            if (region_names[i] == name) return std::uint32_t(i);
+        return 0xFFFFFFFFu;
+    };
+    const std::uint32_t cheek = label(o.cheek_region), nose = label(o.nose_region), mouth = label(o.mouth_region);
+    for (int side = -1; side <= 1; side += 2) {
+        // the cheek's centroid on this side
+        glm::dvec3 sum(0.0);
+        std::size_t n = 0;
+        std::uint32_t corner = 0xFFFFFFFFu;
+        for (std::size_t v = 0; v < skin.positions.size(); ++v) {
+            const glm::vec3& p = skin.positions[v];
+            if (plane.signed_distance(p) * float(side) <= 0.0f) continue;
+            if (skin.regions[v] == cheek) sum += glm::dvec3(p), ++n;
+            if (skin.regions[v] == mouth && (corner == 0xFFFFFFFFu || p.z < skin.positions[corner].z))
+                corner = std::uint32_t(v);
+        }
+        if (n >= 3 && o.cheek_hollow > 0.0f && o.cheek_radius > 0.0f) {
+            aged_shape_feature f;
+            f.center = glm::vec3(sum / double(n));
+            f.radius = o.cheek_radius * diag;
+            f.sink = o.cheek_hollow * diag;
+            out.push_back(f);
+        }
+        if (corner != 0xFFFFFFFFu && o.jowl_sag > 0.0f && o.jowl_radius > 0.0f) {
+            aged_shape_feature f;
+            f.center = skin.positions[corner];
+            f.radius = o.jowl_radius * diag;
+            f.offset = -up * (o.jowl_sag * diag);
+            out.push_back(f);
+        }
+    }
+    glm::dvec3 sum(0.0);
+    std::size_t n = 0;
+    for (std::size_t v = 0; v < skin.positions.size(); ++v)
+        if (skin.regions[v] == nose) sum += glm::dvec3(skin.positions[v]), ++n;
+    if (n >= 3 && o.nose_drop > 0.0f && o.nose_radius > 0.0f) {
+        aged_shape_feature f;
+        f.center = glm::vec3(sum / double(n));
+        f.radius = o.nose_radius * diag;
+        f.offset = -up * (o.nose_drop * diag);
+        out.push_back(f);
+    }
+    return status::success();
+}
+
+PELT_NAMESPACE_END
+
+#endif  // PELT_TISSUE_AGED_SHAPE_HPP
+// ---- end pelt/tissue/aged_shape.hpp ----
 // ---- begin pelt/tissue/membrane.hpp ----
 // pelt/tissue/membrane.hpp - the skin as an elastic membrane tied to the
 // flesh below and to the muscles by soft anchor springs, some vertices fixed
@@ -24328,6 +24523,11 @@ struct creature_options {
     /// accuracy for time (see pelt_creature_bench).
     float tissue_zone_radius = 0.0f;
     std::uint32_t settle_steps = 40;   ///< quasi-static steps of action_unit_displacement()
+    /// The aged face shape (Wu et al. 1999, section 4.3; tissue/aged_shape.hpp):
+    /// made by the tissue stage from the skin's regions, applied by
+    /// creature::set_age(). false: aging only draws wrinkles.
+    bool aged_shape = true;
+    aged_face_options aging;
     /// Called before (finished false) and after (finished true) every stage
     /// grow_creature runs; not called for stages switched off or on failure.
     void (*on_stage)(void* user, creature_stage stage, bool finished, const creature& c) = nullptr;
@@ -24392,6 +24592,7 @@ struct creature_report {
     /// Furrows drawn, dropped, and (of those drawn) crossing a UV seam.
     std::size_t furrows = 0, furrows_dropped = 0, furrows_crossing_seams = 0;
     std::size_t muscles = 0, pseudo_muscles = 0, bound_vertices = 0;
+    std::size_t aged_features = 0;  ///< features of the aged face shape (tissue stage)
     bool ran[creature_stage_count] = {};
     double seconds[creature_stage_count] = {};
     double total_seconds = 0.0;
@@ -24461,6 +24662,9 @@ struct creature {
     vector<std::uint32_t> eye_vertices[2];  ///< welded skin vertices that may touch them
     std::uint32_t settle_steps = 40;
     jaw_hinge jaw;                     ///< the jaw's hinge (jaw.angle 0: none)
+    /// The aged face shape: per welded skin vertex, its displacement at full
+    /// age (empty: none; set by the tissue stage). set_age(a) adds a times it.
+    vector<glm::vec3> aged_offset;
     creature_report report;
 
     explicit creature(const context& ctx = default_context())
@@ -24471,7 +24675,7 @@ struct creature {
           lip_anchor(ctx.allocator_for<std::uint32_t>()), lip_positions(ctx.allocator_for<glm::vec3>()),
           eye_vertices{vector<std::uint32_t>(ctx.allocator_for<std::uint32_t>()),
                        vector<std::uint32_t>(ctx.allocator_for<std::uint32_t>())},
-          report(ctx), skin_pose_(ctx.allocator_for<glm::vec3>()) {}
+          aged_offset(ctx.allocator_for<glm::vec3>()), report(ctx), skin_pose_(ctx.allocator_for<glm::vec3>()) {}
 
     /// The welded skin (one vertex per surface point): `welded` after the
     /// atlas, else `skin`. The tissue model, the lips' anchors, the eyelid
@@ -24501,6 +24705,22 @@ struct creature {
         if (has_wrinkles) PELT_TRY(wrinkles.set_action_unit(au, intensity));
         return status::success();
     }
+
+    /// The creature's age in [0, 1] (pelt's age: 0 young, 1 old): the wrinkle
+    /// runtime's age wrinkles, and the aged face shape (the skin moves by
+    /// age * aged_offset on top of what the tissue model does). Outside [0, 1]
+    /// or NaN is an error and changes nothing. Allocation-free; the skin and
+    /// lips show it after this call, the wrinkles at the next update().
+    status set_age(float age) noexcept {
+        if (!(age >= 0.0f && age <= 1.0f))
+            return status::error(errc::invalid_argument, "age %g must be in [0, 1] (0 young, 1 old)", double(age));
+        if (has_wrinkles) PELT_TRY(wrinkles.set_age(age));
+        age_ = age;
+        pose_skin();
+        follow_lips();
+        return status::success();
+    }
+    float age() const noexcept { return age_; }
 
     /// One frame of dt seconds (0: quasi-static): the tissue model steps, the
     /// lips follow the skin, the wrinkle runtime redraws (by strain when its
@@ -24534,13 +24754,11 @@ struct creature {
     /// follow it: shell k of vertex i sits at
     /// skin_positions()[i] + h offsets[i] + h^2 droops[i]. The tissue model
     /// itself runs on the welded skin: tissue.positions()[welded_index(i)]
-    /// is the same point.
+    /// is the same point. The aged face shape (set_age) is included.
     vec3_view skin_positions() const noexcept {
-        if (has_tissue) {
-            if (!has_atlas) return tissue.positions();
-            if (skin_pose_.size() == skin.vertex_count() && !skin_pose_.empty())
-                return *vec3_view::make(skin_pose_.data(), skin_pose_.size());
-        }
+        if (skin_pose_.size() == skin.vertex_count() && !skin_pose_.empty())
+            return *vec3_view::make(skin_pose_.data(), skin_pose_.size());
+        if (has_tissue && !has_atlas) return tissue.positions();
         return skin.positions.empty() ? vec3_view() : *vec3_view::make(skin.positions.data(), skin.positions.size());
     }
 
@@ -24596,6 +24814,7 @@ struct creature {
     ///
     /// The creature's own action units are kept; its tissue is left at rest
     /// (call update() to move it again). Unknown action units are an error.
+    /// The displacement is the tissue's alone: the aged face shape is not in it.
     status action_unit_displacement(vector<glm::vec3>& out, int au) {
         const float one = 1.0f;
         return action_units_displacement(out, &au, &one, 1);
@@ -24672,23 +24891,34 @@ struct creature {
     }
 
 private:
-    vector<glm::vec3> skin_pose_;  // skin_positions() on the atlas's skin (sized by grow_creature_tissue)
+    vector<glm::vec3> skin_pose_;  // skin_positions(), one per skin vertex (sized by grow_creature_tissue)
+    float age_ = 0.0f;
     friend status grow_creature_tissue(creature&, const anatomy&, const creature_options&, const context&);
 
-    // The tissue's positions carried to the skin's vertices (the atlas's seam copies included).
+    bool aged() const noexcept { return age_ > 0.0f && aged_offset.size() == welded_skin().vertex_count(); }
+
+    // The tissue's positions (or the rest skin's) and the aged shape carried
+    // to the skin's vertices (the atlas's seam copies included).
     void pose_skin() noexcept {
-        if (!has_tissue || !has_atlas || skin_pose_.size() != welded_vertex.size()) return;
-        const vector<glm::vec3>& x = tissue.membrane().positions();
-        for (std::size_t i = 0; i < welded_vertex.size(); ++i) skin_pose_[i] = x[welded_vertex[i]];
+        if (skin_pose_.size() != skin.vertex_count()) return;
+        const glm::vec3* x = has_tissue ? tissue.membrane().positions().data() : welded_skin().positions.data();
+        const bool old = aged();
+        for (std::size_t i = 0; i < skin_pose_.size(); ++i) {
+            const std::uint32_t w = welded_index(i);
+            skin_pose_[i] = old ? x[w] + age_ * aged_offset[w] : x[w];
+        }
     }
 
     void follow_lips() noexcept {
         if (!has_lips || !has_tissue || lip_anchor.size() != lips.tube.positions.size()) return;
         const vector<glm::vec3>& x = tissue.membrane().positions();
         const vector<glm::vec3>& r = tissue.membrane().rest_positions();
+        const bool old = aged();
         lip_positions.resize(lips.tube.positions.size());
-        for (std::size_t i = 0; i < lip_anchor.size(); ++i)
-            lip_positions[i] = lips.tube.positions[i] + (x[lip_anchor[i]] - r[lip_anchor[i]]);
+        for (std::size_t i = 0; i < lip_anchor.size(); ++i) {
+            const std::uint32_t a = lip_anchor[i];
+            lip_positions[i] = lips.tube.positions[i] + (x[a] - r[a]) + (old ? age_ * aged_offset[a] : glm::vec3(0.0f));
+        }
     }
 };
 
@@ -25401,8 +25631,40 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
     c.has_tissue = false;
     c.jaw = jaw_hinge{};
     c.settle_steps = o.settle_steps;
+    c.age_ = 0.0f;
+    c.aged_offset.clear();
+    c.skin_pose_.clear();
+    c.report.aged_features = 0;
     auto fail = [](const status& e) { return detail::creature_stage_error(creature_stage::tissue, e); };
-    if (a.muscles.empty()) return status::success();
+    // The aged face shape (kept when the stage succeeds).
+    vector<glm::vec3> aged = ctx.make_vector<glm::vec3>();
+    std::size_t aged_features = 0;
+    if (o.aged_shape) {
+        vector<aged_shape_feature> features = ctx.make_vector<aged_shape_feature>();
+        status s = aged_face_features(features, skin, c.region_names.data(), c.region_names.size(), a.plane, o.aging);
+        if (s.ok() && !features.empty()) {
+            mesh with_normals = skin;
+            if (with_normals.normals.size() != with_normals.vertex_count()) s = compute_vertex_normals(with_normals, ctx);
+            // the sunken cheeks stay out of the eyeballs
+            sphere eyes[2];
+            std::size_t eye_count = 0;
+            for (const char* name : {"organ.eye.L", "organ.eye.R"}) {
+                const std::size_t part = find_part(a, name);
+                if (part != no_part && !a.parts[part].spheres.empty() && a.parts[part].spheres[0].radius > 0.0f)
+                    eyes[eye_count++] = a.parts[part].spheres[0];
+            }
+            if (s.ok())
+                s = aged_shape_displacement(aged, with_normals, features.data(), features.size(), eyes, eye_count);
+        }
+        if (!s.ok()) return fail(s);
+        aged_features = features.size();
+    }
+    if (a.muscles.empty()) {
+        if (!aged.empty()) c.skin_pose_.assign(c.skin.positions.begin(), c.skin.positions.end());
+        c.aged_offset = std::move(aged);
+        c.report.aged_features = aged_features;
+        return status::success();
+    }
     vector<muscle_desc> descs = ctx.make_vector<muscle_desc>();
     for (const muscle_sheet& m : a.muscles) {
         status s = validate(m);
@@ -25550,7 +25812,9 @@ inline status grow_creature_tissue(creature& c, const anatomy& a, const creature
         }
     }
     c.lip_positions.assign(c.lips.tube.positions.begin(), c.lips.tube.positions.end());
-    c.skin_pose_.assign(c.has_atlas ? c.skin.positions.begin() : c.skin.positions.end(), c.skin.positions.end());
+    c.skin_pose_.assign(c.skin.positions.begin(), c.skin.positions.end());
+    c.aged_offset = std::move(aged);
+    c.report.aged_features = aged_features;
     c.has_tissue = true;
     c.report.muscles = c.tissue.muscle_count();
     c.report.pseudo_muscles = c.tissue.pseudo_muscle_count();
