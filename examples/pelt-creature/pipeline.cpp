@@ -250,9 +250,20 @@ bool express(pelt::creature& c, const options& o, std::string& note, std::string
     const float age01 = o.age < 0.0f ? 0.0f : std::min(1.0f, std::max(0.0f, (o.age - 20.0f) / 70.0f));
     // The age wrinkles, and the aged face shape when the creature has one.
     pelt::status s = c.set_age(age01);
-    // The tissue settles into the expression (the skin moves), then the
-    // expression is held for a second for the wrinkles' plastic model.
-    if (s.ok() && c.has_tissue && !o.expression.empty()) s = c.settle();
+    // The tissue settles into the expression (the skin moves), the units
+    // ramping up over the first half of the steps as in the morph targets
+    // (creature::action_units_displacement: a sudden full contraction can
+    // snap buckled skin through to its inward side), then the expression is
+    // held for a second for the wrinkles' plastic model.
+    if (s.ok() && c.has_tissue && !o.expression.empty()) {
+        const std::uint32_t steps = c.settle_steps, ramp = std::max<std::uint32_t>(1u, steps / 2);
+        for (std::uint32_t k = 0; k < steps && s.ok(); ++k) {
+            if (k < ramp)
+                for (const action_unit_setting& e : o.expression)
+                    if (s.ok()) s = c.set_action_unit(e.number, e.intensity * float(k + 1) / float(ramp));
+            if (s.ok()) s = c.update(0.0f);
+        }
+    }
     if (s.ok()) s = c.wrinkles.update(1.0f);
     if (!s.ok()) {
         error = s.message();
