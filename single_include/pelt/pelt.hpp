@@ -24548,6 +24548,13 @@ struct creature_options {
         fur_layout.rim_ramp = 0.008f;  // 0.004: the combed-down lid fur hangs over half of each pupil
         fin.min_length_fraction = 0.2f;
         fin.extend = 0.35f;  // fin borders scattered: the midline's row of vertices draws no line
+        // Lips about half the library's default radii (fractions of the mouth
+        // loop's perimeter): thin lips, the lateral lower ones (the flews) the
+        // thickest, the frontal upper one the thinnest.
+        lips_shape.upper_frontal = 0.0045f;
+        lips_shape.upper_lateral = 0.007f;
+        lips_shape.lower_frontal = 0.011f;
+        lips_shape.lower_lateral = 0.013f;
         skin_color.raster.padding = 8;
         // Charts cut until each one's area scale spreads at most 1.25x: about 29
         // charts on the built-in creature's symmetric fit, which pack to cover
